@@ -1,0 +1,1 @@
+"""Code generation: the only package that calls CasADi's code generator and the C compiler."""

@@ -1,0 +1,48 @@
+"""The one registry of the Functions generated into ``generated/hgv.c``.
+
+Order matters only for the layout of the generated file; every entry becomes an exported C
+function named after the Function (all names start with ``hgv_``).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from model import functions as fn
+from model.vehicle import Vehicle, load_vehicle
+
+#: The vehicle whose data are compiled into the committed ``generated/`` code.
+DEFAULT_VEHICLE = "b1"
+
+
+def _with_cse(f: ca.Function) -> ca.Function:
+    """Rebuild ``f`` with common-subexpression elimination (fewer instructions, same values)."""
+    ins = f.sx_in()
+    return ca.Function(f.name(), ins, f.call(ins), f.name_in(), f.name_out(), {"cse": True})
+
+
+def functions(vehicle: Vehicle | None = None) -> list[ca.Function]:
+    """All generated Functions for ``vehicle`` (default: :data:`DEFAULT_VEHICLE`)."""
+    veh = vehicle if vehicle is not None else load_vehicle(DEFAULT_VEHICLE)
+    builders = [
+        fn.atmosphere_function(),
+        fn.kinematics_matrix_function(),
+        fn.euler_angles_function(),
+        fn.aero_function(veh),
+        fn.control_effectiveness_function(veh),
+        fn.control_matrix_function(veh),
+        fn.dynamics_function(veh),
+        fn.uncertainty_function(veh),
+        fn.plant_outputs_function(veh),
+        fn.plant_step_function(veh),
+    ]
+    out = [_with_cse(f) for f in builders]
+    for f in out:
+        if not f.name().startswith("hgv_"):
+            raise ValueError(f"generated function '{f.name()}' must be prefixed 'hgv_'")
+    return out
+
+
+def by_name(vehicle: Vehicle | None = None) -> dict[str, ca.Function]:
+    """The registry as a name → Function mapping."""
+    return {f.name(): f for f in functions(vehicle)}

@@ -1,0 +1,151 @@
+"""Aerodynamic forces and moments of a vehicle (hgv_model.md §5, §7.1, Appendix A).
+
+Flight condition: Mach Ma = V/a(H), dynamic pressure q = ½ρV² (US76, :mod:`model.atmosphere`).
+Forces in the velocity frame: drag D along −x3, lift L along +y3, side force Z along +z3 [N]:
+
+    D = q S CD(Ma, α),  L = q S CL(Ma, α),  Z = q S_m (C_z^β β + C_z^δy δy)
+
+Moments in body axes [N·m], split as M = M0(Ω, ω, Ma) + Cδ(Ω, Ma)·δ (the paper's Cδ(Ω),
+Section 3.1), with ω̄x,y = ω·b/(2V), ω̄z = ωz1·c/(2V):
+
+    mx1 = m_x^β β + m_x^ω̄x ω̄x + m_x^ω̄y ω̄y + m_x^δx δx + m_x^δy δy          (× q S_m b)
+    my1 = m_y^β β + m_y^ω̄y ω̄y + m_y^ω̄x ω̄x + m_y^δx δx + m_y^δy δy          (× q S_m b)
+    mz1 = m_z^α (α − α_b) + m_z^ω̄z ω̄z + m_z^δz δz                          (× q S_m c)
+
+The 15 coefficient tables are interpolated bilinearly in (α, Ma) with both arguments clamped
+to the table's grid (Appendix A), through one CasADi linear interpolant that generates C. The
+six control tables are multiplied by the vehicle's ``control_effectiveness``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from model.atmosphere import us76
+from model.vehicle import TABLES, Vehicle
+
+RAD2DEG = 180.0 / math.pi
+
+
+def table_interpolant(veh: Vehicle) -> ca.Function:
+    """One interpolant (α [rad], Ma) → the 15 table values, in :data:`model.vehicle.TABLES` order.
+
+    Values are flattened as CasADi expects: per grid point the 15 values, grid points with α
+    varying fastest. The caller clamps the arguments; the interpolant itself is never asked to
+    extrapolate.
+    """
+    na, nm = len(veh.table_alpha), len(veh.table_mach)
+    values = np.empty((nm, na, len(TABLES)))
+    for k, name in enumerate(TABLES):
+        values[:, :, k] = np.asarray(veh.tables[name]).T
+    return ca.interpolant(
+        "hgv_aero_tables", "linear", [list(veh.table_alpha), list(veh.table_mach)], values.ravel().tolist()
+    )
+
+
+def coefficients(veh: Vehicle, alpha: ca.SX, mach: ca.SX) -> dict[str, ca.SX]:
+    """The 15 table coefficients at clamp(α) and clamp(Ma) (Appendix A), by table name."""
+    a = ca.fmin(ca.fmax(alpha, veh.table_alpha[0]), veh.table_alpha[-1])
+    m = ca.fmin(ca.fmax(mach, veh.table_mach[0]), veh.table_mach[-1])
+    vals = table_interpolant(veh)(ca.vertcat(a, m))
+    return {name: vals[k] for k, name in enumerate(TABLES)}
+
+
+@dataclass
+class FlightCondition:
+    """Atmosphere and flight condition at (H, V): all symbolic."""
+
+    density: ca.SX  # ρ [kg/m³], already multiplied by a density dispersion if any
+    speed_of_sound: ca.SX  # [m/s]
+    mach: ca.SX  # [-]
+    qbar: ca.SX  # [Pa]
+    in_range: ca.SX  # 1 inside the atmosphere model
+
+
+def flight_condition(altitude: ca.SX, speed: ca.SX, density_scale: ca.SX | float = 1.0) -> FlightCondition:
+    """Mach and dynamic pressure from US76 at altitude [m] and speed [m/s]."""
+    _, _, rho, a, ok = us76(altitude)
+    rho = rho * density_scale
+    return FlightCondition(rho, a, speed / a, 0.5 * rho * speed**2, ok)
+
+
+def lift_drag_coefficients(veh: Vehicle, alpha: ca.SX, mach: ca.SX) -> tuple[ca.SX, ca.SX]:
+    """(CL, CD) of the CAV-H fits, α converted to degrees as the fits expect (hgv_model.md §7.1)."""
+    a_deg = alpha * RAD2DEG
+    cl = veh.lift.c0 + veh.lift.c_alpha * a_deg + veh.lift.c_mach * ca.exp(veh.lift.k_mach * mach)
+    cd = veh.drag.c0 + veh.drag.c_alpha2 * a_deg**2 + veh.drag.c_mach * ca.exp(veh.drag.k_mach * mach)
+    return cl, cd
+
+
+@dataclass
+class AeroLoads:
+    """Aerodynamic forces [N] (velocity frame) and body moments [N·m] at one state."""
+
+    drag: ca.SX
+    lift: ca.SX
+    side: ca.SX
+    m0: ca.SX  # moments without the deflections, 3-vector
+    c_delta: ca.SX  # Cδ, 3×3, so that the moment is m0 + c_delta·δ
+
+
+def control_matrix(veh: Vehicle, c: dict[str, ca.SX], qbar: ca.SX, gain: ca.SX | float) -> ca.SX:
+    """Cδ = q S_m · [[m_x^δx b, m_x^δy b, 0], [m_y^δx b, m_y^δy b, 0], [0, 0, m_z^δz c]] · gain."""
+    b, ch = veh.span, veh.chord
+    return (qbar * veh.moment_area * gain) * ca.vertcat(
+        ca.horzcat(c["mx_dx"] * b, c["mx_dy"] * b, 0),
+        ca.horzcat(c["my_dx"] * b, c["my_dy"] * b, 0),
+        ca.horzcat(0, 0, c["mz_dz"] * ch),
+    )
+
+
+def aero_loads(
+    veh: Vehicle,
+    alpha: ca.SX,
+    beta: ca.SX,
+    rates: ca.SX,
+    speed: ca.SX,
+    fc: FlightCondition,
+    delta_y: ca.SX,
+    scales: dict[str, ca.SX] | None = None,
+) -> AeroLoads:
+    """Forces and moments of hgv_model.md §5 at (α, β, ω, V) and the flight condition ``fc``.
+
+    ``delta_y`` [rad] is the (saturated) rudder deflection, needed for the side force.
+    ``scales`` holds the plant dispersions ``lift_scale``, ``drag_scale``, ``moment_scale``
+    (static and damping tables) and ``control_scale`` (control tables, on top of the vehicle's
+    ``control_effectiveness``); missing ones are 1.
+    """
+    k = {"lift_scale": 1.0, "drag_scale": 1.0, "moment_scale": 1.0, "control_scale": 1.0}
+    k.update(scales or {})
+    c = coefficients(veh, alpha, fc.mach)
+    cl, cd = lift_drag_coefficients(veh, alpha, fc.mach)
+    kc = veh.control_effectiveness * k["control_scale"]
+    km = k["moment_scale"]
+    b, ch = veh.span, veh.chord
+    qsm = fc.qbar * veh.moment_area
+    wbx = rates[0] * b / (2.0 * speed)
+    wby = rates[1] * b / (2.0 * speed)
+    wbz = rates[2] * ch / (2.0 * speed)
+    m0 = (qsm * km) * ca.vertcat(
+        b * (c["mx_b"] * beta + c["mx_wx"] * wbx + c["mx_wy"] * wby),
+        b * (c["my_b"] * beta + c["my_wy"] * wby + c["my_wx"] * wbx),
+        ch * (c["mz_a"] * (alpha - veh.balance_alpha) + c["mz_wz"] * wbz),
+    )
+    side = qsm * (km * c["cz_b"] * beta + kc * c["cz_dy"] * delta_y)
+    drag = fc.qbar * veh.force_area * cd * k["drag_scale"]
+    lift = fc.qbar * veh.force_area * cl * k["lift_scale"]
+    return AeroLoads(drag, lift, side, m0, control_matrix(veh, c, fc.qbar, kc))
+
+
+def control_effectiveness(veh: Vehicle, alpha: ca.SX, altitude: ca.SX, speed: ca.SX) -> ca.SX:
+    """Nominal Cδ(Ω) [N·m/rad] at a flight condition (the paper's C̄δ, Section 3.1).
+
+    Depends on Ω only through α, and on the flight condition through q and Ma.
+    """
+    fc = flight_condition(altitude, speed)
+    c = coefficients(veh, alpha, fc.mach)
+    return control_matrix(veh, c, fc.qbar, veh.control_effectiveness)

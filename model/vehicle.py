@@ -1,0 +1,217 @@
+"""The vehicle as data: a typed, validated description loaded from a TOML file.
+
+The equations in ``model/`` read every vehicle number from a :class:`Vehicle`; nothing about a
+particular airframe is written in code. Shipped vehicles live in ``model/vehicles/<name>.toml``
+(``b1`` is the baseline of hgv_model.md §7.1); a user adds another by writing a file with the
+same keys (documented in the README) and passing its path.
+
+Units: SI; the file states degrees only where its key ends in ``_deg``. Coefficient tables are
+per rad, in Chinese body axes (x1 forward, y1 up, z1 right), referenced to ``moment_area_m2``
+with ``span_m`` (roll, yaw) or ``chord_m`` (pitch); damping derivatives use ω̄ = ω·l/(2V).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+VEHICLE_DIR = Path(__file__).resolve().parent / "vehicles"
+
+#: The 15 coefficient tables of hgv_model.md Appendix A, in the order the model stacks them.
+TABLES = (
+    "mz_a", "mz_dz", "mz_wz",
+    "mx_b", "mx_dx", "mx_dy", "mx_wx", "mx_wy",
+    "my_b", "my_dy", "my_dx", "my_wy", "my_wx",
+    "cz_b", "cz_dy",
+)
+#: The control-derivative tables that ``control_effectiveness`` multiplies (hgv_model.md §7.1).
+CONTROL_TABLES = ("mx_dx", "mx_dy", "my_dx", "my_dy", "mz_dz", "cz_dy")
+
+
+class VehicleError(ValueError):
+    """A vehicle name or file that cannot be used; the message names the file and the field."""
+
+
+@dataclass(frozen=True)
+class LiftFit:
+    """CL = c0 + c_alpha·α[deg] + c_mach·exp(k_mach·Ma)  (CAV-H fit, hgv_model.md §7.1)."""
+
+    c0: float
+    c_alpha: float
+    c_mach: float
+    k_mach: float
+
+
+@dataclass(frozen=True)
+class DragFit:
+    """CD = c0 + c_alpha2·α[deg]² + c_mach·exp(k_mach·Ma)  (CAV-H fit, hgv_model.md §7.1)."""
+
+    c0: float
+    c_alpha2: float
+    c_mach: float
+    k_mach: float
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """One airframe: mass properties, reference geometry, limits and aerodynamic data.
+
+    Attributes are SI and radians (converted from the file's ``_deg`` keys at load time).
+    ``tables[name]`` is a tuple of rows (one per ``table_alpha`` breakpoint [rad]) of values at
+    the ``table_mach`` breakpoints.
+    """
+
+    name: str
+    description: str
+    mass: float  # [kg]
+    inertia: tuple[float, float, float]  # Jx1, Jy1, Jz1 [kg·m²]
+    force_area: float  # S [m²], lift and drag
+    moment_area: float  # S_m [m²], moments and side force
+    chord: float  # c [m]
+    span: float  # b [m]
+    deflection_max: tuple[float, float, float]  # [rad]
+    alpha_min: float  # [rad]
+    alpha_max: float  # [rad]
+    lift: LiftFit
+    drag: DragFit
+    balance_alpha: float  # α_b [rad]
+    control_effectiveness: float  # [-]
+    table_alpha: tuple[float, ...]  # [rad]
+    table_mach: tuple[float, ...]  # [-]
+    tables: dict[str, tuple[tuple[float, ...], ...]]
+    digest: str  # sha256 of the file's bytes, recorded in the generated manifest
+
+
+def _get(d: dict[str, Any], key: str, where: str, src: str) -> Any:
+    if not isinstance(d, dict):
+        raise VehicleError(f"{src}: '{where}' must be a table")
+    if key not in d:
+        raise VehicleError(f"{src}: missing field '{where}.{key}'" if where else f"{src}: missing field '{key}'")
+    return d[key]
+
+
+def _number(value: Any, field: str, src: str, *, positive: bool = False, nonneg: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise VehicleError(f"{src}: field '{field}' must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise VehicleError(f"{src}: field '{field}' must be finite, got {v}")
+    if positive and v <= 0.0:
+        raise VehicleError(f"{src}: field '{field}' must be > 0, got {v}")
+    if nonneg and v < 0.0:
+        raise VehicleError(f"{src}: field '{field}' must be >= 0, got {v}")
+    return v
+
+
+def _vector(value: Any, n: int, field: str, src: str, *, positive: bool = False) -> tuple[float, ...]:
+    if not isinstance(value, list) or len(value) != n:
+        raise VehicleError(f"{src}: field '{field}' must be a list of {n} numbers, got {value!r}")
+    return tuple(_number(v, f"{field}[{i}]", src, positive=positive) for i, v in enumerate(value))
+
+
+def _grid(value: Any, field: str, src: str) -> tuple[float, ...]:
+    if not isinstance(value, list) or len(value) < 2:
+        raise VehicleError(f"{src}: field '{field}' must be a list of at least 2 breakpoints")
+    g = tuple(_number(v, f"{field}[{i}]", src) for i, v in enumerate(value))
+    if any(b <= a for a, b in zip(g, g[1:])):
+        raise VehicleError(f"{src}: field '{field}' must be strictly increasing, got {list(g)}")
+    return g
+
+
+def parse_vehicle(data: dict[str, Any], src: str, digest: str = "") -> Vehicle:
+    """Validate a parsed vehicle mapping and build a :class:`Vehicle`.
+
+    Raises :class:`VehicleError` naming the first missing or invalid field (``section.key``).
+    Unknown top-level sections are rejected too, so a misspelt key cannot be silently ignored.
+    """
+    known = {"name", "description", "mass", "reference", "limits", "lift", "drag", "moments"}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise VehicleError(f"{src}: unknown field(s) {unknown}; expected {sorted(known)}")
+    name = _get(data, "name", "", src)
+    if not isinstance(name, str) or not name:
+        raise VehicleError(f"{src}: field 'name' must be a non-empty string")
+    description = data.get("description", "")
+    mass_t = _get(data, "mass", "", src)
+    ref = _get(data, "reference", "", src)
+    lim = _get(data, "limits", "", src)
+    lift_t = _get(data, "lift", "", src)
+    drag_t = _get(data, "drag", "", src)
+    mom = _get(data, "moments", "", src)
+    tab = _get(mom, "tables", "moments", src)
+
+    deg = math.pi / 180.0
+    alpha_min = _number(_get(lim, "alpha_min_deg", "limits", src), "limits.alpha_min_deg", src)
+    alpha_max = _number(_get(lim, "alpha_max_deg", "limits", src), "limits.alpha_max_deg", src)
+    if not alpha_min < alpha_max:
+        raise VehicleError(f"{src}: field 'limits.alpha_min_deg' must be < 'limits.alpha_max_deg'")
+    dmax = _vector(_get(lim, "deflection_max_deg", "limits", src), 3, "limits.deflection_max_deg", src, positive=True)
+
+    ta = _grid(_get(tab, "alpha_deg", "moments.tables", src), "moments.tables.alpha_deg", src)
+    tm = _grid(_get(tab, "mach", "moments.tables", src), "moments.tables.mach", src)
+    unknown_tab = sorted(set(tab) - set(TABLES) - {"alpha_deg", "mach"})
+    if unknown_tab:
+        raise VehicleError(f"{src}: unknown table(s) {unknown_tab} in 'moments.tables'")
+    tables: dict[str, tuple[tuple[float, ...], ...]] = {}
+    for t in TABLES:
+        field = f"moments.tables.{t}"
+        rows = _get(tab, t, "moments.tables", src)
+        if not isinstance(rows, list) or len(rows) != len(ta):
+            raise VehicleError(f"{src}: field '{field}' must have {len(ta)} rows (one per alpha_deg)")
+        tables[t] = tuple(_vector(r, len(tm), f"{field}[{i}]", src) for i, r in enumerate(rows))
+
+    def fit(t: dict[str, Any], sec: str, keys: tuple[str, ...]) -> list[float]:
+        return [_number(_get(t, k, sec, src), f"{sec}.{k}", src) for k in keys]
+
+    return Vehicle(
+        name=name,
+        description=str(description),
+        mass=_number(_get(mass_t, "mass_kg", "mass", src), "mass.mass_kg", src, positive=True),
+        inertia=_vector(_get(mass_t, "inertia_kg_m2", "mass", src), 3, "mass.inertia_kg_m2", src, positive=True),  # type: ignore[arg-type]
+        force_area=_number(_get(ref, "force_area_m2", "reference", src), "reference.force_area_m2", src, positive=True),
+        moment_area=_number(_get(ref, "moment_area_m2", "reference", src), "reference.moment_area_m2", src, positive=True),
+        chord=_number(_get(ref, "chord_m", "reference", src), "reference.chord_m", src, positive=True),
+        span=_number(_get(ref, "span_m", "reference", src), "reference.span_m", src, positive=True),
+        deflection_max=tuple(v * deg for v in dmax),  # type: ignore[arg-type]
+        alpha_min=alpha_min * deg,
+        alpha_max=alpha_max * deg,
+        lift=LiftFit(*fit(lift_t, "lift", ("c0", "c_alpha", "c_mach", "k_mach"))),
+        drag=DragFit(*fit(drag_t, "drag", ("c0", "c_alpha2", "c_mach", "k_mach"))),
+        balance_alpha=_number(_get(mom, "balance_alpha_deg", "moments", src), "moments.balance_alpha_deg", src) * deg,
+        control_effectiveness=_number(
+            _get(mom, "control_effectiveness", "moments", src), "moments.control_effectiveness", src, positive=True
+        ),
+        table_alpha=tuple(a * deg for a in ta),
+        table_mach=tm,
+        tables=tables,
+        digest=digest,
+    )
+
+
+def load_vehicle(name_or_path: str | Path = "b1") -> Vehicle:
+    """Load a shipped vehicle by name (``b1``, case-insensitive) or any vehicle file by path."""
+    p = Path(name_or_path)
+    if p.suffix == ".toml" or p.exists():
+        path = p
+    else:
+        path = VEHICLE_DIR / f"{str(name_or_path).lower()}.toml"
+        if not path.exists():
+            shipped = sorted(f.stem for f in VEHICLE_DIR.glob("*.toml"))
+            raise VehicleError(f"unknown vehicle '{name_or_path}': not a file, and not one of {shipped}")
+    if not path.is_file():
+        raise VehicleError(f"vehicle file '{path}' does not exist")
+    raw = path.read_bytes()
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise VehicleError(f"{path}: malformed TOML: {exc}") from exc
+    return parse_vehicle(data, str(path), hashlib.sha256(raw).hexdigest())
+
+
+def shipped_vehicles() -> list[str]:
+    """Names of the vehicle files shipped in ``model/vehicles``."""
+    return sorted(f.stem for f in VEHICLE_DIR.glob("*.toml"))

@@ -1,0 +1,1 @@
+"""Runtime: the ctypes binding, simulations, trim, plots and the command line (``python -m runtime``)."""

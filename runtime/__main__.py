@@ -1,0 +1,7 @@
+"""``python -m runtime``: the command line (see ``python -m runtime --help``)."""
+
+import sys
+
+from runtime.cli import main
+
+sys.exit(main())

@@ -1,0 +1,236 @@
+"""The command line: ``python -m runtime {atmosphere, trim, plant} ...``.
+
+Exit status: 0 success; 1 a run that stopped early (its files are still written); 2 bad input
+(the message names the parameter and the violated condition).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from model.layout import IDX, NX, PLANT_PARAM, PLANT_PARAM_DEFAULT
+from model.vehicle import VehicleError, load_vehicle
+from runtime import binding, validate
+from runtime.errors import HGVError, InputError
+from runtime.openloop import Schedule, simulate
+from runtime.plant import CasadiPlant, CPlant, Plant
+from runtime.trim import level_glide
+
+#: The paper's Table 2 initial state (angles in degrees where the key says so).
+TABLE2 = {"H": 50_000.0, "V": 5000.0, "theta_deg": -0.573, "sigma_deg": -90.0, "lambda_deg": 0.0,
+          "phi_deg": 0.0, "gammaV_deg": 60.0, "beta_deg": 0.0, "alpha_deg": 0.0,
+          "wx1": 0.0, "wy1": 0.0, "wz1": 0.0}
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> Any:  # argparse exits 2 too; keep its usage line
+        self.print_usage(sys.stderr)
+        raise InputError(message)
+
+
+def _print(data: dict[str, Any], as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(data, indent=2))
+    else:
+        width = max(len(k) for k in data)
+        for k, v in data.items():
+            print(f"{k:<{width}}  {v:.10g}" if isinstance(v, float) else f"{k:<{width}}  {v}")
+
+
+def _cmd_atmosphere(args: argparse.Namespace) -> int:
+    z = validate.altitude("altitude", args.altitude)
+    res = binding.load(auto_build=True)["hgv_atmosphere"](altitude=z)
+    _print({
+        "altitude_m": z,
+        "density_kg_m3": float(res["density"][0]),
+        "pressure_Pa": float(res["pressure"][0]),
+        "temperature_K": float(res["temperature"][0]),
+        "speed_of_sound_m_s": float(res["speed_of_sound"][0]),
+    }, args.json)
+    return 0
+
+
+def _cmd_trim(args: argparse.Namespace) -> int:
+    veh = load_vehicle(args.vehicle)
+    trim = level_glide(veh, args.altitude, args.speed)
+    _print({"vehicle": veh.name, **trim.as_dict()}, args.json)
+    return 0
+
+
+def _key_values(items: list[str], what: str) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for item in items:
+        for part in item.split(","):
+            if "=" not in part:
+                raise InputError(f"{what} '{part}' must be NAME=VALUE")
+            k, v = part.split("=", 1)
+            try:
+                out[k.strip()] = float(v)
+            except ValueError:
+                raise InputError(f"{what} {k.strip()} must be a number, got '{v}'") from None
+    return out
+
+
+def _initial_state(start: str, altitude: float | None, speed: float | None, sets: dict[str, float],
+                   veh_name: str) -> tuple[np.ndarray, np.ndarray]:
+    """(x0, trim deflection) for ``--start`` table2|trim with ``--set`` overrides."""
+    values = dict(TABLE2)
+    if altitude is not None:
+        values["H"] = altitude
+    if speed is not None:
+        values["V"] = speed
+    trim_delta = np.zeros(3)
+    if start == "trim":
+        trim = level_glide(load_vehicle(veh_name), values["H"], values["V"])
+        values.update({"theta_deg": 0.0, "sigma_deg": 0.0, "gammaV_deg": 0.0, "beta_deg": 0.0,
+                       "alpha_deg": math.degrees(trim.alpha)})
+        trim_delta[2] = trim.delta_z
+    x0 = np.zeros(NX)
+    known = set(values) | {k.removesuffix("_deg") for k in values}
+    for k, v in sets.items():
+        if k not in values and f"{k}_deg" not in values:
+            raise InputError(f"--set: unknown state '{k}'; use one of {sorted(values)}")
+        if k in known and f"{k}_deg" in values and not k.endswith("_deg"):
+            values[f"{k}_deg"] = math.degrees(v)  # radians given
+        else:
+            values[k] = v
+    for k, v in values.items():
+        name = k.removesuffix("_deg")
+        x0[IDX[name]] = math.radians(v) if k.endswith("_deg") else v
+    return x0, trim_delta
+
+
+def _schedule(items: list[str], base: np.ndarray) -> Schedule:
+    segs = []
+    for item in items:
+        try:
+            t_s, d_s = item.split(":", 1)
+            t = float(t_s)
+            d = [math.radians(float(v)) for v in d_s.split(",")]
+        except ValueError:
+            raise InputError(f"--deflection '{item}' must be T:DX,DY,DZ (seconds, degrees)") from None
+        if len(d) != 3:
+            raise InputError(f"--deflection '{item}' must give 3 deflections DX,DY,DZ, got {len(d)}")
+        segs.append((t, list(base + np.asarray(d))))
+    return Schedule.build(segs, initial=base)
+
+
+def make_plant(vehicle: str, backend: str) -> Plant:
+    """The C plant when it was generated for this vehicle (or when asked), else CasADi's."""
+    veh = load_vehicle(vehicle)
+    if backend == "casadi":
+        return CasadiPlant(veh)
+    lib = binding.load(auto_build=True)
+    if lib.manifest["vehicle"]["sha256"] == veh.digest:
+        return CPlant(lib)
+    if backend == "c":
+        raise InputError(f"--backend c: the library was generated for vehicle {lib.manifest['vehicle']['name']}, "
+                         f"not {veh.name}; regenerate with that vehicle or use --backend casadi")
+    return CasadiPlant(veh)
+
+
+def _cmd_plant(args: argparse.Namespace) -> int:
+    from runtime.plots import open_loop_figure
+    from runtime.tables import result_columns, write_csv
+
+    p = list(PLANT_PARAM_DEFAULT)
+    for k, v in _key_values(args.param, "--param").items():
+        if k not in PLANT_PARAM:
+            raise InputError(f"--param: unknown plant parameter '{k}'; use one of {list(PLANT_PARAM)}")
+        p[PLANT_PARAM.index(k)] = v
+    validate.plant_params(p)
+    x0, trim_delta = _initial_state(args.start, args.altitude, args.speed, _key_values(args.set, "--set"),
+                                    args.vehicle)
+    base = trim_delta if args.about_trim or not args.deflection else np.zeros(3)
+    if args.about_trim and args.start != "trim":
+        raise InputError("--about-trim needs --start trim")
+    sched = _schedule(args.deflection, base)
+    md = [float(v) for v in args.disturbance.split(",")] if args.disturbance else [0.0, 0.0, 0.0]
+    plant = make_plant(args.vehicle, args.backend)
+    res = simulate(plant, x0, sched, md, p, args.duration, args.dt, args.substeps)
+    out = Path(args.out)
+    csv_path = write_csv(out / "timeseries.csv", result_columns(res))
+    png = open_loop_figure(res, out / "open_loop.png")
+    summary = {
+        "status": res.status,
+        "stopped_at_s": res.stopped_at,
+        "vehicle": res.vehicle,
+        "backend": res.backend,
+        "samples": int(res.t.size),
+        "final_time_s": float(res.t[-1]),
+        "final_state": {k: float(v) for k, v in zip(
+            ("H_m", "V_m_s", "theta_rad", "sigma_rad", "lambda_rad", "phi_rad", "gammaV_rad", "beta_rad",
+             "alpha_rad", "wx1_rad_s", "wy1_rad_s", "wz1_rad_s"), res.x[-1])},
+        "files": [str(csv_path), str(png)],
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(f"open-loop run: {res.status}; {res.t.size} samples to t = {res.t[-1]:g} s "
+              f"({res.backend} backend, vehicle {res.vehicle})")
+        print(f"results in {out}/ (timeseries.csv, open_loop.png, summary.json)")
+    if not res.ok:
+        print(f"error: the run stopped early: {res.status}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = _Parser(prog="python -m runtime", description="HGV attitude-control toolkit: plant, trim, atmosphere.")
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    a = sub.add_parser("atmosphere", help="US76 at an altitude")
+    a.add_argument("--altitude", type=float, required=True, metavar="METRES", help="geometric altitude [m]")
+    a.add_argument("--json", action="store_true")
+    a.set_defaults(func=_cmd_atmosphere)
+
+    t = sub.add_parser("trim", help="level-glide trim (theta_dot = 0 at theta = 0, zero pitch moment)")
+    t.add_argument("--altitude", type=float, required=True, metavar="METRES")
+    t.add_argument("--speed", type=float, required=True, metavar="M_PER_S")
+    t.add_argument("--vehicle", default="b1", metavar="NAME_OR_FILE")
+    t.add_argument("--json", action="store_true")
+    t.set_defaults(func=_cmd_trim)
+
+    p = sub.add_parser("plant", help="open-loop plant run: CSV, figure, summary")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--vehicle", default="b1", metavar="NAME_OR_FILE")
+    p.add_argument("--backend", choices=("auto", "c", "casadi"), default="auto",
+                   help="auto: the generated C library when it was generated for the vehicle")
+    p.add_argument("--start", choices=("trim", "table2"), default="trim",
+                   help="level-glide trim at --altitude/--speed, or the paper's Table 2 state")
+    p.add_argument("--altitude", type=float, default=None, metavar="METRES", help="initial H (default 50000)")
+    p.add_argument("--speed", type=float, default=None, metavar="M_PER_S", help="initial V (default 5000)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override initial states, e.g. gammaV_deg=10,wx1=0.1 (name_deg in degrees)")
+    p.add_argument("--deflection", action="append", default=[], metavar="T:DX,DY,DZ",
+                   help="deflections [deg] from time T [s] on (repeatable); default: the trim deflection")
+    p.add_argument("--about-trim", action="store_true", help="--deflection values are added to the trim")
+    p.add_argument("--disturbance", default=None, metavar="MDX,MDY,MDZ", help="constant Md [N m]")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help=f"plant parameters {list(PLANT_PARAM)}")
+    p.add_argument("--duration", type=float, default=20.0, metavar="SECONDS")
+    p.add_argument("--dt", type=float, default=0.02, metavar="SECONDS", help="sample period")
+    p.add_argument("--substeps", type=int, default=1, help="RK4 steps per sample")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_plant)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args.func(args))
+    except (InputError, VehicleError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except HGVError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1

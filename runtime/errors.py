@@ -1,0 +1,19 @@
+"""The runtime's exceptions: each message names the offending parameter or file and the fix."""
+
+from __future__ import annotations
+
+
+class HGVError(Exception):
+    """Base class of every error the runtime raises on purpose."""
+
+
+class InputError(HGVError, ValueError):
+    """A user-supplied value outside its valid range; the message names it and the condition."""
+
+
+class LibraryError(HGVError, RuntimeError):
+    """The shared library is missing, stale, or does not match the generated manifest."""
+
+
+class SimulationError(HGVError, RuntimeError):
+    """A run left the model's validity (altitude outside US76, non-finite state)."""

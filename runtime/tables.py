@@ -1,0 +1,61 @@
+"""Writing time series: CSV with units in the column names, nothing lost (NaN written as 'nan')."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from model.layout import DEFLECTION, STATE, STATE_UNITS
+from runtime.openloop import Result
+
+Array = npt.NDArray[np.float64]
+
+
+def _unit(u: str) -> str:
+    return u.replace("/", "_")
+
+
+def result_columns(r: Result) -> dict[str, Array]:
+    """Columns of an open-loop result: time, states, commanded and applied deflections, outputs."""
+    cols: dict[str, Array] = {"t_s": r.t}
+    for i, (name, unit) in enumerate(zip(STATE, STATE_UNITS)):
+        cols[f"{name}_{_unit(unit)}"] = r.x[:, i]
+    for i, name in enumerate(DEFLECTION):
+        cols[f"{name}_cmd_rad"] = r.delta_cmd[:, i]
+    for i, name in enumerate(DEFLECTION):
+        cols[f"{name}_applied_rad"] = r.out["delta_applied"][:, i]
+    cols["mach"] = r.out["mach"][:, 0]
+    cols["qbar_Pa"] = r.out["qbar"][:, 0]
+    for i, name in enumerate(("pitch", "yaw", "roll")):
+        cols[f"{name}_rad"] = r.out["euler"][:, i]
+    for i, name in enumerate(("gammaV", "beta", "alpha")):
+        cols[f"d1_{name}_rad_s"] = r.out["d1"][:, i]
+    for i, name in enumerate(("wx1", "wy1", "wz1")):
+        cols[f"d2_{name}_rad_s2"] = r.out["d2"][:, i]
+    return cols
+
+
+def write_csv(path: Path, columns: dict[str, Array]) -> Path:
+    """Write equal-length columns with a header row; floats in repr precision (round-trip exact)."""
+    names = list(columns)
+    n = {len(v) for v in columns.values()}
+    if len(n) != 1:
+        raise ValueError(f"columns differ in length: { {k: len(v) for k, v in columns.items()} }")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(names)
+        for row in zip(*(columns[k] for k in names)):
+            w.writerow([repr(float(v)) for v in row])
+    return path
+
+
+def read_csv(path: Path) -> dict[str, Array]:
+    """Read a file written by :func:`write_csv` back into columns."""
+    with path.open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    names, data = rows[0], np.array([[float(v) for v in r] for r in rows[1:]], dtype=np.float64)
+    return {k: data[:, i] for i, k in enumerate(names)}
