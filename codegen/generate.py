@@ -97,7 +97,7 @@ def manifest(funcs: list[ca.Function], veh: Vehicle, c_text: bytes, h_text: byte
     """
     header = h_text.decode()
     return {
-        "casadi_version": ca.__version__,
+        "casadi_version": ca.CasadiMeta.version(),
         "casadi_int": "long long int",
         "casadi_real": "double",
         "codegen_options": CODEGEN_OPTS,

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -119,7 +120,7 @@ def aero_loads(
     (static and damping tables) and ``control_scale`` (control tables, on top of the vehicle's
     ``control_effectiveness``); missing ones are 1.
     """
-    k = {"lift_scale": 1.0, "drag_scale": 1.0, "moment_scale": 1.0, "control_scale": 1.0}
+    k: dict[str, Any] = {"lift_scale": 1.0, "drag_scale": 1.0, "moment_scale": 1.0, "control_scale": 1.0}
     k.update(scales or {})
     c = coefficients(veh, alpha, fc.mach)
     cl, cd = lift_drag_coefficients(veh, alpha, fc.mach)

@@ -72,21 +72,20 @@ def us76(z: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX, ca.SX]:
     with in_range = 1 for 0 ≤ z ≤ Z_TOP and NaN outputs otherwise.
     """
     hg = geopotential(z)
-    temp = None
-    pres = None
-    for hb, ht, lapse, tb, pb in reversed(BASES):
+
+    def layer(hb: float, ht: float, lapse: float, tb: float, pb: float) -> tuple[ca.SX, ca.SX]:
         h = ca.fmin(ca.fmax(hg, hb), ht)
         t_i = tb + lapse * (h - hb)
         if lapse == 0.0:
-            p_i = pb * ca.exp(-G0 * (h - hb) / (R_AIR * tb))
-        else:
-            p_i = pb * (t_i / tb) ** (-G0 / (R_AIR * lapse))
-        if temp is None:
-            temp, pres = t_i, p_i
-        else:
-            below_top = hg < ht
-            temp = ca.if_else(below_top, t_i, temp)
-            pres = ca.if_else(below_top, p_i, pres)
+            return t_i, pb * ca.exp(-G0 * (h - hb) / (R_AIR * tb))
+        return t_i, pb * (t_i / tb) ** (-G0 / (R_AIR * lapse))
+
+    temp, pres = layer(*BASES[-1])
+    for base in reversed(BASES[:-1]):  # from the top down: a lower layer wins below its top
+        t_i, p_i = layer(*base)
+        below_top = hg < base[1]
+        temp = ca.if_else(below_top, t_i, temp)
+        pres = ca.if_else(below_top, p_i, pres)
     in_range = ca.logic_and(z >= 0.0, z <= Z_TOP)
     nan = ca.SX(float("nan"))
     temp = ca.if_else(in_range, temp, nan)

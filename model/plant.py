@@ -11,7 +11,7 @@ Translational motion over a spherical Earth (R0, μ), optionally rotating at ωe
     V̇ = −D/m − g sinθ                                   + ωe² r cosφ (sinθ cosφ − cosθ sinφ cosσ)
     θ̇ = (L cosγV − Z sinγV)/(mV) − (g/V − V/r) cosθ      + [−2ωeV cosφ sinσ + ωe² r cosφ (cosθ cosφ + sinθ cosσ sinφ)]/V
     σ̇ = −(L sinγV + Z cosγV)/(mV cosθ) + (V/r) cosθ sinσ tanφ
-                                                         + [2ωeV (tanθ cosσ cosφ − sinφ) + ωe² r sinσ sinφ cosφ / cosθ]/V
+                                       + [2ωeV (tanθ cosσ cosφ − sinφ) + ωe² r sinσ sinφ cosφ / cosθ]/V
     λ̇ = −V cosθ sinσ / (r cosφ)
     φ̇ = V cosθ cosσ / r
 
@@ -47,6 +47,18 @@ def kinematics_matrix(attitude: ca.SX) -> ca.SX:
         ca.horzcat(sa, ca_, 0),
         ca.horzcat(-ca_ * tb, sa * tb, 1),
     )
+
+
+def attitude_kinematics(attitude: ca.SX, w_rel: ca.SX, theta: ca.SX, theta_dot: ca.SX, sigma_dot: ca.SX) -> ca.SX:
+    """Ω̇ = N(Ω)·ω_rel + f_Ω with f_Ω = −N(Ω)·L_BT·ω_T/A (hgv_model.md §3).
+
+    ``w_rel`` is the body rate relative to the ground frame A [rad/s]; θ̇, σ̇ the trajectory
+    angle rates, ω_T/A = Lz(θ)·[0, σ̇, 0] + [0, 0, θ̇] (σ = ψV rotates about the ground's up axis).
+    """
+    n_mat = kinematics_matrix(attitude)
+    l_bt = frames.body_from_trajectory(attitude[0], attitude[1], attitude[2])
+    w_ta = frames.rot_z(theta) @ ca.vertcat(0, sigma_dot, 0) + ca.vertcat(0, 0, theta_dot)
+    return n_mat @ (w_rel - l_bt @ w_ta)
 
 
 def saturate(delta: ca.SX, limits: tuple[float, float, float]) -> ca.SX:
@@ -108,13 +120,9 @@ def dynamics(veh: Vehicle, x: ca.SX, delta: ca.SX, md: ca.SX, p: ca.SX) -> dict[
     lam_dot = -v * cth * ss / (r * cph)
     phi_dot = v * cth * cs / r
 
-    attitude = x[6:9]
-    n_mat = kinematics_matrix(attitude)
-    l_bt = frames.body_from_trajectory(gamma_v, beta, alpha)
-    l_ba = l_bt @ frames.trajectory_from_ground(theta, sigma)
+    l_ba = frames.body_from_ground(theta, sigma, gamma_v, beta, alpha)
     w_ai = ca.vertcat((lam_dot + we) * cph, (lam_dot + we) * sph, -phi_dot)
-    w_ta = frames.rot_z(theta) @ ca.vertcat(0, sigma_dot, 0) + ca.vertcat(0, 0, theta_dot)
-    attitude_dot = n_mat @ (w - l_ba @ w_ai) - n_mat @ (l_bt @ w_ta)
+    attitude_dot = attitude_kinematics(x[6:9], w - l_ba @ w_ai, theta, theta_dot, sigma_dot)
 
     j = ca.vertcat(veh.inertia[0] * k["inertia_scale_x"], veh.inertia[1] * k["inertia_scale_y"],
                    veh.inertia[2] * k["inertia_scale_z"])

@@ -144,12 +144,17 @@ def parse_vehicle(data: dict[str, Any], src: str, digest: str = "") -> Vehicle:
     mom = _get(data, "moments", "", src)
     tab = _get(mom, "tables", "moments", src)
 
+    def num(t: dict[str, Any], sec: str, key: str, **kw: bool) -> float:
+        return _number(_get(t, key, sec, src), f"{sec}.{key}", src, **kw)
+
+    def vec(t: dict[str, Any], sec: str, key: str, n: int, **kw: bool) -> tuple[float, ...]:
+        return _vector(_get(t, key, sec, src), n, f"{sec}.{key}", src, **kw)
+
     deg = math.pi / 180.0
-    alpha_min = _number(_get(lim, "alpha_min_deg", "limits", src), "limits.alpha_min_deg", src)
-    alpha_max = _number(_get(lim, "alpha_max_deg", "limits", src), "limits.alpha_max_deg", src)
+    alpha_min, alpha_max = num(lim, "limits", "alpha_min_deg"), num(lim, "limits", "alpha_max_deg")
     if not alpha_min < alpha_max:
         raise VehicleError(f"{src}: field 'limits.alpha_min_deg' must be < 'limits.alpha_max_deg'")
-    dmax = _vector(_get(lim, "deflection_max_deg", "limits", src), 3, "limits.deflection_max_deg", src, positive=True)
+    dmax = vec(lim, "limits", "deflection_max_deg", 3, positive=True)
 
     ta = _grid(_get(tab, "alpha_deg", "moments.tables", src), "moments.tables.alpha_deg", src)
     tm = _grid(_get(tab, "mach", "moments.tables", src), "moments.tables.mach", src)
@@ -164,27 +169,23 @@ def parse_vehicle(data: dict[str, Any], src: str, digest: str = "") -> Vehicle:
             raise VehicleError(f"{src}: field '{field}' must have {len(ta)} rows (one per alpha_deg)")
         tables[t] = tuple(_vector(r, len(tm), f"{field}[{i}]", src) for i, r in enumerate(rows))
 
-    def fit(t: dict[str, Any], sec: str, keys: tuple[str, ...]) -> list[float]:
-        return [_number(_get(t, k, sec, src), f"{sec}.{k}", src) for k in keys]
-
+    inertia = vec(mass_t, "mass", "inertia_kg_m2", 3, positive=True)
     return Vehicle(
         name=name,
         description=str(description),
-        mass=_number(_get(mass_t, "mass_kg", "mass", src), "mass.mass_kg", src, positive=True),
-        inertia=_vector(_get(mass_t, "inertia_kg_m2", "mass", src), 3, "mass.inertia_kg_m2", src, positive=True),  # type: ignore[arg-type]
-        force_area=_number(_get(ref, "force_area_m2", "reference", src), "reference.force_area_m2", src, positive=True),
-        moment_area=_number(_get(ref, "moment_area_m2", "reference", src), "reference.moment_area_m2", src, positive=True),
-        chord=_number(_get(ref, "chord_m", "reference", src), "reference.chord_m", src, positive=True),
-        span=_number(_get(ref, "span_m", "reference", src), "reference.span_m", src, positive=True),
-        deflection_max=tuple(v * deg for v in dmax),  # type: ignore[arg-type]
+        mass=num(mass_t, "mass", "mass_kg", positive=True),
+        inertia=(inertia[0], inertia[1], inertia[2]),
+        force_area=num(ref, "reference", "force_area_m2", positive=True),
+        moment_area=num(ref, "reference", "moment_area_m2", positive=True),
+        chord=num(ref, "reference", "chord_m", positive=True),
+        span=num(ref, "reference", "span_m", positive=True),
+        deflection_max=(dmax[0] * deg, dmax[1] * deg, dmax[2] * deg),
         alpha_min=alpha_min * deg,
         alpha_max=alpha_max * deg,
-        lift=LiftFit(*fit(lift_t, "lift", ("c0", "c_alpha", "c_mach", "k_mach"))),
-        drag=DragFit(*fit(drag_t, "drag", ("c0", "c_alpha2", "c_mach", "k_mach"))),
-        balance_alpha=_number(_get(mom, "balance_alpha_deg", "moments", src), "moments.balance_alpha_deg", src) * deg,
-        control_effectiveness=_number(
-            _get(mom, "control_effectiveness", "moments", src), "moments.control_effectiveness", src, positive=True
-        ),
+        lift=LiftFit(*(num(lift_t, "lift", k) for k in ("c0", "c_alpha", "c_mach", "k_mach"))),
+        drag=DragFit(*(num(drag_t, "drag", k) for k in ("c0", "c_alpha2", "c_mach", "k_mach"))),
+        balance_alpha=num(mom, "moments", "balance_alpha_deg") * deg,
+        control_effectiveness=num(mom, "moments", "control_effectiveness", positive=True),
         table_alpha=tuple(a * deg for a in ta),
         table_mach=tm,
         tables=tables,

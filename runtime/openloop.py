@@ -29,13 +29,14 @@ class Schedule:
     """Piecewise-constant deflections: ``values[k]`` [rad] from ``times[k]`` [s] on (times[0] = 0)."""
 
     times: tuple[float, ...]
-    values: tuple[tuple[float, float, float], ...]
+    values: tuple[tuple[float, ...], ...]
 
     @staticmethod
-    def build(segments: Sequence[tuple[float, Sequence[float]]], initial: Sequence[float] = (0.0, 0.0, 0.0)) -> "Schedule":
+    def build(segments: Sequence[tuple[float, npt.ArrayLike]],
+              initial: npt.ArrayLike = (0.0, 0.0, 0.0)) -> Schedule:
         """From (start time [s], [δx, δy, δz] [rad]) pairs; before the first start, ``initial``."""
         times = [0.0]
-        values = [tuple(validate.vector("initial deflection", initial, NU))]
+        values: list[tuple[float, ...]] = [tuple(validate.vector("initial deflection", initial, NU))]
         for t, d in sorted(segments, key=lambda s: s[0]):
             t = validate.finite("deflection schedule time", t)
             if t < 0.0:
@@ -46,7 +47,7 @@ class Schedule:
             else:
                 times.append(t)
                 values.append(vec)
-        return Schedule(tuple(times), tuple(values))  # type: ignore[arg-type]
+        return Schedule(tuple(times), tuple(values))
 
     def at(self, t: float) -> Array:
         k = int(np.searchsorted(self.times, t, side="right")) - 1
@@ -80,7 +81,7 @@ def _diagnose(x: Array, x_next: Array, t: float) -> str:
     return f"non-finite state {bad} after the step from t = {t:.6g} s"
 
 
-def simulate(plant: Plant, x0: Sequence[float], schedule: Schedule, md: Sequence[float], p: Sequence[float],
+def simulate(plant: Plant, x0: npt.ArrayLike, schedule: Schedule, md: npt.ArrayLike, p: npt.ArrayLike,
              duration: float, dt: float = 0.02, substeps: int = 1) -> Result:
     """Run the plant open loop from ``x0`` for ``duration`` [s], logging every ``dt`` [s]."""
     x = validate.state(x0)
@@ -95,7 +96,7 @@ def simulate(plant: Plant, x0: Sequence[float], schedule: Schedule, md: Sequence
         raise InputError(f"duration ({duration} s) must be a positive whole multiple of dt ({dt} s)")
     h = dt / substeps
 
-    ts = np.arange(n + 1) * dt
+    ts = np.arange(n + 1, dtype=np.float64) * dt
     xs = np.full((n + 1, len(STATE)), np.nan)
     ds = np.full((n + 1, NU), np.nan)
     outs: dict[str, list[Array]] = {k: [] for k in OUTPUTS}

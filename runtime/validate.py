@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -38,7 +37,7 @@ def altitude(name: str, value: float) -> float:
     return v
 
 
-def state(x: Sequence[float] | npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+def state(x: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """A plant state of :data:`model.layout.STATE` that the equations can start from."""
     arr = np.asarray(x, dtype=np.float64).reshape(-1)
     if arr.size != NX:
@@ -54,7 +53,7 @@ def state(x: Sequence[float] | npt.NDArray[np.float64]) -> npt.NDArray[np.float6
     return arr
 
 
-def plant_params(p: Sequence[float] | npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+def plant_params(p: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Plant parameters inside :data:`model.layout.PLANT_PARAM_RANGE`."""
     arr = np.asarray(p, dtype=np.float64).reshape(-1)
     if arr.size != NP:
@@ -66,7 +65,7 @@ def plant_params(p: Sequence[float] | npt.NDArray[np.float64]) -> npt.NDArray[np
     return arr
 
 
-def vector(name: str, values: Sequence[float] | npt.NDArray[np.float64], n: int) -> npt.NDArray[np.float64]:
+def vector(name: str, values: npt.ArrayLike, n: int) -> npt.NDArray[np.float64]:
     """A finite vector of length n."""
     arr = np.asarray(values, dtype=np.float64).reshape(-1)
     if arr.size != n:

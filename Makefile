@@ -1,0 +1,47 @@
+# Every target bootstraps the local virtual environment (.venv) itself: on a fresh clone,
+# `make test` and `make run` need nothing but python3 (>= 3.11) and a C compiler.
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-stamp
+CC     ?= gcc
+OUT    ?= results
+
+.PHONY: setup generate build test run check-generated bench lint clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -e ".[test,lint]"
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+generate: $(STAMP)
+	$(PY) -m codegen.generate
+
+build: $(STAMP)
+	$(PY) -m codegen.build --cc "$(CC)"
+
+test: build
+	$(PY) -m pytest
+
+# Until the closed loop exists, the main job is the open-loop plant: level-glide trim at the
+# paper's 50 km / 5000 m/s with a 1-degree elevator doublet.
+run: build
+	$(PY) -m runtime plant --out $(OUT)/open_loop --about-trim \
+	    --deflection 1:0,0,-1 --deflection 2:0,0,1 --deflection 3:0,0,0 --duration 20
+
+check-generated: $(STAMP)
+	@tmp=$$(mktemp -d) && $(PY) -m codegen.generate --out $$tmp >/dev/null && \
+	if diff -r generated $$tmp; then echo "generated/ is up to date"; rm -rf $$tmp; \
+	else echo "generated/ is stale: run make generate and commit it"; rm -rf $$tmp; exit 1; fi
+
+bench: build
+	$(PY) -m runtime.bench
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check model codegen runtime tests
+	$(VENV)/bin/mypy
+
+clean:
+	rm -rf build $(OUT) .pytest_cache .mypy_cache .ruff_cache

@@ -1,0 +1,81 @@
+"""Shared fixtures: the library built once per session into a private folder, and the registry."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from codegen import registry
+from codegen.build import build_library
+from model.atmosphere import Z_TOP
+from model.layout import NP, PLANT_PARAM_RANGE
+from model.vehicle import Vehicle, load_vehicle
+from runtime.binding import GENERATED, Library
+
+DEG = math.pi / 180.0
+
+
+@pytest.fixture(scope="session")
+def b1() -> Vehicle:
+    return load_vehicle("b1")
+
+
+@pytest.fixture(scope="session")
+def lib_path(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    # A private path per session: dlopen caches by path, so tests never share a stale mapping.
+    return build_library(GENERATED, tmp_path_factory.mktemp("lib") / "libhgv.so")
+
+
+@pytest.fixture(scope="session")
+def lib(lib_path: Path) -> Library:
+    return Library(lib_path, GENERATED)
+
+
+@pytest.fixture(scope="session")
+def registry_functions(b1: Vehicle) -> dict[str, ca.Function]:
+    return registry.by_name(b1)
+
+
+def random_inputs(name: str, shape: tuple[int, int], n: int, rng: np.random.Generator) -> np.ndarray:
+    """``n`` physically valid random values of a generated function's input, shape (n, rows*cols)."""
+    size = shape[0] * shape[1]
+    if name == "x":
+        x = np.empty((n, 12))
+        x[:, 0] = rng.uniform(0.0, 80_000.0, n)
+        x[:, 1] = rng.uniform(300.0, 7500.0, n)
+        x[:, 2] = rng.uniform(-60, 60, n) * DEG
+        x[:, 3] = rng.uniform(-180, 180, n) * DEG
+        x[:, 4] = rng.uniform(-180, 180, n) * DEG
+        x[:, 5] = rng.uniform(-70, 70, n) * DEG
+        x[:, 6] = rng.uniform(-180, 180, n) * DEG
+        x[:, 7] = rng.uniform(-30, 30, n) * DEG
+        x[:, 8] = rng.uniform(-10, 30, n) * DEG
+        x[:, 9:12] = rng.uniform(-1.0, 1.0, (n, 3))
+        return x
+    if name == "delta":
+        return rng.uniform(-25, 25, (n, 3)) * DEG  # beyond ±20° too: saturation is exercised
+    if name == "Md":
+        return rng.uniform(-200.0, 200.0, (n, 3))
+    if name == "p":
+        lo = np.array([r[0] for r in PLANT_PARAM_RANGE])
+        hi = np.array([r[1] for r in PLANT_PARAM_RANGE])
+        lo[:9] = np.maximum(lo[:9], 0.5)
+        hi[:9] = np.minimum(hi[:9], 2.0)
+        return rng.uniform(lo, hi, (n, NP))
+    if name == "h":
+        return rng.uniform(0.001, 0.05, (n, 1))
+    if name == "altitude":
+        return rng.uniform(0.0, Z_TOP, (n, 1))
+    if name == "speed":
+        return rng.uniform(300.0, 7500.0, (n, 1))
+    if name == "attitude":
+        a = np.empty((n, 3))
+        a[:, 0] = rng.uniform(-180, 180, n) * DEG
+        a[:, 1] = rng.uniform(-30, 30, n) * DEG
+        a[:, 2] = rng.uniform(-10, 30, n) * DEG
+        return a
+    raise KeyError(f"no random generator for input '{name}' (size {size}): add one to tests/conftest.py")
