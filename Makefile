@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 CC     ?= gcc
 OUT    ?= results
 
-.PHONY: setup generate build test run check-generated bench lint clean
+.PHONY: setup generate build test run verify check-generated bench lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,10 @@ test: build
 run: build
 	$(PY) -m runtime plant --out $(OUT)/open_loop --about-trim \
 	    --deflection 1:0,0,-1 --deflection 2:0,0,1 --deflection 3:0,0,0 --duration 20
+
+# Theorem 1's conditions for the paper's two NESO groups: report and figures in $(OUT)/verify/.
+verify: $(STAMP)
+	$(PY) -m runtime verify --paper --report $(OUT)/verify
 
 check-generated: $(STAMP)
 	@tmp=$$(mktemp -d) && $(PY) -m codegen.generate --out $$tmp >/dev/null && \

@@ -9,6 +9,7 @@ from __future__ import annotations
 import casadi as ca
 
 from model import functions as fn
+from model.neso import neso_step_function
 from model.vehicle import Vehicle, load_vehicle
 
 #: The vehicle whose data are compiled into the committed ``generated/`` code.
@@ -35,6 +36,7 @@ def functions(vehicle: Vehicle | None = None) -> list[ca.Function]:
         fn.uncertainty_function(veh),
         fn.plant_outputs_function(veh),
         fn.plant_step_function(veh),
+        neso_step_function(3),
     ]
     out = [_with_cse(f) for f in builders]
     for f in out:

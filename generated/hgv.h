@@ -197,6 +197,24 @@ int hgv_plant_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int
 #define hgv_plant_step_SZ_RES 3
 #define hgv_plant_step_SZ_IW 8
 #define hgv_plant_step_SZ_W 21
+int hgv_neso_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int hgv_neso_step_checkout(void);
+void hgv_neso_step_release(int mem);
+void hgv_neso_step_incref(void);
+void hgv_neso_step_decref(void);
+casadi_int hgv_neso_step_n_in(void);
+casadi_int hgv_neso_step_n_out(void);
+casadi_real hgv_neso_step_default_in(casadi_int i);
+const char* hgv_neso_step_name_in(casadi_int i);
+const char* hgv_neso_step_name_out(casadi_int i);
+const casadi_int* hgv_neso_step_sparsity_in(casadi_int i);
+const casadi_int* hgv_neso_step_sparsity_out(casadi_int i);
+int hgv_neso_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int hgv_neso_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define hgv_neso_step_SZ_ARG 5
+#define hgv_neso_step_SZ_RES 1
+#define hgv_neso_step_SZ_IW 0
+#define hgv_neso_step_SZ_W 0
 void hgv_casadi_version(int* major, int* minor, int* patch);
 int hgv_casadi_int_size(void);
 int hgv_casadi_real_size(void);

@@ -1,7 +1,8 @@
-"""``make bench``: the cost of one plant step, through ctypes and through CasADi's VM.
+"""``make bench``: the cost of one plant step (ctypes and CasADi's VM), and of ``verify --paper``.
 
-Reports the median over repeated batches (seconds per call) and the VM/ctypes ratio, plus the
-instruction counts from the manifest. Nothing here is asserted: timings belong to benchmarks.
+Reports the median over repeated batches (seconds per call) and the VM/ctypes ratio, the
+instruction counts from the manifest, and the wall time of the Theorem 1 check of both paper
+groups (goal: under 30 s). Nothing here is asserted: timings belong to benchmarks.
 """
 
 from __future__ import annotations
@@ -56,6 +57,15 @@ def main() -> int:
     print(f"  CasADi VM, numpy arguments  {vm_np_time * 1e6:9.2f} us/call")
     print(f"  ratio VM(DM) / C            {vm_time / c_time:9.1f} x")
     print(f"  CasADi instructions         {spec['n_instructions']:9d}")
+
+    from runtime.verify import check_group, paper_specs
+
+    t0 = time.perf_counter()
+    groups = [check_group(s) for s in paper_specs()]
+    t_verify = time.perf_counter() - t0
+    print("verify --paper (both NESO groups: rigorous engine, sampler, dynamic cross-check)")
+    print(f"  wall time                   {t_verify:9.2f} s (goal < 30 s); verdicts "
+          f"{[g['verdict'] for g in groups]}")
     return 0
 
 

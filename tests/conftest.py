@@ -78,4 +78,11 @@ def random_inputs(name: str, shape: tuple[int, int], n: int, rng: np.random.Gene
         a[:, 1] = rng.uniform(-30, 30, n) * DEG
         a[:, 2] = rng.uniform(-10, 30, n) * DEG
         return a
+    if name in ("z", "y"):
+        return rng.uniform(-0.5, 0.5, (n, size))
+    if name == "known":
+        return rng.uniform(-2.0, 2.0, (n, size))
+    if name == "param":  # NESO [beta1, beta2, a, delta]
+        return np.column_stack([rng.uniform(1.0, 200.0, n), rng.uniform(1.0, 1000.0, n),
+                                rng.uniform(0.3, 0.95, n), 10.0 ** rng.uniform(-5.0, -1.0, n)])
     raise KeyError(f"no random generator for input '{name}' (size {size}): add one to tests/conftest.py")

@@ -1,0 +1,115 @@
+"""The second-order nonlinear extended state observer (NESO), paper Section 2 (eqs. 7, 8, 12, 44-45).
+
+For a first-order channel ẋ = f0(x) + b0·u + d with |ḋ| ≤ dv (eq. 6), the observer (eq. 7)
+
+    x̃1 = z1 − x,   ż1 = f0(x) + b0·u + z2 − β1·x̃1,   ż2 = −β2·fal(x̃1, a, δ)
+
+estimates x by z1 and the lumped uncertainty d by z2. Its error x̃2 = z2 − d obeys (eq. 12)
+
+    dx̃1/dt = x̃2 − β1·x̃1,   dx̃2/dt = −ḋ − β2·fal(x̃1, a, δ).
+
+The paper's two groups (eqs. 44-45) are three such channels each, with the same parameters:
+group 1 on the attitude Ω (known part N(Ω)·ω), group 2 on the body rates ω (known part B̄·u).
+
+Han's fal (eq. 8): fal(e, a, δ) = |e|^a·sgn(e) for |e| > δ, e/δ^(1−a) for |e| ≤ δ (0 < a < 1,
+δ > 0); continuous at |e| = δ, linear through 0, so safe at e = 0.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import casadi as ca
+
+#: RK4 sub-steps per observer step: the linear zone of group 2 with the Remark's δ has
+#: eigenvalues of modulus ≈ 70 rad/s, so RK4 over 0.02/4 s keeps |hλ| ≈ 0.35, far inside its
+#: stability region (|hλ| < 2.78) and accurate; one explicit Euler step of 0.02 s would not be.
+NESO_SUBSTEPS = 4
+#: Parameter vector of one NESO group: [β1, β2, a, δ].
+NESO_PARAM = ("beta1", "beta2", "a", "delta")
+
+
+class NESOParameterError(ValueError):
+    """A NESO parameter outside its domain; the message names it and the condition."""
+
+
+def check_fal_parameters(a: float, delta: float) -> None:
+    """Reject a ∉ (0, 1) and δ ≤ 0 (eq. 8 needs both) with a message naming the parameter."""
+    if not (isinstance(a, (int, float)) and math.isfinite(a) and 0.0 < a < 1.0):
+        raise NESOParameterError(f"fal exponent a must satisfy 0 < a < 1, got {a!r}")
+    if not (isinstance(delta, (int, float)) and math.isfinite(delta) and delta > 0.0):
+        raise NESOParameterError(f"fal linear-zone width delta must satisfy delta > 0, got {delta!r}")
+
+
+def _check_numeric(a: Any, delta: Any) -> None:
+    if isinstance(a, (int, float)) and isinstance(delta, (int, float)):
+        check_fal_parameters(float(a), float(delta))
+
+
+def fal_nonlinear(e: ca.SX, a: ca.SX | float) -> ca.SX:
+    """The |e| > δ branch of eq. (8): |e|^a·sgn(e)."""
+    return ca.sign(e) * ca.fabs(e) ** a
+
+
+def fal_linear(e: ca.SX, a: ca.SX | float, delta: ca.SX | float) -> ca.SX:
+    """The |e| ≤ δ branch of eq. (8): e/δ^(1−a)."""
+    return e / delta ** (1 - a)
+
+
+def fal(e: ca.SX, a: ca.SX | float, delta: ca.SX | float) -> ca.SX:
+    """Han's fal, eq. (8). Numeric a and δ are validated (0 < a < 1, δ > 0).
+
+    The selection is an ``if_else`` on |e| > δ: at e = 0 the linear branch is taken, and the
+    unselected branch's value never reaches the result (a NaN e stays NaN).
+    """
+    _check_numeric(a, delta)
+    return ca.if_else(ca.fabs(e) > delta, fal_nonlinear(e, a), fal_linear(e, a, delta))
+
+
+def neso_rhs(z1: ca.SX, z2: ca.SX, y: ca.SX, known: ca.SX, beta1: Any, beta2: Any, a: Any, delta: Any
+             ) -> tuple[ca.SX, ca.SX]:
+    """(ż1, ż2) of eq. (7) per channel (element-wise on vectors): ``known`` = f0(x) + b0·u."""
+    e = z1 - y
+    return known + z2 - beta1 * e, -beta2 * fal(e, a, delta)
+
+
+def error_dynamics(x1t: ca.SX, x2t: ca.SX, d_dot: ca.SX, beta1: Any, beta2: Any, fal_value: ca.SX
+                   ) -> tuple[ca.SX, ca.SX]:
+    """Eq. (12): (dx̃1/dt, dx̃2/dt) with fal(x̃1) supplied (so a branch can be fixed by the caller)."""
+    return x2t - beta1 * x1t, -d_dot - beta2 * fal_value
+
+
+def neso_step(z: ca.SX, y: ca.SX, known: ca.SX, param: ca.SX, h: ca.SX, substeps: int = NESO_SUBSTEPS) -> ca.SX:
+    """One discrete observer step of a group of n channels over h [s].
+
+    z = [z1 (n), z2 (n)], y the sampled measurement and ``known`` the known dynamics, both held
+    over the step (zero-order hold, as a sampled flight computer sees them); param = [β1, β2, a, δ].
+    Integrated with ``substeps`` classical RK4 steps (see :data:`NESO_SUBSTEPS`).
+    """
+    n = y.numel()
+    b1, b2, a, dl = param[0], param[1], param[2], param[3]
+
+    def rhs(zz: ca.SX) -> ca.SX:
+        dz1, dz2 = neso_rhs(zz[:n], zz[n:], y, known, b1, b2, a, dl)
+        return ca.vertcat(dz1, dz2)
+
+    hs = h / substeps
+    for _ in range(substeps):
+        k1 = rhs(z)
+        k2 = rhs(z + 0.5 * hs * k1)
+        k3 = rhs(z + 0.5 * hs * k2)
+        k4 = rhs(z + hs * k3)
+        z = z + (hs / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return z
+
+
+def neso_step_function(n: int = 3) -> ca.Function:
+    """``hgv_neso_step(z, y, known, param, h) -> z_next``: one step of an n-channel NESO group.
+
+    z = [z1; z2] (2n), y and known (n), param = [β1, β2, a, δ], h [s]. d̂ = z_next[n:] (eqs. 46-47).
+    """
+    z, y, known = ca.SX.sym("z", 2 * n), ca.SX.sym("y", n), ca.SX.sym("known", n)
+    param, h = ca.SX.sym("param", len(NESO_PARAM)), ca.SX.sym("h")
+    return ca.Function("hgv_neso_step", [z, y, known, param, h], [neso_step(z, y, known, param, h)],
+                       ["z", "y", "known", "param", "h"], ["z_next"])
