@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 CC     ?= gcc
 OUT    ?= results
 
-.PHONY: setup generate build test run verify check-generated bench lint clean
+.PHONY: setup generate build test run compare verify check-generated bench lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,11 +25,13 @@ build: $(STAMP)
 test: build
 	$(PY) -m pytest
 
-# Until the closed loop exists, the main job is the open-loop plant: level-glide trim at the
-# paper's 50 km / 5000 m/s with a 1-degree elevator doublet.
+# The main job: the paper's nominal closed-loop scenario (Section 4), figures and metrics.
 run: build
-	$(PY) -m runtime plant --out $(OUT)/open_loop --about-trim \
-	    --deflection 1:0,0,-1 --deflection 2:0,0,1 --deflection 3:0,0,0 --duration 20
+	$(PY) -m runtime run --scenario nominal --out $(OUT)/nominal
+
+# All three scenarios and the report beside the paper's numbers.
+compare: build
+	$(PY) -m runtime compare --out $(OUT)/compare
 
 # Theorem 1's conditions for the paper's two NESO groups: report and figures in $(OUT)/verify/.
 verify: $(STAMP)

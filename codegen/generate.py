@@ -18,6 +18,8 @@ from typing import Any
 import casadi as ca
 
 from codegen import registry
+from model import controller as ctl
+from model import controller_params as cp
 from model import layout
 from model.vehicle import Vehicle, load_vehicle
 
@@ -74,6 +76,21 @@ def layout_header() -> str:
         zip(layout.PLANT_PARAM, layout.PLANT_PARAM_DEFAULT, layout.PLANT_PARAM_RANGE, layout.PLANT_PARAM_DOC)
     ):
         lines.append(f"#define HGV_P_{n.upper()} {i} /* default {d!r}, range [{r[0]!r}, {r[1]!r}]: {doc} */")
+    lines += ["", "/* Controller parameter vector (model/controller_params.py): offset, size, range, default. */",
+              f"#define HGV_NCP {cp.NPARAM}"]
+    for e in cp.TABLE:
+        lines.append(f"#define HGV_CP_{e.name.upper()} {cp.OFFSET[e.name]} /* size {e.size}, [{e.lo!r}, {e.hi!r}] "
+                     f"{e.unit}: {e.doc.replace('*/', '* /')} */")
+        lines.append(f"#define HGV_CP_{e.name.upper()}_SIZE {e.size}")
+    defaults = ", ".join(repr(float(v)) for v in cp.DEFAULT)
+    lines += [f"#define HGV_CP_DEFAULTS {{{defaults}}}", "",
+              "/* Controller state and telemetry (model/controller.py). */",
+              f"#define HGV_NCS {ctl.NSTATE}", f"#define HGV_WINDOW_MAX {cp.WINDOW_MAX}"]
+    for name, off in ctl.STATE_OFFSET.items():
+        lines.append(f"#define HGV_CS_{name.upper()} {off}")
+    lines.append(f"#define HGV_NTELEMETRY {ctl.NTELEMETRY}")
+    for name, sl in ctl.telemetry_slices().items():
+        lines.append(f"#define HGV_TM_{name.upper()} {sl.start} /* size {sl.stop - sl.start} */")
     lines += ["", "#endif /* HGV_LAYOUT_H */", ""]
     return "\n".join(lines)
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import casadi as ca
 
+from model import closed_loop, controller
 from model import functions as fn
 from model.neso import neso_step_function
 from model.vehicle import Vehicle, load_vehicle
@@ -17,7 +18,9 @@ DEFAULT_VEHICLE = "b1"
 
 
 def _with_cse(f: ca.Function) -> ca.Function:
-    """Rebuild ``f`` with common-subexpression elimination (fewer instructions, same values)."""
+    """Rebuild an SX ``f`` with common-subexpression elimination (fewer instructions, same values)."""
+    if not f.is_a("SXFunction"):
+        return f
     ins = f.sx_in()
     return ca.Function(f.name(), ins, f.call(ins), f.name_in(), f.name_out(), {"cse": True})
 
@@ -37,8 +40,13 @@ def functions(vehicle: Vehicle | None = None) -> list[ca.Function]:
         fn.plant_outputs_function(veh),
         fn.plant_step_function(veh),
         neso_step_function(3),
+        controller.controller_init_function(),
+        controller.controller_step_function(veh),
+        closed_loop.closed_loop_step_function(veh),
     ]
     out = [_with_cse(f) for f in builders]
+    # the whole run maps the (CSE'd) closed-loop step; it is an MX Function with a loop in C
+    out.append(closed_loop.closed_loop_run_function(out[-1]))
     for f in out:
         if not f.name().startswith("hgv_"):
             raise ValueError(f"generated function '{f.name()}' must be prefixed 'hgv_'")

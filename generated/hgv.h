@@ -215,6 +215,78 @@ int hgv_neso_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int 
 #define hgv_neso_step_SZ_RES 1
 #define hgv_neso_step_SZ_IW 0
 #define hgv_neso_step_SZ_W 0
+int hgv_controller_init(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int hgv_controller_init_checkout(void);
+void hgv_controller_init_release(int mem);
+void hgv_controller_init_incref(void);
+void hgv_controller_init_decref(void);
+casadi_int hgv_controller_init_n_in(void);
+casadi_int hgv_controller_init_n_out(void);
+casadi_real hgv_controller_init_default_in(casadi_int i);
+const char* hgv_controller_init_name_in(casadi_int i);
+const char* hgv_controller_init_name_out(casadi_int i);
+const casadi_int* hgv_controller_init_sparsity_in(casadi_int i);
+const casadi_int* hgv_controller_init_sparsity_out(casadi_int i);
+int hgv_controller_init_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int hgv_controller_init_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define hgv_controller_init_SZ_ARG 2
+#define hgv_controller_init_SZ_RES 1
+#define hgv_controller_init_SZ_IW 0
+#define hgv_controller_init_SZ_W 0
+int hgv_controller_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int hgv_controller_step_checkout(void);
+void hgv_controller_step_release(int mem);
+void hgv_controller_step_incref(void);
+void hgv_controller_step_decref(void);
+casadi_int hgv_controller_step_n_in(void);
+casadi_int hgv_controller_step_n_out(void);
+casadi_real hgv_controller_step_default_in(casadi_int i);
+const char* hgv_controller_step_name_in(casadi_int i);
+const char* hgv_controller_step_name_out(casadi_int i);
+const casadi_int* hgv_controller_step_sparsity_in(casadi_int i);
+const casadi_int* hgv_controller_step_sparsity_out(casadi_int i);
+int hgv_controller_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int hgv_controller_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define hgv_controller_step_SZ_ARG 7
+#define hgv_controller_step_SZ_RES 4
+#define hgv_controller_step_SZ_IW 8
+#define hgv_controller_step_SZ_W 21
+int hgv_closed_loop_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int hgv_closed_loop_step_checkout(void);
+void hgv_closed_loop_step_release(int mem);
+void hgv_closed_loop_step_incref(void);
+void hgv_closed_loop_step_decref(void);
+casadi_int hgv_closed_loop_step_n_in(void);
+casadi_int hgv_closed_loop_step_n_out(void);
+casadi_real hgv_closed_loop_step_default_in(casadi_int i);
+const char* hgv_closed_loop_step_name_in(casadi_int i);
+const char* hgv_closed_loop_step_name_out(casadi_int i);
+const casadi_int* hgv_closed_loop_step_sparsity_in(casadi_int i);
+const casadi_int* hgv_closed_loop_step_sparsity_out(casadi_int i);
+int hgv_closed_loop_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int hgv_closed_loop_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define hgv_closed_loop_step_SZ_ARG 7
+#define hgv_closed_loop_step_SZ_RES 4
+#define hgv_closed_loop_step_SZ_IW 8
+#define hgv_closed_loop_step_SZ_W 21
+int hgv_closed_loop_run(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int hgv_closed_loop_run_checkout(void);
+void hgv_closed_loop_run_release(int mem);
+void hgv_closed_loop_run_incref(void);
+void hgv_closed_loop_run_decref(void);
+casadi_int hgv_closed_loop_run_n_in(void);
+casadi_int hgv_closed_loop_run_n_out(void);
+casadi_real hgv_closed_loop_run_default_in(casadi_int i);
+const char* hgv_closed_loop_run_name_in(casadi_int i);
+const char* hgv_closed_loop_run_name_out(casadi_int i);
+const casadi_int* hgv_closed_loop_run_sparsity_in(casadi_int i);
+const casadi_int* hgv_closed_loop_run_sparsity_out(casadi_int i);
+int hgv_closed_loop_run_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int hgv_closed_loop_run_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define hgv_closed_loop_run_SZ_ARG 37
+#define hgv_closed_loop_run_SZ_RES 19
+#define hgv_closed_loop_run_SZ_IW 8
+#define hgv_closed_loop_run_SZ_W 1822427
 void hgv_casadi_version(int* major, int* minor, int* patch);
 int hgv_casadi_int_size(void);
 int hgv_casadi_real_size(void);

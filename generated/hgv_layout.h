@@ -39,4 +39,75 @@
 #define HGV_P_CONTROL_SCALE 8 /* default 1.0, range [0.0, 10.0]: multiplies the six control-derivative tables (on top of the vehicle's factor) */
 #define HGV_P_EARTH_RATE 9 /* default 0.0, range [-0.001, 0.001]: Earth rotation rate [rad/s]; 7.292115e-5 for the rotating Earth, 0 non-rotating */
 
+/* Controller parameter vector (model/controller_params.py): offset, size, range, default. */
+#define HGV_NCP 45
+#define HGV_CP_PERIOD 0 /* size 1, [0.0001, 0.1] s: controller period T (paper: h = 0.02 s) */
+#define HGV_CP_PERIOD_SIZE 1
+#define HGV_CP_CMD_ACCEL 1 /* size 3, [0.0001, 10.0] rad/s^2: command-filter acceleration bound r per channel [gammaV, beta, alpha] (paper: r_gammaV = 5, r_alpha = 20 deg/s^2; r_beta not given, 20 deg/s^2) */
+#define HGV_CP_CMD_ACCEL_SIZE 3
+#define HGV_CP_CMD_H0 4 /* size 1, [0.0001, 1.0] s: filter factor h0 of Han's tracking differentiator (not given by the paper; h0 >= period) */
+#define HGV_CP_CMD_H0_SIZE 1
+#define HGV_CP_K1_SMALL 5 /* size 3, [0.001, 100.0] 1/s: K1 while the NESO estimate is trusted */
+#define HGV_CP_K1_SMALL_SIZE 3
+#define HGV_CP_K1_LARGE 8 /* size 3, [0.001, 100.0] 1/s: K1 while it is not (and in plain backstepping) */
+#define HGV_CP_K1_LARGE_SIZE 3
+#define HGV_CP_K2_SMALL 11 /* size 3, [0.001, 100.0] 1/s: K2 while the NESO estimate is trusted */
+#define HGV_CP_K2_SMALL_SIZE 3
+#define HGV_CP_K2_LARGE 14 /* size 3, [0.001, 100.0] 1/s: K2 while it is not (and in plain backstepping) */
+#define HGV_CP_K2_LARGE_SIZE 3
+#define HGV_CP_PF_ZETA 17 /* size 3, [0.1, 10.0] -: pseudo-control filter damping ratio (eq. 36) */
+#define HGV_CP_PF_ZETA_SIZE 3
+#define HGV_CP_PF_OMEGA 20 /* size 3, [0.1, 200.0] rad/s: pseudo-control filter natural frequency (eq. 36) */
+#define HGV_CP_PF_OMEGA_SIZE 3
+#define HGV_CP_PF_RATE 23 /* size 3, [0.001, 100.0] rad/s^2: rate limits SR of the body-rate commands (eq. 36) */
+#define HGV_CP_PF_RATE_SIZE 3
+#define HGV_CP_PF_AMP 26 /* size 3, [0.001, 10.0] rad/s: amplitude limits SM of the body-rate commands (eq. 36) */
+#define HGV_CP_PF_AMP_SIZE 3
+#define HGV_CP_NESO1 29 /* size 4, [0.0, inf] -: NESO group 1 (attitude, eq. 44): [beta1, beta2, a, delta] */
+#define HGV_CP_NESO1_SIZE 4
+#define HGV_CP_NESO2 33 /* size 4, [0.0, inf] -: NESO group 2 (body rates, eq. 45): [beta3, beta4, a, delta] */
+#define HGV_CP_NESO2_SIZE 4
+#define HGV_CP_TH1 37 /* size 3, [0.0, 10.0] rad: thresholds Th1j on the attitude observation errors (eq. 51) */
+#define HGV_CP_TH1_SIZE 3
+#define HGV_CP_TH2 40 /* size 3, [0.0, 10.0] rad/s: thresholds Th2j on the rate observation errors (eq. 51) */
+#define HGV_CP_TH2_SIZE 3
+#define HGV_CP_WINDOW 43 /* size 1, [1.0, 50.0] samples: sliding-window length N (integer, <= 50; the paper leaves it open: see the README) */
+#define HGV_CP_WINDOW_SIZE 1
+#define HGV_CP_USE_NESO 44 /* size 1, [0.0, 1.0] -: 1: NESO-assisted variable structure; 0: plain backstepping (large gains) */
+#define HGV_CP_USE_NESO_SIZE 1
+#define HGV_CP_DEFAULTS {0.02, 0.08726646259971647, 0.3490658503988659, 0.3490658503988659, 0.02, 1.0, 1.0, 1.0, 1.5, 1.5, 1.5, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 0.5, 0.5, 2.0, 0.3, 0.1, 0.5, 30.0, 50.0, 0.75, 0.00015, 100.0, 500.0, 0.65, 0.015, 0.001, 0.001, 0.001, 0.005, 0.005, 0.005, 30.0, 1.0}
+
+/* Controller state and telemetry (model/controller.py). */
+#define HGV_NCS 327
+#define HGV_WINDOW_MAX 50
+#define HGV_CS_TD_X 0
+#define HGV_CS_TD_V 3
+#define HGV_CS_PF_Q1 6
+#define HGV_CS_PF_Q2 9
+#define HGV_CS_GAMMA1 12
+#define HGV_CS_Z1 15
+#define HGV_CS_Z2 18
+#define HGV_CS_Z3 21
+#define HGV_CS_Z4 24
+#define HGV_CS_WINDOW 27
+#define HGV_NTELEMETRY 60
+#define HGV_TM_X1R 0 /* size 3 */
+#define HGV_TM_X1R_DOT 3 /* size 3 */
+#define HGV_TM_X2C 6 /* size 3 */
+#define HGV_TM_X2R 9 /* size 3 */
+#define HGV_TM_X2R_DOT 12 /* size 3 */
+#define HGV_TM_D1_HAT 15 /* size 3 */
+#define HGV_TM_D2_HAT 18 /* size 3 */
+#define HGV_TM_D1_USED 21 /* size 3 */
+#define HGV_TM_D2_USED 24 /* size 3 */
+#define HGV_TM_MODE 27 /* size 6 */
+#define HGV_TM_E1 33 /* size 3 */
+#define HGV_TM_E1_CORRECTED 36 /* size 3 */
+#define HGV_TM_E2 39 /* size 3 */
+#define HGV_TM_GAMMA1 42 /* size 3 */
+#define HGV_TM_OBS_ERROR 45 /* size 6 */
+#define HGV_TM_DELTA_CMD 51 /* size 3 */
+#define HGV_TM_K1 54 /* size 3 */
+#define HGV_TM_K2 57 /* size 3 */
+
 #endif /* HGV_LAYOUT_H */

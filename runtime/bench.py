@@ -33,6 +33,81 @@ def _median_per_call(fn: Callable[[], object], calls: int, repeats: int) -> floa
     return statistics.median(samples)
 
 
+def closed_loop_bench(lib: binding.Library) -> None:
+    """The nominal 30 s run: one C call, stepped through ctypes, stepped through CasADi's VM."""
+    from runtime.closed_loop import simulate
+    from runtime.scenario import load
+
+    sc = load("nominal")
+    t_run = _median_of(lambda: simulate(sc, lib, "run"), 7)
+    t_step = _median_of(lambda: simulate(sc, lib, "step"), 3)
+    t_vm = _median_of(lambda: simulate(sc, None, "casadi"), 1)
+    print("nominal 30 s closed-loop run (1500 periods)")
+    print(f"  whole run, one C call       {t_run * 1e3:9.2f} ms (median of 7)")
+    print(f"  stepped via ctypes          {t_step * 1e3:9.2f} ms (median of 3)")
+    print(f"  stepped via CasADi VM       {t_vm * 1e3:9.2f} ms")
+    print(f"  ratio VM-stepped / whole    {t_vm / t_run:9.1f} x (goal >= 200 x)")
+    instr = controller_instructions(lib)
+    if instr is not None:
+        print(f"  instructions per controller step (callgrind) {instr:9.0f} (goal < 10,000)")
+    else:
+        print("  instructions per controller step: valgrind not found")
+
+
+def _median_of(fn: Callable[[], object], n: int) -> float:
+    samples = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - t0)
+    return statistics.median(samples)
+
+
+def controller_instructions(lib: binding.Library, calls: int = 2000) -> float | None:
+    """Machine instructions of one hgv_controller_step call: callgrind's total for ``calls`` calls
+    minus its total for the same number of calls of the trivial ``hgv_kinematics_matrix`` (23
+    CasADi instructions), divided by ``calls``: Python's start-up and the ctypes call overhead
+    cancel out (the trivial function's own few dozen instructions do not)."""
+    import shutil
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    if shutil.which("valgrind") is None:
+        return None
+    code = """
+import sys
+from pathlib import Path
+from model import controller_params as cp
+from runtime.binding import Library
+lib = Library(Path(sys.argv[1]))
+f = lib["hgv_controller_step"]
+f.inp["attitude"][:] = [1.0, 0.01, 0.2]; f.inp["flight"][:] = [50e3, 5000.0]; f.inp["param"][:] = cp.DEFAULT
+f.inp["state"][:] = lib["hgv_controller_init"](attitude=[1.0, 0.0, 0.2], rates=[0.0, 0.0, 0.0])["state"]
+g = lib["hgv_kinematics_matrix"]
+g.inp["attitude"][:] = [1.0, 0.01, 0.2]
+call = f.call if sys.argv[3] == "ctrl" else g.call
+for _ in range(int(sys.argv[2])):
+    call()
+"""
+    totals = []
+    with tempfile.TemporaryDirectory() as tmp:
+        script = Path(tmp) / "drive.py"
+        script.write_text(code)
+        for which in ("trivial", "ctrl"):
+            out = Path(tmp) / f"cg_{which}.out"
+            cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", sys.executable, str(script),
+                   str(lib.path), str(calls), which]
+            proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+            if proc.returncode != 0 or not out.exists():
+                return None
+            tot = [int(ln.split()[1]) for ln in out.read_text().splitlines() if ln.startswith(("summary:", "totals:"))]
+            if not tot:
+                return None
+            totals.append(max(tot))
+    return (totals[1] - totals[0]) / calls
+
+
 def main() -> int:
     lib = binding.load(auto_build=True)
     veh = load_vehicle("b1")
@@ -57,6 +132,8 @@ def main() -> int:
     print(f"  CasADi VM, numpy arguments  {vm_np_time * 1e6:9.2f} us/call")
     print(f"  ratio VM(DM) / C            {vm_time / c_time:9.1f} x")
     print(f"  CasADi instructions         {spec['n_instructions']:9d}")
+
+    closed_loop_bench(lib)
 
     from runtime.verify import check_group, paper_specs
 

@@ -256,6 +256,59 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     return vf.exit_status(report)
 
 
+#: The paper's reported numbers for the nominal case (Section 4).
+PAPER = {
+    "alpha_rise_time_s": 1.4, "alpha_settling_time_s": 4.0, "alpha_overshoot_deg": 0.148,
+    "bank_rise_time_s": 7.5, "bank_settling_time_s": 8.47, "bank_overshoot_deg": 2.6, "sideslip_peak_deg": 2.33,
+    "max_body_rate_rad_s": [-0.31, 0.1, 0.29],
+}
+
+
+def run_scenario(scenario: str, out: Path, controller: str | None = None, backend: str = "run"
+                 ) -> dict[str, Any]:
+    """Fly a scenario, write timeseries.csv, metrics.json and the figures into ``out``."""
+    from runtime import scenario as scn
+    from runtime.closed_loop import simulate
+    from runtime.closed_loop_plots import figures
+    from runtime.metrics import compute
+    from runtime.tables import closed_loop_columns, write_csv
+
+    sc = scn.load(scenario)
+    if controller is not None:
+        sc = sc.with_controller(controller)
+    lib = binding.load(auto_build=True) if backend != "casadi" else None
+    res = simulate(sc, lib, backend)
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(out / "timeseries.csv", closed_loop_columns(res))
+    metrics = compute(res)
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    figures(res, out)
+    return {"metrics": metrics, "result": res}
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    done = run_scenario(args.scenario, out, args.controller, args.backend)
+    m = done["metrics"]
+    if args.json:
+        print(json.dumps(m, indent=2))
+    else:
+        print(f"closed-loop run '{m['scenario']}' ({m['controller']}, {m['backend']} backend): {m['status']}")
+        sse = ", ".join(f"{v:.4g}" for v in m["steady_state_error_deg"])
+        print(f"  steady-state error [gammaV, beta, alpha] = [{sse}] deg; "
+              f"sideslip peak {m['sideslip_peak_deg']:.3g} deg")
+        print(f"results in {out}/ (timeseries.csv, metrics.json, fig*.png)")
+    return 1 if m["diverged"] and not args.allow_divergence else 0
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from runtime.compare import compare
+
+    path = compare(Path(args.out))
+    print(f"comparison report: {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="python -m runtime",
                  description="HGV attitude-control toolkit: plant, trim, atmosphere, NESO design and verification.")
@@ -317,6 +370,23 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--report", default=None, metavar="DIR", help="write verify.json, verify.md and figures")
     v.add_argument("--json", action="store_true")
     v.set_defaults(func=_cmd_verify)
+
+    r = sub.add_parser("run", help="closed-loop run of a scenario: timeseries.csv, metrics.json, figures")
+    r.add_argument("--scenario", default="nominal", metavar="NAME_OR_PATH",
+                   help="a shipped scenario (nominal, backstepping, low-fast) or a TOML file")
+    r.add_argument("--out", required=True, metavar="DIR")
+    r.add_argument("--controller", choices=("neso", "backstepping"), default=None,
+                   help="override the scenario's controller")
+    r.add_argument("--backend", choices=("run", "step", "casadi"), default="run",
+                   help="run: the generated whole-run function; step: the generated step per period; "
+                        "casadi: CasADi's own evaluation per period")
+    r.add_argument("--allow-divergence", action="store_true", help="exit 0 even if the run diverged")
+    r.add_argument("--json", action="store_true")
+    r.set_defaults(func=_cmd_run)
+
+    c = sub.add_parser("compare", help="all three scenarios and a markdown report beside the paper's numbers")
+    c.add_argument("--out", required=True, metavar="DIR")
+    c.set_defaults(func=_cmd_compare)
     return ap
 
 

@@ -9,6 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 from model.layout import DEFLECTION, STATE, STATE_UNITS
+from runtime.closed_loop import ClosedLoopResult
 from runtime.openloop import Result
 
 Array = npt.NDArray[np.float64]
@@ -59,3 +60,21 @@ def read_csv(path: Path) -> dict[str, Array]:
         rows = list(csv.reader(fh))
     names, data = rows[0], np.array([[float(v) for v in r] for r in rows[1:]], dtype=np.float64)
     return {k: data[:, i] for i, k in enumerate(names)}
+
+
+def closed_loop_columns(r: ClosedLoopResult) -> dict[str, Array]:
+    """Columns of a closed-loop run: time, plant states, commands, Md, then every telemetry signal
+    (SI units; channel suffixes _0.._2 follow [γV, β, α] for attitude signals and [ωx1, ωy1, ωz1]
+    or [δx, δy, δz] for rate and deflection signals; ``mode`` has the 3 attitude then 3 rate channels)."""
+    n = r.t.size
+    cols: dict[str, Array] = {"t_s": r.t}
+    for i, (name, unit) in enumerate(zip(STATE, STATE_UNITS)):
+        cols[f"{name}_{_unit(unit)}"] = r.x[:n, i]
+    for i, name in enumerate(("gammaV", "beta", "alpha")):
+        cols[f"command_{name}_rad"] = r.command[:, i]
+    for i in range(3):
+        cols[f"Md_{i}_N_m"] = r.md[:, i]
+    for key, val in r.telemetry.items():
+        for i in range(val.shape[1]):
+            cols[f"{key}_{i}"] = val[:, i]
+    return cols

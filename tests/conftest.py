@@ -11,6 +11,7 @@ import pytest
 
 from codegen import registry
 from codegen.build import build_library
+from model import controller_params as cp
 from model.atmosphere import Z_TOP
 from model.layout import NP, PLANT_PARAM_RANGE
 from model.vehicle import Vehicle, load_vehicle
@@ -78,6 +79,29 @@ def random_inputs(name: str, shape: tuple[int, int], n: int, rng: np.random.Gene
         a[:, 1] = rng.uniform(-30, 30, n) * DEG
         a[:, 2] = rng.uniform(-10, 30, n) * DEG
         return a
+    if name == "flight":
+        return np.column_stack([rng.uniform(25e3, 65e3, n), rng.uniform(2000.0, 6500.0, n)])
+    if name in ("rates", "command"):
+        if name == "rates":
+            return rng.uniform(-0.5, 0.5, (n, 3))
+        return random_inputs("attitude", (3, 1), n, rng)
+    if name in ("state", "state0"):
+        from model import controller as ctl
+
+        st = rng.uniform(-0.05, 0.05, (n, ctl.NSTATE))
+        st[:, ctl.state_slice("td_x")] = random_inputs("attitude", (3, 1), n, rng)
+        st[:, ctl.state_slice("z1")] = st[:, ctl.state_slice("td_x")] + rng.uniform(-0.003, 0.003, (n, 3))
+        st[:, ctl.state_slice("window")] = rng.uniform(0.0, 0.01, (n, 6 * cp.WINDOW_MAX))
+        return st
+    if name == "param" and size == cp.NPARAM:  # the controller's parameter vector
+        base = np.tile(np.asarray(cp.DEFAULT), (n, 1)) * rng.uniform(0.7, 1.3, (n, cp.NPARAM))
+        for key in ("neso1", "neso2"):
+            base[:, cp.slice_of(key).start + 2] = rng.uniform(0.4, 0.9, n)
+        base[:, cp.OFFSET["period"]] = rng.uniform(0.005, 0.04, n)
+        base[:, cp.OFFSET["cmd_h0"]] = base[:, cp.OFFSET["period"]] * rng.uniform(1.0, 3.0, n)
+        base[:, cp.OFFSET["window"]] = rng.integers(1, cp.WINDOW_MAX + 1, n)
+        base[:, cp.OFFSET["use_neso"]] = rng.integers(0, 2, n)
+        return base
     if name in ("z", "y"):
         return rng.uniform(-0.5, 0.5, (n, size))
     if name == "known":

@@ -17,7 +17,8 @@ from runtime.binding import Library
 from tests.conftest import random_inputs
 
 N = 1000
-NAMES = [f.name() for f in registry.functions()]
+# the whole-run function (1,500 periods per call) is checked on whole runs in test_closed_loop.py
+NAMES = [f.name() for f in registry.functions() if f.name() != "hgv_closed_loop_run"]
 
 
 @pytest.mark.parametrize("name", NAMES)
