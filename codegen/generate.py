@@ -85,7 +85,7 @@ def layout_header() -> str:
     defaults = ", ".join(repr(float(v)) for v in cp.DEFAULT)
     lines += [f"#define HGV_CP_DEFAULTS {{{defaults}}}", "",
               "/* Controller state and telemetry (model/controller.py). */",
-              f"#define HGV_NCS {ctl.NSTATE}", f"#define HGV_WINDOW_MAX {cp.WINDOW_MAX}"]
+              f"#define HGV_NCS {ctl.NSTATE}"]
     for name, off in ctl.STATE_OFFSET.items():
         lines.append(f"#define HGV_CS_{name.upper()} {off}")
     lines.append(f"#define HGV_NTELEMETRY {ctl.NTELEMETRY}")

@@ -71,15 +71,14 @@
 #define HGV_CP_TH1_SIZE 3
 #define HGV_CP_TH2 40 /* size 3, [0.0, 10.0] rad/s: thresholds Th2j on the rate observation errors (eq. 51) */
 #define HGV_CP_TH2_SIZE 3
-#define HGV_CP_WINDOW 43 /* size 1, [1.0, 50.0] samples: sliding-window length N (integer, <= 50; the paper leaves it open: see the README) */
+#define HGV_CP_WINDOW 43 /* size 1, [1.0, 10000.0] samples: sliding-window length N (integer; the paper leaves it open: see the README) */
 #define HGV_CP_WINDOW_SIZE 1
 #define HGV_CP_USE_NESO 44 /* size 1, [0.0, 1.0] -: 1: NESO-assisted variable structure; 0: plain backstepping (large gains) */
 #define HGV_CP_USE_NESO_SIZE 1
 #define HGV_CP_DEFAULTS {0.02, 0.08726646259971647, 0.3490658503988659, 0.3490658503988659, 0.02, 1.0, 1.0, 1.0, 1.5, 1.5, 1.5, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 0.5, 0.5, 2.0, 0.3, 0.1, 0.5, 30.0, 50.0, 0.75, 0.00015, 100.0, 500.0, 0.65, 0.015, 0.001, 0.001, 0.001, 0.005, 0.005, 0.005, 30.0, 1.0}
 
 /* Controller state and telemetry (model/controller.py). */
-#define HGV_NCS 327
-#define HGV_WINDOW_MAX 50
+#define HGV_NCS 33
 #define HGV_CS_TD_X 0
 #define HGV_CS_TD_V 3
 #define HGV_CS_PF_Q1 6
@@ -89,7 +88,7 @@
 #define HGV_CS_Z2 18
 #define HGV_CS_Z3 21
 #define HGV_CS_Z4 24
-#define HGV_CS_WINDOW 27
+#define HGV_CS_BELOW 27
 #define HGV_NTELEMETRY 60
 #define HGV_TM_X1R 0 /* size 3 */
 #define HGV_TM_X1R_DOT 3 /* size 3 */

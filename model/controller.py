@@ -5,9 +5,12 @@ flight condition; everything else is the aggregated uncertainties d1, d2 that th
 estimate. One discrete step at period T, with explicit state, in this order:
 
 1. observation errors x̃1 = z1 − Ω, x̃2 = z3 − ω of the two NESO groups (eqs. 44-45);
-2. sliding window of the last N absolute errors per state, its peak against Th (eq. 50);
-   a channel is *trusted* when its peak is below the threshold and ``use_neso`` = 1 (eqs. 51-52):
-   then K = K_small and d̂ = the NESO estimate, else K = K_large and d̂ = 0;
+2. the sliding-window test (eqs. 50-51): a channel is *trusted* when the peak of its last N
+   absolute errors (the present one included) is below its threshold and ``use_neso`` = 1; then
+   K = K_small and d̂ = the NESO estimate (eq. 52), else K = K_large and d̂ = 0. The peak of the
+   last N values is below Th exactly when each of them is, i.e. when the run of consecutive
+   samples below Th that ends now is at least N long: the state keeps that run length per
+   channel (6 numbers) instead of the N values themselves, an exact equivalent with O(1) work;
 3. reference x1r, ẋ1r from the command filter (Han's tracking differentiator);
 4. e1 = Ω − x1r, ideal pseudo-control x2c = N⁻¹(−K1·e1 + ẋ1r − d̂1) (eq. 48);
 5. x2r, ẋ2r from the pseudo-control filter (eqs. 36-37), corrected error ē1 = e1 − γ1 (eq. 38),
@@ -35,8 +38,8 @@ from model.plant import kinematics_matrix, nominal_control_matrix, saturate
 from model.vehicle import Vehicle
 
 PF_SUBSTEPS = 2
-#: Value a fresh window is filled with: the first N samples count as "NESO in transient".
-WINDOW_FILL = 1e3
+#: Where the run-length counters saturate (far beyond any window length).
+RUN_CAP = 1e9
 
 #: Controller state layout: (name, size).
 STATE_LAYOUT: tuple[tuple[str, int], ...] = (
@@ -49,7 +52,7 @@ STATE_LAYOUT: tuple[tuple[str, int], ...] = (
     ("z2", 3),  # NESO 1 estimate of d1 [rad/s]
     ("z3", 3),  # NESO 2 rate estimate [rad/s]
     ("z4", 3),  # NESO 2 estimate of d2 [rad/s²]
-    ("window", 6 * cp.WINDOW_MAX),  # |x̃| history, newest first, per state [x̃11..x̃13, x̃21..x̃23]
+    ("below", 6),  # consecutive samples with |x̃| < Th, per state [x̃11..x̃13, x̃21..x̃23] (capped)
 )
 STATE_OFFSET: dict[str, int] = {}
 _o = 0
@@ -157,17 +160,6 @@ def inv3(m: ca.SX) -> ca.SX:
     return ca.vertcat(*(ca.horzcat(*(c[j][i] / det for j in range(3))) for i in range(3)))
 
 
-def window_peak(window: ca.SX, length: ca.SX) -> ca.SX:
-    """Peak of the newest ``length`` entries of each of the 6 histories (eq. 50)."""
-    peaks = []
-    for j in range(6):
-        peak = ca.SX(0.0)
-        for i in range(cp.WINDOW_MAX):
-            peak = ca.fmax(peak, ca.if_else(i < length, window[j * cp.WINDOW_MAX + i], 0.0))
-        peaks.append(peak)
-    return ca.vertcat(*peaks)
-
-
 @dataclass
 class StepResult:
     delta: ca.SX
@@ -182,13 +174,11 @@ def controller_step(veh: Vehicle, attitude: ca.SX, rates: ca.SX, flight: ca.SX, 
     st = {n: s[state_slice(n)] for n, _ in STATE_LAYOUT}
     # 1-2. observation errors, sliding window, modes (eqs. 50-52)
     obs = ca.vertcat(st["z1"] - attitude, st["z3"] - rates)
-    wmax = cp.WINDOW_MAX
-    old = st["window"]
-    new_window = ca.vertcat(*(ca.vertcat(ca.fabs(obs[j]), old[j * wmax: j * wmax + wmax - 1]) for j in range(6)))
-    peak = window_peak(new_window, _param(p, "window")[0])
     thresholds = ca.vertcat(_param(p, "th1"), _param(p, "th2"))
+    # |x̃| < Th is false for a NaN error: a NaN resets the run, it never earns trust
+    below = ca.if_else(ca.fabs(obs) < thresholds, ca.fmin(st["below"] + 1.0, RUN_CAP), 0.0)
     use = _param(p, "use_neso")[0]
-    trusted = ca.if_else(use > 0.5, ca.if_else(peak < thresholds, 1.0, 0.0), 0.0)
+    trusted = ca.if_else(use > 0.5, ca.if_else(below >= _param(p, "window")[0], 1.0, 0.0), 0.0)
     t1, t2 = trusted[:3], trusted[3:]
     k1 = ca.if_else(t1 > 0.5, _param(p, "k1_small"), _param(p, "k1_large"))
     k2 = ca.if_else(t2 > 0.5, _param(p, "k2_small"), _param(p, "k2_large"))
@@ -214,7 +204,7 @@ def controller_step(veh: Vehicle, attitude: ca.SX, rates: ca.SX, flight: ca.SX, 
     gamma = gamma_step(st["gamma1"], k1, n_mat @ (x2r - x2c), h)
     z12 = neso_step(ca.vertcat(st["z1"], st["z2"]), attitude, n_mat @ rates, _param(p, "neso1"), h)
     z34 = neso_step(ca.vertcat(st["z3"], st["z4"]), rates, b_nom @ u, _param(p, "neso2"), h)
-    s_next = ca.vertcat(td_x, td_v, q1, q2, gamma, z12, z34, new_window)
+    s_next = ca.vertcat(td_x, td_v, q1, q2, gamma, z12, z34, below)
     tel = ca.vertcat(x1r, x1r_dot, x2c, x2r, x2r_dot, st["z2"], st["z4"], d1_used, d2_used, trusted,
                      e1, e1_corr, e2, st["gamma1"], obs, u_cmd, k1, k2)
     return StepResult(u, s_next, tel)
@@ -222,10 +212,9 @@ def controller_step(veh: Vehicle, attitude: ca.SX, rates: ca.SX, flight: ca.SX, 
 
 def initial_state(attitude: ca.SX, rates: ca.SX) -> ca.SX:
     """The state a run starts from: filters at the measured attitude/rates, estimates of d zero,
-    the window full (:data:`WINDOW_FILL`), so the first N samples use the large gains."""
+    no run of trusted samples yet, so the first N samples use the large gains."""
     z3 = ca.SX.zeros(3)
-    return ca.vertcat(attitude, z3, rates, z3, z3, attitude, z3, rates, z3,
-                      ca.DM.ones(6 * cp.WINDOW_MAX) * WINDOW_FILL)
+    return ca.vertcat(attitude, z3, rates, z3, z3, attitude, z3, rates, z3, ca.SX.zeros(6))
 
 
 def controller_symbols() -> dict[str, ca.SX]:

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 DEG = math.pi / 180.0
 
-#: Largest sliding-window length the generated code holds (the parameter ``window`` ≤ this).
-WINDOW_MAX = 50
+#: Largest sliding-window length accepted (the run-length form of the test has no storage limit).
+WINDOW_MAX = 10_000
 
 
 @dataclass(frozen=True)
@@ -53,7 +53,7 @@ TABLE: tuple[Entry, ...] = (
           "thresholds Th1j on the attitude observation errors (eq. 51)"),
     Entry("th2", (0.005, 0.005, 0.005), 0.0, 10.0, "rad/s", "thresholds Th2j on the rate observation errors (eq. 51)"),
     Entry("window", (30.0,), 1.0, float(WINDOW_MAX), "samples",
-          f"sliding-window length N (integer, <= {WINDOW_MAX}; the paper leaves it open: see the README)"),
+          "sliding-window length N (integer; the paper leaves it open: see the README)"),
     Entry("use_neso", (1.0,), 0.0, 1.0, "-",
           "1: NESO-assisted variable structure; 0: plain backstepping (large gains)"),
 )

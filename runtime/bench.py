@@ -78,14 +78,24 @@ def controller_instructions(lib: binding.Library, calls: int = 2000) -> float | 
     code = """
 import sys
 from pathlib import Path
+import numpy as np
 from model import controller_params as cp
 from runtime.binding import Library
+from runtime.scenario import load
 lib = Library(Path(sys.argv[1]))
+# a realistic operating point: the nominal run 5 s in, mid bank reversal, observers converged
+sc = load("nominal")
+step = lib["hgv_closed_loop_step"]
+x = sc.x0.copy()
+st = lib["hgv_controller_init"](attitude=x[6:9], rates=x[9:12])["state"]
+for k in range(250):
+    o = step(x=x, state=st, command=sc.commands()[:, k], Md=sc.md, param=sc.params, p=sc.plant_params)
+    x, st = o["x_next"], o["state_next"]
 f = lib["hgv_controller_step"]
-f.inp["attitude"][:] = [1.0, 0.01, 0.2]; f.inp["flight"][:] = [50e3, 5000.0]; f.inp["param"][:] = cp.DEFAULT
-f.inp["state"][:] = lib["hgv_controller_init"](attitude=[1.0, 0.0, 0.2], rates=[0.0, 0.0, 0.0])["state"]
+f.inp["attitude"][:] = x[6:9]; f.inp["rates"][:] = x[9:12]; f.inp["flight"][:] = x[:2]
+f.inp["command"][:] = sc.command; f.inp["state"][:] = st; f.inp["param"][:] = sc.params
 g = lib["hgv_kinematics_matrix"]
-g.inp["attitude"][:] = [1.0, 0.01, 0.2]
+g.inp["attitude"][:] = x[6:9]
 call = f.call if sys.argv[3] == "ctrl" else g.call
 for _ in range(int(sys.argv[2])):
     call()

@@ -46,7 +46,7 @@ def random_inputs(name: str, shape: tuple[int, int], n: int, rng: np.random.Gene
     size = shape[0] * shape[1]
     if name == "x":
         x = np.empty((n, 12))
-        x[:, 0] = rng.uniform(0.0, 80_000.0, n)
+        x[:, 0] = rng.uniform(1_000.0, 80_000.0, n)  # away from the ground: one step cannot leave US76
         x[:, 1] = rng.uniform(300.0, 7500.0, n)
         x[:, 2] = rng.uniform(-60, 60, n) * DEG
         x[:, 3] = rng.uniform(-180, 180, n) * DEG
@@ -91,7 +91,7 @@ def random_inputs(name: str, shape: tuple[int, int], n: int, rng: np.random.Gene
         st = rng.uniform(-0.05, 0.05, (n, ctl.NSTATE))
         st[:, ctl.state_slice("td_x")] = random_inputs("attitude", (3, 1), n, rng)
         st[:, ctl.state_slice("z1")] = st[:, ctl.state_slice("td_x")] + rng.uniform(-0.003, 0.003, (n, 3))
-        st[:, ctl.state_slice("window")] = rng.uniform(0.0, 0.01, (n, 6 * cp.WINDOW_MAX))
+        st[:, ctl.state_slice("below")] = rng.integers(0, 60, (n, 6))
         return st
     if name == "param" and size == cp.NPARAM:  # the controller's parameter vector
         base = np.tile(np.asarray(cp.DEFAULT), (n, 1)) * rng.uniform(0.7, 1.3, (n, cp.NPARAM))
@@ -99,7 +99,7 @@ def random_inputs(name: str, shape: tuple[int, int], n: int, rng: np.random.Gene
             base[:, cp.slice_of(key).start + 2] = rng.uniform(0.4, 0.9, n)
         base[:, cp.OFFSET["period"]] = rng.uniform(0.005, 0.04, n)
         base[:, cp.OFFSET["cmd_h0"]] = base[:, cp.OFFSET["period"]] * rng.uniform(1.0, 3.0, n)
-        base[:, cp.OFFSET["window"]] = rng.integers(1, cp.WINDOW_MAX + 1, n)
+        base[:, cp.OFFSET["window"]] = rng.integers(1, 60, n)
         base[:, cp.OFFSET["use_neso"]] = rng.integers(0, 2, n)
         return base
     if name in ("z", "y"):

@@ -113,7 +113,7 @@ def _broken(tmp_path: Path, old: str, new: str) -> Path:
     ("[command]", "[commands]", "unknown key(s) ['commands']"),
     ("step_time_s = 0.0", "step_time_s = 0.0\nramp = 1", "unknown key(s) ['ramp'] in [command]"),
     ('vehicle = "b1"', 'vehicle = "x51"', "key 'vehicle': unknown vehicle 'x51'"),
-    ("[disturbance]", "[controller_params]\nwindow = 80\n\n[disturbance]", "window = 80.0 must satisfy"),
+    ("[disturbance]", "[controller_params]\nwindow = 0\n\n[disturbance]", "window = 0.0 must satisfy"),
     ("[disturbance]", "[controller_params]\nneso1 = [30, 50, 1.5, 1e-4]\n\n[disturbance]", "neso1 exponent a = 1.5"),
     ("[disturbance]", "[plant]\nmass_scale = 0\n\n[disturbance]", "[plant] mass_scale = 0.0 must satisfy"),
     ('name = "nominal"', "name = ", "malformed TOML"),

@@ -109,29 +109,38 @@ def test_corrected_error_obeys_eq41_without_saturation(lib: Library) -> None:
         assert v2_dot == pytest.approx(want, rel=1e-9, abs=1e-15)
 
 
-def test_mode_switches_exactly_at_the_threshold(lib: Library) -> None:
+def _reference_modes(errors: np.ndarray, th: float, n: int) -> np.ndarray:
+    """Eqs. (50)-(51) written literally: trusted when max of the last n |errors| < th."""
+    return np.array([1.0 if np.max(np.abs(errors[max(0, k - n + 1): k + 1])) < th and k >= n - 1 else 0.0
+                     for k in range(errors.size)])
+
+
+@pytest.mark.parametrize("n", [1, 5, 30])
+def test_mode_switches_exactly_when_the_window_peak_crosses_the_threshold(lib: Library, n: int) -> None:
+    """A sequence of observation errors, fed step by step, against a literal sliding window."""
     att, w = np.array([0.5, 0.0, 0.25]), np.zeros(3)
-    p = _params(window=[5.0])
+    p = _params(window=[float(n)])
     th = p[cp.slice_of("th1")][0]
-    for history, current, trusted in ((0.9 * th, 0.5 * th, 1.0), (0.9 * th, 1.1 * th, 0.0), (1.1 * th, 0.5 * th, 0.0),
-                                      (0.999999 * th, th, 0.0)):
-        s = np.zeros(ctl.NSTATE)
-        s[ctl.state_slice("td_x")] = att
-        s[ctl.state_slice("z1")] = att + np.array([current, 0.0, 0.0])
-        s[ctl.state_slice("z3")] = w
-        win = s[ctl.state_slice("window")].reshape(6, cp.WINDOW_MAX)
-        win[0, :4] = history  # the 4 older samples the window of 5 still sees
-        win[0, 4:] = 10 * th  # older than the window: must not count
-        s[ctl.state_slice("window")] = win.ravel()
-        tel = _step(lib, att, w, s, p)["telemetry"]
-        assert tel[SL["mode"]][0] == trusted, (history, current)
+    rng = np.random.default_rng(n)
+    errors = np.where(rng.uniform(size=400) < 0.08, 1.5 * th, rng.uniform(0, 0.999 * th, 400))
+    errors[200] = th  # exactly at the threshold: not below it
+    s = lib["hgv_controller_init"](attitude=att, rates=w)["state"]
+    got = []
+    for e in errors:
+        s = s.copy()
+        s[ctl.state_slice("z1")] = att + np.array([e, 0.0, 0.0])  # the error the step sees
+        out = _step(lib, att, w, s, p)
+        tel = out["telemetry"]
+        got.append(tel[SL["mode"]][0])
+        trusted = tel[SL["mode"]][0] == 1.0
         assert tel[SL["k1"]][0] == (1.0 if trusted else 1.5)
-        assert (tel[SL["d1_used"]][0] == tel[SL["d1_hat"]][0]) if trusted else tel[SL["d1_used"]][0] == 0.0
+        assert tel[SL["d1_used"]][0] == (tel[SL["d1_hat"]][0] if trusted else 0.0)
+        s = out["state_next"]
+    np.testing.assert_array_equal(np.array(got), _reference_modes(errors, th, n))
     # use_neso = 0 never trusts
-    s[ctl.state_slice("window")] = 0.0
+    s[ctl.state_slice("below")] = 1e6
     s[ctl.state_slice("z1")] = att
-    tel = _step(lib, att, w, s, _params(use_neso=[0.0]))["telemetry"]
-    assert not tel[SL["mode"]].any()
+    assert not _step(lib, att, w, s, _params(use_neso=[0.0]))["telemetry"][SL["mode"]].any()
 
 
 def test_observers_receive_the_saturated_deflection(lib: Library) -> None:
