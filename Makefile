@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 CC     ?= gcc
 OUT    ?= results
 
-.PHONY: setup generate build test run compare verify check-generated bench lint clean
+.PHONY: setup generate build test run compare verify sil check-embedded check-generated bench lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -36,6 +36,16 @@ compare: build
 # Theorem 1's conditions for the paper's two NESO groups: report and figures in $(OUT)/verify/.
 verify: $(STAMP)
 	$(PY) -m runtime verify --paper --report $(OUT)/verify
+
+# The C-only software-in-the-loop run of the nominal scenario (runtime/harness/sil.c).
+sil: $(STAMP)
+	$(PY) -m runtime.harness_tools sil --out $(OUT)/sil
+
+# Embedded-quality gates of the wrapper and the generated code (strict builds, no heap/stdio,
+# stack bound, sanitizers, SIL = Python bit for bit, fault handling, parameter refusal).
+check-embedded: $(STAMP)
+	$(PY) -m runtime.harness_tools stack
+	$(PY) -m pytest -q tests/test_fsw.py
 
 check-generated: $(STAMP)
 	@tmp=$$(mktemp -d) && $(PY) -m codegen.generate --out $$tmp >/dev/null && \

@@ -71,6 +71,20 @@ def build_library(src_dir: Path = GENERATED, out: Path = LIBRARY, cc: str | None
     return out
 
 
+def build_fsw_library(out: Path, src_dir: Path = GENERATED, cc: str | None = None) -> Path:
+    """``hgv.c`` plus the hand-written flight-software wrapper (runtime/harness) as one shared
+    library, for testing the embedded calling convention from Python."""
+    compiler = cc or os.environ.get("CC", "gcc")
+    harness = ROOT / "runtime" / "harness"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    cmd = [*shlex.split(compiler), *CFLAGS, "-shared", f"-I{src_dir}", f"-I{harness}", str(src_dir / "hgv.c"),
+           str(harness / "hgv_fsw.c"), "-o", str(out), "-lm"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if proc.returncode != 0:
+        raise BuildError(f"building {out} failed ({shlex.join(cmd)}):\n{proc.stderr}")
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m codegen.build", description=__doc__.splitlines()[0])
     ap.add_argument("--src", type=Path, default=GENERATED)

@@ -84,6 +84,15 @@ def layout_header() -> str:
         lines.append(f"#define HGV_CP_{e.name.upper()}_SIZE {e.size}")
     defaults = ", ".join(repr(float(v)) for v in cp.DEFAULT)
     lines += [f"#define HGV_CP_DEFAULTS {{{defaults}}}", "",
+              "/* Codes of hgv_param_check (0: valid; k: condition k violated, the first one). */",
+              f"#define HGV_NPC {len(cp.CONDITIONS)}"]
+    for k, c in enumerate(cp.CONDITIONS, start=1):
+        lines.append(f"/* {k:3d}: {c.label}: {c.text.replace('*/', '* /')} */")
+    lines += ["", "/* Bits of hgv_input_check's mask: input i outside [lo, hi] or not finite. */",
+              f"#define HGV_NINPUT {len(cp.INPUTS)}"]
+    for i, (name, lo, hi) in enumerate(cp.INPUTS):
+        lines.append(f"#define HGV_IN_{name.replace('.', '_').upper()} {i} /* [{lo!r}, {hi!r}] */")
+    lines += ["",
               "/* Controller state and telemetry (model/controller.py). */",
               f"#define HGV_NCS {ctl.NSTATE}"]
     for name, off in ctl.STATE_OFFSET.items():

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from model import closed_loop, controller
+from model import closed_loop, controller, controller_params
 from model import functions as fn
 from model.neso import neso_step_function
 from model.vehicle import Vehicle, load_vehicle
@@ -40,6 +40,8 @@ def functions(vehicle: Vehicle | None = None) -> list[ca.Function]:
         fn.plant_outputs_function(veh),
         fn.plant_step_function(veh),
         neso_step_function(3),
+        controller_params.param_check_function(),
+        controller_params.input_check_function(),
         controller.controller_init_function(),
         controller.controller_step_function(veh),
         closed_loop.closed_loop_step_function(veh),

@@ -55,6 +55,8 @@ extern "C" {
 #define casadi_f25 CASADI_PREFIX(f25)
 #define casadi_f26 CASADI_PREFIX(f26)
 #define casadi_f27 CASADI_PREFIX(f27)
+#define casadi_f28 CASADI_PREFIX(f28)
+#define casadi_f29 CASADI_PREFIX(f29)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
@@ -79,6 +81,7 @@ extern "C" {
 #define casadi_s14 CASADI_PREFIX(s14)
 #define casadi_s15 CASADI_PREFIX(s15)
 #define casadi_s16 CASADI_PREFIX(s16)
+#define casadi_s17 CASADI_PREFIX(s17)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -262,6 +265,10 @@ static casadi_real casadi_fabs(casadi_real x) {
 
 static casadi_real casadi_sign(casadi_real x) { return x<0 ? -1 : x>0 ? 1 : x;}
 
+#ifndef casadi_inf
+  #define casadi_inf INFINITY
+#endif
+
 static void casadi_copy(const casadi_real* x, casadi_int n, casadi_real* y) {
   casadi_int i;
   if (y) {
@@ -291,14 +298,15 @@ static const casadi_int casadi_s5[3] = {0, 5, 14};
 static const casadi_int casadi_s6[3] = {10, 1, 1};
 static const casadi_int casadi_s7[3] = {6, 1, 1};
 static const casadi_int casadi_s8[3] = {4, 1, 1};
-static const casadi_int casadi_s9[3] = {33, 1, 1};
-static const casadi_int casadi_s10[3] = {2, 1, 1};
-static const casadi_int casadi_s11[3] = {45, 1, 1};
-static const casadi_int casadi_s12[3] = {60, 1, 1};
-static const casadi_int casadi_s13[3] = {70, 1, 1};
-static const casadi_int casadi_s14[3] = {3, 1500, 1};
-static const casadi_int casadi_s15[3] = {12, 1500, 1};
-static const casadi_int casadi_s16[3] = {70, 1500, 1};
+static const casadi_int casadi_s9[3] = {45, 1, 1};
+static const casadi_int casadi_s10[3] = {56, 1, 1};
+static const casadi_int casadi_s11[3] = {2, 1, 1};
+static const casadi_int casadi_s12[3] = {33, 1, 1};
+static const casadi_int casadi_s13[3] = {60, 1, 1};
+static const casadi_int casadi_s14[3] = {70, 1, 1};
+static const casadi_int casadi_s15[3] = {3, 1500, 1};
+static const casadi_int casadi_s16[3] = {12, 1500, 1};
+static const casadi_int casadi_s17[3] = {70, 1500, 1};
 
 static const casadi_real casadi_c0[675] = 
   {-8.8499999999999995e-02, -3.2000000000000001e-02, -4.0050000000000002e-01, -4.7600000000000003e-02, -1.3500000000000000e-02, -5.0000000000000001e-03, -9.3700000000000006e-02, -1.1370000000000000e-01,
@@ -7278,8 +7286,934 @@ CASADI_SYMBOL_EXPORT int hgv_neso_step_work_bytes(casadi_int *sz_arg, casadi_int
   return 0;
 }
 
-/* hgv_controller_init:(attitude[3],rates[3])->(state[33]) */
+/* hgv_param_check:(param[45])->(code,met[56]) */
 static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108, a109, a110, a111, a112, a113, a114, a115, a116, a117, a118, a119;
+  casadi_real a120, a121, a122, a123, a124, a125, a126, a127, a128, a129, a130, a131;
+  casadi_real a132, a133, a134, a135, a136, a137, a138, a139, a140, a141, a142, a143;
+  casadi_real a144, a145, a146, a147, a148, a149, a150, a151, a152, a153, a154, a155;
+  casadi_real a156, a157, a158, a159, a160, a161, a162, a163, a164, a165, a166, a167;
+  casadi_real a168;
+  a000=1.0000000000000000e-04;
+  a001=arg[0]? arg[0][0] : 0;
+  a002=(a000<=a001);
+  a003=1.0000000000000001e-01;
+  a004=(a001<=a003);
+  a002=(a002&&a004);
+  a004=1.;
+  a002=(a002?a004:0);
+  a005=5.0000000000000000e-01;
+  a006=(a002<a005);
+  a007=(a006?a004:0);
+  a006=(!a006);
+  a008=arg[0]? arg[0][1] : 0;
+  a009=(a000<=a008);
+  a010=10.;
+  a008=(a008<=a010);
+  a009=(a009&&a008);
+  a009=(a009?a004:0);
+  a008=(a009<a005);
+  a011=2.;
+  a011=(a008?a011:0);
+  a008=(!a008);
+  a012=arg[0]? arg[0][2] : 0;
+  a013=(a000<=a012);
+  a012=(a012<=a010);
+  a013=(a013&&a012);
+  a013=(a013?a004:0);
+  a012=(a013<a005);
+  a014=3.;
+  a014=(a012?a014:0);
+  a012=(!a012);
+  a015=arg[0]? arg[0][3] : 0;
+  a016=(a000<=a015);
+  a015=(a015<=a010);
+  a016=(a016&&a015);
+  a016=(a016?a004:0);
+  a015=(a016<a005);
+  a017=4.;
+  a017=(a015?a017:0);
+  a015=(!a015);
+  a018=arg[0]? arg[0][4] : 0;
+  a000=(a000<=a018);
+  a019=(a018<=a004);
+  a000=(a000&&a019);
+  a000=(a000?a004:0);
+  a019=(a000<a005);
+  a020=5.;
+  a020=(a019?a020:0);
+  a019=(!a019);
+  a021=1.0000000000000000e-03;
+  a022=arg[0]? arg[0][5] : 0;
+  a023=(a021<=a022);
+  a024=100.;
+  a022=(a022<=a024);
+  a023=(a023&&a022);
+  a023=(a023?a004:0);
+  a022=(a023<a005);
+  a025=6.;
+  a025=(a022?a025:0);
+  a022=(!a022);
+  a026=arg[0]? arg[0][6] : 0;
+  a027=(a021<=a026);
+  a026=(a026<=a024);
+  a027=(a027&&a026);
+  a027=(a027?a004:0);
+  a026=(a027<a005);
+  a028=7.;
+  a028=(a026?a028:0);
+  a026=(!a026);
+  a029=arg[0]? arg[0][7] : 0;
+  a030=(a021<=a029);
+  a029=(a029<=a024);
+  a030=(a030&&a029);
+  a030=(a030?a004:0);
+  a029=(a030<a005);
+  a031=8.;
+  a031=(a029?a031:0);
+  a029=(!a029);
+  a032=arg[0]? arg[0][8] : 0;
+  a033=(a021<=a032);
+  a032=(a032<=a024);
+  a033=(a033&&a032);
+  a033=(a033?a004:0);
+  a032=(a033<a005);
+  a034=9.;
+  a034=(a032?a034:0);
+  a032=(!a032);
+  a035=arg[0]? arg[0][9] : 0;
+  a036=(a021<=a035);
+  a035=(a035<=a024);
+  a036=(a036&&a035);
+  a036=(a036?a004:0);
+  a035=(a036<a005);
+  a037=(a035?a010:0);
+  a035=(!a035);
+  a038=arg[0]? arg[0][10] : 0;
+  a039=(a021<=a038);
+  a038=(a038<=a024);
+  a039=(a039&&a038);
+  a039=(a039?a004:0);
+  a038=(a039<a005);
+  a040=11.;
+  a040=(a038?a040:0);
+  a038=(!a038);
+  a041=arg[0]? arg[0][11] : 0;
+  a042=(a021<=a041);
+  a041=(a041<=a024);
+  a042=(a042&&a041);
+  a042=(a042?a004:0);
+  a041=(a042<a005);
+  a043=12.;
+  a043=(a041?a043:0);
+  a041=(!a041);
+  a044=arg[0]? arg[0][12] : 0;
+  a045=(a021<=a044);
+  a044=(a044<=a024);
+  a045=(a045&&a044);
+  a045=(a045?a004:0);
+  a044=(a045<a005);
+  a046=13.;
+  a046=(a044?a046:0);
+  a044=(!a044);
+  a047=arg[0]? arg[0][13] : 0;
+  a048=(a021<=a047);
+  a047=(a047<=a024);
+  a048=(a048&&a047);
+  a048=(a048?a004:0);
+  a047=(a048<a005);
+  a049=14.;
+  a049=(a047?a049:0);
+  a047=(!a047);
+  a050=arg[0]? arg[0][14] : 0;
+  a051=(a021<=a050);
+  a050=(a050<=a024);
+  a051=(a051&&a050);
+  a051=(a051?a004:0);
+  a050=(a051<a005);
+  a052=15.;
+  a052=(a050?a052:0);
+  a050=(!a050);
+  a053=arg[0]? arg[0][15] : 0;
+  a054=(a021<=a053);
+  a053=(a053<=a024);
+  a054=(a054&&a053);
+  a054=(a054?a004:0);
+  a053=(a054<a005);
+  a055=16.;
+  a055=(a053?a055:0);
+  a053=(!a053);
+  a056=arg[0]? arg[0][16] : 0;
+  a057=(a021<=a056);
+  a056=(a056<=a024);
+  a057=(a057&&a056);
+  a057=(a057?a004:0);
+  a056=(a057<a005);
+  a058=17.;
+  a058=(a056?a058:0);
+  a056=(!a056);
+  a059=arg[0]? arg[0][17] : 0;
+  a060=(a003<=a059);
+  a059=(a059<=a010);
+  a060=(a060&&a059);
+  a060=(a060?a004:0);
+  a059=(a060<a005);
+  a061=18.;
+  a061=(a059?a061:0);
+  a059=(!a059);
+  a062=arg[0]? arg[0][18] : 0;
+  a063=(a003<=a062);
+  a062=(a062<=a010);
+  a063=(a063&&a062);
+  a063=(a063?a004:0);
+  a062=(a063<a005);
+  a064=19.;
+  a064=(a062?a064:0);
+  a062=(!a062);
+  a065=arg[0]? arg[0][19] : 0;
+  a066=(a003<=a065);
+  a065=(a065<=a010);
+  a066=(a066&&a065);
+  a066=(a066?a004:0);
+  a065=(a066<a005);
+  a067=20.;
+  a067=(a065?a067:0);
+  a065=(!a065);
+  a068=arg[0]? arg[0][20] : 0;
+  a069=(a003<=a068);
+  a070=200.;
+  a068=(a068<=a070);
+  a069=(a069&&a068);
+  a069=(a069?a004:0);
+  a068=(a069<a005);
+  a071=21.;
+  a071=(a068?a071:0);
+  a068=(!a068);
+  a072=arg[0]? arg[0][21] : 0;
+  a073=(a003<=a072);
+  a072=(a072<=a070);
+  a073=(a073&&a072);
+  a073=(a073?a004:0);
+  a072=(a073<a005);
+  a074=22.;
+  a074=(a072?a074:0);
+  a072=(!a072);
+  a075=arg[0]? arg[0][22] : 0;
+  a003=(a003<=a075);
+  a075=(a075<=a070);
+  a003=(a003&&a075);
+  a003=(a003?a004:0);
+  a075=(a003<a005);
+  a070=23.;
+  a070=(a075?a070:0);
+  a075=(!a075);
+  a076=arg[0]? arg[0][23] : 0;
+  a077=(a021<=a076);
+  a076=(a076<=a024);
+  a077=(a077&&a076);
+  a077=(a077?a004:0);
+  a076=(a077<a005);
+  a078=24.;
+  a078=(a076?a078:0);
+  a076=(!a076);
+  a079=arg[0]? arg[0][24] : 0;
+  a080=(a021<=a079);
+  a079=(a079<=a024);
+  a080=(a080&&a079);
+  a080=(a080?a004:0);
+  a079=(a080<a005);
+  a081=25.;
+  a081=(a079?a081:0);
+  a079=(!a079);
+  a082=arg[0]? arg[0][25] : 0;
+  a083=(a021<=a082);
+  a082=(a082<=a024);
+  a083=(a083&&a082);
+  a083=(a083?a004:0);
+  a082=(a083<a005);
+  a024=26.;
+  a024=(a082?a024:0);
+  a082=(!a082);
+  a084=arg[0]? arg[0][26] : 0;
+  a085=(a021<=a084);
+  a084=(a084<=a010);
+  a085=(a085&&a084);
+  a085=(a085?a004:0);
+  a084=(a085<a005);
+  a086=27.;
+  a086=(a084?a086:0);
+  a084=(!a084);
+  a087=arg[0]? arg[0][27] : 0;
+  a088=(a021<=a087);
+  a087=(a087<=a010);
+  a088=(a088&&a087);
+  a088=(a088?a004:0);
+  a087=(a088<a005);
+  a089=28.;
+  a089=(a087?a089:0);
+  a087=(!a087);
+  a090=arg[0]? arg[0][28] : 0;
+  a021=(a021<=a090);
+  a090=(a090<=a010);
+  a021=(a021&&a090);
+  a021=(a021?a004:0);
+  a090=(a021<a005);
+  a091=29.;
+  a091=(a090?a091:0);
+  a090=(!a090);
+  a092=0.;
+  a093=arg[0]? arg[0][29] : 0;
+  a094=(a092<=a093);
+  a095=casadi_inf;
+  a096=(a093<a095);
+  a094=(a094&&a096);
+  a094=(a094?a004:0);
+  a096=(a094<a005);
+  a097=30.;
+  a097=(a096?a097:0);
+  a096=(!a096);
+  a098=arg[0]? arg[0][30] : 0;
+  a099=(a092<=a098);
+  a100=(a098<a095);
+  a099=(a099&&a100);
+  a099=(a099?a004:0);
+  a100=(a099<a005);
+  a101=31.;
+  a101=(a100?a101:0);
+  a100=(!a100);
+  a102=arg[0]? arg[0][31] : 0;
+  a103=(a092<=a102);
+  a104=(a102<a095);
+  a103=(a103&&a104);
+  a103=(a103?a004:0);
+  a104=(a103<a005);
+  a105=32.;
+  a105=(a104?a105:0);
+  a104=(!a104);
+  a106=arg[0]? arg[0][32] : 0;
+  a107=(a092<=a106);
+  a108=(a106<a095);
+  a107=(a107&&a108);
+  a107=(a107?a004:0);
+  a108=(a107<a005);
+  a109=33.;
+  a109=(a108?a109:0);
+  a108=(!a108);
+  a110=arg[0]? arg[0][33] : 0;
+  a111=(a092<=a110);
+  a112=(a110<a095);
+  a111=(a111&&a112);
+  a111=(a111?a004:0);
+  a112=(a111<a005);
+  a113=34.;
+  a113=(a112?a113:0);
+  a112=(!a112);
+  a114=arg[0]? arg[0][34] : 0;
+  a115=(a092<=a114);
+  a116=(a114<a095);
+  a115=(a115&&a116);
+  a115=(a115?a004:0);
+  a116=(a115<a005);
+  a117=35.;
+  a117=(a116?a117:0);
+  a116=(!a116);
+  a118=arg[0]? arg[0][35] : 0;
+  a119=(a092<=a118);
+  a120=(a118<a095);
+  a119=(a119&&a120);
+  a119=(a119?a004:0);
+  a120=(a119<a005);
+  a121=36.;
+  a121=(a120?a121:0);
+  a120=(!a120);
+  a122=arg[0]? arg[0][36] : 0;
+  a123=(a092<=a122);
+  a095=(a122<a095);
+  a123=(a123&&a095);
+  a123=(a123?a004:0);
+  a095=(a123<a005);
+  a124=37.;
+  a124=(a095?a124:0);
+  a095=(!a095);
+  a125=arg[0]? arg[0][37] : 0;
+  a126=(a092<=a125);
+  a125=(a125<=a010);
+  a126=(a126&&a125);
+  a126=(a126?a004:0);
+  a125=(a126<a005);
+  a127=38.;
+  a127=(a125?a127:0);
+  a125=(!a125);
+  a128=arg[0]? arg[0][38] : 0;
+  a129=(a092<=a128);
+  a128=(a128<=a010);
+  a129=(a129&&a128);
+  a129=(a129?a004:0);
+  a128=(a129<a005);
+  a130=39.;
+  a130=(a128?a130:0);
+  a128=(!a128);
+  a131=arg[0]? arg[0][39] : 0;
+  a132=(a092<=a131);
+  a131=(a131<=a010);
+  a132=(a132&&a131);
+  a132=(a132?a004:0);
+  a131=(a132<a005);
+  a133=40.;
+  a133=(a131?a133:0);
+  a131=(!a131);
+  a134=arg[0]? arg[0][40] : 0;
+  a135=(a092<=a134);
+  a134=(a134<=a010);
+  a135=(a135&&a134);
+  a135=(a135?a004:0);
+  a134=(a135<a005);
+  a136=41.;
+  a136=(a134?a136:0);
+  a134=(!a134);
+  a137=arg[0]? arg[0][41] : 0;
+  a138=(a092<=a137);
+  a137=(a137<=a010);
+  a138=(a138&&a137);
+  a138=(a138?a004:0);
+  a137=(a138<a005);
+  a139=42.;
+  a139=(a137?a139:0);
+  a137=(!a137);
+  a140=arg[0]? arg[0][42] : 0;
+  a141=(a092<=a140);
+  a140=(a140<=a010);
+  a141=(a141&&a140);
+  a141=(a141?a004:0);
+  a140=(a141<a005);
+  a010=43.;
+  a010=(a140?a010:0);
+  a140=(!a140);
+  a142=arg[0]? arg[0][43] : 0;
+  a143=(a004<=a142);
+  a144=10000.;
+  a144=(a142<=a144);
+  a143=(a143&&a144);
+  a143=(a143?a004:0);
+  a144=(a143<a005);
+  a145=44.;
+  a145=(a144?a145:0);
+  a144=(!a144);
+  a146=arg[0]? arg[0][44] : 0;
+  a147=(a092<=a146);
+  a148=(a146<=a004);
+  a147=(a147&&a148);
+  a147=(a147?a004:0);
+  a148=(a147<a005);
+  a149=45.;
+  a149=(a148?a149:0);
+  a148=(!a148);
+  a001=(a001<=a018);
+  a001=(a001?a004:0);
+  a018=(a001<a005);
+  a150=46.;
+  a150=(a018?a150:0);
+  a018=(!a018);
+  a151=floor(a142);
+  a151=(a151==a142);
+  a151=(a151?a004:0);
+  a142=(a151<a005);
+  a152=47.;
+  a152=(a142?a152:0);
+  a142=(!a142);
+  a153=(a146==a092);
+  a146=(a146==a004);
+  a153=(a153||a146);
+  a153=(a153?a004:0);
+  a146=(a153<a005);
+  a154=48.;
+  a154=(a146?a154:0);
+  a146=(!a146);
+  a093=(a092<a093);
+  a093=(a093?a004:0);
+  a155=(a093<a005);
+  a156=49.;
+  a156=(a155?a156:0);
+  a155=(!a155);
+  a098=(a092<a098);
+  a098=(a098?a004:0);
+  a157=(a098<a005);
+  a158=50.;
+  a158=(a157?a158:0);
+  a157=(!a157);
+  a159=(a092<a102);
+  a102=(a102<a004);
+  a159=(a159&&a102);
+  a159=(a159?a004:0);
+  a102=(a159<a005);
+  a160=51.;
+  a160=(a102?a160:0);
+  a102=(!a102);
+  a106=(a092<a106);
+  a106=(a106?a004:0);
+  a161=(a106<a005);
+  a162=52.;
+  a162=(a161?a162:0);
+  a161=(!a161);
+  a110=(a092<a110);
+  a110=(a110?a004:0);
+  a163=(a110<a005);
+  a164=53.;
+  a164=(a163?a164:0);
+  a163=(!a163);
+  a114=(a092<a114);
+  a114=(a114?a004:0);
+  a165=(a114<a005);
+  a166=54.;
+  a166=(a165?a166:0);
+  a165=(!a165);
+  a167=(a092<a118);
+  a118=(a118<a004);
+  a167=(a167&&a118);
+  a167=(a167?a004:0);
+  a118=(a167<a005);
+  a168=55.;
+  a168=(a118?a168:0);
+  a118=(!a118);
+  a092=(a092<a122);
+  a092=(a092?a004:0);
+  a005=(a092<a005);
+  a004=56.;
+  a005=(a005?a004:0);
+  a118=(a118?a005:0);
+  a168=(a168+a118);
+  a165=(a165?a168:0);
+  a166=(a166+a165);
+  a163=(a163?a166:0);
+  a164=(a164+a163);
+  a161=(a161?a164:0);
+  a162=(a162+a161);
+  a102=(a102?a162:0);
+  a160=(a160+a102);
+  a157=(a157?a160:0);
+  a158=(a158+a157);
+  a155=(a155?a158:0);
+  a156=(a156+a155);
+  a146=(a146?a156:0);
+  a154=(a154+a146);
+  a142=(a142?a154:0);
+  a152=(a152+a142);
+  a018=(a018?a152:0);
+  a150=(a150+a018);
+  a148=(a148?a150:0);
+  a149=(a149+a148);
+  a144=(a144?a149:0);
+  a145=(a145+a144);
+  a140=(a140?a145:0);
+  a010=(a010+a140);
+  a137=(a137?a010:0);
+  a139=(a139+a137);
+  a134=(a134?a139:0);
+  a136=(a136+a134);
+  a131=(a131?a136:0);
+  a133=(a133+a131);
+  a128=(a128?a133:0);
+  a130=(a130+a128);
+  a125=(a125?a130:0);
+  a127=(a127+a125);
+  a095=(a095?a127:0);
+  a124=(a124+a095);
+  a120=(a120?a124:0);
+  a121=(a121+a120);
+  a116=(a116?a121:0);
+  a117=(a117+a116);
+  a112=(a112?a117:0);
+  a113=(a113+a112);
+  a108=(a108?a113:0);
+  a109=(a109+a108);
+  a104=(a104?a109:0);
+  a105=(a105+a104);
+  a100=(a100?a105:0);
+  a101=(a101+a100);
+  a096=(a096?a101:0);
+  a097=(a097+a096);
+  a090=(a090?a097:0);
+  a091=(a091+a090);
+  a087=(a087?a091:0);
+  a089=(a089+a087);
+  a084=(a084?a089:0);
+  a086=(a086+a084);
+  a082=(a082?a086:0);
+  a024=(a024+a082);
+  a079=(a079?a024:0);
+  a081=(a081+a079);
+  a076=(a076?a081:0);
+  a078=(a078+a076);
+  a075=(a075?a078:0);
+  a070=(a070+a075);
+  a072=(a072?a070:0);
+  a074=(a074+a072);
+  a068=(a068?a074:0);
+  a071=(a071+a068);
+  a065=(a065?a071:0);
+  a067=(a067+a065);
+  a062=(a062?a067:0);
+  a064=(a064+a062);
+  a059=(a059?a064:0);
+  a061=(a061+a059);
+  a056=(a056?a061:0);
+  a058=(a058+a056);
+  a053=(a053?a058:0);
+  a055=(a055+a053);
+  a050=(a050?a055:0);
+  a052=(a052+a050);
+  a047=(a047?a052:0);
+  a049=(a049+a047);
+  a044=(a044?a049:0);
+  a046=(a046+a044);
+  a041=(a041?a046:0);
+  a043=(a043+a041);
+  a038=(a038?a043:0);
+  a040=(a040+a038);
+  a035=(a035?a040:0);
+  a037=(a037+a035);
+  a032=(a032?a037:0);
+  a034=(a034+a032);
+  a029=(a029?a034:0);
+  a031=(a031+a029);
+  a026=(a026?a031:0);
+  a028=(a028+a026);
+  a022=(a022?a028:0);
+  a025=(a025+a022);
+  a019=(a019?a025:0);
+  a020=(a020+a019);
+  a015=(a015?a020:0);
+  a017=(a017+a015);
+  a012=(a012?a017:0);
+  a014=(a014+a012);
+  a008=(a008?a014:0);
+  a011=(a011+a008);
+  a006=(a006?a011:0);
+  a007=(a007+a006);
+  if (res[0]!=0) res[0][0]=a007;
+  if (res[1]!=0) res[1][0]=a002;
+  if (res[1]!=0) res[1][1]=a009;
+  if (res[1]!=0) res[1][2]=a013;
+  if (res[1]!=0) res[1][3]=a016;
+  if (res[1]!=0) res[1][4]=a000;
+  if (res[1]!=0) res[1][5]=a023;
+  if (res[1]!=0) res[1][6]=a027;
+  if (res[1]!=0) res[1][7]=a030;
+  if (res[1]!=0) res[1][8]=a033;
+  if (res[1]!=0) res[1][9]=a036;
+  if (res[1]!=0) res[1][10]=a039;
+  if (res[1]!=0) res[1][11]=a042;
+  if (res[1]!=0) res[1][12]=a045;
+  if (res[1]!=0) res[1][13]=a048;
+  if (res[1]!=0) res[1][14]=a051;
+  if (res[1]!=0) res[1][15]=a054;
+  if (res[1]!=0) res[1][16]=a057;
+  if (res[1]!=0) res[1][17]=a060;
+  if (res[1]!=0) res[1][18]=a063;
+  if (res[1]!=0) res[1][19]=a066;
+  if (res[1]!=0) res[1][20]=a069;
+  if (res[1]!=0) res[1][21]=a073;
+  if (res[1]!=0) res[1][22]=a003;
+  if (res[1]!=0) res[1][23]=a077;
+  if (res[1]!=0) res[1][24]=a080;
+  if (res[1]!=0) res[1][25]=a083;
+  if (res[1]!=0) res[1][26]=a085;
+  if (res[1]!=0) res[1][27]=a088;
+  if (res[1]!=0) res[1][28]=a021;
+  if (res[1]!=0) res[1][29]=a094;
+  if (res[1]!=0) res[1][30]=a099;
+  if (res[1]!=0) res[1][31]=a103;
+  if (res[1]!=0) res[1][32]=a107;
+  if (res[1]!=0) res[1][33]=a111;
+  if (res[1]!=0) res[1][34]=a115;
+  if (res[1]!=0) res[1][35]=a119;
+  if (res[1]!=0) res[1][36]=a123;
+  if (res[1]!=0) res[1][37]=a126;
+  if (res[1]!=0) res[1][38]=a129;
+  if (res[1]!=0) res[1][39]=a132;
+  if (res[1]!=0) res[1][40]=a135;
+  if (res[1]!=0) res[1][41]=a138;
+  if (res[1]!=0) res[1][42]=a141;
+  if (res[1]!=0) res[1][43]=a143;
+  if (res[1]!=0) res[1][44]=a147;
+  if (res[1]!=0) res[1][45]=a001;
+  if (res[1]!=0) res[1][46]=a151;
+  if (res[1]!=0) res[1][47]=a153;
+  if (res[1]!=0) res[1][48]=a093;
+  if (res[1]!=0) res[1][49]=a098;
+  if (res[1]!=0) res[1][50]=a159;
+  if (res[1]!=0) res[1][51]=a106;
+  if (res[1]!=0) res[1][52]=a110;
+  if (res[1]!=0) res[1][53]=a114;
+  if (res[1]!=0) res[1][54]=a167;
+  if (res[1]!=0) res[1][55]=a092;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int hgv_param_check(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f18(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int hgv_param_check_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void hgv_param_check_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void hgv_param_check_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void hgv_param_check_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int hgv_param_check_n_in(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_int hgv_param_check_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real hgv_param_check_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* hgv_param_check_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "param";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* hgv_param_check_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "code";
+    case 1: return "met";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* hgv_param_check_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s9;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* hgv_param_check_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s10;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int hgv_param_check_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int hgv_param_check_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* hgv_input_check:(attitude[3],rates[3],flight[2],command[3])->(mask) */
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
+  a0=-1.2566370614359172e+01;
+  a1=arg[0]? arg[0][0] : 0;
+  a2=(a0<=a1);
+  a3=1.2566370614359172e+01;
+  a1=(a1<=a3);
+  a2=(a2&&a1);
+  a2=(!a2);
+  a1=1.;
+  a2=(a2?a1:0);
+  a4=-1.5707953267948966e+00;
+  a5=arg[0]? arg[0][1] : 0;
+  a6=(a4<=a5);
+  a7=1.5707953267948966e+00;
+  a5=(a5<=a7);
+  a6=(a6&&a5);
+  a6=(!a6);
+  a5=2.;
+  a6=(a6?a5:0);
+  a2=(a2+a6);
+  a6=arg[0]? arg[0][2] : 0;
+  a5=(a4<=a6);
+  a6=(a6<=a7);
+  a5=(a5&&a6);
+  a5=(!a5);
+  a6=4.;
+  a5=(a5?a6:0);
+  a2=(a2+a5);
+  a5=-20.;
+  a6=arg[1]? arg[1][0] : 0;
+  a8=(a5<=a6);
+  a9=20.;
+  a6=(a6<=a9);
+  a8=(a8&&a6);
+  a8=(!a8);
+  a6=8.;
+  a8=(a8?a6:0);
+  a2=(a2+a8);
+  a8=arg[1]? arg[1][1] : 0;
+  a6=(a5<=a8);
+  a8=(a8<=a9);
+  a6=(a6&&a8);
+  a6=(!a6);
+  a8=16.;
+  a6=(a6?a8:0);
+  a2=(a2+a6);
+  a6=arg[1]? arg[1][2] : 0;
+  a5=(a5<=a6);
+  a6=(a6<=a9);
+  a5=(a5&&a6);
+  a5=(!a5);
+  a6=32.;
+  a5=(a5?a6:0);
+  a2=(a2+a5);
+  a5=0.;
+  a6=arg[2]? arg[2][0] : 0;
+  a5=(a5<=a6);
+  a9=85999.;
+  a6=(a6<=a9);
+  a5=(a5&&a6);
+  a5=(!a5);
+  a6=64.;
+  a5=(a5?a6:0);
+  a2=(a2+a5);
+  a5=arg[2]? arg[2][1] : 0;
+  a1=(a1<=a5);
+  a6=10000.;
+  a5=(a5<=a6);
+  a1=(a1&&a5);
+  a1=(!a1);
+  a5=128.;
+  a1=(a1?a5:0);
+  a2=(a2+a1);
+  a1=arg[3]? arg[3][0] : 0;
+  a0=(a0<=a1);
+  a1=(a1<=a3);
+  a0=(a0&&a1);
+  a0=(!a0);
+  a1=256.;
+  a0=(a0?a1:0);
+  a2=(a2+a0);
+  a0=arg[3]? arg[3][1] : 0;
+  a1=(a4<=a0);
+  a0=(a0<=a7);
+  a1=(a1&&a0);
+  a1=(!a1);
+  a0=512.;
+  a1=(a1?a0:0);
+  a2=(a2+a1);
+  a1=arg[3]? arg[3][2] : 0;
+  a4=(a4<=a1);
+  a1=(a1<=a7);
+  a4=(a4&&a1);
+  a4=(!a4);
+  a1=1024.;
+  a4=(a4?a1:0);
+  a2=(a2+a4);
+  if (res[0]!=0) res[0][0]=a2;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int hgv_input_check(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f19(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int hgv_input_check_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void hgv_input_check_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void hgv_input_check_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void hgv_input_check_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int hgv_input_check_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int hgv_input_check_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real hgv_input_check_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* hgv_input_check_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "attitude";
+    case 1: return "rates";
+    case 2: return "flight";
+    case 3: return "command";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* hgv_input_check_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "mask";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* hgv_input_check_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    case 1: return casadi_s1;
+    case 2: return casadi_s11;
+    case 3: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* hgv_input_check_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int hgv_input_check_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int hgv_input_check_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* hgv_controller_init:(attitude[3],rates[3])->(state[33]) */
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[0]? arg[0][0] : 0;
   if (res[0]!=0) res[0][0]=a0;
@@ -7325,7 +8259,7 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int hgv_controller_init(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f18(arg, res, iw, w, mem);
+  return casadi_f20(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int hgv_controller_init_checkout(void) {
@@ -7376,7 +8310,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* hgv_controller_init_sparsity_in(casadi_in
 
 CASADI_SYMBOL_EXPORT const casadi_int* hgv_controller_init_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s9;
+    case 0: return casadi_s12;
     default: return 0;
   }
 }
@@ -7398,7 +8332,7 @@ CASADI_SYMBOL_EXPORT int hgv_controller_init_work_bytes(casadi_int *sz_arg, casa
 }
 
 /* hgv_aero_tables:(x[2])->(f[15]) */
-static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
     if (res[0]) {
         casadi_interpn(res[0], 2, casadi_c1, casadi_s5, casadi_c0, arg[0], casadi_s4, 15, iw, w);
       }
@@ -7406,7 +8340,7 @@ static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* hgv_controller_step:(attitude[3],rates[3],flight[2],command[3],state[33],param[45])->(delta[3],state_next[33],telemetry[60]) */
-static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -7600,7 +8534,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res[3]=w+2;
   w[0] = a005;
   w[1] = a017;
-  if (casadi_f20(arg+6, res+3, iw, w+17, 0)) return 1;
+  if (casadi_f22(arg+6, res+3, iw, w+17, 0)) return 1;
   a005 = w[3];
   a017 = w[6];
   a010 = w[7];
@@ -10843,7 +11777,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int hgv_controller_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f19(arg, res, iw, w, mem);
+  return casadi_f21(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int hgv_controller_step_checkout(void) {
@@ -10894,10 +11828,10 @@ CASADI_SYMBOL_EXPORT const casadi_int* hgv_controller_step_sparsity_in(casadi_in
   switch (i) {
     case 0: return casadi_s1;
     case 1: return casadi_s1;
-    case 2: return casadi_s10;
+    case 2: return casadi_s11;
     case 3: return casadi_s1;
-    case 4: return casadi_s9;
-    case 5: return casadi_s11;
+    case 4: return casadi_s12;
+    case 5: return casadi_s9;
     default: return 0;
   }
 }
@@ -10905,8 +11839,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* hgv_controller_step_sparsity_in(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* hgv_controller_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s1;
-    case 1: return casadi_s9;
-    case 2: return casadi_s12;
+    case 1: return casadi_s12;
+    case 2: return casadi_s13;
     default: return 0;
   }
 }
@@ -10928,7 +11862,7 @@ CASADI_SYMBOL_EXPORT int hgv_controller_step_work_bytes(casadi_int *sz_arg, casa
 }
 
 /* hgv_aero_tables:(x[2])->(f[15]) */
-static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
     if (res[0]) {
         casadi_interpn(res[0], 2, casadi_c1, casadi_s5, casadi_c0, arg[0], casadi_s4, 15, iw, w);
       }
@@ -10936,7 +11870,7 @@ static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* hgv_closed_loop_step:(x[12],state[33],command[3],Md[3],param[45],p[10])->(x_next[12],state_next[33],telemetry[70]) */
-static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
   casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
@@ -11213,7 +12147,7 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res[3]=w+2;
   w[0] = a093;
   w[1] = a032;
-  if (casadi_f22(arg+6, res+3, iw, w+17, 0)) return 1;
+  if (casadi_f24(arg+6, res+3, iw, w+17, 0)) return 1;
   a093 = w[2];
   a032 = w[3];
   a097 = w[4];
@@ -11739,7 +12673,7 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res[3]=w+2;
   w[0] = a196;
   w[1] = a009;
-  if (casadi_f22(arg+6, res+3, iw, w+17, 0)) return 1;
+  if (casadi_f24(arg+6, res+3, iw, w+17, 0)) return 1;
   a196 = w[2];
   a009 = w[3];
   a008 = w[4];
@@ -12284,7 +13218,7 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res[3]=w+2;
   w[0] = a016;
   w[1] = a177;
-  if (casadi_f22(arg+6, res+3, iw, w+17, 0)) return 1;
+  if (casadi_f24(arg+6, res+3, iw, w+17, 0)) return 1;
   a016 = w[2];
   a177 = w[3];
   a235 = w[4];
@@ -12753,7 +13687,7 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res[3]=w+2;
   w[0] = a267;
   w[1] = a206;
-  if (casadi_f22(arg+6, res+3, iw, w+17, 0)) return 1;
+  if (casadi_f24(arg+6, res+3, iw, w+17, 0)) return 1;
   a267 = w[2];
   a206 = w[3];
   a199 = w[4];
@@ -13229,7 +14163,7 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res[3]=w+2;
   w[0] = a197;
   w[1] = a187;
-  if (casadi_f22(arg+6, res+3, iw, w+17, 0)) return 1;
+  if (casadi_f24(arg+6, res+3, iw, w+17, 0)) return 1;
   a197 = w[2];
   a187 = w[3];
   a204 = w[4];
@@ -13708,7 +14642,7 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res[3]=w+2;
   w[0] = a175;
   w[1] = a251;
-  if (casadi_f22(arg+6, res+3, iw, w+17, 0)) return 1;
+  if (casadi_f24(arg+6, res+3, iw, w+17, 0)) return 1;
   a175 = w[2];
   a251 = w[3];
   a278 = w[4];
@@ -14167,7 +15101,7 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res[3]=w+2;
   w[0] = a021;
   w[1] = a185;
-  if (casadi_f22(arg+6, res+3, iw, w+17, 0)) return 1;
+  if (casadi_f24(arg+6, res+3, iw, w+17, 0)) return 1;
   a021 = w[2];
   a185 = w[3];
   a231 = w[4];
@@ -14638,7 +15572,7 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res[3]=w+2;
   w[0] = a092;
   w[1] = a079;
-  if (casadi_f22(arg+6, res+3, iw, w+17, 0)) return 1;
+  if (casadi_f24(arg+6, res+3, iw, w+17, 0)) return 1;
   a092 = w[2];
   a079 = w[3];
   a096 = w[4];
@@ -18131,7 +19065,7 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int hgv_closed_loop_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f21(arg, res, iw, w, mem);
+  return casadi_f23(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int hgv_closed_loop_step_checkout(void) {
@@ -18181,10 +19115,10 @@ CASADI_SYMBOL_EXPORT const char* hgv_closed_loop_step_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* hgv_closed_loop_step_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
+    case 1: return casadi_s12;
     case 2: return casadi_s1;
     case 3: return casadi_s1;
-    case 4: return casadi_s11;
+    case 4: return casadi_s9;
     case 5: return casadi_s6;
     default: return 0;
   }
@@ -18193,8 +19127,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* hgv_closed_loop_step_sparsity_in(casadi_i
 CASADI_SYMBOL_EXPORT const casadi_int* hgv_closed_loop_step_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
-    case 2: return casadi_s13;
+    case 1: return casadi_s12;
+    case 2: return casadi_s14;
     default: return 0;
   }
 }
@@ -18216,7 +19150,7 @@ CASADI_SYMBOL_EXPORT int hgv_closed_loop_step_work_bytes(casadi_int *sz_arg, cas
 }
 
 /* hgv_closed_loop_step_acc10:(x[12],state[33],command[3x10],Md[3x10],param[45x10],p[10x10])->(x_next[12x10],state_next[33x10],telemetry[70x10]) */
-static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real **res1=res+3, *w00=w+304, *w01=w+316, *w02=w+349, *w03=w+352, *w06=w+355, *w07=w+367, *w08=w+400, *w09=w+470, *w10=w+540, *w11=w+573, *w12=w+643;
   casadi_real *w13=w+676, *w14=w+746, *w15=w+779, *w16=w+849, *w17=w+882, *w18=w+952, *w19=w+985, *w20=w+1055, *w21=w+1088, *w22=w+1158, *w23=w+1191, *w24=w+1261;
   casadi_real *w25=w+1294;
@@ -18236,7 +19170,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w07;
   res1[2]=w08;
-  if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
   casadi_copy(w06, 12, res[0]);
   casadi_copy(arg[2] ? arg[2]+3 : 0, 3, w02);
   casadi_copy(arg[3] ? arg[3]+3 : 0, 3, w03);
@@ -18251,7 +19185,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w00;
   res1[1]=w01;
   res1[2]=w09;
-  if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w00, 12, res[0]+12);
   casadi_copy(arg[2] ? arg[2]+6 : 0, 3, w02);
   casadi_copy(arg[3] ? arg[3]+6 : 0, 3, w03);
@@ -18266,7 +19200,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w10;
   res1[2]=w11;
-  if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 12, res[0]+24);
   casadi_copy(arg[2] ? arg[2]+9 : 0, 3, w02);
   casadi_copy(arg[3] ? arg[3]+9 : 0, 3, w03);
@@ -18281,7 +19215,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w00;
   res1[1]=w12;
   res1[2]=w13;
-  if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w00, 12, res[0]+36);
   casadi_copy(arg[2] ? arg[2]+12 : 0, 3, w02);
   casadi_copy(arg[3] ? arg[3]+12 : 0, 3, w03);
@@ -18296,7 +19230,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w14;
   res1[2]=w15;
-  if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 12, res[0]+48);
   casadi_copy(arg[2] ? arg[2]+15 : 0, 3, w02);
   casadi_copy(arg[3] ? arg[3]+15 : 0, 3, w03);
@@ -18311,7 +19245,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w00;
   res1[1]=w16;
   res1[2]=w17;
-  if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w00, 12, res[0]+60);
   casadi_copy(arg[2] ? arg[2]+18 : 0, 3, w02);
   casadi_copy(arg[3] ? arg[3]+18 : 0, 3, w03);
@@ -18326,7 +19260,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w18;
   res1[2]=w19;
-  if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 12, res[0]+72);
   casadi_copy(arg[2] ? arg[2]+21 : 0, 3, w02);
   casadi_copy(arg[3] ? arg[3]+21 : 0, 3, w03);
@@ -18341,7 +19275,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w00;
   res1[1]=w20;
   res1[2]=w21;
-  if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w00, 12, res[0]+84);
   casadi_copy(arg[2] ? arg[2]+24 : 0, 3, w02);
   casadi_copy(arg[3] ? arg[3]+24 : 0, 3, w03);
@@ -18356,7 +19290,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w22;
   res1[2]=w23;
-  if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 12, res[0]+96);
   casadi_copy(arg[2] ? arg[2]+27 : 0, 3, w02);
   casadi_copy(arg[3] ? arg[3]+27 : 0, 3, w03);
@@ -18371,7 +19305,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w00;
   res1[1]=w24;
   res1[2]=w25;
-  if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w00, 12, res[0]+108);
   casadi_copy(w07, 33, res[1]);
   if (res[1]) casadi_copy(w01, 33, res[1]+33);
@@ -18397,7 +19331,7 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* hgv_closed_loop_step_acc10_acc10:(x[12],state[33],command[3x100],Md[3x100],param[45x100],p[10x100])->(x_next[12x100],state_next[33x100],telemetry[70x100]) */
-static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real **res1=res+3, *w00=w+1419, *w01=w+1431, *w06=w+1464, *w07=w+1584, *w08=w+1914, *w09=w+2614, *w10=w+2944, *w11=w+3644, *w12=w+3974, *w13=w+4674, *w14=w+5004;
   casadi_real *w15=w+5704, *w16=w+6034, *w17=w+6734, *w18=w+7064, *w19=w+7764, *w20=w+8094, *w21=w+8794, *w22=w+9124, *w23=w+9824, *w24=w+10154, *w25=w+10854, *w26=w+11184;
   const casadi_real **arg1=arg+6, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05;
@@ -18416,7 +19350,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w07;
   res1[2]=w08;
-  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f28(arg1, res1, iw, w, 0)) return 1;
   casadi_copy(w06, 120, res[0]);
   casadi_copy(w06+108, 12, w00);
   casadi_copy(w07+297, 33, w01);
@@ -18433,7 +19367,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w09;
   res1[2]=w10;
-  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f28(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 120, res[0]+120);
   casadi_copy(w06+108, 12, w00);
   casadi_copy(w09+297, 33, w01);
@@ -18450,7 +19384,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w11;
   res1[2]=w12;
-  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f28(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 120, res[0]+240);
   casadi_copy(w06+108, 12, w00);
   casadi_copy(w11+297, 33, w01);
@@ -18467,7 +19401,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w13;
   res1[2]=w14;
-  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f28(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 120, res[0]+360);
   casadi_copy(w06+108, 12, w00);
   casadi_copy(w13+297, 33, w01);
@@ -18484,7 +19418,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w15;
   res1[2]=w16;
-  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f28(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 120, res[0]+480);
   casadi_copy(w06+108, 12, w00);
   casadi_copy(w15+297, 33, w01);
@@ -18501,7 +19435,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w17;
   res1[2]=w18;
-  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f28(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 120, res[0]+600);
   casadi_copy(w06+108, 12, w00);
   casadi_copy(w17+297, 33, w01);
@@ -18518,7 +19452,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w19;
   res1[2]=w20;
-  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f28(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 120, res[0]+720);
   casadi_copy(w06+108, 12, w00);
   casadi_copy(w19+297, 33, w01);
@@ -18535,7 +19469,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w21;
   res1[2]=w22;
-  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f28(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 120, res[0]+840);
   casadi_copy(w06+108, 12, w00);
   casadi_copy(w21+297, 33, w01);
@@ -18552,7 +19486,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w23;
   res1[2]=w24;
-  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f28(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 120, res[0]+960);
   casadi_copy(w06+108, 12, w00);
   casadi_copy(w23+297, 33, w01);
@@ -18569,7 +19503,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w25;
   res1[2]=w26;
-  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f28(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 120, res[0]+1080);
   casadi_copy(w07, 330, res[1]);
   if (res[1]) casadi_copy(w09, 330, res[1]+330);
@@ -18595,7 +19529,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* hgv_closed_loop_step_acc10_acc10_acc10:(x[12],state[33],command[3x1000],Md[3x1000],param[45x1000],p[10x1000])->(x_next[12x1000],state_next[33x1000],telemetry[70x1000]) */
-static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real **res1=res+3, *w00=w+12494, *w01=w+12506, *w06=w+12539, *w07=w+13739, *w08=w+17039, *w09=w+24039, *w10=w+27339, *w11=w+34339, *w12=w+37639, *w13=w+44639, *w14=w+47939;
   casadi_real *w15=w+54939, *w16=w+58239, *w17=w+65239, *w18=w+68539, *w19=w+75539, *w20=w+78839, *w21=w+85839, *w22=w+89139, *w23=w+96139, *w24=w+99439, *w25=w+106439, *w26=w+109739;
   const casadi_real **arg1=arg+6, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05;
@@ -18614,7 +19548,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w07;
   res1[2]=w08;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   casadi_copy(w06, 1200, res[0]);
   casadi_copy(w06+1188, 12, w00);
   casadi_copy(w07+3267, 33, w01);
@@ -18631,7 +19565,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w09;
   res1[2]=w10;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 1200, res[0]+1200);
   casadi_copy(w06+1188, 12, w00);
   casadi_copy(w09+3267, 33, w01);
@@ -18648,7 +19582,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w11;
   res1[2]=w12;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 1200, res[0]+2400);
   casadi_copy(w06+1188, 12, w00);
   casadi_copy(w11+3267, 33, w01);
@@ -18665,7 +19599,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w13;
   res1[2]=w14;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 1200, res[0]+3600);
   casadi_copy(w06+1188, 12, w00);
   casadi_copy(w13+3267, 33, w01);
@@ -18682,7 +19616,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w15;
   res1[2]=w16;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 1200, res[0]+4800);
   casadi_copy(w06+1188, 12, w00);
   casadi_copy(w15+3267, 33, w01);
@@ -18699,7 +19633,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w17;
   res1[2]=w18;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 1200, res[0]+6000);
   casadi_copy(w06+1188, 12, w00);
   casadi_copy(w17+3267, 33, w01);
@@ -18716,7 +19650,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w19;
   res1[2]=w20;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 1200, res[0]+7200);
   casadi_copy(w06+1188, 12, w00);
   casadi_copy(w19+3267, 33, w01);
@@ -18733,7 +19667,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w21;
   res1[2]=w22;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 1200, res[0]+8400);
   casadi_copy(w06+1188, 12, w00);
   casadi_copy(w21+3267, 33, w01);
@@ -18750,7 +19684,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w23;
   res1[2]=w24;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 1200, res[0]+9600);
   casadi_copy(w06+1188, 12, w00);
   casadi_copy(w23+3267, 33, w01);
@@ -18767,7 +19701,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w25;
   res1[2]=w26;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 1200, res[0]+10800);
   casadi_copy(w07, 3300, res[1]);
   if (res[1]) casadi_copy(w09, 3300, res[1]+3300);
@@ -18793,7 +19727,7 @@ static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* hgv_closed_loop_acc:(x[12],state[33],command[3x1500],Md[3x1500],param[45x1500],p[10x1500])->(x_next[12x1500],state_next[33x1500],telemetry[70x1500]) */
-static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real **res1=res+3, *w00=w+122839, *w01=w+122851, *w06=w+122884, *w07=w+124084, *w08=w+127384, *w09=w+134384, *w10=w+137684, *w11=w+144684, *w12=w+147984, *w13=w+154984, *w14=w+158284;
   casadi_real *w15=w+165284, *w16=w+168584, *w21=w+175584, *w22=w+187584, *w23=w+220584;
   const casadi_real **arg1=arg+6, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr17, *wr18, *wr19, *wr20;
@@ -18812,7 +19746,7 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w07;
   res1[2]=w08;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   casadi_copy(w06, 1200, res[0]);
   casadi_copy(w06+1188, 12, w00);
   casadi_copy(w07+3267, 33, w01);
@@ -18829,7 +19763,7 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w09;
   res1[2]=w10;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 1200, res[0]+1200);
   casadi_copy(w06+1188, 12, w00);
   casadi_copy(w09+3267, 33, w01);
@@ -18846,7 +19780,7 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w11;
   res1[2]=w12;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 1200, res[0]+2400);
   casadi_copy(w06+1188, 12, w00);
   casadi_copy(w11+3267, 33, w01);
@@ -18863,7 +19797,7 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w13;
   res1[2]=w14;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 1200, res[0]+3600);
   casadi_copy(w06+1188, 12, w00);
   casadi_copy(w13+3267, 33, w01);
@@ -18880,7 +19814,7 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w06;
   res1[1]=w15;
   res1[2]=w16;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w06, 1200, res[0]+4800);
   casadi_copy(w06+1188, 12, w00);
   casadi_copy(w15+3267, 33, w01);
@@ -18897,7 +19831,7 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w21;
   res1[1]=w22;
   res1[2]=w23;
-  if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f29(arg1, res1, iw, w, 0)) return 1;
   if (res[0]) casadi_copy(w21, 12000, res[0]+6000);
   casadi_copy(w07, 3300, res[1]);
   if (res[1]) casadi_copy(w09, 3300, res[1]+3300);
@@ -18915,7 +19849,7 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* hgv_closed_loop_run:(x0[12],state0[33],command[3x1500],Md[3x1500],param[45],p[10])->(x[12x1500],state_final[33],telemetry[70x1500]) */
-static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i;
   casadi_real **res1=res+3, *rr, *w01=w+357684, *w05=w+357717, *w07=w+425217, *w08=w+440217, *w09=w+458217, *w10=w+507717;
   const casadi_real **arg1=arg+6, *cs, *wr00, *wr01, *wr02, *wr03, *wr04, *wr06;
@@ -18940,7 +19874,7 @@ static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[0]=w08;
   res1[1]=w09;
   res1[2]=w10;
-  if (casadi_f24(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
   casadi_copy(w08, 18000, res[0]);
   for (rr=w01, cs=w09+49467; cs!=w09+49500; cs+=1) *rr++ = *cs;
   casadi_copy(w01, 33, res[1]);
@@ -18949,7 +19883,7 @@ static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int hgv_closed_loop_run(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f23(arg, res, iw, w, mem);
+  return casadi_f25(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int hgv_closed_loop_run_checkout(void) {
@@ -18999,10 +19933,10 @@ CASADI_SYMBOL_EXPORT const char* hgv_closed_loop_run_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* hgv_closed_loop_run_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s3;
-    case 1: return casadi_s9;
-    case 2: return casadi_s14;
-    case 3: return casadi_s14;
-    case 4: return casadi_s11;
+    case 1: return casadi_s12;
+    case 2: return casadi_s15;
+    case 3: return casadi_s15;
+    case 4: return casadi_s9;
     case 5: return casadi_s6;
     default: return 0;
   }
@@ -19010,9 +19944,9 @@ CASADI_SYMBOL_EXPORT const casadi_int* hgv_closed_loop_run_sparsity_in(casadi_in
 
 CASADI_SYMBOL_EXPORT const casadi_int* hgv_closed_loop_run_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s15;
-    case 1: return casadi_s9;
-    case 2: return casadi_s16;
+    case 0: return casadi_s16;
+    case 1: return casadi_s12;
+    case 2: return casadi_s17;
     default: return 0;
   }
 }

@@ -215,6 +215,42 @@ int hgv_neso_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int 
 #define hgv_neso_step_SZ_RES 1
 #define hgv_neso_step_SZ_IW 0
 #define hgv_neso_step_SZ_W 0
+int hgv_param_check(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int hgv_param_check_checkout(void);
+void hgv_param_check_release(int mem);
+void hgv_param_check_incref(void);
+void hgv_param_check_decref(void);
+casadi_int hgv_param_check_n_in(void);
+casadi_int hgv_param_check_n_out(void);
+casadi_real hgv_param_check_default_in(casadi_int i);
+const char* hgv_param_check_name_in(casadi_int i);
+const char* hgv_param_check_name_out(casadi_int i);
+const casadi_int* hgv_param_check_sparsity_in(casadi_int i);
+const casadi_int* hgv_param_check_sparsity_out(casadi_int i);
+int hgv_param_check_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int hgv_param_check_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define hgv_param_check_SZ_ARG 1
+#define hgv_param_check_SZ_RES 2
+#define hgv_param_check_SZ_IW 0
+#define hgv_param_check_SZ_W 0
+int hgv_input_check(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int hgv_input_check_checkout(void);
+void hgv_input_check_release(int mem);
+void hgv_input_check_incref(void);
+void hgv_input_check_decref(void);
+casadi_int hgv_input_check_n_in(void);
+casadi_int hgv_input_check_n_out(void);
+casadi_real hgv_input_check_default_in(casadi_int i);
+const char* hgv_input_check_name_in(casadi_int i);
+const char* hgv_input_check_name_out(casadi_int i);
+const casadi_int* hgv_input_check_sparsity_in(casadi_int i);
+const casadi_int* hgv_input_check_sparsity_out(casadi_int i);
+int hgv_input_check_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int hgv_input_check_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define hgv_input_check_SZ_ARG 4
+#define hgv_input_check_SZ_RES 1
+#define hgv_input_check_SZ_IW 0
+#define hgv_input_check_SZ_W 0
 int hgv_controller_init(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_controller_init_checkout(void);
 void hgv_controller_init_release(int mem);

@@ -77,6 +77,79 @@
 #define HGV_CP_USE_NESO_SIZE 1
 #define HGV_CP_DEFAULTS {0.02, 0.08726646259971647, 0.3490658503988659, 0.3490658503988659, 0.02, 1.0, 1.0, 1.0, 1.5, 1.5, 1.5, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 0.5, 0.5, 2.0, 0.3, 0.1, 0.5, 30.0, 50.0, 0.75, 0.00015, 100.0, 500.0, 0.65, 0.015, 0.001, 0.001, 0.001, 0.005, 0.005, 0.005, 30.0, 1.0}
 
+/* Codes of hgv_param_check (0: valid; k: condition k violated, the first one). */
+#define HGV_NPC 56
+/*   1: period: 0.0001 <= period <= 0.1 [s] */
+/*   2: cmd_accel[0]: 0.0001 <= cmd_accel[0] <= 10 [rad/s^2] */
+/*   3: cmd_accel[1]: 0.0001 <= cmd_accel[1] <= 10 [rad/s^2] */
+/*   4: cmd_accel[2]: 0.0001 <= cmd_accel[2] <= 10 [rad/s^2] */
+/*   5: cmd_h0: 0.0001 <= cmd_h0 <= 1 [s] */
+/*   6: k1_small[0]: 0.001 <= k1_small[0] <= 100 [1/s] */
+/*   7: k1_small[1]: 0.001 <= k1_small[1] <= 100 [1/s] */
+/*   8: k1_small[2]: 0.001 <= k1_small[2] <= 100 [1/s] */
+/*   9: k1_large[0]: 0.001 <= k1_large[0] <= 100 [1/s] */
+/*  10: k1_large[1]: 0.001 <= k1_large[1] <= 100 [1/s] */
+/*  11: k1_large[2]: 0.001 <= k1_large[2] <= 100 [1/s] */
+/*  12: k2_small[0]: 0.001 <= k2_small[0] <= 100 [1/s] */
+/*  13: k2_small[1]: 0.001 <= k2_small[1] <= 100 [1/s] */
+/*  14: k2_small[2]: 0.001 <= k2_small[2] <= 100 [1/s] */
+/*  15: k2_large[0]: 0.001 <= k2_large[0] <= 100 [1/s] */
+/*  16: k2_large[1]: 0.001 <= k2_large[1] <= 100 [1/s] */
+/*  17: k2_large[2]: 0.001 <= k2_large[2] <= 100 [1/s] */
+/*  18: pf_zeta[0]: 0.1 <= pf_zeta[0] <= 10 [-] */
+/*  19: pf_zeta[1]: 0.1 <= pf_zeta[1] <= 10 [-] */
+/*  20: pf_zeta[2]: 0.1 <= pf_zeta[2] <= 10 [-] */
+/*  21: pf_omega[0]: 0.1 <= pf_omega[0] <= 200 [rad/s] */
+/*  22: pf_omega[1]: 0.1 <= pf_omega[1] <= 200 [rad/s] */
+/*  23: pf_omega[2]: 0.1 <= pf_omega[2] <= 200 [rad/s] */
+/*  24: pf_rate[0]: 0.001 <= pf_rate[0] <= 100 [rad/s^2] */
+/*  25: pf_rate[1]: 0.001 <= pf_rate[1] <= 100 [rad/s^2] */
+/*  26: pf_rate[2]: 0.001 <= pf_rate[2] <= 100 [rad/s^2] */
+/*  27: pf_amp[0]: 0.001 <= pf_amp[0] <= 10 [rad/s] */
+/*  28: pf_amp[1]: 0.001 <= pf_amp[1] <= 10 [rad/s] */
+/*  29: pf_amp[2]: 0.001 <= pf_amp[2] <= 10 [rad/s] */
+/*  30: neso1[0]: neso1[0] >= 0 and finite */
+/*  31: neso1[1]: neso1[1] >= 0 and finite */
+/*  32: neso1[2]: neso1[2] >= 0 and finite */
+/*  33: neso1[3]: neso1[3] >= 0 and finite */
+/*  34: neso2[0]: neso2[0] >= 0 and finite */
+/*  35: neso2[1]: neso2[1] >= 0 and finite */
+/*  36: neso2[2]: neso2[2] >= 0 and finite */
+/*  37: neso2[3]: neso2[3] >= 0 and finite */
+/*  38: th1[0]: 0 <= th1[0] <= 10 [rad] */
+/*  39: th1[1]: 0 <= th1[1] <= 10 [rad] */
+/*  40: th1[2]: 0 <= th1[2] <= 10 [rad] */
+/*  41: th2[0]: 0 <= th2[0] <= 10 [rad/s] */
+/*  42: th2[1]: 0 <= th2[1] <= 10 [rad/s] */
+/*  43: th2[2]: 0 <= th2[2] <= 10 [rad/s] */
+/*  44: window: 1 <= window <= 10000 [samples] */
+/*  45: use_neso: 0 <= use_neso <= 1 [-] */
+/*  46: cmd_h0: cmd_h0 >= period (Han's tracking differentiator needs h0 >= h) */
+/*  47: window: window is an integer */
+/*  48: use_neso: use_neso is 0 or 1 */
+/*  49: neso1 gain beta1: beta1 > 0 */
+/*  50: neso1 gain beta2: beta2 > 0 */
+/*  51: neso1 exponent a: 0 < a < 1 */
+/*  52: neso1 delta: delta > 0 */
+/*  53: neso2 gain beta1: beta1 > 0 */
+/*  54: neso2 gain beta2: beta2 > 0 */
+/*  55: neso2 exponent a: 0 < a < 1 */
+/*  56: neso2 delta: delta > 0 */
+
+/* Bits of hgv_input_check's mask: input i outside [lo, hi] or not finite. */
+#define HGV_NINPUT 11
+#define HGV_IN_ATTITUDE_GAMMAV 0 /* [-12.566370614359172, 12.566370614359172] */
+#define HGV_IN_ATTITUDE_BETA 1 /* [-1.5707953267948966, 1.5707953267948966] */
+#define HGV_IN_ATTITUDE_ALPHA 2 /* [-1.5707953267948966, 1.5707953267948966] */
+#define HGV_IN_RATES_WX1 3 /* [-20.0, 20.0] */
+#define HGV_IN_RATES_WY1 4 /* [-20.0, 20.0] */
+#define HGV_IN_RATES_WZ1 5 /* [-20.0, 20.0] */
+#define HGV_IN_FLIGHT_ALTITUDE 6 /* [0.0, 85999.0] */
+#define HGV_IN_FLIGHT_SPEED 7 /* [1.0, 10000.0] */
+#define HGV_IN_COMMAND_GAMMAV 8 /* [-12.566370614359172, 12.566370614359172] */
+#define HGV_IN_COMMAND_BETA 9 /* [-1.5707953267948966, 1.5707953267948966] */
+#define HGV_IN_COMMAND_ALPHA 10 /* [-1.5707953267948966, 1.5707953267948966] */
+
 /* Controller state and telemetry (model/controller.py). */
 #define HGV_NCS 33
 #define HGV_CS_TD_X 0

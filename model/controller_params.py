@@ -8,7 +8,11 @@ Channels: attitude Ω = [γV, β, α] (the paper's x1), body rates ω = [ωx1, �
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
 
 DEG = math.pi / 180.0
 
@@ -75,35 +79,110 @@ def slice_of(name: str) -> slice:
     return slice(OFFSET[name], OFFSET[name] + e.size)
 
 
+@dataclass(frozen=True)
+class Condition:
+    """One condition a parameter vector must meet: ``label = value must satisfy text``."""
+
+    label: str
+    index: int  # the entry whose value the message quotes
+    text: str
+    predicate: Callable[[Any], Any]  # p (SX or DM) -> 1 when met
+
+
+def _range(lo: float, hi: float, i: int) -> Callable[[Any], Any]:
+    return lambda p: ca.logic_and(p[i] >= lo, p[i] <= hi)  # false for NaN
+
+
+def _at_least_finite(lo: float, i: int) -> Callable[[Any], Any]:
+    return lambda p: ca.logic_and(p[i] >= lo, p[i] < math.inf)
+
+
+def _positive(i: int) -> Callable[[Any], Any]:
+    return lambda p: p[i] > 0
+
+
+def _open_unit(i: int) -> Callable[[Any], Any]:
+    return lambda p: ca.logic_and(p[i] > 0, p[i] < 1)
+
+
+def conditions() -> list[Condition]:
+    """Every condition, in the order of the codes ``hgv_param_check`` returns (code = position + 1)."""
+    out = []
+    for e in TABLE:
+        for k in range(e.size):
+            i = OFFSET[e.name] + k
+            label = e.name if e.size == 1 else f"{e.name}[{k}]"
+            if math.isinf(e.hi):
+                out.append(Condition(label, i, f"{label} >= {e.lo:g} and finite", _at_least_finite(e.lo, i)))
+            else:
+                out.append(Condition(label, i, f"{e.lo:g} <= {label} <= {e.hi:g} [{e.unit}]", _range(e.lo, e.hi, i)))
+    per, h0, win, use = OFFSET["period"], OFFSET["cmd_h0"], OFFSET["window"], OFFSET["use_neso"]
+    out.append(Condition("cmd_h0", h0, "cmd_h0 >= period (Han's tracking differentiator needs h0 >= h)",
+                         lambda p: p[h0] >= p[per]))
+    out.append(Condition("window", win, "window is an integer", lambda p: ca.floor(p[win]) == p[win]))
+    out.append(Condition("use_neso", use, "use_neso is 0 or 1", lambda p: ca.logic_or(p[use] == 0, p[use] == 1)))
+    for g in ("neso1", "neso2"):
+        o = OFFSET[g]
+        out.append(Condition(f"{g} gain beta1", o, "beta1 > 0", _positive(o)))
+        out.append(Condition(f"{g} gain beta2", o + 1, "beta2 > 0", _positive(o + 1)))
+        out.append(Condition(f"{g} exponent a", o + 2, "0 < a < 1", _open_unit(o + 2)))
+        out.append(Condition(f"{g} delta", o + 3, "delta > 0", _positive(o + 3)))
+    return out
+
+
+CONDITIONS = conditions()
+
+
+def param_check_function() -> ca.Function:
+    """``hgv_param_check(param) -> (code, met)``: code 0 when every condition holds, else the
+    position + 1 of the first one violated; ``met`` has one 0/1 flag per condition."""
+    p = ca.SX.sym("param", NPARAM)
+    met = ca.vertcat(*(ca.if_else(c.predicate(p), 1.0, 0.0) for c in CONDITIONS))
+    code = ca.SX(0.0)
+    for k in reversed(range(len(CONDITIONS))):
+        code = ca.if_else(met[k] < 0.5, float(k + 1), code)
+    return ca.Function("hgv_param_check", [p], [code, met], ["param"], ["code", "met"])
+
+
+_CHECK: ca.Function | None = None
+
+
 def violations(p: list[float] | tuple[float, ...]) -> list[str]:
-    """Every violated condition of a parameter vector, each naming the parameter (empty: valid)."""
-    out: list[str] = []
+    """Every violated condition of a parameter vector, each naming the parameter (empty: valid).
+
+    Evaluated with the same symbolic conditions the generated ``hgv_param_check`` uses.
+    """
+    global _CHECK
     if len(p) != NPARAM:
         return [f"controller parameter vector must have {NPARAM} entries, got {len(p)}"]
-    for e in TABLE:
-        vals = p[slice_of(e.name)]
-        for i, v in enumerate(vals):
-            label = e.name if e.size == 1 else f"{e.name}[{i}]"
-            if not math.isfinite(v):
-                out.append(f"{label} must be finite, got {v}")
-            elif not e.lo <= v <= e.hi:
-                out.append(f"{label} = {v} must satisfy {e.lo:g} <= {label} <= {e.hi:g} [{e.unit}]")
-    if out:
-        return out
-    per = p[OFFSET["period"]]
-    if p[OFFSET["cmd_h0"]] < per:
-        out.append(f"cmd_h0 = {p[OFFSET['cmd_h0']]} must be >= period = {per} (Han's TD needs h0 >= h)")
-    w = p[OFFSET["window"]]
-    if w != int(w):
-        out.append(f"window = {w} must be an integer")
-    if p[OFFSET["use_neso"]] not in (0.0, 1.0):
-        out.append(f"use_neso = {p[OFFSET['use_neso']]} must be 0 or 1")
-    for g in ("neso1", "neso2"):
-        b1, b2, a, d = p[slice_of(g)]
-        if not (b1 > 0 and b2 > 0):
-            out.append(f"{g} gains must be > 0, got beta = {b1}, {b2}")
-        if not 0.0 < a < 1.0:
-            out.append(f"{g} exponent a = {a} must satisfy 0 < a < 1")
-        if not d > 0.0:
-            out.append(f"{g} delta = {d} must be > 0")
-    return out
+    if _CHECK is None:
+        _CHECK = param_check_function()
+    met = [float(v) for v in ca.DM(_CHECK(ca.DM(list(p)))[1]).full().ravel()]
+    return [f"{c.label} = {p[c.index]} must satisfy {c.text}" for c, ok in zip(CONDITIONS, met) if ok < 0.5]
+
+
+#: Valid ranges of the flight-software inputs (the wrapper's fault detection): (name, lo, hi).
+INPUTS: tuple[tuple[str, float, float], ...] = (
+    ("attitude.gammaV", -4 * math.pi, 4 * math.pi),
+    ("attitude.beta", -0.5 * math.pi + 1e-6, 0.5 * math.pi - 1e-6),
+    ("attitude.alpha", -0.5 * math.pi + 1e-6, 0.5 * math.pi - 1e-6),
+    ("rates.wx1", -20.0, 20.0),
+    ("rates.wy1", -20.0, 20.0),
+    ("rates.wz1", -20.0, 20.0),
+    ("flight.altitude", 0.0, 85_999.0),
+    ("flight.speed", 1.0, 10_000.0),
+    ("command.gammaV", -4 * math.pi, 4 * math.pi),
+    ("command.beta", -0.5 * math.pi + 1e-6, 0.5 * math.pi - 1e-6),
+    ("command.alpha", -0.5 * math.pi + 1e-6, 0.5 * math.pi - 1e-6),
+)
+
+
+def input_check_function() -> ca.Function:
+    """``hgv_input_check(attitude, rates, flight, command) -> mask``: bit i set when input i of
+    :data:`INPUTS` is NaN, infinite or outside its range (0: every input valid)."""
+    a, w, f, c = ca.SX.sym("attitude", 3), ca.SX.sym("rates", 3), ca.SX.sym("flight", 2), ca.SX.sym("command", 3)
+    vals = ca.vertcat(a, w, f, c)
+    mask = ca.SX(0.0)
+    for i, (_, lo, hi) in enumerate(INPUTS):
+        mask = mask + ca.if_else(ca.logic_and(vals[i] >= lo, vals[i] <= hi), 0.0, float(2**i))
+    return ca.Function("hgv_input_check", [a, w, f, c], [mask], ["attitude", "rates", "flight", "command"], ["mask"])

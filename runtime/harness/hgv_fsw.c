@@ -1,0 +1,138 @@
+/* hgv_fsw.c - the calling convention of hgv_fsw.h (no control law here; see that header). */
+#include "hgv_fsw.h"
+
+#if defined(__GNUC__)
+#define HGV_FSW_API __attribute__((visibility("default")))
+#else
+#define HGV_FSW_API
+#endif
+
+static int is_finite(casadi_real v) {
+    /* v - v is 0 for every finite v and NaN for NaN and ±inf; no libm needed */
+    return (v - v) == (v - v);
+}
+
+static void copy(casadi_real *dst, const casadi_real *src, int n) {
+    int i;
+    for (i = 0; i < n; ++i) {
+        dst[i] = src[i];
+    }
+}
+
+static void clear_status(hgv_fsw_status *st, int code) {
+    st->code = code;
+    st->param_code = 0;
+    st->input_mask = 0UL;
+    st->consecutive_faults = 0UL;
+}
+
+HGV_FSW_API unsigned long hgv_fsw_size(void) {
+    return (unsigned long)sizeof(hgv_fsw_ctrl);
+}
+
+HGV_FSW_API int hgv_fsw_init(hgv_fsw_ctrl *c, const casadi_real param[HGV_NCP], const casadi_real attitude[3],
+                             const casadi_real rates[3], hgv_fsw_status *st) {
+    casadi_real code = 0;
+    casadi_real met[HGV_NPC];
+    if (st == 0) {
+        return HGV_FSW_ERR_NULL;
+    }
+    if (c == 0 || param == 0 || attitude == 0 || rates == 0) {
+        clear_status(st, HGV_FSW_ERR_NULL);
+        return st->code;
+    }
+    c->initialized = 0;
+    clear_status(st, HGV_FSW_OK);
+    c->arg[0] = param;
+    c->res[0] = &code;
+    c->res[1] = met;
+    if (hgv_param_check(c->arg, c->res, c->iw, c->w, 0) != 0) {
+        st->code = HGV_FSW_ERR_INTERNAL;
+        return st->code;
+    }
+    if (code != 0) {
+        st->code = HGV_FSW_ERR_PARAM;
+        st->param_code = (int)code;
+        return st->code;
+    }
+    copy(c->param, param, HGV_NCP);
+    c->arg[0] = attitude;
+    c->arg[1] = rates;
+    c->res[0] = c->state;
+    if (hgv_controller_init(c->arg, c->res, c->iw, c->w, 0) != 0) {
+        st->code = HGV_FSW_ERR_INTERNAL;
+        return st->code;
+    }
+    c->delta[0] = 0;
+    c->delta[1] = 0;
+    c->delta[2] = 0;
+    c->consecutive_faults = 0UL;
+    c->initialized = 1;
+    return st->code;
+}
+
+static int hold(hgv_fsw_ctrl *c, casadi_real delta[3], hgv_fsw_status *st, int code) {
+    copy(delta, c->delta, 3);
+    c->consecutive_faults += 1UL;
+    st->code = code;
+    st->consecutive_faults = c->consecutive_faults;
+    return code;
+}
+
+HGV_FSW_API int hgv_fsw_step(hgv_fsw_ctrl *c, const casadi_real attitude[3], const casadi_real rates[3],
+                             const casadi_real flight[2], const casadi_real command[3], casadi_real delta[3],
+                             casadi_real telemetry[HGV_NTELEMETRY], hgv_fsw_status *st) {
+    casadi_real mask = 0;
+    casadi_real out[3];
+    int i;
+    if (st == 0) {
+        return HGV_FSW_ERR_NULL;
+    }
+    clear_status(st, HGV_FSW_OK);
+    if (c == 0 || attitude == 0 || rates == 0 || flight == 0 || command == 0 || delta == 0) {
+        st->code = HGV_FSW_ERR_NULL;
+        return st->code;
+    }
+    if (!c->initialized) {
+        st->code = HGV_FSW_ERR_NOT_INIT;
+        return st->code;
+    }
+    c->arg[0] = attitude;
+    c->arg[1] = rates;
+    c->arg[2] = flight;
+    c->arg[3] = command;
+    c->res[0] = &mask;
+    if (hgv_input_check(c->arg, c->res, c->iw, c->w, 0) != 0) {
+        return hold(c, delta, st, HGV_FSW_ERR_INTERNAL);
+    }
+    if (mask != 0) {
+        st->input_mask = (unsigned long)mask;
+        return hold(c, delta, st, HGV_FSW_FAULT_INPUT);
+    }
+    c->arg[4] = c->state;
+    c->arg[5] = c->param;
+    c->res[0] = out;
+    c->res[1] = c->next;
+    c->res[2] = c->telemetry;
+    if (hgv_controller_step(c->arg, c->res, c->iw, c->w, 0) != 0) {
+        return hold(c, delta, st, HGV_FSW_ERR_INTERNAL);
+    }
+    for (i = 0; i < 3; ++i) {
+        if (!is_finite(out[i])) {
+            return hold(c, delta, st, HGV_FSW_FAULT_OUTPUT);
+        }
+    }
+    for (i = 0; i < HGV_NCS; ++i) {
+        if (!is_finite(c->next[i])) {
+            return hold(c, delta, st, HGV_FSW_FAULT_OUTPUT);
+        }
+    }
+    copy(c->state, c->next, HGV_NCS);
+    copy(c->delta, out, 3);
+    copy(delta, out, 3);
+    if (telemetry != 0) {
+        copy(telemetry, c->telemetry, HGV_NTELEMETRY);
+    }
+    c->consecutive_faults = 0UL;
+    return st->code;
+}

@@ -1,0 +1,168 @@
+"""The flight-software wrapper: validation, fault handling, independence, and the C-only SIL."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from codegen.build import build_fsw_library
+from model import controller_params as cp
+from runtime import fsw
+from runtime.binding import Library
+from runtime.closed_loop import simulate
+from runtime.harness_tools import HARNESS, build_program, run_sil
+from runtime.scenario import load
+
+DEG = math.pi / 180.0
+ATT = np.array([60 * DEG, 0.0, 0.0])
+RATES = np.zeros(3)
+FLIGHT = np.array([50e3, 5000.0])
+CMD = np.array([-60 * DEG, 0.0, 15 * DEG])
+
+
+@pytest.fixture(scope="module")
+def fsw_lib(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return build_fsw_library(tmp_path_factory.mktemp("fsw") / "libhgv_fsw.so")
+
+
+def _ready(path: Path) -> fsw.Controller:
+    c = fsw.Controller(path)
+    assert c.init(cp.DEFAULT, ATT, RATES) == fsw.OK
+    for _ in range(20):
+        assert c.step(ATT, RATES, FLIGHT, CMD) == fsw.OK
+    return c
+
+
+def test_step_before_init_is_refused(fsw_lib: Path) -> None:
+    c = fsw.Controller(fsw_lib)
+    assert c.step(ATT, RATES, FLIGHT, CMD) == fsw.ERR_NOT_INIT
+
+
+@pytest.mark.parametrize("k", range(len(cp.CONDITIONS)))
+def test_each_parameter_condition_is_refused_with_its_code(fsw_lib: Path, k: int) -> None:
+    cond = cp.CONDITIONS[k]
+    p = np.array(cp.DEFAULT)
+    # a value that violates this condition and (for ranges) only this one
+    bad = {"window is an integer": 30.5, "use_neso is 0 or 1": 0.5, "beta1 > 0": -1.0, "beta2 > 0": -1.0,
+           "0 < a < 1": 1.5, "delta > 0": -1.0}.get(cond.text)
+    if cond.text.startswith("cmd_h0 >= period"):
+        p[cp.OFFSET["period"]], p[cp.OFFSET["cmd_h0"]] = 0.05, 0.03
+    elif bad is not None:
+        p[cond.index] = bad
+    else:
+        e = cp.ENTRY[cond.label.split("[")[0]]
+        p[cond.index] = e.hi * 2 + 1 if math.isfinite(e.hi) else -1.0
+    want = next(i + 1 for i, c in enumerate(cp.CONDITIONS) if c.predicate(p) == 0 or not bool(c.predicate(p)))
+    c = fsw.Controller(fsw_lib)
+    assert c.init(p, ATT, RATES) == fsw.ERR_PARAM
+    assert c.status.param_code == want
+    assert cp.violations(list(p)), "the Python side refuses it too"
+    p[cond.index] = float("nan")
+    assert c.init(p, ATT, RATES) == fsw.ERR_PARAM
+
+
+@pytest.mark.parametrize("channel", range(len(cp.INPUTS)))
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), "out"])
+def test_each_bad_input_is_flagged_held_and_recovered(fsw_lib: Path, channel: int, value: object) -> None:
+    c = _ready(fsw_lib)
+    last_delta, last_state = c.delta.copy(), c.state()
+    vec = np.concatenate([ATT, RATES, FLIGHT, CMD])
+    _, lo, hi = cp.INPUTS[channel]
+    vec[channel] = (hi + 1.0 + abs(hi)) if value == "out" else float(value)  # type: ignore[arg-type]
+    for n in (1, 2, 3):
+        code = c.step(vec[0:3], vec[3:6], vec[6:8], vec[8:11])
+        assert code == fsw.FAULT_INPUT
+        assert c.status.input_mask == 1 << channel
+        assert c.status.consecutive_faults == n
+        np.testing.assert_array_equal(c.delta, last_delta)
+        np.testing.assert_array_equal(c.state(), last_state)
+    assert c.step(ATT, RATES, FLIGHT, CMD) == fsw.OK
+    assert c.status.consecutive_faults == 0 and not np.array_equal(c.state(), last_state)
+
+
+def test_two_instances_interleaved_equal_each_alone(fsw_lib: Path) -> None:
+    def inputs(k: int, which: int) -> tuple[np.ndarray, ...]:
+        att = ATT + np.array([0.01, 0.001, 0.02]) * math.sin(0.1 * k + which)
+        return att, RATES + 0.01 * which, FLIGHT, CMD * (1 - 0.1 * which)
+
+    alone = []
+    for which in (0, 1):
+        c = fsw.Controller(fsw_lib)
+        c.init(cp.DEFAULT, ATT, RATES)
+        alone.append([(c.step(*inputs(k, which)), c.delta.copy()) for k in range(100)][-1][1])
+    a, b = fsw.Controller(fsw_lib), fsw.Controller(fsw_lib)
+    a.init(cp.DEFAULT, ATT, RATES)
+    b.init(cp.DEFAULT, ATT, RATES)
+    for k in range(100):
+        a.step(*inputs(k, 0))
+        b.step(*inputs(k, 1))
+    np.testing.assert_array_equal(a.delta, alone[0])
+    np.testing.assert_array_equal(b.delta, alone[1])
+
+
+def test_wrapper_matches_the_generated_step(fsw_lib: Path, lib: Library) -> None:
+    c = fsw.Controller(fsw_lib)
+    c.init(cp.DEFAULT, ATT, RATES)
+    state = lib["hgv_controller_init"](attitude=ATT, rates=RATES)["state"]
+    for _ in range(10):
+        c.step(ATT, RATES, FLIGHT, CMD)
+        ref = lib["hgv_controller_step"](attitude=ATT, rates=RATES, flight=FLIGHT, command=CMD, state=state,
+                                         param=cp.DEFAULT)
+        state = ref["state_next"]
+        np.testing.assert_array_equal(c.delta, ref["delta"])
+        np.testing.assert_array_equal(c.state(), state)
+
+
+def test_sil_equals_the_python_closed_loop_bit_for_bit(lib: Library, tmp_path: Path) -> None:
+    sc = load("nominal")
+    rows = run_sil(sc, tmp_path)
+    r = simulate(sc, lib)
+    np.testing.assert_array_equal(rows[:, 1:13], r.x)
+    np.testing.assert_array_equal(rows[:, 13:16], r.telemetry["delta"])
+    assert not rows[:, 16].any()
+
+
+def test_objects_reference_no_allocation_or_stdio(tmp_path: Path) -> None:
+    from runtime.harness_tools import GENERATED, PROGRAM_FLAGS
+
+    for src in (GENERATED / "hgv.c", HARNESS / "hgv_fsw.c"):
+        obj = tmp_path / (src.stem + ".o")
+        subprocess.run(["gcc", *PROGRAM_FLAGS, "-pedantic", f"-I{GENERATED}", f"-I{HARNESS}", "-c", str(src),
+                        "-o", str(obj)], check=True, capture_output=True)
+        undefined = subprocess.run(["nm", "-u", str(obj)], check=True, capture_output=True, text=True).stdout
+        names = {line.split()[-1] for line in undefined.splitlines() if line.strip()}
+        assert not names & {"malloc", "free", "calloc", "realloc", "printf", "fprintf", "puts", "fopen", "stdout",
+                            "stderr"}, names
+
+
+def test_sil_runs_clean_under_sanitizers(tmp_path: Path) -> None:
+    sc = load("nominal")
+    sc.duration = 2.0
+    try:
+        rows = run_sil(sc, tmp_path, extra=("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g"))
+    except Exception as exc:  # a toolchain without the sanitizer runtimes
+        if "cannot find" in str(exc) or "libasan" in str(exc) or "libubsan" in str(exc):
+            pytest.skip(f"sanitizer runtime not installed: {exc}")
+        raise
+    assert rows.shape[0] == 100
+
+
+def test_wrapper_compiles_with_strict_warnings(tmp_path: Path) -> None:
+    from runtime.harness_tools import GENERATED
+
+    subprocess.run(["gcc", "-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-Wconversion", "-Wshadow",
+                    f"-I{GENERATED}", "-c", str(HARNESS / "hgv_fsw.c"), "-o", str(tmp_path / "w.o")],
+                   check=True, capture_output=True)
+    build_program(tmp_path / "sil_strict", [HARNESS / "sil.c"], extra=("-pedantic",))
+
+
+def test_stack_use_of_a_step_is_within_the_stated_bound(tmp_path: Path) -> None:
+    from runtime.harness_tools import stack_usage
+
+    rep = stack_usage(tmp_path)
+    assert rep["within"], rep
+    assert rep["hgv_fsw_step_frame"] > 0
