@@ -16,7 +16,7 @@ import casadi as ca
 from model import controller as ctl
 from model import controller_params as cp
 from model.functions import plant_step_function
-from model.layout import NP, NX
+from model.layout import NP, NX, slices
 from model.plant import lumped_uncertainties
 from model.vehicle import Vehicle
 
@@ -29,11 +29,7 @@ NTELEMETRY = sum(s for _, s in TELEMETRY)
 
 
 def telemetry_slices() -> dict[str, slice]:
-    out, o = {}, 0
-    for n, s in TELEMETRY:
-        out[n] = slice(o, o + s)
-        o += s
-    return out
+    return slices(TELEMETRY)
 
 
 def closed_loop_step_function(veh: Vehicle) -> ca.Function:

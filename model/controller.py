@@ -33,6 +33,8 @@ from dataclasses import dataclass
 import casadi as ca
 
 from model import controller_params as cp
+from model.integrators import rk4
+from model.layout import slices
 from model.neso import neso_step
 from model.plant import kinematics_matrix, nominal_control_matrix, saturate
 from model.vehicle import Vehicle
@@ -77,11 +79,7 @@ def state_slice(name: str) -> slice:
 
 
 def telemetry_slices() -> dict[str, slice]:
-    out, o = {}, 0
-    for n, s in TELEMETRY:
-        out[n] = slice(o, o + s)
-        o += s
-    return out
+    return slices(TELEMETRY)
 
 
 def _param(p: ca.SX, name: str) -> ca.SX:
@@ -129,13 +127,7 @@ def pseudo_filter_step(q1: ca.SX, q2: ca.SX, x2c: ca.SX, zeta: ca.SX, omega: ca.
     def rhs(qq: ca.SX) -> ca.SX:
         return ca.vertcat(*pseudo_filter_rhs(qq[:3], qq[3:], x2c, zeta, omega, rate, amp))
 
-    hs = h / substeps
-    for _ in range(substeps):
-        k1 = rhs(q)
-        k2 = rhs(q + 0.5 * hs * k1)
-        k3 = rhs(q + 0.5 * hs * k2)
-        k4 = rhs(q + hs * k3)
-        q = q + (hs / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+    q = rk4(rhs, q, h, substeps)
     return q[:3], q[3:]
 
 

@@ -12,6 +12,7 @@ import casadi as ca
 
 from model import atmosphere, plant
 from model.aerodynamics import aero_loads, control_effectiveness, flight_condition
+from model.integrators import rk4
 from model.layout import NX, PLANT_PARAM
 from model.vehicle import Vehicle
 
@@ -34,12 +35,15 @@ def plant_step_function(veh: Vehicle) -> ca.Function:
     xs, ds, mds, ps = plant.symbols()
     dyn = plant.dynamics(veh, xs, ds, mds, ps)
     f = ca.Function("hgv_dyn_stage", [xs, ds, mds, ps], [dyn["xdot"], dyn["in_range"]])
-    k1, ok1 = f(x, d, md, p)
-    k2, ok2 = f(x + 0.5 * h * k1, d, md, p)
-    k3, ok3 = f(x + 0.5 * h * k2, d, md, p)
-    k4, ok4 = f(x + h * k3, d, md, p)
-    x_next = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    ok = ok1 * ok2 * ok3 * ok4
+    stage_ok: list[ca.SX] = []
+
+    def rhs(z: ca.SX) -> ca.SX:
+        xdot, ok_stage = f(z, d, md, p)
+        stage_ok.append(ok_stage)
+        return xdot
+
+    x_next = rk4(rhs, x, h)
+    ok = stage_ok[0] * stage_ok[1] * stage_ok[2] * stage_ok[3]
     for i in range(NX):
         ok = ok * (x_next[i] == x_next[i])  # false only for NaN
     return ca.Function("hgv_plant_step", [x, d, md, p, h], [x_next, ok],

@@ -90,5 +90,14 @@ PLANT_PARAM_DOC = (
 )
 EARTH_RATE = 7.292115e-5
 
+def slices(layout: tuple[tuple[str, int], ...]) -> dict[str, slice]:
+    """Where each named block of a concatenated (name, size) layout sits."""
+    out, o = {}, 0
+    for name, size in layout:
+        out[name] = slice(o, o + size)
+        o += size
+    return out
+
+
 #: Body Euler angles (hgv_model.md §1: L_BA = Lx(γ)·Lz(ϑ)·Ly(ψ)).
 EULER = ("pitch", "yaw", "roll")

@@ -22,6 +22,8 @@ from typing import Any
 
 import casadi as ca
 
+from model.integrators import rk4
+
 #: RK4 sub-steps per observer step: the linear zone of group 2 with the Remark's δ has
 #: eigenvalues of modulus ≈ 70 rad/s, so RK4 over 0.02/4 s keeps |hλ| ≈ 0.35, far inside its
 #: stability region (|hλ| < 2.78) and accurate; one explicit Euler step of 0.02 s would not be.
@@ -94,14 +96,7 @@ def neso_step(z: ca.SX, y: ca.SX, known: ca.SX, param: ca.SX, h: ca.SX, substeps
         dz1, dz2 = neso_rhs(zz[:n], zz[n:], y, known, b1, b2, a, dl)
         return ca.vertcat(dz1, dz2)
 
-    hs = h / substeps
-    for _ in range(substeps):
-        k1 = rhs(z)
-        k2 = rhs(z + 0.5 * hs * k1)
-        k3 = rhs(z + 0.5 * hs * k2)
-        k4 = rhs(z + hs * k3)
-        z = z + (hs / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    return z
+    return rk4(rhs, z, h, substeps)
 
 
 def neso_step_function(n: int = 3) -> ca.Function:

@@ -168,15 +168,6 @@ def body_euler_angles(x: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
     return frames.euler_from_dcm(l_ba)
 
 
-def rk4(f: ca.Function, x: ca.SX, h: ca.SX, *args: ca.SX) -> ca.SX:
-    """One classical Runge-Kutta step of ẋ = f(x, *args) over h, the arguments held."""
-    k1 = f(x, *args)
-    k2 = f(x + 0.5 * h * k1, *args)
-    k3 = f(x + 0.5 * h * k2, *args)
-    k4 = f(x + h * k3, *args)
-    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-
-
 def symbols() -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     """Fresh symbols (x, delta, Md, p) of the plant's inputs."""
     return ca.SX.sym("x", NX), ca.SX.sym("delta", NU), ca.SX.sym("Md", 3), ca.SX.sym("p", NP)

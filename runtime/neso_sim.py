@@ -22,6 +22,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from model.integrators import rk4
 from model.neso import error_dynamics, fal
 
 STRATEGIES = ("static", "resonant")
@@ -39,11 +40,7 @@ def _step_function(strategy: str) -> ca.Function:
         d1, d2 = error_dynamics(z[0], z[1], -dv * push, b1, b2, fal(z[0], a, dl))
         return ca.vertcat(d1, d2)
 
-    k1 = rhs(x)
-    k2 = rhs(x + 0.5 * h * k1)
-    k3 = rhs(x + 0.5 * h * k2)
-    k4 = rhs(x + h * k3)
-    return ca.Function("err_step", [x, p, h], [x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)])
+    return ca.Function("err_step", [x, p, h], [rk4(rhs, x, h)])
 
 
 def _horizon(beta1: float, beta2: float, a: float, delta: float, r0: float) -> tuple[float, float]:

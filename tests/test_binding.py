@@ -20,6 +20,13 @@ def _copy_generated(tmp_path: Path) -> Path:
     return gen
 
 
+def _copy_library(tmp_path: Path, lib_path: Path) -> Path:
+    lib = tmp_path / "libhgv.so"
+    shutil.copy(lib_path, lib)
+    shutil.copy(sidecar(lib_path), sidecar(lib))
+    return lib
+
+
 def test_missing_library_says_build(tmp_path: Path) -> None:
     with pytest.raises(LibraryError, match=r"libhgv\.so not found: build it"):
         Library(tmp_path / "libhgv.so", GENERATED)
@@ -39,9 +46,7 @@ def test_manifest_shape_mismatch_is_caught(tmp_path: Path, lib_path: Path) -> No
     spec = next(f for f in man["functions"] if f["name"] == "hgv_plant_step")
     spec["inputs"][0]["shape"] = [13, 1]
     (gen / "MANIFEST.json").write_text(json.dumps(man))
-    lib = tmp_path / "libhgv.so"
-    shutil.copy(lib_path, lib)
-    shutil.copy(sidecar(lib_path), sidecar(lib))
+    lib = _copy_library(tmp_path, lib_path)
     with pytest.raises(LibraryError, match=r"hgv_plant_step input 'x' is \[12, 1\].*manifest \[13, 1\].*rebuild"):
         Library(lib, gen)
 
@@ -51,9 +56,7 @@ def test_manifest_name_mismatch_is_caught(tmp_path: Path, lib_path: Path) -> Non
     man = json.loads((gen / "MANIFEST.json").read_text())
     man["functions"][0]["outputs"][0]["name"] = "temp"
     (gen / "MANIFEST.json").write_text(json.dumps(man))
-    lib = tmp_path / "libhgv.so"
-    shutil.copy(lib_path, lib)
-    shutil.copy(sidecar(lib_path), sidecar(lib))
+    lib = _copy_library(tmp_path, lib_path)
     with pytest.raises(LibraryError, match=r"output 0 is 'temperature', manifest 'temp'"):
         Library(lib, gen)
 
