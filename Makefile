@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 CC     ?= gcc
 OUT    ?= results
 
-.PHONY: setup generate build test run compare verify sil check-embedded check-generated bench lint clean
+.PHONY: setup generate build test run compare verify sil golden fuzz check-embedded check-generated bench lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -43,14 +43,32 @@ sil: $(STAMP)
 
 # Embedded-quality gates of the wrapper and the generated code (strict builds, no heap/stdio,
 # stack bound, sanitizers, SIL = Python bit for bit, fault handling, parameter refusal).
+# (needs clang and cppcheck from the system packages: apt-get install clang cppcheck)
+FUZZ_SECONDS ?= 60
 check-embedded: $(STAMP)
 	$(PY) -m runtime.harness_tools stack
+	$(PY) -m runtime.harness_tools float
+	cppcheck --error-exitcode=1 --enable=warning,portability,performance --std=c99 --inline-suppr \
+	    --suppress=missingIncludeSystem -Igenerated -Iruntime/harness runtime/harness/hgv_fsw.c
+	$(MAKE) fuzz
 	$(PY) -m pytest -q tests/test_fsw.py
 
+# libFuzzer on hgv_fsw_step with AddressSanitizer and UndefinedBehaviorSanitizer, bounded in time.
+fuzz:
+	@mkdir -p build/fuzz-corpus
+	clang -std=c99 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
+	    -Wall -Wextra -Wno-unused-parameter -Werror -Igenerated -Iruntime/harness \
+	    generated/hgv.c runtime/harness/hgv_fsw.c runtime/harness/fuzz_step.c -o build/fuzz_step -lm
+	build/fuzz_step -max_total_time=$(FUZZ_SECONDS) -max_len=1024 -print_final_stats=1 build/fuzz-corpus
+
 check-generated: $(STAMP)
-	@tmp=$$(mktemp -d) && $(PY) -m codegen.generate --out $$tmp >/dev/null && \
-	if diff -r generated $$tmp; then echo "generated/ is up to date"; rm -rf $$tmp; \
-	else echo "generated/ is stale: run make generate and commit it"; rm -rf $$tmp; exit 1; fi
+	@tmp=$$(mktemp -d) && $(PY) -m codegen.generate --out $$tmp >/dev/null && ok=1 && \
+	for f in hgv.c hgv.h hgv_layout.h MANIFEST.json; do cmp -s generated/$$f $$tmp/$$f || { echo "generated/$$f differs"; ok=0; }; done; \
+	rm -rf $$tmp; if [ $$ok = 1 ]; then echo "generated/ is up to date"; else echo "generated/ is stale: run make generate and commit it"; exit 1; fi
+
+# Golden vectors of the nominal run's controller steps, beside the generated code they prove.
+golden: build
+	$(PY) -m runtime.harness_tools golden
 
 bench: build
 	$(PY) -m runtime.bench

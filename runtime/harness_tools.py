@@ -55,6 +55,59 @@ def run_sil(sc: Scenario, workdir: Path, cc: str = "gcc", extra: tuple[str, ...]
     return np.loadtxt(csv, delimiter=",", skiprows=1)
 
 
+#: Flags of the single-precision build: casadi_real is float and so is every literal.
+FLOAT_FLAGS = ("-Dcasadi_real=float", "-fsingle-precision-constant")
+#: Stated bound of the largest attitude difference, float build vs double, nominal run [deg].
+FLOAT_BOUND_DEG = 0.01
+
+
+def float_vs_double(sc: Scenario, workdir: Path) -> dict[str, float]:
+    """The nominal run in single and double precision through the SIL: largest differences."""
+    (workdir / "double").mkdir(exist_ok=True)
+    (workdir / "float").mkdir(exist_ok=True)
+    d = run_sil(sc, workdir / "double")
+    f = run_sil(sc, workdir / "float", extra=FLOAT_FLAGS)
+    att = np.degrees(np.abs(f[:, 7:10] - d[:, 7:10]))
+    return {"max_attitude_difference_deg": float(att.max()),
+            "per_channel_deg": [float(v) for v in att.max(axis=0)],
+            "max_deflection_difference_deg": float(np.degrees(np.abs(f[:, 13:16] - d[:, 13:16])).max()),
+            "bound_deg": FLOAT_BOUND_DEG}
+
+
+GOLDEN = GENERATED / "golden_nominal.txt"
+
+
+def golden_text(lib_path: Path | None = None) -> str:
+    """Golden vectors of the nominal run's controller steps (format in golden_replay.c).
+
+    The inputs are those the closed loop fed the controller; the expected outputs come from
+    stepping the generated ``hgv_controller_step`` through ctypes, and are checked equal to the
+    closed-loop run's deflections.
+    """
+    from runtime import binding
+    from runtime.closed_loop import simulate
+    from runtime.scenario import load
+
+    lib = binding.load(auto_build=True) if lib_path is None else binding.Library(lib_path)
+    sc = load("nominal")
+    run = simulate(sc, lib)
+    step = lib["hgv_controller_step"]
+    state = lib["hgv_controller_init"](attitude=sc.x0[6:9], rates=sc.x0[9:12])["state"]
+    sha = lib.manifest["files"]["hgv.c"]
+    lines = [f"# hgv golden {sha}", str(sc.steps), " ".join(map(repr, map(float, sc.params))),
+             " ".join(map(repr, map(float, sc.x0[6:9]))), " ".join(map(repr, map(float, sc.x0[9:12])))]
+    for k in range(sc.steps):
+        x, cmd = run.x[k], run.command[k]
+        out = step(attitude=x[6:9], rates=x[9:12], flight=x[0:2], command=cmd, state=state, param=sc.params)
+        if not np.array_equal(out["delta"], run.telemetry["delta"][k]):
+            raise HGVError(f"controller step {k} differs from the closed-loop run")
+        state = out["state_next"]
+        vals = [*x[6:9], *x[9:12], *x[0:2], *cmd, *out["delta"]]
+        lines.append(" ".join(repr(float(v)) for v in vals) + " 0")
+    lines.append(" ".join(repr(float(v)) for v in state))
+    return "\n".join(lines) + "\n"
+
+
 #: Stated bound of the stack a controller step needs (wrapper frame + the deepest generated chain).
 STACK_BOUND_BYTES = 16 * 1024
 
@@ -92,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
     import tempfile
 
     ap = argparse.ArgumentParser(prog="python -m runtime.harness_tools")
-    ap.add_argument("what", choices=("stack", "sil"))
+    ap.add_argument("what", choices=("stack", "sil", "golden", "float"))
     ap.add_argument("--out", default="results/sil")
     args = ap.parse_args(argv)
     if args.what == "stack":
@@ -102,6 +155,15 @@ def main(argv: list[str] | None = None) -> int:
         return 0 if rep["within"] else 1
     from runtime.scenario import load
 
+    if args.what == "golden":
+        GOLDEN.write_text(golden_text())
+        print(f"wrote {GOLDEN}")
+        return 0
+    if args.what == "float":
+        with tempfile.TemporaryDirectory() as tmp:
+            rep2 = float_vs_double(load("nominal"), Path(tmp))
+        print(json.dumps(rep2, indent=2))
+        return 0 if rep2["max_attitude_difference_deg"] <= FLOAT_BOUND_DEG else 1
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = run_sil(load("nominal"), out)

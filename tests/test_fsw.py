@@ -166,3 +166,39 @@ def test_stack_use_of_a_step_is_within_the_stated_bound(tmp_path: Path) -> None:
     rep = stack_usage(tmp_path)
     assert rep["within"], rep
     assert rep["hgv_fsw_step_frame"] > 0
+
+
+def test_golden_vectors_are_current(lib_path: Path) -> None:
+    from runtime.harness_tools import GOLDEN, golden_text
+
+    assert GOLDEN.read_text() == golden_text(lib_path), "generated/golden_nominal.txt is stale: run make golden"
+
+
+def test_golden_replay_through_the_api(tmp_path: Path) -> None:
+    from runtime.harness_tools import GOLDEN
+
+    exe = build_program(tmp_path / "golden_replay", [HARNESS / "golden_replay.c"])
+    proc = subprocess.run([str(exe), str(GOLDEN)], capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "1500 steps equal, final state equal" in proc.stdout
+    # a corrupted golden value is caught
+    bad = tmp_path / "bad.txt"
+    lines = GOLDEN.read_text().splitlines()
+    row = lines[100].split()
+    row[11] = repr(float(row[11]) + 1e-12)
+    lines[100] = " ".join(row)
+    bad.write_text("\n".join(lines) + "\n")
+    proc = subprocess.run([str(exe), str(bad)], capture_output=True, text=True, check=False)
+    assert proc.returncode == 1 and "mismatch at step 95" in proc.stdout
+
+
+def test_single_precision_build_is_clean_and_tracks_double(tmp_path: Path) -> None:
+    from runtime.harness_tools import FLOAT_BOUND_DEG, FLOAT_FLAGS, GENERATED, float_vs_double
+
+    for src, extra in ((GENERATED / "hgv.c", ("-Wno-unused-parameter",)),
+                       (HARNESS / "hgv_fsw.c", ("-pedantic", "-Wconversion", "-Wshadow"))):
+        subprocess.run(["gcc", "-std=c99", "-O2", *FLOAT_FLAGS, "-Wall", "-Wextra", "-Wdouble-promotion", "-Werror",
+                        *extra, f"-I{GENERATED}", f"-I{HARNESS}", "-c", str(src), "-o", str(tmp_path / "f.o")],
+                       check=True, capture_output=True)
+    rep = float_vs_double(load("nominal"), tmp_path)
+    assert 0.0 < rep["max_attitude_difference_deg"] <= FLOAT_BOUND_DEG, rep

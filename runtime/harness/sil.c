@@ -7,6 +7,7 @@
  *   N, x0[HGV_NX], param[HGV_NCP], p[HGV_NP], then N rows of command[3] Md[3].
  * OUTPUT gets one row per period start: t, the plant state, the deflections applied, the
  * wrapper's status code and consecutive-fault count, with 17 significant digits.
+ * Built with -Dcasadi_real=float -fsingle-precision-constant it is the single-precision SIL.
  * Exit status: 0 ok, 1 bad usage or input, 2 init refused, 3 the plant left its model.
  */
 #include <stdio.h>
@@ -16,28 +17,31 @@
 
 #define PLANT_SUBSTEPS 2
 
-static int read_n(FILE *f, double *v, long n) {
+/* Reads n numbers into casadi_real (double, or float in the single-precision build). */
+static int read_n(FILE *f, casadi_real *v, long n) {
     long i;
+    double d;
     for (i = 0; i < n; ++i) {
-        if (fscanf(f, "%lf", &v[i]) != 1) {
+        if (fscanf(f, "%lf", &d) != 1) {
             return 0;
         }
+        v[i] = (casadi_real)d;
     }
     return 1;
 }
 
 int main(int argc, char **argv) {
     FILE *in, *out;
-    double nd, x[HGV_NX], param[HGV_NCP], p[HGV_NP], cmd_md[6], delta[3], tel[HGV_NTELEMETRY];
-    double flight[2], h, x_next[HGV_NX], ok;
+    casadi_real nd, x[HGV_NX], param[HGV_NCP], p[HGV_NP], cmd_md[6], delta[3], tel[HGV_NTELEMETRY];
+    casadi_real flight[2], h, x_next[HGV_NX], ok;
     long n, k, i;
     int s;
     static hgv_fsw_ctrl ctrl;
     hgv_fsw_status st;
-    const double *arg[hgv_plant_step_SZ_ARG];
-    double *res[hgv_plant_step_SZ_RES];
+    const casadi_real *arg[hgv_plant_step_SZ_ARG];
+    casadi_real *res[hgv_plant_step_SZ_RES];
     static casadi_int iw[hgv_plant_step_SZ_IW + 1];
-    static double w[hgv_plant_step_SZ_W + 1];
+    static casadi_real w[hgv_plant_step_SZ_W + 1];
 
     if (argc != 3) {
         fprintf(stderr, "usage: %s INPUT OUTPUT.csv\n", argv[0]);
@@ -80,9 +84,10 @@ int main(int argc, char **argv) {
         flight[0] = x[0];
         flight[1] = x[1];
         hgv_fsw_step(&ctrl, &x[6], &x[9], flight, cmd_md, delta, tel, &st);
-        fprintf(out, "%.17g", (double)k * param[HGV_CP_PERIOD]);
-        for (i = 0; i < HGV_NX; ++i) fprintf(out, ",%.17g", x[i]);
-        fprintf(out, ",%.17g,%.17g,%.17g,%d,%lu\n", delta[0], delta[1], delta[2], st.code, st.consecutive_faults);
+        fprintf(out, "%.17g", (double)k * (double)param[HGV_CP_PERIOD]);
+        for (i = 0; i < HGV_NX; ++i) fprintf(out, ",%.17g", (double)x[i]);
+        fprintf(out, ",%.17g,%.17g,%.17g,%d,%lu\n", (double)delta[0], (double)delta[1], (double)delta[2], st.code,
+                st.consecutive_faults);
         for (s = 0; s < PLANT_SUBSTEPS; ++s) {
             arg[0] = x;
             arg[1] = delta;
@@ -91,7 +96,7 @@ int main(int argc, char **argv) {
             arg[4] = &h;
             res[0] = x_next;
             res[1] = &ok;
-            if (hgv_plant_step(arg, res, iw, w, 0) != 0 || ok != 1.0) {
+            if (hgv_plant_step(arg, res, iw, w, 0) != 0 || ok != 1) {
                 fprintf(stderr, "sil: the plant left its model at period %ld\n", k);
                 fclose(in);
                 fclose(out);
