@@ -10,6 +10,7 @@ from __future__ import annotations
 import shlex
 import subprocess
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -61,7 +62,7 @@ FLOAT_FLAGS = ("-Dcasadi_real=float", "-fsingle-precision-constant")
 FLOAT_BOUND_DEG = 0.01
 
 
-def float_vs_double(sc: Scenario, workdir: Path) -> dict[str, float]:
+def float_vs_double(sc: Scenario, workdir: Path) -> dict[str, Any]:
     """The nominal run in single and double precision through the SIL: largest differences."""
     (workdir / "double").mkdir(exist_ok=True)
     (workdir / "float").mkdir(exist_ok=True)
