@@ -192,6 +192,15 @@ def test_golden_replay_through_the_api(tmp_path: Path) -> None:
     assert proc.returncode == 1 and "mismatch at step 95" in proc.stdout
 
 
+def test_golden_replay_runs_clean_under_sanitizers(tmp_path: Path) -> None:
+    from runtime.harness_tools import GOLDEN
+
+    exe = build_program(tmp_path / "golden_asan", [HARNESS / "golden_replay.c"],
+                        extra=("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g"))
+    proc = subprocess.run([str(exe), str(GOLDEN)], capture_output=True, text=True, check=False)
+    assert proc.returncode == 0 and "runtime error" not in proc.stderr, proc.stdout + proc.stderr
+
+
 def test_single_precision_build_is_clean_and_tracks_double(tmp_path: Path) -> None:
     from runtime.harness_tools import FLOAT_BOUND_DEG, FLOAT_FLAGS, GENERATED, float_vs_double
 
