@@ -56,12 +56,9 @@ STATE_LAYOUT: tuple[tuple[str, int], ...] = (
     ("z4", 3),  # NESO 2 estimate of d2 [rad/s²]
     ("below", 6),  # consecutive samples with |x̃| < Th, per state [x̃11..x̃13, x̃21..x̃23] (capped)
 )
-STATE_OFFSET: dict[str, int] = {}
-_o = 0
-for _n, _s in STATE_LAYOUT:
-    STATE_OFFSET[_n] = _o
-    _o += _s
-NSTATE = _o
+_STATE_SLICES = slices(STATE_LAYOUT)
+STATE_OFFSET = {name: sl.start for name, sl in _STATE_SLICES.items()}
+NSTATE = sum(size for _, size in STATE_LAYOUT)
 
 #: Telemetry of one controller step: (name, size), concatenated in this order.
 TELEMETRY: tuple[tuple[str, int], ...] = (
@@ -74,8 +71,7 @@ NTELEMETRY = sum(s for _, s in TELEMETRY)
 
 
 def state_slice(name: str) -> slice:
-    off = STATE_OFFSET[name]
-    return slice(off, off + dict(STATE_LAYOUT)[name])
+    return _STATE_SLICES[name]
 
 
 def telemetry_slices() -> dict[str, slice]:

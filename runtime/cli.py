@@ -93,18 +93,27 @@ def _initial_state(start: str, altitude: float | None, speed: float | None, sets
                        "alpha_deg": math.degrees(trim.alpha)})
         trim_delta[2] = trim.delta_z
     x0 = np.zeros(NX)
-    known = set(values) | {k.removesuffix("_deg") for k in values}
     for k, v in sets.items():
-        if k not in values and f"{k}_deg" not in values:
-            raise InputError(f"--set: unknown state '{k}'; use one of {sorted(values)}")
-        if k in known and f"{k}_deg" in values and not k.endswith("_deg"):
-            values[f"{k}_deg"] = math.degrees(v)  # radians given
-        else:
+        if k in values:
             values[k] = v
+        elif f"{k}_deg" in values:  # an angle given by its plain name: radians
+            values[f"{k}_deg"] = math.degrees(v)
+        else:
+            raise InputError(f"--set: unknown state '{k}'; use one of {sorted(values)}")
     for k, v in values.items():
         name = k.removesuffix("_deg")
         x0[IDX[name]] = math.radians(v) if k.endswith("_deg") else v
     return x0, trim_delta
+
+
+def _key_free_numbers(text: str, what: str, n: int) -> list[float]:
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"{what} '{text}' must be {n} comma-separated numbers") from None
+    if len(vals) != n:
+        raise InputError(f"{what} '{text}' must be {n} comma-separated numbers, got {len(vals)}")
+    return vals
 
 
 def _schedule(items: list[str], base: np.ndarray) -> Schedule:
@@ -138,7 +147,7 @@ def make_plant(vehicle: str, backend: str) -> Plant:
 
 def _cmd_plant(args: argparse.Namespace) -> int:
     from runtime.plots import open_loop_figure
-    from runtime.tables import result_columns, write_csv
+    from runtime.tables import result_columns, state_columns, write_csv
 
     p = list(PLANT_PARAM_DEFAULT)
     for k, v in _key_values(args.param, "--param").items():
@@ -152,7 +161,7 @@ def _cmd_plant(args: argparse.Namespace) -> int:
     if args.about_trim and args.start != "trim":
         raise InputError("--about-trim needs --start trim")
     sched = _schedule(args.deflection, base)
-    md = [float(v) for v in args.disturbance.split(",")] if args.disturbance else [0.0, 0.0, 0.0]
+    md = list(_key_free_numbers(args.disturbance, "--disturbance", 3)) if args.disturbance else [0.0, 0.0, 0.0]
     plant = make_plant(args.vehicle, args.backend)
     res = simulate(plant, x0, sched, md, p, args.duration, args.dt, args.substeps)
     out = Path(args.out)
@@ -165,9 +174,7 @@ def _cmd_plant(args: argparse.Namespace) -> int:
         "backend": res.backend,
         "samples": int(res.t.size),
         "final_time_s": float(res.t[-1]),
-        "final_state": {k: float(v) for k, v in zip(
-            ("H_m", "V_m_s", "theta_rad", "sigma_rad", "lambda_rad", "phi_rad", "gammaV_rad", "beta_rad",
-             "alpha_rad", "wx1_rad_s", "wy1_rad_s", "wz1_rad_s"), res.x[-1])},
+        "final_state": {k: float(v[-1]) for k, v in result_columns(res).items() if k in state_columns()},
         "files": [str(csv_path), str(png)],
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")

@@ -13,7 +13,7 @@ diverged.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -42,7 +42,6 @@ class ClosedLoopResult:
     backend: str
     diverged: bool = False
     status: str = "ok"
-    meta: dict[str, object] = field(default_factory=dict)
 
 
 def _initial_state(lib: Library | None, sc: Scenario) -> Array:

@@ -431,7 +431,7 @@ class Checker:
                 notes.append(f"x1 -> {float(ends[0]):.17g}, an end of the piece")
             case.sup_note = "; ".join(notes)
         if red.status == "violated":
-            cx = self._counterexample(region, Fraction(red.best_x), red.line, c2, d_star, red)
+            cx = self._counterexample(region, Fraction(red.best_x), red.line, c2, d_star)
             if cx is not None:
                 case.verdict, case.detail = "fails", ""
                 if case.counterexample is None or cx["dVdt"] > case.counterexample["dVdt"]:
@@ -443,8 +443,8 @@ class Checker:
             case.verdict = "unknown"
             case.detail = "the bounds did not separate the supremum from 0 within the iteration budget"
 
-    def _counterexample(self, region: str, x1: Fraction, line: Line | None, c2: Fraction, d_star: Fraction,
-                        red: _Reduced | None = None) -> dict[str, float] | None:
+    def _counterexample(self, region: str, x1: Fraction, line: Line | None, c2: Fraction,
+                        d_star: Fraction) -> dict[str, float] | None:
         """A float point inside the region where the symbolic dV/dt (re-evaluated) is >= 0."""
         x1f = float(x1)
         x1e = Fraction(x1f)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
@@ -66,7 +66,6 @@ class Result:
     vehicle: str
     status: str = "ok"
     stopped_at: float | None = None
-    meta: dict[str, object] = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:

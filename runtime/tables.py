@@ -19,11 +19,16 @@ def _unit(u: str) -> str:
     return u.replace("/", "_")
 
 
+def state_columns() -> list[str]:
+    """Column names of the plant state, units in the names (``H_m``, ``alpha_rad``, ...)."""
+    return [f"{name}_{_unit(unit)}" for name, unit in zip(STATE, STATE_UNITS)]
+
+
 def result_columns(r: Result) -> dict[str, Array]:
     """Columns of an open-loop result: time, states, commanded and applied deflections, outputs."""
     cols: dict[str, Array] = {"t_s": r.t}
-    for i, (name, unit) in enumerate(zip(STATE, STATE_UNITS)):
-        cols[f"{name}_{_unit(unit)}"] = r.x[:, i]
+    for i, name in enumerate(state_columns()):
+        cols[name] = r.x[:, i]
     for i, name in enumerate(DEFLECTION):
         cols[f"{name}_cmd_rad"] = r.delta_cmd[:, i]
     for i, name in enumerate(DEFLECTION):
@@ -68,8 +73,8 @@ def closed_loop_columns(r: ClosedLoopResult) -> dict[str, Array]:
     or [δx, δy, δz] for rate and deflection signals; ``mode`` has the 3 attitude then 3 rate channels)."""
     n = r.t.size
     cols: dict[str, Array] = {"t_s": r.t}
-    for i, (name, unit) in enumerate(zip(STATE, STATE_UNITS)):
-        cols[f"{name}_{_unit(unit)}"] = r.x[:n, i]
+    for i, name in enumerate(state_columns()):
+        cols[name] = r.x[:n, i]
     for i, name in enumerate(("gammaV", "beta", "alpha")):
         cols[f"command_{name}_rad"] = r.command[:, i]
     for i in range(3):

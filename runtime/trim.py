@@ -83,7 +83,7 @@ def level_glide(veh: Vehicle, altitude: float, speed: float) -> Trim:
             f"(theta_dot = {f_lo:.4g} .. {f_hi:.4g} rad/s)"
         )
     alpha = float(brentq(theta_dot, lo, hi, xtol=1e-13, rtol=1e-15, maxiter=200))
-    forces, m0, c_delta = aero(state(alpha), zero3, p)
+    _, m0, c_delta = aero(state(alpha), zero3, p)
     delta_z = -float(m0[2]) / float(c_delta[2, 2])
     limit = veh.deflection_max[2]
     if abs(delta_z) > limit:
@@ -92,7 +92,6 @@ def level_glide(veh: Vehicle, altitude: float, speed: float) -> Trim:
             f"{math.degrees(alpha):.4f} deg needs elevator {math.degrees(delta_z):.3f} deg, beyond the "
             f"limit |delta_z| <= {math.degrees(limit):g} deg"
         )
-    del forces
     atm = functions.atmosphere_function()(h)
     a, rho = float(atm[3]), float(atm[2])
     return Trim(h, v, alpha, delta_z, v / a, 0.5 * rho * v * v)

@@ -81,9 +81,9 @@ def random_inputs(name: str, shape: tuple[int, int], n: int, rng: np.random.Gene
         return a
     if name == "flight":
         return np.column_stack([rng.uniform(25e3, 65e3, n), rng.uniform(2000.0, 6500.0, n)])
-    if name in ("rates", "command"):
-        if name == "rates":
-            return rng.uniform(-0.5, 0.5, (n, 3))
+    if name == "rates":
+        return rng.uniform(-0.5, 0.5, (n, 3))
+    if name == "command":
         return random_inputs("attitude", (3, 1), n, rng)
     if name in ("state", "state0"):
         from model import controller as ctl

@@ -54,9 +54,10 @@ def test_pseudo_control_filter_respects_rate_and_amplitude_limits() -> None:
     f = ca.Function("pf", [q1, q2, x2c], list(ctl.pseudo_filter_step(q1, q2, x2c, *args, 0.02)))
     rate, amp = args[2], args[3]
     rng = np.random.default_rng(0)
-    a, b = np.zeros(3), np.zeros(3)
+    a, b, cmd = np.zeros(3), np.zeros(3), np.zeros(3)
     for k in range(3000):
-        cmd = rng.uniform(-3, 3, 3) if k % 50 == 0 else cmd  # noqa: F821 (held between changes)
+        if k % 50 == 0:  # a new command, held for 50 periods
+            cmd = rng.uniform(-3, 3, 3)
         a, b = (np.asarray(o).ravel() for o in f(a, b, cmd))
         assert np.all(np.abs(b) <= rate * (1 + 1e-9)), (k, b, rate)
         assert np.all(np.abs(a) <= amp * (1 + 1e-3)), (k, a, amp)
@@ -170,10 +171,11 @@ def test_pseudo_filter_discretisation_matches_a_100x_finer_reference() -> None:
     coarse = ca.Function("c", [q1, q2, x2c], list(ctl.pseudo_filter_step(q1, q2, x2c, *args, 0.02)))
     fine = ca.Function("f", [q1, q2, x2c], list(ctl.pseudo_filter_step(q1, q2, x2c, *args, 0.0002, 1)))
     rng = np.random.default_rng(9)
-    a, b, fa, fb = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
+    a, b, fa, fb, cmd = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
     worst = 0.0
     for k in range(500):
-        cmd = rng.uniform(-0.4, 0.4, 3) if k % 40 == 0 else cmd  # noqa: F821
+        if k % 40 == 0:
+            cmd = rng.uniform(-0.4, 0.4, 3)
         a, b = (np.asarray(o).ravel() for o in coarse(a, b, cmd))
         for _ in range(100):
             fa, fb = (np.asarray(o).ravel() for o in fine(fa, fb, cmd))

@@ -137,6 +137,8 @@ def test_cli_plant_stopping_early_exits_1_and_keeps_files(tmp_path: Path, capsys
         (["--param", "warp=2"], "unknown plant parameter 'warp'"),
         (["--deflection", "1:0,0"], "must give 3 deflections"),
         (["--deflection", "x"], "must be T:DX,DY,DZ"),
+        (["--disturbance", "50,ten,100"], "--disturbance '50,ten,100' must be 3 comma-separated numbers"),
+        (["--disturbance", "50,10"], "must be 3 comma-separated numbers, got 2"),
         (["--dt", "0"], "dt must be > 0"),
         (["--start", "table2", "--about-trim"], "--about-trim needs --start trim"),
     ],
