@@ -16,14 +16,11 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-generate: $(STAMP)
-	$(PY) -m codegen.generate
-
 build: $(STAMP)
 	$(PY) -m codegen.build --cc "$(CC)"
 
 test: build
-	$(PY) -m pytest
+	$(PY) -m pytest -n auto
 
 # The main job: the paper's nominal closed-loop scenario (Section 4), figures and metrics.
 run: build
@@ -39,39 +36,47 @@ verify: $(STAMP)
 
 # The C-only software-in-the-loop run of the nominal scenario (runtime/harness/sil.c).
 sil: $(STAMP)
-	$(PY) -m runtime.harness_tools sil --out $(OUT)/sil
+	$(PY) -m runtime.tools.harness sil --out $(OUT)/sil
 
 # Embedded-quality gates of the wrapper and the generated code (strict builds, no heap/stdio,
 # stack bound, sanitizers, SIL = Python bit for bit, fault handling, parameter refusal).
 # (needs clang and cppcheck from the system packages: apt-get install clang cppcheck)
 FUZZ_SECONDS ?= 60
 check-embedded: $(STAMP)
-	$(PY) -m runtime.harness_tools stack
-	$(PY) -m runtime.harness_tools float
+	$(PY) -m runtime.tools.harness stack
+	$(PY) -m runtime.tools.harness float
 	cppcheck --error-exitcode=1 --enable=warning,portability,performance --std=c99 --inline-suppr \
 	    --suppress=missingIncludeSystem -Igenerated -Iruntime/harness runtime/harness/hgv_fsw.c
 	$(MAKE) fuzz
-	$(PY) -m pytest -q tests/test_fsw.py
+	$(PY) -m pytest -q tests/runtime/harness
 
-# libFuzzer on hgv_fsw_step with AddressSanitizer and UndefinedBehaviorSanitizer, bounded in time.
-fuzz:
-	@mkdir -p build/fuzz-corpus
-	clang -std=c99 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
-	    -Wall -Wextra -Wno-unused-parameter -Werror -Igenerated -Iruntime/harness \
-	    generated/hgv.c runtime/harness/hgv_fsw.c runtime/harness/fuzz_step.c -o build/fuzz_step -lm
-	build/fuzz_step -max_total_time=$(FUZZ_SECONDS) -max_len=1024 -print_final_stats=1 build/fuzz-corpus
+# libFuzzer on hgv_fsw_step with AddressSanitizer and UndefinedBehaviorSanitizer, bounded in time
+# (built with clang through codegen/build.py).
+fuzz: $(STAMP)
+	$(PY) -m runtime.tools.harness fuzz --seconds $(FUZZ_SECONDS) --out build
 
+# Regenerate everything under generated/ into a temporary folder (the golden vectors from the
+# nominal case) and compare byte for byte.
 check-generated: $(STAMP)
-	@tmp=$$(mktemp -d) && $(PY) -m codegen.generate --out $$tmp >/dev/null && ok=1 && \
-	for f in hgv.c hgv.h hgv_layout.h MANIFEST.json; do cmp -s generated/$$f $$tmp/$$f || { echo "generated/$$f differs"; ok=0; }; done; \
+	@tmp=$$(mktemp -d) && $(PY) -m codegen.generate --out $$tmp >/dev/null && \
+	$(PY) -m runtime.tools.harness case nominal --out $$tmp/nominal_case.txt && \
+	$(PY) -m codegen.golden --case $$tmp/nominal_case.txt --src $$tmp --out $$tmp/golden_nominal.txt >/dev/null && ok=1 && \
+	for f in hgv.c hgv.h hgv_layout.h MANIFEST.json golden_nominal.txt; do cmp -s generated/$$f $$tmp/$$f || { echo "generated/$$f differs"; ok=0; }; done; \
 	rm -rf $$tmp; if [ $$ok = 1 ]; then echo "generated/ is up to date"; else echo "generated/ is stale: run make generate and commit it"; exit 1; fi
 
-# Golden vectors of the nominal run's controller steps, beside the generated code they prove.
-golden: build
-	$(PY) -m runtime.harness_tools golden
+# generated/: the C, its header, the layout header, the manifest and the golden vectors.
+generate: $(STAMP)
+	$(PY) -m codegen.generate
+	$(PY) -m runtime.tools.harness case nominal --out build/nominal_case.txt
+	$(PY) -m codegen.golden --case build/nominal_case.txt
+
+# Only the golden vectors of the nominal run's controller steps.
+golden: $(STAMP)
+	$(PY) -m runtime.tools.harness case nominal --out build/nominal_case.txt
+	$(PY) -m codegen.golden --case build/nominal_case.txt
 
 bench: build
-	$(PY) -m runtime.bench
+	$(PY) -m runtime.tools.bench
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check model codegen runtime tests

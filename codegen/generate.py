@@ -18,9 +18,8 @@ from typing import Any
 import casadi as ca
 
 from codegen import registry
-from model import controller as ctl
 from model import controller_params as cp
-from model import layout
+from model import interface, layout
 from model.vehicle import Vehicle, load_vehicle
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -89,16 +88,16 @@ def layout_header() -> str:
     for k, c in enumerate(cp.CONDITIONS, start=1):
         lines.append(f"/* {k:3d}: {c.label}: {c.text.replace('*/', '* /')} */")
     lines += ["", "/* Bits of hgv_input_check's mask: input i outside [lo, hi] or not finite. */",
-              f"#define HGV_NINPUT {len(cp.INPUTS)}"]
-    for i, (name, lo, hi) in enumerate(cp.INPUTS):
+              f"#define HGV_NINPUT {len(interface.INPUTS)}"]
+    for i, (name, lo, hi) in enumerate(interface.INPUTS):
         lines.append(f"#define HGV_IN_{name.replace('.', '_').upper()} {i} /* [{lo!r}, {hi!r}] */")
     lines += ["",
-              "/* Controller state and telemetry (model/controller.py). */",
-              f"#define HGV_NCS {ctl.NSTATE}"]
-    for name, off in ctl.STATE_OFFSET.items():
-        lines.append(f"#define HGV_CS_{name.upper()} {off}")
-    lines.append(f"#define HGV_NTELEMETRY {ctl.NTELEMETRY}")
-    for name, sl in ctl.telemetry_slices().items():
+              "/* Controller state and telemetry (model/layout.py). */",
+              f"#define HGV_NCS {layout.NCONTROLLER_STATE}"]
+    for name, sl in layout.CONTROLLER_STATE_SLICES.items():
+        lines.append(f"#define HGV_CS_{name.upper()} {sl.start}")
+    lines.append(f"#define HGV_NTELEMETRY {layout.NCONTROLLER_TELEMETRY}")
+    for name, sl in layout.CONTROLLER_TELEMETRY_SLICES.items():
         lines.append(f"#define HGV_TM_{name.upper()} {sl.start} /* size {sl.stop - sl.start} */")
     lines += ["", "#endif /* HGV_LAYOUT_H */", ""]
     return "\n".join(lines)

@@ -1,16 +1,16 @@
 """The one registry of the Functions generated into ``generated/hgv.c``.
 
-Order matters only for the layout of the generated file; every entry becomes an exported C
-function named after the Function (all names start with ``hgv_``).
+It reads :func:`model.interface.generated_functions` (the list lives beside the builders), rebuilds
+each SX Function with common-subexpression elimination and appends the whole-run function. Order
+matters only for the layout of the generated file; every entry becomes an exported C function named
+after the Function (all names start with ``hgv_``).
 """
 
 from __future__ import annotations
 
 import casadi as ca
 
-from model import closed_loop, controller, controller_params
-from model import functions as fn
-from model.neso import neso_step_function
+from model import interface
 from model.vehicle import Vehicle, load_vehicle
 
 #: The vehicle whose data are compiled into the committed ``generated/`` code.
@@ -28,27 +28,9 @@ def _with_cse(f: ca.Function) -> ca.Function:
 def functions(vehicle: Vehicle | None = None) -> list[ca.Function]:
     """All generated Functions for ``vehicle`` (default: :data:`DEFAULT_VEHICLE`)."""
     veh = vehicle if vehicle is not None else load_vehicle(DEFAULT_VEHICLE)
-    builders = [
-        fn.atmosphere_function(),
-        fn.kinematics_matrix_function(),
-        fn.euler_angles_function(),
-        fn.aero_function(veh),
-        fn.control_effectiveness_function(veh),
-        fn.control_matrix_function(veh),
-        fn.dynamics_function(veh),
-        fn.uncertainty_function(veh),
-        fn.plant_outputs_function(veh),
-        fn.plant_step_function(veh),
-        neso_step_function(3),
-        controller_params.param_check_function(),
-        controller_params.input_check_function(),
-        controller.controller_init_function(),
-        controller.controller_step_function(veh),
-        closed_loop.closed_loop_step_function(veh),
-    ]
-    out = [_with_cse(f) for f in builders]
+    out = [_with_cse(f) for f in interface.generated_functions(veh)]
     # the whole run maps the (CSE'd) closed-loop step; it is an MX Function with a loop in C
-    out.append(closed_loop.closed_loop_run_function(out[-1]))
+    out.append(interface.closed_loop_run_function(out[-1]))
     for f in out:
         if not f.name().startswith("hgv_"):
             raise ValueError(f"generated function '{f.name()}' must be prefixed 'hgv_'")

@@ -150,7 +150,7 @@
 #define HGV_IN_COMMAND_BETA 9 /* [-1.5707953267948966, 1.5707953267948966] */
 #define HGV_IN_COMMAND_ALPHA 10 /* [-1.5707953267948966, 1.5707953267948966] */
 
-/* Controller state and telemetry (model/controller.py). */
+/* Controller state and telemetry (model/layout.py). */
 #define HGV_NCS 33
 #define HGV_CS_TD_X 0
 #define HGV_CS_TD_V 3

@@ -1,5 +1,20 @@
-"""Pure CasADi symbolics of the HGV attitude-control problem.
+"""Pure CasADi symbolics of the HGV attitude-control problem (no I/O but the data files, no compilation).
 
-Nothing in this package performs I/O beyond reading the vehicle data files shipped beside it,
-and nothing compiles: ``codegen`` turns these expressions into C, ``runtime`` drives them.
+- ``units``: degree/radian conversions.
+- ``layout``: every vector by name: plant state, inputs, parameters, controller state and telemetry.
+- ``datafiles``: a shipped name or a path resolved to a data file, TOML read with a named error.
+- ``vehicle``: the vehicle as validated data (``vehicles/*.toml``).
+- ``atmosphere``: US Standard Atmosphere 1976.
+- ``aerodynamics``: forces, moments and control effectiveness from the vehicle's fits and tables.
+- ``frames``: frame rotations and body Euler angles.
+- ``integrators``: the one explicit integrator (RK4 with sub-steps).
+- ``plant``: the 12-state equations of motion, the saturation, the lumped uncertainties (eq. 32).
+- ``neso``: Han's fal, the NESO (eq. 7), its error dynamics (eq. 12) and discrete step.
+- ``theorem1``: Theorem 1's design quantities p1, p2, p3 and Remark 1's δ.
+- ``lyapunov``: V1..V4, the regions G0..G4 and dV/dt (eq. 13).
+- ``controller_params``: the controller's parameter table and the conditions it must meet.
+- ``controller``: the NESO-assisted backstepping variable-structure law (eqs. 36-52).
+- ``interface``: every named ``ca.Function``, the generated list, the flight-software input ranges.
+
+``codegen`` turns the interface into C; ``runtime`` drives it.
 """

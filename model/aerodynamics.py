@@ -1,4 +1,4 @@
-"""Aerodynamic forces and moments of a vehicle (hgv_model.md §5, §7.1, Appendix A).
+"""Aerodynamic forces and moments of a vehicle (docs/plant.md §5, §7).
 
 Flight condition: Mach Ma = V/a(H), dynamic pressure q = ½ρV² (US76, :mod:`model.atmosphere`).
 Forces in the velocity frame: drag D along −x3, lift L along +y3, side force Z along +z3 [N]:
@@ -13,13 +13,12 @@ Section 3.1), with ω̄x,y = ω·b/(2V), ω̄z = ωz1·c/(2V):
     mz1 = m_z^α (α − α_b) + m_z^ω̄z ω̄z + m_z^δz δz                          (× q S_m c)
 
 The 15 coefficient tables are interpolated bilinearly in (α, Ma) with both arguments clamped
-to the table's grid (Appendix A), through one CasADi linear interpolant that generates C. The
+to the table's grid (docs/plant.md §7.3), through one CasADi linear interpolant that generates C. The
 six control tables are multiplied by the vehicle's ``control_effectiveness``.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,9 +26,8 @@ import casadi as ca
 import numpy as np
 
 from model.atmosphere import us76
+from model.units import RAD2DEG
 from model.vehicle import TABLES, Vehicle
-
-RAD2DEG = 180.0 / math.pi
 
 
 def table_interpolant(veh: Vehicle) -> ca.Function:
@@ -49,7 +47,7 @@ def table_interpolant(veh: Vehicle) -> ca.Function:
 
 
 def coefficients(veh: Vehicle, alpha: ca.SX, mach: ca.SX) -> dict[str, ca.SX]:
-    """The 15 table coefficients at clamp(α) and clamp(Ma) (Appendix A), by table name."""
+    """The 15 table coefficients at clamp(α) and clamp(Ma) (docs/plant.md §7.3), by table name."""
     a = ca.fmin(ca.fmax(alpha, veh.table_alpha[0]), veh.table_alpha[-1])
     m = ca.fmin(ca.fmax(mach, veh.table_mach[0]), veh.table_mach[-1])
     vals = table_interpolant(veh)(ca.vertcat(a, m))
@@ -75,7 +73,7 @@ def flight_condition(altitude: ca.SX, speed: ca.SX, density_scale: ca.SX | float
 
 
 def lift_drag_coefficients(veh: Vehicle, alpha: ca.SX, mach: ca.SX) -> tuple[ca.SX, ca.SX]:
-    """(CL, CD) of the CAV-H fits, α converted to degrees as the fits expect (hgv_model.md §7.1)."""
+    """(CL, CD) of the CAV-H fits, α converted to degrees as the fits expect (docs/plant.md §7.1)."""
     a_deg = alpha * RAD2DEG
     cl = veh.lift.c0 + veh.lift.c_alpha * a_deg + veh.lift.c_mach * ca.exp(veh.lift.k_mach * mach)
     cd = veh.drag.c0 + veh.drag.c_alpha2 * a_deg**2 + veh.drag.c_mach * ca.exp(veh.drag.k_mach * mach)
@@ -113,7 +111,7 @@ def aero_loads(
     delta_y: ca.SX,
     scales: dict[str, ca.SX] | None = None,
 ) -> AeroLoads:
-    """Forces and moments of hgv_model.md §5 at (α, β, ω, V) and the flight condition ``fc``.
+    """Forces and moments of docs/plant.md §5 at (α, β, ω, V) and the flight condition ``fc``.
 
     ``delta_y`` [rad] is the (saturated) rudder deflection, needed for the side force.
     ``scales`` holds the plant dispersions ``lift_scale``, ``drag_scale``, ``moment_scale``

@@ -1,4 +1,4 @@
-"""U.S. Standard Atmosphere 1976, symbolic (hgv_model.md §6).
+"""U.S. Standard Atmosphere 1976, symbolic (docs/plant.md §6).
 
 All seven layers up to the model's top at geopotential altitude 84 852 m (geometric
 :data:`Z_TOP` ≈ 86 000 m). Inputs are geometric altitudes z [m]; outputs SI: temperature [K],
@@ -93,16 +93,3 @@ def us76(z: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX, ca.SX]:
     rho = pres / (R_AIR * temp)
     sound = ca.sqrt(GAMMA_AIR * R_AIR * temp)
     return temp, pres, rho, sound, in_range
-
-
-def atmosphere_function() -> ca.Function:
-    """``hgv_atmosphere(altitude) -> (temperature, pressure, density, speed_of_sound, in_range)``."""
-    z = ca.SX.sym("altitude")
-    t, p, rho, a, ok = us76(z)
-    return ca.Function(
-        "hgv_atmosphere",
-        [z],
-        [t, p, rho, a, ok],
-        ["altitude"],
-        ["temperature", "pressure", "density", "speed_of_sound", "in_range"],
-    )

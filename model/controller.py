@@ -34,48 +34,19 @@ import casadi as ca
 
 from model import controller_params as cp
 from model.integrators import rk4
-from model.layout import slices
+from model.layout import CONTROLLER_STATE_SLICES
 from model.neso import neso_step
-from model.plant import kinematics_matrix, nominal_control_matrix, saturate
+from model.plant import clip, kinematics_matrix, nominal_control_matrix, saturate
 from model.vehicle import Vehicle
 
 PF_SUBSTEPS = 2
 #: Where the run-length counters saturate (far beyond any window length).
 RUN_CAP = 1e9
 
-#: Controller state layout: (name, size).
-STATE_LAYOUT: tuple[tuple[str, int], ...] = (
-    ("td_x", 3),  # command filter position x1r [rad]
-    ("td_v", 3),  # command filter rate ẋ1r [rad/s]
-    ("pf_q1", 3),  # pseudo-control filter output x2r [rad/s]
-    ("pf_q2", 3),  # its rate ẋ2r [rad/s²]
-    ("gamma1", 3),  # γ1 of eq. (38) [rad]
-    ("z1", 3),  # NESO 1 attitude estimate [rad]
-    ("z2", 3),  # NESO 1 estimate of d1 [rad/s]
-    ("z3", 3),  # NESO 2 rate estimate [rad/s]
-    ("z4", 3),  # NESO 2 estimate of d2 [rad/s²]
-    ("below", 6),  # consecutive samples with |x̃| < Th, per state [x̃11..x̃13, x̃21..x̃23] (capped)
-)
-_STATE_SLICES = slices(STATE_LAYOUT)
-STATE_OFFSET = {name: sl.start for name, sl in _STATE_SLICES.items()}
-NSTATE = sum(size for _, size in STATE_LAYOUT)
-
-#: Telemetry of one controller step: (name, size), concatenated in this order.
-TELEMETRY: tuple[tuple[str, int], ...] = (
-    ("x1r", 3), ("x1r_dot", 3), ("x2c", 3), ("x2r", 3), ("x2r_dot", 3),
-    ("d1_hat", 3), ("d2_hat", 3), ("d1_used", 3), ("d2_used", 3), ("mode", 6),
-    ("e1", 3), ("e1_corrected", 3), ("e2", 3), ("gamma1", 3), ("obs_error", 6),
-    ("delta_cmd", 3), ("k1", 3), ("k2", 3),
-)
-NTELEMETRY = sum(s for _, s in TELEMETRY)
-
 
 def state_slice(name: str) -> slice:
-    return _STATE_SLICES[name]
-
-
-def telemetry_slices() -> dict[str, slice]:
-    return slices(TELEMETRY)
+    """Where block ``name`` of :data:`model.layout.CONTROLLER_STATE` sits in the state vector."""
+    return CONTROLLER_STATE_SLICES[name]
 
 
 def _param(p: ca.SX, name: str) -> ca.SX:
@@ -103,15 +74,10 @@ def td_step(x: ca.SX, v: ca.SX, command: ca.SX, r: ca.SX, h0: ca.SX, h: ca.SX) -
     return x + h * v, v + h * fhan(x - command, v, r, h0)
 
 
-def _sat(x: ca.SX, lim: ca.SX) -> ca.SX:
-    """Element-wise clip to ±lim, NaN-preserving (comparisons, not fmin/fmax)."""
-    return ca.if_else(x > lim, lim, ca.if_else(x < -lim, -lim, x))
-
-
 def pseudo_filter_rhs(q1: ca.SX, q2: ca.SX, x2c: ca.SX, zeta: ca.SX, omega: ca.SX, rate: ca.SX, amp: ca.SX
                       ) -> tuple[ca.SX, ca.SX]:
     """Eq. (36): q̇1 = q2, q̇2 = 2ζω·[SR(ω/(2ζ)·(SM(x2c) − q1)) − q2]."""
-    desired_rate = _sat(omega / (2.0 * zeta) * (_sat(x2c, amp) - q1), rate)
+    desired_rate = clip(omega / (2.0 * zeta) * (clip(x2c, amp) - q1), rate)
     return q2, 2.0 * zeta * omega * (desired_rate - q2)
 
 
@@ -134,7 +100,7 @@ def gamma_step(gamma: ca.SX, k1: ca.SX, forcing: ca.SX, h: ca.SX) -> ca.SX:
 
 
 def kinematics_matrix_inverse(attitude: ca.SX) -> ca.SX:
-    """N(Ω)⁻¹ in closed form: the columns are the rate axes of γV, β, α in body axes (hgv_model.md §3)."""
+    """N(Ω)⁻¹ in closed form: the columns are the rate axes of γV, β, α in body axes (docs/plant.md §3)."""
     alpha, beta = attitude[2], attitude[1]
     ca_, sa, cb, sb = ca.cos(alpha), ca.sin(alpha), ca.cos(beta), ca.sin(beta)
     return ca.vertcat(ca.horzcat(ca_ * cb, sa, 0), ca.horzcat(-sa * cb, ca_, 0), ca.horzcat(sb, 0, 1))
@@ -150,6 +116,8 @@ def inv3(m: ca.SX) -> ca.SX:
 
 @dataclass
 class StepResult:
+    """One controller period: the saturated deflection [rad], the next state, the telemetry."""
+
     delta: ca.SX
     state_next: ca.SX
     telemetry: ca.SX
@@ -159,7 +127,7 @@ def controller_step(veh: Vehicle, attitude: ca.SX, rates: ca.SX, flight: ca.SX, 
                     p: ca.SX) -> StepResult:
     """One controller period (see the module docstring for the order and the equations)."""
     h = _param(p, "period")[0]
-    st = {n: s[state_slice(n)] for n, _ in STATE_LAYOUT}
+    st = {n: s[sl] for n, sl in CONTROLLER_STATE_SLICES.items()}
     # 1-2. observation errors, sliding window, modes (eqs. 50-52)
     obs = ca.vertcat(st["z1"] - attitude, st["z3"] - rates)
     thresholds = ca.vertcat(_param(p, "th1"), _param(p, "th2"))
@@ -203,32 +171,3 @@ def initial_state(attitude: ca.SX, rates: ca.SX) -> ca.SX:
     no run of trusted samples yet, so the first N samples use the large gains."""
     z3 = ca.SX.zeros(3)
     return ca.vertcat(attitude, z3, rates, z3, z3, attitude, z3, rates, z3, ca.SX.zeros(6))
-
-
-def controller_symbols() -> dict[str, ca.SX]:
-    return {
-        "attitude": ca.SX.sym("attitude", 3),
-        "rates": ca.SX.sym("rates", 3),
-        "flight": ca.SX.sym("flight", 2),
-        "command": ca.SX.sym("command", 3),
-        "state": ca.SX.sym("state", NSTATE),
-        "param": ca.SX.sym("param", cp.NPARAM),
-    }
-
-
-def controller_step_function(veh: Vehicle) -> ca.Function:
-    """``hgv_controller_step(attitude, rates, flight, command, state, param) -> (delta, state_next, telemetry)``.
-
-    attitude Ω = [γV, β, α] [rad], rates ω [rad/s], flight = [altitude m, speed m/s], command
-    x1c [rad]; telemetry laid out as :data:`TELEMETRY`.
-    """
-    sy = controller_symbols()
-    r = controller_step(veh, sy["attitude"], sy["rates"], sy["flight"], sy["command"], sy["state"], sy["param"])
-    return ca.Function("hgv_controller_step", list(sy.values()), [r.delta, r.state_next, r.telemetry],
-                       list(sy), ["delta", "state_next", "telemetry"])
-
-
-def controller_init_function() -> ca.Function:
-    """``hgv_controller_init(attitude, rates) -> state``: the state to start a run from."""
-    a, w = ca.SX.sym("attitude", 3), ca.SX.sym("rates", 3)
-    return ca.Function("hgv_controller_init", [a, w], [initial_state(a, w)], ["attitude", "rates"], ["state"])

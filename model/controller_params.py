@@ -1,7 +1,8 @@
 """The controller's parameter vector: layout, defaults (paper Section 4) and valid ranges.
 
 One table, the single source for the symbolic model (slices by name), the generated defaults
-(``hgv_layout.h``), the runtime's validation and the scenario files' ``[controller]`` keys.
+(``hgv_layout.h``), the generated ``hgv_param_check`` (:mod:`model.interface`), the runtime's
+validation and the scenario files' ``[controller_params]`` keys.
 Channels: attitude Ω = [γV, β, α] (the paper's x1), body rates ω = [ωx1, ωy1, ωz1] (x2).
 """
 
@@ -14,7 +15,7 @@ from typing import Any
 
 import casadi as ca
 
-DEG = math.pi / 180.0
+from model.units import DEG2RAD
 
 #: Largest sliding-window length accepted (the run-length form of the test has no storage limit).
 WINDOW_MAX = 10_000
@@ -22,6 +23,8 @@ WINDOW_MAX = 10_000
 
 @dataclass(frozen=True)
 class Entry:
+    """One named block of the parameter vector: its defaults, closed range [lo, hi], unit and meaning."""
+
     name: str
     default: tuple[float, ...]
     lo: float
@@ -31,12 +34,13 @@ class Entry:
 
     @property
     def size(self) -> int:
+        """Number of entries of the block."""
         return len(self.default)
 
 
 TABLE: tuple[Entry, ...] = (
     Entry("period", (0.02,), 1e-4, 0.1, "s", "controller period T (paper: h = 0.02 s)"),
-    Entry("cmd_accel", (5 * DEG, 20 * DEG, 20 * DEG), 1e-4, 10.0, "rad/s^2",
+    Entry("cmd_accel", (5 * DEG2RAD, 20 * DEG2RAD, 20 * DEG2RAD), 1e-4, 10.0, "rad/s^2",
           "command-filter acceleration bound r per channel [gammaV, beta, alpha] (paper: r_gammaV = 5, "
           "r_alpha = 20 deg/s^2; r_beta not given, 20 deg/s^2)"),
     Entry("cmd_h0", (0.02,), 1e-4, 1.0, "s",
@@ -131,58 +135,3 @@ def conditions() -> list[Condition]:
 
 
 CONDITIONS = conditions()
-
-
-def param_check_function() -> ca.Function:
-    """``hgv_param_check(param) -> (code, met)``: code 0 when every condition holds, else the
-    position + 1 of the first one violated; ``met`` has one 0/1 flag per condition."""
-    p = ca.SX.sym("param", NPARAM)
-    met = ca.vertcat(*(ca.if_else(c.predicate(p), 1.0, 0.0) for c in CONDITIONS))
-    code = ca.SX(0.0)
-    for k in reversed(range(len(CONDITIONS))):
-        code = ca.if_else(met[k] < 0.5, float(k + 1), code)
-    return ca.Function("hgv_param_check", [p], [code, met], ["param"], ["code", "met"])
-
-
-_CHECK: ca.Function | None = None
-
-
-def violations(p: list[float] | tuple[float, ...]) -> list[str]:
-    """Every violated condition of a parameter vector, each naming the parameter (empty: valid).
-
-    Evaluated with the same symbolic conditions the generated ``hgv_param_check`` uses.
-    """
-    global _CHECK
-    if len(p) != NPARAM:
-        return [f"controller parameter vector must have {NPARAM} entries, got {len(p)}"]
-    if _CHECK is None:
-        _CHECK = param_check_function()
-    met = [float(v) for v in ca.DM(_CHECK(ca.DM(list(p)))[1]).full().ravel()]
-    return [f"{c.label} = {p[c.index]} must satisfy {c.text}" for c, ok in zip(CONDITIONS, met) if ok < 0.5]
-
-
-#: Valid ranges of the flight-software inputs (the wrapper's fault detection): (name, lo, hi).
-INPUTS: tuple[tuple[str, float, float], ...] = (
-    ("attitude.gammaV", -4 * math.pi, 4 * math.pi),
-    ("attitude.beta", -0.5 * math.pi + 1e-6, 0.5 * math.pi - 1e-6),
-    ("attitude.alpha", -0.5 * math.pi + 1e-6, 0.5 * math.pi - 1e-6),
-    ("rates.wx1", -20.0, 20.0),
-    ("rates.wy1", -20.0, 20.0),
-    ("rates.wz1", -20.0, 20.0),
-    ("flight.altitude", 0.0, 85_999.0),
-    ("flight.speed", 1.0, 10_000.0),
-    ("command.gammaV", -4 * math.pi, 4 * math.pi),
-    ("command.beta", -0.5 * math.pi + 1e-6, 0.5 * math.pi - 1e-6),
-    ("command.alpha", -0.5 * math.pi + 1e-6, 0.5 * math.pi - 1e-6),
-)
-
-
-def input_check_function() -> ca.Function:
-    """``hgv_input_check(attitude, rates, flight, command) -> mask``: bit i set when input i of
-    :data:`INPUTS` is NaN, infinite or outside its range (0: every input valid)."""
-    a, w, f, c = ca.SX.sym("attitude", 3), ca.SX.sym("rates", 3), ca.SX.sym("flight", 2), ca.SX.sym("command", 3)
-    vals = ca.vertcat(a, w, f, c)
-    mask = ca.SX(0.0)
-    for i, (_, lo, hi) in enumerate(INPUTS):
-        mask = mask + ca.if_else(ca.logic_and(vals[i] >= lo, vals[i] <= hi), 0.0, float(2**i))
-    return ca.Function("hgv_input_check", [a, w, f, c], [mask], ["attitude", "rates", "flight", "command"], ["mask"])

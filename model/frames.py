@@ -1,4 +1,4 @@
-"""Frame transformations and body Euler angles (hgv_model.md §1, Chinese GB/T 14410 axes).
+"""Frame transformations and body Euler angles (docs/plant.md §1, Chinese GB/T 14410 axes).
 
 Elementary matrices are passive: components in the new frame = L · components in the old one.
 Frames: ground A (x north, y up, z east), trajectory T, velocity V, body B (x1 forward, y1 up,

@@ -3,7 +3,7 @@
 Every vector that crosses the model/C/Python boundary is defined here once, by name and order.
 Units are SI, angles in radians.
 
-Plant state ``x`` (12), following hgv_model.md's quick spec:
+Plant state ``x`` (12), following docs/plant.md:
 
 ====  ========  ==========================================================  =====
 idx   name      meaning                                                     unit
@@ -37,8 +37,10 @@ IDX = {name: i for i, name in enumerate(STATE)}
 #: Slices of the attitude Ω = [γV, β, α] and body rates ω = [ωx1, ωy1, ωz1] inside ``x``.
 ATTITUDE = slice(6, 9)
 RATES = slice(9, 12)
+#: Slice of the flight condition [H, V] inside ``x``: what the controller reads as ``flight``.
+FLIGHT = slice(0, 2)
 
-#: Control deflections δ = [δx (aileron), δy (rudder), δz (elevator)] [rad]; see hgv_model.md §5.
+#: Control deflections δ = [δx (aileron), δy (rudder), δz (elevator)] [rad]; see docs/plant.md §5.
 DEFLECTION = ("delta_x", "delta_y", "delta_z")
 NU = len(DEFLECTION)
 
@@ -48,7 +50,7 @@ ND = len(DISTURBANCE)
 
 #: Plant parameters: run-time dispersions of the truth plant and the Earth's rotation rate.
 #: Each scale multiplies the vehicle-file value (1 = nominal); the controller's nominal model
-#: (B̄ = J̄⁻¹C̄δ) never sees them. ``earth_rate`` 0 is the non-rotating Earth of hgv_model.md §2.
+#: (B̄ = J̄⁻¹C̄δ) never sees them. ``earth_rate`` 0 is the non-rotating Earth of docs/plant.md §2.
 PLANT_PARAM = (
     "inertia_scale_x",
     "inertia_scale_y",
@@ -99,5 +101,40 @@ def slices(layout: tuple[tuple[str, int], ...]) -> dict[str, slice]:
     return out
 
 
-#: Body Euler angles (hgv_model.md §1: L_BA = Lx(γ)·Lz(ϑ)·Ly(ψ)).
-EULER = ("pitch", "yaw", "roll")
+#: The three attitude channels Ω = [γV, β, α] and the three rate channels ω = [ωx1, ωy1, ωz1],
+#: by name, for column labels and figures.
+ATTITUDE_NAMES = ("gammaV", "beta", "alpha")
+RATE_NAMES = ("wx1", "wy1", "wz1")
+
+#: The controller's state (:mod:`model.controller`): (name, size), concatenated in this order.
+CONTROLLER_STATE: tuple[tuple[str, int], ...] = (
+    ("td_x", 3),  # command filter position x1r [rad]
+    ("td_v", 3),  # command filter rate ẋ1r [rad/s]
+    ("pf_q1", 3),  # pseudo-control filter output x2r [rad/s]
+    ("pf_q2", 3),  # its rate ẋ2r [rad/s²]
+    ("gamma1", 3),  # γ1 of eq. (38) [rad]
+    ("z1", 3),  # NESO 1 attitude estimate [rad]
+    ("z2", 3),  # NESO 1 estimate of d1 [rad/s]
+    ("z3", 3),  # NESO 2 rate estimate [rad/s]
+    ("z4", 3),  # NESO 2 estimate of d2 [rad/s²]
+    ("below", 6),  # consecutive samples with |x̃| < Th, per state [x̃11..x̃13, x̃21..x̃23] (capped)
+)
+NCONTROLLER_STATE = sum(size for _, size in CONTROLLER_STATE)
+
+#: Telemetry of one controller step: (name, size), concatenated in this order.
+CONTROLLER_TELEMETRY: tuple[tuple[str, int], ...] = (
+    ("x1r", 3), ("x1r_dot", 3), ("x2c", 3), ("x2r", 3), ("x2r_dot", 3),
+    ("d1_hat", 3), ("d2_hat", 3), ("d1_used", 3), ("d2_used", 3), ("mode", 6),
+    ("e1", 3), ("e1_corrected", 3), ("e2", 3), ("gamma1", 3), ("obs_error", 6),
+    ("delta_cmd", 3), ("k1", 3), ("k2", 3),
+)
+NCONTROLLER_TELEMETRY = sum(s for _, s in CONTROLLER_TELEMETRY)
+
+#: Telemetry of one closed-loop period (:mod:`model.closed_loop`): the controller's, then the
+#: applied deflection, the true lumped uncertainties d1, d2 (eq. 32) and the plant's ``ok`` flag.
+CLOSED_LOOP_TELEMETRY = CONTROLLER_TELEMETRY + (("delta", 3), ("d1_true", 3), ("d2_true", 3), ("ok", 1))
+NCLOSED_LOOP_TELEMETRY = sum(s for _, s in CLOSED_LOOP_TELEMETRY)
+
+CONTROLLER_STATE_SLICES = slices(CONTROLLER_STATE)
+CONTROLLER_TELEMETRY_SLICES = slices(CONTROLLER_TELEMETRY)
+CLOSED_LOOP_TELEMETRY_SLICES = slices(CLOSED_LOOP_TELEMETRY)

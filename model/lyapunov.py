@@ -91,20 +91,6 @@ def fal_value(branch: str | None) -> ca.SX:
     raise ValueError(f"unknown fal branch '{branch}'; use one of {list(BRANCHES)} or None")
 
 
-def dvdt_function(region: str, branch: str | None = None) -> ca.Function:
-    """``dV(x1t, x2t, d_dot, p) -> dVdt`` of a region, with fal substituted (branch or full)."""
-    r = REGION[region]
-    expr = ca.substitute(r.dVdt, SYM.phi, fal_value(branch))
-    return ca.Function(f"dV_{region}", [SYM.x1, SYM.x2, SYM.d_dot, SYM.p], [expr], ["x1t", "x2t", "d_dot", "p"],
-                       ["dVdt"])
-
-
-def constraint_function(region: str) -> ca.Function:
-    """``g(x1t, x2t, p) -> g`` of a region's constraints (membership: g > 0 / ≥ 0 as flagged)."""
-    r = REGION[region]
-    return ca.Function(f"g_{region}", [SYM.x1, SYM.x2, SYM.p], [ca.vertcat(*(g for g, _ in r.constraints))])
-
-
 def affine_coefficients(expr: ca.SX) -> tuple[ca.Function, list[str]]:
     """Coefficients of ``expr`` = c0 + c_x1·x̃1 + c_x2·x̃2 + c_ddot·ḋ + c_phi·φ as a Function of p.
 

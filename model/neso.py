@@ -97,14 +97,3 @@ def neso_step(z: ca.SX, y: ca.SX, known: ca.SX, param: ca.SX, h: ca.SX, substeps
         return ca.vertcat(dz1, dz2)
 
     return rk4(rhs, z, h, substeps)
-
-
-def neso_step_function(n: int = 3) -> ca.Function:
-    """``hgv_neso_step(z, y, known, param, h) -> z_next``: one step of an n-channel NESO group.
-
-    z = [z1; z2] (2n), y and known (n), param = [β1, β2, a, δ], h [s]. d̂ = z_next[n:] (eqs. 46-47).
-    """
-    z, y, known = ca.SX.sym("z", 2 * n), ca.SX.sym("y", n), ca.SX.sym("known", n)
-    param, h = ca.SX.sym("param", len(NESO_PARAM)), ca.SX.sym("h")
-    return ca.Function("hgv_neso_step", [z, y, known, param, h], [neso_step(z, y, known, param, h)],
-                       ["z", "y", "known", "param", "h"], ["z_next"])

@@ -1,9 +1,9 @@
-"""The 12-state 6-DOF HGV plant (hgv_model.md §2-§5) and its RK4 step.
+"""The 12-state 6-DOF HGV plant (docs/plant.md §2-§5) and its RK4 step.
 
 State x, deflections δ, disturbance Md and plant parameters p are laid out in
 :mod:`model.layout`. The heading state ``sigma`` is the Chinese trajectory deflection angle ψV
-(the paper's σ, Table 2): σ > 0 turns the velocity from north toward west, i.e. hgv_model.md's
-clockwise heading is −σ. The equations below are hgv_model.md §2 rewritten in that sign.
+(the paper's σ, Table 2): σ > 0 turns the velocity from north toward west, i.e. docs/plant.md's
+clockwise heading is −σ. The equations below are docs/plant.md §2 rewritten in that sign.
 
 Translational motion over a spherical Earth (R0, μ), optionally rotating at ωe = p.earth_rate:
 
@@ -30,7 +30,7 @@ import casadi as ca
 
 from model import frames
 from model.aerodynamics import aero_loads, control_effectiveness, flight_condition
-from model.layout import NP, NU, NX, PLANT_PARAM
+from model.layout import ATTITUDE, NP, NU, NX, PLANT_PARAM, RATES
 from model.vehicle import Vehicle
 
 R_EARTH = 6_371_000.0  # R0 [m]
@@ -38,7 +38,7 @@ MU_EARTH = 3.986004418e14  # μ [m³/s²]
 
 
 def kinematics_matrix(attitude: ca.SX) -> ca.SX:
-    """N(Ω) of Ω̇ = N(Ω)ω + f_Ω (hgv_model.md §3; the paper's B1(x1), eq. 32). Singular at β = ±90°."""
+    """N(Ω) of Ω̇ = N(Ω)ω + f_Ω (docs/plant.md §3; the paper's B1(x1), eq. 32). Singular at β = ±90°."""
     alpha, beta = attitude[2], attitude[1]
     ca_, sa = ca.cos(alpha), ca.sin(alpha)
     cb, tb = ca.cos(beta), ca.tan(beta)
@@ -50,7 +50,7 @@ def kinematics_matrix(attitude: ca.SX) -> ca.SX:
 
 
 def attitude_kinematics(attitude: ca.SX, w_rel: ca.SX, theta: ca.SX, theta_dot: ca.SX, sigma_dot: ca.SX) -> ca.SX:
-    """Ω̇ = N(Ω)·ω_rel + f_Ω with f_Ω = −N(Ω)·L_BT·ω_T/A (hgv_model.md §3).
+    """Ω̇ = N(Ω)·ω_rel + f_Ω with f_Ω = −N(Ω)·L_BT·ω_T/A (docs/plant.md §3).
 
     ``w_rel`` is the body rate relative to the ground frame A [rad/s]; θ̇, σ̇ the trajectory
     angle rates, ω_T/A = Lz(θ)·[0, σ̇, 0] + [0, 0, θ̇] (σ = ψV rotates about the ground's up axis).
@@ -61,18 +61,18 @@ def attitude_kinematics(attitude: ca.SX, w_rel: ca.SX, theta: ca.SX, theta_dot: 
     return n_mat @ (w_rel - l_bt @ w_ta)
 
 
-def saturate(delta: ca.SX, limits: tuple[float, float, float]) -> ca.SX:
-    """Clip each deflection to ±limit [rad].
+def clip(x: ca.SX, limit: ca.SX | float) -> ca.SX:
+    """Element-wise clip of ``x`` to ±``limit``: the one saturation of the model.
 
     Built from comparisons, not fmin/fmax: C99 fmin/fmax drop a NaN (fmax(NaN, −l) = −l), which
     would turn a NaN command into a full deflection; here a NaN stays NaN and is caught.
     """
-    out = []
-    for i in range(NU):
-        lim = limits[i]
-        d = delta[i]
-        out.append(ca.if_else(d > lim, lim, ca.if_else(d < -lim, -lim, d)))
-    return ca.vertcat(*out)
+    return ca.if_else(x > limit, limit, ca.if_else(x < -limit, -limit, x))
+
+
+def saturate(delta: ca.SX, limits: tuple[float, float, float]) -> ca.SX:
+    """Each deflection clipped to ±its limit [rad] (:func:`clip`, channel by channel)."""
+    return ca.vertcat(*(clip(delta[i], limits[i]) for i in range(NU)))
 
 
 def _params(p: ca.SX) -> dict[str, ca.SX]:
@@ -89,7 +89,7 @@ def dynamics(veh: Vehicle, x: ca.SX, delta: ca.SX, md: ca.SX, p: ca.SX) -> dict[
     k = _params(p)
     h, v, theta, sigma, lam, phi = (x[i] for i in range(6))
     gamma_v, beta, alpha = x[6], x[7], x[8]
-    w = x[9:12]
+    w = x[RATES]
     del lam  # longitude does not enter the dynamics of a spherical Earth
     d_sat = saturate(delta, veh.deflection_max)
     fc = flight_condition(h, v, k["density_scale"])
@@ -122,7 +122,7 @@ def dynamics(veh: Vehicle, x: ca.SX, delta: ca.SX, md: ca.SX, p: ca.SX) -> dict[
 
     l_ba = frames.body_from_ground(theta, sigma, gamma_v, beta, alpha)
     w_ai = ca.vertcat((lam_dot + we) * cph, (lam_dot + we) * sph, -phi_dot)
-    attitude_dot = attitude_kinematics(x[6:9], w - l_ba @ w_ai, theta, theta_dot, sigma_dot)
+    attitude_dot = attitude_kinematics(x[ATTITUDE], w - l_ba @ w_ai, theta, theta_dot, sigma_dot)
 
     j = ca.vertcat(veh.inertia[0] * k["inertia_scale_x"], veh.inertia[1] * k["inertia_scale_y"],
                    veh.inertia[2] * k["inertia_scale_z"])
@@ -156,14 +156,14 @@ def lumped_uncertainties(veh: Vehicle, x: ca.SX, delta: ca.SX, md: ca.SX, p: ca.
     estimate (eqs. 44-47).
     """
     dyn = dynamics(veh, x, delta, md, p)
-    attitude, w = x[6:9], x[9:12]
+    attitude, w = x[ATTITUDE], x[RATES]
     d1 = dyn["attitude_dot"] - kinematics_matrix(attitude) @ w
     d2 = dyn["omega_dot"] - nominal_control_matrix(veh, attitude, x[0], x[1]) @ dyn["delta_applied"]
     return d1, d2
 
 
 def body_euler_angles(x: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
-    """Body (pitch ϑ, yaw ψ, roll γ) [rad] from (θ, σ, γV, β, α) of the state (hgv_model.md §1)."""
+    """Body (pitch ϑ, yaw ψ, roll γ) [rad] from (θ, σ, γV, β, α) of the state (docs/plant.md §1)."""
     l_ba = frames.body_from_ground(x[2], x[3], x[6], x[7], x[8])
     return frames.euler_from_dcm(l_ba)
 

@@ -2,7 +2,7 @@
 
 The equations in ``model/`` read every vehicle number from a :class:`Vehicle`; nothing about a
 particular airframe is written in code. Shipped vehicles live in ``model/vehicles/<name>.toml``
-(``b1`` is the baseline of hgv_model.md §7.1); a user adds another by writing a file with the
+(``b1`` is the baseline of docs/plant.md §7.1); a user adds another by writing a file with the
 same keys (documented in the README) and passing its path.
 
 Units: SI; the file states degrees only where its key ends in ``_deg``. Coefficient tables are
@@ -14,21 +14,23 @@ from __future__ import annotations
 
 import hashlib
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from model import datafiles
+from model.units import DEG2RAD
+
 VEHICLE_DIR = Path(__file__).resolve().parent / "vehicles"
 
-#: The 15 coefficient tables of hgv_model.md Appendix A, in the order the model stacks them.
+#: The 15 coefficient tables of docs/plant.md §7.3, in the order the model stacks them.
 TABLES = (
     "mz_a", "mz_dz", "mz_wz",
     "mx_b", "mx_dx", "mx_dy", "mx_wx", "mx_wy",
     "my_b", "my_dy", "my_dx", "my_wy", "my_wx",
     "cz_b", "cz_dy",
 )
-#: The control-derivative tables that ``control_effectiveness`` multiplies (hgv_model.md §7.1).
+#: The control-derivative tables that ``control_effectiveness`` multiplies (docs/plant.md §7.1).
 CONTROL_TABLES = ("mx_dx", "mx_dy", "my_dx", "my_dy", "mz_dz", "cz_dy")
 
 
@@ -38,7 +40,7 @@ class VehicleError(ValueError):
 
 @dataclass(frozen=True)
 class LiftFit:
-    """CL = c0 + c_alpha·α[deg] + c_mach·exp(k_mach·Ma)  (CAV-H fit, hgv_model.md §7.1)."""
+    """CL = c0 + c_alpha·α[deg] + c_mach·exp(k_mach·Ma)  (CAV-H fit, docs/plant.md §7.1)."""
 
     c0: float
     c_alpha: float
@@ -48,7 +50,7 @@ class LiftFit:
 
 @dataclass(frozen=True)
 class DragFit:
-    """CD = c0 + c_alpha2·α[deg]² + c_mach·exp(k_mach·Ma)  (CAV-H fit, hgv_model.md §7.1)."""
+    """CD = c0 + c_alpha2·α[deg]² + c_mach·exp(k_mach·Ma)  (CAV-H fit, docs/plant.md §7.1)."""
 
     c0: float
     c_alpha2: float
@@ -150,7 +152,7 @@ def parse_vehicle(data: dict[str, Any], src: str, digest: str = "") -> Vehicle:
     def vec(t: dict[str, Any], sec: str, key: str, n: int, **kw: bool) -> tuple[float, ...]:
         return _vector(_get(t, key, sec, src), n, f"{sec}.{key}", src, **kw)
 
-    deg = math.pi / 180.0
+    deg = DEG2RAD
     alpha_min, alpha_max = num(lim, "limits", "alpha_min_deg"), num(lim, "limits", "alpha_max_deg")
     if not alpha_min < alpha_max:
         raise VehicleError(f"{src}: field 'limits.alpha_min_deg' must be < 'limits.alpha_max_deg'")
@@ -195,24 +197,6 @@ def parse_vehicle(data: dict[str, Any], src: str, digest: str = "") -> Vehicle:
 
 def load_vehicle(name_or_path: str | Path = "b1") -> Vehicle:
     """Load a shipped vehicle by name (``b1``, case-insensitive) or any vehicle file by path."""
-    p = Path(name_or_path)
-    if p.suffix == ".toml" or p.exists():
-        path = p
-    else:
-        path = VEHICLE_DIR / f"{str(name_or_path).lower()}.toml"
-        if not path.exists():
-            shipped = sorted(f.stem for f in VEHICLE_DIR.glob("*.toml"))
-            raise VehicleError(f"unknown vehicle '{name_or_path}': not a file, and not one of {shipped}")
-    if not path.is_file():
-        raise VehicleError(f"vehicle file '{path}' does not exist")
-    raw = path.read_bytes()
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise VehicleError(f"{path}: malformed TOML: {exc}") from exc
+    path = datafiles.resolve(name_or_path, VEHICLE_DIR, "vehicle", VehicleError)
+    data, raw = datafiles.read_toml(path, VehicleError)
     return parse_vehicle(data, str(path), hashlib.sha256(raw).hexdigest())
-
-
-def shipped_vehicles() -> list[str]:
-    """Names of the vehicle files shipped in ``model/vehicles``."""
-    return sorted(f.stem for f in VEHICLE_DIR.glob("*.toml"))

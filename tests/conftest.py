@@ -13,9 +13,10 @@ from codegen import registry
 from codegen.build import build_library
 from model import controller_params as cp
 from model.atmosphere import Z_TOP
-from model.layout import NP, PLANT_PARAM_RANGE
+from model.layout import CONTROLLER_STATE_SLICES as CS
+from model.layout import NCONTROLLER_STATE, NP, PLANT_PARAM_RANGE
 from model.vehicle import Vehicle, load_vehicle
-from runtime.binding import GENERATED, Library
+from runtime.backend.binding import GENERATED, Library
 
 DEG = math.pi / 180.0
 
@@ -29,6 +30,12 @@ def b1() -> Vehicle:
 def lib_path(tmp_path_factory: pytest.TempPathFactory) -> Path:
     # A private path per session: dlopen caches by path, so tests never share a stale mapping.
     return build_library(GENERATED, tmp_path_factory.mktemp("lib") / "libhgv.so")
+
+
+@pytest.fixture(autouse=True)
+def _session_library(lib_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every command-line run in a test loads the session's library, never the checkout's build/."""
+    monkeypatch.setenv("HGV_LIBRARY", str(lib_path))
 
 
 @pytest.fixture(scope="session")
@@ -86,12 +93,10 @@ def random_inputs(name: str, shape: tuple[int, int], n: int, rng: np.random.Gene
     if name == "command":
         return random_inputs("attitude", (3, 1), n, rng)
     if name in ("state", "state0"):
-        from model import controller as ctl
-
-        st = rng.uniform(-0.05, 0.05, (n, ctl.NSTATE))
-        st[:, ctl.state_slice("td_x")] = random_inputs("attitude", (3, 1), n, rng)
-        st[:, ctl.state_slice("z1")] = st[:, ctl.state_slice("td_x")] + rng.uniform(-0.003, 0.003, (n, 3))
-        st[:, ctl.state_slice("below")] = rng.integers(0, 60, (n, 6))
+        st = rng.uniform(-0.05, 0.05, (n, NCONTROLLER_STATE))
+        st[:, CS["td_x"]] = random_inputs("attitude", (3, 1), n, rng)
+        st[:, CS["z1"]] = st[:, CS["td_x"]] + rng.uniform(-0.003, 0.003, (n, 3))
+        st[:, CS["below"]] = rng.integers(0, 60, (n, 6))
         return st
     if name == "param" and size == cp.NPARAM:  # the controller's parameter vector
         base = np.tile(np.asarray(cp.DEFAULT), (n, 1)) * rng.uniform(0.7, 1.3, (n, cp.NPARAM))

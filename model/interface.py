@@ -1,0 +1,369 @@
+"""The model's interface: every named CasADi Function, the generated list, and the input ranges.
+
+This is the one module that turns the model's expressions into ``ca.Function`` objects. Each
+generated Function's name is its C symbol (prefixed ``hgv_``) and its inputs and outputs are named,
+so that the names reach the generated metadata (``hgv_<fn>_name_in``) and the runtime can check
+them at load time. :func:`generated_functions` is the list ``codegen`` emits, in order; the other
+builders are evaluated by the runtime with CasADi's own VM (Theorem 1's checker, the observer's
+error-bound simulation). Vectors follow :mod:`model.layout`; units are SI and radians.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+
+from model import atmosphere, lyapunov, plant
+from model import controller as ctl
+from model import controller_params as cp
+from model.aerodynamics import aero_loads, control_effectiveness, flight_condition
+from model.integrators import rk4
+from model.layout import ATTITUDE, NCONTROLLER_STATE, NP, NX, PLANT_PARAM, RATES
+from model.neso import NESO_PARAM, error_dynamics, fal, neso_step
+from model.vehicle import Vehicle
+
+#: The top of the atmosphere model (US76, geometric) [m]: above it, and below 0, the plant is undefined.
+Z_TOP = atmosphere.Z_TOP
+
+#: RK4 steps of the plant per controller period in the closed loop.
+PLANT_SUBSTEPS = 2
+#: Periods of the closed loop per call of ``hgv_closed_loop_run`` (30 s at 0.02 s).
+RUN_STEPS = 1500
+
+
+# ---- the plant ----------------------------------------------------------------------------
+def dynamics_function(veh: Vehicle) -> ca.Function:
+    """``hgv_dynamics(x, delta, Md, p) -> xdot``: the plant's ẋ (docs/plant.md §2-§5)."""
+    x, d, md, p = plant.symbols()
+    return ca.Function("hgv_dynamics", [x, d, md, p], [plant.dynamics(veh, x, d, md, p)["xdot"]],
+                       ["x", "delta", "Md", "p"], ["xdot"])
+
+
+def plant_step_function(veh: Vehicle) -> ca.Function:
+    """``hgv_plant_step(x, delta, Md, p, h) -> (x_next, ok)``: one RK4 step of h [s], δ and Md held.
+
+    ``ok`` is 1 when every RK4 stage stayed inside the atmosphere model and x_next has no NaN,
+    0 otherwise (then x_next is NaN and must not be used).
+    """
+    x, d, md, p = plant.symbols()
+    h = ca.SX.sym("h")
+    xs, ds, mds, ps = plant.symbols()
+    dyn = plant.dynamics(veh, xs, ds, mds, ps)
+    f = ca.Function("hgv_dyn_stage", [xs, ds, mds, ps], [dyn["xdot"], dyn["in_range"]])
+    stage_ok: list[ca.SX] = []
+
+    def rhs(z: ca.SX) -> ca.SX:
+        xdot, ok_stage = f(z, d, md, p)
+        stage_ok.append(ok_stage)
+        return xdot
+
+    x_next = rk4(rhs, x, h)
+    ok = stage_ok[0] * stage_ok[1] * stage_ok[2] * stage_ok[3]
+    for i in range(NX):
+        ok = ok * (x_next[i] == x_next[i])  # false only for NaN
+    return ca.Function("hgv_plant_step", [x, d, md, p, h], [x_next, ok],
+                       ["x", "delta", "Md", "p", "h"], ["x_next", "ok"])
+
+
+def plant_outputs_function(veh: Vehicle) -> ca.Function:
+    """``hgv_plant_outputs(x, delta, Md, p) -> (delta_applied, mach, qbar, euler, d1, d2, in_range)``.
+
+    What a simulation logs at each sample: the saturated deflection [rad], Mach, dynamic pressure
+    [Pa], body (pitch, yaw, roll) [rad], the true lumped uncertainties d1, d2 (eq. 32) and the
+    atmosphere-range flag.
+    """
+    x, d, md, p = plant.symbols()
+    dyn = plant.dynamics(veh, x, d, md, p)
+    d1, d2 = plant.lumped_uncertainties(veh, x, d, md, p)
+    euler = ca.vertcat(*plant.body_euler_angles(x))
+    return ca.Function(
+        "hgv_plant_outputs",
+        [x, d, md, p],
+        [dyn["delta_applied"], dyn["mach"], dyn["qbar"], euler, d1, d2, dyn["in_range"]],
+        ["x", "delta", "Md", "p"],
+        ["delta_applied", "mach", "qbar", "euler", "d1", "d2", "in_range"],
+    )
+
+
+def aero_function(veh: Vehicle) -> ca.Function:
+    """``hgv_aero(x, delta, p) -> (forces, moment_free, C_delta)``.
+
+    forces = [D, L, Z] [N] in the velocity frame; moment_free = M0 [N·m] (body moments at
+    δ = 0) and C_delta = Cδ [N·m/rad] of the truth plant, so that M = M0 + Cδ·sat(δ) (§5).
+    """
+    x, d, _, p = plant.symbols()
+    k = {name: p[i] for i, name in enumerate(PLANT_PARAM)}
+    d_sat = plant.saturate(d, veh.deflection_max)
+    fc = flight_condition(x[0], x[1], k["density_scale"])
+    loads = aero_loads(veh, x[8], x[7], x[9:12], x[1], fc, d_sat[1], k)
+    return ca.Function("hgv_aero", [x, d, p],
+                       [ca.vertcat(loads.drag, loads.lift, loads.side), loads.m0, loads.c_delta],
+                       ["x", "delta", "p"], ["forces", "moment_free", "C_delta"])
+
+
+def kinematics_matrix_function() -> ca.Function:
+    """``hgv_kinematics_matrix(attitude) -> N``: N(Ω), Ω = [γV, β, α] (docs/plant.md §3)."""
+    att = ca.SX.sym("attitude", 3)
+    return ca.Function("hgv_kinematics_matrix", [att], [plant.kinematics_matrix(att)], ["attitude"], ["N"])
+
+
+def control_effectiveness_function(veh: Vehicle) -> ca.Function:
+    """``hgv_control_effectiveness(attitude, altitude, speed) -> C_delta``: nominal Cδ(Ω) [N·m/rad]."""
+    att, h, v = ca.SX.sym("attitude", 3), ca.SX.sym("altitude"), ca.SX.sym("speed")
+    return ca.Function("hgv_control_effectiveness", [att, h, v], [control_effectiveness(veh, att[2], h, v)],
+                       ["attitude", "altitude", "speed"], ["C_delta"])
+
+
+def control_matrix_function(veh: Vehicle) -> ca.Function:
+    """``hgv_control_matrix(attitude, altitude, speed) -> B``: B̄(Ω) = J̄⁻¹C̄δ(Ω) (Section 3.1)."""
+    att, h, v = ca.SX.sym("attitude", 3), ca.SX.sym("altitude"), ca.SX.sym("speed")
+    return ca.Function("hgv_control_matrix", [att, h, v], [plant.nominal_control_matrix(veh, att, h, v)],
+                       ["attitude", "altitude", "speed"], ["B"])
+
+
+def uncertainty_function(veh: Vehicle) -> ca.Function:
+    """``hgv_uncertainty(x, delta, Md, p) -> (d1, d2)``: the true lumped uncertainties of eq. (32)."""
+    x, d, md, p = plant.symbols()
+    d1, d2 = plant.lumped_uncertainties(veh, x, d, md, p)
+    return ca.Function("hgv_uncertainty", [x, d, md, p], [d1, d2], ["x", "delta", "Md", "p"], ["d1", "d2"])
+
+
+def euler_angles_function() -> ca.Function:
+    """``hgv_euler_angles(x) -> euler``: body [pitch ϑ, yaw ψ, roll γ] [rad] of the state."""
+    x = ca.SX.sym("x", NX)
+    return ca.Function("hgv_euler_angles", [x], [ca.vertcat(*plant.body_euler_angles(x))], ["x"], ["euler"])
+
+
+def atmosphere_function() -> ca.Function:
+    """``hgv_atmosphere(altitude) -> (temperature, pressure, density, speed_of_sound, in_range)``."""
+    z = ca.SX.sym("altitude")
+    t, p, rho, a, ok = atmosphere.us76(z)
+    return ca.Function(
+        "hgv_atmosphere",
+        [z],
+        [t, p, rho, a, ok],
+        ["altitude"],
+        ["temperature", "pressure", "density", "speed_of_sound", "in_range"],
+    )
+
+
+# ---- the observer ---------------------------------------------------------------------------
+def neso_step_function(n: int = 3) -> ca.Function:
+    """``hgv_neso_step(z, y, known, param, h) -> z_next``: one step of an n-channel NESO group.
+
+    z = [z1; z2] (2n), y and known (n), param = [β1, β2, a, δ], h [s]. d̂ = z_next[n:] (eqs. 46-47).
+    """
+    z, y, known = ca.SX.sym("z", 2 * n), ca.SX.sym("y", n), ca.SX.sym("known", n)
+    param, h = ca.SX.sym("param", len(NESO_PARAM)), ca.SX.sym("h")
+    return ca.Function("hgv_neso_step", [z, y, known, param, h], [neso_step(z, y, known, param, h)],
+                       ["z", "y", "known", "param", "h"], ["z_next"])
+
+
+# ---- the controller ---------------------------------------------------------------------------
+def param_check_function() -> ca.Function:
+    """``hgv_param_check(param) -> (code, met)``: code 0 when every condition holds, else the
+    position + 1 of the first one violated; ``met`` has one 0/1 flag per condition."""
+    p = ca.SX.sym("param", cp.NPARAM)
+    met = ca.vertcat(*(ca.if_else(c.predicate(p), 1.0, 0.0) for c in cp.CONDITIONS))
+    code = ca.SX(0.0)
+    for k in reversed(range(len(cp.CONDITIONS))):
+        code = ca.if_else(met[k] < 0.5, float(k + 1), code)
+    return ca.Function("hgv_param_check", [p], [code, met], ["param"], ["code", "met"])
+
+
+#: Valid ranges of the flight-software inputs (the wrapper's fault detection): (name, lo, hi).
+INPUTS: tuple[tuple[str, float, float], ...] = (
+    ("attitude.gammaV", -4 * math.pi, 4 * math.pi),
+    ("attitude.beta", -0.5 * math.pi + 1e-6, 0.5 * math.pi - 1e-6),
+    ("attitude.alpha", -0.5 * math.pi + 1e-6, 0.5 * math.pi - 1e-6),
+    ("rates.wx1", -20.0, 20.0),
+    ("rates.wy1", -20.0, 20.0),
+    ("rates.wz1", -20.0, 20.0),
+    ("flight.altitude", 0.0, 85_999.0),
+    ("flight.speed", 1.0, 10_000.0),
+    ("command.gammaV", -4 * math.pi, 4 * math.pi),
+    ("command.beta", -0.5 * math.pi + 1e-6, 0.5 * math.pi - 1e-6),
+    ("command.alpha", -0.5 * math.pi + 1e-6, 0.5 * math.pi - 1e-6),
+)
+
+
+def input_check_function() -> ca.Function:
+    """``hgv_input_check(attitude, rates, flight, command) -> mask``: bit i set when input i of
+    :data:`INPUTS` is NaN, infinite or outside its range (0: every input valid)."""
+    a, w, f, c = ca.SX.sym("attitude", 3), ca.SX.sym("rates", 3), ca.SX.sym("flight", 2), ca.SX.sym("command", 3)
+    vals = ca.vertcat(a, w, f, c)
+    mask = ca.SX(0.0)
+    for i, (_, lo, hi) in enumerate(INPUTS):
+        mask = mask + ca.if_else(ca.logic_and(vals[i] >= lo, vals[i] <= hi), 0.0, float(2**i))
+    return ca.Function("hgv_input_check", [a, w, f, c], [mask], ["attitude", "rates", "flight", "command"], ["mask"])
+
+
+def controller_symbols() -> dict[str, ca.SX]:
+    """Fresh symbols of the controller step's inputs, by name, in the order of its signature."""
+    return {
+        "attitude": ca.SX.sym("attitude", 3),
+        "rates": ca.SX.sym("rates", 3),
+        "flight": ca.SX.sym("flight", 2),
+        "command": ca.SX.sym("command", 3),
+        "state": ca.SX.sym("state", NCONTROLLER_STATE),
+        "param": ca.SX.sym("param", cp.NPARAM),
+    }
+
+
+def controller_step_function(veh: Vehicle) -> ca.Function:
+    """``hgv_controller_step(attitude, rates, flight, command, state, param) -> (delta, state_next, telemetry)``.
+
+    attitude Ω = [γV, β, α] [rad], rates ω [rad/s], flight = [altitude m, speed m/s], command
+    x1c [rad]; telemetry laid out as :data:`model.layout.CONTROLLER_TELEMETRY`.
+    """
+    sy = controller_symbols()
+    r = ctl.controller_step(veh, sy["attitude"], sy["rates"], sy["flight"], sy["command"], sy["state"], sy["param"])
+    return ca.Function("hgv_controller_step", list(sy.values()), [r.delta, r.state_next, r.telemetry],
+                       list(sy), ["delta", "state_next", "telemetry"])
+
+
+def controller_init_function() -> ca.Function:
+    """``hgv_controller_init(attitude, rates) -> state``: the state to start a run from."""
+    a, w = ca.SX.sym("attitude", 3), ca.SX.sym("rates", 3)
+    return ca.Function("hgv_controller_init", [a, w], [ctl.initial_state(a, w)], ["attitude", "rates"], ["state"])
+
+
+# ---- the closed loop ----------------------------------------------------------------------------
+def closed_loop_step_function(veh: Vehicle) -> ca.Function:
+    """``hgv_closed_loop_step(x, state, command, Md, param, p) -> (x_next, state_next, telemetry)``.
+
+    The controller on the exact plant state (Ω and ω measured without error, altitude and speed
+    as the flight condition), then the plant over one period with the deflection held,
+    :data:`PLANT_SUBSTEPS` RK4 steps; the telemetry (:data:`model.layout.CLOSED_LOOP_TELEMETRY`)
+    adds the true lumped uncertainties d1, d2 at the sample (eq. 32) beside the estimates.
+    """
+    x = ca.SX.sym("x", NX)
+    s = ca.SX.sym("state", NCONTROLLER_STATE)
+    cmd = ca.SX.sym("command", 3)
+    md = ca.SX.sym("Md", 3)
+    prm = ca.SX.sym("param", cp.NPARAM)
+    pp = ca.SX.sym("p", NP)
+    r = ctl.controller_step(veh, x[ATTITUDE], x[RATES], ca.vertcat(x[0], x[1]), cmd, s, prm)
+    d1, d2 = plant.lumped_uncertainties(veh, x, r.delta, md, pp)
+    step = plant_step_function(veh)
+    h = prm[cp.slice_of("period")][0] / PLANT_SUBSTEPS
+    xn, ok = x, ca.SX(1.0)
+    for _ in range(PLANT_SUBSTEPS):
+        xn, ok_i = step(xn, r.delta, md, pp, h)
+        ok = ok * ok_i
+    tel = ca.vertcat(r.telemetry, r.delta, d1, d2, ok)
+    return ca.Function("hgv_closed_loop_step", [x, s, cmd, md, prm, pp], [xn, r.state_next, tel],
+                       ["x", "state", "command", "Md", "param", "p"], ["x_next", "state_next", "telemetry"])
+
+
+def closed_loop_run_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Function:
+    """``hgv_closed_loop_run(x0, state0, command[3×n], Md[3×n], param, p) -> (x[12×n], state_final, telemetry[·×n])``.
+
+    ``n`` periods of ``step`` in one call (CasADi ``mapaccum``), with per-period commands and
+    disturbance moments; column k of ``x`` is the plant state after period k (column k of telemetry is at its start).
+    """
+    x0 = ca.MX.sym("x0", NX)
+    s0 = ca.MX.sym("state0", NCONTROLLER_STATE)
+    cmd = ca.MX.sym("command", 3, n)
+    md = ca.MX.sym("Md", 3, n)
+    prm = ca.MX.sym("param", cp.NPARAM)
+    pp = ca.MX.sym("p", NP)
+    acc = step.mapaccum("hgv_closed_loop_acc", n, 2)
+    xs, ss, tel = acc(x0, s0, cmd, md, ca.repmat(prm, 1, n), ca.repmat(pp, 1, n))
+    return ca.Function("hgv_closed_loop_run", [x0, s0, cmd, md, prm, pp], [xs, ss[:, n - 1], tel],
+                       ["x0", "state0", "command", "Md", "param", "p"], ["x", "state_final", "telemetry"])
+
+
+# ---- Theorem 1 (evaluated by the checker, not generated) -------------------------------------------
+def dvdt_function(region: str, branch: str | None = None) -> ca.Function:
+    """``dV(x1t, x2t, d_dot, p) -> dVdt`` of a region, with fal substituted (branch or full)."""
+    r, sym = lyapunov.REGION[region], lyapunov.SYM
+    expr = ca.substitute(r.dVdt, sym.phi, lyapunov.fal_value(branch))
+    return ca.Function(f"dV_{region}", [sym.x1, sym.x2, sym.d_dot, sym.p], [expr], ["x1t", "x2t", "d_dot", "p"],
+                       ["dVdt"])
+
+
+def constraint_function(region: str) -> ca.Function:
+    """``g(x1t, x2t, p) -> g`` of a region's constraints (membership: g > 0 / ≥ 0 as flagged)."""
+    r, sym = lyapunov.REGION[region], lyapunov.SYM
+    return ca.Function(f"g_{region}", [sym.x1, sym.x2, sym.p], [ca.vertcat(*(g for g, _ in r.constraints))])
+
+
+@dataclass(frozen=True)
+class RegionInfo:
+    """What the checker needs to know of a region of eq. (13), as plain data."""
+
+    description: str
+    constraint_text: tuple[str, ...]
+    strict: tuple[bool, ...]  # per constraint: g > 0 (True) or g >= 0 (False)
+
+
+#: The regions of eq. (13) whose Lyapunov conditions Theorem 1 states.
+REGIONS = lyapunov.REGIONS
+
+
+def region_info(region: str) -> RegionInfo:
+    """The description, constraint texts and strictness of ``region`` (G1..G4)."""
+    r = lyapunov.REGION[region]
+    return RegionInfo(r.description, r.constraint_text, tuple(s for _, s in r.constraints))
+
+
+def dvdt_coefficient_function(region: str) -> ca.Function:
+    """``coef(p) -> [c0, c_x1, c_x2, c_ddot, c_phi]`` of dVj/dt, verified affine (eq. 12 into Vj)."""
+    return lyapunov.affine_coefficients(lyapunov.REGION[region].dVdt)[0]
+
+
+def constraint_coefficient_functions(region: str) -> list[ca.Function]:
+    """Per constraint of ``region``, ``coef(p) -> [e0, e_x1, e_x2, e_ddot, e_phi]`` (affine, verified)."""
+    return [lyapunov.affine_coefficients(g)[0] for g, _ in lyapunov.REGION[region].constraints]
+
+
+def error_bound_step_function(strategy: str) -> ca.Function:
+    """``err_step(x, p, h) -> x_next``: one RK4 step of eq. (12) under an adversarial ḋ = ±dv.
+
+    x = [x̃1, x̃2], p = [β1, β2, a, δ, dv]; ``strategy`` "static" pushes with ḋ = −dv·sgn(x̃1),
+    "resonant" with ḋ = −dv·sgn(dx̃1/dt) (the sign of x̃2 − β1·x̃1).
+    """
+    if strategy not in ("static", "resonant"):
+        raise ValueError(f"strategy must be 'static' or 'resonant', got {strategy!r}")
+    x = ca.SX.sym("x", 2)
+    p = ca.SX.sym("p", 5)  # beta1, beta2, a, delta, dv
+    h = ca.SX.sym("h")
+    b1, b2, a, dl, dv = (p[i] for i in range(5))
+
+    def rhs(z: ca.SX) -> ca.SX:
+        x1dot_free = z[1] - b1 * z[0]
+        push = ca.sign(z[0]) if strategy == "static" else ca.sign(x1dot_free)
+        d1, d2 = error_dynamics(z[0], z[1], -dv * push, b1, b2, fal(z[0], a, dl))
+        return ca.vertcat(d1, d2)
+
+    return ca.Function("err_step", [x, p, h], [rk4(rhs, x, h)])
+
+
+# ---- the generated list -------------------------------------------------------------------------
+def generated_functions(veh: Vehicle) -> list[ca.Function]:
+    """Every SX Function ``codegen`` emits into ``generated/hgv.c``, in the file's order.
+
+    The registry appends the whole-run function, built by :func:`closed_loop_run_function` from
+    the (CSE'd) closed-loop step.
+    """
+    return [
+        atmosphere_function(),
+        kinematics_matrix_function(),
+        euler_angles_function(),
+        aero_function(veh),
+        control_effectiveness_function(veh),
+        control_matrix_function(veh),
+        dynamics_function(veh),
+        uncertainty_function(veh),
+        plant_outputs_function(veh),
+        plant_step_function(veh),
+        neso_step_function(3),
+        param_check_function(),
+        input_check_function(),
+        controller_init_function(),
+        controller_step_function(veh),
+        closed_loop_step_function(veh),
+    ]

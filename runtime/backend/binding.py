@@ -1,0 +1,202 @@
+"""ctypes binding of the generated library, checked against ``generated/MANIFEST.json``.
+
+At load time the binding checks that the library is the one the committed generated code
+describes: ``casadi_int`` and ``casadi_real`` sizes, and for every function of the manifest the
+number, names and dense shapes of its inputs and outputs and its work sizes. Any difference
+raises :class:`LibraryError` naming the library's path and saying to rebuild it.
+
+Each :class:`CFunction` owns persistent float64 buffers and prebuilt pointer tables: a call
+copies nothing; callers write inputs in place (``f.inp["x"][:] = ...``) and read outputs from
+``f.out[...]``. Matrix buffers are column-major (CasADi's order), exposed as Fortran-ordered
+views of the right shape.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from runtime import paths
+from runtime.errors import LibraryError
+
+GENERATED = paths.GENERATED
+
+_dp = ctypes.POINTER(ctypes.c_double)
+_ip = ctypes.POINTER(ctypes.c_longlong)
+Array = npt.NDArray[np.float64]
+
+
+def read_manifest(generated: Path = GENERATED) -> dict[str, Any]:
+    """The manifest written by ``codegen.generate``."""
+    path = generated / "MANIFEST.json"
+    try:
+        return dict(json.loads(path.read_text()))
+    except FileNotFoundError as exc:
+        raise LibraryError(f"{path} not found: run 'make generate'") from exc
+
+
+class CFunction:
+    """One generated function with its persistent buffers.
+
+    ``inp[name]`` / ``out[name]`` are numpy arrays of the declared shapes (vectors 1-D, matrices
+    2-D column-major views). :meth:`call` runs the C function and raises on a nonzero return.
+    """
+
+    def __init__(self, lib: ctypes.CDLL, spec: dict[str, Any], lib_path: Path) -> None:
+        self.name: str = spec["name"]
+        self._path = lib_path
+        self._fn = getattr(lib, self.name)
+        self._fn.argtypes = [ctypes.POINTER(_dp), ctypes.POINTER(_dp), _ip, _dp, ctypes.c_int]
+        self._fn.restype = ctypes.c_int
+        self._buffers: list[Array] = []
+        self.inp: dict[str, Array] = {}
+        self.out: dict[str, Array] = {}
+        arg = (_dp * max(spec["sz_arg"], 1))()
+        res = (_dp * max(spec["sz_res"], 1))()
+        for table, ios, store in ((arg, spec["inputs"], self.inp), (res, spec["outputs"], self.out)):
+            for i, io in enumerate(ios):
+                nrow, ncol = io["shape"]
+                buf = np.zeros(nrow * ncol, dtype=np.float64)
+                self._buffers.append(buf)
+                table[i] = buf.ctypes.data_as(_dp)
+                store[io["name"]] = buf if ncol == 1 else buf.reshape((nrow, ncol), order="F")
+        self._arg, self._res = arg, res
+        self._iw = np.zeros(max(spec["sz_iw"], 1), dtype=np.int64)
+        self._w = np.zeros(max(spec["sz_w"], 1), dtype=np.float64)
+        self._iw_p = self._iw.ctypes.data_as(_ip)
+        self._w_p = self._w.ctypes.data_as(_dp)
+        checkout = getattr(lib, self.name + "_checkout")
+        checkout.restype = ctypes.c_int
+        self._mem = int(checkout())
+        self._release = getattr(lib, self.name + "_release")
+        self._release.argtypes = [ctypes.c_int]
+
+    def call(self) -> None:
+        """Evaluate with the current input buffers into the output buffers."""
+        if self._fn(self._arg, self._res, self._iw_p, self._w_p, self._mem):
+            raise LibraryError(f"{self.name} in {self._path} returned a nonzero status")
+
+    def __call__(self, **inputs: Any) -> dict[str, Array]:
+        """Convenience: copy the given inputs in, call, return copies of the outputs."""
+        for k, v in inputs.items():
+            if k not in self.inp:
+                raise KeyError(f"{self.name} has no input '{k}'; inputs: {list(self.inp)}")
+            self.inp[k][...] = np.asarray(v, dtype=np.float64).reshape(self.inp[k].shape, order="F")
+        self.call()
+        return {k: v.copy() for k, v in self.out.items()}
+
+    def close(self) -> None:
+        """Release the CasADi memory slot this function checked out."""
+        self._release(self._mem)
+
+
+class Library:
+    """The loaded ``libhgv.so`` with every function of the manifest, checked.
+
+    Parameters
+    ----------
+    path:
+        the shared library (default :func:`runtime.paths.library`).
+    generated:
+        the folder of the manifest and C source it must match (default ``generated/``).
+    """
+
+    def __init__(self, path: Path | None = None, generated: Path = GENERATED) -> None:
+        self.path = Path(path) if path is not None else paths.library()
+        self.manifest = read_manifest(generated)
+        if not self.path.exists():
+            raise LibraryError(f"{self.path} not found: build it with 'make build'")
+        self._check_build_record(generated)
+        try:
+            self._lib = ctypes.CDLL(str(self.path))
+        except OSError as exc:
+            raise LibraryError(f"cannot load {self.path} ({exc}): rebuild it with 'make build'") from exc
+        self._check_abi()
+        self.functions: dict[str, CFunction] = {}
+        for spec in self.manifest["functions"]:
+            self._check_function(spec)
+            getattr(self._lib, spec["name"] + "_incref")()
+            self.functions[spec["name"]] = CFunction(self._lib, spec, self.path)
+
+    def __getitem__(self, name: str) -> CFunction:
+        try:
+            return self.functions[name]
+        except KeyError:
+            raise LibraryError(f"{self.path} has no function '{name}'; it has {sorted(self.functions)}") from None
+
+    def _stale(self, what: str) -> LibraryError:
+        return LibraryError(f"{self.path} does not match generated/ ({what}): rebuild it with 'make build'")
+
+    def _check_build_record(self, generated: Path) -> None:
+        from codegen.build import recorded_source
+
+        got = recorded_source(self.path)
+        if got is None:
+            raise self._stale(f"no valid build record {self.path.name}.json")
+        if got != self.manifest["files"]["hgv.c"]:
+            raise self._stale("built from another hgv.c")
+
+    def _check_abi(self) -> None:
+        for sym, want in (("hgv_casadi_int_size", ctypes.sizeof(ctypes.c_longlong)),
+                          ("hgv_casadi_real_size", ctypes.sizeof(ctypes.c_double))):
+            fn = getattr(self._lib, sym, None)
+            if fn is None:
+                raise self._stale(f"no symbol {sym}")
+            fn.restype = ctypes.c_int
+            if fn() != want:
+                raise self._stale(f"{sym}() = {fn()}, the binding expects {want}")
+
+    def _check_function(self, spec: dict[str, Any]) -> None:
+        name = spec["name"]
+        lib = self._lib
+        if not hasattr(lib, name):
+            raise self._stale(f"no function {name}")
+        n_in, n_out = getattr(lib, name + "_n_in"), getattr(lib, name + "_n_out")
+        n_in.restype = n_out.restype = ctypes.c_longlong
+        if n_in() != len(spec["inputs"]) or n_out() != len(spec["outputs"]):
+            raise self._stale(f"{name} has {n_in()} inputs/{n_out()} outputs, manifest "
+                              f"{len(spec['inputs'])}/{len(spec['outputs'])}")
+        for kind, ios in (("in", spec["inputs"]), ("out", spec["outputs"])):
+            name_f = getattr(lib, f"{name}_name_{kind}")
+            name_f.restype, name_f.argtypes = ctypes.c_char_p, [ctypes.c_longlong]
+            sp_f = getattr(lib, f"{name}_sparsity_{kind}")
+            sp_f.restype, sp_f.argtypes = _ip, [ctypes.c_longlong]
+            for i, io in enumerate(ios):
+                got_name = (name_f(i) or b"").decode()
+                if got_name != io["name"]:
+                    raise self._stale(f"{name} {kind}put {i} is '{got_name}', manifest '{io['name']}'")
+                sp = sp_f(i)
+                shape, dense = [int(sp[0]), int(sp[1])], int(sp[2]) == 1
+                if shape != list(io["shape"]) or not dense:
+                    raise self._stale(f"{name} {kind}put '{io['name']}' is {shape} "
+                                      f"{'dense' if dense else 'sparse'}, manifest {io['shape']} dense")
+        work = getattr(lib, name + "_work")
+        sizes = [ctypes.c_longlong() for _ in range(4)]
+        work.restype = ctypes.c_int
+        if work(*(ctypes.byref(s) for s in sizes)):
+            raise self._stale(f"{name}_work failed")
+        got = [s.value for s in sizes]
+        want = [spec["sz_arg"], spec["sz_res"], spec["sz_iw"], spec["sz_w"]]
+        if got != want:
+            raise self._stale(f"{name} work sizes {got}, manifest {want}")
+
+
+def load(path: Path | None = None, generated: Path = GENERATED, auto_build: bool = False) -> Library:
+    """Load the library; with ``auto_build`` first (re)build it if missing or built from another source.
+
+    Rebuilding goes through ``codegen.build`` (the compiler, never CasADi's generator).
+    """
+    lib_path = Path(path) if path is not None else paths.library()
+    if auto_build:
+        from codegen.build import build_library, is_current
+
+        if not is_current(lib_path, read_manifest(generated)["files"]["hgv.c"]):
+            print(f"building {lib_path} from {generated / 'hgv.c'}", file=sys.stderr)
+            build_library(generated, lib_path)
+    return Library(lib_path, generated)

@@ -1,0 +1,8 @@
+"""The command line ``python -m runtime``.
+
+- ``main``: the parser and the dispatch, the exit statuses.
+- ``common``: the parser class, result printing, flag parsing shared by the commands.
+- ``plant_commands``: ``atmosphere``, ``trim``, ``plant``.
+- ``closed_loop_commands``: ``run``, ``compare``.
+- ``theorem1_commands``: ``design-neso``, ``verify``.
+"""

@@ -1,0 +1,57 @@
+"""The closed-loop commands: ``run`` (one scenario) and ``compare`` (the paper's three cases)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from runtime.sim.closed_loop_run import BACKENDS
+from runtime.sim.scenario import CONTROLLERS
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Fly a scenario; exit 1 when it diverged (unless ``--allow-divergence``)."""
+    from runtime.run_files import run_scenario
+
+    out = Path(args.out)
+    done = run_scenario(args.scenario, out, args.controller, args.backend)
+    m = done["metrics"]
+    if args.json:
+        print(json.dumps(m, indent=2))
+    else:
+        print(f"closed-loop run '{m['scenario']}' ({m['controller']}, {m['backend']} backend): {m['status']}")
+        sse = ", ".join(f"{v:.4g}" for v in m["steady_state_error_deg"])
+        print(f"  steady-state error [gammaV, beta, alpha] = [{sse}] deg; "
+              f"sideslip peak {m['sideslip_peak_deg']:.3g} deg")
+        print(f"results in {out}/ (timeseries.csv, metrics.json, fig*.png)")
+    return 1 if m["diverged"] and not args.allow_divergence else 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    """The three scenarios and the report beside the paper's numbers."""
+    from runtime.paper.compare import compare
+
+    path = compare(Path(args.out))
+    print(f"comparison report: {path}")
+    return 0
+
+
+def add_parsers(sub: Any) -> None:
+    """Register ``run`` and ``compare``."""
+    r = sub.add_parser("run", help="closed-loop run of a scenario: timeseries.csv, metrics.json, figures")
+    r.add_argument("--scenario", default="nominal", metavar="NAME_OR_PATH",
+                   help="a shipped scenario (nominal, backstepping, low-fast) or a TOML file")
+    r.add_argument("--out", required=True, metavar="DIR")
+    r.add_argument("--controller", choices=CONTROLLERS, default=None, help="override the scenario's controller")
+    r.add_argument("--backend", choices=BACKENDS, default="run",
+                   help="run: the generated whole-run function; step: the generated step per period; "
+                        "casadi: CasADi's own evaluation per period")
+    r.add_argument("--allow-divergence", action="store_true", help="exit 0 even if the run diverged")
+    r.add_argument("--json", action="store_true")
+    r.set_defaults(func=cmd_run)
+
+    c = sub.add_parser("compare", help="all three scenarios and a markdown report beside the paper's numbers")
+    c.add_argument("--out", required=True, metavar="DIR")
+    c.set_defaults(func=cmd_compare)

@@ -1,0 +1,54 @@
+"""What every command shares: the parser that turns argparse errors into input errors, output, flag parsing."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from runtime.errors import InputError
+
+
+class Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors raise :class:`InputError` (exit 2 with the usage line)."""
+
+    def error(self, message: str) -> Any:
+        self.print_usage(sys.stderr)
+        raise InputError(message)
+
+
+def print_result(data: dict[str, Any], as_json: bool) -> None:
+    """A flat result as JSON or as aligned ``key  value`` lines."""
+    if as_json:
+        print(json.dumps(data, indent=2))
+    else:
+        width = max(len(k) for k in data)
+        for k, v in data.items():
+            print(f"{k:<{width}}  {v:.10g}" if isinstance(v, float) else f"{k:<{width}}  {v}")
+
+
+def key_values(items: list[str], what: str) -> dict[str, float]:
+    """``NAME=VALUE[,NAME=VALUE...]`` flags (repeatable) as a mapping; ``what`` names the flag in errors."""
+    out: dict[str, float] = {}
+    for item in items:
+        for part in item.split(","):
+            if "=" not in part:
+                raise InputError(f"{what} '{part}' must be NAME=VALUE")
+            k, v = part.split("=", 1)
+            try:
+                out[k.strip()] = float(v)
+            except ValueError:
+                raise InputError(f"{what} {k.strip()} must be a number, got '{v}'") from None
+    return out
+
+
+def numbers(text: str, what: str, n: int) -> list[float]:
+    """Exactly ``n`` comma-separated numbers; ``what`` names the flag in errors."""
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"{what} '{text}' must be {n} comma-separated numbers") from None
+    if len(vals) != n:
+        raise InputError(f"{what} '{text}' must be {n} comma-separated numbers, got {len(vals)}")
+    return vals

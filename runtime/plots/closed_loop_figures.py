@@ -1,0 +1,128 @@
+"""Figures of a closed-loop run, numbered as the paper's Figures 5-26."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import numpy.typing as npt
+
+from model.layout import ATTITUDE, RATES
+from model.units import RAD2DEG
+from model.vehicle import load_vehicle
+from runtime.sim.closed_loop_run import ClosedLoopResult
+
+ATT = ("γV", "β", "α")
+RATE_LABELS = ("ωx1", "ωy1", "ωz1")
+Array = npt.NDArray[np.float64]
+
+
+def _save(fig: plt.Figure, path: Path) -> Path:
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def _three(t: Array, series: Sequence[tuple[Array, str, str]], labels: Sequence[str], unit: str, title: str,
+           path: Path) -> Path:
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    for i, ax in enumerate(axes):
+        for data, name, style in series:
+            ax.plot(t, data[:, i], style, label=name)
+        ax.set_ylabel(f"{labels[i]} [{unit}]")
+        ax.grid(True, alpha=0.3)
+        if len(series) > 1:
+            ax.legend(loc="best", fontsize=8)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def _one(t: Array, series: Sequence[tuple[Array, str, str]], ylabel: str, title: str, path: Path,
+         limit: float | None = None) -> Path:
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for data, name, style in series:
+        ax.plot(t, data, style, label=name)
+    if limit is not None:
+        for s in (-1, 1):
+            ax.axhline(s * limit, color="r", lw=0.8, ls=":")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(title, fontsize=10)
+    return _save(fig, path)
+
+
+def figures(r: ClosedLoopResult, out: Path) -> list[Path]:
+    """Figures 5-19 of a run (and 20-22 when it is the plain backstepping controller)."""
+    t, x, tel = r.t, r.x[: r.t.size], r.telemetry
+    tag = f"{r.scenario.name} ({r.scenario.controller})"
+    lim = np.asarray(load_vehicle(r.scenario.vehicle).deflection_max) * RAD2DEG
+    att, ref, cmd = x[:, ATTITUDE] * RAD2DEG, tel["x1r"] * RAD2DEG, r.command * RAD2DEG
+    err = att - ref
+    paths = [
+        _three(t, [(cmd, "x1c", "-")], ATT, "deg", f"Fig. 5: step attitude command, {tag}", out / "fig05_command.png"),
+        _three(t, [(ref, "x1r", "-")], ATT, "deg", f"Fig. 6: reference attitude, {tag}", out / "fig06_reference.png"),
+        _three(t, [(err, "x1 - x1r", "-")], ATT, "deg", f"Fig. 7: attitude tracking error, {tag}",
+               out / "fig07_tracking_error.png"),
+    ]
+    for num, i, name in ((8, 2, "alpha"), (9, 1, "beta"), (10, 0, "bank")):
+        paths.append(_one(t, [(att[:, i], ATT[i], "-"), (ref[:, i], f"{ATT[i]} reference", "--"),
+                              (cmd[:, i], "command", ":")], f"{ATT[i]} [deg]",
+                          f"Fig. {num}: {ATT[i]} tracking, {tag}", out / f"fig{num:02d}_{name}.png"))
+    for num, i, name in ((11, 0, "aileron"), (12, 1, "rudder"), (13, 2, "elevator")):
+        paths.append(_one(t, [(tel["delta"][:, i] * RAD2DEG, f"δ{'xyz'[i]}", "-")], f"δ{'xyz'[i]} [deg]",
+                          f"Fig. {num}: {name} deflection, {tag}", out / f"fig{num:02d}_{name}.png", lim[i]))
+    paths += [
+        _three(t, [(tel["x2c"], "x2c", "-")], RATE_LABELS, "rad/s", f"Fig. 14: ideal pseudo-control, {tag}",
+               out / "fig14_ideal_pseudo_control.png"),
+        _three(t, [(tel["x2r"], "x2r", "-")], RATE_LABELS, "rad/s", f"Fig. 15: actual pseudo-control, {tag}",
+               out / "fig15_actual_pseudo_control.png"),
+        _three(t, [(x[:, RATES], "ω", "-")], RATE_LABELS, "rad/s", f"Fig. 16: body rates, {tag}",
+               out / "fig16_body_rates.png"),
+        _three(t, [(x[:, RATES] - tel["x2r"], "ω - x2r", "-")], RATE_LABELS, "rad/s",
+               f"Fig. 17: body-rate tracking error, {tag}", out / "fig17_rate_tracking_error.png"),
+        _three(t, [(tel["d2_true"], "d2 (true, from the plant)", "-"), (tel["d2_hat"], "d̂2 = z4", "--")], RATE_LABELS,
+               "rad/s²", f"Fig. 18: NESO estimate of the matched uncertainty d2, {tag}", out / "fig18_neso_d2.png"),
+        _three(t, [(tel["d1_true"], "d1 (true, from the plant)", "-"), (tel["d1_hat"], "d̂1 = z2", "--")], ATT,
+               "rad/s", f"Fig. 19: NESO estimate of the unmatched uncertainty d1, {tag}", out / "fig19_neso_d1.png"),
+    ]
+    if r.scenario.controller == "backstepping":
+        paths += baseline_figures(r, out)
+    return paths
+
+
+def baseline_figures(r: ClosedLoopResult, out: Path) -> list[Path]:
+    """Figures 20-22: the plain backstepping controller's errors and deflections."""
+    t, x, tel = r.t, r.x[: r.t.size], r.telemetry
+    tag = f"{r.scenario.name} ({r.scenario.controller})"
+    return [
+        _three(t, [((x[:, ATTITUDE] - tel["x1r"]) * RAD2DEG, "x1 - x1r", "-")], ATT, "deg",
+               f"Fig. 20: attitude tracking error of the backstepping controller, {tag}",
+               out / "fig20_baseline_attitude_error.png"),
+        _three(t, [(x[:, RATES] - tel["x2r"], "ω - x2r", "-")], RATE_LABELS, "rad/s",
+               f"Fig. 21: body-rate tracking error of the backstepping controller, {tag}",
+               out / "fig21_baseline_rate_error.png"),
+        _three(t, [(tel["delta"] * RAD2DEG, "δ", "-")], ("δx", "δy", "δz"), "deg",
+               f"Fig. 22: deflections of the backstepping controller, {tag}", out / "fig22_baseline_deflections.png"),
+    ]
+
+
+def low_fast_figures(r: ClosedLoopResult, out: Path) -> list[Path]:
+    """Figures 23-26: the second flight condition."""
+    t, x, tel = r.t, r.x[: r.t.size], r.telemetry
+    tag = f"{r.scenario.name} ({r.scenario.controller})"
+    att, ref, cmd = x[:, ATTITUDE] * RAD2DEG, tel["x1r"] * RAD2DEG, r.command * RAD2DEG
+    paths = []
+    for num, i, name in ((23, 2, "alpha"), (24, 1, "beta"), (25, 0, "bank")):
+        paths.append(_one(t, [(att[:, i], ATT[i], "-"), (ref[:, i], "reference", "--"), (cmd[:, i], "command", ":")],
+                          f"{ATT[i]} [deg]", f"Fig. {num}: {ATT[i]} tracking, {tag}",
+                          out / f"fig{num}_low_fast_{name}.png"))
+    paths.append(_three(t, [(tel["delta"] * RAD2DEG, "δ", "-")], ("δx", "δy", "δz"), "deg",
+                        f"Fig. 26: deflections, {tag}", out / "fig26_low_fast_deflections.png"))
+    return paths

@@ -1,0 +1,9 @@
+"""Simulation: scenarios and runs of the plant, open and closed loop.
+
+- ``scenario``: closed-loop scenario files (``scenarios/*.toml``) validated into a ``Scenario``.
+- ``open_loop_run``: the plant under a piecewise-constant deflection schedule.
+- ``closed_loop_run``: a scenario flown three ways that must agree (whole run, stepped, CasADi).
+- ``trim``: the level-glide trim of a vehicle.
+- ``metrics``: rise, settling, overshoot, steady-state error and peaks of a closed-loop run.
+- ``timeseries_csv``: runs as CSV columns, units in the names, read back exactly.
+"""

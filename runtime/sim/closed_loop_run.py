@@ -1,0 +1,133 @@
+"""Closed-loop runs of a scenario, three ways that must agree.
+
+* ``run``: the generated whole-run function (``hgv_closed_loop_run``), ``RUN_STEPS``
+  periods per C call (one call for the nominal 30 s);
+* ``step``: the generated closed-loop step called once per period through ctypes;
+* ``casadi``: CasADi's own evaluation of the same closed-loop step, once per period.
+
+A run that leaves the model (the plant step's ``ok`` = 0, a non-finite value; the samples up to
+there are kept) or departs (an error beyond 90° from the filtered reference x1r) is marked
+diverged.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import numpy.typing as npt
+
+from model import interface
+from model.layout import ATTITUDE, CLOSED_LOOP_TELEMETRY_SLICES, NCLOSED_LOOP_TELEMETRY, NX, RATES
+from model.vehicle import load_vehicle
+from runtime.backend.binding import Library
+from runtime.backend.selection import require_generated_for
+from runtime.errors import InputError
+from runtime.sim.scenario import Scenario
+
+Array = npt.NDArray[np.float64]
+BACKENDS = ("run", "step", "casadi")
+DEPARTURE = math.radians(90.0)
+
+
+@dataclass
+class ClosedLoopResult:
+    """The samples of a closed-loop run, up to where it stopped, and its status."""
+
+    scenario: Scenario
+    t: Array  # (n,) sample times [s]
+    x: Array  # (n, 12) plant state at each sample
+    command: Array  # (n, 3) x1c at each sample
+    md: Array  # (n, 3)
+    telemetry: dict[str, Array]  # each (n, k), at each sample (controller inputs = x at that sample)
+    backend: str
+    diverged: bool = False
+    status: str = "ok"
+
+
+def _initial_state(lib: Library | None, sc: Scenario) -> Array:
+    if lib is not None:
+        return lib["hgv_controller_init"](attitude=sc.x0[ATTITUDE], rates=sc.x0[RATES])["state"]
+    f = interface.controller_init_function()
+    return np.asarray(f(sc.x0[ATTITUDE], sc.x0[RATES]), dtype=np.float64).ravel()
+
+
+def simulate(sc: Scenario, lib: Library | None, backend: str = "run") -> ClosedLoopResult:
+    """Fly ``sc`` with ``backend`` (see the module docstring)."""
+    if backend not in BACKENDS:
+        raise InputError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if backend != "casadi" and lib is None:
+        raise InputError(f"backend {backend!r} needs the generated library")
+    if backend != "casadi" and lib is not None:
+        require_generated_for(lib, load_vehicle(sc.vehicle), f"scenario vehicle {sc.vehicle!r}")
+    n = sc.steps
+    cmds, mds = sc.commands(), sc.disturbances()
+    xs = np.empty((n + 1, NX))
+    tel = np.empty((n, NCLOSED_LOOP_TELEMETRY))
+    xs[0] = sc.x0
+    s = _initial_state(lib, sc)
+    if backend == "run":
+        assert lib is not None
+        f = lib["hgv_closed_loop_run"]
+        chunk = interface.RUN_STEPS
+        k = 0
+        while k < n:
+            m = min(chunk, n - k)
+            c_blk = np.repeat(cmds[:, -1:], chunk, axis=1)
+            d_blk = np.repeat(mds[:, -1:], chunk, axis=1)
+            c_blk[:, :m], d_blk[:, :m] = cmds[:, k:k + m], mds[:, k:k + m]
+            out = f(x0=xs[k], state0=s, command=c_blk, Md=d_blk, param=sc.params, p=sc.plant_params)
+            xs[k + 1:k + 1 + m] = out["x"][:, :m].T
+            tel[k:k + m] = out["telemetry"][:, :m].T
+            s = out["state_final"]
+            k += m
+    else:
+        if backend == "step":
+            assert lib is not None
+            g = lib["hgv_closed_loop_step"]
+
+            def one(x: Array, st: Array, c: Array, d: Array) -> tuple[Array, Array, Array]:
+                o = g(x=x, state=st, command=c, Md=d, param=sc.params, p=sc.plant_params)
+                return o["x_next"], o["state_next"], o["telemetry"]
+        else:
+            fv = interface.closed_loop_step_function(load_vehicle(sc.vehicle))
+            prm, pp = ca.DM(sc.params), ca.DM(sc.plant_params)
+
+            def one(x: Array, st: Array, c: Array, d: Array) -> tuple[Array, Array, Array]:
+                a, b, t = fv(x, st, c, d, prm, pp)
+                return (np.asarray(a, dtype=np.float64).ravel(), np.asarray(b, dtype=np.float64).ravel(),
+                        np.asarray(t, dtype=np.float64).ravel())
+
+        for k in range(n):
+            xs[k + 1], s, tel[k] = one(xs[k], s, cmds[:, k], mds[:, k])
+            if not np.isfinite(xs[k + 1]).all():
+                xs[k + 2:] = np.nan
+                tel[k + 1:] = np.nan
+                break
+    return _finish(sc, xs, tel, cmds, mds, backend)
+
+
+def _finish(sc: Scenario, xs: Array, tel: Array, cmds: Array, mds: Array, backend: str) -> ClosedLoopResult:
+    n = sc.steps
+    sl = CLOSED_LOOP_TELEMETRY_SLICES
+    ok = tel[:, sl["ok"]].ravel()
+    ref = tel[:, sl["x1r"]]  # the filtered reference the controller tracks at each sample
+    err = np.abs((xs[:n, ATTITUDE] - ref + math.pi) % (2 * math.pi) - math.pi)
+    left = (~np.isfinite(xs[1:]).all(axis=1)) | (ok != 1.0)
+    departed = err.max(axis=1) > DEPARTURE
+    status, diverged, m = "ok", False, n
+    if left.any():
+        k = int(np.argmax(left))
+        diverged, m = True, k + 1
+        status = (f"diverged: left the plant model (altitude outside US76 or a non-finite state) "
+                  f"at t = {k * sc.period:.2f} s")
+    if departed[:m].any():
+        k = int(np.argmax(departed[:m]))
+        diverged = True
+        status = f"diverged: attitude more than 90 deg from its reference from t = {k * sc.period:.2f} s" + (
+            "" if status == "ok" else f"; {status}")
+    t = np.arange(m, dtype=np.float64) * sc.period
+    return ClosedLoopResult(sc, t, xs[:m], cmds[:, :m].T, mds[:, :m].T,
+                            {k: tel[:m, s] for k, s in sl.items()}, backend, diverged, status)

@@ -1,0 +1,121 @@
+"""Theorem 1's design procedure (paper Remark 1) and its inverse, on top of :mod:`model.theorem1`.
+
+Design (β1, β2, dv given): check (9), find the optimal exponent a* where p1 and p2 cross
+(eq. 28), take Remark 1's δ (or a given one), and report p1, p2, p3, r0 = max{p1, p2, p3}
+(eq. 26) and whether (11)/(29) hold.
+
+Inverse (β1, β2, a, δ given, e.g. a design someone already has): the dv for which that a is the
+optimal exponent, then the same report: the r0 the theorem actually guarantees for that δ.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+from scipy.optimize import brentq
+
+from model import theorem1 as th
+from runtime import validation
+from runtime.errors import InputError
+from runtime.validation import finite_positive as fp
+
+
+@dataclass(frozen=True)
+class Design:
+    """A NESO group's Theorem 1 quantities: gains, dv, a, δ, p1, p2, p3, r0 and the conditions (9), (11)."""
+
+    beta1: float
+    beta2: float
+    dv: float
+    a: float  # a* in design mode, the given a in inverse mode
+    delta: float
+    p1: float
+    p2: float
+    p3: float
+    r0: float
+    eq9: bool
+    eq9_detail: str
+    eq11: bool
+    mode: str  # "design" | "inverse"
+    delta_source: str  # "remark1" | "given"
+
+    def as_dict(self) -> dict[str, object]:
+        """The JSON form (``a_star`` in design mode, ``a`` otherwise)."""
+        d = asdict(self)
+        d["a_star" if self.mode == "design" else "a"] = d.pop("a")
+        return d
+
+
+
+def check_eq9(beta1: float, beta2: float, dv: float) -> tuple[bool, str]:
+    """Condition (9): β1²/2 > β2 > dv; the detail names the part that fails."""
+    parts = []
+    if not beta1**2 / 2.0 > beta2:
+        parts.append(f"beta1^2/2 > beta2 fails ({beta1**2 / 2.0:g} <= {beta2:g})")
+    if not beta2 > dv:
+        parts.append(f"beta2 > dv fails ({beta2:g} <= {dv:g})")
+    return (not parts), ("holds" if not parts else "; ".join(parts))
+
+
+def optimal_a(beta1: float, beta2: float, dv: float) -> float:
+    """a* ∈ (0, 1) with p1(a*) = p2(a*) (eq. 28); requires (9)."""
+    f = lambda a: th.p1(a, beta1, beta2, dv) - th.p2(a, beta1, beta2, dv)
+    lo, hi = 1e-6, 1.0 - 1e-9
+    f_lo, f_hi = f(lo), f(hi)
+    if not f_lo < 0.0 < f_hi:
+        raise InputError(f"p1 and p2 do not cross in (0, 1) for beta1={beta1}, beta2={beta2}, dv={dv}")
+    return float(brentq(f, lo, hi, xtol=1e-15, rtol=1e-15, maxiter=500))
+
+
+def dv_for_a(beta1: float, beta2: float, a: float) -> float:
+    """The dv ∈ (0, β2) for which ``a`` is the optimal exponent a* (p1(a) = p2(a))."""
+    f = lambda dv: th.p1(a, beta1, beta2, dv) - th.p2(a, beta1, beta2, dv)
+    lo, hi = beta2 * 1e-14, beta2 * (1.0 - 1e-12)
+    if not f(lo) < 0.0 < f(hi):
+        raise InputError(f"no dv in (0, beta2) makes a = {a} optimal for beta1={beta1}, beta2={beta2} "
+                         f"(condition (9) needs beta1^2/2 > beta2)")
+    return float(brentq(f, lo, hi, xtol=1e-300, rtol=1e-15, maxiter=500))
+
+
+def _report(beta1: float, beta2: float, dv: float, a: float, delta: float, mode: str, source: str) -> Design:
+    q1, q2, q3 = th.p1(a, beta1, beta2, dv), th.p2(a, beta1, beta2, dv), th.p3(a, beta1, beta2, dv, delta)
+    ok9, detail = check_eq9(beta1, beta2, dv)
+    # (11) compares p3 with the common value p1 = p2 at a*; at a given a it is (29): p3 <= p2.
+    return Design(beta1, beta2, dv, a, delta, q1, q2, q3, max(q1, q2, q3), ok9, detail, q3 <= q2, mode, source)
+
+
+def design(beta1: float, beta2: float, dv: float, delta: float | None = None) -> Design:
+    """Remark 1's procedure. Raises InputError on bad numbers or when (9) fails (no a*)."""
+    b1, b2, d = fp("beta1", beta1), fp("beta2", beta2), fp("dv", dv)
+    if delta is not None:
+        fp("delta", delta)
+    ok9, detail = check_eq9(b1, b2, d)
+    if not ok9:
+        raise Eq9Error(b1, b2, d, detail)
+    a = optimal_a(b1, b2, d)
+    dl = th.remark1_delta(a, b1, b2) if delta is None else float(delta)
+    return _report(b1, b2, d, a, dl, "design", "remark1" if delta is None else "given")
+
+
+def given(beta1: float, beta2: float, a: float, delta: float, dv: float) -> Design:
+    """A complete design (β1, β2, a, δ) at a given dv: what the theorem guarantees there."""
+    b1, b2, d = fp("beta1", beta1), fp("beta2", beta2), fp("dv", dv)
+    return _report(b1, b2, d, validation.open_unit("a", a), fp("delta", delta), "given", "given")
+
+
+def inverse(beta1: float, beta2: float, a: float, delta: float) -> Design:
+    """For a given (β1, β2, a, δ): the dv making a optimal, and what the theorem guarantees."""
+    b1, b2 = fp("beta1", beta1), fp("beta2", beta2)
+    a = validation.open_unit("a", a)
+    dl = fp("delta", delta)
+    if not b1**2 / 2.0 > b2:
+        raise Eq9Error(b1, b2, float("nan"), f"beta1^2/2 > beta2 fails ({b1**2 / 2.0:g} <= {b2:g})")
+    return _report(b1, b2, dv_for_a(b1, b2, a), float(a), dl, "inverse", "given")
+
+
+class Eq9Error(InputError):
+    """Condition (9) fails: Theorem 1's design (the optimality of a*) does not apply."""
+
+    def __init__(self, beta1: float, beta2: float, dv: float, detail: str) -> None:
+        self.beta1, self.beta2, self.dv, self.detail = beta1, beta2, dv, detail
+        super().__init__(f"condition (9) beta1^2/2 > beta2 > dv does not hold: {detail}")

@@ -1,0 +1,222 @@
+"""Theorem 1's conditions for one or both NESO groups, checked and reported (``python -m runtime verify``).
+
+For each group: the design quantities (:mod:`runtime.stability.design`), the rigorous region
+verdicts (:mod:`runtime.stability.checker`), the independent sampling engine's cross-check
+(:mod:`runtime.stability.sampler`; any disagreement is an error in the report and the exit
+status), and the dynamic cross-check of G0 (:mod:`runtime.stability.bound_sim`).
+
+Radius: Theorem 1 asks r > r0 (eqs. 21, 26). At r = r0 = p1(a*) exactly, dV2/dt and dV4/dt
+reach 0 at the corners (±r0, ±β1·r0), which lie on G0's boundary: a tie that floating point
+cannot decide either way. Unless ``--r0`` is given, the regions are therefore checked at
+r = r0·(1 + 1e-9) and the report says so; ``--r0 R`` checks exactly R.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from model import interface
+from model import theorem1 as th
+from runtime.errors import InputError
+from runtime.stability import checker as lc
+from runtime.stability.bound_sim import simulate_bound
+from runtime.stability.design import Design, Eq9Error, design, given, inverse
+from runtime.stability.sampler import sample
+
+R0_MARGIN = 1e-9
+SAMPLER = ("second engine: dense sampling of the region (log- and linearly spaced x1, x2 along and between the "
+           "constraint lines, d_dot in {-dv, 0, dv}) with float membership, then Nelder-Mead from the 8 best points")
+
+@dataclass(frozen=True)
+class GroupSpec:
+    """One NESO group to check: its gains, and dv (design) or a and δ (an existing design)."""
+
+    name: str
+    beta1: float
+    beta2: float
+    dv: float | None = None
+    a: float | None = None
+    delta: float | None = None
+    r0: float | None = None  # user-claimed radius (--r0)
+
+
+#: The paper's two NESO groups (Section 4).
+PAPER_GROUPS = (
+    GroupSpec("group 1 (attitude, eq. 44)", 30.0, 50.0, None, 0.75, 1.5e-4),
+    GroupSpec("group 2 (body rates, eq. 45)", 100.0, 500.0, None, 0.65, 0.015),
+)
+
+
+def _design(spec: GroupSpec) -> Design:
+    if spec.a is None:
+        if spec.dv is None:
+            raise InputError("give dv (design) or a and delta (an existing design)")
+        return design(spec.beta1, spec.beta2, spec.dv, spec.delta)
+    if spec.delta is None:
+        raise InputError("a needs delta: give --a A --delta D")
+    if spec.dv is None:
+        return inverse(spec.beta1, spec.beta2, spec.a, spec.delta)
+    return given(spec.beta1, spec.beta2, spec.a, spec.delta, spec.dv)
+
+
+def _cross_check(case: lc.Case, s_max: float, s_point: dict[str, float] | None, prm: lc.Params) -> str | None:
+    """None when the two engines agree on ``case``, else the disagreement in words."""
+    if s_point is None:
+        return None if case.sup_at is None else f"the sampler found no point in {case.region} ({case.branch})"
+    x1, x2 = abs(s_point["x1"]), abs(s_point["x2"])
+    scale = prm.dv + prm.beta1**2 * x1 + prm.beta1 * x2 + prm.beta2 * max(x1, prm.delta) ** prm.a + 1e-300
+    tol = 1e-12 * scale
+    where = f"{case.region} ({case.branch})"
+    if s_max > case.sup_upper + tol:
+        return (f"{where}: the sampler found dV/dt = {s_max:.17g} at {s_point}, above the rigorous upper bound "
+                f"{case.sup_upper:.17g}")
+    if case.verdict == "holds" and s_max > tol:
+        return f"{where}: rigorous 'holds' but the sampler found dV/dt = {s_max:.17g} >= 0 at {s_point}"
+    if case.verdict == "fails" and s_max < -tol:
+        return (f"{where}: rigorous 'fails' (counterexample {case.counterexample}) but the sampler's largest "
+                f"dV/dt is {s_max:.17g} < 0")
+    return None
+
+
+def check_group(spec: GroupSpec, simulate: bool = True) -> dict[str, Any]:
+    """The report of one group (the JSON 'groups' entry)."""
+    out: dict[str, Any] = {"name": spec.name, "beta1": spec.beta1, "beta2": spec.beta2}
+    try:
+        d = _design(spec)
+    except Eq9Error as exc:
+        out.update({"dv": spec.dv, "a": spec.a, "delta": spec.delta, "eq9": False, "eq9_detail": exc.detail,
+                    "eq11": None, "r0": None, "verdict": "not applicable", "regions": {},
+                    "counterexamples": [], "simulated_bound": None, "errors": [], "method": lc.METHOD,
+                    "statement": f"condition (9) fails ({exc.detail}): Theorem 1's design, which needs it for the "
+                                 "optimality of a*, does not apply; the regions were not checked"})
+        return out
+    r_checked = spec.r0 if spec.r0 is not None else d.r0 * (1.0 + R0_MARGIN)
+    prm = lc.Params(d.beta1, d.beta2, d.a, d.delta, r_checked, d.dv)
+    cases = lc.check_all(prm)
+    regions: dict[str, Any] = {}
+    counterexamples: list[dict[str, Any]] = []
+    errors: list[str] = []
+    for g in interface.REGIONS:
+        cs = cases[g]
+        top = max(cs, key=lambda c: c.sup)
+        entries = []
+        for c in cs:
+            smp = sample(g, c.branch, prm)
+            disagreement = _cross_check(c, smp.max_value, smp.point, prm)
+            if disagreement:
+                errors.append(disagreement)
+            e = c.as_dict()
+            e["sampler"] = {"max": smp.max_value, "at": smp.point, "points": smp.evaluated,
+                            "agrees": disagreement is None}
+            entries.append(e)
+            if c.counterexample:
+                counterexamples.append({"region": g, "branch": c.branch, **c.counterexample})
+        regions[g] = {"verdict": lc.verdict_of(cs), "sup": lc.json_num(top.sup), "sup_upper":
+                      lc.json_num(max(c.sup_upper for c in cs)), "sup_at": top.sup_at, "sup_note": top.sup_note,
+                      "definition": interface.region_info(g).description, "cases": entries}
+    verdict = lc.aggregate([r["verdict"] for r in regions.values()])
+    bound = simulate_bound(d.beta1, d.beta2, d.a, d.delta, d.dv, r_checked) if simulate else None
+    out.update({
+        "mode": d.mode, "dv": d.dv, "a": d.a, "delta": d.delta, "delta_source": d.delta_source,
+        "delta_remark1": th.remark1_delta(d.a, d.beta1, d.beta2),
+        "p1": d.p1, "p2": d.p2, "p3": d.p3, "eq9": d.eq9, "eq9_detail": d.eq9_detail, "eq11": d.eq11,
+        "r0_theorem": d.r0, "r0": r_checked,
+        "r0_source": ("claimed (--r0), checked as given" if spec.r0 is not None else
+                      f"Theorem 1, checked at r0*(1 + {R0_MARGIN:g}) since eqs. 21/26 need r > r0"),
+        "verdict": verdict, "regions": regions, "counterexamples": counterexamples,
+        "simulated_bound": bound, "errors": errors, "method": f"{lc.METHOD}. {SAMPLER}.",
+    })
+    out["statement"] = statement(out)
+    return out
+
+
+def statement(g: dict[str, Any]) -> str:
+    """A plain-language summary of one group's result."""
+    a_word = "the optimal exponent a*" if g["mode"] == "design" else "optimal"
+    parts = [f"{g['name']}: beta1={g['beta1']:g}, beta2={g['beta2']:g}, a={g['a']:.6g} is {a_word} for "
+             f"dv={g['dv']:.6g}." if g["mode"] != "given" else
+             f"{g['name']}: beta1={g['beta1']:g}, beta2={g['beta2']:g}, a={g['a']:.6g}, dv={g['dv']:.6g}."]
+    src = "The given" if g["delta_source"] == "given" else "Remark 1's"
+    if g["eq11"]:
+        parts.append(f"{src} delta={g['delta']:.6g} satisfies (11)/(29) (p3={g['p3']:.4g} <= p2={g['p2']:.4g}), so "
+                     f"Theorem 1 guarantees r0 = max(p1, p2) = {g['r0_theorem']:.6g}.")
+    else:
+        parts.append(f"{src} delta={g['delta']:.6g} does NOT satisfy (11)/(29): p3={g['p3']:.4g} > "
+                     f"p2={g['p2']:.4g}; the theorem then guarantees only r0 = max(p1, p2, p3) = "
+                     f"{g['r0_theorem']:.6g}, {g['r0_theorem'] / max(g['p1'], g['p2']):.3g}x the optimal bound "
+                     f"{max(g['p1'], g['p2']):.6g} that Remark 1's delta={g['delta_remark1']:.6g} would give.")
+    if not g["eq9"]:
+        parts.append(f"Condition (9) fails ({g['eq9_detail']}).")
+    held = [k for k, r in g["regions"].items() if r["verdict"] == "holds"]
+    bad = {k: r["verdict"] for k, r in g["regions"].items() if r["verdict"] != "holds"}
+    parts.append(f"At r = {g['r0']:.6g}: " + ("every region holds." if not bad else
+                 f"{', '.join(f'{k} {v}' for k, v in bad.items())}" + (f"; {', '.join(held)} hold." if held else ".")))
+    sb = g.get("simulated_bound")
+    if sb:
+        st = sb["by_strategy"]
+        parts.append(
+            f"Simulated ultimate bound under the static worst case: |x1| <= {st['static']['x1_over_r0']:.4f} r0, "
+            f"|x2| <= {st['static']['x2_over_beta1_r0']:.4f} beta1*r0; under the resonant switching d_dot: "
+            f"{st['resonant']['x1_over_r0']:.4f} r0 and {st['resonant']['x2_over_beta1_r0']:.4f} beta1*r0"
+            + (" (G0 is left: the region conditions hold, yet G0 is not invariant under an admissible d_dot)."
+               if sb["exceeds_G0"] else " (inside G0)."))
+    if g["errors"]:
+        parts.append(f"ENGINE DISAGREEMENT: {len(g['errors'])} case(s), see errors.")
+    return " ".join(parts)
+
+
+def paper_specs(r0: float | None = None) -> list[GroupSpec]:
+    """The paper's two groups, each at the dv for which its a is optimal."""
+    return [GroupSpec(p.name, p.beta1, p.beta2, None, p.a, p.delta, r0) for p in PAPER_GROUPS]
+
+
+def exit_status(report: dict[str, Any]) -> int:
+    """0 when every region of every group holds and the engines agree, 1 otherwise."""
+    ok = all(g["verdict"] == "holds" and not g["errors"] for g in report["groups"])
+    return 0 if ok else 1
+
+
+def to_markdown(report: dict[str, Any]) -> str:
+    """A readable report of :func:`check_group` results."""
+    lines = ["# Theorem 1 check of the NESO design", ""]
+    for g in report["groups"]:
+        lines += [f"## {g['name']}", "", g["statement"], ""]
+        if not g["regions"]:
+            continue
+        lines += ["| quantity | value |", "|---|---|"]
+        for k in ("beta1", "beta2", "a", "delta", "dv", "p1", "p2", "p3", "r0_theorem", "r0", "delta_remark1"):
+            lines.append(f"| {k} | {g[k]:.10g} |")
+        lines += [f"| eq9 | {g['eq9']} |", f"| eq11 | {g['eq11']} |", "",
+                  "| region | branch | verdict | sup dV/dt | rigorous upper bound | where | sampler max |",
+                  "|---|---|---|---|---|---|---|"]
+        for name, r in g["regions"].items():
+            for c in r["cases"]:
+                at = c["sup_at"] or {}
+                where = ", ".join(f"{k}={v:.6g}" for k, v in at.items())
+                where += f" ({c['sup_note']})" if c["sup_note"] else ""
+                domain = c["domain"].replace("|", "\\|")
+                lines.append(f"| {name} | {domain} | {c['verdict']} | {_fmt(c['sup'])} | {_fmt(c['sup_upper'])} "
+                             f"| {where} | {_fmt(c['sampler']['max'])} |")
+        if g["counterexamples"]:
+            lines += ["", "Counterexamples (re-evaluated on the symbolic dV/dt):", ""]
+            lines += [f"- {c['region']} ({c['branch']}): x1={c['x1']:.10g}, x2={c['x2']:.10g}, d_dot={c['d_dot']:.6g}: "
+                      f"dV/dt = {c['dVdt']:.6g}" for c in g["counterexamples"]]
+        if g["errors"]:
+            lines += ["", "**Engine disagreements:**", ""] + [f"- {e}" for e in g["errors"]]
+        sb = g["simulated_bound"]
+        if sb:
+            it = sb["integration"]
+            lines += ["", f"Dynamic cross-check ({it['initial_points']} initial errors, RK4 h={it['h']:.3g} s over "
+                      f"{it['T']:.3g} s, bound over the last quarter; relative change with h halved "
+                      f"{it['relative_change_with_h_halved']:.2g}):", "",
+                      "| d_dot strategy | max abs x1 / r0 | max abs x2 / (beta1 r0) |", "|---|---|---|"]
+            for k, v in sb["by_strategy"].items():
+                lines.append(f"| {k} | {v['x1_over_r0']:.6f} | {v['x2_over_beta1_r0']:.6f} |")
+        lines += ["", f"Method: {g['method']}", ""]
+    return "\n".join(lines) + "\n"
+
+
+def _fmt(v: Any) -> str:
+    return f"{v:.6g}" if isinstance(v, float) and math.isfinite(v) else str(v)

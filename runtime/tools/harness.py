@@ -1,0 +1,146 @@
+"""The flight-software harness tools: case files, the SIL, float vs double, stack use, the fuzzer.
+
+``python -m runtime.tools.harness {case,sil,float,stack,fuzz}``. The C programs (``runtime/harness``)
+are compiled through :mod:`codegen.build`, the project's one home of compiler calls; this module
+only names the sources and runs the programs.
+
+* ``case NAME``: a scenario as plain numbers (N, x0, param, p, then per period command[3] Md[3]),
+  the input of the SIL program and of ``python -m codegen.golden``;
+* ``sil``: the C-only closed loop of the nominal scenario (``results/sil/sil.csv``);
+* ``float``: the nominal run through the SIL in single and double precision, their largest difference;
+* ``stack``: the frame sizes of ``-fstack-usage`` and a bound for one ``hgv_fsw_step``;
+* ``fuzz``: libFuzzer (clang) on ``hgv_fsw_step`` with ASan/UBSan for ``--seconds``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from codegen import build as cb
+from runtime import paths
+from runtime.errors import HGVError
+from runtime.sim.scenario import Scenario, load
+
+HARNESS = paths.HARNESS
+GENERATED = paths.GENERATED
+#: The wrapper: what every harness program links beside hgv.c.
+WRAPPER = HARNESS / "hgv_fsw.c"
+#: Stated bound of the largest attitude difference, float build vs double, nominal run [deg].
+FLOAT_BOUND_DEG = 0.01
+#: Stated bound of the stack a controller step needs (wrapper frame + the deepest generated chain).
+STACK_BOUND_BYTES = 16 * 1024
+
+
+def case_text(sc: Scenario) -> str:
+    """N, x0, param, p, then per period command[3] Md[3], each number in repr precision (exact)."""
+    cmds, mds = sc.commands(), sc.disturbances()
+    lines = [str(sc.steps), " ".join(repr(float(v)) for v in sc.x0), " ".join(repr(float(v)) for v in sc.params),
+             " ".join(repr(float(v)) for v in sc.plant_params)]
+    lines += [" ".join(repr(float(v)) for v in np.concatenate([cmds[:, k], mds[:, k]])) for k in range(sc.steps)]
+    return "\n".join(lines) + "\n"
+
+
+def build_program(out: Path, sources: list[Path], extra: tuple[str, ...] = (), cc: str | None = None,
+                  flags: tuple[str, ...] = cb.PROGRAM_FLAGS) -> Path:
+    """A harness program: ``sources`` with the wrapper and hgv.c, built by :func:`codegen.build.build_program`."""
+    return cb.build_program(out, [WRAPPER, *sources], [HARNESS], (*flags, *extra), cc, GENERATED)
+
+
+def run_sil(sc: Scenario, workdir: Path, cc: str | None = None, extra: tuple[str, ...] = ()) -> np.ndarray:
+    """Build and run the SIL for ``sc``; return its CSV rows as an array (header dropped)."""
+    workdir.mkdir(parents=True, exist_ok=True)
+    exe = build_program(workdir / "sil", [HARNESS / "sil.c"], extra, cc)
+    inp = workdir / "sil_input.txt"
+    inp.write_text(case_text(sc))
+    csv = workdir / "sil.csv"
+    proc = subprocess.run([str(exe), str(inp), str(csv)], capture_output=True, text=True, check=False)
+    if proc.returncode != 0:
+        raise HGVError(f"sil failed ({proc.returncode}): {proc.stderr}")
+    return np.loadtxt(csv, delimiter=",", skiprows=1)
+
+
+def float_vs_double(sc: Scenario, workdir: Path) -> dict[str, Any]:
+    """The run in single and double precision through the SIL: their largest differences."""
+    d = run_sil(sc, workdir / "double")
+    f = run_sil(sc, workdir / "float", extra=cb.FLOAT_FLAGS)
+    att = np.degrees(np.abs(f[:, 7:10] - d[:, 7:10]))
+    return {"max_attitude_difference_deg": float(att.max()),
+            "per_channel_deg": [float(v) for v in att.max(axis=0)],
+            "max_deflection_difference_deg": float(np.degrees(np.abs(f[:, 13:16] - d[:, 13:16])).max()),
+            "bound_deg": FLOAT_BOUND_DEG}
+
+
+def stack_usage(workdir: Path, cc: str | None = None) -> dict[str, object]:
+    """Frame sizes from ``-fstack-usage`` and a conservative bound for one ``hgv_fsw_step``.
+
+    The bound adds the wrapper's frame to the three largest frames of the generated file (a
+    step's chain is hgv_controller_step → its body → the table lookup: three generated frames).
+    """
+    frames: dict[str, int] = {}
+    for src in (GENERATED / "hgv.c", WRAPPER):
+        obj = cb.compile_object(src, workdir / (src.stem + ".o"), [HARNESS], (*cb.PROGRAM_FLAGS, "-fstack-usage"),
+                                cc, GENERATED)
+        for line in obj.with_suffix(".su").read_text().splitlines():
+            where, size, kind = line.split("\t")
+            frames[f"{src.name}:{where.rsplit(':', 1)[-1]}"] = int(size)
+            if kind.strip() != "static":
+                raise HGVError(f"{where} has a {kind.strip()} stack frame")
+    generated = sorted((v for k, v in frames.items() if k.startswith("hgv.c:")), reverse=True)
+    step = frames.get("hgv_fsw.c:hgv_fsw_step", 0)
+    bound = step + sum(generated[:3])
+    return {"hgv_fsw_step_frame": step, "largest_generated_frames": generated[:3], "bound_bytes": bound,
+            "limit_bytes": STACK_BOUND_BYTES, "within": bound <= STACK_BOUND_BYTES}
+
+
+def fuzz(seconds: int, workdir: Path, cc: str = "clang") -> int:
+    """Build the libFuzzer target (``fuzz_step.c``) with clang and run it for ``seconds``; its exit status."""
+    exe = build_program(workdir / "fuzz_step", [HARNESS / "fuzz_step.c"], cc=cc, flags=cb.FUZZ_FLAGS)
+    corpus = workdir / "fuzz-corpus"
+    corpus.mkdir(parents=True, exist_ok=True)
+    return subprocess.run([str(exe), f"-max_total_time={seconds}", "-max_len=1024", "-print_final_stats=1",
+                           str(corpus)], check=False).returncode
+
+
+def main(argv: list[str] | None = None) -> int:
+    """The harness command line (see the module docstring)."""
+    ap = argparse.ArgumentParser(prog="python -m runtime.tools.harness", description=__doc__.splitlines()[0])
+    ap.add_argument("what", choices=("case", "sil", "float", "stack", "fuzz"))
+    ap.add_argument("scenario", nargs="?", default="nominal", help="the scenario of 'case' (default nominal)")
+    ap.add_argument("--out", default=None, help="output file (case) or folder (sil: results/sil; fuzz: build)")
+    ap.add_argument("--seconds", type=int, default=60, help="fuzzing time")
+    args = ap.parse_args(argv)
+    if args.what == "case":
+        text = case_text(load(args.scenario))
+        if args.out:
+            Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+            Path(args.out).write_text(text)
+        else:
+            sys.stdout.write(text)
+        return 0
+    if args.what == "fuzz":
+        return fuzz(args.seconds, Path(args.out or paths.build_dir()))
+    with tempfile.TemporaryDirectory() as tmp:
+        if args.what == "stack":
+            rep = stack_usage(Path(tmp))
+            print(json.dumps(rep, indent=2))
+            return 0 if rep["within"] else 1
+        if args.what == "float":
+            rep2 = float_vs_double(load("nominal"), Path(tmp))
+            print(json.dumps(rep2, indent=2))
+            return 0 if rep2["max_attitude_difference_deg"] <= FLOAT_BOUND_DEG else 1
+    out = Path(args.out or "results/sil")
+    rows = run_sil(load("nominal"), out)
+    print(f"SIL (C only) nominal scenario: {rows.shape[0]} periods, CSV in {out / 'sil.csv'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,195 @@
+"""Each block of the controller against its equation (paper Section 3)."""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from model import controller as ctl
+from model import controller_params as cp
+from model.interface import neso_step_function
+from model.layout import CONTROLLER_STATE_SLICES as CS
+from model.layout import CONTROLLER_TELEMETRY_SLICES, NCONTROLLER_STATE
+from runtime.backend.binding import Library
+
+DEG = math.pi / 180.0
+SL = CONTROLLER_TELEMETRY_SLICES
+
+
+def _params(**over: list[float]) -> np.ndarray:
+    p = np.array(cp.DEFAULT)
+    for k, v in over.items():
+        p[cp.slice_of(k)] = v
+    return p
+
+
+def test_command_filter_reaches_a_step_within_its_acceleration_limit() -> None:
+    x, v, c, r, h0, h = (ca.SX.sym(n, k) for n, k in (("x", 3), ("v", 3), ("c", 3), ("r", 3), ("h0", 1), ("h", 1)))
+    f = ca.Function("td", [x, v, c, r, h0, h], list(ctl.td_step(x, v, c, r, h0, h)))
+    r_val = np.array([5, 20, 20]) * DEG
+    xs, vs = np.array([60, 0, 0]) * DEG, np.zeros(3)
+    target = np.array([-60, 0, 15]) * DEG
+    hist = []
+    for _ in range(1000):  # 20 s
+        xn, vn = (np.asarray(o).ravel() for o in f(xs, vs, target, r_val, 0.02, 0.02))
+        hist.append((vn - vs) / 0.02)
+        xs, vs = xn, vn
+    acc = np.abs(np.array(hist))
+    assert np.all(acc <= r_val * (1 + 1e-12)), acc.max(axis=0) / r_val
+    np.testing.assert_allclose(xs, target, atol=1e-9)
+    # the time-optimal bound: a 120 deg reversal at 5 deg/s^2 needs 2*sqrt(120/5) = 9.8 s
+    xs2, vs2, t_reach = np.array([60, 0, 0]) * DEG, np.zeros(3), None
+    for k in range(1000):
+        xs2, vs2 = (np.asarray(o).ravel() for o in f(xs2, vs2, target, r_val, 0.02, 0.02))
+        if t_reach is None and abs(xs2[0] - target[0]) < 0.01 * DEG:
+            t_reach = (k + 1) * 0.02
+    assert t_reach is not None and 9.7 < t_reach < 11.0
+
+
+def test_pseudo_control_filter_respects_rate_and_amplitude_limits() -> None:
+    q1, q2, x2c = ca.SX.sym("q1", 3), ca.SX.sym("q2", 3), ca.SX.sym("x2c", 3)
+    p = _params()
+    args = [p[cp.slice_of(k)] for k in ("pf_zeta", "pf_omega", "pf_rate", "pf_amp")]
+    f = ca.Function("pf", [q1, q2, x2c], list(ctl.pseudo_filter_step(q1, q2, x2c, *args, 0.02)))
+    rate, amp = args[2], args[3]
+    rng = np.random.default_rng(0)
+    a, b, cmd = np.zeros(3), np.zeros(3), np.zeros(3)
+    for k in range(3000):
+        if k % 50 == 0:  # a new command, held for 50 periods
+            cmd = rng.uniform(-3, 3, 3)
+        a, b = (np.asarray(o).ravel() for o in f(a, b, cmd))
+        assert np.all(np.abs(b) <= rate * (1 + 1e-9)), (k, b, rate)
+        assert np.all(np.abs(a) <= amp * (1 + 1e-3)), (k, a, amp)
+    # and it reaches a command inside the limits
+    for _ in range(500):
+        a, b = (np.asarray(o).ravel() for o in f(a, b, 0.5 * amp))
+    np.testing.assert_allclose(a, 0.5 * amp, atol=1e-9)
+
+
+def _step(lib: Library, attitude: np.ndarray, rates: np.ndarray, state: np.ndarray, p: np.ndarray,
+          flight: tuple[float, float] = (50e3, 5000.0), command: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    return lib["hgv_controller_step"](attitude=attitude, rates=rates, flight=list(flight),
+                                      command=attitude if command is None else command, state=state, param=p)
+
+
+def _random_state(rng: np.random.Generator, attitude: np.ndarray, rates: np.ndarray) -> np.ndarray:
+    s = np.zeros(NCONTROLLER_STATE)
+    s[CS["td_x"]] = attitude + rng.uniform(-0.05, 0.05, 3)
+    s[CS["td_v"]] = rng.uniform(-0.05, 0.05, 3)
+    s[CS["pf_q1"]] = rng.uniform(-0.05, 0.05, 3)
+    s[CS["pf_q2"]] = rng.uniform(-0.05, 0.05, 3)
+    s[CS["gamma1"]] = rng.uniform(-0.01, 0.01, 3)
+    s[CS["z1"]] = attitude
+    s[CS["z3"]] = rates
+    return s
+
+
+def test_corrected_error_obeys_eq41_without_saturation(lib: Library) -> None:
+    """On the nominal system (d = 0, plain backstepping), V2 = ½ē1ᵀē1 + ½e2ᵀe2 decreases as (43)."""
+    rng = np.random.default_rng(4)
+    nf, bf = lib["hgv_kinematics_matrix"], lib["hgv_control_matrix"]
+    p = _params(use_neso=[0.0])
+    for _ in range(200):
+        att = np.array([rng.uniform(-1, 1), rng.uniform(-0.05, 0.05), rng.uniform(0.1, 0.3)])
+        w = rng.uniform(-0.05, 0.05, 3)
+        out = _step(lib, att, w, _random_state(rng, att, w), p)
+        tel = out["telemetry"]
+        u = tel[SL["delta_cmd"]]
+        if np.any(np.abs(u) >= 20 * DEG):
+            continue
+        n = nf(attitude=att)["N"]
+        b = bf(attitude=att, altitude=50e3, speed=5000.0)["B"]
+        k1, k2 = tel[SL["k1"]], tel[SL["k2"]]
+        e1c, e2 = tel[SL["e1_corrected"]], tel[SL["e2"]]
+        gamma_dot = -k1 * tel[SL["gamma1"]] + n @ (tel[SL["x2r"]] - tel[SL["x2c"]])
+        e1c_dot = n @ w - tel[SL["x1r_dot"]] - gamma_dot
+        e2_dot = b @ u - tel[SL["x2r_dot"]]
+        v2_dot = e1c @ e1c_dot + e2 @ e2_dot
+        want = -e1c @ (k1 * e1c) - e2 @ (k2 * e2)
+        assert v2_dot == pytest.approx(want, rel=1e-9, abs=1e-15)
+
+
+def _reference_modes(errors: np.ndarray, th: float, n: int) -> np.ndarray:
+    """Eqs. (50)-(51) written literally: trusted when max of the last n |errors| < th."""
+    return np.array([1.0 if np.max(np.abs(errors[max(0, k - n + 1): k + 1])) < th and k >= n - 1 else 0.0
+                     for k in range(errors.size)])
+
+
+@pytest.mark.parametrize("n", [1, 5, 30])
+def test_mode_switches_exactly_when_the_window_peak_crosses_the_threshold(lib: Library, n: int) -> None:
+    """A sequence of observation errors, fed step by step, against a literal sliding window."""
+    att, w = np.array([0.5, 0.0, 0.25]), np.zeros(3)
+    p = _params(window=[float(n)])
+    th = p[cp.slice_of("th1")][0]
+    rng = np.random.default_rng(n)
+    errors = np.where(rng.uniform(size=400) < 0.08, 1.5 * th, rng.uniform(0, 0.999 * th, 400))
+    errors[200] = th  # exactly at the threshold: not below it
+    s = lib["hgv_controller_init"](attitude=att, rates=w)["state"]
+    got = []
+    for e in errors:
+        s = s.copy()
+        s[CS["z1"]] = att + np.array([e, 0.0, 0.0])  # the error the step sees
+        out = _step(lib, att, w, s, p)
+        tel = out["telemetry"]
+        got.append(tel[SL["mode"]][0])
+        trusted = tel[SL["mode"]][0] == 1.0
+        assert tel[SL["k1"]][0] == (1.0 if trusted else 1.5)
+        assert tel[SL["d1_used"]][0] == (tel[SL["d1_hat"]][0] if trusted else 0.0)
+        s = out["state_next"]
+    np.testing.assert_array_equal(np.array(got), _reference_modes(errors, th, n))
+    # use_neso = 0 never trusts
+    s[CS["below"]] = 1e6
+    s[CS["z1"]] = att
+    assert not _step(lib, att, w, s, _params(use_neso=[0.0]))["telemetry"][SL["mode"]].any()
+
+
+def test_observers_receive_the_saturated_deflection(lib: Library) -> None:
+    att, w = np.array([0.2, 0.0, 0.3]), np.zeros(3)
+    s = np.zeros(NCONTROLLER_STATE)
+    s[CS["td_x"]] = att
+    s[CS["pf_q1"]] = np.array([0.0, 0.0, 0.5])  # a large pitch-rate error: the elevator saturates
+    s[CS["z1"]] = att
+    p = _params(use_neso=[0.0])
+    out = _step(lib, att, w, s, p)
+    tel = out["telemetry"]
+    assert abs(tel[SL["delta_cmd"]][2]) > 20 * DEG and abs(out["delta"][2]) == pytest.approx(20 * DEG)
+    b = lib["hgv_control_matrix"](attitude=att, altitude=50e3, speed=5000.0)["B"]
+    neso = neso_step_function(3)
+    z34 = np.concatenate([s[CS["z3"]], s[CS["z4"]]])
+    want = np.asarray(neso(z34, w, b @ out["delta"], p[cp.slice_of("neso2")], 0.02)).ravel()
+    wrong = np.asarray(neso(z34, w, b @ tel[SL["delta_cmd"]], p[cp.slice_of("neso2")], 0.02)).ravel()
+    got = np.concatenate([out["state_next"][CS["z3"]], out["state_next"][CS["z4"]]])
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)
+    assert not np.allclose(got, wrong)
+
+
+def test_pseudo_filter_discretisation_matches_a_100x_finer_reference() -> None:
+    q1, q2, x2c = ca.SX.sym("q1", 3), ca.SX.sym("q2", 3), ca.SX.sym("x2c", 3)
+    p = _params()
+    args = [p[cp.slice_of(k)] for k in ("pf_zeta", "pf_omega", "pf_rate", "pf_amp")]
+    coarse = ca.Function("c", [q1, q2, x2c], list(ctl.pseudo_filter_step(q1, q2, x2c, *args, 0.02)))
+    fine = ca.Function("f", [q1, q2, x2c], list(ctl.pseudo_filter_step(q1, q2, x2c, *args, 0.0002, 1)))
+    rng = np.random.default_rng(9)
+    a, b, fa, fb, cmd = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
+    worst = 0.0
+    for k in range(500):
+        if k % 40 == 0:
+            cmd = rng.uniform(-0.4, 0.4, 3)
+        a, b = (np.asarray(o).ravel() for o in coarse(a, b, cmd))
+        for _ in range(100):
+            fa, fb = (np.asarray(o).ravel() for o in fine(fa, fb, cmd))
+        worst = max(worst, float(np.max(np.abs(a - fa) / args[3])))
+    assert worst < 1e-3, worst
+
+
+def test_kinematics_inverse(lib: Library) -> None:
+    rng = np.random.default_rng(5)
+    a = ca.SX.sym("a", 3)
+    inv = ca.Function("inv", [a], [ctl.kinematics_matrix_inverse(a)])
+    for _ in range(100):
+        att = rng.uniform(-1.2, 1.2, 3)
+        n = lib["hgv_kinematics_matrix"](attitude=att)["N"]
+        np.testing.assert_allclose(n @ np.asarray(inv(att)), np.eye(3), atol=1e-13)

@@ -1,0 +1,95 @@
+"""The binding refuses a library that does not match generated/, saying rebuild and naming it."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from codegen.build import build_library, sidecar
+from runtime.backend.binding import GENERATED, Library, load
+from runtime.errors import LibraryError
+
+
+def _copy_generated(tmp_path: Path) -> Path:
+    gen = tmp_path / "generated"
+    shutil.copytree(GENERATED, gen)
+    return gen
+
+
+def _copy_library(tmp_path: Path, lib_path: Path) -> Path:
+    lib = tmp_path / "libhgv.so"
+    shutil.copy(lib_path, lib)
+    shutil.copy(sidecar(lib_path), sidecar(lib))
+    return lib
+
+
+def test_missing_library_says_build(tmp_path: Path) -> None:
+    with pytest.raises(LibraryError, match=r"libhgv\.so not found: build it"):
+        Library(tmp_path / "libhgv.so", GENERATED)
+
+
+def test_library_built_from_other_source_says_rebuild(tmp_path: Path, lib_path: Path) -> None:
+    lib = tmp_path / "libhgv.so"
+    shutil.copy(lib_path, lib)
+    sidecar(lib).write_text(json.dumps({"source_sha256": "0" * 64}))
+    with pytest.raises(LibraryError, match=rf"{lib}.*built from another hgv.c.*rebuild"):
+        Library(lib, GENERATED)
+
+
+def test_manifest_shape_mismatch_is_caught(tmp_path: Path, lib_path: Path) -> None:
+    gen = _copy_generated(tmp_path)
+    man = json.loads((gen / "MANIFEST.json").read_text())
+    spec = next(f for f in man["functions"] if f["name"] == "hgv_plant_step")
+    spec["inputs"][0]["shape"] = [13, 1]
+    (gen / "MANIFEST.json").write_text(json.dumps(man))
+    lib = _copy_library(tmp_path, lib_path)
+    with pytest.raises(LibraryError, match=r"hgv_plant_step input 'x' is \[12, 1\].*manifest \[13, 1\].*rebuild"):
+        Library(lib, gen)
+
+
+def test_manifest_name_mismatch_is_caught(tmp_path: Path, lib_path: Path) -> None:
+    gen = _copy_generated(tmp_path)
+    man = json.loads((gen / "MANIFEST.json").read_text())
+    man["functions"][0]["outputs"][0]["name"] = "temp"
+    (gen / "MANIFEST.json").write_text(json.dumps(man))
+    lib = _copy_library(tmp_path, lib_path)
+    with pytest.raises(LibraryError, match=r"output 0 is 'temperature', manifest 'temp'"):
+        Library(lib, gen)
+
+
+def test_auto_build_builds_a_missing_library(tmp_path: Path) -> None:
+    lib = load(tmp_path / "libhgv.so", GENERATED, auto_build=True)
+    out = lib["hgv_atmosphere"](altitude=0.0)
+    assert out["pressure"][0] == 101325.0
+
+
+def test_unknown_function_and_input_are_named(lib: Library) -> None:
+    with pytest.raises(LibraryError, match="no function 'hgv_nothing'"):
+        lib["hgv_nothing"]
+    with pytest.raises(KeyError, match="has no input 'y'"):
+        lib["hgv_euler_angles"](y=np.zeros(12))
+
+
+def test_calls_reuse_buffers(lib: Library) -> None:
+    f = lib["hgv_kinematics_matrix"]
+    buf = f.out["N"]
+    f.inp["attitude"][:] = [0.1, 0.2, 0.3]
+    f.call()
+    first = buf.copy()
+    f.inp["attitude"][:] = [0.0, 0.0, 0.0]
+    f.call()
+    assert f.out["N"] is buf and np.array_equal(buf, np.eye(3)) and not np.array_equal(first, buf)
+
+
+def test_build_failure_reports_compiler_stderr(tmp_path: Path) -> None:
+    from codegen.build import BuildError
+
+    src = tmp_path / "src"
+    src.mkdir()
+    (src / "hgv.c").write_text("int broken( {\n")
+    with pytest.raises(BuildError, match="compiling .*hgv.c failed"):
+        build_library(src, tmp_path / "out.so")

@@ -1,0 +1,128 @@
+"""The paper's Section 4 in closed loop, the three ways to fly it, and the scenario files."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from runtime.backend.binding import Library
+from runtime.cli.main import main
+from runtime.sim.closed_loop_run import ClosedLoopResult, simulate
+from runtime.sim.metrics import compute
+from runtime.sim.scenario import SCENARIO_DIR, ScenarioError, load, shipped
+
+
+@pytest.fixture(scope="module")
+def runs(lib: Library) -> dict[str, ClosedLoopResult]:
+    return {name: simulate(load(name), lib) for name in ("nominal", "backstepping", "low-fast")}
+
+
+def test_every_shipped_scenario_loads() -> None:
+    assert {"nominal", "backstepping", "low-fast"} <= set(shipped())
+    for name in shipped():
+        sc = load(name)
+        assert sc.steps == 1500 and sc.period == 0.02
+
+
+def test_nominal_tracks_within_the_papers_accuracy(runs: dict[str, ClosedLoopResult]) -> None:
+    m = compute(runs["nominal"])
+    assert not m["diverged"], m["status"]
+    assert max(m["steady_state_error_deg"]) < 0.05, m["steady_state_error_deg"]
+    assert max(m["max_deflection_deg"]) <= 20.0 + 1e-12
+
+
+def test_low_fast_tracks_within_the_papers_accuracy(runs: dict[str, ClosedLoopResult]) -> None:
+    m = compute(runs["low-fast"])
+    assert not m["diverged"] and max(m["steady_state_error_deg"]) < 0.05
+
+
+def test_baseline_is_at_least_5x_worse_or_diverges(runs: dict[str, ClosedLoopResult]) -> None:
+    nominal, base = compute(runs["nominal"]), compute(runs["backstepping"])
+    assert base["diverged"] or max(base["steady_state_error_deg"]) >= 5 * max(nominal["steady_state_error_deg"])
+
+
+@pytest.mark.parametrize("name", ["nominal", "low-fast"])
+def test_neso_estimates_track_the_true_uncertainties(runs: dict[str, ClosedLoopResult], name: str) -> None:
+    """After the reversal (t >= 12 s): |d̂2 − d2| < 1e-3 rad/s², |d̂1 − d1| < 1e-4 rad/s."""
+    r = runs[name]
+    tel, late = r.telemetry, r.t >= 12.0
+    assert np.max(np.abs(tel["d2_hat"][late] - tel["d2_true"][late])) < 1e-3
+    assert np.max(np.abs(tel["d1_hat"][late] - tel["d1_true"][late])) < 1e-4
+    assert np.max(np.abs(tel["d2_true"][late])) > 0.1  # there is something to estimate
+
+
+def test_whole_run_equals_stepping_and_casadi(lib: Library, runs: dict[str, ClosedLoopResult]) -> None:
+    sc = load("nominal")
+    whole = runs["nominal"]
+    stepped = simulate(sc, lib, "step")
+    np.testing.assert_array_equal(whole.x, stepped.x)
+    for k in whole.telemetry:
+        np.testing.assert_array_equal(whole.telemetry[k], stepped.telemetry[k], err_msg=k)
+    vm = simulate(sc, None, "casadi")
+    np.testing.assert_array_equal(whole.x, vm.x)
+    np.testing.assert_array_equal(whole.telemetry["delta"], vm.telemetry["delta"])
+
+
+def test_a_run_longer_than_one_call_is_chunked(lib: Library, tmp_path: Path) -> None:
+    text = (SCENARIO_DIR / "low-fast.toml").read_text().replace("duration_s = 30.0", "duration_s = 31.0")
+    p = tmp_path / "long.toml"
+    p.write_text(text)
+    sc = load(p)
+    a, b = simulate(sc, lib, "run"), simulate(sc, lib, "step")
+    assert a.t.size == 1550
+    np.testing.assert_array_equal(a.x, b.x)
+
+
+def test_cli_run_writes_the_results(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "nominal"
+    assert main(["run", "--scenario", "nominal", "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    keys = {"alpha_rise_time_s", "alpha_settling_time_s", "alpha_overshoot_deg", "bank_rise_time_s",
+            "bank_settling_time_s", "bank_overshoot_deg", "sideslip_peak_deg", "steady_state_error_deg",
+            "max_body_rate_rad_s", "max_deflection_deg", "saturated_fraction", "diverged"}
+    assert keys <= set(m)
+    header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
+    assert {"t_s", "alpha_rad", "d2_hat_0", "d2_true_0", "delta_2", "x1r_0", "mode_5"} <= set(header)
+    figs = sorted(p.name for p in out.glob("fig*.png"))
+    assert [f[:5] for f in figs] == [f"fig{n:02d}" for n in range(5, 20)]
+    assert main(["run", "--scenario", "nominal", "--controller", "backstepping", "--out", str(tmp_path / "b")]) == 1
+    assert (tmp_path / "b" / "fig22_baseline_deflections.png").exists()
+
+
+def _broken(tmp_path: Path, old: str, new: str) -> Path:
+    text = (SCENARIO_DIR / "nominal.toml").read_text()
+    assert old in text, old
+    p = tmp_path / "bad.toml"
+    p.write_text(text.replace(old, new, 1))
+    return p
+
+
+@pytest.mark.parametrize("old,new,needle", [
+    ("speed_m_s = 5000.0", "speed_m_s = -5.0", "[initial] speed_m_s must be > 0"),
+    ("speed_m_s = 5000.0", "", "missing key 'speed_m_s' in [initial]"),
+    ("altitude_m = 50000.0", "altitude_m = 95000.0", "altitude_m = 95000.0 must satisfy"),
+    ("alpha_deg = 15.0", 'alpha_deg = "high"', "[command] alpha_deg must be a finite number"),
+    ('form = "constant"', 'form = "gusty"', "[disturbance] form must be"),
+    ("moment_N_m = [50.0, 10.0, 100.0]", "moment_N_m = [50.0, 10.0]", "moment_N_m must be a list of 3"),
+    ('controller = "neso"', 'controller = "pid"', "key 'controller' must be"),
+    ("duration_s = 30.0", "duration_s = 30.01", "whole multiple of the period"),
+    ("[command]", "[commands]", "unknown key(s) ['commands']"),
+    ("step_time_s = 0.0", "step_time_s = 0.0\nramp = 1", "unknown key(s) ['ramp'] in [command]"),
+    ('vehicle = "b1"', 'vehicle = "x51"', "key 'vehicle': unknown vehicle 'x51'"),
+    ("[disturbance]", "[controller_params]\nwindow = 0\n\n[disturbance]", "window = 0.0 must satisfy"),
+    ("[disturbance]", "[controller_params]\nneso1 = [30, 50, 1.5, 1e-4]\n\n[disturbance]", "neso1 exponent a = 1.5"),
+    ("[disturbance]", "[plant]\nmass_scale = 0\n\n[disturbance]", "[plant] mass_scale = 0.0 must satisfy"),
+    ('name = "nominal"', "name = ", "malformed TOML"),
+])
+def test_malformed_scenario_names_the_key(tmp_path: Path, old: str, new: str, needle: str) -> None:
+    with pytest.raises(ScenarioError, match=re.escape(needle)):
+        load(_broken(tmp_path, old, new))
+
+
+def test_unknown_scenario(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    assert main(["run", "--scenario", "nosuch", "--out", str(tmp_path)]) == 2
+    assert "unknown scenario 'nosuch'" in capsys.readouterr().err
