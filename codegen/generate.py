@@ -170,6 +170,7 @@ def generate(out_dir: Path = GENERATED, vehicle: str | Path = registry.DEFAULT_V
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m codegen.generate``: write the generated files."""
     ap = argparse.ArgumentParser(prog="python -m codegen.generate", description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=GENERATED, help="output folder (default: generated/)")
     ap.add_argument("--vehicle", default=registry.DEFAULT_VEHICLE, help="vehicle name or TOML file")

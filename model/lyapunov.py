@@ -28,6 +28,7 @@ REGIONS = ("G1", "G2", "G3", "G4")
 
 @dataclass(frozen=True)
 class Symbols:
+    """The symbols of the Lyapunov analysis: x̃1, x̃2, ḋ, fal's placeholder φ, the parameters."""
     x1: ca.SX  # x̃1
     x2: ca.SX  # x̃2
     d_dot: ca.SX  # ḋ
@@ -35,11 +36,13 @@ class Symbols:
     p: ca.SX  # [β1, β2, a, δ, r0]
 
     def param(self, name: str) -> ca.SX:
+        """The symbol of parameter ``name`` of :data:`PARAMS`."""
         return self.p[PARAMS.index(name)]
 
 
 @dataclass(frozen=True)
 class Region:
+    """One region of eq. (13): its V, affine constraints, dV/dt and texts."""
     name: str
     V: ca.SX
     constraints: tuple[tuple[ca.SX, bool], ...]  # (g, strict)

@@ -14,6 +14,7 @@ class Parser(argparse.ArgumentParser):
     """An ArgumentParser whose errors raise :class:`InputError` (exit 2 with the usage line)."""
 
     def error(self, message: str) -> Any:
+        """Raise :class:`InputError` after printing the usage line (argparse would exit)."""
         self.print_usage(sys.stderr)
         raise InputError(message)
 

@@ -62,9 +62,11 @@ class Params:
     dv: float
 
     def vector(self) -> list[Fraction]:
+        """The parameters [β1, β2, a, δ, r0] as exact rationals."""
         return [Fraction(v) for v in (self.beta1, self.beta2, self.a, self.delta, self.r0)]
 
     def floats(self) -> list[float]:
+        """The parameters [β1, β2, a, δ, r0] as floats."""
         return [self.beta1, self.beta2, self.a, self.delta, self.r0]
 
 
@@ -83,6 +85,7 @@ class Case:
     detail: str = ""
 
     def as_dict(self) -> dict[str, Any]:
+        """The JSON form of the case (infinities as strings)."""
         return {
             "branch": self.branch,
             "domain": {"all": "all x1", "nonlinear": "|x1| > delta", "linear": "|x1| <= delta"}[self.branch],
@@ -111,6 +114,7 @@ class Line:
     index: int
 
     def at(self, x: Fraction) -> Fraction:
+        """x̃2 on the line at x̃1 = x (exact)."""
         return self.m * x + self.n
 
 
@@ -137,6 +141,7 @@ class _Reduced:
     iv: tuple[Interval, Interval, Interval] | None = None  # cached enclosures of P, Q, cf
 
     def intervals(self) -> tuple[Interval, Interval, Interval]:
+        """Enclosures of P, Q and cf (computed once)."""
         if self.iv is None:
             self.iv = (Interval.point(self.P), Interval.point(self.Q), Interval.point(self.cf))
         return self.iv
@@ -186,6 +191,7 @@ class Checker:
 
     # ---- the check ------------------------------------------------------------------------
     def check(self, region: str) -> list[Case]:
+        """The cases (per branch of fal) of one region, each with its verdict and supremum."""
         c0, c1, c2, cd, cf = self._coefficients(interface.dvdt_coefficient_function(region))
         d_star = self.dv if cd > 0 else -self.dv if cd < 0 else Fraction(0)
         c0s = c0 + abs(cd) * self.dv

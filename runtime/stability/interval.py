@@ -89,6 +89,7 @@ def _mul(a: float, b: float, direction: int) -> float:
 
 @dataclass(frozen=True)
 class Interval:
+    """A closed interval [lo, hi] of floats (ends may be infinite), outward-rounded under every operation."""
     lo: float
     hi: float
 
@@ -98,15 +99,10 @@ class Interval:
 
     @staticmethod
     def point(q: Fraction | float) -> Interval:
+        """The thinnest interval enclosing ``q`` (exact rationals round outward)."""
         if isinstance(q, Fraction):
             return Interval(frac_down(q), frac_up(q))
         return Interval(float(q), float(q))
-
-    @property
-    def mid(self) -> float:
-        if math.isinf(self.lo) or math.isinf(self.hi):
-            raise ValueError("unbounded interval has no midpoint")
-        return 0.5 * self.lo + 0.5 * self.hi
 
     def __add__(self, o: Interval) -> Interval:
         return Interval(_add(self.lo, o.lo, -1), _add(self.hi, o.hi, +1))
@@ -140,6 +136,3 @@ class Interval:
                     cands.append(math.pow(x, e))
         # x^e is monotone in x for fixed e and in e for fixed x: extremes are at the corners
         return Interval(max(0.0, _down(min(cands), 2)), _up(max(cands), 2))
-
-    def upper_below(self, bound: float) -> bool:
-        return self.hi < bound
