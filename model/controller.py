@@ -44,11 +44,6 @@ PF_SUBSTEPS = 2
 RUN_CAP = 1e9
 
 
-def state_slice(name: str) -> slice:
-    """Where block ``name`` of :data:`model.layout.CONTROLLER_STATE` sits in the state vector."""
-    return CONTROLLER_STATE_SLICES[name]
-
-
 def _param(p: ca.SX, name: str) -> ca.SX:
     return p[cp.slice_of(name)]
 

@@ -120,11 +120,3 @@ def controller_param_violations(p: npt.ArrayLike) -> list[str]:
         _PARAM_CHECK = interface.param_check_function()
     met = np.asarray(_PARAM_CHECK(ca.DM(arr))[1], dtype=np.float64).ravel()
     return [f"{c.label} = {arr[c.index]} must satisfy {c.text}" for c, ok in zip(cp.CONDITIONS, met) if ok < 0.5]
-
-
-def controller_params(p: npt.ArrayLike, where: str = "controller parameters") -> npt.NDArray[np.float64]:
-    """A controller parameter vector meeting every condition of :data:`model.controller_params.CONDITIONS`."""
-    bad = controller_param_violations(p)
-    if bad:
-        raise InputError(f"{where}: " + "; ".join(bad))
-    return np.asarray(p, dtype=np.float64).reshape(-1)

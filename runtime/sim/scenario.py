@@ -198,10 +198,9 @@ def parse(data: dict[str, Any], src: str) -> Scenario:
             raise ScenarioError(f"{src}: [controller_params] {k} must be {what}")
         prm[cp.slice_of(k)] = _vec({k: vals}, k, e.size, "[controller_params]", src)
     prm[cp.OFFSET["use_neso"]] = 1.0 if controller == "neso" else 0.0
-    try:
-        validation.controller_params(prm, "[controller_params]")
-    except InputError as exc:
-        raise ScenarioError(f"{src}: {exc}") from None
+    bad = validation.controller_param_violations(prm)
+    if bad:
+        raise ScenarioError(f"{src}: [controller_params] " + "; ".join(bad))
     period = float(prm[cp.OFFSET["period"]])
     n = int(round(duration / period))
     if n < 1 or abs(n * period - duration) > 1e-9 * duration:
