@@ -45,7 +45,7 @@
 #define HGV_CP_PERIOD_SIZE 1
 #define HGV_CP_CMD_ACCEL 1 /* size 3, [0.0001, 10.0] rad/s^2: command-filter acceleration bound r per channel [gammaV, beta, alpha] (paper: r_gammaV = 5, r_alpha = 20 deg/s^2; r_beta not given, 20 deg/s^2) */
 #define HGV_CP_CMD_ACCEL_SIZE 3
-#define HGV_CP_CMD_H0 4 /* size 1, [0.0001, 1.0] s: filter factor h0 of Han's tracking differentiator (not given by the paper; h0 >= period) */
+#define HGV_CP_CMD_H0 4 /* size 1, [0.0001, 1.0] s: filter factor h0 of Han's tracking differentiator (not given by the paper; h0 >= period; 2T: at h0 = T its acceleration chatters every period at the target, see docs/controller.md) */
 #define HGV_CP_CMD_H0_SIZE 1
 #define HGV_CP_K1_SMALL 5 /* size 3, [0.001, 100.0] 1/s: K1 while the NESO estimate is trusted */
 #define HGV_CP_K1_SMALL_SIZE 3
@@ -71,11 +71,11 @@
 #define HGV_CP_TH1_SIZE 3
 #define HGV_CP_TH2 40 /* size 3, [0.0, 10.0] rad/s: thresholds Th2j on the rate observation errors (eq. 51) */
 #define HGV_CP_TH2_SIZE 3
-#define HGV_CP_WINDOW 43 /* size 1, [1.0, 10000.0] samples: sliding-window length N (integer; the paper leaves it open: see the README) */
+#define HGV_CP_WINDOW 43 /* size 1, [1.0, 10000.0] samples: sliding-window length N (integer; the paper leaves it open: see docs/controller.md) */
 #define HGV_CP_WINDOW_SIZE 1
 #define HGV_CP_USE_NESO 44 /* size 1, [0.0, 1.0] -: 1: NESO-assisted variable structure; 0: plain backstepping (large gains) */
 #define HGV_CP_USE_NESO_SIZE 1
-#define HGV_CP_DEFAULTS {0.02, 0.08726646259971647, 0.3490658503988659, 0.3490658503988659, 0.02, 1.0, 1.0, 1.0, 1.5, 1.5, 1.5, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 0.5, 0.5, 2.0, 0.3, 0.1, 0.5, 30.0, 50.0, 0.75, 0.00015, 100.0, 500.0, 0.65, 0.015, 0.001, 0.001, 0.001, 0.005, 0.005, 0.005, 30.0, 1.0}
+#define HGV_CP_DEFAULTS {0.02, 0.08726646259971647, 0.3490658503988659, 0.3490658503988659, 0.04, 1.0, 1.0, 1.0, 1.5, 1.5, 1.5, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 0.5, 0.5, 2.0, 0.3, 0.1, 0.5, 30.0, 50.0, 0.75, 0.00015, 100.0, 500.0, 0.65, 0.015, 0.001, 0.001, 0.001, 0.005, 0.005, 0.005, 20.0, 1.0}
 
 /* Codes of hgv_param_check (0: valid; k: condition k violated, the first one). */
 #define HGV_NPC 56
@@ -151,7 +151,7 @@
 #define HGV_IN_COMMAND_ALPHA 10 /* [-1.5707953267948966, 1.5707953267948966] */
 
 /* Controller state and telemetry (model/layout.py). */
-#define HGV_NCS 33
+#define HGV_NCS 61
 #define HGV_CS_TD_X 0
 #define HGV_CS_TD_V 3
 #define HGV_CS_PF_Q1 6
@@ -162,6 +162,14 @@
 #define HGV_CS_Z3 21
 #define HGV_CS_Z4 24
 #define HGV_CS_BELOW 27
+#define HGV_CS_Y_PREV 33
+#define HGV_CS_KNOWN_PREV 39
+#define HGV_CS_DELTA_PREV 45
+#define HGV_CS_X2C_PREV 48
+#define HGV_CS_FORCING_PREV 51
+#define HGV_CS_TD_V_PREV 54
+#define HGV_CS_TRUSTED1_PREV 57
+#define HGV_CS_STARTED 60
 #define HGV_NTELEMETRY 60
 #define HGV_TM_X1R 0 /* size 3 */
 #define HGV_TM_X1R_DOT 3 /* size 3 */

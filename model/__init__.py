@@ -14,6 +14,7 @@
 - ``lyapunov``: V1..V4, the regions G0..G4 and dV/dt (eq. 13).
 - ``controller_params``: the controller's parameter table and the conditions it must meet.
 - ``controller``: the NESO-assisted backstepping variable-structure law (eqs. 36-52).
+- ``reference``: the continuous-time reference closed loop (plant and controller as one ODE, law sampled).
 - ``interface``: every named ``ca.Function``, the generated list, the flight-software input ranges.
 
 ``codegen`` turns the interface into C; ``runtime`` drives it.

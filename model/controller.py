@@ -2,28 +2,46 @@
 
 Model knowledge (Section 3.1): a1 = a2 = 0, B1 = N(Ω), B2 = B̄(Ω) = J̄⁻¹·C̄δ(Ω) at the measured
 flight condition; everything else is the aggregated uncertainties d1, d2 that the observers
-estimate. One discrete step at period T, with explicit state, in this order:
+estimate. The paper designs the observers (eqs. 44-45), the pseudo-control filter (eq. 36) and γ1
+(eq. 38) in continuous time; the command filter (Han's tracking differentiator) and the
+sliding-window test (eqs. 50-51) are discrete by nature. One controller period T, explicit state.
 
-1. observation errors x̃1 = z1 − Ω, x̃2 = z3 − ω of the two NESO groups (eqs. 44-45);
-2. the sliding-window test (eqs. 50-51): a channel is *trusted* when the peak of its last N
+The default realisation, ``"delay_free"``, at sample k with the measurement y(k) = [Ω(k), ω(k)]:
+
+1. the two NESO groups are brought from t(k−1) to t(k): RK4 (:data:`model.neso.NESO_SUBSTEPS`
+   sub-steps) with the measurement and the known parts N(Ω)·ω and B̄·δ linear between their
+   values at k−1 (kept in the state) and at k, where δ is the deflection actually applied over
+   that period (saturated), so the estimates z(k) have seen y(k);
+2. observation errors x̃1 = z1 − Ω, x̃2 = z3 − ω at k (eqs. 44-45);
+3. the sliding-window test (eqs. 50-51): a channel is *trusted* when the peak of its last N
    absolute errors (the present one included) is below its threshold and ``use_neso`` = 1; then
    K = K_small and d̂ = the NESO estimate (eq. 52), else K = K_large and d̂ = 0. The peak of the
    last N values is below Th exactly when each of them is, i.e. when the run of consecutive
    samples below Th that ends now is at least N long: the state keeps that run length per
    channel (6 numbers) instead of the N values themselves, an exact equivalent with O(1) work;
-3. reference x1r, ẋ1r from the command filter (Han's tracking differentiator);
-4. e1 = Ω − x1r, ideal pseudo-control x2c = N⁻¹(−K1·e1 + ẋ1r − d̂1) (eq. 48);
-5. x2r, ẋ2r from the pseudo-control filter (eqs. 36-37), corrected error ē1 = e1 − γ1 (eq. 38),
-   e2 = ω − x2r;
-6. control u = B̄⁻¹(−Nᵀ·ē1 + ẋ2r − K2·e2 − d̂2) (eq. 49), saturated at the vehicle's limits;
-7. state updates over T: the filter with command x1c, the pseudo-control filter with x2c held,
-   γ1 exactly (linear, inputs held), and the observers with the sampled measurements and the
-   *applied* (saturated) deflection.
+4. reference x1r, ẋ1r from the command filter (Han's discrete tracking differentiator);
+5. e1 = Ω − x1r, ideal pseudo-control x2c(k) = N⁻¹(−K1·e1 + ẋ1r − d̂1) (eq. 48);
+6. the pseudo-control filter (eq. 36) brought from t(k−1) to t(k) with x2c linear over the
+   period (RK4, :data:`PF_SUBSTEPS`), so x2r(k), ẋ2r(k) lag x2c only by the filter's own
+   dynamics; then γ1 (eq. 38) over the same period, exactly (linear, its forcing N·(x2r − x2c)
+   linear too). Over that period the modes, K1 and ẋ1r of sample k−1 held, so the end value of
+   x2c is eq. (48) at t(k) with them (the left limit), and x2c(k) with the modes of k takes over
+   from t(k) on: a mode switch is a jump at the sample, as in the continuous-time reference, not
+   a ramp over the period before it. ē1 = e1 − γ1, e2 = ω − x2r;
+7. control u = B̄⁻¹(−Nᵀ·ē1 + ẋ2r − K2·e2 − d̂2) (eq. 49), saturated at the vehicle's limits;
+8. the command filter steps with x1c(k); the state keeps y(k), the known parts, the applied
+   δ(k), x2c(k), γ1's forcing, ẋ1r(k) and the group-1 modes for the next period.
 
-Discretisation (each stable at the default T = 0.02 s): the tracking differentiator is Han's
-discrete one (step T, filter factor h0); the pseudo-control filter and the observers use
-classical RK4 with sub-steps (:data:`PF_SUBSTEPS`, :data:`model.neso.NESO_SUBSTEPS`): the
-stiffest observer mode (|λ| ≈ 70 rad/s) gives |hλ| ≈ 0.35 per sub-step; γ1 is integrated exactly.
+On the first step after :func:`initial_state` (``started`` = 0) nothing is brought forward:
+there is no past period yet. The alternative ``"predictor"`` realisation (the project's first)
+uses at k what was integrated over the previous period with y(k−1), x2c(k−1) and the forcing
+held, so d̂, the observation errors and x2r are one period old when u(k) is computed; it is kept
+for comparison (``python -m runtime realisation``), not generated. docs/controller.md gives the
+order, the reasons and the measured difference of both against the continuous-time reference
+(:mod:`model.reference`).
+
+Stability at the default T = 0.02 s: the stiffest observer mode (|λ| ≈ 70 rad/s) gives |hλ| ≈
+0.35 per RK4 sub-step of the observers.
 """
 
 from __future__ import annotations
@@ -33,7 +51,7 @@ from dataclasses import dataclass
 import casadi as ca
 
 from model import controller_params as cp
-from model.integrators import rk4
+from model.integrators import rk4_linear_inputs
 from model.layout import CONTROLLER_STATE_SLICES
 from model.neso import neso_step
 from model.plant import clip, kinematics_matrix, nominal_control_matrix, saturate
@@ -77,21 +95,35 @@ def pseudo_filter_rhs(q1: ca.SX, q2: ca.SX, x2c: ca.SX, zeta: ca.SX, omega: ca.S
 
 
 def pseudo_filter_step(q1: ca.SX, q2: ca.SX, x2c: ca.SX, zeta: ca.SX, omega: ca.SX, rate: ca.SX, amp: ca.SX,
-                       h: ca.SX, substeps: int = PF_SUBSTEPS) -> tuple[ca.SX, ca.SX]:
-    """Eq. (36) over h with x2c held: RK4 with ``substeps`` sub-steps."""
+                       h: ca.SX, substeps: int = PF_SUBSTEPS, x2c_end: ca.SX | None = None) -> tuple[ca.SX, ca.SX]:
+    """Eq. (36) over h: RK4 with ``substeps`` sub-steps, x2c held, or linear from ``x2c`` to ``x2c_end``."""
     q = ca.vertcat(q1, q2)
+    c1 = x2c if x2c_end is None else x2c_end
 
-    def rhs(qq: ca.SX) -> ca.SX:
-        return ca.vertcat(*pseudo_filter_rhs(qq[:3], qq[3:], x2c, zeta, omega, rate, amp))
+    def rhs(qq: ca.SX, tau: float) -> ca.SX:
+        return ca.vertcat(*pseudo_filter_rhs(qq[:3], qq[3:], x2c + tau * (c1 - x2c), zeta, omega, rate, amp))
 
-    q = rk4(rhs, q, h, substeps)
+    q = rk4_linear_inputs(rhs, q, h, substeps)
     return q[:3], q[3:]
 
 
-def gamma_step(gamma: ca.SX, k1: ca.SX, forcing: ca.SX, h: ca.SX) -> ca.SX:
-    """Eq. (38), γ̇1 = −K1·γ1 + f with f = N·(x2r − x2c) held: exact, γ' = e^(−K1 h)γ + (1 − e^(−K1 h))/K1·f."""
+def gamma_rhs(gamma: ca.SX, k1: ca.SX, x2r: ca.SX, x2c: ca.SX, n_mat: ca.SX) -> ca.SX:
+    """Eq. (38): γ̇1 = −K1·γ1 + N·(x2r − x2c)."""
+    return -k1 * gamma + n_mat @ (x2r - x2c)
+
+
+def gamma_step(gamma: ca.SX, k1: ca.SX, forcing: ca.SX, h: ca.SX, forcing_end: ca.SX | None = None) -> ca.SX:
+    """Eq. (38), γ̇1 = −K1·γ1 + f over h, exactly: f held, or linear from ``forcing`` to ``forcing_end``.
+
+    With f = f0 + (f1 − f0)·t/h: γ(h) = e·γ0 + (1 − e)/K1·f0 + (f1 − f0)·(K1·h − 1 + e)/(K1²·h),
+    e = exp(−K1·h); h = 0 returns γ0 (the last term's 0/0 is never evaluated into the result).
+    """
     e = ca.exp(-k1 * h)
-    return e * gamma + (1.0 - e) / k1 * forcing
+    held = e * gamma + (1.0 - e) / k1 * forcing
+    if forcing_end is None:
+        return held
+    ramp = (forcing_end - forcing) * (k1 * h - 1.0 + e) / (k1 * k1 * h)
+    return ca.if_else(h > 0.0, held + ramp, gamma)
 
 
 def kinematics_matrix_inverse(attitude: ca.SX) -> ca.SX:
@@ -118,51 +150,119 @@ class StepResult:
     telemetry: ca.SX
 
 
-def controller_step(veh: Vehicle, attitude: ca.SX, rates: ca.SX, flight: ca.SX, command: ca.SX, s: ca.SX,
-                    p: ca.SX) -> StepResult:
-    """One controller period (see the module docstring for the order and the equations)."""
-    h = _param(p, "period")[0]
-    st = {n: s[sl] for n, sl in CONTROLLER_STATE_SLICES.items()}
-    # 1-2. observation errors, sliding window, modes (eqs. 50-52)
-    obs = ca.vertcat(st["z1"] - attitude, st["z3"] - rates)
+#: The discrete realisations :func:`controller_step` offers; the first is the default.
+FORMS = ("delay_free", "predictor")
+
+
+@dataclass
+class Outer:
+    """Steps 2-5 at sample k: observation errors, modes, the reference and x2c (eqs. 44-52)."""
+
+    obs: ca.SX
+    below: ca.SX
+    trusted: ca.SX
+    k1: ca.SX
+    k2: ca.SX
+    d1_used: ca.SX
+    d2_used: ca.SX
+    e1: ca.SX
+    x2c: ca.SX
+
+
+def outer_loop(attitude: ca.SX, rates: ca.SX, z: ca.SX, below_prev: ca.SX, x1r: ca.SX, x1r_dot: ca.SX,
+               p: ca.SX) -> Outer:
+    """The sliding window and the modes (eqs. 50-52) and x2c (eq. 48) from the estimates z = [z1..z4] at k."""
+    z1, z2, z3, z4 = z[0:3], z[3:6], z[6:9], z[9:12]
+    obs = ca.vertcat(z1 - attitude, z3 - rates)
     thresholds = ca.vertcat(_param(p, "th1"), _param(p, "th2"))
     # |x̃| < Th is false for a NaN error: a NaN resets the run, it never earns trust
-    below = ca.if_else(ca.fabs(obs) < thresholds, ca.fmin(st["below"] + 1.0, RUN_CAP), 0.0)
+    below = ca.if_else(ca.fabs(obs) < thresholds, ca.fmin(below_prev + 1.0, RUN_CAP), 0.0)
     use = _param(p, "use_neso")[0]
     trusted = ca.if_else(use > 0.5, ca.if_else(below >= _param(p, "window")[0], 1.0, 0.0), 0.0)
     t1, t2 = trusted[:3], trusted[3:]
     k1 = ca.if_else(t1 > 0.5, _param(p, "k1_small"), _param(p, "k1_large"))
     k2 = ca.if_else(t2 > 0.5, _param(p, "k2_small"), _param(p, "k2_large"))
-    d1_used = ca.if_else(t1 > 0.5, st["z2"], 0.0)
-    d2_used = ca.if_else(t2 > 0.5, st["z4"], 0.0)
-    # 3-4. reference and ideal pseudo-control (eq. 48)
-    x1r, x1r_dot = st["td_x"], st["td_v"]
+    d1_used = ca.if_else(t1 > 0.5, z2, 0.0)
+    d2_used = ca.if_else(t2 > 0.5, z4, 0.0)
     e1 = attitude - x1r
-    n_mat = kinematics_matrix(attitude)
-    x2c = kinematics_matrix_inverse(attitude) @ (-k1 * e1 + x1r_dot - d1_used)
-    # 5. pseudo-control filter output, corrected errors (eqs. 37-38)
-    x2r, x2r_dot = st["pf_q1"], st["pf_q2"]
-    e1_corr = e1 - st["gamma1"]
+    x2c = pseudo_control(attitude, e1, x1r_dot, k1, d1_used)
+    return Outer(obs, below, trusted, k1, k2, d1_used, d2_used, e1, x2c)
+
+
+def pseudo_control(attitude: ca.SX, e1: ca.SX, x1r_dot: ca.SX, k1: ca.SX, d1_used: ca.SX) -> ca.SX:
+    """Eq. (48): the ideal pseudo-control x2c = N⁻¹(−K1·e1 + ẋ1r − d̂1) [rad/s]."""
+    return kinematics_matrix_inverse(attitude) @ (-k1 * e1 + x1r_dot - d1_used)
+
+
+def control_law(veh: Vehicle, n_mat: ca.SX, b_nom: ca.SX, rates: ca.SX, e1_corr: ca.SX, x2r: ca.SX,
+                x2r_dot: ca.SX, k2: ca.SX, d2_used: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
+    """Eq. (49): (u_cmd, u saturated, e2) with u = B̄⁻¹(−Nᵀ·ē1 + ẋ2r − K2·e2 − d̂2), e2 = ω − x2r;
+    N = N(Ω) and B̄ = B̄(Ω) at the sample."""
     e2 = rates - x2r
-    # 6. control law (eq. 49), saturated
-    b_nom = nominal_control_matrix(veh, attitude, flight[0], flight[1])
     u_cmd = inv3(b_nom) @ (-n_mat.T @ e1_corr + x2r_dot - k2 * e2 - d2_used)
-    u = saturate(u_cmd, veh.deflection_max)
-    # 7. updates over the period
+    return u_cmd, saturate(u_cmd, veh.deflection_max), e2
+
+
+def telemetry(o: Outer, x1r: ca.SX, x1r_dot: ca.SX, x2r: ca.SX, x2r_dot: ca.SX, z: ca.SX, e1_corr: ca.SX,
+              e2: ca.SX, gamma: ca.SX, u_cmd: ca.SX) -> ca.SX:
+    """The telemetry vector of one step (:data:`model.layout.CONTROLLER_TELEMETRY`)."""
+    return ca.vertcat(x1r, x1r_dot, o.x2c, x2r, x2r_dot, z[3:6], z[9:12], o.d1_used, o.d2_used, o.trusted,
+                      o.e1, e1_corr, e2, gamma, o.obs, u_cmd, o.k1, o.k2)
+
+
+def controller_step(veh: Vehicle, attitude: ca.SX, rates: ca.SX, flight: ca.SX, command: ca.SX, s: ca.SX,
+                    p: ca.SX, form: str = "delay_free") -> StepResult:
+    """One controller period in realisation ``form`` (see the module docstring for the order)."""
+    if form not in FORMS:
+        raise ValueError(f"form must be one of {FORMS}, got {form!r}")
+    h = _param(p, "period")[0]
+    st = {n: s[sl] for n, sl in CONTROLLER_STATE_SLICES.items()}
+    n_mat = kinematics_matrix(attitude)
+    b_nom = nominal_control_matrix(veh, attitude, flight[0], flight[1])
+    known1 = n_mat @ rates
+    neso1, neso2 = _param(p, "neso1"), _param(p, "neso2")
+    pf = [_param(p, k) for k in ("pf_zeta", "pf_omega", "pf_rate", "pf_amp")]
+    z12, z34 = ca.vertcat(st["z1"], st["z2"]), ca.vertcat(st["z3"], st["z4"])
+    delay_free = form == "delay_free"
+    hp = h * st["started"][0]  # the period behind sample k: 0 on the first step
+    if delay_free:  # 1. the observers brought to t(k), y(k) included
+        y0, kn0 = st["y_prev"], st["known_prev"]
+        z12 = neso_step(z12, y0[:3], kn0[:3], neso1, hp, y_end=attitude, known_end=known1)
+        z34 = neso_step(z34, y0[3:], kn0[3:], neso2, hp, y_end=rates, known_end=b_nom @ st["delta_prev"])
+    z = ca.vertcat(z12, z34)
+    x1r, x1r_dot = st["td_x"], st["td_v"]
+    o = outer_loop(attitude, rates, z, st["below"], x1r, x1r_dot, p)  # 2-5
+    if delay_free:  # 6. the pseudo-control filter and γ1 brought to t(k) with the modes of k−1
+        t1_prev = st["trusted1_prev"]
+        k1_prev = ca.if_else(t1_prev > 0.5, _param(p, "k1_small"), _param(p, "k1_large"))
+        x2c_end = pseudo_control(attitude, o.e1, st["td_v_prev"], k1_prev, ca.if_else(t1_prev > 0.5, z[3:6], 0.0))
+        x2r, x2r_dot = pseudo_filter_step(st["pf_q1"], st["pf_q2"], st["x2c_prev"], *pf, hp, x2c_end=x2c_end)
+        gamma = gamma_step(st["gamma1"], k1_prev, st["forcing_prev"], hp, forcing_end=n_mat @ (x2r - x2c_end))
+        forcing = n_mat @ (x2r - o.x2c)
+    else:
+        x2r, x2r_dot, gamma = st["pf_q1"], st["pf_q2"], st["gamma1"]
+        forcing = n_mat @ (x2r - o.x2c)
+    e1_corr = o.e1 - gamma
+    u_cmd, u, e2 = control_law(veh, n_mat, b_nom, rates, e1_corr, x2r, x2r_dot, o.k2, o.d2_used)  # 7
+    # 8. what the next period needs
     td_x, td_v = td_step(x1r, x1r_dot, command, _param(p, "cmd_accel"), _param(p, "cmd_h0")[0], h)
-    q1, q2 = pseudo_filter_step(x2r, x2r_dot, x2c, _param(p, "pf_zeta"), _param(p, "pf_omega"),
-                                _param(p, "pf_rate"), _param(p, "pf_amp"), h)
-    gamma = gamma_step(st["gamma1"], k1, n_mat @ (x2r - x2c), h)
-    z12 = neso_step(ca.vertcat(st["z1"], st["z2"]), attitude, n_mat @ rates, _param(p, "neso1"), h)
-    z34 = neso_step(ca.vertcat(st["z3"], st["z4"]), rates, b_nom @ u, _param(p, "neso2"), h)
-    s_next = ca.vertcat(td_x, td_v, q1, q2, gamma, z12, z34, below)
-    tel = ca.vertcat(x1r, x1r_dot, x2c, x2r, x2r_dot, st["z2"], st["z4"], d1_used, d2_used, trusted,
-                     e1, e1_corr, e2, st["gamma1"], obs, u_cmd, k1, k2)
+    known2 = b_nom @ u
+    if delay_free:
+        q1, q2, gamma_next, z_next = x2r, x2r_dot, gamma, z
+    else:  # predictor: everything integrated over the coming period with the samples of k held
+        q1, q2 = pseudo_filter_step(x2r, x2r_dot, o.x2c, *pf, h)
+        gamma_next = gamma_step(gamma, o.k1, forcing, h)
+        z_next = ca.vertcat(neso_step(z12, attitude, known1, neso1, h), neso_step(z34, rates, known2, neso2, h))
+    s_next = ca.vertcat(td_x, td_v, q1, q2, gamma_next, z_next, o.below,
+                        attitude, rates, known1, known2, u, o.x2c, forcing, x1r_dot, o.trusted[:3], ca.SX(1.0))
+    tel = telemetry(o, x1r, x1r_dot, x2r, x2r_dot, z, e1_corr, e2, gamma, u_cmd)
     return StepResult(u, s_next, tel)
 
 
 def initial_state(attitude: ca.SX, rates: ca.SX) -> ca.SX:
     """The state a run starts from: filters at the measured attitude/rates, estimates of d zero,
-    no run of trusted samples yet, so the first N samples use the large gains."""
+    no run of trusted samples yet (the first N samples use the large gains), nothing to bring
+    forward on the first step (``started`` = 0)."""
     z3 = ca.SX.zeros(3)
-    return ca.vertcat(attitude, z3, rates, z3, z3, attitude, z3, rates, z3, ca.SX.zeros(6))
+    return ca.vertcat(attitude, z3, rates, z3, z3, attitude, z3, rates, z3, ca.SX.zeros(6),
+                      attitude, rates, ca.SX.zeros(6 + 3 + 3 + 3 + 3 + 3 + 1))

@@ -43,8 +43,9 @@ TABLE: tuple[Entry, ...] = (
     Entry("cmd_accel", (5 * DEG2RAD, 20 * DEG2RAD, 20 * DEG2RAD), 1e-4, 10.0, "rad/s^2",
           "command-filter acceleration bound r per channel [gammaV, beta, alpha] (paper: r_gammaV = 5, "
           "r_alpha = 20 deg/s^2; r_beta not given, 20 deg/s^2)"),
-    Entry("cmd_h0", (0.02,), 1e-4, 1.0, "s",
-          "filter factor h0 of Han's tracking differentiator (not given by the paper; h0 >= period)"),
+    Entry("cmd_h0", (0.04,), 1e-4, 1.0, "s",
+          "filter factor h0 of Han's tracking differentiator (not given by the paper; h0 >= period; "
+          "2T: at h0 = T its acceleration chatters every period at the target, see docs/controller.md)"),
     Entry("k1_small", (1.0, 1.0, 1.0), 1e-3, 100.0, "1/s", "K1 while the NESO estimate is trusted"),
     Entry("k1_large", (1.5, 1.5, 1.5), 1e-3, 100.0, "1/s", "K1 while it is not (and in plain backstepping)"),
     Entry("k2_small", (1.0, 1.0, 1.0), 1e-3, 100.0, "1/s", "K2 while the NESO estimate is trusted"),
@@ -60,8 +61,8 @@ TABLE: tuple[Entry, ...] = (
     Entry("th1", (0.001, 0.001, 0.001), 0.0, 10.0, "rad",
           "thresholds Th1j on the attitude observation errors (eq. 51)"),
     Entry("th2", (0.005, 0.005, 0.005), 0.0, 10.0, "rad/s", "thresholds Th2j on the rate observation errors (eq. 51)"),
-    Entry("window", (30.0,), 1.0, float(WINDOW_MAX), "samples",
-          "sliding-window length N (integer; the paper leaves it open: see the README)"),
+    Entry("window", (20.0,), 1.0, float(WINDOW_MAX), "samples",
+          "sliding-window length N (integer; the paper leaves it open: see docs/controller.md)"),
     Entry("use_neso", (1.0,), 0.0, 1.0, "-",
           "1: NESO-assisted variable structure; 0: plain backstepping (large gains)"),
 )

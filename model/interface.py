@@ -15,18 +15,21 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from model import atmosphere, lyapunov, plant
+from model import atmosphere, lyapunov, plant, reference
 from model import controller as ctl
 from model import controller_params as cp
 from model.aerodynamics import aero_loads, control_effectiveness, flight_condition
-from model.integrators import rk4
-from model.layout import ATTITUDE, NCONTROLLER_STATE, NP, NX, PLANT_PARAM, RATES
+from model.integrators import rk4, rk4_linear_inputs
+from model.layout import (ATTITUDE, NCONTROLLER_STATE, NP, NREFERENCE_STATE, NX, PLANT_PARAM, RATES,
+                          REFERENCE_STATE_SLICES)
 from model.neso import NESO_PARAM, error_dynamics, fal, neso_step
 from model.vehicle import Vehicle
 
 #: The top of the atmosphere model (US76, geometric) [m]: above it, and below 0, the plant is undefined.
 Z_TOP = atmosphere.Z_TOP
 
+#: The controller's discrete realisations (:data:`model.controller.FORMS`); the first is generated.
+FORMS = ctl.FORMS
 #: RK4 steps of the plant per controller period in the closed loop.
 PLANT_SUBSTEPS = 2
 #: Periods of the closed loop per call of ``hgv_closed_loop_run`` (30 s at 0.02 s).
@@ -212,14 +215,16 @@ def controller_symbols() -> dict[str, ca.SX]:
     }
 
 
-def controller_step_function(veh: Vehicle) -> ca.Function:
+def controller_step_function(veh: Vehicle, form: str = "delay_free") -> ca.Function:
     """``hgv_controller_step(attitude, rates, flight, command, state, param) -> (delta, state_next, telemetry)``.
 
     attitude Ω = [γV, β, α] [rad], rates ω [rad/s], flight = [altitude m, speed m/s], command
-    x1c [rad]; telemetry laid out as :data:`model.layout.CONTROLLER_TELEMETRY`.
+    x1c [rad]; telemetry laid out as :data:`model.layout.CONTROLLER_TELEMETRY`; ``form`` one of
+    :data:`model.controller.FORMS` (only the default is generated).
     """
     sy = controller_symbols()
-    r = ctl.controller_step(veh, sy["attitude"], sy["rates"], sy["flight"], sy["command"], sy["state"], sy["param"])
+    r = ctl.controller_step(veh, sy["attitude"], sy["rates"], sy["flight"], sy["command"], sy["state"], sy["param"],
+                            form)
     return ca.Function("hgv_controller_step", list(sy.values()), [r.delta, r.state_next, r.telemetry],
                        list(sy), ["delta", "state_next", "telemetry"])
 
@@ -231,13 +236,14 @@ def controller_init_function() -> ca.Function:
 
 
 # ---- the closed loop ----------------------------------------------------------------------------
-def closed_loop_step_function(veh: Vehicle) -> ca.Function:
+def closed_loop_step_function(veh: Vehicle, form: str = "delay_free") -> ca.Function:
     """``hgv_closed_loop_step(x, state, command, Md, param, p) -> (x_next, state_next, telemetry)``.
 
     The controller on the exact plant state (Ω and ω measured without error, altitude and speed
     as the flight condition), then the plant over one period with the deflection held,
     :data:`PLANT_SUBSTEPS` RK4 steps; the telemetry (:data:`model.layout.CLOSED_LOOP_TELEMETRY`)
     adds the true lumped uncertainties d1, d2 at the sample (eq. 32) beside the estimates.
+    ``form``: the controller's realisation (:data:`model.controller.FORMS`; the default is generated).
     """
     x = ca.SX.sym("x", NX)
     s = ca.SX.sym("state", NCONTROLLER_STATE)
@@ -245,7 +251,7 @@ def closed_loop_step_function(veh: Vehicle) -> ca.Function:
     md = ca.SX.sym("Md", 3)
     prm = ca.SX.sym("param", cp.NPARAM)
     pp = ca.SX.sym("p", NP)
-    r = ctl.controller_step(veh, x[ATTITUDE], x[RATES], ca.vertcat(x[0], x[1]), cmd, s, prm)
+    r = ctl.controller_step(veh, x[ATTITUDE], x[RATES], ca.vertcat(x[0], x[1]), cmd, s, prm, form)
     d1, d2 = plant.lumped_uncertainties(veh, x, r.delta, md, pp)
     step = plant_step_function(veh)
     h = prm[cp.slice_of("period")][0] / PLANT_SUBSTEPS
@@ -274,6 +280,53 @@ def closed_loop_run_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Functi
     xs, ss, tel = acc(x0, s0, cmd, md, ca.repmat(prm, 1, n), ca.repmat(pp, 1, n))
     return ca.Function("hgv_closed_loop_run", [x0, s0, cmd, md, prm, pp], [xs, ss[:, n - 1], tel],
                        ["x0", "state0", "command", "Md", "param", "p"], ["x", "state_final", "telemetry"])
+
+
+# ---- the continuous-time reference (evaluated by the runtime, not generated) ------------------------
+def reference_period_function(veh: Vehicle, substeps: int) -> ca.Function:
+    """``reference_period(x, state, command, Md, param, p) -> (x_next, state_next, delta, telemetry)``.
+
+    One period T of the continuous-time reference (:mod:`model.reference`): the law sampled at
+    t(k), then the joint ODE over T with ``substeps`` classical RK4 steps, δ held. ``state`` is laid
+    out as :data:`model.layout.REFERENCE_STATE`, telemetry as :data:`model.layout.CONTROLLER_TELEMETRY`.
+    """
+    if not (isinstance(substeps, int) and substeps >= 1):
+        raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+    xs, ss = ca.SX.sym("x", NX), ca.SX.sym("state", NREFERENCE_STATE)
+    cs, prs = ca.SX.sym("command", 3), ca.SX.sym("param", cp.NPARAM)
+    smp = reference.sample(veh, reference.joint_state(xs, ss), ss, cs, prs)
+    hd = smp.held
+    law = ca.Function("reference_sample", [xs, ss, cs, prs],
+                      [hd.delta, hd.k1, hd.trusted1, hd.x1r, hd.x1r_dot, smp.state_next, smp.telemetry])
+    xj, t0, hs = ca.SX.sym("X", reference.NJOINT), ca.SX.sym("t0"), ca.SX.sym("hs")
+    held = reference.Held(*(ca.SX.sym(n, 3) for n in ("delta", "k1", "trusted1", "x1r", "x1r_dot")))
+    md, pp = ca.SX.sym("Md", 3), ca.SX.sym("p", NP)
+
+    def f(z: ca.SX, tau: float) -> ca.SX:
+        return reference.joint_rhs(veh, z, t0 + tau * hs, held, md, prs, pp)
+
+    step = ca.Function("reference_rk4", [xj, t0, hs, held.delta, held.k1, held.trusted1, held.x1r, held.x1r_dot,
+                                         md, prs, pp], [rk4_linear_inputs(f, xj, hs)])
+    x, s = ca.MX.sym("x", NX), ca.MX.sym("state", NREFERENCE_STATE)
+    cmd, mdm, prm, ppm = ca.MX.sym("command", 3), ca.MX.sym("Md", 3), ca.MX.sym("param", cp.NPARAM), ca.MX.sym("p", NP)
+    delta, k1, t1, x1r, x1r_dot, s_next, tel = law(x, s, cmd, prm)
+    h = prm[cp.OFFSET["period"]] / substeps
+    z = ca.vertcat(x, s[REFERENCE_STATE_SLICES["z1"].start:REFERENCE_STATE_SLICES["z4"].stop],
+                   s[REFERENCE_STATE_SLICES["pf_q1"]], s[REFERENCE_STATE_SLICES["pf_q2"]], s[REFERENCE_STATE_SLICES["gamma1"]])
+    for j in range(substeps):
+        z = step(z, j * h, h, delta, k1, t1, x1r, x1r_dot, mdm, prm, ppm)
+    sl = REFERENCE_STATE_SLICES
+    s_out = ca.vertcat(s_next[sl["td_x"]], s_next[sl["td_v"]], z[NX + 12:NX + 18], z[NX + 18:NX + 21], z[NX:NX + 12],
+                       s_next[sl["below"]])
+    return ca.Function("reference_period", [x, s, cmd, mdm, prm, ppm], [z[:NX], s_out, delta, tel],
+                       ["x", "state", "command", "Md", "param", "p"], ["x_next", "state_next", "delta", "telemetry"])
+
+
+def reference_init_function() -> ca.Function:
+    """``reference_init(attitude, rates) -> state``: the reference's start, the realisation's first blocks."""
+    a, w = ca.SX.sym("attitude", 3), ca.SX.sym("rates", 3)
+    return ca.Function("reference_init", [a, w], [ctl.initial_state(a, w)[:NREFERENCE_STATE]],
+                       ["attitude", "rates"], ["state"])
 
 
 # ---- Theorem 1 (evaluated by the checker, not generated) -------------------------------------------

@@ -118,7 +118,21 @@ CONTROLLER_STATE: tuple[tuple[str, int], ...] = (
     ("z3", 3),  # NESO 2 rate estimate [rad/s]
     ("z4", 3),  # NESO 2 estimate of d2 [rad/s²]
     ("below", 6),  # consecutive samples with |x̃| < Th, per state [x̃11..x̃13, x̃21..x̃23] (capped)
+    # what the delay-free realisation needs of the previous sample k−1 to bring the continuous
+    # parts from t(k−1) to t(k) (docs/controller.md):
+    ("y_prev", 6),  # the measurement [Ω, ω] at k−1 [rad, rad/s]
+    ("known_prev", 6),  # the observers' known parts at k−1: N(Ω)·ω [rad/s], B̄·δ [rad/s²]
+    ("delta_prev", 3),  # the deflection applied over the period that ends now (saturated) [rad]
+    ("x2c_prev", 3),  # the ideal pseudo-control x2c at k−1 [rad/s]
+    ("forcing_prev", 3),  # γ1's forcing N·(x2r − x2c) at k−1 [rad/s]
+    ("td_v_prev", 3),  # the command filter's rate ẋ1r at k−1 [rad/s]
+    ("trusted1_prev", 3),  # the group-1 modes of k−1 (1 trusted), which held over the past period
+    ("started", 1),  # 0 until the first step: no period to bring the continuous parts over yet
 )
+#: The continuous-time reference's controller state (:mod:`model.reference`): the first blocks
+#: of :data:`CONTROLLER_STATE` (the discrete filter, the continuous parts at t(k), the run lengths).
+REFERENCE_STATE = CONTROLLER_STATE[:10]
+NREFERENCE_STATE = sum(size for _, size in REFERENCE_STATE)
 NCONTROLLER_STATE = sum(size for _, size in CONTROLLER_STATE)
 
 #: Telemetry of one controller step: (name, size), concatenated in this order.
@@ -130,11 +144,12 @@ CONTROLLER_TELEMETRY: tuple[tuple[str, int], ...] = (
 )
 NCONTROLLER_TELEMETRY = sum(s for _, s in CONTROLLER_TELEMETRY)
 
-#: Telemetry of one closed-loop period (:mod:`model.closed_loop`): the controller's, then the
+#: Telemetry of one closed-loop period (:func:`model.interface.closed_loop_step_function`): the controller's, then the
 #: applied deflection, the true lumped uncertainties d1, d2 (eq. 32) and the plant's ``ok`` flag.
 CLOSED_LOOP_TELEMETRY = CONTROLLER_TELEMETRY + (("delta", 3), ("d1_true", 3), ("d2_true", 3), ("ok", 1))
 NCLOSED_LOOP_TELEMETRY = sum(s for _, s in CLOSED_LOOP_TELEMETRY)
 
 CONTROLLER_STATE_SLICES = slices(CONTROLLER_STATE)
+REFERENCE_STATE_SLICES = slices(REFERENCE_STATE)
 CONTROLLER_TELEMETRY_SLICES = slices(CONTROLLER_TELEMETRY)
 CLOSED_LOOP_TELEMETRY_SLICES = slices(CLOSED_LOOP_TELEMETRY)

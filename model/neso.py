@@ -22,7 +22,7 @@ from typing import Any
 
 import casadi as ca
 
-from model.integrators import rk4
+from model.integrators import rk4_linear_inputs
 
 #: RK4 sub-steps per observer step: the linear zone of group 2 with the Remark's δ has
 #: eigenvalues of modulus ≈ 70 rad/s, so RK4 over 0.02/4 s keeps |hλ| ≈ 0.35, far inside its
@@ -82,18 +82,23 @@ def error_dynamics(x1t: ca.SX, x2t: ca.SX, d_dot: ca.SX, beta1: Any, beta2: Any,
     return x2t - beta1 * x1t, -d_dot - beta2 * fal_value
 
 
-def neso_step(z: ca.SX, y: ca.SX, known: ca.SX, param: ca.SX, h: ca.SX, substeps: int = NESO_SUBSTEPS) -> ca.SX:
+def neso_step(z: ca.SX, y: ca.SX, known: ca.SX, param: ca.SX, h: ca.SX, substeps: int = NESO_SUBSTEPS,
+              y_end: ca.SX | None = None, known_end: ca.SX | None = None) -> ca.SX:
     """One discrete observer step of a group of n channels over h [s].
 
-    z = [z1 (n), z2 (n)], y the sampled measurement and ``known`` the known dynamics, both held
-    over the step (zero-order hold, as a sampled flight computer sees them); param = [β1, β2, a, δ].
-    Integrated with ``substeps`` classical RK4 steps (see :data:`NESO_SUBSTEPS`).
+    z = [z1 (n), z2 (n)]; param = [β1, β2, a, δ]. The measurement and the known dynamics enter
+    either held over the step (``y``, ``known``: a zero-order hold) or, when ``y_end`` and
+    ``known_end`` are given, linear between their values at the start (``y``, ``known``) and at
+    the end of the step (a first-order hold between two samples: the delay-free realisation of
+    docs/controller.md). Integrated with ``substeps`` classical RK4 steps (:data:`NESO_SUBSTEPS`).
     """
     n = y.numel()
     b1, b2, a, dl = param[0], param[1], param[2], param[3]
+    y1 = y if y_end is None else y_end
+    k1 = known if known_end is None else known_end
 
-    def rhs(zz: ca.SX) -> ca.SX:
-        dz1, dz2 = neso_rhs(zz[:n], zz[n:], y, known, b1, b2, a, dl)
+    def rhs(zz: ca.SX, tau: float) -> ca.SX:
+        dz1, dz2 = neso_rhs(zz[:n], zz[n:], y + tau * (y1 - y), known + tau * (k1 - known), b1, b2, a, dl)
         return ca.vertcat(dz1, dz2)
 
-    return rk4(rhs, z, h, substeps)
+    return rk4_linear_inputs(rhs, z, h, substeps)

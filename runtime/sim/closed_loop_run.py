@@ -3,7 +3,8 @@
 * ``run``: the generated whole-run function (``hgv_closed_loop_run``), ``RUN_STEPS``
   periods per C call (one call for the nominal 30 s);
 * ``step``: the generated closed-loop step called once per period through ctypes;
-* ``casadi``: CasADi's own evaluation of the same closed-loop step, once per period.
+* ``casadi``: CasADi's own evaluation of the same closed-loop step, once per period; the only
+  backend that also flies the controller's non-default ``predictor`` realisation (``form``).
 
 A run that leaves the model (the plant step's ``ok`` = 0, a non-finite value; the samples up to
 there are kept) or departs (an error beyond 90° from the filtered reference x1r) is marked
@@ -20,6 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from model import interface
+from model.interface import FORMS
 from model.layout import ATTITUDE, CLOSED_LOOP_TELEMETRY_SLICES, NCLOSED_LOOP_TELEMETRY, NX, RATES
 from model.vehicle import load_vehicle
 from runtime.backend.binding import Library
@@ -54,10 +56,14 @@ def _initial_state(lib: Library | None, sc: Scenario) -> Array:
     return np.asarray(f(sc.x0[ATTITUDE], sc.x0[RATES]), dtype=np.float64).ravel()
 
 
-def simulate(sc: Scenario, lib: Library | None, backend: str = "run") -> ClosedLoopResult:
-    """Fly ``sc`` with ``backend`` (see the module docstring)."""
+def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str = FORMS[0]) -> ClosedLoopResult:
+    """Fly ``sc`` with ``backend`` and the controller realisation ``form`` (see the module docstring)."""
     if backend not in BACKENDS:
         raise InputError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if form not in FORMS:
+        raise InputError(f"form must be one of {FORMS}, got {form!r}")
+    if form != FORMS[0] and backend != "casadi":
+        raise InputError(f"form {form!r} is not generated: it needs backend 'casadi', got {backend!r}")
     if backend != "casadi" and lib is None:
         raise InputError(f"backend {backend!r} needs the generated library")
     if backend != "casadi" and lib is not None:
@@ -92,7 +98,7 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run") -> ClosedL
                 o = g(x=x, state=st, command=c, Md=d, param=sc.params, p=sc.plant_params)
                 return o["x_next"], o["state_next"], o["telemetry"]
         else:
-            fv = interface.closed_loop_step_function(load_vehicle(sc.vehicle))
+            fv = interface.closed_loop_step_function(load_vehicle(sc.vehicle), form)
             prm, pp = ca.DM(sc.params), ca.DM(sc.plant_params)
 
             def one(x: Array, st: Array, c: Array, d: Array) -> tuple[Array, Array, Array]:

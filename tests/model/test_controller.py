@@ -10,7 +10,7 @@ import pytest
 
 from model import controller as ctl
 from model import controller_params as cp
-from model.interface import neso_step_function
+from model.neso import neso_step
 from model.layout import CONTROLLER_STATE_SLICES as CS
 from model.layout import CONTROLLER_TELEMETRY_SLICES, NCONTROLLER_STATE
 from runtime.backend.binding import Library
@@ -131,7 +131,8 @@ def test_mode_switches_exactly_when_the_window_peak_crosses_the_threshold(lib: L
     got = []
     for e in errors:
         s = s.copy()
-        s[CS["z1"]] = att + np.array([e, 0.0, 0.0])  # the error the step sees
+        s[CS["z1"]] = att + np.array([e, 0.0, 0.0])  # the error the step sees:
+        s[CS["started"]] = 0.0  # no past period to bring the observers over
         out = _step(lib, att, w, s, p)
         tel = out["telemetry"]
         got.append(tel[SL["mode"]][0])
@@ -147,23 +148,33 @@ def test_mode_switches_exactly_when_the_window_peak_crosses_the_threshold(lib: L
 
 
 def test_observers_receive_the_saturated_deflection(lib: Library) -> None:
+    """The deflection kept for the next period is the saturated one, and the next step brings the
+    rate observer over the period with B̄·δ_applied (linear between the two samples' B̄)."""
     att, w = np.array([0.2, 0.0, 0.3]), np.zeros(3)
-    s = np.zeros(NCONTROLLER_STATE)
-    s[CS["td_x"]] = att
+    s = lib["hgv_controller_init"](attitude=att, rates=w)["state"]
     s[CS["pf_q1"]] = np.array([0.0, 0.0, 0.5])  # a large pitch-rate error: the elevator saturates
-    s[CS["z1"]] = att
     p = _params(use_neso=[0.0])
     out = _step(lib, att, w, s, p)
     tel = out["telemetry"]
     assert abs(tel[SL["delta_cmd"]][2]) > 20 * DEG and abs(out["delta"][2]) == pytest.approx(20 * DEG)
-    b = lib["hgv_control_matrix"](attitude=att, altitude=50e3, speed=5000.0)["B"]
-    neso = neso_step_function(3)
-    z34 = np.concatenate([s[CS["z3"]], s[CS["z4"]]])
-    want = np.asarray(neso(z34, w, b @ out["delta"], p[cp.slice_of("neso2")], 0.02)).ravel()
-    wrong = np.asarray(neso(z34, w, b @ tel[SL["delta_cmd"]], p[cp.slice_of("neso2")], 0.02)).ravel()
-    got = np.concatenate([out["state_next"][CS["z3"]], out["state_next"][CS["z4"]]])
-    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)
-    assert not np.allclose(got, wrong)
+    s1 = out["state_next"]
+    np.testing.assert_array_equal(s1[CS["delta_prev"]], out["delta"])
+    b0 = lib["hgv_control_matrix"](attitude=att, altitude=50e3, speed=5000.0)["B"]
+    att1, w1 = att + np.array([0.0, 0.0, 1e-3]), np.array([0.0, 0.0, 0.02])
+    b1 = lib["hgv_control_matrix"](attitude=att1, altitude=50e3, speed=5000.0)["B"]
+    np.testing.assert_allclose(s1[CS["known_prev"]][3:], b0 @ out["delta"], rtol=1e-14, atol=1e-15)
+    out2 = _step(lib, att1, w1, s1, p)
+    y0, y1, k0, k1 = (ca.SX.sym(n, 3) for n in ("y0", "y1", "k0", "k1"))
+    z, prm = ca.SX.sym("z", 6), ca.SX.sym("prm", 4)
+    lin = ca.Function("lin", [z, y0, y1, k0, k1, prm], [neso_step(z, y0, k0, prm, 0.02, y_end=y1, known_end=k1)])
+    z34 = np.concatenate([s1[CS["z3"]], s1[CS["z4"]]])
+
+    def propagated(delta: np.ndarray) -> np.ndarray:
+        return np.asarray(lin(z34, w, w1, b0 @ delta, b1 @ delta, p[cp.slice_of("neso2")])).ravel()
+
+    got = np.concatenate([out2["telemetry"][SL["obs_error"]][3:] + w1, out2["telemetry"][SL["d2_hat"]]])
+    np.testing.assert_allclose(got, propagated(out["delta"]), rtol=1e-12, atol=1e-15)
+    assert not np.allclose(got, propagated(tel[SL["delta_cmd"]]))
 
 
 def test_pseudo_filter_discretisation_matches_a_100x_finer_reference() -> None:
