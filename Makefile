@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-stamp
 CC     ?= gcc
 OUT    ?= results
 
-.PHONY: setup generate build test run compare verify sil golden fuzz check-embedded check-generated bench lint clean
+.PHONY: setup generate build test run compare realisation verify sil golden fuzz check-embedded check-generated bench lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,10 @@ test: build
 # The main job: the paper's nominal closed-loop scenario (Section 4), figures and metrics.
 run: build
 	$(PY) -m runtime run --scenario nominal --out $(OUT)/nominal
+
+# Each discrete realisation of the controller against the continuous-time reference (T = 0.02, 0.01, 0.005 s).
+realisation: build
+	$(PY) -m runtime realisation --out $(OUT)/realisation
 
 # All three scenarios and the report beside the paper's numbers.
 compare: build

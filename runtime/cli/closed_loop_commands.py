@@ -1,12 +1,15 @@
-"""The closed-loop commands: ``run`` (one scenario) and ``compare`` (the paper's three cases)."""
+"""The closed-loop commands: ``run`` (one scenario), ``compare`` (the paper's three cases) and
+``realisation`` (each discrete realisation against the continuous-time reference)."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 from pathlib import Path
 from typing import Any
 
+from model.interface import FORMS
 from runtime.sim.closed_loop_run import BACKENDS
 from runtime.sim.scenario import CONTROLLERS
 
@@ -38,8 +41,37 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _strict(v: Any) -> Any:
+    """``v`` with every non-finite float as null: strict JSON."""
+    if isinstance(v, float):
+        return v if math.isfinite(v) else None
+    if isinstance(v, dict):
+        return {k: _strict(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_strict(x) for x in v]
+    return v
+
+
+def cmd_realisation(args: argparse.Namespace) -> int:
+    """The realisation study; realisation.json and realisation.txt in ``--out``; exit 1 when the
+    default realisation did not fly at every period."""
+    from runtime.sim.realisation_study import study, table
+    from runtime.sim.scenario import load
+
+    periods = tuple(args.period) if args.period else None
+    result = study(load(args.scenario), *(() if periods is None else (periods,)))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    text = table(result)
+    (out / "realisation.json").write_text(json.dumps(_strict(result), indent=2, allow_nan=False) + "\n")
+    (out / "realisation.txt").write_text(text + "\n")
+    print(text)
+    print(f"results in {out}/ (realisation.json, realisation.txt)")
+    return 0 if all(row[FORMS[0]]["status"] == "ok" for row in result["rows"]) else 1
+
+
 def add_parsers(sub: Any) -> None:
-    """Register ``run`` and ``compare``."""
+    """Register ``run``, ``compare`` and ``realisation``."""
     r = sub.add_parser("run", help="closed-loop run of a scenario: timeseries.csv, metrics.json, figures")
     r.add_argument("--scenario", default="nominal", metavar="NAME_OR_PATH",
                    help="a shipped scenario (nominal, backstepping, low-fast) or a TOML file")
@@ -55,3 +87,11 @@ def add_parsers(sub: Any) -> None:
     c = sub.add_parser("compare", help="all three scenarios and a markdown report beside the paper's numbers")
     c.add_argument("--out", required=True, metavar="DIR")
     c.set_defaults(func=cmd_compare)
+
+    q = sub.add_parser("realisation", help="each discrete realisation of the controller against the continuous-time "
+                                           "reference at T = 0.02, 0.01, 0.005 s, with the order of convergence")
+    q.add_argument("--scenario", default="nominal", metavar="NAME_OR_PATH")
+    q.add_argument("--out", required=True, metavar="DIR")
+    q.add_argument("--period", type=float, action="append", metavar="T",
+                   help="a controller period [s] (repeat; default 0.02, 0.01, 0.005)")
+    q.set_defaults(func=cmd_realisation)

@@ -1,7 +1,7 @@
 """``python -m runtime``: the parser and the dispatch to the command modules.
 
 Commands: ``atmosphere``, ``trim``, ``plant`` (:mod:`runtime.cli.plant_commands`); ``run``,
-``compare`` (:mod:`runtime.cli.closed_loop_commands`); ``design-neso``, ``verify``
+``compare``, ``realisation`` (:mod:`runtime.cli.closed_loop_commands`); ``design-neso``, ``verify``
 (:mod:`runtime.cli.theorem1_commands`).
 
 Exit status: 0 success; 1 a run that stopped early or a check that failed (its files are still

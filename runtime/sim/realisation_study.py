@@ -4,7 +4,8 @@ For the nominal scenario (or any), at each period T of :data:`PERIODS`: the refe
 (:mod:`runtime.sim.reference_run`) with its fine RK4 and, as its own error, the same with the RK4
 step halved; each realisation of :data:`model.controller.FORMS` flown in CasADi's VM; the
 largest attitude and deflection differences to the reference over the run [deg], and the
-observed order of convergence between consecutive periods, log2(diff(T)/diff(T/2)).
+observed order of convergence between consecutive periods, log2(diff(T)/diff(T/2)) (NaN where
+either run departed).
 ``python -m runtime realisation`` writes the result as JSON and a table.
 """
 
@@ -71,8 +72,10 @@ def study(sc: Scenario, periods: tuple[float, ...] = PERIODS) -> dict[str, Any]:
         rows.append(row)
     orders: dict[str, Any] = {}
     for form in FORMS:
+        # an order only between two runs that both flew: a departure is not a discretisation error
         orders[form] = [{"periods_s": [a["period_s"], b["period_s"]],
-                         **{q: _order(a[form][q], b[form][q]) for q in ("attitude_deg", "deflection_deg")}}
+                         **{q: _order(a[form][q], b[form][q]) if a[form]["status"] == b[form]["status"] == "ok"
+                            else math.nan for q in ("attitude_deg", "deflection_deg")}}
                         for a, b in zip(rows, rows[1:])]
     return {"scenario": sc.name, "rows": rows, "orders": orders}
 
