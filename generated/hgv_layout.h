@@ -78,7 +78,7 @@
 #define HGV_CP_DEFAULTS {0.02, 0.08726646259971647, 0.3490658503988659, 0.3490658503988659, 0.04, 1.0, 1.0, 1.0, 1.5, 1.5, 1.5, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 0.5, 0.5, 2.0, 0.3, 0.1, 0.5, 30.0, 50.0, 0.75, 0.00015, 100.0, 500.0, 0.65, 0.015, 0.001, 0.001, 0.001, 0.005, 0.005, 0.005, 20.0, 1.0}
 
 /* Codes of hgv_param_check (0: valid; k: condition k violated, the first one). */
-#define HGV_NPC 56
+#define HGV_NPC 61
 /*   1: period: 0.0001 <= period <= 0.1 [s] */
 /*   2: cmd_accel[0]: 0.0001 <= cmd_accel[0] <= 10 [rad/s^2] */
 /*   3: cmd_accel[1]: 0.0001 <= cmd_accel[1] <= 10 [rad/s^2] */
@@ -135,6 +135,11 @@
 /*  54: neso2 gain beta2: beta2 > 0 */
 /*  55: neso2 exponent a: 0 < a < 1 */
 /*  56: neso2 delta: delta > 0 */
+/*  57: neso1 observer sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of the linear zone, s^2 + beta1 s + beta2 / delta^(1 - a) (RK4 stability) */
+/*  58: neso2 observer sub-step: |lambda| * period / 2 <= 2, lambda the fastest mode of the linear zone, s^2 + beta1 s + beta2 / delta^(1 - a) (RK4 stability) */
+/*  59: pf_omega[0] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
+/*  60: pf_omega[1] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
+/*  61: pf_omega[2] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
 
 /* Bits of hgv_input_check's mask: input i outside [lo, hi] or not finite. */
 #define HGV_NINPUT 11

@@ -8,8 +8,8 @@ sliding-window test (eqs. 50-51) are discrete by nature. One controller period T
 
 The default realisation, ``"delay_free"``, at sample k with the measurement y(k) = [Ω(k), ω(k)]:
 
-1. the two NESO groups are brought from t(k−1) to t(k): RK4 (:data:`model.neso.NESO_SUBSTEPS`
-   sub-steps) with the measurement and the known parts N(Ω)·ω and B̄·δ linear between their
+1. the two NESO groups are brought from t(k−1) to t(k): RK4 (sub-steps
+   :data:`model.controller_params.SUBSTEPS`) with the measurement and the known parts N(Ω)·ω and B̄·δ linear between their
    values at k−1 (kept in the state) and at k, where δ is the deflection actually applied over
    that period (saturated), so the estimates z(k) have seen y(k);
 2. observation errors x̃1 = z1 − Ω, x̃2 = z3 − ω at k (eqs. 44-45);
@@ -22,7 +22,7 @@ The default realisation, ``"delay_free"``, at sample k with the measurement y(k)
 4. reference x1r, ẋ1r from the command filter (Han's discrete tracking differentiator);
 5. e1 = Ω − x1r, ideal pseudo-control x2c(k) = N⁻¹(−K1·e1 + ẋ1r − d̂1) (eq. 48);
 6. the pseudo-control filter (eq. 36) brought from t(k−1) to t(k) with x2c linear over the
-   period (RK4, :data:`PF_SUBSTEPS`), so x2r(k), ẋ2r(k) lag x2c only by the filter's own
+   period (RK4), so x2r(k), ẋ2r(k) lag x2c only by the filter's own
    dynamics; then γ1 (eq. 38) over the same period, exactly (linear, its forcing N·(x2r − x2c)
    linear too). Over that period the modes, K1 and ẋ1r of sample k−1 held, so the end value of
    x2c is eq. (48) at t(k) with them (the left limit), and x2c(k) with the modes of k takes over
@@ -40,8 +40,9 @@ for comparison (``python -m runtime realisation``), not generated. docs/controll
 order, the reasons and the measured difference of both against the continuous-time reference
 (:mod:`model.reference`).
 
-Stability at the default T = 0.02 s: the stiffest observer mode (|λ| ≈ 70 rad/s) gives |hλ| ≈
-0.35 per RK4 sub-step of the observers.
+Stability: the parameter check (:data:`model.controller_params.CONDITIONS`) refuses any vector
+whose stiffest mode would make an RK4 sub-step leave |hλ| ≤ 2; at T = 0.02 s the defaults give
+0.42 (group 1, one sub-step), 0.68 (group 2, two) and 0.20 (the filter, one).
 """
 
 from __future__ import annotations
@@ -57,7 +58,7 @@ from model.neso import neso_step
 from model.plant import clip, kinematics_matrix, nominal_control_matrix, saturate
 from model.vehicle import Vehicle
 
-PF_SUBSTEPS = 2
+N1, N2 = cp.SUBSTEPS["neso1"], cp.SUBSTEPS["neso2"]
 #: Where the run-length counters saturate (far beyond any window length).
 RUN_CAP = 1e9
 
@@ -95,7 +96,7 @@ def pseudo_filter_rhs(q1: ca.SX, q2: ca.SX, x2c: ca.SX, zeta: ca.SX, omega: ca.S
 
 
 def pseudo_filter_step(q1: ca.SX, q2: ca.SX, x2c: ca.SX, zeta: ca.SX, omega: ca.SX, rate: ca.SX, amp: ca.SX,
-                       h: ca.SX, substeps: int = PF_SUBSTEPS, x2c_end: ca.SX | None = None) -> tuple[ca.SX, ca.SX]:
+                       h: ca.SX, substeps: int = cp.SUBSTEPS["pf"], x2c_end: ca.SX | None = None) -> tuple[ca.SX, ca.SX]:
     """Eq. (36) over h: RK4 with ``substeps`` sub-steps, x2c held, or linear from ``x2c`` to ``x2c_end``."""
     q = ca.vertcat(q1, q2)
     c1 = x2c if x2c_end is None else x2c_end
@@ -227,8 +228,8 @@ def controller_step(veh: Vehicle, attitude: ca.SX, rates: ca.SX, flight: ca.SX, 
     hp = h * st["started"][0]  # the period behind sample k: 0 on the first step
     if delay_free:  # 1. the observers brought to t(k), y(k) included
         y0, kn0 = st["y_prev"], st["known_prev"]
-        z12 = neso_step(z12, y0[:3], kn0[:3], neso1, hp, y_end=attitude, known_end=known1)
-        z34 = neso_step(z34, y0[3:], kn0[3:], neso2, hp, y_end=rates, known_end=b_nom @ st["delta_prev"])
+        z12 = neso_step(z12, y0[:3], kn0[:3], neso1, hp, N1, y_end=attitude, known_end=known1)
+        z34 = neso_step(z34, y0[3:], kn0[3:], neso2, hp, N2, y_end=rates, known_end=b_nom @ st["delta_prev"])
     z = ca.vertcat(z12, z34)
     x1r, x1r_dot = st["td_x"], st["td_v"]
     o = outer_loop(attitude, rates, z, st["below"], x1r, x1r_dot, p)  # 2-5
@@ -252,7 +253,7 @@ def controller_step(veh: Vehicle, attitude: ca.SX, rates: ca.SX, flight: ca.SX, 
     else:  # predictor: everything integrated over the coming period with the samples of k held
         q1, q2 = pseudo_filter_step(x2r, x2r_dot, o.x2c, *pf, h)
         gamma_next = gamma_step(gamma, o.k1, forcing, h)
-        z_next = ca.vertcat(neso_step(z12, attitude, known1, neso1, h), neso_step(z34, rates, known2, neso2, h))
+        z_next = ca.vertcat(neso_step(z12, attitude, known1, neso1, h, N1), neso_step(z34, rates, known2, neso2, h, N2))
     s_next = ca.vertcat(td_x, td_v, q1, q2, gamma_next, z_next, o.below,
                         attitude, rates, known1, known2, u, o.x2c, forcing, x1r_dot, o.trusted[:3], ca.SX(1.0))
     tel = telemetry(o, x1r, x1r_dot, x2r, x2r_dot, z, e1_corr, e2, gamma, u_cmd)

@@ -19,6 +19,14 @@ from model.units import DEG2RAD
 
 #: Largest sliding-window length accepted (the run-length form of the test has no storage limit).
 WINDOW_MAX = 10_000
+#: Classical RK4 sub-steps per controller period of each continuous part of the controller
+#: (:mod:`model.controller`). Few are enough: at T = 0.02 s the stiffest modes give |hλ| ≈ 0.42
+#: (group 1), 0.68 (group 2) and 0.20 (the filter), and the parameter check refuses any vector whose
+#: |hλ| exceeds :data:`RK4_STEP_BOUND`; more sub-steps moved the nominal run by under 1e-4 deg.
+SUBSTEPS = {"neso1": 1, "neso2": 2, "pf": 1}
+#: The largest |hλ| accepted for an RK4 sub-step (its stability region reaches 2.78 on the real
+#: axis and 2.83 on the imaginary one; 2 keeps a margin for every direction in between).
+RK4_STEP_BOUND = 2.0
 
 
 @dataclass(frozen=True)
@@ -132,7 +140,41 @@ def conditions() -> list[Condition]:
         out.append(Condition(f"{g} gain beta2", o + 1, "beta2 > 0", _positive(o + 1)))
         out.append(Condition(f"{g} exponent a", o + 2, "0 < a < 1", _open_unit(o + 2)))
         out.append(Condition(f"{g} delta", o + 3, "delta > 0", _positive(o + 3)))
+    for g in ("neso1", "neso2"):
+        out.append(Condition(f"{g} observer sub-step", OFFSET["period"],
+                             f"|lambda| * period / {SUBSTEPS[g]} <= {RK4_STEP_BOUND:g}, lambda the fastest mode of the "
+                             f"linear zone, s^2 + beta1 s + beta2 / delta^(1 - a) (RK4 stability)",
+                             _observer_step_stable(g)))
+    for k in range(3):
+        out.append(Condition(f"pf_omega[{k}] filter sub-step", OFFSET["pf_omega"] + k,
+                             f"|lambda| * period / {SUBSTEPS['pf']} <= {RK4_STEP_BOUND:g}, lambda the fastest mode of "
+                             f"s^2 + 2 zeta omega s + omega^2 (RK4 stability)", _filter_step_stable(k)))
     return out
+
+
+def fastest_mode(c1: Any, c0: Any) -> Any:
+    """The largest |λ| of λ² + c1·λ + c0 = 0 for c1, c0 > 0 (SX or DM)."""
+    disc = c1 * c1 - 4.0 * c0
+    return ca.if_else(disc >= 0, (c1 + ca.sqrt(ca.fmax(disc, 0.0))) / 2.0, ca.sqrt(c0))
+
+
+def _observer_step_stable(group: str) -> Callable[[Any], Any]:
+    o, per = OFFSET[group], OFFSET["period"]
+
+    def met(p: Any) -> Any:
+        gain = p[o + 1] / p[o + 3] ** (1.0 - p[o + 2])  # fal's slope in its linear zone times beta2
+        return fastest_mode(p[o], gain) * p[per] / SUBSTEPS[group] <= RK4_STEP_BOUND  # false for NaN
+
+    return met
+
+
+def _filter_step_stable(k: int) -> Callable[[Any], Any]:
+    zeta, omega, per = OFFSET["pf_zeta"] + k, OFFSET["pf_omega"] + k, OFFSET["period"]
+
+    def met(p: Any) -> Any:
+        return fastest_mode(2.0 * p[zeta] * p[omega], p[omega] ** 2) * p[per] / SUBSTEPS["pf"] <= RK4_STEP_BOUND
+
+    return met
 
 
 CONDITIONS = conditions()

@@ -24,9 +24,10 @@ import casadi as ca
 
 from model.integrators import rk4_linear_inputs
 
-#: RK4 sub-steps per observer step: the linear zone of group 2 with the Remark's δ has
-#: eigenvalues of modulus ≈ 70 rad/s, so RK4 over 0.02/4 s keeps |hλ| ≈ 0.35, far inside its
-#: stability region (|hλ| < 2.78) and accurate; one explicit Euler step of 0.02 s would not be.
+#: RK4 sub-steps of the stand-alone observer step (``hgv_neso_step``): the linear zone of group 2
+#: with the Remark's δ has eigenvalues of modulus ≈ 70 rad/s, so RK4 over 0.02/4 s keeps |hλ| ≈
+#: 0.35, far inside its stability region (|hλ| < 2.78). The controller sets its own counts
+#: (:data:`model.controller_params.SUBSTEPS`).
 NESO_SUBSTEPS = 4
 #: Parameter vector of one NESO group: [β1, β2, a, δ].
 NESO_PARAM = ("beta1", "beta2", "a", "delta")

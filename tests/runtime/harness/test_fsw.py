@@ -56,6 +56,10 @@ def test_each_parameter_condition_is_refused_with_its_code(fsw_lib: Path, k: int
            "0 < a < 1": 1.5, "delta > 0": -1.0}.get(cond.text)
     if cond.text.startswith("cmd_h0 >= period"):
         p[cp.OFFSET["period"]], p[cp.OFFSET["cmd_h0"]] = 0.05, 0.03
+    elif cond.label.endswith("observer sub-step"):  # a stiff linear zone: beta2 far up, inside its range
+        p[cp.OFFSET[cond.label.split()[0]] + 1] = 1e6
+    elif cond.label.endswith("filter sub-step"):  # omega = 150 rad/s (range [0.1, 200]): |h lambda| = 3
+        p[cond.index] = 150.0
     elif bad is not None:
         p[cond.index] = bad
     else:
