@@ -52,6 +52,10 @@ SANITIZER_FLAGS = ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", 
 FLOAT_FLAGS = ("-Dcasadi_real=float", "-fsingle-precision-constant")
 #: The clean single-precision compile (no silent promotion to double).
 FLOAT_STRICT_FLAGS = ("-std=c99", "-O2", *FLOAT_FLAGS, "-Wall", "-Wextra", "-Wdouble-promotion", "-Werror")
+#: The embeddable build: optimised for size, every function and object in its own section, the
+#: unreferenced ones dropped at link time (the plant and the whole-run function never reach it).
+FOOTPRINT_FLAGS = ("-std=c99", "-Os", "-ffunction-sections", "-fdata-sections", "-Wl,--gc-sections",
+                   "-Wall", "-Wextra", "-Wno-unused-parameter", "-Werror")
 #: libFuzzer with the sanitizers (clang).
 FUZZ_FLAGS = ("-std=c99", "-O1", "-g", "-fsanitize=fuzzer,address,undefined", "-fno-sanitize-recover=all",
               "-Wall", "-Wextra", "-Wno-unused-parameter", "-Werror")

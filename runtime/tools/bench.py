@@ -1,8 +1,10 @@
 """``make bench``: the cost of a plant step (ctypes, CasADi's VM), of closed-loop runs, of ``verify --paper``.
 
 Reports the median over repeated batches (seconds per call) and the VM/ctypes ratio, the
-instruction counts from the manifest, and the wall time of the Theorem 1 check of both paper
-groups (goal: under 30 s). Nothing here is asserted: timings belong to benchmarks.
+instruction counts from the manifest, the embeddable build's text + rodata, the controller
+step's machine instructions (callgrind's inclusive cost of that function alone) with the
+functions they go to, and the wall time of the Theorem 1 check of both paper groups (goal: under
+30 s). Nothing here is asserted: timings belong to benchmarks.
 """
 
 from __future__ import annotations
@@ -47,11 +49,35 @@ def closed_loop_bench(lib: binding.Library) -> None:
     print(f"  stepped via ctypes          {t_step * 1e3:9.2f} ms (median of 3)")
     print(f"  stepped via CasADi VM       {t_vm * 1e3:9.2f} ms")
     print(f"  ratio VM-stepped / whole    {t_vm / t_run:9.1f} x (goal >= 200 x)")
-    instr = controller_instructions(lib)
-    if instr is not None:
-        print(f"  instructions per controller step (callgrind) {instr:9.0f} (goal < 10,000)")
-    else:
-        print("  instructions per controller step: valgrind not found")
+    embedded_bench()
+
+
+def embedded_bench() -> None:
+    """The embeddable build's text + rodata and the controller step's instructions (callgrind)."""
+    import shutil
+    import tempfile
+    from pathlib import Path
+
+    from runtime.sim.scenario import load
+    from runtime.tools import harness
+
+    with tempfile.TemporaryDirectory() as tmp:
+        fp = harness.footprint(Path(tmp))
+        print("embeddable build (footprint.c: controller init/step, parameter and input checks, wrapper; "
+              "section garbage collection)")
+        for tag in ("Os", "O2"):
+            r = fp[tag]
+            print(f"  -{tag}: text {r['text_bytes']:7d} B + rodata {r['rodata_bytes']:6d} B = {r['total_bytes']:7d} B "
+                  f"(aim <= {fp['aim_bytes']} B: {'met' if r['within_aim'] else 'missed'})")
+        print(f"  plant or whole-run code in it: {fp['not_embedded_present'] or 'none'}")
+        if shutil.which("valgrind") is None:
+            print("  instructions per controller step: valgrind not found")
+            return
+        ins = harness.controller_instructions(load("nominal"), Path(tmp) / "cg")
+        print(f"  instructions per hgv_controller_step (callgrind --toggle-collect, inclusive, mean of the "
+              f"{ins['calls']} nominal SIL steps) {ins['instructions_per_step']:9.0f} (aim <= 10,000)")
+        for name, share in ins["breakdown"]:
+            print(f"    {share * 100:5.1f} %  {name}")
 
 
 def _median_of(fn: Callable[[], object], n: int) -> float:
@@ -61,61 +87,6 @@ def _median_of(fn: Callable[[], object], n: int) -> float:
         fn()
         samples.append(time.perf_counter() - t0)
     return statistics.median(samples)
-
-
-def controller_instructions(lib: binding.Library, calls: int = 2000) -> float | None:
-    """Machine instructions of one hgv_controller_step call: callgrind's total for ``calls`` calls
-    minus its total for the same number of calls of the trivial ``hgv_kinematics_matrix`` (23
-    CasADi instructions), divided by ``calls``: Python's start-up and the ctypes call overhead
-    cancel out (the trivial function's own few dozen instructions do not)."""
-    import shutil
-    import subprocess
-    import tempfile
-    from pathlib import Path
-
-    if shutil.which("valgrind") is None:
-        return None
-    code = """
-import sys
-from pathlib import Path
-import numpy as np
-from model import controller_params as cp
-from runtime.backend.binding import Library
-from runtime.sim.scenario import load
-lib = Library(Path(sys.argv[1]))
-# a realistic operating point: the nominal run 5 s in, mid bank reversal, observers converged
-sc = load("nominal")
-step = lib["hgv_closed_loop_step"]
-x = sc.x0.copy()
-st = lib["hgv_controller_init"](attitude=x[6:9], rates=x[9:12])["state"]
-for k in range(250):
-    o = step(x=x, state=st, command=sc.commands()[:, k], Md=sc.md, param=sc.params, p=sc.plant_params)
-    x, st = o["x_next"], o["state_next"]
-f = lib["hgv_controller_step"]
-f.inp["attitude"][:] = x[6:9]; f.inp["rates"][:] = x[9:12]; f.inp["flight"][:] = x[:2]
-f.inp["command"][:] = sc.command; f.inp["state"][:] = st; f.inp["param"][:] = sc.params
-g = lib["hgv_kinematics_matrix"]
-g.inp["attitude"][:] = x[6:9]
-call = f.call if sys.argv[3] == "ctrl" else g.call
-for _ in range(int(sys.argv[2])):
-    call()
-"""
-    totals = []
-    with tempfile.TemporaryDirectory() as tmp:
-        script = Path(tmp) / "drive.py"
-        script.write_text(code)
-        for which in ("trivial", "ctrl"):
-            out = Path(tmp) / f"cg_{which}.out"
-            cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", sys.executable, str(script),
-                   str(lib.path), str(calls), which]
-            proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
-            if proc.returncode != 0 or not out.exists():
-                return None
-            tot = [int(ln.split()[1]) for ln in out.read_text().splitlines() if ln.startswith(("summary:", "totals:"))]
-            if not tot:
-                return None
-            totals.append(max(tot))
-    return (totals[1] - totals[0]) / calls
 
 
 def main() -> int:

@@ -9,7 +9,11 @@ only names the sources and runs the programs.
 * ``sil``: the C-only closed loop of the nominal scenario (``results/sil/sil.csv``);
 * ``float``: the nominal run through the SIL in single and double precision, their largest difference;
 * ``stack``: the frame sizes of ``-fstack-usage`` and a bound for one ``hgv_fsw_step``;
-* ``fuzz``: libFuzzer (clang) on ``hgv_fsw_step`` with ASan/UBSan for ``--seconds``.
+* ``fuzz``: libFuzzer (clang) on ``hgv_fsw_step`` with ASan/UBSan for ``--seconds``;
+* ``footprint``: text + rodata of the embeddable build (``footprint.c``, section garbage
+  collection), at -Os and -O2, less the C start-up code, and the generated functions it keeps;
+* ``instructions``: machine instructions per ``hgv_controller_step`` over the nominal SIL run,
+  callgrind's inclusive cost of that function alone (``--toggle-collect``).
 """
 
 from __future__ import annotations
@@ -100,6 +104,85 @@ def stack_usage(workdir: Path, cc: str | None = None) -> dict[str, object]:
             "limit_bytes": STACK_BOUND_BYTES, "within": bound <= STACK_BOUND_BYTES}
 
 
+#: What the embeddable build must not contain: the plant and the whole-run machinery.
+NOT_EMBEDDED = ("hgv_closed_loop_run", "hgv_closed_loop_step", "hgv_plant_step", "hgv_dynamics")
+#: The stated aim for the embeddable footprint (text + rodata) [bytes].
+FOOTPRINT_AIM_BYTES = 64 * 1024
+
+
+def _sections(exe: Path) -> dict[str, int]:
+    out = subprocess.run(["size", "-A", str(exe)], capture_output=True, text=True, check=True).stdout
+    sizes: dict[str, int] = {}
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) >= 2 and parts[0].startswith(".") and parts[1].isdigit():
+            sizes[parts[0]] = int(parts[1])
+    return sizes
+
+
+def footprint(workdir: Path, cc: str | None = None) -> dict[str, Any]:
+    """text + rodata of ``footprint.c`` less ``empty.c``, at -Os (the embeddable flags) and -O2, and
+    the generated functions the -Os build keeps (``nm``)."""
+    rep: dict[str, Any] = {"aim_bytes": FOOTPRINT_AIM_BYTES}
+    for opt in ("-Os", "-O2"):
+        flags = tuple(opt if f == "-Os" else f for f in cb.FOOTPRINT_FLAGS)
+        tag = opt.strip("-")
+        exe = build_program(workdir / f"footprint_{tag}", [HARNESS / "footprint.c"], cc=cc, flags=flags)
+        base = cb.build_program(workdir / f"empty_{tag}", [HARNESS / "empty.c"], [HARNESS], flags, cc, GENERATED)
+        s, b = _sections(exe), _sections(base)
+        text = s.get(".text", 0) - b.get(".text", 0)
+        rodata = s.get(".rodata", 0) - b.get(".rodata", 0)
+        rep[tag] = {"text_bytes": text, "rodata_bytes": rodata, "total_bytes": text + rodata,
+                    "within_aim": text + rodata <= FOOTPRINT_AIM_BYTES}
+        if opt == "-Os":
+            nm = subprocess.run(["nm", str(exe)], capture_output=True, text=True, check=True).stdout
+            kept = sorted({ln.split()[-1] for ln in nm.splitlines() if ln.split()[-1].startswith("hgv_")})
+            rep["kept_functions"] = kept
+            rep["not_embedded_present"] = [f for f in NOT_EMBEDDED if f in kept]
+    return rep
+
+
+def controller_instructions(sc: Scenario, workdir: Path) -> dict[str, Any]:
+    """Instructions per ``hgv_controller_step`` call over the SIL run of ``sc``: callgrind's cost
+    collected only inside that function and what it calls (``--toggle-collect``), divided by the
+    number of periods. Needs valgrind."""
+    import shutil
+
+    if shutil.which("valgrind") is None:
+        raise HGVError("valgrind not found: the instruction count needs callgrind")
+    workdir.mkdir(parents=True, exist_ok=True)
+    exe = build_program(workdir / "sil", [HARNESS / "sil.c"])
+    inp = workdir / "sil_input.txt"
+    inp.write_text(case_text(sc))
+    out = workdir / "callgrind.out"
+    cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", "--toggle-collect=hgv_controller_step",
+           str(exe), str(inp), str(workdir / "sil.csv")]
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if proc.returncode != 0 or not out.exists():
+        raise HGVError(f"callgrind failed ({proc.returncode}): {proc.stderr[-2000:]}")
+    totals = [int(ln.split()[1]) for ln in out.read_text().splitlines() if ln.startswith(("summary:", "totals:"))]
+    if not totals:
+        raise HGVError(f"no totals in {out}")
+    return {"calls": sc.steps, "instructions_per_step": max(totals) / sc.steps,
+            "breakdown": _breakdown(out, max(totals))}
+
+
+def _breakdown(profile: Path, total: int, top: int = 8) -> list[tuple[str, float]]:
+    """The exclusive share of the ``top`` costliest functions of a callgrind profile (callgrind_annotate)."""
+    proc = subprocess.run(["callgrind_annotate", "--threshold=100", str(profile)], capture_output=True, text=True,
+                          check=False)
+    rows: dict[str, int] = {}
+    for line in proc.stdout.splitlines():
+        # "  984,168 ( 6.30%)  ./math/w_exp_template.c:exp@@GLIBC_2.29 [libm.so.6]"
+        head, sep, rest = line.partition("%)")
+        count = head.split("(")[0].strip().replace(",", "")
+        if not sep or not count.isdigit() or "PROGRAM" in rest or ":" not in rest:
+            continue
+        name = rest.split()[0].rsplit(":", 1)[-1].split("@@")[0]
+        rows[name] = rows.get(name, 0) + int(count)
+    return [(n, c / total) for n, c in sorted(rows.items(), key=lambda kv: -kv[1])[:top]]
+
+
 def fuzz(seconds: int, workdir: Path, cc: str = "clang") -> int:
     """Build the libFuzzer target (``fuzz_step.c``) with clang and run it for ``seconds``; its exit status."""
     exe = build_program(workdir / "fuzz_step", [HARNESS / "fuzz_step.c"], cc=cc, flags=cb.FUZZ_FLAGS)
@@ -112,7 +195,7 @@ def fuzz(seconds: int, workdir: Path, cc: str = "clang") -> int:
 def main(argv: list[str] | None = None) -> int:
     """The harness command line (see the module docstring)."""
     ap = argparse.ArgumentParser(prog="python -m runtime.tools.harness", description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=("case", "sil", "float", "stack", "fuzz"))
+    ap.add_argument("what", choices=("case", "sil", "float", "stack", "fuzz", "footprint", "instructions"))
     ap.add_argument("scenario", nargs="?", default="nominal", help="the scenario of 'case' (default nominal)")
     ap.add_argument("--out", default=None, help="output file (case) or folder (sil: results/sil; fuzz: build)")
     ap.add_argument("--seconds", type=int, default=60, help="fuzzing time")
@@ -132,6 +215,13 @@ def main(argv: list[str] | None = None) -> int:
             rep = stack_usage(Path(tmp))
             print(json.dumps(rep, indent=2))
             return 0 if rep["within"] else 1
+        if args.what == "footprint":
+            rep3 = footprint(Path(tmp))
+            print(json.dumps(rep3, indent=2))
+            return 0 if not rep3["not_embedded_present"] else 1
+        if args.what == "instructions":
+            print(json.dumps(controller_instructions(load("nominal"), Path(tmp)), indent=2))
+            return 0
         if args.what == "float":
             rep2 = float_vs_double(load("nominal"), Path(tmp))
             print(json.dumps(rep2, indent=2))
