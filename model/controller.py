@@ -9,9 +9,9 @@ sliding-window test (eqs. 50-51) are discrete by nature. One controller period T
 The default realisation, ``"delay_free"``, at sample k with the measurement y(k) = [Ω(k), ω(k)]:
 
 1. the two NESO groups are brought from t(k−1) to t(k): RK4 (sub-steps
-   :data:`model.controller_params.SUBSTEPS`) with the measurement and the known parts N(Ω)·ω and B̄·δ linear between their
-   values at k−1 (kept in the state) and at k, where δ is the deflection actually applied over
-   that period (saturated), so the estimates z(k) have seen y(k);
+   :data:`model.controller_params.SUBSTEPS`) with the measurement and the known parts N(Ω)·ω and
+   B̄·δ linear between their values at k−1 (kept in the state) and at k, where δ is the deflection
+   actually applied over that period (saturated), so the estimates z(k) have seen y(k);
 2. observation errors x̃1 = z1 − Ω, x̃2 = z3 − ω at k (eqs. 44-45);
 3. the sliding-window test (eqs. 50-51): a channel is *trusted* when the peak of its last N
    absolute errors (the present one included) is below its threshold and ``use_neso`` = 1; then
@@ -96,7 +96,8 @@ def pseudo_filter_rhs(q1: ca.SX, q2: ca.SX, x2c: ca.SX, zeta: ca.SX, omega: ca.S
 
 
 def pseudo_filter_step(q1: ca.SX, q2: ca.SX, x2c: ca.SX, zeta: ca.SX, omega: ca.SX, rate: ca.SX, amp: ca.SX,
-                       h: ca.SX, substeps: int = cp.SUBSTEPS["pf"], x2c_end: ca.SX | None = None) -> tuple[ca.SX, ca.SX]:
+                       h: ca.SX, substeps: int = cp.SUBSTEPS["pf"], x2c_end: ca.SX | None = None
+                       ) -> tuple[ca.SX, ca.SX]:
     """Eq. (36) over h: RK4 with ``substeps`` sub-steps, x2c held, or linear from ``x2c`` to ``x2c_end``."""
     q = ca.vertcat(q1, q2)
     c1 = x2c if x2c_end is None else x2c_end
@@ -222,7 +223,7 @@ def controller_step(veh: Vehicle, attitude: ca.SX, rates: ca.SX, flight: ca.SX, 
     b_nom = nominal_control_matrix(veh, attitude, flight[0], flight[1])
     known1 = n_mat @ rates
     neso1, neso2 = _param(p, "neso1"), _param(p, "neso2")
-    pf = [_param(p, k) for k in ("pf_zeta", "pf_omega", "pf_rate", "pf_amp")]
+    zeta, omega, rate, amp = (_param(p, k) for k in ("pf_zeta", "pf_omega", "pf_rate", "pf_amp"))
     z12, z34 = ca.vertcat(st["z1"], st["z2"]), ca.vertcat(st["z3"], st["z4"])
     delay_free = form == "delay_free"
     hp = h * st["started"][0]  # the period behind sample k: 0 on the first step
@@ -237,7 +238,8 @@ def controller_step(veh: Vehicle, attitude: ca.SX, rates: ca.SX, flight: ca.SX, 
         t1_prev = st["trusted1_prev"]
         k1_prev = ca.if_else(t1_prev > 0.5, _param(p, "k1_small"), _param(p, "k1_large"))
         x2c_end = pseudo_control(attitude, o.e1, st["td_v_prev"], k1_prev, ca.if_else(t1_prev > 0.5, z[3:6], 0.0))
-        x2r, x2r_dot = pseudo_filter_step(st["pf_q1"], st["pf_q2"], st["x2c_prev"], *pf, hp, x2c_end=x2c_end)
+        x2r, x2r_dot = pseudo_filter_step(st["pf_q1"], st["pf_q2"], st["x2c_prev"], zeta, omega, rate, amp, hp,
+                                            x2c_end=x2c_end)
         gamma = gamma_step(st["gamma1"], k1_prev, st["forcing_prev"], hp, forcing_end=n_mat @ (x2r - x2c_end))
         forcing = n_mat @ (x2r - o.x2c)
     else:
@@ -251,7 +253,7 @@ def controller_step(veh: Vehicle, attitude: ca.SX, rates: ca.SX, flight: ca.SX, 
     if delay_free:
         q1, q2, gamma_next, z_next = x2r, x2r_dot, gamma, z
     else:  # predictor: everything integrated over the coming period with the samples of k held
-        q1, q2 = pseudo_filter_step(x2r, x2r_dot, o.x2c, *pf, h)
+        q1, q2 = pseudo_filter_step(x2r, x2r_dot, o.x2c, zeta, omega, rate, amp, h)
         gamma_next = gamma_step(gamma, o.k1, forcing, h)
         z_next = ca.vertcat(neso_step(z12, attitude, known1, neso1, h, N1), neso_step(z34, rates, known2, neso2, h, N2))
     s_next = ca.vertcat(td_x, td_v, q1, q2, gamma_next, z_next, o.below,

@@ -20,8 +20,16 @@ from model import controller as ctl
 from model import controller_params as cp
 from model.aerodynamics import aero_loads, control_effectiveness, flight_condition
 from model.integrators import rk4, rk4_linear_inputs
-from model.layout import (ATTITUDE, NCONTROLLER_STATE, NP, NREFERENCE_STATE, NX, PLANT_PARAM, RATES,
-                          REFERENCE_STATE_SLICES)
+from model.layout import (
+    ATTITUDE,
+    NCONTROLLER_STATE,
+    NP,
+    NREFERENCE_STATE,
+    NX,
+    PLANT_PARAM,
+    RATES,
+    REFERENCE_STATE_SLICES,
+)
 from model.neso import NESO_PARAM, error_dynamics, fal, neso_step
 from model.vehicle import Vehicle
 
@@ -311,8 +319,7 @@ def reference_period_function(veh: Vehicle, substeps: int) -> ca.Function:
     cmd, mdm, prm, ppm = ca.MX.sym("command", 3), ca.MX.sym("Md", 3), ca.MX.sym("param", cp.NPARAM), ca.MX.sym("p", NP)
     delta, k1, t1, x1r, x1r_dot, s_next, tel = law(x, s, cmd, prm)
     h = prm[cp.OFFSET["period"]] / substeps
-    z = ca.vertcat(x, s[REFERENCE_STATE_SLICES["z1"].start:REFERENCE_STATE_SLICES["z4"].stop],
-                   s[REFERENCE_STATE_SLICES["pf_q1"]], s[REFERENCE_STATE_SLICES["pf_q2"]], s[REFERENCE_STATE_SLICES["gamma1"]])
+    z = reference.joint_state(x, s)
     for j in range(substeps):
         z = step(z, j * h, h, delta, k1, t1, x1r, x1r_dot, mdm, prm, ppm)
     sl = REFERENCE_STATE_SLICES

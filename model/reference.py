@@ -19,6 +19,7 @@ integrates it with a fine fixed-step RK4 whose own convergence the runtime check
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TypeVar
 
 import casadi as ca
 
@@ -28,6 +29,8 @@ from model.layout import NX, REFERENCE_STATE_SLICES
 from model.neso import neso_rhs
 from model.plant import dynamics, kinematics_matrix, nominal_control_matrix
 from model.vehicle import Vehicle
+
+Sym = TypeVar("Sym", ca.SX, ca.MX)
 
 #: The joint continuous state: (name, size), concatenated in this order.
 JOINT: tuple[tuple[str, int], ...] = (("x", NX), ("z", 12), ("q", 6), ("gamma1", 3))
@@ -55,7 +58,7 @@ class Sample:
     telemetry: ca.SX  # CONTROLLER_TELEMETRY
 
 
-def joint_state(x: ca.SX, s: ca.SX) -> ca.SX:
+def joint_state(x: Sym, s: Sym) -> Sym:
     """X from the plant state and the reference controller state (REFERENCE_STATE)."""
     sl = REFERENCE_STATE_SLICES
     return ca.vertcat(x, s[sl["z1"].start:sl["z4"].stop], s[sl["pf_q1"]], s[sl["pf_q2"]], s[sl["gamma1"]])

@@ -21,11 +21,21 @@
  *   hgv_fsw_init(&c, param, attitude0, rates0, &st);      once; refuses an invalid table
  *   every period: hgv_fsw_step(&c, attitude, rates, flight, command, delta, telemetry, &st);
  *
+ * Realisation: the generated step adds no period of delay (docs/controller.md). At each call it
+ * first brings the observers, the pseudo-control filter and gamma1 from the previous sample to
+ * this one, using the previous measurement, the deflection applied since (saturated) and the modes
+ * that held, all kept in the state (HGV_NCS = 55 numbers, HGV_CS_*), then runs the law on this
+ * sample's estimates. The step must therefore be called once per period, every period, with
+ * param[HGV_CP_PERIOD] equal to the true sample interval; the first step after init brings
+ * nothing forward. Link with -ffunction-sections -fdata-sections -Wl,--gc-sections so that only
+ * the controller's functions of hgv.c are kept (52.6 KB text + rodata at -Os on x86-64).
+ *
  * A step whose inputs are not all finite and in range does not run the law: it raises
  * HGV_FSW_FAULT_INPUT with the offending inputs in st.input_mask (bit i = input i of HGV_IN_*),
  * returns the last valid deflections, leaves the controller state untouched and counts the
  * consecutive faults (st.consecutive_faults) so that a supervisor can act; the next valid step
- * resumes from the last valid state.
+ * resumes from the last valid state. That resumed step brings the continuous parts forward by one
+ * period, not by the time since the last valid sample: the faulted periods are not integrated.
  */
 #ifndef HGV_FSW_H
 #define HGV_FSW_H

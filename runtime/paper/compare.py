@@ -17,7 +17,9 @@ PLANT_CAVEAT = (
     "public substitute B1 (CAV-H forces, scaled winged-cone moments, control effectiveness x2; see docs/plant.md), "
     "so no number below is expected to equal the paper's. Same controller structure, the paper's stated gains, "
     "filters, observer parameters, thresholds and disturbances; the choices the paper leaves open are parameters: "
-    "the command filter's h0, r_beta, the window length N."
+    "the command filter's h0, r_beta, the window length N. The controller runs at the paper's T = 0.02 s in "
+    "a discrete realisation that adds no period of delay (docs/controller.md): within 0.001 deg of the "
+    "continuous-time setting in attitude on the nominal case."
 )
 #: Per metric, the one reason that applies when ours differs from the paper's by more than a quarter.
 REASONS = {

@@ -62,4 +62,4 @@ def simulate_reference(sc: Scenario, substeps: int | None = None) -> ReferenceRe
         if not (np.isfinite(xs[k + 1]).all() and np.isfinite(s).all()):
             finite = False
             break
-    return ReferenceResult(np.arange(n + 1) * sc.period, xs, ds, m, finite)
+    return ReferenceResult(np.arange(n + 1, dtype=np.float64) * sc.period, xs, ds, m, finite)

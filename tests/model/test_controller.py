@@ -10,9 +10,9 @@ import pytest
 
 from model import controller as ctl
 from model import controller_params as cp
-from model.neso import neso_step
 from model.layout import CONTROLLER_STATE_SLICES as CS
 from model.layout import CONTROLLER_TELEMETRY_SLICES, NCONTROLLER_STATE
+from model.neso import neso_step
 from runtime.backend.binding import Library
 
 DEG = math.pi / 180.0
@@ -166,7 +166,8 @@ def test_observers_receive_the_saturated_deflection(lib: Library) -> None:
     out2 = _step(lib, att1, w1, s1, p)
     y0, y1, k0, k1 = (ca.SX.sym(n, 3) for n in ("y0", "y1", "k0", "k1"))
     z, prm = ca.SX.sym("z", 6), ca.SX.sym("prm", 4)
-    lin = ca.Function("lin", [z, y0, y1, k0, k1, prm], [neso_step(z, y0, k0, prm, 0.02, cp.SUBSTEPS["neso2"], y_end=y1, known_end=k1)])
+    lin = ca.Function("lin", [z, y0, y1, k0, k1, prm],
+                      [neso_step(z, y0, k0, prm, 0.02, cp.SUBSTEPS["neso2"], y_end=y1, known_end=k1)])
     z34 = np.concatenate([s1[CS["z3"]], s1[CS["z4"]]])
 
     def propagated(delta: np.ndarray) -> np.ndarray:
