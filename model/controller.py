@@ -181,14 +181,18 @@ def outer_loop(attitude: ca.SX, rates: ca.SX, z: ca.SX, below_prev: ca.SX, x1r: 
     below = ca.if_else(ca.fabs(obs) < thresholds, ca.fmin(below_prev + 1.0, RUN_CAP), 0.0)
     use = _param(p, "use_neso")[0]
     trusted = ca.if_else(use > 0.5, ca.if_else(below >= _param(p, "window")[0], 1.0, 0.0), 0.0)
-    t1, t2 = trusted[:3], trusted[3:]
-    k1 = ca.if_else(t1 > 0.5, _param(p, "k1_small"), _param(p, "k1_large"))
-    k2 = ca.if_else(t2 > 0.5, _param(p, "k2_small"), _param(p, "k2_large"))
-    d1_used = ca.if_else(t1 > 0.5, z2, 0.0)
-    d2_used = ca.if_else(t2 > 0.5, z4, 0.0)
+    k1, d1_used = mode_values(trusted[:3], z2, p, "k1")
+    k2, d2_used = mode_values(trusted[3:], z4, p, "k2")
     e1 = attitude - x1r
     x2c = pseudo_control(attitude, e1, x1r_dot, k1, d1_used)
     return Outer(obs, below, trusted, k1, k2, d1_used, d2_used, e1, x2c)
+
+
+def mode_values(trusted: ca.SX, estimate: ca.SX, p: ca.SX, gain: str) -> tuple[ca.SX, ca.SX]:
+    """Eq. (52) per channel of one group: (K, d̂ used) = (K_small, the estimate) where trusted,
+    (K_large, 0) elsewhere; ``gain`` is "k1" or "k2"."""
+    on = trusted > 0.5
+    return ca.if_else(on, _param(p, f"{gain}_small"), _param(p, f"{gain}_large")), ca.if_else(on, estimate, 0.0)
 
 
 def pseudo_control(attitude: ca.SX, e1: ca.SX, x1r_dot: ca.SX, k1: ca.SX, d1_used: ca.SX) -> ca.SX:
@@ -235,16 +239,14 @@ def controller_step(veh: Vehicle, attitude: ca.SX, rates: ca.SX, flight: ca.SX, 
     x1r, x1r_dot = st["td_x"], st["td_v"]
     o = outer_loop(attitude, rates, z, st["below"], x1r, x1r_dot, p)  # 2-5
     if delay_free:  # 6. the pseudo-control filter and γ1 brought to t(k) with the modes of k−1
-        t1_prev = st["trusted1_prev"]
-        k1_prev = ca.if_else(t1_prev > 0.5, _param(p, "k1_small"), _param(p, "k1_large"))
-        x2c_end = pseudo_control(attitude, o.e1, st["td_v_prev"], k1_prev, ca.if_else(t1_prev > 0.5, z[3:6], 0.0))
+        k1_prev, d1_prev = mode_values(st["trusted1_prev"], z[3:6], p, "k1")
+        x2c_end = pseudo_control(attitude, o.e1, st["td_v_prev"], k1_prev, d1_prev)
         x2r, x2r_dot = pseudo_filter_step(st["pf_q1"], st["pf_q2"], st["x2c_prev"], zeta, omega, rate, amp, hp,
                                             x2c_end=x2c_end)
         gamma = gamma_step(st["gamma1"], k1_prev, st["forcing_prev"], hp, forcing_end=n_mat @ (x2r - x2c_end))
-        forcing = n_mat @ (x2r - o.x2c)
     else:
         x2r, x2r_dot, gamma = st["pf_q1"], st["pf_q2"], st["gamma1"]
-        forcing = n_mat @ (x2r - o.x2c)
+    forcing = n_mat @ (x2r - o.x2c)
     e1_corr = o.e1 - gamma
     u_cmd, u, e2 = control_law(veh, n_mat, b_nom, rates, e1_corr, x2r, x2r_dot, o.k2, o.d2_used)  # 7
     # 8. what the next period needs

@@ -28,7 +28,6 @@ from model.layout import (
     NX,
     PLANT_PARAM,
     RATES,
-    REFERENCE_STATE_SLICES,
 )
 from model.neso import NESO_PARAM, error_dynamics, fal, neso_step
 from model.vehicle import Vehicle
@@ -305,27 +304,25 @@ def reference_period_function(veh: Vehicle, substeps: int) -> ca.Function:
     smp = reference.sample(veh, reference.joint_state(xs, ss), ss, cs, prs)
     hd = smp.held
     law = ca.Function("reference_sample", [xs, ss, cs, prs],
-                      [hd.delta, hd.k1, hd.trusted1, hd.x1r, hd.x1r_dot, smp.state_next, smp.telemetry])
+                      [hd.delta, hd.trusted1, hd.x1r, hd.x1r_dot, smp.state_next, smp.telemetry])
     xj, t0, hs = ca.SX.sym("X", reference.NJOINT), ca.SX.sym("t0"), ca.SX.sym("hs")
-    held = reference.Held(*(ca.SX.sym(n, 3) for n in ("delta", "k1", "trusted1", "x1r", "x1r_dot")))
+    held = reference.Held(*(ca.SX.sym(n, 3) for n in ("delta", "trusted1", "x1r", "x1r_dot")))
     md, pp = ca.SX.sym("Md", 3), ca.SX.sym("p", NP)
 
     def f(z: ca.SX, tau: float) -> ca.SX:
         return reference.joint_rhs(veh, z, t0 + tau * hs, held, md, prs, pp)
 
-    step = ca.Function("reference_rk4", [xj, t0, hs, held.delta, held.k1, held.trusted1, held.x1r, held.x1r_dot,
-                                         md, prs, pp], [rk4_linear_inputs(f, xj, hs)])
+    step = ca.Function("reference_rk4", [xj, t0, hs, held.delta, held.trusted1, held.x1r, held.x1r_dot, md, prs, pp],
+                       [rk4_linear_inputs(f, xj, hs)])
     x, s = ca.MX.sym("x", NX), ca.MX.sym("state", NREFERENCE_STATE)
     cmd, mdm, prm, ppm = ca.MX.sym("command", 3), ca.MX.sym("Md", 3), ca.MX.sym("param", cp.NPARAM), ca.MX.sym("p", NP)
-    delta, k1, t1, x1r, x1r_dot, s_next, tel = law(x, s, cmd, prm)
+    delta, t1, x1r, x1r_dot, s_next, tel = law(x, s, cmd, prm)
     h = prm[cp.OFFSET["period"]] / substeps
     z = reference.joint_state(x, s)
     for j in range(substeps):
-        z = step(z, j * h, h, delta, k1, t1, x1r, x1r_dot, mdm, prm, ppm)
-    sl = REFERENCE_STATE_SLICES
-    s_out = ca.vertcat(s_next[sl["td_x"]], s_next[sl["td_v"]], z[NX + 12:NX + 18], z[NX + 18:NX + 21], z[NX:NX + 12],
-                       s_next[sl["below"]])
-    return ca.Function("reference_period", [x, s, cmd, mdm, prm, ppm], [z[:NX], s_out, delta, tel],
+        z = step(z, j * h, h, delta, t1, x1r, x1r_dot, mdm, prm, ppm)
+    return ca.Function("reference_period", [x, s, cmd, mdm, prm, ppm],
+                       [z[:NX], reference.state_after(s_next, z), delta, tel],
                        ["x", "state", "command", "Md", "param", "p"], ["x_next", "state_next", "delta", "telemetry"])
 
 

@@ -39,11 +39,10 @@ NJOINT = sum(size for _, size in JOINT)
 
 @dataclass
 class Held:
-    """What the law of sample k holds over the period: the applied deflection [rad], K1 [1/s],
-    the group-1 trust flags (d̂1 = z2 where 1), the reference x1r(k) [rad] and ẋ1r(k) [rad/s]."""
+    """What the law of sample k holds over the period: the applied deflection [rad], the group-1
+    modes (1 trusted: K1 small, d̂1 = z2), the reference x1r(k) [rad] and ẋ1r(k) [rad/s]."""
 
     delta: ca.SX
-    k1: ca.SX
     trusted1: ca.SX
     x1r: ca.SX
     x1r_dot: ca.SX
@@ -64,9 +63,17 @@ def joint_state(x: Sym, s: Sym) -> Sym:
     return ca.vertcat(x, s[sl["z1"].start:sl["z4"].stop], s[sl["pf_q1"]], s[sl["pf_q2"]], s[sl["gamma1"]])
 
 
-def split_joint(xj: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
+def split_joint(xj: Sym) -> tuple[Sym, Sym, Sym, Sym]:
     """(x, z, q, γ1) of a joint state X."""
     return xj[:NX], xj[NX:NX + 12], xj[NX + 12:NX + 18], xj[NX + 18:NX + 21]
+
+
+def state_after(s: Sym, xj: Sym) -> Sym:
+    """The reference state at t(k+1): the discrete parts of ``s`` (already stepped by
+    :func:`sample`) with the continuous parts taken from the integrated joint state X(t(k+1))."""
+    sl = REFERENCE_STATE_SLICES
+    _, z, q, gamma = split_joint(xj)
+    return ca.vertcat(s[sl["td_x"]], s[sl["td_v"]], q, gamma, z, s[sl["below"]])
 
 
 def sample(veh: Vehicle, xj: ca.SX, s: ca.SX, command: ca.SX, p: ca.SX) -> Sample:
@@ -84,7 +91,7 @@ def sample(veh: Vehicle, xj: ca.SX, s: ca.SX, command: ca.SX, p: ca.SX) -> Sampl
     td_x, td_v = ctl.td_step(x1r, x1r_dot, command, p[cp.slice_of("cmd_accel")], p[cp.slice_of("cmd_h0")][0], h)
     s_next = ca.vertcat(td_x, td_v, s[sl["pf_q1"].start:sl["z4"].stop], o.below)
     tel = ctl.telemetry(o, x1r, x1r_dot, q[:3], q[3:], z, e1_corr, e2, gamma, u_cmd)
-    return Sample(Held(u, o.k1, o.trusted[:3], x1r, x1r_dot), s_next, tel)
+    return Sample(Held(u, o.trusted[:3], x1r, x1r_dot), s_next, tel)
 
 
 def joint_rhs(veh: Vehicle, xj: ca.SX, elapsed: ca.SX, held: Held, md: ca.SX, p: ca.SX, pp: ca.SX) -> ca.SX:
@@ -99,9 +106,9 @@ def joint_rhs(veh: Vehicle, xj: ca.SX, elapsed: ca.SX, held: Held, md: ca.SX, p:
     dz1, dz2 = neso_rhs(z[0:3], z[3:6], attitude, n_mat @ rates, nb1[0], nb1[1], nb1[2], nb1[3])
     dz3, dz4 = neso_rhs(z[6:9], z[9:12], rates, b_nom @ held.delta, nb2[0], nb2[1], nb2[2], nb2[3])
     x1r = held.x1r + elapsed * held.x1r_dot
-    d1_used = ca.if_else(held.trusted1 > 0.5, z[3:6], 0.0)
-    x2c = ctl.pseudo_control(attitude, attitude - x1r, held.x1r_dot, held.k1, d1_used)
+    k1, d1_used = ctl.mode_values(held.trusted1, z[3:6], p, "k1")
+    x2c = ctl.pseudo_control(attitude, attitude - x1r, held.x1r_dot, k1, d1_used)
     pf = [p[cp.slice_of(k)] for k in ("pf_zeta", "pf_omega", "pf_rate", "pf_amp")]
     dq1, dq2 = ctl.pseudo_filter_rhs(q[:3], q[3:], x2c, *pf)
-    dgamma = ctl.gamma_rhs(gamma, held.k1, q[:3], x2c, n_mat)
+    dgamma = ctl.gamma_rhs(gamma, k1, q[:3], x2c, n_mat)
     return ca.vertcat(xdot, dz1, dz2, dz3, dz4, dq1, dq2, dgamma)

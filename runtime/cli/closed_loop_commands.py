@@ -55,11 +55,10 @@ def _strict(v: Any) -> Any:
 def cmd_realisation(args: argparse.Namespace) -> int:
     """The realisation study; realisation.json and realisation.txt in ``--out``; exit 1 when the
     default realisation did not fly at every period."""
-    from runtime.sim.realisation_study import study, table
+    from runtime.sim.realisation_study import PERIODS, study, table
     from runtime.sim.scenario import load
 
-    periods = tuple(args.period) if args.period else None
-    result = study(load(args.scenario), *(() if periods is None else (periods,)))
+    result = study(load(args.scenario), tuple(args.period or PERIODS))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     text = table(result)

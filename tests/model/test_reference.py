@@ -16,9 +16,9 @@ def test_plant_part_of_the_joint_ode_is_the_plants_dynamics() -> None:
     """Ẋ[:12] of the joint ODE is hgv_dynamics, bit for bit, at random states and deflections."""
     veh = load_vehicle("b1")
     xj, t = ca.SX.sym("X", reference.NJOINT), ca.SX.sym("t")
-    held = reference.Held(*(ca.SX.sym(n, 3) for n in ("delta", "k1", "trusted1", "x1r", "x1r_dot")))
+    held = reference.Held(*(ca.SX.sym(n, 3) for n in ("delta", "trusted1", "x1r", "x1r_dot")))
     md, p, pp = ca.SX.sym("Md", 3), ca.SX.sym("param", len(load("nominal").params)), ca.SX.sym("p", NP)
-    rhs = ca.Function("rhs", [xj, t, held.delta, held.k1, held.trusted1, held.x1r, held.x1r_dot, md, p, pp],
+    rhs = ca.Function("rhs", [xj, t, held.delta, held.trusted1, held.x1r, held.x1r_dot, md, p, pp],
                       [reference.joint_rhs(veh, xj, t, held, md, p, pp)[:NX]])
     dyn = interface.dynamics_function(veh)
     rng = np.random.default_rng(11)
@@ -28,7 +28,7 @@ def test_plant_part_of_the_joint_ode_is_the_plants_dynamics() -> None:
         delta, mdv = rng.uniform(-0.4, 0.4, 3), rng.uniform(-200, 200, 3)
         pp_i = random_inputs("p", (NP, 1), 1, rng)[0]
         rest = np.concatenate([x[i], rng.uniform(-0.1, 0.1, reference.NJOINT - NX)])
-        got = np.asarray(rhs(rest, 0.01, delta, np.ones(3), np.ones(3), x[i, 6:9], np.zeros(3), mdv, prm, pp_i)).ravel()
+        got = np.asarray(rhs(rest, 0.01, delta, np.ones(3), x[i, 6:9], np.zeros(3), mdv, prm, pp_i)).ravel()
         want = np.asarray(dyn(x[i], delta, mdv, pp_i)).ravel()
         np.testing.assert_array_equal(got, want)
 
