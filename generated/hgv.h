@@ -322,7 +322,7 @@ int hgv_closed_loop_run_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casad
 #define hgv_closed_loop_run_SZ_ARG 37
 #define hgv_closed_loop_run_SZ_RES 19
 #define hgv_closed_loop_run_SZ_IW 8
-#define hgv_closed_loop_run_SZ_W 727942
+#define hgv_closed_loop_run_SZ_W 727939
 void hgv_casadi_version(int* major, int* minor, int* patch);
 int hgv_casadi_int_size(void);
 int hgv_casadi_real_size(void);

@@ -9,8 +9,16 @@ output is NaN and the ``in_range`` flag is 0, so that a value from outside can n
 unnoticed; the plant step propagates the flag (``ok``) and the runtime turns it into an error
 naming the altitude.
 
-Each layer's formula is evaluated on the altitude clamped into that layer and the right one is
-selected, so no branch ever evaluates a power of a negative temperature.
+The layer that holds the altitude is found first and its base values (Hb, lapse, Tb, pb) are
+selected as constants; the pressure is then one exponential of one logarithm,
+
+    p = pb·exp(−g0/(R·L)·ln(T/Tb))   (lapse L ≠ 0),    p = pb·exp(−g0·(Hg − Hb)/(R·Tb))   (L = 0),
+
+written as pb·exp(c·ln(T/Tb) + k·(Hg − Hb)) with (c, k) = (−g0/(R·L), 0) or (0, −g0/(R·Tb)), so
+that the isothermal layers take ln 1 = 0. Evaluating every layer's formula and selecting one
+cost five ``pow`` and two ``exp`` in every plant stage and controller step; this costs one ``log``
+and one ``exp``. The geopotential altitude is clamped into [0, Hg_top] before the selection, so
+the logarithm never sees a non-positive temperature ratio, even for the NaN-flagged outside.
 """
 
 from __future__ import annotations
@@ -60,6 +68,15 @@ def _layer_bases() -> list[tuple[float, float, float, float, float]]:
 BASES = _layer_bases()
 
 
+def _layer_constants(base: tuple[float, float, float, float, float]
+                     ) -> tuple[float, float, float, float, float, float]:
+    """(Hb, lapse, Tb, pb, c, k) of a layer: ln(p/pb) = c·ln(T/Tb) + k·(Hg − Hb) inside it."""
+    hb, _, lapse, tb, pb = base
+    if lapse == 0.0:
+        return hb, lapse, tb, pb, 0.0, -G0 / (R_AIR * tb)
+    return hb, lapse, tb, pb, -G0 / (R_AIR * lapse), 0.0
+
+
 def geopotential(z: ca.SX) -> ca.SX:
     """Geopotential altitude Hg = R0'·z/(R0' + z) [m] of a geometric altitude z [m]."""
     return R0_GEOPOTENTIAL * z / (R0_GEOPOTENTIAL + z)
@@ -71,21 +88,16 @@ def us76(z: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX, ca.SX]:
     Returns (temperature [K], pressure [Pa], density [kg/m³], speed of sound [m/s], in_range),
     with in_range = 1 for 0 ≤ z ≤ Z_TOP and NaN outputs otherwise.
     """
-    hg = geopotential(z)
-
-    def layer(hb: float, ht: float, lapse: float, tb: float, pb: float) -> tuple[ca.SX, ca.SX]:
-        h = ca.fmin(ca.fmax(hg, hb), ht)
-        t_i = tb + lapse * (h - hb)
-        if lapse == 0.0:
-            return t_i, pb * ca.exp(-G0 * (h - hb) / (R_AIR * tb))
-        return t_i, pb * (t_i / tb) ** (-G0 / (R_AIR * lapse))
-
-    temp, pres = layer(*BASES[-1])
-    for base in reversed(BASES[:-1]):  # from the top down: a lower layer wins below its top
-        t_i, p_i = layer(*base)
+    hg = ca.fmin(ca.fmax(geopotential(z), 0.0), HG_TOP)
+    # base values of the layer holding hg: from the top down, a lower layer wins below its top
+    sel: list[ca.SX | float] = list(_layer_constants(BASES[-1]))
+    for base in reversed(BASES[:-1]):
         below_top = hg < base[1]
-        temp = ca.if_else(below_top, t_i, temp)
-        pres = ca.if_else(below_top, p_i, pres)
+        sel = [ca.if_else(below_top, new, old) for new, old in zip(_layer_constants(base), sel)]
+    hb, lapse, tb, pb, c, k = sel
+    dh = hg - hb
+    temp = tb + lapse * dh
+    pres = pb * ca.exp(c * ca.log(temp / tb) + k * dh)
     in_range = ca.logic_and(z >= 0.0, z <= Z_TOP)
     nan = ca.SX(float("nan"))
     temp = ca.if_else(in_range, temp, nan)

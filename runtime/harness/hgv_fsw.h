@@ -24,7 +24,7 @@
  * Realisation: the generated step adds no period of delay (docs/controller.md). At each call it
  * first brings the observers, the pseudo-control filter and gamma1 from the previous sample to
  * this one, using the previous measurement, the deflection applied since (saturated) and the modes
- * that held, all kept in the state (HGV_NCS = 55 numbers, HGV_CS_*), then runs the law on this
+ * that held, all kept in the state (HGV_NCS = 61 numbers, HGV_CS_*), then runs the law on this
  * sample's estimates. The step must therefore be called once per period, every period, with
  * param[HGV_CP_PERIOD] equal to the true sample interval; the first step after init brings
  * nothing forward. Link with -ffunction-sections -fdata-sections -Wl,--gc-sections so that only

@@ -2,7 +2,8 @@
 
 Reports the median over repeated batches (seconds per call) and the VM/ctypes ratio, the
 instruction counts from the manifest, the embeddable build's text + rodata, the controller
-step's machine instructions (callgrind's inclusive cost of that function alone) with the
+step's machine instructions (callgrind's inclusive cost of that function alone) and a closed-loop
+period's (the plant's steps and the wrapper's step: where the whole-run time goes), each with the
 functions they go to, and the wall time of the Theorem 1 check of both paper groups (goal: under
 30 s). Nothing here is asserted: timings belong to benchmarks.
 """
@@ -45,7 +46,7 @@ def closed_loop_bench(lib: binding.Library) -> None:
     t_step = _median_of(lambda: simulate(sc, lib, "step"), 3)
     t_vm = _median_of(lambda: simulate(sc, None, "casadi"), 1)
     print("nominal 30 s closed-loop run (1500 periods)")
-    print(f"  whole run, one C call       {t_run * 1e3:9.2f} ms (median of 7)")
+    print(f"  whole run, one C call       {t_run * 1e3:9.2f} ms (median of 7; aim <= 4.8 ms, half of 9.6)")
     print(f"  stepped via ctypes          {t_step * 1e3:9.2f} ms (median of 3)")
     print(f"  stepped via CasADi VM       {t_vm * 1e3:9.2f} ms")
     print(f"  ratio VM-stepped / whole    {t_vm / t_run:9.1f} x (goal >= 200 x)")
@@ -77,6 +78,12 @@ def embedded_bench() -> None:
         print(f"  instructions per hgv_controller_step (callgrind --toggle-collect, inclusive, mean of the "
               f"{ins['calls']} nominal SIL steps) {ins['instructions_per_step']:9.0f} (aim <= 10,000)")
         for name, share in ins["breakdown"]:
+            print(f"    {share * 100:5.1f} %  {name}")
+        per = harness.instructions(load("nominal"), Path(tmp) / "period", harness.PERIOD_FUNCTIONS)
+        shares = ", ".join(f"{f} {v * 100:.1f} %" for f, v in per["inclusive_share"].items())
+        print(f"  instructions per closed-loop period (the functions the whole run loops over: {shares}) "
+              f"{per['instructions_per_step']:9.0f}")
+        for name, share in per["breakdown"]:
             print(f"    {share * 100:5.1f} %  {name}")
 
 

@@ -13,7 +13,8 @@ only names the sources and runs the programs.
 * ``footprint``: text + rodata of the embeddable build (``footprint.c``, section garbage
   collection), at -Os and -O2, less the C start-up code, and the generated functions it keeps;
 * ``instructions``: machine instructions per ``hgv_controller_step`` over the nominal SIL run,
-  callgrind's inclusive cost of that function alone (``--toggle-collect``).
+  callgrind's inclusive cost of that function alone (``--toggle-collect``), and per closed-loop
+  period (the wrapper's step and the plant's steps), each with the functions they go to.
 """
 
 from __future__ import annotations
@@ -142,10 +143,22 @@ def footprint(workdir: Path, cc: str | None = None) -> dict[str, Any]:
     return rep
 
 
+#: The functions one closed-loop period runs in the SIL: the wrapper's step (the controller inside)
+#: and the plant's RK4 steps. The whole-run call loops over the same generated functions.
+PERIOD_FUNCTIONS = ("hgv_fsw_step", "hgv_plant_step")
+
+
 def controller_instructions(sc: Scenario, workdir: Path) -> dict[str, Any]:
     """Instructions per ``hgv_controller_step`` call over the SIL run of ``sc``: callgrind's cost
     collected only inside that function and what it calls (``--toggle-collect``), divided by the
     number of periods. Needs valgrind."""
+    return instructions(sc, workdir, ("hgv_controller_step",))
+
+
+def instructions(sc: Scenario, workdir: Path, functions: tuple[str, ...]) -> dict[str, Any]:
+    """Instructions per period spent inside ``functions`` (and what they call) over the SIL run of
+    ``sc``, by callgrind ``--toggle-collect`` on each: the mean per period, the inclusive share of
+    each named function and the exclusive share of the costliest functions. Needs valgrind."""
     import shutil
 
     if shutil.which("valgrind") is None:
@@ -155,22 +168,25 @@ def controller_instructions(sc: Scenario, workdir: Path) -> dict[str, Any]:
     inp = workdir / "sil_input.txt"
     inp.write_text(case_text(sc))
     out = workdir / "callgrind.out"
-    cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", "--toggle-collect=hgv_controller_step",
-           str(exe), str(inp), str(workdir / "sil.csv")]
+    cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
+           *(f"--toggle-collect={f}" for f in functions), str(exe), str(inp), str(workdir / "sil.csv")]
     proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if proc.returncode != 0 or not out.exists():
         raise HGVError(f"callgrind failed ({proc.returncode}): {proc.stderr[-2000:]}")
     totals = [int(ln.split()[1]) for ln in out.read_text().splitlines() if ln.startswith(("summary:", "totals:"))]
     if not totals:
         raise HGVError(f"no totals in {out}")
-    return {"calls": sc.steps, "instructions_per_step": max(totals) / sc.steps,
-            "breakdown": _breakdown(out, max(totals))}
+    total = max(totals)
+    inclusive = _annotate(out, inclusive=True)
+    return {"functions": list(functions), "calls": sc.steps, "instructions_per_step": total / sc.steps,
+            "inclusive_share": {f: inclusive.get(f, 0) / total for f in functions},
+            "breakdown": [(n, c / total) for n, c in sorted(_annotate(out).items(), key=lambda kv: -kv[1])[:8]]}
 
 
-def _breakdown(profile: Path, total: int, top: int = 8) -> list[tuple[str, float]]:
-    """The exclusive share of the ``top`` costliest functions of a callgrind profile (callgrind_annotate)."""
-    proc = subprocess.run(["callgrind_annotate", "--threshold=100", str(profile)], capture_output=True, text=True,
-                          check=False)
+def _annotate(profile: Path, inclusive: bool = False) -> dict[str, int]:
+    """Instructions per function of a callgrind profile (exclusive, or inclusive), by callgrind_annotate."""
+    proc = subprocess.run(["callgrind_annotate", "--threshold=100", f"--inclusive={'yes' if inclusive else 'no'}",
+                           str(profile)], capture_output=True, text=True, check=False)
     rows: dict[str, int] = {}
     for line in proc.stdout.splitlines():
         # "  984,168 ( 6.30%)  ./math/w_exp_template.c:exp@@GLIBC_2.29 [libm.so.6]"
@@ -179,8 +195,10 @@ def _breakdown(profile: Path, total: int, top: int = 8) -> list[tuple[str, float
         if not sep or not count.isdigit() or "PROGRAM" in rest or ":" not in rest:
             continue
         name = rest.split()[0].rsplit(":", 1)[-1].split("@@")[0]
-        rows[name] = rows.get(name, 0) + int(count)
-    return [(n, c / total) for n, c in sorted(rows.items(), key=lambda kv: -kv[1])[:top]]
+        # libm's functions appear once per source file; the exclusive counts add up, the inclusive
+        # ones of one function seen from two files must not be added
+        rows[name] = rows.get(name, 0) + int(count) if not inclusive else max(rows.get(name, 0), int(count))
+    return rows
 
 
 def fuzz(seconds: int, workdir: Path, cc: str = "clang") -> int:
@@ -220,7 +238,10 @@ def main(argv: list[str] | None = None) -> int:
             print(json.dumps(rep3, indent=2))
             return 0 if not rep3["not_embedded_present"] else 1
         if args.what == "instructions":
-            print(json.dumps(controller_instructions(load("nominal"), Path(tmp)), indent=2))
+            sc = load("nominal")
+            rep4 = {"controller_step": controller_instructions(sc, Path(tmp) / "controller"),
+                    "period": instructions(sc, Path(tmp) / "period", PERIOD_FUNCTIONS)}
+            print(json.dumps(rep4, indent=2))
             return 0
         if args.what == "float":
             rep2 = float_vs_double(load("nominal"), Path(tmp))

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from model.atmosphere import Z_TOP
+from model.atmosphere import BASES, G0, R_AIR, Z_TOP
 from model.interface import atmosphere_function
 from runtime.backend.binding import Library
 from runtime.cli.main import main
@@ -36,6 +36,26 @@ def test_us76_matches_table_to_four_digits(lib: Library, z_km: float, T: float, 
         for name, g, want in zip(("T", "p", "rho", "a"), got[:4], (T, p, rho, a)):
             assert sig4(g, want), f"{label}: {name}({z_km} km) = {g}, table {want}"
         assert got[4] == 1.0
+
+
+def _us76_pressure_by_layer(z: float) -> float:
+    """US76 pressure [Pa] from the layer formulas with libm's pow (independent of the model's selection)."""
+    hg = 6_356_766.0 * z / (6_356_766.0 + z)
+    for hb, ht, lapse, tb, pb in BASES:
+        if hg <= ht:
+            if lapse == 0.0:
+                return pb * math.exp(-G0 * (hg - hb) / (R_AIR * tb))
+            return pb * math.pow((tb + lapse * (hg - hb)) / tb, -G0 / (R_AIR * lapse))
+    raise AssertionError(z)
+
+
+def test_pressure_equals_the_layer_formulas(lib: Library) -> None:
+    zs = np.linspace(0.0, Z_TOP, 4001)
+    want = np.array([_us76_pressure_by_layer(float(z)) for z in zs])
+    got_py = np.array([float(atmosphere_function()(z)[1]) for z in zs[::40]])
+    got_c = np.array([lib["hgv_atmosphere"](altitude=float(z))["pressure"][0] for z in zs])
+    np.testing.assert_allclose(got_c, want, rtol=1e-14, atol=0)
+    np.testing.assert_allclose(got_py, want[::40], rtol=1e-14, atol=0)
 
 
 def test_layers_are_continuous() -> None:
