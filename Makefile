@@ -4,7 +4,11 @@ PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
-CC     ?= gcc
+# make's own default CC is "cc"; replace only that default, so that `make CC=clang` (or CC in the
+# environment) is honoured and a plain `make` uses gcc.
+ifeq ($(origin CC),default)
+CC := gcc
+endif
 OUT    ?= results
 
 .PHONY: setup generate build test run compare realisation verify sil golden fuzz check-embedded check-generated bench lint clean

@@ -251,6 +251,24 @@ int hgv_input_check_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_in
 #define hgv_input_check_SZ_RES 1
 #define hgv_input_check_SZ_IW 0
 #define hgv_input_check_SZ_W 0
+int hgv_init_check(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int hgv_init_check_checkout(void);
+void hgv_init_check_release(int mem);
+void hgv_init_check_incref(void);
+void hgv_init_check_decref(void);
+casadi_int hgv_init_check_n_in(void);
+casadi_int hgv_init_check_n_out(void);
+casadi_real hgv_init_check_default_in(casadi_int i);
+const char* hgv_init_check_name_in(casadi_int i);
+const char* hgv_init_check_name_out(casadi_int i);
+const casadi_int* hgv_init_check_sparsity_in(casadi_int i);
+const casadi_int* hgv_init_check_sparsity_out(casadi_int i);
+int hgv_init_check_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int hgv_init_check_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define hgv_init_check_SZ_ARG 2
+#define hgv_init_check_SZ_RES 1
+#define hgv_init_check_SZ_IW 0
+#define hgv_init_check_SZ_W 0
 int hgv_controller_init(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_controller_init_checkout(void);
 void hgv_controller_init_release(int mem);
@@ -322,7 +340,7 @@ int hgv_closed_loop_run_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casad
 #define hgv_closed_loop_run_SZ_ARG 37
 #define hgv_closed_loop_run_SZ_RES 19
 #define hgv_closed_loop_run_SZ_IW 8
-#define hgv_closed_loop_run_SZ_W 727939
+#define hgv_closed_loop_run_SZ_W 736161
 void hgv_casadi_version(int* major, int* minor, int* patch);
 int hgv_casadi_int_size(void);
 int hgv_casadi_real_size(void);

@@ -63,9 +63,9 @@
 #define HGV_CP_PF_RATE_SIZE 3
 #define HGV_CP_PF_AMP 26 /* size 3, [0.001, 10.0] rad/s: amplitude limits SM of the body-rate commands (eq. 36) */
 #define HGV_CP_PF_AMP_SIZE 3
-#define HGV_CP_NESO1 29 /* size 4, [0.0, inf] -: NESO group 1 (attitude, eq. 44): [beta1, beta2, a, delta] */
+#define HGV_CP_NESO1 29 /* size 4, [0.0, 1000000.0] -: NESO group 1 (attitude, eq. 44): [beta1, beta2, a, delta] */
 #define HGV_CP_NESO1_SIZE 4
-#define HGV_CP_NESO2 33 /* size 4, [0.0, inf] -: NESO group 2 (body rates, eq. 45): [beta3, beta4, a, delta] */
+#define HGV_CP_NESO2 33 /* size 4, [0.0, 1000000.0] -: NESO group 2 (body rates, eq. 45): [beta3, beta4, a, delta] */
 #define HGV_CP_NESO2_SIZE 4
 #define HGV_CP_TH1 37 /* size 3, [0.0, 10.0] rad: thresholds Th1j on the attitude observation errors (eq. 51) */
 #define HGV_CP_TH1_SIZE 3
@@ -108,14 +108,14 @@
 /*  27: pf_amp[0]: 0.001 <= pf_amp[0] <= 10 [rad/s] */
 /*  28: pf_amp[1]: 0.001 <= pf_amp[1] <= 10 [rad/s] */
 /*  29: pf_amp[2]: 0.001 <= pf_amp[2] <= 10 [rad/s] */
-/*  30: neso1[0]: neso1[0] >= 0 and finite */
-/*  31: neso1[1]: neso1[1] >= 0 and finite */
-/*  32: neso1[2]: neso1[2] >= 0 and finite */
-/*  33: neso1[3]: neso1[3] >= 0 and finite */
-/*  34: neso2[0]: neso2[0] >= 0 and finite */
-/*  35: neso2[1]: neso2[1] >= 0 and finite */
-/*  36: neso2[2]: neso2[2] >= 0 and finite */
-/*  37: neso2[3]: neso2[3] >= 0 and finite */
+/*  30: neso1[0]: 0 <= neso1[0] <= 1e+06 [-] */
+/*  31: neso1[1]: 0 <= neso1[1] <= 1e+06 [-] */
+/*  32: neso1[2]: 0 <= neso1[2] <= 1e+06 [-] */
+/*  33: neso1[3]: 0 <= neso1[3] <= 1e+06 [-] */
+/*  34: neso2[0]: 0 <= neso2[0] <= 1e+06 [-] */
+/*  35: neso2[1]: 0 <= neso2[1] <= 1e+06 [-] */
+/*  36: neso2[2]: 0 <= neso2[2] <= 1e+06 [-] */
+/*  37: neso2[3]: 0 <= neso2[3] <= 1e+06 [-] */
 /*  38: th1[0]: 0 <= th1[0] <= 10 [rad] */
 /*  39: th1[1]: 0 <= th1[1] <= 10 [rad] */
 /*  40: th1[2]: 0 <= th1[2] <= 10 [rad] */

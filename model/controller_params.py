@@ -8,7 +8,6 @@ Channels: attitude Ω = [γV, β, α] (the paper's x1), body rates ω = [ωx1, �
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -27,6 +26,10 @@ SUBSTEPS = {"neso1": 1, "neso2": 2, "pf": 1}
 #: The largest |hλ| accepted for an RK4 sub-step (its stability region reaches 2.78 on the real
 #: axis and 2.83 on the imaginary one; 2 keeps a margin for every direction in between).
 RK4_STEP_BOUND = 2.0
+#: Upper bound of every NESO entry. Every parameter has a finite upper bound so that no accepted
+#: vector can overflow the arithmetic; the gains are bounded much more tightly by the sub-step
+#: conditions (β1·T ≤ 2 per sub-step), δ (a width in rad or rad/s) and a < 1 by this one.
+NESO_MAX = 1e6
 
 
 @dataclass(frozen=True)
@@ -62,9 +65,9 @@ TABLE: tuple[Entry, ...] = (
     Entry("pf_omega", (5.0, 5.0, 5.0), 0.1, 200.0, "rad/s", "pseudo-control filter natural frequency (eq. 36)"),
     Entry("pf_rate", (0.5, 0.5, 2.0), 1e-3, 100.0, "rad/s^2", "rate limits SR of the body-rate commands (eq. 36)"),
     Entry("pf_amp", (0.3, 0.1, 0.5), 1e-3, 10.0, "rad/s", "amplitude limits SM of the body-rate commands (eq. 36)"),
-    Entry("neso1", (30.0, 50.0, 0.75, 1.5e-4), 0.0, math.inf, "-",
+    Entry("neso1", (30.0, 50.0, 0.75, 1.5e-4), 0.0, NESO_MAX, "-",
           "NESO group 1 (attitude, eq. 44): [beta1, beta2, a, delta]"),
-    Entry("neso2", (100.0, 500.0, 0.65, 0.015), 0.0, math.inf, "-",
+    Entry("neso2", (100.0, 500.0, 0.65, 0.015), 0.0, NESO_MAX, "-",
           "NESO group 2 (body rates, eq. 45): [beta3, beta4, a, delta]"),
     Entry("th1", (0.001, 0.001, 0.001), 0.0, 10.0, "rad",
           "thresholds Th1j on the attitude observation errors (eq. 51)"),
@@ -106,10 +109,6 @@ def _range(lo: float, hi: float, i: int) -> Callable[[Any], Any]:
     return lambda p: ca.logic_and(p[i] >= lo, p[i] <= hi)  # false for NaN
 
 
-def _at_least_finite(lo: float, i: int) -> Callable[[Any], Any]:
-    return lambda p: ca.logic_and(p[i] >= lo, p[i] < math.inf)
-
-
 def _positive(i: int) -> Callable[[Any], Any]:
     return lambda p: p[i] > 0
 
@@ -125,10 +124,7 @@ def conditions() -> list[Condition]:
         for k in range(e.size):
             i = OFFSET[e.name] + k
             label = e.name if e.size == 1 else f"{e.name}[{k}]"
-            if math.isinf(e.hi):
-                out.append(Condition(label, i, f"{label} >= {e.lo:g} and finite", _at_least_finite(e.lo, i)))
-            else:
-                out.append(Condition(label, i, f"{e.lo:g} <= {label} <= {e.hi:g} [{e.unit}]", _range(e.lo, e.hi, i)))
+            out.append(Condition(label, i, f"{e.lo:g} <= {label} <= {e.hi:g} [{e.unit}]", _range(e.lo, e.hi, i)))
     per, h0, win, use = OFFSET["period"], OFFSET["cmd_h0"], OFFSET["window"], OFFSET["use_neso"]
     out.append(Condition("cmd_h0", h0, "cmd_h0 >= period (Han's tracking differentiator needs h0 >= h)",
                          lambda p: p[h0] >= p[per]))

@@ -35,6 +35,29 @@ from model.vehicle import Vehicle
 #: The top of the atmosphere model (US76, geometric) [m]: above it, and below 0, the plant is undefined.
 Z_TOP = atmosphere.Z_TOP
 
+#: Where the plant model holds (the plant step's ``ok``, the runtime's named diagnosis): (condition,
+#: state index, lo, hi, closed). Beside these, every state must be finite. Outside them the
+#: equations stop meaning anything: the atmosphere is undefined, the flight-path and sideslip
+#: kinematics (docs/plant.md §2-§4) divide by cos θ, cos φ and cos β, and V ≤ 0 turns Mach and q̄ around.
+STATE_LIMITS: tuple[tuple[str, int, float, float, bool], ...] = (
+    (f"altitude H inside the atmosphere model (0 <= H <= {atmosphere.Z_TOP:.0f} m)", 0, 0.0, atmosphere.Z_TOP, True),
+    ("speed V > 0 m/s", 1, 0.0, math.inf, False),
+    ("|theta| < 90 deg (flight-path angle)", 2, -0.5 * math.pi, 0.5 * math.pi, False),
+    ("|phi| < 90 deg (latitude)", 5, -0.5 * math.pi, 0.5 * math.pi, False),
+    ("|beta| < 90 deg (sideslip)", 7, -0.5 * math.pi, 0.5 * math.pi, False),
+)
+
+
+def state_valid(x: ca.SX) -> ca.SX:
+    """1 when the plant state ``x`` is finite and meets every :data:`STATE_LIMITS` condition, else 0."""
+    ok = ca.SX(1.0)
+    for i in range(NX):
+        ok = ok * ((x[i] - x[i]) == 0)  # false for NaN and ±inf
+    for _, i, lo, hi, closed in STATE_LIMITS:
+        ok = ok * (ca.logic_and(x[i] >= lo, x[i] <= hi) if closed else ca.logic_and(x[i] > lo, x[i] < hi))
+    return ok
+
+
 #: The controller's discrete realisations (:data:`model.controller.FORMS`); the first is generated.
 FORMS = ctl.FORMS
 #: RK4 steps of the plant per controller period in the closed loop.
@@ -54,8 +77,8 @@ def dynamics_function(veh: Vehicle) -> ca.Function:
 def plant_step_function(veh: Vehicle) -> ca.Function:
     """``hgv_plant_step(x, delta, Md, p, h) -> (x_next, ok)``: one RK4 step of h [s], δ and Md held.
 
-    ``ok`` is 1 when every RK4 stage stayed inside the atmosphere model and x_next has no NaN,
-    0 otherwise (then x_next is NaN and must not be used).
+    ``ok`` is 1 when every RK4 stage stayed inside the atmosphere model and x_next is finite and
+    inside :data:`STATE_LIMITS`, 0 otherwise (then x_next must not be used).
     """
     x, d, md, p = plant.symbols()
     h = ca.SX.sym("h")
@@ -70,9 +93,7 @@ def plant_step_function(veh: Vehicle) -> ca.Function:
         return xdot
 
     x_next = rk4(rhs, x, h)
-    ok = stage_ok[0] * stage_ok[1] * stage_ok[2] * stage_ok[3]
-    for i in range(NX):
-        ok = ok * (x_next[i] == x_next[i])  # false only for NaN
+    ok = stage_ok[0] * stage_ok[1] * stage_ok[2] * stage_ok[3] * state_valid(x_next)
     return ca.Function("hgv_plant_step", [x, d, md, p, h], [x_next, ok],
                        ["x", "delta", "Md", "p", "h"], ["x_next", "ok"])
 
@@ -199,15 +220,28 @@ INPUTS: tuple[tuple[str, float, float], ...] = (
 )
 
 
+def _range_mask(vals: ca.SX) -> ca.SX:
+    """Bit i set when vals[i] is NaN, infinite or outside the range of input i of :data:`INPUTS`."""
+    mask = ca.SX(0.0)
+    for i in range(vals.numel()):
+        _, lo, hi = INPUTS[i]
+        mask = mask + ca.if_else(ca.logic_and(vals[i] >= lo, vals[i] <= hi), 0.0, float(2**i))
+    return mask
+
+
 def input_check_function() -> ca.Function:
     """``hgv_input_check(attitude, rates, flight, command) -> mask``: bit i set when input i of
     :data:`INPUTS` is NaN, infinite or outside its range (0: every input valid)."""
     a, w, f, c = ca.SX.sym("attitude", 3), ca.SX.sym("rates", 3), ca.SX.sym("flight", 2), ca.SX.sym("command", 3)
-    vals = ca.vertcat(a, w, f, c)
-    mask = ca.SX(0.0)
-    for i, (_, lo, hi) in enumerate(INPUTS):
-        mask = mask + ca.if_else(ca.logic_and(vals[i] >= lo, vals[i] <= hi), 0.0, float(2**i))
-    return ca.Function("hgv_input_check", [a, w, f, c], [mask], ["attitude", "rates", "flight", "command"], ["mask"])
+    return ca.Function("hgv_input_check", [a, w, f, c], [_range_mask(ca.vertcat(a, w, f, c))],
+                       ["attitude", "rates", "flight", "command"], ["mask"])
+
+
+def init_check_function() -> ca.Function:
+    """``hgv_init_check(attitude, rates) -> mask``: the inputs of ``hgv_controller_init`` checked as
+    strictly as a step's (the same ranges, bits 0-5 of :data:`INPUTS`; 0: both valid)."""
+    a, w = ca.SX.sym("attitude", 3), ca.SX.sym("rates", 3)
+    return ca.Function("hgv_init_check", [a, w], [_range_mask(ca.vertcat(a, w))], ["attitude", "rates"], ["mask"])
 
 
 def controller_symbols() -> dict[str, ca.SX]:
@@ -266,7 +300,7 @@ def closed_loop_step_function(veh: Vehicle, form: str = "delay_free") -> ca.Func
     for _ in range(PLANT_SUBSTEPS):
         xn, ok_i = step(xn, r.delta, md, pp, h)
         ok = ok * ok_i
-    tel = ca.vertcat(r.telemetry, r.delta, d1, d2, ok)
+    tel = ca.vertcat(r.telemetry, r.delta, d1, d2, ok, plant.outside_tables(veh, x))
     return ca.Function("hgv_closed_loop_step", [x, s, cmd, md, prm, pp], [xn, r.state_next, tel],
                        ["x", "state", "command", "Md", "param", "p"], ["x_next", "state_next", "telemetry"])
 
@@ -420,6 +454,7 @@ def generated_functions(veh: Vehicle) -> list[ca.Function]:
         neso_step_function(3),
         param_check_function(),
         input_check_function(),
+        init_check_function(),
         controller_init_function(),
         controller_step_function(veh),
         closed_loop_step_function(veh),

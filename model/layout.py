@@ -145,8 +145,11 @@ CONTROLLER_TELEMETRY: tuple[tuple[str, int], ...] = (
 NCONTROLLER_TELEMETRY = sum(s for _, s in CONTROLLER_TELEMETRY)
 
 #: Telemetry of one closed-loop period (:func:`model.interface.closed_loop_step_function`): the controller's, then the
-#: applied deflection, the true lumped uncertainties d1, d2 (eq. 32) and the plant's ``ok`` flag.
-CLOSED_LOOP_TELEMETRY = CONTROLLER_TELEMETRY + (("delta", 3), ("d1_true", 3), ("d2_true", 3), ("ok", 1))
+#: applied deflection, the true lumped uncertainties d1, d2 (eq. 32) and the plant's ``ok`` flag;
+#: ``aero_outside`` = [Mach, α] each 1 when the sample's value lies outside the aerodynamic tables' grid
+#: (the tables are then read at the clamped edge: held flat, not modelled).
+CLOSED_LOOP_TELEMETRY = CONTROLLER_TELEMETRY + (("delta", 3), ("d1_true", 3), ("d2_true", 3), ("ok", 1),
+                                                ("aero_outside", 2))
 NCLOSED_LOOP_TELEMETRY = sum(s for _, s in CLOSED_LOOP_TELEMETRY)
 
 CONTROLLER_STATE_SLICES = slices(CONTROLLER_STATE)

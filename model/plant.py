@@ -148,6 +148,15 @@ def nominal_control_matrix(veh: Vehicle, attitude: ca.SX, altitude: ca.SX, speed
     return j_inv @ c_delta
 
 
+def outside_tables(veh: Vehicle, x: ca.SX) -> ca.SX:
+    """[Mach outside, α outside] the aerodynamic tables' grid at state ``x`` (1 or 0 each;
+    docs/plant.md §7.3: the tables are then read at the clamped edge). Mach from US76 at x's altitude."""
+    mach = flight_condition(x[0], x[1]).mach
+    alpha = x[8]
+    return ca.vertcat(1 - ca.logic_and(mach >= veh.table_mach[0], mach <= veh.table_mach[-1]),
+                      1 - ca.logic_and(alpha >= veh.table_alpha[0], alpha <= veh.table_alpha[-1]))
+
+
 def lumped_uncertainties(veh: Vehicle, x: ca.SX, delta: ca.SX, md: ca.SX, p: ca.SX) -> tuple[ca.SX, ca.SX]:
     """The paper's aggregated uncertainties (eq. 32) of the truth plant at one state.
 

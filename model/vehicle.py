@@ -124,11 +124,35 @@ def _grid(value: Any, field: str, src: str) -> tuple[float, ...]:
     return g
 
 
+#: Every key each section of a vehicle file may hold (the tables of ``moments.tables`` beside).
+SECTION_KEYS: dict[str, frozenset[str]] = {
+    "mass": frozenset({"mass_kg", "inertia_kg_m2"}),
+    "reference": frozenset({"force_area_m2", "moment_area_m2", "chord_m", "span_m"}),
+    "limits": frozenset({"alpha_min_deg", "alpha_max_deg", "deflection_max_deg"}),
+    "lift": frozenset({"c0", "c_alpha", "c_mach", "k_mach"}),
+    "drag": frozenset({"c0", "c_alpha2", "c_mach", "k_mach"}),
+    "moments": frozenset({"balance_alpha_deg", "control_effectiveness", "tables"}),
+}
+
+
+def _section(data: dict[str, Any], name: str, src: str) -> dict[str, Any]:
+    """Section ``name``: present, a table, and holding no key outside :data:`SECTION_KEYS`."""
+    t = _get(data, name, "", src)
+    if not isinstance(t, dict):
+        raise VehicleError(f"{src}: field '{name}' must be a table, got {t!r}")
+    unknown = sorted(set(t) - SECTION_KEYS[name])
+    if unknown:
+        raise VehicleError(f"{src}: unknown field(s) {[f'{name}.{k}' for k in unknown]}; "
+                           f"'{name}' holds {sorted(SECTION_KEYS[name])}")
+    return t
+
+
 def parse_vehicle(data: dict[str, Any], src: str, digest: str = "") -> Vehicle:
     """Validate a parsed vehicle mapping and build a :class:`Vehicle`.
 
     Raises :class:`VehicleError` naming the first missing or invalid field (``section.key``).
-    Unknown top-level sections are rejected too, so a misspelt key cannot be silently ignored.
+    Unknown keys are rejected at every depth (top level, each section: :data:`SECTION_KEYS`, the
+    tables), and every value's type is checked, so a misspelt key cannot be silently ignored.
     """
     known = {"name", "description", "mass", "reference", "limits", "lift", "drag", "moments"}
     unknown = sorted(set(data) - known)
@@ -138,13 +162,13 @@ def parse_vehicle(data: dict[str, Any], src: str, digest: str = "") -> Vehicle:
     if not isinstance(name, str) or not name:
         raise VehicleError(f"{src}: field 'name' must be a non-empty string")
     description = data.get("description", "")
-    mass_t = _get(data, "mass", "", src)
-    ref = _get(data, "reference", "", src)
-    lim = _get(data, "limits", "", src)
-    lift_t = _get(data, "lift", "", src)
-    drag_t = _get(data, "drag", "", src)
-    mom = _get(data, "moments", "", src)
+    if not isinstance(description, str):
+        raise VehicleError(f"{src}: field 'description' must be a string, got {description!r}")
+    mass_t, ref, lim, lift_t, drag_t, mom = (_section(data, k, src) for k in
+                                             ("mass", "reference", "limits", "lift", "drag", "moments"))
     tab = _get(mom, "tables", "moments", src)
+    if not isinstance(tab, dict):
+        raise VehicleError(f"{src}: field 'moments.tables' must be a table, got {tab!r}")
 
     def num(t: dict[str, Any], sec: str, key: str, **kw: bool) -> float:
         return _number(_get(t, key, sec, src), f"{sec}.{key}", src, **kw)
@@ -174,7 +198,7 @@ def parse_vehicle(data: dict[str, Any], src: str, digest: str = "") -> Vehicle:
     inertia = vec(mass_t, "mass", "inertia_kg_m2", 3, positive=True)
     return Vehicle(
         name=name,
-        description=str(description),
+        description=description,
         mass=num(mass_t, "mass", "mass_kg", positive=True),
         inertia=(inertia[0], inertia[1], inertia[2]),
         force_area=num(ref, "reference", "force_area_m2", positive=True),

@@ -5,6 +5,7 @@ Top-level modules (used by every subpackage):
 - ``errors``: the exceptions the runtime raises on purpose, each naming the parameter or file.
 - ``paths``: where the generated code, the library, the harness and the scenarios live.
 - ``validation``: the one validation layer every entry point calls (ranges, finiteness, parameters).
+- ``strict_json``: strict JSON for every JSON output (an undefined number is ``null``).
 - ``run_files``: a closed-loop scenario flown and its files written (CSV, metrics.json, figures).
 
 Subpackages, in the order they may import each other (a package imports only those before it):

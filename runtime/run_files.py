@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
+from runtime import strict_json
 from runtime.backend import binding
 from runtime.plots.closed_loop_figures import figures
 from runtime.sim import scenario as scn
@@ -24,6 +24,6 @@ def run_scenario(scenario: str, out: Path, controller: str | None = None, backen
     out.mkdir(parents=True, exist_ok=True)
     write_csv(out / "timeseries.csv", closed_loop_columns(res))
     metrics = compute(res)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    strict_json.write(out / "metrics.json", metrics)
     figures(res, out)
     return {"metrics": metrics, "result": res}

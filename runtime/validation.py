@@ -4,6 +4,8 @@ simulations) checks user-supplied values here; each failure names the value and 
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -11,7 +13,7 @@ import numpy.typing as npt
 
 from model import controller_params as cp
 from model import interface
-from model.layout import NP, NX, PLANT_PARAM, PLANT_PARAM_RANGE, STATE
+from model.layout import NP, NX, PLANT_PARAM, PLANT_PARAM_RANGE, STATE, STATE_UNITS
 from runtime.errors import InputError
 
 #: The top of the atmosphere model (US76) [m, geometric]: the highest altitude the plant accepts.
@@ -59,6 +61,97 @@ def state(x: npt.ArrayLike) -> npt.NDArray[np.float64]:
             raise InputError(f"state {what} must satisfy |{what}| < 90 deg (the equations are singular "
                              f"there), got {math.degrees(arr[i]):.6g} deg")
     return arr
+
+
+#: The most samples one run may hold (a 30 s run at 0.02 s has 1,500; this is 4,000 s at 0.02 s,
+#: about 120 MB of closed-loop telemetry): refused before anything is allocated.
+MAX_SAMPLES = 200_000
+#: The most integration sub-steps per sample (an open-loop run's ``substeps``).
+MAX_SUBSTEPS = 1_000
+
+
+def sample_count(name: str, duration: float, step_name: str, step: float) -> int:
+    """The number of samples of ``step`` [s] in ``duration`` [s]: a positive whole number, at most
+    :data:`MAX_SAMPLES`; the message names ``name`` (the duration) and the violated condition."""
+    d, h = positive(name, duration), positive(step_name, step)
+    ratio = d / h
+    if not ratio <= MAX_SAMPLES + 0.5:  # also catches an overflow to inf
+        raise InputError(f"{name} = {d:g} s holds {ratio:.4g} samples of {step_name} = {h:g} s; at most "
+                         f"{MAX_SAMPLES} samples per run are allowed (a shorter run or a longer step)")
+    n = int(round(ratio))
+    if n < 1 or abs(n * h - d) > 1e-9 * max(d, 1.0):
+        raise InputError(f"{name} = {d:g} s must be a positive whole multiple of {step_name} = {h:g} s")
+    return n
+
+
+def substep_count(name: str, value: object) -> int:
+    """An integer number of sub-steps, 1 ≤ n ≤ :data:`MAX_SUBSTEPS`."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_SUBSTEPS:
+        raise InputError(f"{name} must be an integer with 1 <= {name} <= {MAX_SUBSTEPS}, got {value!r}")
+    return value
+
+
+def output_dir(name: str, value: str | os.PathLike[str]) -> Path:
+    """A folder results can be written into, checked before any run: not empty, not an existing file,
+    not under a file, and writable (created when missing)."""
+    text = os.fspath(value)
+    if not text.strip():
+        raise InputError(f"{name} must name a folder, got an empty path")
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise InputError(f"{name} '{path}' is an existing file, not a folder")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise InputError(f"{name} '{path}' lies under '{parent}', which is a file, not a folder")
+            break
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{name} '{path}' cannot be created: {exc.strerror}") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise InputError(f"{name} '{path}' is not writable")
+    return path
+
+
+def neso_value(name: str, value: object) -> float:
+    """An observer gain, a disturbance-rate bound or a linear-zone width: finite, > 0 and at most the
+    parameter table's bound of every NESO entry (:data:`model.controller_params.NESO_MAX`), so that
+    Theorem 1's arithmetic (β1², β2·dv, ...) cannot overflow."""
+    v = finite_positive(name, value)
+    if v > cp.NESO_MAX:
+        raise InputError(f"{name} = {v:g} must satisfy 0 < {name} <= {cp.NESO_MAX:g}")
+    return v
+
+
+def state_violations(x: npt.ArrayLike) -> list[str]:
+    """Every condition of the plant model (:data:`model.interface.STATE_LIMITS`, finiteness) that the
+    state ``x`` breaks, each named with the offending value; empty when the model holds there."""
+    arr = np.asarray(x, dtype=np.float64).reshape(-1)
+    out = [f"state {STATE[i]} is not finite ({arr[i]})" for i in range(NX) if not math.isfinite(arr[i])]
+    for label, i, lo, hi, closed in interface.STATE_LIMITS:
+        v = float(arr[i])
+        if math.isfinite(v) and not (lo <= v <= hi if closed else lo < v < hi):
+            shown = f"{math.degrees(v):.6g} deg" if STATE_UNITS[i] == "rad" else f"{v:.6g} {STATE_UNITS[i]}"
+            out.append(f"{label} does not hold: {STATE[i]} = {shown}")
+    return out
+
+
+def step_failure(x: npt.ArrayLike, x_next: npt.ArrayLike, h: float) -> str:
+    """Why a plant step of ``h`` [s] from ``x`` left the model, given its end state ``x_next``: the
+    conditions ``x_next`` breaks (:func:`state_violations`), with the altitude named when a NaN end
+    state started within reach (|V|·h) of a boundary of the atmosphere model (an RK4 stage there is
+    undefined and makes the whole step NaN)."""
+    x0, x1 = np.asarray(x, dtype=np.float64).reshape(-1), np.asarray(x_next, dtype=np.float64).reshape(-1)
+    broken = state_violations(x1)
+    reach = abs(float(x0[1])) * h
+    atmosphere = (f"altitude left the atmosphere model (0 <= H <= {Z_TOP:.0f} m) within the step "
+                  f"(H = {x0[0]:.6g} m at its start)")
+    if not np.isfinite(x1).all() and (x0[0] < reach or x0[0] > Z_TOP - reach):
+        return atmosphere
+    if not broken:  # every condition holds at the end: a stage between left the atmosphere
+        return atmosphere
+    return "; ".join(broken)
 
 
 def plant_params(p: npt.ArrayLike) -> npt.NDArray[np.float64]:

@@ -19,7 +19,7 @@ _dp = ctypes.POINTER(ctypes.c_double)
 Array = npt.NDArray[np.float64]
 
 #: The return codes of ``hgv_fsw_init`` / ``hgv_fsw_step`` (``hgv_fsw.h``), in order.
-OK, ERR_NULL, ERR_PARAM, ERR_NOT_INIT, FAULT_INPUT, FAULT_OUTPUT, ERR_INTERNAL = range(7)
+OK, ERR_NULL, ERR_PARAM, ERR_NOT_INIT, FAULT_INPUT, FAULT_OUTPUT, ERR_INTERNAL, ERR_INIT_INPUT = range(8)
 
 
 class Status(ctypes.Structure):
@@ -60,6 +60,14 @@ class Controller:
         a, w, f, c = (np.ascontiguousarray(v, dtype=np.float64) for v in (attitude, rates, flight, command))
         return int(self._lib.hgv_fsw_step(self._mem, _p(a), _p(w), _p(f), _p(c), _p(self.delta),
                                           _p(self.telemetry), ctypes.byref(self.status)))
+
+    def fill(self, byte: int) -> None:
+        """Fill the whole instance with one byte value (memory that was never initialised)."""
+        ctypes.memset(self._mem, byte & 0xFF, len(self._mem))
+
+    def poke_param(self, i: int, value: float) -> None:
+        """Overwrite entry ``i`` of the parameter table held in the instance (memory corruption)."""
+        ctypes.memmove(ctypes.addressof(self._mem) + 8 * i, np.array([value], dtype=np.float64).ctypes.data, 8)
 
     def state(self) -> Array:
         """The controller state inside the instance (it follows param at the start of the struct)."""

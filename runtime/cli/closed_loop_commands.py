@@ -4,12 +4,10 @@
 from __future__ import annotations
 
 import argparse
-import json
-import math
-from pathlib import Path
 from typing import Any
 
 from model.interface import FORMS
+from runtime import strict_json, validation
 from runtime.sim.closed_loop_run import BACKENDS
 from runtime.sim.scenario import CONTROLLERS
 
@@ -18,16 +16,18 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Fly a scenario; exit 1 when it diverged (unless ``--allow-divergence``)."""
     from runtime.run_files import run_scenario
 
-    out = Path(args.out)
+    out = validation.output_dir("--out", args.out)
     done = run_scenario(args.scenario, out, args.controller, args.backend)
     m = done["metrics"]
     if args.json:
-        print(json.dumps(m, indent=2))
+        print(strict_json.dumps(m))
     else:
         print(f"closed-loop run '{m['scenario']}' ({m['controller']}, {m['backend']} backend): {m['status']}")
         sse = ", ".join(f"{v:.4g}" for v in m["steady_state_error_deg"])
         print(f"  steady-state error [gammaV, beta, alpha] = [{sse}] deg; "
               f"sideslip peak {m['sideslip_peak_deg']:.3g} deg")
+        for w in m["warnings"]:
+            print(f"  warning ({w['name']}): {w['text']}")
         print(f"results in {out}/ (timeseries.csv, metrics.json, fig*.png)")
     return 1 if m["diverged"] and not args.allow_divergence else 0
 
@@ -36,20 +36,9 @@ def cmd_compare(args: argparse.Namespace) -> int:
     """The three scenarios and the report beside the paper's numbers."""
     from runtime.paper.compare import compare
 
-    path = compare(Path(args.out))
+    path = compare(validation.output_dir("--out", args.out))
     print(f"comparison report: {path}")
     return 0
-
-
-def _strict(v: Any) -> Any:
-    """``v`` with every non-finite float as null: strict JSON."""
-    if isinstance(v, float):
-        return v if math.isfinite(v) else None
-    if isinstance(v, dict):
-        return {k: _strict(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_strict(x) for x in v]
-    return v
 
 
 def cmd_realisation(args: argparse.Namespace) -> int:
@@ -58,11 +47,10 @@ def cmd_realisation(args: argparse.Namespace) -> int:
     from runtime.sim.realisation_study import PERIODS, study, table
     from runtime.sim.scenario import load
 
+    out = validation.output_dir("--out", args.out)
     result = study(load(args.scenario), tuple(args.period or PERIODS))
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     text = table(result)
-    (out / "realisation.json").write_text(json.dumps(_strict(result), indent=2, allow_nan=False) + "\n")
+    strict_json.write(out / "realisation.json", result)
     (out / "realisation.txt").write_text(text + "\n")
     print(text)
     print(f"results in {out}/ (realisation.json, realisation.txt)")

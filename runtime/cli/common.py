@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from typing import Any
 
+from runtime import strict_json
 from runtime.errors import InputError
 
 
@@ -22,7 +22,7 @@ class Parser(argparse.ArgumentParser):
 def print_result(data: dict[str, Any], as_json: bool) -> None:
     """A flat result as JSON or as aligned ``key  value`` lines."""
     if as_json:
-        print(json.dumps(data, indent=2))
+        print(strict_json.dumps(data))
     else:
         width = max(len(k) for k in data)
         for k, v in data.items():

@@ -11,6 +11,7 @@ written); 2 bad input (the message names the parameter and the violated conditio
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 
 from model.vehicle import VehicleError
@@ -31,10 +32,27 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+#: A value that starts with a minus sign: a negative number, a list of numbers or "T:DX,DY,DZ".
+_NEGATIVE_VALUE = re.compile(r"^-[0-9.][0-9.,:eE+-]*$")
+
+
+def join_negative_values(argv: list[str]) -> list[str]:
+    """``--opt -50,10,100`` as ``--opt=-50,10,100``: argparse takes a value that starts with "-" and is
+    not a plain number for an option of its own and refuses the command line. No option of this
+    command line starts with a digit, so such a token after an option is always that option's value."""
+    out: list[str] = []
+    for tok in argv:
+        if out and out[-1].startswith("--") and "=" not in out[-1] and _NEGATIVE_VALUE.match(tok):
+            out[-1] = f"{out[-1]}={tok}"
+        else:
+            out.append(tok)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run one command; the exit status as documented above."""
     try:
-        args = build_parser().parse_args(argv)
+        args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else list(argv)))
         return int(args.func(args))
     except (InputError, VehicleError) as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -14,7 +12,7 @@ import numpy as np
 from model.layout import IDX, PLANT_PARAM, PLANT_PARAM_DEFAULT, STATE
 from model.units import DEG2RAD
 from model.vehicle import load_vehicle
-from runtime import validation
+from runtime import strict_json, validation
 from runtime.backend import binding
 from runtime.backend.selection import PLANT_BACKENDS, make_plant
 from runtime.cli.common import key_values, numbers, print_result
@@ -105,8 +103,8 @@ def cmd_plant(args: argparse.Namespace) -> int:
     sched = _schedule(args.deflection, base)
     md = numbers(args.disturbance, "--disturbance", 3) if args.disturbance else [0.0, 0.0, 0.0]
     plant = make_plant(args.vehicle, args.backend)
+    out = validation.output_dir("--out", args.out)
     res = simulate(plant, x0, sched, md, p, args.duration, args.dt, args.substeps)
-    out = Path(args.out)
     csv_path = write_csv(out / "timeseries.csv", result_columns(res))
     png = open_loop_figure(res, out / "open_loop.png")
     summary: dict[str, Any] = {
@@ -119,9 +117,9 @@ def cmd_plant(args: argparse.Namespace) -> int:
         "final_state": {k: float(v[-1]) for k, v in result_columns(res).items() if k in state_columns()},
         "files": [str(csv_path), str(png)],
     }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    strict_json.write(out / "summary.json", summary)
     if args.json:
-        print(json.dumps(summary, indent=2))
+        print(strict_json.dumps(summary))
     else:
         print(f"open-loop run: {res.status}; {res.t.size} samples to t = {res.t[-1]:g} s "
               f"({res.backend} backend, vehicle {res.vehicle})")

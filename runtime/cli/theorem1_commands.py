@@ -3,19 +3,29 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
-from pathlib import Path
 from typing import Any
 
-from runtime import validation
+from runtime import strict_json, validation
 from runtime.cli.common import print_result
 from runtime.errors import InputError
+
+
+def _check_group_args(args: argparse.Namespace) -> None:
+    """--beta1, --beta2, --dv, --delta (when given): finite, > 0 and bounded; --a in (0, 1)."""
+    for name in ("beta1", "beta2", "dv", "delta"):
+        v = getattr(args, name)
+        if v is not None:
+            validation.neso_value(f"--{name}", v)
+    if args.a is not None:
+        validation.open_unit("--a", args.a)
 
 
 def cmd_design_neso(args: argparse.Namespace) -> int:
     """Theorem 1's design (Remark 1) or, for an existing design, its inverse."""
     from runtime.stability import design as nd
+
+    _check_group_args(args)
 
     if args.dv is not None and args.a is None:
         try:
@@ -48,31 +58,25 @@ def cmd_verify(args: argparse.Namespace) -> int:
     else:
         if args.beta1 is None or args.beta2 is None:
             raise InputError("give --paper, or --beta1 and --beta2 with --dv or --a/--delta")
-        for name in ("beta1", "beta2", "dv", "delta"):
-            v = getattr(args, name)
-            if v is not None:
-                validation.finite_positive(f"--{name}", v)
-        if args.a is not None:
-            validation.open_unit("--a", args.a)
+        _check_group_args(args)
         if args.dv is None and (args.a is None or args.delta is None):
             raise InputError("give --dv DV (design) or --a A --delta D (an existing design)")
         if args.a is not None and args.delta is None:
             raise InputError("--a needs --delta")
         specs = [vf.GroupSpec("custom", args.beta1, args.beta2, args.dv, args.a, args.delta, args.r0)]
+    out = validation.output_dir("--report", args.report) if args.report is not None else None
     report = {"groups": [vf.check_group(s, simulate=not args.no_simulate) for s in specs]}
-    if args.report:
+    if out is not None:
         from runtime.plots.theorem1_figures import design_figure, regions_figure
 
-        out = Path(args.report)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "verify.json").write_text(json.dumps(report, indent=2) + "\n")
+        strict_json.write(out / "verify.json", report)
         (out / "verify.md").write_text(vf.to_markdown(report))
         checked = [g for g in report["groups"] if g["regions"]]
         if checked:
             regions_figure(checked[0], out / "regions.png")
             design_figure(checked, out / "design.png")
     if args.json:
-        print(json.dumps(report, indent=2))
+        print(strict_json.dumps(report))
     else:
         for g in report["groups"]:
             print(g["statement"])

@@ -1,10 +1,17 @@
 /*
- * fuzz_step.c - libFuzzer target: arbitrary bytes as parameters and inputs of the hgv_fsw API.
+ * fuzz_step.c - libFuzzer target: arbitrary bytes as the parameter table, the initial measurement
+ * and the inputs of the hgv_fsw API.
  *
- * The bytes are read as doubles: a parameter table (the defaults, with the leading entries
- * replaced by fuzz data) and then measurement/command vectors for as many steps as the data
- * lasts. The property: no crash, no sanitizer report, and every step's output is either finite
- * or flagged by a non-OK status (an init refused is fine; a step after it must say NOT_INIT).
+ * Layout of the data: byte 0 holds flags: bits 0-2 the number of parameter entries overwritten by
+ * raw doubles, bit 3 "scale every entry of the default table by 2^((b - 128) / 16) with one byte b
+ * each" (tables near the defaults, most of them accepted, so that the step itself is searched),
+ * bit 4 "the initial attitude and rates are six raw doubles". Then those bytes, then
+ * measurement/command entries (an index byte and a double each) for as many steps as the data
+ * lasts.
+ * The properties (a trap otherwise): no crash, no sanitizer report; an init that was refused makes
+ * every step say NOT_INIT; after an accepted init a step returns OK or FAULT_INPUT only (an
+ * accepted table with valid inputs never drives the law to a non-finite value: no FAULT_OUTPUT),
+ * and every OK step's deflections are finite.
  * Build: clang -fsanitize=fuzzer,address,undefined (see `make fuzz`).
  */
 #include <stddef.h>
@@ -15,6 +22,17 @@
 
 static int finite(double v) { return (v - v) == (v - v); }
 
+static double scale_of(uint8_t b) {
+    /* 2^((b - 128) / 16) without libm: repeated squaring of 2^(1/16) */
+    static const double root = 1.0442737824274138; /* 2^(1/16) */
+    double f = 1.0;
+    int e = (int)b - 128, i;
+    for (i = 0; i < (e < 0 ? -e : e); ++i) {
+        f = e < 0 ? f / root : f * root;
+    }
+    return f;
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
@@ -24,24 +42,39 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     hgv_fsw_status st;
     size_t pos = 0, np;
     int init, code, i;
+    uint8_t flags;
+    if (size == 0) {
+        return 0;
+    }
     memcpy(param, defaults, sizeof param);
-    /* the first byte says how many parameter entries the data overrides */
-    np = size > 0 ? (size_t)(data[0] % 8) : 0;
-    pos = size > 0 ? 1 : 0;
-    for (i = 0; i < (int)np && pos + sizeof(double) <= size; ++i, pos += sizeof(double)) {
-        size_t at = (size_t)data[pos % size] % HGV_NCP;
-        memcpy(&param[at], data + pos, sizeof(double));
+    flags = data[0];
+    pos = 1;
+    if ((flags & 8U) != 0U) {
+        for (i = 0; i < HGV_NCP && pos < size; ++i, ++pos) {
+            param[i] = defaults[i] * scale_of(data[pos]);
+        }
+    }
+    np = (size_t)(flags % 8U);
+    for (i = 0; i < (int)np && pos + 1 + sizeof(double) <= size; ++i, pos += 1 + sizeof(double)) {
+        memcpy(&param[(size_t)data[pos] % HGV_NCP], data + pos + 1, sizeof(double));
     }
     in[0] = 1.0; in[1] = 0.0; in[2] = 0.2; in[3] = 0.0; in[4] = 0.0; in[5] = 0.0;
     in[6] = 50e3; in[7] = 5000.0; in[8] = -1.0; in[9] = 0.0; in[10] = 0.26;
+    if ((flags & 16U) != 0U) {
+        for (i = 0; i < 6 && pos + sizeof(double) <= size; ++i, pos += sizeof(double)) {
+            memcpy(&in[i], data + pos, sizeof(double));
+        }
+    }
     init = hgv_fsw_init(&c, param, &in[0], &in[3], &st);
-    while (pos + sizeof(double) <= size) {
-        size_t at = (size_t)data[pos] % 11;
-        memcpy(&in[at], data + pos, sizeof(double));
-        pos += sizeof(double);
+    while (pos + 1 + sizeof(double) <= size) {
+        memcpy(&in[(size_t)data[pos] % 11], data + pos + 1, sizeof(double));
+        pos += 1 + sizeof(double);
         delta[0] = delta[1] = delta[2] = 0.0;
         code = hgv_fsw_step(&c, &in[0], &in[3], &in[6], &in[8], delta, tel, &st);
         if (init != HGV_FSW_OK && code != HGV_FSW_ERR_NOT_INIT) {
+            __builtin_trap();
+        }
+        if (init == HGV_FSW_OK && code != HGV_FSW_OK && code != HGV_FSW_FAULT_INPUT) {
             __builtin_trap();
         }
         if (code == HGV_FSW_OK) {

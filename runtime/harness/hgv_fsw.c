@@ -1,6 +1,17 @@
 /* hgv_fsw.c - the calling convention of hgv_fsw.h (no control law here; see that header). */
 #include "hgv_fsw.h"
 
+/* The finiteness tests below (v - v == v - v) and the generated range checks rely on IEEE NaN and
+ * infinity; -ffast-math (or -ffinite-math-only) lets the compiler assume neither exists and removes
+ * them, so such a build would let a NaN through unflagged. Refuse it. */
+#if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
+#error "hgv_fsw.c must not be compiled with -ffast-math or -ffinite-math-only: its NaN/Inf checks would be removed"
+#endif
+
+/* "HGV1": the value of c->magic while an instance is initialised; c->magic_inv holds its complement,
+ * so that no memory filled with one repeated byte passes as initialised. */
+#define HGV_FSW_MAGIC 0x48475631UL
+
 #if defined(__GNUC__)
 #define HGV_FSW_API __attribute__((visibility("default")))
 #else
@@ -19,6 +30,22 @@ static void copy(casadi_real *dst, const casadi_real *src, int n) {
     }
 }
 
+/* FNV-1a over the bytes of the parameter table (unsigned char may alias any object). */
+static unsigned long param_checksum(const casadi_real *param) {
+    const unsigned char *b = (const unsigned char *)param;
+    unsigned long h = 2166136261UL;
+    unsigned long i;
+    for (i = 0; i < (unsigned long)(sizeof(casadi_real) * HGV_NCP); ++i) {
+        h = ((h ^ (unsigned long)b[i]) * 16777619UL) & 0xFFFFFFFFUL;
+    }
+    return h;
+}
+
+static int is_initialised(const hgv_fsw_ctrl *c) {
+    return c->magic == HGV_FSW_MAGIC && c->magic_inv == (~HGV_FSW_MAGIC & 0xFFFFFFFFUL) &&
+           c->checksum == param_checksum(c->param);
+}
+
 static void clear_status(hgv_fsw_status *st, int code) {
     st->code = code;
     st->param_code = 0;
@@ -32,7 +59,7 @@ HGV_FSW_API unsigned long hgv_fsw_size(void) {
 
 HGV_FSW_API int hgv_fsw_init(hgv_fsw_ctrl *c, const casadi_real param[HGV_NCP], const casadi_real attitude[3],
                              const casadi_real rates[3], hgv_fsw_status *st) {
-    casadi_real code = 0;
+    casadi_real code = 0, mask = 0;
     casadi_real met[HGV_NPC];
     if (st == 0) {
         return HGV_FSW_ERR_NULL;
@@ -41,8 +68,21 @@ HGV_FSW_API int hgv_fsw_init(hgv_fsw_ctrl *c, const casadi_real param[HGV_NCP], 
         clear_status(st, HGV_FSW_ERR_NULL);
         return st->code;
     }
-    c->initialized = 0;
+    c->magic = 0UL;
+    c->magic_inv = 0UL;
     clear_status(st, HGV_FSW_OK);
+    c->arg[0] = attitude;
+    c->arg[1] = rates;
+    c->res[0] = &mask;
+    if (hgv_init_check(c->arg, c->res, c->iw, c->w, 0) != 0) {
+        st->code = HGV_FSW_ERR_INTERNAL;
+        return st->code;
+    }
+    if (mask != 0) {
+        st->code = HGV_FSW_ERR_INIT_INPUT;
+        st->input_mask = (unsigned long)mask;
+        return st->code;
+    }
     c->arg[0] = param;
     c->res[0] = &code;
     c->res[1] = met;
@@ -67,7 +107,9 @@ HGV_FSW_API int hgv_fsw_init(hgv_fsw_ctrl *c, const casadi_real param[HGV_NCP], 
     c->delta[1] = 0;
     c->delta[2] = 0;
     c->consecutive_faults = 0UL;
-    c->initialized = 1;
+    c->checksum = param_checksum(c->param);
+    c->magic_inv = ~HGV_FSW_MAGIC & 0xFFFFFFFFUL;
+    c->magic = HGV_FSW_MAGIC;
     return st->code;
 }
 
@@ -93,7 +135,7 @@ HGV_FSW_API int hgv_fsw_step(hgv_fsw_ctrl *c, const casadi_real attitude[3], con
         st->code = HGV_FSW_ERR_NULL;
         return st->code;
     }
-    if (!c->initialized) {
+    if (!is_initialised(c)) {
         st->code = HGV_FSW_ERR_NOT_INIT;
         return st->code;
     }

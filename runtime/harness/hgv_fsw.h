@@ -36,6 +36,17 @@
  * consecutive faults (st.consecutive_faults) so that a supervisor can act; the next valid step
  * resumes from the last valid state. That resumed step brings the continuous parts forward by one
  * period, not by the time since the last valid sample: the faulted periods are not integrated.
+ *
+ * Init checks the initial attitude and rates with the same ranges as a step (hgv_init_check):
+ * an invalid one is refused with HGV_FSW_ERR_INIT_INPUT and its bits in st.input_mask, so no state
+ * is ever built from a NaN. A step commits a new state only when every number of it is finite.
+ * An instance counts as initialised only while a magic word, its complement and a checksum of the
+ * parameter table (FNV-1a, taken at init) all match: a step on memory that was never initialised,
+ * or whose parameters changed since init, returns HGV_FSW_ERR_NOT_INIT and writes nothing.
+ * Every parameter has a finite range (HGV_CP_*), so no accepted table overflows the arithmetic.
+ *
+ * Build in IEEE mode: hgv_fsw.c refuses -ffast-math and -ffinite-math-only with #error, since they
+ * would remove its NaN and infinity checks.
  */
 #ifndef HGV_FSW_H
 #define HGV_FSW_H
@@ -46,22 +57,27 @@
 #define HGV_FSW_MAX2(a, b) ((a) > (b) ? (a) : (b))
 /* Workspace sizes: the largest of the generated functions the wrapper calls. */
 #define HGV_FSW_SZ_ARG HGV_FSW_MAX2(HGV_FSW_MAX2(hgv_controller_step_SZ_ARG, hgv_param_check_SZ_ARG), \
-                                     HGV_FSW_MAX2(hgv_input_check_SZ_ARG, hgv_controller_init_SZ_ARG))
+                                     HGV_FSW_MAX2(hgv_input_check_SZ_ARG, \
+                                     HGV_FSW_MAX2(hgv_controller_init_SZ_ARG, hgv_init_check_SZ_ARG)))
 #define HGV_FSW_SZ_RES HGV_FSW_MAX2(HGV_FSW_MAX2(hgv_controller_step_SZ_RES, hgv_param_check_SZ_RES), \
-                                     HGV_FSW_MAX2(hgv_input_check_SZ_RES, hgv_controller_init_SZ_RES))
+                                     HGV_FSW_MAX2(hgv_input_check_SZ_RES, \
+                                     HGV_FSW_MAX2(hgv_controller_init_SZ_RES, hgv_init_check_SZ_RES)))
 #define HGV_FSW_SZ_IW HGV_FSW_MAX2(HGV_FSW_MAX2(hgv_controller_step_SZ_IW, hgv_param_check_SZ_IW), \
-                                    HGV_FSW_MAX2(hgv_input_check_SZ_IW, hgv_controller_init_SZ_IW))
+                                    HGV_FSW_MAX2(hgv_input_check_SZ_IW, \
+                                     HGV_FSW_MAX2(hgv_controller_init_SZ_IW, hgv_init_check_SZ_IW)))
 #define HGV_FSW_SZ_W HGV_FSW_MAX2(HGV_FSW_MAX2(hgv_controller_step_SZ_W, hgv_param_check_SZ_W), \
-                                   HGV_FSW_MAX2(hgv_input_check_SZ_W, hgv_controller_init_SZ_W))
+                                   HGV_FSW_MAX2(hgv_input_check_SZ_W, \
+                                     HGV_FSW_MAX2(hgv_controller_init_SZ_W, hgv_init_check_SZ_W)))
 
 /* Status codes. */
 #define HGV_FSW_OK 0
 #define HGV_FSW_ERR_NULL 1        /* a NULL pointer argument */
 #define HGV_FSW_ERR_PARAM 2       /* init: the parameter table violates condition st.param_code */
-#define HGV_FSW_ERR_NOT_INIT 3    /* step before a successful init */
+#define HGV_FSW_ERR_NOT_INIT 3    /* step before a successful init, or the parameter table changed since */
 #define HGV_FSW_FAULT_INPUT 4     /* step: invalid inputs (st.input_mask); outputs held */
 #define HGV_FSW_FAULT_OUTPUT 5    /* step: the law produced a non-finite value; outputs held */
 #define HGV_FSW_ERR_INTERNAL 6    /* a generated function returned nonzero */
+#define HGV_FSW_ERR_INIT_INPUT 7  /* init: the initial attitude or rates are invalid (st.input_mask) */
 
 typedef struct {
     int code;                        /* HGV_FSW_* */
@@ -77,7 +93,9 @@ typedef struct {
     casadi_real delta[3];            /* the last valid deflections */
     casadi_real telemetry[HGV_NTELEMETRY];
     unsigned long consecutive_faults;
-    int initialized;
+    unsigned long magic;             /* HGV_FSW_MAGIC while initialised (never set by hand) */
+    unsigned long magic_inv;         /* its complement */
+    unsigned long checksum;          /* of param, taken at init and verified at every step */
     const casadi_real *arg[HGV_FSW_SZ_ARG];
     casadi_real *res[HGV_FSW_SZ_RES];
     casadi_int iw[HGV_FSW_SZ_IW + 1];

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Any
 
+from runtime import strict_json
 from runtime.paper.reference import PAPER, SCENARIOS, STEADY_STATE_BOUND_DEG
 from runtime.plots.closed_loop_figures import baseline_figures, low_fast_figures
 from runtime.run_files import run_scenario
@@ -94,7 +94,8 @@ def compare(out: Path) -> Path:
         f"alpha rise/settling/overshoot {_fmt(low['alpha_rise_time_s'])} s / {_fmt(low['alpha_settling_time_s'])} s / "
         f"{_fmt(low['alpha_overshoot_deg'])} deg.", "",
         "Figures: nominal/fig05..fig19, backstepping/fig20..22 (and here fig20..22), fig23..26 here.", "",
-        "Metrics (JSON): " + json.dumps({"nominal": nom, "backstepping": base, "low-fast": low}), "",
+        "Metrics (JSON): " + strict_json.dumps({"nominal": nom, "backstepping": base, "low-fast": low},
+                                                 indent=None), "",
     ]
     path = out / "report.md"
     path.write_text("\n".join(lines))

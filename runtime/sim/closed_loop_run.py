@@ -6,15 +6,20 @@
 * ``casadi``: CasADi's own evaluation of the same closed-loop step, once per period; the only
   backend that also flies the controller's non-default ``predictor`` realisation (``form``).
 
-A run that leaves the model (the plant step's ``ok`` = 0, a non-finite value; the samples up to
-there are kept) or departs (an error beyond 90° from the filtered reference x1r) is marked
-diverged.
+A run that leaves the model (the plant step's ``ok`` = 0: a non-finite state, or one outside
+:data:`model.interface.STATE_LIMITS`; the samples up to there are kept, none after, and the status
+names the condition) or departs (an error beyond 90° from the filtered reference x1r) is marked
+diverged. A run that stays in the model but flies outside the aerodynamic tables' grid (Mach or
+α beyond it: the tables are read at their edge) is not diverged; it carries a named warning per
+quantity with the number of samples outside (``warnings``). B1's moment tables end at α = 12° while
+the paper's maneuver flies at up to 20°, so its runs carry the α warning by design (docs/plant.md §7.3).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -24,6 +29,7 @@ from model import interface
 from model.interface import FORMS
 from model.layout import ATTITUDE, CLOSED_LOOP_TELEMETRY_SLICES, NCLOSED_LOOP_TELEMETRY, NX, RATES
 from model.vehicle import load_vehicle
+from runtime import validation
 from runtime.backend.binding import Library
 from runtime.backend.selection import require_generated_for
 from runtime.errors import InputError
@@ -47,6 +53,8 @@ class ClosedLoopResult:
     backend: str
     diverged: bool = False
     status: str = "ok"
+    #: named warnings of a run that stayed in the model (see :func:`aero_warnings`)
+    warnings: list[dict[str, Any]] = field(default_factory=list)
 
 
 def _initial_state(lib: Library | None, sc: Scenario) -> Array:
@@ -127,13 +135,29 @@ def _finish(sc: Scenario, xs: Array, tel: Array, cmds: Array, mds: Array, backen
     if left.any():
         k = int(np.argmax(left))
         diverged, m = True, k + 1
-        status = (f"diverged: left the plant model (altitude outside US76 or a non-finite state) "
-                  f"at t = {k * sc.period:.2f} s")
+        status = (f"diverged: the plant left its model in the period from t = {k * sc.period:.2f} s: "
+                  + validation.step_failure(xs[k], xs[k + 1], sc.period))
     if departed[:m].any():
         k = int(np.argmax(departed[:m]))
         diverged = True
         status = f"diverged: attitude more than 90 deg from its reference from t = {k * sc.period:.2f} s" + (
-            "" if status == "ok" else f"; {status}")
+            "" if status == "ok" else "; " + status.removeprefix("diverged: "))
     t = np.arange(m, dtype=np.float64) * sc.period
     return ClosedLoopResult(sc, t, xs[:m], cmds[:, :m].T, mds[:, :m].T,
-                            {k: tel[:m, s] for k, s in sl.items()}, backend, diverged, status)
+                            {k: tel[:m, s] for k, s in sl.items()}, backend, diverged, status,
+                            aero_warnings(tel[:m, sl["aero_outside"]], sc.period))
+
+
+def aero_warnings(outside: Array, period: float) -> list[dict[str, Any]]:
+    """A named warning per quantity (Mach, α) that left the aerodynamic tables' grid in some samples
+    (``outside``: the telemetry's ``aero_outside``, one row per sample): how many, and from when.
+    The plant reads the tables at their edge there; the run is not diverged by it."""
+    out: list[dict[str, Any]] = []
+    for j, (name, what) in enumerate((("mach_outside_aero_tables", "Mach"), ("alpha_outside_aero_tables", "alpha"))):
+        hit = outside[:, j] == 1.0
+        if hit.any():
+            k = int(np.argmax(hit))
+            out.append({"name": name, "samples": int(hit.sum()), "of": int(hit.size), "first_t_s": k * period,
+                        "text": f"{what} outside the aerodynamic tables' grid (read at its edge) in "
+                                f"{int(hit.sum())} of {hit.size} samples, first at t = {k * period:.2f} s"})
+    return out

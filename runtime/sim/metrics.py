@@ -83,4 +83,5 @@ def compute(r: ClosedLoopResult) -> dict[str, Any]:
         "saturated_fraction": [float(v) for v in np.mean(np.abs(cmd) >= limits[None, :], axis=0)],
         "diverged": bool(r.diverged),
         "status": r.status,
+        "warnings": r.warnings,
     }

@@ -8,7 +8,6 @@ says why and when, naming the quantity.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -73,28 +72,14 @@ class Result:
         return self.status == "ok"
 
 
-def _diagnose(x: Array, x_next: Array, t: float) -> str:
-    top = validation.Z_TOP
-    if not 0.0 <= x[0] <= top or not np.isfinite(x_next[0]) or not 0.0 <= x_next[0] <= top:
-        return (f"altitude left the atmosphere model (0 <= H <= {top:.0f} m) during the step from "
-                f"t = {t:.6g} s (H = {x[0]:.6g} m)")
-    bad = [STATE[i] for i in range(len(STATE)) if not math.isfinite(x_next[i])]
-    return f"non-finite state {bad} after the step from t = {t:.6g} s"
-
-
 def simulate(plant: Plant, x0: npt.ArrayLike, schedule: Schedule, md: npt.ArrayLike, p: npt.ArrayLike,
              duration: float, dt: float = 0.02, substeps: int = 1) -> Result:
     """Run the plant open loop from ``x0`` for ``duration`` [s], logging every ``dt`` [s]."""
     x = validation.state(x0)
     md_v = validation.vector("disturbance Md", md, 3)
     p_v = validation.plant_params(p)
-    duration = validation.positive("duration", duration)
-    dt = validation.positive("dt", dt)
-    if not isinstance(substeps, int) or substeps < 1:
-        raise InputError(f"substeps must be an integer >= 1, got {substeps!r}")
-    n = int(round(duration / dt))
-    if n < 1 or abs(n * dt - duration) > 1e-9 * max(duration, 1.0):
-        raise InputError(f"duration ({duration} s) must be a positive whole multiple of dt ({dt} s)")
+    n = validation.sample_count("duration", duration, "dt", dt)
+    substeps = validation.substep_count("substeps", substeps)
     h = dt / substeps
 
     ts = np.arange(n + 1, dtype=np.float64) * dt
@@ -113,7 +98,9 @@ def simulate(plant: Plant, x0: npt.ArrayLike, schedule: Schedule, md: npt.ArrayL
         for s in range(substeps):
             x_next, ok = plant.step(x, d, md_v, p_v, h)
             if not ok:
-                status, stopped = _diagnose(x, x_next, ts[k] + s * h), float(ts[k] + s * h)
+                status = (f"the plant left its model in the step from t = {ts[k] + s * h:.6g} s: "
+                          + validation.step_failure(x, x_next, h))
+                stopped = float(ts[k] + s * h)
                 break
             x = x_next
         if status != "ok":

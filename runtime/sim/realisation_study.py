@@ -21,6 +21,7 @@ from model import controller_params as cp
 from model.interface import FORMS
 from model.layout import ATTITUDE
 from model.units import RAD2DEG
+from runtime import validation
 from runtime.errors import InputError
 from runtime.sim.closed_loop_run import simulate
 from runtime.sim.reference_run import ReferenceResult, fine_substeps, simulate_reference
@@ -56,8 +57,11 @@ def _order(coarse: float, fine: float) -> float:
 
 def study(sc: Scenario, periods: tuple[float, ...] = PERIODS) -> dict[str, Any]:
     """The differences of every realisation to the reference at each period, and the orders."""
-    if not periods or any(not (0 < T <= 0.1) for T in periods):
-        raise InputError(f"periods must be in (0, 0.1] s, got {periods!r}")
+    lo, hi = cp.ENTRY["period"].lo, cp.ENTRY["period"].hi
+    if not periods or any(not (lo <= T <= hi) for T in periods):
+        raise InputError(f"every --period must satisfy {lo:g} <= period <= {hi:g} s, got {list(periods)!r}")
+    for T in periods:
+        validation.sample_count("the scenario's duration_s", sc.duration, "--period", T)
     rows = []
     for T in periods:
         s = at_period(sc, T)

@@ -141,10 +141,15 @@ def parse(data: dict[str, Any], src: str) -> Scenario:
     name = data.get("name")
     if not isinstance(name, str) or not name:
         raise ScenarioError(f"{src}: key 'name' must be a non-empty string")
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise ScenarioError(f"{src}: key 'description' must be a string, got {description!r}")
     controller = data.get("controller", "neso")
     if controller not in CONTROLLERS:
         raise ScenarioError(f"{src}: key 'controller' must be \"neso\" or \"backstepping\", got {controller!r}")
     vehicle = data.get("vehicle", "b1")
+    if not isinstance(vehicle, str) or not vehicle:
+        raise ScenarioError(f"{src}: key 'vehicle' must be a vehicle name or path (a string), got {vehicle!r}")
     try:
         load_vehicle(vehicle)
     except VehicleError as exc:
@@ -175,9 +180,12 @@ def parse(data: dict[str, Any], src: str) -> Scenario:
     dist = _table(data, "disturbance", _DIST, src)
     md = _vec(dist, "moment_N_m", 3, "[disturbance]", src)
     form = dist.get("form", "constant")
-    if form not in ("constant", "sine"):
+    if not isinstance(form, str) or form not in ("constant", "sine"):
         raise ScenarioError(f"{src}: [disturbance] form must be \"constant\" or \"sine\", got {form!r}")
-    omega = _num(dist, "omega_rad_s", "[disturbance]", src, positive=True) if form == "sine" else 1.0
+    if form == "sine" or "omega_rad_s" in dist:  # checked whenever given, used only by the sine
+        omega = _num(dist, "omega_rad_s", "[disturbance]", src, positive=True)
+    else:
+        omega = 1.0
 
     pp = np.array(PLANT_PARAM_DEFAULT)
     for k, v in _table(data, "plant", set(PLANT_PARAM), src, required=False).items():
@@ -197,15 +205,21 @@ def parse(data: dict[str, Any], src: str) -> Scenario:
             what = "a number" if e.size == 1 else f"a list of {e.size} numbers"
             raise ScenarioError(f"{src}: [controller_params] {k} must be {what}")
         prm[cp.slice_of(k)] = _vec({k: vals}, k, e.size, "[controller_params]", src)
-    prm[cp.OFFSET["use_neso"]] = 1.0 if controller == "neso" else 0.0
+    implied = 1.0 if controller == "neso" else 0.0
+    cparams = data.get("controller_params", {})
+    if "use_neso" in cparams and prm[cp.OFFSET["use_neso"]] != implied:
+        raise ScenarioError(f"{src}: [controller_params] use_neso = {cparams['use_neso']!r} contradicts "
+                            f"controller = \"{controller}\" (which sets use_neso = {implied:g}); remove one of them")
+    prm[cp.OFFSET["use_neso"]] = implied
     bad = validation.controller_param_violations(prm)
     if bad:
         raise ScenarioError(f"{src}: [controller_params] " + "; ".join(bad))
     period = float(prm[cp.OFFSET["period"]])
-    n = int(round(duration / period))
-    if n < 1 or abs(n * period - duration) > 1e-9 * duration:
-        raise ScenarioError(f"{src}: duration_s = {duration} must be a whole multiple of the period {period} s")
-    return Scenario(name, str(data.get("description", "")), vehicle, controller, duration, x0, command, step_time,
+    try:
+        validation.sample_count("duration_s", duration, "the period", period)
+    except InputError as exc:
+        raise ScenarioError(f"{src}: {exc}") from None
+    return Scenario(name, description, vehicle, controller, duration, x0, command, step_time,
                     md, form, omega, pp, prm, src)
 
 

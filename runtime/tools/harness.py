@@ -20,7 +20,6 @@ only names the sources and runs the programs.
 from __future__ import annotations
 
 import argparse
-import json
 import subprocess
 import sys
 import tempfile
@@ -30,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from codegen import build as cb
-from runtime import paths
+from runtime import paths, strict_json
 from runtime.errors import HGVError
 from runtime.sim.scenario import Scenario, load
 
@@ -231,21 +230,21 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         if args.what == "stack":
             rep = stack_usage(Path(tmp))
-            print(json.dumps(rep, indent=2))
+            print(strict_json.dumps(rep))
             return 0 if rep["within"] else 1
         if args.what == "footprint":
             rep3 = footprint(Path(tmp))
-            print(json.dumps(rep3, indent=2))
+            print(strict_json.dumps(rep3))
             return 0 if not rep3["not_embedded_present"] else 1
         if args.what == "instructions":
             sc = load("nominal")
             rep4 = {"controller_step": controller_instructions(sc, Path(tmp) / "controller"),
                     "period": instructions(sc, Path(tmp) / "period", PERIOD_FUNCTIONS)}
-            print(json.dumps(rep4, indent=2))
+            print(strict_json.dumps(rep4))
             return 0
         if args.what == "float":
             rep2 = float_vs_double(load("nominal"), Path(tmp))
-            print(json.dumps(rep2, indent=2))
+            print(strict_json.dumps(rep2))
             return 0 if rep2["max_attitude_difference_deg"] <= FLOAT_BOUND_DEG else 1
     out = Path(args.out or "results/sil")
     rows = run_sil(load("nominal"), out)

@@ -7,8 +7,10 @@ import math
 import numpy as np
 import pytest
 
+from model import interface
 from model.layout import PLANT_PARAM, PLANT_PARAM_DEFAULT
 from model.vehicle import Vehicle
+from runtime import validation
 from runtime.backend.binding import Library
 
 DEG = math.pi / 180.0
@@ -84,3 +86,26 @@ def test_dispersions_change_the_truth_plant_not_the_nominal_model(lib: Library, 
     base = lib["hgv_dynamics"](x=x, delta=np.full(3, 0.05), Md=np.zeros(3), p=PLANT_PARAM_DEFAULT)["xdot"]
     disp = lib["hgv_dynamics"](x=x, delta=np.full(3, 0.05), Md=np.zeros(3), p=p)["xdot"]
     assert not np.array_equal(base, disp)
+
+
+@pytest.mark.parametrize("k", range(len(interface.STATE_LIMITS)))
+def test_each_model_condition_broken_at_the_end_of_a_step_is_flagged_and_named(lib: Library, b1: Vehicle,
+                                                                              k: int) -> None:
+    """A state just outside one condition of STATE_LIMITS (the step from it stays outside): ok = 0
+    in C and in CasADi's VM, and the runtime's diagnosis names that condition."""
+    label, i, lo, hi, _ = interface.STATE_LIMITS[k]
+    x = _state(np.random.default_rng(10 + k))
+    x[i] = {0: -50.0, 1: -2.5e3, 2: -95 * DEG, 5: 95 * DEG, 7: 95 * DEG}[i]
+    args = {"x": x, "delta": np.zeros(3), "Md": np.zeros(3), "p": PLANT_PARAM_DEFAULT, "h": 1e-3}
+    c = lib["hgv_plant_step"](**args)
+    vm = interface.plant_step_function(b1)(*args.values())
+    assert c["ok"][0] == 0.0 and float(vm[1]) == 0.0
+    if np.isfinite(c["x_next"]).all():
+        assert any(v.startswith(label) for v in validation.state_violations(c["x_next"])), label
+    assert not (lo <= x[i] <= hi)
+
+
+def test_a_step_that_stays_inside_is_ok(lib: Library) -> None:
+    x = _state(np.random.default_rng(4))
+    res = lib["hgv_plant_step"](x=x, delta=np.zeros(3), Md=np.zeros(3), p=PLANT_PARAM_DEFAULT, h=0.01)
+    assert res["ok"][0] == 1.0 and validation.state_violations(res["x_next"]) == []

@@ -56,6 +56,12 @@ def _broken(tmp_path: Path, old: str, new: str) -> Path:
         ("[-0.0166, -0.0160, -0.0149, -0.0138, -0.0127, -0.0110, -0.0094, -0.0083, -0.0060],",
          "[-0.0166, -0.0160],", "'moments.tables.cz_dy[0]' must be a list of 9"),
         ('name = "B1"', "name = [", "malformed TOML"),
+        ("mass_kg = 907.185", "mass_kg = 907.185\nmass_scale = 2", "unknown field(s) ['mass.mass_scale']"),
+        ("chord_m = 1.5997", "chord_m = 1.5997\nchrod_m = 1.6", "unknown field(s) ['reference.chrod_m']"),
+        ("control_effectiveness = 2.0", "control_effectiveness = 2.0\ngain = 1", "unknown field(s) ['moments.gain']"),
+        ("c_alpha = 0.0513", "c_alpha = 0.0513\nc_beta = 0", "unknown field(s) ['lift.c_beta']"),
+        ('description = "CAV-H', 'description = 5 # "CAV-H', "field 'description' must be a string"),
+        ("[mass]", "mass = 3\n[massive]", "unknown field(s) ['massive']"),
     ],
 )
 def test_malformed_vehicle_names_the_field(tmp_path: Path, old: str, new: str, needle: str) -> None:

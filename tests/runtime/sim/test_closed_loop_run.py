@@ -9,9 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from model.layout import IDX
+from model.vehicle import load_vehicle
+from runtime import validation
 from runtime.backend.binding import Library
 from runtime.cli.main import main
-from runtime.sim.closed_loop_run import ClosedLoopResult, simulate
+from runtime.sim.closed_loop_run import ClosedLoopResult, aero_warnings, simulate
 from runtime.sim.metrics import compute
 from runtime.sim.scenario import SCENARIO_DIR, ScenarioError, load, shipped
 
@@ -117,6 +120,13 @@ def _broken(tmp_path: Path, old: str, new: str) -> Path:
     ("[disturbance]", "[controller_params]\nneso1 = [30, 50, 1.5, 1e-4]\n\n[disturbance]", "neso1 exponent a = 1.5"),
     ("[disturbance]", "[plant]\nmass_scale = 0\n\n[disturbance]", "[plant] mass_scale = 0.0 must satisfy"),
     ('name = "nominal"', "name = ", "malformed TOML"),
+    ('form = "constant"', 'form = "constant"\nomega_rad_s = "garbage"', "[disturbance] omega_rad_s must be a finite"),
+    ('form = "constant"', "form = 3", "[disturbance] form must be"),
+    ('description = "paper', 'description = 5 # "paper', "key 'description' must be a string"),
+    ('vehicle = "b1"', "vehicle = 1", "key 'vehicle' must be a vehicle name or path"),
+    ("[disturbance]", "[controller_params]\nuse_neso = 0\n\n[disturbance]", "use_neso = 0 contradicts controller"),
+    ("duration_s = 30.0", "duration_s = 1e9", "at most 200000 samples per run"),
+    ("duration_s = 30.0", "duration_s = 1e308", "at most 200000 samples per run"),
 ])
 def test_malformed_scenario_names_the_key(tmp_path: Path, old: str, new: str, needle: str) -> None:
     with pytest.raises(ScenarioError, match=re.escape(needle)):
@@ -126,3 +136,35 @@ def test_malformed_scenario_names_the_key(tmp_path: Path, old: str, new: str, ne
 def test_unknown_scenario(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     assert main(["run", "--scenario", "nosuch", "--out", str(tmp_path)]) == 2
     assert "unknown scenario 'nosuch'" in capsys.readouterr().err
+
+
+def test_a_run_that_leaves_the_model_names_the_condition_and_keeps_no_row_after(lib: Library) -> None:
+    sc = load("nominal")
+    sc.md = np.array([3e4, 3e4, 3e4])  # far beyond the surfaces' authority: the vehicle tumbles
+    runs = {b: simulate(sc, lib, b) for b in ("run", "step")}
+    for b, r in runs.items():
+        assert r.diverged and "the plant left its model in the period from t = " in r.status, b
+        assert "|beta| < 90 deg (sideslip) does not hold: beta = " in r.status, r.status
+        assert r.x.shape[0] < sc.steps and np.isfinite(r.x).all()
+        assert all(validation.state_violations(x) == [] for x in r.x), "every kept row is inside the model"
+    np.testing.assert_array_equal(runs["run"].x, runs["step"].x)
+
+
+def test_the_paper_run_flies_outside_the_alpha_tables_and_says_so(lib: Library) -> None:
+    sc = load("nominal")
+    r = simulate(sc, lib, "run")
+    assert r.status == "ok" and not r.diverged
+    names = {w["name"]: w for w in r.warnings}
+    alpha = np.asarray(r.x[:, IDX["alpha"]])
+    grid = load_vehicle(sc.vehicle).table_alpha
+    outside = int(((alpha < grid[0]) | (alpha > grid[-1])).sum())
+    assert outside > 0 and names["alpha_outside_aero_tables"]["samples"] == outside
+    assert "mach_outside_aero_tables" not in names  # Mach 15 is inside [5, 24]
+
+
+def test_aero_warnings_count_each_quantity() -> None:
+    flags = np.zeros((10, 2))
+    flags[3:7, 0] = 1.0
+    w = aero_warnings(flags, 0.02)
+    assert [x["name"] for x in w] == ["mach_outside_aero_tables"]
+    assert w[0]["samples"] == 4 and w[0]["first_t_s"] == pytest.approx(0.06)

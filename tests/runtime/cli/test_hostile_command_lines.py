@@ -1,0 +1,132 @@
+"""Odd command lines: bad --out folders, negative values after options, overflowing arguments, and
+every JSON output read by a strict parser (no NaN or Infinity tokens)."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from runtime.cli.main import join_negative_values, main
+from runtime.sim.scenario import SCENARIO_DIR
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+def strict_load(text: str) -> Any:
+    """json.loads that refuses NaN, Infinity and -Infinity (RFC 8259)."""
+    def refuse(token: str) -> None:
+        raise AssertionError(f"non-JSON token {token!r}")
+    return json.loads(text, parse_constant=refuse)
+
+
+def _bad_out(tmp_path: Path, kind: str) -> str:
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    # /proc takes no new folders, not even from root
+    return {"empty": "", "file": str(f), "under_file": str(f / "sub"), "unwritable": "/proc/hgv-results/out"}[kind]
+
+
+@pytest.mark.parametrize("kind,needle", [("empty", "must name a folder"), ("file", "is an existing file"),
+                                         ("under_file", "which is a file, not a folder"),
+                                         ("unwritable", "cannot be created")])
+@pytest.mark.parametrize("command", [
+    ["run", "--scenario", "nominal"], ["plant", "--duration", "0.1"], ["realisation", "--period", "0.02"],
+    ["verify", "--beta1", "30", "--beta2", "50", "--dv", "1", "--no-simulate", "--report"]])
+def test_a_bad_output_folder_is_refused_before_the_run(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                       command: list[str], kind: str, needle: str) -> None:
+    out = _bad_out(tmp_path, kind)
+    argv = [*command, out] if command[-1] == "--report" else [*command, "--out", out]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert needle in err and ("--out" in err or "--report" in err), err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"], "nothing written anywhere"
+
+
+def test_an_empty_out_writes_nothing_into_the_current_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                             capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "--scenario", "nominal", "--out", ""]) == 2
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_negative_values_after_options_are_values() -> None:
+    argv = ["plant", "--disturbance", "-50,10,-100", "--deflection", "-0.0:-1,2,-3", "--json"]
+    assert join_negative_values(argv) == ["plant", "--disturbance=-50,10,-100", "--deflection=-0.0:-1,2,-3", "--json"]
+    assert join_negative_values(["plant", "--deflection", "0:-1,2,-3"]) == ["plant", "--deflection", "0:-1,2,-3"]
+    assert join_negative_values(["trim", "--altitude", "-5"]) == ["trim", "--altitude=-5"]
+    assert join_negative_values(["run", "--out", "-results"]) == ["run", "--out", "-results"]  # not a number
+
+
+def test_plant_takes_negative_disturbances_and_deflections(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["plant", "--out", str(tmp_path), "--duration", "0.1", "--disturbance", "-50,10,-100",
+                 "--deflection", "0:-1,2,-3", "--json"]) == 0
+    assert strict_load(capsys.readouterr().out)["status"] == "ok"
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["design-neso", "--beta1", "1e300", "--beta2", "1e300", "--dv", "1"], "--beta1 = 1e+300 must satisfy"),
+    (["design-neso", "--beta1", "30", "--beta2", "1e300", "--dv", "1"], "--beta2 = 1e+300 must satisfy"),
+    (["verify", "--beta1", "30", "--beta2", "50", "--dv", "1e300"], "--dv = 1e+300 must satisfy"),
+    (["verify", "--beta1", "30", "--beta2", "50", "--a", "0.5", "--delta", "1e308"], "--delta = 1e+308 must satisfy"),
+    (["plant", "--out", "{tmp}", "--duration", "1e9"], "at most 200000 samples per run"),
+    (["plant", "--out", "{tmp}", "--dt", "1e-300"], "at most 200000 samples per run"),
+    (["plant", "--out", "{tmp}", "--substeps", "100000000"], "substeps must be an integer with 1 <= substeps"),
+    (["realisation", "--out", "{tmp}", "--period", "1e-300"], "every --period must satisfy"),
+])
+def test_huge_arguments_get_a_named_refusal(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
+                                            needle: str) -> None:
+    assert main([a.replace("{tmp}", str(tmp_path / "o")) for a in argv]) == 2
+    assert needle in capsys.readouterr().err
+
+
+def test_every_json_output_is_strict_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # a run that leaves the model early: its steady-state errors are undefined, written as null
+    text = (SCENARIO_DIR / "nominal.toml").read_text()
+    assert "moment_N_m = [50.0, 10.0, 100.0]" in text
+    tumble = tmp_path / "tumble.toml"
+    tumble.write_text(text.replace("moment_N_m = [50.0, 10.0, 100.0]", "moment_N_m = [3e4, 3e4, 3e4]"))
+    assert main(["run", "--scenario", str(tumble), "--out", str(tmp_path / "b"), "--json"]) == 1
+    printed = strict_load(capsys.readouterr().out)
+    written = strict_load((tmp_path / "b" / "metrics.json").read_text())
+    assert printed == written and written["diverged"] is True
+    assert written["steady_state_error_deg"] == [None, None, None]
+    for argv in (["atmosphere", "--altitude", "50000", "--json"],
+                 ["trim", "--altitude", "50000", "--speed", "5000", "--json"],
+                 ["design-neso", "--beta1", "30", "--beta2", "50", "--dv", "1", "--json"],
+                 ["design-neso", "--beta1", "3", "--beta2", "50", "--dv", "1", "--json"],
+                 ["plant", "--out", str(tmp_path / "p"), "--duration", "0.1", "--json"],
+                 ["verify", "--beta1", "30", "--beta2", "50", "--dv", "1", "--no-simulate", "--json",
+                  "--report", str(tmp_path / "v")]):
+        main(argv)
+        strict_load(capsys.readouterr().out)
+    strict_load((tmp_path / "p" / "summary.json").read_text())
+    strict_load((tmp_path / "v" / "verify.json").read_text())
+    strict_load((ROOT / "generated" / "MANIFEST.json").read_text())
+
+
+def test_compare_report_metrics_line_is_strict_json(tmp_path: Path) -> None:
+    from runtime.paper.compare import compare
+
+    text = compare(tmp_path).read_text()
+    line = next(ln for ln in text.splitlines() if ln.startswith("Metrics (JSON): "))
+    strict_load(line.removeprefix("Metrics (JSON): "))
+
+
+def test_make_honours_cc_and_defaults_to_gcc() -> None:
+    def cc_of(*args: str, **env: str) -> str:
+        base = {k: v for k, v in os.environ.items() if k not in ("CC", "MAKEFLAGS", "MFLAGS")}
+        out = subprocess.run(["make", "-n", "build", *args], cwd=ROOT, capture_output=True, text=True, check=True,
+                             env={**base, **env}).stdout
+        m = re.search(r'--cc "([^"]*)"', out)
+        assert m, out
+        return m.group(1)
+
+    assert cc_of() == "gcc"  # not make's own default "cc"
+    assert cc_of("CC=clang") == "clang"
+    assert cc_of(CC="tcc") == "tcc"
