@@ -182,11 +182,11 @@ def parse_vehicle(data: dict[str, Any], src: str, digest: str = "") -> Vehicle:
         raise VehicleError(f"{src}: field 'limits.alpha_min_deg' must be < 'limits.alpha_max_deg'")
     dmax = vec(lim, "limits", "deflection_max_deg", 3, positive=True)
 
-    ta = _grid(_get(tab, "alpha_deg", "moments.tables", src), "moments.tables.alpha_deg", src)
-    tm = _grid(_get(tab, "mach", "moments.tables", src), "moments.tables.mach", src)
     unknown_tab = sorted(set(tab) - set(TABLES) - {"alpha_deg", "mach"})
     if unknown_tab:
         raise VehicleError(f"{src}: unknown table(s) {unknown_tab} in 'moments.tables'")
+    ta = _grid(_get(tab, "alpha_deg", "moments.tables", src), "moments.tables.alpha_deg", src)
+    tm = _grid(_get(tab, "mach", "moments.tables", src), "moments.tables.mach", src)
     tables: dict[str, tuple[tuple[float, ...], ...]] = {}
     for t in TABLES:
         field = f"moments.tables.{t}"

@@ -130,3 +130,26 @@ def test_make_honours_cc_and_defaults_to_gcc() -> None:
     assert cc_of() == "gcc"  # not make's own default "cc"
     assert cc_of("CC=clang") == "clang"
     assert cc_of(CC="tcc") == "tcc"
+
+
+@pytest.mark.parametrize("argv", [["trim", "--altitude", "50000", "--speed", "5000", "--vehicle", "{dir}"],
+                                  ["run", "--scenario", "{dir}", "--out", "{dir}/o"]])
+def test_a_folder_given_for_a_file_is_named_a_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                     argv: list[str]) -> None:
+    assert main([a.replace("{dir}", str(tmp_path)) for a in argv]) == 2
+    err = capsys.readouterr().err
+    assert "is a directory, not a file" in err and "does not exist" not in err
+
+
+def test_a_vehicle_file_of_the_same_name_but_other_content_is_said_to_differ(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from model.vehicle import VEHICLE_DIR
+
+    text = (VEHICLE_DIR / "b1.toml").read_text()
+    assert "mass_kg = 907.185" in text
+    other = tmp_path / "b1_heavier.toml"
+    other.write_text(text.replace("mass_kg = 907.185", "mass_kg = 907.0"))
+    assert main(["plant", "--out", str(tmp_path / "o"), "--vehicle", str(other), "--backend", "c",
+                 "--duration", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert "named B1 whose content differs" in err and "not B1" not in err
