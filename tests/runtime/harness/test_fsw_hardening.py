@@ -148,3 +148,30 @@ def test_accepted_parameters_and_valid_inputs_never_give_a_non_finite_output(
         code = c.step(row[0:3], row[3:6], row[6:8], row[8:11])
         assert code == fsw.OK, (code, c.status.input_mask)
         assert np.isfinite(c.delta).all() and np.isfinite(c.state()).all()
+
+
+@st.composite
+def raw_params(draw: st.DrawFn) -> np.ndarray:
+    """A parameter table whose entries are each the default, a value inside its block's range, or a
+    hostile number (NaN, ±Inf, huge, tiny, negative)."""
+    p = np.array(cp.DEFAULT)
+    for e in cp.TABLE:
+        for k in range(e.size):
+            p[cp.OFFSET[e.name] + k] = draw(st.one_of(
+                st.just(e.default[k]), st.floats(e.lo, e.hi),
+                st.sampled_from([float("nan"), float("inf"), -float("inf"), 1e300, -1e300, 5e-324, -1.0, 0.0])))
+    return p
+
+
+@settings(max_examples=EXAMPLES * 3, deadline=None)
+@given(p=raw_params())
+def test_the_c_parameter_check_and_the_python_validation_agree(fsw_lib: Path, p: np.ndarray) -> None:
+    violations = validation.controller_param_violations(p)
+    c = fsw.Controller(fsw_lib)
+    code = c.init(p, ATT, RATES)
+    if not violations:
+        assert code == fsw.OK
+        return
+    assert code == fsw.ERR_PARAM
+    first = cp.CONDITIONS[c.status.param_code - 1]
+    assert violations[0].startswith(f"{first.label} = "), (violations[0], first.label)
