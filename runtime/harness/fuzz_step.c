@@ -3,8 +3,9 @@
  * and the inputs of the hgv_fsw API.
  *
  * Layout of the data: byte 0 holds flags: bits 0-2 the number of parameter entries overwritten by
- * raw doubles, bit 3 "scale every entry of the default table by 2^((b - 128) / 16) with one byte b
- * each" (tables near the defaults, most of them accepted, so that the step itself is searched),
+ * raw doubles, bit 3 "scale every real-valued entry of the default table by 2^((b - 128) / 64), one
+ * byte b each" (factors in [1/4, 4), the window, the mode switch and the fal exponents kept: about
+ * half of such tables pass the parameter check, so that the step itself is searched),
  * bit 4 "the initial attitude and rates are six raw doubles". Then those bytes, then
  * measurement/command entries (an index byte and a double each) for as many steps as the data
  * lasts.
@@ -23,8 +24,8 @@
 static int finite(double v) { return (v - v) == (v - v); }
 
 static double scale_of(uint8_t b) {
-    /* 2^((b - 128) / 16) without libm: repeated squaring of 2^(1/16) */
-    static const double root = 1.0442737824274138; /* 2^(1/16) */
+    /* 2^((b - 128) / 64) without libm: repeated multiplication by 2^(1/64) */
+    static const double root = 1.0108892860517005; /* 2^(1/64) */
     double f = 1.0;
     int e = (int)b - 128, i;
     for (i = 0; i < (e < 0 ? -e : e); ++i) {
@@ -51,7 +52,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     pos = 1;
     if ((flags & 8U) != 0U) {
         for (i = 0; i < HGV_NCP && pos < size; ++i, ++pos) {
-            param[i] = defaults[i] * scale_of(data[pos]);
+            if (i != HGV_CP_WINDOW && i != HGV_CP_USE_NESO && i != HGV_CP_NESO1 + 2 && i != HGV_CP_NESO2 + 2) {
+                param[i] = defaults[i] * scale_of(data[pos]);
+            }
         }
     }
     np = (size_t)(flags % 8U);
