@@ -11,7 +11,7 @@ CC := gcc
 endif
 OUT    ?= results
 
-.PHONY: setup generate build test run compare realisation verify sil golden fuzz check-embedded check-generated bench lint clean
+.PHONY: setup generate build test run compare realisation campaign verify sil golden fuzz check-embedded check-generated bench lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -33,6 +33,10 @@ run: build
 # Each discrete realisation of the controller against the continuous-time reference (T = 0.02, 0.01, 0.005 s).
 realisation: build
 	$(PY) -m runtime realisation --out $(OUT)/realisation
+
+# The standard Monte Carlo campaign, 1,000 runs per controller on every core: table, report, worst runs.
+campaign: build
+	$(PY) -m runtime campaign standard --out $(OUT)/campaign
 
 # All three scenarios and the report beside the paper's numbers.
 compare: build

@@ -22,7 +22,7 @@ import casadi as ca
 import numpy as np
 
 from model import interface
-from model.layout import ATTITUDE, FLIGHT, NP, NX, RATES
+from model.layout import ATTITUDE, FLIGHT, LOOP_PARAM_DEFAULT, NNOISE, NP, NX, RATES
 from model.vehicle import load_vehicle
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -63,12 +63,16 @@ def golden_text(case: Path, src_dir: Path = GENERATED) -> str:
     sha = hashlib.sha256((src_dir / "hgv.c").read_bytes()).hexdigest()
     x = x0.copy()
     s_loop = s_ctl = _vec(init(x0[ATTITUDE], x0[RATES]))
+    u = np.array(LOOP_PARAM_DEFAULT)  # the ideal loop: the wrapper is given the exact measurement
+    ls = _vec(interface.loop_init_function()(x0, u))
+    noise = np.zeros(NNOISE)
     lines = [f"# hgv golden {sha}", str(n), " ".join(map(repr, map(float, prm))),
              " ".join(map(repr, map(float, x0[ATTITUDE]))), " ".join(map(repr, map(float, x0[RATES])))]
     for k in range(n):
         cmd, md = rows[k, :3], rows[k, 3:]
         delta, s_ctl_dm, _ = step(x[ATTITUDE], x[RATES], x[FLIGHT], cmd, s_ctl, prm)
-        x_next, s_loop_dm, _ = loop(x, s_loop, cmd, md, prm, pp)
+        x_next, ls_dm, s_loop_dm, _ = loop(x, ls, s_loop, cmd, md, prm, pp, u, noise)
+        ls = _vec(ls_dm)
         d = _vec(delta)
         s_ctl, s_loop = _vec(s_ctl_dm), _vec(s_loop_dm)
         if not np.array_equal(s_ctl, s_loop):

@@ -319,8 +319,8 @@ const casadi_int* hgv_closed_loop_step_sparsity_in(casadi_int i);
 const casadi_int* hgv_closed_loop_step_sparsity_out(casadi_int i);
 int hgv_closed_loop_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_closed_loop_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_closed_loop_step_SZ_ARG 7
-#define hgv_closed_loop_step_SZ_RES 4
+#define hgv_closed_loop_step_SZ_ARG 10
+#define hgv_closed_loop_step_SZ_RES 5
 #define hgv_closed_loop_step_SZ_IW 8
 #define hgv_closed_loop_step_SZ_W 21
 int hgv_closed_loop_run(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -337,10 +337,10 @@ const casadi_int* hgv_closed_loop_run_sparsity_in(casadi_int i);
 const casadi_int* hgv_closed_loop_run_sparsity_out(casadi_int i);
 int hgv_closed_loop_run_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_closed_loop_run_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_closed_loop_run_SZ_ARG 37
-#define hgv_closed_loop_run_SZ_RES 19
+#define hgv_closed_loop_run_SZ_ARG 55
+#define hgv_closed_loop_run_SZ_RES 25
 #define hgv_closed_loop_run_SZ_IW 8
-#define hgv_closed_loop_run_SZ_W 736161
+#define hgv_closed_loop_run_SZ_W 858009
 void hgv_casadi_version(int* major, int* minor, int* patch);
 int hgv_casadi_int_size(void);
 int hgv_casadi_real_size(void);

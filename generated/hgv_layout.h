@@ -27,7 +27,7 @@
 #define HGV_MD_Y 1
 #define HGV_MD_Z 2
 
-#define HGV_NP 10 /* plant parameters */
+#define HGV_NP 20 /* plant parameters */
 #define HGV_P_INERTIA_SCALE_X 0 /* default 1.0, range [0.1, 10.0]: multiplies Jx1 */
 #define HGV_P_INERTIA_SCALE_Y 1 /* default 1.0, range [0.1, 10.0]: multiplies Jy1 */
 #define HGV_P_INERTIA_SCALE_Z 2 /* default 1.0, range [0.1, 10.0]: multiplies Jz1 */
@@ -38,6 +38,16 @@
 #define HGV_P_MOMENT_SCALE 7 /* default 1.0, range [0.0, 10.0]: multiplies the static and damping moment and side-force coefficients */
 #define HGV_P_CONTROL_SCALE 8 /* default 1.0, range [0.0, 10.0]: multiplies the six control-derivative tables (on top of the vehicle's factor) */
 #define HGV_P_EARTH_RATE 9 /* default 0.0, range [-0.001, 0.001]: Earth rotation rate [rad/s]; 7.292115e-5 for the rotating Earth, 0 non-rotating */
+#define HGV_P_STATIC_SCALE_X 10 /* default 1.0, range [-10.0, 10.0]: multiplies the roll static derivative m_x^beta */
+#define HGV_P_STATIC_SCALE_Y 11 /* default 1.0, range [-10.0, 10.0]: multiplies the yaw static derivative m_y^beta */
+#define HGV_P_STATIC_SCALE_Z 12 /* default 1.0, range [-10.0, 10.0]: multiplies the pitch static derivative m_z^alpha */
+#define HGV_P_DAMPING_SCALE_X 13 /* default 1.0, range [-10.0, 10.0]: multiplies the roll damping m_x^wx */
+#define HGV_P_DAMPING_SCALE_Y 14 /* default 1.0, range [-10.0, 10.0]: multiplies the yaw damping m_y^wy */
+#define HGV_P_DAMPING_SCALE_Z 15 /* default 1.0, range [-10.0, 10.0]: multiplies the pitch damping m_z^wz */
+#define HGV_P_CONTROL_SCALE_X 16 /* default 1.0, range [-10.0, 10.0]: multiplies the roll row of the control matrix (m_x^dx, m_x^dy) */
+#define HGV_P_CONTROL_SCALE_Y 17 /* default 1.0, range [-10.0, 10.0]: multiplies the yaw row of the control matrix (m_y^dy, m_y^dx) */
+#define HGV_P_CONTROL_SCALE_Z 18 /* default 1.0, range [-10.0, 10.0]: multiplies the pitch control derivative m_z^dz */
+#define HGV_P_CROSS_COUPLING_SCALE 19 /* default 1.0, range [-10.0, 10.0]: multiplies the roll-yaw cross terms m_x^wy, m_y^wx, m_x^dy, m_y^dx (a sign flip is allowed) */
 
 /* Controller parameter vector (model/controller_params.py): offset, size, range, default. */
 #define HGV_NCP 45

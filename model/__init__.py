@@ -8,6 +8,8 @@
 - ``aerodynamics``: forces, moments and control effectiveness from the vehicle's fits and tables.
 - ``frames``: frame rotations and body Euler angles.
 - ``integrators``: the one explicit integrator (RK4 with sub-steps).
+- ``actuator_sensor``: the loop around the plant: actuator lag, rate limit and bias; sensor bias,
+  noise and transport delay.
 - ``plant``: the 12-state equations of motion, the saturation, the lumped uncertainties (eq. 32).
 - ``neso``: Han's fal, the NESO (eq. 7), its error dynamics (eq. 12) and discrete step.
 - ``theorem1``: Theorem 1's design quantities p1, p2, p3 and Remark 1's δ.

@@ -29,6 +29,10 @@ from model.atmosphere import us76
 from model.units import RAD2DEG
 from model.vehicle import TABLES, Vehicle
 
+#: The plant dispersions :func:`aero_loads` reads (each 1 when not given).
+SCALES = ("lift_scale", "drag_scale", "moment_scale", "control_scale",
+          *(f"{q}_scale_{a}" for q in ("static", "damping", "control") for a in "xyz"), "cross_coupling_scale")
+
 
 def table_interpolant(veh: Vehicle) -> ca.Function:
     """One interpolant (α [rad], Ma) → the 15 table values, in :data:`model.vehicle.TABLES` order.
@@ -91,13 +95,16 @@ class AeroLoads:
     c_delta: ca.SX  # Cδ, 3×3, so that the moment is m0 + c_delta·δ
 
 
-def control_matrix(veh: Vehicle, c: dict[str, ca.SX], qbar: ca.SX, gain: ca.SX | float) -> ca.SX:
-    """Cδ = q S_m · [[m_x^δx b, m_x^δy b, 0], [m_y^δx b, m_y^δy b, 0], [0, 0, m_z^δz c]] · gain."""
+def control_matrix(veh: Vehicle, c: dict[str, ca.SX], qbar: ca.SX, gain: ca.SX | float,
+                   rows: tuple[Any, Any, Any] = (1.0, 1.0, 1.0), cross: Any = 1.0) -> ca.SX:
+    """Cδ = q S_m · [[m_x^δx b, m_x^δy b, 0], [m_y^δx b, m_y^δy b, 0], [0, 0, m_z^δz c]] · gain,
+    row i multiplied by ``rows[i]`` (a per-axis control-effectiveness scale) and the roll-yaw
+    cross terms m_x^δy, m_y^δx by ``cross`` (the cross-coupling scale)."""
     b, ch = veh.span, veh.chord
     return (qbar * veh.moment_area * gain) * ca.vertcat(
-        ca.horzcat(c["mx_dx"] * b, c["mx_dy"] * b, 0),
-        ca.horzcat(c["my_dx"] * b, c["my_dy"] * b, 0),
-        ca.horzcat(0, 0, c["mz_dz"] * ch),
+        ca.horzcat(rows[0] * c["mx_dx"] * b, rows[0] * cross * c["mx_dy"] * b, 0),
+        ca.horzcat(rows[1] * cross * c["my_dx"] * b, rows[1] * c["my_dy"] * b, 0),
+        ca.horzcat(0, 0, rows[2] * c["mz_dz"] * ch),
     )
 
 
@@ -114,11 +121,15 @@ def aero_loads(
     """Forces and moments of docs/plant.md §5 at (α, β, ω, V) and the flight condition ``fc``.
 
     ``delta_y`` [rad] is the (saturated) rudder deflection, needed for the side force.
-    ``scales`` holds the plant dispersions ``lift_scale``, ``drag_scale``, ``moment_scale``
-    (static and damping tables) and ``control_scale`` (control tables, on top of the vehicle's
-    ``control_effectiveness``); missing ones are 1.
+    ``scales`` holds the plant dispersions (:data:`model.layout.PLANT_PARAM`; missing ones are 1):
+    ``lift_scale``, ``drag_scale``, ``moment_scale`` (all static and damping tables and the side
+    force's β term) and ``control_scale`` (the control tables, on top of the vehicle's
+    ``control_effectiveness``), then per moment axis x, y, z: ``static_scale_*`` (m_x^β, m_y^β,
+    m_z^α), ``damping_scale_*`` (the direct damping m_x^ω̄x, m_y^ω̄y, m_z^ω̄z) and ``control_scale_*``
+    (that axis's row of Cδ), and ``cross_coupling_scale`` (the roll-yaw cross terms m_x^ω̄y, m_y^ω̄x,
+    m_x^δy, m_y^δx). Each multiplies, so 1 leaves the plant bit for bit as it was.
     """
-    k: dict[str, Any] = {"lift_scale": 1.0, "drag_scale": 1.0, "moment_scale": 1.0, "control_scale": 1.0}
+    k: dict[str, Any] = {name: 1.0 for name in SCALES}
     k.update(scales or {})
     c = coefficients(veh, alpha, fc.mach)
     cl, cd = lift_drag_coefficients(veh, alpha, fc.mach)
@@ -129,15 +140,19 @@ def aero_loads(
     wbx = rates[0] * b / (2.0 * speed)
     wby = rates[1] * b / (2.0 * speed)
     wbz = rates[2] * ch / (2.0 * speed)
+    st = [k[f"static_scale_{a}"] for a in "xyz"]
+    dm = [k[f"damping_scale_{a}"] for a in "xyz"]
+    cc = k["cross_coupling_scale"]
     m0 = (qsm * km) * ca.vertcat(
-        b * (c["mx_b"] * beta + c["mx_wx"] * wbx + c["mx_wy"] * wby),
-        b * (c["my_b"] * beta + c["my_wy"] * wby + c["my_wx"] * wbx),
-        ch * (c["mz_a"] * (alpha - veh.balance_alpha) + c["mz_wz"] * wbz),
+        b * (st[0] * c["mx_b"] * beta + dm[0] * c["mx_wx"] * wbx + cc * c["mx_wy"] * wby),
+        b * (st[1] * c["my_b"] * beta + dm[1] * c["my_wy"] * wby + cc * c["my_wx"] * wbx),
+        ch * (st[2] * c["mz_a"] * (alpha - veh.balance_alpha) + dm[2] * c["mz_wz"] * wbz),
     )
     side = qsm * (km * c["cz_b"] * beta + kc * c["cz_dy"] * delta_y)
     drag = fc.qbar * veh.force_area * cd * k["drag_scale"]
     lift = fc.qbar * veh.force_area * cl * k["lift_scale"]
-    return AeroLoads(drag, lift, side, m0, control_matrix(veh, c, fc.qbar, kc))
+    rows = (k["control_scale_x"], k["control_scale_y"], k["control_scale_z"])
+    return AeroLoads(drag, lift, side, m0, control_matrix(veh, c, fc.qbar, kc, rows, cc))
 
 
 def control_effectiveness(veh: Vehicle, alpha: ca.SX, altitude: ca.SX, speed: ca.SX) -> ca.SX:

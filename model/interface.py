@@ -10,11 +10,13 @@ error-bound simulation). Vectors follow :mod:`model.layout`; units are SI and ra
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
 import casadi as ca
 
+from model import actuator_sensor as act
 from model import atmosphere, lyapunov, plant, reference
 from model import controller as ctl
 from model import controller_params as cp
@@ -22,7 +24,11 @@ from model.aerodynamics import aero_loads, control_effectiveness, flight_conditi
 from model.integrators import rk4, rk4_linear_inputs
 from model.layout import (
     ATTITUDE,
+    LOOP_STATE_SLICES,
     NCONTROLLER_STATE,
+    NLOOP_PARAM,
+    NLOOP_STATE,
+    NNOISE,
     NP,
     NREFERENCE_STATE,
     NX,
@@ -277,50 +283,111 @@ def controller_init_function() -> ca.Function:
 
 
 # ---- the closed loop ----------------------------------------------------------------------------
-def closed_loop_step_function(veh: Vehicle, form: str = "delay_free") -> ca.Function:
-    """``hgv_closed_loop_step(x, state, command, Md, param, p) -> (x_next, state_next, telemetry)``.
+def loop_period_function(veh: Vehicle) -> ca.Function:
+    """``hgv_loop_period(x, delta_actual, delta_cmd, Md, p, loop, T) -> (x_next, delta_actual_next, ok)``.
 
-    The controller on the exact plant state (Ω and ω measured without error, altitude and speed
-    as the flight condition), then the plant over one period with the deflection held,
-    :data:`PLANT_SUBSTEPS` RK4 steps; the telemetry (:data:`model.layout.CLOSED_LOOP_TELEMETRY`)
-    adds the true lumped uncertainties d1, d2 at the sample (eq. 32) beside the estimates.
-    ``form``: the controller's realisation (:data:`model.controller.FORMS`; the default is generated).
+    The plant and its actuators over one period T [s]: :data:`PLANT_SUBSTEPS` classical RK4 steps
+    of the joint state [x, δa] (:mod:`model.actuator_sensor`), the command δc and Md held. With
+    every actuator ideal (τ = 0) the plant sees δc saturated throughout and the x part is, operation
+    for operation, :func:`plant_step_function`'s RK4 with δ held. ``ok`` as that function's, over
+    every stage of every sub-step.
+    """
+    x, da, dc, md = ca.SX.sym("x", NX), ca.SX.sym("delta_actual", 3), ca.SX.sym("delta_cmd", 3), ca.SX.sym("Md", 3)
+    pp, u, period = ca.SX.sym("p", NP), ca.SX.sym("loop", NLOOP_PARAM), ca.SX.sym("T")
+    xs, ds, mds, ps = plant.symbols()
+    dyn = plant.dynamics(veh, xs, ds, mds, ps)
+    f = ca.Function("hgv_dyn_stage", [xs, ds, mds, ps], [dyn["xdot"], dyn["in_range"]])
+    dt = act.target(dc, u, veh.deflection_max)
+    ok = ca.SX(1.0)
+
+    def rhs(z: ca.SX) -> ca.SX:
+        nonlocal ok
+        xdot, ok_stage = f(z[:NX], act.applied(z[NX:], dt, u), md, pp)
+        ok = ok * ok_stage
+        return ca.vertcat(xdot, act.actuator_rate(z[NX:], dt, u))
+
+    z = ca.vertcat(x, da)
+    h = period / PLANT_SUBSTEPS
+    for _ in range(PLANT_SUBSTEPS):
+        z = rk4(rhs, z, h)
+        ok = ok * state_valid(z[:NX])
+    da_next = act.applied(z[NX:], dt, u)  # an ideal channel ends the period at its target
+    return ca.Function("hgv_loop_period", [x, da, dc, md, pp, u, period], [z[:NX], da_next, ok],
+                       ["x", "delta_actual", "delta_cmd", "Md", "p", "loop", "T"],
+                       ["x_next", "delta_actual_next", "ok"])
+
+
+def closed_loop_step_function(veh: Vehicle, form: str = "delay_free") -> ca.Function:
+    """``hgv_closed_loop_step(x, loop_state, state, command, Md, param, p, loop, noise)
+    -> (x_next, loop_state_next, state_next, telemetry)``.
+
+    One period of the closed loop: the sensors' measurement y = [Ω, ω] + bias + noise (or the
+    previous period's, with the transport delay on), altitude and speed exact as the flight
+    condition; the controller on it; then the plant and its actuators over the period
+    (:func:`loop_period_function`). ``loop_state`` is laid out as :data:`model.layout.LOOP_STATE`,
+    ``loop`` as :data:`model.layout.LOOP_PARAM`, ``noise`` [6] is this period's sensor noise. The
+    telemetry (:data:`model.layout.CLOSED_LOOP_TELEMETRY`) adds the true lumped uncertainties d1, d2
+    at the sample (eq. 32) beside the estimates. With the loop's defaults and zero noise this is
+    the ideal loop of the paper. ``form``: the controller's realisation (:data:`model.controller.FORMS`;
+    the default is generated).
     """
     x = ca.SX.sym("x", NX)
+    ls = ca.SX.sym("loop_state", NLOOP_STATE)
     s = ca.SX.sym("state", NCONTROLLER_STATE)
     cmd = ca.SX.sym("command", 3)
     md = ca.SX.sym("Md", 3)
     prm = ca.SX.sym("param", cp.NPARAM)
     pp = ca.SX.sym("p", NP)
-    r = ctl.controller_step(veh, x[ATTITUDE], x[RATES], ca.vertcat(x[0], x[1]), cmd, s, prm, form)
-    d1, d2 = plant.lumped_uncertainties(veh, x, r.delta, md, pp)
-    step = plant_step_function(veh)
-    h = prm[cp.slice_of("period")][0] / PLANT_SUBSTEPS
-    xn, ok = x, ca.SX(1.0)
-    for _ in range(PLANT_SUBSTEPS):
-        xn, ok_i = step(xn, r.delta, md, pp, h)
-        ok = ok * ok_i
-    tel = ca.vertcat(r.telemetry, r.delta, d1, d2, ok, plant.outside_tables(veh, x))
-    return ca.Function("hgv_closed_loop_step", [x, s, cmd, md, prm, pp], [xn, r.state_next, tel],
-                       ["x", "state", "command", "Md", "param", "p"], ["x_next", "state_next", "telemetry"])
+    u = ca.SX.sym("loop", NLOOP_PARAM)
+    noise = ca.SX.sym("noise", NNOISE)
+    da, y_delayed = ls[LOOP_STATE_SLICES["delta_actual"]], ls[LOOP_STATE_SLICES["y_delayed"]]
+    y = act.measurement(ca.vertcat(x[ATTITUDE], x[RATES]), noise, u)
+    y_seen = act.seen(y, y_delayed, u)
+    r = ctl.controller_step(veh, y_seen[:3], y_seen[3:], ca.vertcat(x[0], x[1]), cmd, s, prm, form)
+    d_applied = act.applied(da, act.target(r.delta, u, veh.deflection_max), u)  # at the sample
+    d1, d2 = plant.lumped_uncertainties(veh, x, d_applied, md, pp)
+    period = prm[cp.slice_of("period")][0]
+    xn, da_next, ok = loop_period_function(veh)(x, da, r.delta, md, pp, u, period)
+    tel = ca.vertcat(r.telemetry, r.delta, d1, d2, ok, plant.outside_tables(veh, x), d_applied, y_seen)
+    return ca.Function("hgv_closed_loop_step", [x, ls, s, cmd, md, prm, pp, u, noise],
+                       [xn, ca.vertcat(da_next, y), r.state_next, tel],
+                       ["x", "loop_state", "state", "command", "Md", "param", "p", "loop", "noise"],
+                       ["x_next", "loop_state_next", "state_next", "telemetry"])
+
+
+@functools.cache
+def loop_init_function() -> ca.Function:
+    """``loop_init(x0, loop) -> loop_state``: the actuators at zero deflection and the delayed
+    measurement at the initial state's (its bias included, no noise)."""
+    x0, u = ca.SX.sym("x0", NX), ca.SX.sym("loop", NLOOP_PARAM)
+    y0 = act.measurement(ca.vertcat(x0[ATTITUDE], x0[RATES]), ca.SX.zeros(NNOISE), u)
+    return ca.Function("loop_init", [x0, u], [ca.vertcat(ca.SX.zeros(3), y0)], ["x0", "loop"], ["loop_state"])
 
 
 def closed_loop_run_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Function:
-    """``hgv_closed_loop_run(x0, state0, command[3×n], Md[3×n], param, p) -> (x[12×n], state_final, telemetry[·×n])``.
+    """``hgv_closed_loop_run(x0, loop_state0, state0, command[3×n], Md[3×n], param, p[·×n], loop,
+    noise[6×n]) -> (x[12×n], loop_state_final, state_final, telemetry[·×n])``.
 
-    ``n`` periods of ``step`` in one call (CasADi ``mapaccum``), with per-period commands and
-    disturbance moments; column k of ``x`` is the plant state after period k (column k of telemetry is at its start).
+    ``n`` periods of ``step`` in one call (CasADi ``mapaccum``), with per-period commands,
+    disturbance moments, plant parameters (so that a campaign can ramp or oscillate any of them)
+    and sensor noise; column k of ``x`` is the plant state after period k (column k of telemetry
+    is at its start).
     """
     x0 = ca.MX.sym("x0", NX)
+    l0 = ca.MX.sym("loop_state0", NLOOP_STATE)
     s0 = ca.MX.sym("state0", NCONTROLLER_STATE)
     cmd = ca.MX.sym("command", 3, n)
     md = ca.MX.sym("Md", 3, n)
     prm = ca.MX.sym("param", cp.NPARAM)
-    pp = ca.MX.sym("p", NP)
-    acc = step.mapaccum("hgv_closed_loop_acc", n, 2)
-    xs, ss, tel = acc(x0, s0, cmd, md, ca.repmat(prm, 1, n), ca.repmat(pp, 1, n))
-    return ca.Function("hgv_closed_loop_run", [x0, s0, cmd, md, prm, pp], [xs, ss[:, n - 1], tel],
-                       ["x0", "state0", "command", "Md", "param", "p"], ["x", "state_final", "telemetry"])
+    pp = ca.MX.sym("p", NP, n)
+    u = ca.MX.sym("loop", NLOOP_PARAM)
+    noise = ca.MX.sym("noise", NNOISE, n)
+    acc = step.mapaccum("hgv_closed_loop_acc", n, 3)
+    xs, ls, ss, tel = acc(x0, l0, s0, cmd, md, ca.repmat(prm, 1, n), pp, ca.repmat(u, 1, n), noise)
+    return ca.Function("hgv_closed_loop_run", [x0, l0, s0, cmd, md, prm, pp, u, noise],
+                       [xs, ls[:, n - 1], ss[:, n - 1], tel],
+                       ["x0", "loop_state0", "state0", "command", "Md", "param", "p", "loop", "noise"],
+                       ["x", "loop_state_final", "state_final", "telemetry"])
 
 
 # ---- the continuous-time reference (evaluated by the runtime, not generated) ------------------------

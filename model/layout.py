@@ -62,9 +62,19 @@ PLANT_PARAM = (
     "moment_scale",
     "control_scale",
     "earth_rate",
+    "static_scale_x",
+    "static_scale_y",
+    "static_scale_z",
+    "damping_scale_x",
+    "damping_scale_y",
+    "damping_scale_z",
+    "control_scale_x",
+    "control_scale_y",
+    "control_scale_z",
+    "cross_coupling_scale",
 )
 NP = len(PLANT_PARAM)
-PLANT_PARAM_DEFAULT = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0)
+PLANT_PARAM_DEFAULT = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0) + (1.0,) * 10
 #: Valid closed ranges of each plant parameter (lower, upper); one source for Python and tests.
 PLANT_PARAM_RANGE = (
     (0.1, 10.0),
@@ -77,7 +87,7 @@ PLANT_PARAM_RANGE = (
     (0.0, 10.0),
     (0.0, 10.0),
     (-1e-3, 1e-3),
-)
+) + ((-10.0, 10.0),) * 10
 PLANT_PARAM_DOC = (
     "multiplies Jx1",
     "multiplies Jy1",
@@ -89,8 +99,43 @@ PLANT_PARAM_DOC = (
     "multiplies the static and damping moment and side-force coefficients",
     "multiplies the six control-derivative tables (on top of the vehicle's factor)",
     "Earth rotation rate [rad/s]; 7.292115e-5 for the rotating Earth, 0 non-rotating",
+    "multiplies the roll static derivative m_x^beta",
+    "multiplies the yaw static derivative m_y^beta",
+    "multiplies the pitch static derivative m_z^alpha",
+    "multiplies the roll damping m_x^wx",
+    "multiplies the yaw damping m_y^wy",
+    "multiplies the pitch damping m_z^wz",
+    "multiplies the roll row of the control matrix (m_x^dx, m_x^dy)",
+    "multiplies the yaw row of the control matrix (m_y^dy, m_y^dx)",
+    "multiplies the pitch control derivative m_z^dz",
+    "multiplies the roll-yaw cross terms m_x^wy, m_y^wx, m_x^dy, m_y^dx (a sign flip is allowed)",
 )
 EARTH_RATE = 7.292115e-5
+
+#: Parameters of the loop around the plant (:mod:`model.actuator_sensor`): actuators and sensors.
+#: (name, default, lo, hi, doc). All defaults give the ideal loop of the paper: deflections applied
+#: at once, the measurement exact and current.
+LOOP_PARAM: tuple[tuple[str, float, float, float, str], ...] = (
+    *((f"act_tau_{a}", 0.0, 0.0, 1.0, f"actuator {a} first-order time constant [s] (0: ideal)") for a in "xyz"),
+    *((f"act_rate_{a}", 0.0, 0.0, 100.0, f"actuator {a} rate limit [rad/s] (0: none; acts with a lag only)")
+      for a in "xyz"),
+    *((f"act_bias_{a}", 0.0, -0.1, 0.1, f"actuator {a} bias [rad], added to the command before the lag")
+      for a in "xyz"),
+    *((f"sensor_bias_{q}", 0.0, -0.1, 0.1, f"measurement bias of {q} [rad]") for q in ("gammaV", "beta", "alpha")),
+    *((f"sensor_bias_{q}", 0.0, -1.0, 1.0, f"measurement bias of {q} [rad/s]") for q in ("wx1", "wy1", "wz1")),
+    ("sensor_delay", 0.0, 0.0, 1.0, "1: the controller sees the previous period's measurement (0 or 1)"),
+)
+NLOOP_PARAM = len(LOOP_PARAM)
+LOOP_PARAM_NAMES = tuple(e[0] for e in LOOP_PARAM)
+LOOP_PARAM_DEFAULT = tuple(e[1] for e in LOOP_PARAM)
+#: The loop's own state, carried from period to period beside the plant's.
+LOOP_STATE: tuple[tuple[str, int], ...] = (
+    ("delta_actual", 3),  # the actuators' deflections [rad] (with a lag; else the last command)
+    ("y_delayed", 6),  # the previous period's measurement [Ω, ω] (for the one-period transport delay)
+)
+NLOOP_STATE = sum(size for _, size in LOOP_STATE)
+#: The per-period sensor noise, added to the measurement [Ω (rad), ω (rad/s)].
+NNOISE = 6
 
 def slices(layout: tuple[tuple[str, int], ...]) -> dict[str, slice]:
     """Where each named block of a concatenated (name, size) layout sits."""
@@ -148,11 +193,14 @@ NCONTROLLER_TELEMETRY = sum(s for _, s in CONTROLLER_TELEMETRY)
 #: applied deflection, the true lumped uncertainties d1, d2 (eq. 32) and the plant's ``ok`` flag;
 #: ``aero_outside`` = [Mach, α] each 1 when the sample's value lies outside the aerodynamic tables' grid
 #: (the tables are then read at the clamped edge: held flat, not modelled).
+#: ``delta_actual`` the actuators' deflections at the sample, ``measurement`` what the controller was
+#: given (noise, bias and delay included).
 CLOSED_LOOP_TELEMETRY = CONTROLLER_TELEMETRY + (("delta", 3), ("d1_true", 3), ("d2_true", 3), ("ok", 1),
-                                                ("aero_outside", 2))
+                                                ("aero_outside", 2), ("delta_actual", 3), ("measurement", 6))
 NCLOSED_LOOP_TELEMETRY = sum(s for _, s in CLOSED_LOOP_TELEMETRY)
 
 CONTROLLER_STATE_SLICES = slices(CONTROLLER_STATE)
+LOOP_STATE_SLICES = slices(LOOP_STATE)
 REFERENCE_STATE_SLICES = slices(REFERENCE_STATE)
 CONTROLLER_TELEMETRY_SLICES = slices(CONTROLLER_TELEMETRY)
 CLOSED_LOOP_TELEMETRY_SLICES = slices(CLOSED_LOOP_TELEMETRY)

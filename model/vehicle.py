@@ -219,8 +219,20 @@ def parse_vehicle(data: dict[str, Any], src: str, digest: str = "") -> Vehicle:
     )
 
 
+#: Vehicles already read, by (file, its modification time and size): a campaign's runs and every
+#: step of one run ask for the same file many times, and parsing it costs about 8 ms.
+_LOADED: dict[tuple[str, int, int], Vehicle] = {}
+
+
 def load_vehicle(name_or_path: str | Path = "b1") -> Vehicle:
-    """Load a shipped vehicle by name (``b1``, case-insensitive) or any vehicle file by path."""
+    """Load a shipped vehicle by name (``b1``, case-insensitive) or any vehicle file by path.
+
+    A file read before and unchanged since (same modification time and size) is not parsed again.
+    """
     path = datafiles.resolve(name_or_path, VEHICLE_DIR, "vehicle", VehicleError)
-    data, raw = datafiles.read_toml(path, VehicleError)
-    return parse_vehicle(data, str(path), hashlib.sha256(raw).hexdigest())
+    st = path.stat()
+    key = (str(path.resolve()), st.st_mtime_ns, st.st_size)
+    if key not in _LOADED:
+        data, raw = datafiles.read_toml(path, VehicleError)
+        _LOADED[key] = parse_vehicle(data, str(path), hashlib.sha256(raw).hexdigest())
+    return _LOADED[key]

@@ -17,6 +17,8 @@ ROOT = PACKAGE.parent
 HARNESS = PACKAGE / "harness"
 #: The shipped closed-loop scenarios.
 SCENARIOS = PACKAGE / "sim" / "scenarios"
+#: The shipped campaign specs.
+CAMPAIGN_SPECS = PACKAGE / "campaign" / "specs"
 
 
 def _generated() -> Path:

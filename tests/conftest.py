@@ -14,7 +14,7 @@ from codegen.build import build_library
 from model import controller_params as cp
 from model.atmosphere import Z_TOP
 from model.layout import CONTROLLER_STATE_SLICES as CS
-from model.layout import NCONTROLLER_STATE, NP, PLANT_PARAM_RANGE
+from model.layout import LOOP_PARAM, NCONTROLLER_STATE, NLOOP_PARAM, NP, PLANT_PARAM, PLANT_PARAM_RANGE
 from model.vehicle import Vehicle, load_vehicle
 from runtime.backend.binding import GENERATED, Library
 
@@ -73,7 +73,24 @@ def random_inputs(name: str, shape: tuple[int, int], n: int, rng: np.random.Gene
         hi = np.array([r[1] for r in PLANT_PARAM_RANGE])
         lo[:9] = np.maximum(lo[:9], 0.5)
         hi[:9] = np.minimum(hi[:9], 2.0)
+        axes = np.arange(NP) > PLANT_PARAM.index("earth_rate")  # the per-axis scales: ±30 %
+        lo[axes], hi[axes] = 0.7, 1.3
         return rng.uniform(lo, hi, (n, NP))
+    if name == "loop":  # actuators and sensors: each lag on or off, rate limits on or off, a delay or not
+        u = np.empty((n, NLOOP_PARAM))
+        for j, (key, _, lo_, hi_, _) in enumerate(LOOP_PARAM):
+            v = rng.uniform(lo_, hi_, n)
+            if key.startswith(("act_tau", "act_rate")):
+                v = np.where(rng.random(n) < 0.5, 0.0, v)
+            if key == "sensor_delay":
+                v = rng.integers(0, 2, n).astype(np.float64)
+            u[:, j] = v
+        return u
+    if name == "loop_state":
+        return np.column_stack([rng.uniform(-0.3, 0.3, (n, 3)), random_inputs("attitude", (3, 1), n, rng),
+                                rng.uniform(-0.5, 0.5, (n, 3))])
+    if name == "noise":
+        return rng.normal(0.0, 1e-3, (n, size))
     if name == "h":
         return rng.uniform(0.001, 0.05, (n, 1))
     if name == "altitude":

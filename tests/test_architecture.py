@@ -23,6 +23,7 @@ RUNTIME_LAYERS = (
     ("runtime.plots",),
     ("runtime.run_files",),
     ("runtime.paper",),
+    ("runtime.campaign",),
     ("runtime.cli", "runtime.tools", "runtime.__main__"),
 )
 

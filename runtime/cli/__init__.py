@@ -3,6 +3,7 @@
 - ``main``: the parser and the dispatch, the exit statuses.
 - ``common``: the parser class, result printing, flag parsing shared by the commands.
 - ``plant_commands``: ``atmosphere``, ``trim``, ``plant``.
-- ``closed_loop_commands``: ``run``, ``compare``.
+- ``closed_loop_commands``: ``run``, ``compare``, ``realisation``.
+- ``campaign_commands``: ``campaign``.
 - ``theorem1_commands``: ``design-neso``, ``verify``.
 """

@@ -1,6 +1,7 @@
 """Figures (matplotlib with the Agg backend, set here once: no display is needed).
 
 - ``open_loop_figure``: the six panels of an open-loop plant run.
+- ``campaign_figures``: a campaign's metric histograms and pass/fail scatter.
 - ``closed_loop_figures``: a closed-loop run's figures, numbered as the paper's Figs. 5-26.
 - ``theorem1_figures``: the regions G0..G4 of eq. (13) (the paper's Fig. 1) and the choice of a (Fig. 3).
 """

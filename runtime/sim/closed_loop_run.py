@@ -27,7 +27,7 @@ import numpy.typing as npt
 
 from model import interface
 from model.interface import FORMS
-from model.layout import ATTITUDE, CLOSED_LOOP_TELEMETRY_SLICES, NCLOSED_LOOP_TELEMETRY, NX, RATES
+from model.layout import ATTITUDE, CLOSED_LOOP_TELEMETRY_SLICES, LOOP_STATE_SLICES, NCLOSED_LOOP_TELEMETRY, NX
 from model.vehicle import load_vehicle
 from runtime import validation
 from runtime.backend.binding import Library
@@ -57,11 +57,12 @@ class ClosedLoopResult:
     warnings: list[dict[str, Any]] = field(default_factory=list)
 
 
-def _initial_state(lib: Library | None, sc: Scenario) -> Array:
+def _initial_state(lib: Library | None, y0: Array) -> Array:
+    """The controller's initial state from the first measurement y0 = [Ω, ω] (its bias included)."""
     if lib is not None:
-        return lib["hgv_controller_init"](attitude=sc.x0[ATTITUDE], rates=sc.x0[RATES])["state"]
+        return lib["hgv_controller_init"](attitude=y0[:3], rates=y0[3:])["state"]
     f = interface.controller_init_function()
-    return np.asarray(f(sc.x0[ATTITUDE], sc.x0[RATES]), dtype=np.float64).ravel()
+    return np.asarray(f(y0[:3], y0[3:]), dtype=np.float64).ravel()
 
 
 def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str = FORMS[0]) -> ClosedLoopResult:
@@ -78,10 +79,12 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
         require_generated_for(lib, load_vehicle(sc.vehicle), f"scenario vehicle {sc.vehicle!r}")
     n = sc.steps
     cmds, mds = sc.commands(), sc.disturbances()
+    pps, noise, u = sc.plant_params_sequence(), sc.noise_sequence(), sc.loop_params
     xs = np.empty((n + 1, NX))
     tel = np.empty((n, NCLOSED_LOOP_TELEMETRY))
     xs[0] = sc.x0
-    s = _initial_state(lib, sc)
+    ls = np.asarray(interface.loop_init_function()(sc.x0, u), dtype=np.float64).ravel()
+    s = _initial_state(lib, ls[LOOP_STATE_SLICES["y_delayed"]])
     if backend == "run":
         assert lib is not None
         f = lib["hgv_closed_loop_run"]
@@ -89,33 +92,37 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
         k = 0
         while k < n:
             m = min(chunk, n - k)
-            c_blk = np.repeat(cmds[:, -1:], chunk, axis=1)
-            d_blk = np.repeat(mds[:, -1:], chunk, axis=1)
-            c_blk[:, :m], d_blk[:, :m] = cmds[:, k:k + m], mds[:, k:k + m]
-            out = f(x0=xs[k], state0=s, command=c_blk, Md=d_blk, param=sc.params, p=sc.plant_params)
+            blocks = []
+            for seq in (cmds, mds, pps, noise):  # a short last chunk is padded with its last column
+                blk = np.repeat(seq[:, -1:], chunk, axis=1)
+                blk[:, :m] = seq[:, k:k + m]
+                blocks.append(blk)
+            out = f(x0=xs[k], loop_state0=ls, state0=s, command=blocks[0], Md=blocks[1], param=sc.params,
+                    p=blocks[2], loop=u, noise=blocks[3])
             xs[k + 1:k + 1 + m] = out["x"][:, :m].T
             tel[k:k + m] = out["telemetry"][:, :m].T
-            s = out["state_final"]
+            s, ls = out["state_final"], out["loop_state_final"]
             k += m
     else:
         if backend == "step":
             assert lib is not None
             g = lib["hgv_closed_loop_step"]
 
-            def one(x: Array, st: Array, c: Array, d: Array) -> tuple[Array, Array, Array]:
-                o = g(x=x, state=st, command=c, Md=d, param=sc.params, p=sc.plant_params)
-                return o["x_next"], o["state_next"], o["telemetry"]
+            def one(k: int, x: Array, lst: Array, st: Array) -> tuple[Array, Array, Array, Array]:
+                o = g(x=x, loop_state=lst, state=st, command=cmds[:, k], Md=mds[:, k], param=sc.params,
+                      p=pps[:, k], loop=u, noise=noise[:, k])
+                return o["x_next"], o["loop_state_next"], o["state_next"], o["telemetry"]
         else:
             fv = interface.closed_loop_step_function(load_vehicle(sc.vehicle), form)
-            prm, pp = ca.DM(sc.params), ca.DM(sc.plant_params)
+            prm, udm = ca.DM(sc.params), ca.DM(u)
 
-            def one(x: Array, st: Array, c: Array, d: Array) -> tuple[Array, Array, Array]:
-                a, b, t = fv(x, st, c, d, prm, pp)
-                return (np.asarray(a, dtype=np.float64).ravel(), np.asarray(b, dtype=np.float64).ravel(),
-                        np.asarray(t, dtype=np.float64).ravel())
+            def one(k: int, x: Array, lst: Array, st: Array) -> tuple[Array, Array, Array, Array]:
+                res = fv(x, lst, st, cmds[:, k], mds[:, k], prm, pps[:, k], udm, noise[:, k])
+                a, b, c, t = (np.asarray(v, dtype=np.float64).ravel() for v in res)
+                return a, b, c, t
 
         for k in range(n):
-            xs[k + 1], s, tel[k] = one(xs[k], s, cmds[:, k], mds[:, k])
+            xs[k + 1], ls, s, tel[k] = one(k, xs[k], ls, s)
             if not np.isfinite(xs[k + 1]).all():
                 xs[k + 2:] = np.nan
                 tel[k + 1:] = np.nan

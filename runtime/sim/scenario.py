@@ -8,6 +8,7 @@ key is rejected with a message naming it (``nominal.toml: [initial] speed_m_s mu
 from __future__ import annotations
 
 import copy
+import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,7 +19,19 @@ import numpy.typing as npt
 
 from model import controller_params as cp
 from model import datafiles
-from model.layout import ATTITUDE, IDX, NX, PLANT_PARAM, PLANT_PARAM_DEFAULT, PLANT_PARAM_RANGE, RATES
+from model.layout import (
+    ATTITUDE,
+    IDX,
+    LOOP_PARAM,
+    LOOP_PARAM_DEFAULT,
+    LOOP_PARAM_NAMES,
+    NNOISE,
+    NX,
+    PLANT_PARAM,
+    PLANT_PARAM_DEFAULT,
+    PLANT_PARAM_RANGE,
+    RATES,
+)
 from model.units import DEG2RAD
 from model.vehicle import VehicleError, load_vehicle
 from runtime import paths, validation
@@ -30,11 +43,15 @@ Array = npt.NDArray[np.float64]
 CONTROLLERS = ("neso", "backstepping")
 
 _TOP = {"name", "description", "vehicle", "controller", "duration_s", "initial", "command", "disturbance",
-        "plant", "controller_params"}
+        "plant", "controller_params", "actuator", "sensor", "plant_ramp"}
 _INITIAL = {"altitude_m", "speed_m_s", "theta_deg", "sigma_deg", "lambda_deg", "phi_deg", "gammaV_deg",
             "beta_deg", "alpha_deg", "rates_rad_s"}
 _COMMAND = {"gammaV_deg", "beta_deg", "alpha_deg", "step_time_s"}
-_DIST = {"moment_N_m", "form", "omega_rad_s"}
+_DIST = {"moment_N_m", "form", "omega_rad_s", "ramp_s", "seed"}
+_ACTUATOR = {"tau_s", "rate_limit_rad_s", "bias_deg"}
+_SENSOR = {"bias_deg", "rate_bias_rad_s", "delay", "noise_deg", "rate_noise_rad_s", "seed"}
+_RAMP = {"param", "to", "start_s", "duration_s"}
+MD_FORMS = ("constant", "sine", "ramp", "random")
 
 
 class ScenarioError(InputError):
@@ -59,6 +76,15 @@ class Scenario:
     plant_params: Array = field(default_factory=lambda: np.array(PLANT_PARAM_DEFAULT))
     params: Array = field(default_factory=lambda: np.array(cp.DEFAULT))
     source: str = ""
+    #: actuators and sensors (:data:`model.layout.LOOP_PARAM`); defaults: the ideal loop
+    loop_params: Array = field(default_factory=lambda: np.array(LOOP_PARAM_DEFAULT))
+    #: sensor noise: standard deviations [Ω rad, ω rad/s] and the seed of its sequence
+    noise_sigma: Array = field(default_factory=lambda: np.zeros(NNOISE))
+    noise_seed: int = 0
+    #: plant parameters ramped during the run: (index into PLANT_PARAM, to, start [s], duration [s])
+    plant_ramps: list[tuple[int, float, float, float]] = field(default_factory=list)
+    md_ramp: float = 0.0  # [s] rise time of the "ramp" disturbance
+    md_seed: int = 0  # seed of the "random" disturbance
 
     @property
     def period(self) -> float:
@@ -77,11 +103,48 @@ class Scenario:
         return np.where(before, self.x0[ATTITUDE, None], self.command[:, None])
 
     def disturbances(self) -> Array:
-        """Md at every period start, (3, steps)."""
-        t = np.arange(self.steps) * self.period
+        """Md at every period start, (3, steps) [N·m], by ``md_form``:
+
+        * ``constant``: Md;
+        * ``sine``: Md·sin(ω t);
+        * ``ramp``: Md·min(t / ramp_s, 1);
+        * ``random``: band-limited noise of standard deviation Md per axis: white Gaussian samples
+          (seeded by ``md_seed``) through a first-order low-pass of corner ω [rad/s], discretised
+          exactly at the period and scaled to unit variance in steady state.
+        """
+        n, T = self.steps, self.period
+        t = np.arange(n) * T
         if self.md_form == "sine":
             return self.md[:, None] * np.sin(self.md_omega * t)[None, :]
-        return np.repeat(self.md[:, None], self.steps, axis=1)
+        if self.md_form == "ramp":
+            return self.md[:, None] * np.minimum(t / self.md_ramp, 1.0)[None, :]
+        if self.md_form == "random":
+            a = math.exp(-self.md_omega * T)
+            w = np.random.default_rng(self.md_seed).standard_normal((3, n)) * math.sqrt(1.0 - a * a)
+            out = np.empty((3, n))
+            acc = np.zeros(3)
+            for k in range(n):  # the first-order filter, started in its stationary distribution
+                acc = w[:, k] / math.sqrt(1.0 - a * a) if k == 0 else a * acc + w[:, k]
+                out[:, k] = acc
+            return self.md[:, None] * out
+        return np.repeat(self.md[:, None], n, axis=1)
+
+    def plant_params_sequence(self) -> Array:
+        """The plant parameters at every period, (NP, steps): the [plant] values, with each ramp
+        going linearly from the value before it to ``to`` over [start, start + duration]."""
+        seq = np.repeat(self.plant_params[:, None], self.steps, axis=1)
+        t = np.arange(self.steps) * self.period
+        for i, to, start, dur in self.plant_ramps:
+            frac = np.clip((t - start) / dur, 0.0, 1.0) if dur > 0 else (t >= start).astype(np.float64)
+            seq[i] = seq[i] + frac * (to - seq[i])
+        return seq
+
+    def noise_sequence(self) -> Array:
+        """The sensor noise of every period, (6, steps): Gaussian, seeded by ``noise_seed``
+        (zeros without noise, so that the ideal loop stays bit for bit the paper's)."""
+        if not self.noise_sigma.any():
+            return np.zeros((NNOISE, self.steps))
+        return self.noise_sigma[:, None] * np.random.default_rng(self.noise_seed).standard_normal((NNOISE, self.steps))
 
     def with_controller(self, controller: str) -> Scenario:
         """A copy flying ``controller`` ("neso" or "backstepping")."""
@@ -180,12 +243,14 @@ def parse(data: dict[str, Any], src: str) -> Scenario:
     dist = _table(data, "disturbance", _DIST, src)
     md = _vec(dist, "moment_N_m", 3, "[disturbance]", src)
     form = dist.get("form", "constant")
-    if not isinstance(form, str) or form not in ("constant", "sine"):
-        raise ScenarioError(f"{src}: [disturbance] form must be \"constant\" or \"sine\", got {form!r}")
-    if form == "sine" or "omega_rad_s" in dist:  # checked whenever given, used only by the sine
-        omega = _num(dist, "omega_rad_s", "[disturbance]", src, positive=True)
-    else:
-        omega = 1.0
+    if not isinstance(form, str) or form not in MD_FORMS:
+        raise ScenarioError(f"{src}: [disturbance] form must be one of {list(MD_FORMS)}, got {form!r}")
+    # each key is checked whenever given and required by the form that uses it
+    omega = _num(dist, "omega_rad_s", "[disturbance]", src, positive=True) \
+        if form in ("sine", "random") or "omega_rad_s" in dist else 1.0
+    md_ramp = _num(dist, "ramp_s", "[disturbance]", src, positive=True) if form == "ramp" or "ramp_s" in dist \
+        else 0.0
+    md_seed = _seed(dist, "[disturbance]", src, required=form == "random")
 
     pp = np.array(PLANT_PARAM_DEFAULT)
     for k, v in _table(data, "plant", set(PLANT_PARAM), src, required=False).items():
@@ -219,8 +284,124 @@ def parse(data: dict[str, Any], src: str) -> Scenario:
         validation.sample_count("duration_s", duration, "the period", period)
     except InputError as exc:
         raise ScenarioError(f"{src}: {exc}") from None
+    loop, sigma, noise_seed = _loop(data, src)
+    ramps = _ramps(data, pp, src)
     return Scenario(name, description, vehicle, controller, duration, x0, command, step_time,
-                    md, form, omega, pp, prm, src)
+                    md, form, omega, pp, prm, src, loop, sigma, noise_seed, ramps, md_ramp, md_seed)
+
+
+def _seed(t: dict[str, Any], where: str, src: str, required: bool) -> int:
+    if "seed" not in t:
+        if required:
+            raise ScenarioError(f"{src}: missing key 'seed' in {where}")
+        return 0
+    v = t["seed"]
+    if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v < 2**63:
+        raise ScenarioError(f"{src}: {where} seed must be an integer with 0 <= seed < 2**63, got {v!r}")
+    return int(v)
+
+
+def _in_loop_range(name: str, v: float, where: str, src: str) -> float:
+    _, _, lo, hi, _ = LOOP_PARAM[LOOP_PARAM_NAMES.index(name)]
+    if not lo <= v <= hi:
+        raise ScenarioError(f"{src}: {where} gives {name} = {v:g}, which must satisfy {lo:g} <= {name} <= {hi:g}")
+    return v
+
+
+def _loop(data: dict[str, Any], src: str) -> tuple[Array, Array, int]:
+    """[actuator] and [sensor]: the loop parameters, the noise's standard deviations and seed."""
+    u = np.array(LOOP_PARAM_DEFAULT)
+    a = _table(data, "actuator", _ACTUATOR, src, required=False)
+    for key, prefix, scale in (("tau_s", "act_tau", 1.0), ("rate_limit_rad_s", "act_rate", 1.0),
+                               ("bias_deg", "act_bias", DEG2RAD)):
+        if key in a:
+            for i, v in enumerate(_vec(a, key, 3, "[actuator]", src)):
+                name = f"{prefix}_{'xyz'[i]}"
+                u[LOOP_PARAM_NAMES.index(name)] = _in_loop_range(name, v * scale, f"[actuator] {key}", src)
+    sn = _table(data, "sensor", _SENSOR, src, required=False)
+    for key, names, scale in (("bias_deg", ("gammaV", "beta", "alpha"), DEG2RAD),
+                              ("rate_bias_rad_s", ("wx1", "wy1", "wz1"), 1.0)):
+        if key in sn:
+            for q, v in zip(names, _vec(sn, key, 3, "[sensor]", src)):
+                name = f"sensor_bias_{q}"
+                u[LOOP_PARAM_NAMES.index(name)] = _in_loop_range(name, v * scale, f"[sensor] {key}", src)
+    if "delay" in sn:
+        d = sn["delay"]
+        if isinstance(d, bool) or d not in (0, 1):
+            raise ScenarioError(f"{src}: [sensor] delay must be 0 or 1 (periods), got {d!r}")
+        u[LOOP_PARAM_NAMES.index("sensor_delay")] = float(d)
+    sigma = np.zeros(NNOISE)
+    for key, sl, scale in (("noise_deg", slice(0, 3), DEG2RAD), ("rate_noise_rad_s", slice(3, 6), 1.0)):
+        if key in sn:
+            v = _vec(sn, key, 3, "[sensor]", src)
+            if (v < 0).any() or (v * scale > 0.1).any():
+                raise ScenarioError(f"{src}: [sensor] {key} must hold standard deviations >= 0 (at most 0.1 "
+                                    f"rad or rad/s), got {list(v)}")
+            sigma[sl] = v * scale
+    seed = _seed(sn, "[sensor]", src, required=bool(sigma.any()))
+    return u, sigma, seed
+
+
+def _ramps(data: dict[str, Any], pp: Array, src: str) -> list[tuple[int, float, float, float]]:
+    """[[plant_ramp]]: plant parameters changed linearly during the run."""
+    if "plant_ramp" not in data:
+        return []
+    items = data["plant_ramp"]
+    if not isinstance(items, list) or not all(isinstance(t, dict) for t in items):
+        raise ScenarioError(f"{src}: plant_ramp must be an array of tables ([[plant_ramp]])")
+    out = []
+    for j, t in enumerate(items):
+        where = f"[[plant_ramp]] #{j + 1}"
+        unknown = sorted(set(t) - _RAMP)
+        if unknown:
+            raise ScenarioError(f"{src}: unknown key(s) {unknown} in {where}; allowed: {sorted(_RAMP)}")
+        name = t.get("param")
+        if name not in PLANT_PARAM:
+            raise ScenarioError(f"{src}: {where} param must be one of {list(PLANT_PARAM)}, got {name!r}")
+        i = PLANT_PARAM.index(name)
+        lo, hi = PLANT_PARAM_RANGE[i]
+        to = _num(t, "to", where, src)
+        if not lo <= to <= hi:
+            raise ScenarioError(f"{src}: {where} to = {to:g} must satisfy {lo:g} <= {name} <= {hi:g}")
+        start = _num(t, "start_s", where, src)
+        dur = _num(t, "duration_s", where, src)
+        if start < 0 or dur < 0:
+            raise ScenarioError(f"{src}: {where} start_s and duration_s must be >= 0, got {start:g}, {dur:g}")
+        out.append((i, to, start, dur))
+    return out
+
+
+def _toml_value(v: Any, where: str) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            raise ScenarioError(f"{where}: {v!r} has no TOML form")
+        return repr(v)  # the shortest repr reads back as the same double
+    if isinstance(v, str):
+        return json.dumps(v)  # a TOML basic string
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_value(e, where) for e in v) + "]"
+    raise ScenarioError(f"{where}: cannot write {type(v).__name__} {v!r} to TOML")
+
+
+def to_toml(doc: dict[str, Any]) -> str:
+    """A scenario document as TOML text that :func:`load` reads back to the same document (floats
+    by their shortest repr, so bit for bit): top-level keys, then tables, then arrays of tables."""
+    lines: list[str] = []
+    scalars = {k: v for k, v in doc.items() if not isinstance(v, dict) and not (
+        isinstance(v, list) and v and all(isinstance(e, dict) for e in v))}
+    lines += [f"{k} = {_toml_value(v, k)}" for k, v in scalars.items()]
+    for k, v in doc.items():
+        if isinstance(v, dict):
+            lines += ["", f"[{k}]"] + [f"{kk} = {_toml_value(vv, f'[{k}] {kk}')}" for kk, vv in v.items()]
+    for k, v in doc.items():
+        if isinstance(v, list) and v and all(isinstance(e, dict) for e in v):
+            for e in v:
+                lines += ["", f"[[{k}]]"] + [f"{kk} = {_toml_value(vv, f'[[{k}]] {kk}')}" for kk, vv in e.items()]
+    return "\n".join(lines) + "\n"
 
 
 def load(name_or_path: str | Path) -> Scenario:

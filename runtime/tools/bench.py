@@ -4,7 +4,8 @@ Reports the median over repeated batches (seconds per call) and the VM/ctypes ra
 instruction counts from the manifest, the embeddable build's text + rodata, the controller
 step's machine instructions (callgrind's inclusive cost of that function alone) and a closed-loop
 period's (the plant's steps and the wrapper's step: where the whole-run time goes), each with the
-functions they go to, and the wall time of the Theorem 1 check of both paper groups (goal: under
+functions they go to, the campaign throughput (1 process, every core, Dask; the per-run
+overhead over the bare C call), and the wall time of the Theorem 1 check of both paper groups (goal: under
 30 s). Nothing here is asserted: timings belong to benchmarks.
 """
 
@@ -87,6 +88,49 @@ def embedded_bench() -> None:
             print(f"    {share * 100:5.1f} %  {name}")
 
 
+def campaign_bench(runs: int = 200) -> None:
+    """Campaign throughput: ``runs`` NESO runs of standard.toml on 1 process, on every core and on a
+    Dask LocalCluster of as many worker processes; the per-run Python overhead over the bare C call."""
+    import dataclasses
+    import os
+    import tempfile
+    from pathlib import Path
+
+    from distributed import LocalCluster
+
+    from model import interface
+    from runtime.campaign import engine, runner, sampling
+    from runtime.sim.scenario import load
+
+    spec = dataclasses.replace(runner.load("standard"), runs=runs, controllers=("neso",))
+    cores = os.cpu_count() or 1
+    with tempfile.TemporaryDirectory() as tmp:
+        t1 = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), workers=1), 1)
+        tn = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), workers=cores), 1)
+        with LocalCluster(n_workers=cores, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
+            engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), scheduler=cl.scheduler_address)  # warm
+            td = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)),
+                                                        scheduler=cl.scheduler_address), 1)
+    lib = binding.load()
+    sc = load("nominal")
+    f = lib["hgv_closed_loop_run"]
+    ls = np.asarray(interface.loop_init_function()(sc.x0, sc.loop_params)).ravel()
+    s0 = lib["hgv_controller_init"](attitude=sc.x0[6:9], rates=sc.x0[9:12])["state"]
+    args = dict(x0=sc.x0, loop_state0=ls, state0=s0, command=sc.commands(), Md=sc.disturbances(), param=sc.params,
+                p=sc.plant_params_sequence(), loop=sc.loop_params, noise=sc.noise_sequence())
+    bare = _median_of(lambda: f(**args), 21)
+    vals, base = sampling.samples(spec), runner.base_document(spec)
+    one = _median_of(lambda: runner.run_one(spec, base, vals[0], 0, "neso"), 21)
+    print(f"campaign throughput ({runs} NESO runs of standard.toml, wall time incl. start-up and the table)")
+    print(f"  1 process                   {runs / t1:9.1f} runs/s")
+    print(f"  {cores} processes                 {runs / tn:9.1f} runs/s "
+          f"(scaling efficiency {t1 / tn / cores * 100:.0f} %)")
+    print(f"  Dask LocalCluster, {cores} workers {runs / td:9.1f} runs/s (overhead over local: "
+          f"{(td / tn - 1) * 100:+.0f} %)")
+    print(f"  one run: bare whole-run C call {bare * 1e3:.2f} ms, the campaign's run {one * 1e3:.2f} ms "
+          f"(Python overhead {(one / bare - 1) * 100:.0f} %, goal <= 20 %)")
+
+
 def _median_of(fn: Callable[[], object], n: int) -> float:
     samples = []
     for _ in range(n):
@@ -123,6 +167,7 @@ def main() -> int:
     print(f"  CasADi instructions         {spec['n_instructions']:9d}")
 
     closed_loop_bench(lib)
+    campaign_bench()
 
     from runtime.stability.report import check_group, paper_specs
 

@@ -1,0 +1,10 @@
+"""Robustness campaigns: Monte Carlo over the plant, actuator and sensor uncertainty.
+
+- ``spec``: campaign spec files (TOML), validated: dispersions, sampler, runs, seed, criteria.
+- ``sampling``: the samples (random, Latin hypercube, scrambled Sobol) and each run's seeds.
+- ``runner``: one run's scenario document, its flight and its table row (metrics, criteria).
+- ``engine``: batches on local processes or a Dask cluster, Parquet parts, resume, the manifest.
+- ``report``: success rates with Clopper-Pearson intervals, failure drivers, worst runs exported.
+
+The shipped specs are in ``specs/`` (``standard.toml``, ``realism.toml``).
+"""

@@ -1,0 +1,181 @@
+"""Executing a campaign: batches of runs on local processes or a Dask cluster, the results kept.
+
+Each batch (``batch_size`` runs of one controller) is one task; a task loads the library once and
+flies each run with the whole-run C call. Locally the tasks go to ``--workers`` processes (default:
+every core; 1 runs them in this process), each with numpy's BLAS pinned to one thread. With
+``--scheduler tcp://HOST:PORT`` they go to an existing Dask distributed cluster instead. A
+finished batch is written at once as a Parquet part (``parts/``); a rerun into the same folder
+flies only the runs no part holds, so an interrupted campaign resumed gives the table an
+uninterrupted one gives. The table ``campaign.parquet`` is every part, sorted by controller and run.
+The results never depend on the workers or the engine: the samples and every run's seeds depend
+only on the spec and its root seed.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import json
+import os
+import platform
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from runtime import strict_json
+from runtime.backend import binding
+from runtime.campaign.runner import check_spec, run_batch
+from runtime.campaign.sampling import samples
+from runtime.campaign.spec import CampaignSpec
+from runtime.errors import InputError
+
+TABLE = "campaign.parquet"
+MANIFEST = "manifest.json"
+PARTS = "parts"
+#: numpy's BLAS and OpenMP pools, pinned to one thread in every worker (they spun beside the C call).
+THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS")
+
+Batch = tuple[str, list[int]]  # (controller, run indices)
+
+
+def batches(spec: CampaignSpec, done: set[tuple[str, int]]) -> list[Batch]:
+    """The batches still to fly: fixed chunks of ``batch_size`` indices per controller, each
+    without the runs already done."""
+    out: list[Batch] = []
+    for ctrl in spec.controllers:
+        for start in range(0, spec.runs, spec.batch_size):
+            todo = [i for i in range(start, min(start + spec.batch_size, spec.runs)) if (ctrl, i) not in done]
+            if todo:
+                out.append((ctrl, todo))
+    return out
+
+
+def manifest(spec: CampaignSpec, lib: binding.Library) -> dict[str, Any]:
+    """What the table was computed from: the spec and its hash, the seed, the model and library."""
+    versions: dict[str, str | None] = {}
+    for pkg in ("casadi", "numpy", "scipy", "pyarrow", "dask", "distributed"):
+        try:
+            versions[pkg] = importlib.metadata.version(pkg)
+        except importlib.metadata.PackageNotFoundError:
+            versions[pkg] = None
+    return {"spec": spec.source, "spec_sha256": spec.digest, "spec_text": spec.text, "name": spec.name,
+            "root_seed": spec.seed, "runs": spec.runs, "sampler": spec.sampler,
+            "controllers": list(spec.controllers),
+            "model_sha256": lib.manifest["model_sha256"], "hgv_c_sha256": lib.manifest["files"]["hgv.c"],
+            "python": platform.python_version(), "packages": versions}
+
+
+def _done_runs(out: Path) -> set[tuple[str, int]]:
+    parts = sorted((out / PARTS).glob("*.parquet")) if (out / PARTS).exists() else []
+    done: set[tuple[str, int]] = set()
+    for p in parts:
+        t = pq.read_table(p, columns=["controller", "run"])
+        done.update(zip(t.column("controller").to_pylist(), t.column("run").to_pylist()))
+    return done
+
+
+def _write_part(out: Path, ctrl: str, rows: list[dict[str, Any]]) -> None:
+    part = out / PARTS / f"{ctrl}-{rows[0]['run']:07d}-{rows[-1]['run']:07d}.parquet"
+    tmp = part.with_suffix(".tmp")
+    pq.write_table(pa.Table.from_pylist(rows), tmp)
+    os.replace(tmp, part)  # a part is there whole or not at all
+
+
+def _pin_threads() -> None:
+    for v in THREAD_VARS:
+        os.environ[v] = "1"
+
+
+def _task(spec: CampaignSpec, values: np.ndarray, batch: Batch) -> list[dict[str, Any]]:
+    _pin_threads()
+    ctrl, idx = batch
+    return run_batch(spec, values[idx], idx, ctrl)
+
+
+def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: int
+           ) -> Iterator[tuple[Batch, list[dict[str, Any]]]]:
+    if workers == 1:
+        for b in todo:
+            yield b, _task(spec, values, b)
+        return
+    saved = {v: os.environ.get(v) for v in THREAD_VARS}
+    _pin_threads()  # inherited by the spawned workers before they import numpy
+    try:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+            futures = {pool.submit(_task, spec, values, b): b for b in todo}
+            for f in as_completed(futures):
+                yield futures[f], f.result()
+    finally:
+        for v, old in saved.items():
+            if old is None:
+                os.environ.pop(v, None)
+            else:
+                os.environ[v] = old
+
+
+def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], address: str
+          ) -> Iterator[tuple[Batch, list[dict[str, Any]]]]:
+    from distributed import Client
+    from distributed import as_completed as dask_completed
+
+    try:
+        client = Client(address, timeout="10s")
+    except (OSError, TimeoutError) as exc:
+        raise InputError(f"--scheduler {address}: cannot reach the Dask scheduler ({exc})") from None
+    try:
+        futures = {}
+        for b in todo:
+            futures[client.submit(_task, spec, values, b, pure=False)] = b
+        for f in dask_completed(list(futures)):
+            yield futures[f], f.result()
+    finally:
+        client.close()
+
+
+def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, scheduler: str | None = None,
+                 progress: Callable[[int, int], None] | None = None) -> pa.Table:
+    """Fly every run of ``spec`` not yet in ``out`` and write the table; returns it."""
+    check_spec(spec)
+    lib = binding.load(auto_build=True)  # built once here, before any worker needs it
+    man = manifest(spec, lib)
+    man_path = out / MANIFEST
+    if man_path.exists():
+        old = strict_json_load(man_path)
+        if old.get("spec_sha256") != man["spec_sha256"] or old.get("model_sha256") != man["model_sha256"]:
+            raise InputError(f"--out {out} holds another campaign (its manifest's spec or model differs); "
+                             "use another folder")
+    (out / PARTS).mkdir(parents=True, exist_ok=True)
+    strict_json.write(man_path, man)
+    values = samples(spec)
+    todo = batches(spec, _done_runs(out))
+    total = spec.runs * len(spec.controllers)
+    done = total - sum(len(b[1]) for b in todo)
+    engine = _dask(spec, values, todo, scheduler) if scheduler else _local(
+        spec, values, todo, workers or os.cpu_count() or 1)
+    for (ctrl, _), rows in engine:
+        _write_part(out, ctrl, rows)
+        done += len(rows)
+        if progress is not None:
+            progress(done, total)
+    return assemble(out)
+
+
+def strict_json_load(path: Path) -> dict[str, Any]:
+    """A manifest read back."""
+    return dict(json.loads(path.read_text()))
+
+
+def assemble(out: Path) -> pa.Table:
+    """Every part, sorted by controller and run, written as ``campaign.parquet``."""
+    parts = sorted((out / PARTS).glob("*.parquet"))
+    if not parts:
+        raise InputError(f"{out}: no results yet")
+    table = pa.concat_tables([pq.read_table(p) for p in parts], promote_options="permissive")
+    table = table.sort_by([("controller", "ascending"), ("run", "ascending")])
+    pq.write_table(table, out / TABLE)
+    return table

@@ -1,0 +1,147 @@
+"""The campaign report: success rates with exact confidence intervals, failure drivers, figures,
+and the worst runs exported as scenario files.
+
+* Clopper-Pearson: the exact two-sided interval of a binomial proportion at 90 % and 95 %, and
+  the one-sided 90 % lower bound, which is what "met in ≥ p of cases at 90 % confidence" checks
+  (NASA/TP-2010-216447).
+* The runs a requirement needs: with zero failures, n = ⌈ln(1 − C)/ln(p)⌉ (852 for 99.73 % at 90 %).
+* Failure drivers: Spearman's rank correlation with failure of each dispersed quantity and of its
+  distance from the middle of its box (for quantities whose both ends fail), per controller,
+  strongest first.
+* The k worst runs by robustness (the smallest normalised criterion margin) as scenario files in
+  ``worst/``: ``python -m runtime run --scenario worst/<file>`` flies each bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+from scipy import stats
+
+from runtime import strict_json
+from runtime.campaign.runner import base_document, document_for
+from runtime.campaign.sampling import samples
+from runtime.campaign.spec import CampaignSpec
+from runtime.sim import scenario as scn
+
+
+def clopper_pearson(k: int, n: int, confidence: float) -> tuple[float, float]:
+    """The exact two-sided interval of a proportion, k successes of n, at ``confidence``."""
+    a = 1.0 - confidence
+    lo = 0.0 if k == 0 else float(stats.beta.ppf(a / 2, k, n - k + 1))
+    hi = 1.0 if k == n else float(stats.beta.ppf(1 - a / 2, k + 1, n - k))
+    return lo, hi
+
+
+def lower_bound(k: int, n: int, confidence: float) -> float:
+    """The exact one-sided lower confidence bound of a proportion."""
+    return 0.0 if k == 0 else float(stats.beta.ppf(1.0 - confidence, k, n - k + 1))
+
+
+def runs_needed(p: float, confidence: float) -> int:
+    """Failure-free runs that show a success rate ≥ p at ``confidence`` (one-sided)."""
+    return math.ceil(math.log(1.0 - confidence) / math.log(p))
+
+
+def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
+    """Per controller: n, successes, rate, the intervals, the drivers and the worst runs."""
+    cols = table.to_pydict()
+    out: dict[str, Any] = {"requirement": {"p": 0.9973, "confidence": 0.9,
+                                           "failure_free_runs_needed": runs_needed(0.9973, 0.9)}, "controllers": {}}
+    ctrl_col = np.asarray(cols["controller"])
+    for ctrl in spec.controllers:
+        sel = ctrl_col == ctrl
+        passed = np.asarray(cols["passed"], dtype=bool)[sel]
+        n, k = int(sel.sum()), int(passed.sum())
+        rob = np.asarray(cols["robustness"], dtype=np.float64)[sel]
+        runs = np.asarray(cols["run"])[sel]
+        drivers: list[dict[str, Any]] = []
+        for d in spec.dispersions:
+            x = np.asarray(cols[d.key], dtype=np.float64)[sel]
+            if np.ptp(x) > 0 and 0 < k < n:
+                rho = float(stats.spearmanr(x, ~passed).statistic)
+                # a quantity whose both ends fail (a bias, a sign-symmetric error) shows in its
+                # distance from the middle of its box, not in its signed value
+                rho_abs = float(stats.spearmanr(np.abs(x - 0.5 * sum(d.bounds())), ~passed).statistic)
+                drivers.append({"quantity": d.key, "spearman_with_failure": rho,
+                                "spearman_distance_from_middle": rho_abs,
+                                "strength": max(abs(rho), abs(rho_abs))})
+        drivers.sort(key=lambda dr: -dr["strength"])
+        fails: dict[str, int] = {}
+        for name in spec.criteria:
+            fails[name] = int((~np.asarray(cols[f"pass_{name}"], dtype=bool)[sel]).sum())
+        order = np.argsort(rob, kind="stable")
+        out["controllers"][ctrl] = {
+            "runs": n, "passed": k, "rate": k / n if n else math.nan,
+            "clopper_pearson_90": clopper_pearson(k, n, 0.90), "clopper_pearson_95": clopper_pearson(k, n, 0.95),
+            "lower_bound_90": lower_bound(k, n, 0.90),
+            "meets_99_73_at_90": lower_bound(k, n, 0.90) >= 0.9973,
+            "failures_by_criterion": fails, "drivers": drivers,
+            "worst_runs": [{"run": int(runs[j]), "robustness": float(rob[j])} for j in order[:5]],
+        }
+    return out
+
+
+def export_worst(spec: CampaignSpec, table: pa.Table, out: Path, k: int = 5) -> list[Path]:
+    """The k worst runs of each controller as scenario files in ``out/worst``."""
+    s = summary(spec, table)
+    base, values = base_document(spec), samples(spec)
+    folder = out / "worst"
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for ctrl, rep in s["controllers"].items():
+        for w in rep["worst_runs"][:k]:
+            doc = document_for(spec, base, values[w["run"]], w["run"], ctrl)
+            doc["description"] = (f"campaign {spec.name} run {w['run']} ({ctrl}): robustness "
+                                  f"{w['robustness']:.4g}; exported to be flown again exactly")
+            path = folder / f"{ctrl}-{w['run']:06d}.toml"
+            path.write_text(scn.to_toml(doc))
+            paths.append(path)
+    return paths
+
+
+def _fmt(lo_hi: tuple[float, float]) -> str:
+    return f"[{lo_hi[0] * 100:.2f} %, {lo_hi[1] * 100:.2f} %]"
+
+
+def write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
+    """report.md, summary.json, the figures and the worst runs' scenario files."""
+    from runtime.plots.campaign_figures import histograms, pass_fail_scatter
+
+    s = summary(spec, table)
+    worst = export_worst(spec, table, out)
+    figs = histograms(table, spec, out) + pass_fail_scatter(table, spec, s, out)
+    strict_json.write(out / "summary.json", s)
+    lines = [f"# Campaign {spec.name}", "", spec.description, "",
+             f"Base scenario `{spec.scenario}`, {spec.runs} runs per controller, sampler `{spec.sampler}`, "
+             f"root seed {spec.seed}. Criteria: " + ", ".join(f"`{k}` {v}" for k, v in spec.criteria.items()) + ".",
+             "", "| controller | passed | rate | 90 % interval | 95 % interval | one-sided 90 % lower bound |",
+             "|---|---|---|---|---|---|"]
+    for ctrl, r in s["controllers"].items():
+        lines.append(f"| {ctrl} | {r['passed']}/{r['runs']} | {r['rate'] * 100:.2f} % | "
+                     f"{_fmt(r['clopper_pearson_90'])} | {_fmt(r['clopper_pearson_95'])} | "
+                     f"{r['lower_bound_90'] * 100:.2f} % |")
+    req = s["requirement"]
+    lines += ["", f"A requirement of {req['p'] * 100:.2f} % at {req['confidence'] * 100:.0f} % confidence needs "
+                  f"{req['failure_free_runs_needed']} failure-free runs (exact binomial).", ""]
+    for ctrl, r in s["controllers"].items():
+        lines += [f"## {ctrl}", "", "Failures by criterion: " +
+                  ", ".join(f"`{k}` {v}" for k, v in r["failures_by_criterion"].items()) + ".", ""]
+        if r["drivers"]:
+            lines += ["| quantity | Spearman ρ of the value with failure | of its distance from the box's middle |",
+                      "|---|---|---|"]
+            lines += [f"| `{d['quantity']}` | {d['spearman_with_failure']:+.3f} | "
+                      f"{d['spearman_distance_from_middle']:+.3f} |" for d in r["drivers"]]
+            lines.append("")
+        lines += ["Worst runs (robustness = the smallest normalised criterion margin): " +
+                  ", ".join(f"{w['run']} ({w['robustness']:.3g})" for w in r["worst_runs"]) + ".", ""]
+    lines += ["Figures: " + ", ".join(p.name for p in figs) + ".",
+              "Worst runs as scenario files (`python -m runtime run --scenario FILE` flies each again): " +
+              ", ".join(f"`worst/{p.name}`" for p in worst) + ".", ""]
+    path = out / "report.md"
+    path.write_text("\n".join(lines))
+    return path

@@ -1,0 +1,191 @@
+"""One campaign run: its scenario document, its flight through the whole-run C call, its row.
+
+A run's scenario is the base scenario's document with each dispersion applied (a key set, or its
+base value scaled), the controller set, and its own seeds for the sensor noise and a random
+disturbance (:func:`runtime.campaign.sampling.run_seed`). The document is parsed by the scenario
+parser like any file, so a run exported as TOML flies bit for bit the same.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from model.layout import PLANT_PARAM, PLANT_PARAM_DEFAULT
+from runtime.backend import binding
+from runtime.campaign import spec as cs
+from runtime.campaign.sampling import run_seed
+from runtime.campaign.spec import CampaignSpec, SpecError
+from runtime.errors import InputError
+from runtime.sim import scenario as scn
+from runtime.sim.closed_loop_run import simulate
+from runtime.sim.metrics import compute
+
+#: Three-element lists of the scenario schema that a dispersion may address before the base
+#: scenario gives them (they then start at these values).
+LIST_DEFAULTS = {("actuator", "tau_s"): [0.0] * 3, ("actuator", "rate_limit_rad_s"): [0.0] * 3,
+                 ("actuator", "bias_deg"): [0.0] * 3, ("sensor", "bias_deg"): [0.0] * 3,
+                 ("sensor", "rate_bias_rad_s"): [0.0] * 3, ("sensor", "noise_deg"): [0.0] * 3,
+                 ("sensor", "rate_noise_rad_s"): [0.0] * 3}
+#: Streams of a run: the sensor noise, the random disturbance.
+NOISE_STREAM, DISTURBANCE_STREAM = 0, 1
+_LIB: binding.Library | None = None
+
+
+def base_document(spec: CampaignSpec) -> dict[str, Any]:
+    """The base scenario's parsed TOML."""
+    return tomllib.loads(spec.scenario_path().read_text())
+
+
+def _default(table: str, name: str) -> Any:
+    if table == "plant" and name in PLANT_PARAM:
+        return PLANT_PARAM_DEFAULT[PLANT_PARAM.index(name)]
+    if (table, name) in LIST_DEFAULTS:
+        return list(LIST_DEFAULTS[(table, name)])
+    return None
+
+
+def document_for(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index: int,
+                 controller: str) -> dict[str, Any]:
+    """Run ``index``'s scenario document (``values``: its sample, in the spec's dispersion order)."""
+    doc = copy.deepcopy(base)
+    for d, v in zip(spec.dispersions, values):
+        table, name, i = d.path
+        t = doc.setdefault(table, {})
+        if not isinstance(t, dict):
+            raise SpecError(f"{spec.source}: dispersion key '{d.key}': [{table}] is not a table in the scenario")
+        cur = t.get(name, _default(table, name))
+        if cur is None:
+            raise SpecError(f"{spec.source}: dispersion key '{d.key}': the scenario has no '{name}' in [{table}] "
+                            f"and it has no default")
+        val = float(v)
+        if i is None:
+            if isinstance(cur, list):
+                t[name] = [float(c) * val if d.op == "scale" else val for c in cur]
+            else:
+                t[name] = float(cur) * val if d.op == "scale" else val
+        else:
+            if not isinstance(cur, list) or i >= len(cur):
+                raise SpecError(f"{spec.source}: dispersion key '{d.key}': [{table}] {name} has no element {i}")
+            cur = [float(c) for c in cur]
+            cur[i] = cur[i] * val if d.op == "scale" else val
+            t[name] = cur
+    doc["name"] = f"{spec.name}-{controller}-{index:06d}"
+    doc["controller"] = controller
+    if "controller_params" in doc and isinstance(doc["controller_params"], dict):
+        doc["controller_params"].pop("use_neso", None)  # the controller sets it
+    sensor = doc.get("sensor")
+    if isinstance(sensor, dict) and any(float(x) != 0.0 for k in ("noise_deg", "rate_noise_rad_s")
+                                        for x in sensor.get(k, [])):
+        sensor["seed"] = run_seed(spec.seed, index, NOISE_STREAM)
+    dist = doc.get("disturbance")
+    if isinstance(dist, dict) and dist.get("form") == "random":
+        dist["seed"] = run_seed(spec.seed, index, DISTURBANCE_STREAM)
+    return doc
+
+
+def check_spec(spec: CampaignSpec) -> None:
+    """Refuse a spec whose base scenario or dispersed keys do not make a valid scenario, at the
+    middle of every dispersion's box and at both of its ends (each alone)."""
+    base = base_document(spec)
+    mid = np.array([0.5 * sum(d.bounds()) for d in spec.dispersions])
+    trials = [mid]
+    for j, d in enumerate(spec.dispersions):
+        for end in d.bounds():
+            v = mid.copy()
+            v[j] = end
+            trials.append(v)
+    for values in trials:
+        for ctrl in spec.controllers:
+            doc = document_for(spec, base, values, 0, ctrl)
+            try:
+                scn.parse(doc, f"{spec.source} (run document)")
+            except InputError as exc:
+                raise SpecError(f"{spec.source}: the dispersions make an invalid scenario: {exc}") from None
+
+
+def load(name_or_path: str | Path) -> CampaignSpec:
+    """A spec loaded (:func:`runtime.campaign.spec.load`) and checked against its base scenario."""
+    spec = cs.load(name_or_path)
+    check_spec(spec)
+    return spec
+
+
+def _library() -> binding.Library:
+    global _LIB
+    if _LIB is None:
+        _LIB = binding.load(auto_build=True)
+    return _LIB
+
+
+def criteria_margins(spec: CampaignSpec, m: dict[str, Any]) -> dict[str, float]:
+    """Each criterion's normalised margin: (limit − value)/limit for a limit (negative when
+    violated; a limit of 0 gives −value), +1/−1 for the boolean ones."""
+    out: dict[str, float] = {}
+    for name, lim in spec.criteria.items():
+        if name == "no_departure":
+            out[name] = -1.0 if m["diverged"] else 1.0
+        elif name == "finite_outputs":
+            out[name] = 1.0 if _finite_metrics(m) else -1.0
+        else:
+            vals = m[name]
+            v = max(vals) if isinstance(vals, list) else vals
+            if v is None or not math.isfinite(float(v)):
+                out[name] = -math.inf
+            else:
+                out[name] = (float(lim) - float(v)) / float(lim) if float(lim) > 0 else -float(v)
+    return out
+
+
+def _finite_metrics(m: dict[str, Any]) -> bool:
+    for k in ("steady_state_error_deg", "sideslip_peak_deg", "max_deflection_deg", "max_body_rate_rad_s"):
+        v = m[k]
+        for x in (v if isinstance(v, list) else [v]):
+            if x is None or not math.isfinite(float(x)):
+                return False
+    return True
+
+
+def run_one(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index: int, controller: str
+            ) -> dict[str, Any]:
+    """Fly one run; its table row. A run that raises is recorded with its status, never raised."""
+    row: dict[str, Any] = {"controller": controller, "run": index}
+    row.update({d.key: float(v) for d, v in zip(spec.dispersions, values)})
+    try:
+        sc = scn.parse(document_for(spec, base, values, index, controller), f"run {index}")
+        m = compute(simulate(sc, _library(), "run"))
+    except Exception as exc:  # a run must never stop the campaign: its row says why
+        row.update({"status": f"error: {type(exc).__name__}: {exc}", "diverged": True, "passed": False,
+                    "robustness": -math.inf})
+        for name in spec.criteria:
+            row[f"pass_{name}"] = False
+            row[f"margin_{name}"] = -math.inf
+        return row
+    margins = criteria_margins(spec, m)
+    row["status"] = m["status"]
+    row["diverged"] = bool(m["diverged"])
+    for k, names in (("steady_state_error_deg", ("gammaV", "beta", "alpha")), ("max_deflection_deg", "xyz"),
+                     ("saturated_fraction", "xyz"), ("max_body_rate_rad_s", "xyz")):
+        for j, v in enumerate(m[k]):
+            row[f"{k}_{names[j]}"] = float("nan") if v is None else float(v)
+    for k in ("sideslip_peak_deg", "alpha_rise_time_s", "alpha_settling_time_s", "alpha_overshoot_deg",
+              "bank_rise_time_s", "bank_settling_time_s", "bank_overshoot_deg"):
+        row[k] = float("nan") if m[k] is None else float(m[k])
+    row["warnings"] = ",".join(w["name"] for w in m["warnings"])
+    for name, mg in margins.items():
+        row[f"pass_{name}"] = bool(mg >= 0)
+        row[f"margin_{name}"] = float(mg)
+    row["passed"] = all(row[f"pass_{n}"] for n in spec.criteria)
+    row["robustness"] = min(margins.values()) if margins else 0.0
+    return row
+
+
+def run_batch(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str) -> list[dict[str, Any]]:
+    """A batch of runs of one controller (``values``: their samples, one row each): their rows."""
+    base = base_document(spec)
+    return [run_one(spec, base, v, i, controller) for v, i in zip(values, indices)]

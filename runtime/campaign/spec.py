@@ -1,0 +1,236 @@
+"""Campaign specs: TOML files, validated into a :class:`CampaignSpec` (README: "Campaigns").
+
+A spec names a base scenario, the quantities to disperse and how, the sampler, the number of
+runs, one root seed, the pass criteria and the controllers to compare on the same samples.
+Each dispersion addresses a key of the scenario document (``plant.moment_scale``,
+``actuator.tau_s[2]``, ``disturbance.moment_N_m``) and either sets it or scales its base value,
+so that a run *is* a scenario document: exported as a file, ``python -m runtime run`` flies it
+bit for bit. Every key is checked; a misspelt one is refused by name.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from model import datafiles
+from runtime import paths
+from runtime.errors import InputError
+from runtime.sim.scenario import CONTROLLERS, SCENARIO_DIR
+
+SPEC_DIR = paths.CAMPAIGN_SPECS
+DISTRIBUTIONS = ("uniform", "normal", "truncnormal", "loguniform", "choice", "fixed")
+SAMPLERS = ("random", "lhs", "sobol")
+OPS = ("set", "scale")
+#: The pass criteria a spec may name: each a limit on a metric of metrics.json (booleans: required).
+CRITERIA = {
+    "no_departure": "the run neither left the plant model nor departed (bool)",
+    "finite_outputs": "every metric of the run is finite (bool)",
+    "steady_state_error_deg": "max over the three channels of the steady-state error <= limit [deg]",
+    "sideslip_peak_deg": "sideslip peak <= limit [deg]",
+    "saturated_fraction": "max over the three surfaces of the saturated fraction <= limit [-]",
+}
+#: The longest campaign a spec may ask for (runs per controller).
+MAX_RUNS = 1_000_000
+_TOP = {"name", "description", "scenario", "runs", "seed", "sampler", "controllers", "criteria", "dispersion",
+        "batch_size"}
+_DIST_KEYS = {"key", "op", "dist", "lo", "hi", "mean", "sd", "values", "value"}
+_KEY = re.compile(r"^([a-z_]+)\.([A-Za-z_0-9]+)(?:\[([0-9]+)\])?$")
+
+
+class SpecError(InputError):
+    """A campaign spec that cannot be used; the message names the file and the key."""
+
+
+@dataclass(frozen=True)
+class Dispersion:
+    """One dispersed quantity: the scenario key it addresses, set or scaled, and its distribution."""
+
+    key: str  # "table.name" or "table.name[i]"
+    op: str  # "set" | "scale"
+    dist: str
+    args: dict[str, Any]
+
+    @property
+    def path(self) -> tuple[str, str, int | None]:
+        """(table, name, index or None)."""
+        m = _KEY.match(self.key)
+        assert m is not None
+        return m.group(1), m.group(2), None if m.group(3) is None else int(m.group(3))
+
+    def bounds(self) -> tuple[float, float]:
+        """The box the quantity lives in (its support; normal: ±4 sd), for the worst-case search."""
+        a = self.args
+        if self.dist in ("uniform", "loguniform", "truncnormal"):
+            return float(a["lo"]), float(a["hi"])
+        if self.dist == "normal":
+            return float(a["mean"]) - 4 * float(a["sd"]), float(a["mean"]) + 4 * float(a["sd"])
+        if self.dist == "choice":
+            return float(min(a["values"])), float(max(a["values"]))
+        return float(a["value"]), float(a["value"])
+
+
+@dataclass
+class CampaignSpec:
+    """A validated campaign spec."""
+
+    name: str
+    description: str
+    scenario: str  # a shipped scenario name or a path (resolved)
+    runs: int
+    seed: int
+    sampler: str
+    controllers: tuple[str, ...]
+    criteria: dict[str, float | bool]
+    dispersions: list[Dispersion] = field(default_factory=list)
+    batch_size: int = 20
+    source: str = ""
+    text: str = ""  # the file's text, hashed into the manifest
+
+    @property
+    def digest(self) -> str:
+        """sha256 of the spec's meaning (its parsed content, not its formatting)."""
+        doc = {"name": self.name, "scenario": self.scenario, "runs": self.runs, "seed": self.seed,
+               "sampler": self.sampler, "controllers": list(self.controllers), "criteria": self.criteria,
+               "dispersions": [[d.key, d.op, d.dist, d.args] for d in self.dispersions],
+               "scenario_text": Path(self.scenario_path()).read_text()}
+        return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
+
+    def scenario_path(self) -> Path:
+        """The base scenario's file."""
+        return datafiles.resolve(self.scenario, SCENARIO_DIR, "scenario", SpecError)
+
+
+def _err(src: str, msg: str) -> SpecError:
+    return SpecError(f"{src}: {msg}")
+
+
+def _number(v: Any, what: str, src: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
+        raise _err(src, f"{what} must be a finite number, got {v!r}")
+    return float(v)
+
+
+def _dispersion(t: Any, j: int, src: str) -> Dispersion:
+    where = f"[[dispersion]] #{j + 1}"
+    if not isinstance(t, dict):
+        raise _err(src, f"{where} must be a table")
+    unknown = sorted(set(t) - _DIST_KEYS)
+    if unknown:
+        raise _err(src, f"unknown key(s) {unknown} in {where}; allowed: {sorted(_DIST_KEYS)}")
+    key = t.get("key")
+    if not isinstance(key, str) or not _KEY.match(key):
+        raise _err(src, f"{where} key must look like \"plant.moment_scale\" or \"actuator.tau_s[2]\", got {key!r}")
+    op = t.get("op", "set")
+    if op not in OPS:
+        raise _err(src, f"{where} op must be one of {list(OPS)}, got {op!r}")
+    dist = t.get("dist")
+    if dist not in DISTRIBUTIONS:
+        raise _err(src, f"{where} dist must be one of {list(DISTRIBUTIONS)}, got {dist!r}")
+    need = {"uniform": ("lo", "hi"), "loguniform": ("lo", "hi"), "normal": ("mean", "sd"),
+            "truncnormal": ("mean", "sd", "lo", "hi"), "choice": ("values",), "fixed": ("value",)}[dist]
+    extra = sorted(set(t) - {"key", "op", "dist", *need})
+    if extra:
+        raise _err(src, f"{where} ({dist}) takes {list(need)}, not {extra}")
+    args: dict[str, Any] = {}
+    for k in need:
+        if k not in t:
+            raise _err(src, f"{where} ({dist}) needs '{k}'")
+        if k == "values":
+            vals = t[k]
+            if not isinstance(vals, list) or not vals:
+                raise _err(src, f"{where} values must be a non-empty list of numbers")
+            args[k] = [_number(v, f"{where} values[{i}]", src) for i, v in enumerate(vals)]
+        else:
+            args[k] = _number(t[k], f"{where} {k}", src)
+    if "lo" in args and not args["lo"] <= args["hi"]:
+        raise _err(src, f"{where} needs lo <= hi, got {args['lo']:g} > {args['hi']:g}")
+    if dist == "loguniform" and not args["lo"] > 0:
+        raise _err(src, f"{where} (loguniform) needs lo > 0, got {args['lo']:g}")
+    if "sd" in args and not args["sd"] > 0:
+        raise _err(src, f"{where} needs sd > 0, got {args['sd']:g}")
+    return Dispersion(key, op, dist, args)
+
+
+def parse(data: dict[str, Any], src: str) -> CampaignSpec:
+    """Validate a parsed spec mapping: every key, type and distribution. Whether the dispersions make
+    valid scenarios is checked by :func:`runtime.campaign.runner.check_spec` (:func:`runtime.campaign.runner.load`)."""
+    unknown = sorted(set(data) - _TOP)
+    if unknown:
+        raise _err(src, f"unknown key(s) {unknown}; allowed: {sorted(_TOP)}")
+    name = data.get("name")
+    if not isinstance(name, str) or not name:
+        raise _err(src, "key 'name' must be a non-empty string")
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise _err(src, f"key 'description' must be a string, got {description!r}")
+    scenario = data.get("scenario", "nominal")
+    if not isinstance(scenario, str) or not scenario:
+        raise _err(src, f"key 'scenario' must be a scenario name or path, got {scenario!r}")
+    if not (SCENARIO_DIR / f"{scenario}.toml").exists():
+        sp = Path(scenario)
+        scenario = str(sp if sp.is_absolute() else (Path(src).parent / sp))
+    runs = data.get("runs", 100)
+    if isinstance(runs, bool) or not isinstance(runs, int) or not 1 <= runs <= MAX_RUNS:
+        raise _err(src, f"key 'runs' must be an integer with 1 <= runs <= {MAX_RUNS}, got {runs!r}")
+    seed = data.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise _err(src, f"key 'seed' must be an integer with 0 <= seed < 2**63, got {seed!r}")
+    sampler = data.get("sampler", "random")
+    if sampler not in SAMPLERS:
+        raise _err(src, f"key 'sampler' must be one of {list(SAMPLERS)}, got {sampler!r}")
+    ctrls = data.get("controllers", ["neso"])
+    if not isinstance(ctrls, list) or not ctrls or any(c not in CONTROLLERS for c in ctrls) or len(set(ctrls)) != len(
+            ctrls):
+        raise _err(src, f"key 'controllers' must be a list of distinct names from {list(CONTROLLERS)}, got {ctrls!r}")
+    batch = data.get("batch_size", 20)
+    if isinstance(batch, bool) or not isinstance(batch, int) or not 1 <= batch <= 10_000:
+        raise _err(src, f"key 'batch_size' must be an integer with 1 <= batch_size <= 10000, got {batch!r}")
+    crit_t = data.get("criteria", {"no_departure": True})
+    if not isinstance(crit_t, dict):
+        raise _err(src, "[criteria] must be a table")
+    crit: dict[str, float | bool] = {}
+    for k, v in crit_t.items():
+        if k not in CRITERIA:
+            raise _err(src, f"unknown criterion '{k}' in [criteria]; allowed: {sorted(CRITERIA)}")
+        if k in ("no_departure", "finite_outputs"):
+            if not isinstance(v, bool):
+                raise _err(src, f"[criteria] {k} must be true or false, got {v!r}")
+            crit[k] = v
+        else:
+            lim = _number(v, f"[criteria] {k}", src)
+            if lim < 0:
+                raise _err(src, f"[criteria] {k} must be >= 0, got {lim:g}")
+            crit[k] = lim
+    disp_t = data.get("dispersion", [])
+    if not isinstance(disp_t, list):
+        raise _err(src, "dispersion must be an array of tables ([[dispersion]])")
+    disps = [_dispersion(t, j, src) for j, t in enumerate(disp_t)]
+    keys = [d.key for d in disps]
+    dup = sorted({k for k in keys if keys.count(k) > 1})
+    if dup:
+        raise _err(src, f"each key may be dispersed once; repeated: {dup}")
+    return CampaignSpec(name, description, scenario, runs, seed, sampler, tuple(ctrls), crit, disps, batch, src)
+
+
+def load(name_or_path: str | Path) -> CampaignSpec:
+    """A shipped spec by name (``standard``, ``realism``) or a spec file by path."""
+    p = datafiles.resolve(name_or_path, SPEC_DIR, "campaign spec", SpecError)
+    try:
+        data = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise SpecError(f"{p}: malformed TOML: {exc}") from None
+    spec = parse(data, str(p))
+    spec.text = p.read_text()
+    return spec
+
+
+def shipped() -> list[str]:
+    """Names of the shipped specs."""
+    return datafiles.shipped_names(SPEC_DIR)

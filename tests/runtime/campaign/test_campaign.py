@@ -1,0 +1,233 @@
+"""Campaigns: the zero-dispersion case is the nominal run, results do not depend on the engine or
+the workers, a resumed campaign equals an uninterrupted one, the statistics are exact, and an
+exported run flies its row again."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+import shutil
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+from scipy import stats
+
+from runtime.backend.binding import Library
+from runtime.campaign import engine, report, runner, sampling
+from runtime.campaign import spec as cs
+from runtime.campaign.runner import base_document, document_for
+from runtime.cli.main import main
+from runtime.sim.closed_loop_run import simulate
+from runtime.sim.metrics import compute
+from runtime.sim.scenario import load, parse
+
+SMALL = """
+name = "small"
+scenario = "nominal"
+runs = 6
+seed = 11
+sampler = "{sampler}"
+controllers = ["neso", "backstepping"]
+batch_size = 2
+
+[criteria]
+no_departure = true
+steady_state_error_deg = 0.05
+
+[[dispersion]]
+key = "plant.control_scale_z"
+dist = "uniform"
+lo = 0.7
+hi = 1.3
+
+[[dispersion]]
+key = "disturbance.moment_N_m"
+op = "scale"
+dist = "loguniform"
+lo = 0.5
+hi = 2.0
+
+[[dispersion]]
+key = "actuator.tau_s[2]"
+dist = "choice"
+values = [0.0, 0.02]
+
+[[dispersion]]
+key = "sensor.rate_noise_rad_s[1]"
+dist = "truncnormal"
+mean = 0.001
+sd = 0.001
+lo = 0.0
+hi = 0.003
+"""
+
+
+def _spec(tmp_path: Path, sampler: str = "lhs", text: str = SMALL) -> cs.CampaignSpec:
+    p = tmp_path / f"spec_{sampler}.toml"
+    p.write_text(text.replace("{sampler}", sampler))
+    return runner.load(p)
+
+
+def _table(out: Path) -> dict[str, list[object]]:
+    return pq.read_table(out / engine.TABLE).to_pydict()
+
+
+def test_a_zero_dispersion_campaign_reproduces_the_nominal_run(tmp_path: Path, lib: Library) -> None:
+    text = SMALL.split("[[dispersion]]")[0].replace("runs = 6", "runs = 2").replace(
+        'controllers = ["neso", "backstepping"]', 'controllers = ["neso"]')
+    spec = _spec(tmp_path, "random", text)
+    t = _table_of(engine.run_campaign(spec, tmp_path / "c", workers=1))
+    m = compute(simulate(load("nominal"), lib, "run"))
+    for k in range(2):
+        assert t["steady_state_error_deg_alpha"][k] == m["steady_state_error_deg"][2]
+        assert t["sideslip_peak_deg"][k] == m["sideslip_peak_deg"]
+        assert t["max_deflection_deg_y"][k] == m["max_deflection_deg"][1]
+        assert t["status"][k] == "ok" and t["passed"][k] is True
+
+
+def _table_of(table: object) -> dict[str, list[object]]:
+    return table.to_pydict()  # type: ignore[attr-defined]
+
+
+def _same(a: dict[str, list[object]], b: dict[str, list[object]]) -> bool:
+    """Equal tables, NaN equal to NaN (an undefined metric of a run that stopped early)."""
+    if a.keys() != b.keys():
+        return False
+    for k in a:
+        x, y = a[k], b[k]
+        if len(x) != len(y):
+            return False
+        for u, v in zip(x, y):
+            if u != v and not (isinstance(u, float) and isinstance(v, float) and math.isnan(u) and math.isnan(v)):
+                return False
+    return True
+
+
+def test_tables_do_not_depend_on_workers_or_engine_and_a_resume_completes_them(tmp_path: Path) -> None:
+    spec = _spec(tmp_path)
+    one = _table_of(engine.run_campaign(spec, tmp_path / "one", workers=1))
+    two = _table_of(engine.run_campaign(spec, tmp_path / "two", workers=2))
+    assert _same(one, two)
+    # interrupted: drop two of the parts and the table, then resume
+    parts = sorted((tmp_path / "two" / engine.PARTS).glob("*.parquet"))
+    for p in parts[1:3]:
+        p.unlink()
+    (tmp_path / "two" / engine.TABLE).unlink()
+    flown: list[int] = []
+    resumed = _table_of(engine.run_campaign(spec, tmp_path / "two", workers=1, progress=lambda d, t: flown.append(d)))
+    assert _same(resumed, one)
+    assert flown[0] > spec.batch_size  # it started from the runs already there
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        dask = _table_of(engine.run_campaign(spec, tmp_path / "dask", scheduler=cluster.scheduler_address))
+    assert _same(dask, one)
+
+
+def test_a_folder_of_another_campaign_is_refused(tmp_path: Path) -> None:
+    spec = _spec(tmp_path)
+    small = dataclasses.replace(spec, runs=2, controllers=("neso",))
+    engine.run_campaign(small, tmp_path / "c", workers=1)
+    with pytest.raises(cs.SpecError.__mro__[1], match="holds another campaign"):
+        engine.run_campaign(dataclasses.replace(small, seed=12), tmp_path / "c", workers=1)
+
+
+@pytest.mark.parametrize("k,n", [(0, 10), (3, 10), (46, 100), (999, 1000), (1000, 1000)])
+def test_clopper_pearson_matches_scipy(k: int, n: int) -> None:
+    for conf in (0.90, 0.95):
+        ci = stats.binomtest(k, n).proportion_ci(confidence_level=conf, method="exact")
+        lo, hi = report.clopper_pearson(k, n, conf)
+        assert lo == pytest.approx(ci.low, abs=1e-12) and hi == pytest.approx(ci.high, abs=1e-12)
+    assert report.runs_needed(0.9973, 0.90) == 852
+
+
+def test_an_exported_run_flies_its_row_again(tmp_path: Path, lib: Library) -> None:
+    spec = _spec(tmp_path)
+    out = tmp_path / "c"
+    table = engine.run_campaign(spec, out, workers=1)
+    paths = report.export_worst(spec, table, out, k=2)
+    rows = table.to_pydict()
+    for path in paths:
+        ctrl, idx = path.stem.split("-")
+        j = next(i for i in range(len(rows["run"])) if rows["run"][i] == int(idx) and rows["controller"][i] == ctrl)
+        m = compute(simulate(load(path), lib, "run"))
+        assert m["sideslip_peak_deg"] == rows["sideslip_peak_deg"][j] or (
+            math.isnan(m["sideslip_peak_deg"]) and math.isnan(rows["sideslip_peak_deg"][j]))
+        assert m["status"] == rows["status"][j]
+        assert main(["run", "--scenario", str(path), "--out", str(tmp_path / "r"), "--json",
+                     "--allow-divergence"]) == 0
+
+
+def test_each_run_gets_its_own_noise_seed_and_the_sample_values(tmp_path: Path) -> None:
+    spec = _spec(tmp_path)
+    vals = sampling.samples(spec)
+    base = base_document(spec)
+    docs = [document_for(spec, base, vals[i], i, "neso") for i in range(spec.runs)]
+    seeds = {d["sensor"]["seed"] for d in docs}
+    assert len(seeds) == spec.runs
+    sc = parse(docs[3], "t")
+    assert sc.plant_params[list(sc.plant_params).index(sc.plant_params[16])] == sc.plant_params[16]
+    assert docs[3]["plant"]["control_scale_z"] == vals[3, 0]
+    assert docs[3]["disturbance"]["moment_N_m"] == [50.0 * vals[3, 1], 10.0 * vals[3, 1], 100.0 * vals[3, 1]]
+    assert docs[3]["actuator"]["tau_s"][2] in (0.0, 0.02)
+
+
+@pytest.mark.parametrize("sampler", cs.SAMPLERS)
+def test_samplers_stay_in_their_boxes_and_depend_on_the_seed_only(tmp_path: Path, sampler: str) -> None:
+    spec = dataclasses.replace(_spec(tmp_path, sampler), runs=64)
+    a, b = sampling.samples(spec), sampling.samples(spec)
+    np.testing.assert_array_equal(a, b)
+    for j, d in enumerate(spec.dispersions):
+        lo, hi = d.bounds()
+        assert (a[:, j] >= lo).all() and (a[:, j] <= hi).all(), d.key
+    assert not np.array_equal(a, sampling.samples(dataclasses.replace(spec, seed=12)))
+    if sampler == "lhs":  # one point per stratum in every coordinate
+        u = sampling.unit_design("lhs", 64, 3, 5)
+        for j in range(3):
+            assert sorted((u[:, j] * 64).astype(int)) == list(range(64))
+
+
+@pytest.mark.parametrize("old,new,needle", [
+    ('runs = 6', 'runs = 0', "key 'runs' must be an integer"),
+    ('sampler = "{sampler}"', 'sampler = "halton"', "key 'sampler' must be one of"),
+    ('[criteria]', '[criteria]\nrise_time = 3', "unknown criterion 'rise_time'"),
+    ('key = "plant.control_scale_z"', 'key = "plant.control_scale_q"', "dispersion key 'plant.control_scale_q'"),
+    ('dist = "uniform"', 'dist = "beta"', "dist must be one of"),
+    ('lo = 0.7\nhi = 1.3', 'lo = 1.3\nhi = 0.7', "needs lo <= hi"),
+    ('lo = 0.7\nhi = 1.3', 'lo = 0.7\nhi = 1.3\nmean = 1', "(uniform) takes ['lo', 'hi'], not ['mean']"),
+    ('batch_size = 2', 'batch_size = 2\nworkers = 3', "unknown key(s) ['workers']"),
+    ('key = "actuator.tau_s[2]"', 'key = "actuator.tau_s[7]"', "has no element 7"),
+    ('lo = 0.7\nhi = 1.3', 'lo = 0.7\nhi = 13.0', "control_scale_z = 13"),
+])
+def test_a_bad_spec_is_refused_by_name(tmp_path: Path, old: str, new: str, needle: str) -> None:
+    assert old in SMALL, old
+    with pytest.raises(cs.SpecError, match=re_escape(needle)):
+        _spec(tmp_path, "lhs", SMALL.replace(old, new, 1))
+
+
+def re_escape(s: str) -> str:
+    return re.escape(s)
+
+
+def test_the_shipped_specs_parse_and_name_their_quantities() -> None:
+    for name in cs.shipped():
+        spec = cs.load(name)
+        assert spec.runs >= 1000 and set(spec.controllers) == {"neso", "backstepping"}
+        doc = tomllib.loads((cs.SPEC_DIR / f"{name}.toml").read_text())
+        assert len(doc["dispersion"]) == len(spec.dispersions)
+
+
+def test_cli_campaign_writes_table_report_and_worst_runs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    spec_path = tmp_path / "s.toml"
+    spec_path.write_text(SMALL.replace("{sampler}", "sobol"))
+    assert main(["campaign", str(spec_path), "--out", str(tmp_path / "c"), "--workers", "1", "--runs", "4"]) == 0
+    out = tmp_path / "c"
+    for f in ("campaign.parquet", "manifest.json", "report.md", "summary.json", "campaign_histograms.png"):
+        assert (out / f).exists(), f
+    assert len(list((out / "worst").glob("*.toml"))) == 8
+    assert "neso:" in capsys.readouterr().out
+    shutil.rmtree(out)
