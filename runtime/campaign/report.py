@@ -28,6 +28,16 @@ from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.sim import scenario as scn
 
+#: What the controller did, compared between failed and passed runs (README: "Campaigns").
+DIAGNOSTICS = ("saturated_fraction_x", "saturated_fraction_y", "saturated_fraction_z", "mode_switches_attitude",
+               "mode_switches_rates", "trusted_fraction_attitude", "trusted_fraction_rates",
+               "d2_estimate_error_peak_x", "d2_estimate_error_peak_y", "d2_estimate_error_peak_z")
+
+
+def _median(v: np.ndarray) -> float | None:
+    v = v[np.isfinite(v)]
+    return float(np.median(v)) if v.size else None
+
 
 def clopper_pearson(k: int, n: int, confidence: float) -> tuple[float, float]:
     """The exact two-sided interval of a proportion, k successes of n, at ``confidence``."""
@@ -74,13 +84,19 @@ def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
         fails: dict[str, int] = {}
         for name in spec.criteria:
             fails[name] = int((~np.asarray(cols[f"pass_{name}"], dtype=bool)[sel]).sum())
+        mechanism = []
+        for col in DIAGNOSTICS:
+            if col in cols:
+                v = np.asarray(cols[col], dtype=np.float64)[sel]
+                mechanism.append({"quantity": col, "median_failed": _median(v[~passed]),
+                                  "median_passed": _median(v[passed])})
         order = np.argsort(rob, kind="stable")
         out["controllers"][ctrl] = {
             "runs": n, "passed": k, "rate": k / n if n else math.nan,
             "clopper_pearson_90": clopper_pearson(k, n, 0.90), "clopper_pearson_95": clopper_pearson(k, n, 0.95),
             "lower_bound_90": lower_bound(k, n, 0.90),
             "meets_99_73_at_90": lower_bound(k, n, 0.90) >= 0.9973,
-            "failures_by_criterion": fails, "drivers": drivers,
+            "failures_by_criterion": fails, "drivers": drivers, "mechanism": mechanism,
             "worst_runs": [{"run": int(runs[j]), "robustness": float(rob[j])} for j in order[:5]],
         }
     return out
@@ -102,6 +118,10 @@ def export_worst(spec: CampaignSpec, table: pa.Table, out: Path, k: int = 5) -> 
             path.write_text(scn.to_toml(doc))
             paths.append(path)
     return paths
+
+
+def _num(v: float | None) -> str:
+    return "–" if v is None else f"{v:.4g}"
 
 
 def _fmt(lo_hi: tuple[float, float]) -> str:
@@ -136,6 +156,13 @@ def write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
                       "|---|---|---|"]
             lines += [f"| `{d['quantity']}` | {d['spearman_with_failure']:+.3f} | "
                       f"{d['spearman_distance_from_middle']:+.3f} |" for d in r["drivers"]]
+            lines.append("")
+        if r["passed"] not in (0, r["runs"]):
+            lines += ["What the controller did, median over failed and passed runs (saturated fraction of "
+                      "each surface, variable-structure switches and trusted share per group, peak error of "
+                      "the d2 estimate [rad/s²]):", "", "| quantity | failed | passed |", "|---|---|---|"]
+            lines += [f"| `{mch['quantity']}` | {_num(mch['median_failed'])} | {_num(mch['median_passed'])} |"
+                      for mch in r["mechanism"]]
             lines.append("")
         lines += ["Worst runs (robustness = the smallest normalised criterion margin): " +
                   ", ".join(f"{w['run']} ({w['robustness']:.3g})" for w in r["worst_runs"]) + ".", ""]

@@ -170,7 +170,9 @@ def run_one(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index:
     row["status"] = m["status"]
     row["diverged"] = bool(m["diverged"])
     for k, names in (("steady_state_error_deg", ("gammaV", "beta", "alpha")), ("max_deflection_deg", "xyz"),
-                     ("saturated_fraction", "xyz"), ("max_body_rate_rad_s", "xyz")):
+                     ("saturated_fraction", "xyz"), ("max_body_rate_rad_s", "xyz"),
+                     ("mode_switches", ("attitude", "rates")), ("trusted_fraction", ("attitude", "rates")),
+                     ("d1_estimate_error_peak", "xyz"), ("d2_estimate_error_peak", "xyz")):
         for j, v in enumerate(m[k]):
             row[f"{k}_{names[j]}"] = float("nan") if v is None else float(v)
     for k in ("sideslip_peak_deg", "alpha_rise_time_s", "alpha_settling_time_s", "alpha_overshoot_deg",

@@ -48,6 +48,34 @@ def step_response(t: Array, y: Array, y0: float, yc: float, t_step: float) -> di
     return {"rise": rise, "settling": settling, "overshoot": over}
 
 
+def diagnostics(r: ClosedLoopResult) -> dict[str, Any]:
+    """What the controller did, for the failure analysis of campaigns (none asserts a requirement):
+
+    * ``mode_switches``: how often the variable structure switched, per group [attitude, rates]
+      (a switch of any channel's mode between two samples counts once);
+    * ``trusted_fraction``: the share of samples whose group's three modes trusted the NESO;
+    * ``d1_estimate_error_peak``, ``d2_estimate_error_peak``: max |d̂ − d| per axis over the run,
+      the observers' error on the true lumped uncertainties (eq. 32) [rad/s, rad/s²].
+    """
+    tel = r.telemetry
+    mode = tel["mode"]
+    out: dict[str, Any] = {}
+    if mode.shape[0] == 0:
+        nan3 = [math.nan] * 3
+        return {"mode_switches": [0, 0], "trusted_fraction": [math.nan, math.nan],
+                "d1_estimate_error_peak": nan3, "d2_estimate_error_peak": nan3}
+    switches, trusted = [], []
+    for g in (slice(0, 3), slice(3, 6)):
+        m = mode[:, g]
+        switches.append(int(np.any(m[1:] != m[:-1], axis=1).sum()))
+        trusted.append(float(np.mean(np.all(m == 1.0, axis=1))))
+    out["mode_switches"], out["trusted_fraction"] = switches, trusted
+    for k in ("d1", "d2"):
+        err = np.abs(tel[f"{k}_hat"] - tel[f"{k}_true"])
+        out[f"{k}_estimate_error_peak"] = [float(v) for v in np.nanmax(err, axis=0)]
+    return out
+
+
 def compute(r: ClosedLoopResult) -> dict[str, Any]:
     """The metrics.json content of a run."""
     sc = r.scenario
@@ -81,6 +109,7 @@ def compute(r: ClosedLoopResult) -> dict[str, Any]:
         "max_body_rate_rad_s": [float(rates[peak_idx[i], i]) for i in range(3)],
         "max_deflection_deg": [float(v) for v in np.nanmax(np.abs(delta), axis=0) * RAD2DEG],
         "saturated_fraction": [float(v) for v in np.mean(np.abs(cmd) >= limits[None, :], axis=0)],
+        **diagnostics(r),
         "diverged": bool(r.diverged),
         "status": r.status,
         "warnings": r.warnings,

@@ -168,3 +168,15 @@ def test_aero_warnings_count_each_quantity() -> None:
     w = aero_warnings(flags, 0.02)
     assert [x["name"] for x in w] == ["mach_outside_aero_tables"]
     assert w[0]["samples"] == 4 and w[0]["first_t_s"] == pytest.approx(0.06)
+
+
+def test_diagnostics_count_switches_trust_and_estimate_errors(lib: Library) -> None:
+    r = simulate(load("nominal"), lib, "run")
+    d = compute(r)
+    mode = r.telemetry["mode"]
+    assert d["mode_switches"][0] == int(np.any(mode[1:, :3] != mode[:-1, :3], axis=1).sum())
+    assert d["trusted_fraction"][1] == pytest.approx(float(np.mean(np.all(mode[:, 3:] == 1.0, axis=1))))
+    err = np.abs(r.telemetry["d2_hat"] - r.telemetry["d2_true"]).max(axis=0)
+    assert d["d2_estimate_error_peak"] == [float(v) for v in err]
+    base = compute(simulate(load("backstepping"), lib, "run"))
+    assert base["trusted_fraction"] == [0.0, 0.0] and base["mode_switches"] == [0, 0]  # no NESO, no switching
