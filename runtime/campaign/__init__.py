@@ -4,7 +4,8 @@
 - ``sampling``: the samples (random, Latin hypercube, scrambled Sobol) and each run's seeds.
 - ``runner``: one run's scenario document, its flight and its table row (metrics, criteria).
 - ``engine``: batches on local processes or a Dask cluster, Parquet parts, resume, the manifest.
-- ``report``: success rates with Clopper-Pearson intervals, failure drivers, worst runs exported.
+- ``report``: success rates with Clopper-Pearson intervals, failure drivers, envelopes, worst runs exported.
+- ``rate_sweep``: the campaign with plant parameters ramped at increasing rates, success against rate.
 
 The shipped specs are in ``specs/`` (``standard.toml``, ``realism.toml``).
 """

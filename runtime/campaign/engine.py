@@ -29,7 +29,7 @@ import pyarrow.parquet as pq
 
 from runtime import strict_json
 from runtime.backend import binding
-from runtime.campaign.runner import check_spec, run_batch
+from runtime.campaign.runner import SERIES_KEY, check_spec, run_batch
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.errors import InputError
@@ -37,6 +37,8 @@ from runtime.errors import InputError
 TABLE = "campaign.parquet"
 MANIFEST = "manifest.json"
 PARTS = "parts"
+#: The runs' signals (tracking errors, sideslip, deflections every 0.1 s), one file per part.
+SERIES = "series"
 #: numpy's BLAS and OpenMP pools, pinned to one thread in every worker (they spun beside the C call).
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS")
 
@@ -80,10 +82,18 @@ def _done_runs(out: Path) -> set[tuple[str, int]]:
 
 
 def _write_part(out: Path, ctrl: str, rows: list[dict[str, Any]]) -> None:
-    part = out / PARTS / f"{ctrl}-{rows[0]['run']:07d}-{rows[-1]['run']:07d}.parquet"
-    tmp = part.with_suffix(".tmp")
-    pq.write_table(pa.Table.from_pylist(rows), tmp)
-    os.replace(tmp, part)  # a part is there whole or not at all
+    name = f"{ctrl}-{rows[0]['run']:07d}-{rows[-1]['run']:07d}.parquet"
+    sig = [{"controller": r["controller"], "run": r["run"], **r[SERIES_KEY]} for r in rows if SERIES_KEY in r]
+    plain = [{k: v for k, v in r.items() if k != SERIES_KEY} for r in rows]
+    if sig:  # the signals first: a part whose table is there always has its signals
+        _atomic(pa.Table.from_pylist(sig), out / SERIES / name)
+    _atomic(pa.Table.from_pylist(plain), out / PARTS / name)
+
+
+def _atomic(table: pa.Table, path: Path) -> None:
+    tmp = path.with_suffix(".tmp")
+    pq.write_table(table, tmp)
+    os.replace(tmp, path)  # a file is there whole or not at all
 
 
 def _pin_threads() -> None:
@@ -150,6 +160,7 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
             raise InputError(f"--out {out} holds another campaign (its manifest's spec or model differs); "
                              "use another folder")
     (out / PARTS).mkdir(parents=True, exist_ok=True)
+    (out / SERIES).mkdir(parents=True, exist_ok=True)
     strict_json.write(man_path, man)
     values = samples(spec)
     todo = batches(spec, _done_runs(out))

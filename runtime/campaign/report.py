@@ -102,6 +102,34 @@ def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
     return out
 
 
+def envelopes(spec: CampaignSpec, out: Path) -> dict[str, dict[str, np.ndarray]]:
+    """Per controller and signal, the envelopes over the runs at each kept sample: rows min, 5 %,
+    50 %, 95 %, max (NaN-aware: a run that stopped early counts until it stopped)."""
+    import pyarrow.parquet as pq
+
+    from runtime.campaign.engine import SERIES
+
+    files = sorted((out / SERIES).glob("*.parquet")) if (out / SERIES).exists() else []
+    if not files:
+        return {}
+    t = pa.concat_tables([pq.read_table(f) for f in files]).to_pydict()
+    ctrl = np.asarray(t["controller"])
+    res: dict[str, dict[str, np.ndarray]] = {}
+    for c in spec.controllers:
+        sel = ctrl == c
+        if not sel.any():
+            continue
+        res[c] = {}
+        for k in t:
+            if k in ("controller", "run"):
+                continue
+            v = np.asarray([row for row, ok in zip(t[k], sel) if ok], dtype=np.float64)
+            with np.errstate(all="ignore"):
+                res[c][k] = np.vstack([np.nanmin(v, axis=0), *np.nanpercentile(v, [5, 50, 95], axis=0),
+                                       np.nanmax(v, axis=0)])
+    return res
+
+
 def export_worst(spec: CampaignSpec, table: pa.Table, out: Path, k: int = 5) -> list[Path]:
     """The k worst runs of each controller as scenario files in ``out/worst``."""
     s = summary(spec, table)
@@ -130,11 +158,14 @@ def _fmt(lo_hi: tuple[float, float]) -> str:
 
 def write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
     """report.md, summary.json, the figures and the worst runs' scenario files."""
-    from runtime.plots.campaign_figures import histograms, pass_fail_scatter
+    from runtime.campaign.runner import SERIES_EVERY
+    from runtime.plots.campaign_figures import envelope_figures, histograms, pass_fail_scatter
 
     s = summary(spec, table)
     worst = export_worst(spec, table, out)
-    figs = histograms(table, spec, out) + pass_fail_scatter(table, spec, s, out)
+    sc = scn.load(spec.scenario)
+    figs = histograms(table, spec, out) + pass_fail_scatter(table, spec, s, out) + envelope_figures(
+        envelopes(spec, out), sc.period * SERIES_EVERY, spec.name, out)
     strict_json.write(out / "summary.json", s)
     lines = [f"# Campaign {spec.name}", "", spec.description, "",
              f"Base scenario `{spec.scenario}`, {spec.runs} runs per controller, sampler `{spec.sampler}`, "

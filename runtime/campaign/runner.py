@@ -16,14 +16,14 @@ from typing import Any
 
 import numpy as np
 
-from model.layout import PLANT_PARAM, PLANT_PARAM_DEFAULT
+from model.layout import ATTITUDE, PLANT_PARAM, PLANT_PARAM_DEFAULT
 from runtime.backend import binding
 from runtime.campaign import spec as cs
 from runtime.campaign.sampling import run_seed
 from runtime.campaign.spec import CampaignSpec, SpecError
 from runtime.errors import InputError
 from runtime.sim import scenario as scn
-from runtime.sim.closed_loop_run import simulate
+from runtime.sim.closed_loop_run import ClosedLoopResult, simulate
 from runtime.sim.metrics import compute
 
 #: Three-element lists of the scenario schema that a dispersion may address before the base
@@ -32,6 +32,10 @@ LIST_DEFAULTS = {("actuator", "tau_s"): [0.0] * 3, ("actuator", "rate_limit_rad_
                  ("actuator", "bias_deg"): [0.0] * 3, ("sensor", "bias_deg"): [0.0] * 3,
                  ("sensor", "rate_bias_rad_s"): [0.0] * 3, ("sensor", "noise_deg"): [0.0] * 3,
                  ("sensor", "rate_noise_rad_s"): [0.0] * 3}
+#: Every how many samples a run's signals are kept for the report's percentile envelopes (0.1 s).
+SERIES_EVERY = 5
+#: The key under which a row carries its signals until the engine writes them apart.
+SERIES_KEY = "_series"
 #: Streams of a run: the sensor noise, the random disturbance.
 NOISE_STREAM, DISTURBANCE_STREAM = 0, 1
 _LIB: binding.Library | None = None
@@ -158,7 +162,9 @@ def run_one(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index:
     row.update({d.key: float(v) for d, v in zip(spec.dispersions, values)})
     try:
         sc = scn.parse(document_for(spec, base, values, index, controller), f"run {index}")
-        m = compute(simulate(sc, _library(), "run"))
+        res = simulate(sc, _library(), "run")
+        m = compute(res)
+        row[SERIES_KEY] = series(res)
     except Exception as exc:  # a run must never stop the campaign: its row says why
         row.update({"status": f"error: {type(exc).__name__}: {exc}", "diverged": True, "passed": False,
                     "robustness": -math.inf})
@@ -185,6 +191,24 @@ def run_one(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index:
     row["passed"] = all(row[f"pass_{n}"] for n in spec.criteria)
     row["robustness"] = min(margins.values()) if margins else 0.0
     return row
+
+
+def series(r: ClosedLoopResult) -> dict[str, list[float]]:
+    """The run's signals at every :data:`SERIES_EVERY`-th sample, NaN after a run stopped early:
+    the tracking errors |Ω − x1c| [deg], the sideslip [deg] and the deflections [deg]."""
+    n = r.scenario.steps
+    idx = np.arange(0, n, SERIES_EVERY)
+    out: dict[str, list[float]] = {}
+    m = r.t.size
+    err = np.degrees(np.abs((r.x[:m, ATTITUDE] - r.command[:m] + np.pi) % (2 * np.pi) - np.pi))  # wrapped
+    sig = {**{f"tracking_error_{q}_deg": err[:, j] for j, q in enumerate(("gammaV", "beta", "alpha"))},
+           "sideslip_deg": np.degrees(r.x[:m, 7]),
+           **{f"deflection_{a}_deg": np.degrees(r.telemetry["delta"][:m, j]) for j, a in enumerate("xyz")}}
+    for k, v in sig.items():
+        full = np.full(n, np.nan)
+        full[:m] = v
+        out[k] = full[idx].tolist()
+    return out
 
 
 def run_batch(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str) -> list[dict[str, Any]]:

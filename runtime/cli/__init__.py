@@ -4,6 +4,6 @@
 - ``common``: the parser class, result printing, flag parsing shared by the commands.
 - ``plant_commands``: ``atmosphere``, ``trim``, ``plant``.
 - ``closed_loop_commands``: ``run``, ``compare``, ``realisation``.
-- ``campaign_commands``: ``campaign``.
+- ``campaign_commands``: ``campaign``, ``rate-sweep``.
 - ``theorem1_commands``: ``design-neso``, ``verify``.
 """

@@ -1,4 +1,4 @@
-"""The ``campaign`` command: a Monte Carlo campaign of a spec, its table and its report."""
+"""The ``campaign`` and ``rate-sweep`` commands: Monte Carlo campaigns of a spec, their tables and reports."""
 
 from __future__ import annotations
 
@@ -11,12 +11,12 @@ from runtime import strict_json, validation
 from runtime.errors import InputError
 
 
-def cmd_campaign(args: argparse.Namespace) -> int:
-    """Fly the spec's runs not yet in ``--out``, then write the table and the report; exit 0."""
-    from runtime.campaign import engine, report
+def _spec_and_engine(args: argparse.Namespace) -> Any:
+    """The spec (checked against its base scenario, ``--runs`` applied) and the engine options checked."""
+    from runtime.campaign import runner
     from runtime.campaign import spec as cs
 
-    spec = cs.load(args.spec)
+    spec = runner.load(args.spec)
     if args.runs is not None:
         if not 1 <= args.runs <= cs.MAX_RUNS:
             raise InputError(f"--runs must satisfy 1 <= --runs <= {cs.MAX_RUNS}, got {args.runs}")
@@ -25,6 +25,14 @@ def cmd_campaign(args: argparse.Namespace) -> int:
         raise InputError(f"--workers must satisfy 1 <= --workers <= 1024, got {args.workers}")
     if args.scheduler is not None and not args.scheduler.startswith(("tcp://", "tls://", "inproc://")):
         raise InputError(f"--scheduler must be a Dask scheduler address (tcp://HOST:PORT), got {args.scheduler!r}")
+    return spec
+
+
+def cmd_campaign(args: argparse.Namespace) -> int:
+    """Fly the spec's runs not yet in ``--out``, then write the table and the report; exit 0."""
+    from runtime.campaign import engine, report
+
+    spec = _spec_and_engine(args)
     out = validation.output_dir("--out", args.out)
     bar: Any = None
     if not args.json and sys.stderr.isatty():
@@ -53,6 +61,28 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_rate_sweep(args: argparse.Namespace) -> int:
+    """The spec's campaign with plant parameters ramped over each duration; exit 0."""
+    from runtime.campaign import rate_sweep
+
+    spec = _spec_and_engine(args)
+    try:
+        durations = [float(v) for v in args.durations.split(",")]
+    except ValueError:
+        raise InputError(f"--durations must be comma-separated seconds, got {args.durations!r}") from None
+    validation.finite("--start", args.start)
+    if args.start < 0:
+        raise InputError(f"--start must be >= 0 s, got {args.start:g}")
+    out = validation.output_dir("--out", args.out)
+    res = rate_sweep.sweep(spec, rate_sweep.parse_targets(args.param), durations, args.start, out, args.workers,
+                           args.scheduler)
+    if args.json:
+        print(strict_json.dumps(res))
+    else:
+        print((out / "rate_sweep.md").read_text())
+    return 0
+
+
 def add_parsers(sub: Any) -> None:
     """The ``campaign`` sub-command."""
     c = sub.add_parser("campaign", help="Monte Carlo campaign of a spec: Parquet table, report, worst runs")
@@ -63,3 +93,15 @@ def add_parsers(sub: Any) -> None:
     c.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler, tcp://HOST:PORT")
     c.add_argument("--json", action="store_true", help="print the summary as JSON, no progress bar")
     c.set_defaults(func=cmd_campaign)
+    r = sub.add_parser("rate-sweep", help="a campaign with plant parameters ramped at increasing rates")
+    r.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
+    r.add_argument("--out", required=True, metavar="DIR")
+    r.add_argument("--param", action="append", default=[], metavar="NAME=TO",
+                   help="a plant parameter and its target (repeatable), e.g. moment_scale=0.7")
+    r.add_argument("--durations", default="20,10,5,2,1", help="ramp durations [s] (default 20,10,5,2,1)")
+    r.add_argument("--start", type=float, default=5.0, help="when the ramps start [s] (default 5)")
+    r.add_argument("--runs", type=int, default=None, help="runs per controller and duration (default: the spec's)")
+    r.add_argument("--workers", type=int, default=None)
+    r.add_argument("--scheduler", default=None, metavar="ADDRESS")
+    r.add_argument("--json", action="store_true")
+    r.set_defaults(func=cmd_rate_sweep)

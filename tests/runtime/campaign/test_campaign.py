@@ -5,6 +5,7 @@ exported run flies its row again."""
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import re
 import shutil
@@ -231,3 +232,42 @@ def test_cli_campaign_writes_table_report_and_worst_runs(tmp_path: Path, capsys:
     assert len(list((out / "worst").glob("*.toml"))) == 8
     assert "neso:" in capsys.readouterr().out
     shutil.rmtree(out)
+
+
+def test_envelopes_are_the_percentiles_of_the_runs_signals(tmp_path: Path, lib: Library) -> None:
+    spec = dataclasses.replace(_spec(tmp_path), runs=4, controllers=("neso",))
+    out = tmp_path / "c"
+    engine.run_campaign(spec, out, workers=1)
+    env = report.envelopes(spec, out)["neso"]
+    sc = load("nominal")
+    assert env["sideslip_deg"].shape == (5, sc.steps // runner.SERIES_EVERY)
+    base, vals = base_document(spec), sampling.samples(spec)
+    beta = []
+    for i in range(4):
+        r = simulate(parse(document_for(spec, base, vals[i], i, "neso"), "t"), lib, "run")
+        beta.append(np.degrees(r.x[::runner.SERIES_EVERY, 7]))
+    np.testing.assert_allclose(env["sideslip_deg"][2], np.median(np.vstack(beta), axis=0), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(env["sideslip_deg"][4], np.max(np.vstack(beta), axis=0), rtol=0, atol=1e-12)
+
+
+def test_a_rate_sweep_ramps_the_parameters_over_each_duration(tmp_path: Path, capsys: pytest.CaptureFixture[str]
+                                                              ) -> None:
+    from runtime.campaign import rate_sweep
+
+    spec_path = tmp_path / "s.toml"
+    spec_path.write_text(SMALL.replace("{sampler}", "lhs").replace('controllers = ["neso", "backstepping"]',
+                                                                   'controllers = ["neso"]'))
+    out = tmp_path / "rs"
+    assert main(["rate-sweep", str(spec_path), "--out", str(out), "--param", "moment_scale=1.2",
+                 "--durations", "4,1", "--runs", "2", "--workers", "1", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert [(r["duration_s"], r["runs"]) for r in res["rows"]] == [(4.0, 2), (1.0, 2)]
+    assert res["rows"][1]["rate_per_s"]["moment_scale"] == pytest.approx(0.2)
+    for dur in ("4", "1"):
+        sc = load(out / f"ramp_{dur}s" / "scenario.toml")
+        seq = sc.plant_params_sequence()[7]  # moment_scale
+        t = np.arange(sc.steps) * sc.period
+        np.testing.assert_allclose(seq, np.interp(t, [0, 5, 5 + float(dur), 30], [1, 1, 1.2, 1.2]), atol=1e-15)
+    assert (out / "rate_sweep.png").exists() and (out / "rate_sweep.md").exists()
+    with pytest.raises(cs.SpecError, match="--param must be NAME=TO"):
+        rate_sweep.parse_targets(["moment_scal=1.2"])

@@ -1,0 +1,93 @@
+"""The rate sweep: the same campaign with plant parameters ramped at increasing rates.
+
+The paper's stated limit ("the parameters of the vehicle do not change too quickly") as a curve:
+for each ramp duration, the spec's campaign flies with every named plant parameter ramped from its
+base value to its target over [start, start + duration] (``[[plant_ramp]]`` in the base scenario),
+and the success rate with its Clopper-Pearson interval is plotted against the rate of change.
+Each duration is a campaign of its own in ``DIR/ramp_<duration>s/`` (resumable like any).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from model.layout import PLANT_PARAM, PLANT_PARAM_DEFAULT, PLANT_PARAM_RANGE
+from runtime import strict_json
+from runtime.campaign import engine, report
+from runtime.campaign.runner import check_spec
+from runtime.campaign.spec import CampaignSpec, SpecError
+from runtime.sim import scenario as scn
+
+
+def parse_targets(items: list[str]) -> dict[str, float]:
+    """``NAME=TO`` items: the plant parameters to ramp and their targets, checked by name and range."""
+    out: dict[str, float] = {}
+    for it in items:
+        name, sep, val = it.partition("=")
+        if not sep or name not in PLANT_PARAM:
+            raise SpecError(f"--param must be NAME=TO with NAME one of {list(PLANT_PARAM)}, got {it!r}")
+        try:
+            to = float(val)
+        except ValueError:
+            raise SpecError(f"--param {name}: the target must be a number, got {val!r}") from None
+        lo, hi = PLANT_PARAM_RANGE[PLANT_PARAM.index(name)]
+        if not lo <= to <= hi:
+            raise SpecError(f"--param {name}={to:g} must satisfy {lo:g} <= {name} <= {hi:g}")
+        out[name] = to
+    if not out:
+        raise SpecError("give at least one --param NAME=TO")
+    return out
+
+
+def ramped_spec(spec: CampaignSpec, targets: dict[str, float], start: float, duration: float, folder: Path
+                ) -> CampaignSpec:
+    """``spec`` on its base scenario with the ramps added (the scenario written into ``folder``)."""
+    doc = tomllib.loads(spec.scenario_path().read_text())
+    doc["name"] = f"{doc['name']}-ramp-{duration:g}s"
+    ramps = list(doc.get("plant_ramp", []))
+    for name, to in targets.items():
+        ramps.append({"param": name, "to": to, "start_s": start, "duration_s": duration})
+    doc["plant_ramp"] = ramps
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "scenario.toml"
+    path.write_text(scn.to_toml(doc))
+    out = dataclasses.replace(spec, name=f"{spec.name}-ramp-{duration:g}s", scenario=str(path))
+    check_spec(out)
+    return out
+
+
+def sweep(spec: CampaignSpec, targets: dict[str, float], durations: list[float], start: float, out: Path,
+          workers: int | None = None, scheduler: str | None = None,
+          progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
+    """Fly the campaign once per ramp duration; per duration and controller the success rate."""
+    if not durations or any(not d > 0 for d in durations):
+        raise SpecError(f"--durations must be positive numbers of seconds, got {durations!r}")
+    base = tomllib.loads(spec.scenario_path().read_text()).get("plant", {})
+    rows = []
+    for dur in durations:
+        sub = ramped_spec(spec, targets, start, dur, out / f"ramp_{dur:g}s")
+        table = engine.run_campaign(sub, out / f"ramp_{dur:g}s", workers, scheduler, progress)
+        s = report.summary(sub, table)
+        for ctrl, r in s["controllers"].items():
+            rates = {n: (to - float(base.get(n, PLANT_PARAM_DEFAULT[PLANT_PARAM.index(n)]))) / dur
+                     for n, to in targets.items()}
+            rows.append({"duration_s": dur, "controller": ctrl, "rate_per_s": rates, "runs": r["runs"],
+                         "passed": r["passed"], "rate": r["rate"], "clopper_pearson_90": r["clopper_pearson_90"]})
+    result = {"spec": spec.name, "targets": targets, "start_s": start, "rows": rows}
+    strict_json.write(out / "rate_sweep.json", result)
+    from runtime.plots.campaign_figures import rate_sweep_figure
+
+    rate_sweep_figure(result, out / "rate_sweep.png")
+    lines = [f"# Rate sweep of {spec.name}", "",
+             "Ramped from t = " + f"{start:g} s: " + ", ".join(f"`{n}` to {to:g}" for n, to in targets.items()) + ".",
+             "", "| ramp duration | controller | passed | rate | 90 % interval |", "|---|---|---|---|---|"]
+    for r in rows:
+        lo, hi = r["clopper_pearson_90"]
+        lines.append(f"| {r['duration_s']:g} s | {r['controller']} | {r['passed']}/{r['runs']} | "
+                     f"{r['rate'] * 100:.1f} % | [{lo * 100:.1f}, {hi * 100:.1f}] % |")
+    (out / "rate_sweep.md").write_text("\n".join(lines) + "\n")
+    return result
