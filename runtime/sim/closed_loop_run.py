@@ -92,16 +92,17 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
         k = 0
         while k < n:
             m = min(chunk, n - k)
-            blocks = []
-            for seq in (cmds, mds, pps, noise):  # a short last chunk is padded with its last column
-                blk = np.repeat(seq[:, -1:], chunk, axis=1)
-                blk[:, :m] = seq[:, k:k + m]
-                blocks.append(blk)
-            out = f(x0=xs[k], loop_state0=ls, state0=s, command=blocks[0], Md=blocks[1], param=sc.params,
-                    p=blocks[2], loop=u, noise=blocks[3])
-            xs[k + 1:k + 1 + m] = out["x"][:, :m].T
-            tel[k:k + m] = out["telemetry"][:, :m].T
-            s, ls = out["state_final"], out["loop_state_final"]
+            # straight into the call's own buffers, and out of them (a run copies ~1.4 MB each way)
+            for name, seq in (("command", cmds), ("Md", mds), ("p", pps), ("noise", noise)):
+                buf = f.inp[name]
+                buf[:, :m] = seq[:, k:k + m]
+                buf[:, m:] = seq[:, k + m - 1:k + m]  # a short last chunk is padded with its last column
+            f.inp["x0"][:], f.inp["loop_state0"][:], f.inp["state0"][:] = xs[k], ls, s
+            f.inp["param"][:], f.inp["loop"][:] = sc.params, u
+            f.call()
+            xs[k + 1:k + 1 + m] = f.out["x"][:, :m].T
+            tel[k:k + m] = f.out["telemetry"][:, :m].T
+            s, ls = f.out["state_final"].copy(), f.out["loop_state_final"].copy()
             k += m
     else:
         if backend == "step":
