@@ -1,6 +1,9 @@
 /* hgv_fsw.c - the calling convention of hgv_fsw.h (no control law here; see that header). */
 #include "hgv_fsw.h"
 
+#include <stdint.h>
+#include <string.h>
+
 /* The finiteness tests below (v - v == v - v) and the generated range checks rely on IEEE NaN and
  * infinity; -ffast-math (or -ffinite-math-only) lets the compiler assume neither exists and removes
  * them, so such a build would let a NaN through unflagged. Refuse it. */
@@ -30,13 +33,17 @@ static void copy(casadi_real *dst, const casadi_real *src, int n) {
     }
 }
 
-/* FNV-1a over the bytes of the parameter table (unsigned char may alias any object). */
+/* FNV-1a over the parameter table in 32-bit words (memcpy: no aliasing of the doubles; a 4-byte
+ * memcpy compiles to one load). A word at a time costs a quarter of the byte-wise form and still
+ * changes with every bit of the table. */
 static unsigned long param_checksum(const casadi_real *param) {
     const unsigned char *b = (const unsigned char *)param;
     unsigned long h = 2166136261UL;
     unsigned long i;
-    for (i = 0; i < (unsigned long)(sizeof(casadi_real) * HGV_NCP); ++i) {
-        h = ((h ^ (unsigned long)b[i]) * 16777619UL) & 0xFFFFFFFFUL;
+    uint32_t w;
+    for (i = 0; i + 4 <= (unsigned long)(sizeof(casadi_real) * HGV_NCP); i += 4) {
+        memcpy(&w, b + i, 4);
+        h = ((h ^ (unsigned long)w) * 16777619UL) & 0xFFFFFFFFUL;
     }
     return h;
 }

@@ -41,8 +41,9 @@
  * an invalid one is refused with HGV_FSW_ERR_INIT_INPUT and its bits in st.input_mask, so no state
  * is ever built from a NaN. A step commits a new state only when every number of it is finite.
  * An instance counts as initialised only while a magic word, its complement and a checksum of the
- * parameter table (FNV-1a, taken at init) all match: a step on memory that was never initialised,
- * or whose parameters changed since init, returns HGV_FSW_ERR_NOT_INIT and writes nothing.
+ * parameter table (FNV-1a over 32-bit words, taken at init) all match: a step on memory that was
+ * never initialised, or whose parameters changed since init, returns HGV_FSW_ERR_NOT_INIT and
+ * writes nothing.
  * Every parameter has a finite range (HGV_CP_*), so no accepted table overflows the arithmetic.
  *
  * Build in IEEE mode: hgv_fsw.c refuses -ffast-math and -ffinite-math-only with #error, since they
