@@ -22,6 +22,7 @@ from typing import Any
 import casadi as ca
 
 from model.layout import LOOP_PARAM_NAMES
+from model.plant import clip, saturate
 
 
 def loop_params(u: ca.SX) -> dict[str, ca.SX]:
@@ -30,13 +31,9 @@ def loop_params(u: ca.SX) -> dict[str, ca.SX]:
 
 
 def target(delta_cmd: ca.SX, u: ca.SX, limits: tuple[float, float, float]) -> ca.SX:
-    """δt = sat(δc + bias) per channel [rad] (the vehicle's deflection limits)."""
+    """δt = sat(δc + bias) per channel [rad] (the vehicle's deflection limits, the plant's one saturation)."""
     k = loop_params(u)
-    out = []
-    for i, a in enumerate("xyz"):
-        v = delta_cmd[i] + k[f"act_bias_{a}"]
-        out.append(ca.if_else(v > limits[i], limits[i], ca.if_else(v < -limits[i], -limits[i], v)))
-    return ca.vertcat(*out)
+    return saturate(delta_cmd + ca.vertcat(*(k[f"act_bias_{a}"] for a in "xyz")), limits)
 
 
 def lagged(u: ca.SX) -> ca.SX:
@@ -52,7 +49,7 @@ def actuator_rate(delta_a: ca.SX, delta_t: ca.SX, u: ca.SX) -> ca.SX:
     for i, a in enumerate("xyz"):
         tau, r = k[f"act_tau_{a}"], k[f"act_rate_{a}"]
         raw = (delta_t[i] - delta_a[i]) / ca.if_else(tau > 0, tau, 1.0)
-        limited = ca.if_else(r > 0, ca.fmin(ca.fmax(raw, -r), r), raw)
+        limited = ca.if_else(r > 0, clip(raw, r), raw)  # clip keeps a NaN (fmin/fmax would drop it)
         out.append(ca.if_else(tau > 0, limited, 0.0))
     return ca.vertcat(*out)
 

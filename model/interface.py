@@ -80,6 +80,14 @@ def dynamics_function(veh: Vehicle) -> ca.Function:
                        ["x", "delta", "Md", "p"], ["xdot"])
 
 
+def _dyn_stage(veh: Vehicle) -> ca.Function:
+    """``hgv_dyn_stage(x, delta, Md, p) -> (xdot, in_range)``: one RK4 stage of the plant, called by
+    the plant step and the closed loop's period (a called Function keeps the generated code small)."""
+    xs, ds, mds, ps = plant.symbols()
+    dyn = plant.dynamics(veh, xs, ds, mds, ps)
+    return ca.Function("hgv_dyn_stage", [xs, ds, mds, ps], [dyn["xdot"], dyn["in_range"]])
+
+
 def plant_step_function(veh: Vehicle) -> ca.Function:
     """``hgv_plant_step(x, delta, Md, p, h) -> (x_next, ok)``: one RK4 step of h [s], δ and Md held.
 
@@ -88,9 +96,7 @@ def plant_step_function(veh: Vehicle) -> ca.Function:
     """
     x, d, md, p = plant.symbols()
     h = ca.SX.sym("h")
-    xs, ds, mds, ps = plant.symbols()
-    dyn = plant.dynamics(veh, xs, ds, mds, ps)
-    f = ca.Function("hgv_dyn_stage", [xs, ds, mds, ps], [dyn["xdot"], dyn["in_range"]])
+    f = _dyn_stage(veh)
     stage_ok: list[ca.SX] = []
 
     def rhs(z: ca.SX) -> ca.SX:
@@ -294,9 +300,7 @@ def loop_period_function(veh: Vehicle) -> ca.Function:
     """
     x, da, dc, md = ca.SX.sym("x", NX), ca.SX.sym("delta_actual", 3), ca.SX.sym("delta_cmd", 3), ca.SX.sym("Md", 3)
     pp, u, period = ca.SX.sym("p", NP), ca.SX.sym("loop", NLOOP_PARAM), ca.SX.sym("T")
-    xs, ds, mds, ps = plant.symbols()
-    dyn = plant.dynamics(veh, xs, ds, mds, ps)
-    f = ca.Function("hgv_dyn_stage", [xs, ds, mds, ps], [dyn["xdot"], dyn["in_range"]])
+    f = _dyn_stage(veh)
     dt = act.target(dc, u, veh.deflection_max)
     ok = ca.SX(1.0)
 

@@ -19,7 +19,6 @@ from runtime.errors import InputError
 #: The top of the atmosphere model (US76) [m, geometric]: the highest altitude the plant accepts.
 Z_TOP = interface.Z_TOP
 
-HALF_PI = 0.5 * math.pi
 
 
 def finite(name: str, value: float) -> float:
@@ -52,14 +51,9 @@ def state(x: npt.ArrayLike) -> npt.NDArray[np.float64]:
     arr = np.asarray(x, dtype=np.float64).reshape(-1)
     if arr.size != NX:
         raise InputError(f"state must have {NX} entries {list(STATE)}, got {arr.size}")
-    for name, v in zip(STATE, arr):
-        finite(f"state {name}", v)
-    altitude("state H", arr[0])
-    positive("state V (speed)", arr[1])
-    for i, what in ((2, "theta"), (7, "beta"), (5, "phi")):
-        if not abs(arr[i]) < HALF_PI:
-            raise InputError(f"state {what} must satisfy |{what}| < 90 deg (the equations are singular "
-                             f"there), got {math.degrees(arr[i]):.6g} deg")
+    broken = state_violations(arr)  # the same conditions the plant step's ok checks
+    if broken:
+        raise InputError(f"the initial state is outside the plant model: {broken[0]}")
     return arr
 
 

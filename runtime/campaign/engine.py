@@ -155,7 +155,7 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
     man = manifest(spec, lib)
     man_path = out / MANIFEST
     if man_path.exists():
-        old = strict_json_load(man_path)
+        old = _read_json(man_path)
         if old.get("spec_sha256") != man["spec_sha256"] or old.get("model_sha256") != man["model_sha256"]:
             raise InputError(f"--out {out} holds another campaign (its manifest's spec or model differs); "
                              "use another folder")
@@ -176,7 +176,7 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
     return assemble(out)
 
 
-def strict_json_load(path: Path) -> dict[str, Any]:
+def _read_json(path: Path) -> dict[str, Any]:
     """A manifest read back."""
     return dict(json.loads(path.read_text()))
 

@@ -17,11 +17,13 @@ import pyarrow.parquet as pq
 import pytest
 from scipy import stats
 
+from model.layout import PLANT_PARAM
 from runtime.backend.binding import Library
 from runtime.campaign import engine, report, runner, sampling
 from runtime.campaign import spec as cs
 from runtime.campaign.runner import base_document, document_for
 from runtime.cli.main import main
+from runtime.errors import InputError
 from runtime.sim.closed_loop_run import simulate
 from runtime.sim.metrics import compute
 from runtime.sim.scenario import load, parse
@@ -133,7 +135,7 @@ def test_a_folder_of_another_campaign_is_refused(tmp_path: Path) -> None:
     spec = _spec(tmp_path)
     small = dataclasses.replace(spec, runs=2, controllers=("neso",))
     engine.run_campaign(small, tmp_path / "c", workers=1)
-    with pytest.raises(cs.SpecError.__mro__[1], match="holds another campaign"):
+    with pytest.raises(InputError, match="holds another campaign"):
         engine.run_campaign(dataclasses.replace(small, seed=12), tmp_path / "c", workers=1)
 
 
@@ -171,8 +173,8 @@ def test_each_run_gets_its_own_noise_seed_and_the_sample_values(tmp_path: Path) 
     seeds = {d["sensor"]["seed"] for d in docs}
     assert len(seeds) == spec.runs
     sc = parse(docs[3], "t")
-    assert sc.plant_params[list(sc.plant_params).index(sc.plant_params[16])] == sc.plant_params[16]
-    assert docs[3]["plant"]["control_scale_z"] == vals[3, 0]
+    assert sc.plant_params[PLANT_PARAM.index("control_scale_z")] == vals[3, 0]  # the sample reaches the plant
+    assert sc.noise_seed == docs[3]["sensor"]["seed"] and sc.noise_sigma[4] == vals[3, 3]
     assert docs[3]["disturbance"]["moment_N_m"] == [50.0 * vals[3, 1], 10.0 * vals[3, 1], 100.0 * vals[3, 1]]
     assert docs[3]["actuator"]["tau_s"][2] in (0.0, 0.02)
 

@@ -73,8 +73,12 @@ def test_bad_run_inputs_are_named(lib: Library, kwargs: dict[str, object], needl
 
 @pytest.mark.parametrize(
     "index,value,needle",
-    [(1, 0.0, "state V (speed) must be > 0"), (0, -5.0, "state H"), (7, 95 * DEG, "|beta| < 90 deg"),
-     (8, float("inf"), "state alpha must be finite")],
+    [(1, 0.0, "speed V > 0 m/s does not hold: V = 0 m/s"),
+     (0, -5.0, "altitude H inside the atmosphere model (0 <= H <= 86000 m) does not hold: H = -5 m"),
+     (7, 95 * DEG, "|beta| < 90 deg (sideslip) does not hold: beta = 95 deg"),
+     (2, -95 * DEG, "|theta| < 90 deg (flight-path angle) does not hold"),
+     (5, 95 * DEG, "|phi| < 90 deg (latitude) does not hold"),
+     (8, float("inf"), "state alpha is not finite")],
 )
 def test_bad_initial_state_is_named(lib: Library, index: int, value: float, needle: str) -> None:
     x0 = _table2()
@@ -132,7 +136,7 @@ def test_cli_plant_stopping_early_exits_1_and_keeps_files(tmp_path: Path, capsys
 @pytest.mark.parametrize(
     "args,needle",
     [
-        (["--set", "V=-5"], "state V (speed) must be > 0"),
+        (["--set", "V=-5"], "speed V > 0 m/s does not hold: V = -5 m/s"),
         (["--set", "Q=1"], "unknown state 'Q'"),
         (["--param", "density_scale=-1"], "density_scale = -1.0 must satisfy"),
         (["--param", "warp=2"], "unknown plant parameter 'warp'"),
