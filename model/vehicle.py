@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -222,6 +223,8 @@ def parse_vehicle(data: dict[str, Any], src: str, digest: str = "") -> Vehicle:
 #: Vehicles already read, by (file, its modification time and size): a campaign's runs and every
 #: step of one run ask for the same file many times, and parsing it costs about 8 ms.
 _LOADED: dict[tuple[str, int, int], Vehicle] = {}
+#: The file each name or path given to :func:`load_vehicle` resolved to, by the folder it was given in.
+_RESOLVED: dict[tuple[str, str], Path] = {}
 
 
 def load_vehicle(name_or_path: str | Path = "b1") -> Vehicle:
@@ -229,9 +232,19 @@ def load_vehicle(name_or_path: str | Path = "b1") -> Vehicle:
 
     A file read before and unchanged since (same modification time and size) is not parsed again.
     """
-    path = datafiles.resolve(name_or_path, VEHICLE_DIR, "vehicle", VehicleError)
-    st = path.stat()
-    key = (str(path.resolve()), st.st_mtime_ns, st.st_size)
+    asked = (os.getcwd(), str(name_or_path))  # a relative path means another file in another folder
+    path = _RESOLVED.get(asked)
+    try:
+        # a name resolved before skips the resolution's path checks (a campaign asks once per run)
+        if path is None:
+            path = datafiles.resolve(name_or_path, VEHICLE_DIR, "vehicle", VehicleError).resolve()
+        st = path.stat()
+    except OSError:  # gone since: the full resolution names what is wrong
+        _RESOLVED.pop(asked, None)
+        path = datafiles.resolve(name_or_path, VEHICLE_DIR, "vehicle", VehicleError).resolve()
+        st = path.stat()
+    _RESOLVED[asked] = path
+    key = (str(path), st.st_mtime_ns, st.st_size)
     if key not in _LOADED:
         data, raw = datafiles.read_toml(path, VehicleError)
         _LOADED[key] = parse_vehicle(data, str(path), hashlib.sha256(raw).hexdigest())

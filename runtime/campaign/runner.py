@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from model.layout import ATTITUDE, PLANT_PARAM, PLANT_PARAM_DEFAULT
+from model.layout import ATTITUDE, IDX, PLANT_PARAM, PLANT_PARAM_DEFAULT
 from runtime.backend import binding
 from runtime.campaign import spec as cs
 from runtime.campaign.sampling import run_seed
@@ -197,18 +197,14 @@ def series(r: ClosedLoopResult) -> dict[str, list[float]]:
     """The run's signals at every :data:`SERIES_EVERY`-th sample, NaN after a run stopped early:
     the tracking errors |Ω − x1c| [deg], the sideslip [deg] and the deflections [deg]."""
     n = r.scenario.steps
-    idx = np.arange(0, n, SERIES_EVERY)
-    out: dict[str, list[float]] = {}
-    m = r.t.size
-    err = np.degrees(np.abs((r.x[:m, ATTITUDE] - r.command[:m] + np.pi) % (2 * np.pi) - np.pi))  # wrapped
-    sig = {**{f"tracking_error_{q}_deg": err[:, j] for j, q in enumerate(("gammaV", "beta", "alpha"))},
-           "sideslip_deg": np.degrees(r.x[:m, 7]),
-           **{f"deflection_{a}_deg": np.degrees(r.telemetry["delta"][:m, j]) for j, a in enumerate("xyz")}}
-    for k, v in sig.items():
-        full = np.full(n, np.nan)
-        full[:m] = v
-        out[k] = full[idx].tolist()
-    return out
+    kept = np.arange(0, r.t.size, SERIES_EVERY)  # the kept samples the run reached
+    xk = r.x[kept]
+    err = np.abs((xk[:, ATTITUDE] - r.command[kept] + np.pi) % (2 * np.pi) - np.pi)  # wrapped
+    sig = np.full((len(range(0, n, SERIES_EVERY)), 7), np.nan)
+    sig[:kept.size] = np.degrees(np.hstack((err, xk[:, [IDX["beta"]]], r.telemetry["delta"][kept])))
+    names = [f"tracking_error_{q}_deg" for q in ("gammaV", "beta", "alpha")] + ["sideslip_deg"] + [
+        f"deflection_{a}_deg" for a in "xyz"]
+    return dict(zip(names, sig.T.tolist()))
 
 
 def run_batch(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str) -> list[dict[str, Any]]:

@@ -57,6 +57,20 @@ class ClosedLoopResult:
     warnings: list[dict[str, Any]] = field(default_factory=list)
 
 
+#: Loop states already computed, by (x0, loop parameters): the runs of a campaign mostly share both.
+_LOOP_INIT: dict[bytes, Array] = {}
+
+
+def _loop_init(x0: Array, u: Array) -> Array:
+    """The loop's initial state (:func:`model.interface.loop_init_function`) for x0 and ``u``."""
+    key = x0.tobytes() + u.tobytes()
+    if key not in _LOOP_INIT:
+        if len(_LOOP_INIT) >= 256:
+            _LOOP_INIT.clear()
+        _LOOP_INIT[key] = np.asarray(interface.loop_init_function()(x0, u), dtype=np.float64).ravel()
+    return _LOOP_INIT[key].copy()
+
+
 def _initial_state(lib: Library | None, y0: Array) -> Array:
     """The controller's initial state from the first measurement y0 = [Ω, ω] (its bias included)."""
     if lib is not None:
@@ -83,7 +97,7 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
     xs = np.empty((n + 1, NX))
     tel = np.empty((n, NCLOSED_LOOP_TELEMETRY))
     xs[0] = sc.x0
-    ls = np.asarray(interface.loop_init_function()(sc.x0, u), dtype=np.float64).ravel()
+    ls = _loop_init(sc.x0, u)
     s = _initial_state(lib, ls[LOOP_STATE_SLICES["y_delayed"]])
     if backend == "run":
         assert lib is not None

@@ -59,40 +59,43 @@ def diagnostics(r: ClosedLoopResult) -> dict[str, Any]:
     """
     tel = r.telemetry
     mode = tel["mode"]
-    out: dict[str, Any] = {}
-    if mode.shape[0] == 0:
+    n = mode.shape[0]
+    if n == 0:
         nan3 = [math.nan] * 3
         return {"mode_switches": [0, 0], "trusted_fraction": [math.nan, math.nan],
                 "d1_estimate_error_peak": nan3, "d2_estimate_error_peak": nan3}
-    switches, trusted = [], []
-    for g in (slice(0, 3), slice(3, 6)):
-        m = mode[:, g]
-        switches.append(int(np.any(m[1:] != m[:-1], axis=1).sum()))
-        trusted.append(float(np.mean(np.all(m == 1.0, axis=1))))
-    out["mode_switches"], out["trusted_fraction"] = switches, trusted
-    for k in ("d1", "d2"):
-        err = np.abs(tel[f"{k}_hat"] - tel[f"{k}_true"])
-        out[f"{k}_estimate_error_peak"] = [float(v) for v in np.nanmax(err, axis=0)]
-    return out
+    # column by column: numpy's any/all over an axis of three is slower than two | and two &, and a
+    # campaign computes this for every run
+    m = np.ascontiguousarray(mode.T)
+    changed, one = m[:, 1:] != m[:, :-1], m == 1.0
+    switched = [int(np.count_nonzero(changed[g] | changed[g + 1] | changed[g + 2])) for g in (0, 3)]
+    trusted = [np.count_nonzero(one[g] & one[g + 1] & one[g + 2]) / n for g in (0, 3)]
+    err = np.nanmax(np.abs(np.hstack((tel["d1_hat"], tel["d2_hat"])) - np.hstack((tel["d1_true"], tel["d2_true"]))),
+                    axis=0).tolist()
+    return {"mode_switches": switched, "trusted_fraction": trusted,
+            "d1_estimate_error_peak": err[:3], "d2_estimate_error_peak": err[3:]}
 
 
 def compute(r: ClosedLoopResult) -> dict[str, Any]:
     """The metrics.json content of a run."""
     sc = r.scenario
     veh = load_vehicle(sc.vehicle)
-    t, x = r.t, r.x[: r.t.size]
+    t = r.t
+    # each signal as a contiguous row: the reductions below run along rows (a campaign computes
+    # these for every run, and along a column of an (n, k) array numpy is several times slower)
+    xt = np.ascontiguousarray(r.x[: t.size].T)
     ia, ig = IDX["alpha"], IDX["gammaV"]
-    alpha = step_response(t, x[:, ia], sc.x0[ia], sc.command[2], sc.step_time)
-    bank = step_response(t, x[:, ig], sc.x0[ig], sc.command[0], sc.step_time)
+    alpha = step_response(t, xt[ia], sc.x0[ia], sc.command[2], sc.step_time)
+    bank = step_response(t, xt[ig], sc.x0[ig], sc.command[0], sc.step_time)
     last = t >= t[-1] - 5.0 + 1e-9 if t.size else t
-    err = np.abs(x[last, ATTITUDE] - r.command[last]) * RAD2DEG if t.size else np.full((1, 3), np.nan)
-    rates = x[:, RATES]
-    peak_idx = np.nanargmax(np.abs(rates), axis=0) if t.size else [0, 0, 0]
-    delta = r.telemetry["delta"]
-    cmd = r.telemetry["delta_cmd"]
+    err = np.abs(xt[ATTITUDE][:, last] - r.command[last].T) * RAD2DEG if t.size else np.full((3, 1), np.nan)
+    rates = xt[RATES]
+    peak_idx = np.nanargmax(np.abs(rates), axis=1) if t.size else [0, 0, 0]
+    delta = np.ascontiguousarray(r.telemetry["delta"].T)
+    cmd = np.ascontiguousarray(r.telemetry["delta_cmd"].T)
     limits = np.asarray(veh.deflection_max)
     complete = t.size == sc.steps
-    ss = np.max(err, axis=0) if complete else np.full(3, np.nan)
+    ss = np.max(err, axis=1) if complete else np.full(3, np.nan)
     return {
         "scenario": sc.name,
         "controller": sc.controller,
@@ -104,11 +107,11 @@ def compute(r: ClosedLoopResult) -> dict[str, Any]:
         "bank_rise_time_s": bank["rise"],
         "bank_settling_time_s": bank["settling"],
         "bank_overshoot_deg": bank["overshoot"] * RAD2DEG,
-        "sideslip_peak_deg": float(np.nanmax(np.abs(x[:, IDX["beta"]]))) * RAD2DEG,
+        "sideslip_peak_deg": float(np.nanmax(np.abs(xt[IDX["beta"]]))) * RAD2DEG,
         "steady_state_error_deg": [float(v) for v in ss],
-        "max_body_rate_rad_s": [float(rates[peak_idx[i], i]) for i in range(3)],
-        "max_deflection_deg": [float(v) for v in np.nanmax(np.abs(delta), axis=0) * RAD2DEG],
-        "saturated_fraction": [float(v) for v in np.mean(np.abs(cmd) >= limits[None, :], axis=0)],
+        "max_body_rate_rad_s": [float(rates[i, peak_idx[i]]) for i in range(3)],
+        "max_deflection_deg": [float(v) for v in np.nanmax(np.abs(delta), axis=1) * RAD2DEG],
+        "saturated_fraction": [float(v) for v in np.mean(np.abs(cmd) >= limits[:, None], axis=1)],
         **diagnostics(r),
         "diverged": bool(r.diverged),
         "status": r.status,

@@ -77,3 +77,18 @@ def test_unknown_vehicle_lists_the_shipped_ones() -> None:
 def test_missing_vehicle_file(tmp_path: Path) -> None:
     with pytest.raises(VehicleError, match="does not exist"):
         load_vehicle(tmp_path / "none.toml")
+
+
+def test_a_relative_path_means_the_file_in_the_current_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+                                                              ) -> None:
+    # the resolution is remembered per name; the same relative name in another folder is another file
+    for folder, mass in (("a", "1000.0"), ("b", "1100.0")):
+        (tmp_path / folder).mkdir()
+        (tmp_path / folder / "v.toml").write_text(B1_TEXT.replace("mass_kg = 907.185", f"mass_kg = {mass}"))
+    monkeypatch.chdir(tmp_path / "a")
+    assert load_vehicle("v.toml").mass == 1000.0
+    monkeypatch.chdir(tmp_path / "b")
+    assert load_vehicle("v.toml").mass == 1100.0
+    (tmp_path / "b" / "v.toml").unlink()
+    with pytest.raises(VehicleError, match="does not exist"):
+        load_vehicle("v.toml")
