@@ -17,10 +17,11 @@ Subpackages, in the order they may import each other (a package imports only tho
   observer-error bound simulation, the report.
 - ``plots``: figures.
 - ``paper``: the paper's reported numbers and the comparison report.
+- ``campaign``: Monte Carlo campaigns: specs, sampling, the runs, the engine (local or Dask), the
+  report, the rate sweep.
+- ``clearance``: beyond Monte Carlo: the worst-case search (more to come: envelope, margins,
+  Theorem 1 in flight, tuning).
 - ``cli``: the command line (parser and dispatch, one module per group of commands).
 - ``tools``: ``make bench`` and the flight-software harness tools.
 - ``harness``: the C of the flight-software wrapper, the SIL, the golden replay, the fuzz target.
-
-Monte Carlo campaigns, worst-case search, envelope maps and margins get their own subpackage
-(``clearance``) beside ``sim`` when they are written.
 """

@@ -24,6 +24,7 @@ RUNTIME_LAYERS = (
     ("runtime.run_files",),
     ("runtime.paper",),
     ("runtime.campaign",),
+    ("runtime.clearance",),
     ("runtime.cli", "runtime.tools", "runtime.__main__"),
 )
 

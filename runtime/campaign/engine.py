@@ -147,6 +147,75 @@ def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], address: st
         client.close()
 
 
+def _evaluate_task(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,
+                   seed_index: int | None) -> list[dict[str, Any]]:
+    _pin_threads()
+    rows = run_batch(spec, values, indices, controller, seed_index)
+    for r in rows:
+        r.pop(SERIES_KEY, None)
+    return rows
+
+
+class Evaluator:
+    """Flies any samples of a spec (not only its campaign's) in batches, on local processes or a Dask
+    cluster, with one pool kept open for many calls (the worst-case search, the tuning).
+
+    Use as a context manager; :meth:`rows` returns the rows in the order of the samples.
+    """
+
+    def __init__(self, spec: CampaignSpec, workers: int | None = None, scheduler: str | None = None) -> None:
+        check_spec(spec)
+        binding.load(auto_build=True)  # built once here, before any worker needs it
+        self.spec, self.workers, self.scheduler = spec, workers or os.cpu_count() or 1, scheduler
+        self._pool: Any = None
+        self._client: Any = None
+
+    def __enter__(self) -> Evaluator:
+        if self.scheduler:
+            from distributed import Client
+
+            try:
+                self._client = Client(self.scheduler, timeout="10s")
+            except (OSError, TimeoutError) as exc:
+                raise InputError(f"--scheduler {self.scheduler}: cannot reach the Dask scheduler ({exc})") from None
+        elif self.workers > 1:
+            saved = {v: os.environ.get(v) for v in THREAD_VARS}
+            _pin_threads()
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=get_context("spawn"))
+            for v, old in saved.items():  # the pool's workers start with them set; this process is left as it was
+                if old is None:
+                    os.environ.pop(v, None)
+                else:
+                    os.environ[v] = old
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._pool is not None:
+            self._pool.shutdown()
+        if self._client is not None:
+            self._client.close()
+
+    def rows(self, values: np.ndarray, controller: str, first_index: int = 0, seed_index: int | None = None
+             ) -> list[dict[str, Any]]:
+        """The rows of the samples ``values`` (one per row), numbered from ``first_index``."""
+        n = len(values)
+        idx = list(range(first_index, first_index + n))
+        if n == 0:
+            return []
+        if self._pool is None and self._client is None:
+            return _evaluate_task(self.spec, values, idx, controller, seed_index)
+        size = max(1, min(self.spec.batch_size, -(-n // (2 * self.workers))))  # two tasks per worker at least
+        chunks = [(values[i:i + size], idx[i:i + size]) for i in range(0, n, size)]
+        if self._client is not None:
+            futs = [self._client.submit(_evaluate_task, self.spec, v, i, controller, seed_index, pure=False)
+                    for v, i in chunks]
+            parts = self._client.gather(futs)
+        else:
+            parts = [f.result() for f in [self._pool.submit(_evaluate_task, self.spec, v, i, controller, seed_index)
+                                          for v, i in chunks]]
+        return [r for part in parts for r in part]
+
+
 def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, scheduler: str | None = None,
                  progress: Callable[[int, int], None] | None = None) -> pa.Table:
     """Fly every run of ``spec`` not yet in ``out`` and write the table; returns it."""

@@ -155,13 +155,15 @@ def _finite_metrics(m: dict[str, Any]) -> bool:
     return True
 
 
-def run_one(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index: int, controller: str
-            ) -> dict[str, Any]:
-    """Fly one run; its table row. A run that raises is recorded with its status, never raised."""
+def run_one(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index: int, controller: str,
+            seed_index: int | None = None) -> dict[str, Any]:
+    """Fly one run; its table row. A run that raises is recorded with its status, never raised.
+    ``seed_index``: the run whose random streams it uses (default its own ``index``)."""
     row: dict[str, Any] = {"controller": controller, "run": index}
     row.update({d.key: float(v) for d, v in zip(spec.dispersions, values)})
     try:
-        sc = scn.parse(document_for(spec, base, values, index, controller), f"run {index}")
+        doc = document_for(spec, base, values, index if seed_index is None else seed_index, controller)
+        sc = scn.parse(doc, f"run {index}")
         res = simulate(sc, _library(), "run")
         m = compute(res)
         row[SERIES_KEY] = series(res)
@@ -207,7 +209,9 @@ def series(r: ClosedLoopResult) -> dict[str, list[float]]:
     return dict(zip(names, sig.T.tolist()))
 
 
-def run_batch(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str) -> list[dict[str, Any]]:
-    """A batch of runs of one controller (``values``: their samples, one row each): their rows."""
+def run_batch(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,
+              seed_index: int | None = None) -> list[dict[str, Any]]:
+    """A batch of runs of one controller (``values``: their samples, one row each): their rows
+    (``seed_index``: see :func:`run_one`)."""
     base = base_document(spec)
-    return [run_one(spec, base, v, i, controller) for v, i in zip(values, indices)]
+    return [run_one(spec, base, v, i, controller, seed_index) for v, i in zip(values, indices)]

@@ -5,5 +5,6 @@
 - ``plant_commands``: ``atmosphere``, ``trim``, ``plant``.
 - ``closed_loop_commands``: ``run``, ``compare``, ``realisation``.
 - ``campaign_commands``: ``campaign``, ``rate-sweep``.
+- ``clearance_commands``: ``worst-case``.
 - ``theorem1_commands``: ``design-neso``, ``verify``.
 """

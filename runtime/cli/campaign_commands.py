@@ -11,7 +11,7 @@ from runtime import strict_json, validation
 from runtime.errors import InputError
 
 
-def _spec_and_engine(args: argparse.Namespace) -> Any:
+def spec_and_engine(args: argparse.Namespace) -> Any:
     """The spec (checked against its base scenario, ``--runs`` applied) and the engine options checked."""
     from runtime.campaign import runner
     from runtime.campaign import spec as cs
@@ -32,7 +32,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     """Fly the spec's runs not yet in ``--out``, then write the table and the report; exit 0."""
     from runtime.campaign import engine, report
 
-    spec = _spec_and_engine(args)
+    spec = spec_and_engine(args)
     out = validation.output_dir("--out", args.out)
     bar: Any = None
     if not args.json and sys.stderr.isatty():
@@ -65,7 +65,7 @@ def cmd_rate_sweep(args: argparse.Namespace) -> int:
     """The spec's campaign with plant parameters ramped over each duration; exit 0."""
     from runtime.campaign import rate_sweep
 
-    spec = _spec_and_engine(args)
+    spec = spec_and_engine(args)
     try:
         durations = [float(v) for v in args.durations.split(",")]
     except ValueError:

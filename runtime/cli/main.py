@@ -2,7 +2,8 @@
 
 Commands: ``atmosphere``, ``trim``, ``plant`` (:mod:`runtime.cli.plant_commands`); ``run``,
 ``compare``, ``realisation`` (:mod:`runtime.cli.closed_loop_commands`); ``design-neso``, ``verify``
-(:mod:`runtime.cli.theorem1_commands`); ``campaign`` (:mod:`runtime.cli.campaign_commands`).
+(:mod:`runtime.cli.theorem1_commands`); ``campaign``, ``rate-sweep``
+(:mod:`runtime.cli.campaign_commands`); ``worst-case`` (:mod:`runtime.cli.clearance_commands`).
 
 Exit status: 0 success; 1 a run that stopped early or a check that failed (its files are still
 written); 2 bad input (the message names the parameter and the violated condition).
@@ -15,7 +16,8 @@ import re
 import sys
 
 from model.vehicle import VehicleError
-from runtime.cli import campaign_commands, closed_loop_commands, plant_commands, theorem1_commands
+from runtime.cli import (campaign_commands, clearance_commands, closed_loop_commands, plant_commands,
+                         theorem1_commands)
 from runtime.cli.common import Parser
 from runtime.errors import HGVError, InputError
 
@@ -30,6 +32,7 @@ def build_parser() -> argparse.ArgumentParser:
     theorem1_commands.add_parsers(sub)
     closed_loop_commands.add_parsers(sub)
     campaign_commands.add_parsers(sub)
+    clearance_commands.add_parsers(sub)
     return ap
 
 

@@ -1,0 +1,291 @@
+"""The worst case of a campaign spec by optimisation over the box of its dispersions.
+
+Each dispersion gives only its box (:meth:`runtime.campaign.spec.Dispersion.bounds`: the support,
+±4 sd for a normal); the search moves in unit coordinates u ∈ [0, 1]^d of the quantities whose box
+is not a point. The objective is the run's normalised robustness (the ``robustness`` column of a
+campaign row: the smallest criterion margin, each divided by its limit, negative when violated),
+minimised. Every evaluation flies with the random streams of run 0 (sensor noise, a random
+disturbance), so that the robustness is a function of the sample alone and the exported scenario
+flies it again bit for bit.
+
+One trial: scipy's ``differential_evolution`` (vectorised: each generation is one batch through
+:class:`runtime.campaign.engine.Evaluator`, so it runs on local cores or a Dask cluster), its first
+generation the campaign's worst runs when a campaign table is given and the spec's own first samples
+otherwise, with about 70 % of the budget; then a compass search from the best point with the rest
+(each poll of the 2d neighbours one batch; the step halves when no neighbour is worse). Failures
+sit at the edges of the box, where the compass search's clipped steps land.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import pyarrow as pa
+import pyarrow.parquet as pq
+from scipy.optimize import differential_evolution
+
+from runtime.campaign.engine import TABLE, Evaluator
+from runtime.campaign.runner import base_document, criteria_margins, document_for
+from runtime.campaign.sampling import run_seed, samples
+from runtime.campaign.spec import CampaignSpec
+from runtime.errors import InputError
+from runtime.run_files import run_scenario
+from runtime.sim import scenario as scn
+
+Array = npt.NDArray[np.float64]
+#: The robustness the optimiser sees for a run that raised (its row says -inf): worse than any
+#: violated criterion's margin, but finite (the optimiser's arithmetic needs it).
+FLOOR = -1.0e6
+#: Share of a trial's budget for the global phase; the rest refines locally.
+GLOBAL_SHARE = 0.7
+#: The smallest budget a trial can use: a first generation of five points and one poll.
+MIN_BUDGET = 10
+#: The run whose random streams every evaluation uses.
+SEED_RUN = 0
+#: The stream of the root seed that seeds trial k's optimiser (run_seed(root, k, SEARCH_STREAM)).
+SEARCH_STREAM = 2
+
+
+@dataclass
+class Trial:
+    """One trial's result: the worst point and every evaluation."""
+
+    seed: int
+    worst_values: Array
+    worst_robustness: float
+    evaluations: list[dict[str, Any]] = field(default_factory=list)
+
+
+class Box:
+    """The search box of a spec: the dispersions whose box is not a point, in unit coordinates."""
+
+    def __init__(self, spec: CampaignSpec) -> None:
+        self.spec = spec
+        b = np.array([d.bounds() for d in spec.dispersions], dtype=np.float64).reshape(-1, 2)
+        self.lo, self.hi = b[:, 0], b[:, 1]
+        self.free = np.nonzero(self.hi > self.lo)[0]
+        if self.free.size == 0:
+            raise InputError(f"{spec.source}: no dispersion has a box to search (every one is fixed)")
+
+    @property
+    def dims(self) -> int:
+        """The number of searched quantities."""
+        return int(self.free.size)
+
+    def values(self, u: Array) -> Array:
+        """(k, dispersions) values of unit points u (k, dims); fixed quantities at their value."""
+        u = np.clip(np.atleast_2d(u), 0.0, 1.0)
+        out = np.repeat(self.lo[None, :], u.shape[0], axis=0)
+        out[:, self.free] = self.lo[self.free] + u * (self.hi[self.free] - self.lo[self.free])
+        return out
+
+    def unit(self, values: Array) -> Array:
+        """Unit coordinates of values (k, dispersions), clipped to the box."""
+        v = np.atleast_2d(values)[:, self.free]
+        return np.asarray(np.clip((v - self.lo[self.free]) / (self.hi[self.free] - self.lo[self.free]), 0.0, 1.0))
+
+
+def campaign_worst(spec: CampaignSpec, table: pa.Table, controller: str, k: int) -> tuple[Array, list[float]]:
+    """The k worst runs of ``controller`` in a campaign table of ``spec``: their values and robustness."""
+    rows = [r for r in table.select(["controller", "run", "robustness"]).to_pylist() if r["controller"] == controller]
+    if not rows:
+        raise InputError(f"--campaign: the table has no runs of controller {controller!r}")
+    rows.sort(key=lambda r: (r["robustness"], r["run"]))
+    keys = [d.key for d in spec.dispersions]
+    missing = [key for key in keys if key not in table.column_names]
+    if missing:
+        raise InputError(f"--campaign: the table is not of this spec (no column {missing[0]!r})")
+    cols = {key: table.column(key).to_pylist() for key in keys}
+    runs = table.column("run").to_pylist()
+    ctrls = table.column("controller").to_pylist()
+    pos = {(c, r): j for j, (c, r) in enumerate(zip(ctrls, runs))}
+    pick = [pos[(controller, r["run"])] for r in rows[:k]]
+    vals = np.array([[cols[key][j] for key in keys] for j in pick], dtype=np.float64).reshape(len(pick), len(keys))
+    return vals, [float(r["robustness"]) for r in rows[:k]]
+
+
+class _Objective:
+    """The robustness of unit points, each batch flown through the evaluator; every evaluation kept."""
+
+    def __init__(self, box: Box, ev: Evaluator, controller: str, budget: int) -> None:
+        self.box, self.ev, self.controller, self.budget = box, ev, controller, budget
+        self.evaluations: list[dict[str, Any]] = []
+        self.phase = "global"
+
+    @property
+    def left(self) -> int:
+        return self.budget - len(self.evaluations)
+
+    def __call__(self, u: Array) -> Array:
+        """Robustness of points u (k, dims) (the optimiser's FLOOR for a run that raised)."""
+        u = np.atleast_2d(u)
+        rows = self.ev.rows(self.box.values(u), self.controller, len(self.evaluations), SEED_RUN)
+        for r in rows:
+            r["phase"] = self.phase
+        self.evaluations.extend(rows)
+        return np.array([max(float(r["robustness"]), FLOOR) for r in rows])
+
+    def worst(self) -> dict[str, Any]:
+        """The evaluation of smallest robustness (the first of equals)."""
+        return min(self.evaluations, key=lambda r: (float(r["robustness"]), r["run"]))
+
+
+def _first_generation(box: Box, spec: CampaignSpec, seeds: Array | None, size: int) -> Array:
+    own = box.unit(samples(spec)[:size]) if spec.runs >= size else box.unit(samples(_with_runs(spec, size)))
+    if seeds is None or len(seeds) == 0:
+        return own
+    u = box.unit(seeds)[:size]
+    return np.vstack((u, own[: size - len(u)]))
+
+
+def _with_runs(spec: CampaignSpec, runs: int) -> CampaignSpec:
+    import dataclasses
+
+    return dataclasses.replace(spec, runs=runs)
+
+
+def _compass(obj: _Objective, start: Array, start_rob: float) -> None:
+    """Poll the 2d neighbours at the current step; move to the worst if worse, else halve the step."""
+    obj.phase = "local"
+    x, fx, h = start.copy(), start_rob, 0.25
+    while obj.left > 0 and h >= 1e-3:
+        pts = []
+        for j in range(x.size):
+            for s in (-h, h):
+                p = x.copy()
+                p[j] = min(1.0, max(0.0, p[j] + s))
+                if p[j] != x[j]:
+                    pts.append(p)
+        pts = pts[: obj.left]
+        if not pts:
+            h /= 2
+            continue
+        f = obj(np.array(pts))
+        if f.size and f.min() < fx:
+            k = int(np.argmin(f))
+            x, fx = pts[k], float(f[k])
+        else:
+            h /= 2
+
+
+def run_trial(spec: CampaignSpec, ev: Evaluator, controller: str, budget: int, seed: int,
+              seeds: Array | None = None) -> Trial:
+    """One trial of the search with ``budget`` evaluations (``seeds``: campaign values to start from)."""
+    if budget < MIN_BUDGET:
+        raise InputError(f"--budget must be >= {MIN_BUDGET} (a first generation and one poll), got {budget}")
+    box = Box(spec)
+    obj = _Objective(box, ev, controller, budget)
+    glob = int(budget * GLOBAL_SHARE)
+    size = max(5, min(5 * box.dims, glob // 4))
+    init = _first_generation(box, spec, seeds, size)
+    generations = max(0, glob // size - 1)
+
+    if generations == 0:
+        obj(init)
+    else:  # a vectorised objective gets the population as columns, (dims, size)
+        differential_evolution(lambda x: obj(x.T), [(0.0, 1.0)] * box.dims, init=init, maxiter=generations,
+                               rng=np.random.default_rng(seed), vectorized=True, updating="deferred", polish=False, tol=0.0, atol=0.0)
+    w = obj.worst()
+    start = box.unit(np.array([[w[d.key] for d in spec.dispersions]]))[0]
+    _compass(obj, start, max(float(w["robustness"]), FLOOR))
+    w = obj.worst()
+    vals = np.array([w[d.key] for d in spec.dispersions], dtype=np.float64)
+    for r in obj.evaluations:
+        r["trial_seed"] = seed
+    return Trial(seed, vals, float(w["robustness"]), obj.evaluations)
+
+
+def scenario_document(spec: CampaignSpec, values: Array, controller: str, robustness: float) -> dict[str, Any]:
+    """The scenario document that flies the point ``values`` again exactly (run 0's streams)."""
+    doc = document_for(spec, base_document(spec), values, SEED_RUN, controller)
+    doc["name"] = f"{spec.name}-{controller}-worst-case"
+    doc["description"] = (f"worst case of campaign spec {spec.name} ({controller}) found by the search: "
+                          f"robustness {robustness:.6g}; flown again exactly by 'python -m runtime run'")
+    return doc
+
+
+def write_evaluations(path: Path, spec: CampaignSpec, trials: list[Trial]) -> None:
+    """Every evaluation of every trial as CSV: trial seed, evaluation number, phase, the sample,
+    the robustness and each criterion's margin (ARCH-COMP falsification style)."""
+    keys = [d.key for d in spec.dispersions]
+    head = ["trial_seed", "evaluation", "phase", *keys, "robustness", *[f"margin_{c}" for c in spec.criteria],
+            "status"]
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(head)
+        for t in trials:
+            for r in t.evaluations:
+                w.writerow([t.seed, r["run"], r["phase"], *[repr(float(r[k])) for k in keys],
+                            repr(float(r["robustness"])), *[repr(float(r[f"margin_{c}"])) for c in spec.criteria],
+                            r["status"]])
+
+
+def export(spec: CampaignSpec, trial: Trial, controller: str, path: Path) -> Path:
+    """The trial's worst point as a scenario file."""
+    path.write_text(scn.to_toml(scenario_document(spec, trial.worst_values, controller, trial.worst_robustness)))
+    return path
+
+
+def spread(trials: list[Trial]) -> dict[str, float]:
+    """The spread of the trials' worst robustness: min, median, max."""
+    v = np.array([t.worst_robustness for t in trials])
+    return {"min": float(v.min()), "median": float(np.median(v)), "max": float(v.max()),
+            "finite": bool(np.isfinite(v).all())} if v.size else {"min": math.nan, "median": math.nan,
+                                                                 "max": math.nan, "finite": False}
+
+
+def replayed_robustness(spec: CampaignSpec, metrics: dict[str, Any]) -> float:
+    """The robustness of a flown scenario's metrics under the spec's criteria (as a campaign row's)."""
+    margins = criteria_margins(spec, metrics)
+    return min(margins.values()) if margins else 0.0
+
+
+def search(spec: CampaignSpec, out: Path, budget: int, trials: int = 1, controller: str = "neso",
+           campaign: Path | None = None, workers: int | None = None, scheduler: str | None = None
+           ) -> dict[str, Any]:
+    """``trials`` searches of ``budget`` evaluations each; writes into ``out``: ``evaluations.csv``,
+    ``trial-<k>.toml`` per trial, ``worst_case.toml`` (the worst of all) flown again into
+    ``worst_case_run/`` (its CSV, metrics and figures), and ``worst_case.json``; returns the latter."""
+    if not 1 <= trials <= 100:
+        raise InputError(f"--trials must satisfy 1 <= --trials <= 100, got {trials}")
+    if controller not in spec.controllers:
+        raise InputError(f"--controller must be one of the spec's controllers {list(spec.controllers)}, "
+                         f"got {controller!r}")
+    seeds_vals: Array | None = None
+    campaign_worst_rob: float | None = None
+    if campaign is not None:
+        path = campaign / TABLE if campaign.is_dir() else campaign
+        if not path.is_file():
+            raise InputError(f"--campaign {campaign}: no campaign table ({TABLE}) there")
+        seeds_vals, robs = campaign_worst(spec, pq.read_table(path), controller, 5 * Box(spec).dims)
+        campaign_worst_rob = robs[0]
+    results = []
+    with Evaluator(spec, workers, scheduler) as ev:
+        for t in range(trials):
+            results.append(run_trial(spec, ev, controller, budget, run_seed(spec.seed, t, SEARCH_STREAM), seeds_vals))
+    out.mkdir(parents=True, exist_ok=True)
+    write_evaluations(out / "evaluations.csv", spec, results)
+    for k, t in enumerate(results):
+        export(spec, t, controller, out / f"trial-{k}.toml")
+    worst = min(results, key=lambda t: t.worst_robustness)
+    path = export(spec, worst, controller, out / "worst_case.toml")
+    flown = run_scenario(str(path), out / "worst_case_run")
+    replay = replayed_robustness(spec, flown["metrics"])
+    return {
+        "spec": spec.source, "controller": controller, "budget": budget, "trials": trials,
+        "worst_robustness": worst.worst_robustness, "replayed_robustness": replay,
+        "replay_exact": replay == worst.worst_robustness,
+        "worst_values": {d.key: float(v) for d, v in zip(spec.dispersions, worst.worst_values)},
+        "worst_status": flown["metrics"]["status"],
+        "trial_worst_robustness": [t.worst_robustness for t in results], "spread": spread(results),
+        "evaluations_per_trial": [len(t.evaluations) for t in results],
+        "failing_evaluations_per_trial": [sum(1 for r in t.evaluations if not r["passed"]) for t in results],
+        "campaign_worst_robustness": campaign_worst_rob,
+        "scenario": str(path),
+    }
