@@ -3,7 +3,9 @@
 The paper's stated limit ("the parameters of the vehicle do not change too quickly") as a curve:
 for each ramp duration, the spec's campaign flies with every named plant parameter ramped from its
 base value to its target over [start, start + duration] (``[[plant_ramp]]`` in the base scenario),
-and the success rate with its Clopper-Pearson interval is plotted against the rate of change.
+and the success rate with its Clopper-Pearson interval is plotted against the rate of change, beside
+the share of runs whose true ḋ stayed within Theorem 1's dv (the rate at which the observer's
+certificate stops holding, :mod:`runtime.stability.in_flight`).
 Each duration is a campaign of its own in ``DIR/ramp_<duration>s/`` (resumable like any).
 """
 
@@ -75,8 +77,10 @@ def sweep(spec: CampaignSpec, targets: dict[str, float], durations: list[float],
         for ctrl, r in s["controllers"].items():
             rates = {n: (to - float(base.get(n, PLANT_PARAM_DEFAULT[PLANT_PARAM.index(n)]))) / dur
                      for n, to in targets.items()}
+            th1 = r["theorem1_in_flight"]
             rows.append({"duration_s": dur, "controller": ctrl, "rate_per_s": rates, "runs": r["runs"],
-                         "passed": r["passed"], "rate": r["rate"], "clopper_pearson_90": r["clopper_pearson_90"]})
+                         "passed": r["passed"], "rate": r["rate"], "clopper_pearson_90": r["clopper_pearson_90"],
+                         "inside_design_dv": {d: t["fraction_inside_design_dv"] for d, t in th1.items()}})
     result = {"spec": spec.name, "targets": targets, "start_s": start, "rows": rows}
     strict_json.write(out / "rate_sweep.json", result)
     from runtime.plots.campaign_figures import rate_sweep_figure
@@ -84,10 +88,15 @@ def sweep(spec: CampaignSpec, targets: dict[str, float], durations: list[float],
     rate_sweep_figure(result, out / "rate_sweep.png")
     lines = [f"# Rate sweep of {spec.name}", "",
              "Ramped from t = " + f"{start:g} s: " + ", ".join(f"`{n}` to {to:g}" for n, to in targets.items()) + ".",
-             "", "| ramp duration | controller | passed | rate | 90 % interval |", "|---|---|---|---|---|"]
+             "", "Runs inside Theorem 1's dv: the share whose true ḋ stayed within the dv the flown NESO exponent a "
+                 "is optimal for (group 1 / group 2); where it falls, the observer's certificate stops holding.",
+             "", "| ramp duration | controller | passed | rate | 90 % interval | runs inside dv (d1 / d2) |",
+             "|---|---|---|---|---|---|"]
     for r in rows:
         lo, hi = r["clopper_pearson_90"]
+        ins = r["inside_design_dv"]
         lines.append(f"| {r['duration_s']:g} s | {r['controller']} | {r['passed']}/{r['runs']} | "
-                     f"{r['rate'] * 100:.1f} % | [{lo * 100:.1f}, {hi * 100:.1f}] % |")
+                     f"{r['rate'] * 100:.1f} % | [{lo * 100:.1f}, {hi * 100:.1f}] % | "
+                     f"{ins.get('d1', float('nan')) * 100:.1f} % / {ins.get('d2', float('nan')) * 100:.1f} % |")
     (out / "rate_sweep.md").write_text("\n".join(lines) + "\n")
     return result

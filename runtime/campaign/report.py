@@ -91,6 +91,19 @@ def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
                 mechanism.append({"quantity": col, "median_failed": _median(v[~passed]),
                                   "median_passed": _median(v[passed])})
         order = np.argsort(rob, kind="stable")
+        theorem1 = {}
+        for g in ("d1", "d2"):
+            if f"inside_design_{g}" not in cols:
+                continue
+            inside = np.asarray(cols[f"inside_design_{g}"], dtype=bool)[sel]
+            ratio = np.concatenate([np.asarray(cols[f"certificate_ratio_{g}_{ax}"], dtype=np.float64)[sel]
+                                    for ax in "xyz"])
+            ratio = ratio[np.isfinite(ratio)]
+            theorem1[g] = {"design_dv": _median(np.asarray(cols[f"design_dv_{g}"], dtype=np.float64)[sel]),
+                           "fraction_inside_design_dv": float(inside.mean()) if n else math.nan,
+                           "certificate_ratio_median": _median(ratio),
+                           "certificate_ratio_max": float(ratio.max()) if ratio.size else None,
+                           "channels_within_radius": float((ratio <= 1.0).mean()) if ratio.size else None}
         out["controllers"][ctrl] = {
             "runs": n, "passed": k, "rate": k / n if n else math.nan,
             "clopper_pearson_90": clopper_pearson(k, n, 0.90), "clopper_pearson_95": clopper_pearson(k, n, 0.95),
@@ -98,6 +111,7 @@ def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
             "meets_99_73_at_90": lower_bound(k, n, 0.90) >= 0.9973,
             "failures_by_criterion": fails, "drivers": drivers, "mechanism": mechanism,
             "worst_runs": [{"run": int(runs[j]), "robustness": float(rob[j])} for j in order[:5]],
+            "theorem1_in_flight": theorem1,
         }
     return out
 
@@ -159,13 +173,13 @@ def _fmt(lo_hi: tuple[float, float]) -> str:
 def write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
     """report.md, summary.json, the figures and the worst runs' scenario files."""
     from runtime.campaign.runner import SERIES_EVERY
-    from runtime.plots.campaign_figures import envelope_figures, histograms, pass_fail_scatter
+    from runtime.plots.campaign_figures import certificate_figure, envelope_figures, histograms, pass_fail_scatter
 
     s = summary(spec, table)
     worst = export_worst(spec, table, out)
     sc = scn.load(spec.scenario)
     figs = histograms(table, spec, out) + pass_fail_scatter(table, spec, s, out) + envelope_figures(
-        envelopes(spec, out), sc.period * SERIES_EVERY, spec.name, out)
+        envelopes(spec, out), sc.period * SERIES_EVERY, spec.name, out) + certificate_figure(table, spec, out)
     strict_json.write(out / "summary.json", s)
     lines = [f"# Campaign {spec.name}", "", spec.description, "",
              f"Base scenario `{spec.scenario}`, {spec.runs} runs per controller, sampler `{spec.sampler}`, "
@@ -194,6 +208,17 @@ def write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
                       "the d2 estimate [rad/s²]):", "", "| quantity | failed | passed |", "|---|---|---|"]
             lines += [f"| `{mch['quantity']}` | {_num(mch['median_failed'])} | {_num(mch['median_passed'])} |"
                       for mch in r["mechanism"]]
+            lines.append("")
+        if r["theorem1_in_flight"]:
+            lines += ["Theorem 1 in flight (per NESO group: the share of runs whose true ḋ stayed within the "
+                      "dv the flown exponent a is optimal for; the observed |x̃1| after 5 s over the radius r0 "
+                      "the theorem gives at each channel's observed rate, over every channel of every run):", "",
+                      "| group | design dv | runs inside it | ratio median | ratio max | channels within r0 |",
+                      "|---|---|---|---|---|---|"]
+            lines += [f"| {d} | {_num(t['design_dv'])} | {t['fraction_inside_design_dv'] * 100:.1f} % | "
+                      f"{_num(t['certificate_ratio_median'])} | {_num(t['certificate_ratio_max'])} | "
+                      f"{_num(None if t['channels_within_radius'] is None else t['channels_within_radius'] * 100)} % |"
+                      for d, t in r["theorem1_in_flight"].items()]
             lines.append("")
         lines += ["Worst runs (robustness = the smallest normalised criterion margin): " +
                   ", ".join(f"{w['run']} ({w['robustness']:.3g})" for w in r["worst_runs"]) + ".", ""]

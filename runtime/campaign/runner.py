@@ -25,6 +25,7 @@ from runtime.errors import InputError
 from runtime.sim import scenario as scn
 from runtime.sim.closed_loop_run import ClosedLoopResult, simulate
 from runtime.sim.metrics import compute
+from runtime.stability.in_flight import certificate
 
 #: Three-element lists of the scenario schema that a dispersion may address before the base
 #: scenario gives them (they then start at these values).
@@ -166,6 +167,7 @@ def run_one(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index:
         sc = scn.parse(doc, f"run {index}")
         res = simulate(sc, _library(), "run")
         m = compute(res)
+        cert = certificate(res)
         row[SERIES_KEY] = series(res)
     except Exception as exc:  # a run must never stop the campaign: its row says why
         row.update({"status": f"error: {type(exc).__name__}: {exc}", "diverged": True, "passed": False,
@@ -186,6 +188,7 @@ def run_one(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index:
     for k in ("sideslip_peak_deg", "alpha_rise_time_s", "alpha_settling_time_s", "alpha_overshoot_deg",
               "bank_rise_time_s", "bank_settling_time_s", "bank_overshoot_deg"):
         row[k] = float("nan") if m[k] is None else float(m[k])
+    row.update(cert)  # Theorem 1 in flight (runtime.stability.in_flight)
     row["warnings"] = ",".join(w["name"] for w in m["warnings"])
     for name, mg in margins.items():
         row[f"pass_{name}"] = bool(mg >= 0)

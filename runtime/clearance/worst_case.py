@@ -190,7 +190,8 @@ def run_trial(spec: CampaignSpec, ev: Evaluator, controller: str, budget: int, s
         obj(init)
     else:  # a vectorised objective gets the population as columns, (dims, size)
         differential_evolution(lambda x: obj(x.T), [(0.0, 1.0)] * box.dims, init=init, maxiter=generations,
-                               rng=np.random.default_rng(seed), vectorized=True, updating="deferred", polish=False, tol=0.0, atol=0.0)
+                               rng=np.random.default_rng(seed), vectorized=True, updating="deferred", polish=False,
+                               tol=0.0, atol=0.0)
     w = obj.worst()
     start = box.unit(np.array([[w[d.key] for d in spec.dispersions]]))[0]
     _compass(obj, start, max(float(w["robustness"]), FLOOR))
@@ -271,8 +272,8 @@ def search(spec: CampaignSpec, out: Path, budget: int, trials: int = 1, controll
             results.append(run_trial(spec, ev, controller, budget, run_seed(spec.seed, t, SEARCH_STREAM), seeds_vals))
     out.mkdir(parents=True, exist_ok=True)
     write_evaluations(out / "evaluations.csv", spec, results)
-    for k, t in enumerate(results):
-        export(spec, t, controller, out / f"trial-{k}.toml")
+    for k, trial in enumerate(results):
+        export(spec, trial, controller, out / f"trial-{k}.toml")
     worst = min(results, key=lambda t: t.worst_robustness)
     path = export(spec, worst, controller, out / "worst_case.toml")
     flown = run_scenario(str(path), out / "worst_case_run")

@@ -16,8 +16,7 @@ import re
 import sys
 
 from model.vehicle import VehicleError
-from runtime.cli import (campaign_commands, clearance_commands, closed_loop_commands, plant_commands,
-                         theorem1_commands)
+from runtime.cli import campaign_commands, clearance_commands, closed_loop_commands, plant_commands, theorem1_commands
 from runtime.cli.common import Parser
 from runtime.errors import HGVError, InputError
 

@@ -1,10 +1,11 @@
-"""A campaign's figures: metric histograms per controller, pass/fail against the strongest drivers and the
-signals' percentile envelopes over time
+"""A campaign's figures: metric histograms per controller, pass/fail against the strongest drivers, the
+signals' percentile envelopes over time and Theorem 1 in flight
 (``spec`` is a :class:`runtime.campaign.spec.CampaignSpec`; plots sit below the campaign layer).
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -82,8 +83,37 @@ def envelope_figures(env: dict[str, dict[str, Any]], dt: float, name: str, out: 
     return paths
 
 
+def certificate_figure(table: pa.Table, spec: Any, out: Path) -> list[Path]:
+    """Theorem 1 in flight: each channel's observed |x̃1| peak after convergence against the radius r0
+    certified at its observed rate, per NESO group (log-log; the diagonal is the certificate's edge)."""
+    cols = table.to_pydict()
+    if "r0_d1_x" not in cols:
+        return []
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))
+    for ax, d, unit in zip(axes, ("d1", "d2"), ("rad", "rad/s")):
+        lo, hi = math.inf, 0.0
+        for ctrl, marker in zip(spec.controllers, "ox^s"):
+            sel = np.asarray(cols["controller"]) == ctrl
+            r0 = np.concatenate([np.asarray(cols[f"r0_{d}_{a}"], dtype=float)[sel] for a in "xyz"])
+            e = np.concatenate([np.asarray(cols[f"obs_error_peak_{d}_{a}"], dtype=float)[sel] for a in "xyz"])
+            ok = np.isfinite(r0) & np.isfinite(e) & (r0 > 0) & (e > 0)
+            if ok.any():
+                ax.scatter(r0[ok], e[ok], s=8, marker=marker, alpha=0.6, label=ctrl)
+                lo, hi = min(lo, r0[ok].min(), e[ok].min()), max(hi, r0[ok].max(), e[ok].max())
+        if hi > 0:
+            ax.plot([lo, hi], [lo, hi], "k--", lw=1, label="|x̃1| = r0")
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.legend()
+        ax.set_xlabel(f"certified radius r0 at the observed rate [{unit}]")
+        ax.set_ylabel(f"observed |x̃1| peak after convergence [{unit}]")
+        ax.set_title(f"{spec.name}: NESO group {d[1]} ({d})")
+    return [_save(fig, out / "campaign_theorem1.png", 90)]
+
+
 def rate_sweep_figure(result: dict[str, Any], path: Path) -> Path:
-    """Success rate (with its 90 % interval) against the ramp duration, one line per controller."""
+    """Success rate (with its 90 % interval) against the ramp duration, one line per controller, and
+    dashed the share of its runs whose ḋ stayed within Theorem 1's dv."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for ctrl in sorted({r["controller"] for r in result["rows"]}):
         rows = sorted((r for r in result["rows"] if r["controller"] == ctrl), key=lambda r: r["duration_s"])
@@ -91,11 +121,14 @@ def rate_sweep_figure(result: dict[str, Any], path: Path) -> Path:
         rate = np.array([r["rate"] for r in rows]) * 100
         lo = np.array([r["clopper_pearson_90"][0] for r in rows]) * 100
         hi = np.array([r["clopper_pearson_90"][1] for r in rows]) * 100
-        ax.errorbar(d, rate, yerr=[rate - lo, hi - rate], marker="o", capsize=3, label=ctrl)
+        line = ax.errorbar(d, rate, yerr=[rate - lo, hi - rate], marker="o", capsize=3, label=ctrl)
+        inside = np.array([min(r["inside_design_dv"].values(), default=np.nan) for r in rows]) * 100
+        ax.plot(d, inside, ls="--", marker="s", color=line[0].get_color(),
+                label=f"{ctrl}: runs inside Theorem 1's dv (both groups' smaller share)")
     ax.set_xscale("log")
     ax.invert_xaxis()  # faster change to the right
     ax.set_xlabel("ramp duration [s] (faster change to the right)")
-    ax.set_ylabel("runs passed [%]")
+    ax.set_ylabel("runs [%]")
     ax.set_title("success rate against the rate of parameter change")
     ax.legend()
     return _save(fig, path, 90)

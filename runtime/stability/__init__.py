@@ -7,4 +7,5 @@
 - ``sampler``: the independent second engine (sampling plus Nelder-Mead).
 - ``bound_sim``: the observer-error dynamics (eq. 12) under an adversarial ḋ, against G0.
 - ``report``: one group checked by both engines, its statement, JSON and markdown.
+- ``in_flight``: Theorem 1 along a flown run: the true ḋ, the radius at that rate, the observed errors.
 """

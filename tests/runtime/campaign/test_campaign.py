@@ -229,9 +229,19 @@ def test_cli_campaign_writes_table_report_and_worst_runs(tmp_path: Path, capsys:
     spec_path.write_text(SMALL.replace("{sampler}", "sobol"))
     assert main(["campaign", str(spec_path), "--out", str(tmp_path / "c"), "--workers", "1", "--runs", "4"]) == 0
     out = tmp_path / "c"
-    for f in ("campaign.parquet", "manifest.json", "report.md", "summary.json", "campaign_histograms.png"):
+    for f in ("campaign.parquet", "manifest.json", "report.md", "summary.json", "campaign_histograms.png",
+              "campaign_theorem1.png"):
         assert (out / f).exists(), f
     assert len(list((out / "worst").glob("*.toml"))) == 8
+    # Theorem 1 in flight: its columns per channel, its share of runs inside the design's dv
+    table = pq.read_table(out / engine.TABLE)
+    for d in ("d1", "d2"):
+        for q in ("ddot_peak", "r0", "obs_error_peak", "certificate_ratio", "estimate_ratio"):
+            assert f"{q}_{d}_z" in table.column_names
+    s = json.loads((out / "summary.json").read_text())
+    inside = np.asarray(table.column("inside_design_d2").to_pylist())[np.asarray(table.column("controller")) == "neso"]
+    assert s["controllers"]["neso"]["theorem1_in_flight"]["d2"]["fraction_inside_design_dv"] == inside.mean()
+    assert "Theorem 1 in flight" in (out / "report.md").read_text()
     assert "neso:" in capsys.readouterr().out
     shutil.rmtree(out)
 

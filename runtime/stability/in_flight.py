@@ -1,0 +1,84 @@
+"""Theorem 1 checked along a flown run: the rate the lumped uncertainties really had, the radius the
+theorem guarantees at that rate for the observer parameters flown, and the errors observed.
+
+Per NESO group g (1: attitude, d1 [rad/s]; 2: body rates, d2 [rad/s²]) and channel [x, y, z]:
+
+* ``ddot_peak``: max |ḋ| of the true lumped uncertainty (eq. 32, the plant's ``hgv_uncertainty``
+  along the trajectory, in the telemetry's ``d1_true``/``d2_true``), as the difference of
+  consecutive samples over the period. The controller's deflections are held over a period, so a
+  deflection change is a jump of d2 at the sample; it counts here as its difference over T;
+* ``r0``: Theorem 1's radius (eq. 26, :func:`runtime.stability.design.given`) for the group's
+  (β1, β2, a, δ) at dv = that peak; NaN where condition (9) (β2 > dv) fails: no certificate;
+* ``obs_error_peak``: max |x̃1| = |z1 − y| (the telemetry's ``obs_error``) from
+  :data:`CONVERGED_S` on, the transient of the observers' start and of the command step left out;
+* ``certificate_ratio``: obs_error_peak / r0 (≤ 1: inside the certified set G0's |x̃1| ≤ r0);
+* ``estimate_ratio``: max |d̂ − d| from CONVERGED_S on over β1·r0 (G0's |x̃2| ≤ β1·r0);
+* per group, ``design_dv``: the dv for which the flown exponent a is optimal (eq. 28,
+  :func:`runtime.stability.design.inverse`), and ``inside_design``: every channel's ḋ peak ≤ it.
+
+The theorem is a statement about the continuous-time error dynamics (eq. 12) under a bounded ḋ;
+the flown observer is its RK4 discretisation with sampled inputs. A ratio above 1 where (9) holds
+is therefore a measured departure from the continuous-time guarantee, not a contradiction of it.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Any
+
+import numpy as np
+
+from model import controller_params as cp
+from runtime.sim.closed_loop_run import ClosedLoopResult
+from runtime.stability import design
+
+#: Errors count from this time on [s]: after the observers' start and the command step at 1 s.
+CONVERGED_S = 5.0
+#: (group name in the parameter vector, telemetry key of d, columns of x̃1 in ``obs_error``)
+GROUPS = (("neso1", "d1", slice(0, 3)), ("neso2", "d2", slice(3, 6)))
+AXES = "xyz"
+
+
+@functools.lru_cache(maxsize=64)
+def design_dv(beta1: float, beta2: float, a: float, delta: float) -> float:
+    """The dv making ``a`` the optimal exponent (eq. 28); NaN when (9)'s β1²/2 > β2 fails."""
+    try:
+        return design.inverse(beta1, beta2, a, delta).dv
+    except design.Eq9Error:
+        return math.nan
+
+
+def radius(beta1: float, beta2: float, a: float, delta: float, dv: float) -> float:
+    """Theorem 1's r0 at rate bound ``dv`` (eq. 26); NaN when (9) fails or dv is not finite."""
+    if not math.isfinite(dv):
+        return math.nan
+    r = design.given(beta1, beta2, a, delta, max(dv, 1e-300))
+    return r.r0 if r.eq9 else math.nan
+
+
+def certificate(res: ClosedLoopResult) -> dict[str, Any]:
+    """The in-flight Theorem 1 quantities of a run (see the module docstring), keyed
+    ``<quantity>_<d1|d2>_<axis>`` per channel and ``<quantity>_<d1|d2>`` per group."""
+    tel, prm, T = res.telemetry, res.scenario.params, res.scenario.period
+    after = res.t >= CONVERGED_S - 1e-9
+    out: dict[str, Any] = {}
+    for group, d, cols in GROUPS:
+        b1, b2, a, dl = (float(v) for v in prm[cp.slice_of(group)])
+        dtrue = np.ascontiguousarray(tel[f"{d}_true"].T)
+        rate = np.nanmax(np.abs(np.diff(dtrue, axis=1)), axis=1) / T if dtrue.shape[1] > 1 else np.full(3, np.nan)
+        x1 = np.ascontiguousarray(tel["obs_error"][after][:, cols].T)
+        x2 = np.abs(np.ascontiguousarray(tel[f"{d}_hat"][after].T) - dtrue[:, after])
+        e1 = np.nanmax(np.abs(x1), axis=1) if x1.shape[1] else np.full(3, np.nan)
+        e2 = np.nanmax(x2, axis=1) if x2.shape[1] else np.full(3, np.nan)
+        dv = design_dv(b1, b2, a, dl)
+        out[f"design_dv_{d}"] = dv
+        out[f"inside_design_{d}"] = bool(np.all(rate <= dv))  # False for a NaN rate or dv
+        for j, ax in enumerate(AXES):
+            r0 = radius(b1, b2, a, dl, float(rate[j]))
+            out[f"ddot_peak_{d}_{ax}"] = float(rate[j])
+            out[f"r0_{d}_{ax}"] = r0
+            out[f"obs_error_peak_{d}_{ax}"] = float(e1[j])
+            out[f"certificate_ratio_{d}_{ax}"] = float(e1[j]) / r0 if r0 > 0 else math.nan
+            out[f"estimate_ratio_{d}_{ax}"] = float(e2[j]) / (b1 * r0) if r0 > 0 else math.nan
+    return out
