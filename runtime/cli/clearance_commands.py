@@ -1,4 +1,5 @@
-"""The clearance commands: ``worst-case`` (the worst point of a spec's dispersion box by optimisation)."""
+"""The clearance commands: ``worst-case`` (the worst point of a spec's dispersion box by optimisation),
+``envelope`` (the maneuver from trim over an altitude × speed grid)."""
 
 from __future__ import annotations
 
@@ -35,8 +36,29 @@ def cmd_worst_case(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_envelope(args: argparse.Namespace) -> int:
+    """Fly the grid; write the table, the maps and the summary; exit 0."""
+    from runtime.campaign import runner
+    from runtime.clearance import envelope
+
+    alt = envelope.parse_axis("--altitude", args.altitude)
+    spd = envelope.parse_axis("--speed", args.speed)
+    if args.workers is not None and not 1 <= args.workers <= 1024:
+        raise InputError(f"--workers must satisfy 1 <= --workers <= 1024, got {args.workers}")
+    spec = runner.load(args.spec) if args.spec else None
+    out = validation.output_dir("--out", args.out)
+    res = envelope.envelope(spec, alt, spd, out, args.runs, args.workers, args.scheduler)
+    if args.json:
+        print(strict_json.dumps({k: v for k, v in res.items() if k != "cells"}))
+    else:
+        print(f"{res['points']} points, {res['points_with_trim']} with trim; passed at: " +
+              ", ".join(f"{c} {n}" for c, n in res["pass_region"].items()))
+        print(f"table {out / 'envelope.csv'}, report {out / 'envelope.md'}")
+    return 0
+
+
 def add_parsers(sub: Any) -> None:
-    """The ``worst-case`` sub-command."""
+    """The ``worst-case`` and ``envelope`` sub-commands."""
     w = sub.add_parser("worst-case", help="the worst point of a campaign spec's dispersion box, by optimisation")
     w.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
     w.add_argument("--out", required=True, metavar="DIR")
@@ -49,3 +71,15 @@ def add_parsers(sub: Any) -> None:
     w.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler, tcp://HOST:PORT")
     w.add_argument("--json", action="store_true", help="print the result as JSON")
     w.set_defaults(func=cmd_worst_case, runs=None)
+    e = sub.add_parser("envelope", help="the maneuver from the level-glide trim over an altitude x speed grid")
+    e.add_argument("spec", nargs="?", default=None,
+                   help="a campaign spec (its base scenario, criteria, controllers; default: standard's, "
+                        "no dispersions)")
+    e.add_argument("--altitude", required=True, metavar="LO:HI:N", help="altitudes [m], e.g. 30000:55000:6")
+    e.add_argument("--speed", required=True, metavar="LO:HI:N", help="speeds [m/s], e.g. 3000:7000:6")
+    e.add_argument("--out", required=True, metavar="DIR")
+    e.add_argument("--runs", type=int, default=0, help="a campaign of the spec's first N samples per point")
+    e.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
+    e.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler, tcp://HOST:PORT")
+    e.add_argument("--json", action="store_true", help="print the summary as JSON")
+    e.set_defaults(func=cmd_envelope)

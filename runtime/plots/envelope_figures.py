@@ -1,0 +1,64 @@
+"""The flight envelope's heat maps: one figure per quantity, a panel per controller, altitude against
+speed; a point without level-glide trim is a hatched grey cell marked "no trim", never left blank."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import Rectangle
+
+
+def _edges(v: np.ndarray) -> np.ndarray:
+    if v.size == 1:
+        return np.array([v[0] - 0.5, v[0] + 0.5])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate(([2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]))
+
+
+def heat_maps(result: dict[str, Any], maps: tuple[tuple[str, str, str], ...], out: Path) -> list[Path]:
+    """``envelope_<quantity>.png`` for each of ``maps`` ((key, label, unit)) from an envelope result."""
+    alt = np.asarray(result["altitudes_m"], dtype=float)
+    spd = np.asarray(result["speeds_m_s"], dtype=float)
+    ctrls = result["controllers"]
+    pos = {(a, s): (i, j) for i, a in enumerate(alt) for j, s in enumerate(spd)}
+    paths = []
+    for key, label, unit in maps:
+        fig, axes = plt.subplots(1, len(ctrls), figsize=(5.5 * len(ctrls), 4.6), squeeze=False)
+        for ax, ctrl in zip(axes[0], ctrls):
+            grid = np.full((alt.size, spd.size), np.nan)
+            trimmed = np.zeros((alt.size, spd.size), dtype=bool)
+            for c in result["cells"]:
+                if c["controller"] != ctrl:
+                    continue
+                i, j = pos[(c["altitude_m"], c["speed_m_s"])]
+                trimmed[i, j] = c["trim"]
+                v = c["success_rate"] if key == "passed" and result["runs_per_point"] > 1 else c[key]
+                grid[i, j] = np.nan if v is None else float(v)
+            xe, ye = _edges(spd), _edges(alt / 1000.0)
+            if key == "passed":
+                im = ax.pcolormesh(xe, ye, grid, cmap="RdYlGn", vmin=0, vmax=1)
+            else:
+                im = ax.pcolormesh(xe, ye, grid, cmap="viridis")
+            fig.colorbar(im, ax=ax, label=f"{label}" + (f" [{unit}]" if unit else ""))
+            for i in range(alt.size):
+                for j in range(spd.size):
+                    x0, x1, y0, y1 = xe[j], xe[j + 1], ye[i], ye[i + 1]
+                    if not trimmed[i, j]:
+                        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor="0.85", hatch="//",
+                                               edgecolor="0.5", lw=0))
+                        ax.text(0.5 * (x0 + x1), 0.5 * (y0 + y1), "no trim", ha="center", va="center", fontsize=7)
+                    elif np.isnan(grid[i, j]):
+                        ax.text(0.5 * (x0 + x1), 0.5 * (y0 + y1), "n/a\n(diverged)", ha="center", va="center",
+                                fontsize=7, color="red")
+            ax.set_xlabel("speed [m/s]")
+            ax.set_ylabel("altitude [km]")
+            ax.set_title(f"{ctrl}: {label}")
+        fig.tight_layout()
+        path = out / f"envelope_{key}.png"
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+        paths.append(path)
+    return paths
