@@ -12,8 +12,8 @@ import pytest
 
 from model.vehicle import load_vehicle
 from runtime.backend.binding import Library
-from runtime.cli.main import main
 from runtime.clearance import envelope as env
+from runtime.cli.main import main
 from runtime.sim import scenario as scn
 from runtime.sim.closed_loop_run import simulate
 from runtime.sim.metrics import compute
