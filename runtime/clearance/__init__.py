@@ -2,4 +2,8 @@
 
 - ``worst_case``: the worst point of a spec's dispersion box by differential evolution and a compass
   search, its evaluations, its scenario file.
+- ``envelope``: the maneuver from the level-glide trim over an altitude × speed grid (points
+  without trim marked), optionally a campaign per point, and its heat maps.
+- ``margins``: the sampled-data loop linearised at trim points and broken at each actuator: the
+  eigenvalues, gain, phase and disk margins, the Nichols exclusion region.
 """

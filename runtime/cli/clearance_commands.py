@@ -1,5 +1,6 @@
 """The clearance commands: ``worst-case`` (the worst point of a spec's dispersion box by optimisation),
-``envelope`` (the maneuver from trim over an altitude × speed grid)."""
+``envelope`` (the maneuver from trim over an altitude × speed grid), ``margins`` (linear margins
+at trim points)."""
 
 from __future__ import annotations
 
@@ -57,8 +58,38 @@ def cmd_envelope(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_margins(args: argparse.Namespace) -> int:
+    """The margins at the paper's two flight conditions, or over a grid; exit 0."""
+    from runtime.clearance import envelope, margins
+    from runtime.sim.scenario import CONTROLLERS
+
+    if args.controller not in CONTROLLERS:
+        raise InputError(f"--controller must be one of {list(CONTROLLERS)}, got {args.controller!r}")
+    if (args.altitude is None) != (args.speed is None):
+        raise InputError("--altitude and --speed go together (a grid), or neither (the paper's two points)")
+    if args.altitude is None:
+        points = list(margins.PAPER_POINTS)
+    else:
+        alt, spd = envelope.parse_axis("--altitude", args.altitude), envelope.parse_axis("--speed", args.speed)
+        if alt.size * spd.size > envelope.MAX_POINTS:
+            raise InputError(f"the grid has {alt.size * spd.size} points; at most {envelope.MAX_POINTS}")
+        for h in alt:
+            validation.altitude("--altitude", float(h))
+        for v in spd:
+            validation.positive("--speed", float(v))
+        points = [(f"{h:g} m, {v:g} m/s", float(h), float(v)) for h in alt for v in spd]
+    out = validation.output_dir("--out", args.out)
+    res = margins.margins_table(points, out, args.scenario, args.controller,
+                                nichols=args.altitude is None or args.nichols)
+    if args.json:
+        print(strict_json.dumps(res))
+    else:
+        print((out / "margins.md").read_text())
+    return 0
+
+
 def add_parsers(sub: Any) -> None:
-    """The ``worst-case`` and ``envelope`` sub-commands."""
+    """The ``worst-case``, ``envelope`` and ``margins`` sub-commands."""
     w = sub.add_parser("worst-case", help="the worst point of a campaign spec's dispersion box, by optimisation")
     w.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
     w.add_argument("--out", required=True, metavar="DIR")
@@ -83,3 +114,12 @@ def add_parsers(sub: Any) -> None:
     e.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler, tcp://HOST:PORT")
     e.add_argument("--json", action="store_true", help="print the summary as JSON")
     e.set_defaults(func=cmd_envelope)
+    m = sub.add_parser("margins", help="linear margins at trim points, the loop broken at each actuator")
+    m.add_argument("--altitude", default=None, metavar="LO:HI:N", help="a grid's altitudes [m] (with --speed)")
+    m.add_argument("--speed", default=None, metavar="LO:HI:N", help="a grid's speeds [m/s] (with --altitude)")
+    m.add_argument("--scenario", default="nominal", help="the scenario whose loop, gains and disturbance are used")
+    m.add_argument("--controller", default="neso", help="neso or backstepping (default neso)")
+    m.add_argument("--nichols", action="store_true", help="Nichols plots for every grid point too")
+    m.add_argument("--out", required=True, metavar="DIR")
+    m.add_argument("--json", action="store_true", help="print the result as JSON")
+    m.set_defaults(func=cmd_margins)
