@@ -14,9 +14,10 @@ states (H, V, θ, σ, λ, φ) frozen as the flight condition:
 
 z = [attitude and body rates (6), the loop's actuator and delay states (9), the controller's
 state without the sliding window's run lengths (55)], w the additive input at each actuator (the
-loop's ``act_bias`` parameters, added to the command before the actuator), δc the controller's commanded deflections. At a converged point
-the observers' errors sit in fal's linear zone and the variable structure's decisions are locally
-constant (their Jacobian is zero), so this is the linear loop the issue means.
+loop's ``act_bias`` parameters, added to the command before the actuator), δc the controller's
+commanded deflections. At a converged point the observers' errors sit in fal's linear zone and the
+variable structure's decisions are locally constant (their Jacobian is zero), so this is the linear
+loop of the point.
 
 Broken at actuator i (the other channels closed): the plant's input i is u, not δc_i + w_i, i.e.
 w_i = u − δc_i, so A_i = A − B_i C_i, and the loop transfer (negative-feedback convention) is
