@@ -19,8 +19,8 @@ Subpackages, in the order they may import each other (a package imports only tho
 - ``paper``: the paper's reported numbers and the comparison report.
 - ``campaign``: Monte Carlo campaigns: specs, sampling, the runs, the engine (local or Dask), the
   report, the rate sweep.
-- ``clearance``: beyond Monte Carlo: the worst-case search (more to come: envelope, margins,
-  Theorem 1 in flight, tuning).
+- ``clearance``: beyond Monte Carlo: the worst-case search, the flight envelope, linear margins,
+  the tuning of the open parameters (Theorem 1 in flight is in ``stability``).
 - ``cli``: the command line (parser and dispatch, one module per group of commands).
 - ``tools``: ``make bench`` and the flight-software harness tools.
 - ``harness``: the C of the flight-software wrapper, the SIL, the golden replay, the fuzz target.

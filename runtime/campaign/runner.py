@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from model import controller_params as cp_table
 from model.layout import ATTITUDE, IDX, PLANT_PARAM, PLANT_PARAM_DEFAULT
 from runtime.backend import binding
 from runtime.campaign import spec as cs
@@ -28,7 +29,8 @@ from runtime.sim.metrics import compute
 from runtime.stability.in_flight import certificate
 
 #: Three-element lists of the scenario schema that a dispersion may address before the base
-#: scenario gives them (they then start at these values).
+#: scenario gives them (they then start at these values; plant and controller parameters start at
+#: their defaults).
 LIST_DEFAULTS = {("actuator", "tau_s"): [0.0] * 3, ("actuator", "rate_limit_rad_s"): [0.0] * 3,
                  ("actuator", "bias_deg"): [0.0] * 3, ("sensor", "bias_deg"): [0.0] * 3,
                  ("sensor", "rate_bias_rad_s"): [0.0] * 3, ("sensor", "noise_deg"): [0.0] * 3,
@@ -52,6 +54,9 @@ def _default(table: str, name: str) -> Any:
         return PLANT_PARAM_DEFAULT[PLANT_PARAM.index(name)]
     if (table, name) in LIST_DEFAULTS:
         return list(LIST_DEFAULTS[(table, name)])
+    if table == "controller_params" and name in cp_table.NAMES:
+        vals = [float(v) for v in cp_table.DEFAULT[cp_table.slice_of(name)]]
+        return vals if len(vals) > 1 else vals[0]
     return None
 
 

@@ -6,4 +6,6 @@
   without trim marked), optionally a campaign per point, and its heat maps.
 - ``margins``: the sampled-data loop linearised at trim points and broken at each actuator: the
   eigenvalues, gain, phase and disk margins, the Nichols exclusion region.
+- ``tune``: the controller parameters the paper leaves open, tuned for a campaign's success lower
+  bound and checked on held-out samples.
 """

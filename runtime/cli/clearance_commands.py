@@ -1,6 +1,6 @@
 """The clearance commands: ``worst-case`` (the worst point of a spec's dispersion box by optimisation),
 ``envelope`` (the maneuver from trim over an altitude × speed grid), ``margins`` (linear margins
-at trim points)."""
+at trim points), ``tune`` (the open controller parameters for a campaign's success)."""
 
 from __future__ import annotations
 
@@ -88,8 +88,24 @@ def cmd_margins(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_tune(args: argparse.Namespace) -> int:
+    """Tune the open parameters on the spec's campaign, check on held-out samples; exit 0."""
+    from runtime.clearance import tune
+
+    spec = spec_and_engine(args)
+    if not 2 <= args.candidates <= 10_000:
+        raise InputError(f"--candidates must satisfy 2 <= --candidates <= 10000, got {args.candidates}")
+    out = validation.output_dir("--out", args.out)
+    res = tune.tune(spec, out, args.candidates, None, args.controller, args.workers, args.scheduler)
+    if args.json:
+        print(strict_json.dumps(res))
+    else:
+        print((out / "tune.md").read_text())
+    return 0
+
+
 def add_parsers(sub: Any) -> None:
-    """The ``worst-case``, ``envelope`` and ``margins`` sub-commands."""
+    """The ``worst-case``, ``envelope``, ``margins`` and ``tune`` sub-commands."""
     w = sub.add_parser("worst-case", help="the worst point of a campaign spec's dispersion box, by optimisation")
     w.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
     w.add_argument("--out", required=True, metavar="DIR")
@@ -123,3 +139,13 @@ def add_parsers(sub: Any) -> None:
     m.add_argument("--out", required=True, metavar="DIR")
     m.add_argument("--json", action="store_true", help="print the result as JSON")
     m.set_defaults(func=cmd_margins)
+    t = sub.add_parser("tune", help="tune the controller parameters the paper leaves open for a campaign's success")
+    t.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
+    t.add_argument("--out", required=True, metavar="DIR")
+    t.add_argument("--candidates", type=int, default=12, help="parameter sets tried, the one in use included")
+    t.add_argument("--runs", type=int, default=None, help="runs per candidate (default: the spec's)")
+    t.add_argument("--controller", default="neso", help="the controller tuned (default neso)")
+    t.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
+    t.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler, tcp://HOST:PORT")
+    t.add_argument("--json", action="store_true", help="print the result as JSON")
+    t.set_defaults(func=cmd_tune)

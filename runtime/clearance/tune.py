@@ -1,0 +1,178 @@
+"""Tuning of the controller parameters the paper leaves open, for the success of a campaign.
+
+The tuned parameters (:data:`TUNABLES`, or the caller's): the sliding window N (eq. 51; an integer),
+the command filter's h0 (Han's tracking differentiator) and the sideslip channel's acceleration
+bound r_β (the paper gives r_γV and r_α only). Each candidate is flown on the spec's campaign
+(its first ``runs`` samples, the same samples and noise for every candidate: common random
+numbers, so candidates differ by their parameters alone); its score is the one-sided 90 %
+Clopper-Pearson lower bound of the success rate, ties broken by the median robustness. The
+candidates: the parameters in use (candidate 0) and a Latin hypercube over the box.
+
+The best candidate and the parameters in use are then flown on held-out samples: the spec with
+its root seed + 1 (other samples, other noise), the same number of runs. The result says whether
+the held-out lower bound improved, measured; a tuned scenario file (the base scenario with the
+tuned ``[controller_params]``) is written either way.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.stats import qmc
+
+from model import controller_params as cp
+from runtime import strict_json
+from runtime.campaign.engine import Evaluator
+from runtime.campaign.report import lower_bound
+from runtime.campaign.runner import base_document
+from runtime.campaign.sampling import samples
+from runtime.campaign.spec import CampaignSpec, Dispersion
+from runtime.errors import InputError
+from runtime.sim import scenario as scn
+
+#: (dispersion key, lo, hi, integer): the window N [samples], h0 [s], r_β [rad/s²].
+TUNABLES: tuple[tuple[str, float, float, bool], ...] = (
+    ("controller_params.window", 5.0, 60.0, True),
+    ("controller_params.cmd_h0", 0.02, 0.2, False),
+    ("controller_params.cmd_accel[1]", math.radians(5.0), math.radians(40.0), False),
+)
+#: The held-out samples' root seed, from the spec's.
+HELD_OUT_OFFSET = 1
+
+
+def _in_use(spec: CampaignSpec, key: str) -> float:
+    """The value a tunable has in the spec's base scenario (its default when not given)."""
+    table, rest = key.split(".", 1)
+    name, _, idx = rest.partition("[")
+    i = int(idx.rstrip("]")) if idx else None
+    given = base_document(spec).get(table, {}).get(name)
+    if given is None:
+        vals = list(cp.DEFAULT[cp.slice_of(name)])
+    else:
+        vals = given if isinstance(given, list) else [given]
+    return float(vals[0 if i is None else i])
+
+
+def candidates(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...], n: int, seed: int
+               ) -> np.ndarray:
+    """(n, tunables): the parameters in use, then n − 1 Latin-hypercube points of the box (integers rounded)."""
+    if n < 2:
+        raise InputError(f"--candidates must be >= 2 (the parameters in use and one more), got {n}")
+    lo = np.array([t[1] for t in tunables])
+    hi = np.array([t[2] for t in tunables])
+    u = qmc.LatinHypercube(d=len(tunables), seed=np.random.default_rng(seed)).random(n - 1)
+    pts = lo + u * (hi - lo)
+    for j, t in enumerate(tunables):
+        if t[3]:
+            pts[:, j] = np.round(pts[:, j])
+    return np.vstack(([_in_use(spec, t[0]) for t in tunables], pts))
+
+
+def tuning_spec(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...]) -> CampaignSpec:
+    """``spec`` with the tunables as fixed ``set`` dispersions in front of its own."""
+    front = [Dispersion(t[0], "set", "fixed", {"value": _in_use(spec, t[0])}) for t in tunables]
+    return dataclasses.replace(spec, dispersions=[*front, *spec.dispersions])
+
+
+def _score(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    k, n = sum(1 for r in rows if r["passed"]), len(rows)
+    rob = np.array([float(r["robustness"]) for r in rows])
+    return {"passed": k, "runs": n, "rate": k / n, "lower_bound_90": lower_bound(k, n, 0.90),
+            "median_robustness": float(np.median(rob))}
+
+
+def _fly(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...], params: np.ndarray, runs: int,
+         controller: str, workers: int | None, scheduler: str | None) -> list[dict[str, Any]]:
+    """Each parameter set (rows of ``params``) on the spec's first ``runs`` samples: a score each."""
+    ts = tuning_spec(spec, tunables)
+    own = samples(dataclasses.replace(spec, runs=runs))
+    out = []
+    with Evaluator(ts, workers, scheduler) as ev:
+        for p in params:
+            vals = np.hstack((np.repeat(p[None, :], runs, axis=0), own))
+            out.append(_score(ev.rows(vals, controller)))
+    return out
+
+
+def tune(spec: CampaignSpec, out: Path, n_candidates: int = 12, runs: int | None = None, controller: str = "neso",
+         workers: int | None = None, scheduler: str | None = None,
+         tunables: tuple[tuple[str, float, float, bool], ...] = TUNABLES) -> dict[str, Any]:
+    """Search, pick, check on held-out samples; writes ``tune.json``, ``tune.md``, ``candidates.csv``
+    and ``tuned.toml`` into ``out``; returns the result."""
+    if controller not in spec.controllers:
+        raise InputError(f"--controller must be one of the spec's controllers {list(spec.controllers)}, "
+                         f"got {controller!r}")
+    n = spec.runs if runs is None else runs
+    if not 1 <= n <= 100_000:
+        raise InputError(f"--runs must satisfy 1 <= --runs <= 100000, got {n}")
+    cands = candidates(spec, tunables, n_candidates, spec.seed)
+    train = _fly(spec, tunables, cands, n, controller, workers, scheduler)
+    best = max(range(len(cands)), key=lambda j: (train[j]["lower_bound_90"], train[j]["median_robustness"], -j))
+    held_spec = dataclasses.replace(spec, seed=spec.seed + HELD_OUT_OFFSET)
+    held = _fly(held_spec, tunables, cands[[0, best]], n, controller, workers, scheduler)
+    keys = [t[0] for t in tunables]
+    doc = _tuned_document(spec, dict(zip(keys, cands[best])))
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "tuned.toml").write_text(scn.to_toml(doc))
+    res = {"spec": spec.source, "controller": controller, "runs": n, "candidates": len(cands),
+           "tunables": [{"key": t[0], "lo": t[1], "hi": t[2], "integer": t[3]} for t in tunables],
+           "in_use": dict(zip(keys, cands[0].tolist())), "tuned": dict(zip(keys, cands[best].tolist())),
+           "best_candidate": best, "training": {"in_use": train[0], "tuned": train[best]},
+           "held_out": {"seed": held_spec.seed, "in_use": held[0], "tuned": held[1]},
+           "improved_held_out": held[1]["lower_bound_90"] > held[0]["lower_bound_90"],
+           "scenario": str(out / "tuned.toml")}
+    strict_json.write(out / "tune.json", res)
+    with (out / "candidates.csv").open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["candidate", *keys, "passed", "runs", "rate", "lower_bound_90", "median_robustness"])
+        for j, (c, s) in enumerate(zip(cands, train)):
+            w.writerow([j, *c.tolist(), s["passed"], s["runs"], s["rate"], s["lower_bound_90"], s["median_robustness"]])
+    _write_md(out / "tune.md", res)
+    return res
+
+
+def _tuned_document(spec: CampaignSpec, values: dict[str, float]) -> dict[str, Any]:
+    """The base scenario with the tuned values in its [controller_params]."""
+    doc = base_document(spec)
+    cpt = doc.setdefault("controller_params", {})
+    for key, v in values.items():
+        _, rest = key.split(".", 1)
+        name, _, idx = rest.partition("[")
+        if idx:
+            cur = cpt.get(name, list(cp.DEFAULT[cp.slice_of(name)]))
+            cur = [float(x) for x in (cur if isinstance(cur, list) else [cur])]
+            cur[int(idx.rstrip("]"))] = float(v)
+            cpt[name] = cur
+        else:
+            cpt[name] = float(v)
+    doc["name"] = f"{doc.get('name', 'scenario')}-tuned"
+    doc["description"] = (f"{doc.get('description', '')} -- tuned for campaign spec {spec.name}: "
+                          + ", ".join(f"{k} = {v:g}" for k, v in values.items()))
+    return doc
+
+
+def _write_md(path: Path, res: dict[str, Any]) -> None:
+    def row(name: str, s: dict[str, Any]) -> str:
+        return (f"| {name} | {s['passed']}/{s['runs']} | {s['rate'] * 100:.1f} % | {s['lower_bound_90'] * 100:.2f} % | "
+                f"{s['median_robustness']:.4g} |")
+
+    lines = [f"# Tuning of the open parameters ({res['controller']}, spec `{res['spec']}`)", "",
+             f"{res['candidates']} candidates (the parameters in use, then a Latin hypercube) on {res['runs']} runs "
+             "each; score: the one-sided 90 % Clopper-Pearson lower bound of the success rate.", "",
+             "| parameter | in use | tuned | box |", "|---|---|---|---|"]
+    for t in res["tunables"]:
+        lines.append(f"| `{t['key']}` | {res['in_use'][t['key']]:g} | {res['tuned'][t['key']]:g} | "
+                     f"[{t['lo']:g}, {t['hi']:g}]{' (integer)' if t['integer'] else ''} |")
+    lines += ["", "| set | passed | rate | lower bound (90 %) | median robustness |", "|---|---|---|---|---|",
+              row("training, in use", res["training"]["in_use"]), row("training, tuned", res["training"]["tuned"]),
+              row(f"held-out (seed {res['held_out']['seed']}), in use", res["held_out"]["in_use"]),
+              row(f"held-out (seed {res['held_out']['seed']}), tuned", res["held_out"]["tuned"]), "",
+              "The held-out lower bound " + ("improved." if res["improved_held_out"] else
+                                             "did not improve: the parameters in use are kept as good as any found."),
+              "", f"Tuned scenario: `{Path(res['scenario']).name}`."]
+    path.write_text("\n".join(lines) + "\n")

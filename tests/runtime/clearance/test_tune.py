@@ -1,0 +1,85 @@
+"""Tuning: candidate 0 is the campaign as it is, the held-out check flies other samples, and the
+tuned scenario carries the tuned values."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+from pathlib import Path
+
+import pytest
+
+from model import controller_params as cp
+from runtime.campaign import engine, runner
+from runtime.clearance import tune
+from runtime.cli.main import main
+from runtime.sim.scenario import load
+
+SPEC = """
+name = "tiny"
+scenario = "nominal"
+runs = 6
+seed = 9
+sampler = "lhs"
+controllers = ["neso"]
+batch_size = 3
+
+[criteria]
+no_departure = true
+steady_state_error_deg = 0.05
+sideslip_peak_deg = 5.0
+
+[[dispersion]]
+key = "plant.control_scale_y"
+dist = "uniform"
+lo = 0.5
+hi = 1.0
+
+[[dispersion]]
+key = "disturbance.moment_N_m"
+op = "scale"
+dist = "uniform"
+lo = 0.5
+hi = 2.5
+"""
+
+
+def test_tune_scores_the_campaign_as_it_is_first_and_checks_on_held_out_samples(tmp_path: Path) -> None:
+    path = tmp_path / "tiny.toml"
+    path.write_text(SPEC)
+    spec = runner.load(path)
+    out = tmp_path / "t"
+    assert main(["tune", str(path), "--out", str(out), "--candidates", "3", "--workers", "1", "--json"]) == 0
+    res = json.loads((out / "tune.json").read_text())
+    # candidate 0 is the parameters in use, and its score is the plain campaign's
+    assert res["in_use"] == {"controller_params.window": 20.0, "controller_params.cmd_h0": 0.04,
+                             "controller_params.cmd_accel[1]": cp.DEFAULT[cp.OFFSET["cmd_accel"] + 1]}
+    table = engine.run_campaign(spec, tmp_path / "c", workers=1)
+    assert res["training"]["in_use"]["passed"] == sum(table.column("passed").to_pylist())
+    with (out / "candidates.csv").open() as fh:
+        cands = list(csv.DictReader(fh))
+    assert len(cands) == 3 and float(cands[0]["controller_params.window"]) == 20.0
+    for c in cands[1:]:  # inside the box, the window an integer
+        for key, lo, hi, integer in tune.TUNABLES:
+            assert lo <= float(c[key]) <= hi and (not integer or float(c[key]).is_integer())
+    best = cands[res["best_candidate"]]
+    assert float(best["lower_bound_90"]) == max(float(c["lower_bound_90"]) for c in cands)
+    # the held-out check: another seed, the in-use parameters again and the tuned ones
+    assert res["held_out"]["seed"] == spec.seed + 1
+    held_table = engine.run_campaign(dataclasses.replace(spec, seed=spec.seed + 1), tmp_path / "h", workers=1)
+    assert res["held_out"]["in_use"]["passed"] == sum(held_table.column("passed").to_pylist())
+    assert res["improved_held_out"] == (res["held_out"]["tuned"]["lower_bound_90"] >
+                                        res["held_out"]["in_use"]["lower_bound_90"])
+    # the tuned scenario flies the tuned values
+    sc = load(out / "tuned.toml")
+    assert sc.params[cp.OFFSET["window"]] == res["tuned"]["controller_params.window"]
+    assert sc.params[cp.OFFSET["cmd_h0"]] == res["tuned"]["controller_params.cmd_h0"]
+    assert sc.params[cp.OFFSET["cmd_accel"] + 1] == res["tuned"]["controller_params.cmd_accel[1]"]
+
+
+def test_tune_refuses_a_single_candidate(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "tiny.toml"
+    path.write_text(SPEC)
+    assert main(["tune", str(path), "--out", str(tmp_path / "t"), "--candidates", "1"]) == 2
+    assert "--candidates must satisfy 2 <=" in capsys.readouterr().err
