@@ -118,9 +118,11 @@ def campaign_bench(runs: int = 200) -> None:
     s0 = lib["hgv_controller_init"](attitude=sc.x0[6:9], rates=sc.x0[9:12])["state"]
     args = dict(x0=sc.x0, loop_state0=ls, state0=s0, command=sc.commands(), Md=sc.disturbances(), param=sc.params,
                 p=sc.plant_params_sequence(), loop=sc.loop_params, noise=sc.noise_sequence())
-    bare = _median_of(lambda: f(**args), 21)
     vals, base = sampling.samples(spec), runner.base_document(spec)
-    one = _median_of(lambda: runner.run_one(spec, base, vals[0], 0, "neso"), 21)
+    # alternated, so that a slower or faster spell of a shared machine falls on both alike
+    pairs = [(_median_of(lambda: f(**args), 1), _median_of(lambda: runner.run_one(spec, base, vals[0], 0, "neso"), 1))
+             for _ in range(41)]
+    bare, one = statistics.median(p[0] for p in pairs), statistics.median(p[1] for p in pairs)
     print(f"campaign throughput ({runs} NESO runs of standard.toml, wall time incl. start-up and the table)")
     print(f"  1 process                   {runs / t1:9.1f} runs/s")
     print(f"  {cores} processes                 {runs / tn:9.1f} runs/s "
