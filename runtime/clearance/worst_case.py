@@ -30,6 +30,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 from scipy.optimize import differential_evolution
 
+from runtime import strict_json
 from runtime.campaign.engine import TABLE, Evaluator
 from runtime.campaign.runner import base_document, criteria_margins, document_for
 from runtime.campaign.sampling import run_seed, samples
@@ -278,7 +279,7 @@ def search(spec: CampaignSpec, out: Path, budget: int, trials: int = 1, controll
     path = export(spec, worst, controller, out / "worst_case.toml")
     flown = run_scenario(str(path), out / "worst_case_run")
     replay = replayed_robustness(spec, flown["metrics"])
-    return {
+    res = {
         "spec": spec.source, "controller": controller, "budget": budget, "trials": trials,
         "worst_robustness": worst.worst_robustness, "replayed_robustness": replay,
         "replay_exact": replay == worst.worst_robustness,
@@ -290,3 +291,5 @@ def search(spec: CampaignSpec, out: Path, budget: int, trials: int = 1, controll
         "campaign_worst_robustness": campaign_worst_rob,
         "scenario": str(path),
     }
+    strict_json.write(out / "worst_case.json", res)
+    return res

@@ -4,6 +4,7 @@ campaign's worst run within the same budget, and its scenario file flying its ro
 from __future__ import annotations
 
 import csv
+import json
 import math
 from pathlib import Path
 
@@ -111,6 +112,8 @@ def test_the_search_is_at_least_as_bad_as_the_campaign_and_its_file_flies_it_aga
         assert float(e["robustness"]) == min(float(e[f"margin_{c}"]) for c in spec.criteria)
     assert min(float(e["robustness"]) for e in evals) == res["worst_robustness"]
     assert (out / "worst_case_run" / "metrics.json").is_file() and (out / "trial-1.toml").is_file()
+    saved = json.loads((out / "worst_case.json").read_text())  # strict JSON: -inf is null
+    assert saved["evaluations_per_trial"] == [12, 12] and saved["replay_exact"] is True
 
 
 @pytest.mark.parametrize(("argv", "needle"), [(["--budget", "3"], "--budget must satisfy 10 <="),
