@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from model import controller_params as cp
+from model import theorem1 as th
 from runtime.sim.closed_loop_run import ClosedLoopResult
 from runtime.stability import design
 
@@ -49,36 +50,40 @@ def design_dv(beta1: float, beta2: float, a: float, delta: float) -> float:
         return math.nan
 
 
-def radius(beta1: float, beta2: float, a: float, delta: float, dv: float) -> float:
-    """Theorem 1's r0 at rate bound ``dv`` (eq. 26); NaN when (9) fails or dv is not finite."""
-    if not math.isfinite(dv):
-        return math.nan
-    r = design.given(beta1, beta2, a, delta, max(dv, 1e-300))
-    return r.r0 if r.eq9 else math.nan
+def radius(beta1: float, beta2: float, a: float, delta: float, dv: np.ndarray) -> np.ndarray:
+    """Theorem 1's r0 = max{p1, p2, p3} (eq. 26) at each rate bound in ``dv``, the formulas of
+    :mod:`model.theorem1` on arrays (what :func:`runtime.stability.design.given` reports per value);
+    NaN where condition (9) fails or a rate is not finite."""
+    dv = np.maximum(np.asarray(dv, dtype=np.float64), 1e-300)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        r0 = np.maximum(np.maximum(th.p1(a, beta1, beta2, dv), th.p2(a, beta1, beta2, dv)),
+                        th.p3(a, beta1, beta2, dv, delta))
+    ok = np.isfinite(dv) & (beta1**2 / 2.0 > beta2) & (beta2 > dv)
+    return np.where(ok, r0, np.nan)
 
 
 def certificate(res: ClosedLoopResult) -> dict[str, Any]:
     """The in-flight Theorem 1 quantities of a run (see the module docstring), keyed
     ``<quantity>_<d1|d2>_<axis>`` per channel and ``<quantity>_<d1|d2>`` per group."""
     tel, prm, T = res.telemetry, res.scenario.params, res.scenario.period
-    after = res.t >= CONVERGED_S - 1e-9
+    k0 = int(np.searchsorted(res.t, CONVERGED_S - 1e-9))  # the first sample from CONVERGED_S on
     out: dict[str, Any] = {}
     for group, d, cols in GROUPS:
         b1, b2, a, dl = (float(v) for v in prm[cp.slice_of(group)])
         dtrue = np.ascontiguousarray(tel[f"{d}_true"].T)
         rate = np.nanmax(np.abs(np.diff(dtrue, axis=1)), axis=1) / T if dtrue.shape[1] > 1 else np.full(3, np.nan)
-        x1 = np.ascontiguousarray(tel["obs_error"][after][:, cols].T)
-        x2 = np.abs(np.ascontiguousarray(tel[f"{d}_hat"][after].T) - dtrue[:, after])
+        x1 = np.ascontiguousarray(tel["obs_error"][k0:, cols].T)
+        x2 = np.abs(np.ascontiguousarray(tel[f"{d}_hat"][k0:].T) - dtrue[:, k0:])
         e1 = np.nanmax(np.abs(x1), axis=1) if x1.shape[1] else np.full(3, np.nan)
         e2 = np.nanmax(x2, axis=1) if x2.shape[1] else np.full(3, np.nan)
         dv = design_dv(b1, b2, a, dl)
         out[f"design_dv_{d}"] = dv
         out[f"inside_design_{d}"] = bool(np.all(rate <= dv))  # False for a NaN rate or dv
+        r0 = radius(b1, b2, a, dl, rate)
         for j, ax in enumerate(AXES):
-            r0 = radius(b1, b2, a, dl, float(rate[j]))
             out[f"ddot_peak_{d}_{ax}"] = float(rate[j])
-            out[f"r0_{d}_{ax}"] = r0
+            out[f"r0_{d}_{ax}"] = float(r0[j])
             out[f"obs_error_peak_{d}_{ax}"] = float(e1[j])
-            out[f"certificate_ratio_{d}_{ax}"] = float(e1[j]) / r0 if r0 > 0 else math.nan
-            out[f"estimate_ratio_{d}_{ax}"] = float(e2[j]) / (b1 * r0) if r0 > 0 else math.nan
+            out[f"certificate_ratio_{d}_{ax}"] = float(e1[j] / r0[j]) if r0[j] > 0 else math.nan
+            out[f"estimate_ratio_{d}_{ax}"] = float(e2[j] / (b1 * r0[j])) if r0[j] > 0 else math.nan
     return out
