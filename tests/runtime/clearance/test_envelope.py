@@ -12,6 +12,7 @@ import pytest
 
 from model.vehicle import load_vehicle
 from runtime.backend.binding import Library
+from runtime.campaign import runner
 from runtime.clearance import envelope as env
 from runtime.cli.main import main
 from runtime.sim import scenario as scn
@@ -84,3 +85,20 @@ def test_a_bad_axis_is_refused_by_name(tmp_path: Path, flag: str, value: str, ne
 def test_the_axis_is_evenly_spaced() -> None:
     assert env.parse_axis("--speed", "3000:7000:5").tolist() == np.linspace(3000, 7000, 5).tolist()
     assert env.parse_axis("--speed", "5000:5000:1").tolist() == [5000.0]
+
+
+def test_a_campaign_per_point_gives_each_trimmed_point_its_rate_and_interval(tmp_path: Path) -> None:
+    spec_path = tmp_path / "env.toml"
+    spec_path.write_text(SPEC + '\n[[dispersion]]\nkey = "plant.control_scale_y"\ndist = "uniform"\n'
+                         'lo = 0.5\nhi = 1.0\n')
+
+    spec = runner.load(spec_path)
+    res = env.envelope(spec, np.array([40_000.0, 50_000.0]), np.array([3000.0, 5000.0]), tmp_path / "m", runs=3,
+                       workers=1)
+    flown = [c for c in res["cells"] if c["trim"]]
+    assert res["runs_per_point"] == 3 and flown and all(c["runs"] == 3 for c in flown)
+    for c in flown:
+        assert c["success_rate"] == c["passed_runs"] / 3 and c["passed"] == (c["passed_runs"] == 3)
+        lo, hi = c["clopper_pearson_90"]
+        assert lo <= c["success_rate"] <= hi
+    assert any(not c["trim"] for c in res["cells"])  # 50 km at 3000 m/s has none
