@@ -178,6 +178,7 @@ class Evaluator:
                 self._client = Client(self.scheduler, timeout="10s")
             except (OSError, TimeoutError) as exc:
                 raise InputError(f"--scheduler {self.scheduler}: cannot reach the Dask scheduler ({exc})") from None
+            self.workers = max(1, sum(self._client.nthreads().values()))  # the cluster's, for the chunking
         elif self.workers > 1:
             saved = {v: os.environ.get(v) for v in THREAD_VARS}
             _pin_threads()

@@ -277,14 +277,17 @@ def search(spec: CampaignSpec, out: Path, budget: int, trials: int = 1, controll
         export(spec, trial, controller, out / f"trial-{k}.toml")
     worst = min(results, key=lambda t: t.worst_robustness)
     path = export(spec, worst, controller, out / "worst_case.toml")
-    flown = run_scenario(str(path), out / "worst_case_run")
-    replay = replayed_robustness(spec, flown["metrics"])
+    try:
+        flown = run_scenario(str(path), out / "worst_case_run")
+        replay, status = replayed_robustness(spec, flown["metrics"]), flown["metrics"]["status"]
+    except InputError as exc:  # a corner of the box no scenario accepts: the search's row said so too
+        replay, status = -math.inf, f"error: {type(exc).__name__}: {exc}"
     res = {
         "spec": spec.source, "controller": controller, "budget": budget, "trials": trials,
         "worst_robustness": worst.worst_robustness, "replayed_robustness": replay,
         "replay_exact": replay == worst.worst_robustness,
         "worst_values": {d.key: float(v) for d, v in zip(spec.dispersions, worst.worst_values)},
-        "worst_status": flown["metrics"]["status"],
+        "worst_status": status,
         "trial_worst_robustness": [t.worst_robustness for t in results], "spread": spread(results),
         "evaluations_per_trial": [len(t.evaluations) for t in results],
         "failing_evaluations_per_trial": [sum(1 for r in t.evaluations if not r["passed"]) for t in results],

@@ -125,3 +125,18 @@ def test_bad_worst_case_input_names_the_flag(tmp_path: Path, argv: list[str], ne
     spec.write_text(SPEC)
     assert main(["worst-case", str(spec), "--out", str(tmp_path / "o"), "--workers", "1", *argv]) == 2
     assert needle in capsys.readouterr().err
+
+
+def test_the_evaluator_gives_the_same_rows_on_a_dask_cluster(tmp_path: Path) -> None:
+    from distributed import LocalCluster
+
+    spec = _spec(tmp_path)
+    vals = wc.Box(spec).values(np.array([[0.0, 1.0], [0.3, 0.2], [1.0, 0.5]]))
+    with Evaluator(spec, workers=1) as ev:
+        local = ev.rows(vals, "neso", 0, wc.SEED_RUN)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with Evaluator(spec, scheduler=cluster.scheduler_address) as ev:
+            assert ev.workers == 2
+            dask = ev.rows(vals, "neso", 0, wc.SEED_RUN)
+    strip = [{k: v for k, v in r.items() if not (isinstance(v, float) and math.isnan(v))} for r in local]
+    assert strip == [{k: v for k, v in r.items() if not (isinstance(v, float) and math.isnan(v))} for r in dask]
