@@ -66,6 +66,10 @@ from runtime.sim.trim import NoTrimError, level_glide
 Array = npt.NDArray[np.float64]
 #: How long the controller holds the trim attitude before the loop is linearised [s].
 SETTLE_S = 10.0
+#: A point counts as settled when no linearised state changes by more than this over its last
+#: period (rad, rad/s, and the controller's states in their units): the margins of a point that
+#: has not settled are those of a linearisation along a moving trajectory, and are flagged so.
+SETTLED_TOL = 1e-4
 #: The Nichols exclusion region's half-widths: gain [dB] and phase [deg].
 EXCLUSION_DB, EXCLUSION_DEG = 6.0, 45.0
 #: The rotational states of the plant in the linearised vector (the rest of x is frozen).
@@ -124,7 +128,7 @@ def operating_point(base: str, altitude: float, speed: float, controller: str = 
     f = interface.closed_loop_step_function(load_vehicle(sc.vehicle))
     ls = np.asarray(interface.loop_init_function()(x, sc.loop_params), dtype=np.float64).ravel()
     s = np.asarray(interface.controller_init_function()(x[ATTITUDE], x[RATES]), dtype=np.float64).ravel()
-    args = (x[ATTITUDE], sc.md, sc.params, sc.plant_params, sc.loop_params, np.zeros(6))
+    args = (sc.command, sc.md, sc.params, sc.plant_params, sc.loop_params, np.zeros(6))
     for _ in range(int(round(SETTLE_S / sc.period))):
         xn, lsn, sn, _tel = f(x, ls, s, *args)
         x, ls, s = (np.asarray(v, dtype=np.float64).ravel() for v in (xn, lsn, sn))
@@ -145,7 +149,7 @@ def linearise(base: str, altitude: float, speed: float, controller: str = "neso"
     cs[CONTINUOUS] = zc
     u = ca.SX(ca.DM(sc.loop_params))
     u[BIAS] = u[BIAS] + w
-    xn, lsn, sn, tel = f(xs, zl, cs, x[ATTITUDE], sc.md, sc.params, sc.plant_params, u, np.zeros(6))
+    xn, lsn, sn, tel = f(xs, zl, cs, sc.command, sc.md, sc.params, sc.plant_params, u, np.zeros(6))
     z = ca.vertcat(zr, zl, zc)
     zn = ca.vertcat(xn[ROTATION], lsn, sn[CONTINUOUS])
     dcmd = tel[CLOSED_LOOP_TELEMETRY_SLICES["delta_cmd"]]
@@ -234,7 +238,7 @@ def point_report(lin: Linearisation) -> dict[str, Any]:
     return {"point": lin.name, "altitude_m": lin.altitude, "speed_m_s": lin.speed,
             "trim_alpha_deg": lin.trim_alpha_deg, "period_s": lin.period, "states": int(lin.A.shape[0]),
             "spectral_radius": float(np.max(np.abs(eig))), "stable": bool(np.max(np.abs(eig)) < 1.0),
-            "residual": lin.residual, "saturated_at_point": lin.saturated,
+            "residual": lin.residual, "settled": lin.residual <= SETTLED_TOL, "saturated_at_point": lin.saturated,
             "delta_cmd_deg": np.degrees(lin.delta_cmd).tolist(), "channels": rows}
 
 
@@ -279,14 +283,14 @@ def _write_csv(path: Path, reports: list[dict[str, Any]]) -> None:
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["point", "altitude_m", "speed_m_s", "trim", "trim_alpha_deg", "spectral_radius", "residual",
-                    "channel", *_COLS])
+                    "settled", "channel", *_COLS])
         for r in reports:
             if not r["trim"]:
-                w.writerow([r["point"], r["altitude_m"], r["speed_m_s"], False, "", "", "", "", *[""] * len(_COLS)])
+                w.writerow([r["point"], r["altitude_m"], r["speed_m_s"], False, "", "", "", "", "", *[""] * len(_COLS)])
                 continue
             for ch in r["channels"]:
                 w.writerow([r["point"], r["altitude_m"], r["speed_m_s"], True, r["trim_alpha_deg"],
-                            r["spectral_radius"], r["residual"], ch["channel"], *[ch[c] for c in _COLS]])
+                            r["spectral_radius"], r["residual"], r["settled"], ch["channel"], *[ch[c] for c in _COLS]])
 
 
 def _write_md(path: Path, res: dict[str, Any], figs: list[Path]) -> None:
@@ -294,19 +298,22 @@ def _write_md(path: Path, res: dict[str, Any], figs: list[Path]) -> None:
     lines = [f"# Linear margins ({res['controller']}, loop broken at each actuator input)", "",
              f"Trim held for {res['settle_s']:g} s, then CasADi's exact Jacobian of the closed-loop step; "
              f"Nichols exclusion region ±{ex['gain_dB']:g} dB / ±{ex['phase_deg']:g}° around (−180°, 0 dB).", "",
-             "| point | trim α [deg] | spectral radius | channel | GM [dB] | GM up / down (factor) | PM [deg] | "
-             "disk margin | disk GM [dB] | disk PM [deg] | enters region |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             f"A point is settled when no linearised state changed by more than {SETTLED_TOL:g} over the last "
+             "period; an unsettled point's margins are those of a moving trajectory.", "",
+             "| point | trim α [deg] | settled | spectral radius | channel | GM [dB] | GM up / down (factor) | "
+             "PM [deg] | disk margin | disk GM [dB] | disk PM [deg] | enters region |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
 
     def f(v: Any) -> str:
         return "-" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
 
     for r in res["points"]:
         if not r["trim"]:
-            lines.append(f"| {r['point']} | no trim | | | | | | | | | |")
+            lines.append(f"| {r['point']} | no trim | | | | | | | | | | |")
             continue
         for ch in r["channels"]:
-            lines.append(f"| {r['point']} | {f(r['trim_alpha_deg'])} | {f(r['spectral_radius'])} | {ch['channel']} | "
+            lines.append(f"| {r['point']} | {f(r['trim_alpha_deg'])} | {r['settled']} | {f(r['spectral_radius'])} | "
+                         f"{ch['channel']} | "
                          f"{f(ch['gain_margin_dB'])} | {f(ch['gain_margin_up'])} / {f(ch['gain_margin_down'])} | "
                          f"{f(ch['phase_margin_deg'])} | {f(ch['disk_margin'])} | "
                          f"{f(ch['disk_gain_margin_dB'])} | {f(ch['disk_phase_margin_deg'])} | "

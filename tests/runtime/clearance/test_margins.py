@@ -59,7 +59,7 @@ def test_the_linearisation_is_the_step_s_jacobian(nominal: mg.Linearisation) -> 
     def step(z: np.ndarray) -> np.ndarray:
         xx, cs = x.copy(), s.copy()
         xx[mg.ROTATION], ll, cs[mg.CONTINUOUS] = z[:6], z[6:15], z[15:]
-        xn, lsn, sn, _ = f(xx, ll, cs, x[6:9], sc.md, sc.params, sc.plant_params, sc.loop_params, np.zeros(6))
+        xn, lsn, sn, _ = f(xx, ll, cs, sc.command, sc.md, sc.params, sc.plant_params, sc.loop_params, np.zeros(6))
         return np.concatenate((np.asarray(xn).ravel()[mg.ROTATION], np.asarray(lsn).ravel(),
                                np.asarray(sn).ravel()[mg.CONTINUOUS]))
 
@@ -75,7 +75,7 @@ def test_the_linearisation_is_the_step_s_jacobian(nominal: mg.Linearisation) -> 
 
 def test_the_paper_point_is_stable_and_its_gain_margins_are_marginal(nominal: mg.Linearisation) -> None:
     rep = mg.point_report(nominal)
-    assert rep["stable"] and rep["spectral_radius"] < 1.0 and not rep["saturated_at_point"]
+    assert rep["stable"] and rep["spectral_radius"] < 1.0 and not rep["saturated_at_point"] and rep["settled"]
     for i, ch in enumerate(rep["channels"]):
         assert mg.spectral_radius_with_gain(nominal, i, 1.0) == pytest.approx(rep["spectral_radius"], rel=1e-9)
         for k in (ch["gain_margin_up"], ch["gain_margin_down"]):
