@@ -11,7 +11,7 @@ CC := gcc
 endif
 OUT    ?= results
 
-.PHONY: setup generate build test run compare realisation campaign verify sil golden fuzz check-embedded check-generated bench lint clean
+.PHONY: setup generate build test run compare realisation campaign clearance verify sil golden fuzz check-embedded check-generated bench lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -37,6 +37,14 @@ realisation: build
 # The standard Monte Carlo campaign, 1,000 runs per controller on every core: table, report, worst runs.
 campaign: build
 	$(PY) -m runtime campaign standard --out $(OUT)/campaign
+
+# Clearance of the standard spec: the worst case (3 trials of 300 runs, from the campaign's worst
+# runs), the 6 x 6 flight envelope, the margins at the paper's two flight conditions, the tuning.
+clearance: campaign
+	$(PY) -m runtime worst-case standard --budget 300 --trials 3 --campaign $(OUT)/campaign --out $(OUT)/clearance/worst-case
+	$(PY) -m runtime envelope --altitude 30000:55000:6 --speed 3000:7000:6 --out $(OUT)/clearance/envelope
+	$(PY) -m runtime margins --out $(OUT)/clearance/margins
+	$(PY) -m runtime tune standard --runs 500 --candidates 16 --out $(OUT)/clearance/tune
 
 # All three scenarios and the report beside the paper's numbers.
 compare: build
