@@ -257,9 +257,14 @@ def margins_table(points: list[tuple[str, float, float]], out: Path, base: str =
         try:
             lin = linearise(base, h, v, controller, name)
         except NoTrimError as exc:
-            reports.append({"point": name, "altitude_m": h, "speed_m_s": v, "trim": False, "reason": str(exc)})
+            reports.append({"point": name, "altitude_m": h, "speed_m_s": v, "trim": False, "linearised": False,
+                            "reason": str(exc)})
             continue
-        rep = {**point_report(lin), "trim": True}
+        except InputError as exc:  # the loop left its model while holding the trim: kept, marked
+            reports.append({"point": name, "altitude_m": h, "speed_m_s": v, "trim": True, "linearised": False,
+                            "reason": str(exc)})
+            continue
+        rep = {**point_report(lin), "trim": True, "linearised": True}
         reports.append(rep)
         if nichols:
             from runtime.plots.margin_figures import nichols_figure
@@ -285,8 +290,9 @@ def _write_csv(path: Path, reports: list[dict[str, Any]]) -> None:
         w.writerow(["point", "altitude_m", "speed_m_s", "trim", "trim_alpha_deg", "spectral_radius", "residual",
                     "settled", "channel", *_COLS])
         for r in reports:
-            if not r["trim"]:
-                w.writerow([r["point"], r["altitude_m"], r["speed_m_s"], False, "", "", "", "", "", *[""] * len(_COLS)])
+            if not r["linearised"]:
+                w.writerow([r["point"], r["altitude_m"], r["speed_m_s"], r["trim"], "", "", "", "", "",
+                            *[""] * len(_COLS)])
                 continue
             for ch in r["channels"]:
                 w.writerow([r["point"], r["altitude_m"], r["speed_m_s"], True, r["trim_alpha_deg"],
@@ -308,8 +314,9 @@ def _write_md(path: Path, res: dict[str, Any], figs: list[Path]) -> None:
         return "-" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
 
     for r in res["points"]:
-        if not r["trim"]:
-            lines.append(f"| {r['point']} | no trim | | | | | | | | | | |")
+        if not r["linearised"]:
+            lines.append(f"| {r['point']} | {'no trim' if not r['trim'] else 'left its model holding trim'} "
+                         "| | | | | | | | | | |")
             continue
         for ch in r["channels"]:
             lines.append(f"| {r['point']} | {f(r['trim_alpha_deg'])} | {r['settled']} | {f(r['spectral_radius'])} | "

@@ -93,3 +93,7 @@ def test_cli_margins_writes_the_table_and_refuses_half_a_grid(tmp_path: Path,
     assert main(["margins", "--altitude", "35000:35000:1", "--speed", "2600:2600:1", "--out", str(tmp_path / "g"),
                  "--json"]) == 0
     assert (tmp_path / "g" / "margins.csv").read_text().count("\n") == 4  # header and three channels
+    # a point without trim is kept and marked, not dropped
+    res = mg.margins_table([("none", 70_000.0, 2_000.0)], tmp_path / "n")
+    assert res["points"][0]["trim"] is False and "no level-glide trim" in res["points"][0]["reason"]
+    assert "no trim" in (tmp_path / "n" / "margins.md").read_text()
