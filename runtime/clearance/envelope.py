@@ -122,42 +122,18 @@ def envelope(spec: CampaignSpec | None, altitudes: np.ndarray, speeds: np.ndarra
         raise InputError("--runs needs a spec with dispersions (a campaign per point)")
     if not 0 <= runs <= 10_000:
         raise InputError(f"--runs must satisfy 0 <= --runs <= 10000, got {runs}")
-    gs = grid_spec(base_spec)
+    # one flight per point flies the base scenario as it is; a campaign per point adds the dispersions
+    gs = grid_spec(base_spec if runs else dataclasses.replace(base_spec, dispersions=[]))
     vehicle = scn.load(base_spec.scenario).vehicle
     points = trims(vehicle, altitudes, speeds)
     own = samples(dataclasses.replace(base_spec, runs=max(runs, 1))) if runs else np.zeros((1, 0))
     per_point = own.shape[0]
-    cells: list[dict[str, Any]] = []
     flown = [p for p in points if p.alpha_deg is not None]
+    cells: list[dict[str, Any]] = []
     with Evaluator(gs, workers, scheduler) as ev:
         for ctrl in base_spec.controllers:
-            # every flown point's runs in one call: the runs of run index i share run i's seeds
-            vals = np.array([[p.altitude, p.speed, p.alpha_deg, 0.0, 0.0, 0.0, *s] for p in flown for s in own],
-                            dtype=np.float64).reshape(len(flown) * per_point, len(gs.dispersions))
-            rows = ev.rows(vals, ctrl, 0, 0) if not runs else [
-                r for k in range(len(flown)) for r in _renumber(ev.rows(vals[k * per_point:(k + 1) * per_point],
-                                                                        ctrl), k * per_point)]
-            by_point = {k: rows[k * per_point:(k + 1) * per_point] for k in range(len(flown))}
-            k = 0
-            for p in points:
-                cell: dict[str, Any] = {"controller": ctrl, "altitude_m": p.altitude, "speed_m_s": p.speed,
-                                        "trim": p.alpha_deg is not None, "trim_alpha_deg": p.alpha_deg,
-                                        "no_trim_reason": p.reason}
-                if p.alpha_deg is None:
-                    cell.update({"runs": 0, "passed_runs": 0, "passed": None, "success_rate": None,
-                                 "robustness": None, **{m: None for m, _, _ in MAPS[1:]}, "status": "no trim"})
-                else:
-                    rs = by_point[k]
-                    k += 1
-                    npass = sum(1 for r in rs if r["passed"])
-                    cell.update({"runs": len(rs), "passed_runs": npass, "passed": npass == len(rs),
-                                 "success_rate": npass / len(rs),
-                                 "robustness": min(float(r["robustness"]) for r in rs),
-                                 **{m: _worst(rs, m) for m, _, _ in MAPS[1:]},
-                                 "status": rs[0]["status"] if len(rs) == 1 else f"{npass}/{len(rs)} passed"})
-                    if runs:
-                        cell["clopper_pearson_90"] = list(clopper_pearson(npass, len(rs), 0.90))
-                cells.append(cell)
+            rows = iter(_fly_points(ev, gs, flown, own, ctrl, runs > 0))
+            cells += [_cell(ctrl, p, None if p.alpha_deg is None else next(rows), runs > 0) for p in points]
     out.mkdir(parents=True, exist_ok=True)
     _write_csv(out / "envelope.csv", cells)
     result = {"spec": base_spec.source if spec is not None else None, "vehicle": vehicle,
@@ -175,10 +151,45 @@ def envelope(spec: CampaignSpec | None, altitudes: np.ndarray, speeds: np.ndarra
     return result
 
 
-def _renumber(rows: list[dict[str, Any]], first: int) -> list[dict[str, Any]]:
-    for j, r in enumerate(rows):
-        r["run"] = first + j
-    return rows
+def _fly_points(ev: Evaluator, gs: CampaignSpec, flown: list[Point], own: np.ndarray, ctrl: str, campaign: bool
+                ) -> list[list[dict[str, Any]]]:
+    """The rows of each flown point: its one flight (``own`` one empty sample; all points in one
+    batch, run 0's seeds), or its campaign of the samples ``own`` (run i with run i's seeds at every
+    point, so the points differ by their flight condition alone)."""
+    def values(p: Point) -> np.ndarray:
+        return np.array([[p.altitude, p.speed, p.alpha_deg, 0.0, 0.0, 0.0, *s] for s in own],
+                        dtype=np.float64).reshape(len(own), len(gs.dispersions))
+
+    if not flown:
+        return []
+    if not campaign:
+        rows = ev.rows(np.vstack([values(p) for p in flown]), ctrl, 0, 0)
+        return [[r] for r in rows]
+    out = []
+    for k, p in enumerate(flown):
+        rows = ev.rows(values(p), ctrl)
+        for j, r in enumerate(rows):  # numbered across the map, seeded per sample
+            r["run"] = k * len(own) + j
+        out.append(rows)
+    return out
+
+
+def _cell(ctrl: str, p: Point, rows: list[dict[str, Any]] | None, campaign: bool) -> dict[str, Any]:
+    """A map cell: the point, its trim and, where it was flown, its runs' summary (worst over them)."""
+    cell: dict[str, Any] = {"controller": ctrl, "altitude_m": p.altitude, "speed_m_s": p.speed,
+                            "trim": p.alpha_deg is not None, "trim_alpha_deg": p.alpha_deg, "no_trim_reason": p.reason}
+    if rows is None:
+        cell.update({"runs": 0, "passed_runs": 0, "passed": None, "success_rate": None, "robustness": None,
+                     **{m: None for m, _, _ in MAPS[1:]}, "status": "no trim"})
+        return cell
+    npass = sum(1 for r in rows if r["passed"])
+    cell.update({"runs": len(rows), "passed_runs": npass, "passed": npass == len(rows),
+                 "success_rate": npass / len(rows), "robustness": min(float(r["robustness"]) for r in rows),
+                 **{m: _worst(rows, m) for m, _, _ in MAPS[1:]},
+                 "status": rows[0]["status"] if not campaign else f"{npass}/{len(rows)} passed"})
+    if campaign:
+        cell["clopper_pearson_90"] = list(clopper_pearson(npass, len(rows), 0.90))
+    return cell
 
 
 def _write_csv(path: Path, cells: list[dict[str, Any]]) -> None:

@@ -102,3 +102,6 @@ def test_a_campaign_per_point_gives_each_trimmed_point_its_rate_and_interval(tmp
         lo, hi = c["clopper_pearson_90"]
         assert lo <= c["success_rate"] <= hi
     assert any(not c["trim"] for c in res["cells"])  # 50 km at 3000 m/s has none
+    # without --runs the spec's dispersions are not flown: one flight of the base scenario per point
+    one = env.envelope(spec, np.array([40_000.0]), np.array([5000.0]), tmp_path / "one", workers=1)
+    assert one["runs_per_point"] == 1 and one["cells"][0]["runs"] == 1
