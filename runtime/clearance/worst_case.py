@@ -8,6 +8,9 @@ minimised. Every evaluation flies with the random streams of run 0 (sensor noise
 disturbance), so that the robustness is a function of the sample alone and the exported scenario
 flies it again bit for bit.
 
+A trial stops before its budget once it holds a run the objective cannot rank lower (a departure
+or a run that raised: robustness −∞): there is nothing worse left to find.
+
 One trial: scipy's ``differential_evolution`` (vectorised: each generation is one batch through
 :class:`runtime.campaign.engine.Evaluator`, so it runs on local cores or a Dask cluster), its first
 generation the campaign's worst runs when a campaign table is given and the spec's own first samples
@@ -19,6 +22,7 @@ sit at the edges of the box, where the compass search's clipped steps land.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -146,8 +150,6 @@ def _first_generation(box: Box, spec: CampaignSpec, seeds: Array | None, size: i
 
 
 def _with_runs(spec: CampaignSpec, runs: int) -> CampaignSpec:
-    import dataclasses
-
     return dataclasses.replace(spec, runs=runs)
 
 
@@ -155,7 +157,7 @@ def _compass(obj: _Objective, start: Array, start_rob: float) -> None:
     """Poll the 2d neighbours at the current step; move to the worst if worse, else halve the step."""
     obj.phase = "local"
     x, fx, h = start.copy(), start_rob, 0.25
-    while obj.left > 0 and h >= 1e-3:
+    while obj.left > 0 and h >= 1e-3 and fx > FLOOR:  # nothing ranks below the floor: done
         pts = []
         for j in range(x.size):
             for s in (-h, h):
@@ -187,12 +189,15 @@ def run_trial(spec: CampaignSpec, ev: Evaluator, controller: str, budget: int, s
     init = _first_generation(box, spec, seeds, size)
     generations = max(0, glob // size - 1)
 
+    def at_floor(intermediate_result: Any) -> bool:  # stop: no run can rank below one that is there
+        return bool(intermediate_result.fun <= FLOOR)
+
     if generations == 0:
         obj(init)
     else:  # a vectorised objective gets the population as columns, (dims, size)
         differential_evolution(lambda x: obj(x.T), [(0.0, 1.0)] * box.dims, init=init, maxiter=generations,
                                rng=np.random.default_rng(seed), vectorized=True, updating="deferred", polish=False,
-                               tol=0.0, atol=0.0)
+                               tol=0.0, atol=0.0, callback=at_floor)
     w = obj.worst()
     start = box.unit(np.array([[w[d.key] for d in spec.dispersions]]))[0]
     _compass(obj, start, max(float(w["robustness"]), FLOOR))
@@ -291,6 +296,9 @@ def search(spec: CampaignSpec, out: Path, budget: int, trials: int = 1, controll
         "trial_worst_robustness": [t.worst_robustness for t in results], "spread": spread(results),
         "evaluations_per_trial": [len(t.evaluations) for t in results],
         "failing_evaluations_per_trial": [sum(1 for r in t.evaluations if not r["passed"]) for t in results],
+        # ARCH-COMP's count: the evaluations up to and including the first failing one (None: none failed)
+        "evaluations_to_first_failure": [next((j + 1 for j, r in enumerate(t.evaluations) if not r["passed"]), None)
+                                         for t in results],
         "campaign_worst_robustness": campaign_worst_rob,
         "scenario": str(path),
     }

@@ -96,8 +96,10 @@ def test_the_search_is_at_least_as_bad_as_the_campaign_and_its_file_flies_it_aga
     # the same number of runs as the campaign, not started from it
     with Evaluator(spec, workers=1) as ev:
         trial = wc.run_trial(spec, ev, "neso", spec.runs, 3)
-    assert len(trial.evaluations) == spec.runs
     assert trial.worst_robustness <= campaign_worst
+    # the budget is spent unless a run nothing can rank below (a departure, -inf) stopped it early
+    assert len(trial.evaluations) == spec.runs or (len(trial.evaluations) < spec.runs
+                                                   and trial.worst_robustness == -math.inf)
     # the whole command, started from the campaign: the file flies the same robustness bit for bit
     out = tmp_path / "wc"
     res = wc.search(spec, out, 12, trials=2, campaign=tmp_path / "c", workers=1)
@@ -107,13 +109,15 @@ def test_the_search_is_at_least_as_bad_as_the_campaign_and_its_file_flies_it_aga
     assert wc.replayed_robustness(spec, m) == res["worst_robustness"]
     with (out / "evaluations.csv").open() as fh:
         evals = list(csv.DictReader(fh))
-    assert len(evals) == 24 and {e["phase"] for e in evals} == {"global", "local"}
+    assert len(evals) <= 24 and {e["phase"] for e in evals} <= {"global", "local"}
     for e in evals:  # each row's robustness is its smallest margin
         assert float(e["robustness"]) == min(float(e[f"margin_{c}"]) for c in spec.criteria)
     assert min(float(e["robustness"]) for e in evals) == res["worst_robustness"]
     assert (out / "worst_case_run" / "metrics.json").is_file() and (out / "trial-1.toml").is_file()
     saved = json.loads((out / "worst_case.json").read_text())  # strict JSON: -inf is null
-    assert saved["evaluations_per_trial"] == [12, 12] and saved["replay_exact"] is True
+    assert sum(saved["evaluations_per_trial"]) == len(evals) and saved["replay_exact"] is True
+    first = saved["evaluations_to_first_failure"]
+    assert all(f is None or 1 <= f <= n for f, n in zip(first, saved["evaluations_per_trial"]))
 
 
 @pytest.mark.parametrize(("argv", "needle"), [(["--budget", "3"], "--budget must satisfy 10 <="),
@@ -140,3 +144,20 @@ def test_the_evaluator_gives_the_same_rows_on_a_dask_cluster(tmp_path: Path) -> 
             dask = ev.rows(vals, "neso", 0, wc.SEED_RUN)
     strip = [{k: v for k, v in r.items() if not (isinstance(v, float) and math.isnan(v))} for r in local]
     assert strip == [{k: v for k, v in r.items() if not (isinstance(v, float) and math.isnan(v))} for r in dask]
+
+
+def test_without_a_departure_the_search_spends_its_budget_and_keeps_its_worst(tmp_path: Path) -> None:
+    p = tmp_path / "mild.toml"
+    p.write_text(SPEC.replace("lo = 0.5\nhi = 1.0", "lo = 0.8\nhi = 1.0")
+                 .replace("lo = 1.0\nhi = 3.0", "lo = 0.5\nhi = 1.5")
+                 .replace("sideslip_peak_deg = 5.0", "sideslip_peak_deg = 2.0"))
+    spec = runner.load(p)
+    with Evaluator(spec, workers=1) as ev:
+        trial = wc.run_trial(spec, ev, "neso", 14, 1)
+    robs = [float(r["robustness"]) for r in trial.evaluations]
+    assert len(robs) == 14 and all(math.isfinite(r) for r in robs)
+    assert {r["phase"] for r in trial.evaluations} == {"global", "local"}
+    worst = trial.evaluations[int(np.argmin(robs))]
+    assert trial.worst_robustness == worst["robustness"]
+    assert trial.worst_values.tolist() == [worst[d.key] for d in spec.dispersions]
+    assert min(robs) < 0  # the tight sideslip limit is violated somewhere in this box
