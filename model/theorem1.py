@@ -10,13 +10,15 @@ With k = 2β2/β1² and q = dv/β2 (both < 1 under condition (9): β1²/2 > β2 
 p1 rises and p2 falls with a on (0, 1) (the paper's text swaps the words, not the argument), so
 min_a max{p1, p2} is their crossing a* (eq. 28), and r0 = p1(a*) when p3(a*) ≤ p2(a*) (eq. 29),
 i.e. (11). Remark 1's linear-zone width δ = k^(1/(1−a*)) makes k·δ^a = δ, so p3 = 2dv/β1².
-The formulas are written with plain operators so that they evaluate on floats and on CasADi
-symbols alike.
+The formulas p1, p2, p3 are written with plain operators so that they evaluate on floats, arrays and
+CasADi symbols alike; r0 and (9) on floats and arrays.
 """
 
 from __future__ import annotations
 
 from typing import Any
+
+import numpy as np
 
 
 def p1(a: Any, beta1: Any, beta2: Any, dv: Any) -> Any:
@@ -34,6 +36,16 @@ def p3(a: Any, beta1: Any, beta2: Any, dv: Any, delta: Any) -> Any:
     """2dv/β1² + |2β2/β1²·δ^a − δ|: line M above line L in the linear zone (eq. 25)."""
     k = 2.0 * beta2 / beta1**2
     return 2.0 * dv / beta1**2 + abs(k * delta**a - delta)
+
+
+def r0(a: Any, beta1: Any, beta2: Any, dv: Any, delta: Any) -> Any:
+    """The guaranteed radius r0 = max{p1, p2, p3} (eq. 26), on floats or element-wise on arrays."""
+    return np.maximum(np.maximum(p1(a, beta1, beta2, dv), p2(a, beta1, beta2, dv)), p3(a, beta1, beta2, dv, delta))
+
+
+def eq9(beta1: Any, beta2: Any, dv: Any) -> Any:
+    """Condition (9), β1²/2 > β2 > dv, as a truth value (element-wise on arrays)."""
+    return (beta1**2 / 2.0 > beta2) & (beta2 > dv)
 
 
 def remark1_delta(a: Any, beta1: Any, beta2: Any) -> Any:

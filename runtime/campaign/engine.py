@@ -3,7 +3,8 @@
 Each batch (``batch_size`` runs of one controller) is one task; a task loads the library once and
 flies each run with the whole-run C call. Locally the tasks go to ``--workers`` processes (default:
 every core; 1 runs them in this process), each with numpy's BLAS pinned to one thread. With
-``--scheduler tcp://HOST:PORT`` they go to an existing Dask distributed cluster instead. A
+``--scheduler tcp://HOST:PORT`` they go to an existing Dask distributed cluster instead (its
+workers' thread pools are the cluster's to set: ``OMP_NUM_THREADS=1`` in their environment). A
 finished batch is written at once as a Parquet part (``parts/``); a rerun into the same folder
 flies only the runs no part holds, so an interrupted campaign resumed gives the table an
 uninterrupted one gives. The table ``campaign.parquet`` is every part, sorted by controller and run.
@@ -19,6 +20,7 @@ import os
 import platform
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import ExitStack, contextmanager
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
@@ -96,13 +98,41 @@ def _atomic(table: pa.Table, path: Path) -> None:
     os.replace(tmp, path)  # a file is there whole or not at all
 
 
-def _pin_threads() -> None:
+@contextmanager
+def _process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
+    """Spawned worker processes with numpy's BLAS/OpenMP pinned to one thread. The variables are set
+    for the pool's whole life (its workers spawn on demand and read them as they import numpy), and
+    this process's values are restored after."""
+    saved = {v: os.environ.get(v) for v in THREAD_VARS}
     for v in THREAD_VARS:
         os.environ[v] = "1"
+    try:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+            yield pool
+    finally:
+        for v, old in saved.items():
+            if old is None:
+                os.environ.pop(v, None)
+            else:
+                os.environ[v] = old
+
+
+@contextmanager
+def _dask_client(address: str) -> Iterator[Any]:
+    """A client of the Dask scheduler at ``address``, closed after."""
+    from distributed import Client
+
+    try:
+        client = Client(address, timeout="10s")
+    except (OSError, TimeoutError) as exc:
+        raise InputError(f"--scheduler {address}: cannot reach the Dask scheduler ({exc})") from None
+    try:
+        yield client
+    finally:
+        client.close()
 
 
 def _task(spec: CampaignSpec, values: np.ndarray, batch: Batch) -> list[dict[str, Any]]:
-    _pin_threads()
     ctrl, idx = batch
     return run_batch(spec, values[idx], idx, ctrl)
 
@@ -113,43 +143,24 @@ def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: i
         for b in todo:
             yield b, _task(spec, values, b)
         return
-    saved = {v: os.environ.get(v) for v in THREAD_VARS}
-    _pin_threads()  # inherited by the spawned workers before they import numpy
-    try:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = {pool.submit(_task, spec, values, b): b for b in todo}
-            for f in as_completed(futures):
-                yield futures[f], f.result()
-    finally:
-        for v, old in saved.items():
-            if old is None:
-                os.environ.pop(v, None)
-            else:
-                os.environ[v] = old
+    with _process_pool(workers) as pool:
+        futures = {pool.submit(_task, spec, values, b): b for b in todo}
+        for f in as_completed(futures):
+            yield futures[f], f.result()
 
 
 def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], address: str
           ) -> Iterator[tuple[Batch, list[dict[str, Any]]]]:
-    from distributed import Client
     from distributed import as_completed as dask_completed
 
-    try:
-        client = Client(address, timeout="10s")
-    except (OSError, TimeoutError) as exc:
-        raise InputError(f"--scheduler {address}: cannot reach the Dask scheduler ({exc})") from None
-    try:
-        futures = {}
-        for b in todo:
-            futures[client.submit(_task, spec, values, b, pure=False)] = b
+    with _dask_client(address) as client:
+        futures = {client.submit(_task, spec, values, b, pure=False): b for b in todo}
         for f in dask_completed(list(futures)):
             yield futures[f], f.result()
-    finally:
-        client.close()
 
 
 def _evaluate_task(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,
                    seed_index: int | None) -> list[dict[str, Any]]:
-    _pin_threads()
     rows = run_batch(spec, values, indices, controller, seed_index)
     for r in rows:
         r.pop(SERIES_KEY, None)
@@ -158,7 +169,7 @@ def _evaluate_task(spec: CampaignSpec, values: np.ndarray, indices: list[int], c
 
 class Evaluator:
     """Flies any samples of a spec (not only its campaign's) in batches, on local processes or a Dask
-    cluster, with one pool kept open for many calls (the worst-case search, the tuning).
+    cluster, with one pool kept open for many calls (the worst-case search, the envelope, the tuning).
 
     Use as a context manager; :meth:`rows` returns the rows in the order of the samples.
     """
@@ -167,34 +178,20 @@ class Evaluator:
         check_spec(spec)
         binding.load(auto_build=True)  # built once here, before any worker needs it
         self.spec, self.workers, self.scheduler = spec, workers or os.cpu_count() or 1, scheduler
-        self._pool: Any = None
+        self._stack = ExitStack()
+        self._pool: ProcessPoolExecutor | None = None
         self._client: Any = None
 
     def __enter__(self) -> Evaluator:
         if self.scheduler:
-            from distributed import Client
-
-            try:
-                self._client = Client(self.scheduler, timeout="10s")
-            except (OSError, TimeoutError) as exc:
-                raise InputError(f"--scheduler {self.scheduler}: cannot reach the Dask scheduler ({exc})") from None
+            self._client = self._stack.enter_context(_dask_client(self.scheduler))
             self.workers = max(1, sum(self._client.nthreads().values()))  # the cluster's, for the chunking
         elif self.workers > 1:
-            saved = {v: os.environ.get(v) for v in THREAD_VARS}
-            _pin_threads()
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=get_context("spawn"))
-            for v, old in saved.items():  # the pool's workers start with them set; this process is left as it was
-                if old is None:
-                    os.environ.pop(v, None)
-                else:
-                    os.environ[v] = old
+            self._pool = self._stack.enter_context(_process_pool(self.workers))
         return self
 
     def __exit__(self, *exc: object) -> None:
-        if self._pool is not None:
-            self._pool.shutdown()
-        if self._client is not None:
-            self._client.close()
+        self._stack.close()
 
     def rows(self, values: np.ndarray, controller: str, first_index: int = 0, seed_index: int | None = None
              ) -> list[dict[str, Any]]:
@@ -208,10 +205,10 @@ class Evaluator:
         size = max(1, min(self.spec.batch_size, -(-n // (2 * self.workers))))  # two tasks per worker at least
         chunks = [(values[i:i + size], idx[i:i + size]) for i in range(0, n, size)]
         if self._client is not None:
-            futs = [self._client.submit(_evaluate_task, self.spec, v, i, controller, seed_index, pure=False)
-                    for v, i in chunks]
-            parts = self._client.gather(futs)
+            parts = self._client.gather([self._client.submit(_evaluate_task, self.spec, v, i, controller,
+                                                             seed_index, pure=False) for v, i in chunks])
         else:
+            assert self._pool is not None
             parts = [f.result() for f in [self._pool.submit(_evaluate_task, self.spec, v, i, controller, seed_index)
                                           for v, i in chunks]]
         return [r for part in parts for r in part]

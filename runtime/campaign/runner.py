@@ -16,15 +16,15 @@ from typing import Any
 
 import numpy as np
 
-from model import controller_params as cp_table
+from model import controller_params as cp
 from model.layout import ATTITUDE, IDX, PLANT_PARAM, PLANT_PARAM_DEFAULT
 from runtime.backend import binding
 from runtime.campaign import spec as cs
 from runtime.campaign.sampling import run_seed
-from runtime.campaign.spec import CampaignSpec, SpecError
+from runtime.campaign.spec import CampaignSpec, Dispersion, SpecError
 from runtime.errors import InputError
 from runtime.sim import scenario as scn
-from runtime.sim.closed_loop_run import ClosedLoopResult, simulate
+from runtime.sim.closed_loop_run import ClosedLoopResult, angle_error, simulate
 from runtime.sim.metrics import compute
 from runtime.stability.in_flight import certificate
 
@@ -54,10 +54,26 @@ def _default(table: str, name: str) -> Any:
         return PLANT_PARAM_DEFAULT[PLANT_PARAM.index(name)]
     if (table, name) in LIST_DEFAULTS:
         return list(LIST_DEFAULTS[(table, name)])
-    if table == "controller_params" and name in cp_table.NAMES:
-        vals = [float(v) for v in cp_table.DEFAULT[cp_table.slice_of(name)]]
+    if table == "controller_params" and name in cp.NAMES:
+        vals = [float(v) for v in cp.DEFAULT[cp.slice_of(name)]]
         return vals if len(vals) > 1 else vals[0]
     return None
+
+
+def base_value(spec: CampaignSpec, doc: dict[str, Any], d: Dispersion) -> Any:
+    """What ``doc`` gives the key of ``d`` before ``d`` applies: its table's entry, else the schema's
+    default (a list for a three-element key). Raises SpecError naming the key when there is none."""
+    table, name, i = d.path
+    t = doc.get(table, {})
+    if not isinstance(t, dict):
+        raise SpecError(f"{spec.source}: dispersion key '{d.key}': [{table}] is not a table in the scenario")
+    cur = t.get(name, _default(table, name))
+    if cur is None:
+        raise SpecError(f"{spec.source}: dispersion key '{d.key}': the scenario has no '{name}' in [{table}] "
+                        f"and it has no default")
+    if i is not None and (not isinstance(cur, list) or i >= len(cur)):
+        raise SpecError(f"{spec.source}: dispersion key '{d.key}': [{table}] {name} has no element {i}")
+    return cur
 
 
 def document_for(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index: int,
@@ -66,13 +82,8 @@ def document_for(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, i
     doc = copy.deepcopy(base)
     for d, v in zip(spec.dispersions, values):
         table, name, i = d.path
+        cur = base_value(spec, doc, d)
         t = doc.setdefault(table, {})
-        if not isinstance(t, dict):
-            raise SpecError(f"{spec.source}: dispersion key '{d.key}': [{table}] is not a table in the scenario")
-        cur = t.get(name, _default(table, name))
-        if cur is None:
-            raise SpecError(f"{spec.source}: dispersion key '{d.key}': the scenario has no '{name}' in [{table}] "
-                            f"and it has no default")
         val = float(v)
         if i is None:
             if isinstance(cur, list):
@@ -80,8 +91,6 @@ def document_for(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, i
             else:
                 t[name] = float(cur) * val if d.op == "scale" else val
         else:
-            if not isinstance(cur, list) or i >= len(cur):
-                raise SpecError(f"{spec.source}: dispersion key '{d.key}': [{table}] {name} has no element {i}")
             cur = [float(c) for c in cur]
             cur[i] = cur[i] * val if d.op == "scale" else val
             t[name] = cur
@@ -209,7 +218,7 @@ def series(r: ClosedLoopResult) -> dict[str, list[float]]:
     n = r.scenario.steps
     kept = np.arange(0, r.t.size, SERIES_EVERY)  # the kept samples the run reached
     xk = r.x[kept]
-    err = np.abs((xk[:, ATTITUDE] - r.command[kept] + np.pi) % (2 * np.pi) - np.pi)  # wrapped
+    err = angle_error(xk[:, ATTITUDE], r.command[kept])
     sig = np.full((len(range(0, n, SERIES_EVERY)), 7), np.nan)
     sig[:kept.size] = np.degrees(np.hstack((err, xk[:, [IDX["beta"]]], r.telemetry["delta"][kept])))
     names = [f"tracking_error_{q}_deg" for q in ("gammaV", "beta", "alpha")] + ["sideslip_deg"] + [

@@ -63,6 +63,24 @@ def parse_axis(flag: str, text: str) -> np.ndarray:
     return np.linspace(lo, hi, n)
 
 
+def check_grid(altitudes: np.ndarray, speeds: np.ndarray) -> None:
+    """A grid the map can fly: at most :data:`MAX_POINTS` points, altitudes in the atmosphere model,
+    speeds > 0 (the flags are named in the messages)."""
+    if altitudes.size * speeds.size > MAX_POINTS:
+        raise InputError(f"the grid has {altitudes.size * speeds.size} points; at most {MAX_POINTS}")
+    for h in altitudes:
+        validation.altitude("--altitude", float(h))
+    for v in speeds:
+        validation.positive("--speed", float(v))
+
+
+def grid(altitude: str, speed: str) -> tuple[np.ndarray, np.ndarray]:
+    """The checked grid of ``--altitude LO:HI:N`` and ``--speed LO:HI:N``."""
+    alt, spd = parse_axis("--altitude", altitude), parse_axis("--speed", speed)
+    check_grid(alt, spd)
+    return alt, spd
+
+
 @dataclass(frozen=True)
 class Point:
     """A grid point and its trim (``alpha_deg`` None and ``reason`` set where none exists)."""
@@ -76,10 +94,7 @@ class Point:
 def trims(vehicle: str, altitudes: np.ndarray, speeds: np.ndarray) -> list[Point]:
     """The level-glide trim at every (altitude, speed), altitude-major."""
     veh = load_vehicle(vehicle)
-    for h in altitudes:
-        validation.altitude("--altitude", float(h))
-    for v in speeds:
-        validation.positive("--speed", float(v))
+    check_grid(altitudes, speeds)
     out = []
     for h in altitudes:
         for v in speeds:
@@ -115,8 +130,7 @@ def _worst(rows: list[dict[str, Any]], key: str) -> float:
 def envelope(spec: CampaignSpec | None, altitudes: np.ndarray, speeds: np.ndarray, out: Path, runs: int = 0,
              workers: int | None = None, scheduler: str | None = None) -> dict[str, Any]:
     """Fly the map; writes ``envelope.csv``, ``envelope.json``, ``envelope.md`` and the heat maps."""
-    if altitudes.size * speeds.size > MAX_POINTS:
-        raise InputError(f"the grid has {altitudes.size * speeds.size} points; at most {MAX_POINTS}")
+    check_grid(altitudes, speeds)
     base_spec = default_spec() if spec is None else spec
     if runs and not base_spec.dispersions:
         raise InputError("--runs needs a spec with dispersions (a campaign per point)")

@@ -179,10 +179,11 @@ def margins_of(L: control.StateSpace, omega: Array | None = None) -> dict[str, A
     exact response by Brent's method. Returned: ``gain_margin`` (the factor closest to 1 in log, the
     first a gain change reaches; in dB too), ``gain_margin_up`` (the smallest factor > 1) and
     ``gain_margin_down`` (the largest < 1, for a conditionally stable loop; None when there is none),
-    ``phase_margin_deg`` (the smallest), their frequencies [rad/s], and the balanced disk margin
-    (skew 0) with its gain range [dB] and phase [deg]."""
+    ``phase_margin_deg`` (the smallest), their frequencies [rad/s], the balanced disk margin
+    (skew 0) with its gain range [dB] and phase [deg], and ``enters_exclusion_region``."""
     om = _grid(L, omega)
-    gms, pms, _sms, wpcs, wgcs, _wms = control.stability_margins(control.frd(L, om), returnall=True)
+    resp = control.frd(L, om)  # the frequency response, once for the crossings and the Nichols region
+    gms, pms, _sms, wpcs, wgcs, _wms = control.stability_margins(resp, returnall=True)
 
     def h(w: float) -> complex:
         return complex(np.asarray(L(np.exp(1j * w * L.dt))).ravel()[0])
@@ -210,14 +211,13 @@ def margins_of(L: control.StateSpace, omega: Array | None = None) -> dict[str, A
             "phase_crossover_rad_s": wpc[first] if factors else None,
             "phase_margin_deg": phases[ip] if phases else math.inf,
             "gain_crossover_rad_s": wgc[ip] if phases else None,
-            "disk_margin": float(dm), "disk_gain_margin_dB": float(dgm), "disk_phase_margin_deg": float(dpm)}
+            "disk_margin": float(dm), "disk_gain_margin_dB": float(dgm), "disk_phase_margin_deg": float(dpm),
+            "enters_exclusion_region": enters_exclusion(np.asarray(resp.complex).ravel())}
 
 
-def enters_exclusion(L: control.StateSpace, omega: Array | None = None) -> bool:
-    """Whether the Nichols locus of L (phase unwrapped into (−360°, 0°]) enters the diamond
+def enters_exclusion(h: Array) -> bool:
+    """Whether the Nichols locus of the frequency response ``h`` enters the diamond
     |gain dB|/EXCLUSION_DB + |phase + 180°|/EXCLUSION_DEG < 1."""
-    resp = control.frequency_response(L, _grid(L, omega))
-    h = np.asarray(resp.complex).ravel()
     db = 20 * np.log10(np.abs(h))
     ph = np.degrees(np.angle(h))  # (−180, 180]; −180° is the critical phase either way
     dist = np.minimum(np.abs(ph + 180.0), np.abs(ph - 180.0))
@@ -231,7 +231,7 @@ def point_report(lin: Linearisation) -> dict[str, Any]:
     for i, ch in enumerate(CHANNELS):
         L = lin.loop(i)
         m = margins_of(L)
-        rows.append({"channel": ch, **m, "enters_exclusion_region": enters_exclusion(L),
+        rows.append({"channel": ch, **m,
                      # the time-domain check: the gain margin inserted at the actuator makes the loop marginal
                      "spectral_radius_at_gain_margin": spectral_radius_with_gain(lin, i, m["gain_margin"])
                      if math.isfinite(m["gain_margin"]) else None})

@@ -25,11 +25,10 @@ from typing import Any
 import numpy as np
 from scipy.stats import qmc
 
-from model import controller_params as cp
 from runtime import strict_json
 from runtime.campaign.engine import Evaluator
 from runtime.campaign.report import lower_bound
-from runtime.campaign.runner import base_document
+from runtime.campaign.runner import base_document, base_value, document_for
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec, Dispersion
 from runtime.errors import InputError
@@ -47,15 +46,10 @@ HELD_OUT_OFFSET = 1
 
 def _in_use(spec: CampaignSpec, key: str) -> float:
     """The value a tunable has in the spec's base scenario (its default when not given)."""
-    table, rest = key.split(".", 1)
-    name, _, idx = rest.partition("[")
-    i = int(idx.rstrip("]")) if idx else None
-    given = base_document(spec).get(table, {}).get(name)
-    if given is None:
-        vals = list(cp.DEFAULT[cp.slice_of(name)])
-    else:
-        vals = given if isinstance(given, list) else [given]
-    return float(vals[0 if i is None else i])
+    d = Dispersion(key, "set", "fixed", {"value": 0.0})
+    cur = base_value(spec, base_document(spec), d)
+    i = d.path[2]
+    return float(cur[i] if i is not None else (cur[0] if isinstance(cur, list) else cur))
 
 
 def candidates(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...], n: int, seed: int
@@ -73,10 +67,14 @@ def candidates(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool
     return np.vstack(([_in_use(spec, t[0]) for t in tunables], pts))
 
 
+def _dispersions(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...]) -> list[Dispersion]:
+    """The tunables as fixed ``set`` dispersions (at the values in use)."""
+    return [Dispersion(t[0], "set", "fixed", {"value": _in_use(spec, t[0])}) for t in tunables]
+
+
 def tuning_spec(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...]) -> CampaignSpec:
     """``spec`` with the tunables as fixed ``set`` dispersions in front of its own."""
-    front = [Dispersion(t[0], "set", "fixed", {"value": _in_use(spec, t[0])}) for t in tunables]
-    return dataclasses.replace(spec, dispersions=[*front, *spec.dispersions])
+    return dataclasses.replace(spec, dispersions=[*_dispersions(spec, tunables), *spec.dispersions])
 
 
 def _score(rows: list[dict[str, Any]]) -> dict[str, Any]:
@@ -116,7 +114,7 @@ def tune(spec: CampaignSpec, out: Path, n_candidates: int = 12, runs: int | None
     held_spec = dataclasses.replace(spec, seed=spec.seed + HELD_OUT_OFFSET)
     held = _fly(held_spec, tunables, cands[[0, best]], n, controller, workers, scheduler)
     keys = [t[0] for t in tunables]
-    doc = _tuned_document(spec, dict(zip(keys, cands[best])))
+    doc = _tuned_document(spec, tunables, cands[best], controller)
     out.mkdir(parents=True, exist_ok=True)
     (out / "tuned.toml").write_text(scn.to_toml(doc))
     res = {"spec": spec.source, "controller": controller, "runs": n, "candidates": len(cands),
@@ -136,23 +134,15 @@ def tune(spec: CampaignSpec, out: Path, n_candidates: int = 12, runs: int | None
     return res
 
 
-def _tuned_document(spec: CampaignSpec, values: dict[str, float]) -> dict[str, Any]:
-    """The base scenario with the tuned values in its [controller_params]."""
-    doc = base_document(spec)
-    cpt = doc.setdefault("controller_params", {})
-    for key, v in values.items():
-        _, rest = key.split(".", 1)
-        name, _, idx = rest.partition("[")
-        if idx:
-            cur = cpt.get(name, list(cp.DEFAULT[cp.slice_of(name)]))
-            cur = [float(x) for x in (cur if isinstance(cur, list) else [cur])]
-            cur[int(idx.rstrip("]"))] = float(v)
-            cpt[name] = cur
-        else:
-            cpt[name] = float(v)
-    doc["name"] = f"{doc.get('name', 'scenario')}-tuned"
-    doc["description"] = (f"{doc.get('description', '')} -- tuned for campaign spec {spec.name}: "
-                          + ", ".join(f"{k} = {v:g}" for k, v in values.items()))
+def _tuned_document(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...], values: np.ndarray,
+                    controller: str) -> dict[str, Any]:
+    """The base scenario with the tuned values set (the campaign's own document builder, with the
+    tunables as its only dispersions)."""
+    base = base_document(spec)
+    doc = document_for(dataclasses.replace(spec, dispersions=_dispersions(spec, tunables)), base, values, 0, controller)
+    doc["name"] = f"{base.get('name', 'scenario')}-tuned"
+    doc["description"] = (f"{base.get('description', '')} -- tuned for campaign spec {spec.name}: "
+                          + ", ".join(f"{t[0]} = {v:g}" for t, v in zip(tunables, values)))
     return doc
 
 

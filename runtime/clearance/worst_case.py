@@ -98,21 +98,17 @@ class Box:
 
 def campaign_worst(spec: CampaignSpec, table: pa.Table, controller: str, k: int) -> tuple[Array, list[float]]:
     """The k worst runs of ``controller`` in a campaign table of ``spec``: their values and robustness."""
-    rows = [r for r in table.select(["controller", "run", "robustness"]).to_pylist() if r["controller"] == controller]
-    if not rows:
-        raise InputError(f"--campaign: the table has no runs of controller {controller!r}")
-    rows.sort(key=lambda r: (r["robustness"], r["run"]))
     keys = [d.key for d in spec.dispersions]
     missing = [key for key in keys if key not in table.column_names]
     if missing:
         raise InputError(f"--campaign: the table is not of this spec (no column {missing[0]!r})")
-    cols = {key: table.column(key).to_pylist() for key in keys}
-    runs = table.column("run").to_pylist()
-    ctrls = table.column("controller").to_pylist()
-    pos = {(c, r): j for j, (c, r) in enumerate(zip(ctrls, runs))}
-    pick = [pos[(controller, r["run"])] for r in rows[:k]]
-    vals = np.array([[cols[key][j] for key in keys] for j in pick], dtype=np.float64).reshape(len(pick), len(keys))
-    return vals, [float(r["robustness"]) for r in rows[:k]]
+    rows = [r for r in table.select(["controller", "run", "robustness", *keys]).to_pylist()
+            if r["controller"] == controller]
+    if not rows:
+        raise InputError(f"--campaign: the table has no runs of controller {controller!r}")
+    worst = sorted(rows, key=lambda r: (r["robustness"], r["run"]))[:k]
+    vals = np.array([[r[key] for key in keys] for r in worst], dtype=np.float64).reshape(len(worst), len(keys))
+    return vals, [float(r["robustness"]) for r in worst]
 
 
 class _Objective:
@@ -142,15 +138,12 @@ class _Objective:
 
 
 def _first_generation(box: Box, spec: CampaignSpec, seeds: Array | None, size: int) -> Array:
-    own = box.unit(samples(spec)[:size]) if spec.runs >= size else box.unit(samples(_with_runs(spec, size)))
+    """The campaign's worst runs (``seeds``), then the spec's own first samples, ``size`` in all."""
+    own = box.unit(samples(dataclasses.replace(spec, runs=max(spec.runs, size)))[:size])
     if seeds is None or len(seeds) == 0:
         return own
     u = box.unit(seeds)[:size]
     return np.vstack((u, own[: size - len(u)]))
-
-
-def _with_runs(spec: CampaignSpec, runs: int) -> CampaignSpec:
-    return dataclasses.replace(spec, runs=runs)
 
 
 def _compass(obj: _Objective, start: Array, start_rob: float) -> None:

@@ -21,11 +21,23 @@ def spec_and_engine(args: argparse.Namespace) -> Any:
         if not 1 <= args.runs <= cs.MAX_RUNS:
             raise InputError(f"--runs must satisfy 1 <= --runs <= {cs.MAX_RUNS}, got {args.runs}")
         spec = dataclasses.replace(spec, runs=args.runs)
+    check_engine_options(args)
+    return spec
+
+
+def check_engine_options(args: argparse.Namespace) -> None:
+    """``--workers`` and ``--scheduler`` checked (see :func:`add_engine_options`)."""
     if args.workers is not None and not 1 <= args.workers <= 1024:
         raise InputError(f"--workers must satisfy 1 <= --workers <= 1024, got {args.workers}")
     if args.scheduler is not None and not args.scheduler.startswith(("tcp://", "tls://", "inproc://")):
         raise InputError(f"--scheduler must be a Dask scheduler address (tcp://HOST:PORT), got {args.scheduler!r}")
-    return spec
+
+
+def add_engine_options(p: argparse.ArgumentParser) -> None:
+    """The options of every command that flies campaign runs: where they run, and ``--json``."""
+    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler, tcp://HOST:PORT")
+    p.add_argument("--json", action="store_true", help="print the result as JSON, no progress bar")
 
 
 def cmd_campaign(args: argparse.Namespace) -> int:
@@ -89,9 +101,7 @@ def add_parsers(sub: Any) -> None:
     c.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
     c.add_argument("--out", required=True, metavar="DIR")
     c.add_argument("--runs", type=int, default=None, help="runs per controller (default: the spec's)")
-    c.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
-    c.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler, tcp://HOST:PORT")
-    c.add_argument("--json", action="store_true", help="print the summary as JSON, no progress bar")
+    add_engine_options(c)
     c.set_defaults(func=cmd_campaign)
     r = sub.add_parser("rate-sweep", help="a campaign with plant parameters ramped at increasing rates")
     r.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
@@ -101,7 +111,5 @@ def add_parsers(sub: Any) -> None:
     r.add_argument("--durations", default="20,10,5,2,1", help="ramp durations [s] (default 20,10,5,2,1)")
     r.add_argument("--start", type=float, default=5.0, help="when the ramps start [s] (default 5)")
     r.add_argument("--runs", type=int, default=None, help="runs per controller and duration (default: the spec's)")
-    r.add_argument("--workers", type=int, default=None)
-    r.add_argument("--scheduler", default=None, metavar="ADDRESS")
-    r.add_argument("--json", action="store_true")
+    add_engine_options(r)
     r.set_defaults(func=cmd_rate_sweep)

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from runtime import strict_json, validation
-from runtime.cli.campaign_commands import spec_and_engine
+from runtime.cli.campaign_commands import add_engine_options, check_engine_options, spec_and_engine
 from runtime.errors import InputError
 
 
@@ -42,10 +42,8 @@ def cmd_envelope(args: argparse.Namespace) -> int:
     from runtime.campaign import runner
     from runtime.clearance import envelope
 
-    alt = envelope.parse_axis("--altitude", args.altitude)
-    spd = envelope.parse_axis("--speed", args.speed)
-    if args.workers is not None and not 1 <= args.workers <= 1024:
-        raise InputError(f"--workers must satisfy 1 <= --workers <= 1024, got {args.workers}")
+    alt, spd = envelope.grid(args.altitude, args.speed)
+    check_engine_options(args)
     spec = runner.load(args.spec) if args.spec else None
     out = validation.output_dir("--out", args.out)
     res = envelope.envelope(spec, alt, spd, out, args.runs, args.workers, args.scheduler)
@@ -70,13 +68,7 @@ def cmd_margins(args: argparse.Namespace) -> int:
     if args.altitude is None:
         points = list(margins.PAPER_POINTS)
     else:
-        alt, spd = envelope.parse_axis("--altitude", args.altitude), envelope.parse_axis("--speed", args.speed)
-        if alt.size * spd.size > envelope.MAX_POINTS:
-            raise InputError(f"the grid has {alt.size * spd.size} points; at most {envelope.MAX_POINTS}")
-        for h in alt:
-            validation.altitude("--altitude", float(h))
-        for v in spd:
-            validation.positive("--speed", float(v))
+        alt, spd = envelope.grid(args.altitude, args.speed)
         points = [(f"{h:g} m, {v:g} m/s", float(h), float(v)) for h in alt for v in spd]
     out = validation.output_dir("--out", args.out)
     res = margins.margins_table(points, out, args.scenario, args.controller,
@@ -114,9 +106,7 @@ def add_parsers(sub: Any) -> None:
     w.add_argument("--controller", default="neso", help="the controller searched (default neso)")
     w.add_argument("--campaign", default=None, metavar="DIR",
                    help="a campaign of this spec whose worst runs start the search")
-    w.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
-    w.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler, tcp://HOST:PORT")
-    w.add_argument("--json", action="store_true", help="print the result as JSON")
+    add_engine_options(w)
     w.set_defaults(func=cmd_worst_case, runs=None)
     e = sub.add_parser("envelope", help="the maneuver from the level-glide trim over an altitude x speed grid")
     e.add_argument("spec", nargs="?", default=None,
@@ -126,9 +116,7 @@ def add_parsers(sub: Any) -> None:
     e.add_argument("--speed", required=True, metavar="LO:HI:N", help="speeds [m/s], e.g. 3000:7000:6")
     e.add_argument("--out", required=True, metavar="DIR")
     e.add_argument("--runs", type=int, default=0, help="a campaign of the spec's first N samples per point")
-    e.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
-    e.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler, tcp://HOST:PORT")
-    e.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_engine_options(e)
     e.set_defaults(func=cmd_envelope)
     m = sub.add_parser("margins", help="linear margins at trim points, the loop broken at each actuator")
     m.add_argument("--altitude", default=None, metavar="LO:HI:N", help="a grid's altitudes [m] (with --speed)")
@@ -145,7 +133,5 @@ def add_parsers(sub: Any) -> None:
     t.add_argument("--candidates", type=int, default=12, help="parameter sets tried, the one in use included")
     t.add_argument("--runs", type=int, default=None, help="runs per candidate (default: the spec's)")
     t.add_argument("--controller", default="neso", help="the controller tuned (default neso)")
-    t.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
-    t.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler, tcp://HOST:PORT")
-    t.add_argument("--json", action="store_true", help="print the result as JSON")
+    add_engine_options(t)
     t.set_defaults(func=cmd_tune)

@@ -145,12 +145,17 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
     return _finish(sc, xs, tel, cmds, mds, backend)
 
 
+def angle_error(a: Array, b: Array) -> Array:
+    """|a − b| with the difference wrapped into [−π, π) [rad] (a bank angle of ±180° is one attitude)."""
+    return np.abs((a - b + math.pi) % (2 * math.pi) - math.pi)
+
+
 def _finish(sc: Scenario, xs: Array, tel: Array, cmds: Array, mds: Array, backend: str) -> ClosedLoopResult:
     n = sc.steps
     sl = CLOSED_LOOP_TELEMETRY_SLICES
     ok = tel[:, sl["ok"]].ravel()
     ref = tel[:, sl["x1r"]]  # the filtered reference the controller tracks at each sample
-    err = np.abs((xs[:n, ATTITUDE] - ref + math.pi) % (2 * math.pi) - math.pi)
+    err = angle_error(xs[:n, ATTITUDE], ref)
     left = (~np.isfinite(xs[1:]).all(axis=1)) | (ok != 1.0)
     departed = err.max(axis=1) > DEPARTURE
     status, diverged, m = "ok", False, n

@@ -49,12 +49,13 @@ class Design:
 
 def check_eq9(beta1: float, beta2: float, dv: float) -> tuple[bool, str]:
     """Condition (9): β1²/2 > β2 > dv; the detail names the part that fails."""
+    ok = bool(th.eq9(beta1, beta2, dv))
     parts = []
     if not beta1**2 / 2.0 > beta2:
         parts.append(f"beta1^2/2 > beta2 fails ({beta1**2 / 2.0:g} <= {beta2:g})")
     if not beta2 > dv:
         parts.append(f"beta2 > dv fails ({beta2:g} <= {dv:g})")
-    return (not parts), ("holds" if not parts else "; ".join(parts))
+    return ok, ("holds" if ok else "; ".join(parts))
 
 
 def optimal_a(beta1: float, beta2: float, dv: float) -> float:
@@ -81,7 +82,8 @@ def _report(beta1: float, beta2: float, dv: float, a: float, delta: float, mode:
     q1, q2, q3 = th.p1(a, beta1, beta2, dv), th.p2(a, beta1, beta2, dv), th.p3(a, beta1, beta2, dv, delta)
     ok9, detail = check_eq9(beta1, beta2, dv)
     # (11) compares p3 with the common value p1 = p2 at a*; at a given a it is (29): p3 <= p2.
-    return Design(beta1, beta2, dv, a, delta, q1, q2, q3, max(q1, q2, q3), ok9, detail, q3 <= q2, mode, source)
+    return Design(beta1, beta2, dv, a, delta, q1, q2, q3, float(th.r0(a, beta1, beta2, dv, delta)), ok9, detail,
+                  q3 <= q2, mode, source)
 
 
 def design(beta1: float, beta2: float, dv: float, delta: float | None = None) -> Design:

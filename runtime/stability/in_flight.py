@@ -51,15 +51,12 @@ def design_dv(beta1: float, beta2: float, a: float, delta: float) -> float:
 
 
 def radius(beta1: float, beta2: float, a: float, delta: float, dv: np.ndarray) -> np.ndarray:
-    """Theorem 1's r0 = max{p1, p2, p3} (eq. 26) at each rate bound in ``dv``, the formulas of
-    :mod:`model.theorem1` on arrays (what :func:`runtime.stability.design.given` reports per value);
-    NaN where condition (9) fails or a rate is not finite."""
+    """Theorem 1's r0 (eq. 26) at each rate bound in ``dv`` (:func:`model.theorem1.r0`, what
+    :func:`runtime.stability.design.given` reports per value); NaN where condition (9) fails or a
+    rate is not finite."""
     dv = np.maximum(np.asarray(dv, dtype=np.float64), 1e-300)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        r0 = np.maximum(np.maximum(th.p1(a, beta1, beta2, dv), th.p2(a, beta1, beta2, dv)),
-                        th.p3(a, beta1, beta2, dv, delta))
-    ok = np.isfinite(dv) & (beta1**2 / 2.0 > beta2) & (beta2 > dv)
-    return np.where(ok, r0, np.nan)
+        return np.where(np.isfinite(dv) & th.eq9(beta1, beta2, dv), th.r0(a, beta1, beta2, dv, delta), np.nan)
 
 
 def certificate(res: ClosedLoopResult) -> dict[str, Any]:

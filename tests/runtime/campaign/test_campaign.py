@@ -283,3 +283,16 @@ def test_a_rate_sweep_ramps_the_parameters_over_each_duration(tmp_path: Path, ca
     assert (out / "rate_sweep.png").exists() and (out / "rate_sweep.md").exists()
     with pytest.raises(cs.SpecError, match="--param must be NAME=TO"):
         rate_sweep.parse_targets(["moment_scal=1.2"])
+
+
+def test_evaluator_workers_run_with_numpy_threads_pinned_and_this_process_keeps_its_own(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import os
+
+    monkeypatch.setenv("OMP_NUM_THREADS", "7")
+    spec = dataclasses.replace(_spec(tmp_path), controllers=("neso",))
+    with engine.Evaluator(spec, workers=2) as ev:
+        assert ev._pool is not None  # the workers spawn on demand, after the pool is made
+        seen = {ev._pool.submit(os.getenv, v).result() for v in engine.THREAD_VARS}
+        assert seen == {"1"} and os.environ["OMP_NUM_THREADS"] == "1"
+    assert os.environ["OMP_NUM_THREADS"] == "7"

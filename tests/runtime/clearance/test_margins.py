@@ -42,7 +42,15 @@ def test_a_hand_checked_loop_has_its_closed_form_margins() -> None:
     assert 0 < m["disk_phase_margin_deg"] <= m["phase_margin_deg"]
     # and the closed loop z² − a z + k K with k = GM is marginal: its roots' product is k K = 1
     assert np.max(np.abs(np.roots([1.0, -A_POLE, m["gain_margin"] * K]))) == pytest.approx(1.0, rel=1e-9)
-    assert mg.enters_exclusion(_hand_loop()) == (20 * math.log10(1 / K) < mg.EXCLUSION_DB)
+    # the locus crosses −180° at 1/GM = K, i.e. 20 log10(1/K) dB below 0: inside the region exactly when
+    # that is less than its half-height
+    assert m["enters_exclusion_region"] == (20 * math.log10(1 / K) < mg.EXCLUSION_DB)
+    # the diamond itself: its centre is in, points past a corner are out
+    deg = math.radians(1.0)
+    assert mg.enters_exclusion(np.array([-1.0 + 0j]))
+    assert not mg.enters_exclusion(np.array([10 ** (-6.1 / 20) * np.exp(1j * math.pi)]))  # 6.1 dB below
+    assert not mg.enters_exclusion(np.array([np.exp(1j * (math.pi - 46 * deg))]))  # 46° from −180°, 0 dB
+    assert mg.enters_exclusion(np.array([10 ** (2.9 / 20) * np.exp(1j * (math.pi - 22 * deg))]))
 
 
 @pytest.fixture(scope="module")
