@@ -1,7 +1,8 @@
 """The one registry of the Functions generated into ``generated/hgv.c``.
 
 It reads :func:`model.interface.generated_functions` (the list lives beside the builders), rebuilds
-each SX Function with common-subexpression elimination and appends the whole-run function. Order
+each SX Function with common-subexpression elimination and appends the whole-run function and
+the whole-run summary. Order
 matters only for the layout of the generated file; every entry becomes an exported C function named
 after the Function (all names start with ``hgv_``).
 """
@@ -29,8 +30,11 @@ def functions(vehicle: Vehicle | None = None) -> list[ca.Function]:
     """All generated Functions for ``vehicle`` (default: :data:`DEFAULT_VEHICLE`)."""
     veh = vehicle if vehicle is not None else load_vehicle(DEFAULT_VEHICLE)
     out = [_with_cse(f) for f in interface.generated_functions(veh)]
-    # the whole run maps the (CSE'd) closed-loop step; it is an MX Function with a loop in C
-    out.append(interface.closed_loop_run_function(out[-1]))
+    # the whole run and its summary map the (CSE'd) closed-loop step; they are MX Functions with a
+    # loop in C
+    step = out[-1]
+    out.append(interface.closed_loop_run_function(step))
+    out.append(interface.closed_loop_summary_function(step))
     for f in out:
         if not f.name().startswith("hgv_"):
             raise ValueError(f"generated function '{f.name()}' must be prefixed 'hgv_'")

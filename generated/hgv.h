@@ -341,6 +341,24 @@ int hgv_closed_loop_run_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casad
 #define hgv_closed_loop_run_SZ_RES 25
 #define hgv_closed_loop_run_SZ_IW 8
 #define hgv_closed_loop_run_SZ_W 858009
+int hgv_closed_loop_summary(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int hgv_closed_loop_summary_checkout(void);
+void hgv_closed_loop_summary_release(int mem);
+void hgv_closed_loop_summary_incref(void);
+void hgv_closed_loop_summary_decref(void);
+casadi_int hgv_closed_loop_summary_n_in(void);
+casadi_int hgv_closed_loop_summary_n_out(void);
+casadi_real hgv_closed_loop_summary_default_in(casadi_int i);
+const char* hgv_closed_loop_summary_name_in(casadi_int i);
+const char* hgv_closed_loop_summary_name_out(casadi_int i);
+const casadi_int* hgv_closed_loop_summary_sparsity_in(casadi_int i);
+const casadi_int* hgv_closed_loop_summary_sparsity_out(casadi_int i);
+int hgv_closed_loop_summary_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int hgv_closed_loop_summary_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define hgv_closed_loop_summary_SZ_ARG 87
+#define hgv_closed_loop_summary_SZ_RES 40
+#define hgv_closed_loop_summary_SZ_IW 8
+#define hgv_closed_loop_summary_SZ_W 127043
 void hgv_casadi_version(int* major, int* minor, int* patch);
 int hgv_casadi_int_size(void);
 int hgv_casadi_real_size(void);

@@ -17,6 +17,7 @@
 - ``controller_params``: the controller's parameter table and the conditions it must meet.
 - ``controller``: the NESO-assisted backstepping variable-structure law (eqs. 36-52).
 - ``reference``: the continuous-time reference closed loop (plant and controller as one ODE, law sampled).
+- ``run_summary``: a closed-loop run's reductions (peaks, counts, crossings) as a fold over its periods.
 - ``interface``: every named ``ca.Function``, the generated list, the flight-software input ranges.
 
 ``codegen`` turns the interface into C; ``runtime`` drives it.

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import casadi as ca
 
 from model import actuator_sensor as act
-from model import atmosphere, lyapunov, plant, reference
+from model import atmosphere, lyapunov, plant, reference, run_summary
 from model import controller as ctl
 from model import controller_params as cp
 from model.aerodynamics import aero_loads, control_effectiveness, flight_condition
@@ -25,12 +25,15 @@ from model.integrators import rk4, rk4_linear_inputs
 from model.layout import (
     ATTITUDE,
     LOOP_STATE_SLICES,
+    NCLOSED_LOOP_TELEMETRY,
     NCONTROLLER_STATE,
     NLOOP_PARAM,
     NLOOP_STATE,
     NNOISE,
     NP,
     NREFERENCE_STATE,
+    NRUN_SUMMARY,
+    NRUN_SUMMARY_SETTING,
     NX,
     PLANT_PARAM,
     RATES,
@@ -70,6 +73,10 @@ FORMS = ctl.FORMS
 PLANT_SUBSTEPS = 2
 #: Periods of the closed loop per call of ``hgv_closed_loop_run`` (30 s at 0.02 s).
 RUN_STEPS = 1500
+#: Periods per block of the whole-run summary's fold (a divisor of RUN_STEPS).
+SUMMARY_BLOCK = 100
+#: The whole-run functions' inputs given per period (a column each).
+PER_PERIOD = ("command", "Md", "p", "noise")
 
 
 # ---- the plant ----------------------------------------------------------------------------
@@ -393,6 +400,72 @@ def closed_loop_run_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Functi
                        ["x0", "loop_state0", "state0", "command", "Md", "param", "p", "loop", "noise"],
                        ["x", "loop_state_final", "state_final", "telemetry"])
 
+
+
+def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Function:
+    """``hgv_closed_loop_summary(x0, loop_state0, state0, summary0, command[3×n], Md[3×n], param,
+    p[·×n], loop, noise[6×n], setting) -> (x_final, loop_state_final, state_final, summary,
+    series[7×n])``.
+
+    The whole run of :func:`closed_loop_run_function` with its reductions folded in period by period
+    (:func:`model.run_summary.update`): it returns the summary (:data:`model.layout.RUN_SUMMARY`) and
+    the :data:`model.layout.RUN_SERIES` per sample instead of the state and telemetry histories, so
+    that a campaign run reads a few kilobytes, not a megabyte. ``summary0`` is
+    :data:`RUN_SUMMARY_INITIAL` for a run's first call, the previous call's ``summary`` after.
+    """
+    ins = [ca.MX.sym(nm, *shape) for nm, shape in (
+        ("x", (NX, 1)), ("loop_state", (NLOOP_STATE, 1)), ("state", (NCONTROLLER_STATE, 1)),
+        ("summary", (NRUN_SUMMARY, 1)), ("command", (3, 1)), ("Md", (3, 1)), ("param", (cp.NPARAM, 1)),
+        ("p", (NP, 1)), ("loop", (NLOOP_PARAM, 1)), ("noise", (NNOISE, 1)), ("setting", (NRUN_SUMMARY_SETTING, 1)))]
+    x, ls, s, acc, cmd, md, prm, pp, u, noise, st = ins
+    xn, lsn, sn, tel = step(x, ls, s, cmd, md, prm, pp, u, noise)
+    accn, series = run_summary.update_function()(acc, x, xn, tel, cmd, st)
+    period = ca.Function("hgv_closed_loop_summary_period", ins, [xn, lsn, sn, accn, series],
+                         [v.name() for v in ins], ["x_next", "loop_state_next", "state_next", "summary_next", "series"])
+    # Folded in blocks of SUMMARY_BLOCK periods: a mapaccum keeps every period's accumulators in
+    # its work memory, so one over the whole chunk would stream ~8 MB through the cache each call;
+    # blocks reuse ~0.3 MB (same operations, same order, same values).
+    if n % SUMMARY_BLOCK:
+        raise ValueError(f"n must be a multiple of {SUMMARY_BLOCK}, got {n}")
+    blk = [ca.MX.sym(v.name(), v.shape[0], SUMMARY_BLOCK) if v.name() in PER_PERIOD else ca.MX.sym(v.name(), *v.shape)
+           for v in ins]
+    reps = [ca.repmat(v, 1, SUMMARY_BLOCK) if v.name() in ("param", "loop", "setting") else v for v in blk]
+    xs, lss, ss, accs, series = period.mapaccum("hgv_closed_loop_summary_periods", SUMMARY_BLOCK, 4)(*reps)
+    last = SUMMARY_BLOCK - 1
+    block = ca.Function("hgv_closed_loop_summary_block", blk,
+                        [xs[:, last], lss[:, last], ss[:, last], accs[:, last], series], [v.name() for v in ins],
+                        ["x_next", "loop_state_next", "state_next", "summary_next", "series"])
+    outer = [ca.MX.sym(nm, v.shape[0], n) if v.name() in PER_PERIOD else ca.MX.sym(nm, *v.shape)
+             for nm, v in zip(("x0", "loop_state0", "state0", "summary0", "command", "Md", "param", "p", "loop",
+                               "noise", "setting"), ins)]
+    nb = n // SUMMARY_BLOCK
+    args = [ca.repmat(v, 1, nb) if nm in ("param", "loop", "setting") else v
+            for nm, v in zip([v.name() for v in ins], outer)]
+    xs, lss, ss, accs, series_n = block.mapaccum("hgv_closed_loop_summary_blocks", nb, 4)(*args)
+    return ca.Function("hgv_closed_loop_summary", outer,
+                       [xs[:, nb - 1], lss[:, nb - 1], ss[:, nb - 1], accs[:, nb - 1], series_n],
+                       [v.name() for v in outer],
+                       ["x_final", "loop_state_final", "state_final", "summary", "series"])
+
+
+#: The summary before a run's first period (:func:`model.run_summary.initial`).
+RUN_SUMMARY_INITIAL = tuple(run_summary.initial())
+
+
+@functools.lru_cache(maxsize=8)
+def recorded_summary_function(n: int) -> ca.Function:
+    """``recorded_summary(summary0, x[12×n], x_next[12×n], telemetry[·×n], command[3×n], setting)
+    -> (summary, series[7×n])``: the reductions of :func:`closed_loop_summary_function` folded over
+    ``n`` recorded samples (a run of any backend), evaluated by CasADi."""
+    upd = run_summary.update_function()
+    acc = upd.mapaccum("recorded_summary_acc", n, 1)
+    a0 = ca.MX.sym("summary0", NRUN_SUMMARY)
+    x, xn = ca.MX.sym("x", NX, n), ca.MX.sym("x_next", NX, n)
+    tel, cmd = ca.MX.sym("telemetry", NCLOSED_LOOP_TELEMETRY, n), ca.MX.sym("command", 3, n)
+    st = ca.MX.sym("setting", NRUN_SUMMARY_SETTING)
+    accs, series = acc(a0, x, xn, tel, cmd, ca.repmat(st, 1, n))
+    return ca.Function("recorded_summary", [a0, x, xn, tel, cmd, st], [accs[:, n - 1], series],
+                       ["summary0", "x", "x_next", "telemetry", "command", "setting"], ["summary", "series"])
 
 # ---- the continuous-time reference (evaluated by the runtime, not generated) ------------------------
 def reference_period_function(veh: Vehicle, substeps: int) -> ca.Function:

@@ -204,3 +204,52 @@ LOOP_STATE_SLICES = slices(LOOP_STATE)
 REFERENCE_STATE_SLICES = slices(REFERENCE_STATE)
 CONTROLLER_TELEMETRY_SLICES = slices(CONTROLLER_TELEMETRY)
 CLOSED_LOOP_TELEMETRY_SLICES = slices(CLOSED_LOOP_TELEMETRY)
+
+#: A run's reductions, carried from period to period (:mod:`model.run_summary`): (name, size). An
+#: index is a sample number k (−1: none yet), a peak starts at −inf, a count at 0. Samples count
+#: only while the run is inside its model and before its last period (``steps``); the period in
+#: which the plant left its model is the last counted (its sample is kept, none after).
+RUN_SUMMARY: tuple[tuple[str, int], ...] = (
+    ("k", 1),  # the number of the period this fold reaches next
+    ("alive", 1),  # 1 until the plant leaves its model
+    ("samples", 1),  # samples counted
+    ("left_at", 1),  # the period in which the plant left its model
+    ("x_left", 12),  # the state at its start
+    ("x_left_next", 12),  # the state it ended in (non-finite allowed)
+    ("departed_at", 1),  # the first sample with an attitude error beyond 90 deg from x1r
+    ("step_alpha", 4),  # α's step response: first sample at 10 %, at 90 %, last outside the band, overshoot [rad]
+    ("step_bank", 4),  # the same for γV
+    ("beta_peak", 1),  # max |β| [rad]
+    ("steady_error", 3),  # max |Ω − x1c| from the sample ``k_steady`` on [rad]
+    ("rate_peak_abs", 3),  # max |ω| [rad/s] (starts at −1)
+    ("rate_peak", 3),  # ω at its first largest magnitude [rad/s]
+    ("delta_peak", 3),  # max |δ| [rad]
+    ("saturated", 3),  # samples with |δ_cmd| at the limit
+    ("mode_prev", 6),  # the modes at the previous counted sample
+    ("switches", 2),  # samples at which any mode of the group changed [attitude, rates]
+    ("trusted", 2),  # samples at which all three modes of the group trusted the NESO
+    ("d_error_peak", 6),  # max |d̂ − d| [d1 (rad/s), d2 (rad/s²)]
+    ("d_true_prev", 6),  # d at the previous counted sample
+    ("d_step_peak", 6),  # max |d(k) − d(k−1)| (over the period: the rate ḋ times T)
+    ("obs_error_peak", 6),  # max |x̃1| from the sample ``k_converged`` on
+    ("d_error_peak_converged", 6),  # max |d̂ − d| from the sample ``k_converged`` on
+    ("aero_outside", 2),  # samples outside the aerodynamic tables' grid [Mach, α]
+    ("aero_first", 2),  # the first of them
+)
+NRUN_SUMMARY = sum(s for _, s in RUN_SUMMARY)
+RUN_SUMMARY_SLICES = slices(RUN_SUMMARY)
+#: What the reductions of a run need to know of it: (name, size).
+RUN_SUMMARY_SETTING: tuple[tuple[str, int], ...] = (
+    ("step_alpha", 5),  # α's step: [y0, yc − y0 (1 when 0), yc, sign of the change, band half-width] [rad]
+    ("step_bank", 5),  # the same for γV
+    ("k_steady", 1),  # the first sample of the steady-state window
+    ("k_converged", 1),  # the first sample of the observers' converged window
+    ("steps", 1),  # the run's number of periods: later periods (a padded chunk) are not counted
+    ("deflection_max", 3),  # the surfaces' limits [rad]
+)
+NRUN_SUMMARY_SETTING = sum(s for _, s in RUN_SUMMARY_SETTING)
+RUN_SUMMARY_SETTING_SLICES = slices(RUN_SUMMARY_SETTING)
+#: The signals a run reports per sample beside its summary (for a campaign's percentile envelopes):
+#: the tracking errors |Ω − x1c| wrapped [rad], the sideslip β [rad], the deflections δ [rad].
+RUN_SERIES = ("tracking_error_gammaV", "tracking_error_beta", "tracking_error_alpha", "sideslip",
+              "deflection_x", "deflection_y", "deflection_z")

@@ -15,18 +15,20 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from model import controller_params as cp
-from model.layout import ATTITUDE, IDX, PLANT_PARAM, PLANT_PARAM_DEFAULT
+from model.layout import PLANT_PARAM, PLANT_PARAM_DEFAULT, RUN_SERIES
 from runtime.backend import binding
 from runtime.campaign import spec as cs
 from runtime.campaign.sampling import run_seed
 from runtime.campaign.spec import CampaignSpec, Dispersion, SpecError
 from runtime.errors import InputError
+from runtime.sim import metrics
 from runtime.sim import scenario as scn
-from runtime.sim.closed_loop_run import ClosedLoopResult, angle_error, simulate
-from runtime.sim.metrics import compute
-from runtime.stability.in_flight import certificate
+from runtime.sim.closed_loop_run import summarise
+from runtime.sim.run_summary import Summary
+from runtime.stability import in_flight
 
 #: Three-element lists of the scenario schema that a dispersion may address before the base
 #: scenario gives them (they then start at these values; plant and controller parameters start at
@@ -42,6 +44,7 @@ SERIES_KEY = "_series"
 #: Streams of a run: the sensor noise, the random disturbance.
 NOISE_STREAM, DISTURBANCE_STREAM = 0, 1
 _LIB: binding.Library | None = None
+Array = npt.NDArray[np.float64]
 
 
 def base_document(spec: CampaignSpec) -> dict[str, Any]:
@@ -174,25 +177,58 @@ def run_one(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index:
             seed_index: int | None = None) -> dict[str, Any]:
     """Fly one run; its table row. A run that raises is recorded with its status, never raised.
     ``seed_index``: the run whose random streams it uses (default its own ``index``)."""
-    row: dict[str, Any] = {"controller": controller, "run": index}
-    row.update({d.key: float(v) for d, v in zip(spec.dispersions, values)})
-    try:
-        doc = document_for(spec, base, values, index if seed_index is None else seed_index, controller)
-        sc = scn.parse(doc, f"run {index}")
-        res = simulate(sc, _library(), "run")
-        m = compute(res)
-        cert = certificate(res)
-        row[SERIES_KEY] = series(res)
-    except Exception as exc:  # a run must never stop the campaign: its row says why
-        row.update({"status": f"error: {type(exc).__name__}: {exc}", "diverged": True, "passed": False,
-                    "robustness": -math.inf})
-        for name in spec.criteria:
-            row[f"pass_{name}"] = False
-            row[f"margin_{name}"] = -math.inf
-        return row
+    return _rows(spec, base, values[None, :], [index], controller, seed_index)[0]
+
+
+def _failed(spec: CampaignSpec, row: dict[str, Any], exc: Exception) -> None:
+    """Mark ``row`` as a run that raised ``exc``: a run must never stop the campaign, its row says why."""
+    row.update({"status": f"error: {type(exc).__name__}: {exc}", "diverged": True, "passed": False,
+                "robustness": -math.inf})
+    for name in spec.criteria:
+        row[f"pass_{name}"] = False
+        row[f"margin_{name}"] = -math.inf
+
+
+def _rows(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, indices: list[int], controller: str,
+          seed_index: int | None) -> list[dict[str, Any]]:
+    """The rows of a batch, in three passes: every run's scenario, then the flights back to back,
+    then every row. The C calls sweep the processor's caches; between two of them only the inputs
+    of the next run are written, so the Python work of a batch runs on warm caches (measured:
+    each piece of it is 2-5 times slower right after a C call)."""
+    rows: list[dict[str, Any]] = []
+    scenarios: list[scn.Scenario | None] = []
+    for v, i in zip(values, indices):
+        row: dict[str, Any] = {"controller": controller, "run": i}
+        row.update({d.key: float(x) for d, x in zip(spec.dispersions, v)})
+        rows.append(row)
+        try:
+            doc = document_for(spec, base, v, i if seed_index is None else seed_index, controller)
+            scenarios.append(scn.parse(doc, f"run {i}"))
+        except Exception as exc:
+            _failed(spec, row, exc)
+            scenarios.append(None)
+    flights: list[tuple[Summary, Array] | None] = []
+    for row, sc in zip(rows, scenarios):
+        try:
+            flights.append(None if sc is None else summarise(sc, _library()))
+        except Exception as exc:
+            _failed(spec, row, exc)
+            flights.append(None)
+    for row, sc, flown in zip(rows, scenarios, flights):
+        if sc is None or flown is None:
+            continue
+        try:
+            row.update(_results(spec, sc, *flown))
+        except Exception as exc:
+            _failed(spec, row, exc)
+    return rows
+
+
+def _results(spec: CampaignSpec, sc: scn.Scenario, smy: Summary, signals: Array) -> dict[str, Any]:
+    """A flown run's columns: its metrics, Theorem 1 in flight, the criteria, its signals."""
+    m = metrics.from_summary(smy, sc, "run")
     margins = criteria_margins(spec, m)
-    row["status"] = m["status"]
-    row["diverged"] = bool(m["diverged"])
+    row: dict[str, Any] = {"status": m["status"], "diverged": bool(m["diverged"])}
     for k, names in (("steady_state_error_deg", ("gammaV", "beta", "alpha")), ("max_deflection_deg", "xyz"),
                      ("saturated_fraction", "xyz"), ("max_body_rate_rad_s", "xyz"),
                      ("mode_switches", ("attitude", "rates")), ("trusted_fraction", ("attitude", "rates")),
@@ -202,25 +238,24 @@ def run_one(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index:
     for k in ("sideslip_peak_deg", "alpha_rise_time_s", "alpha_settling_time_s", "alpha_overshoot_deg",
               "bank_rise_time_s", "bank_settling_time_s", "bank_overshoot_deg"):
         row[k] = float("nan") if m[k] is None else float(m[k])
-    row.update(cert)  # Theorem 1 in flight (runtime.stability.in_flight)
+    row.update(in_flight.from_summary(smy, sc.params, sc.period))  # Theorem 1 in flight
     row["warnings"] = ",".join(w["name"] for w in m["warnings"])
     for name, mg in margins.items():
         row[f"pass_{name}"] = bool(mg >= 0)
         row[f"margin_{name}"] = float(mg)
     row["passed"] = all(row[f"pass_{n}"] for n in spec.criteria)
     row["robustness"] = min(margins.values()) if margins else 0.0
+    row[SERIES_KEY] = series(signals, smy.samples)
     return row
 
 
-def series(r: ClosedLoopResult) -> dict[str, list[float]]:
-    """The run's signals at every :data:`SERIES_EVERY`-th sample, NaN after a run stopped early:
-    the tracking errors |Ω − x1c| [deg], the sideslip [deg] and the deflections [deg]."""
-    n = r.scenario.steps
-    kept = np.arange(0, r.t.size, SERIES_EVERY)  # the kept samples the run reached
-    xk = r.x[kept]
-    err = angle_error(xk[:, ATTITUDE], r.command[kept])
-    sig = np.full((len(range(0, n, SERIES_EVERY)), 7), np.nan)
-    sig[:kept.size] = np.degrees(np.hstack((err, xk[:, [IDX["beta"]]], r.telemetry["delta"][kept])))
+def series(signals: Array, samples: int) -> dict[str, list[float]]:
+    """The run's signals (:data:`model.layout.RUN_SERIES`, (7, steps) [rad]) at every
+    :data:`SERIES_EVERY`-th sample in degrees, NaN after ``samples`` (a run stopped early): the
+    tracking errors |Ω − x1c|, the sideslip and the deflections."""
+    kept = signals[:, 0:samples:SERIES_EVERY]
+    sig = np.full((len(range(0, signals.shape[1], SERIES_EVERY)), len(RUN_SERIES)), np.nan)
+    sig[:kept.shape[1]] = np.degrees(kept.T)
     names = [f"tracking_error_{q}_deg" for q in ("gammaV", "beta", "alpha")] + ["sideslip_deg"] + [
         f"deflection_{a}_deg" for a in "xyz"]
     return dict(zip(names, sig.T.tolist()))
@@ -230,5 +265,5 @@ def run_batch(spec: CampaignSpec, values: np.ndarray, indices: list[int], contro
               seed_index: int | None = None) -> list[dict[str, Any]]:
     """A batch of runs of one controller (``values``: their samples, one row each): their rows
     (``seed_index``: see :func:`run_one`)."""
-    base = base_document(spec)
-    return [run_one(spec, base, v, i, controller, seed_index) for v, i in zip(values, indices)]
+    return _rows(spec, base_document(spec), np.asarray(values, dtype=np.float64).reshape(len(indices), -1),
+                 list(indices), controller, seed_index)

@@ -13,11 +13,16 @@ diverged. A run that stays in the model but flies outside the aerodynamic tables
 α beyond it: the tables are read at their edge) is not diverged; it carries a named warning per
 quantity with the number of samples outside (``warnings``). B1's moment tables end at α = 12° while
 the paper's maneuver flies at up to 20°, so its runs carry the α warning by design (docs/plant.md §7.3).
+Where a run stopped, its status and its warnings are read from its summary (:mod:`runtime.sim.run_summary`),
+the fold the metrics and a campaign's rows come from.
+
+:func:`summarise` flies the same run through the generated whole-run summary
+(``hgv_closed_loop_summary``): the reductions in C, no histories.
 """
 
 from __future__ import annotations
 
-import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -27,17 +32,16 @@ import numpy.typing as npt
 
 from model import interface
 from model.interface import FORMS
-from model.layout import ATTITUDE, CLOSED_LOOP_TELEMETRY_SLICES, LOOP_STATE_SLICES, NCLOSED_LOOP_TELEMETRY, NX
+from model.layout import CLOSED_LOOP_TELEMETRY_SLICES, LOOP_STATE_SLICES, NCLOSED_LOOP_TELEMETRY, NX, RUN_SERIES
 from model.vehicle import load_vehicle
-from runtime import validation
-from runtime.backend.binding import Library
+from runtime.backend.binding import CFunction, Library
 from runtime.backend.selection import require_generated_for
 from runtime.errors import InputError
+from runtime.sim import run_summary
 from runtime.sim.scenario import Scenario
 
 Array = npt.NDArray[np.float64]
 BACKENDS = ("run", "step", "casadi")
-DEPARTURE = math.radians(90.0)
 
 
 @dataclass
@@ -53,7 +57,7 @@ class ClosedLoopResult:
     backend: str
     diverged: bool = False
     status: str = "ok"
-    #: named warnings of a run that stayed in the model (see :func:`aero_warnings`)
+    #: named warnings of a run that stayed in the model (see :func:`runtime.sim.run_summary.aero_warnings`)
     warnings: list[dict[str, Any]] = field(default_factory=list)
 
 
@@ -92,8 +96,9 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
     if backend != "casadi" and lib is not None:
         require_generated_for(lib, load_vehicle(sc.vehicle), f"scenario vehicle {sc.vehicle!r}")
     n = sc.steps
-    cmds, mds = sc.commands(), sc.disturbances()
-    pps, noise, u = sc.plant_params_sequence(), sc.noise_sequence(), sc.loop_params
+    seqs = _sequences(sc)
+    cmds, mds, pps, noise = (seqs[k] for k in ("command", "Md", "p", "noise"))
+    u = sc.loop_params
     xs = np.empty((n + 1, NX))
     tel = np.empty((n, NCLOSED_LOOP_TELEMETRY))
     xs[0] = sc.x0
@@ -102,22 +107,13 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
     if backend == "run":
         assert lib is not None
         f = lib["hgv_closed_loop_run"]
-        chunk = interface.RUN_STEPS
-        k = 0
-        while k < n:
-            m = min(chunk, n - k)
-            # straight into the call's own buffers, and out of them (a run copies ~1.4 MB each way)
-            for name, seq in (("command", cmds), ("Md", mds), ("p", pps), ("noise", noise)):
-                buf = f.inp[name]
-                buf[:, :m] = seq[:, k:k + m]
-                buf[:, m:] = seq[:, k + m - 1:k + m]  # a short last chunk is padded with its last column
+        for k, m in _chunks(f, n, seqs):
             f.inp["x0"][:], f.inp["loop_state0"][:], f.inp["state0"][:] = xs[k], ls, s
             f.inp["param"][:], f.inp["loop"][:] = sc.params, u
             f.call()
             xs[k + 1:k + 1 + m] = f.out["x"][:, :m].T
             tel[k:k + m] = f.out["telemetry"][:, :m].T
             s, ls = f.out["state_final"].copy(), f.out["loop_state_final"].copy()
-            k += m
     else:
         if backend == "step":
             assert lib is not None
@@ -145,46 +141,71 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
     return _finish(sc, xs, tel, cmds, mds, backend)
 
 
-def angle_error(a: Array, b: Array) -> Array:
-    """|a − b| with the difference wrapped into [−π, π) [rad] (a bank angle of ±180° is one attitude)."""
-    return np.abs((a - b + math.pi) % (2 * math.pi) - math.pi)
+def _sequences(sc: Scenario) -> dict[str, Array]:
+    """The scenario's per-period inputs, by the whole-run functions' input names."""
+    return {"command": sc.commands(), "Md": sc.disturbances(), "p": sc.plant_params_sequence(),
+            "noise": sc.noise_sequence()}
+
+
+def _chunks(f: CFunction, n: int, seqs: dict[str, Array]) -> Iterator[tuple[int, int]]:
+    """The calls of a whole-run function ``f`` over ``n`` periods: for each, (its first period, its
+    length), once its per-period inputs are written straight into its buffers (a short last chunk
+    padded with its last column)."""
+    chunk = interface.RUN_STEPS
+    for k in range(0, n, chunk):
+        m = min(chunk, n - k)
+        for name, seq in seqs.items():
+            buf = f.inp[name]
+            buf[:, :m] = seq[:, k:k + m]
+            buf[:, m:] = seq[:, k + m - 1:k + m]
+        yield k, m
+
+
+def summarise(sc: Scenario, lib: Library) -> tuple[run_summary.Summary, Array]:
+    """Fly ``sc`` with the generated whole-run summary (``hgv_closed_loop_summary``): its summary and
+    its :data:`model.layout.RUN_SERIES` at every sample (7, steps) (NaN-free up to the summary's
+    ``samples``; what follows is the model's flight past where the run stopped, not to be used).
+
+    The same flight as :func:`simulate` with backend ``run``, reduced in C: a campaign's runs read
+    a few kilobytes instead of the state and telemetry histories."""
+    require_generated_for(lib, load_vehicle(sc.vehicle), f"scenario vehicle {sc.vehicle!r}")
+    f = lib["hgv_closed_loop_summary"]
+    u = sc.loop_params
+    x = sc.x0
+    ls = _loop_init(sc.x0, u)
+    s = _initial_state(lib, ls[LOOP_STATE_SLICES["y_delayed"]])
+    acc = np.asarray(interface.RUN_SUMMARY_INITIAL, dtype=np.float64)
+    f.inp["param"][:], f.inp["loop"][:], f.inp["setting"][:] = sc.params, u, run_summary.settings(sc)
+    series = np.empty((len(RUN_SERIES), sc.steps))
+    for k, m in _chunks(f, sc.steps, _sequences(sc)):
+        f.inp["x0"][:], f.inp["loop_state0"][:], f.inp["state0"][:], f.inp["summary0"][:] = x, ls, s, acc
+        f.call()
+        x, ls, s = f.out["x_final"].copy(), f.out["loop_state_final"].copy(), f.out["state_final"].copy()
+        acc = f.out["summary"].copy()
+        series[:, k:k + m] = f.out["series"][:, :m]
+    return run_summary.read(acc, sc.period), series
+
+
+def summary_of(r: ClosedLoopResult) -> run_summary.Summary:
+    """The summary of the recorded run ``r``: its samples folded again (a change to ``r``'s arrays
+    shows), its status and divergence its own."""
+    x = np.asarray(r.x, dtype=np.float64)
+    tel = np.hstack([r.telemetry[k] for k in CLOSED_LOOP_TELEMETRY_SLICES])
+    x_next = np.vstack((x[1:], x[-1:]))  # the last sample's own state: the run stopped there anyway
+    acc, _ = run_summary.fold_recorded(r.scenario, x, x_next, tel, np.asarray(r.command, dtype=np.float64).T,
+                                       x.shape[0])
+    smy = run_summary.read(acc, r.scenario.period)
+    # where and why the run stopped is the record's: its last period's end state is not recorded
+    smy.diverged, smy.status = r.diverged, r.status
+    return smy
 
 
 def _finish(sc: Scenario, xs: Array, tel: Array, cmds: Array, mds: Array, backend: str) -> ClosedLoopResult:
     n = sc.steps
-    sl = CLOSED_LOOP_TELEMETRY_SLICES
-    ok = tel[:, sl["ok"]].ravel()
-    ref = tel[:, sl["x1r"]]  # the filtered reference the controller tracks at each sample
-    err = angle_error(xs[:n, ATTITUDE], ref)
-    left = (~np.isfinite(xs[1:]).all(axis=1)) | (ok != 1.0)
-    departed = err.max(axis=1) > DEPARTURE
-    status, diverged, m = "ok", False, n
-    if left.any():
-        k = int(np.argmax(left))
-        diverged, m = True, k + 1
-        status = (f"diverged: the plant left its model in the period from t = {k * sc.period:.2f} s: "
-                  + validation.step_failure(xs[k], xs[k + 1], sc.period))
-    if departed[:m].any():
-        k = int(np.argmax(departed[:m]))
-        diverged = True
-        status = f"diverged: attitude more than 90 deg from its reference from t = {k * sc.period:.2f} s" + (
-            "" if status == "ok" else "; " + status.removeprefix("diverged: "))
+    acc, _ = run_summary.fold_recorded(sc, xs[:n], xs[1:n + 1], tel, cmds, n)
+    smy = run_summary.read(acc, sc.period)
+    m = smy.samples
     t = np.arange(m, dtype=np.float64) * sc.period
     return ClosedLoopResult(sc, t, xs[:m], cmds[:, :m].T, mds[:, :m].T,
-                            {k: tel[:m, s] for k, s in sl.items()}, backend, diverged, status,
-                            aero_warnings(tel[:m, sl["aero_outside"]], sc.period))
-
-
-def aero_warnings(outside: Array, period: float) -> list[dict[str, Any]]:
-    """A named warning per quantity (Mach, α) that left the aerodynamic tables' grid in some samples
-    (``outside``: the telemetry's ``aero_outside``, one row per sample): how many, and from when.
-    The plant reads the tables at their edge there; the run is not diverged by it."""
-    out: list[dict[str, Any]] = []
-    for j, (name, what) in enumerate((("mach_outside_aero_tables", "Mach"), ("alpha_outside_aero_tables", "alpha"))):
-        hit = outside[:, j] == 1.0
-        if hit.any():
-            k = int(np.argmax(hit))
-            out.append({"name": name, "samples": int(hit.sum()), "of": int(hit.size), "first_t_s": k * period,
-                        "text": f"{what} outside the aerodynamic tables' grid (read at its edge) in "
-                                f"{int(hit.sum())} of {hit.size} samples, first at t = {k * period:.2f} s"})
-    return out
+                            {k: tel[:m, s] for k, s in CLOSED_LOOP_TELEMETRY_SLICES.items()}, backend, smy.diverged,
+                            smy.status, smy.warnings)

@@ -19,36 +19,32 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from model.layout import ATTITUDE, IDX, RATES
+from model.layout import IDX
 from model.units import RAD2DEG
-from model.vehicle import load_vehicle
-from runtime.sim.closed_loop_run import ClosedLoopResult
+from runtime.sim.closed_loop_run import ClosedLoopResult, summary_of
+from runtime.sim.run_summary import Summary
+from runtime.sim.scenario import Scenario
 
 Array = npt.NDArray[np.float64]
 
 
-def step_response(t: Array, y: Array, y0: float, yc: float, t_step: float) -> dict[str, float]:
-    """Rise time, settling time [s] and overshoot [same unit as y] of a step from y0 to yc."""
-    dy = yc - y0
-    if dy == 0.0 or y.size == 0:
+def step_response(values: Array, m: int, y0: float, yc: float, period: float, t_step: float) -> dict[str, float]:
+    """Rise time, settling time [s] and overshoot [same unit as y] of a step from y0 to yc, from its
+    summary block ``values`` = [first sample at 10 %, at 90 %, last outside the band, overshoot]."""
+    i10, i90, last, over = (float(v) for v in values)
+    if yc - y0 == 0.0 or m == 0:
         return {"rise": math.nan, "settling": math.nan, "overshoot": math.nan}
-    frac = (y - y0) / dy
-    i10 = np.argmax(frac >= 0.1) if (frac >= 0.1).any() else None
-    i90 = np.argmax(frac >= 0.9) if (frac >= 0.9).any() else None
-    rise = float(t[i90] - t[i10]) if i10 is not None and i90 is not None else math.nan
-    outside = np.abs(y - yc) > 0.02 * abs(dy)
-    if not outside.any():
+    rise = i90 * period - i10 * period if i10 >= 0 and i90 >= 0 else math.nan
+    if last < 0:
         settling = 0.0
-    elif outside[-1]:
+    elif int(last) == m - 1:
         settling = math.nan
     else:
-        last = int(np.nonzero(outside)[0][-1])
-        settling = float(t[last + 1] - t_step)
-    over = float(max(0.0, np.max((y - yc) * math.copysign(1.0, dy))))
-    return {"rise": rise, "settling": settling, "overshoot": over}
+        settling = (last + 1) * period - t_step
+    return {"rise": rise, "settling": settling, "overshoot": max(0.0, over)}
 
 
-def diagnostics(r: ClosedLoopResult) -> dict[str, Any]:
+def diagnostics(smy: Summary) -> dict[str, Any]:
     """What the controller did, for the failure analysis of campaigns (none asserts a requirement):
 
     * ``mode_switches``: how often the variable structure switched, per group [attitude, rates]
@@ -57,49 +53,29 @@ def diagnostics(r: ClosedLoopResult) -> dict[str, Any]:
     * ``d1_estimate_error_peak``, ``d2_estimate_error_peak``: max |d̂ − d| per axis over the run,
       the observers' error on the true lumped uncertainties (eq. 32) [rad/s, rad/s²].
     """
-    tel = r.telemetry
-    mode = tel["mode"]
-    n = mode.shape[0]
-    if n == 0:
-        nan3 = [math.nan] * 3
-        return {"mode_switches": [0, 0], "trusted_fraction": [math.nan, math.nan],
-                "d1_estimate_error_peak": nan3, "d2_estimate_error_peak": nan3}
-    # column by column: numpy's any/all over an axis of three is slower than two | and two &, and a
-    # campaign computes this for every run
-    m = np.ascontiguousarray(mode.T)
-    changed, one = m[:, 1:] != m[:, :-1], m == 1.0
-    switched = [int(np.count_nonzero(changed[g] | changed[g + 1] | changed[g + 2])) for g in (0, 3)]
-    trusted = [np.count_nonzero(one[g] & one[g + 1] & one[g + 2]) / n for g in (0, 3)]
-    err = np.nanmax(np.abs(np.hstack((tel["d1_hat"], tel["d2_hat"])) - np.hstack((tel["d1_true"], tel["d2_true"]))),
-                    axis=0).tolist()
-    return {"mode_switches": switched, "trusted_fraction": trusted,
+    v, n = smy.values, smy.samples
+    err = smy.peak("d_error_peak").tolist()
+    return {"mode_switches": [int(c) for c in v["switches"]],
+            "trusted_fraction": [float(c) / n if n else math.nan for c in v["trusted"]],
             "d1_estimate_error_peak": err[:3], "d2_estimate_error_peak": err[3:]}
 
 
 def compute(r: ClosedLoopResult) -> dict[str, Any]:
     """The metrics.json content of a run."""
-    sc = r.scenario
-    veh = load_vehicle(sc.vehicle)
-    t = r.t
-    # each signal as a contiguous row: the reductions below run along rows (a campaign computes
-    # these for every run, and along a column of an (n, k) array numpy is several times slower)
-    xt = np.ascontiguousarray(r.x[: t.size].T)
+    return from_summary(summary_of(r), r.scenario, r.backend)
+
+
+def from_summary(smy: Summary, sc: Scenario, backend: str) -> dict[str, Any]:
+    """The metrics.json content of a run of ``sc`` with summary ``smy``."""
+    v, m, T = smy.values, smy.samples, sc.period
     ia, ig = IDX["alpha"], IDX["gammaV"]
-    alpha = step_response(t, xt[ia], sc.x0[ia], sc.command[2], sc.step_time)
-    bank = step_response(t, xt[ig], sc.x0[ig], sc.command[0], sc.step_time)
-    last = t >= t[-1] - 5.0 + 1e-9 if t.size else t
-    err = np.abs(xt[ATTITUDE][:, last] - r.command[last].T) * RAD2DEG if t.size else np.full((3, 1), np.nan)
-    rates = xt[RATES]
-    peak_idx = np.nanargmax(np.abs(rates), axis=1) if t.size else [0, 0, 0]
-    delta = np.ascontiguousarray(r.telemetry["delta"].T)
-    cmd = np.ascontiguousarray(r.telemetry["delta_cmd"].T)
-    limits = np.asarray(veh.deflection_max)
-    complete = t.size == sc.steps
-    ss = np.max(err, axis=1) if complete else np.full(3, np.nan)
+    alpha = step_response(v["step_alpha"], m, float(sc.x0[ia]), float(sc.command[2]), T, sc.step_time)
+    bank = step_response(v["step_bank"], m, float(sc.x0[ig]), float(sc.command[0]), T, sc.step_time)
+    ss = smy.peak("steady_error") * RAD2DEG if m == sc.steps else np.full(3, np.nan)
     return {
         "scenario": sc.name,
         "controller": sc.controller,
-        "backend": r.backend,
+        "backend": backend,
         "duration_s": float(sc.duration),
         "alpha_rise_time_s": alpha["rise"],
         "alpha_settling_time_s": alpha["settling"],
@@ -107,13 +83,13 @@ def compute(r: ClosedLoopResult) -> dict[str, Any]:
         "bank_rise_time_s": bank["rise"],
         "bank_settling_time_s": bank["settling"],
         "bank_overshoot_deg": bank["overshoot"] * RAD2DEG,
-        "sideslip_peak_deg": float(np.nanmax(np.abs(xt[IDX["beta"]]))) * RAD2DEG,
-        "steady_state_error_deg": [float(v) for v in ss],
-        "max_body_rate_rad_s": [float(rates[i, peak_idx[i]]) for i in range(3)],
-        "max_deflection_deg": [float(v) for v in np.nanmax(np.abs(delta), axis=1) * RAD2DEG],
-        "saturated_fraction": [float(v) for v in np.mean(np.abs(cmd) >= limits[:, None], axis=1)],
-        **diagnostics(r),
-        "diverged": bool(r.diverged),
-        "status": r.status,
-        "warnings": r.warnings,
+        "sideslip_peak_deg": float(smy.peak("beta_peak")[0]) * RAD2DEG,
+        "steady_state_error_deg": [float(e) for e in ss],
+        "max_body_rate_rad_s": [float(e) for e in v["rate_peak"]],
+        "max_deflection_deg": [float(e) for e in smy.peak("delta_peak") * RAD2DEG],
+        "saturated_fraction": [float(c) / m if m else math.nan for c in v["saturated"]],
+        **diagnostics(smy),
+        "diverged": bool(smy.diverged),
+        "status": smy.status,
+        "warnings": smy.warnings,
     }

@@ -10,7 +10,8 @@ Per NESO group g (1: attitude, d1 [rad/s]; 2: body rates, d2 [rad/s²]) and chan
 * ``r0``: Theorem 1's radius (eq. 26, :func:`runtime.stability.design.given`) for the group's
   (β1, β2, a, δ) at dv = that peak; NaN where condition (9) (β2 > dv) fails: no certificate;
 * ``obs_error_peak``: max |x̃1| = |z1 − y| (the telemetry's ``obs_error``) from
-  :data:`CONVERGED_S` on, the transient of the observers' start and of the command step left out;
+  :data:`runtime.sim.run_summary.CONVERGED_S` on, the transient of the observers' start and of the
+  command step left out;
 * ``certificate_ratio``: obs_error_peak / r0 (≤ 1: inside the certified set G0's |x̃1| ≤ r0);
 * ``estimate_ratio``: max |d̂ − d| from CONVERGED_S on over β1·r0 (G0's |x̃2| ≤ β1·r0);
 * per group, ``design_dv``: the dv for which the flown exponent a is optimal (eq. 28,
@@ -31,13 +32,12 @@ import numpy as np
 
 from model import controller_params as cp
 from model import theorem1 as th
-from runtime.sim.closed_loop_run import ClosedLoopResult
+from runtime.sim.closed_loop_run import ClosedLoopResult, summary_of
+from runtime.sim.run_summary import Summary
 from runtime.stability import design
 
-#: Errors count from this time on [s]: after the observers' start and the command step at 1 s.
-CONVERGED_S = 5.0
-#: (group name in the parameter vector, telemetry key of d, columns of x̃1 in ``obs_error``)
-GROUPS = (("neso1", "d1", slice(0, 3)), ("neso2", "d2", slice(3, 6)))
+#: (group name in the parameter vector, its d), in the summary's order of the six channels
+GROUPS = (("neso1", "d1"), ("neso2", "d2"))
 AXES = "xyz"
 
 
@@ -60,19 +60,20 @@ def radius(beta1: float, beta2: float, a: float, delta: float, dv: np.ndarray) -
 
 
 def certificate(res: ClosedLoopResult) -> dict[str, Any]:
-    """The in-flight Theorem 1 quantities of a run (see the module docstring), keyed
+    """The in-flight Theorem 1 quantities of a recorded run (see the module docstring), keyed
     ``<quantity>_<d1|d2>_<axis>`` per channel and ``<quantity>_<d1|d2>`` per group."""
-    tel, prm, T = res.telemetry, res.scenario.params, res.scenario.period
-    k0 = int(np.searchsorted(res.t, CONVERGED_S - 1e-9))  # the first sample from CONVERGED_S on
+    return from_summary(summary_of(res), res.scenario.params, res.scenario.period)
+
+
+def from_summary(smy: Summary, params: np.ndarray, period: float) -> dict[str, Any]:
+    """:func:`certificate` from a run's summary (its observer parameters ``params``, period [s])."""
+    step, e1s, e2s = smy.peak("d_step_peak"), smy.peak("obs_error_peak"), smy.peak("d_error_peak_converged")
     out: dict[str, Any] = {}
-    for group, d, cols in GROUPS:
-        b1, b2, a, dl = (float(v) for v in prm[cp.slice_of(group)])
-        dtrue = np.ascontiguousarray(tel[f"{d}_true"].T)
-        rate = np.nanmax(np.abs(np.diff(dtrue, axis=1)), axis=1) / T if dtrue.shape[1] > 1 else np.full(3, np.nan)
-        x1 = np.ascontiguousarray(tel["obs_error"][k0:, cols].T)
-        x2 = np.abs(np.ascontiguousarray(tel[f"{d}_hat"][k0:].T) - dtrue[:, k0:])
-        e1 = np.nanmax(np.abs(x1), axis=1) if x1.shape[1] else np.full(3, np.nan)
-        e2 = np.nanmax(x2, axis=1) if x2.shape[1] else np.full(3, np.nan)
+    for g, (group, d) in enumerate(GROUPS):
+        b1, b2, a, dl = (float(v) for v in params[cp.slice_of(group)])
+        cols = slice(3 * g, 3 * g + 3)
+        rate = step[cols] / period if smy.samples > 1 else np.full(3, np.nan)
+        e1, e2 = e1s[cols], e2s[cols]
         dv = design_dv(b1, b2, a, dl)
         out[f"design_dv_{d}"] = dv
         out[f"inside_design_{d}"] = bool(np.all(rate <= dv))  # False for a NaN rate or dv

@@ -100,7 +100,8 @@ def campaign_bench(runs: int = 200) -> None:
 
     from model import interface
     from runtime.campaign import engine, runner, sampling
-    from runtime.sim.scenario import load
+    from runtime.sim import run_summary
+    from runtime.sim.scenario import parse
 
     spec = dataclasses.replace(runner.load("standard"), runs=runs, controllers=("neso",))
     cores = os.cpu_count() or 1
@@ -112,25 +113,42 @@ def campaign_bench(runs: int = 200) -> None:
             td = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)),
                                                         scheduler=cl.scheduler_address), 1)
     lib = binding.load()
-    sc = load("nominal")
-    f = lib["hgv_closed_loop_run"]
-    ls = np.asarray(interface.loop_init_function()(sc.x0, sc.loop_params)).ravel()
-    s0 = lib["hgv_controller_init"](attitude=sc.x0[6:9], rates=sc.x0[9:12])["state"]
-    args = dict(x0=sc.x0, loop_state0=ls, state0=s0, command=sc.commands(), Md=sc.disturbances(), param=sc.params,
-                p=sc.plant_params_sequence(), loop=sc.loop_params, noise=sc.noise_sequence())
     vals, base = sampling.samples(spec), runner.base_document(spec)
-    # alternated, so that a slower or faster spell of a shared machine falls on both alike
-    pairs = [(_median_of(lambda: f(**args), 1), _median_of(lambda: runner.run_one(spec, base, vals[0], 0, "neso"), 1))
-             for _ in range(41)]
-    bare, one = statistics.median(p[0] for p in pairs), statistics.median(p[1] for p in pairs)
+    idx = list(range(spec.batch_size))
+    scenarios = [parse(runner.document_for(spec, base, vals[i], i, "neso"), f"run {i}") for i in idx]
+    g, f = lib["hgv_closed_loop_summary"], lib["hgv_closed_loop_run"]
+    bare_args = []
+    for sc in scenarios:
+        ls = np.asarray(interface.loop_init_function()(sc.x0, sc.loop_params)).ravel()
+        s0 = lib["hgv_controller_init"](attitude=sc.x0[6:9], rates=sc.x0[9:12])["state"]
+        bare_args.append(dict(x0=sc.x0, loop_state0=ls, state0=s0, command=sc.commands(), Md=sc.disturbances(),
+                              param=sc.params, p=sc.plant_params_sequence(), loop=sc.loop_params,
+                              noise=sc.noise_sequence()))
+    summary0 = np.asarray(interface.RUN_SUMMARY_INITIAL)
+    settings = [run_summary.settings(sc) for sc in scenarios]
+
+    def bare_summary() -> None:
+        for a, st in zip(bare_args, settings):
+            g(**a, summary0=summary0, setting=st)
+
+    def bare_run() -> None:
+        for a in bare_args:
+            f(**a)
+
+    # one batch of the campaign (its batch_size runs, as one task flies them) against the same runs'
+    # bare C calls, alternated, so that a slower or faster spell of a shared machine falls on all alike
+    triples = [(_median_of(bare_summary, 1), _median_of(bare_run, 1),
+                _median_of(lambda: runner.run_batch(spec, vals[idx], idx, "neso"), 1)) for _ in range(15)]
+    bare, whole, one = (statistics.median(p[i] for p in triples) / len(idx) for i in range(3))
     print(f"campaign throughput ({runs} NESO runs of standard.toml, wall time incl. start-up and the table)")
     print(f"  1 process                   {runs / t1:9.1f} runs/s")
     print(f"  {cores} processes                 {runs / tn:9.1f} runs/s "
           f"(scaling efficiency {t1 / tn / cores * 100:.0f} %)")
     print(f"  Dask LocalCluster, {cores} workers {runs / td:9.1f} runs/s (overhead over local: "
           f"{(td / tn - 1) * 100:+.0f} %)")
-    print(f"  one run: bare whole-run C call {bare * 1e3:.2f} ms, the campaign's run {one * 1e3:.2f} ms "
-          f"(Python overhead {(one / bare - 1) * 100:.0f} %, goal <= 20 %)")
+    print(f"  one run, in a batch of {len(idx)}: the bare whole-run summary C call {bare * 1e3:.2f} ms, the "
+          f"campaign's run {one * 1e3:.2f} ms (Python overhead {(one / bare - 1) * 100:.0f} %, goal <= 20 %); "
+          f"the bare whole-run call with histories {whole * 1e3:.2f} ms")
 
 
 def _median_of(fn: Callable[[], object], n: int) -> float:

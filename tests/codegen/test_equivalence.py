@@ -17,8 +17,9 @@ from runtime.backend.binding import Library
 from tests.conftest import random_inputs
 
 N = 1000
-# the whole-run function (1,500 periods per call) is checked on whole runs in test_closed_loop.py
-NAMES = [f.name() for f in registry.functions() if f.name() != "hgv_closed_loop_run"]
+# the whole-run functions (1,500 periods per call) are checked on whole runs in
+# tests/runtime/sim/test_closed_loop_run.py and tests/runtime/sim/test_run_summary.py
+NAMES = [f.name() for f in registry.functions() if f.name() not in ("hgv_closed_loop_run", "hgv_closed_loop_summary")]
 
 
 @pytest.mark.parametrize("name", NAMES)

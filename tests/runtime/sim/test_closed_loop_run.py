@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 from pathlib import Path
@@ -14,7 +15,7 @@ from model.vehicle import load_vehicle
 from runtime import validation
 from runtime.backend.binding import Library
 from runtime.cli.main import main
-from runtime.sim.closed_loop_run import ClosedLoopResult, aero_warnings, simulate
+from runtime.sim.closed_loop_run import ClosedLoopResult, simulate
 from runtime.sim.metrics import compute
 from runtime.sim.scenario import SCENARIO_DIR, ScenarioError, load, shipped
 
@@ -162,12 +163,13 @@ def test_the_paper_run_flies_outside_the_alpha_tables_and_says_so(lib: Library) 
     assert "mach_outside_aero_tables" not in names  # Mach 15 is inside [5, 24]
 
 
-def test_aero_warnings_count_each_quantity() -> None:
-    flags = np.zeros((10, 2))
+def test_aero_warnings_count_each_quantity(lib: Library) -> None:
+    r = simulate(load("nominal"), lib, "run")
+    flags = np.zeros((r.t.size, 2))
     flags[3:7, 0] = 1.0
-    w = aero_warnings(flags, 0.02)
+    w = compute(dataclasses.replace(r, telemetry={**r.telemetry, "aero_outside": flags}))["warnings"]
     assert [x["name"] for x in w] == ["mach_outside_aero_tables"]
-    assert w[0]["samples"] == 4 and w[0]["first_t_s"] == pytest.approx(0.06)
+    assert w[0]["samples"] == 4 and w[0]["of"] == r.t.size and w[0]["first_t_s"] == pytest.approx(0.06)
 
 
 def test_diagnostics_count_switches_trust_and_estimate_errors(lib: Library) -> None:

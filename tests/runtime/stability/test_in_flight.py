@@ -11,9 +11,10 @@ import pytest
 from model import controller_params as cp
 from runtime.backend.binding import Library
 from runtime.sim.closed_loop_run import simulate
+from runtime.sim.run_summary import CONVERGED_S
 from runtime.sim.scenario import load
 from runtime.stability import design
-from runtime.stability.in_flight import CONVERGED_S, certificate
+from runtime.stability.in_flight import certificate
 
 
 def test_a_known_rate_and_error_give_the_theorem_s_radius_and_their_ratio(lib: Library) -> None:

@@ -1,0 +1,114 @@
+"""A closed-loop run's summary (:data:`model.layout.RUN_SUMMARY`): the settings of its fold, the fold
+over a recorded run (CasADi's evaluation of the function the generated whole-run summary folds in
+C), and what it says: the samples kept, the status and the named warnings.
+
+Both the generated ``hgv_closed_loop_summary`` (a campaign's runs) and :func:`fold_recorded` (a run of
+any backend, its metrics.json) fold the same :func:`model.run_summary.update`, so a campaign row and
+the metrics of the same run flown and recorded agree (tested).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from model import interface
+from model.layout import IDX, NRUN_SUMMARY_SETTING, RUN_SERIES, RUN_SUMMARY_SETTING_SLICES, RUN_SUMMARY_SLICES
+from model.vehicle import load_vehicle
+from runtime import validation
+from runtime.sim.scenario import Scenario
+
+Array = npt.NDArray[np.float64]
+#: The steady-state window: the last STEADY_S seconds of a run [s].
+STEADY_S = 5.0
+#: The observers' converged window starts here [s]: after their start and the command step at 1 s.
+CONVERGED_S = 5.0
+
+
+@dataclass
+class Summary:
+    """A run's reductions by name (each an array of its block's size) and what they say."""
+
+    values: dict[str, Array]
+    samples: int  # samples kept (the run's length up to where it stopped)
+    diverged: bool
+    status: str
+    warnings: list[dict[str, Any]] = field(default_factory=list)
+
+    def peak(self, name: str) -> Array:
+        """A maximum, NaN where no sample gave a finite value (as ``numpy.nanmax`` of none)."""
+        v = self.values[name]
+        return np.where(v == -math.inf, math.nan, v)
+
+
+def settings(sc: Scenario) -> Array:
+    """The fold's settings for scenario ``sc`` (:data:`model.layout.RUN_SUMMARY_SETTING`): its
+    steps of α and γV to the command, its windows, its length and the surfaces' limits."""
+    t = np.arange(sc.steps, dtype=np.float64) * sc.period
+    k_steady = int(np.argmax(t >= t[-1] - STEADY_S + 1e-9))
+    k_converged = int(np.searchsorted(t, CONVERGED_S - 1e-9))
+    out: list[float] = []
+    for q, target in (("alpha", sc.command[2]), ("gammaV", sc.command[0])):
+        y0, yc = float(sc.x0[IDX[q]]), float(target)
+        dy = yc - y0
+        out += [y0, dy if dy != 0.0 else 1.0, yc, math.copysign(1.0, dy), 0.02 * abs(dy)]
+    out += [k_steady, k_converged, sc.steps, *load_vehicle(sc.vehicle).deflection_max]
+    assert len(out) == NRUN_SUMMARY_SETTING
+    return np.asarray(out, dtype=np.float64)
+
+
+def fold_recorded(sc: Scenario, x: Array, x_next: Array, tel: Array, command: Array, steps: int) -> tuple[Array, Array]:
+    """The summary vector and the series (7 × len) of recorded samples: ``x``, ``x_next`` (n, 12),
+    ``tel`` (n, ·), ``command`` (3, n); only the first ``steps`` samples count. In chunks of
+    :data:`model.interface.RUN_STEPS` (one CasADi Function of that length, a short last chunk padded),
+    as the generated code is called."""
+    n = x.shape[0]
+    chunk = interface.RUN_STEPS
+    f = interface.recorded_summary_function(chunk)
+    st = settings(sc)
+    st[RUN_SUMMARY_SETTING_SLICES["steps"]] = steps
+    acc = np.asarray(interface.RUN_SUMMARY_INITIAL, dtype=np.float64)
+    series = np.empty((len(RUN_SERIES), n))
+    for k in range(0, n, chunk):
+        idx = np.minimum(np.arange(k, k + chunk), n - 1)  # a short last chunk repeats its last sample
+        a, s = f(acc, x[idx].T, x_next[idx].T, tel[idx].T, command[:, idx], st)
+        acc = np.asarray(a, dtype=np.float64).ravel()
+        m = min(chunk, n - k)
+        series[:, k:k + m] = np.asarray(s)[:, :m]
+    return acc, series
+
+
+def read(acc: Array, period: float) -> Summary:
+    """The summary vector ``acc`` by name, with its samples, status and warnings."""
+    v = {name: np.asarray(acc[s], dtype=np.float64) for name, s in RUN_SUMMARY_SLICES.items()}
+    m = int(v["samples"][0])
+    status, diverged = "ok", False
+    left, departed = int(v["left_at"][0]), int(v["departed_at"][0])
+    if left >= 0:
+        diverged = True
+        status = (f"diverged: the plant left its model in the period from t = {left * period:.2f} s: "
+                  + validation.step_failure(v["x_left"], v["x_left_next"], period))
+    if departed >= 0:
+        diverged = True
+        status = f"diverged: attitude more than 90 deg from its reference from t = {departed * period:.2f} s" + (
+            "" if status == "ok" else "; " + status.removeprefix("diverged: "))
+    return Summary(v, m, diverged, status, aero_warnings(v["aero_outside"], v["aero_first"], m, period))
+
+
+def aero_warnings(count: Array, first: Array, of: int, period: float) -> list[dict[str, Any]]:
+    """A named warning per quantity (Mach, α) that left the aerodynamic tables' grid in ``count`` of
+    ``of`` samples, first at sample ``first``. The plant reads the tables at their edge there; the
+    run is not diverged by it."""
+    out: list[dict[str, Any]] = []
+    for j, (name, what) in enumerate((("mach_outside_aero_tables", "Mach"), ("alpha_outside_aero_tables", "alpha"))):
+        hits = int(count[j])
+        if hits:
+            k = int(first[j])
+            out.append({"name": name, "samples": hits, "of": of, "first_t_s": k * period,
+                        "text": f"{what} outside the aerodynamic tables' grid (read at its edge) in "
+                                f"{hits} of {of} samples, first at t = {k * period:.2f} s"})
+    return out
