@@ -1,4 +1,5 @@
-"""One campaign run: its scenario document, its flight through the whole-run C call, its row.
+"""One campaign run: its scenario document, its flight through the generated whole-run summary
+(:func:`runtime.sim.closed_loop_run.summarise`: the metrics' reductions folded in C), its row.
 
 A run's scenario is the base scenario's document with each dispersion applied (a key set, or its
 base value scaled), the controller set, and its own seeds for the sensor noise and a random

@@ -296,3 +296,34 @@ def test_evaluator_workers_run_with_numpy_threads_pinned_and_this_process_keeps_
         seen = {ev._pool.submit(os.getenv, v).result() for v in engine.THREAD_VARS}
         assert seen == {"1"} and os.environ["OMP_NUM_THREADS"] == "1"
     assert os.environ["OMP_NUM_THREADS"] == "7"
+
+
+@pytest.mark.parametrize("stage", ["scenario", "flight", "row"])
+def test_a_run_that_raises_is_recorded_and_its_batch_flies_on(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                              stage: str) -> None:
+    spec = _spec(tmp_path)
+    values = sampling.samples(spec)[:3]
+    clean = runner.run_batch(spec, values, [0, 1, 2], "neso")
+    real = {"scenario": runner.scn.parse, "flight": runner.summarise, "row": runner.in_flight.from_summary}[stage]
+    calls = {"n": 0}
+
+    def second_raises(*args: object, **kw: object) -> object:
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise RuntimeError(f"injected in the {stage} pass")
+        return real(*args, **kw)
+
+    target = {"scenario": (runner.scn, "parse"), "flight": (runner, "summarise"),
+              "row": (runner.in_flight, "from_summary")}[stage]
+    monkeypatch.setattr(*target, second_raises)
+    rows = runner.run_batch(spec, values, [0, 1, 2], "neso")
+    assert [r["run"] for r in rows] == [0, 1, 2]
+    bad = rows[1]
+    assert bad["status"] == f"error: RuntimeError: injected in the {stage} pass"
+    assert bad["passed"] is False and bad["diverged"] is True and bad["robustness"] == -math.inf
+    assert all(bad[f"pass_{n}"] is False for n in spec.criteria)
+    assert runner.SERIES_KEY not in bad and "sideslip_peak_deg" not in bad  # nothing of a half-made row
+    for k in (0, 2):
+        assert _same({c: [v] for c, v in rows[k].items() if c != runner.SERIES_KEY},
+                     {c: [v] for c, v in clean[k].items() if c != runner.SERIES_KEY})
+        assert rows[k][runner.SERIES_KEY] == clean[k][runner.SERIES_KEY]
