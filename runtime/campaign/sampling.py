@@ -14,8 +14,6 @@ import math
 
 import numpy as np
 import numpy.typing as npt
-from scipy import stats
-from scipy.stats import qmc
 
 from runtime.campaign.spec import CampaignSpec, Dispersion
 
@@ -24,6 +22,10 @@ Array = npt.NDArray[np.float64]
 
 def unit_design(sampler: str, runs: int, dims: int, seed: int) -> Array:
     """(runs, dims) points in [0, 1): the sampler's design for ``seed``."""
+    # scipy.stats is imported where it is used: every campaign worker imports this module for
+    # run_seed, and scipy.stats took 0.55 of a worker's 0.8 s start-up
+    from scipy.stats import qmc
+
     if dims == 0:
         return np.zeros((runs, 0))
     if sampler == "lhs":
@@ -37,6 +39,8 @@ def unit_design(sampler: str, runs: int, dims: int, seed: int) -> Array:
 
 def from_unit(d: Dispersion, u: Array) -> Array:
     """The dispersion's values at unit coordinates ``u`` (its inverse CDF)."""
+    from scipy import stats  # see unit_design
+
     a = d.args
     if d.dist == "uniform":
         return a["lo"] + u * (a["hi"] - a["lo"])
