@@ -97,7 +97,7 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
         require_generated_for(lib, load_vehicle(sc.vehicle), f"scenario vehicle {sc.vehicle!r}")
     n = sc.steps
     seqs = _sequences(sc)
-    cmds, mds, pps, noise = (seqs[k] for k in ("command", "Md", "p", "noise"))
+    cmds, mds, pps, noise = (seqs[k] for k in interface.PER_PERIOD)
     u = sc.loop_params
     xs = np.empty((n + 1, NX))
     tel = np.empty((n, NCLOSED_LOOP_TELEMETRY))
@@ -142,9 +142,10 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
 
 
 def _sequences(sc: Scenario) -> dict[str, Array]:
-    """The scenario's per-period inputs, by the whole-run functions' input names."""
-    return {"command": sc.commands(), "Md": sc.disturbances(), "p": sc.plant_params_sequence(),
-            "noise": sc.noise_sequence()}
+    """The scenario's per-period inputs, by the whole-run functions' input names
+    (:data:`model.interface.PER_PERIOD`)."""
+    return dict(zip(interface.PER_PERIOD, (sc.commands(), sc.disturbances(), sc.plant_params_sequence(),
+                                           sc.noise_sequence())))
 
 
 def _chunks(f: CFunction, n: int, seqs: dict[str, Array]) -> Iterator[tuple[int, int]]:
