@@ -19,8 +19,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from model.layout import IDX
 from model.units import RAD2DEG
+from runtime.sim import run_summary
 from runtime.sim.closed_loop_run import ClosedLoopResult, summary_of
 from runtime.sim.run_summary import Summary
 from runtime.sim.scenario import Scenario
@@ -68,9 +68,8 @@ def compute(r: ClosedLoopResult) -> dict[str, Any]:
 def from_summary(smy: Summary, sc: Scenario, backend: str) -> dict[str, Any]:
     """The metrics.json content of a run of ``sc`` with summary ``smy``."""
     v, m, T = smy.values, smy.samples, sc.period
-    ia, ig = IDX["alpha"], IDX["gammaV"]
-    alpha = step_response(v["step_alpha"], m, float(sc.x0[ia]), float(sc.command[2]), T, sc.step_time)
-    bank = step_response(v["step_bank"], m, float(sc.x0[ig]), float(sc.command[0]), T, sc.step_time)
+    alpha, bank = (step_response(v[b], m, *run_summary.step_ends(sc, b), T, sc.step_time)
+                   for b in ("step_alpha", "step_bank"))
     ss = smy.peak("steady_error") * RAD2DEG if m == sc.steps else np.full(3, np.nan)
     return {
         "scenario": sc.name,

@@ -17,7 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from model import interface
-from model.layout import IDX, NRUN_SUMMARY_SETTING, RUN_SERIES, RUN_SUMMARY_SETTING_SLICES, RUN_SUMMARY_SLICES
+from model.layout import ATTITUDE, IDX, NRUN_SUMMARY_SETTING, RUN_SERIES, RUN_SUMMARY_SETTING_SLICES, RUN_SUMMARY_SLICES
 from model.vehicle import load_vehicle
 from runtime import validation
 from runtime.sim.scenario import Scenario
@@ -45,6 +45,16 @@ class Summary:
         return np.where(v == -math.inf, math.nan, v)
 
 
+#: The summary's step-response blocks and the attitude channel each follows.
+STEPS = {"step_alpha": "alpha", "step_bank": "gammaV"}
+
+
+def step_ends(sc: Scenario, block: str) -> tuple[float, float]:
+    """(initial value, command after the step) [rad] of the channel of step block ``block``."""
+    i = IDX[STEPS[block]]
+    return float(sc.x0[i]), float(sc.command[i - ATTITUDE.start])
+
+
 def settings(sc: Scenario) -> Array:
     """The fold's settings for scenario ``sc`` (:data:`model.layout.RUN_SUMMARY_SETTING`): its
     steps of α and γV to the command, its windows, its length and the surfaces' limits."""
@@ -52,8 +62,8 @@ def settings(sc: Scenario) -> Array:
     k_steady = int(np.argmax(t >= t[-1] - STEADY_S + 1e-9))
     k_converged = int(np.searchsorted(t, CONVERGED_S - 1e-9))
     out: list[float] = []
-    for q, target in (("alpha", sc.command[2]), ("gammaV", sc.command[0])):
-        y0, yc = float(sc.x0[IDX[q]]), float(target)
+    for block in STEPS:
+        y0, yc = step_ends(sc, block)
         dy = yc - y0
         out += [y0, dy if dy != 0.0 else 1.0, yc, math.copysign(1.0, dy), 0.02 * abs(dy)]
     out += [k_steady, k_converged, sc.steps, *load_vehicle(sc.vehicle).deflection_max]
