@@ -296,34 +296,42 @@ def controller_init_function() -> ca.Function:
 
 
 # ---- the closed loop ----------------------------------------------------------------------------
-def loop_period_function(veh: Vehicle) -> ca.Function:
+def loop_period_function(veh: Vehicle, substeps: int = PLANT_SUBSTEPS) -> ca.Function:
     """``hgv_loop_period(x, delta_actual, delta_cmd, Md, p, loop, T) -> (x_next, delta_actual_next, ok)``.
 
-    The plant and its actuators over one period T [s]: :data:`PLANT_SUBSTEPS` classical RK4 steps
-    of the joint state [x, δa] (:mod:`model.actuator_sensor`), the command δc and Md held. With
-    every actuator ideal (τ = 0) the plant sees δc saturated throughout and the x part is, operation
-    for operation, :func:`plant_step_function`'s RK4 with δ held. ``ok`` as that function's, over
+    The plant and its actuators over one period T [s], the command δc and Md held: ``substeps``
+    classical RK4 steps of the plant, each with the deflection held at the actuators' exact mean
+    over that step (:func:`model.actuator_sensor.lag_over`), the actuators' state carried by their
+    exact solution. Holding the mean keeps the step's integral of the deflection exact, so the
+    run converges to the ideal actuator's as τ → 0 and is stable for every τ. With every actuator
+    ideal (τ = R = 0) the plant sees δc saturated throughout and the x part is, operation for
+    operation, :func:`plant_step_function`'s RK4 with δ held. ``ok`` as that function's, over
     every stage of every sub-step.
     """
-    x, da, dc, md = ca.SX.sym("x", NX), ca.SX.sym("delta_actual", 3), ca.SX.sym("delta_cmd", 3), ca.SX.sym("Md", 3)
+    x0, da0 = ca.SX.sym("x", NX), ca.SX.sym("delta_actual", 3)
+    dc, md = ca.SX.sym("delta_cmd", 3), ca.SX.sym("Md", 3)
     pp, u, period = ca.SX.sym("p", NP), ca.SX.sym("loop", NLOOP_PARAM), ca.SX.sym("T")
     f = _dyn_stage(veh)
     dt = act.target(dc, u, veh.deflection_max)
     ok = ca.SX(1.0)
+    x, da = x0, da0
+    h = period / substeps
+    for _ in range(substeps):
+        mean, da_end = act.lag_over(da, dt, u, h)
+        held = act.applied(mean, dt, u)
 
-    def rhs(z: ca.SX) -> ca.SX:
-        nonlocal ok
-        xdot, ok_stage = f(z[:NX], act.applied(z[NX:], dt, u), md, pp)
-        ok = ok * ok_stage
-        return ca.vertcat(xdot, act.actuator_rate(z[NX:], dt, u))
+        def rhs(z: ca.SX, held: ca.SX = held) -> ca.SX:
+            nonlocal ok
+            xdot, ok_stage = f(z, held, md, pp)
+            ok = ok * ok_stage
+            return xdot
 
-    z = ca.vertcat(x, da)
-    h = period / PLANT_SUBSTEPS
-    for _ in range(PLANT_SUBSTEPS):
-        z = rk4(rhs, z, h)
-        ok = ok * state_valid(z[:NX])
-    da_next = act.applied(z[NX:], dt, u)  # an ideal channel ends the period at its target
-    return ca.Function("hgv_loop_period", [x, da, dc, md, pp, u, period], [z[:NX], da_next, ok],
+        x = rk4(rhs, x, h)
+        ok = ok * state_valid(x)
+        da = da_end
+    da_next = act.applied(da, dt, u)  # an ideal channel ends the period at its target
+    return ca.Function("hgv_loop_period", [x0, da0, dc, md, pp, u, period],
+                       [x, da_next, ok],
                        ["x", "delta_actual", "delta_cmd", "Md", "p", "loop", "T"],
                        ["x_next", "delta_actual_next", "ok"])
 

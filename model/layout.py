@@ -117,7 +117,7 @@ EARTH_RATE = 7.292115e-5
 #: at once, the measurement exact and current.
 LOOP_PARAM: tuple[tuple[str, float, float, float, str], ...] = (
     *((f"act_tau_{a}", 0.0, 0.0, 1.0, f"actuator {a} first-order time constant [s] (0: ideal)") for a in "xyz"),
-    *((f"act_rate_{a}", 0.0, 0.0, 100.0, f"actuator {a} rate limit [rad/s] (0: none; acts with a lag only)")
+    *((f"act_rate_{a}", 0.0, 0.0, 100.0, f"actuator {a} rate limit [rad/s] (0: none; with tau = 0 a pure rate limiter)")
       for a in "xyz"),
     *((f"act_bias_{a}", 0.0, -0.1, 0.1, f"actuator {a} bias [rad], added to the command before the lag")
       for a in "xyz"),

@@ -18,6 +18,8 @@ import importlib.metadata
 import json
 import os
 import platform
+import signal
+import warnings
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import ExitStack, contextmanager
@@ -74,28 +76,99 @@ def manifest(spec: CampaignSpec, lib: binding.Library) -> dict[str, Any]:
             "python": platform.python_version(), "packages": versions}
 
 
-def _done_runs(out: Path) -> set[tuple[str, int]]:
+#: The campaign a Parquet part belongs to, in its schema metadata: checked on every resume, so that a
+#: folder cannot hold two campaigns whatever happened to its manifest.
+IDENTITY_KEYS = ("spec_sha256", "model_sha256")
+_META_PREFIX = "hgv."
+
+
+class RecoveredPartWarning(UserWarning):
+    """A part of a campaign folder that could not be used (named with the reason), set aside and flown again."""
+
+
+def identity(man: dict[str, Any]) -> dict[str, str]:
+    """The keys that say which campaign a part belongs to (a subset of the manifest)."""
+    return {k: str(man[k]) for k in IDENTITY_KEYS}
+
+
+def _part_identity(schema: pa.Schema) -> dict[str, str]:
+    meta = schema.metadata or {}
+    return {k: meta.get(f"{_META_PREFIX}{k}".encode(), b"").decode() for k in IDENTITY_KEYS}
+
+
+def _set_aside(path: Path, reason: str) -> None:
+    """Rename an unusable part to ``<name>.bad`` (kept, never deleted) and say so; its runs are flown again."""
+    bad = path.with_name(path.name + ".bad")
+    os.replace(path, bad)
+    warnings.warn(f"{path}: {reason}; kept as {bad.name}, its runs are flown again", RecoveredPartWarning,
+                  stacklevel=3)
+
+
+def _read_part(path: Path, columns: list[str] | None, ident: dict[str, str], out: Path) -> pa.Table | None:
+    """A part's table (``columns`` of it), or None after setting aside an unreadable or empty one.
+    A part of another campaign (or without an identity) is refused: it is that campaign's data."""
+    try:
+        pf = pq.ParquetFile(path)
+        table = pf.read(columns=columns)
+    except (pa.ArrowException, OSError) as exc:
+        _set_aside(path, f"unreadable Parquet ({str(exc).splitlines()[0]})")
+        return None
+    got = _part_identity(pf.schema_arrow)
+    if got != ident:
+        raise InputError(f"--out {out} holds another campaign: {path} belongs to spec {got['spec_sha256'][:12] or '?'}"
+                         f", model {got['model_sha256'][:12] or '?'} (this campaign: spec "
+                         f"{ident['spec_sha256'][:12]}, model {ident['model_sha256'][:12]}); use another folder")
+    if table.num_rows == 0:
+        _set_aside(path, "holds no rows")
+        return None
+    return table
+
+
+def _done_runs(out: Path, ident: dict[str, str]) -> set[tuple[str, int]]:
+    """The (controller, run) pairs the folder's parts hold. Each part is checked: its identity (another
+    campaign's is refused), readable and non-empty, and its signals' part there and whole when it has
+    signals; an unusable part is set aside (:func:`_set_aside`) and its runs flown again."""
     parts = sorted((out / PARTS).glob("*.parquet")) if (out / PARTS).exists() else []
     done: set[tuple[str, int]] = set()
     for p in parts:
-        t = pq.read_table(p, columns=["controller", "run"])
+        t = _read_part(p, ["controller", "run"], ident, out)
+        if t is None:
+            continue
+        meta = pq.read_schema(p).metadata or {}
+        if meta.get(f"{_META_PREFIX}series".encode()) == b"1":
+            sp = out / SERIES / p.name
+            if not sp.exists():
+                _set_aside(p, f"its signals {SERIES}/{p.name} are missing")
+                continue
+            sig = _read_part(sp, ["controller", "run"], ident, out)
+            if sig is None or sig.num_rows != t.num_rows:
+                if p.exists():
+                    _set_aside(p, f"its signals {SERIES}/{p.name} are unusable")
+                continue
         done.update(zip(t.column("controller").to_pylist(), t.column("run").to_pylist()))
     return done
 
 
-def _write_part(out: Path, ctrl: str, rows: list[dict[str, Any]]) -> None:
+def _write_part(out: Path, ctrl: str, rows: list[dict[str, Any]], ident: dict[str, str]) -> None:
     name = f"{ctrl}-{rows[0]['run']:07d}-{rows[-1]['run']:07d}.parquet"
     sig = [{"controller": r["controller"], "run": r["run"], **r[SERIES_KEY]} for r in rows if SERIES_KEY in r]
     plain = [{k: v for k, v in r.items() if k != SERIES_KEY} for r in rows]
+    meta = {f"{_META_PREFIX}{k}": v for k, v in ident.items()}
+    meta[f"{_META_PREFIX}series"] = "1" if sig else "0"
     if sig:  # the signals first: a part whose table is there always has its signals
-        _atomic(pa.Table.from_pylist(sig), out / SERIES / name)
-    _atomic(pa.Table.from_pylist(plain), out / PARTS / name)
+        _atomic(pa.Table.from_pylist(sig).replace_schema_metadata(meta), out / SERIES / name)
+    _atomic(pa.Table.from_pylist(plain).replace_schema_metadata(meta), out / PARTS / name)
 
 
 def _atomic(table: pa.Table, path: Path) -> None:
     tmp = path.with_suffix(".tmp")
     pq.write_table(table, tmp)
     os.replace(tmp, path)  # a file is there whole or not at all
+
+
+def _ignore_sigint() -> None:
+    """A worker leaves Ctrl-C to the main process, which stops the campaign (no traceback per worker)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 @contextmanager
@@ -106,9 +179,14 @@ def _process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
     saved = {v: os.environ.get(v) for v in THREAD_VARS}
     for v in THREAD_VARS:
         os.environ[v] = "1"
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), initializer=_ignore_sigint)
     try:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            yield pool
+        yield pool
+    except BaseException:
+        pool.shutdown(wait=True, cancel_futures=True)  # Ctrl-C: the running batches end, no new one starts
+        raise
+    else:
+        pool.shutdown(wait=True)
     finally:
         for v, old in saved.items():
             if old is None:
@@ -149,14 +227,13 @@ def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: i
             yield futures[f], f.result()
 
 
-def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], address: str
+def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any
           ) -> Iterator[tuple[Batch, list[dict[str, Any]]]]:
     from distributed import as_completed as dask_completed
 
-    with _dask_client(address) as client:
-        futures = {client.submit(_task, spec, values, b, pure=False): b for b in todo}
-        for f in dask_completed(list(futures)):
-            yield futures[f], f.result()
+    futures = {client.submit(_task, spec, values, b, pure=False): b for b in todo}
+    for f in dask_completed(list(futures)):
+        yield futures[f], f.result()
 
 
 def _evaluate_task(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,
@@ -216,36 +293,53 @@ class Evaluator:
 
 def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, scheduler: str | None = None,
                  progress: Callable[[int, int], None] | None = None) -> pa.Table:
-    """Fly every run of ``spec`` not yet in ``out`` and write the table; returns it."""
+    """Fly every run of ``spec`` not yet in ``out`` and write the table; returns it.
+
+    Nothing is written before the folder is known to be this campaign's (the manifest's and every
+    part's identity, :func:`_done_runs`) and the scheduler, if any, answers. A manifest that is
+    unreadable or not a JSON object is named and written again from the spec (the identity lives
+    in the parts).
+    """
     check_spec(spec)
     lib = binding.load(auto_build=True)  # built once here, before any worker needs it
     man = manifest(spec, lib)
+    ident = identity(man)
     man_path = out / MANIFEST
     if man_path.exists():
         old = _read_json(man_path)
-        if old.get("spec_sha256") != man["spec_sha256"] or old.get("model_sha256") != man["model_sha256"]:
+        if old is None:
+            warnings.warn(f"{man_path}: unreadable or not a JSON object; written again from the spec",
+                          RecoveredPartWarning, stacklevel=2)
+        elif old.get("spec_sha256") != man["spec_sha256"] or old.get("model_sha256") != man["model_sha256"]:
             raise InputError(f"--out {out} holds another campaign (its manifest's spec or model differs); "
                              "use another folder")
-    (out / PARTS).mkdir(parents=True, exist_ok=True)
-    (out / SERIES).mkdir(parents=True, exist_ok=True)
-    strict_json.write(man_path, man)
-    values = samples(spec)
-    todo = batches(spec, _done_runs(out))
-    total = spec.runs * len(spec.controllers)
-    done = total - sum(len(b[1]) for b in todo)
-    engine = _dask(spec, values, todo, scheduler) if scheduler else _local(
-        spec, values, todo, workers or os.cpu_count() or 1)
-    for (ctrl, _), rows in engine:
-        _write_part(out, ctrl, rows)
-        done += len(rows)
-        if progress is not None:
-            progress(done, total)
+    done_runs = _done_runs(out, ident)
+    with ExitStack() as stack:
+        client = stack.enter_context(_dask_client(scheduler)) if scheduler else None
+        (out / PARTS).mkdir(parents=True, exist_ok=True)
+        (out / SERIES).mkdir(parents=True, exist_ok=True)
+        strict_json.write(man_path, man)
+        values = samples(spec)
+        todo = batches(spec, done_runs)
+        total = spec.runs * len(spec.controllers)
+        done = total - sum(len(b[1]) for b in todo)
+        engine = _dask(spec, values, todo, client) if client is not None else _local(
+            spec, values, todo, workers or os.cpu_count() or 1)
+        for (ctrl, _), rows in engine:
+            _write_part(out, ctrl, rows, ident)
+            done += len(rows)
+            if progress is not None:
+                progress(done, total)
     return assemble(out)
 
 
-def _read_json(path: Path) -> dict[str, Any]:
-    """A manifest read back."""
-    return dict(json.loads(path.read_text()))
+def _read_json(path: Path) -> dict[str, Any] | None:
+    """A manifest read back; None when it is not a readable JSON object."""
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return None
+    return doc if isinstance(doc, dict) else None
 
 
 def assemble(out: Path) -> pa.Table:

@@ -108,7 +108,7 @@ def campaign_bench(runs: int = 200) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         t1 = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), workers=1), 1)
         tn = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), workers=cores), 1)
-        with LocalCluster(n_workers=cores, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
+        with LocalCluster(n_workers=cores, threads_per_worker=1, processes=True, dashboard_address=":0") as cl:
             engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), scheduler=cl.scheduler_address)  # warm
             td = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)),
                                                         scheduler=cl.scheduler_address), 1)

@@ -47,13 +47,85 @@ def _period(b1: Vehicle, u: np.ndarray, dc: list[float], da0: list[float], T: fl
 def test_a_lag_follows_a_first_order_step_response_and_ideal_channels_apply_at_once(b1: Vehicle) -> None:
     da = _period(b1, _loop(act_tau_z=0.05), [0.01, -0.02, 0.1], [0.0, 0.0, 0.0])
     assert da[0] == 0.01 and da[1] == -0.02  # ideal: the command itself
-    # the exact response, to the RK4 error of two steps of h = 0.01 s at h/tau = 0.2 (1.3e-5 seen)
-    assert da[2] == pytest.approx(0.1 * (1.0 - math.exp(-0.02 / 0.05)), rel=5e-5)
+    assert da[2] == pytest.approx(0.1 * (1.0 - math.exp(-0.02 / 0.05)), rel=1e-14)  # the exact response
 
 
 def test_a_rate_limit_caps_the_lagged_deflection_rate(b1: Vehicle) -> None:
     da = _period(b1, _loop(act_tau_z=0.05, act_rate_z=1.0), [0.0, 0.0, 0.1], [0.0, 0.0, 0.0])
     assert da[2] == pytest.approx(1.0 * 0.02, rel=1e-12)  # (0.1 - da)/tau > 1 rad/s throughout
+    da = _period(b1, _loop(act_rate_z=1.0), [0.0, 0.0, 0.1], [0.0, 0.0, 0.0])
+    assert da[2] == pytest.approx(0.02, rel=1e-12)  # tau = 0: a pure rate limiter
+
+
+def _lag_numeric(e0: float, tau: float, r: float, h: float, n: int) -> tuple[float, float]:
+    """The mean and end of δa over h from δa = 0, δt = e0, by the midpoint rule with n steps of the ODE."""
+    dt, d, area = h / n, 0.0, 0.0
+    for _ in range(n):
+        rate = (e0 - d) / tau
+        rate = max(-r, min(r, rate)) if r > 0 else rate
+        half = d + 0.5 * dt * rate
+        rate_h = (e0 - half) / tau
+        rate_h = max(-r, min(r, rate_h)) if r > 0 else rate_h
+        area += dt * half
+        d += dt * rate_h
+    return area / h, d
+
+
+@pytest.mark.parametrize("e0,tau,r", [(0.1, 0.05, 0.0), (-0.1, 0.05, 1.0), (0.2, 0.004, 2.0), (-0.03, 0.3, 0.5),
+                                      (0.05, 0.001, 0.0), (0.3, 0.02, 30.0)])
+def test_the_lag_solution_is_the_ode_s_solution(e0: float, tau: float, r: float) -> None:
+    import casadi as ca
+
+    from model import actuator_sensor as act
+
+    da, dt, u = ca.SX.sym("da", 3), ca.SX.sym("dt", 3), ca.SX.sym("u", len(LOOP_PARAM_NAMES))
+    f = ca.Function("lag", [da, dt, u], list(act.lag_over(da, dt, u, 0.01)))
+    mean, end = f([0.0] * 3, [0.0, 0.0, e0], _loop(act_tau_z=tau, act_rate_z=r))
+    want_mean, want_end = _lag_numeric(e0, tau, r, 0.01, n=20_000)
+    assert float(mean[2]) == pytest.approx(want_mean, rel=1e-6, abs=1e-12)
+    assert float(end[2]) == pytest.approx(want_end, rel=1e-6, abs=1e-12)
+
+
+@pytest.mark.parametrize("tau,rate", [(0.0035, 0.0), (0.03, 0.0), (0.0035, 1.0), (0.3, 1.0)])
+def test_two_sub_steps_of_a_period_are_close_to_many(b1: Vehicle, tau: float, rate: float) -> None:
+    # The plant holds the lag's exact mean per RK4 step: second order in the step; 2 against 256 steps
+    # of one period, the change of the body rates agrees to 2e-4 of its size (1e-4 seen).
+    x = level_glide(b1, 50_000.0, 5000.0).state()
+    u = _loop(**{f"act_{q}_{a}": v for a in "xyz" for q, v in (("tau", tau), ("rate", rate))})
+    out = []
+    for m in (2, 256):
+        xn, _, ok = interface.loop_period_function(b1, m)(x, np.zeros(3), [0.05, -0.05, 0.1], np.zeros(3),
+                                                          PLANT_PARAM_DEFAULT, u, 0.02)
+        out.append(np.asarray(xn, dtype=np.float64).ravel())
+    change = np.abs(out[1][RATES] - x[RATES])
+    assert (np.abs(out[0][RATES] - out[1][RATES]) <= 2e-4 * change).all()
+
+
+def _lagged_nominal(lib: Library, tau: float, rate: float) -> tuple[np.ndarray, np.ndarray, str]:
+    sc = load("nominal")
+    for a in "xyz":
+        sc.loop_params[LOOP_PARAM_NAMES.index(f"act_tau_{a}")] = tau
+        sc.loop_params[LOOP_PARAM_NAMES.index(f"act_rate_{a}")] = rate
+    r = simulate(sc, lib, "run")
+    return r.x, r.telemetry["delta_actual"], r.status
+
+
+@pytest.mark.parametrize("rate", [0.0, 2.0])
+def test_the_lag_flies_the_nominal_case_for_every_tau_and_tends_to_the_lag_free_run(lib: Library, rate: float
+                                                                                   ) -> None:
+    x0, d0, _ = _lagged_nominal(lib, 0.0, rate)  # the lag-free run (with the rate limit: a pure rate limiter)
+    calm = np.abs(np.diff(d0[-250:], axis=0)).max()
+    dist = {}
+    for tau in (1e-6, 1e-4, 5e-4, 2e-3, 3.5e-3, 0.03, 0.3):
+        x, d, status = _lagged_nominal(lib, tau, rate)
+        assert status == "ok" and len(x) == len(x0), (tau, status)
+        # no chatter: the deflection's largest period-to-period change over the last 5 s stays that of
+        # the lag-free run (an explicit lag integrator chattered by 0.12-0.65 deg there)
+        assert np.abs(np.diff(d[-250:], axis=0)).max() <= 1.2 * calm, tau
+        dist[tau] = np.abs(x[:, ATTITUDE] - x0[:, ATTITUDE]).max()
+    # converges as tau -> 0, at first order
+    assert dist[1e-6] < dist[1e-4] < dist[5e-4] < dist[2e-3]
+    assert dist[1e-6] <= 0.05 * dist[1e-4] and math.degrees(dist[1e-4]) < 2e-3
 
 
 def test_an_actuator_bias_adds_to_the_command_before_saturation(b1: Vehicle) -> None:

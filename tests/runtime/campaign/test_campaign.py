@@ -126,7 +126,7 @@ def test_tables_do_not_depend_on_workers_or_engine_and_a_resume_completes_them(t
     assert flown[0] > spec.batch_size  # it started from the runs already there
     from distributed import LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
         dask = _table_of(engine.run_campaign(spec, tmp_path / "dask", scheduler=cluster.scheduler_address))
     assert _same(dask, one)
 
@@ -327,3 +327,59 @@ def test_a_run_that_raises_is_recorded_and_its_batch_flies_on(tmp_path: Path, mo
         assert _same({c: [v] for c, v in rows[k].items() if c != runner.SERIES_KEY},
                      {c: [v] for c, v in clean[k].items() if c != runner.SERIES_KEY})
         assert rows[k][runner.SERIES_KEY] == clean[k][runner.SERIES_KEY]
+
+
+def _small(tmp_path: Path) -> cs.CampaignSpec:
+    return dataclasses.replace(_spec(tmp_path), runs=4, controllers=("neso",))
+
+
+def test_a_folder_without_its_manifest_still_refuses_another_campaign(tmp_path: Path) -> None:
+    small = _small(tmp_path)
+    engine.run_campaign(small, tmp_path / "c", workers=1)
+    (tmp_path / "c" / engine.MANIFEST).unlink()
+    before = {p.name: p.read_bytes() for p in (tmp_path / "c" / engine.PARTS).iterdir()}
+    with pytest.raises(InputError, match=r"holds another campaign: .*neso-0000000-0000001\.parquet belongs to spec"):
+        engine.run_campaign(dataclasses.replace(small, seed=12), tmp_path / "c", workers=1)
+    assert not (tmp_path / "c" / engine.MANIFEST).exists()  # nothing written
+    assert {p.name: p.read_bytes() for p in (tmp_path / "c" / engine.PARTS).iterdir()} == before
+
+
+@pytest.mark.parametrize("damage", ["truncated part", "empty part", "deleted series", "truncated series",
+                                    "truncated manifest", "manifest not an object"])
+def test_a_damaged_folder_is_named_and_its_runs_flown_again(tmp_path: Path, damage: str) -> None:
+    small = _small(tmp_path)
+    want = _table_of(engine.run_campaign(small, tmp_path / "ref", workers=1))
+    out = tmp_path / "c"
+    engine.run_campaign(small, out, workers=1)
+    part = out / engine.PARTS / "neso-0000002-0000003.parquet"
+    series = out / engine.SERIES / part.name
+    if damage in ("truncated part", "truncated series"):
+        target = part if damage == "truncated part" else series
+        target.write_bytes(target.read_bytes()[: target.stat().st_size // 2])
+    elif damage == "empty part":
+        part.write_bytes(b"")
+    elif damage == "deleted series":
+        series.unlink()
+    elif damage == "truncated manifest":
+        p = out / engine.MANIFEST
+        p.write_text(p.read_text()[:40])
+    else:
+        (out / engine.MANIFEST).write_text("[1, 2]")
+    (out / engine.TABLE).unlink()
+    with pytest.warns(engine.RecoveredPartWarning) as rec:
+        got = _table_of(engine.run_campaign(small, out, workers=1))
+    assert _same(got, want)
+    msg = str(rec[0].message)
+    if "manifest" in damage:
+        assert "manifest.json" in msg and json.loads((out / engine.MANIFEST).read_text())["runs"] == 4
+    else:
+        assert part.name in msg and (part.with_name(part.name + ".bad").exists()
+                                     or series.with_name(series.name + ".bad").exists())
+        assert series.exists() and pq.read_table(series).num_rows == 2  # the signals are back
+
+
+def test_an_unreachable_scheduler_writes_nothing(tmp_path: Path) -> None:
+    out = tmp_path / "c"
+    with pytest.raises(InputError, match="--scheduler tcp://127.0.0.1:9: cannot reach"):
+        engine.run_campaign(_small(tmp_path), out, scheduler="tcp://127.0.0.1:9")
+    assert not out.exists() or not any(out.iterdir())

@@ -138,7 +138,7 @@ def test_the_evaluator_gives_the_same_rows_on_a_dask_cluster(tmp_path: Path) -> 
     vals = wc.Box(spec).values(np.array([[0.0, 1.0], [0.3, 0.2], [1.0, 0.5]]))
     with Evaluator(spec, workers=1) as ev:
         local = ev.rows(vals, "neso", 0, wc.SEED_RUN)
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
         with Evaluator(spec, scheduler=cluster.scheduler_address) as ev:
             assert ev.workers == 2
             dask = ev.rows(vals, "neso", 0, wc.SEED_RUN)
