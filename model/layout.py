@@ -199,6 +199,24 @@ CLOSED_LOOP_TELEMETRY = CONTROLLER_TELEMETRY + (("delta", 3), ("d1_true", 3), ("
                                                 ("aero_outside", 2), ("delta_actual", 3), ("measurement", 6))
 NCLOSED_LOOP_TELEMETRY = sum(s for _, s in CLOSED_LOOP_TELEMETRY)
 
+_DEF = ("x", "y", "z")
+_R, _RS, _RS2 = ("rad",) * 3, ("rad/s",) * 3, ("rad/s2",) * 3
+#: Each closed-loop telemetry signal's channels and their units, for column labels: attitude signals
+#: follow [γV, β, α], rate signals [ωx1, ωy1, ωz1], deflections [δx, δy, δz]; a flag is 0 or 1
+#: (``mode``: 1 where the channel's variable structure trusts its NESO).
+TELEMETRY_CHANNELS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    "x1r": (ATTITUDE_NAMES, _R), "x1r_dot": (ATTITUDE_NAMES, _RS), "x2c": (RATE_NAMES, _RS),
+    "x2r": (RATE_NAMES, _RS), "x2r_dot": (RATE_NAMES, _RS2), "d1_hat": (ATTITUDE_NAMES, _RS),
+    "d2_hat": (RATE_NAMES, _RS2), "d1_used": (ATTITUDE_NAMES, _RS), "d2_used": (RATE_NAMES, _RS2),
+    "mode": (ATTITUDE_NAMES + RATE_NAMES, ("flag",) * 6), "e1": (ATTITUDE_NAMES, _R),
+    "e1_corrected": (ATTITUDE_NAMES, _R), "e2": (RATE_NAMES, _RS), "gamma1": (ATTITUDE_NAMES, _R),
+    "obs_error": (ATTITUDE_NAMES + RATE_NAMES, _R + _RS), "delta_cmd": (_DEF, _R),
+    "k1": (ATTITUDE_NAMES, ("1/s",) * 3), "k2": (RATE_NAMES, ("1/s",) * 3), "delta": (_DEF, _R),
+    "d1_true": (ATTITUDE_NAMES, _RS), "d2_true": (RATE_NAMES, _RS2), "ok": (("",), ("flag",)),
+    "aero_outside": (("mach", "alpha"), ("flag", "flag")), "delta_actual": (_DEF, _R),
+    "measurement": (ATTITUDE_NAMES + RATE_NAMES, _R + _RS),
+}
+
 CONTROLLER_STATE_SLICES = slices(CONTROLLER_STATE)
 LOOP_STATE_SLICES = slices(LOOP_STATE)
 REFERENCE_STATE_SLICES = slices(REFERENCE_STATE)

@@ -108,6 +108,20 @@ def output_dir(name: str, value: str | os.PathLike[str]) -> Path:
     return path
 
 
+def controller_input_violations(values: npt.ArrayLike, labels: list[str], in_degrees: list[bool]) -> list[str]:
+    """Every value outside its range in :data:`model.interface.INPUTS` (attitude, rates, flight
+    condition, command, in that order; the table the flight-software wrapper's generated input and
+    init checks are made from), each named by its label (``in_degrees``: shown in degrees)."""
+    arr = np.asarray(values, dtype=np.float64).reshape(-1)
+    out = []
+    for (name, lo, hi), v, label, deg in zip(interface.INPUTS, arr, labels, in_degrees):
+        if not lo <= v <= hi:  # false for NaN too
+            f = math.degrees if deg else float
+            out.append(f"{label} = {f(v):.6g} must satisfy {f(lo):.6g} <= {label} <= {f(hi):.6g} (the controller's "
+                       f"input range of {name})")
+    return out
+
+
 def neso_value(name: str, value: object) -> float:
     """An observer gain, a disturbance-rate bound or a linear-zone width: finite, > 0 and at most the
     parameter table's bound of every NESO entry (:data:`model.controller_params.NESO_MAX`), so that

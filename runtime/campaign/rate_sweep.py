@@ -12,7 +12,7 @@ Each duration is a campaign of its own in ``DIR/ramp_<duration>s/`` (resumable l
 from __future__ import annotations
 
 import dataclasses
-import tomllib
+import math
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -20,18 +20,21 @@ from typing import Any
 from model.layout import PLANT_PARAM, PLANT_PARAM_DEFAULT, PLANT_PARAM_RANGE
 from runtime import strict_json
 from runtime.campaign import engine, report
-from runtime.campaign.runner import check_spec
+from runtime.campaign.runner import base_document, check_spec
 from runtime.campaign.spec import CampaignSpec, SpecError
 from runtime.sim import scenario as scn
 
 
 def parse_targets(items: list[str]) -> dict[str, float]:
-    """``NAME=TO`` items: the plant parameters to ramp and their targets, checked by name and range."""
+    """``NAME=TO`` items: the plant parameters to ramp and their targets, checked by name and range
+    (each name once)."""
     out: dict[str, float] = {}
     for it in items:
         name, sep, val = it.partition("=")
         if not sep or name not in PLANT_PARAM:
             raise SpecError(f"--param must be NAME=TO with NAME one of {list(PLANT_PARAM)}, got {it!r}")
+        if name in out:
+            raise SpecError(f"--param {name} is given twice; give each parameter once")
         try:
             to = float(val)
         except ValueError:
@@ -45,33 +48,63 @@ def parse_targets(items: list[str]) -> dict[str, float]:
     return out
 
 
-def ramped_spec(spec: CampaignSpec, targets: dict[str, float], start: float, duration: float, folder: Path
-                ) -> CampaignSpec:
-    """``spec`` on its base scenario with the ramps added (the scenario written into ``folder``)."""
-    doc = tomllib.loads(spec.scenario_path().read_text())
+def ramped_document(spec: CampaignSpec, targets: dict[str, float], start: float, duration: float
+                    ) -> dict[str, Any]:
+    """The base scenario's document with the ramps added."""
+    doc = base_document(spec)
     doc["name"] = f"{doc['name']}-ramp-{duration:g}s"
     ramps = list(doc.get("plant_ramp", []))
     for name, to in targets.items():
         ramps.append({"param": name, "to": to, "start_s": start, "duration_s": duration})
     doc["plant_ramp"] = ramps
+    return doc
+
+
+def ramped_spec(spec: CampaignSpec, text: str, duration: float, folder: Path) -> CampaignSpec:
+    """``spec`` on the ramped scenario ``text`` (written into ``folder``)."""
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / "scenario.toml"
-    path.write_text(scn.to_toml(doc))
+    path.write_text(text)
     out = dataclasses.replace(spec, name=f"{spec.name}-ramp-{duration:g}s", scenario=str(path))
     check_spec(out)
     return out
 
 
+def check_sweep(spec: CampaignSpec, durations: list[float], start: float) -> None:
+    """Refuse durations that are not distinct finite positive seconds and a start at or after the
+    base scenario's end (its ramps would never happen)."""
+    if not durations or any(not (math.isfinite(d) and d > 0) for d in durations):
+        raise SpecError(f"--durations must be finite positive numbers of seconds, got {durations!r}")
+    dup = sorted({d for d in durations if durations.count(d) > 1})
+    if dup:
+        raise SpecError(f"--durations lists {', '.join(f'{d:g}' for d in dup)} more than once; give each once")
+    end = scn.load(spec.scenario).duration
+    if not (math.isfinite(start) and 0 <= start < end):
+        raise SpecError(f"--start must satisfy 0 <= --start < {end:g} s (the base scenario's duration_s: a ramp "
+                        f"starting later never happens), got {start:g}")
+
+
 def sweep(spec: CampaignSpec, targets: dict[str, float], durations: list[float], start: float, out: Path,
           workers: int | None = None, scheduler: str | None = None,
           progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
-    """Fly the campaign once per ramp duration; per duration and controller the success rate."""
-    if not durations or any(not d > 0 for d in durations):
-        raise SpecError(f"--durations must be positive numbers of seconds, got {durations!r}")
-    base = tomllib.loads(spec.scenario_path().read_text()).get("plant", {})
+    """Fly the campaign once per ramp duration; per duration and controller the success rate.
+
+    Every duration's folder is checked before anything is written: one that holds another sweep's
+    scenario (other targets or start) is refused, so that no campaign's scenario is overwritten."""
+    check_sweep(spec, durations, start)
+    docs = {d: ramped_document(spec, targets, start, d) for d in durations}
+    for d, doc in docs.items():
+        scn.parse(doc, f"--durations {d:g} (the ramped scenario)")
+    texts = {d: scn.to_toml(doc) for d, doc in docs.items()}
+    for d, text in texts.items():
+        old = out / f"ramp_{d:g}s" / "scenario.toml"
+        if old.exists() and old.read_text() != text:
+            raise SpecError(f"--out {out}: {old} is another sweep's scenario (other --param or --start); use "
+                            "another folder")
+    base = base_document(spec).get("plant", {})
     rows = []
     for dur in durations:
-        sub = ramped_spec(spec, targets, start, dur, out / f"ramp_{dur:g}s")
+        sub = ramped_spec(spec, texts[dur], dur, out / f"ramp_{dur:g}s")
         table = engine.run_campaign(sub, out / f"ramp_{dur:g}s", workers, scheduler, progress)
         s = report.summary(sub, table)
         for ctrl, r in s["controllers"].items():

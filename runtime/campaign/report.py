@@ -71,13 +71,13 @@ def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
         runs = np.asarray(cols["run"])[sel]
         drivers: list[dict[str, Any]] = []
         for d in spec.dispersions:
-            x = np.asarray(cols[d.key], dtype=np.float64)[sel]
+            x = np.asarray(cols[d.column], dtype=np.float64)[sel]
             if np.ptp(x) > 0 and 0 < k < n:
                 rho = float(stats.spearmanr(x, ~passed).statistic)
                 # a quantity whose both ends fail (a bias, a sign-symmetric error) shows in its
                 # distance from the middle of its box, not in its signed value
                 rho_abs = float(stats.spearmanr(np.abs(x - 0.5 * sum(d.bounds())), ~passed).statistic)
-                drivers.append({"quantity": d.key, "spearman_with_failure": rho,
+                drivers.append({"quantity": d.column, "spearman_with_failure": rho,
                                 "spearman_distance_from_middle": rho_abs,
                                 "strength": max(abs(rho), abs(rho_abs))})
         drivers.sort(key=lambda dr: -dr["strength"])

@@ -38,6 +38,8 @@ LIST_DEFAULTS = {("actuator", "tau_s"): [0.0] * 3, ("actuator", "rate_limit_rad_
                  ("actuator", "bias_deg"): [0.0] * 3, ("sensor", "bias_deg"): [0.0] * 3,
                  ("sensor", "rate_bias_rad_s"): [0.0] * 3, ("sensor", "noise_deg"): [0.0] * 3,
                  ("sensor", "rate_noise_rad_s"): [0.0] * 3}
+#: Scalars of the scenario schema a dispersion may address before the base scenario gives them.
+SCALAR_DEFAULTS = {("sensor", "delay"): 0}
 #: Every how many samples a run's signals are kept for the report's percentile envelopes (0.1 s).
 SERIES_EVERY = 5
 #: The key under which a row carries its signals until the engine writes them apart.
@@ -46,11 +48,25 @@ SERIES_KEY = "_series"
 NOISE_STREAM, DISTURBANCE_STREAM = 0, 1
 _LIB: binding.Library | None = None
 Array = npt.NDArray[np.float64]
+#: Scenario keys a dispersion may not address, each with the reason.
+FIXED_KEYS = {
+    ("controller_params", "use_neso"): "the spec's 'controllers' sets it for every run",
+    ("sensor", "seed"): "every run draws its own noise seed from the spec's seed",
+    ("disturbance", "seed"): "every run draws its own disturbance seed from the spec's seed",
+    ("controller_params", "period"): "its valid values are not an interval (a run's duration_s must be a whole "
+                                     "multiple of it); set it in the base scenario",
+}
+#: Scenario keys with integer values: dispersed only with op "set" by a choice or fixed of integers.
+INTEGER_KEYS = {("controller_params", "window"), ("sensor", "delay")}
 
 
 def base_document(spec: CampaignSpec) -> dict[str, Any]:
-    """The base scenario's parsed TOML."""
-    return tomllib.loads(spec.scenario_path().read_text())
+    """The base scenario's parsed TOML (malformed TOML refused, naming the file)."""
+    path = spec.scenario_path()
+    try:
+        return tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise SpecError(f"{spec.source}: its base scenario {path} is malformed TOML: {exc}") from None
 
 
 def _default(table: str, name: str) -> Any:
@@ -58,6 +74,8 @@ def _default(table: str, name: str) -> Any:
         return PLANT_PARAM_DEFAULT[PLANT_PARAM.index(name)]
     if (table, name) in LIST_DEFAULTS:
         return list(LIST_DEFAULTS[(table, name)])
+    if (table, name) in SCALAR_DEFAULTS:
+        return SCALAR_DEFAULTS[(table, name)]
     if table == "controller_params" and name in cp.NAMES:
         vals = [float(v) for v in cp.DEFAULT[cp.slice_of(name)]]
         return vals if len(vals) > 1 else vals[0]
@@ -66,7 +84,8 @@ def _default(table: str, name: str) -> Any:
 
 def base_value(spec: CampaignSpec, doc: dict[str, Any], d: Dispersion) -> Any:
     """What ``doc`` gives the key of ``d`` before ``d`` applies: its table's entry, else the schema's
-    default (a list for a three-element key). Raises SpecError naming the key when there is none."""
+    default (a list for a three-element key). Raises SpecError naming the key when there is none or
+    it is not a number (or a list of numbers)."""
     table, name, i = d.path
     t = doc.get(table, {})
     if not isinstance(t, dict):
@@ -77,7 +96,36 @@ def base_value(spec: CampaignSpec, doc: dict[str, Any], d: Dispersion) -> Any:
                         f"and it has no default")
     if i is not None and (not isinstance(cur, list) or i >= len(cur)):
         raise SpecError(f"{spec.source}: dispersion key '{d.key}': [{table}] {name} has no element {i}")
+    if not all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in (cur if isinstance(cur, list)
+                                                                                 else [cur])):
+        raise SpecError(f"{spec.source}: dispersion key '{d.key}': [{table}] {name} is not a number "
+                        f"(it is {cur!r}), so it cannot be dispersed")
     return cur
+
+
+def check_dispersible(spec: CampaignSpec, d: Dispersion) -> None:
+    """Refuse a dispersion of a key no dispersion may address (:data:`FIXED_KEYS`) or of an integer
+    key (:data:`INTEGER_KEYS`) whose distribution can give a non-integer."""
+    table, name, _ = d.path
+    where = f"{spec.source}: dispersion key '{d.key}'"
+    if (table, name) in FIXED_KEYS:
+        raise SpecError(f"{where} cannot be dispersed: {FIXED_KEYS[(table, name)]}")
+    if (table, name) in INTEGER_KEYS:
+        vals = d.args.get("values", [d.args.get("value")])
+        if d.op != "set" or d.dist not in ("choice", "fixed") or any(v is None or v != round(v) for v in vals):
+            raise SpecError(f"{where} takes integer values: disperse it with op = \"set\" and dist = \"choice\" "
+                            f"(or \"fixed\") of integers, got op = \"{d.op}\", dist = \"{d.dist}\" {d.args}")
+
+
+def check_not_set_by(spec: CampaignSpec, keys: list[str], command: str) -> None:
+    """Refuse a spec dispersion of a key that ``command`` sets itself (each row flies what it reports)."""
+    owned = [Dispersion(k, "set", "fixed", {"value": 0.0}).path for k in keys]
+    for d in spec.dispersions:
+        t, n, i = d.path
+        for ot, on, oi in owned:
+            if (t, n) == (ot, on) and (i is None or oi is None or i == oi):
+                raise SpecError(f"{spec.source}: dispersion key '{d.key}' is set by {command} itself; remove "
+                                "that dispersion from the spec")
 
 
 def document_for(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index: int,
@@ -112,16 +160,32 @@ def document_for(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, i
     return doc
 
 
+def _support(d: Dispersion) -> list[float]:
+    """The values a dispersion can give that the check flies: each choice, the fixed value, or the
+    ends and the middle of a continuous distribution's box."""
+    if d.dist == "choice":
+        return [float(v) for v in d.args["values"]]
+    if d.dist == "fixed":
+        return [float(d.args["value"])]
+    lo, hi = d.bounds()
+    return [lo, 0.5 * (lo + hi), hi]
+
+
 def check_spec(spec: CampaignSpec) -> None:
-    """Refuse a spec whose base scenario or dispersed keys do not make a valid scenario, at the
-    middle of every dispersion's box and at both of its ends (each alone)."""
+    """Refuse a spec whose base scenario or dispersed keys do not make a valid scenario: every key
+    dispersible (:func:`check_dispersible`) with a number as its base value, and a valid scenario at
+    a value inside every support with each dispersion alone at each of its support's values."""
     base = base_document(spec)
-    mid = np.array([0.5 * sum(d.bounds()) for d in spec.dispersions])
+    for d in spec.dispersions:
+        check_dispersible(spec, d)
+        base_value(spec, base, d)
+    supports = [_support(d) for d in spec.dispersions]
+    mid = np.array([s[len(s) // 2] for s in supports])
     trials = [mid]
-    for j, d in enumerate(spec.dispersions):
-        for end in d.bounds():
+    for j, sup in enumerate(supports):
+        for value in sup:
             v = mid.copy()
-            v[j] = end
+            v[j] = value
             trials.append(v)
     for values in trials:
         for ctrl in spec.controllers:
@@ -148,13 +212,14 @@ def _library() -> binding.Library:
 
 def criteria_margins(spec: CampaignSpec, m: dict[str, Any]) -> dict[str, float]:
     """Each criterion's normalised margin: (limit − value)/limit for a limit (negative when
-    violated; a limit of 0 gives −value), +1/−1 for the boolean ones."""
+    violated; a limit of 0 gives −value; −∞ for a metric the run did not produce), +1 when a boolean
+    one holds and −∞ when not (a departure or non-finite outputs: nothing ranks below them)."""
     out: dict[str, float] = {}
     for name, lim in spec.criteria.items():
         if name == "no_departure":
-            out[name] = -1.0 if m["diverged"] else 1.0
+            out[name] = -math.inf if m["diverged"] else 1.0
         elif name == "finite_outputs":
-            out[name] = 1.0 if _finite_metrics(m) else -1.0
+            out[name] = 1.0 if _finite_metrics(m) else -math.inf
         else:
             vals = m[name]
             v = max(vals) if isinstance(vals, list) else vals
@@ -200,7 +265,7 @@ def _rows(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, indices:
     scenarios: list[scn.Scenario | None] = []
     for v, i in zip(values, indices):
         row: dict[str, Any] = {"controller": controller, "run": i}
-        row.update({d.key: float(x) for d, x in zip(spec.dispersions, v)})
+        row.update({d.column: float(x) for d, x in zip(spec.dispersions, v)})
         rows.append(row)
         try:
             doc = document_for(spec, base, v, i if seed_index is None else seed_index, controller)
@@ -222,6 +287,8 @@ def _rows(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, indices:
             row.update(_results(spec, sc, *flown))
         except Exception as exc:
             _failed(spec, row, exc)
+    for row in rows:  # an undefined metric is null in the table, as in every JSON file (±inf stays)
+        row.update({k: None for k, v in row.items() if isinstance(v, float) and math.isnan(v)})
     return rows
 
 

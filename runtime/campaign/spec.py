@@ -64,6 +64,12 @@ class Dispersion:
         assert m is not None
         return m.group(1), m.group(2), None if m.group(3) is None else int(m.group(3))
 
+    @property
+    def column(self) -> str:
+        """The campaign table's column of this dispersion's sampled value: the key (in the key's unit)
+        for op "set", ``"<key> (factor)"`` for op "scale", whose value is a unitless factor."""
+        return self.key if self.op == "set" else f"{self.key} (factor)"
+
     def bounds(self) -> tuple[float, float]:
         """The box the quantity lives in (its support; normal: ±4 sd), for the worst-case search."""
         a = self.args
@@ -149,8 +155,12 @@ def _dispersion(t: Any, j: int, src: str) -> Dispersion:
             args[k] = [_number(v, f"{where} values[{i}]", src) for i, v in enumerate(vals)]
         else:
             args[k] = _number(t[k], f"{where} {k}", src)
-    if "lo" in args and not args["lo"] <= args["hi"]:
-        raise _err(src, f"{where} needs lo <= hi, got {args['lo']:g} > {args['hi']:g}")
+    if "lo" in args and not args["lo"] < args["hi"]:
+        raise _err(src, f"{where} ({dist}) needs lo < hi (a single value is dist = \"fixed\"), got lo = "
+                        f"{args['lo']:g}, hi = {args['hi']:g}")
+    if dist == "truncnormal" and not args["lo"] <= args["mean"] <= args["hi"]:
+        raise _err(src, f"{where} (truncnormal) needs lo <= mean <= hi, got mean = {args['mean']:g} outside "
+                        f"[{args['lo']:g}, {args['hi']:g}]")
     if dist == "loguniform" and not args["lo"] > 0:
         raise _err(src, f"{where} (loguniform) needs lo > 0, got {args['lo']:g}")
     if "sd" in args and not args["sd"] > 0:

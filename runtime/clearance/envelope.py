@@ -107,7 +107,9 @@ def trims(vehicle: str, altitudes: np.ndarray, speeds: np.ndarray) -> list[Point
 
 
 def grid_spec(spec: CampaignSpec) -> CampaignSpec:
-    """``spec`` with the grid's [initial] keys as fixed ``set`` dispersions in front of its own."""
+    """``spec`` with the grid's [initial] keys as fixed ``set`` dispersions in front of its own (a spec
+    that disperses one of them is refused: the row would fly another point than its cell)."""
+    runner.check_not_set_by(spec, [f"initial.{k}" for k in INITIAL_KEYS], "envelope (at each grid point's trim)")
     base = runner.base_document(spec).get("initial", {})
     front = [Dispersion(f"initial.{k}", "set", "fixed", {"value": float(base.get(k, 0.0))}) for k in INITIAL_KEYS]
     return dataclasses.replace(spec, dispersions=[*front, *spec.dispersions])
@@ -121,7 +123,7 @@ def default_spec() -> CampaignSpec:
 
 def _worst(rows: list[dict[str, Any]], key: str) -> float:
     cols = [k for k in rows[0] if k == key or k.startswith(key + "_")] if rows else []
-    vals = [float(r[c]) for r in rows for c in cols if r.get(c) is not None]
+    vals = [math.nan if r.get(c) is None else float(r[c]) for r in rows for c in cols]  # null: undefined
     if not vals:
         return math.nan
     return math.nan if any(math.isnan(v) for v in vals) else max(vals)
@@ -132,10 +134,10 @@ def envelope(spec: CampaignSpec | None, altitudes: np.ndarray, speeds: np.ndarra
     """Fly the map; writes ``envelope.csv``, ``envelope.json``, ``envelope.md`` and the heat maps."""
     check_grid(altitudes, speeds)
     base_spec = default_spec() if spec is None else spec
-    if runs and not base_spec.dispersions:
-        raise InputError("--runs needs a spec with dispersions (a campaign per point)")
     if not 0 <= runs <= 10_000:
         raise InputError(f"--runs must satisfy 0 <= --runs <= 10000, got {runs}")
+    if runs and not base_spec.dispersions:
+        raise InputError("--runs needs a spec with dispersions (a campaign per point)")
     # one flight per point flies the base scenario as it is; a campaign per point adds the dispersions
     gs = grid_spec(base_spec if runs else dataclasses.replace(base_spec, dispersions=[]))
     vehicle = scn.load(base_spec.scenario).vehicle

@@ -171,14 +171,20 @@ def _grid(L: control.StateSpace, omega: Array | None) -> Array:
     return np.logspace(math.log10(nyq) - 6, math.log10(nyq), 4000) if omega is None else omega
 
 
+def _db(factor: float) -> float:
+    """A gain factor in dB (20 log10; +inf for an infinite factor)."""
+    return 20.0 * math.log10(factor) if math.isfinite(factor) else math.inf
+
+
 def margins_of(L: control.StateSpace, omega: Array | None = None) -> dict[str, Any]:
     """The margins of a discrete loop L (negative feedback), from python-control.
 
     The crossings are found by python-control on the frequency response over ``omega`` (default
     4,000 log-spaced points over six decades up to the Nyquist frequency) and each refined on L's
     exact response by Brent's method. Returned: ``gain_margin`` (the factor closest to 1 in log, the
-    first a gain change reaches; in dB too), ``gain_margin_up`` (the smallest factor > 1) and
-    ``gain_margin_down`` (the largest < 1, for a conditionally stable loop; None when there is none),
+    first a gain change reaches; in dB too), ``gain_margin_up`` (the smallest factor > 1, positive
+    dB) and ``gain_margin_down`` (the largest < 1, negative dB, for a conditionally stable loop; None
+    when there is none), each also in dB,
     ``phase_margin_deg`` (the smallest), their frequencies [rad/s], the balanced disk margin
     (skew 0) with its gain range [dB] and phase [deg], and ``enters_exclusion_region``."""
     om = _grid(L, omega)
@@ -206,8 +212,10 @@ def margins_of(L: control.StateSpace, omega: Array | None = None) -> dict[str, A
     down = [f for f in factors if f < 1.0]
     ip = int(np.argmin(np.abs(phases))) if phases else -1
     gm = factors[first] if factors else math.inf
-    return {"gain_margin": gm, "gain_margin_dB": 20 * math.log10(gm) if math.isfinite(gm) else math.inf,
-            "gain_margin_up": min(up) if up else None, "gain_margin_down": max(down) if down else None,
+    gm_up, gm_down = (min(up) if up else None), (max(down) if down else None)
+    return {"gain_margin": gm, "gain_margin_dB": _db(gm),
+            "gain_margin_up": gm_up, "gain_margin_up_dB": None if gm_up is None else _db(gm_up),
+            "gain_margin_down": gm_down, "gain_margin_down_dB": None if gm_down is None else _db(gm_down),
             "phase_crossover_rad_s": wpc[first] if factors else None,
             "phase_margin_deg": phases[ip] if phases else math.inf,
             "gain_crossover_rad_s": wgc[ip] if phases else None,
@@ -250,6 +258,7 @@ def margins_table(points: list[tuple[str, float, float]], out: Path, base: str =
                   controller: str = "neso", nichols: bool = True) -> dict[str, Any]:
     """Margins at each (name, altitude, speed); a point without trim is kept and marked. Writes
     ``margins.csv``, ``margins.json``, ``margins.md`` and (``nichols``) a Nichols plot per point."""
+    scn.load(base)  # a scenario that cannot be loaded is refused by name before anything is written
     out.mkdir(parents=True, exist_ok=True)
     reports: list[dict[str, Any]] = []
     figs: list[Path] = []
@@ -279,7 +288,8 @@ def margins_table(points: list[tuple[str, float, float]], out: Path, base: str =
     return res
 
 
-_COLS = ("gain_margin_dB", "gain_margin_up", "gain_margin_down", "phase_margin_deg", "disk_margin",
+_COLS = ("gain_margin_dB", "gain_margin_up", "gain_margin_up_dB", "gain_margin_down", "gain_margin_down_dB",
+         "phase_margin_deg", "disk_margin",
          "disk_gain_margin_dB", "disk_phase_margin_deg",
          "phase_crossover_rad_s", "gain_crossover_rad_s", "enters_exclusion_region")
 
@@ -306,22 +316,28 @@ def _write_md(path: Path, res: dict[str, Any], figs: list[Path]) -> None:
              f"Nichols exclusion region ±{ex['gain_dB']:g} dB / ±{ex['phase_deg']:g}° around (−180°, 0 dB).", "",
              f"A point is settled when no linearised state changed by more than {SETTLED_TOL:g} over the last "
              "period; an unsettled point's margins are those of a moving trajectory.", "",
-             "| point | trim α [deg] | settled | spectral radius | channel | GM [dB] | GM up / down (factor) | "
-             "PM [deg] | disk margin | disk GM [dB] | disk PM [deg] | enters region |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "Gain margins are factors on the loop gain at the broken actuator and the same in dB (20 log10): "
+             "GM up is the smallest increase that destabilises the loop (> 1, positive dB), GM down the largest "
+             "reduction that does (< 1, negative dB; '-' when the loop stays stable down to zero gain); "
+             "the nearest is the one closer to 1.", "",
+             "| point | trim α [deg] | settled | spectral radius | channel | GM up (factor, dB) | "
+             "GM down (factor, dB) | nearest GM [dB] | PM [deg] | disk margin | disk GM [dB] | disk PM [deg] | "
+             "enters region |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 
     def f(v: Any) -> str:
         return "-" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
 
     for r in res["points"]:
         if not r["linearised"]:
-            lines.append(f"| {r['point']} | {'no trim' if not r['trim'] else 'left its model holding trim'} "
-                         "| | | | | | | | | | |")
+            lines.append(f"| {r['point']} | {'no trim' if not r['trim'] else 'left its model holding trim'}: "
+                         f"{r['reason']} | | | | | | | | | | | |")
             continue
         for ch in r["channels"]:
             lines.append(f"| {r['point']} | {f(r['trim_alpha_deg'])} | {r['settled']} | {f(r['spectral_radius'])} | "
                          f"{ch['channel']} | "
-                         f"{f(ch['gain_margin_dB'])} | {f(ch['gain_margin_up'])} / {f(ch['gain_margin_down'])} | "
+                         f"{f(ch['gain_margin_up'])}, {f(ch['gain_margin_up_dB'])} | "
+                         f"{f(ch['gain_margin_down'])}, {f(ch['gain_margin_down_dB'])} | {f(ch['gain_margin_dB'])} | "
                          f"{f(ch['phase_margin_deg'])} | {f(ch['disk_margin'])} | "
                          f"{f(ch['disk_gain_margin_dB'])} | {f(ch['disk_phase_margin_deg'])} | "
                          f"{ch['enters_exclusion_region']} |")

@@ -28,7 +28,7 @@ from scipy.stats import qmc
 from runtime import strict_json
 from runtime.campaign.engine import Evaluator
 from runtime.campaign.report import lower_bound
-from runtime.campaign.runner import base_document, base_value, document_for
+from runtime.campaign.runner import base_document, base_value, check_not_set_by, document_for
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec, Dispersion
 from runtime.errors import InputError
@@ -73,7 +73,9 @@ def _dispersions(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bo
 
 
 def tuning_spec(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...]) -> CampaignSpec:
-    """``spec`` with the tunables as fixed ``set`` dispersions in front of its own."""
+    """``spec`` with the tunables as fixed ``set`` dispersions in front of its own (a spec that disperses
+    a tunable is refused: the candidate would fly another value than it reports)."""
+    check_not_set_by(spec, [t[0] for t in tunables], "tune (each candidate's value)")
     return dataclasses.replace(spec, dispersions=[*_dispersions(spec, tunables), *spec.dispersions])
 
 
@@ -162,7 +164,8 @@ def _write_md(path: Path, res: dict[str, Any]) -> None:
               row("training, in use", res["training"]["in_use"]), row("training, tuned", res["training"]["tuned"]),
               row(f"held-out (seed {res['held_out']['seed']}), in use", res["held_out"]["in_use"]),
               row(f"held-out (seed {res['held_out']['seed']}), tuned", res["held_out"]["tuned"]), "",
-              "The held-out lower bound " + ("improved." if res["improved_held_out"] else
-                                             "did not improve: the parameters in use are kept as good as any found."),
-              "", f"Tuned scenario: `{Path(res['scenario']).name}`."]
+              "The held-out lower bound " + (
+                  f"improved: `{Path(res['scenario']).name}` holds the tuned parameters." if res["improved_held_out"]
+                  else f"did not improve: `{Path(res['scenario']).name}` holds the training's best candidate, which "
+                       "the held-out samples do not confirm; the parameters in use are as good as any found.")]
     path.write_text("\n".join(lines) + "\n")

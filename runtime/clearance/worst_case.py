@@ -98,7 +98,7 @@ class Box:
 
 def campaign_worst(spec: CampaignSpec, table: pa.Table, controller: str, k: int) -> tuple[Array, list[float]]:
     """The k worst runs of ``controller`` in a campaign table of ``spec``: their values and robustness."""
-    keys = [d.key for d in spec.dispersions]
+    keys = [d.column for d in spec.dispersions]
     missing = [key for key in keys if key not in table.column_names]
     if missing:
         raise InputError(f"--campaign: the table is not of this spec (no column {missing[0]!r})")
@@ -192,10 +192,10 @@ def run_trial(spec: CampaignSpec, ev: Evaluator, controller: str, budget: int, s
                                rng=np.random.default_rng(seed), vectorized=True, updating="deferred", polish=False,
                                tol=0.0, atol=0.0, callback=at_floor)
     w = obj.worst()
-    start = box.unit(np.array([[w[d.key] for d in spec.dispersions]]))[0]
+    start = box.unit(np.array([[w[d.column] for d in spec.dispersions]]))[0]
     _compass(obj, start, max(float(w["robustness"]), FLOOR))
     w = obj.worst()
-    vals = np.array([w[d.key] for d in spec.dispersions], dtype=np.float64)
+    vals = np.array([w[d.column] for d in spec.dispersions], dtype=np.float64)
     for r in obj.evaluations:
         r["trial_seed"] = seed
     return Trial(seed, vals, float(w["robustness"]), obj.evaluations)
@@ -213,7 +213,7 @@ def scenario_document(spec: CampaignSpec, values: Array, controller: str, robust
 def write_evaluations(path: Path, spec: CampaignSpec, trials: list[Trial]) -> None:
     """Every evaluation of every trial as CSV: trial seed, evaluation number, phase, the sample,
     the robustness and each criterion's margin (ARCH-COMP falsification style)."""
-    keys = [d.key for d in spec.dispersions]
+    keys = [d.column for d in spec.dispersions]
     head = ["trial_seed", "evaluation", "phase", *keys, "robustness", *[f"margin_{c}" for c in spec.criteria],
             "status"]
     with path.open("w", newline="") as fh:
@@ -284,7 +284,7 @@ def search(spec: CampaignSpec, out: Path, budget: int, trials: int = 1, controll
         "spec": spec.source, "controller": controller, "budget": budget, "trials": trials,
         "worst_robustness": worst.worst_robustness, "replayed_robustness": replay,
         "replay_exact": replay == worst.worst_robustness,
-        "worst_values": {d.key: float(v) for d, v in zip(spec.dispersions, worst.worst_values)},
+        "worst_values": {d.column: float(v) for d, v in zip(spec.dispersions, worst.worst_values)},
         "worst_status": status,
         "trial_worst_robustness": [t.worst_robustness for t in results], "spread": spread(results),
         "evaluations_per_trial": [len(t.evaluations) for t in results],

@@ -82,9 +82,6 @@ def cmd_rate_sweep(args: argparse.Namespace) -> int:
         durations = [float(v) for v in args.durations.split(",")]
     except ValueError:
         raise InputError(f"--durations must be comma-separated seconds, got {args.durations!r}") from None
-    validation.finite("--start", args.start)
-    if args.start < 0:
-        raise InputError(f"--start must be >= 0 s, got {args.start:g}")
     out = validation.output_dir("--out", args.out)
     res = rate_sweep.sweep(spec, rate_sweep.parse_targets(args.param), durations, args.start, out, args.workers,
                            args.scheduler)

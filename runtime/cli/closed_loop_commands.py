@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from typing import Any
 
 from model.interface import FORMS
@@ -23,9 +24,10 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(strict_json.dumps(m))
     else:
         print(f"closed-loop run '{m['scenario']}' ({m['controller']}, {m['backend']} backend): {m['status']}")
-        sse = ", ".join(f"{v:.4g}" for v in m["steady_state_error_deg"])
+        sse = ", ".join(f"{v:.4g}" if math.isfinite(v) else "null" for v in m["steady_state_error_deg"])
         print(f"  steady-state error [gammaV, beta, alpha] = [{sse}] deg; "
-              f"sideslip peak {m['sideslip_peak_deg']:.3g} deg")
+              f"sideslip peak {m['sideslip_peak_deg']:.3g} deg" +
+              ("; null: undefined for a run that departed or left its model" if m["diverged"] else ""))
         for w in m["warnings"]:
             print(f"  warning ({w['name']}): {w['text']}")
         print(f"results in {out}/ (timeseries.csv, metrics.json, fig*.png)")

@@ -6,7 +6,8 @@ Commands: ``atmosphere``, ``trim``, ``plant`` (:mod:`runtime.cli.plant_commands`
 (:mod:`runtime.cli.campaign_commands`); ``worst-case`` (:mod:`runtime.cli.clearance_commands`).
 
 Exit status: 0 success; 1 a run that stopped early or a check that failed (its files are still
-written); 2 bad input (the message names the parameter and the violated condition).
+written); 2 bad input (the message names the parameter and the violated condition); 130 after
+Ctrl-C (one line says what was kept).
 """
 
 from __future__ import annotations
@@ -14,6 +15,9 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+import warnings
+from pathlib import Path
+from typing import Any
 
 from model.vehicle import VehicleError
 from runtime.cli import campaign_commands, clearance_commands, closed_loop_commands, plant_commands, theorem1_commands
@@ -52,14 +56,57 @@ def join_negative_values(argv: list[str]) -> list[str]:
     return out
 
 
+#: The options that name a command's output folder.
+OUTPUT_OPTIONS = ("out", "report")
+
+
+def _missing_folders(args: argparse.Namespace) -> list[Path]:
+    """The folders of the output options that do not exist yet, deepest first (the command may create them)."""
+    out: list[Path] = []
+    for name in OUTPUT_OPTIONS:
+        value = getattr(args, name, None)
+        if not isinstance(value, str) or not value.strip():
+            continue
+        p = Path(value).absolute()
+        while not p.exists() and p != p.parent:
+            out.append(p)
+            p = p.parent
+    return out
+
+
+def _remove_if_empty(folders: list[Path]) -> None:
+    """Remove the folders a refused command created and left empty (never one that holds anything)."""
+    for p in folders:
+        try:
+            p.rmdir()
+        except OSError:
+            pass
+
+
+def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                  file: Any = None, line: str | None = None) -> None:
+    print(f"warning: {message}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run one command; the exit status as documented above."""
+    """Run one command; the exit status as documented above (130 after Ctrl-C). A refused command
+    leaves no folder it created behind."""
+    created: list[Path] = []
     try:
         args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else list(argv)))
-        return int(args.func(args))
+        created = _missing_folders(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning  # one line per warning, restored after
+            return int(args.func(args))
     except (InputError, VehicleError) as exc:
+        _remove_if_empty(created)
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except HGVError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        _remove_if_empty(created)
+        print("interrupted: the files already written are kept (a campaign keeps every finished batch; the same "
+              "command resumes it)", file=sys.stderr)
+        return 130

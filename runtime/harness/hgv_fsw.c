@@ -68,6 +68,10 @@ HGV_FSW_API int hgv_fsw_init(hgv_fsw_ctrl *c, const casadi_real param[HGV_NCP], 
                              const casadi_real rates[3], hgv_fsw_status *st) {
     casadi_real code = 0, mask = 0;
     casadi_real met[HGV_NPC];
+    if (c != 0) { /* any refused init, a NULL argument's included, leaves the instance uninitialised */
+        c->magic = 0UL;
+        c->magic_inv = 0UL;
+    }
     if (st == 0) {
         return HGV_FSW_ERR_NULL;
     }
@@ -75,8 +79,6 @@ HGV_FSW_API int hgv_fsw_init(hgv_fsw_ctrl *c, const casadi_real param[HGV_NCP], 
         clear_status(st, HGV_FSW_ERR_NULL);
         return st->code;
     }
-    c->magic = 0UL;
-    c->magic_inv = 0UL;
     clear_status(st, HGV_FSW_OK);
     c->arg[0] = attitude;
     c->arg[1] = rates;

@@ -61,8 +61,13 @@ def _differs(ours: Any, paper: Any) -> bool:
     return abs(ours - paper) > 0.25 * abs(paper)
 
 
+#: The three runs' metrics beside the report.
+METRICS_FILE = "metrics.json"
+
+
 def compare(out: Path) -> Path:
-    """Fly the three scenarios into ``out/<name>/`` and write ``out/report.md`` with Figs. 20-26."""
+    """Fly the three scenarios into ``out/<name>/``; write ``out/report.md`` with Figs. 20-26 and
+    ``out/metrics.json`` with the three runs' metrics."""
     out.mkdir(parents=True, exist_ok=True)
     runs = {name: run_scenario(name, out / name) for name in SCENARIOS}
     baseline_figures(runs["backstepping"]["result"], out)
@@ -94,9 +99,9 @@ def compare(out: Path) -> Path:
         f"alpha rise/settling/overshoot {_fmt(low['alpha_rise_time_s'])} s / {_fmt(low['alpha_settling_time_s'])} s / "
         f"{_fmt(low['alpha_overshoot_deg'])} deg.", "",
         "Figures: nominal/fig05..fig19, backstepping/fig20..22 (and here fig20..22), fig23..26 here.", "",
-        "Metrics (JSON): " + strict_json.dumps({"nominal": nom, "backstepping": base, "low-fast": low},
-                                                 indent=None), "",
+        f"Every metric of the three runs: `{METRICS_FILE}` (and each run's `metrics.json`).", "",
     ]
+    strict_json.write(out / METRICS_FILE, {"nominal": nom, "backstepping": base, "low-fast": low})
     path = out / "report.md"
     path.write_text("\n".join(lines))
     return path

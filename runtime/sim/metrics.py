@@ -5,7 +5,8 @@
   (2 % of the commanded change), seconds; NaN when the run never settles;
 * overshoot: the largest excursion beyond the final command in the direction of the change,
   degrees (0 when none);
-* steady-state error: max |x − x1c| over the last 5 s, per channel [γV, β, α], degrees;
+* steady-state error: max |x − x1c| over the last 5 s, per channel [γV, β, α], degrees; NaN for a
+  run that departed or left its model (it has no steady state), and so is its settling time;
 * body-rate peaks: the signed value of largest magnitude per axis, rad/s;
 * deflection peaks: max |δ| per surface, degrees; saturated fraction: share of samples at
   which the commanded deflection reached the limit.
@@ -66,11 +67,15 @@ def compute(r: ClosedLoopResult) -> dict[str, Any]:
 
 
 def from_summary(smy: Summary, sc: Scenario, backend: str) -> dict[str, Any]:
-    """The metrics.json content of a run of ``sc`` with summary ``smy``."""
+    """The metrics.json content of a run of ``sc`` with summary ``smy``. A run that departed or left
+    its model has no steady state: its steady-state errors and settling times are NaN (``null`` in
+    every JSON file, printout and table)."""
     v, m, T = smy.values, smy.samples, sc.period
     alpha, bank = (step_response(v[b], m, *run_summary.step_ends(sc, b), T, sc.step_time)
                    for b in ("step_alpha", "step_bank"))
-    ss = smy.peak("steady_error") * RAD2DEG if m == sc.steps else np.full(3, np.nan)
+    if smy.diverged:
+        alpha["settling"] = bank["settling"] = math.nan
+    ss = smy.peak("steady_error") * RAD2DEG if m == sc.steps and not smy.diverged else np.full(3, np.nan)
     return {
         "scenario": sc.name,
         "controller": sc.controller,

@@ -120,11 +120,13 @@ class Scenario:
             return self.md[:, None] * np.minimum(t / self.md_ramp, 1.0)[None, :]
         if self.md_form == "random":
             a = math.exp(-self.md_omega * T)
-            w = np.random.default_rng(self.md_seed).standard_normal((3, n)) * math.sqrt(1.0 - a * a)
+            gain = math.sqrt(-math.expm1(-2.0 * self.md_omega * T))  # sqrt(1 - a²), exact for a tiny ω too
+            z = np.random.default_rng(self.md_seed).standard_normal((3, n))
             out = np.empty((3, n))
-            acc = np.zeros(3)
-            for k in range(n):  # the first-order filter, started in its stationary distribution
-                acc = w[:, k] / math.sqrt(1.0 - a * a) if k == 0 else a * acc + w[:, k]
+            acc = z[:, 0]  # the first-order filter, started in its stationary distribution
+            out[:, 0] = acc
+            for k in range(1, n):
+                acc = a * acc + gain * z[:, k]
                 out[:, k] = acc
             return self.md[:, None] * out
         return np.repeat(self.md[:, None], n, axis=1)
@@ -236,6 +238,13 @@ def parse(data: dict[str, Any], src: str) -> Scenario:
 
     cmd_t = _table(data, "command", _COMMAND, src)
     command = np.array([_num(cmd_t, k, "[command]", src) for k in ("gammaV_deg", "beta_deg", "alpha_deg")]) * DEG2RAD
+    deg_keys = [f"{t} {k}_deg" for t in ("[initial]", "[command]") for k in ("gammaV", "beta", "alpha")]
+    bad = validation.controller_input_violations(
+        np.concatenate((x0[ATTITUDE], x0[RATES], x0[:2], command)),
+        [*deg_keys[:3], *(f"[initial] rates_rad_s[{i}]" for i in range(3)), "[initial] altitude_m",
+         "[initial] speed_m_s", *deg_keys[3:]], [True] * 3 + [False] * 5 + [True] * 3)
+    if bad:
+        raise ScenarioError(f"{src}: " + "; ".join(bad))
     step_time = _num(cmd_t, "step_time_s", "[command]", src)
     if step_time < 0:
         raise ScenarioError(f"{src}: [command] step_time_s must be >= 0, got {step_time}")

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from model.layout import ATTITUDE_NAMES, DEFLECTION, RATE_NAMES, STATE, STATE_UNITS
+from model.layout import ATTITUDE_NAMES, DEFLECTION, RATE_NAMES, STATE, STATE_UNITS, TELEMETRY_CHANNELS
 from runtime.sim.closed_loop_run import ClosedLoopResult
 from runtime.sim.open_loop_run import Result
 
@@ -68,18 +68,19 @@ def read_csv(path: Path) -> dict[str, Array]:
 
 
 def closed_loop_columns(r: ClosedLoopResult) -> dict[str, Array]:
-    """Columns of a closed-loop run: time, plant states, commands, Md, then every telemetry signal
-    (SI units; channel suffixes _0.._2 follow [γV, β, α] for attitude signals and [ωx1, ωy1, ωz1]
-    or [δx, δy, δz] for rate and deflection signals; ``mode`` has the 3 attitude then 3 rate channels)."""
+    """Columns of a closed-loop run: time, plant states, commands, Md, then every telemetry signal,
+    each column named signal_channel_unit (:data:`model.layout.TELEMETRY_CHANNELS`: ``x1r_gammaV_rad``,
+    ``delta_x_rad``, ``d2_true_wz1_rad_s2``, ``mode_beta_flag``)."""
     n = r.t.size
     cols: dict[str, Array] = {"t_s": r.t}
     for i, name in enumerate(state_columns()):
         cols[name] = r.x[:n, i]
     for i, name in enumerate(ATTITUDE_NAMES):
         cols[f"command_{name}_rad"] = r.command[:, i]
-    for i in range(3):
-        cols[f"Md_{i}_N_m"] = r.md[:, i]
+    for i, name in enumerate("xyz"):
+        cols[f"Md_{name}_N_m"] = r.md[:, i]
     for key, val in r.telemetry.items():
+        chans, units = TELEMETRY_CHANNELS[key]
         for i in range(val.shape[1]):
-            cols[f"{key}_{i}"] = val[:, i]
+            cols["_".join(p for p in (key, chans[i], _unit(units[i])) if p)] = val[:, i]
     return cols

@@ -200,7 +200,25 @@ def test_samplers_stay_in_their_boxes_and_depend_on_the_seed_only(tmp_path: Path
     ('[criteria]', '[criteria]\nrise_time = 3', "unknown criterion 'rise_time'"),
     ('key = "plant.control_scale_z"', 'key = "plant.control_scale_q"', "dispersion key 'plant.control_scale_q'"),
     ('dist = "uniform"', 'dist = "beta"', "dist must be one of"),
-    ('lo = 0.7\nhi = 1.3', 'lo = 1.3\nhi = 0.7', "needs lo <= hi"),
+    ('lo = 0.7\nhi = 1.3', 'lo = 1.3\nhi = 0.7', "needs lo < hi"),
+    ('lo = 0.7\nhi = 1.3', 'lo = 0.7\nhi = 0.7', "(uniform) needs lo < hi (a single value is dist = \"fixed\")"),
+    ('lo = 0.0\nhi = 0.003', 'lo = 0.002\nhi = 0.002', "(truncnormal) needs lo < hi"),
+    ('mean = 0.001\nsd = 0.001\nlo = 0.0', 'mean = 0.01\nsd = 0.001\nlo = 0.0', "needs lo <= mean <= hi"),
+    ('key = "disturbance.moment_N_m"\nop = "scale"', 'key = "disturbance.form"\nop = "scale"',
+     "'disturbance.form': [disturbance] form is not a number"),
+    ('key = "plant.control_scale_z"\ndist = "uniform"\nlo = 0.7\nhi = 1.3',
+     'key = "controller_params.use_neso"\ndist = "choice"\nvalues = [0, 1]', "the spec's 'controllers' sets it"),
+    ('key = "plant.control_scale_z"\ndist = "uniform"\nlo = 0.7\nhi = 1.3',
+     'key = "controller_params.period"\ndist = "uniform"\nlo = 0.01\nhi = 0.03', "its valid values are not an "
+                                                                                   "interval"),
+    ('key = "plant.control_scale_z"\ndist = "uniform"\nlo = 0.7\nhi = 1.3',
+     'key = "controller_params.window"\ndist = "uniform"\nlo = 10\nhi = 21', "takes integer values"),
+    ('key = "plant.control_scale_z"\ndist = "uniform"\nlo = 0.7\nhi = 1.3',
+     'key = "sensor.delay"\ndist = "choice"\nvalues = [0, 0.5]', "takes integer values"),
+    ('key = "plant.control_scale_z"\ndist = "uniform"\nlo = 0.7\nhi = 1.3',
+     'key = "sensor.seed"\ndist = "choice"\nvalues = [1, 2]', "every run draws its own noise seed"),
+    ('key = "actuator.tau_s[2]"\ndist = "choice"\nvalues = [0.0, 0.02]',
+     'key = "actuator.tau_s[2]"\ndist = "choice"\nvalues = [0.0, 0.02, 2.0]', "act_tau_z"),
     ('lo = 0.7\nhi = 1.3', 'lo = 0.7\nhi = 1.3\nmean = 1', "(uniform) takes ['lo', 'hi'], not ['mean']"),
     ('batch_size = 2', 'batch_size = 2\nworkers = 3', "unknown key(s) ['workers']"),
     ('key = "actuator.tau_s[2]"', 'key = "actuator.tau_s[7]"', "has no element 7"),
@@ -210,6 +228,16 @@ def test_a_bad_spec_is_refused_by_name(tmp_path: Path, old: str, new: str, needl
     assert old in SMALL, old
     with pytest.raises(cs.SpecError, match=re_escape(needle)):
         _spec(tmp_path, "lhs", SMALL.replace(old, new, 1))
+
+
+@pytest.mark.parametrize("key,values", [("controller_params.window", "[10, 21]"), ("sensor.delay", "[0, 1]")])
+def test_a_choice_over_valid_integers_is_accepted_and_flies_each_value(tmp_path: Path, key: str, values: str
+                                                                       ) -> None:
+    text = SMALL.replace('key = "plant.control_scale_z"\ndist = "uniform"\nlo = 0.7\nhi = 1.3',
+                         f'key = "{key}"\ndist = "choice"\nvalues = {values}')
+    spec = _spec(tmp_path, "random", text)
+    rows = runner.run_batch(spec, sampling.samples(spec)[:4], list(range(4)), "neso")
+    assert {r[key] for r in rows} <= set(json.loads(values)) and all(r["status"] == "ok" for r in rows)
 
 
 def re_escape(s: str) -> str:
@@ -383,3 +411,10 @@ def test_an_unreachable_scheduler_writes_nothing(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="--scheduler tcp://127.0.0.1:9: cannot reach"):
         engine.run_campaign(_small(tmp_path), out, scheduler="tcp://127.0.0.1:9")
     assert not out.exists() or not any(out.iterdir())
+
+
+def test_a_scaled_quantity_s_column_says_it_is_a_factor(tmp_path: Path) -> None:
+    spec = _small(tmp_path)
+    row = runner.run_batch(spec, sampling.samples(spec)[:1], [0], "neso")[0]
+    assert "disturbance.moment_N_m (factor)" in row and "disturbance.moment_N_m" not in row  # op = "scale"
+    assert "plant.control_scale_z" in row  # op = "set": the key, in its own unit

@@ -105,3 +105,15 @@ def test_a_campaign_per_point_gives_each_trimmed_point_its_rate_and_interval(tmp
     # without --runs the spec's dispersions are not flown: one flight of the base scenario per point
     one = env.envelope(spec, np.array([40_000.0]), np.array([5000.0]), tmp_path / "one", workers=1)
     assert one["runs_per_point"] == 1 and one["cells"][0]["runs"] == 1
+
+
+@pytest.mark.parametrize("key", ["initial.altitude_m", "initial.speed_m_s", "initial.alpha_deg"])
+def test_a_spec_that_disperses_a_grid_key_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                      key: str) -> None:
+    spec_path = tmp_path / "env.toml"
+    spec_path.write_text(SPEC + f'\n[[dispersion]]\nkey = "{key}"\nop = "scale"\ndist = "uniform"\n'
+                         'lo = 0.8\nhi = 1.05\n')
+    assert main(["envelope", str(spec_path), "--altitude", "40000:50000:2", "--speed", "4000:5000:2", "--runs", "2",
+                 "--out", str(tmp_path / "e")]) == 2
+    assert f"dispersion key '{key}' is set by envelope" in capsys.readouterr().err
+    assert not (tmp_path / "e").exists()

@@ -86,8 +86,12 @@ def test_the_paper_point_is_stable_and_its_gain_margins_are_marginal(nominal: mg
     assert rep["stable"] and rep["spectral_radius"] < 1.0 and not rep["saturated_at_point"] and rep["settled"]
     for i, ch in enumerate(rep["channels"]):
         assert mg.spectral_radius_with_gain(nominal, i, 1.0) == pytest.approx(rep["spectral_radius"], rel=1e-9)
-        for k in (ch["gain_margin_up"], ch["gain_margin_down"]):
-            if k is not None:  # the time-domain check: marginal at the margin (within 5 %), stable inside it
+        for side in ("up", "down"):
+            k, db = ch[f"gain_margin_{side}"], ch[f"gain_margin_{side}_dB"]
+            assert (k is None) == (db is None)
+            if k is not None:  # in dB too; then the time-domain check: marginal at the margin (within 5 %),
+                # stable inside it
+                assert db == pytest.approx(20 * math.log10(k), rel=1e-12) and (db > 0) == (k > 1)
                 assert mg.spectral_radius_with_gain(nominal, i, k) == pytest.approx(1.0, abs=0.05)
                 inside = k / 1.05 if k > 1 else k * 1.05
                 assert mg.spectral_radius_with_gain(nominal, i, inside) < 1.0
@@ -104,4 +108,7 @@ def test_cli_margins_writes_the_table_and_refuses_half_a_grid(tmp_path: Path,
     # a point without trim is kept and marked, not dropped
     res = mg.margins_table([("none", 70_000.0, 2_000.0)], tmp_path / "n")
     assert res["points"][0]["trim"] is False and "no level-glide trim" in res["points"][0]["reason"]
-    assert "no trim" in (tmp_path / "n" / "margins.md").read_text()
+    md = (tmp_path / "n" / "margins.md").read_text()
+    assert "no trim" in md and res["points"][0]["reason"] in md  # the reason in the report, not only the JSON
+    md = (tmp_path / "g" / "margins.md").read_text()
+    assert "GM up (factor, dB)" in md and "GM down (factor, dB)" in md and "positive dB" in md

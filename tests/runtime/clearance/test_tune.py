@@ -83,3 +83,15 @@ def test_tune_refuses_a_single_candidate(tmp_path: Path, capsys: pytest.CaptureF
     path.write_text(SPEC)
     assert main(["tune", str(path), "--out", str(tmp_path / "t"), "--candidates", "1"]) == 2
     assert "--candidates must satisfy 2 <=" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("key", ["controller_params.cmd_h0", "controller_params.cmd_accel", "controller_params.window"])
+def test_a_spec_that_disperses_a_tunable_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                     key: str) -> None:
+    path = tmp_path / "tiny.toml"
+    dist = 'dist = "choice"\nvalues = [10, 20]' if key.endswith("window") else 'op = "scale"\ndist = "uniform"\n' \
+        'lo = 0.9\nhi = 1.1'
+    path.write_text(SPEC + f'\n[[dispersion]]\nkey = "{key}"\n{dist}\n')
+    assert main(["tune", str(path), "--candidates", "2", "--runs", "2", "--out", str(tmp_path / "t")]) == 2
+    assert f"dispersion key '{key}' is set by tune" in capsys.readouterr().err
+    assert not (tmp_path / "t").exists()

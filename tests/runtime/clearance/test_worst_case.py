@@ -4,6 +4,7 @@ campaign's worst run within the same budget, and its scenario file flying its ro
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -74,7 +75,7 @@ def test_the_robustness_is_the_smallest_margin_over_its_limit(tmp_path: Path) ->
     m = runner.criteria_margins(spec, _metrics(sideslip_peak_deg=10.0, steady_state_error_deg=[0.0, 0.04, 0.0]))
     assert m["sideslip_peak_deg"] == -1.0 and m["steady_state_error_deg"] == pytest.approx(0.2)
     assert wc.replayed_robustness(spec, _metrics(sideslip_peak_deg=10.0)) == -1.0
-    assert wc.replayed_robustness(spec, _metrics(diverged=True)) == -1.0
+    assert wc.replayed_robustness(spec, _metrics(diverged=True)) == -math.inf  # a departure: nothing ranks lower
     assert wc.replayed_robustness(spec, _metrics(steady_state_error_deg=[math.nan] * 3)) == -math.inf
 
 
@@ -159,5 +160,16 @@ def test_without_a_departure_the_search_spends_its_budget_and_keeps_its_worst(tm
     assert {r["phase"] for r in trial.evaluations} == {"global", "local"}
     worst = trial.evaluations[int(np.argmin(robs))]
     assert trial.worst_robustness == worst["robustness"]
-    assert trial.worst_values.tolist() == [worst[d.key] for d in spec.dispersions]
+    assert trial.worst_values.tolist() == [worst[d.column] for d in spec.dispersions]
     assert min(robs) < 0  # the tight sideslip limit is violated somewhere in this box
+
+
+def test_a_departing_run_has_robustness_minus_infinity_and_no_steady_state(tmp_path: Path) -> None:
+    # the paper's baseline (backstepping) departs in the nominal case at about 7.4 s
+    spec = dataclasses.replace(runner.load("standard"), dispersions=[], controllers=("backstepping",))
+    row = runner.run_one(spec, runner.base_document(spec), np.zeros(0), 0, "backstepping")
+    assert row["diverged"] and row["robustness"] == -math.inf and row["margin_no_departure"] == -math.inf
+    # undefined, so null in the table
+    assert all(row[f"steady_state_error_deg_{q}"] is None for q in ("gammaV", "beta", "alpha"))
+    assert row["alpha_settling_time_s"] is None and row["bank_settling_time_s"] is None
+    assert math.isfinite(row["sideslip_peak_deg"])  # a peak up to where it stopped is still defined

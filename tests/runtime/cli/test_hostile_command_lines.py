@@ -110,12 +110,14 @@ def test_every_json_output_is_strict_json(tmp_path: Path, capsys: pytest.Capture
     strict_load((ROOT / "generated" / "MANIFEST.json").read_text())
 
 
-def test_compare_report_metrics_line_is_strict_json(tmp_path: Path) -> None:
-    from runtime.paper.compare import compare
+def test_compare_writes_its_metrics_as_strict_json_beside_the_report(tmp_path: Path) -> None:
+    from runtime.paper.compare import METRICS_FILE, compare
 
     text = compare(tmp_path).read_text()
-    line = next(ln for ln in text.splitlines() if ln.startswith("Metrics (JSON): "))
-    strict_load(line.removeprefix("Metrics (JSON): "))
+    assert "{\"" not in text  # no raw JSON in the markdown
+    m = strict_load((tmp_path / METRICS_FILE).read_text())
+    assert set(m) == {"nominal", "backstepping", "low-fast"} and m["backstepping"]["diverged"] is True
+    assert m["backstepping"]["steady_state_error_deg"] == [None, None, None]  # undefined for a departed run
 
 
 def test_make_honours_cc_and_defaults_to_gcc() -> None:
@@ -153,3 +155,79 @@ def test_a_vehicle_file_of_the_same_name_but_other_content_is_said_to_differ(
                  "--duration", "0.1"]) == 2
     err = capsys.readouterr().err
     assert "named B1 whose content differs" in err and "not B1" not in err
+
+
+ALL_FIXED = """
+name = "fixed"
+scenario = "nominal"
+runs = 2
+[criteria]
+no_departure = true
+[[dispersion]]
+key = "plant.control_scale_z"
+dist = "fixed"
+value = 1.0
+"""
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["worst-case", "standard", "--budget", "20", "--trials", "0"], "--trials must satisfy 1 <= --trials"),
+    (["worst-case", "{fixed}", "--budget", "20"], "no dispersion has a box to search"),
+    (["envelope", "--altitude", "40000:50000:2", "--speed", "4000:5000:2", "--runs", "-1"], "--runs must satisfy"),
+    (["margins", "--scenario", "/nonexistent.toml"], "/nonexistent.toml"),
+    (["margins", "--scenario", "{bad_toml}"], "malformed TOML"),
+    (["campaign", "{bad_base}", "--runs", "2"], "its base scenario"),
+    (["campaign", "standard", "--runs", "2", "--scheduler", "tcp://127.0.0.1:9"], "cannot reach the Dask scheduler"),
+    (["rate-sweep", "standard", "--runs", "2", "--param", "moment_scale=0.7", "--durations", "inf"],
+     "--durations must be finite positive numbers"),
+    (["rate-sweep", "standard", "--runs", "2", "--param", "moment_scale=0.7", "--durations", "5,5"],
+     "--durations lists 5 more than once"),
+    (["rate-sweep", "standard", "--runs", "2", "--param", "moment_scale=0.7", "--param", "moment_scale=0.8"],
+     "--param moment_scale is given twice"),
+    (["rate-sweep", "standard", "--runs", "2", "--param", "moment_scale=0.7", "--start", "1e300"],
+     "--start must satisfy 0 <= --start < 30 s"),
+])
+def test_a_refused_command_writes_nothing(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
+                                          needle: str) -> None:
+    files = {"fixed": ALL_FIXED, "bad_toml": "name = [\n", "bad_base": ALL_FIXED.replace(
+        'scenario = "nominal"', f'scenario = "{tmp_path / "broken.toml"}"')}
+    (tmp_path / "broken.toml").write_text("name = [\n")
+    for k, text in files.items():
+        (tmp_path / f"{k}.toml").write_text(text)
+    out = tmp_path / "out" / "deeper"
+    args = [a.replace("{" + k + "}", str(tmp_path / f"{k}.toml")) for a in argv for k in [next(
+        (k for k in files if "{" + k + "}" in a), "")]]
+    assert main([*args, "--out", str(out)]) == 2
+    assert needle in capsys.readouterr().err
+    assert not (tmp_path / "out").exists(), "a refused command leaves no folder behind"
+
+
+def test_a_rate_sweep_refuses_a_folder_of_another_sweep_before_writing(tmp_path: Path,
+                                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "rs"
+    base = ["rate-sweep", "standard", "--runs", "1", "--workers", "1", "--param", "moment_scale=0.7",
+            "--durations", "5", "--out", str(out), "--json"]
+    assert main(base) == 0
+    scenario = (out / "ramp_5s" / "scenario.toml").read_text()
+    capsys.readouterr()
+    assert main([*base, "--start", "6"]) == 2
+    assert "is another sweep's scenario" in capsys.readouterr().err
+    assert (out / "ramp_5s" / "scenario.toml").read_text() == scenario
+
+
+def test_ctrl_c_prints_one_line_and_exits_130(tmp_path: Path) -> None:
+    import signal
+    import time
+
+    proc = subprocess.Popen([os.fspath(Path(os.sys.executable)), "-m", "runtime", "campaign", "standard", "--runs",
+                             "100000", "--workers", "2", "--out", str(tmp_path / "c")], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    parts = tmp_path / "c" / "parts"
+    while time.monotonic() < deadline and not (parts.exists() and any(parts.glob("*.parquet"))):
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("interrupted:"), err
+    assert any(parts.glob("*.parquet"))  # the finished batches are kept

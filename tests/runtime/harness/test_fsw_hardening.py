@@ -175,3 +175,18 @@ def test_the_c_parameter_check_and_the_python_validation_agree(fsw_lib: Path, p:
     assert code == fsw.ERR_PARAM
     first = cp.CONDITIONS[c.status.param_code - 1]
     assert violations[0].startswith(f"{first.label} = "), (violations[0], first.label)
+
+
+@pytest.mark.parametrize("null", ["param", "attitude", "rates", "status"])
+def test_an_init_refused_for_a_null_argument_leaves_the_instance_uninitialised(fsw_lib: Path, null: str) -> None:
+    import ctypes
+
+    c = fsw.Controller(fsw_lib)
+    assert c.init(cp.DEFAULT, ATT, RATES) == fsw.OK
+    args = {k: np.ascontiguousarray(v, dtype=np.float64).ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+            for k, v in (("param", cp.DEFAULT), ("attitude", ATT), ("rates", RATES))}
+    args[null] = None
+    status = None if null == "status" else ctypes.byref(fsw.Status())
+    lib = c._lib  # the raw C call: the binding never passes NULL
+    assert lib.hgv_fsw_init(c._mem, args["param"], args["attitude"], args["rates"], status) == fsw.ERR_NULL
+    assert c.step(ATT, RATES, FLIGHT, CMD) == fsw.ERR_NOT_INIT

@@ -90,7 +90,13 @@ def test_cli_run_writes_the_results(tmp_path: Path, capsys: pytest.CaptureFixtur
             "max_body_rate_rad_s", "max_deflection_deg", "saturated_fraction", "diverged"}
     assert keys <= set(m)
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
-    assert {"t_s", "alpha_rad", "d2_hat_0", "d2_true_0", "delta_2", "x1r_0", "mode_5"} <= set(header)
+    assert {"t_s", "alpha_rad", "d2_hat_wx1_rad_s2", "d2_true_wx1_rad_s2", "delta_z_rad", "x1r_gammaV_rad",
+            "mode_wz1_flag", "ok_flag", "Md_z_N_m", "k1_alpha_1_s"} <= set(header)
+    from model.layout import CLOSED_LOOP_TELEMETRY, TELEMETRY_CHANNELS
+
+    assert [k for k, _ in CLOSED_LOOP_TELEMETRY] == list(TELEMETRY_CHANNELS)  # every signal has its units
+    assert all(len(TELEMETRY_CHANNELS[k][0]) == len(TELEMETRY_CHANNELS[k][1]) == n for k, n in CLOSED_LOOP_TELEMETRY)
+    assert all(re.search(r"_(m|rad|rad_s|rad_s2|s|flag|1_s|N_m|m_s)$", h) for h in header), header
     figs = sorted(p.name for p in out.glob("fig*.png"))
     assert [f[:5] for f in figs] == [f"fig{n:02d}" for n in range(5, 20)]
     assert main(["run", "--scenario", "nominal", "--controller", "backstepping", "--out", str(tmp_path / "b")]) == 1
@@ -128,10 +134,30 @@ def _broken(tmp_path: Path, old: str, new: str) -> Path:
     ("[disturbance]", "[controller_params]\nuse_neso = 0\n\n[disturbance]", "use_neso = 0 contradicts controller"),
     ("duration_s = 30.0", "duration_s = 1e9", "at most 200000 samples per run"),
     ("duration_s = 30.0", "duration_s = 1e308", "at most 200000 samples per run"),
+    # the controller's input ranges, the table the C wrapper's input and init checks are generated from
+    ("rates_rad_s = [0.0, 0.0, 0.0]", "rates_rad_s = [1e300, 0.0, 0.0]", "[initial] rates_rad_s[0] = 1e+300 must"),
+    ("rates_rad_s = [0.0, 0.0, 0.0]", "rates_rad_s = [0.0, 25.0, 0.0]", "[initial] rates_rad_s[1] = 25 must satisfy"),
+    ("gammaV_deg = 60.0", "gammaV_deg = 1e6", "[initial] gammaV_deg = 1e+06 must satisfy -720 <="),
+    ("alpha_deg = 15.0", "alpha_deg = 95.0", "[command] alpha_deg = 95 must satisfy"),
 ])
 def test_malformed_scenario_names_the_key(tmp_path: Path, old: str, new: str, needle: str) -> None:
     with pytest.raises(ScenarioError, match=re.escape(needle)):
         load(_broken(tmp_path, old, new))
+
+
+@pytest.mark.parametrize("old,new", [("rates_rad_s = [0.0, 0.0, 0.0]", "rates_rad_s = [25.0, 0.0, 0.0]"),
+                                     ("alpha_deg = 15.0", "alpha_deg = 95.0")])
+def test_run_refuses_what_the_c_wrapper_refuses_before_anything_runs(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                                     old: str, new: str) -> None:
+    assert main(["run", "--scenario", str(_broken(tmp_path, old, new)), "--out", str(tmp_path / "r")]) == 2
+    assert "the controller's input range" in capsys.readouterr().err and not (tmp_path / "r").exists()
+
+
+def test_a_random_disturbance_of_a_tiny_corner_is_a_finite_random_constant() -> None:
+    sc = load("nominal")
+    sc.md_form, sc.md_omega, sc.md_seed = "random", 1e-20, 3
+    md = sc.disturbances()
+    assert np.isfinite(md).all() and np.ptp(md, axis=1).max() < 1e-6 * np.abs(md).max()
 
 
 def test_unknown_scenario(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
