@@ -1,9 +1,15 @@
 # Every target bootstraps the local virtual environment (.venv) itself: on a fresh clone,
-# `make test` and `make run` need nothing but python3 (>= 3.11) and a C compiler.
+# `make test` and `make run` need nothing but python3 (>= 3.11) and a C compiler. `make run` and the
+# other results targets install the runtime dependencies only; `make test`, `make lint` and
+# `make docs` add their own extras.
 PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
+STAMP_TEST := $(VENV)/.installed-test
+STAMP_LINT := $(VENV)/.installed-lint
+STAMP_DOCS := $(VENV)/.installed-docs
+PIP    := $(PY) -m pip install --quiet --disable-pip-version-check
 # make's own default CC is "cc"; replace only that default, so that `make CC=clang` (or CC in the
 # environment) is honoured and a plain `make` uses gcc.
 ifeq ($(origin CC),default)
@@ -11,19 +17,31 @@ CC := gcc
 endif
 OUT    ?= results
 
-.PHONY: setup generate build test run compare realisation campaign clearance verify sil golden fuzz check-embedded check-generated bench lint clean
+.PHONY: setup docs generate build test run compare realisation campaign clearance verify sil golden fuzz check-embedded check-generated bench lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --disable-pip-version-check -e ".[test,lint]"
+	$(PIP) -e .
 	touch $(STAMP)
+
+$(STAMP_TEST): $(STAMP)
+	$(PIP) -e ".[test]"
+	touch $(STAMP_TEST)
+
+$(STAMP_LINT): $(STAMP)
+	$(PIP) -e ".[lint]"
+	touch $(STAMP_LINT)
+
+$(STAMP_DOCS): $(STAMP)
+	$(PIP) -e ".[docs]"
+	touch $(STAMP_DOCS)
 
 setup: $(STAMP)
 
 build: $(STAMP)
 	$(PY) -m codegen.build --cc "$(CC)"
 
-test: build
+test: build $(STAMP_TEST)
 	$(PY) -m pytest -n auto
 
 # The main job: the paper's nominal closed-loop scenario (Section 4), figures and metrics.
@@ -62,7 +80,7 @@ sil: $(STAMP)
 # stack bound, sanitizers, SIL = Python bit for bit, fault handling, parameter refusal).
 # (needs clang and cppcheck from the system packages: apt-get install clang cppcheck)
 FUZZ_SECONDS ?= 60
-check-embedded: $(STAMP)
+check-embedded: $(STAMP_TEST)
 	$(PY) -m runtime.tools.harness stack
 	$(PY) -m runtime.tools.harness float
 	cppcheck --error-exitcode=1 --enable=warning,portability,performance --std=c99 --inline-suppr \
@@ -98,8 +116,8 @@ golden: $(STAMP)
 bench: build
 	$(PY) -m runtime.tools.bench
 
-lint: $(STAMP)
-	$(VENV)/bin/ruff check model codegen runtime tests
+lint: $(STAMP_LINT)
+	$(VENV)/bin/ruff check model codegen runtime tests examples
 	$(VENV)/bin/mypy
 
 clean:

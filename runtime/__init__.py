@@ -1,5 +1,9 @@
 """The runtime: everything that evaluates the model, drives the generated C and writes results.
 
+The Python API (:mod:`runtime.api`) is here too, imported on first use: ``runtime.fly``,
+``runtime.run_campaign``, ``runtime.worst_case``, ``runtime.envelope``, ``runtime.margins``,
+``runtime.tune``, ``runtime.load_scenario``.
+
 Top-level modules (used by every subpackage):
 
 - ``errors``: the exceptions the runtime raises on purpose, each naming the parameter or file.
@@ -21,7 +25,22 @@ Subpackages, in the order they may import each other (a package imports only tho
   report, the rate sweep.
 - ``clearance``: beyond Monte Carlo: the worst-case search, the flight envelope, linear margins,
   the tuning of the open parameters (Theorem 1 in flight is in ``stability``).
+- ``api``: the Python API, the same code the command line runs (flights, campaigns, clearance).
 - ``cli``: the command line (parser and dispatch, one module per group of commands).
 - ``tools``: ``make bench`` and the flight-software harness tools.
 - ``harness``: the C of the flight-software wrapper, the SIL, the golden replay, the fuzz target.
 """
+
+from typing import Any
+
+#: The API's names, imported from :mod:`runtime.api` on first use (``python -m runtime`` stays light).
+API = ("Flight", "CampaignResult", "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case",
+       "envelope", "margins", "tune")
+
+
+def __getattr__(name: str) -> Any:
+    if name in API:
+        from runtime import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module 'runtime' has no attribute {name!r}")

@@ -25,7 +25,8 @@ RUNTIME_LAYERS = (
     ("runtime.paper",),
     ("runtime.campaign",),
     ("runtime.clearance",),
-    ("runtime.cli", "runtime.tools", "runtime.__main__"),
+    ("runtime.api",),
+    ("runtime.cli", "runtime.tools", "runtime.__main__", "runtime"),
 )
 
 

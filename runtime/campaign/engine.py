@@ -22,6 +22,7 @@ import signal
 import warnings
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from contextlib import ExitStack, contextmanager
 from multiprocessing import get_context
 from pathlib import Path
@@ -36,7 +37,7 @@ from runtime.backend import binding
 from runtime.campaign.runner import SERIES_KEY, check_spec, run_batch
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
-from runtime.errors import InputError
+from runtime.errors import HGVError, InputError
 
 TABLE = "campaign.parquet"
 MANIFEST = "manifest.json"
@@ -80,6 +81,27 @@ def manifest(spec: CampaignSpec, lib: binding.Library) -> dict[str, Any]:
 #: folder cannot hold two campaigns whatever happened to its manifest.
 IDENTITY_KEYS = ("spec_sha256", "model_sha256")
 _META_PREFIX = "hgv."
+
+
+class WorkerStartError(HGVError, RuntimeError):
+    """The worker processes could not start, most often a script without a ``__main__`` guard."""
+
+
+GUARD_HINT = ("the campaign's worker processes import the calling script again (Python's spawn start method): "
+              "put the call under `if __name__ == \"__main__\":` in your script, or pass workers=1 to run in "
+              "this process")
+
+
+def _stop_if_a_worker_imports_the_script() -> None:
+    """In a spawned worker that runs the parent's script as ``__mp_main__`` (a script without a
+    ``__main__`` guard), end the worker at once: it would start a campaign of its own. The parent
+    then raises :class:`WorkerStartError` with :data:`GUARD_HINT`."""
+    import multiprocessing
+    import sys
+
+    main = sys.modules.get("__main__")
+    if multiprocessing.parent_process() is not None and getattr(main, "__name__", "") == "__mp_main__":
+        os._exit(3)
 
 
 class RecoveredPartWarning(UserWarning):
@@ -182,6 +204,9 @@ def _process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), initializer=_ignore_sigint)
     try:
         yield pool
+    except BrokenProcessPool as exc:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise WorkerStartError(f"a worker process stopped before it could fly ({exc}); {GUARD_HINT}") from None
     except BaseException:
         pool.shutdown(wait=True, cancel_futures=True)  # Ctrl-C: the running batches end, no new one starts
         raise
@@ -252,6 +277,7 @@ class Evaluator:
     """
 
     def __init__(self, spec: CampaignSpec, workers: int | None = None, scheduler: str | None = None) -> None:
+        _stop_if_a_worker_imports_the_script()
         check_spec(spec)
         binding.load(auto_build=True)  # built once here, before any worker needs it
         self.spec, self.workers, self.scheduler = spec, workers or os.cpu_count() or 1, scheduler
@@ -300,6 +326,7 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
     unreadable or not a JSON object is named and written again from the spec (the identity lives
     in the parts).
     """
+    _stop_if_a_worker_imports_the_script()
     check_spec(spec)
     lib = binding.load(auto_build=True)  # built once here, before any worker needs it
     man = manifest(spec, lib)

@@ -18,28 +18,18 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from model import controller_params as cp
-from model.layout import PLANT_PARAM, PLANT_PARAM_DEFAULT, RUN_SERIES
+from model.layout import RUN_SERIES
 from runtime.backend import binding
 from runtime.campaign import spec as cs
 from runtime.campaign.sampling import run_seed
 from runtime.campaign.spec import CampaignSpec, Dispersion, SpecError
 from runtime.errors import InputError
-from runtime.sim import metrics
+from runtime.sim import document, metrics
 from runtime.sim import scenario as scn
 from runtime.sim.closed_loop_run import summarise
 from runtime.sim.run_summary import Summary
 from runtime.stability import in_flight
 
-#: Three-element lists of the scenario schema that a dispersion may address before the base
-#: scenario gives them (they then start at these values; plant and controller parameters start at
-#: their defaults).
-LIST_DEFAULTS = {("actuator", "tau_s"): [0.0] * 3, ("actuator", "rate_limit_rad_s"): [0.0] * 3,
-                 ("actuator", "bias_deg"): [0.0] * 3, ("sensor", "bias_deg"): [0.0] * 3,
-                 ("sensor", "rate_bias_rad_s"): [0.0] * 3, ("sensor", "noise_deg"): [0.0] * 3,
-                 ("sensor", "rate_noise_rad_s"): [0.0] * 3}
-#: Scalars of the scenario schema a dispersion may address before the base scenario gives them.
-SCALAR_DEFAULTS = {("sensor", "delay"): 0}
 #: Every how many samples a run's signals are kept for the report's percentile envelopes (0.1 s).
 SERIES_EVERY = 5
 #: The key under which a row carries its signals until the engine writes them apart.
@@ -69,35 +59,14 @@ def base_document(spec: CampaignSpec) -> dict[str, Any]:
         raise SpecError(f"{spec.source}: its base scenario {path} is malformed TOML: {exc}") from None
 
 
-def _default(table: str, name: str) -> Any:
-    if table == "plant" and name in PLANT_PARAM:
-        return PLANT_PARAM_DEFAULT[PLANT_PARAM.index(name)]
-    if (table, name) in LIST_DEFAULTS:
-        return list(LIST_DEFAULTS[(table, name)])
-    if (table, name) in SCALAR_DEFAULTS:
-        return SCALAR_DEFAULTS[(table, name)]
-    if table == "controller_params" and name in cp.NAMES:
-        vals = [float(v) for v in cp.DEFAULT[cp.slice_of(name)]]
-        return vals if len(vals) > 1 else vals[0]
-    return None
-
-
 def base_value(spec: CampaignSpec, doc: dict[str, Any], d: Dispersion) -> Any:
-    """What ``doc`` gives the key of ``d`` before ``d`` applies: its table's entry, else the schema's
-    default (a list for a three-element key). Raises SpecError naming the key when there is none or
+    """What ``doc`` gives the key of ``d`` before ``d`` applies (:func:`runtime.sim.document.current`:
+    its entry, else the schema's default). Raises SpecError naming the key when there is none or
     it is not a number (or a list of numbers)."""
-    table, name, i = d.path
-    t = doc.get(table, {})
-    if not isinstance(t, dict):
-        raise SpecError(f"{spec.source}: dispersion key '{d.key}': [{table}] is not a table in the scenario")
-    cur = t.get(name, _default(table, name))
-    if cur is None:
-        raise SpecError(f"{spec.source}: dispersion key '{d.key}': the scenario has no '{name}' in [{table}] "
-                        f"and it has no default")
-    if i is not None and (not isinstance(cur, list) or i >= len(cur)):
-        raise SpecError(f"{spec.source}: dispersion key '{d.key}': [{table}] {name} has no element {i}")
+    cur = document.current(doc, d.key, f"{spec.source}: dispersion", SpecError)
     if not all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in (cur if isinstance(cur, list)
                                                                                  else [cur])):
+        table, name, _ = d.path
         raise SpecError(f"{spec.source}: dispersion key '{d.key}': [{table}] {name} is not a number "
                         f"(it is {cur!r}), so it cannot be dispersed")
     return cur
@@ -133,19 +102,8 @@ def document_for(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, i
     """Run ``index``'s scenario document (``values``: its sample, in the spec's dispersion order)."""
     doc = copy.deepcopy(base)
     for d, v in zip(spec.dispersions, values):
-        table, name, i = d.path
-        cur = base_value(spec, doc, d)
-        t = doc.setdefault(table, {})
-        val = float(v)
-        if i is None:
-            if isinstance(cur, list):
-                t[name] = [float(c) * val if d.op == "scale" else val for c in cur]
-            else:
-                t[name] = float(cur) * val if d.op == "scale" else val
-        else:
-            cur = [float(c) for c in cur]
-            cur[i] = cur[i] * val if d.op == "scale" else val
-            t[name] = cur
+        base_value(spec, doc, d)
+        document.apply(doc, d.key, float(v), d.op, f"{spec.source}: dispersion", SpecError)
     doc["name"] = f"{spec.name}-{controller}-{index:06d}"
     doc["controller"] = controller
     if "controller_params" in doc and isinstance(doc["controller_params"], dict):

@@ -13,7 +13,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +21,7 @@ from typing import Any
 from model import datafiles
 from runtime import paths
 from runtime.errors import InputError
+from runtime.sim import document
 from runtime.sim.scenario import CONTROLLERS, SCENARIO_DIR
 
 SPEC_DIR = paths.CAMPAIGN_SPECS
@@ -41,7 +41,6 @@ MAX_RUNS = 1_000_000
 _TOP = {"name", "description", "scenario", "runs", "seed", "sampler", "controllers", "criteria", "dispersion",
         "batch_size"}
 _DIST_KEYS = {"key", "op", "dist", "lo", "hi", "mean", "sd", "values", "value"}
-_KEY = re.compile(r"^([a-z_]+)\.([A-Za-z_0-9]+)(?:\[([0-9]+)\])?$")
 
 
 class SpecError(InputError):
@@ -59,10 +58,10 @@ class Dispersion:
 
     @property
     def path(self) -> tuple[str, str, int | None]:
-        """(table, name, index or None)."""
-        m = _KEY.match(self.key)
-        assert m is not None
-        return m.group(1), m.group(2), None if m.group(3) is None else int(m.group(3))
+        """(table, name, index or None) (:func:`runtime.sim.document.parse_key`; a dispersion's key has a table)."""
+        table, name, i = document.parse_key(self.key)
+        assert table is not None
+        return table, name, i
 
     @property
     def column(self) -> str:
@@ -131,7 +130,7 @@ def _dispersion(t: Any, j: int, src: str) -> Dispersion:
     if unknown:
         raise _err(src, f"unknown key(s) {unknown} in {where}; allowed: {sorted(_DIST_KEYS)}")
     key = t.get("key")
-    if not isinstance(key, str) or not _KEY.match(key):
+    if not isinstance(key, str) or not document.KEY.match(key) or "." not in key.split("[")[0]:
         raise _err(src, f"{where} key must look like \"plant.moment_scale\" or \"actuator.tau_s[2]\", got {key!r}")
     op = t.get("op", "set")
     if op not in OPS:

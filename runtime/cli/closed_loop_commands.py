@@ -9,6 +9,7 @@ from typing import Any
 
 from model.interface import FORMS
 from runtime import strict_json, validation
+from runtime.errors import InputError
 from runtime.sim.closed_loop_run import BACKENDS
 from runtime.sim.scenario import CONTROLLERS
 
@@ -17,8 +18,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Fly a scenario; exit 1 when it diverged (unless ``--allow-divergence``)."""
     from runtime.run_files import run_scenario
 
+    overrides = set_options(args.set)
     out = validation.output_dir("--out", args.out)
-    done = run_scenario(args.scenario, out, args.controller, args.backend)
+    done = run_scenario(args.scenario, out, args.controller, args.backend, overrides)
     m = done["metrics"]
     if args.json:
         print(strict_json.dumps(m))
@@ -32,6 +34,24 @@ def cmd_run(args: argparse.Namespace) -> int:
             print(f"  warning ({w['name']}): {w['text']}")
         print(f"results in {out}/ (timeseries.csv, metrics.json, fig*.png)")
     return 1 if m["diverged"] and not args.allow_divergence else 0
+
+
+def set_options(items: list[str]) -> dict[str, Any]:
+    """``--set KEY=VALUE`` items (:mod:`runtime.sim.document`: ``plant.moment_scale=0.8``,
+    ``controller_params.cmd_accel[0]=0.07``, ``disturbance.form="sine"``), each key once."""
+    from runtime.sim import document
+
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep or not text.strip():
+            raise InputError(f"--set must be KEY=VALUE, got {item!r}")
+        document.parse_key(key, "--set KEY")
+        if key in out:
+            raise InputError(f"--set {key} is given twice; give each key once")
+        out[key] = document.value_of(text.strip())
+    return out
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
@@ -69,6 +89,9 @@ def add_parsers(sub: Any) -> None:
     r.add_argument("--backend", choices=BACKENDS, default="run",
                    help="run: the generated whole-run function; step: the generated step per period; "
                         "casadi: CasADi's own evaluation per period")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scenario key in the file's units (repeatable), e.g. plant.moment_scale=0.8 or "
+                        "controller_params.cmd_accel[0]=0.07")
     r.add_argument("--allow-divergence", action="store_true", help="exit 0 even if the run diverged")
     r.add_argument("--json", action="store_true")
     r.set_defaults(func=cmd_run)

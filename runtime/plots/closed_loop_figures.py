@@ -126,3 +126,31 @@ def low_fast_figures(r: ClosedLoopResult, out: Path) -> list[Path]:
     paths.append(_three(t, [(tel["delta"] * RAD2DEG, "δ", "-")], ("δx", "δy", "δz"), "deg",
                         f"Fig. 26: deflections, {tag}", out / "fig26_low_fast_deflections.png"))
     return paths
+
+
+def overview(r: ClosedLoopResult) -> plt.Figure:
+    """One figure of a run (not saved): per attitude channel the attitude, its filtered reference x1r
+    and the command x1c; per surface the deflection and its limits; degrees over seconds."""
+    t, x, tel = r.t, r.x[: r.t.size], r.telemetry
+    lim = np.asarray(load_vehicle(r.scenario.vehicle).deflection_max) * RAD2DEG
+    fig, axes = plt.subplots(3, 2, figsize=(11, 7), sharex=True)
+    for i in range(3):
+        ax = axes[i, 0]
+        ax.plot(t, x[:, ATTITUDE][:, i] * RAD2DEG, "-", label=ATT[i])
+        ax.plot(t, tel["x1r"][:, i] * RAD2DEG, "--", label="reference x1r")
+        ax.plot(t, r.command[:, i] * RAD2DEG, ":", label="command x1c")
+        ax.set_ylabel(f"{ATT[i]} [deg]")
+        ax.legend(loc="best", fontsize=8)
+        ax = axes[i, 1]
+        ax.plot(t, tel["delta"][:, i] * RAD2DEG, "-", label=f"δ{'xyz'[i]}")
+        for s in (1, -1):
+            ax.axhline(s * lim[i], color="tab:red", lw=0.8, ls="--", label="limit" if s > 0 else None)
+        ax.set_ylabel(f"δ{'xyz'[i]} [deg]")
+        ax.legend(loc="best", fontsize=8)
+    for ax in axes.ravel():
+        ax.grid(True, alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]")
+    fig.suptitle(f"{r.scenario.name} ({r.scenario.controller}): {r.status}")
+    fig.tight_layout()
+    return fig

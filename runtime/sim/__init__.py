@@ -1,6 +1,8 @@
 """Simulation: scenarios and runs of the plant, open and closed loop.
 
 - ``scenario``: closed-loop scenario files (``scenarios/*.toml``) validated into a ``Scenario``.
+- ``document``: a scenario's document addressed by key (``plant.moment_scale``, ``cmd_accel[0]``):
+  defaults, set and scale; the campaign's dispersions and the overrides use it.
 - ``open_loop_run``: the plant under a piecewise-constant deflection schedule.
 - ``closed_loop_run``: a scenario flown three ways that must agree (whole run, stepped, CasADi), and
   flown into its summary alone (the generated whole-run summary).

@@ -1,0 +1,223 @@
+"""The Python API: a flight, a campaign and the clearance analyses, the same code the command line runs.
+
+>>> import runtime
+>>> f = runtime.fly("nominal", overrides={"controller_params.cmd_accel[0]": 0.07})
+>>> f.metrics["steady_state_error_deg"]          # doctest: +SKIP
+>>> df = f.to_pandas()                           # a column per signal, its unit in its name
+>>> c = runtime.run_campaign("standard", runs=50)    # the table as pandas, the summary as a dict
+
+Overrides address a scenario's keys as in :mod:`runtime.sim.document` (``duration_s``,
+``plant.moment_scale``, ``controller_params.cmd_accel[0]``), in the units the scenario file uses;
+the result is checked like any scenario file. Every function refuses bad input with
+:class:`runtime.errors.InputError`, whose message names the parameter and the condition.
+
+Campaign workers are separate processes that import the calling script again (Python's ``spawn``):
+in a script, call :func:`run_campaign` and the clearance functions under ``if __name__ == "__main__":``
+(a notebook needs nothing). Without the guard the call stops with a :class:`WorkerStartError`
+that says so, or use ``workers=1``, which runs in this process.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from runtime.campaign.engine import WorkerStartError  # noqa: F401 (part of the API)
+from runtime.errors import InputError
+from runtime.sim import document
+from runtime.sim import scenario as scn
+from runtime.sim.closed_loop_run import ClosedLoopResult
+from runtime.sim.timeseries_csv import closed_loop_columns
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+#: The names ``runtime`` exposes (``runtime.API``, the same list; a test keeps them equal).
+__all__ = ["Flight", "CampaignResult", "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case",
+           "envelope", "margins", "tune"]
+
+
+@dataclass
+class Flight:
+    """One closed-loop run: its scenario, its samples and its metrics (the ``metrics.json`` content)."""
+
+    scenario: scn.Scenario
+    result: ClosedLoopResult
+    metrics: dict[str, Any]
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The time series as a table: a row per sample, the ``timeseries.csv`` columns (units in
+        the names: ``t_s``, ``alpha_rad``, ``delta_x_rad``, ``x1r_gammaV_rad``, ...)."""
+        import pandas as pd
+
+        return pd.DataFrame(closed_loop_columns(self.result))
+
+    def plot(self) -> Figure:
+        """One figure of the run: the attitude against the command and the filtered reference, and
+        the deflections against their limits (degrees over seconds)."""
+        from runtime.plots.closed_loop_figures import overview
+
+        return overview(self.result)
+
+    def save(self, out: str | Path) -> Path:
+        """Write ``timeseries.csv``, ``metrics.json`` and the paper's figures into ``out``; returns it."""
+        from runtime.run_files import write_files
+
+        return write_files(self.result, self.metrics, Path(out))
+
+
+def load_scenario(name_or_path: str | Path = "nominal", overrides: Mapping[str, Any] | None = None
+                  ) -> scn.Scenario:
+    """A shipped scenario by name or a scenario file, with ``overrides`` (key: value) set and checked."""
+    if not overrides:
+        return scn.load(name_or_path)
+    return document.overridden(name_or_path, dict(overrides))
+
+
+def fly(scenario: str | Path | scn.Scenario = "nominal", controller: str | None = None, backend: str = "run",
+        overrides: Mapping[str, Any] | None = None) -> Flight:
+    """Fly a scenario (a shipped name, a file, or a :class:`runtime.sim.scenario.Scenario`).
+
+    ``controller``: "neso" or "backstepping" (default: the scenario's); ``backend``: "run" (the
+    generated whole-run C call), "step" (the C step per period) or "casadi" (CasADi's own
+    evaluation); ``overrides``: scenario keys and their values (see the module docstring).
+    """
+    from runtime.run_files import fly_scenario
+
+    return Flight(*fly_scenario(scenario, controller, backend, dict(overrides) if overrides else None))
+
+
+@dataclass
+class CampaignResult:
+    """A campaign's table (a row per run, as ``campaign.parquet``), its summary (rates,
+    Clopper-Pearson intervals, failure drivers, worst runs) and its folder (None when temporary)."""
+
+    table: pd.DataFrame
+    summary: dict[str, Any]
+    out: Path | None
+
+
+def _spec(spec: Any, runs: int | None) -> Any:
+    import dataclasses
+
+    from runtime.campaign import runner
+    from runtime.campaign import spec as cs
+
+    s = spec if isinstance(spec, cs.CampaignSpec) else runner.load(spec)
+    if runs is not None:
+        if isinstance(runs, bool) or not isinstance(runs, int) or not 1 <= runs <= cs.MAX_RUNS:
+            raise InputError(f"runs must be an integer with 1 <= runs <= {cs.MAX_RUNS}, got {runs!r}")
+        s = dataclasses.replace(s, runs=runs)
+    return s
+
+
+def run_campaign(spec: Any, runs: int | None = None, workers: int | None = None, scheduler: str | None = None,
+             out: str | Path | None = None) -> CampaignResult:
+    """Fly a campaign spec (a shipped name, a file, or a :class:`runtime.campaign.spec.CampaignSpec`).
+
+    ``runs``: per controller (default: the spec's); ``workers``: local processes (default: every
+    core; 1 runs in this process); ``scheduler``: a Dask scheduler address instead; ``out``: a
+    folder for the table, the report and the worst runs (resumable; default: a temporary folder,
+    removed after the table is read).
+    """
+    from runtime.campaign import engine, report
+
+    s = _spec(spec, runs)
+    folder = Path(out) if out is not None else Path(tempfile.mkdtemp(prefix="hgv-campaign-"))
+    try:
+        table = engine.run_campaign(s, folder, workers, scheduler)
+        summary = report.summary(s, table)
+        if out is not None:
+            report.write_report(s, table, folder)
+        return CampaignResult(table.to_pandas(), summary, folder if out is not None else None)
+    finally:
+        if out is None:
+            shutil.rmtree(folder, ignore_errors=True)
+
+
+def _out(out: str | Path | None) -> tuple[Path, bool]:
+    return (Path(out), False) if out is not None else (Path(tempfile.mkdtemp(prefix="hgv-")), True)
+
+
+def worst_case(spec: Any, budget: int, trials: int = 1, controller: str = "neso",
+               campaign_dir: str | Path | None = None, out: str | Path | None = None, workers: int | None = None,
+               scheduler: str | None = None
+               ) -> dict[str, Any]:
+    """The worst point of the spec's dispersion box by optimisation (``python -m runtime worst-case``);
+    the result as ``worst_case.json`` holds it. ``out`` (default: temporary) receives its files."""
+    from runtime.clearance import worst_case as wc
+
+    s = _spec(spec, None)
+    if not isinstance(budget, int) or not wc.MIN_BUDGET <= budget <= 1_000_000:
+        raise InputError(f"budget must satisfy {wc.MIN_BUDGET} <= budget <= 1000000, got {budget!r}")
+    folder, temp = _out(out)
+    try:
+        return wc.search(s, folder, budget, trials, controller, Path(campaign_dir) if campaign_dir else None,
+                         workers, scheduler)
+    finally:
+        if temp:
+            shutil.rmtree(folder, ignore_errors=True)
+
+
+def envelope(spec: Any = None, altitude: str = "30000:55000:6", speed: str = "3000:7000:6", runs: int = 0,
+             out: str | Path | None = None, workers: int | None = None, scheduler: str | None = None
+             ) -> dict[str, Any]:
+    """The base scenario's maneuver from the level-glide trim over an altitude x speed grid
+    (``LO:HI:N`` each, metres and m/s), optionally a campaign of ``runs`` per point; the result
+    has a ``cells`` list (a row per point and controller)."""
+    from runtime.clearance import envelope as env
+
+    alt, spd = env.grid(altitude, speed)
+    s = _spec(spec, None) if spec is not None else None
+    folder, temp = _out(out)
+    try:
+        return env.envelope(s, alt, spd, folder, runs, workers, scheduler)
+    finally:
+        if temp:
+            shutil.rmtree(folder, ignore_errors=True)
+
+
+def margins(altitude: str | None = None, speed: str | None = None, scenario: str = "nominal",
+            controller: str = "neso", out: str | Path | None = None) -> dict[str, Any]:
+    """Linear margins with the loop broken at each actuator, at the paper's two flight conditions or
+    over an altitude x speed grid (``LO:HI:N`` each)."""
+    from runtime.clearance import envelope as env
+    from runtime.clearance import margins as mg
+
+    if (altitude is None) != (speed is None):
+        raise InputError("altitude and speed go together (a grid), or neither (the paper's two points)")
+    if controller not in scn.CONTROLLERS:
+        raise InputError(f"controller must be one of {list(scn.CONTROLLERS)}, got {controller!r}")
+    if altitude is None or speed is None:
+        points = list(mg.PAPER_POINTS)
+    else:
+        alt, spd = env.grid(altitude, speed)
+        points = [(f"{h:g} m, {v:g} m/s", float(h), float(v)) for h in alt for v in spd]
+    folder, temp = _out(out)
+    try:
+        return mg.margins_table(points, folder, scenario, controller, nichols=out is not None)
+    finally:
+        if temp:
+            shutil.rmtree(folder, ignore_errors=True)
+
+
+def tune(spec: Any, candidates: int = 12, runs: int | None = None, controller: str = "neso",
+         out: str | Path | None = None, workers: int | None = None, scheduler: str | None = None) -> dict[str, Any]:
+    """Tune the open parameters on the spec's campaign and check on held-out samples
+    (``python -m runtime tune``); ``out`` receives ``tuned.toml`` and the report."""
+    from runtime.clearance import tune as tn
+
+    s = _spec(spec, None)
+    if not isinstance(candidates, int) or not 2 <= candidates <= 10_000:
+        raise InputError(f"candidates must satisfy 2 <= candidates <= 10000, got {candidates!r}")
+    folder, temp = _out(out)
+    try:
+        return tn.tune(s, folder, candidates, runs, controller, workers, scheduler)
+    finally:
+        if temp:
+            shutil.rmtree(folder, ignore_errors=True)

@@ -1,0 +1,120 @@
+"""A scenario document (its parsed TOML) addressed by key, for the campaign's dispersions and for
+one-off overrides (``runtime.fly(..., overrides=...)``, ``run --set KEY=VALUE``).
+
+A key is ``name`` (a top-level key: ``duration_s``, ``controller``), ``table.name``
+(``plant.moment_scale``, ``disturbance.form``) or ``table.name[i]`` for one element of a list
+(``controller_params.cmd_accel[0]``, ``actuator.tau_s[2]``). Values are in the units the scenario
+file uses (the key's suffix: ``_deg``, ``_s``, ``_rad_s``; controller parameters in SI, rad). A key
+the document does not give starts from the schema's default where there is one (:func:`default`).
+The document is then parsed like any file, so every value is checked by the one validation layer.
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from model import controller_params as cp
+from model import datafiles
+from model.layout import PLANT_PARAM, PLANT_PARAM_DEFAULT
+from runtime.errors import InputError
+from runtime.sim import scenario as scn
+
+#: ``[table.]name[index]``.
+KEY = re.compile(r"^(?:([a-z_]+)\.)?([A-Za-z_0-9]+)(?:\[([0-9]+)\])?$")
+#: Three-element lists of the scenario schema a key may address before the document gives them
+#: (they start at these values; plant and controller parameters start at their defaults).
+LIST_DEFAULTS = {("actuator", "tau_s"): [0.0] * 3, ("actuator", "rate_limit_rad_s"): [0.0] * 3,
+                 ("actuator", "bias_deg"): [0.0] * 3, ("sensor", "bias_deg"): [0.0] * 3,
+                 ("sensor", "rate_bias_rad_s"): [0.0] * 3, ("sensor", "noise_deg"): [0.0] * 3,
+                 ("sensor", "rate_noise_rad_s"): [0.0] * 3}
+#: Scalars of the scenario schema a key may address before the document gives them.
+SCALAR_DEFAULTS = {("sensor", "delay"): 0}
+
+Path_ = tuple[str | None, str, int | None]
+
+
+def parse_key(key: str, what: str = "key") -> Path_:
+    """(table or None, name, index or None) of ``key``; refused by name when it is not of the form."""
+    m = KEY.match(key) if isinstance(key, str) else None
+    if m is None:
+        raise InputError(f"{what} must look like \"duration_s\", \"plant.moment_scale\" or "
+                         f"\"controller_params.cmd_accel[0]\", got {key!r}")
+    return m.group(1), m.group(2), None if m.group(3) is None else int(m.group(3))
+
+
+def default(table: str | None, name: str) -> Any:
+    """The schema's default of a key a document may leave out (None: it has none)."""
+    if table == "plant" and name in PLANT_PARAM:
+        return PLANT_PARAM_DEFAULT[PLANT_PARAM.index(name)]
+    if (table, name) in LIST_DEFAULTS:
+        return list(LIST_DEFAULTS[(table, name)])  # type: ignore[index]
+    if (table, name) in SCALAR_DEFAULTS:
+        return SCALAR_DEFAULTS[(table, name)]  # type: ignore[index]
+    if table == "controller_params" and name in cp.NAMES:
+        vals = [float(v) for v in cp.DEFAULT[cp.slice_of(name)]]
+        return vals if len(vals) > 1 else vals[0]
+    return None
+
+
+def current(doc: dict[str, Any], key: str, where: str, error: type[InputError] = InputError) -> Any:
+    """What ``doc`` gives ``key`` (the whole list for an indexed key), else the schema's default;
+    ``error`` (its message starting with ``where``) when there is neither or the index is missing."""
+    table, name, i = parse_key(key)
+    t = doc if table is None else doc.get(table, {})
+    if not isinstance(t, dict):
+        raise error(f"{where} key '{key}': [{table}] is not a table in the scenario")
+    cur = t.get(name, default(table, name))
+    if cur is None:
+        place = "at the top level" if table is None else f"in [{table}]"
+        raise error(f"{where} key '{key}': the scenario has no '{name}' {place} and it has no default")
+    if i is not None and (not isinstance(cur, list) or i >= len(cur)):
+        raise error(f"{where} key '{key}': {name} has no element {i}")
+    return cur
+
+
+def apply(doc: dict[str, Any], key: str, value: Any, op: str = "set", where: str = "override",
+          error: type[InputError] = InputError) -> None:
+    """Set ``key`` of ``doc`` to ``value`` (``op`` "set"; a number set on a list sets every element)
+    or multiply its current value by ``value`` ("scale": each element of a list), in place; an
+    indexed key changes one element."""
+    table, name, i = parse_key(key)
+    cur = current(doc, key, where, error)
+    t = doc if table is None else doc.setdefault(table, {})
+    if i is None:
+        if op == "scale":
+            t[name] = [float(c) * value for c in cur] if isinstance(cur, list) else float(cur) * value
+        elif isinstance(cur, list) and isinstance(value, (int, float)) and not isinstance(value, bool):
+            t[name] = [value] * len(cur)
+        else:
+            t[name] = value
+    else:
+        lst = list(cur)
+        lst[i] = float(lst[i]) * value if op == "scale" else value
+        t[name] = lst
+
+
+def load(name_or_path: str | Path) -> dict[str, Any]:
+    """A shipped scenario's or a scenario file's document (malformed TOML refused by name)."""
+    p = datafiles.resolve(name_or_path, scn.SCENARIO_DIR, "scenario", scn.ScenarioError)
+    data, _ = datafiles.read_toml(p, scn.ScenarioError)
+    return copy.deepcopy(data)
+
+
+def value_of(text: str) -> Any:
+    """A ``--set`` value: a TOML value (``0.07``, ``[1, 2, 3]``, ``"sine"``, ``true``), else the bare text."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def overridden(name_or_path: str | Path, overrides: dict[str, Any]) -> scn.Scenario:
+    """The scenario with each ``key: value`` of ``overrides`` set, parsed (and so checked) like a file."""
+    doc = load(name_or_path)
+    for key, value in overrides.items():
+        apply(doc, key, value, where="override")
+    return scn.parse(doc, f"{Path(str(name_or_path)).name} with {', '.join(overrides) or 'no overrides'}")

@@ -1,0 +1,117 @@
+"""The Python API: flights with overrides as tables and figures, campaigns without a folder, the
+clearance calls, and a script without a ``__main__`` guard told so."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import runtime
+from model import controller_params as cp
+from runtime.cli.main import main
+from runtime.errors import InputError
+from runtime.sim.scenario import SCENARIO_DIR, load
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_an_override_sets_one_element_in_the_file_s_units_and_flies_as_the_edited_file(tmp_path: Path) -> None:
+    f = runtime.fly("nominal", overrides={"controller_params.cmd_accel[0]": 0.07, "plant.moment_scale": 0.9})
+    want = np.array(cp.DEFAULT[cp.slice_of("cmd_accel")])
+    want[0] = 0.07
+    np.testing.assert_array_equal(f.scenario.params[cp.slice_of("cmd_accel")], want)
+    edited = tmp_path / "edited.toml"
+    edited.write_text((SCENARIO_DIR / "nominal.toml").read_text()
+                      + f"\n[plant]\nmoment_scale = 0.9\n\n[controller_params]\ncmd_accel = {want.tolist()}\n")
+    g = runtime.fly(edited)
+    np.testing.assert_array_equal(f.result.x, g.result.x)
+    assert f.metrics == {**g.metrics, "scenario": f.metrics["scenario"]}
+    assert not np.array_equal(f.result.x, runtime.fly("nominal").result.x)
+
+
+@pytest.mark.parametrize("overrides,needle", [
+    ({"plant.nosuch": 1.0}, "the scenario has no 'nosuch' in [plant]"),
+    ({"controller_params.cmd_accel[5]": 1.0}, "cmd_accel has no element 5"),
+    ({"initial.rates_rad_s[0]": 25.0}, "[initial] rates_rad_s[0] = 25 must satisfy"),
+    ({"plant..x": 1.0}, "key must look like"),
+])
+def test_a_bad_override_is_refused_by_name(overrides: dict[str, float], needle: str) -> None:
+    with pytest.raises(InputError, match=".*" + needle.replace("[", r"\[").replace("]", r"\]")):
+        runtime.fly("nominal", overrides=overrides)
+
+
+def test_a_flight_is_a_table_with_units_a_figure_and_its_files(tmp_path: Path) -> None:
+    f = runtime.fly("nominal", controller="neso")
+    df = f.to_pandas()
+    assert len(df) == load("nominal").steps and {"t_s", "alpha_rad", "delta_y_rad", "x1r_alpha_rad"} <= set(df.columns)
+    np.testing.assert_array_equal(df["alpha_rad"].to_numpy(), f.result.x[:, 8])
+    fig = f.plot()
+    axes = fig.get_axes()
+    assert len(axes) == 6 and all(a.get_ylabel().endswith("[deg]") for a in axes)
+    assert fig.get_suptitle().startswith("nominal (neso)")
+    assert {a.get_xlabel() for a in axes[-2:]} == {"t [s]"}
+    out = f.save(tmp_path / "r")
+    assert (out / "metrics.json").is_file() and (out / "timeseries.csv").is_file() and list(out.glob("fig05*.png"))
+
+
+def test_a_campaign_without_a_folder_returns_its_table_and_leaves_nothing(tmp_path: Path,
+                                                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    c = runtime.run_campaign("standard", runs=3, workers=1)
+    assert len(c.table) == 6 and c.out is None and list(tmp_path.iterdir()) == []  # 3 runs of each controller
+    assert c.summary["controllers"]["neso"]["runs"] == 3
+    assert set(c.table["controller"]) == {"neso", "backstepping"} and "plant.static_scale_y" in c.table.columns
+    with pytest.raises(InputError, match="runs must be an integer with 1 <= runs"):
+        runtime.run_campaign("standard", runs=0)
+
+
+def test_the_package_exposes_the_api_s_names() -> None:
+    from runtime import api
+
+    assert list(runtime.API) == api.__all__ and all(getattr(runtime, n) is getattr(api, n) for n in runtime.API)
+
+
+def test_margins_from_python_at_the_paper_s_points() -> None:
+    res = runtime.margins()
+    assert [p["point"] for p in res["points"]] and all(p["linearised"] for p in res["points"])
+    assert all(math.isfinite(ch["phase_margin_deg"]) for p in res["points"] for ch in p["channels"])
+
+
+def test_run_set_is_the_api_s_override(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", "--set", "controller_params.cmd_accel[0]=0.07", "--set", "plant.moment_scale=0.9",
+                 "--out", str(tmp_path / "r"), "--json"]) == 0
+    import json
+
+    got = json.loads(capsys.readouterr().out)
+    want = runtime.fly("nominal", overrides={"controller_params.cmd_accel[0]": 0.07, "plant.moment_scale": 0.9})
+    assert got["steady_state_error_deg"] == want.metrics["steady_state_error_deg"]
+    assert main(["run", "--set", "plant.moment_scale", "--out", str(tmp_path / "b")]) == 2
+    assert "--set must be KEY=VALUE" in capsys.readouterr().err
+    assert main(["run", "--set", "plant.moment_scale=1", "--set", "plant.moment_scale=2", "--out",
+                 str(tmp_path / "b")]) == 2
+    assert "--set plant.moment_scale is given twice" in capsys.readouterr().err and not (tmp_path / "b").exists()
+
+
+def test_a_script_without_a_main_guard_is_told_to_add_one(tmp_path: Path) -> None:
+    script = tmp_path / "unguarded.py"
+    script.write_text(textwrap.dedent("""
+        import runtime
+        try:
+            runtime.run_campaign("standard", runs=4, workers=2)
+        except runtime.WorkerStartError as exc:
+            print("REFUSED:", exc)
+    """))
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    p = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=300,
+                       env=env)
+    assert "REFUSED:" in p.stdout and 'if __name__ == "__main__":' in p.stdout, (p.stdout, p.stderr)
+    assert "BrokenProcessPool" not in p.stdout
