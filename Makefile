@@ -17,7 +17,7 @@ CC := gcc
 endif
 OUT    ?= results
 
-.PHONY: setup docs generate build test run compare realisation campaign clearance verify sil golden fuzz check-embedded check-generated bench lint clean
+.PHONY: setup docs generate build test test-slow embedded-gates run compare realisation campaign clearance verify sil golden fuzz check-embedded check-generated bench lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -42,7 +42,11 @@ build: $(STAMP)
 	$(PY) -m codegen.build --cc "$(CC)"
 
 test: build $(STAMP_TEST)
-	$(PY) -m pytest -n auto
+	$(PY) -m pytest -n auto -m "not slow"
+
+# What is slower than the suite should be: the wheel, installed alone, and every example against it.
+test-slow: build $(STAMP_TEST)
+	$(PY) -m pytest -m slow
 
 # The main job: the paper's nominal closed-loop scenario (Section 4), figures and metrics.
 run: build
@@ -80,13 +84,16 @@ sil: $(STAMP)
 # stack bound, sanitizers, SIL = Python bit for bit, fault handling, parameter refusal).
 # (needs clang and cppcheck from the system packages: apt-get install clang cppcheck)
 FUZZ_SECONDS ?= 60
-check-embedded: $(STAMP_TEST)
+check-embedded: embedded-gates $(STAMP_TEST)
+	$(PY) -m pytest -q -n auto tests/runtime/harness
+
+# The gates alone (the harness tests run in `make test` too, where clang is installed).
+embedded-gates: $(STAMP)
 	$(PY) -m runtime.tools.harness stack
 	$(PY) -m runtime.tools.harness float
 	cppcheck --error-exitcode=1 --enable=warning,portability,performance --std=c99 --inline-suppr \
 	    --suppress=missingIncludeSystem -Igenerated -Iruntime/harness runtime/harness/hgv_fsw.c
 	$(MAKE) fuzz
-	$(PY) -m pytest -q tests/runtime/harness
 
 # libFuzzer on hgv_fsw_step with AddressSanitizer and UndefinedBehaviorSanitizer, bounded in time
 # (built with clang through codegen/build.py).

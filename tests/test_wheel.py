@@ -1,5 +1,5 @@
 """Packaging: a wheel installed outside the checkout carries the scenarios, the generated code and the
-harness sources, and its command line works from there."""
+harness sources, its command line works from there, and every example runs against it alone."""
 
 from __future__ import annotations
 
@@ -9,12 +9,29 @@ import subprocess
 import sys
 import sysconfig
 import venv
+from dataclasses import dataclass
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
+pytestmark = pytest.mark.slow  # the wheel build and a fresh library build: `make test-slow`
 
 
-def test_an_installed_wheel_trims_and_flies(tmp_path: Path) -> None:
+@dataclass
+class WheelEnv:
+    py: Path
+    site: str
+    work: Path
+    env: dict[str, str]
+    cache: Path
+
+
+@pytest.fixture(scope="module")
+def wheel_env(tmp_path_factory: pytest.TempPathFactory) -> WheelEnv:
+    """A fresh virtual environment holding the project from its wheel only (the dependencies are this
+    interpreter's), and a working folder outside the checkout."""
+    tmp_path = tmp_path_factory.mktemp("wheel")
     wheels = tmp_path / "wheels"
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w",
                     str(wheels), str(ROOT)], check=True, capture_output=True)
@@ -33,6 +50,11 @@ def test_an_installed_wheel_trims_and_flies(tmp_path: Path) -> None:
     work.mkdir()
     env = {k: v for k, v in os.environ.items() if k not in ("HGV_LIBRARY", "PYTHONPATH")}
     env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
+    return WheelEnv(py, site, work, env, tmp_path / "cache")
+
+
+def test_an_installed_wheel_trims_and_flies(wheel_env: WheelEnv) -> None:
+    py, site, work, env = wheel_env.py, wheel_env.site, wheel_env.work, wheel_env.env
     where = subprocess.run([str(py), "-c", "import runtime, model; print(runtime.__file__, model.__file__)"],
                            cwd=work, env=env, check=True, capture_output=True, text=True).stdout
     assert str(ROOT) not in where and site in where, where
@@ -47,4 +69,21 @@ def test_an_installed_wheel_trims_and_flies(tmp_path: Path) -> None:
     assert run.returncode == 0, run.stderr
     assert json.loads(run.stdout)["status"] == "ok"
     assert (work / "out" / "metrics.json").is_file()
-    assert list((tmp_path / "cache" / "hgv-neso-control").glob("libhgv.so")), "the library is built in the cache"
+    assert list((wheel_env.cache / "hgv-neso-control").glob("libhgv.so")), "the library is built in the cache"
+
+
+@pytest.mark.parametrize("example,args,needle", [
+    ("fly_with_a_changed_gain.py", ["{out}"], "1500 samples x"),
+    ("campaign_from_python.py", ["50"], "neso: "),
+    ("margins_at_the_paper_points.py", [], "GM up"),
+    ("build_embedded_example.py", ["{out}"], "HGV_FSW_FAULT_INPUT"),
+])
+def test_each_example_runs_against_the_installed_wheel(wheel_env: WheelEnv, example: str, args: list[str],
+                                                       needle: str, tmp_path: Path) -> None:
+    argv = [a.replace("{out}", str(tmp_path)) for a in args]
+    p = subprocess.run([str(wheel_env.py), str(ROOT / "examples" / example), *argv], cwd=wheel_env.work,
+                       env=wheel_env.env, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert needle in p.stdout, p.stdout
+    if example == "fly_with_a_changed_gain.py":
+        assert (tmp_path / "changed_gain.csv").is_file() and (tmp_path / "changed_gain.png").is_file()

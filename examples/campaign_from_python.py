@@ -1,0 +1,26 @@
+"""A 50-run Monte Carlo campaign of the ``standard`` spec from Python, read as a pandas table.
+
+    python examples/campaign_from_python.py [RUNS]
+
+The workers are processes that import this script again, hence the ``__main__`` guard.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import runtime
+
+
+def main(runs: int) -> None:
+    c = runtime.run_campaign("standard", runs=runs)
+    for ctrl, s in c.summary["controllers"].items():
+        lo, hi = s["clopper_pearson_90"]
+        print(f"{ctrl}: {s['passed']}/{s['runs']} passed, 90 % interval [{lo:.3f}, {hi:.3f}]")
+    neso = c.table[c.table["controller"] == "neso"]
+    print("the three worst NESO runs by robustness:")
+    print(neso.nsmallest(3, "robustness")[["run", "robustness", "status", "sideslip_peak_deg"]].to_string(index=False))
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 50)
