@@ -17,7 +17,7 @@ CC := gcc
 endif
 OUT    ?= results
 
-.PHONY: setup docs generate build test test-slow embedded-gates run compare realisation campaign clearance verify sil golden fuzz check-embedded check-generated bench lint clean
+.PHONY: setup docs results generate build test test-slow embedded-gates run compare realisation campaign clearance verify sil golden fuzz check-embedded check-generated bench lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -119,6 +119,16 @@ generate: $(STAMP)
 golden: $(STAMP)
 	$(PY) -m runtime.tools.harness case nominal --out build/nominal_case.txt
 	$(PY) -m codegen.golden --case build/nominal_case.txt
+
+# The documentation site from docs/ (the reference pages generated from the code first), warnings as errors.
+docs: $(STAMP_DOCS)
+	$(PY) -m runtime.tools.docs_pages --out docs/_generated
+	$(VENV)/bin/sphinx-build -W --keep-going -q -b html docs build/docs
+	@echo "site in build/docs/index.html"
+
+# The results page of the docs from real runs on this machine (a few minutes), and the README's figure.
+results: build
+	$(PY) -m runtime.tools.results --out docs/results.md
 
 bench: build
 	$(PY) -m runtime.tools.bench

@@ -3,7 +3,7 @@
 The equations in ``model/`` read every vehicle number from a :class:`Vehicle`; nothing about a
 particular airframe is written in code. Shipped vehicles live in ``model/vehicles/<name>.toml``
 (``b1`` is the baseline of docs/plant.md §7.1); a user adds another by writing a file with the
-same keys (documented in the README) and passing its path.
+same keys (docs/howto/vehicle.md) and passing its path.
 
 Units: SI; the file states degrees only where its key ends in ``_deg``. Coefficient tables are
 per rad, in Chinese body axes (x1 forward, y1 up, z1 right), referenced to ``moment_area_m2``

@@ -28,7 +28,7 @@ from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.sim import scenario as scn
 
-#: What the controller did, compared between failed and passed runs (README: "Campaigns").
+#: What the controller did, compared between failed and passed runs (docs/howto/campaign.md).
 DIAGNOSTICS = ("saturated_fraction_x", "saturated_fraction_y", "saturated_fraction_z", "mode_switches_attitude",
                "mode_switches_rates", "trusted_fraction_attitude", "trusted_fraction_rates",
                "d2_estimate_error_peak_x", "d2_estimate_error_peak_y", "d2_estimate_error_peak_z")

@@ -1,4 +1,4 @@
-"""Campaign specs: TOML files, validated into a :class:`CampaignSpec` (README: "Campaigns").
+"""Campaign specs: TOML files, validated into a :class:`CampaignSpec` (docs/howto/campaign.md).
 
 A spec names a base scenario, the quantities to disperse and how, the sampler, the number of
 runs, one root seed, the pass criteria and the controllers to compare on the same samples.

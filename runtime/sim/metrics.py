@@ -1,14 +1,14 @@
-"""Transient and steady-state metrics of a closed-loop run (definitions in the README).
+"""Transient and steady-state metrics of a closed-loop run (this docstring is the definitions page of the docs).
 
 * rise time: 10 % to 90 % of the commanded change (first crossings), seconds;
 * settling time: from the command step to the last exit from the 2 % band around the command
   (2 % of the commanded change), seconds; NaN when the run never settles;
 * overshoot: the largest excursion beyond the final command in the direction of the change,
   degrees (0 when none);
-* steady-state error: max |x − x1c| over the last 5 s, per channel [γV, β, α], degrees; NaN for a
+* steady-state error: max ``|x − x1c|`` over the last 5 s, per channel [γV, β, α], degrees; NaN for a
   run that departed or left its model (it has no steady state), and so is its settling time;
 * body-rate peaks: the signed value of largest magnitude per axis, rad/s;
-* deflection peaks: max |δ| per surface, degrees; saturated fraction: share of samples at
+* deflection peaks: max ``|δ|`` per surface, degrees; saturated fraction: share of samples at
   which the commanded deflection reached the limit.
 """
 

@@ -1,7 +1,8 @@
 """Closed-loop scenarios: TOML files, validated into a :class:`Scenario`.
 
 A scenario is a shipped name (``runtime/scenarios/<name>.toml``: ``nominal``, ``backstepping``,
-``low-fast``) or a path. Every key is documented in the README; an unknown, missing or invalid
+``low-fast``) or a path. Every key is listed in the docs (reference: scenario files, generated from
+this module); an unknown, missing or invalid
 key is rejected with a message naming it (``nominal.toml: [initial] speed_m_s must be > 0``).
 """
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import difflib
 import json
-import re
 import subprocess
 from pathlib import Path
 
@@ -66,24 +65,3 @@ def test_library_uses_no_allocation_or_stdio(lib_path: Path) -> None:
     assert not undefined & {"malloc", "free", "calloc", "realloc", "printf", "fprintf", "puts", "fopen"}
 
 
-def _shape_tokens(cell: str) -> list[str]:
-    """``name[3x1]``-style tokens of a README table cell, annotations in parentheses dropped."""
-    return re.findall(r"([A-Za-z_0-9]+\[[0-9x]+\])", re.sub(r"\([^)]*\)", "", cell))
-
-
-def test_readme_function_table_matches_the_manifest() -> None:
-    manifest = json.loads((GENERATED / "MANIFEST.json").read_text())
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    rows = {line.split("|")[1].strip().strip("`"): line.split("|")[2:5]
-            for line in readme.splitlines() if line.startswith("| `hgv_")}
-
-    def shape(a: dict[str, object]) -> str:
-        r, c = a["shape"]  # type: ignore[misc]
-        return f"{a['name']}[{r}]" if c == 1 else f"{a['name']}[{r}x{c}]"
-
-    for f in manifest["functions"]:
-        assert f["name"] in rows, f"README's function table lacks {f['name']}"
-        ins, outs, count = rows[f["name"]]
-        assert _shape_tokens(ins) == [shape(a) for a in f["inputs"]], f"{f['name']}: inputs"
-        assert _shape_tokens(outs) == [shape(a) for a in f["outputs"]], f"{f['name']}: outputs"
-        assert int(count.split()[0]) == f["n_instructions"], f"{f['name']}: CasADi instructions"

@@ -1,0 +1,172 @@
+"""The reference pages the documentation site generates from the code, so that they cannot drift from it.
+
+``python -m runtime.tools.docs_pages --out DIR`` writes (``make docs`` runs it into
+``docs/_generated/`` before Sphinx):
+
+- ``cli.md``: every command and option, from the parser the command line runs;
+- ``scenario.md``: the scenario file's keys, from the scenario parser's key sets, and the plant,
+  controller and loop parameters with their defaults, ranges and units, from the model's tables
+  (the ranges every entry point checks), and the controller's input ranges (the table the C
+  wrapper's checks are generated from);
+- ``spec.md``: the campaign spec's keys, criteria, distributions and the dispersion rules;
+- ``c_api.md``: the generated functions with their inputs and outputs (from ``MANIFEST.json``) and
+  the flight-software wrapper's header.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from model import controller_params as cp
+from model import interface
+from model.layout import LOOP_PARAM, PLANT_PARAM, PLANT_PARAM_DEFAULT, PLANT_PARAM_DOC, PLANT_PARAM_RANGE
+from runtime.paths import GENERATED, HARNESS
+
+
+def _table(head: list[str], rows: list[list[str]]) -> list[str]:
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    out += ["| " + " | ".join(c.replace("|", "\\|").replace("\n", " ") for c in r) + " |" for r in rows]
+    return out
+
+
+def _num(v: float) -> str:
+    return "∞" if math.isinf(v) else f"{v:.6g}"
+
+
+def cli_page() -> str:
+    """Every sub-command: its help line, its usage and its options."""
+    from runtime.cli.main import build_parser
+
+    ap = build_parser()
+    sub = next(a for a in ap._actions if isinstance(a, argparse._SubParsersAction))
+    helps = {a.dest: a.help for a in sub._choices_actions}
+    lines = ["# Command line", "", "`python -m runtime COMMAND ...`; generated from the parser the command runs. "
+             "Exit status: 0 success, 1 a run that stopped early or a check that failed (its files are still "
+             "written), 2 bad input (the message names the parameter and the violated condition), 130 after "
+             "Ctrl-C.", ""]
+    for name, p in sub.choices.items():
+        lines += [f"## `{name}`", "", helps.get(name) or "", "", "```text", p.format_usage().strip(), "```", ""]
+        rows = []
+        for a in p._actions:
+            if isinstance(a, argparse._HelpAction):
+                continue
+            flag = ", ".join(a.option_strings) if a.option_strings else a.dest
+            default = "" if a.default in (None, argparse.SUPPRESS, False, []) or a.required else f"{a.default}"
+            rows.append([f"`{flag}`", "required" if a.required or not a.option_strings else default, a.help or ""])
+        if rows:
+            lines += _table(["option", "default", "meaning"], rows) + [""]
+    return "\n".join(lines)
+
+
+def scenario_page() -> str:
+    """The scenario file's keys and the parameter tables behind them."""
+    from runtime.sim import scenario as scn
+
+    lines = ["# Scenario files", "", "Generated from the scenario parser and the model's parameter tables. A scenario "
+             "is TOML; every key below is checked when the file is read, an unknown, missing or invalid one is "
+             "refused with the file and the key named (exit 2). Units are in the key names (`_deg`, `_s`, "
+             "`_m`, `_rad_s`). The keys' meanings: the closed loop's scenario section.", ""]
+    tables = [("top level", scn._TOP), ("[initial]", scn._INITIAL), ("[command]", scn._COMMAND),
+              ("[disturbance]", scn._DIST), ("[actuator]", scn._ACTUATOR), ("[sensor]", scn._SENSOR),
+              ("[[plant_ramp]]", scn._RAMP)]
+    lines += _table(["table", "keys"], [[t, ", ".join(f"`{k}`" for k in sorted(keys))] for t, keys in tables])
+    lines += ["", f"Disturbance forms: {', '.join(f'`{f}`' for f in scn.MD_FORMS)}.", "",
+              "## `[plant]`: plant parameters", ""]
+    lines += _table(["name", "default", "range", "meaning"],
+                    [[f"`{n}`", _num(d), f"[{_num(lo)}, {_num(hi)}]", doc]
+                     for n, d, (lo, hi), doc in zip(PLANT_PARAM, PLANT_PARAM_DEFAULT, PLANT_PARAM_RANGE,
+                                                    PLANT_PARAM_DOC)])
+    lines += ["", "## `[controller_params]`: controller parameters", "",
+              "In SI units and radians, as the file takes them (a list for a block of several entries; one "
+              "element can be set from Python or with `run --set controller_params.NAME[i]=VALUE`).", ""]
+    lines += _table(["name", "default", "range", "unit", "meaning"],
+                    [[f"`{e.name}`", ", ".join(_num(v) for v in e.default), f"[{_num(e.lo)}, {_num(e.hi)}]",
+                      e.unit, e.doc] for e in cp.TABLE])
+    lines += ["", "Conditions between entries, checked in Python and in C (`hgv_param_check`):", ""]
+    lines += [f"- `{c.label}`: {c.text}" for c in cp.CONDITIONS]
+    lines += ["", "## The loop's parameters (`[actuator]`, `[sensor]`)", ""]
+    lines += _table(["name", "default", "range", "meaning"],
+                    [[f"`{n}`", _num(d), f"[{_num(lo)}, {_num(hi)}]", doc] for n, d, lo, hi, doc in LOOP_PARAM])
+    lines += ["", "## The controller's input ranges", "",
+              "The initial attitude, rates, flight condition and command of a scenario must lie in these ranges, "
+              "the table the flight-software wrapper's input and init checks are generated from (radians, rad/s, "
+              "m, m/s).", ""]
+    lines += _table(["input", "lo", "hi"], [[f"`{n}`", _num(lo), _num(hi)] for n, lo, hi in interface.INPUTS])
+    return "\n".join(lines) + "\n"
+
+
+def spec_page() -> str:
+    """The campaign spec's keys and the rules its dispersions follow."""
+    from runtime.campaign import runner
+    from runtime.campaign import spec as cs
+
+    lines = ["# Campaign specs", "", "Generated from the spec parser. A spec is TOML: a base scenario, the runs, the "
+             "pass criteria and the dispersions; every key is checked, and so is every value each dispersion can "
+             "give (each `choice` value, the ends and the middle of a continuous box) against the scenario parser.",
+             "", f"Top-level keys: {', '.join(f'`{k}`' for k in sorted(cs._TOP))}; at most {cs.MAX_RUNS} runs.",
+             "", f"Samplers: {', '.join(f'`{s}`' for s in cs.SAMPLERS)}.", "",
+             f"Criteria (`[criteria]`): {', '.join(f'`{c}`' for c in sorted(cs.CRITERIA))}.", "",
+             "`[[dispersion]]`: `key` (`table.name` or `table.name[i]`), `op` "
+             f"({', '.join(f'`{o}`' for o in cs.OPS)}; `scale` multiplies the base value, and the table's column "
+             "is then `KEY (factor)`), `dist` and its arguments:", ""]
+    need = {"uniform": "lo < hi", "loguniform": "0 < lo < hi", "normal": "mean, sd > 0",
+            "truncnormal": "mean, sd > 0, lo < hi, lo <= mean <= hi", "choice": "values (a non-empty list)",
+            "fixed": "value"}
+    lines += _table(["dist", "arguments"], [[f"`{d}`", need[d]] for d in cs.DISTRIBUTIONS])
+    lines += ["", "Keys no dispersion may address:", ""]
+    lines += [f"- `{t}.{n}`: {why}" for (t, n), why in runner.FIXED_KEYS.items()]
+    lines += ["", "Keys with integer values (dispersed with `op = \"set\"` by a `choice` or `fixed` of integers): "
+              + ", ".join(f"`{t}.{n}`" for t, n in sorted(runner.INTEGER_KEYS)) + "."]
+    return "\n".join(lines) + "\n"
+
+
+def c_api_page() -> str:
+    """The generated functions (from the manifest) and the wrapper's header."""
+    man: dict[str, Any] = json.loads((GENERATED / "MANIFEST.json").read_text())
+
+    def io(args: list[dict[str, Any]]) -> str:
+        return ", ".join(f"`{a['name']}[{a['shape'][0]}" + (f"x{a['shape'][1]}" if a["shape"][1] != 1 else "") + "]`"
+                         for a in args)
+
+    lines = ["# C API", "", f"Generated from `generated/MANIFEST.json` (CasADi {man['casadi_version']}) and "
+             "`runtime/harness/hgv_fsw.h`.", "", "## The generated functions (`generated/hgv.c`)", "",
+             "Each follows CasADi's calling convention (`arg`, `res`, `iw`, `w`, `mem`) with its "
+             "`_work`, `_n_in`, `_name_in`, ... companions; the flight-software wrapper below is the "
+             "calling convention for embedding.", ""]
+    lines += _table(["function", "inputs", "outputs", "CasADi instructions"],
+                    [[f"`{f['name']}`", io(f["inputs"]), io(f["outputs"]), str(f["n_instructions"])]
+                     for f in man["functions"]])
+    header = (HARNESS / "hgv_fsw.h").read_text()
+    lines += ["", "## The flight-software wrapper (`runtime/harness/hgv_fsw.h`)", "", "```c", header.rstrip(), "```"]
+    return "\n".join(lines) + "\n"
+
+
+PAGES = {"cli.md": cli_page, "scenario.md": scenario_page, "spec.md": spec_page, "c_api.md": c_api_page}
+
+
+def write(out: Path) -> list[Path]:
+    """Write every page into ``out``; returns their paths."""
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, fn in PAGES.items():
+        p = out / name
+        p.write_text(fn())
+        paths.append(p)
+    return paths
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m runtime.tools.docs_pages", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", required=True, metavar="DIR")
+    args = ap.parse_args(argv)
+    for p in write(Path(args.out)):
+        print(f"wrote {p}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

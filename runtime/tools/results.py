@@ -1,0 +1,186 @@
+"""``make results``: the documentation's results page, written from real runs on this machine.
+
+``python -m runtime.tools.results --out docs/results.md [--quick]`` flies the paper's three cases,
+the actuator-lag sweep, the ``standard`` and ``realism`` campaigns (1,000 runs per controller;
+``--quick``: 100), the margins at the paper's two flight conditions, the 6 × 6 envelope, the
+worst-case search (3 trials of 300; ``--quick``: 1 of 60) and the tuning, then ``make bench``, and
+writes every number it prints with the machine and the date. Nothing on the page is typed by hand.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import datetime
+import io
+import math
+import os
+import platform
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from model.layout import ATTITUDE
+
+
+def machine() -> str:
+    """The processor, the cores and the Python that made the page."""
+    cpu = platform.processor() or "unknown processor"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return (f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, "
+            f"Python {platform.python_version()}")
+
+
+def _f(v: Any, fmt: str = ".4g") -> str:
+    """A number as the page shows it: −∞ is a departure's robustness, null an undefined value."""
+    if isinstance(v, float) and v == -math.inf:
+        return "−∞"
+    return "null" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, fmt)
+
+
+def lag_section() -> list[str]:
+    """The nominal case with the same actuator lag on every channel against the lag-free run."""
+    import runtime
+
+    def fly(tau: float, rate: float) -> Any:
+        over = {"actuator.tau_s": tau, "actuator.rate_limit_rad_s": rate}
+        return runtime.fly("nominal", overrides=over)
+
+    lines = ["## The actuator lag", "", "The nominal case with the same time constant τ on every channel, without and "
+             "with a 2 rad/s rate limit, against the run with τ = 0 (the ideal actuator, or with the limit the pure "
+             "rate limiter): the largest attitude difference over the run, and the largest period-to-period change "
+             "of the deflection over the last 5 s (chatter would show there).", "",
+             "| rate limit | τ [s] | status | attitude distance [deg] | last 5 s: largest δ change [deg] |",
+             "|---|---|---|---|---|"]
+    for rate in (0.0, 2.0):
+        ref = fly(0.0, rate)
+        for tau in (0.0, 1e-6, 1e-4, 5e-4, 2e-3, 3.5e-3, 0.03, 0.3):
+            f = ref if tau == 0.0 else fly(tau, rate)
+            n = min(len(f.result.t), len(ref.result.t))
+            dist = float(np.degrees(np.abs(f.result.x[:n, ATTITUDE] - ref.result.x[:n, ATTITUDE]).max()))
+            d = f.result.telemetry["delta_actual"]
+            calm = float(np.degrees(np.abs(np.diff(d[-250:], axis=0)).max()))
+            lines.append(f"| {rate:g} rad/s | {tau:g} | {f.result.status} | {dist:.3g} | {calm:.3g} |")
+    return lines + [""]
+
+
+def _campaign_rows(name: str, runs: int) -> tuple[list[str], float]:
+    import runtime
+
+    t0 = time.perf_counter()
+    c = runtime.run_campaign(name, runs=runs)
+    wall = time.perf_counter() - t0
+    out = []
+    for ctrl, s in c.summary["controllers"].items():
+        lo, hi = s["clopper_pearson_90"]
+        fails = ", ".join(f"{k} {v}" for k, v in s["failures_by_criterion"].items() if v)
+        drivers = ", ".join(f"`{d['quantity']}` ({d['strength']:.2f})" for d in s["drivers"][:3]) or "-"
+        nf = s["runs"] - s["passed"]
+        caveat = f" (from {nf} failures: too few to rank)" if 0 < nf < 10 else ""
+        out.append(f"| `{name}` | {ctrl} | {s['passed']}/{s['runs']} | [{lo * 100:.2f}, {hi * 100:.2f}] % | "
+                   f"{s['lower_bound_90'] * 100:.2f} % | {fails or '-'} | {drivers}{caveat} |")
+    return out, wall
+
+
+def campaign_section(runs: int) -> list[str]:
+    lines = ["## Campaigns", "", f"{runs} runs per controller on every core; the interval is the two-sided 90 % "
+             "Clopper-Pearson interval, the lower bound the one-sided 90 % one; the drivers are the dispersions "
+             "most correlated with failure (Spearman, signed or by distance from the box's middle).", "",
+             "| spec | controller | passed | 90 % interval | lower bound | failures by criterion | drivers |",
+             "|---|---|---|---|---|---|---|"]
+    walls = []
+    for name in ("standard", "realism"):
+        rows, wall = _campaign_rows(name, runs)
+        lines += rows
+        walls.append(f"`{name}` {wall:.1f} s")
+    return lines + ["", "Wall time (both controllers, table and summary): " + ", ".join(walls) + ".", ""]
+
+
+def clearance_section(quick: bool) -> list[str]:
+    import runtime
+
+    lines = ["## Clearance", "", "### Margins at the paper's two flight conditions (NESO)", "",
+             "| point | channel | GM up [dB] | GM down [dB] | PM [deg] | disk margin | settled |",
+             "|---|---|---|---|---|---|---|"]
+    for p in runtime.margins()["points"]:
+        for ch in p.get("channels", []):
+            lines.append(f"| {p['point']} | {ch['channel']} | {_f(ch['gain_margin_up_dB'], '+.2f')} | "
+                         f"{_f(ch['gain_margin_down_dB'], '+.2f')} | {_f(ch['phase_margin_deg'], '.1f')} | "
+                         f"{_f(ch['disk_margin'], '.3f')} | {p['settled']} |")
+    env = runtime.envelope(altitude="30000:55000:6", speed="3000:7000:6")
+    lines += ["", "### Envelope: the nominal maneuver from trim over 30-55 km × 3000-7000 m/s (6 × 6)", "",
+              f"{env['points']} points, {env['points_with_trim']} with a level-glide trim; passed at: "
+              + ", ".join(f"{c} {n}" for c, n in env["pass_region"].items()) + ".", ""]
+    budget, trials = (60, 1) if quick else (300, 3)
+    wc = runtime.worst_case("standard", budget=budget, trials=trials)
+    s = wc["spread"]
+    lines += [f"### Worst case of `standard` (NESO, {trials} trial(s) of {budget} evaluations)", "",
+              f"Worst robustness {_f(wc['worst_robustness'])} (spread over the trials: min {_f(s['min'])}, median "
+              f"{_f(s['median'])}, max {_f(s['max'])}); flown again: {_f(wc['replayed_robustness'])} "
+              f"({'exact' if wc['replay_exact'] else 'not exact'}); {wc['worst_status']}.", ""]
+    tn = runtime.tune("standard", candidates=4 if quick else 16, runs=100 if quick else 500)
+    h = tn["held_out"]
+    lines += [f"### Tuning of N, h0 and r_β on `standard` ({tn['candidates']} candidates, {tn['runs']} runs each)",
+              "", f"Held-out lower bound (90 %): in use {h['in_use']['lower_bound_90'] * 100:.2f} %, tuned "
+              f"{h['tuned']['lower_bound_90'] * 100:.2f} %; tuned values "
+              + ", ".join(f"`{k}` = {v:.4g}" for k, v in tn["tuned"].items()) + ".", ""]
+    return lines
+
+
+def compare_section() -> list[str]:
+    from runtime.paper.compare import compare
+
+    with tempfile.TemporaryDirectory() as tmp:
+        text = compare(Path(tmp)).read_text()
+    body = [("#" + ln) if ln.startswith("#") else ln for ln in text.splitlines()]
+    body = [ln for ln in body if not ln.startswith("Figures:") and "metrics.json" not in ln]
+    return ["## The paper's Section 4 beside this reproduction", "", *body[1:], ""]
+
+
+def bench_section() -> list[str]:
+    from runtime.tools import bench
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        bench.main()
+    return ["## Benchmarks (`make bench`)", "", "```text", buf.getvalue().rstrip(), "```", ""]
+
+
+def write(out: Path, quick: bool = False) -> Path:
+    """Fly everything and write the page, and the README's figure beside it (``images/nominal.png``)."""
+    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    lines = ["# Results", "", f"Written by `make results` (`python -m runtime.tools.results`) on {stamp}, on "
+             f"{machine()}{' (quick: smaller campaigns and searches)' if quick else ''}. Timings vary with the "
+             "machine and its load; the other numbers are deterministic.", ""]
+    import runtime
+
+    fig = runtime.fly("nominal").plot()  # the README's figure, made here with the page
+    (out.parent / "images").mkdir(parents=True, exist_ok=True)
+    fig.savefig(out.parent / "images" / "nominal.png", dpi=90)
+    for section in (compare_section, lag_section, lambda: campaign_section(100 if quick else 1000),
+                    lambda: clearance_section(quick), bench_section):
+        lines += section()
+    out.write_text("\n".join(lines).rstrip() + "\n")
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m runtime.tools.results", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="docs/results.md", metavar="FILE")
+    ap.add_argument("--quick", action="store_true", help="smaller campaigns and searches (a check, not the page)")
+    args = ap.parse_args(argv)
+    print(f"wrote {write(Path(args.out), args.quick)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

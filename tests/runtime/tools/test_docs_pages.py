@@ -1,0 +1,62 @@
+"""The documentation: every page in the site, every README link a file, the generated reference
+pages complete, the hand-written scenario table naming every key the parser takes."""
+
+from __future__ import annotations
+
+import argparse
+import re
+from pathlib import Path
+
+from runtime.cli.main import build_parser
+from runtime.sim import scenario as scn
+from runtime.tools import docs_pages
+
+ROOT = Path(__file__).resolve().parents[3]
+DOCS = ROOT / "docs"
+
+
+def test_the_readme_is_a_front_page_whose_links_all_exist() -> None:
+    text = (ROOT / "README.md").read_text()
+    assert len(text.splitlines()) <= 250
+    links = re.findall(r"\]\(([^)#]+)\)", text)
+    assert links and all((ROOT / link).exists() for link in links), [x for x in links if not (ROOT / x).exists()]
+
+
+def test_every_page_is_in_the_site() -> None:
+    index = (DOCS / "index.md").read_text()
+    listed = set(re.findall(r"^([\w/.-]+)$", index, flags=re.M))
+    pages = {p.relative_to(DOCS).with_suffix("").as_posix() for p in DOCS.rglob("*.md")
+             if "_generated" not in p.parts and p.name != "index.md"}
+    assert pages <= listed, sorted(pages - listed)
+    assert {f"_generated/{n.removesuffix('.md')}" for n in docs_pages.PAGES} <= listed
+
+
+def test_the_command_line_page_names_every_command_and_option() -> None:
+    page = docs_pages.cli_page()
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    for name, p in sub.choices.items():
+        assert f"## `{name}`" in page
+        for a in p._actions:
+            for opt in a.option_strings:
+                if opt not in ("-h", "--help"):
+                    assert f"`{opt}" in page, (name, opt)
+
+
+def test_the_closed_loop_page_names_every_scenario_key() -> None:
+    text = (DOCS / "closed-loop.md").read_text()
+    for keys in (scn._TOP, scn._INITIAL, scn._COMMAND, scn._DIST, scn._ACTUATOR, scn._SENSOR, scn._RAMP):
+        missing = sorted(k for k in keys if f"`{k}`" not in text and f"`[{k}]`" not in text and f"`[[{k}]]`" not in text)
+        assert not missing, missing
+
+
+def test_the_generated_pages_hold_every_parameter_and_function() -> None:
+    import json
+
+    from model import controller_params as cp
+    from model.layout import LOOP_PARAM_NAMES, PLANT_PARAM
+
+    page = docs_pages.scenario_page()
+    assert all(f"`{n}`" in page for n in (*PLANT_PARAM, *cp.NAMES, *LOOP_PARAM_NAMES))
+    api = docs_pages.c_api_page()
+    man = json.loads((ROOT / "generated" / "MANIFEST.json").read_text())
+    assert all(f"`{f['name']}`" in api for f in man["functions"]) and "hgv_fsw_init" in api
