@@ -15,6 +15,7 @@ and the worst runs exported as scenario files.
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +29,8 @@ from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.sim import scenario as scn
 
+#: Failures below which a driver table is printed with a caveat (the ranks are noise).
+MIN_FAILURES_TO_RANK = 10
 #: What the controller did, compared between failed and passed runs (docs/howto/campaign.md).
 DIAGNOSTICS = ("saturated_fraction_x", "saturated_fraction_y", "saturated_fraction_z", "mode_switches_attitude",
                "mode_switches_rates", "trusted_fraction_attitude", "trusted_fraction_rates",
@@ -138,9 +141,11 @@ def envelopes(spec: CampaignSpec, out: Path) -> dict[str, dict[str, np.ndarray]]
             if k in ("controller", "run"):
                 continue
             v = np.asarray([row for row, ok in zip(t[k], sel) if ok], dtype=np.float64)
-            with np.errstate(all="ignore"):
+            with np.errstate(all="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # a sample no run reached: NaN, meant
                 res[c][k] = np.vstack([np.nanmin(v, axis=0), *np.nanpercentile(v, [5, 50, 95], axis=0),
                                        np.nanmax(v, axis=0)])
+            res[c]["_flying_percent"] = (100.0 * np.isfinite(v).mean(axis=0))[None, :]
     return res
 
 
@@ -197,6 +202,10 @@ def write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
         lines += [f"## {ctrl}", "", "Failures by criterion: " +
                   ", ".join(f"`{k}` {v}" for k, v in r["failures_by_criterion"].items()) + ".", ""]
         if r["drivers"]:
+            failures = r["runs"] - r["passed"]
+            if failures < MIN_FAILURES_TO_RANK:
+                lines += [f"Caveat: these correlations rest on {failures} failure(s), fewer than "
+                          f"{MIN_FAILURES_TO_RANK}; they do not rank the drivers.", ""]
             lines += ["| quantity | Spearman ρ of the value with failure | of its distance from the box's middle |",
                       "|---|---|---|"]
             lines += [f"| `{d['quantity']}` | {d['spearman_with_failure']:+.3f} | "

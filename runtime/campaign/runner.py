@@ -271,14 +271,16 @@ def _results(spec: CampaignSpec, sc: scn.Scenario, smy: Summary, signals: Array)
         row[f"margin_{name}"] = float(mg)
     row["passed"] = all(row[f"pass_{n}"] for n in spec.criteria)
     row["robustness"] = min(margins.values()) if margins else 0.0
-    row[SERIES_KEY] = series(signals, smy.samples)
+    departed = int(smy.values["departed_at"][0])
+    row[SERIES_KEY] = series(signals, smy.samples if departed < 0 else min(smy.samples, departed + 1))
     return row
 
 
 def series(signals: Array, samples: int) -> dict[str, list[float]]:
     """The run's signals (:data:`model.layout.RUN_SERIES`, (7, steps) [rad]) at every
-    :data:`SERIES_EVERY`-th sample in degrees, NaN after ``samples`` (a run stopped early): the
-    tracking errors |Ω − x1c|, the sideslip and the deflections."""
+    :data:`SERIES_EVERY`-th sample in degrees, NaN after ``samples`` (a run that stopped early, or
+    departed: the envelopes draw it up to its departure): the tracking errors |Ω − x1c|, the
+    sideslip and the deflections."""
     kept = signals[:, 0:samples:SERIES_EVERY]
     sig = np.full((len(range(0, signals.shape[1], SERIES_EVERY)), len(RUN_SERIES)), np.nan)
     sig[:kept.shape[1]] = np.degrees(kept.T)

@@ -262,7 +262,7 @@ def margins_table(points: list[tuple[str, float, float]], out: Path, base: str =
     out.mkdir(parents=True, exist_ok=True)
     reports: list[dict[str, Any]] = []
     figs: list[Path] = []
-    for k, (name, h, v) in enumerate(points):
+    for name, h, v in points:
         try:
             lin = linearise(base, h, v, controller, name)
         except NoTrimError as exc:
@@ -279,7 +279,7 @@ def margins_table(points: list[tuple[str, float, float]], out: Path, base: str =
             from runtime.plots.margin_figures import nichols_figure
 
             figs.append(nichols_figure([lin.loop(i) for i in range(3)], CHANNELS, name, EXCLUSION_DB, EXCLUSION_DEG,
-                                       out / f"nichols_{k:03d}.png"))
+                                       out / f"nichols_{h / 1000:g}km_{v:g}m_s.png"))
     res = {"controller": controller, "base_scenario": base, "settle_s": SETTLE_S,
            "exclusion_region": {"gain_dB": EXCLUSION_DB, "phase_deg": EXCLUSION_DEG}, "points": reports}
     strict_json.write(out / "margins.json", res)

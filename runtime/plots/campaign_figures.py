@@ -13,9 +13,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pyarrow as pa
 
-METRICS = (("steady_state_error_deg_alpha", "steady-state error alpha [deg]"),
-           ("steady_state_error_deg_gammaV", "steady-state error gammaV [deg]"),
-           ("sideslip_peak_deg", "sideslip peak [deg]"), ("saturated_fraction_y", "rudder saturated fraction"))
+#: (column, axis label, the spec criterion it is judged by).
+METRICS = (("steady_state_error_deg_alpha", "steady-state error α [deg]", "steady_state_error_deg"),
+           ("steady_state_error_deg_gammaV", "steady-state error γV [deg]", "steady_state_error_deg"),
+           ("sideslip_peak_deg", "sideslip peak [deg]", "sideslip_peak_deg"),
+           ("saturated_fraction_y", "rudder saturated fraction [-]", "saturated_fraction"))
 
 
 def _save(fig: Any, path: Path, dpi: int) -> Path:
@@ -26,18 +28,37 @@ def _save(fig: Any, path: Path, dpi: int) -> Path:
 
 
 def histograms(table: pa.Table, spec: Any, out: Path) -> list[Path]:
-    """One figure: a histogram per metric, one colour per controller."""
+    """One figure: a row per metric, a column per controller (each on its own axis, so one
+    controller's large errors do not squeeze the other's into one bar); a logarithmic axis where the
+    values span more than two decades; the spec's limit drawn where it has one; runs without the
+    metric (departed or stopped: null) counted in the title."""
     cols = table.to_pydict()
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7))
-    for ax, (key, label) in zip(axes.ravel(), METRICS):
-        for ctrl in spec.controllers:
-            v = np.asarray([x for c, x in zip(cols["controller"], cols.get(key, [])) if c == ctrl], dtype=float)
-            v = v[np.isfinite(v)]
-            if v.size:
-                ax.hist(v, bins=30, alpha=0.6, label=ctrl)
-        ax.set_xlabel(label)
-        ax.set_ylabel("runs")
-        ax.legend()
+    ctrls = list(spec.controllers)
+    fig, axes = plt.subplots(len(METRICS), len(ctrls), figsize=(5.0 * len(ctrls), 2.6 * len(METRICS)),
+                             squeeze=False)
+    for row, (key, label, crit) in enumerate(METRICS):
+        for col, ctrl in enumerate(ctrls):
+            ax = axes[row, col]
+            v = np.asarray([np.nan if x is None else x for c, x in zip(cols["controller"], cols.get(key, []))
+                            if c == ctrl], dtype=float)
+            fin = v[np.isfinite(v)]
+            pos = fin[fin > 0]
+            log = pos.size > 1 and pos.max() / pos.min() > 100.0
+            if fin.size:
+                bins = np.logspace(math.log10(pos.min()), math.log10(pos.max()), 30) if log else 30
+                ax.hist(pos if log else fin, bins=bins, color="tab:blue", alpha=0.7)
+                if log:
+                    ax.set_xscale("log")
+            lim = spec.criteria.get(crit)
+            if isinstance(lim, float) and not isinstance(lim, bool) and lim > 0:
+                ax.axvline(lim, color="tab:red", ls="--", lw=1.2, label=f"limit {lim:g}")
+                ax.legend(fontsize=7)
+            ax.set_xlabel(label + (" (log)" if log else ""))
+            ax.set_ylabel("runs")
+            zeros = int((fin <= 0).sum()) if log else 0
+            ax.set_title(f"{spec.name}, {ctrl}: {fin.size} runs" + (f", {v.size - fin.size} without it (null)"
+                                                                   if v.size > fin.size else "")
+                         + (f", {zeros} at 0 (off the log axis)" if zeros else ""), fontsize=9)
     return [_save(fig, out / "campaign_histograms.png", 90)]
 
 
@@ -64,21 +85,30 @@ def pass_fail_scatter(table: pa.Table, spec: Any, summary: dict[str, Any], out: 
 
 
 def envelope_figures(env: dict[str, dict[str, Any]], dt: float, name: str, out: Path) -> list[Path]:
-    """Per controller: each signal's envelope over the runs (5/50/95 % and the extremes) against time."""
+    """Per controller: each signal's envelope over the runs (5/50/95 % and the extremes) against time,
+    a run drawn up to its departure or stop, and below them the share of the runs still flying."""
     paths = []
     for ctrl, sig in env.items():
-        keys = list(sig)
-        fig, axes = plt.subplots(len(keys), 1, figsize=(9, 2.0 * len(keys)), sharex=True)
-        for ax, k in zip(np.atleast_1d(axes), keys):
+        keys = [k for k in sig if not k.startswith("_")]
+        fig, axes = plt.subplots(len(keys) + 1, 1, figsize=(9, 2.0 * (len(keys) + 1)), sharex=True)
+        flying = None
+        for ax, k in zip(axes, keys):
             e = np.asarray(sig[k])
             t = np.arange(e.shape[1]) * dt
             ax.fill_between(t, e[0], e[4], color="tab:blue", alpha=0.15, label="min-max")
             ax.fill_between(t, e[1], e[3], color="tab:blue", alpha=0.35, label="5-95 %")
             ax.plot(t, e[2], color="tab:blue", lw=1.0, label="median")
             ax.set_ylabel(k.replace("_deg", " [deg]").replace("_", " "), fontsize=8)
-        np.atleast_1d(axes)[0].legend(fontsize=7, loc="upper right")
-        np.atleast_1d(axes)[-1].set_xlabel("t [s]")
-        fig.suptitle(f"{name}: {ctrl}, envelopes over the runs")
+            ax.grid(True, alpha=0.3)
+            flying = t, np.asarray(sig.get("_flying_percent", [np.full(t.size, np.nan)]))[0]
+        axes[0].legend(fontsize=7, loc="upper right")
+        if flying is not None:
+            axes[-1].plot(*flying, color="tab:red", lw=1.2)
+        axes[-1].set_ylabel("runs still flying [%]", fontsize=8)
+        axes[-1].set_ylim(0, 105)
+        axes[-1].grid(True, alpha=0.3)
+        axes[-1].set_xlabel("t [s]")
+        fig.suptitle(f"{name}: {ctrl}, envelopes over the runs (a run is drawn until it departs or stops)")
         paths.append(_save(fig, out / f"campaign_envelopes_{ctrl}.png", 80))
     return paths
 

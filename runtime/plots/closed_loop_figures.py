@@ -12,7 +12,7 @@ import numpy.typing as npt
 from model.layout import ATTITUDE, RATES
 from model.units import RAD2DEG
 from model.vehicle import load_vehicle
-from runtime.sim.closed_loop_run import ClosedLoopResult
+from runtime.sim.closed_loop_run import ClosedLoopResult, summary_of
 
 ATT = ("γV", "β", "α")
 RATE_LABELS = ("ωx1", "ωy1", "ωz1")
@@ -28,14 +28,22 @@ def _save(fig: plt.Figure, path: Path) -> Path:
 
 
 def _three(t: Array, series: Sequence[tuple[Array, str, str]], labels: Sequence[str], unit: str, title: str,
-           path: Path) -> Path:
+           path: Path, limits: Sequence[float] | None = None, departed: float | None = None) -> Path:
+    """Three stacked channels; ``limits``: ±limit lines per channel; ``departed``: the departure
+    time [s], after which nothing is drawn (the run is no longer the loop under test), marked."""
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    keep = t <= departed if departed is not None else np.ones(t.size, dtype=bool)
     for i, ax in enumerate(axes):
         for data, name, style in series:
-            ax.plot(t, data[:, i], style, label=name)
+            ax.plot(t[keep], data[keep, i], style, label=name)
+        if limits is not None:
+            for s in (1, -1):
+                ax.axhline(s * limits[i], color="tab:red", lw=0.8, ls="--", label="limit" if s > 0 else None)
+        if departed is not None:
+            ax.axvline(departed, color="k", lw=1.0, ls=":", label=f"departure at {departed:.2f} s")
         ax.set_ylabel(f"{labels[i]} [{unit}]")
         ax.grid(True, alpha=0.3)
-        if len(series) > 1:
+        if len(series) > 1 or limits is not None or departed is not None:
             ax.legend(loc="best", fontsize=8)
     axes[-1].set_xlabel("t [s]")
     fig.suptitle(title, fontsize=10)
@@ -66,7 +74,10 @@ def figures(r: ClosedLoopResult, out: Path) -> list[Path]:
     att, ref, cmd = x[:, ATTITUDE] * RAD2DEG, tel["x1r"] * RAD2DEG, r.command * RAD2DEG
     err = att - ref
     paths = [
-        _three(t, [(cmd, "x1c", "-")], ATT, "deg", f"Fig. 5: step attitude command, {tag}", out / "fig05_command.png"),
+        _three(np.concatenate(([t[0] - r.scenario.period], t)),
+               [(np.vstack((x[:1, ATTITUDE] * RAD2DEG, cmd)), "command x1c (from the initial attitude)", "-"),
+                (np.vstack((ref[:1], ref)), "filtered reference x1r", "--")], ATT, "deg",
+               f"Fig. 5: step attitude command and its filtered reference, {tag}", out / "fig05_command.png"),
         _three(t, [(ref, "x1r", "-")], ATT, "deg", f"Fig. 6: reference attitude, {tag}", out / "fig06_reference.png"),
         _three(t, [(err, "x1 - x1r", "-")], ATT, "deg", f"Fig. 7: attitude tracking error, {tag}",
                out / "fig07_tracking_error.png"),
@@ -87,9 +98,11 @@ def figures(r: ClosedLoopResult, out: Path) -> list[Path]:
                out / "fig16_body_rates.png"),
         _three(t, [(x[:, RATES] - tel["x2r"], "ω - x2r", "-")], RATE_LABELS, "rad/s",
                f"Fig. 17: body-rate tracking error, {tag}", out / "fig17_rate_tracking_error.png"),
-        _three(t, [(tel["d2_true"], "d2 (true, from the plant)", "-"), (tel["d2_hat"], "d̂2 = z4", "--")], RATE_LABELS,
+        _three(t, [(tel["d2_true"], r"$d_2$ (true, from the plant)", "-"),
+                                 (tel["d2_hat"], r"$\hat{d}_2$ (NESO estimate $z_4$)", "--")], RATE_LABELS,
                "rad/s²", f"Fig. 18: NESO estimate of the matched uncertainty d2, {tag}", out / "fig18_neso_d2.png"),
-        _three(t, [(tel["d1_true"], "d1 (true, from the plant)", "-"), (tel["d1_hat"], "d̂1 = z2", "--")], ATT,
+        _three(t, [(tel["d1_true"], r"$d_1$ (true, from the plant)", "-"),
+                                 (tel["d1_hat"], r"$\hat{d}_1$ (NESO estimate $z_2$)", "--")], ATT,
                "rad/s", f"Fig. 19: NESO estimate of the unmatched uncertainty d1, {tag}", out / "fig19_neso_d1.png"),
     ]
     if r.scenario.controller == "backstepping":
@@ -97,19 +110,29 @@ def figures(r: ClosedLoopResult, out: Path) -> list[Path]:
     return paths
 
 
+def departure_time(r: ClosedLoopResult) -> float | None:
+    """When the run departed (its attitude more than 90° from the reference) [s], or None."""
+    k = int(summary_of(r).values["departed_at"][0])
+    return None if k < 0 else float(r.t[k])
+
+
 def baseline_figures(r: ClosedLoopResult, out: Path) -> list[Path]:
-    """Figures 20-22: the plain backstepping controller's errors and deflections."""
+    """Figures 20-22: the plain backstepping controller's errors and deflections, drawn up to its
+    departure (marked), with the deflection limits."""
     t, x, tel = r.t, r.x[: r.t.size], r.telemetry
     tag = f"{r.scenario.name} ({r.scenario.controller})"
+    dep = departure_time(r)
+    lim = np.asarray(load_vehicle(r.scenario.vehicle).deflection_max) * RAD2DEG
     return [
         _three(t, [((x[:, ATTITUDE] - tel["x1r"]) * RAD2DEG, "x1 - x1r", "-")], ATT, "deg",
                f"Fig. 20: attitude tracking error of the backstepping controller, {tag}",
-               out / "fig20_baseline_attitude_error.png"),
+               out / "fig20_baseline_attitude_error.png", departed=dep),
         _three(t, [(x[:, RATES] - tel["x2r"], "ω - x2r", "-")], RATE_LABELS, "rad/s",
                f"Fig. 21: body-rate tracking error of the backstepping controller, {tag}",
-               out / "fig21_baseline_rate_error.png"),
+               out / "fig21_baseline_rate_error.png", departed=dep),
         _three(t, [(tel["delta"] * RAD2DEG, "δ", "-")], ("δx", "δy", "δz"), "deg",
-               f"Fig. 22: deflections of the backstepping controller, {tag}", out / "fig22_baseline_deflections.png"),
+               f"Fig. 22: deflections of the backstepping controller, {tag}", out / "fig22_baseline_deflections.png",
+               limits=lim, departed=dep),
     ]
 
 
@@ -123,8 +146,9 @@ def low_fast_figures(r: ClosedLoopResult, out: Path) -> list[Path]:
         paths.append(_one(t, [(att[:, i], ATT[i], "-"), (ref[:, i], "reference", "--"), (cmd[:, i], "command", ":")],
                           f"{ATT[i]} [deg]", f"Fig. {num}: {ATT[i]} tracking, {tag}",
                           out / f"fig{num}_low_fast_{name}.png"))
+    lim = np.asarray(load_vehicle(r.scenario.vehicle).deflection_max) * RAD2DEG
     paths.append(_three(t, [(tel["delta"] * RAD2DEG, "δ", "-")], ("δx", "δy", "δz"), "deg",
-                        f"Fig. 26: deflections, {tag}", out / "fig26_low_fast_deflections.png"))
+                        f"Fig. 26: deflections, {tag}", out / "fig26_low_fast_deflections.png", limits=lim))
     return paths
 
 

@@ -75,6 +75,7 @@ def lag_section() -> list[str]:
 
 def _campaign_rows(name: str, runs: int) -> tuple[list[str], float]:
     import runtime
+    from runtime.campaign import report
 
     t0 = time.perf_counter()
     c = runtime.run_campaign(name, runs=runs)
@@ -85,7 +86,7 @@ def _campaign_rows(name: str, runs: int) -> tuple[list[str], float]:
         fails = ", ".join(f"{k} {v}" for k, v in s["failures_by_criterion"].items() if v)
         drivers = ", ".join(f"`{d['quantity']}` ({d['strength']:.2f})" for d in s["drivers"][:3]) or "-"
         nf = s["runs"] - s["passed"]
-        caveat = f" (from {nf} failures: too few to rank)" if 0 < nf < 10 else ""
+        caveat = f" (from {nf} failures: too few to rank)" if 0 < nf < report.MIN_FAILURES_TO_RANK else ""
         out.append(f"| `{name}` | {ctrl} | {s['passed']}/{s['runs']} | [{lo * 100:.2f}, {hi * 100:.2f}] % | "
                    f"{s['lower_bound_90'] * 100:.2f} % | {fails or '-'} | {drivers}{caveat} |")
     return out, wall
