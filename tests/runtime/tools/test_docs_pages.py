@@ -45,7 +45,7 @@ def test_the_command_line_page_names_every_command_and_option() -> None:
 def test_the_closed_loop_page_names_every_scenario_key() -> None:
     text = (DOCS / "closed-loop.md").read_text()
     for keys in (scn._TOP, scn._INITIAL, scn._COMMAND, scn._DIST, scn._ACTUATOR, scn._SENSOR, scn._RAMP):
-        missing = sorted(k for k in keys if f"`{k}`" not in text and f"`[{k}]`" not in text and f"`[[{k}]]`" not in text)
+        missing = sorted(k for k in keys if not any(f"`{form}`" in text for form in (k, f"[{k}]", f"[[{k}]]")))
         assert not missing, missing
 
 
