@@ -28,7 +28,7 @@ def _save(fig: plt.Figure, path: Path) -> Path:
 
 
 def _three(t: Array, series: Sequence[tuple[Array, str, str]], labels: Sequence[str], unit: str, title: str,
-           path: Path, limits: Sequence[float] | None = None, departed: float | None = None) -> Path:
+           path: Path, limits: Sequence[float] | Array | None = None, departed: float | None = None) -> Path:
     """Three stacked channels; ``limits``: ±limit lines per channel; ``departed``: the departure
     time [s], after which nothing is drawn (the run is no longer the loop under test), marked."""
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
