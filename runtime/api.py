@@ -21,7 +21,8 @@ from __future__ import annotations
 
 import shutil
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -128,20 +129,25 @@ def run_campaign(spec: Any, runs: int | None = None, workers: int | None = None,
     from runtime.campaign import engine, report
 
     s = _spec(spec, runs)
-    folder = Path(out) if out is not None else Path(tempfile.mkdtemp(prefix="hgv-campaign-"))
-    try:
+    with _folder(out) as folder:
         table = engine.run_campaign(s, folder, workers, scheduler)
         summary = report.summary(s, table)
         if out is not None:
             report.write_report(s, table, folder)
         return CampaignResult(table.to_pandas(), summary, folder if out is not None else None)
+
+
+@contextmanager
+def _folder(out: str | Path | None) -> Iterator[Path]:
+    """``out``, or a temporary folder removed after the call."""
+    if out is not None:
+        yield Path(out)
+        return
+    tmp = Path(tempfile.mkdtemp(prefix="hgv-"))
+    try:
+        yield tmp
     finally:
-        if out is None:
-            shutil.rmtree(folder, ignore_errors=True)
-
-
-def _out(out: str | Path | None) -> tuple[Path, bool]:
-    return (Path(out), False) if out is not None else (Path(tempfile.mkdtemp(prefix="hgv-")), True)
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def worst_case(spec: Any, budget: int, trials: int = 1, controller: str = "neso",
@@ -153,15 +159,10 @@ def worst_case(spec: Any, budget: int, trials: int = 1, controller: str = "neso"
     from runtime.clearance import worst_case as wc
 
     s = _spec(spec, None)
-    if not isinstance(budget, int) or not wc.MIN_BUDGET <= budget <= 1_000_000:
-        raise InputError(f"budget must satisfy {wc.MIN_BUDGET} <= budget <= 1000000, got {budget!r}")
-    folder, temp = _out(out)
-    try:
+    wc.check_budget(budget, "budget")
+    with _folder(out) as folder:
         return wc.search(s, folder, budget, trials, controller, Path(campaign_dir) if campaign_dir else None,
                          workers, scheduler)
-    finally:
-        if temp:
-            shutil.rmtree(folder, ignore_errors=True)
 
 
 def envelope(spec: Any = None, altitude: str = "30000:55000:6", speed: str = "3000:7000:6", runs: int = 0,
@@ -174,36 +175,21 @@ def envelope(spec: Any = None, altitude: str = "30000:55000:6", speed: str = "30
 
     alt, spd = env.grid(altitude, speed)
     s = _spec(spec, None) if spec is not None else None
-    folder, temp = _out(out)
-    try:
+    with _folder(out) as folder:
         return env.envelope(s, alt, spd, folder, runs, workers, scheduler)
-    finally:
-        if temp:
-            shutil.rmtree(folder, ignore_errors=True)
 
 
 def margins(altitude: str | None = None, speed: str | None = None, scenario: str = "nominal",
             controller: str = "neso", out: str | Path | None = None) -> dict[str, Any]:
     """Linear margins with the loop broken at each actuator, at the paper's two flight conditions or
     over an altitude x speed grid (``LO:HI:N`` each)."""
-    from runtime.clearance import envelope as env
     from runtime.clearance import margins as mg
 
-    if (altitude is None) != (speed is None):
-        raise InputError("altitude and speed go together (a grid), or neither (the paper's two points)")
     if controller not in scn.CONTROLLERS:
         raise InputError(f"controller must be one of {list(scn.CONTROLLERS)}, got {controller!r}")
-    if altitude is None or speed is None:
-        points = list(mg.PAPER_POINTS)
-    else:
-        alt, spd = env.grid(altitude, speed)
-        points = [(f"{h:g} m, {v:g} m/s", float(h), float(v)) for h in alt for v in spd]
-    folder, temp = _out(out)
-    try:
+    points = mg.points_of(altitude, speed, flag="")
+    with _folder(out) as folder:
         return mg.margins_table(points, folder, scenario, controller, nichols=out is not None)
-    finally:
-        if temp:
-            shutil.rmtree(folder, ignore_errors=True)
 
 
 def tune(spec: Any, candidates: int = 12, runs: int | None = None, controller: str = "neso",
@@ -213,11 +199,6 @@ def tune(spec: Any, candidates: int = 12, runs: int | None = None, controller: s
     from runtime.clearance import tune as tn
 
     s = _spec(spec, None)
-    if not isinstance(candidates, int) or not 2 <= candidates <= 10_000:
-        raise InputError(f"candidates must satisfy 2 <= candidates <= 10000, got {candidates!r}")
-    folder, temp = _out(out)
-    try:
+    tn.check_candidates(candidates, "candidates")
+    with _folder(out) as folder:
         return tn.tune(s, folder, candidates, runs, controller, workers, scheduler)
-    finally:
-        if temp:
-            shutil.rmtree(folder, ignore_errors=True)

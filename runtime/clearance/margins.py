@@ -254,6 +254,19 @@ def point_report(lin: Linearisation) -> dict[str, Any]:
 PAPER_POINTS = (("nominal: 50 km, 5000 m/s", 50_000.0, 5_000.0), ("low-fast: 35 km, 2600 m/s", 35_000.0, 2_600.0))
 
 
+def points_of(altitude: str | None, speed: str | None, flag: str = "--") -> list[tuple[str, float, float]]:
+    """The paper's two flight conditions (neither axis given) or every point of an altitude x speed
+    grid (``LO:HI:N`` each, :func:`runtime.clearance.envelope.grid`)."""
+    from runtime.clearance.envelope import grid
+
+    if (altitude is None) != (speed is None):
+        raise InputError(f"{flag}altitude and {flag}speed go together (a grid), or neither (the paper's two points)")
+    if altitude is None or speed is None:
+        return list(PAPER_POINTS)
+    alt, spd = grid(altitude, speed)
+    return [(f"{h:g} m, {v:g} m/s", float(h), float(v)) for h in alt for v in spd]
+
+
 def margins_table(points: list[tuple[str, float, float]], out: Path, base: str = "nominal",
                   controller: str = "neso", nichols: bool = True) -> dict[str, Any]:
     """Margins at each (name, altitude, speed); a point without trim is kept and marked. Writes

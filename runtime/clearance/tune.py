@@ -40,6 +40,14 @@ TUNABLES: tuple[tuple[str, float, float, bool], ...] = (
     ("controller_params.cmd_h0", 0.02, 0.2, False),
     ("controller_params.cmd_accel[1]", math.radians(5.0), math.radians(40.0), False),
 )
+def check_candidates(n: object, flag: str = "--candidates") -> int:
+    """A number of candidates: an integer with 2 <= n <= 10,000 (the parameters in use and one more)."""
+    if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= 10_000:
+        raise InputError(f"{flag} must satisfy 2 <= {flag} <= 10000 (an integer: the parameters in use and one "
+                         f"more), got {n!r}")
+    return n
+
+
 #: The held-out samples' root seed, from the spec's.
 HELD_OUT_OFFSET = 1
 
@@ -55,8 +63,7 @@ def _in_use(spec: CampaignSpec, key: str) -> float:
 def candidates(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...], n: int, seed: int
                ) -> np.ndarray:
     """(n, tunables): the parameters in use, then n − 1 Latin-hypercube points of the box (integers rounded)."""
-    if n < 2:
-        raise InputError(f"--candidates must be >= 2 (the parameters in use and one more), got {n}")
+    check_candidates(n)
     lo = np.array([t[1] for t in tunables])
     hi = np.array([t[2] for t in tunables])
     u = qmc.LatinHypercube(d=len(tunables), seed=np.random.default_rng(seed)).random(n - 1)

@@ -51,6 +51,14 @@ FLOOR = -1.0e6
 GLOBAL_SHARE = 0.7
 #: The smallest budget a trial can use: a first generation of five points and one poll.
 MIN_BUDGET = 10
+
+
+def check_budget(budget: object, flag: str = "--budget") -> int:
+    """A search budget: an integer with MIN_BUDGET <= budget <= 1,000,000 (a first generation and one poll)."""
+    if isinstance(budget, bool) or not isinstance(budget, int) or not MIN_BUDGET <= budget <= 1_000_000:
+        raise InputError(f"{flag} must satisfy {MIN_BUDGET} <= {flag} <= 1000000 (an integer: a first generation "
+                         f"and one poll), got {budget!r}")
+    return budget
 #: The run whose random streams every evaluation uses.
 SEED_RUN = 0
 #: The stream of the root seed that seeds trial k's optimiser (run_seed(root, k, SEARCH_STREAM)).
@@ -173,8 +181,7 @@ def _compass(obj: _Objective, start: Array, start_rob: float) -> None:
 def run_trial(spec: CampaignSpec, ev: Evaluator, controller: str, budget: int, seed: int,
               seeds: Array | None = None) -> Trial:
     """One trial of the search with ``budget`` evaluations (``seeds``: campaign values to start from)."""
-    if budget < MIN_BUDGET:
-        raise InputError(f"--budget must be >= {MIN_BUDGET} (a first generation and one poll), got {budget}")
+    check_budget(budget)
     box = Box(spec)
     obj = _Objective(box, ev, controller, budget)
     glob = int(budget * GLOBAL_SHARE)

@@ -18,8 +18,7 @@ def cmd_worst_case(args: argparse.Namespace) -> int:
     from runtime.clearance import worst_case
 
     spec = spec_and_engine(args)
-    if not worst_case.MIN_BUDGET <= args.budget <= 1_000_000:
-        raise InputError(f"--budget must satisfy {worst_case.MIN_BUDGET} <= --budget <= 1000000, got {args.budget}")
+    worst_case.check_budget(args.budget)
     out = validation.output_dir("--out", args.out)
     res = worst_case.search(spec, out, args.budget, args.trials, args.controller,
                             Path(args.campaign) if args.campaign else None, args.workers, args.scheduler)
@@ -58,18 +57,12 @@ def cmd_envelope(args: argparse.Namespace) -> int:
 
 def cmd_margins(args: argparse.Namespace) -> int:
     """The margins at the paper's two flight conditions, or over a grid; exit 0."""
-    from runtime.clearance import envelope, margins
+    from runtime.clearance import margins
     from runtime.sim.scenario import CONTROLLERS
 
     if args.controller not in CONTROLLERS:
         raise InputError(f"--controller must be one of {list(CONTROLLERS)}, got {args.controller!r}")
-    if (args.altitude is None) != (args.speed is None):
-        raise InputError("--altitude and --speed go together (a grid), or neither (the paper's two points)")
-    if args.altitude is None:
-        points = list(margins.PAPER_POINTS)
-    else:
-        alt, spd = envelope.grid(args.altitude, args.speed)
-        points = [(f"{h:g} m, {v:g} m/s", float(h), float(v)) for h in alt for v in spd]
+    points = margins.points_of(args.altitude, args.speed)
     out = validation.output_dir("--out", args.out)
     res = margins.margins_table(points, out, args.scenario, args.controller,
                                 nichols=args.altitude is None or args.nichols)
@@ -83,10 +76,10 @@ def cmd_margins(args: argparse.Namespace) -> int:
 def cmd_tune(args: argparse.Namespace) -> int:
     """Tune the open parameters on the spec's campaign, check on held-out samples; exit 0."""
     from runtime.clearance import tune
+    from runtime.clearance.tune import check_candidates
 
     spec = spec_and_engine(args)
-    if not 2 <= args.candidates <= 10_000:
-        raise InputError(f"--candidates must satisfy 2 <= --candidates <= 10000, got {args.candidates}")
+    check_candidates(args.candidates)
     out = validation.output_dir("--out", args.out)
     res = tune.tune(spec, out, args.candidates, None, args.controller, args.workers, args.scheduler)
     if args.json:

@@ -1,5 +1,7 @@
 """Developer tools run by the Makefile.
 
 - ``bench``: ``make bench``: plant step, closed-loop run, controller instructions, ``verify --paper``.
+- ``docs_pages``: the documentation's reference pages generated from the code (``make docs``).
+- ``results``: ``make results``: the documentation's results page from real runs.
 - ``harness``: the flight-software harness: case files, the SIL, float vs double, stack use, fuzzing.
 """

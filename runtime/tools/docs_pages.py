@@ -9,6 +9,7 @@
   (the ranges every entry point checks), and the controller's input ranges (the table the C
   wrapper's checks are generated from);
 - ``spec.md``: the campaign spec's keys, criteria, distributions and the dispersion rules;
+- ``vehicle.md``: the vehicle file's sections and keys, from the vehicle parser;
 - ``c_api.md``: the generated functions with their inputs and outputs (from ``MANIFEST.json``) and
   the flight-software wrapper's header.
 """
@@ -124,6 +125,22 @@ def spec_page() -> str:
     return "\n".join(lines) + "\n"
 
 
+def vehicle_page() -> str:
+    """A vehicle file's sections and keys, from the vehicle parser's key sets."""
+    from model import vehicle
+
+    lines = ["# Vehicle files", "", "Generated from the vehicle parser. A vehicle is TOML with `name`, `description` "
+             "and these sections; every key is checked (an unknown one, at any depth, is refused by name), "
+             "units are in the key names. The shipped vehicle is `model/vehicles/b1.toml`; how to write your "
+             "own: the vehicle how-to.", ""]
+    lines += _table(["section", "keys"], [[f"`[{sec}]`", ", ".join(f"`{k}`" for k in sorted(keys))]
+                                         for sec, keys in vehicle.SECTION_KEYS.items()])
+    lines += ["", "`[moments.tables]`: the grid `alpha_deg` and `mach`, and a table per coefficient: "
+              + ", ".join(f"`{t}`" for t in vehicle.TABLES) + " (the control derivatives "
+              + ", ".join(f"`{t}`" for t in vehicle.CONTROL_TABLES) + " are multiplied by `control_effectiveness`)."]
+    return "\n".join(lines) + "\n"
+
+
 def c_api_page() -> str:
     """The generated functions (from the manifest) and the wrapper's header."""
     man: dict[str, Any] = json.loads((GENERATED / "MANIFEST.json").read_text())
@@ -145,7 +162,8 @@ def c_api_page() -> str:
     return "\n".join(lines) + "\n"
 
 
-PAGES = {"cli.md": cli_page, "scenario.md": scenario_page, "spec.md": spec_page, "c_api.md": c_api_page}
+PAGES = {"cli.md": cli_page, "scenario.md": scenario_page, "spec.md": spec_page, "vehicle.md": vehicle_page,
+         "c_api.md": c_api_page}
 
 
 def write(out: Path) -> list[Path]:
