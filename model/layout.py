@@ -239,6 +239,7 @@ RUN_SUMMARY: tuple[tuple[str, int], ...] = (
     ("step_bank", 4),  # the same for γV
     ("beta_peak", 1),  # max |β| [rad]
     ("steady_error", 3),  # max |Ω − x1c| from the sample ``k_steady`` on [rad]
+    ("steady_error_measured", 3),  # max |Ω_measured − x1c| from ``k_steady`` on: what the controller tracks [rad]
     ("rate_peak_abs", 3),  # max |ω| [rad/s] (starts at −1)
     ("rate_peak", 3),  # ω at its first largest magnitude [rad/s]
     ("delta_peak", 3),  # max |δ| [rad]

@@ -18,7 +18,9 @@ What each reduction means, with the runtime's definitions of the metrics built o
   commanded change (rise time), the last sample outside the ±2 % band (settling time), the largest
   excursion beyond the command in the direction of the change (overshoot);
 * max |β| (sideslip peak); max |Ω − x1c| from the sample ``k_steady`` on (steady-state error, not
-  wrapped); ω at its first largest magnitude per axis (body-rate peak);
+  wrapped), and the same of the attitude the controller was given (the measurement, bias, noise and
+  delay included: the controller's own accuracy); ω at its first largest magnitude per axis
+  (body-rate peak);
 * max |δ| and the number of samples with |δ_cmd| at its limit per surface (deflection peak,
   saturated fraction);
 * per NESO group [attitude (modes 1-3), rates (4-6)]: the samples at which any mode changed from the
@@ -54,8 +56,8 @@ from model.layout import (
 DEPARTURE = math.radians(90.0)
 _START = {"k": 0.0, "alive": 1.0, "samples": 0.0, "left_at": -1.0, "departed_at": -1.0, "rate_peak_abs": -1.0}
 _STEP_START = (-1.0, -1.0, -1.0, -math.inf)  # i10, i90, last outside, overshoot
-_PEAKS = ("beta_peak", "steady_error", "delta_peak", "d_error_peak", "d_step_peak", "obs_error_peak",
-          "d_error_peak_converged")
+_PEAKS = ("beta_peak", "steady_error", "steady_error_measured", "delta_peak", "d_error_peak", "d_step_peak",
+          "obs_error_peak", "d_error_peak_converged")
 
 
 def initial() -> list[float]:
@@ -131,8 +133,9 @@ def update(acc: ca.SX, x: ca.SX, x_next: ca.SX, tel: ca.SX, command: ca.SX, sett
                                ca.if_else(ca.logic_and(counted, ca.fabs(y - yc) > band), k, out),
                                peak(over, (y - yc) * sign))
     new["beta_peak"] = peak(a["beta_peak"], ca.fabs(x[IDX["beta"]]))
-    new["steady_error"] = peak(a["steady_error"], ca.fabs(att - command),
-                               ca.logic_and(counted, k >= st["k_steady"]))
+    steady = ca.logic_and(counted, k >= st["k_steady"])
+    new["steady_error"] = peak(a["steady_error"], ca.fabs(att - command), steady)
+    new["steady_error_measured"] = peak(a["steady_error_measured"], ca.fabs(t["measurement"][:3] - command), steady)
     larger = ca.logic_and(counted, ca.fabs(rate) > a["rate_peak_abs"])
     new["rate_peak_abs"] = ca.if_else(larger, ca.fabs(rate), a["rate_peak_abs"])
     new["rate_peak"] = ca.if_else(larger, rate, a["rate_peak"])

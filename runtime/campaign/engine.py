@@ -21,7 +21,7 @@ import platform
 import signal
 import warnings
 from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import ExitStack, contextmanager
 from multiprocessing import get_context
@@ -240,25 +240,69 @@ def _task(spec: CampaignSpec, values: np.ndarray, batch: Batch) -> list[dict[str
     return run_batch(spec, values[idx], idx, ctrl)
 
 
-def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: int
-           ) -> Iterator[tuple[Batch, list[dict[str, Any]]]]:
+def _interleaved(todo: list[Batch]) -> list[Batch]:
+    """The batches alternating between the controllers (each controller's in run order), so that a
+    sequential campaign sees every controller's evidence grow together."""
+    by: dict[str, list[Batch]] = {}
+    for b in todo:
+        by.setdefault(b[0], []).append(b)
+    out: list[Batch] = []
+    for i in range(max((len(v) for v in by.values()), default=0)):
+        out += [v[i] for v in by.values() if i < len(v)]
+    return out
+
+
+def _windowed(submit: Callable[[Batch], Any], wait: Callable[[set[Any]], Any], todo: list[Batch], window: int,
+              skip: Callable[[str], bool]) -> Iterator[tuple[Batch, Any]]:
+    """Keep at most ``window`` batches in flight; a controller ``skip`` says is decided gets no new
+    batch. ``wait`` returns one finished future of the set."""
+    pending = list(todo)
+    flying: dict[Any, Batch] = {}
+    while pending or flying:
+        while pending and len(flying) < window:
+            b = pending.pop(0)
+            if not skip(b[0]):
+                flying[submit(b)] = b
+        if not flying:
+            break
+        f = wait(set(flying))
+        yield flying.pop(f), f
+
+
+def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: int,
+           skip: Callable[[str], bool] = lambda c: False) -> Iterator[tuple[Batch, list[dict[str, Any]]]]:
     if workers == 1:
         for b in todo:
-            yield b, _task(spec, values, b)
+            if not skip(b[0]):
+                yield b, _task(spec, values, b)
         return
+    from concurrent.futures import FIRST_COMPLETED, wait
+
     with _process_pool(workers) as pool:
-        futures = {pool.submit(_task, spec, values, b): b for b in todo}
-        for f in as_completed(futures):
-            yield futures[f], f.result()
+        for b, f in _windowed(lambda b: pool.submit(_task, spec, values, b),
+                              lambda fs: next(iter(wait(fs, return_when=FIRST_COMPLETED).done)), todo, 2 * workers,
+                              skip):
+            yield b, f.result()
 
 
-def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any
-          ) -> Iterator[tuple[Batch, list[dict[str, Any]]]]:
-    from distributed import as_completed as dask_completed
+def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any,
+          skip: Callable[[str], bool] = lambda c: False) -> Iterator[tuple[Batch, list[dict[str, Any]]]]:
+    from distributed import wait
 
-    futures = {client.submit(_task, spec, values, b, pure=False): b for b in todo}
-    for f in dask_completed(list(futures)):
-        yield futures[f], f.result()
+    window = 2 * max(1, sum(client.nthreads().values()))
+    futures: list[Any] = []
+
+    def submit(b: Batch) -> Any:
+        f = client.submit(_task, spec, values, b, pure=False)
+        futures.append(f)
+        return f
+
+    try:
+        for b, f in _windowed(submit, lambda fs: next(iter(wait(list(fs), return_when="FIRST_COMPLETED").done)),
+                              todo, window, skip):
+            yield b, f.result()
+    finally:
+        client.cancel(futures)
 
 
 def _evaluate_task(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,
@@ -317,17 +361,44 @@ class Evaluator:
         return [r for part in parts for r in part]
 
 
+class Sequential:
+    """The state of a sequential campaign (``--until-bound P``): per controller the runs and the
+    successes so far and its verdict (:func:`runtime.campaign.report.sequential_verdict`)."""
+
+    def __init__(self, spec: CampaignSpec, p: float, done: list[tuple[str, bool]]) -> None:
+        self.p = p
+        self.counts = {c: [0, 0] for c in spec.controllers}
+        for ctrl, passed in done:
+            self.add(ctrl, passed)
+
+    def add(self, ctrl: str, passed: bool) -> None:
+        self.counts[ctrl][0] += int(passed)
+        self.counts[ctrl][1] += 1
+
+    def verdicts(self) -> dict[str, str | None]:
+        from runtime.campaign.report import sequential_verdict
+
+        return {c: sequential_verdict(k, n, self.p) for c, (k, n) in self.counts.items()}
+
+    def decided(self) -> bool:
+        return all(v is not None for v in self.verdicts().values())
+
+
 def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, scheduler: str | None = None,
-                 progress: Callable[[int, int], None] | None = None) -> pa.Table:
+                 progress: Callable[[int, int], None] | None = None, until_bound: float | None = None
+                 ) -> pa.Table:
     """Fly every run of ``spec`` not yet in ``out`` and write the table; returns it.
 
     Nothing is written before the folder is known to be this campaign's (the manifest's and every
     part's identity, :func:`_done_runs`) and the scheduler, if any, answers. A manifest that is
     unreadable or not a JSON object is named and written again from the spec (the identity lives
-    in the parts).
+    in the parts). With ``until_bound`` = P the campaign stops once every controller has a verdict on
+    the requirement P (:class:`Sequential`), the runs flown so far kept (resumable like any).
     """
     _stop_if_a_worker_imports_the_script()
     check_spec(spec)
+    if until_bound is not None and not 0.0 < until_bound < 1.0:
+        raise InputError(f"--until-bound must satisfy 0 < --until-bound < 1 (a success rate), got {until_bound!r}")
     lib = binding.load(auto_build=True)  # built once here, before any worker needs it
     man = manifest(spec, lib)
     ident = identity(man)
@@ -341,23 +412,41 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
             raise InputError(f"--out {out} holds another campaign (its manifest's spec or model differs); "
                              "use another folder")
     done_runs = _done_runs(out, ident)
+    seq = Sequential(spec, until_bound, _passed(out)) if until_bound is not None else None
     with ExitStack() as stack:
         client = stack.enter_context(_dask_client(scheduler)) if scheduler else None
         (out / PARTS).mkdir(parents=True, exist_ok=True)
         (out / SERIES).mkdir(parents=True, exist_ok=True)
         strict_json.write(man_path, man)
         values = samples(spec)
-        todo = batches(spec, done_runs)
+        todo = _interleaved(batches(spec, done_runs))
         total = spec.runs * len(spec.controllers)
-        done = total - sum(len(b[1]) for b in todo)
-        engine = _dask(spec, values, todo, client) if client is not None else _local(
-            spec, values, todo, workers or os.cpu_count() or 1)
+        done = len(done_runs)
+
+        def skip(ctrl: str) -> bool:  # a decided controller flies no further batch
+            return seq is not None and seq.verdicts()[ctrl] is not None
+
+        engine = _dask(spec, values, todo, client, skip) if client is not None else _local(
+            spec, values, todo, workers or os.cpu_count() or 1, skip)
         for (ctrl, _), rows in engine:
             _write_part(out, ctrl, rows, ident)
             done += len(rows)
             if progress is not None:
                 progress(done, total)
+            if seq is not None:
+                for r in rows:
+                    seq.add(ctrl, bool(r["passed"]))
     return assemble(out)
+
+
+def _passed(out: Path) -> list[tuple[str, bool]]:
+    """(controller, passed) of every run the folder's parts hold (a resumed sequential campaign)."""
+    parts = sorted((out / PARTS).glob("*.parquet")) if (out / PARTS).exists() else []
+    rows: list[tuple[str, bool]] = []
+    for p in parts:
+        t = pq.read_table(p, columns=["controller", "passed"])
+        rows += list(zip(t.column("controller").to_pylist(), t.column("passed").to_pylist()))
+    return rows
 
 
 def _read_json(path: Path) -> dict[str, Any] | None:

@@ -55,6 +55,28 @@ def lower_bound(k: int, n: int, confidence: float) -> float:
     return 0.0 if k == 0 else float(stats.beta.ppf(1.0 - confidence, k, n - k + 1))
 
 
+def upper_bound(k: int, n: int, confidence: float) -> float:
+    """The exact one-sided upper confidence bound of a proportion."""
+    return 1.0 if k == n else float(stats.beta.ppf(confidence, k + 1, n - k))
+
+
+#: The confidence of a sequential campaign's bounds (one-sided).
+SEQUENTIAL_CONFIDENCE = 0.90
+
+
+def sequential_verdict(k: int, n: int, p: float, confidence: float = SEQUENTIAL_CONFIDENCE) -> str | None:
+    """A sequential campaign's verdict on a success-rate requirement ``p`` after k successes of n runs:
+    "met" once the one-sided lower bound reaches p, "cannot be met" once the one-sided upper bound
+    falls below it, None while neither holds."""
+    if n == 0:
+        return None
+    if lower_bound(k, n, confidence) >= p:
+        return "met"
+    if upper_bound(k, n, confidence) < p:
+        return "cannot be met"
+    return None
+
+
 def runs_needed(p: float, confidence: float) -> int:
     """Failure-free runs that show a success rate ≥ p at ``confidence`` (one-sided)."""
     return math.ceil(math.log(1.0 - confidence) / math.log(p))

@@ -255,7 +255,9 @@ def _results(spec: CampaignSpec, sc: scn.Scenario, smy: Summary, signals: Array)
     m = metrics.from_summary(smy, sc, "run")
     margins = criteria_margins(spec, m)
     row: dict[str, Any] = {"status": m["status"], "diverged": bool(m["diverged"])}
-    for k, names in (("steady_state_error_deg", ("gammaV", "beta", "alpha")), ("max_deflection_deg", "xyz"),
+    att = ("gammaV", "beta", "alpha")
+    for k, names in (("steady_state_error_deg", att), ("measured_steady_state_error_deg", att),
+                     ("steady_state_error_beyond_sensor_deg", att), ("max_deflection_deg", "xyz"),
                      ("saturated_fraction", "xyz"), ("max_body_rate_rad_s", "xyz"),
                      ("mode_switches", ("attitude", "rates")), ("trusted_fraction", ("attitude", "rates")),
                      ("d1_estimate_error_peak", "xyz"), ("d2_estimate_error_peak", "xyz")):

@@ -33,6 +33,10 @@ CRITERIA = {
     "no_departure": "the run neither left the plant model nor departed (bool)",
     "finite_outputs": "every metric of the run is finite (bool)",
     "steady_state_error_deg": "max over the three channels of the steady-state error <= limit [deg]",
+    "measured_steady_state_error_deg": "max over the channels of the measured attitude's steady-state error "
+                                       "<= limit: what the controller can control [deg]",
+    "steady_state_error_beyond_sensor_deg": "max over the channels of the true steady-state error beyond the "
+                                            "sensor's error bound <= limit, i.e. true <= limit + bound [deg]",
     "sideslip_peak_deg": "sideslip peak <= limit [deg]",
     "saturated_fraction": "max over the three surfaces of the saturated fraction <= limit [-]",
 }

@@ -40,11 +40,33 @@ def add_engine_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the result as JSON, no progress bar")
 
 
+def with_base(spec: Any, scenario: str | None, seed: int | None) -> Any:
+    """``spec`` on another base scenario (``--scenario``) or root seed (``--seed``: held-out samples),
+    checked again; the campaign's identity changes with either."""
+    from runtime.campaign import runner
+    from runtime.campaign import spec as cs
+
+    if scenario is not None:
+        from runtime.sim import scenario as scn
+
+        scn.load(scenario)  # refused by name when it cannot be loaded
+        spec = dataclasses.replace(spec, scenario=scenario)
+    if seed is not None:
+        if not 0 <= seed < 2**63:
+            raise InputError(f"--seed must satisfy 0 <= --seed < 2**63, got {seed}")
+        spec = dataclasses.replace(spec, seed=seed)
+    if scenario is not None or seed is not None:
+        runner.check_spec(spec)
+    assert isinstance(spec, cs.CampaignSpec)
+    return spec
+
+
 def cmd_campaign(args: argparse.Namespace) -> int:
-    """Fly the spec's runs not yet in ``--out``, then write the table and the report; exit 0."""
+    """Fly the spec's runs not yet in ``--out`` (or until ``--until-bound`` decides), then write the
+    table and the report; exit 0."""
     from runtime.campaign import engine, report
 
-    spec = spec_and_engine(args)
+    spec = with_base(spec_and_engine(args), args.scenario, args.seed)
     out = validation.output_dir("--out", args.out)
     bar: Any = None
     if not args.json and sys.stderr.isatty():
@@ -57,18 +79,26 @@ def cmd_campaign(args: argparse.Namespace) -> int:
             bar.n = done
             bar.refresh()
 
-    table = engine.run_campaign(spec, out, args.workers, args.scheduler, progress)
+    table = engine.run_campaign(spec, out, args.workers, args.scheduler, progress, args.until_bound)
     if bar is not None:
         bar.close()
     path = report.write_report(spec, table, out)
     s = report.summary(spec, table)
+    if args.until_bound is not None:
+        for r in s["controllers"].values():
+            r["until_bound"] = {"p": args.until_bound, "verdict": report.sequential_verdict(
+                r["passed"], r["runs"], args.until_bound) or "undecided at the spec's runs"}
     if args.json:
         print(strict_json.dumps(s))
     else:
         for ctrl, r in s["controllers"].items():
             lo, hi = r["clopper_pearson_90"]
+            verdict = ""
+            if "until_bound" in r:
+                verdict = (f"; requirement {args.until_bound * 100:g} % at 90 %: {r['until_bound']['verdict']} "
+                           f"(one-sided lower bound {r['lower_bound_90'] * 100:.2f} %)")
             print(f"{ctrl}: {r['passed']}/{r['runs']} passed ({r['rate'] * 100:.1f} %, 90 % interval "
-                  f"[{lo * 100:.1f}, {hi * 100:.1f}] %)")
+                  f"[{lo * 100:.1f}, {hi * 100:.1f}] %){verdict}")
         print(f"table {out / engine.TABLE}, report {path}")
     return 0
 
@@ -97,7 +127,13 @@ def add_parsers(sub: Any) -> None:
     c = sub.add_parser("campaign", help="Monte Carlo campaign of a spec: Parquet table, report, worst runs")
     c.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
     c.add_argument("--out", required=True, metavar="DIR")
-    c.add_argument("--runs", type=int, default=None, help="runs per controller (default: the spec's)")
+    c.add_argument("--runs", type=int, default=None, help="runs per controller (default: the spec's; with "
+                   "--until-bound the most)")
+    c.add_argument("--scenario", default=None, metavar="NAME_OR_PATH", help="another base scenario (e.g. cleared)")
+    c.add_argument("--seed", type=int, default=None, help="another root seed: samples the spec was not chosen on")
+    c.add_argument("--until-bound", type=float, default=None, metavar="P",
+                   help="stop once every controller's one-sided 90 %% Clopper-Pearson lower bound reaches P "
+                        "(met) or its upper bound falls below P (cannot be met), e.g. 0.9973")
     add_engine_options(c)
     c.set_defaults(func=cmd_campaign)
     r = sub.add_parser("rate-sweep", help="a campaign with plant parameters ramped at increasing rates")

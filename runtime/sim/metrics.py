@@ -7,6 +7,11 @@
   degrees (0 when none);
 * steady-state error: max ``|x − x1c|`` over the last 5 s, per channel [γV, β, α], degrees; NaN for a
   run that departed or left its model (it has no steady state), and so is its settling time;
+* measured steady-state error: the same of the attitude the controller was given (bias, noise and
+  delay included): the controller's own accuracy;
+* sensor error bound: per attitude channel the run's ``|bias| + 3σ`` of its noise, degrees; the
+  steady-state error beyond it, ``max(0, true − bound)``, is what remains when the sensor is allowed
+  its error (a true error within limit + bound passes a limit on it);
 * body-rate peaks: the signed value of largest magnitude per axis, rad/s;
 * deflection peaks: max ``|δ|`` per surface, degrees; saturated fraction: share of samples at
   which the commanded deflection reached the limit.
@@ -20,6 +25,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from model.layout import LOOP_PARAM_NAMES
 from model.units import RAD2DEG
 from runtime.sim import run_summary
 from runtime.sim.closed_loop_run import ClosedLoopResult, summary_of
@@ -61,6 +67,12 @@ def diagnostics(smy: Summary) -> dict[str, Any]:
             "d1_estimate_error_peak": err[:3], "d2_estimate_error_peak": err[3:]}
 
 
+def sensor_error_bound_deg(sc: Scenario) -> Array:
+    """Per attitude channel [γV, β, α] the sensor's error bound of the run: ``|bias| + 3σ`` [deg]."""
+    bias = np.array([sc.loop_params[LOOP_PARAM_NAMES.index(f"sensor_bias_{q}")] for q in ("gammaV", "beta", "alpha")])
+    return (np.abs(bias) + 3.0 * sc.noise_sigma[:3]) * RAD2DEG
+
+
 def compute(r: ClosedLoopResult) -> dict[str, Any]:
     """The metrics.json content of a run."""
     return from_summary(summary_of(r), r.scenario, r.backend)
@@ -75,7 +87,10 @@ def from_summary(smy: Summary, sc: Scenario, backend: str) -> dict[str, Any]:
                    for b in ("step_alpha", "step_bank"))
     if smy.diverged:
         alpha["settling"] = bank["settling"] = math.nan
-    ss = smy.peak("steady_error") * RAD2DEG if m == sc.steps and not smy.diverged else np.full(3, np.nan)
+    steady = m == sc.steps and not smy.diverged
+    ss = smy.peak("steady_error") * RAD2DEG if steady else np.full(3, np.nan)
+    ss_measured = smy.peak("steady_error_measured") * RAD2DEG if steady else np.full(3, np.nan)
+    bound = sensor_error_bound_deg(sc)
     return {
         "scenario": sc.name,
         "controller": sc.controller,
@@ -89,6 +104,10 @@ def from_summary(smy: Summary, sc: Scenario, backend: str) -> dict[str, Any]:
         "bank_overshoot_deg": bank["overshoot"] * RAD2DEG,
         "sideslip_peak_deg": float(smy.peak("beta_peak")[0]) * RAD2DEG,
         "steady_state_error_deg": [float(e) for e in ss],
+        "measured_steady_state_error_deg": [float(e) for e in ss_measured],
+        "sensor_error_bound_deg": [float(b) for b in bound],
+        "steady_state_error_beyond_sensor_deg": [float(max(0.0, e - b)) if math.isfinite(e) else math.nan
+                                                 for e, b in zip(ss, bound)],
         "max_body_rate_rad_s": [float(e) for e in v["rate_peak"]],
         "max_deflection_deg": [float(e) for e in smy.peak("delta_peak") * RAD2DEG],
         "saturated_fraction": [float(c) / m if m else math.nan for c in v["saturated"]],

@@ -104,6 +104,8 @@ def _numpy_oracle(r: ClosedLoopResult) -> dict[str, object]:
     out["sideslip_peak_deg"] = float(np.max(np.abs(x[:, IDX["beta"]]))) * RAD2DEG
     window = t >= t[-1] - 5.0 + 1e-9
     out["steady_state_error_deg"] = list(np.max(np.abs(x[window][:, ATTITUDE] - r.command[window]), axis=0) * RAD2DEG)
+    seen = tel["measurement"][:, :3]
+    out["measured_steady_state_error_deg"] = list(np.max(np.abs(seen[window] - r.command[window]), axis=0) * RAD2DEG)
     rates = x[:, RATES]
     out["max_body_rate_rad_s"] = [rates[np.argmax(np.abs(rates[:, i])), i] for i in range(3)]
     out["max_deflection_deg"] = list(np.max(np.abs(tel["delta"]), axis=0) * RAD2DEG)
@@ -126,12 +128,30 @@ def test_the_fold_s_reductions_equal_numpy_s_on_a_recorded_run(lib: Library) -> 
     assert m["mode_switches"][0] > 0  # the run switches modes
     for key in ("alpha_rise_time_s", "alpha_settling_time_s", "alpha_overshoot_deg", "bank_rise_time_s",
                 "bank_settling_time_s", "bank_overshoot_deg", "sideslip_peak_deg", "steady_state_error_deg",
-                "max_body_rate_rad_s", "max_deflection_deg", "saturated_fraction", "mode_switches", "trusted_fraction"):
+                "measured_steady_state_error_deg", "max_body_rate_rad_s", "max_deflection_deg", "saturated_fraction", "mode_switches", "trusted_fraction"):
         np.testing.assert_allclose(m[key], want[key], rtol=1e-12, atol=0, err_msg=key)
     got_rate = [c[f"ddot_peak_{d}_{ax}"] for d in ("d1", "d2") for ax in "xyz"]
     got_obs = [c[f"obs_error_peak_{d}_{ax}"] for d in ("d1", "d2") for ax in "xyz"]
     np.testing.assert_allclose(got_rate, want["ddot_peak"], rtol=1e-12)
     np.testing.assert_allclose(got_obs, want["obs_error_peak"], rtol=1e-12)
+
+
+def test_a_biased_sensor_s_error_is_allowed_on_top_of_the_limit(lib: Library) -> None:
+    sc = load("nominal")
+    sc.loop_params = sc.loop_params.copy()
+    from model.layout import LOOP_PARAM_NAMES
+
+    sc.loop_params[LOOP_PARAM_NAMES.index("sensor_bias_alpha")] = np.radians(0.05)
+    sc.noise_sigma = np.array([1e-5, 1e-5, 1e-5, 0.0, 0.0, 0.0])
+    sc.noise_seed = 3
+    m = compute(simulate(sc, lib, "run"))
+    bound = m["sensor_error_bound_deg"]
+    np.testing.assert_allclose(bound, np.degrees([3e-5, 3e-5, np.radians(0.05) + 3e-5]), rtol=1e-12)
+    # the controller tracks the biased α: its measured error is small, the true one about the bias
+    assert m["measured_steady_state_error_deg"][2] < 0.01 < m["steady_state_error_deg"][2]
+    np.testing.assert_allclose(m["steady_state_error_beyond_sensor_deg"],
+                               np.maximum(0.0, np.array(m["steady_state_error_deg"]) - bound), rtol=1e-12)
+    assert m["steady_state_error_beyond_sensor_deg"][2] < 0.01
 
 
 def test_a_changed_sample_changes_the_recorded_summary(lib: Library) -> None:
