@@ -128,7 +128,8 @@ def test_the_fold_s_reductions_equal_numpy_s_on_a_recorded_run(lib: Library) -> 
     assert m["mode_switches"][0] > 0  # the run switches modes
     for key in ("alpha_rise_time_s", "alpha_settling_time_s", "alpha_overshoot_deg", "bank_rise_time_s",
                 "bank_settling_time_s", "bank_overshoot_deg", "sideslip_peak_deg", "steady_state_error_deg",
-                "measured_steady_state_error_deg", "max_body_rate_rad_s", "max_deflection_deg", "saturated_fraction", "mode_switches", "trusted_fraction"):
+                "measured_steady_state_error_deg", "max_body_rate_rad_s", "max_deflection_deg", "saturated_fraction",
+                "mode_switches", "trusted_fraction"):
         np.testing.assert_allclose(m[key], want[key], rtol=1e-12, atol=0, err_msg=key)
     got_rate = [c[f"ddot_peak_{d}_{ax}"] for d in ("d1", "d2") for ax in "xyz"]
     got_obs = [c[f"obs_error_peak_{d}_{ax}"] for d in ("d1", "d2") for ax in "xyz"]
