@@ -358,7 +358,7 @@ int hgv_closed_loop_summary_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define hgv_closed_loop_summary_SZ_ARG 87
 #define hgv_closed_loop_summary_SZ_RES 40
 #define hgv_closed_loop_summary_SZ_IW 8
-#define hgv_closed_loop_summary_SZ_W 127851
+#define hgv_closed_loop_summary_SZ_W 128303
 void hgv_casadi_version(int* major, int* minor, int* patch);
 int hgv_casadi_int_size(void);
 int hgv_casadi_real_size(void);

@@ -239,7 +239,7 @@ RUN_SUMMARY: tuple[tuple[str, int], ...] = (
     ("step_bank", 4),  # the same for γV
     ("beta_peak", 1),  # max |β| [rad]
     ("steady_error", 3),  # max |Ω − x1c| from the sample ``k_steady`` on [rad]
-    ("steady_error_measured", 3),  # max |Ω_measured − x1c| from ``k_steady`` on: what the controller tracks [rad]
+    ("steady_error_measured", 3),  # max |Ω + bias − x1c| from ``k_steady`` on: what the controller tracks [rad]
     ("rate_peak_abs", 3),  # max |ω| [rad/s] (starts at −1)
     ("rate_peak", 3),  # ω at its first largest magnitude [rad/s]
     ("delta_peak", 3),  # max |δ| [rad]
@@ -265,6 +265,7 @@ RUN_SUMMARY_SETTING: tuple[tuple[str, int], ...] = (
     ("k_converged", 1),  # the first sample of the observers' converged window
     ("steps", 1),  # the run's number of periods: later periods (a padded chunk) are not counted
     ("deflection_max", 3),  # the surfaces' limits [rad]
+    ("sensor_bias", 3),  # the attitude sensors' biases [γV, β, α] [rad]: the measured attitude without its noise
 )
 NRUN_SUMMARY_SETTING = sum(s for _, s in RUN_SUMMARY_SETTING)
 RUN_SUMMARY_SETTING_SLICES = slices(RUN_SUMMARY_SETTING)

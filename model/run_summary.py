@@ -18,9 +18,9 @@ What each reduction means, with the runtime's definitions of the metrics built o
   commanded change (rise time), the last sample outside the ±2 % band (settling time), the largest
   excursion beyond the command in the direction of the change (overshoot);
 * max |β| (sideslip peak); max |Ω − x1c| from the sample ``k_steady`` on (steady-state error, not
-  wrapped), and the same of the attitude the controller was given (the measurement, bias, noise and
-  delay included: the controller's own accuracy); ω at its first largest magnitude per axis
-  (body-rate peak);
+  wrapped), and the same of the measured attitude without its noise, Ω + the sensor's bias (what the
+  controller can control: it tracks the biased attitude, and no controller removes the noise of a
+  sample); ω at its first largest magnitude per axis (body-rate peak);
 * max |δ| and the number of samples with |δ_cmd| at its limit per surface (deflection peak,
   saturated fraction);
 * per NESO group [attitude (modes 1-3), rates (4-6)]: the samples at which any mode changed from the
@@ -135,7 +135,8 @@ def update(acc: ca.SX, x: ca.SX, x_next: ca.SX, tel: ca.SX, command: ca.SX, sett
     new["beta_peak"] = peak(a["beta_peak"], ca.fabs(x[IDX["beta"]]))
     steady = ca.logic_and(counted, k >= st["k_steady"])
     new["steady_error"] = peak(a["steady_error"], ca.fabs(att - command), steady)
-    new["steady_error_measured"] = peak(a["steady_error_measured"], ca.fabs(t["measurement"][:3] - command), steady)
+    new["steady_error_measured"] = peak(a["steady_error_measured"], ca.fabs(att + st["sensor_bias"] - command),
+                                        steady)
     larger = ca.logic_and(counted, ca.fabs(rate) > a["rate_peak_abs"])
     new["rate_peak_abs"] = ca.if_else(larger, ca.fabs(rate), a["rate_peak_abs"])
     new["rate_peak"] = ca.if_else(larger, rate, a["rate_peak"])

@@ -71,6 +71,7 @@ def manifest(spec: CampaignSpec, lib: binding.Library) -> dict[str, Any]:
         except importlib.metadata.PackageNotFoundError:
             versions[pkg] = None
     return {"spec": spec.source, "spec_sha256": spec.digest, "spec_text": spec.text, "name": spec.name,
+            "scenario": spec.scenario,
             "root_seed": spec.seed, "runs": spec.runs, "sampler": spec.sampler,
             "controllers": list(spec.controllers),
             "model_sha256": lib.manifest["model_sha256"], "hgv_c_sha256": lib.manifest["files"]["hgv.c"],

@@ -7,8 +7,8 @@
   degrees (0 when none);
 * steady-state error: max ``|x − x1c|`` over the last 5 s, per channel [γV, β, α], degrees; NaN for a
   run that departed or left its model (it has no steady state), and so is its settling time;
-* measured steady-state error: the same of the attitude the controller was given (bias, noise and
-  delay included): the controller's own accuracy;
+* measured steady-state error: the same of the measured attitude without its noise (the true
+  attitude plus the sensor's bias): what the controller can control, its own accuracy;
 * sensor error bound: per attitude channel the run's ``|bias| + 3σ`` of its noise, degrees; the
   steady-state error beyond it, ``max(0, true − bound)``, is what remains when the sensor is allowed
   its error (a true error within limit + bound passes a limit on it);

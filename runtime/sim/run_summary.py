@@ -17,7 +17,15 @@ import numpy as np
 import numpy.typing as npt
 
 from model import interface
-from model.layout import ATTITUDE, IDX, NRUN_SUMMARY_SETTING, RUN_SERIES, RUN_SUMMARY_SETTING_SLICES, RUN_SUMMARY_SLICES
+from model.layout import (
+    ATTITUDE,
+    IDX,
+    LOOP_PARAM_NAMES,
+    NRUN_SUMMARY_SETTING,
+    RUN_SERIES,
+    RUN_SUMMARY_SETTING_SLICES,
+    RUN_SUMMARY_SLICES,
+)
 from model.vehicle import load_vehicle
 from runtime import validation
 from runtime.sim.scenario import Scenario
@@ -57,7 +65,8 @@ def step_ends(sc: Scenario, block: str) -> tuple[float, float]:
 
 def settings(sc: Scenario) -> Array:
     """The fold's settings for scenario ``sc`` (:data:`model.layout.RUN_SUMMARY_SETTING`): its
-    steps of α and γV to the command, its windows, its length and the surfaces' limits."""
+    steps of α and γV to the command, its windows, its length, the surfaces' limits and the attitude
+    sensors' biases."""
     t = np.arange(sc.steps, dtype=np.float64) * sc.period
     k_steady = int(np.argmax(t >= t[-1] - STEADY_S + 1e-9))
     k_converged = int(np.searchsorted(t, CONVERGED_S - 1e-9))
@@ -66,7 +75,8 @@ def settings(sc: Scenario) -> Array:
         y0, yc = step_ends(sc, block)
         dy = yc - y0
         out += [y0, dy if dy != 0.0 else 1.0, yc, math.copysign(1.0, dy), 0.02 * abs(dy)]
-    out += [k_steady, k_converged, sc.steps, *load_vehicle(sc.vehicle).deflection_max]
+    bias = [sc.loop_params[LOOP_PARAM_NAMES.index(f"sensor_bias_{q}")] for q in ("gammaV", "beta", "alpha")]
+    out += [k_steady, k_converged, sc.steps, *load_vehicle(sc.vehicle).deflection_max, *bias]
     assert len(out) == NRUN_SUMMARY_SETTING
     return np.asarray(out, dtype=np.float64)
 

@@ -137,6 +137,63 @@ def clearance_section(quick: bool) -> list[str]:
     return lines
 
 
+#: The held-out root seed of the cleared configuration's evidence (the tuning and the choice used the
+#: spec's own seed and seed + 1).
+HELD_OUT_SEED = 20261214 + 100
+
+
+def cleared_section(quick: bool) -> list[str]:
+    """The cleared configuration beside the paper's: held-out standard, realism, tracking, the
+    worst case, the envelope and the margins."""
+    import dataclasses
+
+    import runtime
+    from runtime.campaign import runner
+
+    runs = 300 if quick else 2000
+    std = runner.load("standard")
+    lines = ["## The cleared configuration (`cleared`: r_γV = 4°/s², the paper 5°/s²)", "",
+             f"### `standard` on held-out samples (root seed {HELD_OUT_SEED}, NESO, {runs} runs)", "",
+             "| configuration | passed | one-sided 90 % lower bound | meets 99.73 % at 90 % |", "|---|---|---|---|"]
+    for name in ("nominal", "cleared"):
+        spec = dataclasses.replace(std, scenario=name, seed=HELD_OUT_SEED, runs=runs, controllers=("neso",))
+        r = runtime.run_campaign(spec).summary["controllers"]["neso"]
+        lines.append(f"| {'paper' if name == 'nominal' else 'cleared'} | {r['passed']}/{r['runs']} | "
+                     f"{r['lower_bound_90'] * 100:.3f} % | {'yes' if r['lower_bound_90'] >= 0.9973 else 'no'} |")
+    lines += ["", f"### `realism` (well-posed criteria; NESO, {runs // 2} runs)", "",
+              "| configuration | passed | 90 % interval | failures by criterion |", "|---|---|---|---|"]
+    rea = runner.load("realism")
+    for name in ("nominal", "cleared"):
+        spec = dataclasses.replace(rea, scenario=name, runs=runs // 2, controllers=("neso",))
+        r = runtime.run_campaign(spec).summary["controllers"]["neso"]
+        lo, hi = r["clopper_pearson_90"]
+        fails = ", ".join(f"{k} {v}" for k, v in r["failures_by_criterion"].items() if v) or "-"
+        lines.append(f"| {'paper' if name == 'nominal' else 'cleared'} | {r['passed']}/{r['runs']} | "
+                     f"[{lo * 100:.2f}, {hi * 100:.2f}] % | {fails} |")
+    lines += ["", "### What it costs in tracking (the nominal case)", "",
+              "| metric | paper | cleared |", "|---|---|---|"]
+    a, b = runtime.fly("nominal").metrics, runtime.fly("cleared").metrics
+    for k in ("bank_rise_time_s", "bank_settling_time_s", "bank_overshoot_deg", "alpha_rise_time_s",
+              "alpha_settling_time_s", "sideslip_peak_deg"):
+        lines.append(f"| `{k}` | {_f(a[k])} | {_f(b[k])} |")
+    budget, trials = (60, 1) if quick else (300, 3)
+    lines += ["", f"### Worst case, envelope and margins (NESO; worst case {trials} trial(s) of {budget})", "",
+              "| configuration | worst robustness | envelope: points passed of those with trim | rudder GM down "
+              "at 50 km [dB] | rudder PM at 50 km [deg] |", "|---|---|---|---|---|"]
+    for name in ("nominal", "cleared"):
+        spec = dataclasses.replace(std, scenario=name)
+        wc = runtime.worst_case(spec, budget=budget, trials=trials)
+        env = runtime.envelope(dataclasses.replace(spec, dispersions=[], runs=1), altitude="30000:55000:6",
+                               speed="3000:7000:6")
+        mg = runtime.margins(scenario=name)
+        rud = next(ch for ch in mg["points"][0]["channels"] if ch["channel"].startswith("rudder"))
+        lines.append(f"| {'paper' if name == 'nominal' else 'cleared'} | {_f(wc['worst_robustness'])} "
+                     f"({wc['worst_status'].split(':')[0]}) | {env['pass_region']['neso']} of "
+                     f"{env['points_with_trim']} | {_f(rud['gain_margin_down_dB'], '+.2f')} | "
+                     f"{_f(rud['phase_margin_deg'], '.1f')} |")
+    return lines + [""]
+
+
 def compare_section() -> list[str]:
     from runtime.paper.compare import compare
 
@@ -168,7 +225,7 @@ def write(out: Path, quick: bool = False) -> Path:
     (out.parent / "images").mkdir(parents=True, exist_ok=True)
     fig.savefig(out.parent / "images" / "nominal.png", dpi=90)
     for section in (compare_section, lag_section, lambda: campaign_section(100 if quick else 1000),
-                    lambda: clearance_section(quick), bench_section):
+                    lambda: clearance_section(quick), lambda: cleared_section(quick), bench_section):
         lines += section()
     out.write_text("\n".join(lines).rstrip() + "\n")
     return out

@@ -418,3 +418,42 @@ def test_a_scaled_quantity_s_column_says_it_is_a_factor(tmp_path: Path) -> None:
     row = runner.run_batch(spec, sampling.samples(spec)[:1], [0], "neso")[0]
     assert "disturbance.moment_N_m (factor)" in row and "disturbance.moment_N_m" not in row  # op = "scale"
     assert "plant.control_scale_z" in row  # op = "set": the key, in its own unit
+
+
+def test_a_sequential_campaign_stops_each_controller_at_its_verdict_and_resumes_there(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    p = tmp_path / "seq.toml"
+    p.write_text(SMALL.replace("{sampler}", "random").replace("runs = 6", "runs = 40"))
+    out = tmp_path / "s"
+    assert main(["campaign", str(p), "--until-bound", "0.5", "--workers", "1", "--out", str(out), "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)["controllers"]
+    # neso passes these runs and backstepping fails them: with no failure (no success) the one-sided 90 %
+    # bound crosses 0.5 after 4 runs, so both stop well before the spec's 40
+    assert s["neso"]["until_bound"]["verdict"] == "met" and s["neso"]["lower_bound_90"] >= 0.5
+    assert s["backstepping"]["until_bound"]["verdict"] == "cannot be met"
+    assert 4 <= s["neso"]["runs"] < 40 and 4 <= s["backstepping"]["runs"] < 40
+    before = pq.read_table(out / engine.TABLE).num_rows
+    assert main(["campaign", str(p), "--until-bound", "0.5", "--workers", "1", "--out", str(out), "--json"]) == 0
+    assert pq.read_table(out / engine.TABLE).num_rows == before  # decided: nothing more flown
+    capsys.readouterr()
+    assert main(["campaign", str(p), "--until-bound", "1.5", "--out", str(tmp_path / "bad")]) == 2
+    assert "--until-bound must satisfy 0 < --until-bound < 1" in capsys.readouterr().err
+    assert not (tmp_path / "bad").exists()
+
+
+def test_another_base_scenario_and_seed_make_another_campaign(tmp_path: Path, capsys: pytest.CaptureFixture[str]
+                                                              ) -> None:
+    p = tmp_path / "c.toml"
+    p.write_text(SMALL.replace("{sampler}", "random").replace('controllers = ["neso", "backstepping"]',
+                                                              'controllers = ["neso"]').replace("runs = 6", "runs = 2"))
+    assert main(["campaign", str(p), "--workers", "1", "--out", str(tmp_path / "a"), "--json"]) == 0
+    assert main(["campaign", str(p), "--workers", "1", "--out", str(tmp_path / "a"), "--seed", "5"]) == 2
+    assert "holds another campaign" in capsys.readouterr().err
+    assert main(["campaign", str(p), "--workers", "1", "--scenario", "cleared", "--seed", "5", "--out",
+                 str(tmp_path / "b"), "--json"]) == 0
+    man = json.loads((tmp_path / "b" / engine.MANIFEST).read_text())
+    assert man["root_seed"] == 5 and man["scenario"] == "cleared"
+    a, b = (pq.read_table(tmp_path / x / engine.TABLE).to_pydict() for x in ("a", "b"))
+    assert a["plant.control_scale_z"] != b["plant.control_scale_z"]  # other samples
+    assert main(["campaign", str(p), "--scenario", "nosuch", "--out", str(tmp_path / "c")]) == 2
+    assert "unknown scenario 'nosuch'" in capsys.readouterr().err

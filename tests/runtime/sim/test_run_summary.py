@@ -14,7 +14,7 @@ import pytest
 from codegen import registry
 from model import interface
 from model import run_summary as model_summary
-from model.layout import ATTITUDE, CLOSED_LOOP_TELEMETRY_SLICES, IDX, NCLOSED_LOOP_TELEMETRY, RATES
+from model.layout import ATTITUDE, CLOSED_LOOP_TELEMETRY_SLICES, IDX, LOOP_PARAM_NAMES, NCLOSED_LOOP_TELEMETRY, RATES
 from model.units import RAD2DEG
 from model.vehicle import load_vehicle
 from runtime.backend.binding import Library
@@ -39,6 +39,7 @@ def _noisy_long() -> Scenario:
     sc.noise_seed = 7
     sc.loop_params = sc.loop_params.copy()
     sc.loop_params[0:3] = 0.02  # actuator lags
+    sc.loop_params[LOOP_PARAM_NAMES.index("sensor_bias_beta")] = 2e-4
     return sc
 
 
@@ -104,7 +105,8 @@ def _numpy_oracle(r: ClosedLoopResult) -> dict[str, object]:
     out["sideslip_peak_deg"] = float(np.max(np.abs(x[:, IDX["beta"]]))) * RAD2DEG
     window = t >= t[-1] - 5.0 + 1e-9
     out["steady_state_error_deg"] = list(np.max(np.abs(x[window][:, ATTITUDE] - r.command[window]), axis=0) * RAD2DEG)
-    seen = tel["measurement"][:, :3]
+    bias = np.array([sc.loop_params[LOOP_PARAM_NAMES.index(f"sensor_bias_{q}")] for q in ("gammaV", "beta", "alpha")])
+    seen = x[:, ATTITUDE] + bias
     out["measured_steady_state_error_deg"] = list(np.max(np.abs(seen[window] - r.command[window]), axis=0) * RAD2DEG)
     rates = x[:, RATES]
     out["max_body_rate_rad_s"] = [rates[np.argmax(np.abs(rates[:, i])), i] for i in range(3)]
@@ -140,15 +142,14 @@ def test_the_fold_s_reductions_equal_numpy_s_on_a_recorded_run(lib: Library) -> 
 def test_a_biased_sensor_s_error_is_allowed_on_top_of_the_limit(lib: Library) -> None:
     sc = load("nominal")
     sc.loop_params = sc.loop_params.copy()
-    from model.layout import LOOP_PARAM_NAMES
-
     sc.loop_params[LOOP_PARAM_NAMES.index("sensor_bias_alpha")] = np.radians(0.05)
     sc.noise_sigma = np.array([1e-5, 1e-5, 1e-5, 0.0, 0.0, 0.0])
     sc.noise_seed = 3
     m = compute(simulate(sc, lib, "run"))
     bound = m["sensor_error_bound_deg"]
     np.testing.assert_allclose(bound, np.degrees([3e-5, 3e-5, np.radians(0.05) + 3e-5]), rtol=1e-12)
-    # the controller tracks the biased α: its measured error is small, the true one about the bias
+    # the controller tracks the biased α: its measured error (without the noise) is small, the true one
+    # about the bias
     assert m["measured_steady_state_error_deg"][2] < 0.01 < m["steady_state_error_deg"][2]
     np.testing.assert_allclose(m["steady_state_error_beyond_sensor_deg"],
                                np.maximum(0.0, np.array(m["steady_state_error_deg"]) - bound), rtol=1e-12)
