@@ -4,6 +4,7 @@
 - ``sampling``: the samples (random, Latin hypercube, scrambled Sobol) and each run's seeds.
 - ``runner``: one run's scenario document, its flight and its table row (metrics, criteria).
 - ``engine``: batches on local processes or a Dask cluster, Parquet parts, resume, the manifest.
+- ``statistics``: exact (Clopper-Pearson) bounds of a success rate and a sequential campaign's verdict.
 - ``report``: success rates with Clopper-Pearson intervals, failure drivers, envelopes, worst runs exported.
 - ``rate_sweep``: the campaign with plant parameters ramped at increasing rates, success against rate.
 

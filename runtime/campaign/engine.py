@@ -364,7 +364,7 @@ class Evaluator:
 
 class Sequential:
     """The state of a sequential campaign (``--until-bound P``): per controller the runs and the
-    successes so far and its verdict (:func:`runtime.campaign.report.sequential_verdict`)."""
+    successes so far and its verdict (:func:`runtime.campaign.statistics.sequential_verdict`)."""
 
     def __init__(self, spec: CampaignSpec, p: float, done: list[tuple[str, bool]]) -> None:
         self.p = p
@@ -377,7 +377,7 @@ class Sequential:
         self.counts[ctrl][1] += 1
 
     def verdicts(self) -> dict[str, str | None]:
-        from runtime.campaign.report import sequential_verdict
+        from runtime.campaign.statistics import sequential_verdict
 
         return {c: sequential_verdict(k, n, self.p) for c, (k, n) in self.counts.items()}
 

@@ -27,6 +27,7 @@ from runtime import strict_json
 from runtime.campaign.runner import base_document, document_for
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
+from runtime.campaign.statistics import clopper_pearson, lower_bound, runs_needed
 from runtime.sim import scenario as scn
 
 #: Failures below which a driver table is printed with a caveat (the ranks are noise).
@@ -40,46 +41,6 @@ DIAGNOSTICS = ("saturated_fraction_x", "saturated_fraction_y", "saturated_fracti
 def _median(v: np.ndarray) -> float | None:
     v = v[np.isfinite(v)]
     return float(np.median(v)) if v.size else None
-
-
-def clopper_pearson(k: int, n: int, confidence: float) -> tuple[float, float]:
-    """The exact two-sided interval of a proportion, k successes of n, at ``confidence``."""
-    a = 1.0 - confidence
-    lo = 0.0 if k == 0 else float(stats.beta.ppf(a / 2, k, n - k + 1))
-    hi = 1.0 if k == n else float(stats.beta.ppf(1 - a / 2, k + 1, n - k))
-    return lo, hi
-
-
-def lower_bound(k: int, n: int, confidence: float) -> float:
-    """The exact one-sided lower confidence bound of a proportion."""
-    return 0.0 if k == 0 else float(stats.beta.ppf(1.0 - confidence, k, n - k + 1))
-
-
-def upper_bound(k: int, n: int, confidence: float) -> float:
-    """The exact one-sided upper confidence bound of a proportion."""
-    return 1.0 if k == n else float(stats.beta.ppf(confidence, k + 1, n - k))
-
-
-#: The confidence of a sequential campaign's bounds (one-sided).
-SEQUENTIAL_CONFIDENCE = 0.90
-
-
-def sequential_verdict(k: int, n: int, p: float, confidence: float = SEQUENTIAL_CONFIDENCE) -> str | None:
-    """A sequential campaign's verdict on a success-rate requirement ``p`` after k successes of n runs:
-    "met" once the one-sided lower bound reaches p, "cannot be met" once the one-sided upper bound
-    falls below it, None while neither holds."""
-    if n == 0:
-        return None
-    if lower_bound(k, n, confidence) >= p:
-        return "met"
-    if upper_bound(k, n, confidence) < p:
-        return "cannot be met"
-    return None
-
-
-def runs_needed(p: float, confidence: float) -> int:
-    """Failure-free runs that show a success rate ≥ p at ``confidence`` (one-sided)."""
-    return math.ceil(math.log(1.0 - confidence) / math.log(p))
 
 
 def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:

@@ -27,10 +27,10 @@ from scipy.stats import qmc
 
 from runtime import strict_json
 from runtime.campaign.engine import Evaluator
-from runtime.campaign.report import lower_bound
 from runtime.campaign.runner import base_document, base_value, check_not_set_by, document_for
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec, Dispersion
+from runtime.campaign.statistics import lower_bound
 from runtime.errors import InputError
 from runtime.sim import scenario as scn
 

@@ -64,7 +64,7 @@ def with_base(spec: Any, scenario: str | None, seed: int | None) -> Any:
 def cmd_campaign(args: argparse.Namespace) -> int:
     """Fly the spec's runs not yet in ``--out`` (or until ``--until-bound`` decides), then write the
     table and the report; exit 0."""
-    from runtime.campaign import engine, report
+    from runtime.campaign import engine, report, statistics
 
     spec = with_base(spec_and_engine(args), args.scenario, args.seed)
     out = validation.output_dir("--out", args.out)
@@ -86,7 +86,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     s = report.summary(spec, table)
     if args.until_bound is not None:
         for r in s["controllers"].values():
-            r["until_bound"] = {"p": args.until_bound, "verdict": report.sequential_verdict(
+            r["until_bound"] = {"p": args.until_bound, "verdict": statistics.sequential_verdict(
                 r["passed"], r["runs"], args.until_bound) or "undecided at the spec's runs"}
     if args.json:
         print(strict_json.dumps(s))

@@ -1,0 +1,48 @@
+"""The statistics of a campaign's success rate: exact (Clopper-Pearson) bounds and a sequential
+campaign's verdict on a requirement."""
+
+from __future__ import annotations
+
+import math
+
+from scipy import stats
+
+
+def clopper_pearson(k: int, n: int, confidence: float) -> tuple[float, float]:
+    """The exact two-sided interval of a proportion, k successes of n, at ``confidence``."""
+    a = 1.0 - confidence
+    lo = 0.0 if k == 0 else float(stats.beta.ppf(a / 2, k, n - k + 1))
+    hi = 1.0 if k == n else float(stats.beta.ppf(1 - a / 2, k + 1, n - k))
+    return lo, hi
+
+
+def lower_bound(k: int, n: int, confidence: float) -> float:
+    """The exact one-sided lower confidence bound of a proportion."""
+    return 0.0 if k == 0 else float(stats.beta.ppf(1.0 - confidence, k, n - k + 1))
+
+
+def upper_bound(k: int, n: int, confidence: float) -> float:
+    """The exact one-sided upper confidence bound of a proportion."""
+    return 1.0 if k == n else float(stats.beta.ppf(confidence, k + 1, n - k))
+
+
+#: The confidence of a sequential campaign's bounds (one-sided).
+SEQUENTIAL_CONFIDENCE = 0.90
+
+
+def sequential_verdict(k: int, n: int, p: float, confidence: float = SEQUENTIAL_CONFIDENCE) -> str | None:
+    """A sequential campaign's verdict on a success-rate requirement ``p`` after k successes of n runs:
+    "met" once the one-sided lower bound reaches p, "cannot be met" once the one-sided upper bound
+    falls below it, None while neither holds."""
+    if n == 0:
+        return None
+    if lower_bound(k, n, confidence) >= p:
+        return "met"
+    if upper_bound(k, n, confidence) < p:
+        return "cannot be met"
+    return None
+
+
+def runs_needed(p: float, confidence: float) -> int:
+    """Failure-free runs that show a success rate ≥ p at ``confidence`` (one-sided)."""
+    return math.ceil(math.log(1.0 - confidence) / math.log(p))
