@@ -2,7 +2,7 @@
 
 The Python API (:mod:`runtime.api`) is here too, imported on first use: ``runtime.fly``,
 ``runtime.run_campaign``, ``runtime.worst_case``, ``runtime.envelope``, ``runtime.margins``,
-``runtime.tune``, ``runtime.load_scenario``.
+``runtime.tune``, ``runtime.rare_event``, ``runtime.load_scenario``.
 
 Top-level modules (used by every subpackage):
 
@@ -35,7 +35,7 @@ from typing import Any
 
 #: The API's names, imported from :mod:`runtime.api` on first use (``python -m runtime`` stays light).
 API = ("Flight", "CampaignResult", "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case",
-       "envelope", "margins", "tune")
+       "envelope", "margins", "tune", "rare_event")
 
 
 def __getattr__(name: str) -> Any:

@@ -40,7 +40,7 @@ if TYPE_CHECKING:
 
 #: The names ``runtime`` exposes (``runtime.API``, the same list; a test keeps them equal).
 __all__ = ["Flight", "CampaignResult", "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case",
-           "envelope", "margins", "tune"]
+           "envelope", "margins", "tune", "rare_event"]
 
 
 @dataclass
@@ -202,3 +202,16 @@ def tune(spec: Any, candidates: int = 12, runs: int | None = None, controller: s
     tn.check_candidates(candidates, "candidates")
     with _folder(out) as folder:
         return tn.tune(s, folder, candidates, runs, controller, workers, scheduler)
+
+
+def rare_event(spec: Any, controller: str = "neso", per_level: int = 1000, p0: float = 0.1, repeats: int = 3,
+               out: str | Path | None = None, workers: int | None = None, scheduler: str | None = None
+               ) -> dict[str, Any]:
+    """The controller's failure probability under the spec's dispersions by subset simulation
+    (``python -m runtime rare-event``): an estimate with its spread over ``repeats``, not a bound."""
+    from runtime.clearance import rare_event as re_
+
+    s = _spec(spec, None)
+    re_.check(per_level, p0, repeats)
+    with _folder(out) as folder:
+        return re_.rare_event(s, folder, controller, per_level, p0, repeats, workers, scheduler)

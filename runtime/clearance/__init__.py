@@ -8,4 +8,6 @@
   eigenvalues, gain, phase and disk margins, the Nichols exclusion region.
 - ``tune``: the controller parameters the paper leaves open, tuned for a campaign's success lower
   bound and checked on held-out samples.
+- ``rare_event``: a controller's failure probability under a spec by subset simulation (OpenTURNS),
+  its spread over repeats and the failure samples found.
 """

@@ -1,6 +1,7 @@
 """The clearance commands: ``worst-case`` (the worst point of a spec's dispersion box by optimisation),
 ``envelope`` (the maneuver from trim over an altitude × speed grid), ``margins`` (linear margins
-at trim points), ``tune`` (the open controller parameters for a campaign's success)."""
+at trim points), ``tune`` (the open controller parameters for a campaign's success), ``rare-event``
+(the failure probability by subset simulation)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from runtime import strict_json, validation
-from runtime.cli.campaign_commands import add_engine_options, check_engine_options, spec_and_engine
+from runtime.cli.campaign_commands import add_engine_options, check_engine_options, spec_and_engine, with_base
 from runtime.errors import InputError
 
 
@@ -89,6 +90,22 @@ def cmd_tune(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_rare_event(args: argparse.Namespace) -> int:
+    """Estimate the spec's failure probability by subset simulation; exit 0."""
+    from runtime.clearance import rare_event
+
+    spec = with_base(spec_and_engine(args), args.scenario, None)
+    rare_event.check(args.per_level, args.p0, args.repeats)
+    out = validation.output_dir("--out", args.out)
+    res = rare_event.rare_event(spec, out, args.controller, args.per_level, args.p0, args.repeats, args.workers,
+                                args.scheduler)
+    if args.json:
+        print(strict_json.dumps(res))
+    else:
+        print((out / "rare_event.md").read_text())
+    return 0
+
+
 def add_parsers(sub: Any) -> None:
     """The ``worst-case``, ``envelope``, ``margins`` and ``tune`` sub-commands."""
     w = sub.add_parser("worst-case", help="the worst point of a campaign spec's dispersion box, by optimisation")
@@ -128,3 +145,14 @@ def add_parsers(sub: Any) -> None:
     t.add_argument("--controller", default="neso", help="the controller tuned (default neso)")
     add_engine_options(t)
     t.set_defaults(func=cmd_tune)
+    r = sub.add_parser("rare-event", help="a controller's failure probability under a spec by subset simulation "
+                                          "(an estimate, not a bound)")
+    r.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
+    r.add_argument("--out", required=True, metavar="DIR")
+    r.add_argument("--scenario", default=None, metavar="NAME_OR_PATH", help="another base scenario (e.g. cleared)")
+    r.add_argument("--controller", default="neso", help="the controller (default neso)")
+    r.add_argument("--per-level", type=int, default=1000, help="samples per level (default 1000)")
+    r.add_argument("--p0", type=float, default=0.1, help="conditional probability of a level (default 0.1)")
+    r.add_argument("--repeats", type=int, default=3, help="independent repeats, for the spread (default 3)")
+    add_engine_options(r)
+    r.set_defaults(func=cmd_rare_event, runs=None)
