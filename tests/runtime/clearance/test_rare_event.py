@@ -1,5 +1,5 @@
 """Rare-event estimation: subset simulation against a closed-form probability, against plain Monte
-Carlo on a spec where both are affordable, and its command's files and refusals."""
+Carlo, and its command's files and refusals."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from runtime.cli.main import main
 from runtime.clearance import rare_event as rv
+from runtime.cli.main import main
 from runtime.sim.scenario import load
 
 
