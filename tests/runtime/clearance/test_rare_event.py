@@ -1,5 +1,5 @@
-"""Rare-event estimation: subset simulation against a closed-form probability, against plain Monte
-Carlo, and its command's files and refusals."""
+"""Rare-event estimation: subset simulation against a closed-form probability, on the standard spec
+with its exported failures, and its refusals."""
 
 from __future__ import annotations
 
