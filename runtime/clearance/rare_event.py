@@ -33,6 +33,13 @@ from runtime.sim import scenario as scn
 FLOOR = -1e6
 #: Failure samples exported as scenario files, at most.
 MAX_EXPORTED = 10
+#: Levels a subset simulation may take: p0**MAX_LEVELS is the smallest probability it resolves (1e-6 at
+#: p0 = 0.1); a failure domain it has not reached by then is reported as below that.
+MAX_LEVELS = 6
+
+
+class _LevelsExhausted(Exception):
+    """Raised inside the limit state once the level budget is spent."""
 
 
 def distribution(d: Dispersion) -> Any:
@@ -55,13 +62,16 @@ def distribution(d: Dispersion) -> Any:
 @dataclass
 class Estimate:
     """One subset simulation: the estimate, OpenTURNS' coefficient of variation, the evaluations,
-    the thresholds and conditional probabilities per level, and the failure samples found."""
+    the thresholds and conditional probabilities per level, and the failure samples found. When
+    ``reached`` is False the failure domain was not reached within :data:`MAX_LEVELS` levels and
+    ``probability`` is the bound p0**MAX_LEVELS it lies below (an estimate's statement, not a proof)."""
 
     probability: float
     cov: float
     evaluations: int
     thresholds: list[float]
     failures: np.ndarray  # (k, dispersions): the samples of the last level in the failure domain
+    reached: bool = True
 
 
 class LimitState:
@@ -99,8 +109,12 @@ def estimate(limit: Any, marginals: list[Any], n_per_level: int, p0: float, seed
     dim = len(marginals)
     counted = [0]
 
+    budget = n_per_level * MAX_LEVELS
+
     def f(x: Any) -> Any:
         arr = np.asarray(x, dtype=np.float64).reshape(-1, dim)
+        if counted[0] >= budget:
+            raise _LevelsExhausted
         counted[0] += arr.shape[0]
         return limit(arr)
 
@@ -113,13 +127,21 @@ def estimate(limit: Any, marginals: list[Any], n_per_level: int, p0: float, seed
     algo.setMaximumOuterSampling(max(1, n_per_level // block))
     algo.setConditionalProbability(p0)
     algo.setKeepSample(True)
-    algo.run()
+    try:
+        algo.run()
+    except Exception:  # OpenTURNS re-raises the limit state's exception as its own
+        if counted[0] < budget:
+            raise
+        return Estimate(p0 ** MAX_LEVELS, math.nan, counted[0], [], np.zeros((0, dim)), reached=False)
     res = algo.getResult()
     steps = algo.getStepsNumber()
+    thresholds = [float(t) for t in algo.getThresholdPerStep()]
+    if not thresholds or thresholds[-1] > 0.0:  # it stalled above the failure domain: not reached
+        return Estimate(p0 ** max(steps, 1), math.nan, counted[0], thresholds, np.zeros((0, dim)), reached=False)
     fail = np.asarray(algo.getInputSample(steps - 1, ot.SubsetSampling.EVENT1), dtype=np.float64) if steps else \
         np.zeros((0, dim))
     return Estimate(float(res.getProbabilityEstimate()), float(res.getCoefficientOfVariation()), counted[0],
-                    [float(t) for t in algo.getThresholdPerStep()], fail.reshape(-1, dim))
+                    thresholds, fail.reshape(-1, dim))
 
 
 def check(n_per_level: int, p0: float, repeats: int) -> None:
@@ -165,7 +187,8 @@ def rare_event(spec: CampaignSpec, out: Path, controller: str = "neso", n_per_le
         "spec": spec.source, "scenario": spec.scenario, "controller": controller, "n_per_level": n_per_level,
         "p0": p0, "repeats": repeats, "probability": mean,
         "cov_library": [r.cov for r in runs], "cov_over_repeats": spread,
-        "runs": [{"probability": r.probability, "cov": r.cov, "evaluations": r.evaluations,
+        "reached": all(r.reached for r in runs),
+        "runs": [{"probability": r.probability, "reached": r.reached, "cov": r.cov, "evaluations": r.evaluations,
                   "thresholds": r.thresholds, "failures_found": int(r.failures.shape[0])} for r in runs],
         "evaluations": int(sum(r.evaluations for r in runs)),
         "monte_carlo_runs_for_the_same_cov": monte_carlo_runs(mean, spread if math.isfinite(spread) else
@@ -195,7 +218,9 @@ def _write_md(path: Path, res: dict[str, Any]) -> None:
     lines = [f"# Rare-event estimate ({res['controller']}, spec `{res['spec']}`, scenario `{res['scenario']}`)", "",
              f"Subset simulation (OpenTURNS SubsetSampling), {res['n_per_level']} samples per level, p0 = "
              f"{res['p0']:g}, {res['repeats']} independent repeat(s), {res['evaluations']} runs flown.", "",
-             f"**Failure probability ≈ {res['probability']:.3g}** (the mean over the repeats). This is an "
+             (f"**Failure probability ≈ {res['probability']:.3g}** (the mean over the repeats)." if res["reached"] else
+              "**The failure domain was not reached in some repeat** (see the levels below): the failure probability "
+              f"is below about {res['probability']:.3g} as far as the samples tell.") + " This is an "
              "estimate, not a bound; the requirement's evidence is plain Monte Carlo's Clopper-Pearson bound.", "",
              f"Coefficient of variation: over the repeats {res['cov_over_repeats']:.3g}; OpenTURNS' (which ignores "
              "the chains' correlation): " + ", ".join(f"{c:.3g}" for c in res["cov_library"]) + ".", "",

@@ -194,6 +194,58 @@ def cleared_section(quick: bool) -> list[str]:
     return lines + [""]
 
 
+#: The bank acceleration bound [deg/s²] of the validation case whose failure probability on
+#: ``standard`` is about 1e-3 (2.5e-4 at 4.5, 2e-3 at 4.6 in 4,000-run probes).
+VALIDATION_R_GAMMAV = 4.55
+
+
+def rare_event_section(quick: bool) -> list[str]:
+    """Subset simulation against plain Monte Carlo where both are affordable, then the cleared
+    configuration's failure probability on ``standard`` and ``realism``."""
+    import dataclasses
+
+    import runtime
+    from runtime.campaign import runner
+    from runtime.clearance.rare_event import monte_carlo_runs
+
+    per_level, repeats, mc_runs = (200, 2, 2000) if quick else (1000, 5, 20000)
+    std = runner.load("standard")
+    lines = ["## Rare events (subset simulation, OpenTURNS SubsetSampling)", "",
+             f"{per_level} samples per level, p0 = 0.1, {repeats} independent repeats; the spread is the standard "
+             "deviation of the repeats over their mean (OpenTURNS' own coefficient of variation ignores the chains' "
+             "correlation). An estimate, not a bound: the requirement's evidence is the Monte Carlo bound above.", "",
+             "| case | subset simulation | its spread | runs flown | plain Monte Carlo | within twice the spread |",
+             "|---|---|---|---|---|---|"]
+    with tempfile.TemporaryDirectory() as tmp:
+        from runtime.sim.scenario import SCENARIO_DIR
+
+        text = (SCENARIO_DIR / "nominal.toml").read_text()
+        case = Path(tmp) / "validation.toml"
+        case.write_text(text.replace('name = "nominal"', 'name = "validation"')
+                        + f"\n[controller_params]\ncmd_accel = [{math.radians(VALIDATION_R_GAMMAV)!r}, "
+                          f"{math.radians(20.0)!r}, {math.radians(20.0)!r}]\n")
+        for label, scenario, n in (("paper, `standard`", "nominal", mc_runs // 10),
+                                   (f"r_γV = {VALIDATION_R_GAMMAV}°/s², `standard`", str(case), mc_runs)):
+            spec = dataclasses.replace(std, scenario=scenario, controllers=("neso",))
+            r = runtime.rare_event(spec, per_level=per_level, repeats=repeats)
+            mc = runtime.run_campaign(dataclasses.replace(spec, runs=n)).summary["controllers"]["neso"]
+            p_mc = 1.0 - mc["rate"]
+            ok = abs(r["probability"] - p_mc) <= 2.0 * r["cov_over_repeats"] * r["probability"]
+            lines.append(f"| {label} | {r['probability']:.3g} | {_f(r['cov_over_repeats'], '.2f')} | "
+                         f"{r['evaluations']} | {p_mc:.3g} ({mc['runs'] - mc['passed']} of {mc['runs']}) | "
+                         f"{'yes' if ok else 'no'} |")
+    lines += ["", "The cleared configuration:", "",
+              "| spec | estimate | spread | runs flown | Monte Carlo runs for the same spread | failure samples |",
+              "|---|---|---|---|---|---|"]
+    for name in ("standard", "realism"):
+        spec = dataclasses.replace(runner.load(name), scenario="cleared", controllers=("neso",))
+        r = runtime.rare_event(spec, per_level=per_level, repeats=repeats)
+        cov = r["cov_over_repeats"]
+        lines.append(f"| `{name}` | {r['probability']:.3g} | {_f(cov, '.2f')} | {r['evaluations']} | "
+                     f"{_f(monte_carlo_runs(r['probability'], cov), '.3g')} | {len(r['failure_scenarios'])} |")
+    return lines + [""]
+
+
 def compare_section() -> list[str]:
     from runtime.paper.compare import compare
 
@@ -225,7 +277,8 @@ def write(out: Path, quick: bool = False) -> Path:
     (out.parent / "images").mkdir(parents=True, exist_ok=True)
     fig.savefig(out.parent / "images" / "nominal.png", dpi=90)
     for section in (compare_section, lag_section, lambda: campaign_section(100 if quick else 1000),
-                    lambda: clearance_section(quick), lambda: cleared_section(quick), bench_section):
+                    lambda: clearance_section(quick), lambda: cleared_section(quick),
+                    lambda: rare_event_section(quick), bench_section):
         lines += section()
     out.write_text("\n".join(lines).rstrip() + "\n")
     return out

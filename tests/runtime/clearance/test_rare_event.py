@@ -54,3 +54,15 @@ def test_bad_settings_are_refused_by_name(tmp_path: Path, capsys: pytest.Capture
                                           needle: str) -> None:
     assert main(["rare-event", "standard", *argv, "--out", str(tmp_path / "r")]) == 2
     assert needle in capsys.readouterr().err and not (tmp_path / "r").exists()
+
+
+def test_a_failure_domain_it_cannot_reach_is_said_so_never_estimated() -> None:
+    import openturns as ot
+
+    # no sample can fail: the levels stall above 0, and the estimate is marked not reached
+    stalled = rv.estimate(lambda x: 1.0 + np.abs(x[:, :1]), [ot.Normal(0, 1)], 200, 0.1, 1)
+    assert not stalled.reached and stalled.failures.shape[0] == 0 and stalled.thresholds[-1] > 0
+    # P(x > 8) = 6e-16, beyond MAX_LEVELS levels of p0 = 0.1: the level budget ends it
+    deep = rv.estimate(lambda x: 8.0 - x[:, :1], [ot.Normal(0, 1)], 200, 0.1, 1)
+    assert not deep.reached and deep.probability == pytest.approx(0.1 ** rv.MAX_LEVELS)
+    assert deep.evaluations == 200 * rv.MAX_LEVELS
