@@ -6,7 +6,8 @@ one is held at its value, a ``choice`` is refused: subset simulation moves throu
 space). The limit state is a run's robustness (the smallest criterion margin, −∞ for a departure,
 given to OpenTURNS as :data:`FLOOR`), failure where it is negative. Every evaluation flies with run
 0's random streams, as the worst-case search does, so that the limit state is a function of the
-sample alone; the samples go to the campaign engine's :class:`runtime.campaign.engine.Evaluator` a
+sample alone (on a spec with sensor noise or a random disturbance the estimate is conditional on
+that one realisation); the samples go to the campaign engine's :class:`runtime.campaign.engine.Evaluator` a
 level's block at a time (local processes or a Dask cluster).
 
 Subset simulation gives an **estimate**, not a bound: OpenTURNS' coefficient of variation ignores the

@@ -241,9 +241,19 @@ def rare_event_section(quick: bool) -> list[str]:
         spec = dataclasses.replace(runner.load(name), scenario="cleared", controllers=("neso",))
         r = runtime.rare_event(spec, per_level=per_level, repeats=repeats)
         cov = r["cov_over_repeats"]
-        lines.append(f"| `{name}` | {r['probability']:.3g} | {_f(cov, '.2f')} | {r['evaluations']} | "
-                     f"{_f(monte_carlo_runs(r['probability'], cov), '.3g')} | {len(r['failure_scenarios'])} |")
-    return lines + [""]
+        if r["reached"]:
+            lines.append(f"| `{name}` | {r['probability']:.3g} | {_f(cov, '.2f')} | {r['evaluations']} | "
+                         f"{_f(monte_carlo_runs(r['probability'], cov), '.3g')} | {len(r['failure_scenarios'])} |")
+        else:
+            missed = sum(1 for x in r["runs"] if not x["reached"])
+            lines.append(f"| `{name}` | not reached in {missed} of {r['repeats']} repeats: below about "
+                         f"{r['probability']:.0e} | - | "
+                         f"{r['evaluations']} | - | {len(r['failure_scenarios'])} |")
+    return lines + ["", "Every subset-simulation run flies with run 0's random streams (sensor noise, a random "
+                    "disturbance), so on `realism` its estimate is conditional on that noise; plain Monte Carlo "
+                    "draws each run's own streams and averages over the noise too (the cleared configuration's "
+                    "`realism` campaign above), which is why the two can differ there and not on `standard`, which "
+                    "has no random streams.", ""]
 
 
 def compare_section() -> list[str]:
