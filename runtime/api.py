@@ -104,17 +104,10 @@ class CampaignResult:
 
 
 def _spec(spec: Any, runs: int | None) -> Any:
-    import dataclasses
-
     from runtime.campaign import runner
     from runtime.campaign import spec as cs
 
-    s = spec if isinstance(spec, cs.CampaignSpec) else runner.load(spec)
-    if runs is not None:
-        if isinstance(runs, bool) or not isinstance(runs, int) or not 1 <= runs <= cs.MAX_RUNS:
-            raise InputError(f"runs must be an integer with 1 <= runs <= {cs.MAX_RUNS}, got {runs!r}")
-        s = dataclasses.replace(s, runs=runs)
-    return s
+    return cs.with_runs(spec if isinstance(spec, cs.CampaignSpec) else runner.load(spec), runs, "runs")
 
 
 def run_campaign(spec: Any, runs: int | None = None, workers: int | None = None, scheduler: str | None = None,

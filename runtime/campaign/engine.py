@@ -20,7 +20,8 @@ import os
 import platform
 import signal
 import warnings
-from collections.abc import Callable, Iterator
+from collections import deque
+from collections.abc import Callable, Container, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import ExitStack, contextmanager
@@ -50,7 +51,7 @@ THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BL
 Batch = tuple[str, list[int]]  # (controller, run indices)
 
 
-def batches(spec: CampaignSpec, done: set[tuple[str, int]]) -> list[Batch]:
+def batches(spec: CampaignSpec, done: Container[tuple[str, int]]) -> list[Batch]:
     """The batches still to fly: fixed chunks of ``batch_size`` indices per controller, each
     without the runs already done."""
     out: list[Batch] = []
@@ -128,11 +129,12 @@ def _set_aside(path: Path, reason: str) -> None:
 
 
 def _read_part(path: Path, columns: list[str] | None, ident: dict[str, str], out: Path) -> pa.Table | None:
-    """A part's table (``columns`` of it), or None after setting aside an unreadable or empty one.
-    A part of another campaign (or without an identity) is refused: it is that campaign's data."""
+    """A part's table (``columns`` of it, with the part's schema metadata), or None after setting aside an
+    unreadable or empty one. A part of another campaign (or without an identity) is refused: it is that
+    campaign's data."""
     try:
         pf = pq.ParquetFile(path)
-        table = pf.read(columns=columns)
+        table = pf.read(columns=columns).replace_schema_metadata(pf.schema_arrow.metadata)
     except (pa.ArrowException, OSError) as exc:
         _set_aside(path, f"unreadable Parquet ({str(exc).splitlines()[0]})")
         return None
@@ -147,17 +149,18 @@ def _read_part(path: Path, columns: list[str] | None, ident: dict[str, str], out
     return table
 
 
-def _done_runs(out: Path, ident: dict[str, str]) -> set[tuple[str, int]]:
-    """The (controller, run) pairs the folder's parts hold. Each part is checked: its identity (another
-    campaign's is refused), readable and non-empty, and its signals' part there and whole when it has
-    signals; an unusable part is set aside (:func:`_set_aside`) and its runs flown again."""
+def _done_runs(out: Path, ident: dict[str, str]) -> dict[tuple[str, int], bool]:
+    """The (controller, run) pairs the folder's parts hold, each with whether it passed. Each part is
+    checked: its identity (another campaign's is refused), readable and non-empty, and its signals'
+    part there and whole when it has signals; an unusable part is set aside (:func:`_set_aside`) and
+    its runs flown again."""
     parts = sorted((out / PARTS).glob("*.parquet")) if (out / PARTS).exists() else []
-    done: set[tuple[str, int]] = set()
+    done: dict[tuple[str, int], bool] = {}
     for p in parts:
-        t = _read_part(p, ["controller", "run"], ident, out)
+        t = _read_part(p, ["controller", "run", "passed"], ident, out)
         if t is None:
             continue
-        meta = pq.read_schema(p).metadata or {}
+        meta = t.schema.metadata or {}
         if meta.get(f"{_META_PREFIX}series".encode()) == b"1":
             sp = out / SERIES / p.name
             if not sp.exists():
@@ -168,7 +171,8 @@ def _done_runs(out: Path, ident: dict[str, str]) -> set[tuple[str, int]]:
                 if p.exists():
                     _set_aside(p, f"its signals {SERIES}/{p.name} are unusable")
                 continue
-        done.update(zip(t.column("controller").to_pylist(), t.column("run").to_pylist()))
+        keys = zip(t.column("controller").to_pylist(), t.column("run").to_pylist())
+        done.update(zip(keys, t.column("passed").to_pylist()))
     return done
 
 
@@ -257,11 +261,11 @@ def _windowed(submit: Callable[[Batch], Any], wait: Callable[[set[Any]], Any], t
               skip: Callable[[str], bool]) -> Iterator[tuple[Batch, Any]]:
     """Keep at most ``window`` batches in flight; a controller ``skip`` says is decided gets no new
     batch. ``wait`` returns one finished future of the set."""
-    pending = list(todo)
+    pending = deque(todo)
     flying: dict[Any, Batch] = {}
     while pending or flying:
         while pending and len(flying) < window:
-            b = pending.pop(0)
+            b = pending.popleft()
             if not skip(b[0]):
                 flying[submit(b)] = b
         if not flying:
@@ -413,7 +417,8 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
             raise InputError(f"--out {out} holds another campaign (its manifest's spec or model differs); "
                              "use another folder")
     done_runs = _done_runs(out, ident)
-    seq = Sequential(spec, until_bound, _passed(out)) if until_bound is not None else None
+    seq = Sequential(spec, until_bound, [(c, bool(ok)) for (c, _), ok in done_runs.items()]) \
+        if until_bound is not None else None
     with ExitStack() as stack:
         client = stack.enter_context(_dask_client(scheduler)) if scheduler else None
         (out / PARTS).mkdir(parents=True, exist_ok=True)
@@ -438,16 +443,6 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
                 for r in rows:
                     seq.add(ctrl, bool(r["passed"]))
     return assemble(out)
-
-
-def _passed(out: Path) -> list[tuple[str, bool]]:
-    """(controller, passed) of every run the folder's parts hold (a resumed sequential campaign)."""
-    parts = sorted((out / PARTS).glob("*.parquet")) if (out / PARTS).exists() else []
-    rows: list[tuple[str, bool]] = []
-    for p in parts:
-        t = pq.read_table(p, columns=["controller", "passed"])
-        rows += list(zip(t.column("controller").to_pylist(), t.column("passed").to_pylist()))
-    return rows
 
 
 def _read_json(path: Path) -> dict[str, Any] | None:

@@ -101,8 +101,7 @@ def document_for(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, i
                  controller: str) -> dict[str, Any]:
     """Run ``index``'s scenario document (``values``: its sample, in the spec's dispersion order)."""
     doc = copy.deepcopy(base)
-    for d, v in zip(spec.dispersions, values):
-        base_value(spec, doc, d)
+    for d, v in zip(spec.dispersions, values):  # each key's base value was checked once, by check_spec
         document.apply(doc, d.key, float(v), d.op, f"{spec.source}: dispersion", SpecError)
     doc["name"] = f"{spec.name}-{controller}-{index:06d}"
     doc["controller"] = controller

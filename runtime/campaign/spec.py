@@ -116,6 +116,17 @@ class CampaignSpec:
         return datafiles.resolve(self.scenario, SCENARIO_DIR, "scenario", SpecError)
 
 
+def with_runs(spec: CampaignSpec, runs: object, flag: str = "--runs") -> CampaignSpec:
+    """``spec`` with ``runs`` per controller (an integer with 1 <= runs <= :data:`MAX_RUNS`; None: the spec's)."""
+    import dataclasses
+
+    if runs is None:
+        return spec
+    if isinstance(runs, bool) or not isinstance(runs, int) or not 1 <= runs <= MAX_RUNS:
+        raise SpecError(f"{flag} must satisfy 1 <= {flag} <= {MAX_RUNS} (an integer), got {runs!r}")
+    return dataclasses.replace(spec, runs=runs)
+
+
 def _err(src: str, msg: str) -> SpecError:
     return SpecError(f"{src}: {msg}")
 

@@ -16,11 +16,7 @@ def spec_and_engine(args: argparse.Namespace) -> Any:
     from runtime.campaign import runner
     from runtime.campaign import spec as cs
 
-    spec = runner.load(args.spec)
-    if args.runs is not None:
-        if not 1 <= args.runs <= cs.MAX_RUNS:
-            raise InputError(f"--runs must satisfy 1 <= --runs <= {cs.MAX_RUNS}, got {args.runs}")
-        spec = dataclasses.replace(spec, runs=args.runs)
+    spec = cs.with_runs(runner.load(args.spec), args.runs)
     check_engine_options(args)
     return spec
 

@@ -25,7 +25,6 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from model.layout import LOOP_PARAM_NAMES
 from model.units import RAD2DEG
 from runtime.sim import run_summary
 from runtime.sim.closed_loop_run import ClosedLoopResult, summary_of
@@ -69,8 +68,7 @@ def diagnostics(smy: Summary) -> dict[str, Any]:
 
 def sensor_error_bound_deg(sc: Scenario) -> Array:
     """Per attitude channel [γV, β, α] the sensor's error bound of the run: ``|bias| + 3σ`` [deg]."""
-    bias = np.array([sc.loop_params[LOOP_PARAM_NAMES.index(f"sensor_bias_{q}")] for q in ("gammaV", "beta", "alpha")])
-    return (np.abs(bias) + 3.0 * sc.noise_sigma[:3]) * RAD2DEG
+    return (np.abs(sc.attitude_sensor_bias()) + 3.0 * sc.noise_sigma[:3]) * RAD2DEG
 
 
 def compute(r: ClosedLoopResult) -> dict[str, Any]:

@@ -20,7 +20,6 @@ from model import interface
 from model.layout import (
     ATTITUDE,
     IDX,
-    LOOP_PARAM_NAMES,
     NRUN_SUMMARY_SETTING,
     RUN_SERIES,
     RUN_SUMMARY_SETTING_SLICES,
@@ -75,8 +74,7 @@ def settings(sc: Scenario) -> Array:
         y0, yc = step_ends(sc, block)
         dy = yc - y0
         out += [y0, dy if dy != 0.0 else 1.0, yc, math.copysign(1.0, dy), 0.02 * abs(dy)]
-    bias = [sc.loop_params[LOOP_PARAM_NAMES.index(f"sensor_bias_{q}")] for q in ("gammaV", "beta", "alpha")]
-    out += [k_steady, k_converged, sc.steps, *load_vehicle(sc.vehicle).deflection_max, *bias]
+    out += [k_steady, k_converged, sc.steps, *load_vehicle(sc.vehicle).deflection_max, *sc.attitude_sensor_bias()]
     assert len(out) == NRUN_SUMMARY_SETTING
     return np.asarray(out, dtype=np.float64)
 

@@ -22,6 +22,7 @@ from model import controller_params as cp
 from model import datafiles
 from model.layout import (
     ATTITUDE,
+    ATTITUDE_NAMES,
     IDX,
     LOOP_PARAM,
     LOOP_PARAM_DEFAULT,
@@ -148,6 +149,10 @@ class Scenario:
         if not self.noise_sigma.any():
             return np.zeros((NNOISE, self.steps))
         return self.noise_sigma[:, None] * np.random.default_rng(self.noise_seed).standard_normal((NNOISE, self.steps))
+
+    def attitude_sensor_bias(self) -> Array:
+        """The attitude sensors' biases [γV, β, α] [rad] (the loop parameters ``sensor_bias_*``)."""
+        return np.array([self.loop_params[LOOP_PARAM_NAMES.index(f"sensor_bias_{q}")] for q in ATTITUDE_NAMES])
 
     def with_controller(self, controller: str) -> Scenario:
         """A copy flying ``controller`` ("neso" or "backstepping")."""

@@ -70,7 +70,7 @@ def test_a_campaign_without_a_folder_returns_its_table_and_leaves_nothing(tmp_pa
     assert len(c.table) == 6 and c.out is None and list(tmp_path.iterdir()) == []  # 3 runs of each controller
     assert c.summary["controllers"]["neso"]["runs"] == 3
     assert set(c.table["controller"]) == {"neso", "backstepping"} and "plant.static_scale_y" in c.table.columns
-    with pytest.raises(InputError, match="runs must be an integer with 1 <= runs"):
+    with pytest.raises(InputError, match="runs must satisfy 1 <= runs <="):
         runtime.run_campaign("standard", runs=0)
 
 

@@ -105,8 +105,7 @@ def _numpy_oracle(r: ClosedLoopResult) -> dict[str, object]:
     out["sideslip_peak_deg"] = float(np.max(np.abs(x[:, IDX["beta"]]))) * RAD2DEG
     window = t >= t[-1] - 5.0 + 1e-9
     out["steady_state_error_deg"] = list(np.max(np.abs(x[window][:, ATTITUDE] - r.command[window]), axis=0) * RAD2DEG)
-    bias = np.array([sc.loop_params[LOOP_PARAM_NAMES.index(f"sensor_bias_{q}")] for q in ("gammaV", "beta", "alpha")])
-    seen = x[:, ATTITUDE] + bias
+    seen = x[:, ATTITUDE] + sc.attitude_sensor_bias()
     out["measured_steady_state_error_deg"] = list(np.max(np.abs(seen[window] - r.command[window]), axis=0) * RAD2DEG)
     rates = x[:, RATES]
     out["max_body_rate_rad_s"] = [rates[np.argmax(np.abs(rates[:, i])), i] for i in range(3)]
