@@ -340,7 +340,7 @@ int hgv_closed_loop_run_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casad
 #define hgv_closed_loop_run_SZ_ARG 55
 #define hgv_closed_loop_run_SZ_RES 25
 #define hgv_closed_loop_run_SZ_IW 8
-#define hgv_closed_loop_run_SZ_W 858052
+#define hgv_closed_loop_run_SZ_W 866185
 int hgv_closed_loop_summary(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_closed_loop_summary_checkout(void);
 void hgv_closed_loop_summary_release(int mem);
@@ -358,7 +358,7 @@ int hgv_closed_loop_summary_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define hgv_closed_loop_summary_SZ_ARG 87
 #define hgv_closed_loop_summary_SZ_RES 40
 #define hgv_closed_loop_summary_SZ_IW 8
-#define hgv_closed_loop_summary_SZ_W 128303
+#define hgv_closed_loop_summary_SZ_W 128723
 void hgv_casadi_version(int* major, int* minor, int* patch);
 int hgv_casadi_int_size(void);
 int hgv_casadi_real_size(void);

@@ -50,106 +50,111 @@
 #define HGV_P_CROSS_COUPLING_SCALE 19 /* default 1.0, range [-10.0, 10.0]: multiplies the roll-yaw cross terms m_x^wy, m_y^wx, m_x^dy, m_y^dx (a sign flip is allowed) */
 
 /* Controller parameter vector (model/controller_params.py): offset, size, range, default. */
-#define HGV_NCP 45
+#define HGV_NCP 48
 #define HGV_CP_PERIOD 0 /* size 1, [0.0001, 0.1] s: controller period T (paper: h = 0.02 s) */
 #define HGV_CP_PERIOD_SIZE 1
 #define HGV_CP_CMD_ACCEL 1 /* size 3, [0.0001, 10.0] rad/s^2: command-filter acceleration bound r per channel [gammaV, beta, alpha] (paper: r_gammaV = 5, r_alpha = 20 deg/s^2; r_beta not given, 20 deg/s^2) */
 #define HGV_CP_CMD_ACCEL_SIZE 3
 #define HGV_CP_CMD_H0 4 /* size 1, [0.0001, 1.0] s: filter factor h0 of Han's tracking differentiator (not given by the paper; h0 >= period; 2T: at h0 = T its acceleration chatters every period at the target, see docs/controller.md) */
 #define HGV_CP_CMD_H0_SIZE 1
-#define HGV_CP_K1_SMALL 5 /* size 3, [0.001, 100.0] 1/s: K1 while the NESO estimate is trusted */
+#define HGV_CP_CMD_GOVERNOR 5 /* size 3, [0.0, 1.0] -, -, rad/s: authority-aware command filter (not in the paper): [onset, span, floor speed v0]; while the reference is faster than v0 the filter brakes it with the weight clip((rho - onset) / span, 0, 1), rho the largest unsaturated deflection demand |u_cmd_i| / delta_max_i; span = 0: off, the paper's filter */
+#define HGV_CP_CMD_GOVERNOR_SIZE 3
+#define HGV_CP_K1_SMALL 8 /* size 3, [0.001, 100.0] 1/s: K1 while the NESO estimate is trusted */
 #define HGV_CP_K1_SMALL_SIZE 3
-#define HGV_CP_K1_LARGE 8 /* size 3, [0.001, 100.0] 1/s: K1 while it is not (and in plain backstepping) */
+#define HGV_CP_K1_LARGE 11 /* size 3, [0.001, 100.0] 1/s: K1 while it is not (and in plain backstepping) */
 #define HGV_CP_K1_LARGE_SIZE 3
-#define HGV_CP_K2_SMALL 11 /* size 3, [0.001, 100.0] 1/s: K2 while the NESO estimate is trusted */
+#define HGV_CP_K2_SMALL 14 /* size 3, [0.001, 100.0] 1/s: K2 while the NESO estimate is trusted */
 #define HGV_CP_K2_SMALL_SIZE 3
-#define HGV_CP_K2_LARGE 14 /* size 3, [0.001, 100.0] 1/s: K2 while it is not (and in plain backstepping) */
+#define HGV_CP_K2_LARGE 17 /* size 3, [0.001, 100.0] 1/s: K2 while it is not (and in plain backstepping) */
 #define HGV_CP_K2_LARGE_SIZE 3
-#define HGV_CP_PF_ZETA 17 /* size 3, [0.1, 10.0] -: pseudo-control filter damping ratio (eq. 36) */
+#define HGV_CP_PF_ZETA 20 /* size 3, [0.1, 10.0] -: pseudo-control filter damping ratio (eq. 36) */
 #define HGV_CP_PF_ZETA_SIZE 3
-#define HGV_CP_PF_OMEGA 20 /* size 3, [0.1, 200.0] rad/s: pseudo-control filter natural frequency (eq. 36) */
+#define HGV_CP_PF_OMEGA 23 /* size 3, [0.1, 200.0] rad/s: pseudo-control filter natural frequency (eq. 36) */
 #define HGV_CP_PF_OMEGA_SIZE 3
-#define HGV_CP_PF_RATE 23 /* size 3, [0.001, 100.0] rad/s^2: rate limits SR of the body-rate commands (eq. 36) */
+#define HGV_CP_PF_RATE 26 /* size 3, [0.001, 100.0] rad/s^2: rate limits SR of the body-rate commands (eq. 36) */
 #define HGV_CP_PF_RATE_SIZE 3
-#define HGV_CP_PF_AMP 26 /* size 3, [0.001, 10.0] rad/s: amplitude limits SM of the body-rate commands (eq. 36) */
+#define HGV_CP_PF_AMP 29 /* size 3, [0.001, 10.0] rad/s: amplitude limits SM of the body-rate commands (eq. 36) */
 #define HGV_CP_PF_AMP_SIZE 3
-#define HGV_CP_NESO1 29 /* size 4, [0.0, 1000000.0] -: NESO group 1 (attitude, eq. 44): [beta1, beta2, a, delta] */
+#define HGV_CP_NESO1 32 /* size 4, [0.0, 1000000.0] -: NESO group 1 (attitude, eq. 44): [beta1, beta2, a, delta] */
 #define HGV_CP_NESO1_SIZE 4
-#define HGV_CP_NESO2 33 /* size 4, [0.0, 1000000.0] -: NESO group 2 (body rates, eq. 45): [beta3, beta4, a, delta] */
+#define HGV_CP_NESO2 36 /* size 4, [0.0, 1000000.0] -: NESO group 2 (body rates, eq. 45): [beta3, beta4, a, delta] */
 #define HGV_CP_NESO2_SIZE 4
-#define HGV_CP_TH1 37 /* size 3, [0.0, 10.0] rad: thresholds Th1j on the attitude observation errors (eq. 51) */
+#define HGV_CP_TH1 40 /* size 3, [0.0, 10.0] rad: thresholds Th1j on the attitude observation errors (eq. 51) */
 #define HGV_CP_TH1_SIZE 3
-#define HGV_CP_TH2 40 /* size 3, [0.0, 10.0] rad/s: thresholds Th2j on the rate observation errors (eq. 51) */
+#define HGV_CP_TH2 43 /* size 3, [0.0, 10.0] rad/s: thresholds Th2j on the rate observation errors (eq. 51) */
 #define HGV_CP_TH2_SIZE 3
-#define HGV_CP_WINDOW 43 /* size 1, [1.0, 10000.0] samples: sliding-window length N (integer; the paper leaves it open: see docs/controller.md) */
+#define HGV_CP_WINDOW 46 /* size 1, [1.0, 10000.0] samples: sliding-window length N (integer; the paper leaves it open: see docs/controller.md) */
 #define HGV_CP_WINDOW_SIZE 1
-#define HGV_CP_USE_NESO 44 /* size 1, [0.0, 1.0] -: 1: NESO-assisted variable structure; 0: plain backstepping (large gains) */
+#define HGV_CP_USE_NESO 47 /* size 1, [0.0, 1.0] -: 1: NESO-assisted variable structure; 0: plain backstepping (large gains) */
 #define HGV_CP_USE_NESO_SIZE 1
-#define HGV_CP_DEFAULTS {0.02, 0.08726646259971647, 0.3490658503988659, 0.3490658503988659, 0.04, 1.0, 1.0, 1.0, 1.5, 1.5, 1.5, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 0.5, 0.5, 2.0, 0.3, 0.1, 0.5, 30.0, 50.0, 0.75, 0.00015, 100.0, 500.0, 0.65, 0.015, 0.001, 0.001, 0.001, 0.005, 0.005, 0.005, 20.0, 1.0}
+#define HGV_CP_DEFAULTS {0.02, 0.08726646259971647, 0.3490658503988659, 0.3490658503988659, 0.04, 0.8, 0.0, 0.1, 1.0, 1.0, 1.0, 1.5, 1.5, 1.5, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 0.5, 0.5, 2.0, 0.3, 0.1, 0.5, 30.0, 50.0, 0.75, 0.00015, 100.0, 500.0, 0.65, 0.015, 0.001, 0.001, 0.001, 0.005, 0.005, 0.005, 20.0, 1.0}
 
 /* Codes of hgv_param_check (0: valid; k: condition k violated, the first one). */
-#define HGV_NPC 61
+#define HGV_NPC 64
 /*   1: period: 0.0001 <= period <= 0.1 [s] */
 /*   2: cmd_accel[0]: 0.0001 <= cmd_accel[0] <= 10 [rad/s^2] */
 /*   3: cmd_accel[1]: 0.0001 <= cmd_accel[1] <= 10 [rad/s^2] */
 /*   4: cmd_accel[2]: 0.0001 <= cmd_accel[2] <= 10 [rad/s^2] */
 /*   5: cmd_h0: 0.0001 <= cmd_h0 <= 1 [s] */
-/*   6: k1_small[0]: 0.001 <= k1_small[0] <= 100 [1/s] */
-/*   7: k1_small[1]: 0.001 <= k1_small[1] <= 100 [1/s] */
-/*   8: k1_small[2]: 0.001 <= k1_small[2] <= 100 [1/s] */
-/*   9: k1_large[0]: 0.001 <= k1_large[0] <= 100 [1/s] */
-/*  10: k1_large[1]: 0.001 <= k1_large[1] <= 100 [1/s] */
-/*  11: k1_large[2]: 0.001 <= k1_large[2] <= 100 [1/s] */
-/*  12: k2_small[0]: 0.001 <= k2_small[0] <= 100 [1/s] */
-/*  13: k2_small[1]: 0.001 <= k2_small[1] <= 100 [1/s] */
-/*  14: k2_small[2]: 0.001 <= k2_small[2] <= 100 [1/s] */
-/*  15: k2_large[0]: 0.001 <= k2_large[0] <= 100 [1/s] */
-/*  16: k2_large[1]: 0.001 <= k2_large[1] <= 100 [1/s] */
-/*  17: k2_large[2]: 0.001 <= k2_large[2] <= 100 [1/s] */
-/*  18: pf_zeta[0]: 0.1 <= pf_zeta[0] <= 10 [-] */
-/*  19: pf_zeta[1]: 0.1 <= pf_zeta[1] <= 10 [-] */
-/*  20: pf_zeta[2]: 0.1 <= pf_zeta[2] <= 10 [-] */
-/*  21: pf_omega[0]: 0.1 <= pf_omega[0] <= 200 [rad/s] */
-/*  22: pf_omega[1]: 0.1 <= pf_omega[1] <= 200 [rad/s] */
-/*  23: pf_omega[2]: 0.1 <= pf_omega[2] <= 200 [rad/s] */
-/*  24: pf_rate[0]: 0.001 <= pf_rate[0] <= 100 [rad/s^2] */
-/*  25: pf_rate[1]: 0.001 <= pf_rate[1] <= 100 [rad/s^2] */
-/*  26: pf_rate[2]: 0.001 <= pf_rate[2] <= 100 [rad/s^2] */
-/*  27: pf_amp[0]: 0.001 <= pf_amp[0] <= 10 [rad/s] */
-/*  28: pf_amp[1]: 0.001 <= pf_amp[1] <= 10 [rad/s] */
-/*  29: pf_amp[2]: 0.001 <= pf_amp[2] <= 10 [rad/s] */
-/*  30: neso1[0]: 0 <= neso1[0] <= 1e+06 [-] */
-/*  31: neso1[1]: 0 <= neso1[1] <= 1e+06 [-] */
-/*  32: neso1[2]: 0 <= neso1[2] <= 1e+06 [-] */
-/*  33: neso1[3]: 0 <= neso1[3] <= 1e+06 [-] */
-/*  34: neso2[0]: 0 <= neso2[0] <= 1e+06 [-] */
-/*  35: neso2[1]: 0 <= neso2[1] <= 1e+06 [-] */
-/*  36: neso2[2]: 0 <= neso2[2] <= 1e+06 [-] */
-/*  37: neso2[3]: 0 <= neso2[3] <= 1e+06 [-] */
-/*  38: th1[0]: 0 <= th1[0] <= 10 [rad] */
-/*  39: th1[1]: 0 <= th1[1] <= 10 [rad] */
-/*  40: th1[2]: 0 <= th1[2] <= 10 [rad] */
-/*  41: th2[0]: 0 <= th2[0] <= 10 [rad/s] */
-/*  42: th2[1]: 0 <= th2[1] <= 10 [rad/s] */
-/*  43: th2[2]: 0 <= th2[2] <= 10 [rad/s] */
-/*  44: window: 1 <= window <= 10000 [samples] */
-/*  45: use_neso: 0 <= use_neso <= 1 [-] */
-/*  46: cmd_h0: cmd_h0 >= period (Han's tracking differentiator needs h0 >= h) */
-/*  47: window: window is an integer */
-/*  48: use_neso: use_neso is 0 or 1 */
-/*  49: neso1 gain beta1: beta1 > 0 */
-/*  50: neso1 gain beta2: beta2 > 0 */
-/*  51: neso1 exponent a: 0 < a < 1 */
-/*  52: neso1 delta: delta > 0 */
-/*  53: neso2 gain beta1: beta1 > 0 */
-/*  54: neso2 gain beta2: beta2 > 0 */
-/*  55: neso2 exponent a: 0 < a < 1 */
-/*  56: neso2 delta: delta > 0 */
-/*  57: neso1 observer sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of the linear zone, s^2 + beta1 s + beta2 / delta^(1 - a) (RK4 stability) */
-/*  58: neso2 observer sub-step: |lambda| * period / 2 <= 2, lambda the fastest mode of the linear zone, s^2 + beta1 s + beta2 / delta^(1 - a) (RK4 stability) */
-/*  59: pf_omega[0] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
-/*  60: pf_omega[1] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
-/*  61: pf_omega[2] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
+/*   6: cmd_governor[0]: 0 <= cmd_governor[0] <= 1 [-, -, rad/s] */
+/*   7: cmd_governor[1]: 0 <= cmd_governor[1] <= 1 [-, -, rad/s] */
+/*   8: cmd_governor[2]: 0 <= cmd_governor[2] <= 1 [-, -, rad/s] */
+/*   9: k1_small[0]: 0.001 <= k1_small[0] <= 100 [1/s] */
+/*  10: k1_small[1]: 0.001 <= k1_small[1] <= 100 [1/s] */
+/*  11: k1_small[2]: 0.001 <= k1_small[2] <= 100 [1/s] */
+/*  12: k1_large[0]: 0.001 <= k1_large[0] <= 100 [1/s] */
+/*  13: k1_large[1]: 0.001 <= k1_large[1] <= 100 [1/s] */
+/*  14: k1_large[2]: 0.001 <= k1_large[2] <= 100 [1/s] */
+/*  15: k2_small[0]: 0.001 <= k2_small[0] <= 100 [1/s] */
+/*  16: k2_small[1]: 0.001 <= k2_small[1] <= 100 [1/s] */
+/*  17: k2_small[2]: 0.001 <= k2_small[2] <= 100 [1/s] */
+/*  18: k2_large[0]: 0.001 <= k2_large[0] <= 100 [1/s] */
+/*  19: k2_large[1]: 0.001 <= k2_large[1] <= 100 [1/s] */
+/*  20: k2_large[2]: 0.001 <= k2_large[2] <= 100 [1/s] */
+/*  21: pf_zeta[0]: 0.1 <= pf_zeta[0] <= 10 [-] */
+/*  22: pf_zeta[1]: 0.1 <= pf_zeta[1] <= 10 [-] */
+/*  23: pf_zeta[2]: 0.1 <= pf_zeta[2] <= 10 [-] */
+/*  24: pf_omega[0]: 0.1 <= pf_omega[0] <= 200 [rad/s] */
+/*  25: pf_omega[1]: 0.1 <= pf_omega[1] <= 200 [rad/s] */
+/*  26: pf_omega[2]: 0.1 <= pf_omega[2] <= 200 [rad/s] */
+/*  27: pf_rate[0]: 0.001 <= pf_rate[0] <= 100 [rad/s^2] */
+/*  28: pf_rate[1]: 0.001 <= pf_rate[1] <= 100 [rad/s^2] */
+/*  29: pf_rate[2]: 0.001 <= pf_rate[2] <= 100 [rad/s^2] */
+/*  30: pf_amp[0]: 0.001 <= pf_amp[0] <= 10 [rad/s] */
+/*  31: pf_amp[1]: 0.001 <= pf_amp[1] <= 10 [rad/s] */
+/*  32: pf_amp[2]: 0.001 <= pf_amp[2] <= 10 [rad/s] */
+/*  33: neso1[0]: 0 <= neso1[0] <= 1e+06 [-] */
+/*  34: neso1[1]: 0 <= neso1[1] <= 1e+06 [-] */
+/*  35: neso1[2]: 0 <= neso1[2] <= 1e+06 [-] */
+/*  36: neso1[3]: 0 <= neso1[3] <= 1e+06 [-] */
+/*  37: neso2[0]: 0 <= neso2[0] <= 1e+06 [-] */
+/*  38: neso2[1]: 0 <= neso2[1] <= 1e+06 [-] */
+/*  39: neso2[2]: 0 <= neso2[2] <= 1e+06 [-] */
+/*  40: neso2[3]: 0 <= neso2[3] <= 1e+06 [-] */
+/*  41: th1[0]: 0 <= th1[0] <= 10 [rad] */
+/*  42: th1[1]: 0 <= th1[1] <= 10 [rad] */
+/*  43: th1[2]: 0 <= th1[2] <= 10 [rad] */
+/*  44: th2[0]: 0 <= th2[0] <= 10 [rad/s] */
+/*  45: th2[1]: 0 <= th2[1] <= 10 [rad/s] */
+/*  46: th2[2]: 0 <= th2[2] <= 10 [rad/s] */
+/*  47: window: 1 <= window <= 10000 [samples] */
+/*  48: use_neso: 0 <= use_neso <= 1 [-] */
+/*  49: cmd_h0: cmd_h0 >= period (Han's tracking differentiator needs h0 >= h) */
+/*  50: window: window is an integer */
+/*  51: use_neso: use_neso is 0 or 1 */
+/*  52: neso1 gain beta1: beta1 > 0 */
+/*  53: neso1 gain beta2: beta2 > 0 */
+/*  54: neso1 exponent a: 0 < a < 1 */
+/*  55: neso1 delta: delta > 0 */
+/*  56: neso2 gain beta1: beta1 > 0 */
+/*  57: neso2 gain beta2: beta2 > 0 */
+/*  58: neso2 exponent a: 0 < a < 1 */
+/*  59: neso2 delta: delta > 0 */
+/*  60: neso1 observer sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of the linear zone, s^2 + beta1 s + beta2 / delta^(1 - a) (RK4 stability) */
+/*  61: neso2 observer sub-step: |lambda| * period / 2 <= 2, lambda the fastest mode of the linear zone, s^2 + beta1 s + beta2 / delta^(1 - a) (RK4 stability) */
+/*  62: pf_omega[0] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
+/*  63: pf_omega[1] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
+/*  64: pf_omega[2] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
 
 /* Bits of hgv_input_check's mask: input i outside [lo, hi] or not finite. */
 #define HGV_NINPUT 11

@@ -83,9 +83,54 @@ def fhan(x1: ca.SX, x2: ca.SX, r: ca.SX, h0: ca.SX) -> ca.SX:
     return -r * (a / d - ca.sign(a)) * sa - r * ca.sign(a)
 
 
-def td_step(x: ca.SX, v: ca.SX, command: ca.SX, r: ca.SX, h0: ca.SX, h: ca.SX) -> tuple[ca.SX, ca.SX]:
-    """One step of Han's discrete tracking differentiator: the command filter of Fig. 4."""
-    return x + h * v, v + h * fhan(x - command, v, r, h0)
+def td_step(x: ca.SX, v: ca.SX, command: ca.SX, r: ca.SX, h0: ca.SX, h: ca.SX,
+            governor: tuple[ca.SX, ca.SX] | None = None) -> tuple[ca.SX, ca.SX]:
+    """One step of Han's discrete tracking differentiator: the command filter of Fig. 4.
+
+    ``governor`` (optional): (w in [0, 1], a floor speed v0 ≥ 0 [rad/s]). While |ẋ1r| > v0 the
+    acceleration is a = (1 − w)·fhan − w·r·clip(e / (r·h), ±1), e = ẋ1r − clip(ẋ1r, v0) the speed
+    above the floor: |a| ≤ r still, and w = 1 brakes the reference down to v0 within a step, not
+    beyond. At or below v0, Han's fhan alone: the reference never stalls short of the command
+    (:func:`governor_weight`).
+    """
+    a = fhan(x - command, v, r, h0)
+    if governor is not None:
+        w, floor_speed = governor
+        excess = v - clip(v, floor_speed)
+        a = ca.if_else(excess != 0.0, (1.0 - w) * a - w * r * clip(excess / (r * h), 1.0), a)
+    return x + h * v, v + h * a
+
+
+def governor_weight(veh: Vehicle, u_cmd: ca.SX, p: ca.SX) -> ca.SX:
+    """How hard the authority-aware command filter slows its reference (not in the paper), in [0, 1].
+
+    ρ = max_i |u_cmd_i| / δmax_i is the largest unsaturated deflection demand of eq. (49) at this
+    sample, a fraction of the vehicle's limits; with ``cmd_governor`` = [onset, span, v0] the weight is
+    w = clip((ρ − onset) / span, 0, 1): 0 while ρ ≤ onset, 1 from onset + span on. Why: under
+    dispersion the paper's configuration fails by departures in which the rudder's demand grows
+    with the bank rate until it saturates (rolling about the velocity vector at α needs a body yaw
+    rate ∝ sin α·γ̇V); slowing the reference while the demand nears the limit lowers the rate the
+    loop is asked for, and costs nothing in manoeuvres whose demand stays below the onset. Only the
+    speed above v0 is braked, so a demand that stays high at the end (a large trim deflection)
+    cannot hold the reference short of the command. The filter plans again from the slower
+    reference (Han's synthesis is time-optimal from any state) once the demand falls. A NaN
+    demand gives w = 0 (fmin/fmax drop it; the deflection itself is NaN and caught downstream).
+    """
+    onset, span = _param(p, "cmd_governor")[0], _param(p, "cmd_governor")[1]
+    demand = ca.mmax(ca.vertcat(*(ca.fabs(u_cmd[i]) / veh.deflection_max[i] for i in range(3))))
+    return ca.fmin(ca.fmax((demand - onset) / span, 0.0), 1.0)
+
+
+def command_filter_step(veh: Vehicle, x1r: ca.SX, x1r_dot: ca.SX, command: ca.SX, u_cmd: ca.SX, p: ca.SX
+                        ) -> tuple[ca.SX, ca.SX]:
+    """The command filter's step at sample k: Han's differentiator, authority-aware while
+    ``cmd_governor``'s span > 0 (:func:`governor_weight`); span = 0 is the paper's filter, bit for bit."""
+    r, h0, h = _param(p, "cmd_accel"), _param(p, "cmd_h0")[0], _param(p, "period")[0]
+    plain = td_step(x1r, x1r_dot, command, r, h0, h)
+    gov = (governor_weight(veh, u_cmd, p), _param(p, "cmd_governor")[2])
+    governed = td_step(x1r, x1r_dot, command, r, h0, h, gov)
+    on = _param(p, "cmd_governor")[1] > 0.0
+    return ca.if_else(on, governed[0], plain[0]), ca.if_else(on, governed[1], plain[1])
 
 
 def pseudo_filter_rhs(q1: ca.SX, q2: ca.SX, x2c: ca.SX, zeta: ca.SX, omega: ca.SX, rate: ca.SX, amp: ca.SX
@@ -250,7 +295,7 @@ def controller_step(veh: Vehicle, attitude: ca.SX, rates: ca.SX, flight: ca.SX, 
     e1_corr = o.e1 - gamma
     u_cmd, u, e2 = control_law(veh, n_mat, b_nom, rates, e1_corr, x2r, x2r_dot, o.k2, o.d2_used)  # 7
     # 8. what the next period needs
-    td_x, td_v = td_step(x1r, x1r_dot, command, _param(p, "cmd_accel"), _param(p, "cmd_h0")[0], h)
+    td_x, td_v = command_filter_step(veh, x1r, x1r_dot, command, u_cmd, p)
     known2 = b_nom @ u
     if delay_free:
         q1, q2, gamma_next, z_next = x2r, x2r_dot, gamma, z

@@ -57,6 +57,10 @@ TABLE: tuple[Entry, ...] = (
     Entry("cmd_h0", (0.04,), 1e-4, 1.0, "s",
           "filter factor h0 of Han's tracking differentiator (not given by the paper; h0 >= period; "
           "2T: at h0 = T its acceleration chatters every period at the target, see docs/controller.md)"),
+    Entry("cmd_governor", (0.8, 0.0, 0.1), 0.0, 1.0, "-, -, rad/s",
+          "authority-aware command filter (not in the paper): [onset, span, floor speed v0]; while the "
+          "reference is faster than v0 the filter brakes it with the weight clip((rho - onset) / span, 0, 1), "
+          "rho the largest unsaturated deflection demand |u_cmd_i| / delta_max_i; span = 0: off, the paper's filter"),
     Entry("k1_small", (1.0, 1.0, 1.0), 1e-3, 100.0, "1/s", "K1 while the NESO estimate is trusted"),
     Entry("k1_large", (1.5, 1.5, 1.5), 1e-3, 100.0, "1/s", "K1 while it is not (and in plain backstepping)"),
     Entry("k2_small", (1.0, 1.0, 1.0), 1e-3, 100.0, "1/s", "K2 while the NESO estimate is trusted"),

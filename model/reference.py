@@ -87,8 +87,7 @@ def sample(veh: Vehicle, xj: ca.SX, s: ca.SX, command: ca.SX, p: ca.SX) -> Sampl
     b_nom = nominal_control_matrix(veh, attitude, x[0], x[1])
     e1_corr = o.e1 - gamma
     u_cmd, u, e2 = ctl.control_law(veh, n_mat, b_nom, rates, e1_corr, q[:3], q[3:], o.k2, o.d2_used)
-    h = p[cp.slice_of("period")][0]
-    td_x, td_v = ctl.td_step(x1r, x1r_dot, command, p[cp.slice_of("cmd_accel")], p[cp.slice_of("cmd_h0")][0], h)
+    td_x, td_v = ctl.command_filter_step(veh, x1r, x1r_dot, command, u_cmd, p)
     s_next = ca.vertcat(td_x, td_v, s[sl["pf_q1"].start:sl["z4"].stop], o.below)
     tel = ctl.telemetry(o, x1r, x1r_dot, q[:3], q[3:], z, e1_corr, e2, gamma, u_cmd)
     return Sample(Held(u, o.trusted[:3], x1r, x1r_dot), s_next, tel)

@@ -35,7 +35,7 @@ from typing import Any
 
 #: The API's names, imported from :mod:`runtime.api` on first use (``python -m runtime`` stays light).
 API = ("Flight", "CampaignResult", "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case",
-       "envelope", "margins", "tune", "rare_event")
+       "envelope", "margins", "tune", "variants", "rare_event")
 
 
 def __getattr__(name: str) -> Any:

@@ -40,7 +40,7 @@ if TYPE_CHECKING:
 
 #: The names ``runtime`` exposes (``runtime.API``, the same list; a test keeps them equal).
 __all__ = ["Flight", "CampaignResult", "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case",
-           "envelope", "margins", "tune", "rare_event"]
+           "envelope", "margins", "tune", "variants", "rare_event"]
 
 
 @dataclass
@@ -186,15 +186,36 @@ def margins(altitude: str | None = None, speed: str | None = None, scenario: str
 
 
 def tune(spec: Any, candidates: int = 12, runs: int | None = None, controller: str = "neso",
-         out: str | Path | None = None, workers: int | None = None, scheduler: str | None = None) -> dict[str, Any]:
-    """Tune the open parameters on the spec's campaign and check on held-out samples
-    (``python -m runtime tune``); ``out`` receives ``tuned.toml`` and the report."""
+         out: str | Path | None = None, workers: int | None = None, scheduler: str | None = None,
+         parameters: str = "open") -> dict[str, Any]:
+    """Tune a set of controller parameters on the spec's campaign and check on held-out samples
+    (``python -m runtime tune``); ``parameters``: "open" (N, h0, r_β), "shaping" (every parameter
+    that shapes the commands), "governor" (the authority-aware command filter's) or "governed" (both);
+    ``out`` receives ``tuned.toml`` and the report."""
     from runtime.clearance import tune as tn
 
     s = _spec(spec, None)
     tn.check_candidates(candidates, "candidates")
+    tunables = tn.tunable_set(parameters)
     with _folder(out) as folder:
-        return tn.tune(s, folder, candidates, runs, controller, workers, scheduler)
+        return tn.tune(s, folder, candidates, runs, controller, workers, scheduler, tunables)
+
+
+def variants(scenarios: list[str], spec: Any = "standard", runs: int | None = None, seed: int | None = None,
+             controller: str = "neso", out: str | Path | None = None, workers: int | None = None,
+             scheduler: str | None = None) -> dict[str, Any]:
+    """Controller configurations (scenarios) side by side on the same samples of the spec's campaign,
+    with their tracking cost (``python -m runtime variants``); ``seed``: another root seed."""
+    from runtime.campaign import runner
+    from runtime.campaign import spec as cs
+    from runtime.clearance import variants as vr
+
+    s = cs.with_seed(_spec(spec, runs), seed, "seed")
+    if seed is not None:
+        runner.check_spec(s)
+    vr.check_variants(list(scenarios))
+    with _folder(out) as folder:
+        return vr.compare(s, list(scenarios), folder, controller, workers, scheduler)
 
 
 def rare_event(spec: Any, controller: str = "neso", per_level: int = 1000, p0: float = 0.1, repeats: int = 3,

@@ -127,6 +127,17 @@ def with_runs(spec: CampaignSpec, runs: object, flag: str = "--runs") -> Campaig
     return dataclasses.replace(spec, runs=runs)
 
 
+def with_seed(spec: CampaignSpec, seed: object, flag: str = "--seed") -> CampaignSpec:
+    """``spec`` with another root seed (an integer with 0 <= seed < 2**63; None: the spec's)."""
+    import dataclasses
+
+    if seed is None:
+        return spec
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise SpecError(f"{flag} must satisfy 0 <= {flag} < 2**63 (an integer), got {seed!r}")
+    return dataclasses.replace(spec, seed=seed)
+
+
 def _err(src: str, msg: str) -> SpecError:
     return SpecError(f"{src}: {msg}")
 

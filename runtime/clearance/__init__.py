@@ -8,6 +8,8 @@
   eigenvalues, gain, phase and disk margins, the Nichols exclusion region.
 - ``tune``: the controller parameters the paper leaves open, tuned for a campaign's success lower
   bound and checked on held-out samples.
+- ``variants``: controller configurations (scenarios) side by side on the same campaign samples, with
+  their tracking cost in the undispersed manoeuvre.
 - ``rare_event``: a controller's failure probability under a spec by subset simulation (OpenTURNS),
   its spread over repeats and the failure samples found.
 """

@@ -1,12 +1,16 @@
-"""Tuning of the controller parameters the paper leaves open, for the success of a campaign.
+"""Tuning of controller parameters for the success of a campaign.
 
-The tuned parameters (:data:`TUNABLES`, or the caller's): the sliding window N (eq. 51; an integer),
-the command filter's h0 (Han's tracking differentiator) and the sideslip channel's acceleration
-bound r_β (the paper gives r_γV and r_α only). Each candidate is flown on the spec's campaign
-(its first ``runs`` samples, the same samples and noise for every candidate: common random
-numbers, so candidates differ by their parameters alone); its score is the one-sided 90 %
-Clopper-Pearson lower bound of the success rate, ties broken by the median robustness. The
-candidates: the parameters in use (candidate 0) and a Latin hypercube over the box.
+The tuned parameters, a named set (:data:`TUNABLE_SETS`) or the caller's: ``open`` (the default,
+:data:`TUNABLES`), the ones the paper leaves open: the sliding window N (eq. 51; an integer), the
+command filter's h0 (Han's tracking differentiator) and the sideslip channel's acceleration bound
+r_β (the paper gives r_γV and r_α only); ``shaping``, every parameter that shapes the commands
+(the three bounds r, h0, N, the pseudo-control filter's limits); ``governor``, the
+authority-aware command filter's three (``cmd_governor``, not in the paper); ``governed``, both.
+Each candidate is flown on the spec's campaign (its first ``runs`` samples, the same samples and
+noise for every candidate: common random numbers, so candidates differ by their parameters alone);
+its score is the one-sided 90 % Clopper-Pearson lower bound of the success rate, ties broken by the
+median robustness. The candidates: the parameters in use (candidate 0) and a Latin hypercube over
+the box. The score does not weigh tracking: :mod:`runtime.clearance.variants` states the cost.
 
 The best candidate and the parameters in use are then flown on held-out samples: the spec with
 its root seed + 1 (other samples, other noise), the same number of runs. The result says whether
@@ -25,6 +29,7 @@ from typing import Any
 import numpy as np
 from scipy.stats import qmc
 
+from model import controller_params as cp
 from runtime import strict_json
 from runtime.campaign.engine import Evaluator
 from runtime.campaign.runner import base_document, base_value, check_not_set_by, document_for
@@ -34,12 +39,61 @@ from runtime.campaign.statistics import lower_bound
 from runtime.errors import InputError
 from runtime.sim import scenario as scn
 
+Tunable = tuple[str, float, float, bool]
+
+
+def _deg(lo: float, hi: float) -> tuple[float, float]:
+    return math.radians(lo), math.radians(hi)
+
+
+def _key(name: str, i: int | None = None) -> str:
+    return f"controller_params.{name}" + ("" if i is None else f"[{i}]")
+
+
+def _around(name: str, lo: float, hi: float) -> tuple[Tunable, ...]:
+    """Each entry of a block over [lo, hi] × its default (the paper's value)."""
+    e = cp.ENTRY[name]
+    return tuple((_key(name, i), lo * d, hi * d, False) for i, d in enumerate(e.default))
+
+
 #: (dispersion key, lo, hi, integer): the window N [samples], h0 [s], r_β [rad/s²].
-TUNABLES: tuple[tuple[str, float, float, bool], ...] = (
-    ("controller_params.window", 5.0, 60.0, True),
-    ("controller_params.cmd_h0", 0.02, 0.2, False),
-    ("controller_params.cmd_accel[1]", math.radians(5.0), math.radians(40.0), False),
+TUNABLES: tuple[Tunable, ...] = (
+    (_key("window"), 5.0, 60.0, True),
+    (_key("cmd_h0"), 0.02, 0.2, False),
+    (_key("cmd_accel", 1), *_deg(5.0, 40.0), False),
 )
+#: Every parameter that shapes the commands: the command filter's bounds r_γV, r_β, r_α [rad/s²]
+#: and h0 [s], the window N, the pseudo-control filter's rate and amplitude limits (eq. 36;
+#: half to twice the paper's, rad/s² and rad/s).
+SHAPING: tuple[Tunable, ...] = (
+    (_key("cmd_accel", 0), *_deg(2.0, 6.0), False),
+    (_key("cmd_accel", 1), *_deg(5.0, 40.0), False),
+    (_key("cmd_accel", 2), *_deg(10.0, 30.0), False),
+    (_key("cmd_h0"), 0.02, 0.2, False),
+    (_key("window"), 5.0, 60.0, True),
+    *_around("pf_rate", 0.5, 2.0),
+    *_around("pf_amp", 0.5, 2.0),
+)
+#: The authority-aware command filter alone (onset, span, floor speed [rad/s]; on: span ≥ 0.1).
+GOVERNOR: tuple[Tunable, ...] = (
+    (_key("cmd_governor", 0), 0.2, 0.7, False),
+    (_key("cmd_governor", 1), 0.1, 0.6, False),
+    (_key("cmd_governor", 2), *_deg(3.0, 20.0), False),
+)
+#: :data:`SHAPING` and :data:`GOVERNOR`.
+GOVERNED: tuple[Tunable, ...] = (*SHAPING, *GOVERNOR)
+#: The named sets ``tune --parameters`` offers.
+TUNABLE_SETS: dict[str, tuple[Tunable, ...]] = {"open": TUNABLES, "shaping": SHAPING, "governor": GOVERNOR,
+                                                "governed": GOVERNED}
+
+
+def tunable_set(name: str) -> tuple[Tunable, ...]:
+    """A named set of tunables (:data:`TUNABLE_SETS`)."""
+    if name not in TUNABLE_SETS:
+        raise InputError(f"--parameters must be one of {sorted(TUNABLE_SETS)}, got {name!r}")
+    return TUNABLE_SETS[name]
+
+
 def check_candidates(n: object, flag: str = "--candidates") -> int:
     """A number of candidates: an integer with 2 <= n <= 10,000 (the parameters in use and one more)."""
     if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= 10_000:
@@ -60,7 +114,7 @@ def _in_use(spec: CampaignSpec, key: str) -> float:
     return float(cur[i] if i is not None else (cur[0] if isinstance(cur, list) else cur))
 
 
-def candidates(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...], n: int, seed: int
+def candidates(spec: CampaignSpec, tunables: tuple[Tunable, ...], n: int, seed: int
                ) -> np.ndarray:
     """(n, tunables): the parameters in use, then n − 1 Latin-hypercube points of the box (integers rounded)."""
     check_candidates(n)
@@ -74,12 +128,12 @@ def candidates(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool
     return np.vstack(([_in_use(spec, t[0]) for t in tunables], pts))
 
 
-def _dispersions(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...]) -> list[Dispersion]:
+def _dispersions(spec: CampaignSpec, tunables: tuple[Tunable, ...]) -> list[Dispersion]:
     """The tunables as fixed ``set`` dispersions (at the values in use)."""
     return [Dispersion(t[0], "set", "fixed", {"value": _in_use(spec, t[0])}) for t in tunables]
 
 
-def tuning_spec(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...]) -> CampaignSpec:
+def tuning_spec(spec: CampaignSpec, tunables: tuple[Tunable, ...]) -> CampaignSpec:
     """``spec`` with the tunables as fixed ``set`` dispersions in front of its own (a spec that disperses
     a tunable is refused: the candidate would fly another value than it reports)."""
     check_not_set_by(spec, [t[0] for t in tunables], "tune (each candidate's value)")
@@ -93,7 +147,7 @@ def _score(rows: list[dict[str, Any]]) -> dict[str, Any]:
             "median_robustness": float(np.median(rob))}
 
 
-def _fly(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...], params: np.ndarray, runs: int,
+def _fly(spec: CampaignSpec, tunables: tuple[Tunable, ...], params: np.ndarray, runs: int,
          controller: str, workers: int | None, scheduler: str | None) -> list[dict[str, Any]]:
     """Each parameter set (rows of ``params``) on the spec's first ``runs`` samples: a score each."""
     ts = tuning_spec(spec, tunables)
@@ -108,7 +162,7 @@ def _fly(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...
 
 def tune(spec: CampaignSpec, out: Path, n_candidates: int = 12, runs: int | None = None, controller: str = "neso",
          workers: int | None = None, scheduler: str | None = None,
-         tunables: tuple[tuple[str, float, float, bool], ...] = TUNABLES) -> dict[str, Any]:
+         tunables: tuple[Tunable, ...] = TUNABLES) -> dict[str, Any]:
     """Search, pick, check on held-out samples; writes ``tune.json``, ``tune.md``, ``candidates.csv``
     and ``tuned.toml`` into ``out``; returns the result."""
     if controller not in spec.controllers:
@@ -126,7 +180,8 @@ def tune(spec: CampaignSpec, out: Path, n_candidates: int = 12, runs: int | None
     doc = _tuned_document(spec, tunables, cands[best], controller)
     out.mkdir(parents=True, exist_ok=True)
     (out / "tuned.toml").write_text(scn.to_toml(doc))
-    res = {"spec": spec.source, "controller": controller, "runs": n, "candidates": len(cands),
+    res = {"spec": spec.source, "scenario_in_use": spec.scenario, "controller": controller, "runs": n,
+           "candidates": len(cands),
            "tunables": [{"key": t[0], "lo": t[1], "hi": t[2], "integer": t[3]} for t in tunables],
            "in_use": dict(zip(keys, cands[0].tolist())), "tuned": dict(zip(keys, cands[best].tolist())),
            "best_candidate": best, "training": {"in_use": train[0], "tuned": train[best]},
@@ -143,7 +198,7 @@ def tune(spec: CampaignSpec, out: Path, n_candidates: int = 12, runs: int | None
     return res
 
 
-def _tuned_document(spec: CampaignSpec, tunables: tuple[tuple[str, float, float, bool], ...], values: np.ndarray,
+def _tuned_document(spec: CampaignSpec, tunables: tuple[Tunable, ...], values: np.ndarray,
                     controller: str) -> dict[str, Any]:
     """The base scenario with the tuned values set (the campaign's own document builder, with the
     tunables as its only dispersions)."""
@@ -160,7 +215,8 @@ def _write_md(path: Path, res: dict[str, Any]) -> None:
         return (f"| {name} | {s['passed']}/{s['runs']} | {s['rate'] * 100:.1f} % | {s['lower_bound_90'] * 100:.2f} % | "
                 f"{s['median_robustness']:.4g} |")
 
-    lines = [f"# Tuning of the open parameters ({res['controller']}, spec `{res['spec']}`)", "",
+    lines = [f"# Tuning of {len(res['tunables'])} controller parameters ({res['controller']}, spec "
+             f"`{Path(res['spec']).stem}`, base scenario `{res['scenario_in_use']}`)", "",
              f"{res['candidates']} candidates (the parameters in use, then a Latin hypercube) on {res['runs']} runs "
              "each; score: the one-sided 90 % Clopper-Pearson lower bound of the success rate.", "",
              "| parameter | in use | tuned | box |", "|---|---|---|---|"]

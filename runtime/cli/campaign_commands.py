@@ -47,10 +47,7 @@ def with_base(spec: Any, scenario: str | None, seed: int | None) -> Any:
 
         scn.load(scenario)  # refused by name when it cannot be loaded
         spec = dataclasses.replace(spec, scenario=scenario)
-    if seed is not None:
-        if not 0 <= seed < 2**63:
-            raise InputError(f"--seed must satisfy 0 <= --seed < 2**63, got {seed}")
-        spec = dataclasses.replace(spec, seed=seed)
+    spec = cs.with_seed(spec, seed)
     if scenario is not None or seed is not None:
         runner.check_spec(spec)
     assert isinstance(spec, cs.CampaignSpec)

@@ -79,14 +79,30 @@ def cmd_tune(args: argparse.Namespace) -> int:
     from runtime.clearance import tune
     from runtime.clearance.tune import check_candidates
 
-    spec = spec_and_engine(args)
+    spec = with_base(spec_and_engine(args), args.scenario, None)
     check_candidates(args.candidates)
+    tunables = tune.tunable_set(args.parameters)
     out = validation.output_dir("--out", args.out)
-    res = tune.tune(spec, out, args.candidates, None, args.controller, args.workers, args.scheduler)
+    res = tune.tune(spec, out, args.candidates, None, args.controller, args.workers, args.scheduler, tunables)
     if args.json:
         print(strict_json.dumps(res))
     else:
         print((out / "tune.md").read_text())
+    return 0
+
+
+def cmd_variants(args: argparse.Namespace) -> int:
+    """Fly the spec on each variant's scenario (the same samples), write the comparison; exit 0."""
+    from runtime.clearance import variants
+
+    spec = with_base(spec_and_engine(args), None, args.seed)
+    variants.check_variants(args.scenario)
+    out = validation.output_dir("--out", args.out)
+    res = variants.compare(spec, args.scenario, out, args.controller, args.workers, args.scheduler)
+    if args.json:
+        print(strict_json.dumps(res))
+    else:
+        print((out / "variants.md").read_text())
     return 0
 
 
@@ -107,7 +123,7 @@ def cmd_rare_event(args: argparse.Namespace) -> int:
 
 
 def add_parsers(sub: Any) -> None:
-    """The ``worst-case``, ``envelope``, ``margins`` and ``tune`` sub-commands."""
+    """The ``worst-case``, ``envelope``, ``margins``, ``tune``, ``variants`` and ``rare-event`` sub-commands."""
     w = sub.add_parser("worst-case", help="the worst point of a campaign spec's dispersion box, by optimisation")
     w.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
     w.add_argument("--out", required=True, metavar="DIR")
@@ -143,8 +159,23 @@ def add_parsers(sub: Any) -> None:
     t.add_argument("--candidates", type=int, default=12, help="parameter sets tried, the one in use included")
     t.add_argument("--runs", type=int, default=None, help="runs per candidate (default: the spec's)")
     t.add_argument("--controller", default="neso", help="the controller tuned (default neso)")
+    t.add_argument("--parameters", default="open", metavar="SET",
+                   help="the parameters tuned: open (N, h0, r_beta; default), shaping (every command-shaping "
+                        "parameter), governor (the authority-aware command filter's) or governed (both)")
+    t.add_argument("--scenario", default=None, metavar="NAME_OR_PATH", help="another base scenario (e.g. cleared)")
     add_engine_options(t)
     t.set_defaults(func=cmd_tune)
+    v = sub.add_parser("variants", help="controller configurations side by side on the same campaign samples, "
+                                        "with their tracking cost")
+    v.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
+    v.add_argument("--scenario", action="append", default=[], metavar="NAME_OR_PATH", required=True,
+                   help="a variant: a shipped scenario (nominal, cleared, governed) or a file (repeat, at least twice)")
+    v.add_argument("--out", required=True, metavar="DIR")
+    v.add_argument("--runs", type=int, default=None, help="runs per variant (default: the spec's)")
+    v.add_argument("--seed", type=int, default=None, help="another root seed: samples no variant was chosen on")
+    v.add_argument("--controller", default="neso", help="the controller flown (default neso)")
+    add_engine_options(v)
+    v.set_defaults(func=cmd_variants)
     r = sub.add_parser("rare-event", help="a controller's failure probability under a spec by subset simulation "
                                           "(an estimate, not a bound)")
     r.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")

@@ -83,7 +83,7 @@ def add_parsers(sub: Any) -> None:
     """Register ``run``, ``compare`` and ``realisation``."""
     r = sub.add_parser("run", help="closed-loop run of a scenario: timeseries.csv, metrics.json, figures")
     r.add_argument("--scenario", default="nominal", metavar="NAME_OR_PATH",
-                   help="a shipped scenario (nominal, backstepping, low-fast) or a TOML file")
+                   help="a shipped scenario (nominal, backstepping, low-fast, cleared, governed) or a TOML file")
     r.add_argument("--out", required=True, metavar="DIR")
     r.add_argument("--controller", choices=CONTROLLERS, default=None, help="override the scenario's controller")
     r.add_argument("--backend", choices=BACKENDS, default="run",

@@ -1,9 +1,10 @@
 """Closed-loop scenarios: TOML files, validated into a :class:`Scenario`.
 
-A scenario is a shipped name (``runtime/scenarios/<name>.toml``: ``nominal``, ``backstepping``,
-``low-fast``) or a path. Every key is listed in the docs (reference: scenario files, generated from
-this module); an unknown, missing or invalid
-key is rejected with a message naming it (``nominal.toml: [initial] speed_m_s must be > 0``).
+A scenario is a shipped name (``runtime/sim/scenarios/<name>.toml``: the paper's ``nominal``,
+``backstepping`` and ``low-fast``; ``cleared``, the configuration the tool recommends; ``governed``,
+the authority-aware command filter) or a path. Every key is listed in the docs (reference:
+scenario files, generated from this module); an unknown, missing or invalid key is rejected with a
+message naming it (``nominal.toml: [initial] speed_m_s must be > 0``).
 """
 
 from __future__ import annotations

@@ -143,23 +143,42 @@ HELD_OUT_SEED = 20261214 + 100
 
 
 def cleared_section(quick: bool) -> list[str]:
-    """The cleared configuration beside the paper's: held-out standard, realism, tracking, the
-    worst case, the envelope and the margins."""
+    """The variants side by side on held-out samples (the paper's, cleared, governed, and the tuner's
+    picks over every command-shaping parameter, without and with the governor), then the cleared
+    configuration beside the paper's: realism, tracking, the worst case, the envelope and the margins."""
     import dataclasses
+    import tempfile
 
     import runtime
     from runtime.campaign import runner
+    from runtime.clearance import variants
 
     runs = 300 if quick else 2000
     std = runner.load("standard")
-    lines = ["## The cleared configuration (`cleared`: r_γV = 4°/s², the paper 5°/s²)", "",
-             f"### `standard` on held-out samples (root seed {HELD_OUT_SEED}, NESO, {runs} runs)", "",
-             "| configuration | passed | one-sided 90 % lower bound | meets 99.73 % at 90 % |", "|---|---|---|---|"]
-    for name in ("nominal", "cleared"):
-        spec = dataclasses.replace(std, scenario=name, seed=HELD_OUT_SEED, runs=runs, controllers=("neso",))
-        r = runtime.run_campaign(spec).summary["controllers"]["neso"]
-        lines.append(f"| {'paper' if name == 'nominal' else 'cleared'} | {r['passed']}/{r['runs']} | "
-                     f"{r['lower_bound_90'] * 100:.3f} % | {'yes' if r['lower_bound_90'] >= 0.9973 else 'no'} |")
+    lines = ["## The cleared configuration (`cleared`: r_γV = 4°/s², the paper 5°/s²)", ""]
+    with tempfile.TemporaryDirectory() as tmp:
+        picks = []
+        n_cand, n_runs = (4, 100) if quick else (16, 500)
+        for name in ("shaping", "governed"):
+            tn = runtime.tune("standard", candidates=n_cand, runs=n_runs, parameters=name, out=Path(tmp) / name)
+            tuned = Path(tmp) / f"tuned-{name}.toml"
+            tuned.write_text(Path(tn["scenario"]).read_text())
+            picks.append((name, tn, tuned))
+        lines += [f"### Variants on held-out samples (`standard`, root seed {HELD_OUT_SEED}, NESO, {runs} runs each)",
+                  "", "`nominal` is the paper's configuration; `cleared` and `governed` are shipped scenarios; "
+                  "`tuned-shaping` and `tuned-governed` are the picks of `tune --parameters shaping` and "
+                  f"`--parameters governed` ({n_cand} candidates on {n_runs} runs of the spec's own samples):", ""]
+        for name, tn, _ in picks:
+            lines.append(f"- `tuned-{name}`: " + ", ".join(f"`{k.removeprefix('controller_params.')}` = {v:.4g}"
+                                                           for k, v in tn["tuned"].items()))
+        res = runtime.variants(["nominal", "cleared", "governed", *(str(t) for _, _, t in picks)],
+                               spec=dataclasses.replace(std, controllers=("neso",)), runs=runs, seed=HELD_OUT_SEED,
+                               out=Path(tmp) / "variants")
+    lines += ["", variants.markdown(res)]
+    meets = [v["variant"] for v in res["variants"] if v["meets_requirement"]]
+    lines += [f"Variants that meet the requirement on these samples: {', '.join(f'`{m}`' for m in meets) or 'none'}. "
+              + ("`cleared` is among them and changes one parameter of the paper's: it is the one recommended."
+                 if "cleared" in meets else "`cleared` is not among them on these samples.")]
     lines += ["", f"### `realism` (well-posed criteria; NESO, {runs // 2} runs)", "",
               "| configuration | passed | 90 % interval | failures by criterion |", "|---|---|---|---|"]
     rea = runner.load("realism")

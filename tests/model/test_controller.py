@@ -13,6 +13,7 @@ from model import controller_params as cp
 from model.layout import CONTROLLER_STATE_SLICES as CS
 from model.layout import CONTROLLER_TELEMETRY_SLICES, NCONTROLLER_STATE
 from model.neso import neso_step
+from model.vehicle import Vehicle
 from runtime.backend.binding import Library
 
 DEG = math.pi / 180.0
@@ -205,3 +206,64 @@ def test_kinematics_inverse(lib: Library) -> None:
         att = rng.uniform(-1.2, 1.2, 3)
         n = lib["hgv_kinematics_matrix"](attitude=att)["N"]
         np.testing.assert_allclose(n @ np.asarray(inv(att)), np.eye(3), atol=1e-13)
+
+
+def _filter_function(veh: Vehicle) -> ca.Function:
+    """The command filter's step at a sample as a function of (x1r, ẋ1r, command, u_cmd, p)."""
+    x, v, c, u = (ca.SX.sym(n, 3) for n in ("x", "v", "c", "u"))
+    p = ca.SX.sym("p", cp.NPARAM)
+    return ca.Function("cf", [x, v, c, u, p], list(ctl.command_filter_step(veh, x, v, c, u, p)))
+
+
+def test_command_filter_without_governor_is_the_papers_bit_for_bit(b1: Vehicle) -> None:
+    f = _filter_function(b1)
+    x, v, c, r, h0, h = (ca.SX.sym(n, k) for n, k in (("x", 3), ("v", 3), ("c", 3), ("r", 3), ("h0", 1), ("h", 1)))
+    td = ca.Function("td", [x, v, c, r, h0, h], list(ctl.td_step(x, v, c, r, h0, h)))
+    rng = np.random.default_rng(3)
+    p = _params()
+    assert p[cp.OFFSET["cmd_governor"] + 1] == 0.0  # off by default
+    for _ in range(200):
+        xs, vs, cs = rng.uniform(-1, 1, 3), rng.uniform(-0.5, 0.5, 3), rng.uniform(-1, 1, 3)
+        u = rng.uniform(-2, 2, 3)  # demands beyond the limits: the governor would act if it were on
+        got = [np.asarray(o).ravel() for o in f(xs, vs, cs, u, p)]
+        want = [np.asarray(o).ravel() for o in td(xs, vs, cs, p[cp.slice_of("cmd_accel")], 0.04, 0.02)]
+        for g, w in zip(got, want):
+            assert np.array_equal(g, w)
+
+
+def test_governor_brakes_the_reference_to_its_floor_speed_while_the_demand_is_high(b1: Vehicle) -> None:
+    f = _filter_function(b1)
+    dmax = np.asarray(b1.deflection_max)
+    floor_speed = 5 * DEG
+    p = _params(cmd_governor=[0.5, 0.25, floor_speed])
+    r = p[cp.slice_of("cmd_accel")]
+    x0, v0, target = np.array([60, 0, 0]) * DEG, np.array([-20, 0, 0]) * DEG, np.array([-60, 0, 0]) * DEG
+    low, high, mid = 0.4 * dmax, 0.8 * dmax, 0.625 * dmax  # weights 0, 1 and 0.5
+    plain = np.asarray(f(x0, v0, target, low, _params())[1]).ravel()
+    # below the onset: Han's filter
+    np.testing.assert_array_equal(np.asarray(f(x0, v0, target, low, p)[1]).ravel(), plain)
+    # w = 1: the bank channel brakes at r (its speed above the floor is larger than r·h)
+    v_high = np.asarray(f(x0, v0, target, high, p)[1]).ravel()
+    assert v_high[0] == pytest.approx(v0[0] + 0.02 * r[0], rel=1e-12)
+    # w = 1/2: half Han's acceleration, half the braking one
+    a_plain = (plain[0] - v0[0]) / 0.02
+    v_mid = np.asarray(f(x0, v0, target, mid, p)[1]).ravel()
+    assert (v_mid[0] - v0[0]) / 0.02 == pytest.approx(0.5 * a_plain + 0.5 * r[0], rel=1e-9)
+    # braked down to the floor speed within a step, never beyond it
+    v_near = np.array([-(floor_speed + 0.3 * r[0] * 0.02), 0, 0])
+    assert np.asarray(f(x0, v_near, target, high, p)[1]).ravel()[0] == pytest.approx(-floor_speed, rel=1e-12)
+    # at or below the floor speed: Han's filter, so a high demand never stalls the reference
+    v_slow = np.array([-0.5 * floor_speed, 0, 0])
+    np.testing.assert_array_equal(np.asarray(f(x0, v_slow, target, high, p)[1]).ravel(),
+                                  np.asarray(f(x0, v_slow, target, high, _params())[1]).ravel())
+
+
+def test_governed_filter_still_reaches_the_command_under_a_permanently_high_demand(b1: Vehicle) -> None:
+    f = _filter_function(b1)
+    p = _params(cmd_governor=[0.3, 0.2, 5 * DEG])
+    high = 0.9 * np.asarray(b1.deflection_max)
+    xs, vs, target = np.array([60, 0, 0]) * DEG, np.zeros(3), np.array([-60, 0, 15]) * DEG
+    for _ in range(3000):  # 60 s
+        xs, vs = (np.asarray(o).ravel() for o in f(xs, vs, target, high, p))
+    np.testing.assert_allclose(xs, target, atol=1e-9)
+    assert np.all(np.abs(vs) <= 5 * DEG)

@@ -95,3 +95,34 @@ def test_a_spec_that_disperses_a_tunable_is_refused(tmp_path: Path, capsys: pyte
     assert main(["tune", str(path), "--candidates", "2", "--runs", "2", "--out", str(tmp_path / "t")]) == 2
     assert f"dispersion key '{key}' is set by tune" in capsys.readouterr().err
     assert not (tmp_path / "t").exists()
+
+
+def test_the_governed_set_tunes_every_shaping_parameter_and_the_governor(tmp_path: Path) -> None:
+    path = tmp_path / "tiny.toml"
+    path.write_text(SPEC)
+    out = tmp_path / "t"
+    assert main(["tune", str(path), "--out", str(out), "--candidates", "2", "--runs", "2", "--workers", "1",
+                 "--parameters", "governed", "--scenario", "cleared", "--json"]) == 0
+    res = json.loads((out / "tune.json").read_text())
+    keys = {t["key"] for t in res["tunables"]}
+    for name in ("cmd_accel", "pf_rate", "pf_amp", "cmd_governor"):
+        assert {f"controller_params.{name}[{i}]" for i in range(cp.ENTRY[name].size)} <= keys
+    assert {"controller_params.cmd_h0", "controller_params.window"} <= keys
+    # candidate 0 is the base scenario's parameters: cleared's r_gammaV, the governor off
+    cleared = load("cleared")
+    assert res["in_use"]["controller_params.cmd_accel[0]"] == cleared.params[cp.OFFSET["cmd_accel"]]
+    assert res["in_use"]["controller_params.cmd_governor[1]"] == 0.0
+    sc = load(out / "tuned.toml")
+    for key, value in res["tuned"].items():
+        name, i = key.removeprefix("controller_params.").rstrip("]").split("[") if "[" in key else (
+            key.removeprefix("controller_params."), "0")
+        assert sc.params[cp.OFFSET[name] + int(i)] == value
+
+
+def test_tune_refuses_an_unknown_parameter_set(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "tiny.toml"
+    path.write_text(SPEC)
+    assert main(["tune", str(path), "--out", str(tmp_path / "t"), "--parameters", "all"]) == 2
+    err = capsys.readouterr().err
+    assert "--parameters must be one of ['governed', 'governor', 'open', 'shaping'], got 'all'" in err
+    assert not (tmp_path / "t").exists()

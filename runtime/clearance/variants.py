@@ -1,0 +1,103 @@
+"""Controller configurations side by side: the same campaign samples, their success and their tracking cost.
+
+A variant is a scenario (a shipped name or a file): the paper's ``nominal``, the ``cleared``
+configuration, the authority-aware ``governed`` one, a ``tuned.toml`` written by ``tune``. Each is
+the base scenario of the same campaign spec, so every variant flies the same dispersion samples
+and the same noise (common random numbers: the variants differ by their scenario alone), with an
+optional other root seed for samples none of them was chosen on. Per variant: the campaign's
+passes, rate and one-sided 90 % Clopper-Pearson lower bound against the requirement, the failures
+by criterion, and the tracking cost in the variant's own undispersed manoeuvre (rise and settling
+times of the bank and of α, the sideslip peak, the largest deflection), beside the first variant's.
+
+Each variant's campaign is a folder under ``out`` (resumable like any campaign); ``variants.json``
+and ``variants.md`` hold the comparison.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Any
+
+from runtime import strict_json
+from runtime.campaign import engine, report
+from runtime.campaign.spec import CampaignSpec
+from runtime.errors import InputError
+from runtime.sim import scenario as scn
+
+#: The nominal-flight metrics that state a variant's tracking cost, with their unit.
+COST: tuple[tuple[str, str], ...] = (
+    ("bank_rise_time_s", "s"), ("bank_settling_time_s", "s"), ("alpha_rise_time_s", "s"),
+    ("alpha_settling_time_s", "s"), ("sideslip_peak_deg", "deg"), ("max_deflection_deg", "deg"))
+#: The requirement the verdict is stated against: success rate, one-sided confidence.
+REQUIREMENT = 0.9973
+
+
+def check_variants(scenarios: list[str]) -> list[str]:
+    """At least two variants, each loadable, with distinct folder names (their file stems)."""
+    if len(scenarios) < 2:
+        raise InputError(f"--scenario must be given at least twice (the variants compared), got {len(scenarios)}")
+    for s in scenarios:
+        scn.load(s)  # refused by name when it cannot be loaded
+    stems = [Path(s).stem for s in scenarios]
+    if len(set(stems)) != len(stems):
+        raise InputError(f"--scenario values must have distinct names (each names its campaign folder), got {stems}")
+    return stems
+
+
+def _cost(scenario: str, controller: str) -> dict[str, Any]:
+    from runtime.run_files import fly_scenario
+
+    _, _, metrics = fly_scenario(scenario, controller, "run", None)
+    return {"status": metrics["status"], **{k: metrics[k] for k, _ in COST}}
+
+
+def compare(spec: CampaignSpec, scenarios: list[str], out: Path, controller: str = "neso",
+            workers: int | None = None, scheduler: str | None = None) -> dict[str, Any]:
+    """Fly ``spec`` on each scenario of ``scenarios`` (same samples), write the comparison; returns it."""
+    stems = check_variants(scenarios)
+    if controller not in spec.controllers:
+        raise InputError(f"--controller must be one of the spec's controllers {list(spec.controllers)}, "
+                         f"got {controller!r}")
+    rows = []
+    for name, sc in zip(stems, scenarios):
+        vs = dataclasses.replace(spec, scenario=sc, controllers=(controller,))
+        table = engine.run_campaign(vs, out / name, workers, scheduler)
+        s = report.summary(vs, table)["controllers"][controller]
+        rows.append({"variant": name, "scenario": sc, "passed": s["passed"], "runs": s["runs"], "rate": s["rate"],
+                     "lower_bound_90": s["lower_bound_90"], "meets_requirement": s["lower_bound_90"] >= REQUIREMENT,
+                     "failures_by_criterion": s["failures_by_criterion"], "nominal": _cost(sc, controller)})
+    res = {"spec": spec.source, "seed": spec.seed, "runs": spec.runs, "controller": controller,
+           "requirement": {"p": REQUIREMENT, "confidence": 0.9}, "variants": rows}
+    out.mkdir(parents=True, exist_ok=True)
+    strict_json.write(out / "variants.json", res)
+    (out / "variants.md").write_text(markdown(res))
+    return res
+
+
+def _num(v: Any, unit: str = "") -> str:
+    if isinstance(v, list):  # per channel
+        return " / ".join(_num(x) for x in v) + (f" {unit}" if unit else "")
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    return f"{v:.3g}{(' ' + unit) if unit else ''}"
+
+
+def markdown(res: dict[str, Any]) -> str:
+    """The comparison as two tables: the campaign on the same samples, and the nominal tracking cost."""
+    lines = [f"Spec `{Path(res['spec']).stem}`, root seed {res['seed']}, {res['runs']} runs per variant, the same "
+             f"samples for every variant; controller {res['controller']}; requirement "
+             f"{res['requirement']['p'] * 100:g} % at one-sided 90 % confidence.", "",
+             "| variant | passed | rate | lower bound (90 %) | meets | failures by criterion |",
+             "|---|---|---|---|---|---|"]
+    for r in res["variants"]:
+        fails = ", ".join(f"{k} {v}" for k, v in r["failures_by_criterion"].items() if v) or "none"
+        lines.append(f"| `{r['variant']}` | {r['passed']}/{r['runs']} | {r['rate'] * 100:.2f} % | "
+                     f"{r['lower_bound_90'] * 100:.3f} % | {'yes' if r['meets_requirement'] else 'no'} | {fails} |")
+    lines += ["", "Tracking cost in each variant's undispersed manoeuvre:", "",
+              "| variant | " + " | ".join(k + (" (x / y / z)" if k == "max_deflection_deg" else "") for k, _ in COST)
+              + " |", "|---|" + "---|" * len(COST)]
+    for r in res["variants"]:
+        lines.append(f"| `{r['variant']}` | " + " | ".join(_num(r["nominal"][k], u) for k, u in COST) + " |")
+    return "\n".join(lines) + "\n"
