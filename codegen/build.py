@@ -9,9 +9,10 @@ error, hidden visibility except CasADi's API (exported through ``CASADI_SYMBOL_E
 
 :func:`compile_c` is the one place a compiler is run; :func:`build_library`, :func:`build_program`
 (the SIL, the golden replay, sanitizer and single-precision builds), :func:`compile_object`
-(strict-warning, stack-usage and symbol checks) and the libFuzzer target all go through it, with
-the flag sets named below. The callers pass the source files: this module knows no folder of the
-runtime.
+(strict-warning, stack-usage and symbol checks), the libFuzzer target, the processor-in-the-loop
+programs (:func:`build_target_program`, cross-compiled for :data:`TARGETS`) and the emulator's
+instruction-counting plugin (:func:`build_plugin`) all go through it, with the flag sets named
+below. The callers pass the source files: this module knows no folder of the runtime.
 
 Beside the library a small ``.json`` records the sha256 of the C source it was built from, so that
 the runtime can tell a stale library from a current one.
@@ -28,9 +29,11 @@ import subprocess
 import sys
 import tempfile
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+GeneratedDir = Path | None
 GENERATED = ROOT / "generated"
 LIBRARY = ROOT / "build" / "libhgv.so"
 
@@ -59,6 +62,50 @@ FOOTPRINT_FLAGS = ("-std=c99", "-Os", "-ffunction-sections", "-fdata-sections", 
 #: libFuzzer with the sanitizers (clang).
 FUZZ_FLAGS = ("-std=c99", "-O1", "-g", "-fsanitize=fuzzer,address,undefined", "-fno-sanitize-recover=all",
               "-Wall", "-Wextra", "-Wno-unused-parameter", "-Werror")
+
+
+#: The cross compiler of the processor-in-the-loop targets (Debian package gcc-arm-none-eabi).
+TARGET_CC = "arm-none-eabi-gcc"
+#: picolibc with semihosting: no start-up code of the project's own; stdio, files and exit(n)
+#: reach the host through the emulator (Debian package picolibc-arm-none-eabi).
+PICOLIBC_FLAGS = ("--specs=picolibc.specs", "--oslib=semihost", "--crt0=semihost", "-DPICOLIBC_DOUBLE_PRINTF_SCANF")
+#: The mps2 boards' memory as picolibc's linker script reads it: 4 MiB of code at 0x0, 4 MiB of
+#: data at 0x20000000. The stack starts at the top of the data memory and grows down towards the
+#: heap, which begins after .bss: megabytes apart in these programs.
+TARGET_MEMORY_FLAGS = ("-Wl,--defsym=__flash=0x0", "-Wl,--defsym=__flash_size=0x400000",
+                       "-Wl,--defsym=__ram=0x20000000", "-Wl,--defsym=__ram_size=0x400000")
+#: What every target program is compiled with: ISO C99, no contraction of a*b+c into a fused
+#: multiply-add (GCC's default -ffp-contract=fast emits vfma.f64 on the M7 and changes the last
+#: bits against the host), section garbage collection, every warning an error.
+TARGET_FLAGS = ("-std=c99", "-ffp-contract=off", "-ffunction-sections", "-fdata-sections", "-Wl,--gc-sections",
+                "-Wall", "-Wextra", "-Wno-unused-parameter", "-Werror")
+
+
+@dataclass(frozen=True)
+class Target:
+    """A processor-in-the-loop target: the QEMU board, the CPU flags, the arithmetic."""
+
+    name: str
+    board: str  # qemu-system-arm -M
+    cpu: str
+    cpu_flags: tuple[str, ...]
+    precision_flags: tuple[str, ...]  # () for double, FLOAT_FLAGS for the single-precision build
+    precision: str
+    #: The single-precision elementary functions (sinf, expf, ...) instead of libm's double ones:
+    #: the caller force-includes its header (runtime/harness/hgv_float_math.h).
+    float_math: bool = False
+
+
+TARGETS: dict[str, Target] = {
+    "m7": Target("m7", "mps2-an500", "Cortex-M7", ("-mcpu=cortex-m7", "-mfpu=fpv5-d16", "-mfloat-abi=hard", "-mthumb"),
+                 (), "double (FPv5 double-precision FPU)"),
+    "m4f": Target("m4f", "mps2-an386", "Cortex-M4F", ("-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard",
+                                                       "-mthumb"), FLOAT_FLAGS,
+                  "single (casadi_real = float on the FPv4 single-precision FPU; libm's double in software)"),
+    "m4f-float-libm": Target("m4f-float-libm", "mps2-an386", "Cortex-M4F", ("-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16",
+                                                                           "-mfloat-abi=hard", "-mthumb"),
+                             FLOAT_FLAGS, "single, with libm's float functions (sinf, expf, ...)", float_math=True),
+}
 
 
 class BuildError(RuntimeError):
@@ -142,6 +189,28 @@ def compile_object(src: Path, out: Path, include: Sequence[Path], flags: Sequenc
     out.parent.mkdir(parents=True, exist_ok=True)
     args = [*flags, *(f"-I{d}" for d in (src_dir, *include)), "-c", str(src), "-o", str(out)]
     compile_c(args, f"compiling {src.name}", cc, cwd=out.parent)
+    return out
+
+
+def build_target_program(target: Target, out: Path, sources: Sequence[Path], include: Sequence[Path],
+                         opt: str = "-O2", extra: Sequence[str] = (), cc: str = TARGET_CC,
+                         src_dir: GeneratedDir = None) -> Path:
+    """Cross-compile ``generated/hgv.c`` with ``sources`` into the ELF ``out`` for ``target``
+    (picolibc, semihosting, the board's memory; :data:`TARGET_FLAGS` at ``opt``, then ``extra``)."""
+    src = GENERATED if src_dir is None else src_dir
+    out.parent.mkdir(parents=True, exist_ok=True)
+    args = [*target.cpu_flags, *TARGET_FLAGS, opt, *target.precision_flags, *extra, *PICOLIBC_FLAGS,
+            *TARGET_MEMORY_FLAGS,
+            *(f"-I{d}" for d in (src, *include)), str(src / "hgv.c"), *map(str, sources), "-o", str(out), "-lm"]
+    compile_c(args, f"building {out.name} for {target.cpu}", cc)
+    return out
+
+
+def build_plugin(src: Path, out: Path, cc: str | None = None) -> Path:
+    """A QEMU TCG plugin (host code): a shared object, every warning an error."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    compile_c(["-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", str(src), "-o", str(out)],
+              f"building the plugin {out.name}", cc)
     return out
 
 

@@ -3,8 +3,10 @@
 ``python -m runtime.tools.results --out docs/results.md [--quick]`` flies the paper's three cases,
 the actuator-lag sweep, the ``standard`` and ``realism`` campaigns (1,000 runs per controller;
 ``--quick``: 100), the margins at the paper's two flight conditions, the 6 × 6 envelope, the
-worst-case search (3 trials of 300; ``--quick``: 1 of 60) and the tuning, then ``make bench``, and
-writes every number it prints with the machine and the date. Nothing on the page is typed by hand.
+worst-case search (3 trials of 300; ``--quick``: 1 of 60) and the tuning, the controller variants
+side by side on held-out samples, the rare-event estimates, processor in the loop (``make pil``,
+where its packages are installed), then ``make bench``, and writes every number it prints with the
+machine and the date. Nothing on the page is typed by hand.
 """
 
 from __future__ import annotations
@@ -285,6 +287,21 @@ def compare_section() -> list[str]:
     return ["## The paper's Section 4 beside this reproduction", "", *body[1:], ""]
 
 
+def pil_section() -> list[str]:
+    """Processor in the loop on every target (``make pil``), or the packages it lacks here."""
+    import tempfile
+
+    from runtime.tools import pil
+
+    head = ["## Processor in the loop (`make pil`)", ""]
+    missing = pil.missing_packages()
+    if missing:
+        return [*head, f"Not measured on this machine: it lacks the Debian packages {', '.join(missing)}.", ""]
+    with tempfile.TemporaryDirectory() as tmp:
+        res = pil.run(list(pil.cb.TARGETS), Path(tmp))
+    return [*head, pil.markdown(res), ""]
+
+
 def bench_section() -> list[str]:
     from runtime.tools import bench
 
@@ -307,7 +324,7 @@ def write(out: Path, quick: bool = False) -> Path:
     fig.savefig(out.parent / "images" / "nominal.png", dpi=90)
     for section in (compare_section, lag_section, lambda: campaign_section(100 if quick else 1000),
                     lambda: clearance_section(quick), lambda: cleared_section(quick),
-                    lambda: rare_event_section(quick), bench_section):
+                    lambda: rare_event_section(quick), pil_section, bench_section):
         lines += section()
     out.write_text("\n".join(lines).rstrip() + "\n")
     return out
