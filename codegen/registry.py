@@ -1,8 +1,9 @@
 """The one registry of the Functions generated into ``generated/hgv.c``.
 
 It reads :func:`model.interface.generated_functions` (the list lives beside the builders), rebuilds
-each SX Function with common-subexpression elimination and appends the whole-run function and
-the whole-run summary. Order
+each SX Function with common-subexpression elimination and appends the whole-run function, the
+whole-run summary, the whole-run flight (histories and summary in one call) and the fold over a
+recorded run. Order
 matters only for the layout of the generated file; every entry becomes an exported C function named
 after the Function (all names start with ``hgv_``).
 """
@@ -35,6 +36,8 @@ def functions(vehicle: Vehicle | None = None) -> list[ca.Function]:
     step = out[-1]
     out.append(interface.closed_loop_run_function(step))
     out.append(interface.closed_loop_summary_function(step))
+    out.append(interface.closed_loop_summary_function(step, histories=True))
+    out.append(interface.recorded_summary_function(interface.RUN_STEPS, "hgv_recorded_summary"))
     for f in out:
         if not f.name().startswith("hgv_"):
             raise ValueError(f"generated function '{f.name()}' must be prefixed 'hgv_'")

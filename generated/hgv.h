@@ -359,6 +359,42 @@ int hgv_closed_loop_summary_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define hgv_closed_loop_summary_SZ_RES 40
 #define hgv_closed_loop_summary_SZ_IW 8
 #define hgv_closed_loop_summary_SZ_W 128723
+int hgv_closed_loop_flight(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int hgv_closed_loop_flight_checkout(void);
+void hgv_closed_loop_flight_release(int mem);
+void hgv_closed_loop_flight_incref(void);
+void hgv_closed_loop_flight_decref(void);
+casadi_int hgv_closed_loop_flight_n_in(void);
+casadi_int hgv_closed_loop_flight_n_out(void);
+casadi_real hgv_closed_loop_flight_default_in(casadi_int i);
+const char* hgv_closed_loop_flight_name_in(casadi_int i);
+const char* hgv_closed_loop_flight_name_out(casadi_int i);
+const casadi_int* hgv_closed_loop_flight_sparsity_in(casadi_int i);
+const casadi_int* hgv_closed_loop_flight_sparsity_out(casadi_int i);
+int hgv_closed_loop_flight_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int hgv_closed_loop_flight_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define hgv_closed_loop_flight_SZ_ARG 87
+#define hgv_closed_loop_flight_SZ_RES 43
+#define hgv_closed_loop_flight_SZ_IW 8
+#define hgv_closed_loop_flight_SZ_W 488064
+int hgv_recorded_summary(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int hgv_recorded_summary_checkout(void);
+void hgv_recorded_summary_release(int mem);
+void hgv_recorded_summary_incref(void);
+void hgv_recorded_summary_decref(void);
+casadi_int hgv_recorded_summary_n_in(void);
+casadi_int hgv_recorded_summary_n_out(void);
+casadi_real hgv_recorded_summary_default_in(casadi_int i);
+const char* hgv_recorded_summary_name_in(casadi_int i);
+const char* hgv_recorded_summary_name_out(casadi_int i);
+const casadi_int* hgv_recorded_summary_sparsity_in(casadi_int i);
+const casadi_int* hgv_recorded_summary_sparsity_out(casadi_int i);
+int hgv_recorded_summary_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int hgv_recorded_summary_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define hgv_recorded_summary_SZ_ARG 42
+#define hgv_recorded_summary_SZ_RES 14
+#define hgv_recorded_summary_SZ_IW 0
+#define hgv_recorded_summary_SZ_W 188133
 void hgv_casadi_version(int* major, int* minor, int* patch);
 int hgv_casadi_int_size(void);
 int hgv_casadi_real_size(void);

@@ -410,7 +410,7 @@ def closed_loop_run_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Functi
 
 
 
-def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Function:
+def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS, histories: bool = False) -> ca.Function:
     """``hgv_closed_loop_summary(x0, loop_state0, state0, summary0, command[3×n], Md[3×n], param,
     p[·×n], loop, noise[6×n], setting) -> (x_final, loop_state_final, state_final, summary,
     series[7×n])``.
@@ -420,6 +420,11 @@ def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Fu
     the :data:`model.layout.RUN_SERIES` per sample instead of the state and telemetry histories, so
     that a campaign run reads a few kilobytes, not a megabyte. ``summary0`` is
     :data:`RUN_SUMMARY_INITIAL` for a run's first call, the previous call's ``summary`` after.
+
+    ``histories``: ``hgv_closed_loop_flight`` instead, the same inputs and ``-> (x[12×n],
+    loop_state_final, state_final, telemetry[·×n], summary)``: the recorded run of
+    :func:`closed_loop_run_function` and its summary flown beside it in one call (what a flight with
+    its metrics needs: no second pass over the histories).
     """
     ins = [ca.MX.sym(nm, *shape) for nm, shape in (
         ("x", (NX, 1)), ("loop_state", (NLOOP_STATE, 1)), ("state", (NCONTROLLER_STATE, 1)),
@@ -428,8 +433,10 @@ def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Fu
     x, ls, s, acc, cmd, md, prm, pp, u, noise, st = ins
     xn, lsn, sn, tel = step(x, ls, s, cmd, md, prm, pp, u, noise)
     accn, series = run_summary.update_function()(acc, x, xn, tel, cmd, st)
-    period = ca.Function("hgv_closed_loop_summary_period", ins, [xn, lsn, sn, accn, series],
-                         [v.name() for v in ins], ["x_next", "loop_state_next", "state_next", "summary_next", "series"])
+    name = "hgv_closed_loop_flight" if histories else "hgv_closed_loop_summary"
+    mapped = tel if histories else series  # the per-sample output besides the accumulated ones
+    period = ca.Function(f"{name}_period", ins, [xn, lsn, sn, accn, mapped],
+                         [v.name() for v in ins], ["x_next", "loop_state_next", "state_next", "summary_next", "mapped"])
     # Folded in blocks of SUMMARY_BLOCK periods: a mapaccum keeps every period's accumulators in
     # its work memory, so one over the whole chunk would stream ~8 MB through the cache each call;
     # blocks reuse ~0.3 MB (same operations, same order, same values).
@@ -438,22 +445,26 @@ def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Fu
     blk = [ca.MX.sym(v.name(), v.shape[0], SUMMARY_BLOCK) if v.name() in PER_PERIOD else ca.MX.sym(v.name(), *v.shape)
            for v in ins]
     reps = [ca.repmat(v, 1, SUMMARY_BLOCK) if v.name() in ("param", "loop", "setting") else v for v in blk]
-    xs, lss, ss, accs, series = period.mapaccum("hgv_closed_loop_summary_periods", SUMMARY_BLOCK, 4)(*reps)
+    xs, lss, ss, accs, per = period.mapaccum(f"{name}_periods", SUMMARY_BLOCK, 4)(*reps)
     last = SUMMARY_BLOCK - 1
-    block = ca.Function("hgv_closed_loop_summary_block", blk,
-                        [xs[:, last], lss[:, last], ss[:, last], accs[:, last], series], [v.name() for v in ins],
-                        ["x_next", "loop_state_next", "state_next", "summary_next", "series"])
+    ends = [xs[:, last], lss[:, last], ss[:, last], accs[:, last]]
+    end_names = ["x_next", "loop_state_next", "state_next", "summary_next"]
+    # a block carries the four accumulated values on; its per-sample outputs are the series, or the
+    # histories (every period's state and telemetry)
+    kept, kept_names = ([xs, per], ["x_history", "telemetry"]) if histories else ([per], ["series"])
+    block = ca.Function(f"{name}_block", blk, [*ends, *kept], [v.name() for v in ins], [*end_names, *kept_names])
     outer = [ca.MX.sym(nm, v.shape[0], n) if v.name() in PER_PERIOD else ca.MX.sym(nm, *v.shape)
              for nm, v in zip(("x0", "loop_state0", "state0", "summary0", "command", "Md", "param", "p", "loop",
                                "noise", "setting"), ins)]
     nb = n // SUMMARY_BLOCK
     args = [ca.repmat(v, 1, nb) if nm in ("param", "loop", "setting") else v
             for nm, v in zip([v.name() for v in ins], outer)]
-    xs, lss, ss, accs, series_n = block.mapaccum("hgv_closed_loop_summary_blocks", nb, 4)(*args)
-    return ca.Function("hgv_closed_loop_summary", outer,
-                       [xs[:, nb - 1], lss[:, nb - 1], ss[:, nb - 1], accs[:, nb - 1], series_n],
-                       [v.name() for v in outer],
-                       ["x_final", "loop_state_final", "state_final", "summary", "series"])
+    xl, lss, ss, accs, *rest = block.mapaccum(f"{name}_blocks", nb, 4)(*args)
+    if histories:
+        return ca.Function(name, outer, [rest[0], lss[:, nb - 1], ss[:, nb - 1], rest[1], accs[:, nb - 1]],
+                           [v.name() for v in outer], ["x", "loop_state_final", "state_final", "telemetry", "summary"])
+    return ca.Function(name, outer, [xl[:, nb - 1], lss[:, nb - 1], ss[:, nb - 1], accs[:, nb - 1], rest[0]],
+                       [v.name() for v in outer], ["x_final", "loop_state_final", "state_final", "summary", "series"])
 
 
 #: The summary before a run's first period (:func:`model.run_summary.initial`).
@@ -461,19 +472,28 @@ RUN_SUMMARY_INITIAL = tuple(run_summary.initial())
 
 
 @functools.lru_cache(maxsize=8)
-def recorded_summary_function(n: int) -> ca.Function:
+def recorded_summary_function(n: int, name: str = "recorded_summary") -> ca.Function:
     """``recorded_summary(summary0, x[12×n], x_next[12×n], telemetry[·×n], command[3×n], setting)
     -> (summary, series[7×n])``: the reductions of :func:`closed_loop_summary_function` folded over
-    ``n`` recorded samples (a run of any backend), evaluated by CasADi."""
+    ``n`` recorded samples (a run of any backend). Generated as ``hgv_recorded_summary`` (n =
+    :data:`RUN_STEPS`), so that a recorded run's metrics cost a C call; CasADi evaluates the same
+    Function for the ``casadi`` backend. In blocks of :data:`SUMMARY_BLOCK` samples when ``n`` is a
+    multiple of it, for the reason :func:`closed_loop_summary_function` gives (same values)."""
     upd = run_summary.update_function()
-    acc = upd.mapaccum("recorded_summary_acc", n, 1)
-    a0 = ca.MX.sym("summary0", NRUN_SUMMARY)
-    x, xn = ca.MX.sym("x", NX, n), ca.MX.sym("x_next", NX, n)
-    tel, cmd = ca.MX.sym("telemetry", NCLOSED_LOOP_TELEMETRY, n), ca.MX.sym("command", 3, n)
-    st = ca.MX.sym("setting", NRUN_SUMMARY_SETTING)
-    accs, series = acc(a0, x, xn, tel, cmd, ca.repmat(st, 1, n))
-    return ca.Function("recorded_summary", [a0, x, xn, tel, cmd, st], [accs[:, n - 1], series],
-                       ["summary0", "x", "x_next", "telemetry", "command", "setting"], ["summary", "series"])
+    names_in, names_out = ["summary0", "x", "x_next", "telemetry", "command", "setting"], ["summary", "series"]
+
+    def folded(m: int, fn: ca.Function, fname: str) -> ca.Function:
+        a0 = ca.MX.sym("summary0", NRUN_SUMMARY)
+        k = m * (SUMMARY_BLOCK if fn is not upd else 1)
+        x, xn = ca.MX.sym("x", NX, k), ca.MX.sym("x_next", NX, k)
+        tel, cmd = ca.MX.sym("telemetry", NCLOSED_LOOP_TELEMETRY, k), ca.MX.sym("command", 3, k)
+        st = ca.MX.sym("setting", NRUN_SUMMARY_SETTING)
+        accs, series = fn.mapaccum(f"{fname}_acc", m, 1)(a0, x, xn, tel, cmd, ca.repmat(st, 1, m))
+        return ca.Function(fname, [a0, x, xn, tel, cmd, st], [accs[:, m - 1], series], names_in, names_out)
+
+    if n % SUMMARY_BLOCK or n == SUMMARY_BLOCK:
+        return folded(n, upd, name)
+    return folded(n // SUMMARY_BLOCK, folded(SUMMARY_BLOCK, upd, f"{name}_block"), name)
 
 # ---- the continuous-time reference (evaluated by the runtime, not generated) ------------------------
 def reference_period_function(veh: Vehicle, substeps: int) -> ca.Function:

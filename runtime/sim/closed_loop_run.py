@@ -1,6 +1,7 @@
 """Closed-loop runs of a scenario, three ways that must agree.
 
-* ``run``: the generated whole-run function (``hgv_closed_loop_run``), ``RUN_STEPS``
+* ``run``: the generated whole-run flight (``hgv_closed_loop_flight``: ``hgv_closed_loop_run``'s
+  histories and their summary in one call), ``RUN_STEPS``
   periods per C call (one call for the nominal 30 s);
 * ``step``: the generated closed-loop step called once per period through ctypes;
 * ``casadi``: CasADi's own evaluation of the same closed-loop step, once per period; the only
@@ -22,6 +23,7 @@ the fold the metrics and a campaign's rows come from.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
@@ -59,6 +61,12 @@ class ClosedLoopResult:
     status: str = "ok"
     #: named warnings of a run that stayed in the model (see :func:`runtime.sim.run_summary.aero_warnings`)
     warnings: list[dict[str, Any]] = field(default_factory=list)
+    #: the generated library the run was flown with (None: CasADi's evaluation); its metrics are folded there
+    library: Library | None = field(default=None, repr=False, compare=False)
+    #: the fold of exactly these arrays, made when the run was recorded (:func:`summary_of` reuses it
+    #: while ``x``, ``telemetry`` and ``command`` are the arrays it was made of, which are read-only)
+    recorded: tuple[Array, dict[str, Array], Array, run_summary.Summary] | None = field(default=None, repr=False,
+                                                                                         compare=False)
 
 
 #: Loop states already computed, by (x0, loop parameters): the runs of a campaign mostly share both.
@@ -104,16 +112,19 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
     xs[0] = sc.x0
     ls = _loop_init(sc.x0, u)
     s = _initial_state(lib, ls[LOOP_STATE_SLICES["y_delayed"]])
-    if backend == "run":
+    acc: Array | None = None
+    if backend == "run":  # the histories and their summary in one call per chunk
         assert lib is not None
-        f = lib["hgv_closed_loop_run"]
+        f = lib["hgv_closed_loop_flight"]
+        acc = np.asarray(interface.RUN_SUMMARY_INITIAL, dtype=np.float64)
+        f.inp["param"][:], f.inp["loop"][:], f.inp["setting"][:] = sc.params, u, run_summary.settings(sc)
         for k, m in _chunks(f, n, seqs):
-            f.inp["x0"][:], f.inp["loop_state0"][:], f.inp["state0"][:] = xs[k], ls, s
-            f.inp["param"][:], f.inp["loop"][:] = sc.params, u
+            f.inp["x0"][:], f.inp["loop_state0"][:], f.inp["state0"][:], f.inp["summary0"][:] = xs[k], ls, s, acc
             f.call()
             xs[k + 1:k + 1 + m] = f.out["x"][:, :m].T
             tel[k:k + m] = f.out["telemetry"][:, :m].T
             s, ls = f.out["state_final"].copy(), f.out["loop_state_final"].copy()
+            acc = f.out["summary"].copy()
     else:
         if backend == "step":
             assert lib is not None
@@ -138,7 +149,7 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
                 xs[k + 2:] = np.nan
                 tel[k + 1:] = np.nan
                 break
-    return _finish(sc, xs, tel, cmds, mds, backend)
+    return _finish(sc, xs, tel, cmds, mds, backend, lib, acc)
 
 
 def _sequences(sc: Scenario) -> dict[str, Array]:
@@ -188,25 +199,42 @@ def summarise(sc: Scenario, lib: Library) -> tuple[run_summary.Summary, Array]:
 
 
 def summary_of(r: ClosedLoopResult) -> run_summary.Summary:
-    """The summary of the recorded run ``r``: its samples folded again (a change to ``r``'s arrays
-    shows), its status and divergence its own."""
+    """The summary of the recorded run ``r``: its samples folded (again, unless they are the arrays
+    the run was recorded with: then that fold; a result with other arrays is folded anew), its
+    status and divergence its own."""
+    if r.recorded is not None and r.recorded[0] is r.x and r.recorded[1] is r.telemetry and r.recorded[2] is r.command:
+        smy = dataclasses.replace(r.recorded[3], values=dict(r.recorded[3].values),
+                                  warnings=list(r.recorded[3].warnings))
+        smy.diverged, smy.status = r.diverged, r.status
+        return smy
     x = np.asarray(r.x, dtype=np.float64)
     tel = np.hstack([r.telemetry[k] for k in CLOSED_LOOP_TELEMETRY_SLICES])
     x_next = np.vstack((x[1:], x[-1:]))  # the last sample's own state: the run stopped there anyway
     acc, _ = run_summary.fold_recorded(r.scenario, x, x_next, tel, np.asarray(r.command, dtype=np.float64).T,
-                                       x.shape[0])
+                                       x.shape[0], r.library)
     smy = run_summary.read(acc, r.scenario.period)
     # where and why the run stopped is the record's: its last period's end state is not recorded
     smy.diverged, smy.status = r.diverged, r.status
     return smy
 
 
-def _finish(sc: Scenario, xs: Array, tel: Array, cmds: Array, mds: Array, backend: str) -> ClosedLoopResult:
+def _finish(sc: Scenario, xs: Array, tel: Array, cmds: Array, mds: Array, backend: str,
+            lib: Library | None, acc: Array | None) -> ClosedLoopResult:
+    """The result of a recorded run with its summary: ``acc`` when the flight folded it (``run``),
+    else the fold of the record, in C for ``step``, by CasADi for ``casadi`` (that backend's run
+    uses no generated code at all)."""
     n = sc.steps
-    acc, _ = run_summary.fold_recorded(sc, xs[:n], xs[1:n + 1], tel, cmds, n)
+    folder = lib if backend != "casadi" else None
+    if acc is None:
+        acc, _ = run_summary.fold_recorded(sc, xs[:n], xs[1:n + 1], tel, cmds, n, folder)
     smy = run_summary.read(acc, sc.period)
     m = smy.samples
     t = np.arange(m, dtype=np.float64) * sc.period
-    return ClosedLoopResult(sc, t, xs[:m], cmds[:, :m].T, mds[:, :m].T,
-                            {k: tel[:m, s] for k, s in CLOSED_LOOP_TELEMETRY_SLICES.items()}, backend, smy.diverged,
-                            smy.status, smy.warnings)
+    x, command = xs[:m], cmds[:, :m].T
+    telemetry = {k: tel[:m, s] for k, s in CLOSED_LOOP_TELEMETRY_SLICES.items()}
+    for a in (x, command, *telemetry.values()):
+        a.setflags(write=False)  # the recorded fold stays the fold of these arrays
+    # the samples kept fold to the same values as the whole record (the periods after the plant
+    # left its model are not counted in either); where and why the run stopped is the record's
+    return ClosedLoopResult(sc, t, x, command, mds[:, :m].T, telemetry, backend, smy.diverged, smy.status,
+                            smy.warnings, folder, (x, telemetry, command, smy))

@@ -1,6 +1,6 @@
 """A closed-loop run's summary (:data:`model.layout.RUN_SUMMARY`): the settings of its fold, the fold
-over a recorded run (CasADi's evaluation of the function the generated whole-run summary folds in
-C), and what it says: the samples kept, the status and the named warnings.
+over a recorded run (the generated ``hgv_recorded_summary``, or CasADi's evaluation of the same
+Function), and what it says: the samples kept, the status and the named warnings.
 
 Both the generated ``hgv_closed_loop_summary`` (a campaign's runs) and :func:`fold_recorded` (a run of
 any backend, its metrics.json) fold the same :func:`model.run_summary.update`, so a campaign row and
@@ -27,6 +27,7 @@ from model.layout import (
 )
 from model.vehicle import load_vehicle
 from runtime import validation
+from runtime.backend.binding import Library
 from runtime.sim.scenario import Scenario
 
 Array = npt.NDArray[np.float64]
@@ -79,24 +80,38 @@ def settings(sc: Scenario) -> Array:
     return np.asarray(out, dtype=np.float64)
 
 
-def fold_recorded(sc: Scenario, x: Array, x_next: Array, tel: Array, command: Array, steps: int) -> tuple[Array, Array]:
+def fold_recorded(sc: Scenario, x: Array, x_next: Array, tel: Array, command: Array, steps: int,
+                  lib: Library | None = None) -> tuple[Array, Array]:
     """The summary vector and the series (7 × len) of recorded samples: ``x``, ``x_next`` (n, 12),
     ``tel`` (n, ·), ``command`` (3, n); only the first ``steps`` samples count. In chunks of
-    :data:`model.interface.RUN_STEPS` (one CasADi Function of that length, a short last chunk padded),
-    as the generated code is called."""
+    :data:`model.interface.RUN_STEPS` (a short last chunk padded), each one call of the generated
+    ``hgv_recorded_summary`` when ``lib`` is given, else of the same Function evaluated by CasADi."""
     n = x.shape[0]
     chunk = interface.RUN_STEPS
-    f = interface.recorded_summary_function(chunk)
     st = settings(sc)
     st[RUN_SUMMARY_SETTING_SLICES["steps"]] = steps
     acc = np.asarray(interface.RUN_SUMMARY_INITIAL, dtype=np.float64)
     series = np.empty((len(RUN_SERIES), n))
+    if lib is not None:
+        g = lib["hgv_recorded_summary"]
+        g.inp["setting"][:] = st
+    else:
+        f = interface.recorded_summary_function(chunk)
     for k in range(0, n, chunk):
-        idx = np.minimum(np.arange(k, k + chunk), n - 1)  # a short last chunk repeats its last sample
-        a, s = f(acc, x[idx].T, x_next[idx].T, tel[idx].T, command[:, idx], st)
-        acc = np.asarray(a, dtype=np.float64).ravel()
         m = min(chunk, n - k)
-        series[:, k:k + m] = np.asarray(s)[:, :m]
+        # a short last chunk repeats its last sample; a whole one is a slice (no gathered copy)
+        idx: slice | Array = slice(k, k + chunk) if m == chunk else np.minimum(np.arange(k, k + chunk), n - 1)
+        if lib is not None:
+            g.inp["summary0"][:] = acc
+            g.inp["x"][:], g.inp["x_next"][:] = x[idx].T, x_next[idx].T
+            g.inp["telemetry"][:], g.inp["command"][:] = tel[idx].T, command[:, idx]
+            g.call()
+            acc = g.out["summary"].ravel().copy()
+            series[:, k:k + m] = g.out["series"][:, :m]
+        else:
+            a, s = f(acc, x[idx].T, x_next[idx].T, tel[idx].T, command[:, idx], st)
+            acc = np.asarray(a, dtype=np.float64).ravel()
+            series[:, k:k + m] = np.asarray(s)[:, :m]
     return acc, series
 
 

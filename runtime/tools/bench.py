@@ -40,17 +40,37 @@ def _median_per_call(fn: Callable[[], object], calls: int, repeats: int) -> floa
 def closed_loop_bench(lib: binding.Library) -> None:
     """The nominal 30 s run: one C call, stepped through ctypes, stepped through CasADi's VM."""
     from runtime.sim.closed_loop_run import simulate
+    from runtime.sim.metrics import compute
     from runtime.sim.scenario import load
 
     sc = load("nominal")
-    t_run = _median_of(lambda: simulate(sc, lib, "run"), 7)
+    whole = lib["hgv_closed_loop_run"]
+
+    def fly() -> None:
+        compute(simulate(sc, lib, "run"))  # also leaves the nominal inputs in the whole-run call's buffers
+
+    fly()
+    # alternately, so that both see the same machine: rounds of 5 bare calls, then 5 flights with metrics
+    calls, flights = [], []
+    for _ in range(11):
+        t0 = time.perf_counter()
+        for _ in range(5):
+            whole.call()
+        t1 = time.perf_counter()
+        for _ in range(5):
+            fly()
+        flights.append((time.perf_counter() - t1) / 5)
+        calls.append((t1 - t0) / 5)
+    t_call, t_fly = statistics.median(calls), statistics.median(flights)
     t_step = _median_of(lambda: simulate(sc, lib, "step"), 3)
     t_vm = _median_of(lambda: simulate(sc, None, "casadi"), 1)
     print("nominal 30 s closed-loop run (1500 periods)")
-    print(f"  whole run, one C call       {t_run * 1e3:9.2f} ms (median of 7; aim <= 4.8 ms, half of 9.6)")
+    print(f"  whole run, one C call       {t_call * 1e3:9.2f} ms (hgv_closed_loop_run alone; median of 11 rounds of 5)")
+    print(f"  flight with its metrics     {t_fly * 1e3:9.2f} ms (simulate + metrics as run and runtime.fly, the "
+          f"fold in C; rounds of 5 alternating with the call's: {t_fly / t_call:.2f} x the C call, aim <= 1.2 x)")
     print(f"  stepped via ctypes          {t_step * 1e3:9.2f} ms (median of 3)")
     print(f"  stepped via CasADi VM       {t_vm * 1e3:9.2f} ms")
-    print(f"  ratio VM-stepped / whole    {t_vm / t_run:9.1f} x (goal >= 200 x)")
+    print(f"  ratio VM-stepped / whole    {t_vm / t_call:9.1f} x (goal >= 200 x)")
     embedded_bench()
 
 

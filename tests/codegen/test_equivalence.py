@@ -19,7 +19,8 @@ from tests.conftest import random_inputs
 N = 1000
 # the whole-run functions (1,500 periods per call) are checked on whole runs in
 # tests/runtime/sim/test_closed_loop_run.py and tests/runtime/sim/test_run_summary.py
-NAMES = [f.name() for f in registry.functions() if f.name() not in ("hgv_closed_loop_run", "hgv_closed_loop_summary")]
+WHOLE_RUN = ("hgv_closed_loop_run", "hgv_closed_loop_summary", "hgv_closed_loop_flight", "hgv_recorded_summary")
+NAMES = [f.name() for f in registry.functions() if f.name() not in WHOLE_RUN]
 
 
 @pytest.mark.parametrize("name", NAMES)

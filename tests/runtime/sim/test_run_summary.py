@@ -186,3 +186,63 @@ def test_the_wrapped_error_is_numpy_s_floored_modulo(d: float) -> None:
         want = abs((base + d - base + math.pi) % (2 * math.pi) - math.pi)
         assert float(f(base + d, base)) == want
 
+
+
+@pytest.mark.parametrize("name, length", [("nominal", None), ("low-fast", 700), ("nominal", 1501)])
+def test_the_generated_fold_of_a_recorded_run_is_casadis_bit_for_bit(lib: Library, name: str,
+                                                                      length: int | None) -> None:
+    """hgv_recorded_summary (the C path of run, runtime.fly and metrics) against CasADi's evaluation
+    of the same Function, over a whole run, a short one (a padded chunk) and one past a chunk."""
+    sc = load(name)
+    r = simulate(sc, lib, "run")
+    x = np.asarray(r.x, dtype=np.float64)
+    if length is not None:
+        x = np.resize(x, (length, x.shape[1]))  # a run of another length, its samples repeated
+    tel = np.resize(np.hstack([r.telemetry[k] for k in CLOSED_LOOP_TELEMETRY_SLICES]),
+                    (x.shape[0], NCLOSED_LOOP_TELEMETRY))
+    x_next = np.vstack((x[1:], x[-1:]))
+    cmd = np.resize(np.asarray(r.command, dtype=np.float64), (x.shape[0], 3)).T
+    a_c, s_c = run_summary.fold_recorded(sc, x, x_next, tel, cmd, x.shape[0], lib)
+    a_vm, s_vm = run_summary.fold_recorded(sc, x, x_next, tel, cmd, x.shape[0])
+    np.testing.assert_array_equal(a_c, a_vm)
+    np.testing.assert_array_equal(s_c, s_vm)
+    assert r.library is lib and simulate(sc, None, "casadi").library is None
+
+
+def test_the_blocked_fold_equals_one_flat_fold() -> None:
+    """The generated fold runs in blocks of SUMMARY_BLOCK samples; the values are a flat fold's."""
+    sc = load("nominal")
+    n = 2 * interface.SUMMARY_BLOCK
+    rng = np.random.default_rng(5)
+    x = np.tile(sc.x0, (n, 1)) + rng.normal(0.0, 1e-3, (n, 12))
+    x_next = np.vstack((x[1:], x[-1:]))
+    tel = rng.normal(0.0, 1e-2, (n, NCLOSED_LOOP_TELEMETRY))
+    tel[:, CLOSED_LOOP_TELEMETRY_SLICES["ok"]] = 1.0
+    cmd = sc.commands()[:, :n]
+    st = run_summary.settings(sc)
+    a0 = np.asarray(interface.RUN_SUMMARY_INITIAL)
+    blocked = interface.recorded_summary_function(n)
+    flat = model_summary.update_function().mapaccum("flat", n, 1)
+    a_b, s_b = blocked(a0, x.T, x_next.T, tel.T, cmd, st)
+    accs, s_f = flat(a0, x.T, x_next.T, tel.T, cmd, np.tile(st[:, None], (1, n)))
+    np.testing.assert_array_equal(np.asarray(a_b).ravel(), np.asarray(accs)[:, -1])
+    np.testing.assert_array_equal(np.asarray(s_b), np.asarray(s_f))
+
+
+@pytest.mark.parametrize("name", ["nominal", "low-fast"])
+def test_the_flight_folds_what_the_campaign_and_the_record_fold(lib: Library, name: str) -> None:
+    """hgv_closed_loop_flight (the run backend: histories and summary in one call) against the
+    campaign's hgv_closed_loop_summary and against the fold of its own record, value for value."""
+    sc = load(name)
+    r = simulate(sc, lib, "run")
+    assert r.recorded is not None
+    flown = r.recorded[3].values
+    campaign, _ = summarise(sc, lib)
+    refolded = summary_of(dataclasses.replace(r, x=r.x.copy()))  # other arrays: folded anew
+    for key in flown:
+        if key in ("left_at", "x_left", "x_left_next", "alive"):  # where it stopped: the record's own
+            continue
+        np.testing.assert_array_equal(flown[key], campaign.values[key], err_msg=key)
+        np.testing.assert_array_equal(flown[key], refolded.values[key], err_msg=key)
+    with pytest.raises(ValueError):
+        r.x[0, 0] = 0.0  # the record is read-only: its fold stays the fold of its arrays
