@@ -66,6 +66,8 @@ def layout_header() -> str:
     ]
     for i, (name, unit) in enumerate(zip(layout.STATE, layout.STATE_UNITS)):
         lines.append(f"#define HGV_X_{name.upper()} {i} /* [{unit}] */")
+    lines += [f"#define HGV_PLANT_SUBSTEPS {interface.PLANT_SUBSTEPS} /* plant RK4 steps per controller period in the "
+              "closed loop (model/interface.py) */"]
     lines += ["", f"#define HGV_NU {layout.NU} /* deflections [rad] */"]
     lines += [f"#define HGV_U_{n.upper()} {i}" for i, n in enumerate(layout.DEFLECTION)]
     lines += ["", f"#define HGV_ND {layout.ND} /* disturbance moments [N*m] */"]

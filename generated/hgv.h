@@ -340,7 +340,7 @@ int hgv_closed_loop_run_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casad
 #define hgv_closed_loop_run_SZ_ARG 55
 #define hgv_closed_loop_run_SZ_RES 25
 #define hgv_closed_loop_run_SZ_IW 8
-#define hgv_closed_loop_run_SZ_W 866185
+#define hgv_closed_loop_run_SZ_W 866153
 int hgv_closed_loop_summary(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_closed_loop_summary_checkout(void);
 void hgv_closed_loop_summary_release(int mem);
@@ -358,7 +358,7 @@ int hgv_closed_loop_summary_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define hgv_closed_loop_summary_SZ_ARG 87
 #define hgv_closed_loop_summary_SZ_RES 40
 #define hgv_closed_loop_summary_SZ_IW 8
-#define hgv_closed_loop_summary_SZ_W 128723
+#define hgv_closed_loop_summary_SZ_W 128691
 int hgv_closed_loop_flight(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_closed_loop_flight_checkout(void);
 void hgv_closed_loop_flight_release(int mem);
@@ -376,7 +376,7 @@ int hgv_closed_loop_flight_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define hgv_closed_loop_flight_SZ_ARG 87
 #define hgv_closed_loop_flight_SZ_RES 43
 #define hgv_closed_loop_flight_SZ_IW 8
-#define hgv_closed_loop_flight_SZ_W 488064
+#define hgv_closed_loop_flight_SZ_W 488032
 int hgv_recorded_summary(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_recorded_summary_checkout(void);
 void hgv_recorded_summary_release(int mem);

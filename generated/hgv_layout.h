@@ -16,6 +16,7 @@
 #define HGV_X_WX1 9 /* [rad/s] */
 #define HGV_X_WY1 10 /* [rad/s] */
 #define HGV_X_WZ1 11 /* [rad/s] */
+#define HGV_PLANT_SUBSTEPS 1 /* plant RK4 steps per controller period in the closed loop (model/interface.py) */
 
 #define HGV_NU 3 /* deflections [rad] */
 #define HGV_U_DELTA_X 0

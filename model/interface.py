@@ -69,8 +69,11 @@ def state_valid(x: ca.SX) -> ca.SX:
 
 #: The controller's discrete realisations (:data:`model.controller.FORMS`); the first is generated.
 FORMS = ctl.FORMS
-#: RK4 steps of the plant per controller period in the closed loop.
-PLANT_SUBSTEPS = 2
+#: RK4 steps of the plant per controller period in the closed loop. One: against four, the plant's
+#: integration moves the nominal run and its four single changes by at most 1.1e-4 deg in attitude and
+#: 0.009 deg in deflection, below the controller realisation's own distance to the continuous-time
+#: reference (6e-4 deg, 0.016 deg): ``python -m runtime.sim.substep_study``, docs/closed-loop.md.
+PLANT_SUBSTEPS = 1
 #: Periods of the closed loop per call of ``hgv_closed_loop_run`` (30 s at 0.02 s).
 RUN_STEPS = 1500
 #: Periods per block of the whole-run summary's fold (a divisor of RUN_STEPS).
@@ -336,7 +339,8 @@ def loop_period_function(veh: Vehicle, substeps: int = PLANT_SUBSTEPS) -> ca.Fun
                        ["x_next", "delta_actual_next", "ok"])
 
 
-def closed_loop_step_function(veh: Vehicle, form: str = "delay_free") -> ca.Function:
+def closed_loop_step_function(veh: Vehicle, form: str = "delay_free",
+                              substeps: int = PLANT_SUBSTEPS) -> ca.Function:
     """``hgv_closed_loop_step(x, loop_state, state, command, Md, param, p, loop, noise)
     -> (x_next, loop_state_next, state_next, telemetry)``.
 
@@ -348,7 +352,8 @@ def closed_loop_step_function(veh: Vehicle, form: str = "delay_free") -> ca.Func
     telemetry (:data:`model.layout.CLOSED_LOOP_TELEMETRY`) adds the true lumped uncertainties d1, d2
     at the sample (eq. 32) beside the estimates. With the loop's defaults and zero noise this is
     the ideal loop of the paper. ``form``: the controller's realisation (:data:`model.controller.FORMS`;
-    the default is generated).
+    the default is generated); ``substeps``: the plant's RK4 steps per period (the generated loop's:
+    :data:`PLANT_SUBSTEPS`).
     """
     x = ca.SX.sym("x", NX)
     ls = ca.SX.sym("loop_state", NLOOP_STATE)
@@ -366,7 +371,7 @@ def closed_loop_step_function(veh: Vehicle, form: str = "delay_free") -> ca.Func
     d_applied = act.applied(da, act.target(r.delta, u, veh.deflection_max), u)  # at the sample
     d1, d2 = plant.lumped_uncertainties(veh, x, d_applied, md, pp)
     period = prm[cp.slice_of("period")][0]
-    xn, da_next, ok = loop_period_function(veh)(x, da, r.delta, md, pp, u, period)
+    xn, da_next, ok = loop_period_function(veh, substeps)(x, da, r.delta, md, pp, u, period)
     tel = ca.vertcat(r.telemetry, r.delta, d1, d2, ok, plant.outside_tables(veh, x), d_applied, y_seen)
     return ca.Function("hgv_closed_loop_step", [x, ls, s, cmd, md, prm, pp, u, noise],
                        [xn, ca.vertcat(da_next, y), r.state_next, tel],

@@ -29,6 +29,7 @@ from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.campaign.statistics import clopper_pearson, lower_bound, runs_needed
 from runtime.sim import scenario as scn
+from runtime.table_columns import Columns
 
 #: Failures below which a driver table is printed with a caveat (the ranks are noise).
 MIN_FAILURES_TO_RANK = 10
@@ -45,7 +46,7 @@ def _median(v: np.ndarray) -> float | None:
 
 def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
     """Per controller: n, successes, rate, the intervals, the drivers and the worst runs."""
-    cols = table.to_pydict()
+    cols = Columns(table)
     out: dict[str, Any] = {"requirement": {"p": 0.9973, "confidence": 0.9,
                                            "failure_free_runs_needed": runs_needed(0.9973, 0.9)}, "controllers": {}}
     ctrl_col = np.asarray(cols["controller"])
@@ -112,23 +113,25 @@ def envelopes(spec: CampaignSpec, out: Path) -> dict[str, dict[str, np.ndarray]]
     files = sorted((out / SERIES).glob("*.parquet")) if (out / SERIES).exists() else []
     if not files:
         return {}
-    t = pa.concat_tables([pq.read_table(f) for f in files]).to_pydict()
-    ctrl = np.asarray(t["controller"])
-    res: dict[str, dict[str, np.ndarray]] = {}
-    for c in spec.controllers:
-        sel = ctrl == c
-        if not sel.any():
-            continue
-        res[c] = {}
-        for k in t:
-            if k in ("controller", "run"):
-                continue
-            v = np.asarray([row for row, ok in zip(t[k], sel) if ok], dtype=np.float64)
+    # one signal at a time, as a (runs, samples) array straight from Arrow: a 100,000-run campaign's
+    # signals together would not fit a worker's memory, one of them does (runs × samples × 8 bytes)
+    ctrl = np.concatenate([pq.read_table(f, columns=["controller"]).column("controller").to_numpy(zero_copy_only=False)
+                           for f in files])
+    signals = [n for n in pq.read_schema(files[0]).names if n not in ("controller", "run")]
+    res: dict[str, dict[str, np.ndarray]] = {c: {} for c in spec.controllers if (ctrl == c).any()}
+    for k in signals:
+        chunks = [pq.read_table(f, columns=[k]).column(k) for f in files]
+        width = len(chunks[0][0]) if len(chunks[0]) else 0
+        v_all = np.concatenate([c.combine_chunks().flatten().to_numpy(zero_copy_only=False).astype(np.float64)
+                                .reshape(-1, width) for c in chunks])
+        for c in res:
+            v = v_all[ctrl == c]
             with np.errstate(all="ignore"), warnings.catch_warnings():
                 warnings.simplefilter("ignore", RuntimeWarning)  # a sample no run reached: NaN, meant
                 res[c][k] = np.vstack([np.nanmin(v, axis=0), *np.nanpercentile(v, [5, 50, 95], axis=0),
                                        np.nanmax(v, axis=0)])
             res[c]["_flying_percent"] = (100.0 * np.isfinite(v).mean(axis=0))[None, :]
+        del v_all
     return res
 
 

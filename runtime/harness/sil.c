@@ -1,6 +1,7 @@
 /*
  * sil.c - software in the loop, C only: the controller through the hgv_fsw API against the
- * generated plant (hgv_plant_step, PLANT_SUBSTEPS RK4 steps per period, the deflection held).
+ * generated plant (hgv_plant_step, HGV_PLANT_SUBSTEPS RK4 steps per period as the generated closed
+ * loop takes, the deflection held).
  *
  * usage: sil INPUT OUTPUT.csv
  * INPUT holds whitespace-separated numbers (written by `python -m runtime sil-input`):
@@ -15,7 +16,6 @@
 
 #include "hgv_fsw.h"
 
-#define PLANT_SUBSTEPS 2
 
 /* Reads n numbers into casadi_real (double, or float in the single-precision build). */
 static int read_n(FILE *f, casadi_real *v, long n) {
@@ -73,7 +73,7 @@ int main(int argc, char **argv) {
     fprintf(out, "t_s");
     for (i = 0; i < HGV_NX; ++i) fprintf(out, ",x%ld", i);
     fprintf(out, ",delta_x,delta_y,delta_z,status,consecutive_faults\n");
-    h = param[HGV_CP_PERIOD] / PLANT_SUBSTEPS;
+    h = param[HGV_CP_PERIOD] / HGV_PLANT_SUBSTEPS;
     for (k = 0; k < n; ++k) {
         if (!read_n(in, cmd_md, 6)) {
             fprintf(stderr, "sil: input ends at period %ld of %ld\n", k, n);
@@ -88,7 +88,7 @@ int main(int argc, char **argv) {
         for (i = 0; i < HGV_NX; ++i) fprintf(out, ",%.17g", (double)x[i]);
         fprintf(out, ",%.17g,%.17g,%.17g,%d,%lu\n", (double)delta[0], (double)delta[1], (double)delta[2], st.code,
                 st.consecutive_faults);
-        for (s = 0; s < PLANT_SUBSTEPS; ++s) {
+        for (s = 0; s < HGV_PLANT_SUBSTEPS; ++s) {
             arg[0] = x;
             arg[1] = delta;
             arg[2] = &cmd_md[3];

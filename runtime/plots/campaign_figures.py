@@ -13,6 +13,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pyarrow as pa
 
+from runtime.table_columns import Columns
+
 #: (column, axis label, the spec criterion it is judged by).
 METRICS = (("steady_state_error_deg_alpha", "steady-state error α [deg]", "steady_state_error_deg"),
            ("steady_state_error_deg_gammaV", "steady-state error γV [deg]", "steady_state_error_deg"),
@@ -32,7 +34,7 @@ def histograms(table: pa.Table, spec: Any, out: Path) -> list[Path]:
     controller's large errors do not squeeze the other's into one bar); a logarithmic axis where the
     values span more than two decades; the spec's limit drawn where it has one; runs without the
     metric (departed or stopped: null) counted in the title."""
-    cols = table.to_pydict()
+    cols = Columns(table)
     ctrls = list(spec.controllers)
     fig, axes = plt.subplots(len(METRICS), len(ctrls), figsize=(5.0 * len(ctrls), 2.6 * len(METRICS)),
                              squeeze=False)
@@ -64,7 +66,7 @@ def histograms(table: pa.Table, spec: Any, out: Path) -> list[Path]:
 
 def pass_fail_scatter(table: pa.Table, spec: Any, summary: dict[str, Any], out: Path) -> list[Path]:
     """Per controller with failures: pass/fail over its two strongest failure drivers."""
-    cols = table.to_pydict()
+    cols = Columns(table)
     paths = []
     for ctrl, rep in summary["controllers"].items():
         if len(rep["drivers"]) < 2:
@@ -116,7 +118,7 @@ def envelope_figures(env: dict[str, dict[str, Any]], dt: float, name: str, out: 
 def certificate_figure(table: pa.Table, spec: Any, out: Path) -> list[Path]:
     """Theorem 1 in flight: each channel's observed |x̃1| peak after convergence against the radius r0
     certified at its observed rate, per NESO group (log-log; the diagonal is the certificate's edge)."""
-    cols = table.to_pydict()
+    cols = Columns(table)
     if "r0_d1_x" not in cols:
         return []
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))

@@ -8,6 +8,7 @@
   flown into its summary alone (the generated whole-run summary).
 - ``reference_run``: a scenario flown in the continuous-time reference (fine RK4 in CasADi's VM).
 - ``realisation_study``: each discrete realisation against the reference at T = 0.02, 0.01, 0.005 s.
+- ``substep_study``: the plant's RK4 steps per period against the reference (nominal and single changes).
 - ``trim``: the level-glide trim of a vehicle.
 - ``run_summary``: a run's summary: the fold's settings, the fold over a recorded run, its status.
 - ``metrics``: rise, settling, overshoot, steady-state error and peaks of a closed-loop run.

@@ -91,14 +91,22 @@ def _initial_state(lib: Library | None, y0: Array) -> Array:
     return np.asarray(f(y0[:3], y0[3:]), dtype=np.float64).ravel()
 
 
-def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str = FORMS[0]) -> ClosedLoopResult:
-    """Fly ``sc`` with ``backend`` and the controller realisation ``form`` (see the module docstring)."""
+def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str = FORMS[0],
+             plant_substeps: int = interface.PLANT_SUBSTEPS) -> ClosedLoopResult:
+    """Fly ``sc`` with ``backend``, the controller realisation ``form`` and ``plant_substeps`` RK4
+    steps of the plant per period (see the module docstring; other than the generated loop's
+    :data:`model.interface.PLANT_SUBSTEPS` only with ``casadi``, like ``form``)."""
     if backend not in BACKENDS:
         raise InputError(f"backend must be one of {BACKENDS}, got {backend!r}")
     if form not in FORMS:
         raise InputError(f"form must be one of {FORMS}, got {form!r}")
     if form != FORMS[0] and backend != "casadi":
         raise InputError(f"form {form!r} is not generated: it needs backend 'casadi', got {backend!r}")
+    if isinstance(plant_substeps, bool) or not isinstance(plant_substeps, int) or not 1 <= plant_substeps <= 64:
+        raise InputError(f"plant_substeps must be an integer with 1 <= plant_substeps <= 64, got {plant_substeps!r}")
+    if plant_substeps != interface.PLANT_SUBSTEPS and backend != "casadi":
+        raise InputError(f"plant_substeps = {plant_substeps!r} is not generated (the generated loop takes "
+                         f"{interface.PLANT_SUBSTEPS}): it needs backend 'casadi', got {backend!r}")
     if backend != "casadi" and lib is None:
         raise InputError(f"backend {backend!r} needs the generated library")
     if backend != "casadi" and lib is not None:
@@ -135,7 +143,7 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
                       p=pps[:, k], loop=u, noise=noise[:, k])
                 return o["x_next"], o["loop_state_next"], o["state_next"], o["telemetry"]
         else:
-            fv = interface.closed_loop_step_function(load_vehicle(sc.vehicle), form)
+            fv = interface.closed_loop_step_function(load_vehicle(sc.vehicle), form, plant_substeps)
             prm, udm = ca.DM(sc.params), ca.DM(u)
 
             def one(k: int, x: Array, lst: Array, st: Array) -> tuple[Array, Array, Array, Array]:

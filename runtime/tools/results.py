@@ -287,6 +287,18 @@ def compare_section() -> list[str]:
     return ["## The paper's Section 4 beside this reproduction", "", *body[1:], ""]
 
 
+def substep_section() -> list[str]:
+    """The plant's RK4 steps per period against the continuous-time reference (the nominal case and
+    its four single changes)."""
+    from runtime.sim import substep_study
+
+    res = substep_study.study()
+    return ["## Plant RK4 steps per period (`python -m runtime.sim.substep_study`)", "",
+            f"The generated loop takes {res['generated']}. Largest attitude / deflection differences [deg] over "
+            "the run, to the continuous-time reference and to the loop with the most plant steps (the plant's "
+            "own integration error):", "", substep_study.table(res), ""]
+
+
 def pil_section() -> list[str]:
     """Processor in the loop on every target (``make pil``), or the packages it lacks here."""
     import tempfile
@@ -322,7 +334,7 @@ def write(out: Path, quick: bool = False) -> Path:
     fig = runtime.fly("nominal").plot()  # the README's figure, made here with the page
     (out.parent / "images").mkdir(parents=True, exist_ok=True)
     fig.savefig(out.parent / "images" / "nominal.png", dpi=90)
-    for section in (compare_section, lag_section, lambda: campaign_section(100 if quick else 1000),
+    for section in (compare_section, lag_section, substep_section, lambda: campaign_section(100 if quick else 1000),
                     lambda: clearance_section(quick), lambda: cleared_section(quick),
                     lambda: rare_event_section(quick), pil_section, bench_section):
         lines += section()

@@ -3,7 +3,6 @@ form, and the single changes of the nominal scenario it must fly."""
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from pathlib import Path
 from typing import Any
@@ -11,13 +10,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-from model import controller_params as cp
-from model.layout import PLANT_PARAM
 from runtime.backend.binding import Library
 from runtime.cli.main import main
 from runtime.sim import metrics
 from runtime.sim.closed_loop_run import simulate
 from runtime.sim.scenario import load
+from runtime.sim.substep_study import CHANGES, single_change, study
 
 STEADY_STATE_BOUND_DEG = 0.05
 
@@ -49,25 +47,10 @@ def test_realisation_study_delay_free_converges_to_the_reference(tmp_path: Path)
     assert "delay_free" in (tmp_path / "realisation.txt").read_text()
 
 
-def _case(change: str) -> Any:
-    sc = load("nominal")
-    p, pp = sc.params.copy(), sc.plant_params.copy()
-    if change == "moments x1.2":
-        pp[PLANT_PARAM.index("moment_scale")] = 1.2
-    elif change == "control effectiveness x0.8":
-        pp[PLANT_PARAM.index("control_scale")] = 0.8
-    elif change == "disturbance x2":
-        sc = dataclasses.replace(sc, md=2.0 * sc.md)
-    elif change == "window N = 10":
-        p[cp.OFFSET["window"]] = 10.0
-    return dataclasses.replace(sc, params=p, plant_params=pp)
-
-
-@pytest.mark.parametrize("change", ["none", "moments x1.2", "control effectiveness x0.8", "disturbance x2",
-                                    "window N = 10"])
+@pytest.mark.parametrize("change", CHANGES)
 def test_the_nominal_scenario_with_one_change_flies_to_the_papers_accuracy(lib: Library, change: str) -> None:
     """No departure, and steady-state error below the paper's 0.05 deg on every channel."""
-    sc = _case(change)
+    sc = single_change(change)
     r = simulate(sc, lib, "run")
     m = metrics.compute(r)
     assert not r.diverged, r.status
@@ -79,3 +62,28 @@ def test_the_predictor_form_is_selectable_only_in_casadi(lib: Library) -> None:
 
     with pytest.raises(InputError, match="predictor.*casadi"):
         simulate(load("nominal"), lib, "run", "predictor")
+
+
+def test_one_plant_step_per_period_stays_within_its_stated_distance_of_four() -> None:
+    """The generated loop's single plant RK4 step per period (model.interface.PLANT_SUBSTEPS): on the
+    nominal case and with moments x 1.2, within 2e-4 deg in attitude and 0.01 deg in deflection of
+    the loop with four steps, and about as far from the continuous-time reference."""
+    from model.interface import PLANT_SUBSTEPS
+
+    res = study(("none", "moments x1.2"), (1, 4))
+    assert res["generated"] == PLANT_SUBSTEPS == 1
+    for row in res["rows"]:
+        one, four = row["1"], row["4"]
+        assert one["status"] == four["status"] == "ok"
+        assert one["attitude_to_finest_deg"] <= 2e-4 and one["deflection_to_finest_deg"] <= 0.01, row
+        assert one["attitude_deg"] <= 1.1 * four["attitude_deg"]
+        assert one["deflection_deg"] <= 1.25 * four["deflection_deg"]
+
+
+def test_plant_substeps_other_than_the_generated_need_casadi(lib: Library) -> None:
+    from runtime.errors import InputError
+
+    with pytest.raises(InputError, match="plant_substeps = 2 is not generated"):
+        simulate(load("nominal"), lib, "run", plant_substeps=2)
+    with pytest.raises(InputError, match="1 <= plant_substeps <= 64"):
+        simulate(load("nominal"), None, "casadi", plant_substeps=0)
