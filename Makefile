@@ -135,8 +135,10 @@ docs: $(STAMP_DOCS)
 results: build
 	$(PY) -m runtime.tools.results --out docs/results.md
 
+# Benchmarks, each figure beside its aim; BASELINE: the git revision whose whole-run call is timed beside today's.
+BASELINE ?= b60397d
 bench: build
-	$(PY) -m runtime.tools.bench
+	$(PY) -m runtime.tools.bench --baseline $(BASELINE)
 
 lint: $(STAMP_LINT)
 	$(VENV)/bin/ruff check model codegen runtime tests examples

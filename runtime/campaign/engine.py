@@ -16,9 +16,11 @@ from __future__ import annotations
 
 import importlib.metadata
 import json
+import math
 import os
 import platform
 import signal
+import time
 import warnings
 from collections import deque
 from collections.abc import Callable, Container, Iterator
@@ -38,10 +40,13 @@ from runtime.backend import binding
 from runtime.campaign.runner import SERIES_KEY, check_spec, run_batch
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
+from runtime.campaign.statistics import clopper_pearson
 from runtime.errors import HGVError, InputError
 
 TABLE = "campaign.parquet"
 MANIFEST = "manifest.json"
+#: The running count a user reads while the campaign flies (:class:`Tally`).
+PROGRESS = "progress.json"
 PARTS = "parts"
 #: The runs' signals (tracking errors, sideslip, deflections every 0.1 s), one file per part.
 SERIES = "series"
@@ -240,9 +245,11 @@ def _dask_client(address: str) -> Iterator[Any]:
         client.close()
 
 
-def _task(spec: CampaignSpec, values: np.ndarray, batch: Batch) -> list[dict[str, Any]]:
+def _task(spec: CampaignSpec, rows: np.ndarray, batch: Batch) -> list[dict[str, Any]]:
+    """One batch on a worker: ``rows`` are the batch's own samples (only they travel to the worker:
+    the whole sample matrix of a 100,000-run campaign is 13 MB, pickled again for every task)."""
     ctrl, idx = batch
-    return run_batch(spec, values[idx], idx, ctrl)
+    return run_batch(spec, rows, idx, ctrl)
 
 
 def _interleaved(todo: list[Batch]) -> list[Batch]:
@@ -279,12 +286,12 @@ def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: i
     if workers == 1:
         for b in todo:
             if not skip(b[0]):
-                yield b, _task(spec, values, b)
+                yield b, _task(spec, values[b[1]], b)
         return
     from concurrent.futures import FIRST_COMPLETED, wait
 
     with _process_pool(workers) as pool:
-        for b, f in _windowed(lambda b: pool.submit(_task, spec, values, b),
+        for b, f in _windowed(lambda b: pool.submit(_task, spec, values[b[1]], b),
                               lambda fs: next(iter(wait(fs, return_when=FIRST_COMPLETED).done)), todo, 2 * workers,
                               skip):
             yield b, f.result()
@@ -298,7 +305,7 @@ def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any
     futures: list[Any] = []
 
     def submit(b: Batch) -> Any:
-        f = client.submit(_task, spec, values, b, pure=False)
+        f = client.submit(_task, spec, values[b[1]], b, pure=False)
         futures.append(f)
         return f
 
@@ -390,7 +397,7 @@ class Sequential:
 
 
 def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, scheduler: str | None = None,
-                 progress: Callable[[int, int], None] | None = None, until_bound: float | None = None
+                 progress: Callable[[int, int, str], None] | None = None, until_bound: float | None = None
                  ) -> pa.Table:
     """Fly every run of ``spec`` not yet in ``out`` and write the table; returns it.
 
@@ -434,15 +441,65 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
 
         engine = _dask(spec, values, todo, client, skip) if client is not None else _local(
             spec, values, todo, workers or os.cpu_count() or 1, skip)
+        tally = Tally(spec, done_runs, total)
+        tally.write(out)
         for (ctrl, _), rows in engine:
             _write_part(out, ctrl, rows, ident)
             done += len(rows)
+            tally.add(ctrl, [bool(r["passed"]) for r in rows])
+            tally.write(out)
             if progress is not None:
-                progress(done, total)
+                progress(done, total, tally.line())
             if seq is not None:
                 for r in rows:
                     seq.add(ctrl, bool(r["passed"]))
     return assemble(out)
+
+
+class Tally:
+    """A campaign's running count, for a user to read while it flies: per controller the runs and
+    passes so far (resumed ones included) with the 90 % Clopper-Pearson interval of the rate, the
+    throughput of this session and the time left at it. Written as ``progress.json`` after every
+    batch (atomically), and as one line beside the progress bar."""
+
+    def __init__(self, spec: CampaignSpec, done: dict[tuple[str, int], bool], total: int) -> None:
+        self.counts = {c: [0, 0] for c in spec.controllers}  # [passed, runs]
+        for (c, _), ok in done.items():
+            self.counts[c][0] += int(ok)
+            self.counts[c][1] += 1
+        self.total, self.start, self.resumed = total, time.monotonic(), len(done)
+
+    def add(self, ctrl: str, passed: list[bool]) -> None:
+        """One batch's passes."""
+        self.counts[ctrl][0] += sum(passed)
+        self.counts[ctrl][1] += len(passed)
+
+    def state(self) -> dict[str, Any]:
+        """The running count as strict-JSON-ready numbers."""
+        flown = sum(n for _, n in self.counts.values())
+        elapsed = time.monotonic() - self.start
+        rate = (flown - self.resumed) / elapsed if elapsed > 0 else 0.0
+        ctrls = {}
+        for c, (k, n) in self.counts.items():
+            lo, hi = clopper_pearson(k, n, 0.90) if n else (math.nan, math.nan)
+            ctrls[c] = {"runs": n, "passed": k, "rate": k / n if n else math.nan, "clopper_pearson_90": [lo, hi]}
+        return {"runs_done": flown, "runs_total": self.total, "elapsed_s": elapsed, "runs_per_s": rate,
+                "eta_s": (self.total - flown) / rate if rate > 0 else math.nan, "controllers": ctrls}
+
+    def line(self) -> str:
+        """The count in one line, e.g. ``neso 965/1000 (90 %: 95.4-97.4 %)``."""
+        parts = []
+        for c, r in self.state()["controllers"].items():
+            lo, hi = r["clopper_pearson_90"]
+            parts.append(f"{c} {r['passed']}/{r['runs']}" + (f" (90 %: {lo * 100:.1f}-{hi * 100:.1f} %)"
+                                                             if r["runs"] else ""))
+        return ", ".join(parts)
+
+    def write(self, out: Path) -> None:
+        """``out/progress.json``, replaced atomically."""
+        tmp = out / (PROGRESS + ".tmp")
+        strict_json.write(tmp, self.state())
+        os.replace(tmp, out / PROGRESS)
 
 
 def _read_json(path: Path) -> dict[str, Any] | None:

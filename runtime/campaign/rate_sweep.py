@@ -86,7 +86,7 @@ def check_sweep(spec: CampaignSpec, durations: list[float], start: float) -> Non
 
 def sweep(spec: CampaignSpec, targets: dict[str, float], durations: list[float], start: float, out: Path,
           workers: int | None = None, scheduler: str | None = None,
-          progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
+          progress: Callable[[int, int, str], None] | None = None) -> dict[str, Any]:
     """Fly the campaign once per ramp duration; per duration and controller the success rate.
 
     Every duration's folder is checked before anything is written: one that holds another sweep's

@@ -103,9 +103,17 @@ def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
     return out
 
 
+#: Samples per block of the envelopes' percentiles (bounds the working copies of a large campaign).
+ENVELOPE_BLOCK = 50
+
+
 def envelopes(spec: CampaignSpec, out: Path) -> dict[str, dict[str, np.ndarray]]:
     """Per controller and signal, the envelopes over the runs at each kept sample: rows min, 5 %,
-    50 %, 95 %, max (NaN-aware: a run that stopped early counts until it stopped)."""
+    50 %, 95 %, max (NaN-aware: a run that stopped early counts until it stopped).
+
+    Memory stays bounded by one signal of one controller (runs × samples × 8 bytes: 240 MB for
+    100,000 runs), filled part by part, its percentiles taken over blocks of
+    :data:`ENVELOPE_BLOCK` samples."""
     import pyarrow.parquet as pq
 
     from runtime.campaign.engine import SERIES
@@ -113,25 +121,40 @@ def envelopes(spec: CampaignSpec, out: Path) -> dict[str, dict[str, np.ndarray]]
     files = sorted((out / SERIES).glob("*.parquet")) if (out / SERIES).exists() else []
     if not files:
         return {}
-    # one signal at a time, as a (runs, samples) array straight from Arrow: a 100,000-run campaign's
-    # signals together would not fit a worker's memory, one of them does (runs × samples × 8 bytes)
-    ctrl = np.concatenate([pq.read_table(f, columns=["controller"]).column("controller").to_numpy(zero_copy_only=False)
-                           for f in files])
+    ctrl_of = [pq.read_table(f, columns=["controller"]).column("controller").to_numpy(zero_copy_only=False)
+               for f in files]
     signals = [n for n in pq.read_schema(files[0]).names if n not in ("controller", "run")]
-    res: dict[str, dict[str, np.ndarray]] = {c: {} for c in spec.controllers if (ctrl == c).any()}
-    for k in signals:
-        chunks = [pq.read_table(f, columns=[k]).column(k) for f in files]
-        width = len(chunks[0][0]) if len(chunks[0]) else 0
-        v_all = np.concatenate([c.combine_chunks().flatten().to_numpy(zero_copy_only=False).astype(np.float64)
-                                .reshape(-1, width) for c in chunks])
-        for c in res:
-            v = v_all[ctrl == c]
+    res: dict[str, dict[str, np.ndarray]] = {}
+    for c in spec.controllers:
+        n = int(sum((ctl == c).sum() for ctl in ctrl_of))
+        if not n:
+            continue
+        res[c] = {}
+        for k in signals:
+            v: np.ndarray | None = None
+            row = 0
+            for f, ctl in zip(files, ctrl_of):
+                sel = ctl == c
+                if not sel.any():
+                    continue
+                col = pq.read_table(f, columns=[k]).column(k).combine_chunks()
+                part = col.flatten().to_numpy(zero_copy_only=False).reshape(len(col), -1)[sel]
+                if v is None:
+                    v = np.empty((n, part.shape[1]), dtype=np.float64)
+                v[row:row + part.shape[0]] = part
+                row += part.shape[0]
+            assert v is not None
+            env = np.empty((5, v.shape[1]))
             with np.errstate(all="ignore"), warnings.catch_warnings():
                 warnings.simplefilter("ignore", RuntimeWarning)  # a sample no run reached: NaN, meant
-                res[c][k] = np.vstack([np.nanmin(v, axis=0), *np.nanpercentile(v, [5, 50, 95], axis=0),
-                                       np.nanmax(v, axis=0)])
+                for j in range(0, v.shape[1], ENVELOPE_BLOCK):
+                    b = v[:, j:j + ENVELOPE_BLOCK]
+                    env[:, j:j + b.shape[1]] = np.vstack([np.nanmin(b, axis=0),
+                                                          *np.nanpercentile(b, [5, 50, 95], axis=0),
+                                                          np.nanmax(b, axis=0)])
+            res[c][k] = env
             res[c]["_flying_percent"] = (100.0 * np.isfinite(v).mean(axis=0))[None, :]
-        del v_all
+            del v
     return res
 
 

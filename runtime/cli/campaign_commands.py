@@ -67,9 +67,10 @@ def cmd_campaign(args: argparse.Namespace) -> int:
 
         bar = tqdm(total=spec.runs * len(spec.controllers), unit="run", desc=spec.name)
 
-    def progress(done: int, total: int) -> None:
+    def progress(done: int, total: int, tally: str) -> None:
         if bar is not None:
             bar.n = done
+            bar.set_postfix_str(tally, refresh=False)
             bar.refresh()
 
     table = engine.run_campaign(spec, out, args.workers, args.scheduler, progress, args.until_bound)

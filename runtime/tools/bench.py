@@ -15,6 +15,7 @@ import statistics
 import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -37,7 +38,57 @@ def _median_per_call(fn: Callable[[], object], calls: int, repeats: int) -> floa
     return statistics.median(samples)
 
 
-def closed_loop_bench(lib: binding.Library) -> None:
+#: The revision the whole-run time is compared with (``--baseline``): main before the plant's cost
+#: was halved (two plant RK4 steps per period, the metrics folded by CasADi's VM).
+BASELINE = "b60397d"
+
+
+def baseline_library(rev: str, tmp: Path) -> binding.Library:
+    """The library of revision ``rev``'s committed ``generated/`` (git), built here with today's flags."""
+    import subprocess
+
+    from codegen import build as cb
+    from runtime import paths
+
+    gen = tmp / "generated"
+    gen.mkdir(parents=True)
+    for name in ("hgv.c", "hgv.h", "hgv_layout.h", "MANIFEST.json", "golden_nominal.txt"):
+        blob = subprocess.run(["git", "show", f"{rev}:generated/{name}"], cwd=paths.ROOT, capture_output=True,
+                              check=True).stdout
+        (gen / name).write_bytes(blob)
+    return binding.Library(cb.build_library(gen, tmp / "libhgv.so"), gen)
+
+
+def whole_run_against_baseline(lib: binding.Library, rev: str) -> None:
+    """The nominal whole run, one C call, against the same call of revision ``rev``'s library: rounds
+    of 5 calls alternated, medians (the same machine for both)."""
+    import tempfile
+
+    new = lib["hgv_closed_loop_run"]
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            old_lib = baseline_library(rev, Path(tmp))
+        except Exception as exc:  # no git, or no such revision: say so, measure the rest
+            print(f"  whole run against {rev}: not measured ({type(exc).__name__}: {exc})")
+            return
+        old = old_lib["hgv_closed_loop_run"]
+        for name, buf in old.inp.items():  # the same nominal run: its inputs where the layouts agree
+            if name in new.inp and new.inp[name].shape == buf.shape:
+                buf[...] = new.inp[name]
+        golden = (Path(tmp) / "generated" / "golden_nominal.txt").read_text().splitlines()
+        old.inp["param"][:] = np.array(golden[2].split(), dtype=np.float64)  # that revision's defaults
+        init = old_lib["hgv_controller_init"](attitude=new.inp["x0"][6:9], rates=new.inp["x0"][9:12])
+        old.inp["state0"][:] = init["state"]
+        t_new, t_old = [], []
+        for _ in range(11):
+            t_old.append(_median_per_call(old.call, 5, 1))
+            t_new.append(_median_per_call(new.call, 5, 1))
+        a, b = statistics.median(t_new), statistics.median(t_old)
+        print(f"  whole run against {rev}      {a * 1e3:9.2f} ms vs {b * 1e3:.2f} ms (alternated rounds of 5; "
+              f"ratio {a / b:.2f}, aim <= 0.5)")
+
+
+def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     """The nominal 30 s run: one C call, stepped through ctypes, stepped through CasADi's VM."""
     from runtime.sim.closed_loop_run import simulate
     from runtime.sim.metrics import compute
@@ -47,9 +98,12 @@ def closed_loop_bench(lib: binding.Library) -> None:
     whole = lib["hgv_closed_loop_run"]
 
     def fly() -> None:
-        compute(simulate(sc, lib, "run"))  # also leaves the nominal inputs in the whole-run call's buffers
+        compute(simulate(sc, lib, "run"))
 
     fly()
+    flight = lib["hgv_closed_loop_flight"]  # what simulate calls: its inputs are the nominal run's
+    for name, buf in whole.inp.items():
+        buf[...] = flight.inp[name]
     # alternately, so that both see the same machine: rounds of 5 bare calls, then 5 flights with metrics
     calls, flights = [], []
     for _ in range(11):
@@ -71,6 +125,7 @@ def closed_loop_bench(lib: binding.Library) -> None:
     print(f"  stepped via ctypes          {t_step * 1e3:9.2f} ms (median of 3)")
     print(f"  stepped via CasADi VM       {t_vm * 1e3:9.2f} ms")
     print(f"  ratio VM-stepped / whole    {t_vm / t_call:9.1f} x (goal >= 200 x)")
+    whole_run_against_baseline(lib, baseline)
     embedded_bench()
 
 
@@ -103,12 +158,12 @@ def embedded_bench() -> None:
         per = harness.instructions(load("nominal"), Path(tmp) / "period", harness.PERIOD_FUNCTIONS)
         shares = ", ".join(f"{f} {v * 100:.1f} %" for f, v in per["inclusive_share"].items())
         print(f"  instructions per closed-loop period (the functions the whole run loops over: {shares}) "
-              f"{per['instructions_per_step']:9.0f}")
+              f"{per['instructions_per_step']:9.0f} (aim <= 17,000)")
         for name, share in per["breakdown"]:
             print(f"    {share * 100:5.1f} %  {name}")
 
 
-def campaign_bench(runs: int = 200) -> None:
+def campaign_bench(runs: int = 2000) -> None:
     """Campaign throughput: ``runs`` NESO runs of standard.toml on 1 process, on every core and on a
     Dask LocalCluster of as many worker processes; the per-run Python overhead over the bare C call."""
     import dataclasses
@@ -163,9 +218,9 @@ def campaign_bench(runs: int = 200) -> None:
     print(f"campaign throughput ({runs} NESO runs of standard.toml, wall time incl. start-up and the table)")
     print(f"  1 process                   {runs / t1:9.1f} runs/s")
     print(f"  {cores} processes                 {runs / tn:9.1f} runs/s "
-          f"(scaling efficiency {t1 / tn / cores * 100:.0f} %)")
+          f"(scaling efficiency {t1 / tn / cores * 100:.0f} %, aim >= 90 %)")
     print(f"  Dask LocalCluster, {cores} workers {runs / td:9.1f} runs/s (overhead over local: "
-          f"{(td / tn - 1) * 100:+.0f} %)")
+          f"{(td / tn - 1) * 100:+.0f} %, aim <= +10 %)")
     print(f"  one run, in a batch of {len(idx)}: the bare whole-run summary C call {bare * 1e3:.2f} ms, the "
           f"campaign's run {one * 1e3:.2f} ms (Python overhead {(one / bare - 1) * 100:.0f} %, goal <= 20 %); "
           f"the bare whole-run call with histories {whole * 1e3:.2f} ms")
@@ -180,8 +235,14 @@ def _median_of(fn: Callable[[], object], n: int) -> float:
     return statistics.median(samples)
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
     """Print every benchmark; nothing is asserted."""
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m runtime.tools.bench", description=__doc__.splitlines()[0])
+    ap.add_argument("--baseline", default=BASELINE, metavar="REV",
+                    help=f"the git revision whose whole-run call is timed beside today's (default {BASELINE})")
+    opts = ap.parse_args(argv)
     lib = binding.load(auto_build=True)
     veh = load_vehicle("b1")
     x = level_glide(veh, 50_000.0, 5000.0).state()
@@ -206,7 +267,7 @@ def main() -> int:
     print(f"  ratio VM(DM) / C            {vm_time / c_time:9.1f} x")
     print(f"  CasADi instructions         {spec['n_instructions']:9d}")
 
-    closed_loop_bench(lib)
+    closed_loop_bench(lib, opts.baseline)
     campaign_bench()
 
     from runtime.stability.report import check_group, paper_specs

@@ -319,7 +319,7 @@ def bench_section() -> list[str]:
 
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
-        bench.main()
+        bench.main([])
     return ["## Benchmarks (`make bench`)", "", "```text", buf.getvalue().rstrip(), "```", ""]
 
 

@@ -121,9 +121,23 @@ def test_tables_do_not_depend_on_workers_or_engine_and_a_resume_completes_them(t
         p.unlink()
     (tmp_path / "two" / engine.TABLE).unlink()
     flown: list[int] = []
-    resumed = _table_of(engine.run_campaign(spec, tmp_path / "two", workers=1, progress=lambda d, t: flown.append(d)))
+    lines: list[str] = []
+
+    def progress(done: int, total: int, tally: str) -> None:
+        flown.append(done)
+        lines.append(tally)
+
+    resumed = _table_of(engine.run_campaign(spec, tmp_path / "two", workers=1, progress=progress))
     assert _same(resumed, one)
     assert flown[0] > spec.batch_size  # it started from the runs already there
+    # the running count a user reads: the last one is the table's
+    state = json.loads((tmp_path / "two" / engine.PROGRESS).read_text())
+    assert state["runs_done"] == state["runs_total"] == spec.runs * len(spec.controllers)
+    for ctrl in spec.controllers:
+        sel = [c == ctrl for c in resumed["controller"]]
+        passed = sum(p for p, s in zip(resumed["passed"], sel) if s)
+        assert state["controllers"][ctrl]["passed"] == passed and state["controllers"][ctrl]["runs"] == spec.runs
+        assert f"{ctrl} {passed}/{spec.runs}" in lines[-1]
     from distributed import LocalCluster
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:

@@ -1,0 +1,153 @@
+"""``make scale``: a 100,000-run campaign on local processes and on a Dask LocalCluster, with the peak
+resident memory of every process, written as the documentation's scale page.
+
+``python -m runtime.tools.scale [--runs N] [--out docs/scale.md]`` flies ``standard`` with one
+controller (NESO) and ``batch_size`` 100, first with the local engine on every core, then on a Dask
+``LocalCluster`` of as many single-threaded worker processes, each in a child process of its own
+session. Every process of that session is polled once a second for its peak resident memory
+(``VmHWM`` in ``/proc``: the kernel's own high-water mark, so a peak between two polls is not
+missed; a process that lives less than a second may be). The page gives the wall times, the
+throughput, the success rate and its interval, and each process's peak beside the 1 GB aim.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from runtime.campaign import runner
+from runtime.campaign.spec import with_runs
+from runtime.tools.results import machine
+
+#: The aim for every process's peak resident memory [MB].
+AIM_MB = 1024.0
+#: Runs per task in these campaigns (the spec's own is for small ones).
+BATCH = 100
+
+CHILD = """
+import dataclasses, json, os, sys, time
+if __name__ == "__main__":
+    import runtime
+    from runtime.campaign import runner
+    spec = dataclasses.replace(runner.load("standard"), runs=int(sys.argv[1]), controllers=("neso",),
+                               batch_size=int(sys.argv[2]))
+    t0 = time.perf_counter()
+    if sys.argv[4] == "local":
+        res = runtime.run_campaign(spec, out=sys.argv[3])
+    else:
+        from distributed import LocalCluster
+        with LocalCluster(n_workers=os.cpu_count(), threads_per_worker=1, processes=True,
+                          dashboard_address=":0") as cl:
+            t0 = time.perf_counter()
+            res = runtime.run_campaign(spec, scheduler=cl.scheduler_address, out=sys.argv[3])
+    r = res.summary["controllers"]["neso"]
+    print(json.dumps({"wall_s": time.perf_counter() - t0, "passed": r["passed"], "runs": r["runs"],
+                      "clopper_pearson_90": r["clopper_pearson_90"]}))
+"""
+
+
+def _peak_kb(pid: str) -> tuple[int, str] | None:
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+        cmd = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+    except OSError:
+        return None
+    hwm = next((int(ln.split()[1]) for ln in status.splitlines() if ln.startswith("VmHWM:")), 0)
+    return hwm, cmd
+
+
+def _role(cmd: str) -> str:
+    if "multiprocessing.spawn" in cmd or "spawn_main" in cmd:
+        return "worker process"
+    if "resource_tracker" in cmd or "forkserver" in cmd:
+        return "helper"
+    if "distributed" in cmd or "dask" in cmd:
+        return "Dask process"
+    return "campaign (client) process"
+
+
+def fly(runs: int, out: Path, engine: str) -> dict[str, Any]:
+    """One campaign in a child process of its own session, its processes' peaks polled."""
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    proc = subprocess.Popen([sys.executable, "-c", CHILD, str(runs), str(BATCH), str(out), engine],
+                            stdout=subprocess.PIPE, text=True, start_new_session=True, env=env)
+    peaks: dict[str, tuple[int, str]] = {}
+    while proc.poll() is None:
+        for pid in os.listdir("/proc"):
+            if not pid.isdigit():
+                continue
+            try:
+                if os.getsid(int(pid)) != proc.pid:
+                    continue
+            except OSError:
+                continue
+            got = _peak_kb(pid)
+            if got and got[0] > peaks.get(pid, (0, ""))[0]:
+                peaks[pid] = got
+        time.sleep(1.0)
+    stdout = proc.stdout.read() if proc.stdout else ""
+    if proc.returncode != 0:
+        raise RuntimeError(f"the {engine} campaign exited {proc.returncode}")
+    res = json.loads(stdout.strip().splitlines()[-1])
+    res["processes"] = sorted(({"role": _role(cmd), "peak_rss_mb": kb / 1024.0} for kb, cmd in peaks.values()),
+                              key=lambda p: -p["peak_rss_mb"])
+    return res
+
+
+def run(runs: int) -> dict[str, Any]:
+    """Both campaigns of ``runs`` runs; the results."""
+    with_runs(runner.load("standard"), runs)  # refused by name when out of range
+    out: dict[str, Any] = {"runs": runs, "batch_size": BATCH, "cores": os.cpu_count()}
+    with tempfile.TemporaryDirectory() as tmp:
+        for engine in ("local", "dask"):
+            out[engine] = fly(runs, Path(tmp) / engine, engine)
+    return out
+
+
+def markdown(res: dict[str, Any]) -> str:
+    """The scale page."""
+    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    lines = ["# Campaigns at scale", "",
+             f"Written by `make scale` (`python -m runtime.tools.scale`) on {stamp}, on {machine()}.", "",
+             f"`standard` with NESO alone, {res['runs']:,} runs, `batch_size` {res['batch_size']}, on "
+             f"{res['cores']} cores: the local engine, then a Dask `LocalCluster` of {res['cores']} single-threaded "
+             "worker processes. Wall time from the call to the table and the report written. Peak resident memory: "
+             f"each process's high-water mark (`VmHWM`), against the aim of {AIM_MB:.0f} MB each.", "",
+             "| engine | wall time | runs/s | passed | 90 % interval | largest peak | within the aim |",
+             "|---|---|---|---|---|---|---|"]
+    for engine in ("local", "dask"):
+        r = res[engine]
+        lo, hi = r["clopper_pearson_90"]
+        top = max(p["peak_rss_mb"] for p in r["processes"])
+        lines.append(f"| {engine} | {r['wall_s']:.0f} s | {r['runs'] / r['wall_s']:.0f} | "
+                     f"{r['passed']:,}/{r['runs']:,} | [{lo * 100:.2f}, {hi * 100:.2f}] % | {top:.0f} MB | "
+                     f"{'yes' if top <= AIM_MB else 'no'} |")
+    for engine in ("local", "dask"):
+        lines += ["", f"Processes of the {engine} campaign (peak resident memory):", "",
+                  "| process | peak [MB] |", "|---|---|"]
+        lines += [f"| {p['role']} | {p['peak_rss_mb']:.0f} |" for p in res[engine]["processes"]
+                  if p["peak_rss_mb"] > 20]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m runtime.tools.scale", description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=100_000)
+    ap.add_argument("--out", default="docs/scale.md", metavar="FILE")
+    args = ap.parse_args(argv)
+    res = run(args.runs)
+    Path(args.out).write_text(markdown(res))
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
