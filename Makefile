@@ -17,7 +17,7 @@ CC := gcc
 endif
 OUT    ?= results
 
-.PHONY: setup docs results generate build test test-slow embedded-gates run compare realisation campaign clearance verify pil sil golden fuzz check-embedded check-generated bench lint clean
+.PHONY: setup docs results generate build test test-slow embedded-gates run compare realisation campaign clearance verify pil scale sil golden fuzz check-embedded check-generated bench lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -75,6 +75,11 @@ compare: build
 # Theorem 1's conditions for the paper's two NESO groups: report and figures in $(OUT)/verify/.
 verify: $(STAMP)
 	$(PY) -m runtime verify --paper --report $(OUT)/verify
+
+# Campaigns at scale: 100,000 runs of standard locally and on a Dask LocalCluster, each process's peak
+# memory: the docs' scale page (about 12 minutes on 2 cores).
+scale: build
+	$(PY) -m runtime.tools.scale --out docs/scale.md
 
 # Processor in the loop: the controller on emulated Cortex-M7 (double) and Cortex-M4F (float) boards,
 # against the host (needs the Debian packages gcc-arm-none-eabi, picolibc-arm-none-eabi, qemu-system-arm).

@@ -302,19 +302,22 @@ def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any
     from distributed import wait
 
     window = 2 * max(1, sum(client.nthreads().values()))
-    futures: list[Any] = []
+    flying: set[Any] = set()  # only the futures in flight: a held future keeps its result on a worker
 
     def submit(b: Batch) -> Any:
         f = client.submit(_task, spec, values[b[1]], b, pure=False)
-        futures.append(f)
+        flying.add(f)
         return f
 
     try:
         for b, f in _windowed(submit, lambda fs: next(iter(wait(list(fs), return_when="FIRST_COMPLETED").done)),
                               todo, window, skip):
-            yield b, f.result()
+            rows = f.result()
+            flying.discard(f)
+            f.release()
+            yield b, rows
     finally:
-        client.cancel(futures)
+        client.cancel(list(flying))
 
 
 def _evaluate_task(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,

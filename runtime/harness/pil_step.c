@@ -22,6 +22,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "harness_io.h"
 #include "hgv_fsw.h"
 
 #define MAX_STEPS 1500
@@ -46,18 +47,6 @@ static const casadi_real *carg[hgv_controller_step_SZ_ARG];
 static casadi_real *cres[hgv_controller_step_SZ_RES];
 static casadi_int ciw[hgv_controller_step_SZ_IW + 1];
 static casadi_real cw[hgv_controller_step_SZ_W + 1];
-
-static int read_n(FILE *f, casadi_real *v, long n) {
-    long i;
-    double d;
-    for (i = 0; i < n; ++i) {
-        if (fscanf(f, "%lf", &d) != 1) {
-            return 0;
-        }
-        v[i] = (casadi_real)d;
-    }
-    return 1;
-}
 
 /* Paints PAINT_BYTES below this function's frame; returns the lowest painted address. On the mps2
  * boards the stack starts at the top of the 4 MiB data memory and the heap (a few KiB of stdio

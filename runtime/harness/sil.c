@@ -14,21 +14,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "harness_io.h"
 #include "hgv_fsw.h"
-
-
-/* Reads n numbers into casadi_real (double, or float in the single-precision build). */
-static int read_n(FILE *f, casadi_real *v, long n) {
-    long i;
-    double d;
-    for (i = 0; i < n; ++i) {
-        if (fscanf(f, "%lf", &d) != 1) {
-            return 0;
-        }
-        v[i] = (casadi_real)d;
-    }
-    return 1;
-}
 
 int main(int argc, char **argv) {
     FILE *in, *out;

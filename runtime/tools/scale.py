@@ -97,8 +97,8 @@ def fly(runs: int, out: Path, engine: str) -> dict[str, Any]:
     if proc.returncode != 0:
         raise RuntimeError(f"the {engine} campaign exited {proc.returncode}")
     res = json.loads(stdout.strip().splitlines()[-1])
-    res["processes"] = sorted(({"role": _role(cmd), "peak_rss_mb": kb / 1024.0} for kb, cmd in peaks.values()),
-                              key=lambda p: -p["peak_rss_mb"])
+    procs = sorted(((kb / 1024.0, _role(cmd)) for kb, cmd in peaks.values()), reverse=True)
+    res["processes"] = [{"role": role, "peak_rss_mb": mb} for mb, role in procs]
     return res
 
 
