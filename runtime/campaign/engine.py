@@ -515,11 +515,28 @@ def _read_json(path: Path) -> dict[str, Any] | None:
 
 
 def assemble(out: Path) -> pa.Table:
-    """Every part, sorted by controller and run, written as ``campaign.parquet``."""
+    """Every part, sorted by controller and run, written as ``campaign.parquet``: a row group per
+    part, streamed, so that the parts of a large campaign are never held twice. The parts' names
+    order them by controller and first run and their runs do not overlap (checked): their order is
+    the table's; any other set of parts is concatenated and sorted in memory."""
     parts = sorted((out / PARTS).glob("*.parquet"))
     if not parts:
         raise InputError(f"{out}: no results yet")
-    table = pa.concat_tables([pq.read_table(p) for p in parts], promote_options="permissive")
-    table = table.sort_by([("controller", "ascending"), ("run", "ascending")])
-    pq.write_table(table, out / TABLE)
-    return table
+    schema = pa.unify_schemas([pq.read_schema(p).remove_metadata() for p in parts], promote_options="permissive")
+    keys = [pq.read_table(p, columns=["controller", "run"]) for p in parts]
+    ctrl = np.concatenate([k.column("controller").to_numpy(zero_copy_only=False) for k in keys])
+    runs = np.concatenate([k.column("run").to_numpy() for k in keys])
+    # in (controller, run) order and no run twice: each step to a greater controller, or to a greater run
+    ordered = bool(np.all((ctrl[1:] > ctrl[:-1]) | ((ctrl[1:] == ctrl[:-1]) & (runs[1:] > runs[:-1]))))
+    tmp = out / (TABLE + ".tmp")
+    if ordered:
+        with pq.ParquetWriter(tmp, schema) as writer:
+            for p in parts:
+                writer.write_table(pq.read_table(p).replace_schema_metadata(None).cast(schema))
+    else:
+        table = pa.concat_tables([pq.read_table(p) for p in parts], promote_options="permissive")
+        pq.write_table(table.sort_by([("controller", "ascending"), ("run", "ascending")]), tmp)
+        del table
+    os.replace(tmp, out / TABLE)
+    # read back on one thread: reading its row groups in parallel took 2.5 times the memory at 100,000 runs
+    return pq.read_table(out / TABLE, use_threads=False, pre_buffer=False)

@@ -144,18 +144,23 @@ def envelopes(spec: CampaignSpec, out: Path) -> dict[str, dict[str, np.ndarray]]
                 v[row:row + part.shape[0]] = part
                 row += part.shape[0]
             assert v is not None
-            env = np.empty((5, v.shape[1]))
-            with np.errstate(all="ignore"), warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)  # a sample no run reached: NaN, meant
-                for j in range(0, v.shape[1], ENVELOPE_BLOCK):
-                    b = v[:, j:j + ENVELOPE_BLOCK]
-                    env[:, j:j + b.shape[1]] = np.vstack([np.nanmin(b, axis=0),
-                                                          *np.nanpercentile(b, [5, 50, 95], axis=0),
-                                                          np.nanmax(b, axis=0)])
-            res[c][k] = env
-            res[c]["_flying_percent"] = (100.0 * np.isfinite(v).mean(axis=0))[None, :]
-            del v
+            res[c][k], res[c]["_flying_percent"] = _envelope(v)
+            del v  # before the next signal's array: only one lives at a time
     return res
+
+
+def _envelope(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rows min, 5 %, 50 %, 95 %, max over the runs (rows of ``v``) at each sample, in blocks of
+    :data:`ENVELOPE_BLOCK` samples, and the share of runs still flying at each sample [%]. (A
+    function of its own, so that no view of ``v`` outlives it.)"""
+    env = np.empty((5, v.shape[1]))
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a sample no run reached: NaN, meant
+        for j in range(0, v.shape[1], ENVELOPE_BLOCK):
+            b = v[:, j:j + ENVELOPE_BLOCK]
+            env[:, j:j + b.shape[1]] = np.vstack([np.nanmin(b, axis=0), *np.nanpercentile(b, [5, 50, 95], axis=0),
+                                                  np.nanmax(b, axis=0)])
+    return env, (100.0 * np.isfinite(v).mean(axis=0))[None, :]
 
 
 def export_worst(spec: CampaignSpec, table: pa.Table, out: Path, k: int = 5) -> list[Path]:

@@ -64,14 +64,12 @@ def _peak_kb(pid: str) -> tuple[int, str] | None:
     return hwm, cmd
 
 
-def _role(cmd: str) -> str:
-    if "multiprocessing.spawn" in cmd or "spawn_main" in cmd:
+def _role(cmd: str, client: bool) -> str:
+    if client:
+        return "campaign (client) process" + (" with the Dask scheduler" if "LocalCluster" in cmd else "")
+    if "spawn_main" in cmd or "forkserver" in cmd:
         return "worker process"
-    if "resource_tracker" in cmd or "forkserver" in cmd:
-        return "helper"
-    if "distributed" in cmd or "dask" in cmd:
-        return "Dask process"
-    return "campaign (client) process"
+    return "helper process"
 
 
 def fly(runs: int, out: Path, engine: str) -> dict[str, Any]:
@@ -91,13 +89,13 @@ def fly(runs: int, out: Path, engine: str) -> dict[str, Any]:
                 continue
             got = _peak_kb(pid)
             if got and got[0] > peaks.get(pid, (0, ""))[0]:
-                peaks[pid] = got
+                peaks[pid] = (got[0], _role(got[1], int(pid) == proc.pid))
         time.sleep(1.0)
     stdout = proc.stdout.read() if proc.stdout else ""
     if proc.returncode != 0:
         raise RuntimeError(f"the {engine} campaign exited {proc.returncode}")
     res = json.loads(stdout.strip().splitlines()[-1])
-    procs = sorted(((kb / 1024.0, _role(cmd)) for kb, cmd in peaks.values()), reverse=True)
+    procs = sorted(((kb / 1024.0, role) for kb, role in peaks.values()), reverse=True)
     res["processes"] = [{"role": role, "peak_rss_mb": mb} for mb, role in procs]
     return res
 
