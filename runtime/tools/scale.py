@@ -64,9 +64,9 @@ def _peak_kb(pid: str) -> tuple[int, str] | None:
     return hwm, cmd
 
 
-def _role(cmd: str, client: bool) -> str:
+def _role(cmd: str, client: bool, engine: str) -> str:
     if client:
-        return "campaign (client) process" + (" with the Dask scheduler" if "LocalCluster" in cmd else "")
+        return "campaign (client) process" + (" with the Dask scheduler" if engine == "dask" else "")
     if "spawn_main" in cmd or "forkserver" in cmd:
         return "worker process"
     return "helper process"
@@ -89,7 +89,7 @@ def fly(runs: int, out: Path, engine: str) -> dict[str, Any]:
                 continue
             got = _peak_kb(pid)
             if got and got[0] > peaks.get(pid, (0, ""))[0]:
-                peaks[pid] = (got[0], _role(got[1], int(pid) == proc.pid))
+                peaks[pid] = (got[0], _role(got[1], int(pid) == proc.pid, engine))
         time.sleep(1.0)
     stdout = proc.stdout.read() if proc.stdout else ""
     if proc.returncode != 0:
