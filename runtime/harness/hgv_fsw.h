@@ -28,7 +28,7 @@
  * sample's estimates. The step must therefore be called once per period, every period, with
  * param[HGV_CP_PERIOD] equal to the true sample interval; the first step after init brings
  * nothing forward. Link with -ffunction-sections -fdata-sections -Wl,--gc-sections so that only
- * the controller's functions of hgv.c are kept (52.6 KB text + rodata at -Os on x86-64).
+ * the controller's functions of hgv.c are kept (56.0 KB text + rodata at -Os on x86-64).
  *
  * A step whose inputs are not all finite and in range does not run the law: it raises
  * HGV_FSW_FAULT_INPUT with the offending inputs in st.input_mask (bit i = input i of HGV_IN_*),
