@@ -210,9 +210,10 @@ def summary_of(r: ClosedLoopResult) -> run_summary.Summary:
     """The summary of the recorded run ``r``: its samples folded (again, unless they are the arrays
     the run was recorded with: then that fold; a result with other arrays is folded anew), its
     status and divergence its own."""
-    if r.recorded is not None and r.recorded[0] is r.x and r.recorded[1] is r.telemetry and r.recorded[2] is r.command:
-        smy = dataclasses.replace(r.recorded[3], values=dict(r.recorded[3].values),
-                                  warnings=list(r.recorded[3].warnings))
+    rec = r.recorded
+    if (rec is not None and rec[0] is r.x and rec[2] is r.command and rec[1].keys() == r.telemetry.keys()
+            and all(r.telemetry[k] is v for k, v in rec[1].items())):  # the same read-only arrays, each
+        smy = dataclasses.replace(rec[3], values=dict(rec[3].values), warnings=list(rec[3].warnings))
         smy.diverged, smy.status = r.diverged, r.status
         return smy
     x = np.asarray(r.x, dtype=np.float64)
@@ -245,4 +246,4 @@ def _finish(sc: Scenario, xs: Array, tel: Array, cmds: Array, mds: Array, backen
     # the samples kept fold to the same values as the whole record (the periods after the plant
     # left its model are not counted in either); where and why the run stopped is the record's
     return ClosedLoopResult(sc, t, x, command, mds[:, :m].T, telemetry, backend, smy.diverged, smy.status,
-                            smy.warnings, folder, (x, telemetry, command, smy))
+                            smy.warnings, folder, (x, dict(telemetry), command, smy))

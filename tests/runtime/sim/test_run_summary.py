@@ -246,3 +246,8 @@ def test_the_flight_folds_what_the_campaign_and_the_record_fold(lib: Library, na
         np.testing.assert_array_equal(flown[key], refolded.values[key], err_msg=key)
     with pytest.raises(ValueError):
         r.x[0, 0] = 0.0  # the record is read-only: its fold stays the fold of its arrays
+    # an array swapped in the telemetry's dict is folded anew, not read from the record's fold
+    beta = r.telemetry["e1"].copy()
+    beta[100, 1] = math.radians(40.0)
+    r.telemetry["e1"] = beta
+    assert summary_of(r).values["beta_peak"] is not flown["beta_peak"]
