@@ -37,8 +37,13 @@ GeneratedDir = Path | None
 GENERATED = ROOT / "generated"
 LIBRARY = ROOT / "build" / "libhgv.so"
 
+#: libm's functions never set errno for the generated code: it never reads errno, and the flag leaves
+#: every value unchanged (IEEE results are the same). Without errno, exp, log and sqrt are pure, so
+#: the compiler moves each into the branch of the ``if_else`` that uses it (fal's |e|^a, eq. 8, is
+#: then computed only outside fal's linear zone) and emits sqrt as one instruction.
+MATH_FLAGS = ("-fno-math-errno",)
 CFLAGS = (
-    "-std=c99", "-O2", "-fPIC", "-Wall", "-Wextra", "-Werror",
+    "-std=c99", "-O2", *MATH_FLAGS, "-fPIC", "-Wall", "-Wextra", "-Werror",
     # CasADi's entry points take iw/w/mem even when a function needs none (docs/codegen.md).
     "-Wno-unused-parameter",
     "-fvisibility=hidden", "-DGCC_HASCLASSVISIBILITY",
@@ -54,10 +59,10 @@ SANITIZER_FLAGS = ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", 
 #: Single precision: casadi_real is float and so is every literal.
 FLOAT_FLAGS = ("-Dcasadi_real=float", "-fsingle-precision-constant")
 #: The clean single-precision compile (no silent promotion to double).
-FLOAT_STRICT_FLAGS = ("-std=c99", "-O2", *FLOAT_FLAGS, "-Wall", "-Wextra", "-Wdouble-promotion", "-Werror")
+FLOAT_STRICT_FLAGS = ("-std=c99", "-O2", *MATH_FLAGS, *FLOAT_FLAGS, "-Wall", "-Wextra", "-Wdouble-promotion", "-Werror")
 #: The embeddable build: optimised for size, every function and object in its own section, the
 #: unreferenced ones dropped at link time (the plant and the whole-run function never reach it).
-FOOTPRINT_FLAGS = ("-std=c99", "-Os", "-ffunction-sections", "-fdata-sections", "-Wl,--gc-sections",
+FOOTPRINT_FLAGS = ("-std=c99", "-Os", *MATH_FLAGS, "-ffunction-sections", "-fdata-sections", "-Wl,--gc-sections",
                    "-Wall", "-Wextra", "-Wno-unused-parameter", "-Werror")
 #: libFuzzer with the sanitizers (clang).
 FUZZ_FLAGS = ("-std=c99", "-O1", "-g", "-fsanitize=fuzzer,address,undefined", "-fno-sanitize-recover=all",
@@ -77,8 +82,8 @@ TARGET_MEMORY_FLAGS = ("-Wl,--defsym=__flash=0x0", "-Wl,--defsym=__flash_size=0x
 #: What every target program is compiled with: ISO C99, no contraction of a*b+c into a fused
 #: multiply-add (GCC's default -ffp-contract=fast emits vfma.f64 on the M7 and changes the last
 #: bits against the host), section garbage collection, every warning an error.
-TARGET_FLAGS = ("-std=c99", "-ffp-contract=off", "-ffunction-sections", "-fdata-sections", "-Wl,--gc-sections",
-                "-Wall", "-Wextra", "-Wno-unused-parameter", "-Werror")
+TARGET_FLAGS = ("-std=c99", "-ffp-contract=off", *MATH_FLAGS, "-ffunction-sections", "-fdata-sections",
+                "-Wl,--gc-sections", "-Wall", "-Wextra", "-Wno-unused-parameter", "-Werror")
 
 
 @dataclass(frozen=True)
