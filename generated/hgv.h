@@ -85,10 +85,10 @@ const casadi_int* hgv_aero_sparsity_in(casadi_int i);
 const casadi_int* hgv_aero_sparsity_out(casadi_int i);
 int hgv_aero_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_aero_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_aero_SZ_ARG 4
-#define hgv_aero_SZ_RES 4
-#define hgv_aero_SZ_IW 8
-#define hgv_aero_SZ_W 21
+#define hgv_aero_SZ_ARG 11
+#define hgv_aero_SZ_RES 6
+#define hgv_aero_SZ_IW 0
+#define hgv_aero_SZ_W 45
 int hgv_control_effectiveness(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_control_effectiveness_checkout(void);
 void hgv_control_effectiveness_release(int mem);
@@ -103,10 +103,10 @@ const casadi_int* hgv_control_effectiveness_sparsity_in(casadi_int i);
 const casadi_int* hgv_control_effectiveness_sparsity_out(casadi_int i);
 int hgv_control_effectiveness_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_control_effectiveness_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_control_effectiveness_SZ_ARG 4
-#define hgv_control_effectiveness_SZ_RES 2
-#define hgv_control_effectiveness_SZ_IW 8
-#define hgv_control_effectiveness_SZ_W 21
+#define hgv_control_effectiveness_SZ_ARG 11
+#define hgv_control_effectiveness_SZ_RES 4
+#define hgv_control_effectiveness_SZ_IW 0
+#define hgv_control_effectiveness_SZ_W 45
 int hgv_control_matrix(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_control_matrix_checkout(void);
 void hgv_control_matrix_release(int mem);
@@ -121,10 +121,10 @@ const casadi_int* hgv_control_matrix_sparsity_in(casadi_int i);
 const casadi_int* hgv_control_matrix_sparsity_out(casadi_int i);
 int hgv_control_matrix_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_control_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_control_matrix_SZ_ARG 4
-#define hgv_control_matrix_SZ_RES 2
-#define hgv_control_matrix_SZ_IW 8
-#define hgv_control_matrix_SZ_W 21
+#define hgv_control_matrix_SZ_ARG 11
+#define hgv_control_matrix_SZ_RES 4
+#define hgv_control_matrix_SZ_IW 0
+#define hgv_control_matrix_SZ_W 45
 int hgv_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_dynamics_checkout(void);
 void hgv_dynamics_release(int mem);
@@ -139,10 +139,10 @@ const casadi_int* hgv_dynamics_sparsity_in(casadi_int i);
 const casadi_int* hgv_dynamics_sparsity_out(casadi_int i);
 int hgv_dynamics_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_dynamics_SZ_ARG 5
-#define hgv_dynamics_SZ_RES 2
-#define hgv_dynamics_SZ_IW 8
-#define hgv_dynamics_SZ_W 21
+#define hgv_dynamics_SZ_ARG 12
+#define hgv_dynamics_SZ_RES 4
+#define hgv_dynamics_SZ_IW 0
+#define hgv_dynamics_SZ_W 45
 int hgv_uncertainty(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_uncertainty_checkout(void);
 void hgv_uncertainty_release(int mem);
@@ -157,10 +157,10 @@ const casadi_int* hgv_uncertainty_sparsity_in(casadi_int i);
 const casadi_int* hgv_uncertainty_sparsity_out(casadi_int i);
 int hgv_uncertainty_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_uncertainty_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_uncertainty_SZ_ARG 5
-#define hgv_uncertainty_SZ_RES 3
-#define hgv_uncertainty_SZ_IW 8
-#define hgv_uncertainty_SZ_W 21
+#define hgv_uncertainty_SZ_ARG 12
+#define hgv_uncertainty_SZ_RES 5
+#define hgv_uncertainty_SZ_IW 0
+#define hgv_uncertainty_SZ_W 45
 int hgv_plant_outputs(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_plant_outputs_checkout(void);
 void hgv_plant_outputs_release(int mem);
@@ -175,10 +175,10 @@ const casadi_int* hgv_plant_outputs_sparsity_in(casadi_int i);
 const casadi_int* hgv_plant_outputs_sparsity_out(casadi_int i);
 int hgv_plant_outputs_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_plant_outputs_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_plant_outputs_SZ_ARG 5
-#define hgv_plant_outputs_SZ_RES 8
-#define hgv_plant_outputs_SZ_IW 8
-#define hgv_plant_outputs_SZ_W 21
+#define hgv_plant_outputs_SZ_ARG 12
+#define hgv_plant_outputs_SZ_RES 10
+#define hgv_plant_outputs_SZ_IW 0
+#define hgv_plant_outputs_SZ_W 45
 int hgv_plant_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_plant_step_checkout(void);
 void hgv_plant_step_release(int mem);
@@ -193,10 +193,10 @@ const casadi_int* hgv_plant_step_sparsity_in(casadi_int i);
 const casadi_int* hgv_plant_step_sparsity_out(casadi_int i);
 int hgv_plant_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_plant_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_plant_step_SZ_ARG 6
-#define hgv_plant_step_SZ_RES 3
-#define hgv_plant_step_SZ_IW 8
-#define hgv_plant_step_SZ_W 21
+#define hgv_plant_step_SZ_ARG 13
+#define hgv_plant_step_SZ_RES 5
+#define hgv_plant_step_SZ_IW 0
+#define hgv_plant_step_SZ_W 45
 int hgv_neso_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_neso_step_checkout(void);
 void hgv_neso_step_release(int mem);
@@ -319,10 +319,10 @@ const casadi_int* hgv_closed_loop_step_sparsity_in(casadi_int i);
 const casadi_int* hgv_closed_loop_step_sparsity_out(casadi_int i);
 int hgv_closed_loop_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_closed_loop_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_closed_loop_step_SZ_ARG 10
-#define hgv_closed_loop_step_SZ_RES 5
+#define hgv_closed_loop_step_SZ_ARG 17
+#define hgv_closed_loop_step_SZ_RES 7
 #define hgv_closed_loop_step_SZ_IW 8
-#define hgv_closed_loop_step_SZ_W 21
+#define hgv_closed_loop_step_SZ_W 45
 int hgv_closed_loop_run(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_closed_loop_run_checkout(void);
 void hgv_closed_loop_run_release(int mem);
@@ -337,10 +337,10 @@ const casadi_int* hgv_closed_loop_run_sparsity_in(casadi_int i);
 const casadi_int* hgv_closed_loop_run_sparsity_out(casadi_int i);
 int hgv_closed_loop_run_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_closed_loop_run_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_closed_loop_run_SZ_ARG 55
-#define hgv_closed_loop_run_SZ_RES 25
+#define hgv_closed_loop_run_SZ_ARG 62
+#define hgv_closed_loop_run_SZ_RES 27
 #define hgv_closed_loop_run_SZ_IW 8
-#define hgv_closed_loop_run_SZ_W 866153
+#define hgv_closed_loop_run_SZ_W 866185
 int hgv_closed_loop_summary(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_closed_loop_summary_checkout(void);
 void hgv_closed_loop_summary_release(int mem);
@@ -355,10 +355,10 @@ const casadi_int* hgv_closed_loop_summary_sparsity_in(casadi_int i);
 const casadi_int* hgv_closed_loop_summary_sparsity_out(casadi_int i);
 int hgv_closed_loop_summary_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_closed_loop_summary_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_closed_loop_summary_SZ_ARG 87
-#define hgv_closed_loop_summary_SZ_RES 40
+#define hgv_closed_loop_summary_SZ_ARG 94
+#define hgv_closed_loop_summary_SZ_RES 42
 #define hgv_closed_loop_summary_SZ_IW 8
-#define hgv_closed_loop_summary_SZ_W 128691
+#define hgv_closed_loop_summary_SZ_W 128723
 int hgv_closed_loop_flight(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_closed_loop_flight_checkout(void);
 void hgv_closed_loop_flight_release(int mem);
@@ -373,10 +373,10 @@ const casadi_int* hgv_closed_loop_flight_sparsity_in(casadi_int i);
 const casadi_int* hgv_closed_loop_flight_sparsity_out(casadi_int i);
 int hgv_closed_loop_flight_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_closed_loop_flight_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_closed_loop_flight_SZ_ARG 87
-#define hgv_closed_loop_flight_SZ_RES 43
+#define hgv_closed_loop_flight_SZ_ARG 94
+#define hgv_closed_loop_flight_SZ_RES 45
 #define hgv_closed_loop_flight_SZ_IW 8
-#define hgv_closed_loop_flight_SZ_W 488032
+#define hgv_closed_loop_flight_SZ_W 488064
 int hgv_recorded_summary(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_recorded_summary_checkout(void);
 void hgv_recorded_summary_release(int mem);

@@ -13,7 +13,8 @@ Section 3.1), with ω̄x,y = ω·b/(2V), ω̄z = ωz1·c/(2V):
     mz1 = m_z^α (α − α_b) + m_z^ω̄z ω̄z + m_z^δz δz                          (× q S_m c)
 
 The 15 coefficient tables are interpolated bilinearly in (α, Ma) with both arguments clamped
-to the table's grid (docs/plant.md §7.3), through one CasADi linear interpolant that generates C. The
+to the table's grid (docs/plant.md §7.3): the cell found by comparisons, its bilinear formula by a
+switch (:func:`table_lookup`), the same doubles as CasADi's linear interpolant. The
 six control tables are multiplied by the vehicle's ``control_effectiveness``.
 """
 
@@ -23,7 +24,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import casadi as ca
-import numpy as np
 
 from model.atmosphere import us76
 from model.units import RAD2DEG
@@ -34,27 +34,91 @@ SCALES = ("lift_scale", "drag_scale", "moment_scale", "control_scale",
           *(f"{q}_scale_{a}" for q in ("static", "damping", "control") for a in "xyz"), "cross_coupling_scale")
 
 
+#: The cell lookups built so far, by table grid and data: one Function object per vehicle, so that
+#: every generated function that reads the tables calls the same C (CasADi emits a Function once).
+_LOOKUPS: dict[tuple[Any, ...], ca.Function] = {}
+
+
+def _cell_function(veh: Vehicle, i: int, j: int) -> ca.Function:
+    """The 15 table values on the cell α_i ≤ α ≤ α_i+1, Ma_j ≤ Ma ≤ Ma_j+1, its corners as constants.
+
+    The arithmetic is CasADi's ``casadi_interpn``'s, operation for operation (the fractions
+    t = (α − α_i)/(α_i+1 − α_i) and s likewise, the corner weights (1−t)(1−s), t(1−s), (1−t)s, ts
+    summed in that order), so the result is the same double, up to the sign of a zero.
+    """
+    a, m = ca.SX.sym("alpha"), ca.SX.sym("mach")
+    ga, gm = veh.table_alpha, veh.table_mach
+    t = (a - ga[i]) / (ga[i + 1] - ga[i])
+    s = (m - gm[j]) / (gm[j + 1] - gm[j])
+    corners = (((0, 0), (1 - t) * (1 - s)), ((1, 0), t * (1 - s)), ((0, 1), (1 - t) * s), ((1, 1), t * s))
+    out: list[ca.SX | float] = []
+    for name in TABLES:
+        acc: ca.SX | float = 0.0
+        for (di, dj), weight in corners:
+            acc = acc + weight * float(veh.tables[name][i + di][j + dj])
+        out.append(acc)
+    return ca.Function(f"hgv_aero_cell_{i}_{j}", [a, m], [ca.vertcat(*out)])
+
+
+def table_lookup(veh: Vehicle) -> ca.Function:
+    """(cell, α [rad], Ma) → the 15 table values in :data:`model.vehicle.TABLES` order.
+
+    ``cell`` = i + (nα − 1)·j numbers the grid cell holding (α, Ma) (:func:`table_cell`). A CasADi
+    switch over one :func:`_cell_function` per cell: the generated C jumps to the cell's bilinear
+    formula, where a generic N-D interpolation would search the grid and loop over corners and
+    tables. Wrapped in a function that is never inlined, so that the SX functions calling it keep
+    one call (an inlined switch would evaluate every cell). The caller clamps the arguments.
+    """
+    key = (veh.table_alpha, veh.table_mach, tuple(veh.tables[n] for n in TABLES))
+    if key not in _LOOKUPS:
+        na, nm = len(veh.table_alpha), len(veh.table_mach)
+        cells = [_cell_function(veh, i, j) for j in range(nm - 1) for i in range(na - 1)]
+        switch = ca.Function.conditional("hgv_aero_cells", cells, cells[-1])
+        k, a, m = ca.MX.sym("cell"), ca.MX.sym("alpha"), ca.MX.sym("mach")
+        _LOOKUPS[key] = ca.Function("hgv_aero_tables", [k, a, m], [switch(k, a, m)], {"never_inline": True})
+    return _LOOKUPS[key]
+
+
+def table_cell(veh: Vehicle, alpha: ca.SX, mach: ca.SX) -> ca.SX:
+    """The cell number i + (nα − 1)·j of a clamped (α, Ma): i counts the interior α breakpoints
+    at or below α, j the interior Mach ones (the last cell holds the grid's far edges), as the
+    atmosphere chooses its layer, by comparisons."""
+    ga, gm = veh.table_alpha, veh.table_mach
+    i = sum((alpha >= ga[k] for k in range(1, len(ga) - 1)), ca.SX(0))
+    j = sum((mach >= gm[k] for k in range(1, len(gm) - 1)), ca.SX(0))
+    return i + (len(ga) - 1) * j
+
+
 def table_interpolant(veh: Vehicle) -> ca.Function:
-    """One interpolant (α [rad], Ma) → the 15 table values, in :data:`model.vehicle.TABLES` order.
+    """CasADi's linear interpolant (α [rad], Ma) → the 15 table values, in :data:`TABLES` order.
 
     Values are flattened as CasADi expects: per grid point the 15 values, grid points with α
-    varying fastest. The caller clamps the arguments; the interpolant itself is never asked to
-    extrapolate.
+    varying fastest. The caller clamps the arguments.
     """
-    na, nm = len(veh.table_alpha), len(veh.table_mach)
-    values = np.empty((nm, na, len(TABLES)))
-    for k, name in enumerate(TABLES):
-        values[:, :, k] = np.asarray(veh.tables[name]).T
-    return ca.interpolant(
-        "hgv_aero_tables", "linear", [list(veh.table_alpha), list(veh.table_mach)], values.ravel().tolist()
-    )
+    values = [float(veh.tables[name][i][j]) for j in range(len(veh.table_mach))
+              for i in range(len(veh.table_alpha)) for name in TABLES]
+    return ca.interpolant("hgv_aero_interpolant", "linear", [list(veh.table_alpha), list(veh.table_mach)], values)
 
 
-def coefficients(veh: Vehicle, alpha: ca.SX, mach: ca.SX) -> dict[str, ca.SX]:
-    """The 15 table coefficients at clamp(α) and clamp(Ma) (docs/plant.md §7.3), by table name."""
+#: How :func:`coefficients` reads the tables; both give the same doubles (tested). ``"cells"``: the
+#: switch over the cells' formulas (:func:`table_lookup`), about 330 x86-64 instructions a call and
+#: about 30 KB of code. ``"interpolant"``: CasADi's generic N-D routine, about 700 instructions and
+#: 2 KB. The plant, which only the simulation runs, uses the first; the embedded controller the
+#: second, so that the flight code stays within its footprint aim.
+LOOKUPS = ("cells", "interpolant")
+
+
+def coefficients(veh: Vehicle, alpha: ca.SX, mach: ca.SX, lookup: str = "cells") -> dict[str, ca.SX]:
+    """The 15 table coefficients at clamp(α) and clamp(Ma) (docs/plant.md §7.3), by table name,
+    read by ``lookup`` (:data:`LOOKUPS`)."""
     a = ca.fmin(ca.fmax(alpha, veh.table_alpha[0]), veh.table_alpha[-1])
     m = ca.fmin(ca.fmax(mach, veh.table_mach[0]), veh.table_mach[-1])
-    vals = table_interpolant(veh)(ca.vertcat(a, m))
+    if lookup == "cells":
+        vals = table_lookup(veh)(table_cell(veh, a, m), a, m)
+    elif lookup == "interpolant":
+        vals = table_interpolant(veh)(ca.vertcat(a, m))
+    else:
+        raise ValueError(f"lookup must be one of {LOOKUPS}, got {lookup!r}")
     return {name: vals[k] for k, name in enumerate(TABLES)}
 
 
@@ -155,11 +219,12 @@ def aero_loads(
     return AeroLoads(drag, lift, side, m0, control_matrix(veh, c, fc.qbar, kc, rows, cc))
 
 
-def control_effectiveness(veh: Vehicle, alpha: ca.SX, altitude: ca.SX, speed: ca.SX) -> ca.SX:
+def control_effectiveness(veh: Vehicle, alpha: ca.SX, altitude: ca.SX, speed: ca.SX, lookup: str = "cells"
+                          ) -> ca.SX:
     """Nominal Cδ(Ω) [N·m/rad] at a flight condition (the paper's C̄δ, Section 3.1).
 
     Depends on Ω only through α, and on the flight condition through q and Ma.
     """
     fc = flight_condition(altitude, speed)
-    c = coefficients(veh, alpha, fc.mach)
+    c = coefficients(veh, alpha, fc.mach, lookup)
     return control_matrix(veh, c, fc.qbar, veh.control_effectiveness)

@@ -124,13 +124,12 @@ def governor_weight(veh: Vehicle, u_cmd: ca.SX, p: ca.SX) -> ca.SX:
 def command_filter_step(veh: Vehicle, x1r: ca.SX, x1r_dot: ca.SX, command: ca.SX, u_cmd: ca.SX, p: ca.SX
                         ) -> tuple[ca.SX, ca.SX]:
     """The command filter's step at sample k: Han's differentiator, authority-aware while
-    ``cmd_governor``'s span > 0 (:func:`governor_weight`); span = 0 is the paper's filter, bit for bit."""
+    ``cmd_governor``'s span > 0 (:func:`governor_weight`). Span = 0 sets w = 0, and then
+    (1 − 0)·fhan − 0·(…) is fhan: the paper's filter, bit for bit (one fhan per channel either way)."""
     r, h0, h = _param(p, "cmd_accel"), _param(p, "cmd_h0")[0], _param(p, "period")[0]
-    plain = td_step(x1r, x1r_dot, command, r, h0, h)
-    gov = (governor_weight(veh, u_cmd, p), _param(p, "cmd_governor")[2])
-    governed = td_step(x1r, x1r_dot, command, r, h0, h, gov)
-    on = _param(p, "cmd_governor")[1] > 0.0
-    return ca.if_else(on, governed[0], plain[0]), ca.if_else(on, governed[1], plain[1])
+    gov = _param(p, "cmd_governor")
+    w = ca.if_else(gov[1] > 0.0, governor_weight(veh, u_cmd, p), 0.0)
+    return td_step(x1r, x1r_dot, command, r, h0, h, (w, gov[2]))
 
 
 def pseudo_filter_rhs(q1: ca.SX, q2: ca.SX, x2c: ca.SX, zeta: ca.SX, omega: ca.SX, rate: ca.SX, amp: ca.SX
@@ -269,7 +268,8 @@ def controller_step(veh: Vehicle, attitude: ca.SX, rates: ca.SX, flight: ca.SX, 
     h = _param(p, "period")[0]
     st = {n: s[sl] for n, sl in CONTROLLER_STATE_SLICES.items()}
     n_mat = kinematics_matrix(attitude)
-    b_nom = nominal_control_matrix(veh, attitude, flight[0], flight[1])
+    # CasADi's compact interpolant: the flight code stays within its footprint (LOOKUPS)
+    b_nom = nominal_control_matrix(veh, attitude, flight[0], flight[1], lookup="interpolant")
     known1 = n_mat @ rates
     neso1, neso2 = _param(p, "neso1"), _param(p, "neso2")
     zeta, omega, rate, amp = (_param(p, k) for k in ("pf_zeta", "pf_omega", "pf_rate", "pf_amp"))

@@ -41,7 +41,10 @@ def kinematics_matrix(attitude: ca.SX) -> ca.SX:
     """N(Ω) of Ω̇ = N(Ω)ω + f_Ω (docs/plant.md §3; the paper's B1(x1), eq. 32). Singular at β = ±90°."""
     alpha, beta = attitude[2], attitude[1]
     ca_, sa = ca.cos(alpha), ca.sin(alpha)
-    cb, tb = ca.cos(beta), ca.tan(beta)
+    # tan β as sin β/cos β: the sine and cosine of β are computed for the frames anyway, and the
+    # quotient is cheaper than a second libm call (they differ by at most an ulp or two)
+    cb = ca.cos(beta)
+    tb = ca.sin(beta) / cb
     return ca.vertcat(
         ca.horzcat(ca_ / cb, -sa / cb, 0),
         ca.horzcat(sa, ca_, 0),
@@ -114,8 +117,8 @@ def dynamics(veh: Vehicle, x: ca.SX, delta: ca.SX, md: ca.SX, p: ca.SX) -> dict[
     )
     sigma_dot = (
         -(lift * sg + side * cg) / (mass * v * cth)
-        + (v / r) * cth * ss * ca.tan(phi)
-        + (2.0 * we * v * (ca.tan(theta) * cs * cph - sph) + we**2 * r * ss * sph * cph / cth) / v
+        + (v / r) * cth * ss * (sph / cph)
+        + (2.0 * we * v * ((sth / cth) * cs * cph - sph) + we**2 * r * ss * sph * cph / cth) / v
     )
     lam_dot = -v * cth * ss / (r * cph)
     phi_dot = v * cth * cs / r
@@ -141,9 +144,11 @@ def dynamics(veh: Vehicle, x: ca.SX, delta: ca.SX, md: ca.SX, p: ca.SX) -> dict[
     }
 
 
-def nominal_control_matrix(veh: Vehicle, attitude: ca.SX, altitude: ca.SX, speed: ca.SX) -> ca.SX:
-    """B̄(Ω) = J̄⁻¹·C̄δ(Ω) [1/s² per rad] at a flight condition (paper Section 3.1, eq. 32)."""
-    c_delta = control_effectiveness(veh, attitude[2], altitude, speed)
+def nominal_control_matrix(veh: Vehicle, attitude: ca.SX, altitude: ca.SX, speed: ca.SX, lookup: str = "cells"
+                           ) -> ca.SX:
+    """B̄(Ω) = J̄⁻¹·C̄δ(Ω) [1/s² per rad] at a flight condition (paper Section 3.1, eq. 32); the tables
+    read by ``lookup`` (:data:`model.aerodynamics.LOOKUPS`)."""
+    c_delta = control_effectiveness(veh, attitude[2], altitude, speed, lookup)
     j_inv = ca.diag(ca.vertcat(*(1.0 / ji for ji in veh.inertia)))
     return j_inv @ c_delta
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import RegularGridInterpolator
 
-from model.aerodynamics import coefficients
+from model.aerodynamics import LOOKUPS, coefficients
 from model.layout import PLANT_PARAM, PLANT_PARAM_DEFAULT
 from model.vehicle import TABLES, Vehicle
 from runtime.backend.binding import Library
@@ -18,9 +18,9 @@ from runtime.backend.binding import Library
 DEG = math.pi / 180.0
 
 
-def _coef_function(veh: Vehicle) -> ca.Function:
+def _coef_function(veh: Vehicle, lookup: str = "cells") -> ca.Function:
     a, m = ca.SX.sym("a"), ca.SX.sym("m")
-    c = coefficients(veh, a, m)
+    c = coefficients(veh, a, m, lookup)
     return ca.Function("c", [a, m], [ca.vertcat(*(c[t] for t in TABLES))])
 
 
@@ -38,6 +38,37 @@ def test_tables_interpolate_bilinearly_with_clamping(b1: Vehicle) -> None:
             got = float(f(a, m)[k])
             assert got == pytest.approx(want, rel=1e-12, abs=1e-15), (name, a / DEG, m)
 
+
+
+def _casadi_interpolant(veh: Vehicle) -> ca.Function:
+    """CasADi's generic linear interpolant over the same tables: the reference of the cell lookup."""
+    values = np.empty((len(veh.table_mach), len(veh.table_alpha), len(TABLES)))
+    for k, name in enumerate(TABLES):
+        values[:, :, k] = np.asarray(veh.tables[name]).T
+    return ca.interpolant("ref", "linear", [list(veh.table_alpha), list(veh.table_mach)], values.ravel().tolist())
+
+
+@pytest.mark.parametrize("lookup", LOOKUPS)
+def test_each_lookup_gives_casadi_interpolants_doubles_and_derivatives(b1: Vehicle, lookup: str) -> None:
+    """Each way of reading the tables against a ca.interpolant('linear') of the test's own: the same
+    doubles (up to a zero's sign) on the grid's nodes, just below them, inside every cell and
+    clamped outside it; the same Jacobian in (α, Ma) inside the cells, to rounding."""
+    f = _coef_function(b1, lookup)
+    ref = _casadi_interpolant(b1)
+    ga, gm = np.array(b1.table_alpha), np.array(b1.table_mach)
+    rng = np.random.default_rng(7)
+    pts = np.array([(a, m) for a in ga for m in gm]
+                   + [(a, m) for a in np.nextafter(ga, -1.0) for m in np.nextafter(gm, 99.0)]
+                   + list(zip(rng.uniform(ga[0] - 0.1, ga[-1] + 0.1, 4000), rng.uniform(gm[0] - 2, gm[-1] + 2, 4000))))
+    got = np.array(f.map(len(pts))(pts[:, 0], pts[:, 1]))
+    clamped = np.c_[np.clip(pts[:, 0], ga[0], ga[-1]), np.clip(pts[:, 1], gm[0], gm[-1])]
+    want = np.array(ref.map(len(pts))(clamped.T))
+    assert np.array_equal(got, want)
+    a, m = ca.SX.sym("a"), ca.SX.sym("m")
+    jac = ca.Function("j", [a, m], [ca.jacobian(f(a, m), ca.vertcat(a, m))])
+    jref = ca.Function("jr", [a, m], [ca.jacobian(ref(ca.vertcat(a, m)), ca.vertcat(a, m))])
+    for am in zip(0.5 * (ga[1:] + ga[:-1]), 0.5 * (gm[1:5] + gm[:4])):
+        np.testing.assert_allclose(np.array(jac(*am)), np.array(jref(*am)), rtol=1e-12, atol=1e-12)
 
 # docs/plant.md §7.1 check values: (H m, V m/s, [CL at 10/15/20 deg], [CD at 10/15/20 deg])
 CHECK = [
@@ -97,3 +128,8 @@ def test_density_scale_zero_switches_all_aerodynamics_off(lib: Library) -> None:
     x[0], x[1], x[7], x[8], x[9:12] = 40e3, 4000.0, 0.05, 0.2, [0.1, 0.2, 0.3]
     res = lib["hgv_aero"](x=x, delta=[0.1, 0.1, 0.1], p=p)
     assert not np.any(res["forces"]) and not np.any(res["moment_free"]) and not np.any(res["C_delta"])
+
+
+def test_an_unknown_lookup_is_refused_by_name(b1: Vehicle) -> None:
+    with pytest.raises(ValueError, match="lookup must be one of"):
+        coefficients(b1, ca.SX.sym("a"), ca.SX.sym("m"), "nearest")
