@@ -156,14 +156,16 @@ def is_current(lib: Path, source_sha256: str) -> bool:
 
 def build_library(src_dir: Path = GENERATED, out: Path = LIBRARY, cc: str | None = None,
                   extra_flags: tuple[str, ...] = (), extra_sources: Sequence[Path] = (),
-                  include: Sequence[Path] = ()) -> Path:
-    """Compile ``src_dir/hgv.c`` (and ``extra_sources``) to ``out`` atomically and write its build record."""
+                  include: Sequence[Path] = (), flags: Sequence[str] = CFLAGS) -> Path:
+    """Compile ``src_dir/hgv.c`` (and ``extra_sources``) to ``out`` atomically and write its build
+    record: ``flags`` (:data:`CFLAGS`; another revision's to rebuild its library as it shipped),
+    then ``extra_flags``."""
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp_name = tempfile.mkstemp(prefix=out.name + ".", suffix=".tmp", dir=out.parent)
     os.close(fd)
     tmp = Path(tmp_name)
     incs = [f"-I{d}" for d in (src_dir, *include)] if extra_sources else []
-    args = [*CFLAGS, *extra_flags, "-shared", *incs, str(src_dir / "hgv.c"), *map(str, extra_sources), "-o", str(tmp),
+    args = [*flags, *extra_flags, "-shared", *incs, str(src_dir / "hgv.c"), *map(str, extra_sources), "-o", str(tmp),
             "-lm"]
     try:
         compile_c(args, f"compiling {src_dir / 'hgv.c'}", cc)

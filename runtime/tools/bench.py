@@ -43,49 +43,80 @@ def _median_per_call(fn: Callable[[], object], calls: int, repeats: int) -> floa
 BASELINE = "b60397d"
 
 
-def baseline_library(rev: str, tmp: Path) -> binding.Library:
-    """The library of revision ``rev``'s committed ``generated/`` (git), built here with today's flags."""
+def revision_cflags(rev: str) -> tuple[str, ...]:
+    """The library flags (``CFLAGS`` of ``codegen/build.py``) of revision ``rev``, read from git: the
+    module's constant assignments evaluated in order, none of its code run."""
+    import ast
+    import subprocess
+
+    from runtime import paths
+
+    src = subprocess.run(["git", "show", f"{rev}:codegen/build.py"], cwd=paths.ROOT, capture_output=True,
+                         check=True, text=True).stdout
+    consts: dict[str, object] = {}
+    for node in ast.parse(src).body:
+        if isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name):
+            try:
+                consts[node.targets[0].id] = eval(compile(ast.Expression(node.value), "<build.py>", "eval"),
+                                                  {"__builtins__": {}}, dict(consts))
+            except Exception:  # a value that is not a constant expression of the constants before it
+                continue
+    flags = consts.get("CFLAGS")
+    if not (isinstance(flags, tuple) and all(isinstance(f, str) for f in flags)):
+        raise ValueError(f"no CFLAGS tuple of strings in {rev}:codegen/build.py")
+    return flags
+
+
+def baseline_library(rev: str, tmp: Path, own_flags: bool) -> binding.Library:
+    """The library of revision ``rev``'s committed ``generated/`` (git), built here with that
+    revision's flags (``own_flags``: the library as it shipped) or with today's (the code alone)."""
     import subprocess
 
     from codegen import build as cb
     from runtime import paths
 
     gen = tmp / "generated"
-    gen.mkdir(parents=True)
+    gen.mkdir(parents=True, exist_ok=True)
     for name in ("hgv.c", "hgv.h", "hgv_layout.h", "MANIFEST.json", "golden_nominal.txt"):
         blob = subprocess.run(["git", "show", f"{rev}:generated/{name}"], cwd=paths.ROOT, capture_output=True,
                               check=True).stdout
         (gen / name).write_bytes(blob)
-    return binding.Library(cb.build_library(gen, tmp / "libhgv.so"), gen)
+    flags = revision_cflags(rev) if own_flags else cb.CFLAGS
+    return binding.Library(cb.build_library(gen, tmp / f"libhgv_{'own' if own_flags else 'today'}.so", flags=flags),
+                           gen)
 
 
 def whole_run_against_baseline(lib: binding.Library, rev: str) -> None:
-    """The nominal whole run, one C call, against the same call of revision ``rev``'s library: rounds
-    of 5 calls alternated, medians (the same machine for both)."""
+    """The nominal whole run, one C call, against the same call of revision ``rev``'s library, built
+    with its own flags (as it shipped: the aim's comparison) and with today's (the generated code's
+    share alone): rounds of 5 calls alternated, medians (the same machine for both)."""
     import tempfile
 
     new = lib["hgv_closed_loop_run"]
-    with tempfile.TemporaryDirectory() as tmp:
-        try:
-            old_lib = baseline_library(rev, Path(tmp))
-        except Exception as exc:  # no git, or no such revision: say so, measure the rest
-            print(f"  whole run against {rev}: not measured ({type(exc).__name__}: {exc})")
-            return
-        old = old_lib["hgv_closed_loop_run"]
-        for name, buf in old.inp.items():  # the same nominal run: its inputs where the layouts agree
-            if name in new.inp and new.inp[name].shape == buf.shape:
-                buf[...] = new.inp[name]
-        golden = (Path(tmp) / "generated" / "golden_nominal.txt").read_text().splitlines()
-        old.inp["param"][:] = np.array(golden[2].split(), dtype=np.float64)  # that revision's defaults
-        init = old_lib["hgv_controller_init"](attitude=new.inp["x0"][6:9], rates=new.inp["x0"][9:12])
-        old.inp["state0"][:] = init["state"]
-        t_new, t_old = [], []
-        for _ in range(11):
-            t_old.append(_median_per_call(old.call, 5, 1))
-            t_new.append(_median_per_call(new.call, 5, 1))
-        a, b = statistics.median(t_new), statistics.median(t_old)
-        print(f"  whole run against {rev}      {a * 1e3:9.2f} ms vs {b * 1e3:.2f} ms (alternated rounds of 5; "
-              f"ratio {a / b:.2f}, aim <= 0.5)")
+    for own_flags in (True, False):
+        label = "its own flags" if own_flags else "today's flags"
+        with tempfile.TemporaryDirectory() as tmp:
+            try:
+                old_lib = baseline_library(rev, Path(tmp), own_flags)
+            except Exception as exc:  # no git, or no such revision: say so, measure the rest
+                print(f"  whole run against {rev}: not measured ({type(exc).__name__}: {exc})")
+                return
+            old = old_lib["hgv_closed_loop_run"]
+            for name, buf in old.inp.items():  # the same nominal run: its inputs where the layouts agree
+                if name in new.inp and new.inp[name].shape == buf.shape:
+                    buf[...] = new.inp[name]
+            golden = (Path(tmp) / "generated" / "golden_nominal.txt").read_text().splitlines()
+            old.inp["param"][:] = np.array(golden[2].split(), dtype=np.float64)  # that revision's defaults
+            init = old_lib["hgv_controller_init"](attitude=new.inp["x0"][6:9], rates=new.inp["x0"][9:12])
+            old.inp["state0"][:] = init["state"]
+            t_new, t_old = [], []
+            for _ in range(11):
+                t_old.append(_median_per_call(old.call, 5, 1))
+                t_new.append(_median_per_call(new.call, 5, 1))
+            a, b = statistics.median(t_new), statistics.median(t_old)
+            aim = ", aim <= 0.5" if own_flags else ""
+            print(f"  whole run against {rev}      {a * 1e3:9.2f} ms vs {b * 1e3:.2f} ms ({label}; alternated rounds "
+                  f"of 5; ratio {a / b:.2f}{aim})")
 
 
 def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
