@@ -101,10 +101,10 @@ def table_interpolant(veh: Vehicle) -> ca.Function:
 
 
 #: How :func:`coefficients` reads the tables; both give the same doubles (tested). ``"cells"``: the
-#: switch over the cells' formulas (:func:`table_lookup`), about 330 x86-64 instructions a call and
-#: about 30 KB of code. ``"interpolant"``: CasADi's generic N-D routine, about 700 instructions and
-#: 2 KB. The plant, which only the simulation runs, uses the first; the embedded controller the
-#: second, so that the flight code stays within its footprint aim.
+#: switch over the cells' formulas (:func:`table_lookup`), about 250 x86-64 instructions a call in
+#: the SIL (callgrind) and about 30 KB of code at -Os. ``"interpolant"``: CasADi's generic N-D
+#: routine, about 700 instructions a call. The plant, which only the simulation runs, uses the
+#: first; the embedded controller the second, so that the flight code stays within its footprint aim.
 LOOKUPS = ("cells", "interpolant")
 
 

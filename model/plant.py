@@ -42,7 +42,7 @@ def kinematics_matrix(attitude: ca.SX) -> ca.SX:
     alpha, beta = attitude[2], attitude[1]
     ca_, sa = ca.cos(alpha), ca.sin(alpha)
     # tan β as sin β/cos β: the sine and cosine of β are computed for the frames anyway, and the
-    # quotient is cheaper than a second libm call (they differ by at most an ulp or two)
+    # quotient is cheaper than a call of tan (it may differ from tan in the last bit)
     cb = ca.cos(beta)
     tb = ca.sin(beta) / cb
     return ca.vertcat(
