@@ -4,7 +4,7 @@
  * table, fifty periods of the nominal case's first sample, then one faulty input.
  *
  * Build (what `python examples/build_embedded_example.py` runs through codegen/build.py):
- *   cc -std=c99 -O2 -Igenerated -Iruntime/harness examples/embed_controller.c \
+ *   cc -std=c99 -O2 -fno-math-errno -Igenerated -Iruntime/harness examples/embed_controller.c \
  *      runtime/harness/hgv_fsw.c generated/hgv.c -lm -o embed_controller
  * Exit status 0 when every call returned what the comments say.
  */
