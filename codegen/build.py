@@ -54,8 +54,10 @@ PROGRAM_FLAGS = tuple(f for f in CFLAGS if f not in ("-fPIC", "-fvisibility=hidd
 PEDANTIC_FLAGS = ("-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror")
 #: What the wrapper alone must also pass.
 WRAPPER_STRICT_FLAGS = (*PEDANTIC_FLAGS, "-Wconversion", "-Wshadow")
-#: AddressSanitizer and UndefinedBehaviorSanitizer, any report fatal.
-SANITIZER_FLAGS = ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g")
+#: AddressSanitizer and UndefinedBehaviorSanitizer, any report fatal; at -O1 (appended after a
+#: build's -O2, so it wins), the level the sanitizers' documentation suggests: instrumenting the
+#: generated file's whole-run functions at -O2 takes half as long again (107 s against 69 s).
+SANITIZER_FLAGS = ("-O1", "-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g")
 #: Single precision: casadi_real is float and so is every literal.
 FLOAT_FLAGS = ("-Dcasadi_real=float", "-fsingle-precision-constant")
 #: The clean single-precision compile (no silent promotion to double).

@@ -337,10 +337,10 @@ const casadi_int* hgv_closed_loop_run_sparsity_in(casadi_int i);
 const casadi_int* hgv_closed_loop_run_sparsity_out(casadi_int i);
 int hgv_closed_loop_run_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_closed_loop_run_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_closed_loop_run_SZ_ARG 62
-#define hgv_closed_loop_run_SZ_RES 27
+#define hgv_closed_loop_run_SZ_ARG 44
+#define hgv_closed_loop_run_SZ_RES 19
 #define hgv_closed_loop_run_SZ_IW 8
-#define hgv_closed_loop_run_SZ_W 866185
+#define hgv_closed_loop_run_SZ_W 593631
 int hgv_closed_loop_summary(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_closed_loop_summary_checkout(void);
 void hgv_closed_loop_summary_release(int mem);
@@ -373,10 +373,10 @@ const casadi_int* hgv_closed_loop_flight_sparsity_in(casadi_int i);
 const casadi_int* hgv_closed_loop_flight_sparsity_out(casadi_int i);
 int hgv_closed_loop_flight_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_closed_loop_flight_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_closed_loop_flight_SZ_ARG 94
-#define hgv_closed_loop_flight_SZ_RES 45
+#define hgv_closed_loop_flight_SZ_ARG 72
+#define hgv_closed_loop_flight_SZ_RES 34
 #define hgv_closed_loop_flight_SZ_IW 8
-#define hgv_closed_loop_flight_SZ_W 488064
+#define hgv_closed_loop_flight_SZ_W 353145
 int hgv_recorded_summary(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_recorded_summary_checkout(void);
 void hgv_recorded_summary_release(int mem);

@@ -78,6 +78,13 @@ PLANT_SUBSTEPS = 1
 RUN_STEPS = 1500
 #: Periods per block of the whole-run summary's fold (a divisor of RUN_STEPS).
 SUMMARY_BLOCK = 100
+#: The calls each level of the whole run's ``mapaccum`` unrolls (CasADi's option "base", default
+#: 10), for ``hgv_closed_loop_run`` and ``hgv_closed_loop_flight``: the periods of a run are 15 × 100
+#: calls instead of 15 × 10 × 10, one level of copies fewer for every accumulator at every period.
+#: The same calls in the same order, the same values. Timed alternately against base 10 on x86-64:
+#: the run 6-8 % faster, the flight 12 %; the campaign's summary function gained 3 %, not worth its
+#: code, and keeps CasADi's default (as do the other folds).
+MAPACCUM_BASE = {"base": 100}
 #: The whole-run functions' inputs given per period (a column each).
 PER_PERIOD = ("command", "Md", "p", "noise")
 
@@ -406,7 +413,7 @@ def closed_loop_run_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Functi
     pp = ca.MX.sym("p", NP, n)
     u = ca.MX.sym("loop", NLOOP_PARAM)
     noise = ca.MX.sym("noise", NNOISE, n)
-    acc = step.mapaccum("hgv_closed_loop_acc", n, 3)
+    acc = step.mapaccum("hgv_closed_loop_acc", n, 3, MAPACCUM_BASE)
     xs, ls, ss, tel = acc(x0, l0, s0, cmd, md, ca.repmat(prm, 1, n), pp, ca.repmat(u, 1, n), noise)
     return ca.Function("hgv_closed_loop_run", [x0, l0, s0, cmd, md, prm, pp, u, noise],
                        [xs, ls[:, n - 1], ss[:, n - 1], tel],
@@ -450,7 +457,8 @@ def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS, historie
     blk = [ca.MX.sym(v.name(), v.shape[0], SUMMARY_BLOCK) if v.name() in PER_PERIOD else ca.MX.sym(v.name(), *v.shape)
            for v in ins]
     reps = [ca.repmat(v, 1, SUMMARY_BLOCK) if v.name() in ("param", "loop", "setting") else v for v in blk]
-    xs, lss, ss, accs, per = period.mapaccum(f"{name}_periods", SUMMARY_BLOCK, 4)(*reps)
+    unroll = MAPACCUM_BASE if histories else {}
+    xs, lss, ss, accs, per = period.mapaccum(f"{name}_periods", SUMMARY_BLOCK, 4, unroll)(*reps)
     last = SUMMARY_BLOCK - 1
     ends = [xs[:, last], lss[:, last], ss[:, last], accs[:, last]]
     end_names = ["x_next", "loop_state_next", "state_next", "summary_next"]
@@ -464,7 +472,7 @@ def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS, historie
     nb = n // SUMMARY_BLOCK
     args = [ca.repmat(v, 1, nb) if nm in ("param", "loop", "setting") else v
             for nm, v in zip([v.name() for v in ins], outer)]
-    xl, lss, ss, accs, *rest = block.mapaccum(f"{name}_blocks", nb, 4)(*args)
+    xl, lss, ss, accs, *rest = block.mapaccum(f"{name}_blocks", nb, 4, unroll)(*args)
     if histories:
         return ca.Function(name, outer, [rest[0], lss[:, nb - 1], ss[:, nb - 1], rest[1], accs[:, nb - 1]],
                            [v.name() for v in outer], ["x", "loop_state_final", "state_final", "telemetry", "summary"])

@@ -16,6 +16,9 @@ FILES = ("hgv.c", "hgv.h", "hgv_layout.h", "MANIFEST.json")
 # What the generated code may take from outside: libm only (no allocation, no stdio).
 ALLOWED_UNDEFINED = {"atan2", "cos", "exp", "fmax", "fmin", "pow", "sin", "sincos", "sqrt", "tan", "fabs",
                      "log", "tanh", "asin", "acos", "atan", "floor", "ceil", "fmod"}
+#: What GCC may call in any C environment, hosted or freestanding (its documentation requires
+#: memcpy, memmove, memset and memcmp of every target): a zeroing or copying loop can become one.
+COMPILER_RUNTIME = {"memcpy", "memmove", "memset", "memcmp"}
 WEAK_RUNTIME = {"_ITM_deregisterTMCloneTable", "_ITM_registerTMCloneTable", "__cxa_finalize", "__gmon_start__"}
 
 
@@ -60,7 +63,7 @@ def test_library_exports_only_hgv_symbols(lib_path: Path) -> None:
 
 def test_library_uses_no_allocation_or_stdio(lib_path: Path) -> None:
     undefined = {row[-1].split("@")[0] for row in _nm(lib_path, "--undefined-only")}
-    unexpected = undefined - ALLOWED_UNDEFINED - WEAK_RUNTIME
+    unexpected = undefined - ALLOWED_UNDEFINED - WEAK_RUNTIME - COMPILER_RUNTIME
     assert not unexpected, f"the library needs more than libm: {sorted(unexpected)}"
     assert not undefined & {"malloc", "free", "calloc", "realloc", "printf", "fprintf", "puts", "fopen"}
 
