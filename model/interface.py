@@ -82,7 +82,7 @@ SUMMARY_BLOCK = 100
 #: 10), for ``hgv_closed_loop_run`` and ``hgv_closed_loop_flight``: the periods of a run are 15 × 100
 #: calls instead of 15 × 10 × 10, one level of copies fewer for every accumulator at every period.
 #: The same calls in the same order, the same values. Timed alternately against base 10 on x86-64:
-#: the run 6-8 % faster, the flight 12 %; the campaign's summary function gained 3 %, not worth its
+#: the run 6-8 % faster, the flight 8-12 %; the campaign's summary function gained 3 %, not worth its
 #: code, and keeps CasADi's default (as do the other folds).
 MAPACCUM_BASE = {"base": 100}
 #: The whole-run functions' inputs given per period (a column each).
