@@ -21,6 +21,7 @@ the runtime can tell a stale library from a current one.
 from __future__ import annotations
 
 import argparse
+import functools
 import hashlib
 import json
 import os
@@ -28,6 +29,7 @@ import shlex
 import subprocess
 import sys
 import tempfile
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -182,13 +184,66 @@ def build_library(src_dir: Path = GENERATED, out: Path = LIBRARY, cc: str | None
     return out
 
 
+#: Objects of the generated file, one per compiler, flags and source (:func:`generated_object`).
+OBJECTS = ROOT / "build" / "objects"
+#: Days an unused object is kept.
+OBJECT_DAYS = 7
+
+
+@functools.cache
+def _compiler_version(cmd: tuple[str, ...]) -> bytes:
+    proc = subprocess.run([*cmd, "--version"], capture_output=True, check=False)
+    return proc.stdout
+
+
+def generated_object(flags: Sequence[str], include: Sequence[Path], cc: str | None = None,
+                     src_dir: Path = GENERATED) -> Path:
+    """``src_dir/hgv.c`` compiled (``-c``) with ``flags``, kept in :data:`OBJECTS` under the sha256 of
+    the compiler's identity, the flags (and the content of any file a flag names, such as a
+    ``-include`` header), the include folders and the source with its folder's headers: a harness
+    program links it instead of compiling the 1 MB file again (the test suite builds a dozen with
+    the same flags). Written atomically; an object unused for :data:`OBJECT_DAYS` days is removed."""
+    cmd = tuple(compiler(cc))
+    key = hashlib.sha256(_compiler_version(cmd))
+    for part in (*cmd, *flags, *map(str, include)):
+        key.update(part.encode() + b"\0")
+        if os.path.isfile(part):
+            key.update(Path(part).read_bytes())
+    source = hashlib.sha256((src_dir / "hgv.c").read_bytes())
+    for header in sorted(src_dir.glob("*.h")):
+        source.update(header.read_bytes())
+    out = OBJECTS / f"hgv-{source.hexdigest()[:16]}-{key.hexdigest()[:16]}.o"
+    if out.exists():
+        os.utime(out)  # used: kept
+        return out
+    OBJECTS.mkdir(parents=True, exist_ok=True)
+    fd, tmp_name = tempfile.mkstemp(prefix=out.name + ".", suffix=".tmp", dir=OBJECTS)
+    os.close(fd)
+    try:
+        compile_object(src_dir / "hgv.c", Path(tmp_name), include, flags, cc, src_dir)
+        os.replace(tmp_name, out)
+    finally:
+        Path(tmp_name).unlink(missing_ok=True)
+    unused = time.time() - OBJECT_DAYS * 86_400.0
+    for old in OBJECTS.glob("hgv-*.o"):
+        if old.stat().st_mtime < unused:
+            old.unlink(missing_ok=True)
+    return out
+
+
 def build_program(out: Path, sources: Sequence[Path], include: Sequence[Path], flags: Sequence[str] = PROGRAM_FLAGS,
                   cc: str | None = None, src_dir: Path = GENERATED) -> Path:
-    """Compile ``generated/hgv.c`` with ``sources`` into the executable ``out``."""
+    """Compile ``sources`` with ``flags``, then link them with ``generated/hgv.c`` compiled with the
+    same flags (:func:`generated_object`), into the executable ``out``. The sources go first: a
+    flag they refuse (the wrapper's checks) fails in a fraction of a second."""
     out.parent.mkdir(parents=True, exist_ok=True)
-    args = [*flags, *(f"-I{d}" for d in (src_dir, *include)), str(src_dir / "hgv.c"), *map(str, sources),
-            "-o", str(out), "-lm"]
-    compile_c(args, f"building {out.name}", cc)
+    incs = [f"-I{d}" for d in (src_dir, *include)]
+    compiling = [f for f in flags if not f.startswith("-Wl,")]  # the linker's are for the link
+    with tempfile.TemporaryDirectory(dir=out.parent) as tmp:
+        objs = [compile_object(src, Path(tmp) / f"{i}_{src.stem}.o", include, compiling, cc, src_dir)
+                for i, src in enumerate(sources)]
+        gen = generated_object(compiling, include, cc, src_dir)
+        compile_c([*flags, *incs, str(gen), *map(str, objs), "-o", str(out), "-lm"], f"linking {out.name}", cc)
     return out
 
 

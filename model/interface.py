@@ -422,6 +422,30 @@ def closed_loop_run_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Functi
 
 
 
+_FOLD_PERIODS: dict[int, tuple[ca.Function, ca.Function]] = {}
+
+
+def _fold_period(step: ca.Function, names: tuple[str, ...], shapes: tuple[tuple[int, int], ...]) -> ca.Function:
+    """``hgv_closed_loop_fold_period``: one period of ``step`` and the summary's update, as one SX
+    function (the step's expressions inlined beside the update's: an MX period calling the two would
+    copy the step's outputs and the 100-element summary through a wrapper at every period; the same
+    operations in the same order, so the same values, bit for bit). Its outputs are the step's, the
+    summary and both per-sample outputs, the telemetry and the series: the summary and the flight
+    share it (one copy in the generated C), each leaving the other's unused."""
+    got = _FOLD_PERIODS.get(id(step))
+    if got is not None and got[0] is step:
+        return got[1]
+    sx = [ca.SX.sym(nm, *shape) for nm, shape in zip(names, shapes)]
+    x, ls, s, acc, cmd, md, prm, pp, u, noise, st = sx
+    xn, lsn, sn, tel = step(x, ls, s, cmd, md, prm, pp, u, noise)
+    accn, series = run_summary.update(acc, x, xn, tel, cmd, st)
+    period = ca.Function("hgv_closed_loop_fold_period", sx, [xn, lsn, sn, accn, tel, series], list(names),
+                         ["x_next", "loop_state_next", "state_next", "summary_next", "telemetry", "series"],
+                         {"cse": True})
+    _FOLD_PERIODS[id(step)] = (step, period)  # the step kept alive with it: its id stays its own
+    return period
+
+
 def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS, histories: bool = False) -> ca.Function:
     """``hgv_closed_loop_summary(x0, loop_state0, state0, summary0, command[3×n], Md[3×n], param,
     p[·×n], loop, noise[6×n], setting) -> (x_final, loop_state_final, state_final, summary,
@@ -442,13 +466,8 @@ def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS, historie
         ("x", (NX, 1)), ("loop_state", (NLOOP_STATE, 1)), ("state", (NCONTROLLER_STATE, 1)),
         ("summary", (NRUN_SUMMARY, 1)), ("command", (3, 1)), ("Md", (3, 1)), ("param", (cp.NPARAM, 1)),
         ("p", (NP, 1)), ("loop", (NLOOP_PARAM, 1)), ("noise", (NNOISE, 1)), ("setting", (NRUN_SUMMARY_SETTING, 1)))]
-    x, ls, s, acc, cmd, md, prm, pp, u, noise, st = ins
-    xn, lsn, sn, tel = step(x, ls, s, cmd, md, prm, pp, u, noise)
-    accn, series = run_summary.update_function()(acc, x, xn, tel, cmd, st)
     name = "hgv_closed_loop_flight" if histories else "hgv_closed_loop_summary"
-    mapped = tel if histories else series  # the per-sample output besides the accumulated ones
-    period = ca.Function(f"{name}_period", ins, [xn, lsn, sn, accn, mapped],
-                         [v.name() for v in ins], ["x_next", "loop_state_next", "state_next", "summary_next", "mapped"])
+    period = _fold_period(step, tuple(v.name() for v in ins), tuple(v.shape for v in ins))
     # Folded in blocks of SUMMARY_BLOCK periods: a mapaccum keeps every period's accumulators in
     # its work memory, so one over the whole chunk would stream ~8 MB through the cache each call;
     # blocks reuse ~0.3 MB (same operations, same order, same values).
@@ -458,7 +477,8 @@ def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS, historie
            for v in ins]
     reps = [ca.repmat(v, 1, SUMMARY_BLOCK) if v.name() in ("param", "loop", "setting") else v for v in blk]
     unroll = MAPACCUM_BASE if histories else {}
-    xs, lss, ss, accs, per = period.mapaccum(f"{name}_periods", SUMMARY_BLOCK, 4, unroll)(*reps)
+    xs, lss, ss, accs, tels, sers = period.mapaccum(f"{name}_periods", SUMMARY_BLOCK, 4, unroll)(*reps)
+    per = tels if histories else sers  # the per-sample output besides the accumulated ones
     last = SUMMARY_BLOCK - 1
     ends = [xs[:, last], lss[:, last], ss[:, last], accs[:, last]]
     end_names = ["x_next", "loop_state_next", "state_next", "summary_next"]
