@@ -11,7 +11,8 @@ Overrides address a scenario's keys as in :mod:`runtime.sim.document` (``duratio
 the result is checked like any scenario file. Every function refuses bad input with
 :class:`runtime.errors.InputError`, whose message names the parameter and the condition.
 
-Campaign workers are separate processes that import the calling script again (Python's ``spawn``):
+Campaign workers are separate processes that import the calling script again (Python's
+``forkserver`` start method, ``spawn`` where there is none):
 in a script, call :func:`run_campaign` and the clearance functions under ``if __name__ == "__main__":``
 (a notebook needs nothing). Without the guard the call stops with a :class:`WorkerStartError`
 that says so, or use ``workers=1``, which runs in this process.

@@ -94,13 +94,14 @@ class WorkerStartError(HGVError, RuntimeError):
     """The worker processes could not start, most often a script without a ``__main__`` guard."""
 
 
-GUARD_HINT = ("the campaign's worker processes import the calling script again (Python's spawn start method): "
+GUARD_HINT = ("the campaign's worker processes import the calling script again (Python's forkserver and spawn "
+              "start methods): "
               "put the call under `if __name__ == \"__main__\":` in your script, or pass workers=1 to run in "
               "this process")
 
 
 def _stop_if_a_worker_imports_the_script() -> None:
-    """In a spawned worker that runs the parent's script as ``__mp_main__`` (a script without a
+    """In a worker process that runs the parent's script as ``__mp_main__`` (a script without a
     ``__main__`` guard), end the worker at once: it would start a campaign of its own. The parent
     then raises :class:`WorkerStartError` with :data:`GUARD_HINT`."""
     import multiprocessing
@@ -181,20 +182,39 @@ def _done_runs(out: Path, ident: dict[str, str]) -> dict[tuple[str, int], bool]:
     return done
 
 
+def series_table(rows: list[dict[str, Any]]) -> pa.Table | None:
+    """The signals of the ``rows`` that have them: ``controller``, ``run`` and a ``list<double>``
+    column per signal (:func:`runtime.campaign.runner.series`), built from the arrays (row by row,
+    pyarrow's conversion took ten times as long as the Parquet write); None when no row has any."""
+    sig = [r for r in rows if SERIES_KEY in r]
+    if not sig:
+        return None
+    cols: dict[str, pa.Array] = {"controller": pa.array([r["controller"] for r in sig], pa.string()),
+                                 "run": pa.array([r["run"] for r in sig], pa.int64())}
+    for name in sig[0][SERIES_KEY]:
+        arrays = [np.asarray(r[SERIES_KEY][name], dtype=np.float64) for r in sig]
+        offsets = np.zeros(len(arrays) + 1, dtype=np.int32)
+        np.cumsum([a.size for a in arrays], out=offsets[1:])
+        cols[name] = pa.ListArray.from_arrays(pa.array(offsets), pa.array(np.concatenate(arrays)))
+    return pa.table(cols)
+
+
 def _write_part(out: Path, ctrl: str, rows: list[dict[str, Any]], ident: dict[str, str]) -> None:
     name = f"{ctrl}-{rows[0]['run']:07d}-{rows[-1]['run']:07d}.parquet"
-    sig = [{"controller": r["controller"], "run": r["run"], **r[SERIES_KEY]} for r in rows if SERIES_KEY in r]
+    sig = series_table(rows)
     plain = [{k: v for k, v in r.items() if k != SERIES_KEY} for r in rows]
     meta = {f"{_META_PREFIX}{k}": v for k, v in ident.items()}
-    meta[f"{_META_PREFIX}series"] = "1" if sig else "0"
-    if sig:  # the signals first: a part whose table is there always has its signals
-        _atomic(pa.Table.from_pylist(sig).replace_schema_metadata(meta), out / SERIES / name)
+    meta[f"{_META_PREFIX}series"] = "1" if sig is not None else "0"
+    if sig is not None:  # the signals first: a part whose table is there always has its signals
+        _atomic(sig.replace_schema_metadata(meta), out / SERIES / name)
     _atomic(pa.Table.from_pylist(plain).replace_schema_metadata(meta), out / PARTS / name)
 
 
 def _atomic(table: pa.Table, path: Path) -> None:
     tmp = path.with_suffix(".tmp")
-    pq.write_table(table, tmp)
+    # a part is read whole, once, by assemble and the report: no dictionary pages (trying them on
+    # every column of doubles was most of the write) and no column statistics
+    pq.write_table(table, tmp, use_dictionary=False, write_statistics=False)
     os.replace(tmp, path)  # a file is there whole or not at all
 
 
@@ -203,15 +223,31 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def _start_context() -> Any:
+    """How the local workers start: forked from Python's fork server where the platform has one, else
+    spawned. The fork server is a fresh, single-threaded interpreter started once per process with
+    the campaign runner imported; a worker forked from it starts without a fresh interpreter's
+    imports (about 0.6 s of CPU each, a tenth of a 2,000-run campaign on 2 cores). It preloads the
+    runner, not the engine: pyarrow starts a thread at import, and a process with threads is not
+    safe to fork. Either way a worker imports the calling script again (:data:`GUARD_HINT`)."""
+    import multiprocessing
+
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        ctx = get_context("forkserver")
+        ctx.set_forkserver_preload(["runtime.campaign.runner"])
+        return ctx
+    return get_context("spawn")
+
+
 @contextmanager
 def _process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
-    """Spawned worker processes with numpy's BLAS/OpenMP pinned to one thread. The variables are set
-    for the pool's whole life (its workers spawn on demand and read them as they import numpy), and
-    this process's values are restored after."""
+    """Worker processes (:func:`_start_context`) with numpy's BLAS/OpenMP pinned to one thread. The
+    variables are set for the pool's whole life (its workers, and the fork server the first pool
+    starts, read them as they import numpy), and this process's values are restored after."""
     saved = {v: os.environ.get(v) for v in THREAD_VARS}
     for v in THREAD_VARS:
         os.environ[v] = "1"
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), initializer=_ignore_sigint)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=_start_context(), initializer=_ignore_sigint)
     try:
         yield pool
     except BrokenProcessPool as exc:
@@ -265,9 +301,12 @@ def _interleaved(todo: list[Batch]) -> list[Batch]:
 
 
 def _windowed(submit: Callable[[Batch], Any], wait: Callable[[set[Any]], Any], todo: list[Batch], window: int,
-              skip: Callable[[str], bool]) -> Iterator[tuple[Batch, Any]]:
+              skip: Callable[[str], bool], meanwhile: Callable[[Batch], Any] | None = None
+              ) -> Iterator[tuple[Batch, Any]]:
     """Keep at most ``window`` batches in flight; a controller ``skip`` says is decided gets no new
-    batch. ``wait`` returns one finished future of the set."""
+    batch. ``wait`` returns one finished future of the set. With ``meanwhile``, until the first
+    future has finished, this process flies the next batches itself with it (yielded with its
+    result in place of a future) instead of waiting for the workers to start."""
     pending = deque(todo)
     flying: dict[Any, Batch] = {}
     while pending or flying:
@@ -275,6 +314,12 @@ def _windowed(submit: Callable[[Batch], Any], wait: Callable[[set[Any]], Any], t
             b = pending.popleft()
             if not skip(b[0]):
                 flying[submit(b)] = b
+        if meanwhile is not None and pending and not any(f.done() for f in flying):
+            b = pending.popleft()
+            if not skip(b[0]):
+                yield b, meanwhile(b)
+            continue
+        meanwhile = None  # the workers are up: this process only collects from now on
         if not flying:
             break
         f = wait(set(flying))
@@ -290,11 +335,17 @@ def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: i
         return
     from concurrent.futures import FIRST_COMPLETED, wait
 
+    def here(b: Batch) -> list[dict[str, Any]]:
+        return _task(spec, values[b[1]], b)
+
+    # while the workers start (the first pool of a process starts the fork server, or spawns fresh
+    # interpreters, and they import the runner: most of a second), this process, which has
+    # everything imported, flies batches itself
     with _process_pool(workers) as pool:
         for b, f in _windowed(lambda b: pool.submit(_task, spec, values[b[1]], b),
                               lambda fs: next(iter(wait(fs, return_when=FIRST_COMPLETED).done)), todo, 2 * workers,
-                              skip):
-            yield b, f.result()
+                              skip, here):
+            yield b, (f if isinstance(f, list) else f.result())
 
 
 def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any,
@@ -514,29 +565,84 @@ def _read_json(path: Path) -> dict[str, Any] | None:
     return doc if isinstance(doc, dict) else None
 
 
+#: The rows of a row group of the table (about 8 MB of a campaign's columns).
+ROW_GROUP_ROWS = 10_000
+
+
 def assemble(out: Path) -> pa.Table:
-    """Every part, sorted by controller and run, written as ``campaign.parquet``: a row group per
-    part, streamed, so that the parts of a large campaign are never held twice. The parts' names
+    """Every part, sorted by controller and run, written as ``campaign.parquet``: row groups of
+    :data:`ROW_GROUP_ROWS` rows, streamed, so that the parts of a large campaign are never held
+    twice. The parts' names
     order them by controller and first run and their runs do not overlap (checked): their order is
     the table's; any other set of parts is concatenated and sorted in memory."""
     parts = sorted((out / PARTS).glob("*.parquet"))
     if not parts:
         raise InputError(f"{out}: no results yet")
-    schema = pa.unify_schemas([pq.read_schema(p).remove_metadata() for p in parts], promote_options="permissive")
-    keys = [pq.read_table(p, columns=["controller", "run"]) for p in parts]
-    ctrl = np.concatenate([k.column("controller").to_numpy(zero_copy_only=False) for k in keys])
-    runs = np.concatenate([k.column("run").to_numpy() for k in keys])
-    # in (controller, run) order and no run twice: each step to a greater controller, or to a greater run
-    ordered = bool(np.all((ctrl[1:] > ctrl[:-1]) | ((ctrl[1:] == ctrl[:-1]) & (runs[1:] > runs[:-1]))))
     tmp = out / (TABLE + ".tmp")
-    if ordered:
+    if not _stream_in_order(parts, tmp):
+        _assemble_any(parts, tmp)
+    os.replace(tmp, out / TABLE)
+    # read back on one thread: reading its row groups in parallel took 2.5 times the memory at 100,000 runs
+    return pq.read_table(out / TABLE, use_threads=False, pre_buffer=False)
+
+
+def _keys(table: pa.Table) -> tuple[np.ndarray, np.ndarray]:
+    return table.column("controller").to_numpy(zero_copy_only=False), table.column("run").to_numpy()
+
+
+def _in_order(ctrl: np.ndarray, runs: np.ndarray) -> bool:
+    """In (controller, run) order with no run twice: each step to a greater controller, or to a greater run."""
+    return bool(np.all((ctrl[1:] > ctrl[:-1]) | ((ctrl[1:] == ctrl[:-1]) & (runs[1:] > runs[:-1]))))
+
+
+def _stream_in_order(parts: list[Path], tmp: Path) -> bool:
+    """The common case of :func:`assemble` in one read of each part: every part with the first's
+    schema and the parts in order, each written as a row group as it is read. False (``tmp`` to be
+    written again) at the first part that is not."""
+    def read(p: Path) -> pa.Table:  # a file's own reader: half the time of read_table's dataset path
+        return pq.ParquetFile(p).read(use_threads=False).replace_schema_metadata(None)
+
+    first = read(parts[0])
+    schema, last = first.schema, None
+    group: list[pa.Table] = []
+    with pq.ParquetWriter(tmp, schema) as writer:
+        for i, p in enumerate(parts):
+            t = first if i == 0 else read(p)
+            if t.num_rows == 0 or not t.schema.equals(schema):
+                return False
+            ctrl, runs = _keys(t)
+            if last is not None:
+                ctrl, runs = np.concatenate(([last[0]], ctrl)), np.concatenate(([last[1]], runs))
+            if not _in_order(ctrl, runs):
+                return False
+            last = (ctrl[-1], runs[-1])
+            group.append(t)
+            if sum(g.num_rows for g in group) >= ROW_GROUP_ROWS:
+                writer.write_table(pa.concat_tables(group))
+                group = []
+        if group:
+            writer.write_table(pa.concat_tables(group))
+    return True
+
+
+def _conform(table: pa.Table, schema: pa.Schema) -> pa.Table:
+    """``table`` with the columns of ``schema`` in its order and types (null where it has none: a part
+    of failed runs only has not the columns of their results)."""
+    cols = [table.column(f.name) if f.name in table.column_names else pa.nulls(table.num_rows, f.type)
+            for f in schema]
+    return pa.Table.from_arrays(cols, names=schema.names).cast(schema)
+
+
+def _assemble_any(parts: list[Path], tmp: Path) -> None:
+    """:func:`assemble` for parts of differing schemas (unified, a column missing from a part is
+    null there) or out of order (sorted in memory)."""
+    schema = pa.unify_schemas([pq.read_schema(p).remove_metadata() for p in parts], promote_options="permissive")
+    keys = [_keys(pq.read_table(p, columns=["controller", "run"])) for p in parts]
+    if _in_order(np.concatenate([k[0] for k in keys]), np.concatenate([k[1] for k in keys])):
         with pq.ParquetWriter(tmp, schema) as writer:
             for p in parts:
-                writer.write_table(pq.read_table(p).replace_schema_metadata(None).cast(schema))
+                writer.write_table(_conform(pq.read_table(p), schema))
     else:
         table = pa.concat_tables([pq.read_table(p) for p in parts], promote_options="permissive")
         pq.write_table(table.sort_by([("controller", "ascending"), ("run", "ascending")]), tmp)
         del table
-    os.replace(tmp, out / TABLE)
-    # read back on one thread: reading its row groups in parallel took 2.5 times the memory at 100,000 runs
-    return pq.read_table(out / TABLE, use_threads=False, pre_buffer=False)

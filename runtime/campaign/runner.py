@@ -277,7 +277,7 @@ def _results(spec: CampaignSpec, sc: scn.Scenario, smy: Summary, signals: Array)
     return row
 
 
-def series(signals: Array, samples: int) -> dict[str, list[float]]:
+def series(signals: Array, samples: int) -> dict[str, Array]:
     """The run's signals (:data:`model.layout.RUN_SERIES`, (7, steps) [rad]) at every
     :data:`SERIES_EVERY`-th sample in degrees, NaN after ``samples`` (a run that stopped early, or
     departed: the envelopes draw it up to its departure): the tracking errors |Ω − x1c|, the
@@ -287,7 +287,7 @@ def series(signals: Array, samples: int) -> dict[str, list[float]]:
     sig[:kept.shape[1]] = np.degrees(kept.T)
     names = [f"tracking_error_{q}_deg" for q in ("gammaV", "beta", "alpha")] + ["sideslip_deg"] + [
         f"deflection_{a}_deg" for a in "xyz"]
-    return dict(zip(names, sig.T.tolist()))
+    return {name: np.ascontiguousarray(col) for name, col in zip(names, sig.T)}
 
 
 def run_batch(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,

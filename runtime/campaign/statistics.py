@@ -4,26 +4,33 @@ campaign's verdict on a requirement."""
 from __future__ import annotations
 
 import math
+from typing import Any
 
-from scipy import stats
+
+def _beta() -> Any:
+    # imported where it is used: every campaign worker imports this module with the engine, and
+    # scipy.stats was a third of a worker's start-up
+    from scipy.stats import beta
+
+    return beta
 
 
 def clopper_pearson(k: int, n: int, confidence: float) -> tuple[float, float]:
     """The exact two-sided interval of a proportion, k successes of n, at ``confidence``."""
     a = 1.0 - confidence
-    lo = 0.0 if k == 0 else float(stats.beta.ppf(a / 2, k, n - k + 1))
-    hi = 1.0 if k == n else float(stats.beta.ppf(1 - a / 2, k + 1, n - k))
+    lo = 0.0 if k == 0 else float(_beta().ppf(a / 2, k, n - k + 1))
+    hi = 1.0 if k == n else float(_beta().ppf(1 - a / 2, k + 1, n - k))
     return lo, hi
 
 
 def lower_bound(k: int, n: int, confidence: float) -> float:
     """The exact one-sided lower confidence bound of a proportion."""
-    return 0.0 if k == 0 else float(stats.beta.ppf(1.0 - confidence, k, n - k + 1))
+    return 0.0 if k == 0 else float(_beta().ppf(1.0 - confidence, k, n - k + 1))
 
 
 def upper_bound(k: int, n: int, confidence: float) -> float:
     """The exact one-sided upper confidence bound of a proportion."""
-    return 1.0 if k == n else float(stats.beta.ppf(confidence, k + 1, n - k))
+    return 1.0 if k == n else float(_beta().ppf(confidence, k + 1, n - k))
 
 
 #: The confidence of a sequential campaign's bounds (one-sided).

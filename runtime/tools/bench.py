@@ -213,7 +213,9 @@ def campaign_bench(runs: int = 2000) -> None:
     cores = os.cpu_count() or 1
     with tempfile.TemporaryDirectory() as tmp:
         t1 = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), workers=1), 1)
-        tn = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), workers=cores), 1)
+        # the first pool of a process starts the workers' fork server; later ones fork from it
+        cold = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), workers=cores), 1)
+        tn = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), workers=cores), 2)
         with LocalCluster(n_workers=cores, threads_per_worker=1, processes=True, dashboard_address=":0") as cl:
             engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), scheduler=cl.scheduler_address)  # warm
             td = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)),
@@ -248,10 +250,12 @@ def campaign_bench(runs: int = 2000) -> None:
     bare, whole, one = (statistics.median(p[i] for p in triples) / len(idx) for i in range(3))
     print(f"campaign throughput ({runs} NESO runs of standard.toml, wall time incl. start-up and the table)")
     print(f"  1 process                   {runs / t1:9.1f} runs/s")
-    print(f"  {cores} processes                 {runs / tn:9.1f} runs/s "
-          f"(scaling efficiency {t1 / tn / cores * 100:.0f} %, aim >= 90 %)")
-    print(f"  Dask LocalCluster, {cores} workers {runs / td:9.1f} runs/s (overhead over local: "
-          f"{(td / tn - 1) * 100:+.0f} %, aim <= +10 %)")
+    print(f"  {cores} processes, first pool     {runs / cold:9.1f} runs/s "
+          f"(scaling efficiency {t1 / cold / cores * 100:.0f} %, aim >= 90 %; the workers' fork server started)")
+    print(f"  {cores} processes, later pools    {runs / tn:9.1f} runs/s "
+          f"(scaling efficiency {t1 / tn / cores * 100:.0f} %, aim >= 90 %; median of 2)")
+    print(f"  Dask LocalCluster, {cores} workers {runs / td:9.1f} runs/s (overhead over the later local pools, "
+          f"both started: {(td / tn - 1) * 100:+.0f} %, aim <= +10 %)")
     print(f"  one run, in a batch of {len(idx)}: the bare whole-run summary C call {bare * 1e3:.2f} ms, the "
           f"campaign's run {one * 1e3:.2f} ms (Python overhead {(one / bare - 1) * 100:.0f} %, goal <= 20 %); "
           f"the bare whole-run call with histories {whole * 1e3:.2f} ms")

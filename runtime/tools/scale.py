@@ -64,12 +64,22 @@ def _peak_kb(pid: str) -> tuple[int, str] | None:
     return hwm, cmd
 
 
-def _role(cmd: str, client: bool, engine: str) -> str:
+def _role(cmd: str, client: bool, engine: str, parent_is_client: bool = False) -> str:
     if client:
         return "campaign (client) process" + (" with the Dask scheduler" if engine == "dask" else "")
+    if "forkserver" in cmd and parent_is_client:  # the server the local workers are forked from
+        return "fork server process"
     if "spawn_main" in cmd or "forkserver" in cmd:
         return "worker process"
     return "helper process"
+
+
+def _parent(pid: str) -> int:
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return -1
+    return int(stat.rsplit(")", 1)[1].split()[1])  # after the command's name: state, then ppid
 
 
 def fly(runs: int, out: Path, engine: str) -> dict[str, Any]:
@@ -89,7 +99,7 @@ def fly(runs: int, out: Path, engine: str) -> dict[str, Any]:
                 continue
             got = _peak_kb(pid)
             if got and got[0] > peaks.get(pid, (0, ""))[0]:
-                peaks[pid] = (got[0], _role(got[1], int(pid) == proc.pid, engine))
+                peaks[pid] = (got[0], _role(got[1], int(pid) == proc.pid, engine, _parent(pid) == proc.pid))
         time.sleep(1.0)
     stdout = proc.stdout.read() if proc.stdout else ""
     if proc.returncode != 0:

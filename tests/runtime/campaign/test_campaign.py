@@ -368,7 +368,10 @@ def test_a_run_that_raises_is_recorded_and_its_batch_flies_on(tmp_path: Path, mo
     for k in (0, 2):
         assert _same({c: [v] for c, v in rows[k].items() if c != runner.SERIES_KEY},
                      {c: [v] for c, v in clean[k].items() if c != runner.SERIES_KEY})
-        assert rows[k][runner.SERIES_KEY] == clean[k][runner.SERIES_KEY]
+        got, want = rows[k][runner.SERIES_KEY], clean[k][runner.SERIES_KEY]
+        assert list(got) == list(want)
+        for name in want:
+            np.testing.assert_array_equal(got[name], want[name])
 
 
 def _small(tmp_path: Path) -> cs.CampaignSpec:

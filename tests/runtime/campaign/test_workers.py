@@ -1,0 +1,65 @@
+"""How the local engine's workers start and how the batches are shared while they do."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from typing import Any
+
+import pytest
+
+from runtime.campaign import engine
+
+
+class _Future:
+    def __init__(self) -> None:
+        self.finished = False
+
+    def done(self) -> bool:
+        return self.finished
+
+
+def test_this_process_flies_batches_until_the_first_worker_answers() -> None:
+    todo: list[engine.Batch] = [("neso", [i]) for i in range(8)]
+    submitted: list[tuple[_Future, engine.Batch]] = []
+    here: list[engine.Batch] = []
+
+    def submit(b: engine.Batch) -> _Future:
+        f = _Future()
+        submitted.append((f, b))
+        return f
+
+    def meanwhile(b: engine.Batch) -> list[int]:
+        here.append(b)
+        if len(here) == 2:  # the workers are up: the first batch sent to them comes back
+            submitted[0][0].finished = True
+        return b[1]
+
+    def wait(fs: set[Any]) -> Any:
+        f = next(f for f, _ in submitted if f in fs and f.finished) if any(f.finished for f in fs) else None
+        if f is None:
+            f = next(f for f, _ in submitted if f in fs)
+            f.finished = True
+        return f
+
+    got = list(engine._windowed(submit, wait, todo, 2, lambda c: False, meanwhile))
+    assert [b for b, _ in got[:2]] == [todo[2], todo[3]]  # the two after the window's, flown here
+    assert here == [todo[2], todo[3]]  # and no more once a worker had answered
+    assert sorted(b[1][0] for b, _ in got) == list(range(8))  # every batch once
+    assert [b for _, b in submitted] == [t for t in todo if t not in here]
+
+
+def _parent(_: int) -> tuple[int, int]:
+    return os.getpid(), os.getppid()
+
+
+@pytest.mark.skipif("forkserver" not in multiprocessing.get_all_start_methods(), reason="no fork server here")
+def test_workers_are_forked_from_one_single_threaded_server() -> None:
+    with engine._process_pool(2) as pool:
+        first = set(pool.map(_parent, range(4)))
+    with engine._process_pool(2) as pool:
+        second = set(pool.map(_parent, range(4)))
+    parents = {ppid for _, ppid in first | second}
+    assert len(parents) == 1 and os.getpid() not in parents  # one server, not this process, for both pools
+    server = parents.pop()
+    assert len(os.listdir(f"/proc/{server}/task")) == 1  # no thread to be caught by a fork
