@@ -16,6 +16,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -212,14 +213,21 @@ def campaign_bench(runs: int = 2000) -> None:
     spec = dataclasses.replace(runner.load("standard"), runs=runs, controllers=("neso",))
     cores = os.cpu_count() or 1
     with tempfile.TemporaryDirectory() as tmp:
-        t1 = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), workers=1), 1)
+        def campaign(**engine_args: Any) -> Callable[[], object]:
+            return lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), **engine_args)
+
+        campaign(workers=1)()  # this process's own first-use costs (imports, the library), untimed
         # the first pool of a process starts the workers' fork server; later ones fork from it
-        cold = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), workers=cores), 1)
-        tn = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), workers=cores), 2)
+        cold = _median_of(campaign(workers=cores), 1)
+        # then 1 process and the later pools alternately, so that a slower spell of the machine
+        # falls on both (one campaign each took 10-20 % more or less than the next)
+        pairs = [(_median_of(campaign(workers=1), 1), _median_of(campaign(workers=cores), 1)) for _ in range(3)]
+        t1, tn = (statistics.median(p[i] for p in pairs) for i in range(2))
         with LocalCluster(n_workers=cores, threads_per_worker=1, processes=True, dashboard_address=":0") as cl:
-            engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), scheduler=cl.scheduler_address)  # warm
-            td = _median_of(lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)),
-                                                        scheduler=cl.scheduler_address), 1)
+            campaign(scheduler=cl.scheduler_address)()  # its workers import the engine
+            duo = [(_median_of(campaign(scheduler=cl.scheduler_address), 1), _median_of(campaign(workers=cores), 1))
+                   for _ in range(2)]
+            td, tn_beside = (statistics.median(p[i] for p in duo) for i in range(2))
     lib = binding.load()
     vals, base = sampling.samples(spec), runner.base_document(spec)
     idx = list(range(spec.batch_size))
@@ -249,13 +257,14 @@ def campaign_bench(runs: int = 2000) -> None:
                 _median_of(lambda: runner.run_batch(spec, vals[idx], idx, "neso"), 1)) for _ in range(15)]
     bare, whole, one = (statistics.median(p[i] for p in triples) / len(idx) for i in range(3))
     print(f"campaign throughput ({runs} NESO runs of standard.toml, wall time incl. start-up and the table)")
-    print(f"  1 process                   {runs / t1:9.1f} runs/s")
+    print(f"  1 process                   {runs / t1:9.1f} runs/s (median of 3, alternating with the later pools)")
     print(f"  {cores} processes, first pool     {runs / cold:9.1f} runs/s "
           f"(scaling efficiency {t1 / cold / cores * 100:.0f} %, aim >= 90 %; the workers' fork server started)")
     print(f"  {cores} processes, later pools    {runs / tn:9.1f} runs/s "
-          f"(scaling efficiency {t1 / tn / cores * 100:.0f} %, aim >= 90 %; median of 2)")
-    print(f"  Dask LocalCluster, {cores} workers {runs / td:9.1f} runs/s (overhead over the later local pools, "
-          f"both started: {(td / tn - 1) * 100:+.0f} %, aim <= +10 %)")
+          f"(scaling efficiency {t1 / tn / cores * 100:.0f} %, aim >= 90 %; median of 3)")
+    print(f"  Dask LocalCluster, {cores} workers {runs / td:9.1f} runs/s (overhead over local pools flown alternately "
+          f"beside the cluster, {runs / tn_beside:.1f} runs/s: {(td / tn_beside - 1) * 100:+.0f} %, aim <= +10 %; "
+          "median of 2)")
     print(f"  one run, in a batch of {len(idx)}: the bare whole-run summary C call {bare * 1e3:.2f} ms, the "
           f"campaign's run {one * 1e3:.2f} ms (Python overhead {(one / bare - 1) * 100:.0f} %, goal <= 20 %); "
           f"the bare whole-run call with histories {whole * 1e3:.2f} ms")
