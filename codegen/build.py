@@ -236,6 +236,7 @@ def build_program(out: Path, sources: Sequence[Path], include: Sequence[Path], f
     """Compile ``sources`` with ``flags``, then link them with ``generated/hgv.c`` compiled with the
     same flags (:func:`generated_object`), into the executable ``out``. The sources go first: a
     flag they refuse (the wrapper's checks) fails in a fraction of a second."""
+    out = out.resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
     incs = [f"-I{d}" for d in (src_dir, *include)]
     compiling = [f for f in flags if not f.startswith("-Wl,")]  # the linker's are for the link
@@ -250,6 +251,7 @@ def build_program(out: Path, sources: Sequence[Path], include: Sequence[Path], f
 def compile_object(src: Path, out: Path, include: Sequence[Path], flags: Sequence[str], cc: str | None = None,
                    src_dir: Path = GENERATED) -> Path:
     """Compile one translation unit to the object ``out`` (``-c``), in ``out``'s folder."""
+    out = out.resolve()  # the compiler runs in that folder: a relative path would name another
     out.parent.mkdir(parents=True, exist_ok=True)
     args = [*flags, *(f"-I{d}" for d in (src_dir, *include)), "-c", str(src), "-o", str(out)]
     compile_c(args, f"compiling {src.name}", cc, cwd=out.parent)

@@ -50,8 +50,9 @@ def test_the_generated_object_is_compiled_once_per_flags_and_source(small: tuple
     src, main = small
     seen = _compiles_of_hgv(monkeypatch)
     flags = ("-std=c99", "-O2", "-Wall", "-Werror")
-    for name in ("a", "b"):
-        exe = cb.build_program(tmp_path / name, [main], [], flags, src_dir=src)
+    monkeypatch.chdir(tmp_path)
+    for name in ("a", "sub/b"):  # relative paths, as the Makefile's targets pass them
+        exe = cb.build_program(Path(name), [main], [], flags, src_dir=src)
         assert subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout == "8\n"
     assert len(seen) == 1  # the second program linked the kept object
     cb.build_program(tmp_path / "c", [main], [], (*flags, "-O1"), src_dir=src)
