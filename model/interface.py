@@ -422,27 +422,33 @@ def closed_loop_run_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Functi
 
 
 
-_FOLD_PERIODS: dict[int, tuple[ca.Function, ca.Function]] = {}
+#: The inputs of one period of the whole-run summary and flight: (name, rows), each one column.
+_FOLD_INPUTS = (("x", NX), ("loop_state", NLOOP_STATE), ("state", NCONTROLLER_STATE), ("summary", NRUN_SUMMARY),
+                ("command", 3), ("Md", 3), ("param", cp.NPARAM), ("p", NP), ("loop", NLOOP_PARAM), ("noise", NNOISE),
+                ("setting", NRUN_SUMMARY_SETTING))
+#: The last (step, period) of :func:`_fold_period`: the summary and the flight built from one step
+#: get the same Function object, which the code generator then emits once.
+_FOLD_PERIOD: list[tuple[ca.Function, ca.Function]] = []
 
 
-def _fold_period(step: ca.Function, names: tuple[str, ...], shapes: tuple[tuple[int, int], ...]) -> ca.Function:
+def _fold_period(step: ca.Function) -> ca.Function:
     """``hgv_closed_loop_fold_period``: one period of ``step`` and the summary's update, as one SX
     function (the step's expressions inlined beside the update's: an MX period calling the two would
     copy the step's outputs and the 100-element summary through a wrapper at every period; the same
     operations in the same order, so the same values, bit for bit). Its outputs are the step's, the
     summary and both per-sample outputs, the telemetry and the series: the summary and the flight
     share it (one copy in the generated C), each leaving the other's unused."""
-    got = _FOLD_PERIODS.get(id(step))
-    if got is not None and got[0] is step:
-        return got[1]
-    sx = [ca.SX.sym(nm, *shape) for nm, shape in zip(names, shapes)]
+    if _FOLD_PERIOD and _FOLD_PERIOD[0][0] is step:
+        return _FOLD_PERIOD[0][1]
+    sx = [ca.SX.sym(nm, rows) for nm, rows in _FOLD_INPUTS]
     x, ls, s, acc, cmd, md, prm, pp, u, noise, st = sx
     xn, lsn, sn, tel = step(x, ls, s, cmd, md, prm, pp, u, noise)
     accn, series = run_summary.update(acc, x, xn, tel, cmd, st)
-    period = ca.Function("hgv_closed_loop_fold_period", sx, [xn, lsn, sn, accn, tel, series], list(names),
+    period = ca.Function("hgv_closed_loop_fold_period", sx, [xn, lsn, sn, accn, tel, series],
+                         [nm for nm, _ in _FOLD_INPUTS],
                          ["x_next", "loop_state_next", "state_next", "summary_next", "telemetry", "series"],
                          {"cse": True})
-    _FOLD_PERIODS[id(step)] = (step, period)  # the step kept alive with it: its id stays its own
+    _FOLD_PERIOD[:] = [(step, period)]
     return period
 
 
@@ -462,12 +468,9 @@ def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS, historie
     :func:`closed_loop_run_function` and its summary flown beside it in one call (what a flight with
     its metrics needs: no second pass over the histories).
     """
-    ins = [ca.MX.sym(nm, *shape) for nm, shape in (
-        ("x", (NX, 1)), ("loop_state", (NLOOP_STATE, 1)), ("state", (NCONTROLLER_STATE, 1)),
-        ("summary", (NRUN_SUMMARY, 1)), ("command", (3, 1)), ("Md", (3, 1)), ("param", (cp.NPARAM, 1)),
-        ("p", (NP, 1)), ("loop", (NLOOP_PARAM, 1)), ("noise", (NNOISE, 1)), ("setting", (NRUN_SUMMARY_SETTING, 1)))]
+    ins = [ca.MX.sym(nm, rows) for nm, rows in _FOLD_INPUTS]
     name = "hgv_closed_loop_flight" if histories else "hgv_closed_loop_summary"
-    period = _fold_period(step, tuple(v.name() for v in ins), tuple(v.shape for v in ins))
+    period = _fold_period(step)
     # Folded in blocks of SUMMARY_BLOCK periods: a mapaccum keeps every period's accumulators in
     # its work memory, so one over the whole chunk would stream ~8 MB through the cache each call;
     # blocks reuse ~0.3 MB (same operations, same order, same values).
