@@ -53,7 +53,8 @@ def _parent(_: int) -> tuple[int, int]:
     return os.getpid(), os.getppid()
 
 
-@pytest.mark.skipif("forkserver" not in multiprocessing.get_all_start_methods(), reason="no fork server here")
+@pytest.mark.skipif("forkserver" not in multiprocessing.get_all_start_methods() or not os.path.isdir("/proc/self/task"),
+                    reason="needs a fork server and /proc to count its threads")
 def test_workers_are_forked_from_one_single_threaded_server() -> None:
     with engine._process_pool(2) as pool:
         first = set(pool.map(_parent, range(4)))
