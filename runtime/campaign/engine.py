@@ -4,7 +4,8 @@ Each batch (``batch_size`` runs of one controller) is one task; a task loads the
 flies each run with the whole-run C call. Locally the tasks go to ``--workers`` processes (default:
 every core; 1 runs them in this process), each with numpy's BLAS pinned to one thread. With
 ``--scheduler tcp://HOST:PORT`` they go to an existing Dask distributed cluster instead (its
-workers' thread pools are the cluster's to set: ``OMP_NUM_THREADS=1`` in their environment). A
+workers' thread pools are the cluster's to set: ``OMP_NUM_THREADS=1`` in their environment), a
+task there flying up to :data:`DASK_TASK_BATCHES` consecutive batches of one controller. A
 finished batch is written at once as a Parquet part (``parts/``); a rerun into the same folder
 flies only the runs no part holds, so an interrupted campaign resumed gives the table an
 uninterrupted one gives. The table ``campaign.parquet`` is every part, sorted by controller and run.
@@ -300,15 +301,16 @@ def _interleaved(todo: list[Batch]) -> list[Batch]:
     return out
 
 
-def _windowed(submit: Callable[[Batch], Any], wait: Callable[[set[Any]], Any], todo: list[Batch], window: int,
-              skip: Callable[[str], bool], meanwhile: Callable[[Batch], Any] | None = None
-              ) -> Iterator[tuple[Batch, Any]]:
-    """Keep at most ``window`` batches in flight; a controller ``skip`` says is decided gets no new
-    batch. ``wait`` returns one finished future of the set. With ``meanwhile``, until the first
-    future has finished, this process flies the next batches itself with it (yielded with its
-    result in place of a future) instead of waiting for the workers to start."""
+def _windowed(submit: Callable[[Any], Any], wait: Callable[[set[Any]], Any], todo: list[Any], window: int,
+              skip: Callable[[str], bool], meanwhile: Callable[[Any], Any] | None = None
+              ) -> Iterator[tuple[Any, Any]]:
+    """Keep at most ``window`` batches (or tasks of them: anything whose first item is its
+    controller) in flight; a controller ``skip`` says is decided gets no new one. ``wait`` returns
+    one finished future of the set. With ``meanwhile``, until the first future has finished, this
+    process flies the next batches itself with it (yielded with its result in place of a future)
+    instead of waiting for the workers to start."""
     pending = deque(todo)
-    flying: dict[Any, Batch] = {}
+    flying: dict[Any, Any] = {}
     while pending or flying:
         while pending and len(flying) < window:
             b = pending.popleft()
@@ -348,25 +350,54 @@ def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: i
             yield b, (f if isinstance(f, list) else f.result())
 
 
+#: A Dask task flies up to this many consecutive batches of one controller: Dask's own cost per task
+#: (the scheduler's, the client's and the worker's bookkeeping, measured at about 7 ms of the client's
+#: CPU per task on 2 cores) was a tenth of a 20-run batch's 70 ms. Each batch is still its own part.
+DASK_TASK_BATCHES = 4
+#: ... as long as every worker thread still gets at least this many tasks (an even end of the campaign).
+DASK_TASKS_PER_THREAD = 8
+
+
+def _task_groups(todo: list[Batch], threads: int) -> list[tuple[str, list[int], list[Batch]]]:
+    """The Dask tasks of ``todo``: (controller, their runs, their batches), each up to
+    :data:`DASK_TASK_BATCHES` batches of one controller that follow one another in that controller's
+    order, as many per task as leaves :data:`DASK_TASKS_PER_THREAD` tasks per thread; the tasks in
+    the order of their first batches."""
+    per = max(1, min(DASK_TASK_BATCHES, len(todo) // (DASK_TASKS_PER_THREAD * max(1, threads))))
+    open_: dict[str, list[Batch]] = {}
+    groups: list[list[Batch]] = []
+    for b in todo:
+        g = open_.get(b[0])
+        if g is None or len(g) == per:
+            g = open_[b[0]] = []
+            groups.append(g)
+        g.append(b)
+    return [(g[0][0], [i for b in g for i in b[1]], g) for g in groups]
+
+
 def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any,
           skip: Callable[[str], bool] = lambda c: False) -> Iterator[tuple[Batch, list[dict[str, Any]]]]:
-    from distributed import wait
+    from distributed import as_completed
 
-    window = 2 * max(1, sum(client.nthreads().values()))
+    threads = max(1, sum(client.nthreads().values()))
     flying: set[Any] = set()  # only the futures in flight: a held future keeps its result on a worker
+    finished = as_completed()  # one iterator over every task submitted (a wait per task cost more)
 
-    def submit(b: Batch) -> Any:
-        f = client.submit(_task, spec, values[b[1]], b, pure=False)
+    def submit(g: tuple[str, list[int], list[Batch]]) -> Any:
+        f = client.submit(_task, spec, values[g[1]], g[:2], pure=False)
         flying.add(f)
+        finished.add(f)
         return f
 
     try:
-        for b, f in _windowed(submit, lambda fs: next(iter(wait(list(fs), return_when="FIRST_COMPLETED").done)),
-                              todo, window, skip):
+        for g, f in _windowed(submit, lambda fs: next(finished), _task_groups(todo, threads), 2 * threads, skip):
             rows = f.result()
             flying.discard(f)
             f.release()
-            yield b, rows
+            k = 0
+            for b in g[2]:  # the rows are the runs' in order: one part per batch, as locally
+                yield b, rows[k:k + len(b[1])]
+                k += len(b[1])
     finally:
         client.cancel(list(flying))
 

@@ -136,24 +136,31 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     flight = lib["hgv_closed_loop_flight"]  # what simulate calls: its inputs are the nominal run's
     for name, buf in whole.inp.items():
         buf[...] = flight.inp[name]
-    # alternately, so that both see the same machine: rounds of 5 bare calls, then 5 flights with metrics
-    calls, flights = [], []
+    # alternately, so that all see the same machine: rounds of 5 bare calls, 5 of the flight's own C
+    # call (the summary folded in) and 5 flights with metrics
+    calls, own, flights = [], [], []
     for _ in range(11):
         t0 = time.perf_counter()
         for _ in range(5):
             whole.call()
         t1 = time.perf_counter()
         for _ in range(5):
+            flight.call()
+        t2 = time.perf_counter()
+        for _ in range(5):
             fly()
-        flights.append((time.perf_counter() - t1) / 5)
+        flights.append((time.perf_counter() - t2) / 5)
+        own.append((t2 - t1) / 5)
         calls.append((t1 - t0) / 5)
-    t_call, t_fly = statistics.median(calls), statistics.median(flights)
+    t_call, t_own, t_fly = statistics.median(calls), statistics.median(own), statistics.median(flights)
     t_step = _median_of(lambda: simulate(sc, lib, "step"), 3)
     t_vm = _median_of(lambda: simulate(sc, None, "casadi"), 1)
     print("nominal 30 s closed-loop run (1500 periods)")
     print(f"  whole run, one C call       {t_call * 1e3:9.2f} ms (hgv_closed_loop_run alone; median of 11 rounds of 5)")
     print(f"  flight with its metrics     {t_fly * 1e3:9.2f} ms (simulate + metrics as run and runtime.fly, the "
           f"fold in C; rounds of 5 alternating with the call's: {t_fly / t_call:.2f} x the C call, aim <= 1.2 x)")
+    print(f"    of which the C flight     {t_own * 1e3:9.2f} ms (hgv_closed_loop_flight alone, its summary folded in: "
+          f"{t_own / t_call:.2f} x the bare call; the flight with metrics {t_fly / t_own:.2f} x it)")
     print(f"  stepped via ctypes          {t_step * 1e3:9.2f} ms (median of 3)")
     print(f"  stepped via CasADi VM       {t_vm * 1e3:9.2f} ms")
     print(f"  ratio VM-stepped / whole    {t_vm / t_call:9.1f} x (goal >= 200 x)")

@@ -110,7 +110,8 @@ def _same(a: dict[str, list[object]], b: dict[str, list[object]]) -> bool:
     return True
 
 
-def test_tables_do_not_depend_on_workers_or_engine_and_a_resume_completes_them(tmp_path: Path) -> None:
+def test_tables_do_not_depend_on_workers_or_engine_and_a_resume_completes_them(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     spec = _spec(tmp_path)
     one = _table_of(engine.run_campaign(spec, tmp_path / "one", workers=1))
     two = _table_of(engine.run_campaign(spec, tmp_path / "two", workers=2))
@@ -140,9 +141,13 @@ def test_tables_do_not_depend_on_workers_or_engine_and_a_resume_completes_them(t
         assert f"{ctrl} {passed}/{spec.runs}" in lines[-1]
     from distributed import LocalCluster
 
+    monkeypatch.setattr(engine, "DASK_TASKS_PER_THREAD", 1)  # tasks of several batches on these few runs
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
         dask = _table_of(engine.run_campaign(spec, tmp_path / "dask", scheduler=cluster.scheduler_address))
     assert _same(dask, one)
+    # a part per batch, as the local engine writes them
+    assert sorted(p.name for p in (tmp_path / "dask" / engine.PARTS).iterdir()) == sorted(
+        p.name for p in (tmp_path / "one" / engine.PARTS).iterdir())
 
 
 def test_a_folder_of_another_campaign_is_refused(tmp_path: Path) -> None:

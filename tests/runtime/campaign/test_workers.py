@@ -49,6 +49,20 @@ def test_this_process_flies_batches_until_the_first_worker_answers() -> None:
     assert [b for _, b in submitted] == [t for t in todo if t not in here]
 
 
+def test_dask_tasks_group_consecutive_batches_of_one_controller() -> None:
+    todo = engine._interleaved([("neso", [2 * i, 2 * i + 1]) for i in range(10)]
+                               + [("backstepping", [2 * i, 2 * i + 1]) for i in range(7)])
+    groups = engine._task_groups(todo, threads=1)  # 17 batches: 2 per task leaves 8 tasks per thread
+    assert [len(g[2]) for g in groups] == [2, 2, 2, 2, 2, 2, 2, 1, 2]
+    assert [g[0] for g in groups] == ["neso", "backstepping"] * 4 + ["neso"]
+    for ctrl, runs, batches in groups:
+        assert {b[0] for b in batches} == {ctrl} and runs == [i for b in batches for i in b[1]]
+        assert runs == list(range(runs[0], runs[0] + len(runs)))  # one controller's runs in order
+    assert sorted(b for g in groups for b in g[2]) == sorted(todo)  # every batch once
+    assert [len(g[2]) for g in engine._task_groups(todo, threads=4)] == [1] * 17  # too few to group
+    assert max(len(g[2]) for g in engine._task_groups(todo * 8, threads=1)) == engine.DASK_TASK_BATCHES
+
+
 def _parent(_: int) -> tuple[int, int]:
     return os.getpid(), os.getppid()
 
