@@ -381,7 +381,7 @@ def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any
 
     threads = max(1, sum(client.nthreads().values()))
     flying: set[Any] = set()  # only the futures in flight: a held future keeps its result on a worker
-    finished = as_completed()  # one iterator over every task submitted (a wait per task cost more)
+    finished = as_completed(loop=client.loop)  # one iterator over every task submitted (a wait per task cost more)
 
     def submit(g: tuple[str, list[int], list[Batch]]) -> Any:
         f = client.submit(_task, spec, values[g[1]], g[:2], pure=False)
