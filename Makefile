@@ -41,8 +41,9 @@ setup: $(STAMP)
 build: $(STAMP)
 	$(PY) -m codegen.build --cc "$(CC)"
 
+# worksteal: a worker that runs out of tests takes some of the other's (the long ones come last)
 test: build $(STAMP_TEST)
-	$(PY) -m pytest -n auto -m "not slow"
+	$(PY) -m pytest -n auto --dist worksteal -m "not slow"
 
 # What is slower than the suite should be: the wheel, installed alone, and every example against it.
 test-slow: build $(STAMP_TEST)

@@ -55,6 +55,9 @@ SERIES = "series"
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS")
 
 Batch = tuple[str, list[int]]  # (controller, run indices)
+#: How long a campaign waits for ``--scheduler`` to answer [s] (Dask retries a refused connection
+#: meanwhile: a scheduler still starting is found).
+SCHEDULER_TIMEOUT_S = 10.0
 
 
 def batches(spec: CampaignSpec, done: Container[tuple[str, int]]) -> list[Batch]:
@@ -273,7 +276,7 @@ def _dask_client(address: str) -> Iterator[Any]:
     from distributed import Client
 
     try:
-        client = Client(address, timeout="10s")
+        client = Client(address, timeout=f"{SCHEDULER_TIMEOUT_S}s")
     except (OSError, TimeoutError) as exc:
         raise InputError(f"--scheduler {address}: cannot reach the Dask scheduler ({exc})") from None
     try:

@@ -233,7 +233,7 @@ def campaign_bench(runs: int = 2000) -> None:
         with LocalCluster(n_workers=cores, threads_per_worker=1, processes=True, dashboard_address=":0") as cl:
             campaign(scheduler=cl.scheduler_address)()  # its workers import the engine
             duo = [(_median_of(campaign(scheduler=cl.scheduler_address), 1), _median_of(campaign(workers=cores), 1))
-                   for _ in range(2)]
+                   for _ in range(3)]
             td, tn_beside = (statistics.median(p[i] for p in duo) for i in range(2))
     lib = binding.load()
     vals, base = sampling.samples(spec), runner.base_document(spec)
@@ -271,7 +271,7 @@ def campaign_bench(runs: int = 2000) -> None:
           f"(scaling efficiency {t1 / tn / cores * 100:.0f} %, aim >= 90 %; median of 3)")
     print(f"  Dask LocalCluster, {cores} workers {runs / td:9.1f} runs/s (overhead over local pools flown alternately "
           f"beside the cluster, {runs / tn_beside:.1f} runs/s: {(td / tn_beside - 1) * 100:+.0f} %, aim <= +10 %; "
-          "median of 2)")
+          "median of 3)")
     print(f"  one run, in a batch of {len(idx)}: the bare whole-run summary C call {bare * 1e3:.2f} ms, the "
           f"campaign's run {one * 1e3:.2f} ms (Python overhead {(one / bare - 1) * 100:.0f} %, goal <= 20 %); "
           f"the bare whole-run call with histories {whole * 1e3:.2f} ms")

@@ -428,7 +428,8 @@ def test_a_damaged_folder_is_named_and_its_runs_flown_again(tmp_path: Path, dama
         assert series.exists() and pq.read_table(series).num_rows == 2  # the signals are back
 
 
-def test_an_unreachable_scheduler_writes_nothing(tmp_path: Path) -> None:
+def test_an_unreachable_scheduler_writes_nothing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(engine, "SCHEDULER_TIMEOUT_S", 1.0)  # the same refusal, sooner
     out = tmp_path / "c"
     with pytest.raises(InputError, match="--scheduler tcp://127.0.0.1:9: cannot reach"):
         engine.run_campaign(_small(tmp_path), out, scheduler="tcp://127.0.0.1:9")

@@ -12,6 +12,7 @@ from typing import Any
 
 import pytest
 
+from runtime.campaign import engine
 from runtime.cli.main import join_negative_values, main
 from runtime.sim.scenario import SCENARIO_DIR
 
@@ -188,7 +189,8 @@ value = 1.0
      "--start must satisfy 0 <= --start < 30 s"),
 ])
 def test_a_refused_command_writes_nothing(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
-                                          needle: str) -> None:
+                                          needle: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(engine, "SCHEDULER_TIMEOUT_S", 1.0)  # an unreachable scheduler refused sooner
     files = {"fixed": ALL_FIXED, "bad_toml": "name = [\n", "bad_base": ALL_FIXED.replace(
         'scenario = "nominal"', f'scenario = "{tmp_path / "broken.toml"}"')}
     (tmp_path / "broken.toml").write_text("name = [\n")
