@@ -1,7 +1,7 @@
 """Executing a campaign: batches of runs on local processes or a Dask cluster, the results kept.
 
-Each batch (``batch_size`` runs of one controller) is one task; a task loads the library once and
-flies each run with the whole-run C call. Locally the tasks go to ``--workers`` processes (default:
+Each batch (``batch_size`` runs of one controller) is one local task; a task loads the library once
+and flies each run with the whole-run C call. Locally the tasks go to ``--workers`` processes (default:
 every core; 1 runs them in this process), each with numpy's BLAS pinned to one thread. With
 ``--scheduler tcp://HOST:PORT`` they go to an existing Dask distributed cluster instead (its
 workers' thread pools are the cluster's to set: ``OMP_NUM_THREADS=1`` in their environment), a
