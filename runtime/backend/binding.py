@@ -55,6 +55,7 @@ class CFunction:
         self._fn.argtypes = [ctypes.POINTER(_dp), ctypes.POINTER(_dp), _ip, _dp, ctypes.c_int]
         self._fn.restype = ctypes.c_int
         self._buffers: list[Array] = []
+        self._out_index = {io["name"]: i for i, io in enumerate(spec["outputs"])}
         self.inp: dict[str, Array] = {}
         self.out: dict[str, Array] = {}
         arg = (_dp * max(spec["sz_arg"], 1))()
@@ -67,6 +68,7 @@ class CFunction:
                 table[i] = buf.ctypes.data_as(_dp)
                 store[io["name"]] = buf if ncol == 1 else buf.reshape((nrow, ncol), order="F")
         self._arg, self._res = arg, res
+        self._out_buffers = self._buffers[len(spec["inputs"]):]
         self._iw = np.zeros(max(spec["sz_iw"], 1), dtype=np.int64)
         self._w = np.zeros(max(spec["sz_w"], 1), dtype=np.float64)
         self._iw_p = self._iw.ctypes.data_as(_ip)
@@ -81,6 +83,31 @@ class CFunction:
         """Evaluate with the current input buffers into the output buffers."""
         if self._fn(self._arg, self._res, self._iw_p, self._w_p, self._mem):
             raise LibraryError(f"{self.name} in {self._path} returned a nonzero status")
+
+    def call_into(self, **outputs: Array) -> None:
+        """:meth:`call` with the named outputs written straight into the given arrays instead of
+        ``out[name]`` (which keeps its values): each a writeable C-contiguous float64 array with as
+        many elements as the output, in the output's column-major order. A flight's histories land
+        in the result arrays without a second pass over them."""
+        keep = []
+        try:
+            for name, a in outputs.items():
+                i = self._out_index.get(name)
+                if i is None:
+                    raise KeyError(f"{self.name} has no output '{name}'; outputs: {list(self.out)}")
+                why = ("its dtype is not float64" if a.dtype != np.float64 else
+                       "it is not C-contiguous" if not a.flags.c_contiguous else
+                       "it is read-only" if not a.flags.writeable else
+                       f"it has {a.size} elements" if a.size != self.out[name].size else "")
+                if why:
+                    raise ValueError(f"{self.name} output '{name}' needs a writeable C-contiguous float64 array of "
+                                     f"{self.out[name].size} elements: {why}")
+                keep.append(i)
+                self._res[i] = a.ctypes.data_as(_dp)
+            self.call()
+        finally:
+            for i in keep:  # an element read from the table would alias it: restore from the buffers
+                self._res[i] = self._out_buffers[i].ctypes.data_as(_dp)
 
     def __call__(self, **inputs: Any) -> dict[str, Array]:
         """Convenience: copy the given inputs in, call, return copies of the outputs."""

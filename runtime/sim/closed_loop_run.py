@@ -128,9 +128,12 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
         f.inp["param"][:], f.inp["loop"][:], f.inp["setting"][:] = sc.params, u, run_summary.settings(sc)
         for k, m in _chunks(f, n, seqs):
             f.inp["x0"][:], f.inp["loop_state0"][:], f.inp["state0"][:], f.inp["summary0"][:] = xs[k], ls, s, acc
-            f.call()
-            xs[k + 1:k + 1 + m] = f.out["x"][:, :m].T
-            tel[k:k + m] = f.out["telemetry"][:, :m].T
+            if m == interface.RUN_STEPS:  # a whole chunk: its histories straight into the result's rows
+                f.call_into(x=xs[k + 1:k + 1 + m], telemetry=tel[k:k + m])
+            else:
+                f.call()
+                xs[k + 1:k + 1 + m] = f.out["x"][:, :m].T
+                tel[k:k + m] = f.out["telemetry"][:, :m].T
             s, ls = f.out["state_final"].copy(), f.out["loop_state_final"].copy()
             acc = f.out["summary"].copy()
     else:

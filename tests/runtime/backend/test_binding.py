@@ -85,6 +85,29 @@ def test_calls_reuse_buffers(lib: Library) -> None:
     assert f.out["N"] is buf and np.array_equal(buf, np.eye(3)) and not np.array_equal(first, buf)
 
 
+def test_call_into_writes_the_given_array_and_leaves_the_buffer(lib: Library) -> None:
+    f = lib["hgv_kinematics_matrix"]
+    f.inp["attitude"][:] = [0.0, 0.0, 0.0]
+    f.call()
+    f.inp["attitude"][:] = [0.1, 0.2, 0.3]
+    into = np.full(9, np.nan)
+    f.call_into(N=into)
+    assert np.array_equal(f.out["N"], np.eye(3))  # the buffer keeps the previous call's values
+    f.call()
+    assert np.array_equal(into, f.out["N"].ravel(order="F"))  # the same values, in column-major order
+    ro = np.zeros(9)
+    ro.setflags(write=False)
+    for bad, why in ((np.zeros(8), "it has 8 elements"), (np.zeros((3, 3)).T, "it is not C-contiguous"),
+                     (np.zeros(9, dtype=np.float32), "its dtype is not float64"), (ro, "it is read-only")):
+        with pytest.raises(ValueError, match=f"output 'N' needs .*: {why}"):
+            f.call_into(N=bad)
+    with pytest.raises(KeyError, match="has no output 'M'"):
+        f.call_into(M=np.zeros(9))
+    f.inp["attitude"][:] = [0.0, 0.0, 0.0]
+    f.call()  # a refused call_into left the buffer's pointer in place
+    assert np.array_equal(f.out["N"], np.eye(3))
+
+
 def test_build_failure_reports_compiler_stderr(tmp_path: Path) -> None:
     from codegen.build import BuildError
 

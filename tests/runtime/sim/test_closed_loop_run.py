@@ -79,6 +79,8 @@ def test_a_run_longer_than_one_call_is_chunked(lib: Library, tmp_path: Path) -> 
     a, b = simulate(sc, lib, "run"), simulate(sc, lib, "step")
     assert a.t.size == 1550
     np.testing.assert_array_equal(a.x, b.x)
+    for k in a.telemetry:  # the first call's histories written in place, the short second one's copied
+        np.testing.assert_array_equal(a.telemetry[k], b.telemetry[k], err_msg=k)
 
 
 def test_cli_run_writes_the_results(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
