@@ -76,15 +76,8 @@ FORMS = ctl.FORMS
 PLANT_SUBSTEPS = 1
 #: Periods of the closed loop per call of ``hgv_closed_loop_run`` (30 s at 0.02 s).
 RUN_STEPS = 1500
-#: Periods per block of the whole-run summary's fold (a divisor of RUN_STEPS).
+#: Periods per block of the whole-run functions (a divisor of RUN_STEPS; :func:`_whole_run`).
 SUMMARY_BLOCK = 100
-#: The calls each level of the whole run's ``mapaccum`` unrolls (CasADi's option "base", default
-#: 10), for ``hgv_closed_loop_run`` and ``hgv_closed_loop_flight``: the periods of a run are 15 × 100
-#: calls instead of 15 × 10 × 10, one level of copies fewer for every accumulator at every period.
-#: The same calls in the same order, the same values. Timed alternately against base 10 on x86-64:
-#: the run 6-8 % faster, the flight 8-12 %; the campaign's summary function gained 3 %, not worth its
-#: code, and keeps CasADi's default (as do the other folds).
-MAPACCUM_BASE = {"base": 100}
 #: The whole-run functions' inputs given per period (a column each).
 PER_PERIOD = ("command", "Md", "p", "noise")
 
@@ -395,31 +388,73 @@ def loop_init_function() -> ca.Function:
     return ca.Function("loop_init", [x0, u], [ca.vertcat(ca.SX.zeros(3), y0)], ["x0", "loop"], ["loop_state"])
 
 
+def _unrolled(f: ca.Function, n: int, carried: list[ca.MX], ins: list[ca.MX], per: frozenset[int],
+              keep: tuple[int, ...], width: int = 1) -> tuple[list[ca.MX], list[ca.MX]]:
+    """``n`` calls of ``f`` chained, as MX: its first ``len(carried)`` inputs carried from each
+    call's first outputs to the next; the other inputs ``ins`` given ``width`` columns per call
+    (those whose index among ``f``'s inputs is in ``per``) or the same every call. Returns the
+    carried values after the last call and, for each output index in ``keep``, every call's value
+    side by side.
+
+    The calls and their order are a CasADi ``mapaccum``'s, so are the values, bit for bit. Unlike
+    a ``mapaccum``, the chain returns no carried value of an earlier call (a ``mapaccum`` returns
+    every call's, and its generated code copies each one out) and copies no shared input (a
+    ``mapaccum`` maps every input, so a shared one is first repeated ``n`` times)."""
+    na = len(carried)
+    cols = {j: ca.horzsplit(v, width) for j, v in enumerate(ins) if na + j in per}
+    kept: list[list[ca.MX]] = [[] for _ in keep]
+    for k in range(n):
+        out = f(*carried, *(cols[j][k] if j in cols else v for j, v in enumerate(ins)))
+        carried = list(out[:na])
+        for i, o in enumerate(keep):
+            kept[i].append(out[o])
+    return carried, [ca.horzcat(*v) for v in kept]
+
+
+def _whole_run(name: str, f: ca.Function, n: int, n_carried: int, keep: tuple[int, ...],
+               outer_names: list[str]) -> tuple[list[ca.MX], list[ca.MX], list[ca.MX]]:
+    """``n`` periods of the period function ``f`` (its first ``n_carried`` inputs carried, those
+    named in :data:`PER_PERIOD` given per period): :data:`SUMMARY_BLOCK` chained calls of ``f``
+    make the function ``{name}_block``, and ``n / SUMMARY_BLOCK`` chained calls of it the run.
+    Returns the run's input symbols (named ``outer_names``), the carried values after its last
+    period and the ``keep`` outputs of every period side by side.
+
+    In blocks, because the periods' outputs wait in the work memory until their function returns
+    them: a block's 100 periods' telemetry is 65 kB, which stays in the cache; one chain of all
+    1,500 periods would hold 1 MB. The run's functions return the largest history first: CasADi's
+    generated code writes a function's outputs in their order, the first one block by block as each
+    block returns, the others from the work memory after the last block. With the telemetry first,
+    the run and the flight need 0.3 MB of work instead of 1.1 MB (``sz_w`` in MANIFEST.json)."""
+    if n % SUMMARY_BLOCK:
+        raise ValueError(f"n must be a multiple of {SUMMARY_BLOCK}, got {n}")
+    per = frozenset(i for i in range(f.n_in()) if f.name_in(i) in PER_PERIOD)
+
+    def syms(cols: int, names: list[str]) -> list[ca.MX]:
+        return [ca.MX.sym(nm, f.size1_in(i), cols if i in per else 1) for i, nm in enumerate(names)]
+
+    blk = syms(SUMMARY_BLOCK, f.name_in())
+    ends, kept = _unrolled(f, SUMMARY_BLOCK, blk[:n_carried], blk[n_carried:], per, keep)
+    block = ca.Function(f"{name}_block", blk, [*ends, *kept], f.name_in(),
+                        [*f.name_out()[:n_carried], *(f"{f.name_out(o)}_history" for o in keep)])
+    outer = syms(n, outer_names)
+    last, run = _unrolled(block, n // SUMMARY_BLOCK, outer[:n_carried], outer[n_carried:], per,
+                          tuple(range(n_carried, n_carried + len(keep))), SUMMARY_BLOCK)
+    return outer, last, run
+
+
 def closed_loop_run_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Function:
     """``hgv_closed_loop_run(x0, loop_state0, state0, command[3×n], Md[3×n], param, p[·×n], loop,
-    noise[6×n]) -> (x[12×n], loop_state_final, state_final, telemetry[·×n])``.
+    noise[6×n]) -> (telemetry[·×n], x[12×n], loop_state_final, state_final)``.
 
-    ``n`` periods of ``step`` in one call (CasADi ``mapaccum``), with per-period commands,
+    ``n`` periods of ``step`` in one call (:func:`_whole_run`), with per-period commands,
     disturbance moments, plant parameters (so that a campaign can ramp or oscillate any of them)
     and sensor noise; column k of ``x`` is the plant state after period k (column k of telemetry
-    is at its start).
+    is at its start). The telemetry comes first (see :func:`_whole_run`).
     """
-    x0 = ca.MX.sym("x0", NX)
-    l0 = ca.MX.sym("loop_state0", NLOOP_STATE)
-    s0 = ca.MX.sym("state0", NCONTROLLER_STATE)
-    cmd = ca.MX.sym("command", 3, n)
-    md = ca.MX.sym("Md", 3, n)
-    prm = ca.MX.sym("param", cp.NPARAM)
-    pp = ca.MX.sym("p", NP, n)
-    u = ca.MX.sym("loop", NLOOP_PARAM)
-    noise = ca.MX.sym("noise", NNOISE, n)
-    acc = step.mapaccum("hgv_closed_loop_acc", n, 3, MAPACCUM_BASE)
-    xs, ls, ss, tel = acc(x0, l0, s0, cmd, md, ca.repmat(prm, 1, n), pp, ca.repmat(u, 1, n), noise)
-    return ca.Function("hgv_closed_loop_run", [x0, l0, s0, cmd, md, prm, pp, u, noise],
-                       [xs, ls[:, n - 1], ss[:, n - 1], tel],
-                       ["x0", "loop_state0", "state0", "command", "Md", "param", "p", "loop", "noise"],
-                       ["x", "loop_state_final", "state_final", "telemetry"])
-
+    names = ["x0", "loop_state0", "state0", "command", "Md", "param", "p", "loop", "noise"]
+    ins, (_, ls, ss), (tel, xs) = _whole_run("hgv_closed_loop_run", step, n, 3, (3, 0), names)
+    return ca.Function("hgv_closed_loop_run", ins, [tel, xs, ls, ss], names,
+                       ["telemetry", "x", "loop_state_final", "state_final"])
 
 
 #: The inputs of one period of the whole-run summary and flight: (name, rows), each one column.
@@ -454,8 +489,8 @@ def _fold_period(step: ca.Function) -> ca.Function:
 
 def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS, histories: bool = False) -> ca.Function:
     """``hgv_closed_loop_summary(x0, loop_state0, state0, summary0, command[3×n], Md[3×n], param,
-    p[·×n], loop, noise[6×n], setting) -> (x_final, loop_state_final, state_final, summary,
-    series[7×n])``.
+    p[·×n], loop, noise[6×n], setting) -> (series[7×n], x_final, loop_state_final, state_final,
+    summary)``.
 
     The whole run of :func:`closed_loop_run_function` with its reductions folded in period by period
     (:func:`model.run_summary.update`): it returns the summary (:data:`model.layout.RUN_SUMMARY`) and
@@ -463,44 +498,21 @@ def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS, historie
     that a campaign run reads a few kilobytes, not a megabyte. ``summary0`` is
     :data:`RUN_SUMMARY_INITIAL` for a run's first call, the previous call's ``summary`` after.
 
-    ``histories``: ``hgv_closed_loop_flight`` instead, the same inputs and ``-> (x[12×n],
-    loop_state_final, state_final, telemetry[·×n], summary)``: the recorded run of
+    ``histories``: ``hgv_closed_loop_flight`` instead, the same inputs and ``-> (telemetry[·×n],
+    x[12×n], loop_state_final, state_final, summary)``: the recorded run of
     :func:`closed_loop_run_function` and its summary flown beside it in one call (what a flight with
-    its metrics needs: no second pass over the histories).
+    its metrics needs: no second pass over the histories). Each returns its per-period history
+    first (see :func:`_whole_run`).
     """
-    ins = [ca.MX.sym(nm, rows) for nm, rows in _FOLD_INPUTS]
     name = "hgv_closed_loop_flight" if histories else "hgv_closed_loop_summary"
-    period = _fold_period(step)
-    # Folded in blocks of SUMMARY_BLOCK periods: a mapaccum keeps every period's accumulators in
-    # its work memory, so one over the whole chunk would stream ~8 MB through the cache each call;
-    # blocks reuse ~0.3 MB (same operations, same order, same values).
-    if n % SUMMARY_BLOCK:
-        raise ValueError(f"n must be a multiple of {SUMMARY_BLOCK}, got {n}")
-    blk = [ca.MX.sym(v.name(), v.shape[0], SUMMARY_BLOCK) if v.name() in PER_PERIOD else ca.MX.sym(v.name(), *v.shape)
-           for v in ins]
-    reps = [ca.repmat(v, 1, SUMMARY_BLOCK) if v.name() in ("param", "loop", "setting") else v for v in blk]
-    unroll = MAPACCUM_BASE if histories else {}
-    xs, lss, ss, accs, tels, sers = period.mapaccum(f"{name}_periods", SUMMARY_BLOCK, 4, unroll)(*reps)
-    per = tels if histories else sers  # the per-sample output besides the accumulated ones
-    last = SUMMARY_BLOCK - 1
-    ends = [xs[:, last], lss[:, last], ss[:, last], accs[:, last]]
-    end_names = ["x_next", "loop_state_next", "state_next", "summary_next"]
-    # a block carries the four accumulated values on; its per-sample outputs are the series, or the
-    # histories (every period's state and telemetry)
-    kept, kept_names = ([xs, per], ["x_history", "telemetry"]) if histories else ([per], ["series"])
-    block = ca.Function(f"{name}_block", blk, [*ends, *kept], [v.name() for v in ins], [*end_names, *kept_names])
-    outer = [ca.MX.sym(nm, v.shape[0], n) if v.name() in PER_PERIOD else ca.MX.sym(nm, *v.shape)
-             for nm, v in zip(("x0", "loop_state0", "state0", "summary0", "command", "Md", "param", "p", "loop",
-                               "noise", "setting"), ins)]
-    nb = n // SUMMARY_BLOCK
-    args = [ca.repmat(v, 1, nb) if nm in ("param", "loop", "setting") else v
-            for nm, v in zip([v.name() for v in ins], outer)]
-    xl, lss, ss, accs, *rest = block.mapaccum(f"{name}_blocks", nb, 4, unroll)(*args)
+    names = ["x0", "loop_state0", "state0", "summary0", "command", "Md", "param", "p", "loop", "noise", "setting"]
+    # the flight keeps every period's telemetry and state, the summary its series
+    ins, (xl, ls, ss, acc), kept = _whole_run(name, _fold_period(step), n, 4, (4, 0) if histories else (5,), names)
     if histories:
-        return ca.Function(name, outer, [rest[0], lss[:, nb - 1], ss[:, nb - 1], rest[1], accs[:, nb - 1]],
-                           [v.name() for v in outer], ["x", "loop_state_final", "state_final", "telemetry", "summary"])
-    return ca.Function(name, outer, [xl[:, nb - 1], lss[:, nb - 1], ss[:, nb - 1], accs[:, nb - 1], rest[0]],
-                       [v.name() for v in outer], ["x_final", "loop_state_final", "state_final", "summary", "series"])
+        return ca.Function(name, ins, [kept[0], kept[1], ls, ss, acc], names,
+                           ["telemetry", "x", "loop_state_final", "state_final", "summary"])
+    return ca.Function(name, ins, [kept[0], xl, ls, ss, acc], names,
+                       ["series", "x_final", "loop_state_final", "state_final", "summary"])
 
 
 #: The summary before a run's first period (:func:`model.run_summary.initial`).

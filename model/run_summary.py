@@ -108,7 +108,9 @@ def update(acc: ca.SX, x: ca.SX, x_next: ca.SX, tel: ca.SX, command: ca.SX, sett
     first_counted = a["samples"] == 0.0
 
     def peak(cur: ca.SX, v: ca.SX, when: ca.SX = counted) -> ca.SX:
-        return ca.if_else(when, ca.fmax(cur, v), cur)
+        # a comparison, not fmax: C's fmax is a libm call at every period for every peak (a NaN v
+        # compares false and leaves the peak, as fmax and numpy.nanmax leave it)
+        return ca.if_else(ca.logic_and(when, v > cur), v, cur)
 
     def count(cur: ca.SX, cond: ca.SX) -> ca.SX:
         return cur + ca.if_else(ca.logic_and(counted, cond), 1.0, 0.0)
