@@ -154,8 +154,8 @@ def c_api_page() -> str:
              "Each follows CasADi's calling convention (`arg`, `res`, `iw`, `w`, `mem`) with its "
              "`_work`, `_n_in`, `_name_in`, ... companions; the flight-software wrapper below is the "
              "calling convention for embedding.", ""]
-    lines += _table(["function", "inputs", "outputs", "CasADi instructions"],
-                    [[f"`{f['name']}`", io(f["inputs"]), io(f["outputs"]), str(f["n_instructions"])]
+    lines += _table(["function", "inputs", "outputs", "work `w` (doubles)", "CasADi instructions"],
+                    [[f"`{f['name']}`", io(f["inputs"]), io(f["outputs"]), str(f["sz_w"]), str(f["n_instructions"])]
                      for f in man["functions"]])
     header = (HARNESS / "hgv_fsw.h").read_text()
     lines += ["", "## The flight-software wrapper (`runtime/harness/hgv_fsw.h`)", "", "```c", header.rstrip(), "```"]

@@ -60,3 +60,6 @@ def test_the_generated_pages_hold_every_parameter_and_function() -> None:
     api = docs_pages.c_api_page()
     man = json.loads((ROOT / "generated" / "MANIFEST.json").read_text())
     assert all(f"`{f['name']}`" in api for f in man["functions"]) and "hgv_fsw_init" in api
+    run = next(f for f in man["functions"] if f["name"] == "hgv_closed_loop_run")
+    row = next(line for line in api.splitlines() if line.startswith("| `hgv_closed_loop_run`"))
+    assert f"| {run['sz_w']} |" in row  # the work an integrator must give the call
