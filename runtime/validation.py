@@ -206,6 +206,9 @@ def in_range(name: str, value: float, lo: float, hi: float, unit: str = "", symb
 
 
 _PARAM_CHECK: ca.Function | None = None
+#: Violations already found, by parameter vector: a campaign's runs mostly share one (CasADi's
+#: evaluation of the check costs about 50 µs of every run's parsing).
+_VIOLATIONS: dict[bytes, tuple[str, ...]] = {}
 
 
 def controller_param_violations(p: npt.ArrayLike) -> list[str]:
@@ -217,7 +220,13 @@ def controller_param_violations(p: npt.ArrayLike) -> list[str]:
     arr = np.asarray(p, dtype=np.float64).reshape(-1)
     if arr.size != cp.NPARAM:
         return [f"controller parameter vector must have {cp.NPARAM} entries, got {arr.size}"]
-    if _PARAM_CHECK is None:
-        _PARAM_CHECK = interface.param_check_function()
-    met = np.asarray(_PARAM_CHECK(ca.DM(arr))[1], dtype=np.float64).ravel()
-    return [f"{c.label} = {arr[c.index]} must satisfy {c.text}" for c, ok in zip(cp.CONDITIONS, met) if ok < 0.5]
+    key = arr.tobytes()
+    if key not in _VIOLATIONS:
+        if _PARAM_CHECK is None:
+            _PARAM_CHECK = interface.param_check_function()
+        met = np.asarray(_PARAM_CHECK(ca.DM(arr))[1], dtype=np.float64).ravel()
+        if len(_VIOLATIONS) >= 256:
+            _VIOLATIONS.clear()
+        _VIOLATIONS[key] = tuple(f"{c.label} = {arr[c.index]} must satisfy {c.text}"
+                                 for c, ok in zip(cp.CONDITIONS, met) if ok < 0.5)
+    return list(_VIOLATIONS[key])

@@ -9,7 +9,6 @@ parser like any file, so a run exported as TOML flies bit for bit the same.
 
 from __future__ import annotations
 
-import copy
 import math
 import tomllib
 from pathlib import Path
@@ -100,7 +99,7 @@ def check_not_set_by(spec: CampaignSpec, keys: list[str], command: str) -> None:
 def document_for(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index: int,
                  controller: str) -> dict[str, Any]:
     """Run ``index``'s scenario document (``values``: its sample, in the spec's dispersion order)."""
-    doc = copy.deepcopy(base)
+    doc = document.copy_document(base)
     for d, v in zip(spec.dispersions, values):  # each key's base value was checked once, by check_spec
         document.apply(doc, d.key, float(v), d.op, f"{spec.source}: dispersion", SpecError)
     doc["name"] = f"{spec.name}-{controller}-{index:06d}"

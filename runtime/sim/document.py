@@ -12,6 +12,7 @@ The document is then parsed like any file, so every value is checked by the one 
 from __future__ import annotations
 
 import copy
+import functools
 import re
 import tomllib
 from pathlib import Path
@@ -37,13 +38,30 @@ SCALAR_DEFAULTS = {("sensor", "delay"): 0}
 Path_ = tuple[str | None, str, int | None]
 
 
+@functools.lru_cache(maxsize=1024)
+def _key_parts(key: str) -> Path_ | None:
+    m = KEY.match(key)
+    return None if m is None else (m.group(1), m.group(2), None if m.group(3) is None else int(m.group(3)))
+
+
 def parse_key(key: str, what: str = "key") -> Path_:
     """(table or None, name, index or None) of ``key``; refused by name when it is not of the form."""
-    m = KEY.match(key) if isinstance(key, str) else None
-    if m is None:
+    parts = _key_parts(key) if isinstance(key, str) else None  # a campaign parses its keys for every run
+    if parts is None:
         raise InputError(f"{what} must look like \"duration_s\", \"plant.moment_scale\" or "
                          f"\"controller_params.cmd_accel[0]\", got {key!r}")
-    return m.group(1), m.group(2), None if m.group(3) is None else int(m.group(3))
+    return parts
+
+
+def copy_document(doc: Any) -> Any:
+    """A copy of a parsed document that shares nothing mutable with it: its tables and lists copied,
+    its scalars (numbers, strings, booleans, dates: immutable) shared. ``copy.deepcopy``'s result
+    at two fifths of its cost (a campaign copies its base document for every run)."""
+    if isinstance(doc, dict):
+        return {k: copy_document(v) for k, v in doc.items()}
+    if isinstance(doc, list):
+        return [copy_document(v) for v in doc]
+    return doc
 
 
 def default(table: str | None, name: str) -> Any:
