@@ -115,9 +115,10 @@ def whole_run_against_baseline(lib: binding.Library, rev: str) -> None:
                 t_old.append(_median_per_call(old.call, 5, 1))
                 t_new.append(_median_per_call(new.call, 5, 1))
             a, b = statistics.median(t_new), statistics.median(t_old)
+            ratio = _paired(list(zip(t_new, t_old)), 0, 1)
             aim = ", aim <= 0.5" if own_flags else ""
             print(f"  whole run against {rev}      {a * 1e3:9.2f} ms vs {b * 1e3:.2f} ms ({label}; alternated rounds "
-                  f"of 5; ratio {a / b:.2f}{aim})")
+                  f"of 5; ratio {ratio:.2f}, the median of the rounds' own{aim})")
 
 
 def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
@@ -153,14 +154,17 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
         own.append((t2 - t1) / 5)
         calls.append((t1 - t0) / 5)
     t_call, t_own, t_fly = statistics.median(calls), statistics.median(own), statistics.median(flights)
+    rounds = list(zip(calls, own, flights))
+    fly_call, own_call, fly_own = _paired(rounds, 2, 0), _paired(rounds, 1, 0), _paired(rounds, 2, 1)
     t_step = _median_of(lambda: simulate(sc, lib, "step"), 3)
     t_vm = _median_of(lambda: simulate(sc, None, "casadi"), 1)
     print("nominal 30 s closed-loop run (1500 periods)")
     print(f"  whole run, one C call       {t_call * 1e3:9.2f} ms (hgv_closed_loop_run alone; median of 11 rounds of 5)")
     print(f"  flight with its metrics     {t_fly * 1e3:9.2f} ms (simulate + metrics as run and runtime.fly, the "
-          f"fold in C; rounds of 5 alternating with the call's: {t_fly / t_call:.2f} x the C call, aim <= 1.2 x)")
+          f"fold in C; rounds of 5 alternating with the call's: {fly_call:.2f} x the C call, aim <= 1.2 x)")
     print(f"    of which the C flight     {t_own * 1e3:9.2f} ms (hgv_closed_loop_flight alone, its summary folded in: "
-          f"{t_own / t_call:.2f} x the bare call; the flight with metrics {t_fly / t_own:.2f} x it)")
+          f"{own_call:.2f} x the bare call; the flight with metrics {fly_own:.2f} x it; each ratio the median "
+          "of the 11 rounds' own)")
     print(f"  stepped via ctypes          {t_step * 1e3:9.2f} ms (median of 3)")
     print(f"  stepped via CasADi VM       {t_vm * 1e3:9.2f} ms")
     print(f"  ratio VM-stepped / whole    {t_vm / t_call:9.1f} x (goal >= 200 x)")
@@ -224,12 +228,14 @@ def campaign_bench(runs: int = 2000) -> None:
             return lambda: engine.run_campaign(spec, Path(tempfile.mkdtemp(dir=tmp)), **engine_args)
 
         campaign(workers=1)()  # this process's own first-use costs (imports, the library), untimed
-        # the first pool of a process starts the workers' fork server; later ones fork from it
-        cold = _median_of(campaign(workers=cores), 1)
+        # the first pool of a process starts the workers' fork server; later ones fork from it. It
+        # is timed right after 1 process, its efficiency against that campaign
+        first = (_median_of(campaign(workers=1), 1), _median_of(campaign(workers=cores), 1))
         # then 1 process and the later pools alternately, so that a slower spell of the machine
         # falls on both (one campaign each took 10-20 % more or less than the next)
         pairs = [(_median_of(campaign(workers=1), 1), _median_of(campaign(workers=cores), 1)) for _ in range(3)]
         t1, tn = (statistics.median(p[i] for p in pairs) for i in range(2))
+        cold = first[1]
         with LocalCluster(n_workers=cores, threads_per_worker=1, processes=True, dashboard_address=":0") as cl:
             campaign(scheduler=cl.scheduler_address)()  # its workers import the engine
             duo = [(_median_of(campaign(scheduler=cl.scheduler_address), 1), _median_of(campaign(workers=cores), 1))
@@ -263,18 +269,28 @@ def campaign_bench(runs: int = 2000) -> None:
     triples = [(_median_of(bare_summary, 1), _median_of(bare_run, 1),
                 _median_of(lambda: runner.run_batch(spec, vals[idx], idx, "neso"), 1)) for _ in range(15)]
     bare, whole, one = (statistics.median(p[i] for p in triples) / len(idx) for i in range(3))
+    over = _paired(triples, 2, 0) - 1.0
     print(f"campaign throughput ({runs} NESO runs of standard.toml, wall time incl. start-up and the table)")
     print(f"  1 process                   {runs / t1:9.1f} runs/s (median of 3, alternating with the later pools)")
     print(f"  {cores} processes, first pool     {runs / cold:9.1f} runs/s "
-          f"(scaling efficiency {t1 / cold / cores * 100:.0f} %, aim >= 90 %; the workers' fork server started)")
+          f"(scaling efficiency {first[0] / cold / cores * 100:.0f} %, aim >= 90 %; the workers' fork server "
+          "started; against the 1-process campaign flown just before)")
     print(f"  {cores} processes, later pools    {runs / tn:9.1f} runs/s "
-          f"(scaling efficiency {t1 / tn / cores * 100:.0f} %, aim >= 90 %; median of 3)")
+          f"(scaling efficiency {_paired(pairs, 0, 1) / cores * 100:.0f} %, aim >= 90 %; median of 3 pairs' own)")
     print(f"  Dask LocalCluster, {cores} workers {runs / td:9.1f} runs/s (overhead over local pools flown alternately "
-          f"beside the cluster, {runs / tn_beside:.1f} runs/s: {(td / tn_beside - 1) * 100:+.0f} %, aim <= +10 %; "
-          "median of 3)")
+          f"beside the cluster, {runs / tn_beside:.1f} runs/s: {(_paired(duo, 0, 1) - 1) * 100:+.0f} %, aim <= +10 %; "
+          "median of 3 pairs' own)")
     print(f"  one run, in a batch of {len(idx)}: the bare whole-run summary C call {bare * 1e3:.2f} ms, the "
-          f"campaign's run {one * 1e3:.2f} ms (Python overhead {(one / bare - 1) * 100:.0f} %, goal <= 20 %); "
+          f"campaign's run {one * 1e3:.2f} ms (Python overhead {over * 100:.0f} %, goal <= 20 %; median of 15 "
+          "rounds' own); "
           f"the bare whole-run call with histories {whole * 1e3:.2f} ms")
+
+
+def _paired(pairs: list[tuple[float, ...]], i: int, j: int) -> float:
+    """The median over alternated rounds of each round's own ratio ``pairs[k][i] / pairs[k][j]``:
+    a slow spell of the machine that spans some rounds then moves both sides of a ratio alike,
+    where a ratio of the two sides' medians would mix rounds of different speeds."""
+    return statistics.median(p[i] / p[j] for p in pairs)
 
 
 def _median_of(fn: Callable[[], object], n: int) -> float:

@@ -1,4 +1,4 @@
-"""The benchmark's reading of another revision's build flags (runtime/tools/bench.py)."""
+"""The benchmark's reading of another revision's build flags, and its paired ratios (runtime/tools/bench.py)."""
 
 from __future__ import annotations
 
@@ -34,3 +34,12 @@ def test_a_revision_without_a_flags_tuple_is_refused(monkeypatch: pytest.MonkeyP
     monkeypatch.setattr(subprocess, "run", _git_show("CFLAGS = compute_flags()\n"))
     with pytest.raises(ValueError, match="no CFLAGS tuple"):
         bench.revision_cflags("abc")
+
+
+def test_a_ratio_is_the_median_of_each_rounds_own() -> None:
+    # a slow spell over the last two rounds doubles both sides: each round's own ratio stays 0.5
+    rounds = [(1.0, 2.0), (1.0, 2.0), (1.1, 2.2), (2.0, 4.0), (2.2, 4.4)]
+    assert bench._paired(rounds, 0, 1) == pytest.approx(0.5)
+    assert bench._paired(rounds, 1, 0) == pytest.approx(2.0)
+    skewed = [(1.0, 4.0), (2.0, 2.0), (3.0, 3.0)]  # medians 2 and 3: 0.67; own ratios 0.25, 1, 1: median 1
+    assert bench._paired(skewed, 0, 1) == pytest.approx(1.0)
