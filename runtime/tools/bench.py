@@ -14,7 +14,7 @@ from __future__ import annotations
 import statistics
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -286,7 +286,7 @@ def campaign_bench(runs: int = 2000) -> None:
           f"the bare whole-run call with histories {whole * 1e3:.2f} ms")
 
 
-def _paired(pairs: list[tuple[float, ...]], i: int, j: int) -> float:
+def _paired(pairs: Sequence[Sequence[float]], i: int, j: int) -> float:
     """The median over alternated rounds of each round's own ratio ``pairs[k][i] / pairs[k][j]``:
     a slow spell of the machine that spans some rounds then moves both sides of a ratio alike,
     where a ratio of the two sides' medians would mix rounds of different speeds."""
