@@ -11,7 +11,6 @@ The document is then parsed like any file, so every value is checked by the one 
 
 from __future__ import annotations
 
-import copy
 import functools
 import re
 import tomllib
@@ -119,7 +118,7 @@ def load(name_or_path: str | Path) -> dict[str, Any]:
     """A shipped scenario's or a scenario file's document (malformed TOML refused by name)."""
     p = datafiles.resolve(name_or_path, scn.SCENARIO_DIR, "scenario", scn.ScenarioError)
     data, _ = datafiles.read_toml(p, scn.ScenarioError)
-    return copy.deepcopy(data)
+    return copy_document(data)
 
 
 def value_of(text: str) -> Any:
