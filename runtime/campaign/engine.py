@@ -38,7 +38,7 @@ import pyarrow.parquet as pq
 
 from runtime import strict_json
 from runtime.backend import binding
-from runtime.campaign.runner import SERIES_KEY, check_spec, run_batch
+from runtime.campaign.runner import SERIES_KEY, Designs, check_spec, designs, remembered, run_batch
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.campaign.statistics import clopper_pearson
@@ -285,9 +285,11 @@ def _dask_client(address: str) -> Iterator[Any]:
         client.close()
 
 
-def _task(spec: CampaignSpec, rows: np.ndarray, batch: Batch) -> list[dict[str, Any]]:
+def _task(spec: CampaignSpec, rows: np.ndarray, batch: Batch, known: Designs) -> list[dict[str, Any]]:
     """One batch on a worker: ``rows`` are the batch's own samples (only they travel to the worker:
-    the whole sample matrix of a 100,000-run campaign is 13 MB, pickled again for every task)."""
+    the whole sample matrix of a 100,000-run campaign is 13 MB, pickled again for every task);
+    ``known``: the controllers' Theorem 1 design values (:func:`runtime.campaign.runner.designs`)."""
+    remembered(known)
     ctrl, idx = batch
     return run_batch(spec, rows, idx, ctrl)
 
@@ -331,23 +333,23 @@ def _windowed(submit: Callable[[Any], Any], wait: Callable[[set[Any]], Any], tod
         yield flying.pop(f), f
 
 
-def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: int,
+def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: int, known: Designs,
            skip: Callable[[str], bool] = lambda c: False) -> Iterator[tuple[Batch, list[dict[str, Any]]]]:
     if workers == 1:
         for b in todo:
             if not skip(b[0]):
-                yield b, _task(spec, values[b[1]], b)
+                yield b, _task(spec, values[b[1]], b, known)
         return
     from concurrent.futures import FIRST_COMPLETED, wait
 
     def here(b: Batch) -> list[dict[str, Any]]:
-        return _task(spec, values[b[1]], b)
+        return _task(spec, values[b[1]], b, known)
 
     # while the workers start (the first pool of a process starts the fork server, or spawns fresh
     # interpreters, and they import the runner: most of a second), this process, which has
     # everything imported, flies batches itself
     with _process_pool(workers) as pool:
-        for b, f in _windowed(lambda b: pool.submit(_task, spec, values[b[1]], b),
+        for b, f in _windowed(lambda b: pool.submit(_task, spec, values[b[1]], b, known),
                               lambda fs: next(iter(wait(fs, return_when=FIRST_COMPLETED).done)), todo, 2 * workers,
                               skip, here):
             yield b, (f if isinstance(f, list) else f.result())
@@ -378,7 +380,7 @@ def _task_groups(todo: list[Batch], threads: int) -> list[tuple[str, list[int], 
     return [(g[0][0], [i for b in g for i in b[1]], g) for g in groups]
 
 
-def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any,
+def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any, known: Designs,
           skip: Callable[[str], bool] = lambda c: False) -> Iterator[tuple[Batch, list[dict[str, Any]]]]:
     from distributed import as_completed
 
@@ -387,7 +389,7 @@ def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any
     finished = as_completed(loop=client.loop)  # one iterator over every task submitted (a wait per task cost more)
 
     def submit(g: tuple[str, list[int], list[Batch]]) -> Any:
-        f = client.submit(_task, spec, values[g[1]], g[:2], pure=False)
+        f = client.submit(_task, spec, values[g[1]], g[:2], known, pure=False)
         flying.add(f)
         finished.add(f)
         return f
@@ -406,7 +408,8 @@ def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any
 
 
 def _evaluate_task(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,
-                   seed_index: int | None) -> list[dict[str, Any]]:
+                   seed_index: int | None, known: Designs) -> list[dict[str, Any]]:
+    remembered(known)
     rows = run_batch(spec, values, indices, controller, seed_index)
     for r in rows:
         r.pop(SERIES_KEY, None)
@@ -447,17 +450,18 @@ class Evaluator:
         idx = list(range(first_index, first_index + n))
         if n == 0:
             return []
+        known = designs(self.spec, values[0], (controller,))
         if self._pool is None and self._client is None:
-            return _evaluate_task(self.spec, values, idx, controller, seed_index)
+            return _evaluate_task(self.spec, values, idx, controller, seed_index, known)
         size = max(1, min(self.spec.batch_size, -(-n // (2 * self.workers))))  # two tasks per worker at least
         chunks = [(values[i:i + size], idx[i:i + size]) for i in range(0, n, size)]
         if self._client is not None:
             parts = self._client.gather([self._client.submit(_evaluate_task, self.spec, v, i, controller,
-                                                             seed_index, pure=False) for v, i in chunks])
+                                                             seed_index, known, pure=False) for v, i in chunks])
         else:
             assert self._pool is not None
-            parts = [f.result() for f in [self._pool.submit(_evaluate_task, self.spec, v, i, controller, seed_index)
-                                          for v, i in chunks]]
+            parts = [f.result() for f in [self._pool.submit(_evaluate_task, self.spec, v, i, controller, seed_index,
+                                                            known) for v, i in chunks]]
         return [r for part in parts for r in part]
 
 
@@ -527,8 +531,9 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
         def skip(ctrl: str) -> bool:  # a decided controller flies no further batch
             return seq is not None and seq.verdicts()[ctrl] is not None
 
-        engine = _dask(spec, values, todo, client, skip) if client is not None else _local(
-            spec, values, todo, workers or os.cpu_count() or 1, skip)
+        known = designs(spec, values[0])
+        engine = _dask(spec, values, todo, client, known, skip) if client is not None else _local(
+            spec, values, todo, workers or os.cpu_count() or 1, known, skip)
         tally = Tally(spec, done_runs, total)
         tally.write(out)
         for (ctrl, _), rows in engine:

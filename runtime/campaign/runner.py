@@ -289,6 +289,29 @@ def series(signals: Array, samples: int) -> dict[str, Array]:
     return {name: np.ascontiguousarray(col) for name, col in zip(names, sig.T)}
 
 
+#: :func:`runtime.stability.in_flight.design_dv` values by their observer parameters
+Designs = dict[tuple[float, float, float, float], float]
+
+
+def designs(spec: CampaignSpec, values: np.ndarray, controllers: tuple[str, ...] | None = None) -> Designs:
+    """The Theorem 1 design values (:func:`runtime.stability.in_flight.designs`) of each controller
+    of ``spec`` (or ``controllers``) at the sample ``values`` (one row): computed once by a
+    campaign's client and given to every task (:func:`remembered`), for the workers' runs of the
+    same observer parameters. A scenario that does not parse gives none (its runs say why)."""
+    base, out = base_document(spec), {}
+    for c in controllers or spec.controllers:
+        try:
+            out.update(in_flight.designs(scn.parse(document_for(spec, base, values, 0, c), "designs").params))
+        except InputError:
+            continue
+    return out
+
+
+def remembered(known: Designs) -> None:
+    """Take the design values ``known`` (:func:`designs`, from the campaign's client)."""
+    in_flight.remember(known)
+
+
 def run_batch(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,
               seed_index: int | None = None) -> list[dict[str, Any]]:
     """A batch of runs of one controller (``values``: their samples, one row each): their rows

@@ -10,9 +10,8 @@ optimal exponent, then the same report: the r0 the theorem actually guarantees f
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
-
-from scipy.optimize import brentq
 
 from model import theorem1 as th
 from runtime import validation
@@ -58,6 +57,16 @@ def check_eq9(beta1: float, beta2: float, dv: float) -> tuple[bool, str]:
     return ok, ("holds" if ok else "; ".join(parts))
 
 
+def _root(f: Callable[[float], float], lo: float, hi: float, xtol: float) -> float:
+    """The root of ``f`` in [lo, hi] (a sign change) by scipy's ``brentq``, to rtol 1e-15. Imported
+    here, not with the module: a campaign worker imports this module with the campaign runner, and
+    scipy.optimize was most of a worker's start (0.4 of 0.6 s), for a root it is given
+    (:func:`runtime.stability.in_flight.remember`)."""
+    from scipy.optimize import brentq
+
+    return float(brentq(f, lo, hi, xtol=xtol, rtol=1e-15, maxiter=500))
+
+
 def optimal_a(beta1: float, beta2: float, dv: float) -> float:
     """a* ∈ (0, 1) with p1(a*) = p2(a*) (eq. 28); requires (9)."""
     f = lambda a: th.p1(a, beta1, beta2, dv) - th.p2(a, beta1, beta2, dv)
@@ -65,7 +74,7 @@ def optimal_a(beta1: float, beta2: float, dv: float) -> float:
     f_lo, f_hi = f(lo), f(hi)
     if not f_lo < 0.0 < f_hi:
         raise InputError(f"p1 and p2 do not cross in (0, 1) for beta1={beta1}, beta2={beta2}, dv={dv}")
-    return float(brentq(f, lo, hi, xtol=1e-15, rtol=1e-15, maxiter=500))
+    return _root(f, lo, hi, 1e-15)
 
 
 def dv_for_a(beta1: float, beta2: float, a: float) -> float:
@@ -75,7 +84,7 @@ def dv_for_a(beta1: float, beta2: float, a: float) -> float:
     if not f(lo) < 0.0 < f(hi):
         raise InputError(f"no dv in (0, beta2) makes a = {a} optimal for beta1={beta1}, beta2={beta2} "
                          f"(condition (9) needs beta1^2/2 > beta2)")
-    return float(brentq(f, lo, hi, xtol=1e-300, rtol=1e-15, maxiter=500))
+    return _root(f, lo, hi, 1e-300)
 
 
 def _report(beta1: float, beta2: float, dv: float, a: float, delta: float, mode: str, source: str) -> Design:

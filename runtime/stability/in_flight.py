@@ -24,7 +24,6 @@ is therefore a measured departure from the continuous-time guarantee, not a cont
 
 from __future__ import annotations
 
-import functools
 import math
 from typing import Any
 
@@ -41,13 +40,40 @@ GROUPS = (("neso1", "d1"), ("neso2", "d2"))
 AXES = "xyz"
 
 
-@functools.lru_cache(maxsize=64)
+#: design_dv's values by (β1, β2, a, δ): a campaign's client computes those of its controllers and
+#: its workers are given them (:func:`remember`), so that a worker needs no root finding, and
+#: imports no root finder, unless a run flies observer parameters of its own (a dispersed gain)
+_DESIGN_DV: dict[tuple[float, float, float, float], float] = {}
+
+
 def design_dv(beta1: float, beta2: float, a: float, delta: float) -> float:
     """The dv making ``a`` the optimal exponent (eq. 28); NaN when (9)'s β1²/2 > β2 fails."""
-    try:
-        return design.inverse(beta1, beta2, a, delta).dv
-    except design.Eq9Error:
-        return math.nan
+    key = (float(beta1), float(beta2), float(a), float(delta))
+    if key not in _DESIGN_DV:
+        try:
+            _DESIGN_DV[key] = design.inverse(*key).dv
+        except design.Eq9Error:
+            _DESIGN_DV[key] = math.nan
+    return _DESIGN_DV[key]
+
+
+def group_parameters(params: np.ndarray) -> list[tuple[float, float, float, float]]:
+    """(β1, β2, a, δ) of each NESO group (:data:`GROUPS`) in the controller parameters ``params``."""
+    out = []
+    for group, _ in GROUPS:
+        b1, b2, a, dl = (float(v) for v in params[cp.slice_of(group)])
+        out.append((b1, b2, a, dl))
+    return out
+
+
+def designs(params: np.ndarray) -> dict[tuple[float, float, float, float], float]:
+    """:func:`design_dv` of each NESO group of ``params``, by its (β1, β2, a, δ)."""
+    return {g: design_dv(*g) for g in group_parameters(params)}
+
+
+def remember(known: dict[tuple[float, float, float, float], float]) -> None:
+    """Take ``known`` values of :func:`design_dv` (from :func:`designs` in another process)."""
+    _DESIGN_DV.update(known)
 
 
 def radius(beta1: float, beta2: float, a: float, delta: float, dv: np.ndarray) -> np.ndarray:
@@ -69,8 +95,7 @@ def from_summary(smy: Summary, params: np.ndarray, period: float) -> dict[str, A
     """:func:`certificate` from a run's summary (its observer parameters ``params``, period [s])."""
     step, e1s, e2s = smy.peak("d_step_peak"), smy.peak("obs_error_peak"), smy.peak("d_error_peak_converged")
     out: dict[str, Any] = {}
-    for g, (group, d) in enumerate(GROUPS):
-        b1, b2, a, dl = (float(v) for v in params[cp.slice_of(group)])
+    for g, ((_, d), (b1, b2, a, dl)) in enumerate(zip(GROUPS, group_parameters(params))):
         cols = slice(3 * g, 3 * g + 3)
         rate = step[cols] / period if smy.samples > 1 else np.full(3, np.nan)
         e1, e2 = e1s[cols], e2s[cols]
