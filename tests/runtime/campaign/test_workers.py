@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
 import multiprocessing
 import os
+import subprocess
+import sys
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -78,3 +82,32 @@ def test_workers_are_forked_from_one_single_threaded_server() -> None:
     assert len(parents) == 1 and os.getpid() not in parents  # one server, not this process, for both pools
     server = parents.pop()
     assert len(os.listdir(f"/proc/{server}/task")) == 1  # no thread to be caught by a fork
+
+
+def test_a_fresh_worker_imports_no_root_finder() -> None:
+    # what a worker does: import the campaign runner (the fork server's preload), then fly a batch
+    # of the client's samples with the controllers' design values the client gives it
+    code = ("import sys, dataclasses\n"
+            "import numpy as np\n"
+            "from runtime.campaign import engine, runner\n"
+            "assert 'scipy.optimize' not in sys.modules, 'imported with the runner'\n"
+            "spec = dataclasses.replace(runner.load('standard'), runs=2, controllers=('neso',))\n"
+            "vals, known = np.array(eval(sys.argv[1])), eval(sys.argv[2])\n"
+            "rows = engine._task(spec, vals, ('neso', [0, 1]), known)\n"
+            "assert all(r['status'] == 'ok' for r in rows), [r['status'] for r in rows]\n"
+            "print('scipy.optimize' in sys.modules, rows[0]['design_dv_d1'], rows[0]['design_dv_d2'])\n")
+    from runtime.campaign import runner
+
+    spec = dataclasses.replace(runner.load("standard"), runs=2, controllers=("neso",))
+    vals = engine.samples(spec)[:2]
+    known = runner.designs(spec, vals[0])
+    assert len(known) == 2 and all(v > 0 for v in known.values())  # the paper's two groups, (9) holds
+
+    def worker(given: dict[Any, float]) -> list[str]:
+        out = subprocess.run([sys.executable, "-c", code, repr(vals.tolist()), repr(given)], capture_output=True,
+                             text=True, check=True, cwd=Path(__file__).resolve().parents[3])
+        return out.stdout.split()
+
+    given, alone = worker(known), worker({})
+    assert given[0] == "False" and alone[0] == "True"  # the root finder only for values not given
+    assert given[1:] == alone[1:]  # the same design values either way
