@@ -1,16 +1,16 @@
 """Executing a campaign: batches of runs on local processes or a Dask cluster, the results kept.
 
-Each batch (``batch_size`` runs of one controller) is one local task; a task loads the library once
-and flies each run with the whole-run C call. Locally the tasks go to ``--workers`` processes (default:
-every core; 1 runs them in this process), each with numpy's BLAS pinned to one thread. With
-``--scheduler tcp://HOST:PORT`` they go to an existing Dask distributed cluster instead (its
-workers' thread pools are the cluster's to set: ``OMP_NUM_THREADS=1`` in their environment), a
-task there flying up to :data:`DASK_TASK_BATCHES` consecutive batches of one controller. A
-finished batch is written at once as a Parquet part (``parts/``); a rerun into the same folder
-flies only the runs no part holds, so an interrupted campaign resumed gives the table an
-uninterrupted one gives. The table ``campaign.parquet`` is every part, sorted by controller and run.
-The results never depend on the workers or the engine: the samples and every run's seeds depend
-only on the spec and its root seed.
+A batch is ``batch_size`` runs of one controller; a task loads the library once and flies each run
+with the whole-run C call. Locally the tasks go to ``--workers`` processes (default: every core; 1
+runs them in this process), each with numpy's BLAS pinned to one thread. With ``--scheduler
+tcp://HOST:PORT`` they go to an existing Dask distributed cluster instead (its workers' thread
+pools are the cluster's to set: ``OMP_NUM_THREADS=1`` in their environment). A task flies up to
+:data:`TASK_BATCHES` consecutive batches of one controller (:func:`tasks`), and a finished task is
+written at once as a Parquet part (``parts/``); a rerun into the same folder flies only the runs no
+part holds, so an interrupted campaign resumed gives the table an uninterrupted one gives. The
+table ``campaign.parquet`` is every part, sorted by controller and run. The results never depend on
+the workers or the engine: the samples and every run's seeds depend only on the spec and its root
+seed.
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ import pyarrow.parquet as pq
 
 from runtime import strict_json
 from runtime.backend import binding
-from runtime.campaign.runner import SERIES_KEY, Designs, check_spec, designs, remembered, run_batch
+from runtime.campaign.runner import SERIES_KEY, Batch, Designs, check_spec, designs, evaluate_task, task
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.campaign.statistics import clopper_pearson
@@ -54,7 +54,6 @@ SERIES = "series"
 #: numpy's BLAS and OpenMP pools, pinned to one thread in every worker (they spun beside the C call).
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS")
 
-Batch = tuple[str, list[int]]  # (controller, run indices)
 #: How long a campaign waits for ``--scheduler`` to answer [s] (Dask retries a refused connection
 #: meanwhile: a scheduler still starting is found).
 SCHEDULER_TIMEOUT_S = 10.0
@@ -285,15 +284,6 @@ def _dask_client(address: str) -> Iterator[Any]:
         client.close()
 
 
-def _task(spec: CampaignSpec, rows: np.ndarray, batch: Batch, known: Designs) -> list[dict[str, Any]]:
-    """One batch on a worker: ``rows`` are the batch's own samples (only they travel to the worker:
-    the whole sample matrix of a 100,000-run campaign is 13 MB, pickled again for every task);
-    ``known``: the controllers' Theorem 1 design values (:func:`runtime.campaign.runner.designs`)."""
-    remembered(known)
-    ctrl, idx = batch
-    return run_batch(spec, rows, idx, ctrl)
-
-
 def _interleaved(todo: list[Batch]) -> list[Batch]:
     """The batches alternating between the controllers (each controller's in run order), so that a
     sequential campaign sees every controller's evidence grow together."""
@@ -335,49 +325,53 @@ def _windowed(submit: Callable[[Any], Any], wait: Callable[[set[Any]], Any], tod
 
 def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: int, known: Designs,
            skip: Callable[[str], bool] = lambda c: False) -> Iterator[tuple[Batch, list[dict[str, Any]]]]:
+    work = tasks(todo, workers)
     if workers == 1:
-        for b in todo:
+        for b in work:
             if not skip(b[0]):
-                yield b, _task(spec, values[b[1]], b, known)
+                yield b, task(spec, values[b[1]], b, known)
         return
     from concurrent.futures import FIRST_COMPLETED, wait
 
     def here(b: Batch) -> list[dict[str, Any]]:
-        return _task(spec, values[b[1]], b, known)
+        return task(spec, values[b[1]], b, known)
 
     # while the workers start (the first pool of a process starts the fork server, or spawns fresh
-    # interpreters, and they import the runner: most of a second), this process, which has
-    # everything imported, flies batches itself
+    # interpreters, and they import the runner), this process, which has everything imported,
+    # flies tasks itself
     with _process_pool(workers) as pool:
-        for b, f in _windowed(lambda b: pool.submit(_task, spec, values[b[1]], b, known),
-                              lambda fs: next(iter(wait(fs, return_when=FIRST_COMPLETED).done)), todo, 2 * workers,
+        for b, f in _windowed(lambda b: pool.submit(task, spec, values[b[1]], b, known),
+                              lambda fs: next(iter(wait(fs, return_when=FIRST_COMPLETED).done)), work, 2 * workers,
                               skip, here):
             yield b, (f if isinstance(f, list) else f.result())
 
 
-#: A Dask task flies up to this many consecutive batches of one controller: Dask's own cost per task
-#: (the scheduler's, the client's and the worker's bookkeeping, measured at about 7 ms of the client's
-#: CPU per task on 2 cores) was a tenth of a 20-run batch's 70 ms. Each batch is still its own part.
-DASK_TASK_BATCHES = 4
-#: ... as long as every worker thread still gets at least this many tasks (an even end of the campaign).
-DASK_TASKS_PER_THREAD = 8
+#: A task flies up to this many consecutive batches of one controller, and its runs are one part:
+#: the cost of a task apart from its flights (a part's two Parquet files, about 6 ms of the client's
+#: CPU, and on Dask the scheduler's and the worker's bookkeeping, about 7 ms more) was a tenth of a
+#: 20-run batch's 70 ms.
+TASK_BATCHES = 4
+#: ... as long as this many batches per worker remain after it: the tasks shrink towards the end,
+#: the last ones a batch each, so that the workers finish together.
+TASKS_PER_WORKER = 2
 
 
-def _task_groups(todo: list[Batch], threads: int) -> list[tuple[str, list[int], list[Batch]]]:
-    """The Dask tasks of ``todo``: (controller, their runs, their batches), each up to
-    :data:`DASK_TASK_BATCHES` batches of one controller that follow one another in that controller's
-    order, as many per task as leaves :data:`DASK_TASKS_PER_THREAD` tasks per thread; the tasks in
-    the order of their first batches."""
-    per = max(1, min(DASK_TASK_BATCHES, len(todo) // (DASK_TASKS_PER_THREAD * max(1, threads))))
-    open_: dict[str, list[Batch]] = {}
+def tasks(todo: list[Batch], workers: int) -> list[Batch]:
+    """The tasks of ``todo`` (controller, its runs): each up to :data:`TASK_BATCHES` batches of one
+    controller that follow one another in that controller's order with no run between them (a
+    resumed campaign's parts do not overlap), as many as leaves :data:`TASKS_PER_WORKER` batches
+    per worker after the task's first; the tasks in the order of their first batches."""
+    open_: dict[str, tuple[list[Batch], int]] = {}
     groups: list[list[Batch]] = []
-    for b in todo:
-        g = open_.get(b[0])
-        if g is None or len(g) == per:
-            g = open_[b[0]] = []
+    for k, b in enumerate(todo):
+        g, per = open_.get(b[0], (None, 0))
+        if g is None or len(g) == per or g[-1][1][-1] + 1 != b[1][0]:
+            left = len(todo) - k - 1
+            g, per = [], max(1, min(TASK_BATCHES, left // (TASKS_PER_WORKER * max(1, workers))))
+            open_[b[0]] = (g, per)
             groups.append(g)
         g.append(b)
-    return [(g[0][0], [i for b in g for i in b[1]], g) for g in groups]
+    return [(g[0][0], [i for b in g for i in b[1]]) for g in groups]
 
 
 def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any, known: Designs,
@@ -388,32 +382,20 @@ def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any
     flying: set[Any] = set()  # only the futures in flight: a held future keeps its result on a worker
     finished = as_completed(loop=client.loop)  # one iterator over every task submitted (a wait per task cost more)
 
-    def submit(g: tuple[str, list[int], list[Batch]]) -> Any:
-        f = client.submit(_task, spec, values[g[1]], g[:2], known, pure=False)
+    def submit(g: Batch) -> Any:
+        f = client.submit(task, spec, values[g[1]], g, known, pure=False)
         flying.add(f)
         finished.add(f)
         return f
 
     try:
-        for g, f in _windowed(submit, lambda fs: next(finished), _task_groups(todo, threads), 2 * threads, skip):
+        for g, f in _windowed(submit, lambda fs: next(finished), tasks(todo, threads), 2 * threads, skip):
             rows = f.result()
             flying.discard(f)
             f.release()
-            k = 0
-            for b in g[2]:  # the rows are the runs' in order: one part per batch, as locally
-                yield b, rows[k:k + len(b[1])]
-                k += len(b[1])
+            yield g, rows
     finally:
         client.cancel(list(flying))
-
-
-def _evaluate_task(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,
-                   seed_index: int | None, known: Designs) -> list[dict[str, Any]]:
-    remembered(known)
-    rows = run_batch(spec, values, indices, controller, seed_index)
-    for r in rows:
-        r.pop(SERIES_KEY, None)
-    return rows
 
 
 class Evaluator:
@@ -452,15 +434,15 @@ class Evaluator:
             return []
         known = designs(self.spec, values[0], (controller,))
         if self._pool is None and self._client is None:
-            return _evaluate_task(self.spec, values, idx, controller, seed_index, known)
+            return evaluate_task(self.spec, values, idx, controller, seed_index, known)
         size = max(1, min(self.spec.batch_size, -(-n // (2 * self.workers))))  # two tasks per worker at least
         chunks = [(values[i:i + size], idx[i:i + size]) for i in range(0, n, size)]
         if self._client is not None:
-            parts = self._client.gather([self._client.submit(_evaluate_task, self.spec, v, i, controller,
+            parts = self._client.gather([self._client.submit(evaluate_task, self.spec, v, i, controller,
                                                              seed_index, known, pure=False) for v, i in chunks])
         else:
             assert self._pool is not None
-            parts = [f.result() for f in [self._pool.submit(_evaluate_task, self.spec, v, i, controller, seed_index,
+            parts = [f.result() for f in [self._pool.submit(evaluate_task, self.spec, v, i, controller, seed_index,
                                                             known) for v, i in chunks]]
         return [r for part in parts for r in part]
 
@@ -528,7 +510,7 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
         total = spec.runs * len(spec.controllers)
         done = len(done_runs)
 
-        def skip(ctrl: str) -> bool:  # a decided controller flies no further batch
+        def skip(ctrl: str) -> bool:  # a decided controller flies no further task
             return seq is not None and seq.verdicts()[ctrl] is not None
 
         known = designs(spec, values[0])
@@ -553,7 +535,7 @@ class Tally:
     """A campaign's running count, for a user to read while it flies: per controller the runs and
     passes so far (resumed ones included) with the 90 % Clopper-Pearson interval of the rate, the
     throughput of this session and the time left at it. Written as ``progress.json`` after every
-    batch (atomically), and as one line beside the progress bar."""
+    task (atomically), and as one line beside the progress bar."""
 
     def __init__(self, spec: CampaignSpec, done: dict[tuple[str, int], bool], total: int) -> None:
         self.counts = {c: [0, 0] for c in spec.controllers}  # [passed, runs]
@@ -563,7 +545,7 @@ class Tally:
         self.total, self.start, self.resumed = total, time.monotonic(), len(done)
 
     def add(self, ctrl: str, passed: list[bool]) -> None:
-        """One batch's passes."""
+        """One task's passes."""
         self.counts[ctrl][0] += sum(passed)
         self.counts[ctrl][1] += len(passed)
 

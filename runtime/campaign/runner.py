@@ -312,6 +312,31 @@ def remembered(known: Designs) -> None:
     in_flight.remember(known)
 
 
+#: A batch or a task of runs: (controller, run indices).
+Batch = tuple[str, list[int]]
+
+
+def task(spec: CampaignSpec, rows: np.ndarray, batch: Batch, known: Designs) -> list[dict[str, Any]]:
+    """One task of a campaign on a worker (:func:`runtime.campaign.engine.tasks`): ``rows`` are the
+    task's own samples (only they travel to the worker: the whole sample matrix of a 100,000-run
+    campaign is 13 MB, pickled again for every task); ``known``: the controllers' Theorem 1 design
+    values (:func:`designs`). Here, not in the engine: a worker then imports no more than this
+    module (the engine's pyarrow would be 0.08 s of its start)."""
+    remembered(known)
+    ctrl, idx = batch
+    return run_batch(spec, rows, idx, ctrl)
+
+
+def evaluate_task(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,
+                  seed_index: int | None, known: Designs) -> list[dict[str, Any]]:
+    """:func:`task` for :class:`runtime.campaign.engine.Evaluator`: the rows without their signals."""
+    remembered(known)
+    rows = run_batch(spec, values, indices, controller, seed_index)
+    for r in rows:
+        r.pop(SERIES_KEY, None)
+    return rows
+
+
 def run_batch(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,
               seed_index: int | None = None) -> list[dict[str, Any]]:
     """A batch of runs of one controller (``values``: their samples, one row each): their rows

@@ -141,13 +141,16 @@ def test_tables_do_not_depend_on_workers_or_engine_and_a_resume_completes_them(
         assert f"{ctrl} {passed}/{spec.runs}" in lines[-1]
     from distributed import LocalCluster
 
-    monkeypatch.setattr(engine, "DASK_TASKS_PER_THREAD", 1)  # tasks of several batches on these few runs
+    monkeypatch.setattr(engine, "TASKS_PER_WORKER", 1)  # tasks of several batches on these few runs
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
         dask = _table_of(engine.run_campaign(spec, tmp_path / "dask", scheduler=cluster.scheduler_address))
     assert _same(dask, one)
-    # a part per batch, as the local engine writes them
-    assert sorted(p.name for p in (tmp_path / "dask" / engine.PARTS).iterdir()) == sorted(
-        p.name for p in (tmp_path / "one" / engine.PARTS).iterdir())
+    # a part per task, of several batches here: consecutive runs of one controller
+    parts = [pq.read_table(p, columns=["controller", "run"]).to_pydict()
+             for p in sorted((tmp_path / "dask" / engine.PARTS).glob("*.parquet"))]
+    assert max(len(p["run"]) for p in parts) > spec.batch_size
+    for p in parts:
+        assert len(set(p["controller"])) == 1 and p["run"] == list(range(p["run"][0], p["run"][0] + len(p["run"])))
 
 
 def test_a_folder_of_another_campaign_is_refused(tmp_path: Path) -> None:

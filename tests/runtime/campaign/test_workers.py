@@ -53,18 +53,27 @@ def test_this_process_flies_batches_until_the_first_worker_answers() -> None:
     assert [b for _, b in submitted] == [t for t in todo if t not in here]
 
 
-def test_dask_tasks_group_consecutive_batches_of_one_controller() -> None:
+def test_tasks_group_consecutive_batches_of_one_controller() -> None:
     todo = engine._interleaved([("neso", [2 * i, 2 * i + 1]) for i in range(10)]
                                + [("backstepping", [2 * i, 2 * i + 1]) for i in range(7)])
-    groups = engine._task_groups(todo, threads=1)  # 17 batches: 2 per task leaves 8 tasks per thread
-    assert [len(g[2]) for g in groups] == [2, 2, 2, 2, 2, 2, 2, 1, 2]
-    assert [g[0] for g in groups] == ["neso", "backstepping"] * 4 + ["neso"]
-    for ctrl, runs, batches in groups:
-        assert {b[0] for b in batches} == {ctrl} and runs == [i for b in batches for i in b[1]]
+    tasks = engine.tasks(todo, workers=1)
+    for _, runs in tasks:
         assert runs == list(range(runs[0], runs[0] + len(runs)))  # one controller's runs in order
-    assert sorted(b for g in groups for b in g[2]) == sorted(todo)  # every batch once
-    assert [len(g[2]) for g in engine._task_groups(todo, threads=4)] == [1] * 17  # too few to group
-    assert max(len(g[2]) for g in engine._task_groups(todo * 8, threads=1)) == engine.DASK_TASK_BATCHES
+    assert sorted((c, i) for c, runs in tasks for i in runs) == sorted((c, i) for c, r in todo for i in r)
+    assert [t[0] for t in tasks][:4] == ["neso", "backstepping"] * 2  # in the order of their first batches
+    many = [("neso", list(range(2 * i, 2 * i + 2))) for i in range(200)]
+    sizes = [len(t[1]) // 2 for t in engine.tasks(many, workers=2)]
+    assert sizes[0] == engine.TASK_BATCHES and sizes == sorted(sizes, reverse=True)  # shrinking to the end
+    assert sizes[-2 * engine.TASKS_PER_WORKER:] == [1] * (2 * engine.TASKS_PER_WORKER)  # a batch each at the end
+    assert len(sizes) < len(many) / 3  # a third of the parts, or fewer
+    assert engine.tasks(todo[:2], workers=4) == todo[:2]  # too few to group
+
+
+def test_a_task_holds_no_gap_of_runs_a_part_already_has(monkeypatch: pytest.MonkeyPatch) -> None:
+    # a resumed campaign: runs 4-5 are in a part, so the batches before and after them are two tasks
+    monkeypatch.setattr(engine, "TASKS_PER_WORKER", 1)  # up to 4 batches per task on these few
+    todo = [("neso", [0, 1]), ("neso", [2, 3])] + [("neso", [i, i + 1]) for i in range(6, 18, 2)]
+    assert engine.tasks(todo, workers=1)[:2] == [("neso", [0, 1, 2, 3]), ("neso", list(range(6, 14)))]
 
 
 def _parent(_: int) -> tuple[int, int]:
@@ -89,11 +98,12 @@ def test_a_fresh_worker_imports_no_root_finder() -> None:
     # of the client's samples with the controllers' design values the client gives it
     code = ("import sys, dataclasses\n"
             "import numpy as np\n"
-            "from runtime.campaign import engine, runner\n"
+            "from runtime.campaign import runner\n"
             "assert 'scipy.optimize' not in sys.modules, 'imported with the runner'\n"
             "spec = dataclasses.replace(runner.load('standard'), runs=2, controllers=('neso',))\n"
             "vals, known = np.array(eval(sys.argv[1])), eval(sys.argv[2])\n"
-            "rows = engine._task(spec, vals, ('neso', [0, 1]), known)\n"
+            "rows = runner.task(spec, vals, ('neso', [0, 1]), known)\n"
+            "assert 'pyarrow' not in sys.modules, 'a task needs no engine'\n"
             "assert all(r['status'] == 'ok' for r in rows), [r['status'] for r in rows]\n"
             "print('scipy.optimize' in sys.modules, rows[0]['design_dv_d1'], rows[0]['design_dv_d2'])\n")
     from runtime.campaign import runner
