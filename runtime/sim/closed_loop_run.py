@@ -248,5 +248,5 @@ def _finish(sc: Scenario, xs: Array, tel: Array, cmds: Array, mds: Array, backen
         a.setflags(write=False)  # the recorded fold stays the fold of these arrays
     # the samples kept fold to the same values as the whole record (the periods after the plant
     # left its model are not counted in either); where and why the run stopped is the record's
-    return ClosedLoopResult(sc, t, x, command, mds[:, :m].T, telemetry, backend, smy.diverged, smy.status,
+    return ClosedLoopResult(sc, t, x, command, np.array(mds[:, :m].T), telemetry, backend, smy.diverged, smy.status,
                             smy.warnings, folder, (x, dict(telemetry), command, smy))

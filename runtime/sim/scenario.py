@@ -114,6 +114,9 @@ class Scenario:
         * ``random``: band-limited noise of standard deviation Md per axis: white Gaussian samples
           (seeded by ``md_seed``) through a first-order low-pass of corner ω [rad/s], discretised
           exactly at the period and scaled to unit variance in steady state.
+
+        A constant Md is a read-only view of one column (a campaign's run writes it into the C
+        function's inputs and needs no copy of its own).
         """
         n, T = self.steps, self.period
         t = np.arange(n) * T
@@ -132,11 +135,14 @@ class Scenario:
                 acc = a * acc + gain * z[:, k]
                 out[:, k] = acc
             return self.md[:, None] * out
-        return np.repeat(self.md[:, None], n, axis=1)
+        return np.broadcast_to(self.md[:, None], (3, n))
 
     def plant_params_sequence(self) -> Array:
         """The plant parameters at every period, (NP, steps): the [plant] values, with each ramp
-        going linearly from the value before it to ``to`` over [start, start + duration]."""
+        going linearly from the value before it to ``to`` over [start, start + duration] (without
+        a ramp, a read-only view of one column)."""
+        if not self.plant_ramps:
+            return np.broadcast_to(self.plant_params[:, None], (len(self.plant_params), self.steps))
         seq = np.repeat(self.plant_params[:, None], self.steps, axis=1)
         t = np.arange(self.steps) * self.period
         for i, to, start, dur in self.plant_ramps:
@@ -146,9 +152,9 @@ class Scenario:
 
     def noise_sequence(self) -> Array:
         """The sensor noise of every period, (6, steps): Gaussian, seeded by ``noise_seed``
-        (zeros without noise, so that the ideal loop stays bit for bit the paper's)."""
+        (without noise, a read-only view of zeros: the ideal loop stays bit for bit the paper's)."""
         if not self.noise_sigma.any():
-            return np.zeros((NNOISE, self.steps))
+            return np.broadcast_to(np.zeros((NNOISE, 1)), (NNOISE, self.steps))
         return self.noise_sigma[:, None] * np.random.default_rng(self.noise_seed).standard_normal((NNOISE, self.steps))
 
     def attitude_sensor_bias(self) -> Array:
