@@ -236,3 +236,13 @@ def test_vm_and_c_agree_on_a_realistic_loop(lib: Library) -> None:
     np.testing.assert_array_equal(run.x, step.x)
     np.testing.assert_array_equal(run.x, vm.x)
     assert np.abs(run.telemetry["delta_actual"] - run.telemetry["delta"]).max() > 1e-4  # the lag acts
+
+
+def test_constant_per_period_inputs_are_views_of_one_column() -> None:
+    sc = load("nominal")  # a constant Md, no plant ramp, no noise
+    for seq, col in ((sc.disturbances(), sc.md), (sc.plant_params_sequence(), sc.plant_params),
+                     (sc.noise_sequence(), np.zeros(6))):
+        assert seq.shape == (col.size, sc.steps) and seq.strides[1] == 0 and not seq.flags.writeable
+        np.testing.assert_array_equal(seq, np.repeat(col[:, None], sc.steps, axis=1))
+    sc.noise_sigma, sc.noise_seed = np.full(6, 1e-3), 3
+    assert sc.noise_sequence().flags.writeable  # noise is a sequence of its own
