@@ -20,7 +20,6 @@ import json
 import math
 import os
 import platform
-import signal
 import time
 import warnings
 from collections import deque
@@ -38,7 +37,7 @@ import pyarrow.parquet as pq
 
 from runtime import strict_json
 from runtime.backend import binding
-from runtime.campaign.runner import SERIES_KEY, Batch, Designs, check_spec, designs, evaluate_task, task
+from runtime.campaign.runner import SERIES_KEY, Batch, Designs, check_spec, designs, evaluate_task, task, worker_start
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.campaign.statistics import clopper_pearson
@@ -221,11 +220,6 @@ def _atomic(table: pa.Table, path: Path) -> None:
     os.replace(tmp, path)  # a file is there whole or not at all
 
 
-def _ignore_sigint() -> None:
-    """A worker leaves Ctrl-C to the main process, which stops the campaign (no traceback per worker)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 def _start_context() -> Any:
     """How the local workers start: forked from Python's fork server where the platform has one, else
     spawned. The fork server is a fresh, single-threaded interpreter started once per process with
@@ -250,7 +244,7 @@ def _process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
     saved = {v: os.environ.get(v) for v in THREAD_VARS}
     for v in THREAD_VARS:
         os.environ[v] = "1"
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=_start_context(), initializer=_ignore_sigint)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=_start_context(), initializer=worker_start)
     try:
         yield pool
     except BrokenProcessPool as exc:

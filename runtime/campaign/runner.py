@@ -10,6 +10,7 @@ parser like any file, so a run exported as TOML flies bit for bit the same.
 from __future__ import annotations
 
 import math
+import signal
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -312,6 +313,12 @@ def remembered(known: Designs) -> None:
     in_flight.remember(known)
 
 
+def worker_start() -> None:
+    """A local worker's start: it leaves Ctrl-C to the main process, which stops the campaign (no
+    traceback per worker). Here with :func:`task`, for the reason given there."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 #: A batch or a task of runs: (controller, run indices).
 Batch = tuple[str, list[int]]
 
@@ -321,7 +328,8 @@ def task(spec: CampaignSpec, rows: np.ndarray, batch: Batch, known: Designs) -> 
     task's own samples (only they travel to the worker: the whole sample matrix of a 100,000-run
     campaign is 13 MB, pickled again for every task); ``known``: the controllers' Theorem 1 design
     values (:func:`designs`). Here, not in the engine: a worker then imports no more than this
-    module (the engine's pyarrow would be 0.08 s of its start)."""
+    module, which its fork server preloads (the engine's pyarrow would be 0.08 s of its start and a
+    thread in it)."""
     remembered(known)
     ctrl, idx = batch
     return run_batch(spec, rows, idx, ctrl)
