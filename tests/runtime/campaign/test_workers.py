@@ -91,6 +91,10 @@ def test_workers_are_forked_from_one_single_threaded_server() -> None:
     assert len(parents) == 1 and os.getpid() not in parents  # one server, not this process, for both pools
     server = parents.pop()
     assert len(os.listdir(f"/proc/{server}/task")) == 1  # no thread to be caught by a fork
+    with engine._process_pool(1) as pool:  # a started worker has the runner, not the engine or pyarrow
+        loaded = pool.submit(eval, "[m in __import__('sys').modules for m in ('runtime.campaign.runner', "
+                                   "'runtime.campaign.engine', 'pyarrow', 'scipy.optimize')]").result()
+    assert loaded == [True, False, False, False]
 
 
 def test_a_fresh_worker_imports_no_root_finder() -> None:
