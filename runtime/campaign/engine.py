@@ -291,13 +291,14 @@ def _interleaved(todo: list[Batch]) -> list[Batch]:
 
 
 def _windowed(submit: Callable[[Any], Any], wait: Callable[[set[Any]], Any], todo: list[Any], window: int,
-              skip: Callable[[str], bool], meanwhile: Callable[[Any], Any] | None = None
-              ) -> Iterator[tuple[Any, Any]]:
+              skip: Callable[[str], bool], meanwhile: Callable[[Any], Any] | None = None,
+              up: Callable[[], bool] | None = None) -> Iterator[tuple[Any, Any]]:
     """Keep at most ``window`` batches (or tasks of them: anything whose first item is its
     controller) in flight; a controller ``skip`` says is decided gets no new one. ``wait`` returns
-    one finished future of the set. With ``meanwhile``, until the first future has finished, this
-    process flies the next batches itself with it (yielded with its result in place of a future)
-    instead of waiting for the workers to start."""
+    one finished future of the set. With ``meanwhile``, until ``up()`` says a worker has started
+    (without ``up``: until the first future has finished), this process flies the next batches
+    itself with it (yielded with its result in place of a future) instead of waiting for the
+    workers to start."""
     pending = deque(todo)
     flying: dict[Any, Any] = {}
     while pending or flying:
@@ -305,7 +306,7 @@ def _windowed(submit: Callable[[Any], Any], wait: Callable[[set[Any]], Any], tod
             b = pending.popleft()
             if not skip(b[0]):
                 flying[submit(b)] = b
-        if meanwhile is not None and pending and not any(f.done() for f in flying):
+        if meanwhile is not None and pending and not (up() if up is not None else any(f.done() for f in flying)):
             b = pending.popleft()
             if not skip(b[0]):
                 yield b, meanwhile(b)
@@ -334,9 +335,12 @@ def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: i
     # interpreters, and they import the runner), this process, which has everything imported,
     # flies tasks itself
     with _process_pool(workers) as pool:
+        # done once a worker has started (a pool forked from a running server is up in about 70 ms):
+        # this process then stops flying, its flights beside the workers' would oversubscribe the cores
+        started = pool.submit(int)
         for b, f in _windowed(lambda b: pool.submit(task, spec, values[b[1]], b, known),
                               lambda fs: next(iter(wait(fs, return_when=FIRST_COMPLETED).done)), work, 2 * workers,
-                              skip, here):
+                              skip, here, started.done):
             yield b, (f if isinstance(f, list) else f.result())
 
 

@@ -53,6 +53,26 @@ def test_this_process_flies_batches_until_the_first_worker_answers() -> None:
     assert [b for _, b in submitted] == [t for t in todo if t not in here]
 
 
+def test_this_process_stops_flying_once_a_worker_is_up() -> None:
+    todo: list[engine.Batch] = [("neso", [i]) for i in range(6)]
+    here: list[engine.Batch] = []
+    futures: list[_Future] = []
+
+    def submit(b: engine.Batch) -> _Future:
+        futures.append(_Future())
+        return futures[-1]
+
+    def wait(fs: set[Any]) -> Any:
+        f = next(f for f in futures if f in fs)
+        f.finished = True
+        return f
+
+    got = list(engine._windowed(submit, wait, todo, 2, lambda c: False, lambda b: here.append(b) or [],
+                                lambda: len(here) >= 1))  # a worker is up after this process's first batch
+    assert here == [todo[2]]  # one batch here, though no worker had answered yet
+    assert sorted(b[1][0] for b, _ in got) == list(range(6))
+
+
 def test_tasks_group_consecutive_batches_of_one_controller() -> None:
     todo = engine._interleaved([("neso", [2 * i, 2 * i + 1]) for i in range(10)]
                                + [("backstepping", [2 * i, 2 * i + 1]) for i in range(7)])
