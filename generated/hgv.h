@@ -355,10 +355,10 @@ const casadi_int* hgv_closed_loop_summary_sparsity_in(casadi_int i);
 const casadi_int* hgv_closed_loop_summary_sparsity_out(casadi_int i);
 int hgv_closed_loop_summary_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_closed_loop_summary_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_closed_loop_summary_SZ_ARG 41
-#define hgv_closed_loop_summary_SZ_RES 110
+#define hgv_closed_loop_summary_SZ_ARG 122
+#define hgv_closed_loop_summary_SZ_RES 112
 #define hgv_closed_loop_summary_SZ_IW 8
-#define hgv_closed_loop_summary_SZ_W 8773
+#define hgv_closed_loop_summary_SZ_W 21922
 int hgv_closed_loop_flight(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_closed_loop_flight_checkout(void);
 void hgv_closed_loop_flight_release(int mem);
@@ -373,10 +373,10 @@ const casadi_int* hgv_closed_loop_flight_sparsity_in(casadi_int i);
 const casadi_int* hgv_closed_loop_flight_sparsity_out(casadi_int i);
 int hgv_closed_loop_flight_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int hgv_closed_loop_flight_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define hgv_closed_loop_flight_SZ_ARG 41
-#define hgv_closed_loop_flight_SZ_RES 111
+#define hgv_closed_loop_flight_SZ_ARG 122
+#define hgv_closed_loop_flight_SZ_RES 112
 #define hgv_closed_loop_flight_SZ_IW 8
-#define hgv_closed_loop_flight_SZ_W 42749
+#define hgv_closed_loop_flight_SZ_W 47322
 int hgv_recorded_summary(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_recorded_summary_checkout(void);
 void hgv_recorded_summary_release(int mem);

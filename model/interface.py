@@ -76,7 +76,7 @@ FORMS = ctl.FORMS
 PLANT_SUBSTEPS = 1
 #: Periods of the closed loop per call of ``hgv_closed_loop_run`` (30 s at 0.02 s).
 RUN_STEPS = 1500
-#: Periods per block of the whole-run functions (a divisor of RUN_STEPS; :func:`_whole_run`).
+#: Periods per block of the whole-run functions (a divisor of RUN_STEPS; :func:`_block`).
 SUMMARY_BLOCK = 100
 #: The whole-run functions' inputs given per period (a column each).
 PER_PERIOD = ("command", "Md", "p", "noise")
@@ -411,13 +411,61 @@ def _unrolled(f: ca.Function, n: int, carried: list[ca.MX], ins: list[ca.MX], pe
     return carried, [ca.horzcat(*v) for v in kept]
 
 
-def _whole_run(name: str, f: ca.Function, n: int, n_carried: int, keep: tuple[int, ...],
+#: The inputs of one period of the whole-run functions, in the closed-loop step's order, with the
+#: summary's carried reductions (``summary``) and the fold's settings (``setting``): (name, rows).
+_BLOCK_INPUTS = (("x", NX), ("loop_state", NLOOP_STATE), ("state", NCONTROLLER_STATE), ("summary", NRUN_SUMMARY),
+                 ("command", 3), ("Md", 3), ("param", cp.NPARAM), ("p", NP), ("loop", NLOOP_PARAM),
+                 ("noise", NNOISE), ("setting", NRUN_SUMMARY_SETTING))
+#: The last (step, fold block) of :func:`_fold_block`: the summary and the flight built from one step
+#: get the same Function object, which the code generator then emits once.
+_FOLD_BLOCK: list[tuple[ca.Function, ca.Function]] = []
+
+
+def _block(step: ca.Function, fold: bool) -> ca.Function:
+    """:data:`SUMMARY_BLOCK` periods of the closed-loop ``step``, chained (:func:`_unrolled`); with
+    ``fold``, then the summary's update (:func:`model.run_summary.update_function`) over the block's
+    samples, chained. ``hgv_closed_loop_run_block(x, loop_state, state, command, Md, param, p, loop,
+    noise) -> (x_next, loop_state_next, state_next, telemetry_history, x_history)``; with ``fold``
+    ``hgv_closed_loop_fold_block``, with ``summary`` after ``state``, ``setting`` last, and
+    ``summary_next`` after ``state_next``, ``series_history`` last.
+
+    The fold runs after the block's periods, not inside each: its code then stays in the
+    instruction cache over 100 samples, while the step's (larger than that cache) streams through
+    it once per period either way. The operations and their order are the same, so the values are
+    the same, bit for bit."""
+    inputs = [(nm, rows) for nm, rows in _BLOCK_INPUTS if fold or nm not in ("summary", "setting")]
+    sym = {nm: ca.MX.sym(nm, rows, SUMMARY_BLOCK if nm in PER_PERIOD else 1) for nm, rows in inputs}
+    per = frozenset(i for i in range(step.n_in()) if step.name_in(i) in PER_PERIOD)
+    shared = [sym[nm] for nm in step.name_in()[3:]]
+    x = sym["x"]
+    ends, (tel, xs) = _unrolled(step, SUMMARY_BLOCK, [x, sym["loop_state"], sym["state"]], shared, per, (3, 0))
+    names_out = ["x_next", "loop_state_next", "state_next", "telemetry_history", "x_history"]
+    if not fold:
+        return ca.Function("hgv_closed_loop_run_block", list(sym.values()), [*ends, tel, xs], list(sym), names_out)
+    upd = run_summary.update_function()
+    x_at = ca.horzcat(x, xs[:, :SUMMARY_BLOCK - 1])  # each sample's state at its start
+    upd_per = frozenset(range(1, 5))  # x, x_next, telemetry, command: a column per sample
+    (acc,), (series,) = _unrolled(upd, SUMMARY_BLOCK, [sym["summary"]], [x_at, xs, tel, sym["command"], sym["setting"]],
+                                  upd_per, (1,))
+    names_out.insert(3, "summary_next")
+    return ca.Function("hgv_closed_loop_fold_block", list(sym.values()), [*ends, acc, tel, xs, series], list(sym),
+                       [*names_out, "series_history"])
+
+
+def _fold_block(step: ca.Function) -> ca.Function:
+    """:func:`_block` with the fold, once per ``step``: the summary and the flight share it (one copy
+    in the generated C), each leaving the other's histories unused."""
+    if not (_FOLD_BLOCK and _FOLD_BLOCK[0][0] is step):
+        _FOLD_BLOCK[:] = [(step, _block(step, True))]
+    return _FOLD_BLOCK[0][1]
+
+
+def _whole_run(block: ca.Function, n: int, n_carried: int, keep: tuple[int, ...],
                outer_names: list[str]) -> tuple[list[ca.MX], list[ca.MX], list[ca.MX]]:
-    """``n`` periods of the period function ``f`` (its first ``n_carried`` inputs carried, those
-    named in :data:`PER_PERIOD` given per period): :data:`SUMMARY_BLOCK` chained calls of ``f``
-    make the function ``{name}_block``, and ``n / SUMMARY_BLOCK`` chained calls of it the run.
+    """``n`` periods as ``n / SUMMARY_BLOCK`` chained calls of ``block`` (:func:`_block`: its first
+    ``n_carried`` inputs carried, those named in :data:`PER_PERIOD` given a block of columns).
     Returns the run's input symbols (named ``outer_names``), the carried values after its last
-    period and the ``keep`` outputs of every period side by side.
+    block and the ``keep`` outputs of every block side by side.
 
     In blocks, because the periods' outputs wait in the work memory until their function returns
     them: a block's 100 periods' telemetry is 65 kB, which stays in the cache; one chain of all
@@ -427,18 +475,9 @@ def _whole_run(name: str, f: ca.Function, n: int, n_carried: int, keep: tuple[in
     the run and the flight need 0.3 MB of work instead of 1.1 MB (``sz_w`` in MANIFEST.json)."""
     if n % SUMMARY_BLOCK:
         raise ValueError(f"n must be a multiple of {SUMMARY_BLOCK}, got {n}")
-    per = frozenset(i for i in range(f.n_in()) if f.name_in(i) in PER_PERIOD)
-
-    def syms(cols: int, names: list[str]) -> list[ca.MX]:
-        return [ca.MX.sym(nm, f.size1_in(i), cols if i in per else 1) for i, nm in enumerate(names)]
-
-    blk = syms(SUMMARY_BLOCK, f.name_in())
-    ends, kept = _unrolled(f, SUMMARY_BLOCK, blk[:n_carried], blk[n_carried:], per, keep)
-    block = ca.Function(f"{name}_block", blk, [*ends, *kept], f.name_in(),
-                        [*f.name_out()[:n_carried], *(f"{f.name_out(o)}_history" for o in keep)])
-    outer = syms(n, outer_names)
-    last, run = _unrolled(block, n // SUMMARY_BLOCK, outer[:n_carried], outer[n_carried:], per,
-                          tuple(range(n_carried, n_carried + len(keep))), SUMMARY_BLOCK)
+    per = frozenset(i for i in range(block.n_in()) if block.name_in(i) in PER_PERIOD)
+    outer = [ca.MX.sym(nm, block.size1_in(i), n if i in per else 1) for i, nm in enumerate(outer_names)]
+    last, run = _unrolled(block, n // SUMMARY_BLOCK, outer[:n_carried], outer[n_carried:], per, keep, SUMMARY_BLOCK)
     return outer, last, run
 
 
@@ -452,39 +491,9 @@ def closed_loop_run_function(step: ca.Function, n: int = RUN_STEPS) -> ca.Functi
     is at its start). The telemetry comes first (see :func:`_whole_run`).
     """
     names = ["x0", "loop_state0", "state0", "command", "Md", "param", "p", "loop", "noise"]
-    ins, (_, ls, ss), (tel, xs) = _whole_run("hgv_closed_loop_run", step, n, 3, (3, 0), names)
+    ins, (_, ls, ss), (tel, xs) = _whole_run(_block(step, False), n, 3, (3, 4), names)
     return ca.Function("hgv_closed_loop_run", ins, [tel, xs, ls, ss], names,
                        ["telemetry", "x", "loop_state_final", "state_final"])
-
-
-#: The inputs of one period of the whole-run summary and flight: (name, rows), each one column.
-_FOLD_INPUTS = (("x", NX), ("loop_state", NLOOP_STATE), ("state", NCONTROLLER_STATE), ("summary", NRUN_SUMMARY),
-                ("command", 3), ("Md", 3), ("param", cp.NPARAM), ("p", NP), ("loop", NLOOP_PARAM), ("noise", NNOISE),
-                ("setting", NRUN_SUMMARY_SETTING))
-#: The last (step, period) of :func:`_fold_period`: the summary and the flight built from one step
-#: get the same Function object, which the code generator then emits once.
-_FOLD_PERIOD: list[tuple[ca.Function, ca.Function]] = []
-
-
-def _fold_period(step: ca.Function) -> ca.Function:
-    """``hgv_closed_loop_fold_period``: one period of ``step`` and the summary's update, as one SX
-    function (the step's expressions inlined beside the update's: an MX period calling the two would
-    copy the step's outputs and the 100-element summary through a wrapper at every period; the same
-    operations in the same order, so the same values, bit for bit). Its outputs are the step's, the
-    summary and both per-sample outputs, the telemetry and the series: the summary and the flight
-    share it (one copy in the generated C), each leaving the other's unused."""
-    if _FOLD_PERIOD and _FOLD_PERIOD[0][0] is step:
-        return _FOLD_PERIOD[0][1]
-    sx = [ca.SX.sym(nm, rows) for nm, rows in _FOLD_INPUTS]
-    x, ls, s, acc, cmd, md, prm, pp, u, noise, st = sx
-    xn, lsn, sn, tel = step(x, ls, s, cmd, md, prm, pp, u, noise)
-    accn, series = run_summary.update(acc, x, xn, tel, cmd, st)
-    period = ca.Function("hgv_closed_loop_fold_period", sx, [xn, lsn, sn, accn, tel, series],
-                         [nm for nm, _ in _FOLD_INPUTS],
-                         ["x_next", "loop_state_next", "state_next", "summary_next", "telemetry", "series"],
-                         {"cse": True})
-    _FOLD_PERIOD[:] = [(step, period)]
-    return period
 
 
 def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS, histories: bool = False) -> ca.Function:
@@ -492,22 +501,23 @@ def closed_loop_summary_function(step: ca.Function, n: int = RUN_STEPS, historie
     p[·×n], loop, noise[6×n], setting) -> (series[7×n], x_final, loop_state_final, state_final,
     summary)``.
 
-    The whole run of :func:`closed_loop_run_function` with its reductions folded in period by period
-    (:func:`model.run_summary.update`): it returns the summary (:data:`model.layout.RUN_SUMMARY`) and
-    the :data:`model.layout.RUN_SERIES` per sample instead of the state and telemetry histories, so
-    that a campaign run reads a few kilobytes, not a megabyte. ``summary0`` is
-    :data:`RUN_SUMMARY_INITIAL` for a run's first call, the previous call's ``summary`` after.
+    The whole run of :func:`closed_loop_run_function` with its reductions folded in, block by
+    block (:func:`_block`, :func:`model.run_summary.update`): it returns the summary
+    (:data:`model.layout.RUN_SUMMARY`) and the :data:`model.layout.RUN_SERIES` per sample instead
+    of the state and telemetry histories, so that a campaign run reads a few kilobytes, not a
+    megabyte. ``summary0`` is :data:`RUN_SUMMARY_INITIAL` for a run's first call, the previous
+    call's ``summary`` after.
 
     ``histories``: ``hgv_closed_loop_flight`` instead, the same inputs and ``-> (telemetry[·×n],
     x[12×n], loop_state_final, state_final, summary)``: the recorded run of
-    :func:`closed_loop_run_function` and its summary flown beside it in one call (what a flight with
-    its metrics needs: no second pass over the histories). Each returns its per-period history
-    first (see :func:`_whole_run`).
+    :func:`closed_loop_run_function` and its summary in one call (what a flight with its metrics
+    needs: no second pass over the histories). Each returns its per-period history first (see
+    :func:`_whole_run`).
     """
     name = "hgv_closed_loop_flight" if histories else "hgv_closed_loop_summary"
     names = ["x0", "loop_state0", "state0", "summary0", "command", "Md", "param", "p", "loop", "noise", "setting"]
     # the flight keeps every period's telemetry and state, the summary its series
-    ins, (xl, ls, ss, acc), kept = _whole_run(name, _fold_period(step), n, 4, (4, 0) if histories else (5,), names)
+    ins, (xl, ls, ss, acc), kept = _whole_run(_fold_block(step), n, 4, (4, 5) if histories else (6,), names)
     if histories:
         return ca.Function(name, ins, [kept[0], kept[1], ls, ss, acc], names,
                            ["telemetry", "x", "loop_state_final", "state_final", "summary"])
