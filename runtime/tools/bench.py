@@ -11,6 +11,7 @@ overhead over the bare C call), and the wall time of the Theorem 1 check of both
 
 from __future__ import annotations
 
+import os
 import statistics
 import sys
 import time
@@ -210,7 +211,6 @@ def campaign_bench(runs: int = 2000) -> None:
     """Campaign throughput: ``runs`` NESO runs of standard.toml on 1 process, on every core and on a
     Dask LocalCluster of as many worker processes; the per-run Python overhead over the bare C call."""
     import dataclasses
-    import os
     import tempfile
     from pathlib import Path
 
@@ -233,7 +233,8 @@ def campaign_bench(runs: int = 2000) -> None:
         first = (_median_of(campaign(workers=1), 1), _median_of(campaign(workers=cores), 1))
         # then 1 process and the later pools alternately, so that a slower spell of the machine
         # falls on both (one campaign each took 10-20 % more or less than the next)
-        pairs = [(_median_of(campaign(workers=1), 1), _median_of(campaign(workers=cores), 1)) for _ in range(3)]
+        work = [(_cpu_of(campaign(workers=1)), _cpu_of(campaign(workers=cores))) for _ in range(3)]
+        pairs = [(one[0], many[0]) for one, many in work]
         t1, tn = (statistics.median(p[i] for p in pairs) for i in range(2))
         cold = first[1]
         with LocalCluster(n_workers=cores, threads_per_worker=1, processes=True, dashboard_address=":0") as cl:
@@ -277,6 +278,12 @@ def campaign_bench(runs: int = 2000) -> None:
           "started; against the 1-process campaign flown just before)")
     print(f"  {cores} processes, later pools    {runs / tn:9.1f} runs/s "
           f"(scaling efficiency {_paired(pairs, 0, 1) / cores * 100:.0f} %, aim >= 90 %; median of 3 pairs' own)")
+    cpu = [(one[1], many[1]) for one, many in work if one[1] is not None and many[1] is not None]
+    if cpu:
+        busy = statistics.median(many[0] / one[0] for one, many in cpu)
+        idle = statistics.median(many[1] for _, many in cpu)
+        print(f"    the machine's CPU (every process, /proc/stat): {cores} processes used {(busy - 1) * 100:+.0f} % of "
+              f"the core-seconds of 1 process and left {idle:.2f} core-s idle (medians of the 3 pairs)")
     print(f"  Dask LocalCluster, {cores} workers {runs / td:9.1f} runs/s (overhead over local pools flown alternately "
           f"beside the cluster, {runs / tn_beside:.1f} runs/s: {(_paired(duo, 0, 1) - 1) * 100:+.0f} %, aim <= +10 %; "
           "median of 3 pairs' own)")
@@ -291,6 +298,26 @@ def _paired(pairs: Sequence[Sequence[float]], i: int, j: int) -> float:
     a slow spell of the machine that spans some rounds then moves both sides of a ratio alike,
     where a ratio of the two sides' medians would mix rounds of different speeds."""
     return statistics.median(p[i] / p[j] for p in pairs)
+
+
+def _cpu_of(fn: Callable[[], object]) -> tuple[float, tuple[float, float] | None]:
+    """The wall time of one call of ``fn`` [s] and the machine's busy and idle core-seconds over it
+    (every process: a campaign's client, its workers and any scheduler), None without /proc/stat."""
+    def ticks() -> tuple[int, int] | None:
+        try:
+            with open("/proc/stat") as f:
+                v = [int(x) for x in f.readline().split()[1:]]
+        except OSError:
+            return None
+        return sum(v), v[3] + v[4]  # all, idle + iowait
+
+    a, t0 = ticks(), time.perf_counter()
+    fn()
+    wall, b = time.perf_counter() - t0, ticks()
+    if a is None or b is None:
+        return wall, None
+    hz = float(os.sysconf("SC_CLK_TCK"))
+    return wall, ((b[0] - a[0] - (b[1] - a[1])) / hz, (b[1] - a[1]) / hz)
 
 
 def _median_of(fn: Callable[[], object], n: int) -> float:

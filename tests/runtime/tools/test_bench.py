@@ -1,8 +1,12 @@
-"""The benchmark's reading of another revision's build flags, and its paired ratios (runtime/tools/bench.py)."""
+"""The benchmark's reading of another revision's build flags, its paired ratios and its CPU accounting
+(runtime/tools/bench.py)."""
 
 from __future__ import annotations
 
+import os
 import subprocess
+import time
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -43,3 +47,16 @@ def test_a_ratio_is_the_median_of_each_rounds_own() -> None:
     assert bench._paired(rounds, 1, 0) == pytest.approx(2.0)
     skewed = [(1.0, 4.0), (2.0, 2.0), (3.0, 3.0)]  # medians 2 and 3: 0.67; own ratios 0.25, 1, 1: median 1
     assert bench._paired(skewed, 0, 1) == pytest.approx(1.0)
+
+
+@pytest.mark.skipif(not Path("/proc/stat").exists(), reason="needs /proc/stat")
+def test_a_campaign_s_cpu_counts_the_core_seconds_it_kept_busy() -> None:
+    def spin() -> None:  # 0.3 s of this process's CPU
+        t0 = time.process_time()
+        while time.process_time() - t0 < 0.3:
+            pass
+
+    wall, cpu = bench._cpu_of(spin)
+    assert cpu is not None
+    busy, idle = cpu
+    assert wall >= 0.3 and 0.25 <= busy <= wall * (os.cpu_count() or 1) + 0.05 and idle >= 0.0
