@@ -297,8 +297,9 @@ Designs = dict[tuple[float, float, float, float], float]
 def designs(spec: CampaignSpec, values: np.ndarray, controllers: tuple[str, ...] | None = None) -> Designs:
     """The Theorem 1 design values (:func:`runtime.stability.in_flight.designs`) of each controller
     of ``spec`` (or ``controllers``) at the sample ``values`` (one row): computed once by a
-    campaign's client and given to every task (:func:`remembered`), for the workers' runs of the
-    same observer parameters. A scenario that does not parse gives none (its runs say why)."""
+    campaign's client and given to every task (:func:`runtime.stability.in_flight.remember`), for
+    the workers' runs of the same observer parameters. A scenario that does not parse gives none
+    (its runs say why)."""
     base, out = base_document(spec), {}
     for c in controllers or spec.controllers:
         try:
@@ -306,11 +307,6 @@ def designs(spec: CampaignSpec, values: np.ndarray, controllers: tuple[str, ...]
         except InputError:
             continue
     return out
-
-
-def remembered(known: Designs) -> None:
-    """Take the design values ``known`` (:func:`designs`, from the campaign's client)."""
-    in_flight.remember(known)
 
 
 def worker_start() -> None:
@@ -330,7 +326,7 @@ def task(spec: CampaignSpec, rows: np.ndarray, batch: Batch, known: Designs) -> 
     values (:func:`designs`). Here, not in the engine: a worker then imports no more than this
     module, which its fork server preloads (the engine's pyarrow would be 0.08 s of its start and a
     thread in it)."""
-    remembered(known)
+    in_flight.remember(known)
     ctrl, idx = batch
     return run_batch(spec, rows, idx, ctrl)
 
@@ -338,7 +334,7 @@ def task(spec: CampaignSpec, rows: np.ndarray, batch: Batch, known: Designs) -> 
 def evaluate_task(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,
                   seed_index: int | None, known: Designs) -> list[dict[str, Any]]:
     """:func:`task` for :class:`runtime.campaign.engine.Evaluator`: the rows without their signals."""
-    remembered(known)
+    in_flight.remember(known)
     rows = run_batch(spec, values, indices, controller, seed_index)
     for r in rows:
         r.pop(SERIES_KEY, None)
