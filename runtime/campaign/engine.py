@@ -37,7 +37,7 @@ import pyarrow.parquet as pq
 
 from runtime import strict_json
 from runtime.backend import binding
-from runtime.campaign.runner import SERIES_KEY, Batch, Designs, check_spec, designs, evaluate_task, task, worker_start
+from runtime.campaign.runner import Batch, Designs, Part, check_spec, designs, evaluate_task, task, worker_start
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.campaign.statistics import clopper_pearson
@@ -184,32 +184,31 @@ def _done_runs(out: Path, ident: dict[str, str]) -> dict[tuple[str, int], bool]:
     return done
 
 
-def series_table(rows: list[dict[str, Any]]) -> pa.Table | None:
-    """The signals of the ``rows`` that have them: ``controller``, ``run`` and a ``list<double>``
-    column per signal (:func:`runtime.campaign.runner.series`), built from the arrays (row by row,
-    pyarrow's conversion took ten times as long as the Parquet write); None when no row has any."""
-    sig = [r for r in rows if SERIES_KEY in r]
-    if not sig:
+def series_table(part: Part) -> pa.Table | None:
+    """The signals of the ``part``'s runs that have them: ``controller``, ``run`` and a
+    ``list<double>`` column per signal (:func:`runtime.campaign.runner.series`), made from the
+    part's flat arrays without a copy; None when no run has any."""
+    s = part.series
+    if not s:
         return None
-    cols: dict[str, pa.Array] = {"controller": pa.array([r["controller"] for r in sig], pa.string()),
-                                 "run": pa.array([r["run"] for r in sig], pa.int64())}
-    for name in sig[0][SERIES_KEY]:
-        arrays = [np.asarray(r[SERIES_KEY][name], dtype=np.float64) for r in sig]
-        offsets = np.zeros(len(arrays) + 1, dtype=np.int32)
-        np.cumsum([a.size for a in arrays], out=offsets[1:])
-        cols[name] = pa.ListArray.from_arrays(pa.array(offsets), pa.array(np.concatenate(arrays)))
+    offsets = pa.array(s["offsets"])
+    cols: dict[str, pa.Array] = {"controller": pa.array([part.controller] * len(s["run"]), pa.string()),
+                                 "run": pa.array(s["run"])}
+    for name, values in s.items():
+        if name not in ("run", "offsets"):
+            cols[name] = pa.ListArray.from_arrays(offsets, pa.array(values))
     return pa.table(cols)
 
 
-def _write_part(out: Path, ctrl: str, rows: list[dict[str, Any]], ident: dict[str, str]) -> None:
-    name = f"{ctrl}-{rows[0]['run']:07d}-{rows[-1]['run']:07d}.parquet"
-    sig = series_table(rows)
-    plain = [{k: v for k, v in r.items() if k != SERIES_KEY} for r in rows]
+def _write_part(out: Path, part: Part, ident: dict[str, str]) -> None:
+    runs = part.columns["run"]
+    name = f"{part.controller}-{runs[0]:07d}-{runs[-1]:07d}.parquet"
+    sig = series_table(part)
     meta = {f"{_META_PREFIX}{k}": v for k, v in ident.items()}
     meta[f"{_META_PREFIX}series"] = "1" if sig is not None else "0"
     if sig is not None:  # the signals first: a part whose table is there always has its signals
         _atomic(sig.replace_schema_metadata(meta), out / SERIES / name)
-    _atomic(pa.Table.from_pylist(plain).replace_schema_metadata(meta), out / PARTS / name)
+    _atomic(pa.table(part.columns).replace_schema_metadata(meta), out / PARTS / name)
 
 
 def _atomic(table: pa.Table, path: Path) -> None:
@@ -319,7 +318,7 @@ def _windowed(submit: Callable[[Any], Any], wait: Callable[[set[Any]], Any], tod
 
 
 def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: int, known: Designs,
-           skip: Callable[[str], bool] = lambda c: False) -> Iterator[tuple[Batch, list[dict[str, Any]]]]:
+           skip: Callable[[str], bool] = lambda c: False) -> Iterator[tuple[Batch, Part]]:
     work = tasks(todo, workers)
     if workers == 1:
         for b in work:
@@ -328,7 +327,7 @@ def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: i
         return
     from concurrent.futures import FIRST_COMPLETED, wait
 
-    def here(b: Batch) -> list[dict[str, Any]]:
+    def here(b: Batch) -> Part:
         return task(spec, values[b[1]], b, known)
 
     # while the workers start (the first pool of a process starts the fork server, or spawns fresh
@@ -341,7 +340,7 @@ def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: i
         for b, f in _windowed(lambda b: pool.submit(task, spec, values[b[1]], b, known),
                               lambda fs: next(iter(wait(fs, return_when=FIRST_COMPLETED).done)), work, 2 * workers,
                               skip, here, started.done):
-            yield b, (f if isinstance(f, list) else f.result())
+            yield b, (f if isinstance(f, Part) else f.result())
 
 
 #: A task flies up to this many consecutive batches of one controller, and its runs are one part:
@@ -373,7 +372,7 @@ def tasks(todo: list[Batch], workers: int) -> list[Batch]:
 
 
 def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any, known: Designs,
-          skip: Callable[[str], bool] = lambda c: False) -> Iterator[tuple[Batch, list[dict[str, Any]]]]:
+          skip: Callable[[str], bool] = lambda c: False) -> Iterator[tuple[Batch, Part]]:
     from distributed import as_completed
 
     threads = max(1, sum(client.nthreads().values()))
@@ -388,10 +387,10 @@ def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any
 
     try:
         for g, f in _windowed(submit, lambda fs: next(finished), tasks(todo, threads), 2 * threads, skip):
-            rows = f.result()
+            part = f.result()
             flying.discard(f)
             f.release()
-            yield g, rows
+            yield g, part
     finally:
         client.cancel(list(flying))
 
@@ -516,16 +515,17 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
             spec, values, todo, workers or os.cpu_count() or 1, known, skip)
         tally = Tally(spec, done_runs, total)
         tally.write(out)
-        for (ctrl, _), rows in engine:
-            _write_part(out, ctrl, rows, ident)
-            done += len(rows)
-            tally.add(ctrl, [bool(r["passed"]) for r in rows])
+        for (ctrl, _), part in engine:
+            _write_part(out, part, ident)
+            passed = part.passed
+            done += len(passed)
+            tally.add(ctrl, passed)
             tally.write(out)
             if progress is not None:
                 progress(done, total, tally.line())
             if seq is not None:
-                for r in rows:
-                    seq.add(ctrl, bool(r["passed"]))
+                for ok in passed:
+                    seq.add(ctrl, ok)
     return assemble(out)
 
 

@@ -13,7 +13,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from runtime.campaign import engine
-from runtime.campaign.runner import SERIES_KEY
+from runtime.campaign.runner import SERIES_KEY, part
 from runtime.errors import InputError
 
 IDENT = {"spec_sha256": "s" * 64, "model_sha256": "m" * 64}
@@ -34,13 +34,28 @@ def test_the_series_table_is_pyarrows_own_conversion_of_the_rows() -> None:
     want = pa.Table.from_pylist([{"controller": r["controller"], "run": r["run"],
                                   **{k: v.tolist() for k, v in r[SERIES_KEY].items()}}
                                  for r in rows if SERIES_KEY in r])
-    got = engine.series_table(rows)
+    got = engine.series_table(part("neso", rows))
     assert got is not None and got.schema.equals(want.schema)
     assert got.column("run").to_pylist() == [0, 1, 3]
     for name in ("a_deg", "b_deg"):  # NaN compared as NaN
         for g, w in zip(got.column(name).to_pylist(), want.column(name).to_pylist()):
             np.testing.assert_array_equal(np.array(g), np.array(w))
-    assert engine.series_table([_row("neso", 4, series=False)]) is None
+    assert engine.series_table(part("neso", [_row("neso", 4, series=False)])) is None
+
+
+def test_a_part_keeps_every_column_of_every_row_in_first_given_order() -> None:
+    # a run that raised has no results: first in its task, its row must not drop the others' columns
+    failed = {"controller": "neso", "run": 0, "passed": False, "status": "error: RuntimeError: x"}
+    rows = [failed, _row("neso", 1), _row("neso", 2, series=False)]
+    p = part("neso", rows)
+    assert list(p.columns) == ["controller", "run", "passed", "status", "peak"]
+    assert p.columns["peak"] == [None, rows[1]["peak"], rows[2]["peak"]]
+    assert p.columns["status"] == ["error: RuntimeError: x", None, None]
+    assert p.runs == [0, 1, 2] and p.passed == [False, True, False]
+    assert list(p.series["run"]) == [1] and list(p.series["offsets"]) == [0, 5]
+    np.testing.assert_array_equal(p.series["a_deg"], rows[1][SERIES_KEY]["a_deg"])
+    table = pa.table(p.columns)  # what the part's file holds
+    assert table.column("peak").to_pylist() == p.columns["peak"]
 
 
 def _folder(tmp_path: Path, parts: list[list[dict[str, Any]]]) -> Path:
@@ -48,7 +63,7 @@ def _folder(tmp_path: Path, parts: list[list[dict[str, Any]]]) -> Path:
     (out / engine.PARTS).mkdir(parents=True)
     (out / engine.SERIES).mkdir()
     for rows in parts:
-        engine._write_part(out, rows[0]["controller"], rows, IDENT)
+        engine._write_part(out, part(rows[0]["controller"], rows), IDENT)
     return out
 
 

@@ -126,10 +126,10 @@ def test_a_fresh_worker_imports_no_root_finder() -> None:
             "assert 'scipy.optimize' not in sys.modules, 'imported with the runner'\n"
             "spec = dataclasses.replace(runner.load('standard'), runs=2, controllers=('neso',))\n"
             "vals, known = np.array(eval(sys.argv[1])), eval(sys.argv[2])\n"
-            "rows = runner.task(spec, vals, ('neso', [0, 1]), known)\n"
+            "cols = runner.task(spec, vals, ('neso', [0, 1]), known).columns\n"
             "assert 'pyarrow' not in sys.modules, 'a task needs no engine'\n"
-            "assert all(r['status'] == 'ok' for r in rows), [r['status'] for r in rows]\n"
-            "print('scipy.optimize' in sys.modules, rows[0]['design_dv_d1'], rows[0]['design_dv_d2'])\n")
+            "assert cols['status'] == ['ok', 'ok'], cols['status']\n"
+            "print('scipy.optimize' in sys.modules, cols['design_dv_d1'][0], cols['design_dv_d2'][0])\n")
     from runtime.campaign import runner
 
     spec = dataclasses.replace(runner.load("standard"), runs=2, controllers=("neso",))
