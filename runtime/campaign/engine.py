@@ -291,13 +291,14 @@ def _interleaved(todo: list[Batch]) -> list[Batch]:
 
 def _windowed(submit: Callable[[Any], Any], wait: Callable[[set[Any]], Any], todo: list[Any], window: int,
               skip: Callable[[str], bool], meanwhile: Callable[[Any], Any] | None = None,
-              up: Callable[[], bool] | None = None) -> Iterator[tuple[Any, Any]]:
-    """Keep at most ``window`` batches (or tasks of them: anything whose first item is its
-    controller) in flight; a controller ``skip`` says is decided gets no new one. ``wait`` returns
-    one finished future of the set. With ``meanwhile``, until ``up()`` says a worker has started
-    (without ``up``: until the first future has finished), this process flies the next batches
-    itself with it (yielded with its result in place of a future) instead of waiting for the
-    workers to start."""
+              up: Callable[[], bool] | None = None, first_batch: int | None = None) -> Iterator[tuple[Any, Any]]:
+    """Keep at most ``window`` batches (or tasks of them: (controller, runs)) in flight; a
+    controller ``skip`` says is decided gets no new one. ``wait`` returns one finished future of
+    the set. With ``meanwhile``, until ``up()`` says a worker has started (without ``up``: until
+    the first future has finished), this process flies the next tasks itself with it (yielded
+    with its result in place of a future) instead of waiting for the workers to start; with
+    ``first_batch``, only that many runs of a task at a time (the rest stays the next task), so
+    that it stops soon after the workers are up rather than flying beside them."""
     pending = deque(todo)
     flying: dict[Any, Any] = {}
     while pending or flying:
@@ -307,8 +308,12 @@ def _windowed(submit: Callable[[Any], Any], wait: Callable[[set[Any]], Any], tod
                 flying[submit(b)] = b
         if meanwhile is not None and pending and not (up() if up is not None else any(f.done() for f in flying)):
             b = pending.popleft()
-            if not skip(b[0]):
-                yield b, meanwhile(b)
+            if skip(b[0]):
+                continue
+            if first_batch is not None and len(b[1]) > first_batch:
+                pending.appendleft((b[0], b[1][first_batch:]))  # consecutive runs still: one part
+                b = (b[0], b[1][:first_batch])
+            yield b, meanwhile(b)
             continue
         meanwhile = None  # the workers are up: this process only collects from now on
         if not flying:
@@ -339,15 +344,15 @@ def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: i
         started = pool.submit(int)
         for b, f in _windowed(lambda b: pool.submit(task, spec, values[b[1]], b, known),
                               lambda fs: next(iter(wait(fs, return_when=FIRST_COMPLETED).done)), work, 2 * workers,
-                              skip, here, started.done):
+                              skip, here, started.done, spec.batch_size):
             yield b, (f if isinstance(f, Part) else f.result())
 
 
 #: A task flies up to this many consecutive batches of one controller, and its runs are one part:
-#: the cost of a task apart from its flights (a part's two Parquet files, about 6 ms of the client's
+#: the cost of a task apart from its flights (a part's two Parquet files, about 5 ms of the client's
 #: CPU, and on Dask the scheduler's and the worker's bookkeeping, about 7 ms more) was a tenth of a
-#: 20-run batch's 70 ms.
-TASK_BATCHES = 4
+#: 20-run batch's 50-70 ms; 8 batches halve the parts of 4 (and the table's reads of them).
+TASK_BATCHES = 8
 #: ... as long as this many batches per worker remain after it: the tasks shrink towards the end,
 #: the last ones a batch each, so that the workers finish together.
 TASKS_PER_WORKER = 2

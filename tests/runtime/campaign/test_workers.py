@@ -73,7 +73,26 @@ def test_this_process_stops_flying_once_a_worker_is_up() -> None:
     assert sorted(b[1][0] for b, _ in got) == list(range(6))
 
 
-def test_tasks_group_consecutive_batches_of_one_controller() -> None:
+def test_this_process_flies_a_task_a_batch_at_a_time_while_the_workers_start() -> None:
+    todo: list[engine.Batch] = [("neso", list(range(4 * i, 4 * i + 4))) for i in range(4)]  # tasks of 2 batches
+    here: list[engine.Batch] = []
+    submitted: list[engine.Batch] = []
+
+    def submit(b: engine.Batch) -> _Future:
+        submitted.append(b)
+        f = _Future()
+        f.finished = True
+        return f
+
+    got = list(engine._windowed(submit, lambda fs: next(iter(fs)), todo, 1, lambda c: False,
+                                lambda b: here.append(b) or [], lambda: len(here) >= 1, 2))
+    assert here == [("neso", [4, 5])]  # the first batch of the task after the window's, then a worker was up
+    assert submitted[:2] == [todo[0], ("neso", [6, 7])]  # the rest of that task is the next task, one part
+    assert sorted(i for b, _ in got for i in b[1]) == list(range(16))  # every run once
+
+
+def test_tasks_group_consecutive_batches_of_one_controller(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(engine, "TASK_BATCHES", 4)  # several tasks per controller on these few batches
     todo = engine._interleaved([("neso", [2 * i, 2 * i + 1]) for i in range(10)]
                                + [("backstepping", [2 * i, 2 * i + 1]) for i in range(7)])
     tasks = engine.tasks(todo, workers=1)
@@ -92,6 +111,7 @@ def test_tasks_group_consecutive_batches_of_one_controller() -> None:
 def test_a_task_holds_no_gap_of_runs_a_part_already_has(monkeypatch: pytest.MonkeyPatch) -> None:
     # a resumed campaign: runs 4-5 are in a part, so the batches before and after them are two tasks
     monkeypatch.setattr(engine, "TASKS_PER_WORKER", 1)  # up to 4 batches per task on these few
+    monkeypatch.setattr(engine, "TASK_BATCHES", 4)
     todo = [("neso", [0, 1]), ("neso", [2, 3])] + [("neso", [i, i + 1]) for i in range(6, 18, 2)]
     assert engine.tasks(todo, workers=1)[:2] == [("neso", [0, 1, 2, 3]), ("neso", list(range(6, 14)))]
 
