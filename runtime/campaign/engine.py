@@ -20,6 +20,7 @@ import json
 import math
 import os
 import platform
+import threading
 import time
 import warnings
 from collections import deque
@@ -294,28 +295,55 @@ def _windowed(submit: Callable[[Any], Any], wait: Callable[[set[Any]], Any], tod
               up: Callable[[], bool] | None = None, first_batch: int | None = None) -> Iterator[tuple[Any, Any]]:
     """Keep at most ``window`` batches (or tasks of them: (controller, runs)) in flight; a
     controller ``skip`` says is decided gets no new one. ``wait`` returns one finished future of
-    the set. With ``meanwhile``, until ``up()`` says a worker has started (without ``up``: until
-    the first future has finished), this process flies the next tasks itself with it (yielded
-    with its result in place of a future) instead of waiting for the workers to start; with
-    ``first_batch``, only that many runs of a task at a time (the rest stays the next task), so
-    that it stops soon after the workers are up rather than flying beside them."""
+    the set.
+
+    With ``meanwhile``, the first window is submitted from a thread: a process pool's first submit
+    waits for its workers to start (the first pool of a process starts their fork server, which
+    imports the runner: 0.24 s). Until ``up()`` says they have (without ``up``: until that thread
+    has submitted the window), this process flies the next tasks itself with ``meanwhile``, each
+    yielded with its result in place of a future; with ``first_batch``, only that many runs of a
+    task at a time (the rest stays the next task), so that it stops within a batch of the
+    workers being up rather than flying beside them."""
     pending = deque(todo)
     flying: dict[Any, Any] = {}
+    if meanwhile is not None:
+        head: list[Any] = []
+        while pending and len(head) < window:
+            b = pending.popleft()
+            if not skip(b[0]):
+                head.append(b)
+        submitted = threading.Event()
+        failed: list[BaseException] = []
+
+        def start() -> None:
+            try:
+                for b in head:
+                    flying[submit(b)] = b  # this process reads ``flying`` only after the join below
+            except BaseException as exc:  # raised again in this process, below
+                failed.append(exc)
+            finally:
+                submitted.set()
+
+        starter = threading.Thread(target=start, name="campaign-start", daemon=True)
+        starter.start()
+        try:
+            while pending and not (up() if up is not None else submitted.is_set()):
+                b = pending.popleft()
+                if skip(b[0]):
+                    continue
+                if first_batch is not None and len(b[1]) > first_batch:
+                    pending.appendleft((b[0], b[1][first_batch:]))  # consecutive runs still: one part
+                    b = (b[0], b[1][:first_batch])
+                yield b, meanwhile(b)
+        finally:
+            starter.join()
+        if failed:
+            raise failed[0]
     while pending or flying:
         while pending and len(flying) < window:
             b = pending.popleft()
             if not skip(b[0]):
                 flying[submit(b)] = b
-        if meanwhile is not None and pending and not (up() if up is not None else any(f.done() for f in flying)):
-            b = pending.popleft()
-            if skip(b[0]):
-                continue
-            if first_batch is not None and len(b[1]) > first_batch:
-                pending.appendleft((b[0], b[1][first_batch:]))  # consecutive runs still: one part
-                b = (b[0], b[1][:first_batch])
-            yield b, meanwhile(b)
-            continue
-        meanwhile = None  # the workers are up: this process only collects from now on
         if not flying:
             break
         f = wait(set(flying))
@@ -337,14 +365,12 @@ def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: i
 
     # while the workers start (the first pool of a process starts the fork server, or spawns fresh
     # interpreters, and they import the runner), this process, which has everything imported,
-    # flies tasks itself
+    # flies tasks itself, until the first window is submitted: a worker has started then, and this
+    # process stops flying (its flights beside the workers' would oversubscribe the cores)
     with _process_pool(workers) as pool:
-        # done once a worker has started (a pool forked from a running server is up in about 70 ms):
-        # this process then stops flying, its flights beside the workers' would oversubscribe the cores
-        started = pool.submit(int)
         for b, f in _windowed(lambda b: pool.submit(task, spec, values[b[1]], b, known),
                               lambda fs: next(iter(wait(fs, return_when=FIRST_COMPLETED).done)), work, 2 * workers,
-                              skip, here, started.done, spec.batch_size):
+                              skip, here, first_batch=spec.batch_size):
             yield b, (f if isinstance(f, Part) else f.result())
 
 

@@ -7,6 +7,7 @@ import multiprocessing
 import os
 import subprocess
 import sys
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -23,34 +24,40 @@ class _Future:
         return self.finished
 
 
-def test_this_process_flies_batches_until_the_first_worker_answers() -> None:
+def test_this_process_flies_batches_while_the_first_window_is_submitted() -> None:
+    # a first pool's first submit waits for the workers' fork server: here it waits until this
+    # process has flown two batches itself
     todo: list[engine.Batch] = [("neso", [i]) for i in range(8)]
-    submitted: list[tuple[_Future, engine.Batch]] = []
+    submitted: list[engine.Batch] = []
     here: list[engine.Batch] = []
+    server_up = threading.Event()
 
     def submit(b: engine.Batch) -> _Future:
+        assert server_up.wait(10.0)
+        submitted.append(b)
         f = _Future()
-        submitted.append((f, b))
+        f.finished = True
         return f
 
     def meanwhile(b: engine.Batch) -> list[int]:
         here.append(b)
-        if len(here) == 2:  # the workers are up: the first batch sent to them comes back
-            submitted[0][0].finished = True
+        if len(here) == 2:
+            server_up.set()
         return b[1]
 
-    def wait(fs: set[Any]) -> Any:
-        f = next(f for f, _ in submitted if f in fs and f.finished) if any(f.finished for f in fs) else None
-        if f is None:
-            f = next(f for f, _ in submitted if f in fs)
-            f.finished = True
-        return f
+    got = list(engine._windowed(submit, lambda fs: next(iter(fs)), todo, 2, lambda c: False, meanwhile))
+    assert len(here) >= 2 and here == todo[2:2 + len(here)]  # the tasks after the window's, flown here
+    assert submitted[:2] == todo[:2] and not [b for b in here if b in submitted]
+    assert sorted(i for b, _ in got for i in b[1]) == list(range(8))  # every batch once
 
-    got = list(engine._windowed(submit, wait, todo, 2, lambda c: False, meanwhile))
-    assert [b for b, _ in got[:2]] == [todo[2], todo[3]]  # the two after the window's, flown here
-    assert here == [todo[2], todo[3]]  # and no more once a worker had answered
-    assert sorted(b[1][0] for b, _ in got) == list(range(8))  # every batch once
-    assert [b for _, b in submitted] == [t for t in todo if t not in here]
+
+def test_a_failed_submit_while_this_process_flies_is_raised() -> None:
+    def submit(b: engine.Batch) -> _Future:
+        raise RuntimeError("the workers did not start")
+
+    with pytest.raises(RuntimeError, match="did not start"):
+        list(engine._windowed(submit, lambda fs: next(iter(fs)), [("neso", [i]) for i in range(4)], 2,
+                              lambda c: False, lambda b: b[1]))
 
 
 def test_this_process_stops_flying_once_a_worker_is_up() -> None:
