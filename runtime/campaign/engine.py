@@ -237,30 +237,51 @@ def _start_context() -> Any:
 
 
 @contextmanager
-def _process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
-    """Worker processes (:func:`_start_context`) with numpy's BLAS/OpenMP pinned to one thread. The
-    variables are set for the pool's whole life (its workers, and the fork server the first pool
-    starts, read them as they import numpy), and this process's values are restored after."""
+def _threads_pinned() -> Iterator[None]:
+    """numpy's BLAS/OpenMP pinned to one thread (:data:`THREAD_VARS`) in this process's environment
+    while inside, for the processes started meanwhile; this process's values restored after."""
     saved = {v: os.environ.get(v) for v in THREAD_VARS}
     for v in THREAD_VARS:
         os.environ[v] = "1"
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=_start_context(), initializer=worker_start)
     try:
-        yield pool
-    except BrokenProcessPool as exc:
-        pool.shutdown(wait=False, cancel_futures=True)
-        raise WorkerStartError(f"a worker process stopped before it could fly ({exc}); {GUARD_HINT}") from None
-    except BaseException:
-        pool.shutdown(wait=True, cancel_futures=True)  # Ctrl-C: the running batches end, no new one starts
-        raise
-    else:
-        pool.shutdown(wait=True)
+        yield
     finally:
         for v, old in saved.items():
             if old is None:
                 os.environ.pop(v, None)
             else:
                 os.environ[v] = old
+
+
+def start_fork_server() -> None:
+    """Start the local workers' fork server (:func:`_start_context`) now, where the platform has
+    one: it imports the runner (0.24 s) while this process prepares the campaign (a fresh process
+    imports the samplers' scipy.stats meanwhile, 0.7 s), instead of when the first task is
+    submitted. A server already running is kept."""
+    from multiprocessing import forkserver
+
+    if _start_context().get_start_method() == "forkserver":
+        with _threads_pinned():  # the server's numpy, and every worker forked from it
+            forkserver.ensure_running()
+
+
+@contextmanager
+def _process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
+    """Worker processes (:func:`_start_context`) with numpy's BLAS/OpenMP pinned to one thread. The
+    variables are set for the pool's whole life (its workers, and the fork server the first pool
+    starts, read them as they import numpy), and this process's values are restored after."""
+    with _threads_pinned():
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=_start_context(), initializer=worker_start)
+        try:
+            yield pool
+        except BrokenProcessPool as exc:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise WorkerStartError(f"a worker process stopped before it could fly ({exc}); {GUARD_HINT}") from None
+        except BaseException:
+            pool.shutdown(wait=True, cancel_futures=True)  # Ctrl-C: the running batches end, no new one starts
+            raise
+        else:
+            pool.shutdown(wait=True)
 
 
 @contextmanager
@@ -514,6 +535,8 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
     if until_bound is not None and not 0.0 < until_bound < 1.0:
         raise InputError(f"--until-bound must satisfy 0 < --until-bound < 1 (a success rate), got {until_bound!r}")
     lib = binding.load(auto_build=True)  # built once here, before any worker needs it
+    if scheduler is None and (workers or os.cpu_count() or 1) > 1:
+        start_fork_server()
     man = manifest(spec, lib)
     ident = identity(man)
     man_path = out / MANIFEST

@@ -144,6 +144,21 @@ def test_workers_are_forked_from_one_single_threaded_server() -> None:
     assert loaded == [True, False, False, False]
 
 
+@pytest.mark.skipif("forkserver" not in multiprocessing.get_all_start_methods() or not os.path.isdir("/proc/self/task"),
+                    reason="needs a fork server and /proc to read its environment")
+def test_the_fork_server_starts_ahead_of_the_pool_with_the_threads_pinned(monkeypatch: pytest.MonkeyPatch) -> None:
+    from multiprocessing import forkserver
+
+    monkeypatch.setenv("OMP_NUM_THREADS", "7")
+    engine.start_fork_server()
+    server = forkserver._forkserver._forkserver_pid  # type: ignore[attr-defined]
+    assert server is not None and os.environ["OMP_NUM_THREADS"] == "7"  # this process's own value kept
+    env = dict(v.split("=", 1) for v in Path(f"/proc/{server}/environ").read_text().split("\0") if "=" in v)
+    assert all(env[v] == "1" for v in engine.THREAD_VARS)
+    with engine._process_pool(1) as pool:  # the pool's workers are forked from that server
+        assert pool.submit(_parent, 0).result()[1] == server
+
+
 def test_a_fresh_worker_imports_no_root_finder() -> None:
     # what a worker does: import the campaign runner (the fork server's preload), then fly a batch
     # of the client's samples with the controllers' design values the client gives it
