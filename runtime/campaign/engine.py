@@ -400,23 +400,29 @@ def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: i
 #: CPU, and on Dask the scheduler's and the worker's bookkeeping, about 7 ms more) was a tenth of a
 #: 20-run batch's 50-70 ms; 8 batches halve the parts of 4 (and the table's reads of them).
 TASK_BATCHES = 8
+#: ... and up to this many runs (one batch at least): a task's rows and signals, about 20 kB a run,
+#: are held by its worker and by the client until its part is written (a 100,000-run campaign of
+#: 100-run batches in tasks of 800 runs peaked at 151 MB per worker, against 105 MB with 400).
+TASK_RUNS = 400
 #: ... as long as this many batches per worker remain after it: the tasks shrink towards the end,
 #: the last ones a batch each, so that the workers finish together.
 TASKS_PER_WORKER = 2
 
 
 def tasks(todo: list[Batch], workers: int) -> list[Batch]:
-    """The tasks of ``todo`` (controller, its runs): each up to :data:`TASK_BATCHES` batches of one
-    controller that follow one another in that controller's order with no run between them (a
-    resumed campaign's parts do not overlap), as many as leaves :data:`TASKS_PER_WORKER` batches
-    per worker after the task's first; the tasks in the order of their first batches."""
+    """The tasks of ``todo`` (controller, its runs): each up to :data:`TASK_BATCHES` batches and
+    :data:`TASK_RUNS` runs of one controller that follow one another in that controller's order
+    with no run between them (a resumed campaign's parts do not overlap), as many as leaves
+    :data:`TASKS_PER_WORKER` batches per worker after the task's first; the tasks in the order of
+    their first batches."""
     open_: dict[str, tuple[list[Batch], int]] = {}
     groups: list[list[Batch]] = []
+    most = max(1, min(TASK_BATCHES, TASK_RUNS // max((len(b[1]) for b in todo), default=1)))
     for k, b in enumerate(todo):
         g, per = open_.get(b[0], (None, 0))
         if g is None or len(g) == per or g[-1][1][-1] + 1 != b[1][0]:
             left = len(todo) - k - 1
-            g, per = [], max(1, min(TASK_BATCHES, left // (TASKS_PER_WORKER * max(1, workers))))
+            g, per = [], max(1, min(most, left // (TASKS_PER_WORKER * max(1, workers))))
             open_[b[0]] = (g, per)
             groups.append(g)
         g.append(b)

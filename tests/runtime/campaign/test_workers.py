@@ -115,6 +115,14 @@ def test_tasks_group_consecutive_batches_of_one_controller(monkeypatch: pytest.M
     assert engine.tasks(todo[:2], workers=4) == todo[:2]  # too few to group
 
 
+@pytest.mark.parametrize("batch", [20, 100, 500])
+def test_a_task_holds_up_to_task_runs_runs_and_one_batch_at_least(batch: int) -> None:
+    many = [("neso", list(range(batch * i, batch * (i + 1)))) for i in range(200)]
+    sizes = [len(t[1]) for t in engine.tasks(many, workers=2)]
+    assert max(sizes) == max(batch, min(engine.TASK_BATCHES * batch, engine.TASK_RUNS // batch * batch))
+    assert sum(sizes) == 200 * batch
+
+
 def test_a_task_holds_no_gap_of_runs_a_part_already_has(monkeypatch: pytest.MonkeyPatch) -> None:
     # a resumed campaign: runs 4-5 are in a part, so the batches before and after them are two tasks
     monkeypatch.setattr(engine, "TASKS_PER_WORKER", 1)  # up to 4 batches per task on these few
