@@ -189,20 +189,18 @@ def series_table(part: Part) -> pa.Table | None:
     """The signals of the ``part``'s runs that have them: ``controller``, ``run`` and a
     ``list<double>`` column per signal (:func:`runtime.campaign.runner.series`), made from the
     part's flat arrays without a copy; None when no run has any."""
-    s = part.series
-    if not s:
+    if not part.signals:
         return None
-    offsets = pa.array(s["offsets"])
-    cols: dict[str, pa.Array] = {"controller": pa.array([part.controller] * len(s["run"]), pa.string()),
-                                 "run": pa.array(s["run"])}
-    for name, values in s.items():
-        if name not in ("run", "offsets"):
-            cols[name] = pa.ListArray.from_arrays(offsets, pa.array(values))
+    offsets = pa.array(part.offsets)
+    cols: dict[str, pa.Array] = {"controller": pa.array([part.controller] * len(part.signal_runs), pa.string()),
+                                 "run": pa.array(part.signal_runs)}
+    for name, values in part.signals.items():
+        cols[name] = pa.ListArray.from_arrays(offsets, pa.array(values))
     return pa.table(cols)
 
 
 def _write_part(out: Path, part: Part, ident: dict[str, str]) -> None:
-    runs = part.columns["run"]
+    runs = part.runs
     name = f"{part.controller}-{runs[0]:07d}-{runs[-1]:07d}.parquet"
     sig = series_table(part)
     meta = {f"{_META_PREFIX}{k}": v for k, v in ident.items()}

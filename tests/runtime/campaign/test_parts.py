@@ -52,8 +52,8 @@ def test_a_part_keeps_every_column_of_every_row_in_first_given_order() -> None:
     assert p.columns["peak"] == [None, rows[1]["peak"], rows[2]["peak"]]
     assert p.columns["status"] == ["error: RuntimeError: x", None, None]
     assert p.runs == [0, 1, 2] and p.passed == [False, True, False]
-    assert list(p.series["run"]) == [1] and list(p.series["offsets"]) == [0, 5]
-    np.testing.assert_array_equal(p.series["a_deg"], rows[1][SERIES_KEY]["a_deg"])
+    assert list(p.signal_runs) == [1] and list(p.offsets) == [0, 5]
+    np.testing.assert_array_equal(p.signals["a_deg"], rows[1][SERIES_KEY]["a_deg"])
     table = pa.table(p.columns)  # what the part's file holds
     assert table.column("peak").to_pylist() == p.columns["peak"]
 
