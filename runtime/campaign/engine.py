@@ -5,12 +5,12 @@ with the whole-run C call. Locally the tasks go to ``--workers`` processes (defa
 runs them in this process), each with numpy's BLAS pinned to one thread. With ``--scheduler
 tcp://HOST:PORT`` they go to an existing Dask distributed cluster instead (its workers' thread
 pools are the cluster's to set: ``OMP_NUM_THREADS=1`` in their environment). A task flies up to
-:data:`TASK_BATCHES` consecutive batches of one controller (:func:`tasks`), and a finished task is
-written at once as a Parquet part (``parts/``); a rerun into the same folder flies only the runs no
-part holds, so an interrupted campaign resumed gives the table an uninterrupted one gives. The
-table ``campaign.parquet`` is every part, sorted by controller and run. The results never depend on
-the workers or the engine: the samples and every run's seeds depend only on the spec and its root
-seed.
+:data:`TASK_BATCHES` consecutive batches and :data:`TASK_RUNS` runs of one controller
+(:func:`tasks`), and a finished task is written at once as a Parquet part (``parts/``); a rerun into
+the same folder flies only the runs no part holds, so an interrupted campaign resumed gives the
+table an uninterrupted one gives. The table ``campaign.parquet`` is every part, sorted by
+controller and run. The results never depend on the workers or the engine: the samples and every
+run's seeds depend only on the spec and its root seed.
 """
 
 from __future__ import annotations
