@@ -157,8 +157,11 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     t_call, t_own, t_fly = statistics.median(calls), statistics.median(own), statistics.median(flights)
     rounds = list(zip(calls, own, flights))
     fly_call, own_call, fly_own = _paired(rounds, 2, 0), _paired(rounds, 1, 0), _paired(rounds, 2, 1)
+    after_whole, after_small, swept = _python_after_the_call(lib, sc)
     t_step = _median_of(lambda: simulate(sc, lib, "step"), 3)
-    t_vm = _median_of(lambda: simulate(sc, None, "casadi"), 1)
+    vm, vm4 = (lambda: simulate(sc, None, "casadi")), (lambda: simulate(sc, None, "casadi", plant_substeps=4))
+    vm(), vm4()  # each builds its CasADi Function on first use: not what a run costs
+    t_vm, t_vm4 = _median_of(vm, 3), _median_of(vm4, 3)
     print("nominal 30 s closed-loop run (1500 periods)")
     print(f"  whole run, one C call       {t_call * 1e3:9.2f} ms (hgv_closed_loop_run alone; median of 11 rounds of 5)")
     print(f"  flight with its metrics     {t_fly * 1e3:9.2f} ms (simulate + metrics as run and runtime.fly, the "
@@ -166,11 +169,46 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     print(f"    of which the C flight     {t_own * 1e3:9.2f} ms (hgv_closed_loop_flight alone, its summary folded in: "
           f"{own_call:.2f} x the bare call; the flight with metrics {fly_own:.2f} x it; each ratio the median "
           "of the 11 rounds' own)")
+    print(f"    the Python around it      {after_whole * 1e6:9.0f} us right after the whole-run call for its part "
+          f"before the call (the scenario's per-period inputs, the fold's settings), {after_small * 1e6:.0f} us "
+          f"after a small C call (medians of 31 alternated rounds): the flight's {swept / 1e6:.1f} MB of inputs, "
+          "histories and work sweep the caches the Python runs from")
     print(f"  stepped via ctypes          {t_step * 1e3:9.2f} ms (median of 3)")
-    print(f"  stepped via CasADi VM       {t_vm * 1e3:9.2f} ms")
-    print(f"  ratio VM-stepped / whole    {t_vm / t_call:9.1f} x (goal >= 200 x)")
+    print(f"  stepped via CasADi VM       {t_vm * 1e3:9.2f} ms (median of 3; with 4 plant RK4 steps per period "
+          f"{t_vm4 * 1e3:.2f} ms, {(t_vm4 / t_vm - 1) * 100:+.0f} %: the VM's run costs its calls more than the "
+          "plant's arithmetic)")
+    print(f"  ratio VM-stepped / whole    {t_vm / t_call:9.1f} x (goal >= 200 x, set when a period flew 4 plant RK4 "
+          "steps: one step made the C run faster by more than the VM's)")
     whole_run_against_baseline(lib, baseline)
     embedded_bench()
+
+
+def _python_after_the_call(lib: binding.Library, sc: Any) -> tuple[float, float, int]:
+    """Why the Python around a flight's C call costs what it does: the Python a flight runs before its
+    call (the scenario's per-period inputs, the fold's settings) timed right after the whole-run call
+    and right after a small C call, from warm caches [s]; and the bytes the flight's call reads and
+    writes (its inputs, outputs and work)."""
+    from runtime.sim import run_summary
+
+    whole, small = lib["hgv_closed_loop_run"], lib["hgv_controller_init"]
+
+    def python() -> None:
+        sc.commands(), sc.disturbances(), sc.plant_params_sequence(), sc.noise_sequence()
+        run_summary.settings(sc)
+
+    rounds = []
+    for _ in range(31):  # alternately, so that a slower spell of the machine falls on both
+        times = []
+        for call in (whole.call, small.call):
+            call()
+            t0 = time.perf_counter()
+            python()
+            times.append(time.perf_counter() - t0)
+        rounds.append(times)
+
+    spec = next(s for s in lib.manifest["functions"] if s["name"] == "hgv_closed_loop_flight")
+    values = sum(int(np.prod(io["shape"])) for io in spec["inputs"] + spec["outputs"]) + spec["sz_w"]
+    return statistics.median(r[0] for r in rounds), statistics.median(r[1] for r in rounds), 8 * values
 
 
 def embedded_bench() -> None:
