@@ -1,10 +1,12 @@
 """``make results``: the documentation's results page, written from real runs on this machine.
 
 ``python -m runtime.tools.results --out docs/results.md [--quick]`` flies the paper's three cases,
-the actuator-lag sweep, the ``standard`` and ``realism`` campaigns (1,000 runs per controller;
-``--quick``: 100), the margins at the paper's two flight conditions, the 6 × 6 envelope, the
-worst-case search (3 trials of 300; ``--quick``: 1 of 60) and the tuning, the controller variants
-side by side on held-out samples, the rare-event estimates, processor in the loop (``make pil``,
+the actuator-lag sweep, the predictor realisation against the delay-free one, the ``standard`` and
+``realism`` campaigns (1,000 runs per controller; ``--quick``: 100) and why NESO fails on
+``standard``, the rate sweep of ``standard`` (100 runs per point; ``--quick``: 20), the margins at
+the paper's two flight conditions and (not ``--quick``) over the 6 × 6 envelope's grid, the
+envelope, the worst-case search (3 trials of 300; ``--quick``: 1 of 60) and the tuning, the
+controller variants side by side on held-out samples, the rare-event estimates, processor in the loop (``make pil``,
 where its packages are installed), then ``make bench``, and writes every number it prints with the
 machine and the date. Nothing on the page is typed by hand.
 """
@@ -13,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import datetime
 import io
 import math
@@ -25,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from model.layout import ATTITUDE
+from model.layout import ATTITUDE, IDX
 
 
 def machine() -> str:
@@ -75,7 +78,7 @@ def lag_section() -> list[str]:
     return lines + [""]
 
 
-def _campaign_rows(name: str, runs: int) -> tuple[list[str], float]:
+def _campaign_rows(name: str, runs: int) -> tuple[list[str], float, Any]:
     import runtime
     from runtime.campaign import report
 
@@ -91,7 +94,7 @@ def _campaign_rows(name: str, runs: int) -> tuple[list[str], float]:
         caveat = f" (from {nf} failures: too few to rank)" if 0 < nf < report.MIN_FAILURES_TO_RANK else ""
         out.append(f"| `{name}` | {ctrl} | {s['passed']}/{s['runs']} | [{lo * 100:.2f}, {hi * 100:.2f}] % | "
                    f"{s['lower_bound_90'] * 100:.2f} % | {fails or '-'} | {drivers}{caveat} |")
-    return out, wall
+    return out, wall, c
 
 
 def campaign_section(runs: int) -> list[str]:
@@ -100,42 +103,273 @@ def campaign_section(runs: int) -> list[str]:
              "most correlated with failure (Spearman, signed or by distance from the box's middle).", "",
              "| spec | controller | passed | 90 % interval | lower bound | failures by criterion | drivers |",
              "|---|---|---|---|---|---|---|"]
-    walls = []
+    walls, flown = [], {}
     for name in ("standard", "realism"):
-        rows, wall = _campaign_rows(name, runs)
+        rows, wall, flown[name] = _campaign_rows(name, runs)
         lines += rows
         walls.append(f"`{name}` {wall:.1f} s")
-    return lines + ["", "Wall time (both controllers, table and summary): " + ", ".join(walls) + ".", ""]
+    lines += ["", "Wall time (both controllers, table and summary): " + ", ".join(walls) + ".", "",
+              true_error_line(flown["realism"].table), ""]
+    std = flown["standard"]
+    return lines + failure_section(std.table, runs) + theorem1_lines(std.summary["controllers"]["neso"], std.table)
+
+
+def theorem1_lines(neso: dict[str, Any], table: Any) -> list[str]:
+    """Theorem 1 in flight on ``standard``: per NESO group (``neso``: the campaign summary's) the design
+    dv, the share of runs inside it, the channels whose observed |x̃1| stayed within r0 and the largest
+    ratio; and how the runs inside both design dv's and those outside fared (``table``)."""
+    th = neso["theorem1_in_flight"]
+    runs = table[table.controller == "neso"]
+    both = runs.inside_design_d1.astype(bool) & runs.inside_design_d2.astype(bool)
+    units = {"d1": "rad/s²", "d2": "rad/s³"}
+
+    def share(v: float | None) -> str:
+        return _f(None if v is None else v * 100, ".1f")
+
+    groups = "; ".join(
+        f"group {g[1]}: {share(t['fraction_inside_design_dv'])} % of the runs kept ḋ{g[1]} within the design's "
+        f"dv ({t['design_dv']:.3g} {units[g]}), and {share(t['channels_within_radius'])} % of the channels kept "
+        f"|x̃1| within r0 (largest ratio {_f(t['certificate_ratio_max'], '.3g')})" for g, t in th.items())
+    return ["### Theorem 1 in flight (`standard`, NESO)", "",
+            f"Over the campaign's {len(runs)} NESO runs, {groups}. Of the {int(both.sum())} runs inside both design "
+            f"dv's, {int(runs[both].passed.sum())} passed; of the {int((~both).sum())} outside, "
+            f"{int(runs[~both].passed.sum())} did.", ""]
+
+
+def true_error_line(table: Any) -> str:
+    """How many of ``realism``'s NESO runs in ``table`` would fail ``standard``'s criterion on the true
+    attitude's steady-state error, which ``realism`` does not judge."""
+    from runtime.campaign import runner
+
+    limit = runner.load("standard").criteria["steady_state_error_deg"]
+    neso = table[table.controller == "neso"]
+    true = neso[[f"steady_state_error_deg_{q}" for q in ("gammaV", "beta", "alpha")]].max(axis=1)  # NaN: none
+    return (f"`realism`, NESO: {int((true > limit).sum())} of the {int(true.notna().sum())} runs with a steady state "
+            f"have a true attitude steady-state error beyond {limit:g} deg, `standard`'s limit, which `realism` "
+            "does not judge (its two criteria are the measured attitude's error and the true error beyond the "
+            "sensor's error bound).")
+
+
+#: The sideslip whose first crossing the failure analysis times [deg].
+SIDESLIP_EVENT_DEG = 5.0
+
+
+def first_times(r: Any, limits: Any) -> dict[str, float]:
+    """When each event first happened in the recorded run ``r`` (a ClosedLoopResult) [s], NaN for
+    never: each surface's command at its limit (|δ_cmd| ≥ ``limits`` [rad]: ``aileron``, ``rudder``,
+    ``elevator``, the x, y, z channels) and ``sideslip``, |β| beyond :data:`SIDESLIP_EVENT_DEG`."""
+    at = np.abs(r.telemetry["delta_cmd"]) >= np.asarray(limits)
+    events = {"aileron": at[:, 0], "rudder": at[:, 1], "elevator": at[:, 2],
+              "sideslip": np.abs(r.x[:, IDX["beta"]]) > math.radians(SIDESLIP_EVENT_DEG)}
+    return {k: float(r.t[np.argmax(v)]) if v.any() else math.nan for k, v in events.items()}
+
+
+def failure_section(table: Any, runs: int) -> list[str]:
+    """Why NESO fails on ``standard``: its failed runs of ``table`` (the campaign above) flown again
+    with their histories, the order of the events in each; the failed and the passed runs' rudder and
+    yaw-axis estimate; the passed runs' rudder peaks; the same samples flown with ``cleared``."""
+    import runtime
+    from model.vehicle import load_vehicle
+    from runtime.backend import binding
+    from runtime.campaign import runner, sampling
+    from runtime.campaign import spec as cs
+    from runtime.sim import scenario as scn
+    from runtime.sim.closed_loop_run import simulate
+
+    spec = cs.with_runs(runner.load("standard"), runs)
+    neso = table[table.controller == "neso"]
+    failed, passed = neso[~neso.passed], neso[neso.passed]
+    values, base, lib = sampling.samples(spec), runner.base_document(spec), binding.load()
+    times: dict[str, list[float]] = {}
+    rudder_first = 0
+    for i in failed.run.tolist():
+        sc = scn.parse(runner.document_for(spec, base, values[i], i, "neso"), f"{spec.name} run {i}")
+        ev = first_times(simulate(sc, lib), load_vehicle(sc.vehicle).deflection_max)
+        ev["aileron or elevator"] = min((v for v in (ev.pop("aileron"), ev.pop("elevator")) if math.isfinite(v)),
+                                        default=math.nan)
+        others = [v for k, v in ev.items() if k != "rudder" and math.isfinite(v)]
+        rudder_first += math.isfinite(ev["rudder"]) and all(ev["rudder"] <= v for v in others)
+        for k, v in ev.items():
+            times.setdefault(k, []).append(v)
+    med = {k: _f(float(np.nanmedian(v)) if np.isfinite(v).any() else math.nan, ".2f") for k, v in times.items()}
+    limit = math.degrees(load_vehicle(scn.load(spec.scenario).vehicle).deflection_max[1])
+    on_cleared = dataclasses.replace(spec, scenario="cleared", controllers=("neso",))
+    runner.check_spec(on_cleared)
+    cleared = runtime.run_campaign(on_cleared)
+    c = cleared.summary["controllers"]["neso"]
+    cp = cleared.table[cleared.table.passed]
+
+    def peaks(t: Any) -> str:
+        return f"median {t.max_deflection_deg_y.median():.1f} deg, 95th percentile " \
+               f"{np.percentile(t.max_deflection_deg_y, 95):.1f} deg"
+
+    return ["### Why NESO fails on `standard`", "",
+            f"Its {len(failed)} failed runs above, each flown again with its histories. The rudder command reached "
+            f"its limit first (before |β| passed {SIDESLIP_EVENT_DEG:g} deg and before the aileron's or the "
+            f"elevator's) in {rudder_first} of them. Median times: the rudder command at its limit {med['rudder']} s, "
+            f"|β| beyond {SIDESLIP_EVENT_DEG:g} deg {med['sideslip']} s, the aileron's or the elevator's command at "
+            f"its limit {med['aileron or elevator']} s.", "",
+            f"Medians over the failed and the passed runs: the rudder's saturated fraction "
+            f"{failed.saturated_fraction_y.median():.2f} and {passed.saturated_fraction_y.median():.2f}; the peak "
+            f"error of the y-axis (the rudder's) d2 estimate {failed.d2_estimate_error_peak_y.median():.3g} and "
+            f"{passed.d2_estimate_error_peak_y.median():.3g} rad/s². The passed runs' rudder peak: {peaks(passed)} "
+            f"(its limit {limit:g} deg).", "",
+            f"The same {runs} samples with `cleared` (r_γV = 4°/s²): {c['passed']}/{c['runs']} passed, one-sided "
+            f"90 % lower bound {c['lower_bound_90'] * 100:.2f} %; the rudder peak of its passed runs: {peaks(cp)}.",
+            ""]
+
+
+#: The rate sweep on the page: `standard` with these plant parameters ramped from t = RAMP_START_S
+#: over each of RAMP_DURATIONS_S.
+RAMP_TARGETS = {"moment_scale": 1.3, "control_scale": 0.7}
+RAMP_DURATIONS_S = (20.0, 10.0, 5.0, 2.0, 1.0)
+RAMP_START_S = 5.0
+
+
+def rate_sweep_section(quick: bool) -> list[str]:
+    """The rate sweep of ``standard`` (:data:`RAMP_TARGETS`), 100 runs per controller and duration
+    (``quick``: 20), and what the slowest ramp's NESO failures inside Theorem 1's dv failed."""
+    import pyarrow.parquet as pq
+
+    from runtime.campaign import rate_sweep, runner
+
+    runs = 20 if quick else 100
+    spec = dataclasses.replace(runner.load("standard"), runs=runs)
+    slowest = max(RAMP_DURATIONS_S)
+    with tempfile.TemporaryDirectory() as tmp:
+        rate_sweep.sweep(spec, RAMP_TARGETS, list(RAMP_DURATIONS_S), RAMP_START_S, Path(tmp))
+        table = (Path(tmp) / "rate_sweep.md").read_text().splitlines()
+        tables = {d: pq.read_table(Path(tmp) / f"ramp_{d:g}s" / "campaign.parquet").to_pydict()
+                  for d in RAMP_DURATIONS_S}
+    head = next(i for i, ln in enumerate(table) if ln.startswith("| ramp duration"))
+    ramps = ", ".join(f"`{n}` to {to:g}" for n, to in RAMP_TARGETS.items())
+    params = [f"--param {n}={to:g}" for n, to in RAMP_TARGETS.items()]
+    command = " ".join(["python -m runtime rate-sweep standard", *params, f"--runs {runs}"])
+    lines = ["## Rate sweep", "", f"`{command}`: {runs} runs per controller and duration. The plant's {ramps}, "
+             f"ramped from t = {RAMP_START_S:g} s over each duration. Runs inside Theorem 1's dv: "
+             "the share whose true ḋ stayed within the dv the flown NESO exponent a is optimal for (group 1 / "
+             "group 2).", "", *table[head:], ""]
+    per = "; ".join(f"{d:g} s {n_failed} of {n_inside}" for d, (n_failed, n_inside) in
+                    ((d, inside_dv_counts(t)) for d, t in tables.items()))
+    return lines + [f"NESO runs inside both design dv's that failed, per ramp duration: {per}. At the {slowest:g} s "
+                    f"ramp, {inside_dv_failures(tables[slowest])}.", ""]
+
+
+def _inside_both(rows: dict[str, list[Any]]) -> list[int]:
+    """The NESO runs of a campaign table (by column) whose true ḋ stayed within both design dv's."""
+    return [i for i, c in enumerate(rows["controller"])
+            if c == "neso" and rows["inside_design_d1"][i] and rows["inside_design_d2"][i]]
+
+
+def inside_dv_counts(rows: dict[str, list[Any]]) -> tuple[int, int]:
+    """(failed, all) of a campaign table's NESO runs inside both design dv's."""
+    inside = _inside_both(rows)
+    return sum(not rows["passed"][i] for i in inside), len(inside)
+
+
+def inside_dv_failures(rows: dict[str, list[Any]]) -> str:
+    """What a campaign table's (by column, undefined values null) NESO failures that stayed inside
+    Theorem 1's dv in both groups failed: how many of how many failures, the criteria with their
+    counts, the range of their largest steady-state errors [deg] (where all are defined)."""
+    failed = [i for i, c in enumerate(rows["controller"]) if c == "neso" and not rows["passed"][i]]
+    inside = [i for i in _inside_both(rows) if not rows["passed"][i]]
+    why = ", ".join(f"{c.removeprefix('pass_')} {n}" for c in rows if c.startswith("pass_")
+                    if (n := sum(not rows[c][i] for i in inside))) or "-"
+    errors = [[rows[f"steady_state_error_deg_{q}"][i] for q in ("gammaV", "beta", "alpha")] for i in inside]
+    # the table's undefined values are null (None); max() would also drop a NaN
+    finite = bool(errors) and all(e is not None and math.isfinite(e) for run in errors for e in run)
+    ss = [max(run) for run in errors] if finite else []
+    spread = f"; their largest steady-state errors {min(ss):.3f}-{max(ss):.3f} deg" if ss else ""
+    return (f"{len(inside)} of NESO's {len(failed)} failures stayed inside dv in both groups; the criteria they "
+            f"failed: {why}{spread}")
+
+
+def _range(values: list[float], fmt: str) -> str:
+    """``lo to hi`` of ``values`` in ``fmt`` (one value when they agree there), "-" for none."""
+    if not values:
+        return "-"
+    lo, hi = format(min(values), fmt), format(max(values), fmt)
+    return lo if lo == hi else f"{lo} to {hi}"
+
+
+def grid_margins_lines(points: list[dict[str, Any]]) -> list[str]:
+    """What the margins over a grid say (``points``: :func:`runtime.margins` over it): the trimmed
+    points that settle and whether they are stable, the ranges of their margins, the weakest
+    channels, the loci in the exclusion region, and the points that do not settle."""
+    trimmed = [p for p in points if p.get("channels")]
+    settled = [p for p in trimmed if p["settled"]]
+    chans = [(p, ch) for p in settled for ch in p["channels"]]
+
+    def vals(key: str) -> list[float]:
+        return [ch[key] for _, ch in chans if ch[key] is not None and math.isfinite(ch[key])]
+
+    lines = [f"Over the envelope's grid: {len(trimmed)} of {len(points)} points trimmed, {len(settled)} of them "
+             f"settle within 10 s of holding the trim, {sum(p['stable'] for p in settled)} of those stable "
+             f"(spectral radius {_range([p['spectral_radius'] for p in settled], '.3f')}). Over their channels: "
+             f"gain margin up {_range(vals('gain_margin_up_dB'), '+.2f')} dB, phase margin "
+             f"{_range(vals('phase_margin_deg'), '.1f')} deg, disk margin {_range(vals('disk_margin'), '.3f')}."]
+    downs = [(ch["gain_margin_down_dB"], p, ch) for p, ch in chans if ch["gain_margin_down_dB"] is not None]
+    if downs:
+        db, p, ch = max(downs, key=lambda d: d[0])
+        lines[-1] += f" The closest gain margin down: {db:+.2f} dB ({ch['channel']} at {p['point']})."
+    if chans:
+        p, ch = min(chans, key=lambda c: c[1]["disk_margin"])
+        lines[-1] += (f" The smallest disk margin: {ch['disk_margin']:.3f} ({ch['disk_gain_margin_dB']:.1f} dB, "
+                      f"{ch['disk_phase_margin_deg']:.1f} deg; {ch['channel']} at {p['point']}).")
+    inside = [f"{ch['channel']} at {p['point']}" for p, ch in chans if ch["enters_exclusion_region"]]
+    lines[-1] += f" Loci entering the exclusion region: {', '.join(inside) if inside else 'none'}."
+    loose = [p for p in trimmed if not p["settled"]]
+    if loose:
+        lines[-1] += (f" The {len(loose)} trimmed points that do not settle ({'; '.join(p['point'] for p in loose)}) "
+                      f"are flagged `settled: false`; {sum(not p['stable'] for p in loose)} of them have a spectral "
+                      "radius ≥ 1.")
+    return lines
 
 
 def clearance_section(quick: bool) -> list[str]:
     import runtime
 
     lines = ["## Clearance", "", "### Margins at the paper's two flight conditions (NESO)", "",
-             "| point | channel | GM up [dB] | GM down [dB] | PM [deg] | disk margin | settled |",
-             "|---|---|---|---|---|---|---|"]
+             "| point | channel | GM up [dB] | GM down [dB] | PM [deg] | disk margin | locus in the exclusion region "
+             "| settled | spectral radius |", "|---|---|---|---|---|---|---|---|---|"]
     for p in runtime.margins()["points"]:
         for ch in p.get("channels", []):
             lines.append(f"| {p['point']} | {ch['channel']} | {_f(ch['gain_margin_up_dB'], '+.2f')} | "
                          f"{_f(ch['gain_margin_down_dB'], '+.2f')} | {_f(ch['phase_margin_deg'], '.1f')} | "
-                         f"{_f(ch['disk_margin'], '.3f')} | {p['settled']} |")
+                         f"{_f(ch['disk_margin'], '.3f')} | {ch['enters_exclusion_region']} | {p['settled']} | "
+                         f"{p['spectral_radius']:.3f} |")
     env = runtime.envelope(altitude="30000:55000:6", speed="3000:7000:6")
+    failed = [c for c in env["cells"] if c["controller"] == "neso" and c["trim"] and not c["passed"]]
     lines += ["", "### Envelope: the nominal maneuver from trim over 30-55 km × 3000-7000 m/s (6 × 6)", "",
               f"{env['points']} points, {env['points_with_trim']} with a level-glide trim; passed at: "
-              + ", ".join(f"{c} {n}" for c, n in env["pass_region"].items()) + ".", ""]
+              + ", ".join(f"{c} {n}" for c, n in env["pass_region"].items()) + ". NESO's failures: "
+              + ("; ".join(f"{c['altitude_m'] / 1000:g} km, {c['speed_m_s']:g} m/s ({c['status'].split(';')[0]}; "
+                           f"saturated fraction {c['saturated_fraction']:.2f})" for c in failed) or "none") + ".", ""]
+    if not quick:
+        grid = runtime.margins(altitude="30000:55000:6", speed="3000:7000:6")["points"]
+        lines += ["### Margins over the envelope's grid (NESO)", "", *grid_margins_lines(grid), ""]
     budget, trials = (60, 1) if quick else (300, 3)
     wc = runtime.worst_case("standard", budget=budget, trials=trials)
     s = wc["spread"]
     lines += [f"### Worst case of `standard` (NESO, {trials} trial(s) of {budget} evaluations)", "",
               f"Worst robustness {_f(wc['worst_robustness'])} (spread over the trials: min {_f(s['min'])}, median "
               f"{_f(s['median'])}, max {_f(s['max'])}); flown again: {_f(wc['replayed_robustness'])} "
-              f"({'exact' if wc['replay_exact'] else 'not exact'}); {wc['worst_status']}.", ""]
+              f"({'exact' if wc['replay_exact'] else 'not exact'}); {wc['worst_status']}. Evaluations per trial: "
+              f"{', '.join(map(str, wc['evaluations_per_trial']))}; the first failure at evaluation "
+              f"{', '.join(_f(v, 'd') if v is not None else 'none' for v in wc['evaluations_to_first_failure'])}.",
+              ""]
+    t0 = time.perf_counter()
     tn = runtime.tune("standard", candidates=4 if quick else 16, runs=100 if quick else 500)
-    h = tn["held_out"]
-    lines += [f"### Tuning of N, h0 and r_β on `standard` ({tn['candidates']} candidates, {tn['runs']} runs each)",
-              "", f"Held-out lower bound (90 %): in use {h['in_use']['lower_bound_90'] * 100:.2f} %, tuned "
-              f"{h['tuned']['lower_bound_90'] * 100:.2f} %; tuned values "
-              + ", ".join(f"`{k}` = {v:.4g}" for k, v in tn["tuned"].items()) + ".", ""]
+    wall = time.perf_counter() - t0
+    h, tr = tn["held_out"], tn["training"]
+    lines += [f"### Tuning of N, h0 and r_β on `standard` ({tn['candidates']} candidates, {tn['runs']} runs each, "
+              f"{wall:.0f} s)", "",
+              "Values in use → tuned: "
+              + ", ".join(f"`{k}` {tn['in_use'][k]:.4g} → {v:.4g}" for k, v in tn["tuned"].items())
+              + f". Training lower bound (90 %): {tr['in_use']['lower_bound_90'] * 100:.2f} % → "
+              f"{tr['tuned']['lower_bound_90'] * 100:.2f} %. Held-out (seed {h['seed']}): "
+              f"{h['in_use']['passed']}/{h['in_use']['runs']} → {h['tuned']['passed']}/{h['tuned']['runs']}, lower "
+              f"bound {h['in_use']['lower_bound_90'] * 100:.2f} % → {h['tuned']['lower_bound_90'] * 100:.2f} %.", ""]
     return lines
 
 
@@ -287,6 +521,44 @@ def compare_section() -> list[str]:
     return ["## The paper's Section 4 beside this reproduction", "", *body[1:], ""]
 
 
+#: The predictor form's own setting in its comparison (the delay-free one flies the defaults).
+PREDICTOR_SETTING = {"controller_params.window": 30, "controller_params.cmd_h0": 0.02}
+
+
+def predictor_section() -> list[str]:
+    """The controller's predictor realisation (N = 30, h0 = T) against the generated delay-free one
+    (the defaults) on the nominal case and its four single changes, by CasADi's VM: the rudder and
+    sideslip peaks, or where the run departed; and the predictor at the defaults."""
+    import runtime
+    from model.interface import FORMS
+    from runtime.sim.closed_loop_run import simulate
+    from runtime.sim.metrics import compute
+
+    md = runtime.load_scenario("nominal").md
+    changes: dict[str, dict[str, Any]] = {
+        "nominal": {}, "moment coefficients × 1.2": {"plant.moment_scale": 1.2},
+        "control effectiveness × 0.8": {"plant.control_scale": 0.8},
+        "disturbance moments × 2": {"disturbance.moment_N_m": (2.0 * md).tolist()},
+        "window N = 10": {"controller_params.window": 10}}
+
+    def fly(over: dict[str, Any], form: str) -> dict[str, Any]:
+        return compute(simulate(runtime.load_scenario("nominal", overrides=over), None, "casadi", form=form))
+
+    def cell(m: dict[str, Any]) -> str:
+        if m["diverged"]:
+            return m["status"].split(";")[0].replace("diverged: attitude more than 90 deg from its reference from",
+                                                     "departs at")
+        return f"rudder {m['max_deflection_deg'][1]:.2f} deg, sideslip {m['sideslip_peak_deg']:.2f} deg"
+
+    pred, free = "predictor", FORMS[0]
+    lines = ["## The predictor realisation against the delay-free one (CasADi's VM)", "",
+             "| nominal scenario, one change | predictor (N = 30, h0 = T) | delay-free (the defaults: N = 20, "
+             "h0 = 2T) |", "|---|---|---|"]
+    for name, over in changes.items():
+        lines.append(f"| {name} | {cell(fly({**PREDICTOR_SETTING, **over}, pred))} | {cell(fly(over, free))} |")
+    return lines + ["", f"The predictor at the defaults, nominal: {cell(fly({}, pred))}.", ""]
+
+
 def substep_section() -> list[str]:
     """The plant's RK4 steps per period against the continuous-time reference (the nominal case and
     its four single changes)."""
@@ -334,7 +606,8 @@ def write(out: Path, quick: bool = False) -> Path:
     fig = runtime.fly("nominal").plot()  # the README's figure, made here with the page
     (out.parent / "images").mkdir(parents=True, exist_ok=True)
     fig.savefig(out.parent / "images" / "nominal.png", dpi=90)
-    for section in (compare_section, lag_section, substep_section, lambda: campaign_section(100 if quick else 1000),
+    for section in (compare_section, lag_section, predictor_section, substep_section,
+                    lambda: campaign_section(100 if quick else 1000), lambda: rate_sweep_section(quick),
                     lambda: clearance_section(quick), lambda: cleared_section(quick),
                     lambda: rare_event_section(quick), pil_section, bench_section):
         lines += section()
