@@ -45,7 +45,8 @@ build: $(STAMP)
 test: build $(STAMP_TEST)
 	$(PY) -m pytest -n auto --dist worksteal -m "not slow"
 
-# What is slower than the suite should be: the wheel, installed alone, and every example against it.
+# What is slower than the suite should be: the wheel, installed alone, and every example against it;
+# the results page in its quick form (without processor in the loop and the benchmarks).
 test-slow: build $(STAMP_TEST)
 	$(PY) -m pytest -m slow
 

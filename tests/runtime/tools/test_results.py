@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from model.layout import IDX
 from runtime.tools import results
@@ -124,3 +126,20 @@ def test_the_inside_dv_counts_are_neso_s_failed_and_all_inside_both() -> None:
     rows = _rows([("neso", True, True, True, True, 0.01), ("neso", False, True, True, False, 0.07),
                   ("neso", False, True, False, True, None), ("backstepping", False, True, True, False, 0.5)])
     assert results.inside_dv_counts(rows) == (1, 2)
+
+
+@pytest.mark.slow
+def test_the_quick_page_has_every_section_from_real_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # processor in the loop and the benchmarks have their own tests and take minutes: left out here
+    monkeypatch.setattr(results, "pil_section", lambda: ["## PIL (left out)", ""])
+    monkeypatch.setattr(results, "bench_section", lambda: ["## Benchmarks (left out)", ""])
+    page = results.write(tmp_path / "docs" / "results.md", quick=True).read_text()
+    for heading in ("## The paper's Section 4 beside this reproduction", "## The actuator lag",
+                    "## The predictor realisation against the delay-free one (CasADi's VM)",
+                    "## Plant RK4 steps per period", "## Campaigns", "### Why NESO fails on `standard`",
+                    "### Theorem 1 in flight (`standard`, NESO)", "## Rate sweep", "## Clearance",
+                    "### Tuning of N, h0 and r_β on `standard`", "## The cleared configuration", "## Rare events"):
+        assert heading in page
+    assert "(quick: smaller campaigns and searches)" in page
+    assert " nan" not in page.lower() and "inf " not in page  # undefined values are null, −∞ a departure
+    assert (tmp_path / "docs" / "images" / "nominal.png").stat().st_size > 10_000
