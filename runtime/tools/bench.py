@@ -183,14 +183,16 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     embedded_bench()
 
 
-def _python_after_the_call(lib: binding.Library, sc: Any) -> tuple[float, float, int]:
-    """Why the Python around a flight's C call costs what it does: the Python a flight runs before its
-    call (the scenario's per-period inputs, the fold's settings) timed right after the whole-run call
-    and right after a small C call, from warm caches [s]; and the bytes the flight's call reads and
-    writes (its inputs, outputs and work)."""
+def _python_after_the_call(lib: binding.Library, sc: Any, name: str = "hgv_closed_loop_run"
+                           ) -> tuple[float, float, int]:
+    """Why the Python around a whole-run C call costs what it does: the Python a run flies before its
+    call (the scenario's per-period inputs, the fold's settings) timed right after the call of
+    ``name`` and right after a small C call, from warm caches [s]; and the bytes the flight's call
+    (``hgv_closed_loop_flight``, or ``name`` when it is the summary) reads and writes: its inputs,
+    outputs and work."""
     from runtime.sim import run_summary
 
-    whole, small = lib["hgv_closed_loop_run"], lib["hgv_controller_init"]
+    whole, small = lib[name], lib["hgv_controller_init"]
 
     def python() -> None:
         sc.commands(), sc.disturbances(), sc.plant_params_sequence(), sc.noise_sequence()
@@ -206,7 +208,8 @@ def _python_after_the_call(lib: binding.Library, sc: Any) -> tuple[float, float,
             times.append(time.perf_counter() - t0)
         rounds.append(times)
 
-    spec = next(s for s in lib.manifest["functions"] if s["name"] == "hgv_closed_loop_flight")
+    measured = name if name == "hgv_closed_loop_summary" else "hgv_closed_loop_flight"
+    spec = next(s for s in lib.manifest["functions"] if s["name"] == measured)
     values = sum(int(np.prod(io["shape"])) for io in spec["inputs"] + spec["outputs"]) + spec["sz_w"]
     return statistics.median(r[0] for r in rounds), statistics.median(r[1] for r in rounds), 8 * values
 
@@ -329,6 +332,10 @@ def campaign_bench(runs: int = 2000) -> None:
           f"campaign's run {one * 1e3:.2f} ms (Python overhead {over * 100:.0f} %, goal <= 20 %; median of 15 "
           "rounds' own); "
           f"the bare whole-run call with histories {whole * 1e3:.2f} ms")
+    after_call, after_small, swept = _python_after_the_call(lib, scenarios[0], "hgv_closed_loop_summary")
+    print(f"    the run's Python before its call took {after_call * 1e6:.0f} us right after the summary call, "
+          f"{after_small * 1e6:.0f} us after a small C call (medians of 31 alternated rounds): the summary's "
+          f"{swept / 1e6:.2f} MB of inputs, outputs and work sweep the caches the Python runs from")
 
 
 def _paired(pairs: Sequence[Sequence[float]], i: int, j: int) -> float:
