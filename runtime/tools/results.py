@@ -1,7 +1,8 @@
 """``make results``: the documentation's results page, written from real runs on this machine.
 
 ``python -m runtime.tools.results --out docs/results.md [--quick]`` flies the paper's three cases,
-the actuator-lag sweep, the predictor realisation against the delay-free one, the ``standard`` and
+the actuator-lag sweep, the predictor realisation against the delay-free one, the sweeps of h0 and
+of the window N, the ``standard`` and
 ``realism`` campaigns (1,000 runs per controller; ``--quick``: 100) and why NESO fails on
 ``standard``, the rate sweep of ``standard`` (100 runs per point; ``--quick``: 20), the margins at
 the paper's two flight conditions and (not ``--quick``) over the 6 × 6 envelope's grid, the
@@ -534,12 +535,7 @@ def predictor_section() -> list[str]:
     from runtime.sim.closed_loop_run import simulate
     from runtime.sim.metrics import compute
 
-    md = runtime.load_scenario("nominal").md
-    changes: dict[str, dict[str, Any]] = {
-        "nominal": {}, "moment coefficients × 1.2": {"plant.moment_scale": 1.2},
-        "control effectiveness × 0.8": {"plant.control_scale": 0.8},
-        "disturbance moments × 2": {"disturbance.moment_N_m": (2.0 * md).tolist()},
-        "window N = 10": {"controller_params.window": 10}}
+    changes = _single_changes()
 
     def fly(over: dict[str, Any], form: str) -> dict[str, Any]:
         return compute(simulate(runtime.load_scenario("nominal", overrides=over), None, "casadi", form=form))
@@ -557,6 +553,87 @@ def predictor_section() -> list[str]:
     for name, over in changes.items():
         lines.append(f"| {name} | {cell(fly({**PREDICTOR_SETTING, **over}, pred))} | {cell(fly(over, free))} |")
     return lines + ["", f"The predictor at the defaults, nominal: {cell(fly({}, pred))}.", ""]
+
+
+def _single_changes() -> dict[str, dict[str, Any]]:
+    """The nominal case and its four single changes, as scenario overrides."""
+    import runtime
+
+    md = runtime.load_scenario("nominal").md
+    return {"nominal": {}, "moment coefficients × 1.2": {"plant.moment_scale": 1.2},
+            "control effectiveness × 0.8": {"plant.control_scale": 0.8},
+            "disturbance moments × 2": {"disturbance.moment_N_m": (2.0 * md).tolist()},
+            "window N = 10": {"controller_params.window": 10}}
+
+
+#: The bank reference counts as at its command within this [deg].
+REACHED_DEG = 0.01
+#: The differentiator's sign changes are counted over the run's last this many seconds.
+LIMIT_CYCLE_WINDOW_S = 18.0
+
+
+def window_h0_section() -> list[str]:
+    """The command filter's h0 and the window length N, which the paper leaves open: per h0 the
+    bank differentiator's acceleration sign changes late in the nominal run (a limit cycle), when
+    its reference reaches the command, and how far the metrics move from h0 = T over the nominal
+    case and its four single changes; over N = 1..30 the departures, the sideslip peak's spread,
+    the mode switches per channel, the elevator's largest one-period jump, and N = 50 in a harder
+    case."""
+    import runtime
+
+    period = runtime.load_scenario("nominal").period
+    cases = _single_changes()
+    angles = ("alpha_overshoot_deg", "bank_overshoot_deg", "sideslip_peak_deg")
+    h0s = (1.0, 1.5, 2.0, 4.0)
+    base = {name: runtime.fly("nominal", overrides={**over, "controller_params.cmd_h0": period}).metrics
+            for name, over in cases.items()}
+    lines = ["## The command filter's h0 and the window length N", "",
+             f"The nominal case, the bank channel: the sign changes of the differentiator's acceleration over the "
+             f"last {LIMIT_CYCLE_WINDOW_S:g} s (a limit cycle), when its reference comes within {REACHED_DEG:g} deg of "
+             "the command; over the nominal case and its four single changes, the largest change from h0 = T of "
+             "the overshoots and the sideslip peak, and of the steady-state errors [deg].", "",
+             "| h0 | sign changes | reference at the command | overshoots, sideslip peak | steady-state errors |",
+             "|---|---|---|---|---|"]
+    for h in h0s:
+        r = runtime.fly("nominal", overrides={"controller_params.cmd_h0": h * period}).result
+        acc = np.diff(r.telemetry["x1r_dot"][:, 0])
+        late = acc[r.t[1:] > r.t[-1] - LIMIT_CYCLE_WINDOW_S]
+        changes = int((np.sign(late[1:]) != np.sign(late[:-1])).sum())
+        near = np.flatnonzero(np.abs(r.telemetry["x1r"][:, 0] - r.command[-1, 0]) < math.radians(REACHED_DEG))
+        moved = {name: runtime.fly("nominal", overrides={**over, "controller_params.cmd_h0": h * period}).metrics
+                 for name, over in cases.items()}
+        d_ang = max(abs(moved[c][k] - base[c][k]) for c in cases for k in angles)
+        d_ss = max(abs(a - b) for c in cases
+                   for a, b in zip(moved[c]["steady_state_error_deg"], base[c]["steady_state_error_deg"]))
+        at = _f(float(r.t[near[0]]) if near.size else math.nan, ".2f")
+        lines.append(f"| {'' if h == 1.0 else format(h, 'g')}T | {changes} | {at} s | "
+                     f"{d_ang:.3f} | {d_ss:.2g} |")
+    sweep = {name: over for name, over in cases.items() if "controller_params.window" not in over}
+    peaks: dict[str, list[float]] = {name: [] for name in sweep}
+    departed = 0
+    for n in range(1, 31):
+        for name, over in sweep.items():
+            m = runtime.fly("nominal", overrides={**over, "controller_params.window": n}).metrics
+            departed += bool(m["diverged"])
+            peaks[name].append(m["sideslip_peak_deg"])
+    spread = "; ".join(f"{name} {max(v) - min(v):.2f}" for name, v in peaks.items())
+
+    def switches(n: int) -> list[int]:
+        mode = runtime.fly("nominal", overrides={"controller_params.window": n}).result.telemetry["mode"]
+        return [int(c) for c in (np.diff(mode, axis=0) != 0).sum(axis=0)]
+
+    def jump(n: int) -> float:
+        d = runtime.fly("nominal", overrides={"controller_params.window": n}).result.telemetry["delta"][:, 2]
+        return math.degrees(float(np.abs(np.diff(d)).max()))
+
+    hard = {**cases["control effectiveness × 0.8"], **cases["disturbance moments × 2"], "controller_params.window": 50}
+    status = runtime.fly("nominal", overrides=hard).metrics["status"].split(";")[0]
+    return lines + ["", f"N from 1 to 30 on the nominal case and the three single changes that leave N: {departed} of "
+                    f"{30 * len(sweep)} runs depart; the sideslip peak's spread over N [deg]: {spread}. Mode switches "
+                    f"per channel (attitude γV, β, α, then rates ωx, ωy, ωz), nominal: N = 1 {switches(1)}, N = 20 "
+                    f"{switches(20)}. The elevator's largest one-period deflection jump, nominal: "
+                    + ", ".join(f"N = {n} {jump(n):.1f} deg" for n in (5, 10, 20, 30))
+                    + f". N = 50 with control effectiveness × 0.8 and disturbance moments × 2: {status}.", ""]
 
 
 def substep_section() -> list[str]:
@@ -606,7 +683,7 @@ def write(out: Path, quick: bool = False) -> Path:
     fig = runtime.fly("nominal").plot()  # the README's figure, made here with the page
     (out.parent / "images").mkdir(parents=True, exist_ok=True)
     fig.savefig(out.parent / "images" / "nominal.png", dpi=90)
-    for section in (compare_section, lag_section, predictor_section, substep_section,
+    for section in (compare_section, lag_section, predictor_section, window_h0_section, substep_section,
                     lambda: campaign_section(100 if quick else 1000), lambda: rate_sweep_section(quick),
                     lambda: clearance_section(quick), lambda: cleared_section(quick),
                     lambda: rare_event_section(quick), pil_section, bench_section):

@@ -136,6 +136,7 @@ def test_the_quick_page_has_every_section_from_real_runs(tmp_path: Path, monkeyp
     page = results.write(tmp_path / "docs" / "results.md", quick=True).read_text()
     for heading in ("## The paper's Section 4 beside this reproduction", "## The actuator lag",
                     "## The predictor realisation against the delay-free one (CasADi's VM)",
+                    "## The command filter's h0 and the window length N",
                     "## Plant RK4 steps per period", "## Campaigns", "### Why NESO fails on `standard`",
                     "### Theorem 1 in flight (`standard`, NESO)", "## Rate sweep", "## Clearance",
                     "### Tuning of N, h0 and r_β on `standard`", "## The cleared configuration", "## Rare events"):
