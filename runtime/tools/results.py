@@ -534,11 +534,11 @@ def predictor_section() -> list[str]:
     from model.interface import FORMS
     from runtime.sim.closed_loop_run import simulate
     from runtime.sim.metrics import compute
+    from runtime.sim.substep_study import CHANGES, single_change
 
-    changes = _single_changes()
-
-    def fly(over: dict[str, Any], form: str) -> dict[str, Any]:
-        return compute(simulate(runtime.load_scenario("nominal", overrides=over), None, "casadi", form=form))
+    def fly(change: str, setting: dict[str, Any], form: str) -> dict[str, Any]:
+        sc = single_change(change, runtime.load_scenario("nominal", overrides=setting))
+        return compute(simulate(sc, None, "casadi", form=form))
 
     def cell(m: dict[str, Any]) -> str:
         if m["diverged"]:
@@ -550,20 +550,9 @@ def predictor_section() -> list[str]:
     lines = ["## The predictor realisation against the delay-free one (CasADi's VM)", "",
              "| nominal scenario, one change | predictor (N = 30, h0 = T) | delay-free (the defaults: N = 20, "
              "h0 = 2T) |", "|---|---|---|"]
-    for name, over in changes.items():
-        lines.append(f"| {name} | {cell(fly({**PREDICTOR_SETTING, **over}, pred))} | {cell(fly(over, free))} |")
-    return lines + ["", f"The predictor at the defaults, nominal: {cell(fly({}, pred))}.", ""]
-
-
-def _single_changes() -> dict[str, dict[str, Any]]:
-    """The nominal case and its four single changes, as scenario overrides."""
-    import runtime
-
-    md = runtime.load_scenario("nominal").md
-    return {"nominal": {}, "moment coefficients × 1.2": {"plant.moment_scale": 1.2},
-            "control effectiveness × 0.8": {"plant.control_scale": 0.8},
-            "disturbance moments × 2": {"disturbance.moment_N_m": (2.0 * md).tolist()},
-            "window N = 10": {"controller_params.window": 10}}
+    for change in CHANGES:
+        lines.append(f"| {change} | {cell(fly(change, PREDICTOR_SETTING, pred))} | {cell(fly(change, {}, free))} |")
+    return lines + ["", f"The predictor at the defaults, nominal: {cell(fly('none', {}, pred))}.", ""]
 
 
 #: The bank reference counts as at its command within this [deg].
@@ -580,13 +569,15 @@ def window_h0_section() -> list[str]:
     the mode switches per channel, the elevator's largest one-period jump, and N = 50 in a harder
     case."""
     import runtime
+    from runtime.sim.substep_study import CHANGES, single_change
+
+    def fly(change: str, setting: dict[str, Any]) -> Any:
+        return runtime.fly(single_change(change, runtime.load_scenario("nominal", overrides=setting)))
 
     period = runtime.load_scenario("nominal").period
-    cases = _single_changes()
     angles = ("alpha_overshoot_deg", "bank_overshoot_deg", "sideslip_peak_deg")
     h0s = (1.0, 1.5, 2.0, 4.0)
-    base = {name: runtime.fly("nominal", overrides={**over, "controller_params.cmd_h0": period}).metrics
-            for name, over in cases.items()}
+    base = {c: fly(c, {"controller_params.cmd_h0": period}).metrics for c in CHANGES}
     lines = ["## The command filter's h0 and the window length N", "",
              f"The nominal case, the bank channel: the sign changes of the differentiator's acceleration over the "
              f"last {LIMIT_CYCLE_WINDOW_S:g} s (a limit cycle), when its reference comes within {REACHED_DEG:g} deg of "
@@ -595,45 +586,45 @@ def window_h0_section() -> list[str]:
              "| h0 | sign changes | reference at the command | overshoots, sideslip peak | steady-state errors |",
              "|---|---|---|---|---|"]
     for h in h0s:
-        r = runtime.fly("nominal", overrides={"controller_params.cmd_h0": h * period}).result
+        r = fly("none", {"controller_params.cmd_h0": h * period}).result
         acc = np.diff(r.telemetry["x1r_dot"][:, 0])
         late = acc[r.t[1:] > r.t[-1] - LIMIT_CYCLE_WINDOW_S]
         changes = int((np.sign(late[1:]) != np.sign(late[:-1])).sum())
         near = np.flatnonzero(np.abs(r.telemetry["x1r"][:, 0] - r.command[-1, 0]) < math.radians(REACHED_DEG))
-        moved = {name: runtime.fly("nominal", overrides={**over, "controller_params.cmd_h0": h * period}).metrics
-                 for name, over in cases.items()}
-        d_ang = max(abs(moved[c][k] - base[c][k]) for c in cases for k in angles)
-        d_ss = max(abs(a - b) for c in cases
+        moved = {c: fly(c, {"controller_params.cmd_h0": h * period}).metrics for c in CHANGES}
+        d_ang = max(abs(moved[c][k] - base[c][k]) for c in CHANGES for k in angles)
+        d_ss = max(abs(a - b) for c in CHANGES
                    for a, b in zip(moved[c]["steady_state_error_deg"], base[c]["steady_state_error_deg"]))
         at = _f(float(r.t[near[0]]) if near.size else math.nan, ".2f")
         lines.append(f"| {'' if h == 1.0 else format(h, 'g')}T | {changes} | {at} s | "
                      f"{d_ang:.3f} | {d_ss:.2g} |")
-    sweep = {name: over for name, over in cases.items() if "controller_params.window" not in over}
-    peaks: dict[str, list[float]] = {name: [] for name in sweep}
+    sweep = [c for c in CHANGES if c != "window N = 10"]  # the sweep sets N itself
+    peaks: dict[str, list[float]] = {c: [] for c in sweep}
     departed = 0
     for n in range(1, 31):
-        for name, over in sweep.items():
-            m = runtime.fly("nominal", overrides={**over, "controller_params.window": n}).metrics
+        for c in sweep:
+            m = fly(c, {"controller_params.window": n}).metrics
             departed += bool(m["diverged"])
-            peaks[name].append(m["sideslip_peak_deg"])
+            peaks[c].append(m["sideslip_peak_deg"])
     spread = "; ".join(f"{name} {max(v) - min(v):.2f}" for name, v in peaks.items())
 
     def switches(n: int) -> list[int]:
-        mode = runtime.fly("nominal", overrides={"controller_params.window": n}).result.telemetry["mode"]
+        mode = fly("none", {"controller_params.window": n}).result.telemetry["mode"]
         return [int(c) for c in (np.diff(mode, axis=0) != 0).sum(axis=0)]
 
     def jump(n: int) -> float:
-        d = runtime.fly("nominal", overrides={"controller_params.window": n}).result.telemetry["delta"][:, 2]
+        d = fly("none", {"controller_params.window": n}).result.telemetry["delta"][:, 2]
         return math.degrees(float(np.abs(np.diff(d)).max()))
 
-    hard = {**cases["control effectiveness × 0.8"], **cases["disturbance moments × 2"], "controller_params.window": 50}
-    status = runtime.fly("nominal", overrides=hard).metrics["status"].split(";")[0]
+    harder = single_change("control effectiveness x0.8", runtime.load_scenario(
+        "nominal", overrides={"controller_params.window": 50}))
+    status = runtime.fly(single_change("disturbance x2", harder)).metrics["status"].split(";")[0]
     return lines + ["", f"N from 1 to 30 on the nominal case and the three single changes that leave N: {departed} of "
                     f"{30 * len(sweep)} runs depart; the sideslip peak's spread over N [deg]: {spread}. Mode switches "
                     f"per channel (attitude γV, β, α, then rates ωx, ωy, ωz), nominal: N = 1 {switches(1)}, N = 20 "
                     f"{switches(20)}. The elevator's largest one-period deflection jump, nominal: "
                     + ", ".join(f"N = {n} {jump(n):.1f} deg" for n in (5, 10, 20, 30))
-                    + f". N = 50 with control effectiveness × 0.8 and disturbance moments × 2: {status}.", ""]
+                    + f". N = 50 with control effectiveness x0.8 and disturbance x2: {status}.", ""]
 
 
 def substep_section() -> list[str]:
