@@ -158,7 +158,8 @@ SIDESLIP_EVENT_DEG = 5.0
 def first_times(r: Any, limits: Any) -> dict[str, float]:
     """When each event first happened in the recorded run ``r`` (a ClosedLoopResult) [s], NaN for
     never: each surface's command at its limit (|δ_cmd| ≥ ``limits`` [rad]: ``aileron``, ``rudder``,
-    ``elevator``, the x, y, z channels) and ``sideslip``, |β| beyond :data:`SIDESLIP_EVENT_DEG`."""
+    ``elevator``, the x, y, z channels: the condition the summary counts as saturated,
+    :mod:`model.run_summary`) and ``sideslip``, |β| beyond :data:`SIDESLIP_EVENT_DEG`."""
     at = np.abs(r.telemetry["delta_cmd"]) >= np.asarray(limits)
     events = {"aileron": at[:, 0], "rudder": at[:, 1], "elevator": at[:, 2],
               "sideslip": np.abs(r.x[:, IDX["beta"]]) > math.radians(SIDESLIP_EVENT_DEG)}
