@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from model.layout import ATTITUDE, IDX
+from model.layout import ATTITUDE, ATTITUDE_NAMES, IDX
 
 
 def machine() -> str:
@@ -144,25 +144,21 @@ def true_error_line(table: Any) -> str:
 
     limit = runner.load("standard").criteria["steady_state_error_deg"]
     neso = table[table.controller == "neso"]
-    true = neso[[f"steady_state_error_deg_{q}" for q in ("gammaV", "beta", "alpha")]].max(axis=1)  # NaN: none
+    true = neso[[f"steady_state_error_deg_{q}" for q in ATTITUDE_NAMES]].max(axis=1)  # NaN: none
     return (f"`realism`, NESO: {int((true > limit).sum())} of the {int(true.notna().sum())} runs with a steady state "
             f"have a true attitude steady-state error beyond {limit:g} deg, `standard`'s limit, which `realism` "
             "does not judge (its two criteria are the measured attitude's error and the true error beyond the "
             "sensor's error bound).")
 
 
-#: The sideslip whose first crossing the failure analysis times [deg].
-SIDESLIP_EVENT_DEG = 5.0
-
-
-def first_times(r: Any, limits: Any) -> dict[str, float]:
+def first_times(r: Any, limits: Any, sideslip_deg: float) -> dict[str, float]:
     """When each event first happened in the recorded run ``r`` (a ClosedLoopResult) [s], NaN for
     never: each surface's command at its limit (|δ_cmd| ≥ ``limits`` [rad]: ``aileron``, ``rudder``,
     ``elevator``, the x, y, z channels: the condition the summary counts as saturated,
-    :mod:`model.run_summary`) and ``sideslip``, |β| beyond :data:`SIDESLIP_EVENT_DEG`."""
+    :mod:`model.run_summary`) and ``sideslip``, |β| beyond ``sideslip_deg``."""
     at = np.abs(r.telemetry["delta_cmd"]) >= np.asarray(limits)
     events = {"aileron": at[:, 0], "rudder": at[:, 1], "elevator": at[:, 2],
-              "sideslip": np.abs(r.x[:, IDX["beta"]]) > math.radians(SIDESLIP_EVENT_DEG)}
+              "sideslip": np.abs(r.x[:, IDX["beta"]]) > math.radians(sideslip_deg)}
     return {k: float(r.t[np.argmax(v)]) if v.any() else math.nan for k, v in events.items()}
 
 
@@ -179,6 +175,7 @@ def failure_section(table: Any, runs: int) -> list[str]:
     from runtime.sim.closed_loop_run import simulate
 
     spec = cs.with_runs(runner.load("standard"), runs)
+    beta_max = float(spec.criteria["sideslip_peak_deg"])  # the sideslip the spec fails a run beyond
     neso = table[table.controller == "neso"]
     failed, passed = neso[~neso.passed], neso[neso.passed]
     values, base, lib = sampling.samples(spec), runner.base_document(spec), binding.load()
@@ -186,7 +183,7 @@ def failure_section(table: Any, runs: int) -> list[str]:
     rudder_first = 0
     for i in failed.run.tolist():
         sc = scn.parse(runner.document_for(spec, base, values[i], i, "neso"), f"{spec.name} run {i}")
-        ev = first_times(simulate(sc, lib), load_vehicle(sc.vehicle).deflection_max)
+        ev = first_times(simulate(sc, lib), load_vehicle(sc.vehicle).deflection_max, beta_max)
         ev["aileron or elevator"] = min((v for v in (ev.pop("aileron"), ev.pop("elevator")) if math.isfinite(v)),
                                         default=math.nan)
         others = [v for k, v in ev.items() if k != "rudder" and math.isfinite(v)]
@@ -207,9 +204,9 @@ def failure_section(table: Any, runs: int) -> list[str]:
 
     return ["### Why NESO fails on `standard`", "",
             f"Its {len(failed)} failed runs above, each flown again with its histories. The rudder command reached "
-            f"its limit first (before |β| passed {SIDESLIP_EVENT_DEG:g} deg and before the aileron's or the "
+            f"its limit first (before |β| passed {beta_max:g} deg and before the aileron's or the "
             f"elevator's) in {rudder_first} of them. Median times: the rudder command at its limit {med['rudder']} s, "
-            f"|β| beyond {SIDESLIP_EVENT_DEG:g} deg {med['sideslip']} s, the aileron's or the elevator's command at "
+            f"|β| beyond {beta_max:g} deg {med['sideslip']} s, the aileron's or the elevator's command at "
             f"its limit {med['aileron or elevator']} s.", "",
             f"Medians over the failed and the passed runs: the rudder's saturated fraction "
             f"{failed.saturated_fraction_y.median():.2f} and {passed.saturated_fraction_y.median():.2f}; the peak "
@@ -277,7 +274,7 @@ def inside_dv_failures(rows: dict[str, list[Any]]) -> str:
     inside = [i for i in _inside_both(rows) if not rows["passed"][i]]
     why = ", ".join(f"{c.removeprefix('pass_')} {n}" for c in rows if c.startswith("pass_")
                     if (n := sum(not rows[c][i] for i in inside))) or "-"
-    errors = [[rows[f"steady_state_error_deg_{q}"][i] for q in ("gammaV", "beta", "alpha")] for i in inside]
+    errors = [[rows[f"steady_state_error_deg_{q}"][i] for q in ATTITUDE_NAMES] for i in inside]
     # the table's undefined values are null (None); max() would also drop a NaN
     finite = bool(errors) and all(e is not None and math.isfinite(e) for run in errors for e in run)
     ss = [max(run) for run in errors] if finite else []
@@ -587,12 +584,13 @@ def window_h0_section() -> list[str]:
              "| h0 | sign changes | reference at the command | overshoots, sideslip peak | steady-state errors |",
              "|---|---|---|---|---|"]
     for h in h0s:
-        r = fly("none", {"controller_params.cmd_h0": h * period}).result
+        flown = {c: fly(c, {"controller_params.cmd_h0": h * period}) for c in CHANGES}
+        moved = {c: f.metrics for c, f in flown.items()}
+        r = flown["none"].result
         acc = np.diff(r.telemetry["x1r_dot"][:, 0])
         late = acc[r.t[1:] > r.t[-1] - LIMIT_CYCLE_WINDOW_S]
         changes = int((np.sign(late[1:]) != np.sign(late[:-1])).sum())
         near = np.flatnonzero(np.abs(r.telemetry["x1r"][:, 0] - r.command[-1, 0]) < math.radians(REACHED_DEG))
-        moved = {c: fly(c, {"controller_params.cmd_h0": h * period}).metrics for c in CHANGES}
         d_ang = max(abs(moved[c][k] - base[c][k]) for c in CHANGES for k in angles)
         d_ss = max(abs(a - b) for c in CHANGES
                    for a, b in zip(moved[c]["steady_state_error_deg"], base[c]["steady_state_error_deg"]))
@@ -601,21 +599,21 @@ def window_h0_section() -> list[str]:
                      f"{d_ang:.3f} | {d_ss:.2g} |")
     sweep = [c for c in CHANGES if c != "window N = 10"]  # the sweep sets N itself
     peaks: dict[str, list[float]] = {c: [] for c in sweep}
-    departed = 0
+    departed, nominal = 0, {}
     for n in range(1, 31):
         for c in sweep:
-            m = fly(c, {"controller_params.window": n}).metrics
-            departed += bool(m["diverged"])
-            peaks[c].append(m["sideslip_peak_deg"])
+            f = fly(c, {"controller_params.window": n})
+            departed += bool(f.metrics["diverged"])
+            peaks[c].append(f.metrics["sideslip_peak_deg"])
+            if c == "none":
+                nominal[n] = f.result
     spread = "; ".join(f"{name} {max(v) - min(v):.2f}" for name, v in peaks.items())
 
     def switches(n: int) -> list[int]:
-        mode = fly("none", {"controller_params.window": n}).result.telemetry["mode"]
-        return [int(c) for c in (np.diff(mode, axis=0) != 0).sum(axis=0)]
+        return [int(c) for c in (np.diff(nominal[n].telemetry["mode"], axis=0) != 0).sum(axis=0)]
 
     def jump(n: int) -> float:
-        d = fly("none", {"controller_params.window": n}).result.telemetry["delta"][:, 2]
-        return math.degrees(float(np.abs(np.diff(d)).max()))
+        return math.degrees(float(np.abs(np.diff(nominal[n].telemetry["delta"][:, 2])).max()))
 
     harder = single_change("control effectiveness x0.8", runtime.load_scenario(
         "nominal", overrides={"controller_params.window": 50}))

@@ -60,7 +60,7 @@ def test_the_first_times_are_each_event_s_first_sample_and_nan_for_never() -> No
     cmd[7, 2] = 0.36  # the elevator's beyond it at sample 7 only
     x[6:, IDX["beta"]] = math.radians(5.0) * np.array([1.0, 1.0001, 1.0, 1.2])  # beyond 5 deg first at sample 7
     run = SimpleNamespace(t=np.arange(n) * period, x=x, telemetry={"delta_cmd": cmd})
-    got = results.first_times(run, [0.35, 0.35, 0.35])
+    got = results.first_times(run, [0.35, 0.35, 0.35], 5.0)
     assert got["rudder"] == 2.0 and got["elevator"] == 3.5 and got["sideslip"] == 3.5
     assert math.isnan(got["aileron"])
 
