@@ -1,5 +1,5 @@
 """One campaign run: its scenario document, its flight through the generated whole-run summary
-(:func:`runtime.sim.closed_loop_run.summarise`: the metrics' reductions folded in C), its row.
+(:func:`runtime.sim.closed_loop_run.fly_summary`: the metrics' reductions folded in C), its row.
 
 A run's scenario is the base scenario's document with each dispersion applied (a key set, or its
 base value scaled), the controller set, and its own seeds for the sensor noise and a random
@@ -19,15 +19,15 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from model.layout import RUN_SERIES
+from model.layout import ATTITUDE_NAMES, RUN_SERIES
 from runtime.backend import binding
 from runtime.campaign import spec as cs
 from runtime.campaign.sampling import run_seed
 from runtime.campaign.spec import CampaignSpec, Dispersion, SpecError
 from runtime.errors import InputError
-from runtime.sim import document, metrics
+from runtime.sim import document, metrics, run_summary
 from runtime.sim import scenario as scn
-from runtime.sim.closed_loop_run import summarise
+from runtime.sim.closed_loop_run import FlightInputs, flight_inputs, fly_summary
 from runtime.sim.run_summary import Summary
 from runtime.stability import in_flight
 
@@ -215,39 +215,51 @@ def _failed(spec: CampaignSpec, row: dict[str, Any], exc: Exception) -> None:
 
 def _rows(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, indices: list[int], controller: str,
           seed_index: int | None) -> list[dict[str, Any]]:
-    """The rows of a batch, in three passes: every run's scenario, then the flights back to back,
-    then every row. The C calls sweep the processor's caches; between two of them only the inputs
-    of the next run are written, so the Python work of a batch runs on warm caches (measured:
-    each piece of it is 2-5 times slower right after a C call)."""
+    """The rows of a batch, in three passes: every run's scenario and flight inputs, then the
+    flights back to back, then every row. The C calls sweep the processor's caches; between two of
+    them only the inputs of the next run are written and its summary kept, so the Python work of a
+    batch runs on warm caches (measured: each piece of it is 2-5 times slower right after a C call)."""
     rows: list[dict[str, Any]] = []
-    scenarios: list[scn.Scenario | None] = []
+    prepared: list[tuple[scn.Scenario, FlightInputs] | None] = []
     for v, i in zip(values, indices):
         row: dict[str, Any] = {"controller": controller, "run": i}
         row.update({d.column: float(x) for d, x in zip(spec.dispersions, v)})
         rows.append(row)
         try:
             doc = document_for(spec, base, v, i if seed_index is None else seed_index, controller)
-            scenarios.append(scn.parse(doc, f"run {i}"))
+            sc = scn.parse(doc, f"run {i}")
+            prepared.append((sc, flight_inputs(sc, _library())))
         except Exception as exc:
             _failed(spec, row, exc)
-            scenarios.append(None)
-    flights: list[tuple[Summary, Array] | None] = []
-    for row, sc in zip(rows, scenarios):
+            prepared.append(None)
+    flights: list[tuple[Array, Array] | None] = []
+    for row, ready in zip(rows, prepared):
         try:
-            flights.append(None if sc is None else summarise(sc, _library()))
+            flights.append(None if ready is None else fly_summary(ready[0], _library(), ready[1]))
         except Exception as exc:
             _failed(spec, row, exc)
             flights.append(None)
-    for row, sc, flown in zip(rows, scenarios, flights):
-        if sc is None or flown is None:
+    for row, ready, flown in zip(rows, prepared, flights):
+        if ready is None or flown is None:
             continue
         try:
-            row.update(_results(spec, sc, *flown))
+            sc = ready[0]
+            row.update(_results(spec, sc, run_summary.read(flown[0], sc.period), flown[1]))
         except Exception as exc:
             _failed(spec, row, exc)
     for row in rows:  # an undefined metric is null in the table, as in every JSON file (±inf stays)
-        row.update({k: None for k, v in row.items() if isinstance(v, float) and math.isnan(v)})
+        row.update({k: None for k, v in row.items() if isinstance(v, float) and v != v})  # v != v: NaN
     return rows
+
+
+#: The metrics that are lists, each with its columns (one per channel), and those that are numbers.
+_LIST_COLUMNS = tuple((k, tuple(f"{k}_{c}" for c in names)) for k, names in (
+    ("steady_state_error_deg", ATTITUDE_NAMES), ("measured_steady_state_error_deg", ATTITUDE_NAMES),
+    ("steady_state_error_beyond_sensor_deg", ATTITUDE_NAMES), ("max_deflection_deg", "xyz"),
+    ("saturated_fraction", "xyz"), ("max_body_rate_rad_s", "xyz"), ("mode_switches", ("attitude", "rates")),
+    ("trusted_fraction", ("attitude", "rates")), ("d1_estimate_error_peak", "xyz"), ("d2_estimate_error_peak", "xyz")))
+_SCALAR_COLUMNS = ("sideslip_peak_deg", "alpha_rise_time_s", "alpha_settling_time_s", "alpha_overshoot_deg",
+                   "bank_rise_time_s", "bank_settling_time_s", "bank_overshoot_deg")
 
 
 def _results(spec: CampaignSpec, sc: scn.Scenario, smy: Summary, signals: Array) -> dict[str, Any]:
@@ -255,17 +267,9 @@ def _results(spec: CampaignSpec, sc: scn.Scenario, smy: Summary, signals: Array)
     m = metrics.from_summary(smy, sc, "run")
     margins = criteria_margins(spec, m)
     row: dict[str, Any] = {"status": m["status"], "diverged": bool(m["diverged"])}
-    att = ("gammaV", "beta", "alpha")
-    for k, names in (("steady_state_error_deg", att), ("measured_steady_state_error_deg", att),
-                     ("steady_state_error_beyond_sensor_deg", att), ("max_deflection_deg", "xyz"),
-                     ("saturated_fraction", "xyz"), ("max_body_rate_rad_s", "xyz"),
-                     ("mode_switches", ("attitude", "rates")), ("trusted_fraction", ("attitude", "rates")),
-                     ("d1_estimate_error_peak", "xyz"), ("d2_estimate_error_peak", "xyz")):
-        for j, v in enumerate(m[k]):
-            row[f"{k}_{names[j]}"] = float("nan") if v is None else float(v)
-    for k in ("sideslip_peak_deg", "alpha_rise_time_s", "alpha_settling_time_s", "alpha_overshoot_deg",
-              "bank_rise_time_s", "bank_settling_time_s", "bank_overshoot_deg"):
-        row[k] = float("nan") if m[k] is None else float(m[k])
+    for k, columns in _LIST_COLUMNS:
+        row.update(zip(columns, (math.nan if v is None else float(v) for v in m[k])))
+    row.update((k, math.nan if m[k] is None else float(m[k])) for k in _SCALAR_COLUMNS)
     row.update(in_flight.from_summary(smy, sc.params, sc.period))  # Theorem 1 in flight
     row["warnings"] = ",".join(w["name"] for w in m["warnings"])
     for name, mg in margins.items():
@@ -286,7 +290,7 @@ def series(signals: Array, samples: int) -> dict[str, Array]:
     kept = signals[:, 0:samples:SERIES_EVERY]
     sig = np.full((len(range(0, signals.shape[1], SERIES_EVERY)), len(RUN_SERIES)), np.nan)
     sig[:kept.shape[1]] = np.degrees(kept.T)
-    names = [f"tracking_error_{q}_deg" for q in ("gammaV", "beta", "alpha")] + ["sideslip_deg"] + [
+    names = [f"tracking_error_{q}_deg" for q in ATTITUDE_NAMES] + ["sideslip_deg"] + [
         f"deflection_{a}_deg" for a in "xyz"]
     return {name: np.ascontiguousarray(col) for name, col in zip(names, sig.T)}
 

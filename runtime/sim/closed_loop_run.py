@@ -109,23 +109,21 @@ def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str 
                          f"{interface.PLANT_SUBSTEPS}): it needs backend 'casadi', got {backend!r}")
     if backend != "casadi" and lib is None:
         raise InputError(f"backend {backend!r} needs the generated library")
-    if backend != "casadi" and lib is not None:
-        require_generated_for(lib, load_vehicle(sc.vehicle), f"scenario vehicle {sc.vehicle!r}")
     n = sc.steps
-    seqs = _sequences(sc)
+    given = flight_inputs(sc, lib if backend != "casadi" else None)
+    seqs = given.sequences
     cmds, mds, pps, noise = (seqs[k] for k in interface.PER_PERIOD)
     u = sc.loop_params
     xs = np.empty((n + 1, NX))
     tel = np.empty((n, NCLOSED_LOOP_TELEMETRY))
     xs[0] = sc.x0
-    ls = _loop_init(sc.x0, u)
-    s = _initial_state(lib, ls[LOOP_STATE_SLICES["y_delayed"]])
+    ls, s = given.loop_state, given.state
     acc: Array | None = None
     if backend == "run":  # the histories and their summary in one call per chunk
         assert lib is not None
         f = lib["hgv_closed_loop_flight"]
         acc = np.asarray(interface.RUN_SUMMARY_INITIAL, dtype=np.float64)
-        f.inp["param"][:], f.inp["loop"][:], f.inp["setting"][:] = sc.params, u, run_summary.settings(sc)
+        f.inp["param"][:], f.inp["loop"][:], f.inp["setting"][:] = sc.params, u, given.setting
         for k, m in _chunks(f, n, seqs):
             f.inp["x0"][:], f.inp["loop_state0"][:], f.inp["state0"][:], f.inp["summary0"][:] = xs[k], ls, s, acc
             if m == interface.RUN_STEPS:  # a whole chunk: its histories straight into the result's rows
@@ -184,29 +182,62 @@ def _chunks(f: CFunction, n: int, seqs: dict[str, Array]) -> Iterator[tuple[int,
         yield k, m
 
 
+@dataclass(frozen=True)
+class FlightInputs:
+    """What the whole-run functions are given for a scenario, besides its own vectors: its
+    per-period inputs by input name (:data:`model.interface.PER_PERIOD`, each (rows, steps)), the
+    loop's and the controller's initial states and the fold's settings
+    (:func:`runtime.sim.run_summary.settings`)."""
+
+    sequences: dict[str, Array]
+    loop_state: Array
+    state: Array
+    setting: Array
+
+
+def flight_inputs(sc: Scenario, lib: Library | None) -> FlightInputs:
+    """:class:`FlightInputs` of ``sc``, the controller's initial state from ``lib`` (None: CasADi's
+    evaluation); raises :class:`InputError` when ``lib`` was not generated for the scenario's vehicle.
+
+    Apart from the flight, so that a campaign makes its batch's inputs before its C calls: the
+    Python between two calls runs on caches the calls have swept (see :func:`summarise`)."""
+    veh = load_vehicle(sc.vehicle)
+    if lib is not None:
+        require_generated_for(lib, veh, f"scenario vehicle {sc.vehicle!r}")
+    ls = _loop_init(sc.x0, sc.loop_params)
+    s = _initial_state(lib, ls[LOOP_STATE_SLICES["y_delayed"]])
+    return FlightInputs(_sequences(sc), ls, s, run_summary.settings(sc, veh))
+
+
 def summarise(sc: Scenario, lib: Library) -> tuple[run_summary.Summary, Array]:
     """Fly ``sc`` with the generated whole-run summary (``hgv_closed_loop_summary``): its summary and
     its :data:`model.layout.RUN_SERIES` at every sample (7, steps) (NaN-free up to the summary's
     ``samples``; what follows is the model's flight past where the run stopped, not to be used).
 
     The same flight as :func:`simulate` with backend ``run``, reduced in C: a campaign's runs read
-    a few kilobytes instead of the state and telemetry histories."""
-    require_generated_for(lib, load_vehicle(sc.vehicle), f"scenario vehicle {sc.vehicle!r}")
+    a few kilobytes instead of the state and telemetry histories. A campaign flies its batch in
+    passes instead (:func:`flight_inputs` for every run, then :func:`fly_summary` for every run, then
+    :func:`runtime.sim.run_summary.read` for every run): each C call sweeps the caches, and the
+    Python pieces are 2-5 times slower right after one."""
+    acc, series = fly_summary(sc, lib, flight_inputs(sc, lib))
+    return run_summary.read(acc, sc.period), series
+
+
+def fly_summary(sc: Scenario, lib: Library, given: FlightInputs) -> tuple[Array, Array]:
+    """:func:`summarise`'s flight from its inputs ``given`` (:func:`flight_inputs` of ``sc`` and
+    ``lib``): the summary vector (:data:`model.layout.RUN_SUMMARY`) and the series (7, steps)."""
     f = lib["hgv_closed_loop_summary"]
-    u = sc.loop_params
-    x = sc.x0
-    ls = _loop_init(sc.x0, u)
-    s = _initial_state(lib, ls[LOOP_STATE_SLICES["y_delayed"]])
+    x, ls, s = sc.x0, given.loop_state, given.state
     acc = np.asarray(interface.RUN_SUMMARY_INITIAL, dtype=np.float64)
-    f.inp["param"][:], f.inp["loop"][:], f.inp["setting"][:] = sc.params, u, run_summary.settings(sc)
+    f.inp["param"][:], f.inp["loop"][:], f.inp["setting"][:] = sc.params, sc.loop_params, given.setting
     series = np.empty((len(RUN_SERIES), sc.steps))
-    for k, m in _chunks(f, sc.steps, _sequences(sc)):
+    for k, m in _chunks(f, sc.steps, given.sequences):
         f.inp["x0"][:], f.inp["loop_state0"][:], f.inp["state0"][:], f.inp["summary0"][:] = x, ls, s, acc
         f.call()
         x, ls, s = f.out["x_final"].copy(), f.out["loop_state_final"].copy(), f.out["state_final"].copy()
         acc = f.out["summary"].copy()
         series[:, k:k + m] = f.out["series"][:, :m]
-    return run_summary.read(acc, sc.period), series
+    return acc, series
 
 
 def summary_of(r: ClosedLoopResult) -> run_summary.Summary:

@@ -25,7 +25,7 @@ from model.layout import (
     RUN_SUMMARY_SETTING_SLICES,
     RUN_SUMMARY_SLICES,
 )
-from model.vehicle import load_vehicle
+from model.vehicle import Vehicle, load_vehicle
 from runtime import validation
 from runtime.backend.binding import Library
 from runtime.sim.scenario import Scenario
@@ -63,19 +63,31 @@ def step_ends(sc: Scenario, block: str) -> tuple[float, float]:
     return float(sc.x0[i]), float(sc.command[i - ATTITUDE.start])
 
 
-def settings(sc: Scenario) -> Array:
+def first_sample_at(n: int, period: float, t0: float) -> int:
+    """The first k < ``n`` whose sample time k·T (``period`` T > 0 [s], the product as
+    ``numpy.arange(n) * T`` rounds it) is at or after ``t0`` [s]; ``n`` when none is."""
+    k = min(max(math.ceil(t0 / period), 0), n)  # the estimate, then exact on the products themselves
+    while k > 0 and (k - 1) * period >= t0:
+        k -= 1
+    while k < n and k * period < t0:
+        k += 1
+    return k
+
+
+def settings(sc: Scenario, veh: Vehicle | None = None) -> Array:
     """The fold's settings for scenario ``sc`` (:data:`model.layout.RUN_SUMMARY_SETTING`): its
-    steps of α and γV to the command, its windows, its length, the surfaces' limits and the attitude
-    sensors' biases."""
-    t = np.arange(sc.steps, dtype=np.float64) * sc.period
-    k_steady = int(np.argmax(t >= t[-1] - STEADY_S + 1e-9))
-    k_converged = int(np.searchsorted(t, CONVERGED_S - 1e-9))
+    steps of α and γV to the command, its windows, its length, the surfaces' limits (of ``veh``,
+    by default the scenario's vehicle) and the attitude sensors' biases."""
+    n, T = sc.steps, sc.period
+    k_steady = first_sample_at(n, T, (n - 1) * T - STEADY_S + 1e-9)  # the last STEADY_S seconds' first sample
+    k_converged = first_sample_at(n, T, CONVERGED_S - 1e-9)
     out: list[float] = []
     for block in STEPS:
         y0, yc = step_ends(sc, block)
         dy = yc - y0
         out += [y0, dy if dy != 0.0 else 1.0, yc, math.copysign(1.0, dy), 0.02 * abs(dy)]
-    out += [k_steady, k_converged, sc.steps, *load_vehicle(sc.vehicle).deflection_max, *sc.attitude_sensor_bias()]
+    limits = (veh or load_vehicle(sc.vehicle)).deflection_max
+    out += [k_steady, k_converged, n, *limits, *sc.attitude_sensor_bias()]
     assert len(out) == NRUN_SUMMARY_SETTING
     return np.asarray(out, dtype=np.float64)
 

@@ -91,6 +91,12 @@ def certificate(res: ClosedLoopResult) -> dict[str, Any]:
     return from_summary(summary_of(res), res.scenario.params, res.scenario.period)
 
 
+#: The keys of :func:`from_summary`'s values per group: its own, then per channel (axis order).
+_KEYS = {d: (f"design_dv_{d}", f"inside_design_{d}",
+             [tuple(f"{q}_{d}_{ax}" for q in ("ddot_peak", "r0", "obs_error_peak", "certificate_ratio",
+                                               "estimate_ratio")) for ax in AXES]) for _, d in GROUPS}
+
+
 def from_summary(smy: Summary, params: np.ndarray, period: float) -> dict[str, Any]:
     """:func:`certificate` from a run's summary (its observer parameters ``params``, period [s])."""
     step, e1s, e2s = smy.peak("d_step_peak"), smy.peak("obs_error_peak"), smy.peak("d_error_peak_converged")
@@ -98,15 +104,11 @@ def from_summary(smy: Summary, params: np.ndarray, period: float) -> dict[str, A
     for g, ((_, d), (b1, b2, a, dl)) in enumerate(zip(GROUPS, group_parameters(params))):
         cols = slice(3 * g, 3 * g + 3)
         rate = step[cols] / period if smy.samples > 1 else np.full(3, np.nan)
-        e1, e2 = e1s[cols], e2s[cols]
         dv = design_dv(b1, b2, a, dl)
-        out[f"design_dv_{d}"] = dv
-        out[f"inside_design_{d}"] = bool(np.all(rate <= dv))  # False for a NaN rate or dv
-        r0 = radius(b1, b2, a, dl, rate)
-        for j, ax in enumerate(AXES):
-            out[f"ddot_peak_{d}_{ax}"] = float(rate[j])
-            out[f"r0_{d}_{ax}"] = float(r0[j])
-            out[f"obs_error_peak_{d}_{ax}"] = float(e1[j])
-            out[f"certificate_ratio_{d}_{ax}"] = float(e1[j] / r0[j]) if r0[j] > 0 else math.nan
-            out[f"estimate_ratio_{d}_{ax}"] = float(e2[j] / (b1 * r0[j])) if r0[j] > 0 else math.nan
+        own, inside, channel_keys = _KEYS[d]
+        out[own] = dv
+        out[inside] = bool(np.all(rate <= dv))  # False for a NaN rate or dv
+        for keys, q, r, e1, e2 in zip(channel_keys, rate.tolist(), radius(b1, b2, a, dl, rate).tolist(),
+                                      e1s[cols].tolist(), e2s[cols].tolist()):
+            out.update(zip(keys, (q, r, e1, e1 / r if r > 0 else math.nan, e2 / (b1 * r) if r > 0 else math.nan)))
     return out

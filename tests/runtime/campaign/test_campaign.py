@@ -348,13 +348,14 @@ def test_evaluator_workers_run_with_numpy_threads_pinned_and_this_process_keeps_
     assert os.environ["OMP_NUM_THREADS"] == "7"
 
 
-@pytest.mark.parametrize("stage", ["scenario", "flight", "row"])
+@pytest.mark.parametrize("stage", ["scenario", "inputs", "flight", "row"])
 def test_a_run_that_raises_is_recorded_and_its_batch_flies_on(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                                               stage: str) -> None:
     spec = _spec(tmp_path)
     values = sampling.samples(spec)[:3]
     clean = runner.run_batch(spec, values, [0, 1, 2], "neso")
-    real = {"scenario": runner.scn.parse, "flight": runner.summarise, "row": runner.in_flight.from_summary}[stage]
+    real = {"scenario": runner.scn.parse, "inputs": runner.flight_inputs, "flight": runner.fly_summary,
+            "row": runner.in_flight.from_summary}[stage]
     calls = {"n": 0}
 
     def second_raises(*args: object, **kw: object) -> object:
@@ -363,7 +364,7 @@ def test_a_run_that_raises_is_recorded_and_its_batch_flies_on(tmp_path: Path, mo
             raise RuntimeError(f"injected in the {stage} pass")
         return real(*args, **kw)
 
-    target = {"scenario": (runner.scn, "parse"), "flight": (runner, "summarise"),
+    target = {"scenario": (runner.scn, "parse"), "inputs": (runner, "flight_inputs"), "flight": (runner, "fly_summary"),
               "row": (runner.in_flight, "from_summary")}[stage]
     monkeypatch.setattr(*target, second_raises)
     rows = runner.run_batch(spec, values, [0, 1, 2], "neso")

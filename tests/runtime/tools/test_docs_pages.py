@@ -63,3 +63,11 @@ def test_the_generated_pages_hold_every_parameter_and_function() -> None:
     run = next(f for f in man["functions"] if f["name"] == "hgv_closed_loop_run")
     row = next(line for line in api.splitlines() if line.startswith("| `hgv_closed_loop_run`"))
     assert f"| {run['sz_w']} |" in row  # the work an integrator must give the call
+
+
+def test_the_pages_give_the_summarys_size_as_the_layout_has_it() -> None:
+    from model.layout import NRUN_SUMMARY
+
+    said = [(p.name, int(n)) for p in DOCS.rglob("*.md") if "_generated" not in p.parts
+            for n in re.findall(r"summary of (\d+) numbers", p.read_text())]
+    assert len(said) >= 2 and all(n == NRUN_SUMMARY for _, n in said), said
