@@ -185,19 +185,27 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
 
 def _python_after_the_call(lib: binding.Library, sc: Any, name: str = "hgv_closed_loop_run"
                            ) -> tuple[float, float, int]:
-    """Why the Python around a whole-run C call costs what it does: the Python a run flies before its
-    call (the scenario's per-period inputs, the fold's settings) timed right after the call of
-    ``name`` and right after a small C call, from warm caches [s]; and the bytes the flight's call
-    (``hgv_closed_loop_flight``, or ``name`` when it is the summary) reads and writes: its inputs,
-    outputs and work."""
+    """Why the Python around a whole-run C call costs what it does: the Python a run flies right
+    before its call, timed right after the call of ``name`` and right after a small C call, from
+    warm caches [s]; and the bytes the call that ``name`` stands for reads and writes: its inputs,
+    outputs and work. For a flight (``hgv_closed_loop_flight``) that Python makes the scenario's
+    per-period inputs and the fold's settings; for a campaign's run (``name`` the summary) it
+    writes the run's per-period inputs, made before its batch's calls, into the call's buffers."""
     from runtime.sim import run_summary
+    from runtime.sim.closed_loop_run import _chunks, flight_inputs
 
     whole, small = lib[name], lib["hgv_controller_init"]
+    given = flight_inputs(sc, lib)
+    summary = lib["hgv_closed_loop_summary"]
 
-    def python() -> None:
+    def flight() -> None:
         sc.commands(), sc.disturbances(), sc.plant_params_sequence(), sc.noise_sequence()
         run_summary.settings(sc)
 
+    def campaign_run() -> None:
+        next(_chunks(summary, sc.steps, given.sequences))  # writes the first (here the only) call's
+
+    python = campaign_run if name == "hgv_closed_loop_summary" else flight
     rounds = []
     for _ in range(31):  # alternately, so that a slower spell of the machine falls on both
         times = []
@@ -333,7 +341,8 @@ def campaign_bench(runs: int = 2000) -> None:
           "rounds' own); "
           f"the bare whole-run call with histories {whole * 1e3:.2f} ms")
     after_call, after_small, swept = _python_after_the_call(lib, scenarios[0], "hgv_closed_loop_summary")
-    print(f"    the run's Python before its call took {after_call * 1e6:.0f} us right after the summary call, "
+    print(f"    the run's Python between its batch's C calls (its per-period inputs written into the call's buffers) "
+          f"took {after_call * 1e6:.0f} us right after the summary call, "
           f"{after_small * 1e6:.0f} us after a small C call (medians of 31 alternated rounds): the summary's "
           f"{swept / 1e6:.2f} MB of inputs, outputs and work sweep the caches the Python runs from")
 
