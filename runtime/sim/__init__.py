@@ -5,7 +5,7 @@
   defaults, set and scale; the campaign's dispersions and the overrides use it.
 - ``open_loop_run``: the plant under a piecewise-constant deflection schedule.
 - ``closed_loop_run``: a scenario flown three ways that must agree (whole run, stepped, CasADi), and
-  flown into its summary alone (the generated whole-run summary).
+  flown into its summary alone (the generated whole-run summary), from inputs made apart.
 - ``reference_run``: a scenario flown in the continuous-time reference (fine RK4 in CasADi's VM).
 - ``realisation_study``: each discrete realisation against the reference at T = 0.02, 0.01, 0.005 s.
 - ``substep_study``: the plant's RK4 steps per period against the reference (nominal and single changes).

@@ -18,7 +18,9 @@ Where a run stopped, its status and its warnings are read from its summary (:mod
 the fold the metrics and a campaign's rows come from.
 
 :func:`summarise` flies the same run through the generated whole-run summary
-(``hgv_closed_loop_summary``): the reductions in C, no histories.
+(``hgv_closed_loop_summary``): the reductions in C, no histories. It is :func:`flight_inputs` (what
+the whole-run functions are given besides the scenario's vectors) then :func:`fly_summary` (the C
+calls), which a campaign's batch calls in separate passes over its runs.
 """
 
 from __future__ import annotations
