@@ -1,7 +1,8 @@
 """``make results``: the documentation's results page, written from real runs on this machine.
 
 ``python -m runtime.tools.results --out docs/results.md [--quick]`` flies the paper's three cases,
-the actuator-lag sweep, the predictor realisation against the delay-free one, the sweeps of h0 and
+the actuator-lag sweep, each discrete realisation against the continuous-time reference, the
+predictor realisation against the delay-free one on the single changes, the sweeps of h0 and
 of the window N, the ``standard`` and
 ``realism`` campaigns (1,000 runs per controller; ``--quick``: 100) and why NESO fails on
 ``standard``, the rate sweep of ``standard`` (100 runs per point; ``--quick``: 20), the margins at
@@ -524,6 +525,37 @@ def compare_section() -> list[str]:
 PREDICTOR_SETTING = {"controller_params.window": 30, "controller_params.cmd_h0": 0.02}
 
 
+def departure(status: str) -> str:
+    """A diverged run's status as the page's cells say it: where it departed (or its first reason)."""
+    return status.split(";")[0].replace("diverged: attitude more than 90 deg from its reference from", "departs at")
+
+
+def realisation_section() -> list[str]:
+    """Each discrete realisation of the controller against the continuous-time reference on the
+    nominal case at T = 0.02, 0.01 and 0.005 s (``make realisation``), and the observed orders."""
+    import runtime
+    from model.interface import FORMS
+    from runtime.sim import realisation_study
+
+    res = realisation_study.study(runtime.load_scenario("nominal"))
+    free, pred = FORMS[0], "predictor"
+
+    def cell(d: dict[str, Any]) -> str:
+        return departure(d["status"]) if d["status"] != "ok" else f"{d['attitude_deg']:.2g} / {d['deflection_deg']:.2g}"
+
+    lines = ["## The discrete realisations against the continuous-time reference (`make realisation`)", "",
+             "The nominal case. Largest attitude / deflection differences to the reference over the run [deg]; the "
+             "reference's own error is its distance to itself with the RK4 step halved.", "",
+             "| T [s] | delay-free (the default) | predictor | the reference's own error |", "|---|---|---|---|"]
+    for row in res["rows"]:
+        lines.append(f"| {row['period_s']:g} | {cell(row[free])} | {cell(row[pred])} | "
+                     f"{cell({'status': 'ok', **row['reference_self']})} |")
+    orders = "; ".join(f"T = {o['periods_s'][0]:g} to {o['periods_s'][1]:g}: attitude {o['attitude_deg']:.2f}, "
+                       f"deflection {o['deflection_deg']:.2f}" for o in res["orders"][free])
+    return lines + ["", f"The delay-free realisation's observed order of convergence, log2(diff(T) / diff(T/2)): "
+                        f"{orders}.", ""]
+
+
 def predictor_section() -> list[str]:
     """The controller's predictor realisation (N = 30, h0 = T) against the generated delay-free one
     (the defaults) on the nominal case and its four single changes, by CasADi's VM: the rudder and
@@ -540,8 +572,7 @@ def predictor_section() -> list[str]:
 
     def cell(m: dict[str, Any]) -> str:
         if m["diverged"]:
-            return m["status"].split(";")[0].replace("diverged: attitude more than 90 deg from its reference from",
-                                                     "departs at")
+            return departure(m["status"])
         return f"rudder {m['max_deflection_deg'][1]:.2f} deg, sideslip {m['sideslip_peak_deg']:.2f} deg"
 
     pred, free = "predictor", FORMS[0]
@@ -673,7 +704,8 @@ def write(out: Path, quick: bool = False) -> Path:
     fig = runtime.fly("nominal").plot()  # the README's figure, made here with the page
     (out.parent / "images").mkdir(parents=True, exist_ok=True)
     fig.savefig(out.parent / "images" / "nominal.png", dpi=90)
-    for section in (compare_section, lag_section, predictor_section, window_h0_section, substep_section,
+    for section in (compare_section, lag_section, realisation_section, predictor_section, window_h0_section,
+                    substep_section,
                     lambda: campaign_section(100 if quick else 1000), lambda: rate_sweep_section(quick),
                     lambda: clearance_section(quick), lambda: cleared_section(quick),
                     lambda: rare_event_section(quick), pil_section, bench_section):

@@ -128,6 +128,14 @@ def test_the_inside_dv_counts_are_neso_s_failed_and_all_inside_both() -> None:
     assert results.inside_dv_counts(rows) == (1, 2)
 
 
+def test_a_departure_is_said_by_where_it_departed_and_another_stop_by_its_first_reason() -> None:
+    both = ("diverged: attitude more than 90 deg from its reference from t = 9.52 s; the plant left its model "
+            "in the period from t = 19.30 s: |beta| < 90 deg (sideslip) does not hold")
+    assert results.departure(both) == "departs at t = 9.52 s"
+    left = "diverged: the plant left its model in the period from t = 3.00 s: V > 0 does not hold"
+    assert results.departure(left) == left
+
+
 @pytest.mark.slow
 def test_the_quick_page_has_every_section_from_real_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     # processor in the loop and the benchmarks have their own tests and take minutes: left out here
@@ -135,6 +143,7 @@ def test_the_quick_page_has_every_section_from_real_runs(tmp_path: Path, monkeyp
     monkeypatch.setattr(results, "bench_section", lambda: ["## Benchmarks (left out)", ""])
     page = results.write(tmp_path / "docs" / "results.md", quick=True).read_text()
     for heading in ("## The paper's Section 4 beside this reproduction", "## The actuator lag",
+                    "## The discrete realisations against the continuous-time reference",
                     "## The predictor realisation against the delay-free one (CasADi's VM)",
                     "## The command filter's h0 and the window length N",
                     "## Plant RK4 steps per period", "## Campaigns", "### Why NESO fails on `standard`",
