@@ -19,9 +19,9 @@ from model.units import DEG2RAD
 #: Largest sliding-window length accepted (the run-length form of the test has no storage limit).
 WINDOW_MAX = 10_000
 #: Classical RK4 sub-steps per controller period of each continuous part of the controller
-#: (:mod:`model.controller`). Few are enough: at T = 0.02 s the stiffest modes give |hλ| ≈ 0.42
-#: (group 1), 0.68 (group 2) and 0.20 (the filter), and the parameter check refuses any vector whose
-#: |hλ| exceeds :data:`RK4_STEP_BOUND`; more sub-steps moved the nominal run by under 1e-4 deg.
+#: (:mod:`model.controller`). Few are enough at the defaults (:func:`observer_step`,
+#: :func:`filter_step`; the controller page gives the values), and the parameter check refuses any
+#: vector whose |hλ| exceeds :data:`RK4_STEP_BOUND`.
 SUBSTEPS = {"neso1": 1, "neso2": 2, "pf": 1}
 #: The largest |hλ| accepted for an RK4 sub-step (its stability region reaches 2.78 on the real
 #: axis and 2.83 on the imaginary one; 2 keeps a margin for every direction in between).
@@ -158,23 +158,28 @@ def fastest_mode(c1: Any, c0: Any) -> Any:
     return ca.if_else(disc >= 0, (c1 + ca.sqrt(ca.fmax(disc, 0.0))) / 2.0, ca.sqrt(c0))
 
 
-def _observer_step_stable(group: str) -> Callable[[Any], Any]:
+def observer_step(p: Any, group: str) -> Any:
+    """|hλ| of one RK4 sub-step of NESO ``group`` ("neso1" or "neso2") for the parameter vector
+    ``p``: λ the fastest mode of its linear zone, s² + β1·s + β2/δ^(1−a) (fal's slope there times
+    β2), h the period over the group's :data:`SUBSTEPS`."""
     o, per = OFFSET[group], OFFSET["period"]
+    gain = p[o + 1] / p[o + 3] ** (1.0 - p[o + 2])
+    return fastest_mode(p[o], gain) * p[per] / SUBSTEPS[group]
 
-    def met(p: Any) -> Any:
-        gain = p[o + 1] / p[o + 3] ** (1.0 - p[o + 2])  # fal's slope in its linear zone times beta2
-        return fastest_mode(p[o], gain) * p[per] / SUBSTEPS[group] <= RK4_STEP_BOUND  # false for NaN
 
-    return met
+def filter_step(p: Any, k: int) -> Any:
+    """|hλ| of one RK4 sub-step of the pseudo-control filter's channel ``k`` (0-2) for ``p``: λ the
+    fastest mode of s² + 2ζω·s + ω², h the period over the filter's :data:`SUBSTEPS`."""
+    zeta, omega, per = OFFSET["pf_zeta"] + k, OFFSET["pf_omega"] + k, OFFSET["period"]
+    return fastest_mode(2.0 * p[zeta] * p[omega], p[omega] ** 2) * p[per] / SUBSTEPS["pf"]
+
+
+def _observer_step_stable(group: str) -> Callable[[Any], Any]:
+    return lambda p: observer_step(p, group) <= RK4_STEP_BOUND  # false for NaN
 
 
 def _filter_step_stable(k: int) -> Callable[[Any], Any]:
-    zeta, omega, per = OFFSET["pf_zeta"] + k, OFFSET["pf_omega"] + k, OFFSET["period"]
-
-    def met(p: Any) -> Any:
-        return fastest_mode(2.0 * p[zeta] * p[omega], p[omega] ** 2) * p[per] / SUBSTEPS["pf"] <= RK4_STEP_BOUND
-
-    return met
+    return lambda p: filter_step(p, k) <= RK4_STEP_BOUND
 
 
 CONDITIONS = conditions()

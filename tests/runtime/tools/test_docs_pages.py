@@ -71,3 +71,15 @@ def test_the_pages_give_the_summarys_size_as_the_layout_has_it() -> None:
     said = [(p.name, int(n)) for p in DOCS.rglob("*.md") if "_generated" not in p.parts
             for n in re.findall(r"summary of (\d+) numbers", p.read_text())]
     assert len(said) >= 2 and all(n == NRUN_SUMMARY for _, n in said), said
+
+
+def test_the_controller_page_gives_the_sub_steps_as_the_parameters_make_them() -> None:
+    import numpy as np
+
+    from model import controller_params as cp
+
+    said = re.findall(r"\|hλ\| ≈ ([0-9.]+), ([0-9.]+) and ([0-9.]+)", (DOCS / "controller.md").read_text())
+    p = np.array(cp.DEFAULT)
+    steps = [float(cp.observer_step(p, g)) for g in ("neso1", "neso2")] + [max(float(cp.filter_step(p, k))
+                                                                                for k in range(3))]
+    assert said and [float(v) for v in said[0]] == [round(v, 2) for v in steps], (said, steps)
