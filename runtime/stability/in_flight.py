@@ -110,5 +110,6 @@ def from_summary(smy: Summary, params: np.ndarray, period: float) -> dict[str, A
         out[inside] = bool(np.all(rate <= dv))  # False for a NaN rate or dv
         for keys, q, r, e1, e2 in zip(channel_keys, rate.tolist(), radius(b1, b2, a, dl, rate).tolist(),
                                       e1s[cols].tolist(), e2s[cols].tolist()):
-            out.update(zip(keys, (q, r, e1, e1 / r if r > 0 else math.nan, e2 / (b1 * r) if r > 0 else math.nan)))
+            ceiling = b1 * r  # G0's bound on |x̃2|; an underflow to 0 leaves its ratio undefined, as r0 = 0 does
+            out.update(zip(keys, (q, r, e1, e1 / r if r > 0 else math.nan, e2 / ceiling if ceiling > 0 else math.nan)))
     return out
