@@ -275,10 +275,10 @@ def _finish(sc: Scenario, xs: Array, tel: Array, cmds: Array, mds: Array, backen
     smy = run_summary.read(acc, sc.period)
     m = smy.samples
     t = np.arange(m, dtype=np.float64) * sc.period
-    x, command = xs[:m], cmds[:, :m].T
-    telemetry = {k: tel[:m, s] for k, s in CLOSED_LOOP_TELEMETRY_SLICES.items()}
-    for a in (x, command, *telemetry.values()):
-        a.setflags(write=False)  # the recorded fold stays the fold of these arrays
+    for a in (xs, tel, cmds):
+        a.setflags(write=False)  # and so every view below: the recorded fold stays the fold of these arrays
+    x, command, kept = xs[:m], cmds[:, :m].T, tel[:m]
+    telemetry = {k: kept[:, s] for k, s in CLOSED_LOOP_TELEMETRY_SLICES.items()}
     # the samples kept fold to the same values as the whole record (the periods after the plant
     # left its model are not counted in either); where and why the run stopped is the record's
     return ClosedLoopResult(sc, t, x, command, np.array(mds[:, :m].T), telemetry, backend, smy.diverged, smy.status,

@@ -37,7 +37,7 @@ Array = npt.NDArray[np.float64]
 def step_response(values: Array, m: int, y0: float, yc: float, period: float, t_step: float) -> dict[str, float]:
     """Rise time, settling time [s] and overshoot [same unit as y] of a step from y0 to yc, from its
     summary block ``values`` = [first sample at 10 %, at 90 %, last outside the band, overshoot]."""
-    i10, i90, last, over = (float(v) for v in values)
+    i10, i90, last, over = values.tolist()
     if yc - y0 == 0.0 or m == 0:
         return {"rise": math.nan, "settling": math.nan, "overshoot": math.nan}
     rise = i90 * period - i10 * period if i10 >= 0 and i90 >= 0 else math.nan
@@ -60,10 +60,16 @@ def diagnostics(smy: Summary) -> dict[str, Any]:
       the observers' error on the true lumped uncertainties (eq. 32) [rad/s, rad/s²].
     """
     v, n = smy.values, smy.samples
-    err = smy.peak("d_error_peak").tolist()
-    return {"mode_switches": [int(c) for c in v["switches"]],
-            "trusted_fraction": [float(c) / n if n else math.nan for c in v["trusted"]],
+    err = _peaks(v["d_error_peak"])
+    return {"mode_switches": [int(c) for c in v["switches"].tolist()],
+            "trusted_fraction": [c / n if n else math.nan for c in v["trusted"].tolist()],
             "d1_estimate_error_peak": err[:3], "d2_estimate_error_peak": err[3:]}
+
+
+def _peaks(values: Array, scale: float = 1.0) -> list[float]:
+    """A summary maximum's values times ``scale``, as floats: NaN where no sample gave a finite
+    value (its −inf; :meth:`runtime.sim.run_summary.Summary.peak`, without the arrays)."""
+    return [math.nan if e == -math.inf else e * scale for e in values.tolist()]
 
 
 def sensor_error_bound_deg(sc: Scenario) -> Array:
@@ -86,9 +92,10 @@ def from_summary(smy: Summary, sc: Scenario, backend: str) -> dict[str, Any]:
     if smy.diverged:
         alpha["settling"] = bank["settling"] = math.nan
     steady = m == sc.steps and not smy.diverged
-    ss = smy.peak("steady_error") * RAD2DEG if steady else np.full(3, np.nan)
-    ss_measured = smy.peak("steady_error_measured") * RAD2DEG if steady else np.full(3, np.nan)
-    bound = sensor_error_bound_deg(sc)
+    # plain floats from here: the same IEEE products as numpy's, a fraction of its cost per number
+    ss = _peaks(v["steady_error"], RAD2DEG) if steady else [math.nan] * 3
+    ss_measured = _peaks(v["steady_error_measured"], RAD2DEG) if steady else [math.nan] * 3
+    bound = sensor_error_bound_deg(sc).tolist()
     return {
         "scenario": sc.name,
         "controller": sc.controller,
@@ -100,15 +107,15 @@ def from_summary(smy: Summary, sc: Scenario, backend: str) -> dict[str, Any]:
         "bank_rise_time_s": bank["rise"],
         "bank_settling_time_s": bank["settling"],
         "bank_overshoot_deg": bank["overshoot"] * RAD2DEG,
-        "sideslip_peak_deg": float(smy.peak("beta_peak")[0]) * RAD2DEG,
-        "steady_state_error_deg": [float(e) for e in ss],
-        "measured_steady_state_error_deg": [float(e) for e in ss_measured],
-        "sensor_error_bound_deg": [float(b) for b in bound],
-        "steady_state_error_beyond_sensor_deg": [float(max(0.0, e - b)) if math.isfinite(e) else math.nan
+        "sideslip_peak_deg": _peaks(v["beta_peak"], RAD2DEG)[0],
+        "steady_state_error_deg": ss,
+        "measured_steady_state_error_deg": ss_measured,
+        "sensor_error_bound_deg": bound,
+        "steady_state_error_beyond_sensor_deg": [max(0.0, e - b) if math.isfinite(e) else math.nan
                                                  for e, b in zip(ss, bound)],
-        "max_body_rate_rad_s": [float(e) for e in v["rate_peak"]],
-        "max_deflection_deg": [float(e) for e in smy.peak("delta_peak") * RAD2DEG],
-        "saturated_fraction": [float(c) / m if m else math.nan for c in v["saturated"]],
+        "max_body_rate_rad_s": v["rate_peak"].tolist(),
+        "max_deflection_deg": _peaks(v["delta_peak"], RAD2DEG),
+        "saturated_fraction": [c / m if m else math.nan for c in v["saturated"].tolist()],
         **diagnostics(smy),
         "diverged": bool(smy.diverged),
         "status": smy.status,

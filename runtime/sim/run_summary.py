@@ -28,7 +28,7 @@ from model.layout import (
 from model.vehicle import Vehicle, load_vehicle
 from runtime import validation
 from runtime.backend.binding import Library
-from runtime.sim.scenario import Scenario
+from runtime.sim.scenario import Scenario, first_sample_at
 
 Array = npt.NDArray[np.float64]
 #: The steady-state window: the last STEADY_S seconds of a run [s].
@@ -61,17 +61,6 @@ def step_ends(sc: Scenario, block: str) -> tuple[float, float]:
     """(initial value, command after the step) [rad] of the channel of step block ``block``."""
     i = IDX[STEPS[block]]
     return float(sc.x0[i]), float(sc.command[i - ATTITUDE.start])
-
-
-def first_sample_at(n: int, period: float, t0: float) -> int:
-    """The first k < ``n`` whose sample time k·T (``period`` T > 0 [s], the product as
-    ``numpy.arange(n) * T`` rounds it) is at or after ``t0`` [s]; ``n`` when none is."""
-    k = min(max(math.ceil(t0 / period), 0), n)  # the estimate, then exact on the products themselves
-    while k > 0 and (k - 1) * period >= t0:
-        k -= 1
-    while k < n and k * period < t0:
-        k += 1
-    return k
 
 
 def settings(sc: Scenario, veh: Vehicle | None = None) -> Array:
@@ -129,7 +118,8 @@ def fold_recorded(sc: Scenario, x: Array, x_next: Array, tel: Array, command: Ar
 
 def read(acc: Array, period: float) -> Summary:
     """The summary vector ``acc`` by name, with its samples, status and warnings."""
-    v = {name: np.asarray(acc[s], dtype=np.float64) for name, s in RUN_SUMMARY_SLICES.items()}
+    a = np.asarray(acc, dtype=np.float64)
+    v = {name: a[s] for name, s in RUN_SUMMARY_SLICES.items()}
     m = int(v["samples"][0])
     status, diverged = "ok", False
     left, departed = int(v["left_at"][0]), int(v["departed_at"][0])

@@ -61,6 +61,17 @@ class ScenarioError(InputError):
     """A scenario file that cannot be used; the message names the file and the key."""
 
 
+def first_sample_at(n: int, period: float, t0: float) -> int:
+    """The first k < ``n`` whose sample time k·T (``period`` T > 0 [s], the product as
+    ``numpy.arange(n) * T`` rounds it) is at or after ``t0`` [s]; ``n`` when none is."""
+    k = min(max(math.ceil(t0 / period), 0), n)  # the estimate, then exact on the products themselves
+    while k > 0 and (k - 1) * period >= t0:
+        k -= 1
+    while k < n and k * period < t0:
+        k += 1
+    return k
+
+
 @dataclass
 class Scenario:
     """A validated closed-loop scenario: initial state, commands, disturbance and parameters (SI, rad)."""
@@ -101,9 +112,10 @@ class Scenario:
 
     def commands(self) -> Array:
         """x1c at every period start, (3, steps): the initial attitude before the step time."""
-        t = np.arange(self.steps) * self.period
-        before = (t < self.step_time)[None, :]
-        return np.where(before, self.x0[ATTITUDE, None], self.command[:, None])
+        k = first_sample_at(self.steps, self.period, self.step_time)
+        out = np.empty((self.steps, 3))  # period by period, as the whole-run functions take them
+        out[:k], out[k:] = self.x0[ATTITUDE], self.command
+        return out.T
 
     def disturbances(self) -> Array:
         """Md at every period start, (3, steps) [N·m], by ``md_form``:
@@ -119,11 +131,10 @@ class Scenario:
         function's inputs and needs no copy of its own).
         """
         n, T = self.steps, self.period
-        t = np.arange(n) * T
         if self.md_form == "sine":
-            return self.md[:, None] * np.sin(self.md_omega * t)[None, :]
+            return self.md[:, None] * np.sin(self.md_omega * (np.arange(n) * T))[None, :]
         if self.md_form == "ramp":
-            return self.md[:, None] * np.minimum(t / self.md_ramp, 1.0)[None, :]
+            return self.md[:, None] * np.minimum(np.arange(n) * T / self.md_ramp, 1.0)[None, :]
         if self.md_form == "random":
             a = math.exp(-self.md_omega * T)
             gain = math.sqrt(-math.expm1(-2.0 * self.md_omega * T))  # sqrt(1 - a²), exact for a tiny ω too
