@@ -52,6 +52,11 @@ class Summary:
         v = self.values[name]
         return np.where(v == -math.inf, math.nan, v)
 
+    def peak_values(self, name: str, scale: float = 1.0) -> list[float]:
+        """:meth:`peak` times ``scale``, as floats (the same IEEE products as the array's, without
+        numpy's cost per call: a campaign row reads a dozen of them)."""
+        return [math.nan if e == -math.inf else e * scale for e in self.values[name].tolist()]
+
 
 #: The summary's step-response blocks and the attitude channel each follows.
 STEPS = {"step_alpha": "alpha", "step_bank": "gammaV"}

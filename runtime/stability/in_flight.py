@@ -76,13 +76,15 @@ def remember(known: dict[tuple[float, float, float, float], float]) -> None:
     _DESIGN_DV.update(known)
 
 
-def radius(beta1: float, beta2: float, a: float, delta: float, dv: np.ndarray) -> np.ndarray:
-    """Theorem 1's r0 (eq. 26) at each rate bound in ``dv`` (:func:`model.theorem1.r0`, what
-    :func:`runtime.stability.design.given` reports per value); NaN where condition (9) fails or a
-    rate is not finite."""
-    dv = np.maximum(np.asarray(dv, dtype=np.float64), 1e-300)
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        return np.where(np.isfinite(dv) & th.eq9(beta1, beta2, dv), th.r0(a, beta1, beta2, dv, delta), np.nan)
+def radius(beta1: float, beta2: float, a: float, delta: float, dv: float) -> float:
+    """Theorem 1's r0 (eq. 26) at the rate bound ``dv``: :func:`model.theorem1.r0` on floats, the
+    arithmetic of :func:`runtime.stability.design.given`, so that the two agree bit for bit (numpy's
+    vectorised ``pow`` differs from libm's in the last bit for about 2 % of these); NaN where
+    condition (9) fails or ``dv`` is not finite."""
+    dv = max(dv, 1e-300)  # a rate of 0 (a constant d) has the radius of the smallest positive one
+    if not (math.isfinite(dv) and th.eq9(beta1, beta2, dv)):
+        return math.nan
+    return float(th.r0(a, beta1, beta2, dv, delta))
 
 
 def certificate(res: ClosedLoopResult) -> dict[str, Any]:
@@ -99,17 +101,17 @@ _KEYS = {d: (f"design_dv_{d}", f"inside_design_{d}",
 
 def from_summary(smy: Summary, params: np.ndarray, period: float) -> dict[str, Any]:
     """:func:`certificate` from a run's summary (its observer parameters ``params``, period [s])."""
-    step, e1s, e2s = smy.peak("d_step_peak"), smy.peak("obs_error_peak"), smy.peak("d_error_peak_converged")
+    step, e1s, e2s = (smy.peak_values(q) for q in ("d_step_peak", "obs_error_peak", "d_error_peak_converged"))
     out: dict[str, Any] = {}
     for g, ((_, d), (b1, b2, a, dl)) in enumerate(zip(GROUPS, group_parameters(params))):
         cols = slice(3 * g, 3 * g + 3)
-        rate = step[cols] / period if smy.samples > 1 else np.full(3, np.nan)
+        rates = [q / period for q in step[cols]] if smy.samples > 1 else [math.nan] * 3
         dv = design_dv(b1, b2, a, dl)
         own, inside, channel_keys = _KEYS[d]
         out[own] = dv
-        out[inside] = bool(np.all(rate <= dv))  # False for a NaN rate or dv
-        for keys, q, r, e1, e2 in zip(channel_keys, rate.tolist(), radius(b1, b2, a, dl, rate).tolist(),
-                                      e1s[cols].tolist(), e2s[cols].tolist()):
+        out[inside] = all(q <= dv for q in rates)  # False for a NaN rate or dv
+        for keys, q, e1, e2 in zip(channel_keys, rates, e1s[cols], e2s[cols]):
+            r = radius(b1, b2, a, dl, q)
             ceiling = b1 * r  # G0's bound on |x̃2|; an underflow to 0 leaves its ratio undefined, as r0 = 0 does
             out.update(zip(keys, (q, r, e1, e1 / r if r > 0 else math.nan, e2 / ceiling if ceiling > 0 else math.nan)))
     return out

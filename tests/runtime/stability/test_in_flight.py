@@ -14,7 +14,7 @@ from runtime.sim.closed_loop_run import simulate
 from runtime.sim.run_summary import CONVERGED_S
 from runtime.sim.scenario import load
 from runtime.stability import design
-from runtime.stability.in_flight import certificate
+from runtime.stability.in_flight import certificate, radius
 
 
 def test_a_known_rate_and_error_give_the_theorem_s_radius_and_their_ratio(lib: Library) -> None:
@@ -49,3 +49,24 @@ def test_the_nominal_run_stays_inside_the_certificate(lib: Library) -> None:
     c = certificate(simulate(load("nominal"), lib, "run"))
     assert c["inside_design_d1"] and c["inside_design_d2"]
     assert all(0.0 < c[f"certificate_ratio_{d}_{ax}"] < 1.0 for d in ("d1", "d2") for ax in "xyz")
+
+
+@pytest.mark.parametrize("group", ["neso1", "neso2"])
+def test_the_in_flight_radius_is_the_design_tool_s_bit_for_bit(group: str) -> None:
+    # 2,000 rates across (0, 1.2·β2) on three scales: numpy's vectorised pow, unlike libm's, would
+    # differ from the design tool's in the last bit for about 5 % of them
+    b1, b2, a, dl = (float(v) for v in np.asarray(cp.DEFAULT)[cp.slice_of(group)])
+    rng = np.random.default_rng(7)
+    rates = np.concatenate([rng.uniform(0.0, 1.2 * b2, 1800), rng.uniform(0.0, 1e-3 * b2, 100),
+                            rng.uniform(0.0, 1e-9 * b2, 99), [0.0]])
+    for dv in rates.tolist():
+        r = radius(b1, b2, a, dl, dv)
+        if dv >= b2:  # condition (9) fails: no radius
+            assert math.isnan(r), dv
+        else:
+            assert r == design.given(b1, b2, a, dl, max(dv, 1e-300)).r0, dv
+
+
+def test_an_undefined_rate_has_no_radius() -> None:
+    b1, b2, a, dl = (float(v) for v in np.asarray(cp.DEFAULT)[cp.slice_of("neso1")])
+    assert all(math.isnan(radius(b1, b2, a, dl, q)) for q in (math.nan, math.inf, b2, 2.0 * b2))
