@@ -66,7 +66,6 @@ def diagnostics(smy: Summary) -> dict[str, Any]:
             "d1_estimate_error_peak": err[:3], "d2_estimate_error_peak": err[3:]}
 
 
-
 def sensor_error_bound_deg(sc: Scenario) -> Array:
     """Per attitude channel [γV, β, α] the sensor's error bound of the run: ``|bias| + 3σ`` [deg]."""
     return (np.abs(sc.attitude_sensor_bias()) + 3.0 * sc.noise_sigma[:3]) * RAD2DEG

@@ -79,7 +79,7 @@ def remember(known: dict[tuple[float, float, float, float], float]) -> None:
 def radius(beta1: float, beta2: float, a: float, delta: float, dv: float) -> float:
     """Theorem 1's r0 (eq. 26) at the rate bound ``dv``: :func:`model.theorem1.r0` on floats, the
     arithmetic of :func:`runtime.stability.design.given`, so that the two agree bit for bit (numpy's
-    vectorised ``pow`` differs from libm's in the last bit for about 2 % of these); NaN where
+    vectorised ``pow`` differs from libm's in the last bit for about 5 % of rates in (0, β2)); NaN where
     condition (9) fails or ``dv`` is not finite."""
     dv = max(dv, 1e-300)  # a rate of 0 (a constant d) has the radius of the smallest positive one
     if not (math.isfinite(dv) and th.eq9(beta1, beta2, dv)):
