@@ -164,6 +164,18 @@ def test_a_changed_sample_changes_the_recorded_summary(lib: Library) -> None:
     assert summary_of(r).peak("beta_peak")[0] < math.radians(3.0)
 
 
+def test_the_maxima_ignore_a_nan_sample_as_numpy_s_nanmax_does(lib: Library) -> None:
+    r = simulate(load("nominal"), lib, "run")
+    tel = dict(r.telemetry)
+    delta = tel["delta"].copy()
+    delta[200, 0] = math.nan  # a NaN in a counted sample (the plant's flag still 1): no peak of its own
+    delta[300, 0] = -0.3  # and a larger deflection after it, which must still count
+    tel["delta"] = delta  # (a NaN in the state is the plant leaving its model: the samples end there)
+    smy = summary_of(dataclasses.replace(r, telemetry=tel))
+    np.testing.assert_array_equal(smy.peak("delta_peak"), np.nanmax(np.abs(delta), axis=0))
+    assert smy.peak("delta_peak")[0] == 0.3 and smy.samples == r.t.size and not smy.diverged
+
+
 @pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
 def test_a_non_finite_next_state_ends_the_counted_samples(value: float) -> None:
     sc = load("nominal")
