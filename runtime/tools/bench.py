@@ -4,9 +4,10 @@ Reports the median over repeated batches (seconds per call) and the VM/ctypes ra
 instruction counts from the manifest, the embeddable build's text + rodata, the controller
 step's machine instructions (callgrind's inclusive cost of that function alone) and a closed-loop
 period's (the plant's steps and the wrapper's step: where the whole-run time goes), each with the
-functions they go to, the campaign throughput (1 process, every core, Dask; the per-run
-overhead over the bare C call), and the wall time of the Theorem 1 check of both paper groups (goal: under
-30 s). Nothing here is asserted: timings belong to benchmarks.
+functions they go to, the instructions per call of the whole-run run, summary and flight, the
+campaign throughput (1 process, every core, Dask; the per-run overhead over the bare C call), and
+the wall time of the Theorem 1 check of both paper groups (goal: under 30 s). Nothing here is
+asserted: timings belong to benchmarks.
 """
 
 from __future__ import annotations
@@ -124,6 +125,8 @@ def whole_run_against_baseline(lib: binding.Library, rev: str) -> None:
 
 def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     """The nominal 30 s run: one C call, stepped through ctypes, stepped through CasADi's VM."""
+    import tempfile
+
     from runtime.sim.closed_loop_run import simulate
     from runtime.sim.metrics import compute
     from runtime.sim.scenario import load
@@ -169,6 +172,16 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     print(f"    of which the C flight     {t_own * 1e3:9.2f} ms (hgv_closed_loop_flight alone, its summary folded in: "
           f"{own_call:.2f} x the bare call; the flight with metrics {fly_own:.2f} x it; each ratio the median "
           "of the 11 rounds' own)")
+    with tempfile.TemporaryDirectory() as tmp:
+        ins = whole_run_instructions(Path(tmp))
+    if ins is None:
+        print("    the calls' instructions   valgrind not found")
+    else:
+        run, smy, fl = (ins[f] for f in WHOLE_RUN_FUNCTIONS)
+        print(f"    the calls' instructions   {fl / 1e6:9.2f} M per flight call, {run / 1e6:.2f} M per bare call "
+              f"(flight {(fl / run - 1) * 100:+.1f} %: the fold beside the histories), {smy / 1e6:.2f} M per summary "
+              f"call ({(smy / run - 1) * 100:+.1f} %: the fold instead of them); per period {fl / sc.steps:,.0f}, "
+              f"{run / sc.steps:,.0f} and {smy / sc.steps:,.0f} (callgrind inside the C calls, exact)")
     print(f"    the Python around it      {after_whole * 1e6:9.0f} us right after the whole-run call for its part "
           f"before the call (the scenario's per-period inputs, the fold's settings), {after_small * 1e6:.0f} us "
           f"after a small C call (medians of 31 alternated rounds): the flight's {swept / 1e6:.1f} MB of inputs, "
@@ -181,6 +194,55 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
           "steps: one step made the C run faster by more than the VM's)")
     whole_run_against_baseline(lib, baseline)
     embedded_bench()
+
+
+#: The whole-run functions whose machine instructions per call :func:`whole_run_instructions` counts:
+#: the bare run, the run with its summary instead of its histories, the histories and the summary.
+WHOLE_RUN_FUNCTIONS = ("hgv_closed_loop_run", "hgv_closed_loop_summary", "hgv_closed_loop_flight")
+
+
+def _drive(name: str, calls: int) -> None:
+    """Make ``calls`` calls of the whole-run function ``name`` with the nominal run's inputs, after
+    one flight (what :func:`whole_run_instructions` runs under callgrind)."""
+    from runtime.sim.closed_loop_run import simulate
+    from runtime.sim.scenario import load
+
+    lib = binding.load()
+    simulate(load("nominal"), lib, "run")  # leaves the nominal run's inputs in the flight's buffers
+    flight, f = lib["hgv_closed_loop_flight"], lib[name]
+    for k, buf in f.inp.items():
+        buf[...] = flight.inp[k]
+    for _ in range(calls):
+        f.call()
+
+
+def whole_run_instructions(workdir: Path, calls: tuple[int, int] = (1, 2)) -> dict[str, float] | None:
+    """Machine instructions per call of each of :data:`WHOLE_RUN_FUNCTIONS` on the nominal run:
+    callgrind collecting only inside ctypes' foreign calls (``--toggle-collect=ffi_call``), in a
+    process making ``calls[1]`` calls less one making ``calls[0]``, over the difference (the flight
+    and the small calls both processes make cancel). Exact: the C code's path does not depend on
+    the machine or its load. None without valgrind."""
+    import shutil
+    import subprocess
+
+    from runtime.errors import HGVError
+    from runtime.tools.harness import callgrind_total
+
+    if shutil.which("valgrind") is None:
+        return None
+    out: dict[str, float] = {}
+    for name in WHOLE_RUN_FUNCTIONS:
+        totals = []
+        for n in calls:
+            profile = workdir / f"{name}-{n}.callgrind"
+            cmd = ["valgrind", "--tool=callgrind", "--toggle-collect=ffi_call", f"--callgrind-out-file={profile}",
+                   sys.executable, "-c", f"from runtime.tools.bench import _drive; _drive({name!r}, {n})"]
+            proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+            if proc.returncode != 0:
+                raise HGVError(f"callgrind of {name} failed ({proc.returncode}): {proc.stderr[-2000:]}")
+            totals.append(callgrind_total(profile))
+        out[name] = (totals[1] - totals[0]) / (calls[1] - calls[0])
+    return out
 
 
 def _python_after_the_call(lib: binding.Library, sc: Any, name: str = "hgv_closed_loop_run"

@@ -172,14 +172,19 @@ def instructions(sc: Scenario, workdir: Path, functions: tuple[str, ...]) -> dic
     proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if proc.returncode != 0 or not out.exists():
         raise HGVError(f"callgrind failed ({proc.returncode}): {proc.stderr[-2000:]}")
-    totals = [int(ln.split()[1]) for ln in out.read_text().splitlines() if ln.startswith(("summary:", "totals:"))]
-    if not totals:
-        raise HGVError(f"no totals in {out}")
-    total = max(totals)
+    total = callgrind_total(out)
     inclusive = _annotate(out, inclusive=True)
     return {"functions": list(functions), "calls": sc.steps, "instructions_per_step": total / sc.steps,
             "inclusive_share": {f: inclusive.get(f, 0) / total for f in functions},
             "breakdown": [(n, c / total) for n, c in sorted(_annotate(out).items(), key=lambda kv: -kv[1])[:8]]}
+
+
+def callgrind_total(profile: Path) -> int:
+    """The instructions a callgrind profile collected in all (its ``summary:``/``totals:`` lines)."""
+    totals = [int(ln.split()[1]) for ln in profile.read_text().splitlines() if ln.startswith(("summary:", "totals:"))]
+    if not totals:
+        raise HGVError(f"no totals in {profile}")
+    return max(totals)
 
 
 def _annotate(profile: Path, inclusive: bool = False) -> dict[str, int]:

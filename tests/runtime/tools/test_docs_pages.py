@@ -83,3 +83,19 @@ def test_the_controller_page_gives_the_sub_steps_as_the_parameters_make_them() -
     steps = [float(cp.observer_step(p, g)) for g in ("neso1", "neso2")] + [max(float(cp.filter_step(p, k))
                                                                                 for k in range(3))]
     assert said and [float(v) for v in said[0]] == [round(v, 2) for v in steps], (said, steps)
+
+
+def test_the_code_generation_page_gives_the_memory_the_layout_and_the_manifest_make() -> None:
+    import json
+
+    from model.interface import RUN_STEPS, SUMMARY_BLOCK
+    from model.layout import NCLOSED_LOOP_TELEMETRY
+
+    text = (DOCS / "codegen.md").read_text().replace("\n", " ")
+    work = {f["name"]: f["sz_w"] * 8 / 1e6 for f in json.loads((ROOT / "generated" / "MANIFEST.json").read_text())[
+        "functions"]}
+    said = re.findall(r"the run's ([0-9.]+) MB of telemetry: the run needs ([0-9.]+) MB and the flight ([0-9.]+) MB",
+                      text)
+    assert said == [(f"{NCLOSED_LOOP_TELEMETRY * RUN_STEPS * 8 / 1e6:.2f}", f"{work['hgv_closed_loop_run']:.2f}",
+                     f"{work['hgv_closed_loop_flight']:.2f}")], said
+    assert f"({NCLOSED_LOOP_TELEMETRY * SUMMARY_BLOCK * 8 / 1e3:.0f} kB of telemetry)" in text
