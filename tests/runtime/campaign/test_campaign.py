@@ -27,6 +27,7 @@ from runtime.errors import InputError
 from runtime.sim.closed_loop_run import simulate
 from runtime.sim.metrics import compute
 from runtime.sim.scenario import load, parse
+from runtime.stability import in_flight
 
 SMALL = """
 name = "small"
@@ -179,9 +180,16 @@ def test_an_exported_run_flies_its_row_again(tmp_path: Path, lib: Library) -> No
     for path in paths:
         ctrl, idx = path.stem.split("-")
         j = next(i for i in range(len(rows["run"])) if rows["run"][i] == int(idx) and rows["controller"][i] == ctrl)
-        m = compute(simulate(load(path), lib, "run"))
-        assert m["sideslip_peak_deg"] == rows["sideslip_peak_deg"][j] or (
-            math.isnan(m["sideslip_peak_deg"]) and math.isnan(rows["sideslip_peak_deg"][j]))
+        r = simulate(load(path), lib, "run")
+        m = compute(r)
+        # every metric and Theorem 1 column of the row, bit for bit (a null in the table is NaN)
+        flown = {c: v for k, cols in runner._LIST_COLUMNS for c, v in zip(cols, m[k])}
+        flown.update({k: m[k] for k in runner._SCALAR_COLUMNS})
+        flown.update(in_flight.certificate(r))
+        assert len(flown) > 60
+        for col, v in flown.items():
+            row = rows[col][j]
+            assert (row is None and math.isnan(v)) or row == v, (path.name, col, row, v)
         assert m["status"] == rows["status"][j]
         assert main(["run", "--scenario", str(path), "--out", str(tmp_path / "r"), "--json",
                      "--allow-divergence"]) == 0
