@@ -60,7 +60,7 @@ def diagnostics(smy: Summary) -> dict[str, Any]:
       the observers' error on the true lumped uncertainties (eq. 32) [rad/s, rad/s²].
     """
     v, n = smy.values, smy.samples
-    err = smy.peak_values("d_error_peak")
+    err = smy.peak("d_error_peak")
     return {"mode_switches": [int(c) for c in v["switches"].tolist()],
             "trusted_fraction": [c / n if n else math.nan for c in v["trusted"].tolist()],
             "d1_estimate_error_peak": err[:3], "d2_estimate_error_peak": err[3:]}
@@ -87,8 +87,8 @@ def from_summary(smy: Summary, sc: Scenario, backend: str) -> dict[str, Any]:
         alpha["settling"] = bank["settling"] = math.nan
     steady = m == sc.steps and not smy.diverged
     # plain floats from here: the same IEEE operations as numpy's, a fraction of its cost per number
-    ss = smy.peak_values("steady_error", RAD2DEG) if steady else [math.nan] * 3
-    ss_measured = smy.peak_values("steady_error_measured", RAD2DEG) if steady else [math.nan] * 3
+    ss = smy.peak("steady_error", RAD2DEG) if steady else [math.nan] * 3
+    ss_measured = smy.peak("steady_error_measured", RAD2DEG) if steady else [math.nan] * 3
     bound = sensor_error_bound_deg(sc).tolist()
     return {
         "scenario": sc.name,
@@ -101,14 +101,14 @@ def from_summary(smy: Summary, sc: Scenario, backend: str) -> dict[str, Any]:
         "bank_rise_time_s": bank["rise"],
         "bank_settling_time_s": bank["settling"],
         "bank_overshoot_deg": bank["overshoot"] * RAD2DEG,
-        "sideslip_peak_deg": smy.peak_values("beta_peak", RAD2DEG)[0],
+        "sideslip_peak_deg": smy.peak("beta_peak", RAD2DEG)[0],
         "steady_state_error_deg": ss,
         "measured_steady_state_error_deg": ss_measured,
         "sensor_error_bound_deg": bound,
         "steady_state_error_beyond_sensor_deg": [max(0.0, e - b) if math.isfinite(e) else math.nan
                                                  for e, b in zip(ss, bound)],
         "max_body_rate_rad_s": v["rate_peak"].tolist(),
-        "max_deflection_deg": smy.peak_values("delta_peak", RAD2DEG),
+        "max_deflection_deg": smy.peak("delta_peak", RAD2DEG),
         "saturated_fraction": [c / m if m else math.nan for c in v["saturated"].tolist()],
         **diagnostics(smy),
         "diverged": bool(smy.diverged),

@@ -47,14 +47,10 @@ class Summary:
     status: str
     warnings: list[dict[str, Any]] = field(default_factory=list)
 
-    def peak(self, name: str) -> Array:
-        """A maximum, NaN where no sample gave a finite value (as ``numpy.nanmax`` of none)."""
-        v = self.values[name]
-        return np.where(v == -math.inf, math.nan, v)
-
-    def peak_values(self, name: str, scale: float = 1.0) -> list[float]:
-        """:meth:`peak` times ``scale``, as floats (the same IEEE products as the array's, without
-        numpy's cost per call: a campaign row reads a dozen of them)."""
+    def peak(self, name: str, scale: float = 1.0) -> list[float]:
+        """A maximum times ``scale``, as floats: NaN where no sample gave a finite value (as
+        ``numpy.nanmax`` of none). Plain floats, the same IEEE products as numpy's, without its
+        cost per call: a campaign row reads a dozen of them."""
         return [math.nan if e == -math.inf else e * scale for e in self.values[name].tolist()]
 
 

@@ -101,7 +101,7 @@ _KEYS = {d: (f"design_dv_{d}", f"inside_design_{d}",
 
 def from_summary(smy: Summary, params: np.ndarray, period: float) -> dict[str, Any]:
     """:func:`certificate` from a run's summary (its observer parameters ``params``, period [s])."""
-    step, e1s, e2s = (smy.peak_values(q) for q in ("d_step_peak", "obs_error_peak", "d_error_peak_converged"))
+    step, e1s, e2s = (smy.peak(q) for q in ("d_step_peak", "obs_error_peak", "d_error_peak_converged"))
     out: dict[str, Any] = {}
     for g, ((_, d), (b1, b2, a, dl)) in enumerate(zip(GROUPS, group_parameters(params))):
         cols = slice(3 * g, 3 * g + 3)
