@@ -218,7 +218,8 @@ def _rows(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, indices:
     """The rows of a batch, in three passes: every run's scenario and flight inputs, then the
     flights back to back, then every row. The C calls sweep the processor's caches; between two of
     them only the inputs of the next run are written and its summary kept, so the Python work of a
-    batch runs on warm caches (measured: each piece of it is 2-5 times slower right after a C call)."""
+    batch runs on warm caches (each piece of it is slower right after a C call: ``make bench`` measures
+    by how much, "the run's Python between its batch's C calls")."""
     rows: list[dict[str, Any]] = []
     prepared: list[tuple[scn.Scenario, FlightInputs] | None] = []
     for v, i in zip(values, indices):

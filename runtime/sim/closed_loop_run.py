@@ -220,7 +220,7 @@ def summarise(sc: Scenario, lib: Library) -> tuple[run_summary.Summary, Array]:
     a few kilobytes instead of the state and telemetry histories. A campaign flies its batch in
     passes instead (:func:`flight_inputs` for every run, then :func:`fly_summary` for every run, then
     :func:`runtime.sim.run_summary.read` for every run): each C call sweeps the caches, and the
-    Python pieces are 2-5 times slower right after one."""
+    Python pieces are slower right after one (``make bench`` measures by how much)."""
     acc, series = fly_summary(sc, lib, flight_inputs(sc, lib))
     return run_summary.read(acc, sc.period), series
 

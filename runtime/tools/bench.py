@@ -389,6 +389,13 @@ def campaign_bench(runs: int = 2000) -> None:
           "started; against the 1-process campaign flown just before)")
     print(f"  {cores} processes, later pools    {runs / tn:9.1f} runs/s "
           f"(scaling efficiency {_paired(pairs, 0, 1) / cores * 100:.0f} %, aim >= 90 %; median of 3 pairs' own)")
+    c_pairs = concurrent_c_calls(cores)
+    alone, together = (statistics.median(p[i] for p in c_pairs) for i in range(2))
+    ceilings = sorted(a / b * 100 for a, b in c_pairs)
+    print(f"    the bare summary C call, back to back in {cores} processes at once: {together * 1e3:.2f} ms per call "
+          f"against {alone * 1e3:.2f} ms in 1 process (medians of {len(c_pairs)} alternated rounds): the same C "
+          f"code alone, no Python, ran at {_paired(c_pairs, 0, 1) * 100:.0f} % of its 1-process speed per process "
+          f"(the rounds' own {ceilings[0]:.0f}-{ceilings[-1]:.0f} %: what the machine itself gives a 2nd process)")
     cpu = [(one[1], many[1]) for one, many in work if one[1] is not None and many[1] is not None]
     if cpu:
         busy = statistics.median(many[0] / one[0] for one, many in cpu)
@@ -407,6 +414,58 @@ def campaign_bench(runs: int = 2000) -> None:
           f"took {after_call * 1e6:.0f} us right after the summary call, "
           f"{after_small * 1e6:.0f} us after a small C call (medians of 31 alternated rounds): the summary's "
           f"{swept / 1e6:.2f} MB of inputs, outputs and work sweep the caches the Python runs from")
+
+
+def _c_loop(calls: int, folder: str) -> None:
+    """Print the wall-clock times [s since the epoch] at which ``calls`` back-to-back calls of the
+    nominal whole-run summary (no Python between them besides ctypes') began and ended, and their
+    seconds per call; begun once the file ``go`` is in ``folder``; the
+    process says it is warm by a file ``ready-<pid>`` there (what :func:`concurrent_c_calls` runs
+    in each of its processes)."""
+    from runtime.sim.closed_loop_run import summarise
+    from runtime.sim.scenario import load
+
+    lib = binding.load()
+    summarise(load("nominal"), lib)  # leaves the nominal run's inputs in the call's buffers
+    g = lib["hgv_closed_loop_summary"]
+    g.call()
+    where = Path(folder)
+    (where / f"ready-{os.getpid()}").touch()
+    while not (where / "go").exists():
+        time.sleep(0.0005)
+    w0, t0 = time.time(), time.perf_counter()
+    for _ in range(calls):
+        g.call()
+    print(w0, time.time(), (time.perf_counter() - t0) / calls)
+
+
+def concurrent_c_calls(processes: int, calls: int = 1500, rounds: int = 5) -> list[tuple[float, float]]:
+    """The nominal whole-run summary C call in 1 process alone and in ``processes`` processes at
+    once, each process ``calls`` calls begun at the same moment, once all are warm: per alternated
+    round, (seconds per call alone, the median of the concurrent processes' own); raises
+    RuntimeError where a process failed or the processes' calls did not overlap. A round's ratio
+    is what the machine itself gave each further process then, the same C code without Python,
+    pool or table: the ceiling on a campaign's scaling efficiency, and how much it swings."""
+    import subprocess
+    import tempfile
+
+    def fly(n: int) -> list[float]:
+        with tempfile.TemporaryDirectory() as folder:
+            code = f"from runtime.tools.bench import _c_loop; _c_loop({calls}, {folder!r})"
+            procs = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+                     for _ in range(n)]
+            while len(list(Path(folder).glob("ready-*"))) < n and all(pr.poll() is None for pr in procs):
+                time.sleep(0.01)
+            (Path(folder) / "go").touch()
+            outs = [pr.communicate()[0] for pr in procs]
+        if any(pr.returncode != 0 for pr in procs):
+            raise RuntimeError(f"a process of the concurrent C calls failed: {[pr.returncode for pr in procs]}")
+        begun, ended, per_call = zip(*([float(v) for v in o.split()[-3:]] for o in outs))
+        if max(begun) >= min(ended):
+            raise RuntimeError(f"the {n} processes' calls did not overlap: begun {begun}, ended {ended}")
+        return list(per_call)
+
+    return [(fly(1)[0], statistics.median(fly(processes))) for _ in range(rounds)]
 
 
 def _paired(pairs: Sequence[Sequence[float]], i: int, j: int) -> float:

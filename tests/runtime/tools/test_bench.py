@@ -1,5 +1,5 @@
-"""The benchmark's reading of another revision's build flags, its paired ratios and its CPU accounting
-(runtime/tools/bench.py)."""
+"""The benchmark's reading of another revision's build flags, its paired ratios, its CPU accounting and
+its concurrent C calls (runtime/tools/bench.py)."""
 
 from __future__ import annotations
 
@@ -60,3 +60,10 @@ def test_a_campaign_s_cpu_counts_the_core_seconds_it_kept_busy() -> None:
     assert cpu is not None
     busy, idle = cpu
     assert wall >= 0.3 and 0.25 <= busy <= wall * (os.cpu_count() or 1) + 0.05 and idle >= 0.0
+
+
+def test_the_concurrent_c_calls_overlap_and_give_a_time_per_call() -> None:
+    # each process's calls begin at one signal once all are warm; the function refuses loops that
+    # did not overlap, so a pair came back only from processes that flew at the same time
+    (alone, together), = bench.concurrent_c_calls(2, calls=100, rounds=1)
+    assert 1e-4 < alone < 1.0 and 1e-4 < together < 1.0  # a 1,500-period run: neither free nor a second
