@@ -164,7 +164,10 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     t_step = _median_of(lambda: simulate(sc, lib, "step"), 3)
     vm, vm4 = (lambda: simulate(sc, None, "casadi")), (lambda: simulate(sc, None, "casadi", plant_substeps=4))
     vm(), vm4()  # each builds its CasADi Function on first use: not what a run costs
-    t_vm, t_vm4 = _median_of(vm, 3), _median_of(vm4, 3)
+    # alternately with the whole-run call, so that a slow spell of the machine moves each ratio's
+    # both sides alike (the VM's run takes 0.3 s: one spell can span it)
+    vm_rounds = [(_median_per_call(whole.call, 5, 1), _median_of(vm, 1), _median_of(vm4, 1)) for _ in range(5)]
+    t_vm, t_vm4 = (statistics.median(r[i] for r in vm_rounds) for i in (1, 2))
     print("nominal 30 s closed-loop run (1500 periods)")
     print(f"  whole run, one C call       {t_call * 1e3:9.2f} ms (hgv_closed_loop_run alone; median of 11 rounds of 5)")
     print(f"  flight with its metrics     {t_fly * 1e3:9.2f} ms (simulate + metrics as run and runtime.fly, the "
@@ -187,11 +190,11 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
           f"after a small C call (medians of 31 alternated rounds): the flight's {swept / 1e6:.1f} MB of inputs, "
           "histories and work sweep the caches the Python runs from")
     print(f"  stepped via ctypes          {t_step * 1e3:9.2f} ms (median of 3)")
-    print(f"  stepped via CasADi VM       {t_vm * 1e3:9.2f} ms (median of 3; with 4 plant RK4 steps per period "
-          f"{t_vm4 * 1e3:.2f} ms, {(t_vm4 / t_vm - 1) * 100:+.0f} %: the VM's run costs its calls more than the "
-          "plant's arithmetic)")
-    print(f"  ratio VM-stepped / whole    {t_vm / t_call:9.1f} x (goal >= 200 x, set when a period flew 4 plant RK4 "
-          "steps: one step made the C run faster by more than the VM's)")
+    print(f"  stepped via CasADi VM       {t_vm * 1e3:9.2f} ms (median of 5, alternating with the whole-run call; with "
+          f"4 plant RK4 steps per period {t_vm4 * 1e3:.2f} ms, {(_paired(vm_rounds, 2, 1) - 1) * 100:+.0f} %: the "
+          "VM's run costs its calls more than the plant's arithmetic)")
+    print(f"  ratio VM-stepped / whole    {_paired(vm_rounds, 1, 0):9.1f} x (the median of the 5 rounds' own; goal >= "
+          "200 x, set when a period flew 4 plant RK4 steps: one step made the C run faster by more than the VM's)")
     whole_run_against_baseline(lib, baseline)
     embedded_bench()
 
