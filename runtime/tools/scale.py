@@ -7,7 +7,8 @@ controller (NESO) and ``batch_size`` 100, first with the local engine on every c
 session. Every process of that session is polled once a second for its peak resident memory
 (``VmHWM`` in ``/proc``: the kernel's own high-water mark, so a peak between two polls is not
 missed; a process that lives less than a second may be). The page gives the wall times, the
-throughput, the success rate and its interval, and each process's peak beside the 1 GB aim.
+throughput, the success rate and its interval, each process's peak beside the 1 GB aim, and
+whether the two campaigns' tables are the same.
 """
 
 from __future__ import annotations
@@ -110,13 +111,43 @@ def fly(runs: int, out: Path, engine: str) -> dict[str, Any]:
     return res
 
 
+def table_difference(a: Path, b: Path) -> str | None:
+    """Where the campaign tables (:data:`runtime.campaign.engine.TABLE`) in the folders ``a`` and
+    ``b`` differ: None when every column holds the same values in the same rows (a NaN equal to a
+    NaN; the files' metadata aside), else the first difference found."""
+    import pyarrow.parquet as pq
+
+    from runtime.campaign.engine import TABLE
+
+    ta, tb = (pq.read_table(d / TABLE) for d in (a, b))
+    if ta.num_rows != tb.num_rows:
+        return f"{ta.num_rows:,} rows against {tb.num_rows:,}"
+    if ta.column_names != tb.column_names:
+        return f"columns {sorted(set(ta.column_names) ^ set(tb.column_names))} in one table only, or in another order"
+    for name in ta.column_names:
+        ca_, cb_ = ta.column(name), tb.column(name)
+        if ca_.type != cb_.type:
+            return f"column {name!r}: {ca_.type} against {cb_.type}"
+        if ca_.equals(cb_):  # Arrow's own comparison, whatever the row groups (a NaN unequal to itself)
+            continue
+        va, vb = ca_.to_pylist(), cb_.to_pylist()
+        for i, (x, y) in enumerate(zip(va, vb)):
+            if x != y and not (x != x and y != y):  # x != x: NaN (also in a list column's items below)
+                if isinstance(x, list) and isinstance(y, list) and len(x) == len(y) and all(
+                        u == v or (u != u and v != v) for u, v in zip(x, y)):
+                    continue
+                return f"column {name!r}, row {i:,}: {x!r} against {y!r}"
+    return None
+
+
 def run(runs: int) -> dict[str, Any]:
-    """Both campaigns of ``runs`` runs; the results."""
+    """Both campaigns of ``runs`` runs; the results, and where their tables differ (None: nowhere)."""
     with_runs(runner.load("standard"), runs)  # refused by name when out of range
     out: dict[str, Any] = {"runs": runs, "batch_size": BATCH, "cores": os.cpu_count()}
     with tempfile.TemporaryDirectory() as tmp:
         for engine in ("local", "dask"):
             out[engine] = fly(runs, Path(tmp) / engine, engine)
+        out["tables_differ"] = table_difference(Path(tmp) / "local", Path(tmp) / "dask")
     return out
 
 
@@ -138,6 +169,9 @@ def markdown(res: dict[str, Any]) -> str:
         lines.append(f"| {engine} | {r['wall_s']:.0f} s | {r['runs'] / r['wall_s']:.0f} | "
                      f"{r['passed']:,}/{r['runs']:,} | [{lo * 100:.2f}, {hi * 100:.2f}] % | {top:.0f} MB | "
                      f"{'yes' if top <= AIM_MB else 'no'} |")
+    differ = res["tables_differ"]
+    lines += ["", "The two campaigns' tables: " + (
+        "identical, every column of every row." if differ is None else f"they differ ({differ}).")]
     for engine in ("local", "dask"):
         lines += ["", f"Processes of the {engine} campaign (peak resident memory):", "",
                   "| process | peak [MB] |", "|---|---|"]
