@@ -79,7 +79,7 @@ verify: $(STAMP)
 	$(PY) -m runtime verify --paper --report $(OUT)/verify
 
 # Campaigns at scale: 100,000 runs of standard locally and on a Dask LocalCluster, each process's peak
-# memory: the docs' scale page (about 12 minutes on 2 cores).
+# memory: the docs' scale page (about 5 minutes on 2 cores).
 scale: build
 	$(PY) -m runtime.tools.scale --out docs/scale.md
 
@@ -138,7 +138,7 @@ docs: $(STAMP_DOCS)
 	$(VENV)/bin/sphinx-build -W --keep-going -q -b html docs build/docs
 	@echo "site in build/docs/index.html"
 
-# The results page of the docs from real runs on this machine (a few minutes), and the README's figure.
+# The results page of the docs from real runs on this machine (about 15 minutes on 2 cores), and the README's figure.
 results: build
 	$(PY) -m runtime.tools.results --out docs/results.md
 
