@@ -398,7 +398,7 @@ def campaign_bench(runs: int = 2000) -> None:
     print(f"    the bare summary C call, back to back in {cores} processes at once: {together * 1e3:.2f} ms per call "
           f"against {alone * 1e3:.2f} ms in 1 process (medians of {len(c_pairs)} alternated rounds): the same C "
           f"code alone, no Python, ran at {_paired(c_pairs, 0, 1) * 100:.0f} % of its 1-process speed per process "
-          f"(the rounds' own {ceilings[0]:.0f}-{ceilings[-1]:.0f} %: what the machine itself gives a 2nd process)")
+          f"(the rounds' own {ceilings[0]:.0f}-{ceilings[-1]:.0f} %: what the machine itself gives a further process)")
     cpu = [(one[1], many[1]) for one, many in work if one[1] is not None and many[1] is not None]
     if cpu:
         busy = statistics.median(many[0] / one[0] for one, many in cpu)
@@ -420,11 +420,10 @@ def campaign_bench(runs: int = 2000) -> None:
 
 
 def _c_loop(calls: int, folder: str) -> None:
-    """Print the wall-clock times [s since the epoch] at which ``calls`` back-to-back calls of the
-    nominal whole-run summary (no Python between them besides ctypes') began and ended, and their
-    seconds per call; begun once the file ``go`` is in ``folder``; the
-    process says it is warm by a file ``ready-<pid>`` there (what :func:`concurrent_c_calls` runs
-    in each of its processes)."""
+    """Make ``calls`` back-to-back calls of the nominal whole-run summary (no Python between them
+    besides ctypes') once the file ``go`` is in ``folder``, and print the wall-clock times at which
+    they began and ended [s since the epoch] and their seconds per call. The process says it is
+    warm by a file ``ready-<pid>`` there. What :func:`concurrent_c_calls` runs in each process."""
     from runtime.sim.closed_loop_run import summarise
     from runtime.sim.scenario import load
 
