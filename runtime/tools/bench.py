@@ -161,6 +161,7 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     rounds = list(zip(calls, own, flights))
     fly_call, own_call, fly_own = _paired(rounds, 2, 0), _paired(rounds, 1, 0), _paired(rounds, 2, 1)
     after_whole, after_small, swept = _python_after_the_call(lib, sc)
+    phases = flight_phases(lib, sc)
     t_step = _median_of(lambda: simulate(sc, lib, "step"), 3)
     vm, vm4 = (lambda: simulate(sc, None, "casadi")), (lambda: simulate(sc, None, "casadi", plant_substeps=4))
     vm(), vm4()  # each builds its CasADi Function on first use: not what a run costs
@@ -189,6 +190,13 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
           f"before the call (the scenario's per-period inputs, the fold's settings), {after_small * 1e6:.0f} us "
           f"after a small C call (medians of 31 alternated rounds): the flight's {swept / 1e6:.1f} MB of inputs, "
           "histories and work sweep the caches the Python runs from")
+    us = {k: v * 1e6 for k, v in phases.items()}
+    py = us["inputs"] + us["rest"] + us["result"] + us["metrics"]
+    colder = us["call"] - t_own * 1e6
+    print(f"    a flight's phases         {us['call']:9.0f} us its C call ({colder:+.0f} us over the C flight's own "
+          f"rounds: the caches the Python leaves), {py:.0f} us of Python: its inputs {us['inputs']:.0f}, "
+          f"writing them into the call's buffers and the rest {us['rest']:.0f}, the result {us['result']:.0f}, the "
+          f"metrics {us['metrics']:.0f} (medians of 15 rounds of 5 flights, each round after 5 bare calls)")
     print(f"  stepped via ctypes          {t_step * 1e3:9.2f} ms (median of 3)")
     print(f"  stepped via CasADi VM       {t_vm * 1e3:9.2f} ms (median of 5, alternating with the whole-run call; with "
           f"4 plant RK4 steps per period {t_vm4 * 1e3:.2f} ms, {(_paired(vm_rounds, 2, 1) - 1) * 100:+.0f} %: the "
@@ -285,6 +293,54 @@ def _python_after_the_call(lib: binding.Library, sc: Any, name: str = "hgv_close
     spec = next(s for s in lib.manifest["functions"] if s["name"] == measured)
     values = sum(int(np.prod(io["shape"])) for io in spec["inputs"] + spec["outputs"]) + spec["sz_w"]
     return statistics.median(r[0] for r in rounds), statistics.median(r[1] for r in rounds), 8 * values
+
+
+def flight_phases(lib: binding.Library, sc: Any, rounds: int = 15) -> dict[str, float]:
+    """Where a flight with its metrics (``simulate`` with backend ``run``, then ``metrics.compute``)
+    spends its time [s], by phase: the flight's inputs (``flight_inputs``), its C call
+    (``hgv_closed_loop_flight``'s ``call_into``), the result (``_finish``), the metrics, and the
+    rest of ``simulate`` (the inputs written into the call's buffers, the arrays). Each phase timed
+    by wrapping the function ``simulate`` calls, restored after; medians over ``rounds`` rounds of
+    5 flights, each round right after 5 bare whole-run calls, as the bench's own flights fly."""
+    from runtime.sim import closed_loop_run as clr
+    from runtime.sim.metrics import compute
+
+    flight, whole = lib["hgv_closed_loop_flight"], lib["hgv_closed_loop_run"]
+    spent = {"inputs": 0.0, "call": 0.0, "result": 0.0}
+
+    def timed(fn: Callable[..., Any], phase: str) -> Callable[..., Any]:
+        def wrapped(*args: Any, **kwargs: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                spent[phase] += time.perf_counter() - t0
+        return wrapped
+
+    samples: dict[str, list[float]] = {k: [] for k in ("inputs", "call", "result", "metrics", "rest")}
+    inputs, finish = clr.flight_inputs, clr._finish
+    try:
+        clr.flight_inputs, clr._finish = timed(inputs, "inputs"), timed(finish, "result")
+        flight.call_into = timed(flight.call_into, "call")  # type: ignore[method-assign]
+        for _ in range(rounds):
+            for _ in range(5):
+                whole.call()
+            for _ in range(5):
+                for k in spent:
+                    spent[k] = 0.0
+                t0 = time.perf_counter()
+                r = clr.simulate(sc, lib, "run")
+                t1 = time.perf_counter()
+                compute(r)
+                t2 = time.perf_counter()
+                for k, v in spent.items():
+                    samples[k].append(v)
+                samples["metrics"].append(t2 - t1)
+                samples["rest"].append(t1 - t0 - sum(spent.values()))
+    finally:
+        clr.flight_inputs, clr._finish = inputs, finish
+        del flight.call_into  # the class's method again
+    return {k: statistics.median(v) for k, v in samples.items()}
 
 
 def embedded_bench() -> None:

@@ -1,5 +1,5 @@
-"""The benchmark's reading of another revision's build flags, its paired ratios, its CPU accounting and
-its concurrent C calls (runtime/tools/bench.py)."""
+"""The benchmark's reading of another revision's build flags, its paired ratios, its CPU accounting,
+its concurrent C calls and a flight's phases (runtime/tools/bench.py)."""
 
 from __future__ import annotations
 
@@ -67,3 +67,16 @@ def test_the_concurrent_c_calls_overlap_and_give_a_time_per_call() -> None:
     # did not overlap, so a pair came back only from processes that flew at the same time
     (alone, together), = bench.concurrent_c_calls(2, calls=100, rounds=1)
     assert 1e-4 < alone < 1.0 and 1e-4 < together < 1.0  # a 1,500-period run: neither free nor a second
+
+
+def test_a_flight_s_phases_are_timed_and_the_wrapped_functions_restored() -> None:
+    from runtime.backend import binding
+    from runtime.sim import closed_loop_run as clr
+    from runtime.sim.scenario import load
+
+    lib, sc = binding.load(), load("nominal")
+    inputs, finish, flight = clr.flight_inputs, clr._finish, lib["hgv_closed_loop_flight"]
+    phases = bench.flight_phases(lib, sc, rounds=1)
+    assert set(phases) == {"inputs", "call", "result", "metrics", "rest"}
+    assert all(v > 0.0 for v in phases.values()) and phases["call"] > 1e-4  # the C call flies 1,500 periods
+    assert clr.flight_inputs is inputs and clr._finish is finish and "call_into" not in vars(flight)
