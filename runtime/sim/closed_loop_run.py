@@ -25,7 +25,6 @@ calls), which a campaign's batch calls in separate passes over its runs.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
@@ -71,26 +70,32 @@ class ClosedLoopResult:
                                                                                          compare=False)
 
 
-#: Loop states already computed, by (x0, loop parameters): the runs of a campaign mostly share both.
-_LOOP_INIT: dict[bytes, Array] = {}
+#: The loop's and the controller's initial states already computed, by (the code that computes the
+#: controller's: the library's hgv.c digest, or CasADi's evaluation; x0; loop parameters): the runs
+#: of a campaign mostly share all three. Read-only arrays: a flight writes them into its C call's
+#: inputs and never changes them.
+_INITIAL: dict[tuple[str, bytes], tuple[Array, Array]] = {}
 
 
-def _loop_init(x0: Array, u: Array) -> Array:
-    """The loop's initial state (:func:`model.interface.loop_init_function`) for x0 and ``u``."""
-    key = x0.tobytes() + u.tobytes()
-    if key not in _LOOP_INIT:
-        if len(_LOOP_INIT) >= 256:
-            _LOOP_INIT.clear()
-        _LOOP_INIT[key] = np.asarray(interface.loop_init_function()(x0, u), dtype=np.float64).ravel()
-    return _LOOP_INIT[key].copy()
-
-
-def _initial_state(lib: Library | None, y0: Array) -> Array:
-    """The controller's initial state from the first measurement y0 = [Ω, ω] (its bias included)."""
-    if lib is not None:
-        return lib["hgv_controller_init"](attitude=y0[:3], rates=y0[3:])["state"]
-    f = interface.controller_init_function()
-    return np.asarray(f(y0[:3], y0[3:]), dtype=np.float64).ravel()
+def initial_states(x0: Array, u: Array, lib: Library | None) -> tuple[Array, Array]:
+    """(the loop's initial state, :func:`model.interface.loop_init_function` of x0 and the loop
+    parameters ``u``; the controller's, from the first measurement y0 = [Ω, ω] in it, its bias
+    included: ``hgv_controller_init`` of ``lib``, or CasADi's evaluation when None), read-only."""
+    key = ("casadi" if lib is None else lib.manifest["files"]["hgv.c"], x0.tobytes() + u.tobytes())
+    got = _INITIAL.get(key)
+    if got is None:
+        ls = np.asarray(interface.loop_init_function()(x0, u), dtype=np.float64).ravel()
+        y0 = ls[LOOP_STATE_SLICES["y_delayed"]]
+        if lib is not None:
+            s = lib["hgv_controller_init"](attitude=y0[:3], rates=y0[3:])["state"]
+        else:
+            s = np.asarray(interface.controller_init_function()(y0[:3], y0[3:]), dtype=np.float64).ravel()
+        for a in (ls, s):
+            a.setflags(write=False)
+        if len(_INITIAL) >= 256:
+            _INITIAL.clear()
+        got = _INITIAL[key] = (ls, s)
+    return got
 
 
 def simulate(sc: Scenario, lib: Library | None, backend: str = "run", form: str = FORMS[0],
@@ -179,8 +184,11 @@ def _chunks(f: CFunction, n: int, seqs: dict[str, Array]) -> Iterator[tuple[int,
         m = min(chunk, n - k)
         for name, seq in seqs.items():
             buf = f.inp[name]
-            buf[:, :m] = seq[:, k:k + m]
-            buf[:, m:] = seq[:, k + m - 1:k + m]
+            if m == chunk:  # (the nominal run: one whole chunk, its sequences written as they are)
+                buf[...] = seq if n == chunk else seq[:, k:k + m]
+            else:
+                buf[:, :m] = seq[:, k:k + m]
+                buf[:, m:] = seq[:, k + m - 1:k + m]
         yield k, m
 
 
@@ -206,8 +214,7 @@ def flight_inputs(sc: Scenario, lib: Library | None) -> FlightInputs:
     veh = load_vehicle(sc.vehicle)
     if lib is not None:
         require_generated_for(lib, veh, f"scenario vehicle {sc.vehicle!r}")
-    ls = _loop_init(sc.x0, sc.loop_params)
-    s = _initial_state(lib, ls[LOOP_STATE_SLICES["y_delayed"]])
+    ls, s = initial_states(sc.x0, sc.loop_params, lib)
     return FlightInputs(_sequences(sc), ls, s, run_summary.settings(sc, veh))
 
 
@@ -249,9 +256,8 @@ def summary_of(r: ClosedLoopResult) -> run_summary.Summary:
     rec = r.recorded
     if (rec is not None and rec[0] is r.x and rec[2] is r.command and rec[1].keys() == r.telemetry.keys()
             and all(r.telemetry[k] is v for k, v in rec[1].items())):  # the same read-only arrays, each
-        smy = dataclasses.replace(rec[3], values=dict(rec[3].values), warnings=list(rec[3].warnings))
-        smy.diverged, smy.status = r.diverged, r.status
-        return smy
+        kept = rec[3]  # a copy of its containers: the caller may change the summary it gets
+        return run_summary.Summary(dict(kept.values), kept.samples, r.diverged, r.status, list(kept.warnings))
     x = np.asarray(r.x, dtype=np.float64)
     tel = np.hstack([r.telemetry[k] for k in CLOSED_LOOP_TELEMETRY_SLICES])
     x_next = np.vstack((x[1:], x[-1:]))  # the last sample's own state: the run stopped there anyway

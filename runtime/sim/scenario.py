@@ -61,6 +61,13 @@ class ScenarioError(InputError):
     """A scenario file that cannot be used; the message names the file and the key."""
 
 
+#: The loop parameters' indices of the attitude sensors' biases [γV, β, α].
+_SENSOR_BIAS = [LOOP_PARAM_NAMES.index(f"sensor_bias_{q}") for q in ATTITUDE_NAMES]
+#: The sensor noise of a period of the ideal loop.
+_NO_NOISE = np.zeros(NNOISE)
+_NO_NOISE.flags.writeable = False
+
+
 def first_sample_at(n: int, period: float, t0: float) -> int:
     """The first k < ``n`` whose sample time k·T (``period`` T > 0 [s], the product as
     ``numpy.arange(n) * T`` rounds it) is at or after ``t0`` [s]; ``n`` when none is."""
@@ -70,6 +77,16 @@ def first_sample_at(n: int, period: float, t0: float) -> int:
     while k < n and k * period < t0:
         k += 1
     return k
+
+
+def repeated_column(column: Array, n: int) -> Array:
+    """A read-only (len(column), n) view of ``column`` at every one of ``n`` periods: a zero stride,
+    no copy (``numpy.broadcast_to``'s result, at a third of its cost per call: a campaign makes three
+    per run)."""
+    col = np.ascontiguousarray(column, dtype=np.float64)
+    out: Array = np.ndarray((col.size, n), dtype=np.float64, buffer=col, strides=(col.itemsize, 0))
+    out.flags.writeable = False
+    return out
 
 
 @dataclass
@@ -112,8 +129,9 @@ class Scenario:
 
     def commands(self) -> Array:
         """x1c at every period start, (3, steps): the initial attitude before the step time."""
-        k = first_sample_at(self.steps, self.period, self.step_time)
-        out = np.empty((self.steps, 3))  # period by period, as the whole-run functions take them
+        n = self.steps
+        k = first_sample_at(n, self.period, self.step_time)
+        out = np.empty((n, 3))  # period by period, as the whole-run functions take them
         out[:k], out[k:] = self.x0[ATTITUDE], self.command
         return out.T
 
@@ -146,14 +164,14 @@ class Scenario:
                 acc = a * acc + gain * z[:, k]
                 out[:, k] = acc
             return self.md[:, None] * out
-        return np.broadcast_to(self.md[:, None], (3, n))
+        return repeated_column(self.md, n)
 
     def plant_params_sequence(self) -> Array:
         """The plant parameters at every period, (NP, steps): the [plant] values, with each ramp
         going linearly from the value before it to ``to`` over [start, start + duration] (without
         a ramp, a read-only view of one column)."""
         if not self.plant_ramps:
-            return np.broadcast_to(self.plant_params[:, None], (len(self.plant_params), self.steps))
+            return repeated_column(self.plant_params, self.steps)
         seq = np.repeat(self.plant_params[:, None], self.steps, axis=1)
         t = np.arange(self.steps) * self.period
         for i, to, start, dur in self.plant_ramps:
@@ -165,12 +183,12 @@ class Scenario:
         """The sensor noise of every period, (6, steps): Gaussian, seeded by ``noise_seed``
         (without noise, a read-only view of zeros: the ideal loop stays bit for bit the paper's)."""
         if not self.noise_sigma.any():
-            return np.broadcast_to(np.zeros((NNOISE, 1)), (NNOISE, self.steps))
+            return repeated_column(_NO_NOISE, self.steps)
         return self.noise_sigma[:, None] * np.random.default_rng(self.noise_seed).standard_normal((NNOISE, self.steps))
 
     def attitude_sensor_bias(self) -> Array:
         """The attitude sensors' biases [γV, β, α] [rad] (the loop parameters ``sensor_bias_*``)."""
-        return np.array([self.loop_params[LOOP_PARAM_NAMES.index(f"sensor_bias_{q}")] for q in ATTITUDE_NAMES])
+        return self.loop_params[_SENSOR_BIAS]
 
     def with_controller(self, controller: str) -> Scenario:
         """A copy flying ``controller`` ("neso" or "backstepping")."""

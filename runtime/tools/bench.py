@@ -127,7 +127,7 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     """The nominal 30 s run: one C call, stepped through ctypes, stepped through CasADi's VM."""
     import tempfile
 
-    from runtime.sim.closed_loop_run import simulate
+    from runtime.sim.closed_loop_run import _chunks, flight_inputs, simulate
     from runtime.sim.metrics import compute
     from runtime.sim.scenario import load
 
@@ -141,9 +141,19 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     flight = lib["hgv_closed_loop_flight"]  # what simulate calls: its inputs are the nominal run's
     for name, buf in whole.inp.items():
         buf[...] = flight.inp[name]
+    given = flight_inputs(sc, lib)
+
+    def least() -> None:
+        """What any flight from Python does at the least: its per-period inputs (made before) written
+        into the call's buffers, the call into the result's arrays, its summary kept."""
+        for _ in _chunks(flight, sc.steps, given.sequences):
+            flight.call_into(x=np.empty(flight.out["x"].shape[::-1]),
+                             telemetry=np.empty(flight.out["telemetry"].shape[::-1]))
+        flight.out["summary"].copy()
+
     # alternately, so that all see the same machine: rounds of 5 bare calls, 5 of the flight's own C
-    # call (the summary folded in) and 5 flights with metrics
-    calls, own, flights = [], [], []
+    # call (the summary folded in), 5 flights with metrics and 5 of the least a flight does
+    calls, own, flights, floor = [], [], [], []
     for _ in range(11):
         t0 = time.perf_counter()
         for _ in range(5):
@@ -154,12 +164,17 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
         t2 = time.perf_counter()
         for _ in range(5):
             fly()
-        flights.append((time.perf_counter() - t2) / 5)
+        t3 = time.perf_counter()
+        for _ in range(5):
+            least()
+        floor.append((time.perf_counter() - t3) / 5)
+        flights.append((t3 - t2) / 5)
         own.append((t2 - t1) / 5)
         calls.append((t1 - t0) / 5)
     t_call, t_own, t_fly = statistics.median(calls), statistics.median(own), statistics.median(flights)
-    rounds = list(zip(calls, own, flights))
+    rounds = list(zip(calls, own, flights, floor))
     fly_call, own_call, fly_own = _paired(rounds, 2, 0), _paired(rounds, 1, 0), _paired(rounds, 2, 1)
+    least_call = _paired(rounds, 3, 0)
     after_whole, after_small, swept = _python_after_the_call(lib, sc)
     phases = flight_phases(lib, sc)
     t_step = _median_of(lambda: simulate(sc, lib, "step"), 3)
@@ -176,6 +191,9 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     print(f"    of which the C flight     {t_own * 1e3:9.2f} ms (hgv_closed_loop_flight alone, its summary folded in: "
           f"{own_call:.2f} x the bare call; the flight with metrics {fly_own:.2f} x it; each ratio the median "
           "of the 11 rounds' own)")
+    print(f"    the least a flight does   {statistics.median(floor) * 1e3:9.2f} ms (its inputs written into the call's "
+          f"buffers, the call, its summary kept; no other Python: {least_call:.2f} x the bare call, so the rest of a "
+          f"flight with metrics has {max(0.0, 1.2 - least_call) * t_call * 1e6:.0f} us within the aim)")
     with tempfile.TemporaryDirectory() as tmp:
         ins = whole_run_instructions(Path(tmp))
     if ins is None:

@@ -210,3 +210,38 @@ def test_diagnostics_count_switches_trust_and_estimate_errors(lib: Library) -> N
     assert d["d2_estimate_error_peak"] == [float(v) for v in err]
     base = compute(simulate(load("backstepping"), lib, "run"))
     assert base["trusted_fraction"] == [0.0, 0.0] and base["mode_switches"] == [0, 0]  # no NESO, no switching
+
+
+def test_the_initial_states_are_the_functions_own_per_code_and_read_only(lib: Library) -> None:
+    """The remembered initial states are what the loop's and the controller's init functions give
+    for that x0, that loop and that code (the library's or CasADi's), and cannot be changed."""
+    from model import interface
+    from model.layout import LOOP_STATE_SLICES
+    from runtime.sim.closed_loop_run import initial_states
+
+    sc = load("nominal")
+    other = sc.x0.copy()
+    other[IDX["alpha"]] += 0.01
+    for x0 in (sc.x0, other):
+        for folder in (lib, None):
+            ls, s = initial_states(x0, sc.loop_params, folder)
+            want_ls = np.asarray(interface.loop_init_function()(x0, sc.loop_params)).ravel()
+            y0 = want_ls[LOOP_STATE_SLICES["y_delayed"]]
+            want_s = (lib["hgv_controller_init"](attitude=y0[:3], rates=y0[3:])["state"] if folder is not None
+                      else np.asarray(interface.controller_init_function()(y0[:3], y0[3:])).ravel())
+            np.testing.assert_array_equal(ls, want_ls)
+            np.testing.assert_array_equal(s, want_s)
+            assert not ls.flags.writeable and not s.flags.writeable
+    a, b = initial_states(sc.x0, sc.loop_params, lib)[1], initial_states(other, sc.loop_params, lib)[1]
+    assert not np.array_equal(a, b)  # each x0 its own
+
+
+def test_a_repeated_column_is_a_read_only_view_of_the_column() -> None:
+    from runtime.sim.scenario import repeated_column
+
+    col = np.array([1.0, -2.0, 3.5])
+    seq = repeated_column(col, 7)
+    np.testing.assert_array_equal(seq, np.broadcast_to(col[:, None], (3, 7)))
+    assert not seq.flags.writeable and np.shares_memory(seq, col)
+    with pytest.raises(ValueError):
+        seq[0, 0] = 0.0
