@@ -55,7 +55,7 @@ class ClosedLoopResult:
     t: Array  # (n,) sample times [s]
     x: Array  # (n, 12) plant state at each sample
     command: Array  # (n, 3) x1c at each sample
-    md: Array  # (n, 3)
+    md: Array  # (n, 3) the disturbance moment Md at each sample [N·m]
     telemetry: dict[str, Array]  # each (n, k), at each sample (controller inputs = x at that sample)
     backend: str
     diverged: bool = False
@@ -281,11 +281,11 @@ def _finish(sc: Scenario, xs: Array, tel: Array, cmds: Array, mds: Array, backen
     smy = run_summary.read(acc, sc.period)
     m = smy.samples
     t = np.arange(m, dtype=np.float64) * sc.period
-    for a in (xs, tel, cmds):
+    for a in (xs, tel, cmds, mds):
         a.setflags(write=False)  # and so every view below: the recorded fold stays the fold of these arrays
     x, command, kept = xs[:m], cmds[:, :m].T, tel[:m]
     telemetry = {k: kept[:, s] for k, s in CLOSED_LOOP_TELEMETRY_SLICES.items()}
     # the samples kept fold to the same values as the whole record (the periods after the plant
     # left its model are not counted in either); where and why the run stopped is the record's
-    return ClosedLoopResult(sc, t, x, command, np.array(mds[:, :m].T), telemetry, backend, smy.diverged, smy.status,
+    return ClosedLoopResult(sc, t, x, command, mds[:, :m].T, telemetry, backend, smy.diverged, smy.status,
                             smy.warnings, folder, (x, dict(telemetry), command, smy))

@@ -193,7 +193,8 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
           "of the 11 rounds' own)")
     print(f"    the least a flight does   {statistics.median(floor) * 1e3:9.2f} ms (its inputs written into the call's "
           f"buffers, the call, its summary kept; no other Python: {least_call:.2f} x the bare call, so the rest of a "
-          f"flight with metrics has {max(0.0, 1.2 - least_call) * t_call * 1e6:.0f} us within the aim)")
+          f"flight with metrics has {max(0.0, 1.2 - least_call) * t_call * 1e6:.0f} us within the aim; it takes "
+          f"{(t_fly - statistics.median(floor)) * 1e6:.0f} us)")
     with tempfile.TemporaryDirectory() as tmp:
         ins = whole_run_instructions(Path(tmp))
     if ins is None:

@@ -245,3 +245,11 @@ def test_a_repeated_column_is_a_read_only_view_of_the_column() -> None:
     assert not seq.flags.writeable and np.shares_memory(seq, col)
     with pytest.raises(ValueError):
         seq[0, 0] = 0.0
+
+
+@pytest.mark.parametrize("form", ["constant", "sine"])
+def test_the_results_disturbance_is_the_scenarios_at_each_sample_and_read_only(lib: Library, form: str) -> None:
+    sc = dataclasses.replace(load("nominal"), md_form=form, md_omega=0.5, duration=2.0)
+    r = simulate(sc, lib, "run")
+    np.testing.assert_array_equal(r.md, sc.disturbances().T[: r.x.shape[0]])
+    assert r.md.shape == (r.x.shape[0], 3) and not r.md.flags.writeable
