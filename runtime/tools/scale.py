@@ -7,8 +7,8 @@ controller (NESO) and ``batch_size`` 100, first with the local engine on every c
 session. Every process of that session is polled once a second for its peak resident memory
 (``VmHWM`` in ``/proc``: the kernel's own high-water mark, so a peak between two polls is not
 missed; a process that lives less than a second may be). The page gives the wall times, the
-throughput, the success rate and its interval, each process's peak beside the 1 GB aim, and
-whether the two campaigns' tables are the same.
+throughput, the success rate and its interval, each process's peak beside the 1 GB aim, whether
+the two campaigns' tables are the same, and the machine's speed before, between and after them.
 """
 
 from __future__ import annotations
@@ -140,13 +140,30 @@ def table_difference(a: Path, b: Path) -> str | None:
     return None
 
 
+def summary_call_s(calls: int = 200) -> float:
+    """The machine's speed at the moment: the nominal whole-run summary C call (what a campaign's
+    run is mostly), the median of ``calls`` calls [s]. A shared machine's speed changes from one
+    campaign to the next: the page gives it before, between and after them."""
+    from runtime.backend import binding
+    from runtime.sim.closed_loop_run import summarise
+    from runtime.sim.scenario import load
+    from runtime.tools.bench import _median_per_call
+
+    lib = binding.load()
+    summarise(load("nominal"), lib)  # leaves the nominal run's inputs in the summary's buffers
+    return _median_per_call(lib["hgv_closed_loop_summary"].call, 1, calls)
+
+
 def run(runs: int) -> dict[str, Any]:
-    """Both campaigns of ``runs`` runs; the results, and where their tables differ (None: nowhere)."""
+    """Both campaigns of ``runs`` runs; the results, where their tables differ (None: nowhere) and
+    :func:`summary_call_s` before, between and after them."""
     with_runs(runner.load("standard"), runs)  # refused by name when out of range
-    out: dict[str, Any] = {"runs": runs, "batch_size": BATCH, "cores": os.cpu_count()}
+    out: dict[str, Any] = {"runs": runs, "batch_size": BATCH, "cores": os.cpu_count(), "summary_call_s": []}
     with tempfile.TemporaryDirectory() as tmp:
         for engine in ("local", "dask"):
+            out["summary_call_s"].append(summary_call_s())
             out[engine] = fly(runs, Path(tmp) / engine, engine)
+        out["summary_call_s"].append(summary_call_s())
         out["tables_differ"] = table_difference(Path(tmp) / "local", Path(tmp) / "dask")
     return out
 
@@ -169,6 +186,10 @@ def markdown(res: dict[str, Any]) -> str:
         lines.append(f"| {engine} | {r['wall_s']:.0f} s | {r['runs'] / r['wall_s']:.0f} | "
                      f"{r['passed']:,}/{r['runs']:,} | [{lo * 100:.2f}, {hi * 100:.2f}] % | {top:.0f} MB | "
                      f"{'yes' if top <= AIM_MB else 'no'} |")
+    before, between, after = (t * 1e3 for t in res["summary_call_s"])
+    lines += ["", f"The machine's speed: the nominal whole-run summary C call, a campaign's run without its Python, "
+              f"took {before:.2f} ms before the local campaign, {between:.2f} ms between the two and {after:.2f} ms "
+              "after them (median of 200 calls each); the wall times move with it."]
     differ = res["tables_differ"]
     lines += ["", "The two campaigns' tables: " + (
         "identical, every column of every row." if differ is None else f"they differ ({differ}).")]

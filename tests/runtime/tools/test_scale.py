@@ -41,3 +41,14 @@ def test_tables_of_other_lengths_or_columns_differ(tmp_path: Path) -> None:
     a = _write(tmp_path / "a", _columns())
     assert scale.table_difference(a, _write(tmp_path / "b", short)) == "3 rows against 2"
     assert "['margin', 'margin_x']" in str(scale.table_difference(a, _write(tmp_path / "c", renamed)))
+
+
+def test_the_page_gives_the_machines_speed_before_between_and_after(lib: object) -> None:
+    t = scale.summary_call_s(5)
+    assert 1e-5 < t < 1.0  # one nominal whole-run summary call, in seconds
+    run = {"wall_s": 10.0, "runs": 1000, "passed": 900, "clopper_pearson_90": [0.8, 0.9],
+           "processes": [{"role": "campaign (client) process", "peak_rss_mb": 100.0}]}
+    page = scale.markdown({"runs": 1000, "batch_size": 100, "cores": 2, "summary_call_s": [0.002, 0.0031, 0.0024],
+                           "tables_differ": None, "local": run, "dask": dict(run, wall_s=11.0)})
+    assert "took 2.00 ms before the local campaign, 3.10 ms between the two and 2.40 ms after them" in page
+    assert "| local | 10 s | 100 | 900/1,000 | [80.00, 90.00] % | 100 MB | yes |" in page
