@@ -187,7 +187,8 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     print("nominal 30 s closed-loop run (1500 periods)")
     print(f"  whole run, one C call       {t_call * 1e3:9.2f} ms (hgv_closed_loop_run alone; median of 11 rounds of 5)")
     print(f"  flight with its metrics     {t_fly * 1e3:9.2f} ms (simulate + metrics as run and runtime.fly, the "
-          f"fold in C; rounds of 5 alternating with the call's: {fly_call:.2f} x the C call, aim <= 1.2 x)")
+          f"fold in C; rounds of 5 alternating with the call's: {fly_call:.2f} x the C call, aim <= 1.2 x; the "
+          f"rounds' own {_spread(rounds, 2, 0, 100)} % of it)")
     print(f"    of which the C flight     {t_own * 1e3:9.2f} ms (hgv_closed_loop_flight alone, its summary folded in: "
           f"{own_call:.2f} x the bare call; the flight with metrics {fly_own:.2f} x it; each ratio the median "
           "of the 11 rounds' own)")
@@ -396,6 +397,11 @@ def embedded_bench() -> None:
             print(f"    {share * 100:5.1f} %  {name}")
 
 
+#: Alternated pairs of campaigns per comparison of :func:`campaign_bench` (1 process against every
+#: core's, the local pools against the Dask cluster): one campaign can fall in a slow spell.
+PAIRS = 5
+
+
 def campaign_bench(runs: int = 2000) -> None:
     """Campaign throughput: ``runs`` NESO runs of standard.toml on 1 process, on every core and on a
     Dask LocalCluster of as many worker processes; the per-run Python overhead over the bare C call."""
@@ -422,14 +428,14 @@ def campaign_bench(runs: int = 2000) -> None:
         first = (_median_of(campaign(workers=1), 1), _median_of(campaign(workers=cores), 1))
         # then 1 process and the later pools alternately, so that a slower spell of the machine
         # falls on both (one campaign each took 10-20 % more or less than the next)
-        work = [(_cpu_of(campaign(workers=1)), _cpu_of(campaign(workers=cores))) for _ in range(3)]
+        work = [(_cpu_of(campaign(workers=1)), _cpu_of(campaign(workers=cores))) for _ in range(PAIRS)]
         pairs = [(one[0], many[0]) for one, many in work]
         t1, tn = (statistics.median(p[i] for p in pairs) for i in range(2))
         cold = first[1]
         with LocalCluster(n_workers=cores, threads_per_worker=1, processes=True, dashboard_address=":0") as cl:
             campaign(scheduler=cl.scheduler_address)()  # its workers import the engine
             duo = [(_median_of(campaign(scheduler=cl.scheduler_address), 1), _median_of(campaign(workers=cores), 1))
-                   for _ in range(3)]
+                   for _ in range(PAIRS)]
             td, tn_beside = (statistics.median(p[i] for p in duo) for i in range(2))
     lib = binding.load()
     vals, base = sampling.samples(spec), runner.base_document(spec)
@@ -461,12 +467,14 @@ def campaign_bench(runs: int = 2000) -> None:
     bare, whole, one = (statistics.median(p[i] for p in triples) / len(idx) for i in range(3))
     over = _paired(triples, 2, 0) - 1.0
     print(f"campaign throughput ({runs} NESO runs of standard.toml, wall time incl. start-up and the table)")
-    print(f"  1 process                   {runs / t1:9.1f} runs/s (median of 3, alternating with the later pools)")
+    print(f"  1 process                   {runs / t1:9.1f} runs/s (median of {PAIRS}, alternating with the later "
+          "pools)")
     print(f"  {cores} processes, first pool     {runs / cold:9.1f} runs/s "
           f"(scaling efficiency {first[0] / cold / cores * 100:.0f} %, aim >= 90 %; the workers' fork server "
           "started; against the 1-process campaign flown just before)")
     print(f"  {cores} processes, later pools    {runs / tn:9.1f} runs/s "
-          f"(scaling efficiency {_paired(pairs, 0, 1) / cores * 100:.0f} %, aim >= 90 %; median of 3 pairs' own)")
+          f"(scaling efficiency {_paired(pairs, 0, 1) / cores * 100:.0f} %, aim >= 90 %; median of {PAIRS} pairs' own, "
+          f"the pairs' own {_spread(pairs, 0, 1, 100 / cores)} %)")
     c_pairs = concurrent_c_calls(cores)
     alone, together = (statistics.median(p[i] for p in c_pairs) for i in range(2))
     ceilings = sorted(a / b * 100 for a, b in c_pairs)
@@ -479,10 +487,10 @@ def campaign_bench(runs: int = 2000) -> None:
         busy = statistics.median(many[0] / one[0] for one, many in cpu)
         idle = statistics.median(many[1] for _, many in cpu)
         print(f"    the machine's CPU (every process, /proc/stat): {cores} processes used {(busy - 1) * 100:+.0f} % of "
-              f"the core-seconds of 1 process and left {idle:.2f} core-s idle (medians of the 3 pairs)")
+              f"the core-seconds of 1 process and left {idle:.2f} core-s idle (medians of the {len(cpu)} pairs)")
     print(f"  Dask LocalCluster, {cores} workers {runs / td:9.1f} runs/s (overhead over local pools flown alternately "
           f"beside the cluster, {runs / tn_beside:.1f} runs/s: {(_paired(duo, 0, 1) - 1) * 100:+.0f} %, aim <= +10 %; "
-          "median of 3 pairs' own)")
+          f"median of {PAIRS} pairs' own, the pairs' own {_spread(duo, 0, 1, 100, -100)} %)")
     print(f"  one run, in a batch of {len(idx)}: the bare whole-run summary C call {bare * 1e3:.2f} ms, the "
           f"campaign's run {one * 1e3:.2f} ms (Python overhead {over * 100:.0f} %, goal <= 20 %; median of 15 "
           "rounds' own); "
@@ -543,6 +551,13 @@ def concurrent_c_calls(processes: int, calls: int = 1500, rounds: int = 5) -> li
         return list(per_call)
 
     return [(fly(1)[0], statistics.median(fly(processes))) for _ in range(rounds)]
+
+
+def _spread(pairs: Sequence[Sequence[float]], i: int, j: int, scale: float = 1.0, offset: float = 0.0) -> str:
+    """The range of the rounds' own ratios ``pairs[k][i] / pairs[k][j] * scale + offset``, as
+    "lo to hi" with no decimals: how far one round's ratio swings on this machine."""
+    own = sorted(p[i] / p[j] * scale + offset for p in pairs)
+    return f"{own[0]:.0f} to {own[-1]:.0f}"
 
 
 def _paired(pairs: Sequence[Sequence[float]], i: int, j: int) -> float:

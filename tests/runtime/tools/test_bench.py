@@ -49,6 +49,12 @@ def test_a_ratio_is_the_median_of_each_rounds_own() -> None:
     assert bench._paired(skewed, 0, 1) == pytest.approx(1.0)
 
 
+def test_a_spread_is_the_range_of_the_rounds_own_ratios() -> None:
+    pairs = [(1.0, 2.0), (3.0, 2.0), (2.0, 2.0)]  # own ratios 0.5, 1.5, 1.0
+    assert bench._spread(pairs, 0, 1, 100) == "50 to 150"
+    assert bench._spread(pairs, 0, 1, 100, -100) == "-50 to 50"  # as an overhead in %
+
+
 @pytest.mark.skipif(not Path("/proc/stat").exists(), reason="needs /proc/stat")
 def test_a_campaign_s_cpu_counts_the_core_seconds_it_kept_busy() -> None:
     def spin() -> None:  # 0.3 s of this process's CPU
