@@ -184,10 +184,8 @@ def _chunks(f: CFunction, n: int, seqs: dict[str, Array]) -> Iterator[tuple[int,
         m = min(chunk, n - k)
         for name, seq in seqs.items():
             buf = f.inp[name]
-            if m == chunk:  # (the nominal run: one whole chunk, its sequences written as they are)
-                buf[...] = seq if n == chunk else seq[:, k:k + m]
-            else:
-                buf[:, :m] = seq[:, k:k + m]
+            buf[:, :m] = seq[:, k:k + m]
+            if m < chunk:
                 buf[:, m:] = seq[:, k + m - 1:k + m]
         yield k, m
 

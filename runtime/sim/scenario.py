@@ -81,8 +81,8 @@ def first_sample_at(n: int, period: float, t0: float) -> int:
 
 def repeated_column(column: Array, n: int) -> Array:
     """A read-only (len(column), n) view of ``column`` at every one of ``n`` periods: a zero stride,
-    no copy (``numpy.broadcast_to``'s result, at a third of its cost per call: a campaign makes three
-    per run)."""
+    no copy (``numpy.broadcast_to``'s result, at less than half its cost per call: a campaign makes
+    three per run)."""
     col = np.ascontiguousarray(column, dtype=np.float64)
     out: Array = np.ndarray((col.size, n), dtype=np.float64, buffer=col, strides=(col.itemsize, 0))
     out.flags.writeable = False
