@@ -6,17 +6,20 @@ step's machine instructions (callgrind's inclusive cost of that function alone) 
 period's (the plant's steps and the wrapper's step: where the whole-run time goes), each with the
 functions they go to, the instructions per call of the whole-run run, summary and flight, the
 campaign throughput (1 process, every core, Dask; the per-run overhead over the bare C call), and
-the wall time of the Theorem 1 check of both paper groups (goal: under 30 s). Nothing here is
-asserted: timings belong to benchmarks.
+the wall time of the Theorem 1 check of both paper groups (goal: under 30 s). Each figure with an
+aim is printed with its verdict and recorded (:data:`JUDGED`); the run ends with all of them, one
+line each. Nothing here is asserted: timings belong to benchmarks.
 """
 
 from __future__ import annotations
 
+import math
 import os
 import statistics
 import sys
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +31,46 @@ from model.layout import PLANT_PARAM_DEFAULT
 from model.vehicle import load_vehicle
 from runtime.backend import binding
 from runtime.sim.trim import level_glide
+
+#: How an aim's figure is compared with its limit, by the operator printed beside it.
+_MEETS: dict[str, Callable[[float, float], bool]] = {"<=": lambda v, lim: v <= lim, ">=": lambda v, lim: v >= lim,
+                                                      "<": lambda v, lim: v < lim}
+
+
+@dataclass(frozen=True)
+class Aim:
+    """A figure of the bench beside its aim (``kind`` "aim") or an older goal (``kind`` "goal"):
+    ``value`` as measured, ``shown`` as printed (with its unit), met when ``value op limit``."""
+
+    figure: str
+    value: float
+    shown: str
+    op: str
+    limit: float
+    limit_shown: str
+    kind: str = "aim"
+
+    @property
+    def verdict(self) -> str:
+        """"met", "missed", or "not measured" (a NaN figure)."""
+        if math.isnan(self.value):
+            return "not measured"
+        return "met" if _MEETS[self.op](self.value, self.limit) else "missed"
+
+    def text(self) -> str:
+        """What the bench prints beside the figure: the aim and its verdict."""
+        return f"{self.kind} {self.op} {self.limit_shown}: {self.verdict}"
+
+
+#: The aims judged by the bench run in progress (:func:`main` starts it empty), in the order printed.
+JUDGED: list[Aim] = []
+
+
+def judged(figure: str, value: float, shown: str, op: str, limit: float, limit_shown: str, kind: str = "aim") -> str:
+    """Record ``figure`` beside its aim in :data:`JUDGED`; the text printed beside it."""
+    a = Aim(figure, float(value), shown, op, float(limit), limit_shown, kind)
+    JUDGED.append(a)
+    return a.text()
 
 
 def _median_per_call(fn: Callable[[], object], calls: int, repeats: int) -> float:
@@ -118,7 +161,8 @@ def whole_run_against_baseline(lib: binding.Library, rev: str) -> None:
                 t_new.append(_median_per_call(new.call, 5, 1))
             a, b = statistics.median(t_new), statistics.median(t_old)
             ratio = _paired(list(zip(t_new, t_old)), 0, 1)
-            aim = ", aim <= 0.5" if own_flags else ""
+            aim = (", " + judged(f"whole run in one C call against {rev}'s (its own flags)", round(ratio, 2),
+                                 f"{ratio:.2f}", "<=", 0.5, "0.5")) if own_flags else ""
             print(f"  whole run against {rev}      {a * 1e3:9.2f} ms vs {b * 1e3:.2f} ms ({label}; alternated rounds "
                   f"of 5; ratio {ratio:.2f}, the median of the rounds' own{aim})")
 
@@ -184,10 +228,12 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     # both sides alike (the VM's run takes 0.3 s: one spell can span it)
     vm_rounds = [(_median_per_call(whole.call, 5, 1), _median_of(vm, 1), _median_of(vm4, 1)) for _ in range(5)]
     t_vm, t_vm4 = (statistics.median(r[i] for r in vm_rounds) for i in (1, 2))
+    fly_aim = judged("flight with its metrics against the bare whole-run C call", round(fly_call, 2),
+                     f"{fly_call:.2f} x", "<=", 1.2, "1.2 x")
     print("nominal 30 s closed-loop run (1500 periods)")
     print(f"  whole run, one C call       {t_call * 1e3:9.2f} ms (hgv_closed_loop_run alone; median of 11 rounds of 5)")
     print(f"  flight with its metrics     {t_fly * 1e3:9.2f} ms (simulate + metrics as run and runtime.fly, the "
-          f"fold in C; rounds of 5 alternating with the call's: {fly_call:.2f} x the C call, aim <= 1.2 x; the "
+          f"fold in C; rounds of 5 alternating with the call's: {fly_call:.2f} x the C call, {fly_aim}; the "
           f"rounds' own {_spread(rounds, 2, 0, 100)} % of it)")
     print(f"    of which the C flight     {t_own * 1e3:9.2f} ms (hgv_closed_loop_flight alone, its summary folded in: "
           f"{own_call:.2f} x the bare call; the flight with metrics {fly_own:.2f} x it; each ratio the median "
@@ -221,8 +267,11 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     print(f"  stepped via CasADi VM       {t_vm * 1e3:9.2f} ms (median of 5, alternating with the whole-run call; with "
           f"4 plant RK4 steps per period {t_vm4 * 1e3:.2f} ms, {(_paired(vm_rounds, 2, 1) - 1) * 100:+.0f} %: the "
           "VM's run costs its calls more than the plant's arithmetic)")
-    print(f"  ratio VM-stepped / whole    {_paired(vm_rounds, 1, 0):9.1f} x (the median of the 5 rounds' own; goal >= "
-          "200 x, set when a period flew 4 plant RK4 steps: one step made the C run faster by more than the VM's)")
+    vm_ratio = _paired(vm_rounds, 1, 0)
+    vm_aim = judged("CasADi VM-stepped run against the whole-run C call", round(vm_ratio, 1), f"{vm_ratio:.1f} x",
+                    ">=", 200.0, "200 x", "goal")
+    print(f"  ratio VM-stepped / whole    {vm_ratio:9.1f} x (the median of the 5 rounds' own; {vm_aim}, set when a "
+          "period flew 4 plant RK4 steps: one step made the C run faster by more than the VM's)")
     whole_run_against_baseline(lib, baseline)
     embedded_bench()
 
@@ -378,21 +427,30 @@ def embedded_bench() -> None:
               "section garbage collection)")
         for tag in ("Os", "O2"):
             r = fp[tag]
+            # the aim is the -Os build's (the flight build); the -O2 one is shown against the same size
+            verdict = (judged("embeddable build's text + rodata at -Os", r["total_bytes"], f"{r['total_bytes']} B",
+                              "<=", fp["aim_bytes"], f"{fp['aim_bytes']} B") if tag == "Os" else
+                       f"{'within' if r['within_aim'] else 'over'} the -Os build's aim of {fp['aim_bytes']} B")
             print(f"  -{tag}: text {r['text_bytes']:7d} B + rodata {r['rodata_bytes']:6d} B = {r['total_bytes']:7d} B "
-                  f"(aim <= {fp['aim_bytes']} B: {'met' if r['within_aim'] else 'missed'})")
+                  f"({verdict})")
         print(f"  plant or whole-run code in it: {fp['not_embedded_present'] or 'none'}")
         if shutil.which("valgrind") is None:
             print("  instructions per controller step: valgrind not found")
             return
         ins = harness.controller_instructions(load("nominal"), Path(tmp) / "cg")
+        n_step = ins["instructions_per_step"]
+        step_aim = judged("instructions per controller step", round(n_step), f"{n_step:,.0f}", "<=", 10_000, "10,000")
         print(f"  instructions per hgv_controller_step (callgrind --toggle-collect, inclusive, mean of the "
-              f"{ins['calls']} nominal SIL steps) {ins['instructions_per_step']:9.0f} (aim <= 10,000)")
+              f"{ins['calls']} nominal SIL steps) {n_step:9.0f} ({step_aim})")
         for name, share in ins["breakdown"]:
             print(f"    {share * 100:5.1f} %  {name}")
         per = harness.instructions(load("nominal"), Path(tmp) / "period", harness.PERIOD_FUNCTIONS)
         shares = ", ".join(f"{f} {v * 100:.1f} %" for f, v in per["inclusive_share"].items())
+        n_period = per["instructions_per_step"]
+        period_aim = judged("instructions per closed-loop period", round(n_period), f"{n_period:,.0f}", "<=", 17_000,
+                            "17,000")
         print(f"  instructions per closed-loop period (the functions the whole run loops over: {shares}) "
-              f"{per['instructions_per_step']:9.0f} (aim <= 17,000)")
+              f"{n_period:9.0f} ({period_aim})")
         for name, share in per["breakdown"]:
             print(f"    {share * 100:5.1f} %  {name}")
 
@@ -466,14 +524,22 @@ def campaign_bench(runs: int = 2000) -> None:
                 _median_of(lambda: runner.run_batch(spec, vals[idx], idx, "neso"), 1)) for _ in range(15)]
     bare, whole, one = (statistics.median(p[i] for p in triples) / len(idx) for i in range(3))
     over = _paired(triples, 2, 0) - 1.0
+    eff_first, eff_later = round(first[0] / cold / cores * 100), round(_paired(pairs, 0, 1) / cores * 100)
+    first_aim, later_aim = (judged(f"scaling efficiency of {cores} processes over 1 ({which})", e, f"{e} %", ">=", 90,
+                                   "90 %") for which, e in (("first pool", eff_first), ("later pools", eff_later)))
+    dask = round((_paired(duo, 0, 1) - 1) * 100)
+    dask_aim = judged("Dask LocalCluster's overhead over local processes", dask, f"{dask:+d} %", "<=", 10, "+10 %")
+    over_pc = round(over * 100)
+    over_aim = judged("a campaign run's Python overhead over its bare C call", over_pc, f"{over_pc} %", "<=", 20,
+                      "20 %", "goal")
     print(f"campaign throughput ({runs} NESO runs of standard.toml, wall time incl. start-up and the table)")
     print(f"  1 process                   {runs / t1:9.1f} runs/s (median of {PAIRS}, alternating with the later "
           "pools)")
     print(f"  {cores} processes, first pool     {runs / cold:9.1f} runs/s "
-          f"(scaling efficiency {first[0] / cold / cores * 100:.0f} %, aim >= 90 %; the workers' fork server "
+          f"(scaling efficiency {eff_first} %, {first_aim}; the workers' fork server "
           "started; against the 1-process campaign flown just before)")
     print(f"  {cores} processes, later pools    {runs / tn:9.1f} runs/s "
-          f"(scaling efficiency {_paired(pairs, 0, 1) / cores * 100:.0f} %, aim >= 90 %; median of {PAIRS} pairs' own, "
+          f"(scaling efficiency {eff_later} %, {later_aim}; median of {PAIRS} pairs' own, "
           f"the pairs' own {_spread(pairs, 0, 1, 100 / cores)} %)")
     c_pairs = concurrent_c_calls(cores)
     alone, together = (statistics.median(p[i] for p in c_pairs) for i in range(2))
@@ -489,10 +555,10 @@ def campaign_bench(runs: int = 2000) -> None:
         print(f"    the machine's CPU (every process, /proc/stat): {cores} processes used {(busy - 1) * 100:+.0f} % of "
               f"the core-seconds of 1 process and left {idle:.2f} core-s idle (medians of the {len(cpu)} pairs)")
     print(f"  Dask LocalCluster, {cores} workers {runs / td:9.1f} runs/s (overhead over local pools flown alternately "
-          f"beside the cluster, {runs / tn_beside:.1f} runs/s: {(_paired(duo, 0, 1) - 1) * 100:+.0f} %, aim <= +10 %; "
+          f"beside the cluster, {runs / tn_beside:.1f} runs/s: {dask:+d} %, {dask_aim}; "
           f"median of {PAIRS} pairs' own, the pairs' own {_spread(duo, 0, 1, 100, -100)} %)")
     print(f"  one run, in a batch of {len(idx)}: the bare whole-run summary C call {bare * 1e3:.2f} ms, the "
-          f"campaign's run {one * 1e3:.2f} ms (Python overhead {over * 100:.0f} %, goal <= 20 %; median of 15 "
+          f"campaign's run {one * 1e3:.2f} ms (Python overhead {over_pc} %, {over_aim}; median of 15 "
           "rounds' own); "
           f"the bare whole-run call with histories {whole * 1e3:.2f} ms")
     after_call, after_small, swept = _python_after_the_call(lib, scenarios[0], "hgv_closed_loop_summary")
@@ -604,6 +670,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--baseline", default=BASELINE, metavar="REV",
                     help=f"the git revision whose whole-run call is timed beside today's (default {BASELINE})")
     opts = ap.parse_args(argv)
+    JUDGED.clear()
     lib = binding.load(auto_build=True)
     veh = load_vehicle("b1")
     x = level_glide(veh, 50_000.0, 5000.0).state()
@@ -637,8 +704,13 @@ def main(argv: list[str] | None = None) -> int:
     groups = [check_group(s) for s in paper_specs()]
     t_verify = time.perf_counter() - t0
     print("verify --paper (both NESO groups: rigorous engine, sampler, dynamic cross-check)")
-    print(f"  wall time                   {t_verify:9.2f} s (goal < 30 s); verdicts "
+    verify_aim = judged("verify --paper's wall time", round(t_verify, 2), f"{t_verify:.2f} s", "<", 30.0, "30 s",
+                        "goal")
+    print(f"  wall time                   {t_verify:9.2f} s ({verify_aim}); verdicts "
           f"{[g['verdict'] for g in groups]}")
+    print("aims at a glance")
+    for a in JUDGED:
+        print(f"  {a.verdict:12s}  {a.figure}: {a.shown} ({a.kind} {a.op} {a.limit_shown})")
     return 0
 
 

@@ -25,12 +25,16 @@ import os
 import platform
 import tempfile
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from model.layout import ATTITUDE, ATTITUDE_NAMES, IDX
+
+if TYPE_CHECKING:
+    from runtime.tools.bench import Aim
 
 
 def machine() -> str:
@@ -690,7 +694,19 @@ def bench_section() -> list[str]:
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
         bench.main([])
-    return ["## Benchmarks (`make bench`)", "", "```text", buf.getvalue().rstrip(), "```", ""]
+    text = ["```text", buf.getvalue().rstrip(), "```", ""]
+    return ["## Benchmarks (`make bench`)", "", *aims_table(bench.JUDGED), *text]
+
+
+def aims_table(aims: Sequence[Aim]) -> list[str]:
+    """The bench's figures beside their aims, a row each, as Markdown (a verdict other than met in
+    bold): the reader sees which are met before the bench's own lines say how each was measured."""
+    rows = []
+    for a in aims:
+        verdict = a.verdict if a.verdict == "met" else f"**{a.verdict}**"
+        rows.append(f"| {a.figure} | {a.shown} | {a.kind} {a.op} {a.limit_shown} | {verdict} |")
+    return ["Each figure of this run beside its aim (or an older goal); the bench's lines below say how each "
+            "was measured.", "", "| figure | measured | aim | verdict |", "|---|---|---|---|", *rows, ""]
 
 
 def write(out: Path, quick: bool = False) -> Path:

@@ -3,6 +3,7 @@ its concurrent C calls and a flight's phases (runtime/tools/bench.py)."""
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import time
@@ -53,6 +54,25 @@ def test_a_spread_is_the_range_of_the_rounds_own_ratios() -> None:
     pairs = [(1.0, 2.0), (3.0, 2.0), (2.0, 2.0)]  # own ratios 0.5, 1.5, 1.0
     assert bench._spread(pairs, 0, 1, 100) == "50 to 150"
     assert bench._spread(pairs, 0, 1, 100, -100) == "-50 to 50"  # as an overhead in %
+
+
+def test_an_aim_is_met_only_on_its_own_side_of_the_limit_and_a_nan_is_not_measured() -> None:
+    at_most = bench.Aim("ratio", 1.2, "1.20 x", "<=", 1.2, "1.2 x")
+    assert at_most.verdict == "met" and at_most.text() == "aim <= 1.2 x: met"
+    assert bench.Aim("ratio", 1.21, "1.21 x", "<=", 1.2, "1.2 x").verdict == "missed"
+    assert bench.Aim("efficiency", 89, "89 %", ">=", 90, "90 %").verdict == "missed"
+    assert bench.Aim("efficiency", 90, "90 %", ">=", 90, "90 %").verdict == "met"
+    strict = bench.Aim("wall time", 30.0, "30.00 s", "<", 30.0, "30 s", "goal")
+    assert strict.verdict == "missed" and strict.text() == "goal < 30 s: missed"
+    assert bench.Aim("ratio", math.nan, "nan x", "<=", 1.2, "1.2 x").verdict == "not measured"
+
+
+def test_each_judged_figure_is_recorded_in_order_with_the_text_printed_beside_it(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(bench, "JUDGED", [])
+    assert bench.judged("flight", 1.32, "1.32 x", "<=", 1.2, "1.2 x") == "aim <= 1.2 x: missed"
+    assert bench.judged("VM", 250.0, "250.0 x", ">=", 200.0, "200 x", "goal") == "goal >= 200 x: met"
+    assert [(a.figure, a.verdict, a.kind) for a in bench.JUDGED] == [("flight", "missed", "aim"), ("VM", "met", "goal")]
 
 
 @pytest.mark.skipif(not Path("/proc/stat").exists(), reason="needs /proc/stat")

@@ -137,6 +137,16 @@ def test_a_departure_is_said_by_where_it_departed_and_another_stop_by_its_first_
 
 
 @pytest.mark.slow
+def test_the_aims_table_has_a_row_per_figure_and_a_verdict_other_than_met_in_bold() -> None:
+    from runtime.tools.bench import Aim
+
+    rows = results.aims_table([Aim("flight", 1.32, "1.32 x", "<=", 1.2, "1.2 x"),
+                               Aim("period", 16600.0, "16,600", "<=", 17000.0, "17,000")])
+    body = [r for r in rows if r.startswith("| ") and not r.startswith("| figure")]
+    assert body == ["| flight | 1.32 x | aim <= 1.2 x | **missed** |", "| period | 16,600 | aim <= 17,000 | met |"]
+    assert "|---|---|---|---|" in rows and rows[-1] == ""
+
+
 def test_the_quick_page_has_every_section_from_real_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     # processor in the loop and the benchmarks have their own tests and take minutes: left out here
     monkeypatch.setattr(results, "pil_section", lambda: ["## PIL (left out)", ""])
