@@ -9,6 +9,11 @@ Each :class:`CFunction` owns persistent float64 buffers and prebuilt pointer tab
 copies nothing; callers write inputs in place (``f.inp["x"][:] = ...``) and read outputs from
 ``f.out[...]``. Matrix buffers are column-major (CasADi's order), exposed as Fortran-ordered
 views of the right shape.
+
+A :class:`Library` belongs to the thread that loaded it: its functions' buffers and work memory
+are shared by every call, and a C call runs without the GIL, so two threads calling at once would
+mix their inputs, work and outputs. A call from another thread raises :class:`LibraryError`; each
+thread loads its own (:func:`load`).
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ from __future__ import annotations
 import ctypes
 import json
 import sys
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -48,9 +54,11 @@ class CFunction:
     2-D column-major views). :meth:`call` runs the C function and raises on a nonzero return.
     """
 
-    def __init__(self, lib: ctypes.CDLL, spec: dict[str, Any], lib_path: Path) -> None:
+    def __init__(self, lib: ctypes.CDLL, spec: dict[str, Any], lib_path: Path, thread: int | None = None) -> None:
         self.name: str = spec["name"]
         self._path = lib_path
+        #: the thread whose calls these buffers serve (see the module docstring)
+        self._thread = threading.get_ident() if thread is None else thread
         self._fn = getattr(lib, self.name)
         self._fn.argtypes = [ctypes.POINTER(_dp), ctypes.POINTER(_dp), _ip, _dp, ctypes.c_int]
         self._fn.restype = ctypes.c_int
@@ -81,6 +89,10 @@ class CFunction:
 
     def call(self) -> None:
         """Evaluate with the current input buffers into the output buffers."""
+        if threading.get_ident() != self._thread:
+            raise LibraryError(f"{self.name} of {self._path} called from a thread other than the one that loaded "
+                               "it: its buffers and work memory serve one thread's calls; load a library per "
+                               "thread (runtime.backend.binding.load)")
         if self._fn(self._arg, self._res, self._iw_p, self._w_p, self._mem):
             raise LibraryError(f"{self.name} in {self._path} returned a nonzero status")
 
@@ -136,6 +148,8 @@ class Library:
 
     def __init__(self, path: Path | None = None, generated: Path = GENERATED) -> None:
         self.path = Path(path) if path is not None else paths.library()
+        #: the thread that loaded it, whose calls alone it serves (see the module docstring)
+        self.thread = threading.get_ident()
         self.manifest = read_manifest(generated)
         if not self.path.exists():
             raise LibraryError(f"{self.path} not found: build it with 'make build'")
@@ -149,7 +163,7 @@ class Library:
         for spec in self.manifest["functions"]:
             self._check_function(spec)
             getattr(self._lib, spec["name"] + "_incref")()
-            self.functions[spec["name"]] = CFunction(self._lib, spec, self.path)
+            self.functions[spec["name"]] = CFunction(self._lib, spec, self.path, self.thread)
 
     def __getitem__(self, name: str) -> CFunction:
         try:
@@ -214,16 +228,49 @@ class Library:
             raise self._stale(f"{name} work sizes {got}, manifest {want}")
 
 
+#: The libraries this thread loaded, by (library path, generated folder), each with the state of
+#: the files it was checked against (:func:`_files_state`): one thread's calls share one library.
+_LOADED = threading.local()
+
+
+def _files_state(lib_path: Path, generated: Path) -> tuple[tuple[int, int, int] | None, ...]:
+    """(inode, modification time, size) of the library, its build record and the manifest (None
+    for a file that is not there): what a library loaded before was checked against."""
+    from codegen.build import sidecar
+
+    out: list[tuple[int, int, int] | None] = []
+    for p in (lib_path, sidecar(lib_path), generated / "MANIFEST.json"):
+        try:
+            st = p.stat()
+        except OSError:
+            out.append(None)
+            continue
+        out.append((st.st_ino, st.st_mtime_ns, st.st_size))
+    return tuple(out)
+
+
 def load(path: Path | None = None, generated: Path = GENERATED, auto_build: bool = False) -> Library:
     """Load the library; with ``auto_build`` first (re)build it if missing or built from another source.
 
-    Rebuilding goes through ``codegen.build`` (the compiler, never CasADi's generator).
+    Rebuilding goes through ``codegen.build`` (the compiler, never CasADi's generator). The library
+    this thread loaded before from the same files, unchanged since (the library, its build record
+    and the manifest: the same inode, modification time and size), is returned again instead of
+    being loaded and checked anew (4-5 ms, most of a flight's time): its functions' buffers then
+    serve every flight of this thread, each writing its inputs before its call.
     """
     lib_path = Path(path) if path is not None else paths.library()
+    key = (str(lib_path), str(generated))
+    loaded: dict[tuple[str, str], tuple[tuple[Any, ...], Library]] = _LOADED.__dict__.setdefault("libs", {})
+    got = loaded.get(key)
+    if got is not None and got[0] == _files_state(lib_path, generated):
+        return got[1]
     if auto_build:
         from codegen.build import build_library, is_current
 
         if not is_current(lib_path, read_manifest(generated)["files"]["hgv.c"]):
             print(f"building {lib_path} from {generated / 'hgv.c'}", file=sys.stderr)
             build_library(generated, lib_path)
-    return Library(lib_path, generated)
+    state = _files_state(lib_path, generated)
+    lib = Library(lib_path, generated)
+    loaded[key] = (state, lib)
+    return lib

@@ -37,7 +37,6 @@ SERIES_EVERY = 5
 SERIES_KEY = "_series"
 #: Streams of a run: the sensor noise, the random disturbance.
 NOISE_STREAM, DISTURBANCE_STREAM = 0, 1
-_LIB: binding.Library | None = None
 Array = npt.NDArray[np.float64]
 #: Scenario keys a dispersion may not address, each with the reason.
 FIXED_KEYS = {
@@ -162,10 +161,9 @@ def load(name_or_path: str | Path) -> CampaignSpec:
 
 
 def _library() -> binding.Library:
-    global _LIB
-    if _LIB is None:
-        _LIB = binding.load(auto_build=True)
-    return _LIB
+    """This thread's library (:func:`runtime.backend.binding.load`: one per thread, as a Dask worker
+    runs a task per thread and ``dask worker`` starts one per core)."""
+    return binding.load(auto_build=True)
 
 
 def criteria_margins(spec: CampaignSpec, m: dict[str, Any]) -> dict[str, float]:
@@ -221,6 +219,7 @@ def _rows(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, indices:
     batch runs on warm caches (each piece of it is slower right after a C call: ``make bench`` measures
     by how much, "the run's Python between its batch's C calls")."""
     rows: list[dict[str, Any]] = []
+    lib = _library()
     prepared: list[tuple[scn.Scenario, FlightInputs] | None] = []
     for v, i in zip(values, indices):
         row: dict[str, Any] = {"controller": controller, "run": i}
@@ -229,14 +228,14 @@ def _rows(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, indices:
         try:
             doc = document_for(spec, base, v, i if seed_index is None else seed_index, controller)
             sc = scn.parse(doc, f"run {i}")
-            prepared.append((sc, flight_inputs(sc, _library())))
+            prepared.append((sc, flight_inputs(sc, lib)))
         except Exception as exc:
             _failed(spec, row, exc)
             prepared.append(None)
     flights: list[tuple[Array, Array] | None] = []
     for row, ready in zip(rows, prepared):
         try:
-            flights.append(None if ready is None else fly_summary(ready[0], _library(), ready[1]))
+            flights.append(None if ready is None else fly_summary(ready[0], lib, ready[1]))
         except Exception as exc:
             _failed(spec, row, exc)
             flights.append(None)

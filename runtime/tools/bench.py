@@ -221,6 +221,10 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     least_call = _paired(rounds, 3, 0)
     after_whole, after_small, swept = _python_after_the_call(lib, sc)
     phases = flight_phases(lib, sc)
+    import runtime
+
+    runtime.fly("nominal")
+    t_api = _median_of(lambda: runtime.fly("nominal"), 11)
     t_step = _median_of(lambda: simulate(sc, lib, "step"), 3)
     vm, vm4 = (lambda: simulate(sc, None, "casadi")), (lambda: simulate(sc, None, "casadi", plant_substeps=4))
     vm(), vm4()  # each builds its CasADi Function on first use: not what a run costs
@@ -263,6 +267,8 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
           f"rounds: the caches the Python leaves), {py:.0f} us of Python: its inputs {us['inputs']:.0f}, "
           f"writing them into the call's buffers and the rest {us['rest']:.0f}, the result {us['result']:.0f}, the "
           f"metrics {us['metrics']:.0f} (medians of 15 rounds of 5 flights, each round after 5 bare calls)")
+    print(f"  runtime.fly('nominal')      {t_api * 1e3:9.2f} ms (the same flight from the Python API: its scenario "
+          "file read and checked, this thread's library, the flight, its metrics; median of 11)")
     print(f"  stepped via ctypes          {t_step * 1e3:9.2f} ms (median of 3)")
     print(f"  stepped via CasADi VM       {t_vm * 1e3:9.2f} ms (median of 5, alternating with the whole-run call; with "
           f"4 plant RK4 steps per period {t_vm4 * 1e3:.2f} ms, {(_paired(vm_rounds, 2, 1) - 1) * 100:+.0f} %: the "

@@ -116,3 +116,54 @@ def test_build_failure_reports_compiler_stderr(tmp_path: Path) -> None:
     (src / "hgv.c").write_text("int broken( {\n")
     with pytest.raises(BuildError, match="compiling .*hgv.c failed"):
         build_library(src, tmp_path / "out.so")
+
+
+def test_a_library_serves_the_thread_that_loaded_it_and_refuses_another(lib_path: Path) -> None:
+    import threading
+
+    mine = Library(lib_path, GENERATED)
+    f = mine["hgv_atmosphere"]
+    f.inp["altitude"][:] = 30_000.0
+    f.call()
+    errors: list[BaseException] = []
+    theirs: list[float] = []
+
+    def other() -> None:
+        try:
+            f.call()
+        except LibraryError as exc:
+            errors.append(exc)
+        own = Library(lib_path, GENERATED)["hgv_atmosphere"]  # a thread's own library serves it
+        own.inp["altitude"][:] = 30_000.0
+        own.call()
+        theirs.append(float(own.out["density"][0]))
+
+    t = threading.Thread(target=other)
+    t.start()
+    t.join()
+    assert len(errors) == 1 and "thread other than the one that loaded it" in str(errors[0])
+    assert theirs == [float(f.out["density"][0])]
+
+
+def test_a_thread_s_load_of_unchanged_files_is_its_library_again_and_a_changed_file_loads_anew(
+        tmp_path: Path, lib_path: Path) -> None:
+    import os
+    import threading
+
+    gen = _copy_generated(tmp_path)
+    path = _copy_library(tmp_path, lib_path)
+    first = load(path, gen)
+    assert load(path, gen) is first
+    other: list[Library] = []
+    t = threading.Thread(target=lambda: other.append(load(path, gen)))
+    t.start()
+    t.join()
+    assert other[0] is not first and other[0].thread != first.thread  # each thread its own
+    shutil.copy(lib_path, tmp_path / "new.so")
+    os.replace(tmp_path / "new.so", path)  # rebuilt: another file at the same path
+    rebuilt = load(path, gen)
+    assert rebuilt is not first and load(path, gen) is rebuilt
+    manifest = gen / "MANIFEST.json"
+    st = manifest.stat()
+    os.utime(manifest, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))  # regenerated
+    assert load(path, gen) is not rebuilt

@@ -143,7 +143,9 @@ def test_tables_do_not_depend_on_workers_or_engine_and_a_resume_completes_them(
     from distributed import LocalCluster
 
     monkeypatch.setattr(engine, "TASKS_PER_WORKER", 1)  # tasks of several batches on these few runs
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
+    # one worker of two threads (`dask worker` starts one per core): its tasks fly at once in one
+    # process, each thread through its own library
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=True, dashboard_address=":0") as cluster:
         dask = _table_of(engine.run_campaign(spec, tmp_path / "dask", scheduler=cluster.scheduler_address))
     assert _same(dask, one)
     # a part per task, of several batches here: consecutive runs of one controller

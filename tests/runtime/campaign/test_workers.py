@@ -11,6 +11,7 @@ import threading
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from runtime.campaign import engine
@@ -195,3 +196,24 @@ def test_a_fresh_worker_imports_no_root_finder() -> None:
     given, alone = worker(known), worker({})
     assert given[0] == "False" and alone[0] == "True"  # the root finder only for values not given
     assert given[1:] == alone[1:]  # the same design values either way
+
+
+def test_batches_flown_in_threads_at_once_give_the_rows_they_give_one_after_another() -> None:
+    # a Dask worker runs a task per thread, and a C call runs without the GIL: each thread flies
+    # through its own library (one library's buffers and work memory serve one thread's calls)
+    from concurrent.futures import ThreadPoolExecutor
+
+    from runtime.campaign import runner, sampling
+
+    spec = dataclasses.replace(runner.load("standard"), runs=24, controllers=("neso",))
+    vals = sampling.samples(spec)
+    batches = [list(range(k, k + 4)) for k in range(0, 24, 4)]
+    alone = [runner.run_batch(spec, vals[b], b, "neso") for b in batches]
+    with ThreadPoolExecutor(3) as pool:
+        together = list(pool.map(lambda b: runner.run_batch(spec, vals[b], b, "neso"), batches))
+    for a, t in zip(alone, together):
+        for ra, rt in zip(a, t):
+            assert not str(rt["status"]).startswith("error"), rt["status"]
+            sa, st = ra.pop(runner.SERIES_KEY), rt.pop(runner.SERIES_KEY)
+            assert rt == ra and sa.keys() == st.keys()
+            assert all(np.array_equal(sa[k], st[k], equal_nan=True) for k in sa)
