@@ -171,6 +171,7 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     """The nominal 30 s run: one C call, stepped through ctypes, stepped through CasADi's VM."""
     import tempfile
 
+    import runtime
     from runtime.sim.closed_loop_run import _chunks, flight_inputs, simulate
     from runtime.sim.metrics import compute
     from runtime.sim.scenario import load
@@ -221,8 +222,6 @@ def closed_loop_bench(lib: binding.Library, baseline: str = BASELINE) -> None:
     least_call = _paired(rounds, 3, 0)
     after_whole, after_small, swept = _python_after_the_call(lib, sc)
     phases = flight_phases(lib, sc)
-    import runtime
-
     runtime.fly("nominal")
     t_api = _median_of(lambda: runtime.fly("nominal"), 11)
     t_step = _median_of(lambda: simulate(sc, lib, "step"), 3)
