@@ -108,7 +108,11 @@ def _spec(spec: Any, runs: int | None) -> Any:
     from runtime.campaign import runner
     from runtime.campaign import spec as cs
 
-    return cs.with_runs(spec if isinstance(spec, cs.CampaignSpec) else runner.load(spec), runs, "runs")
+    if isinstance(spec, cs.CampaignSpec):  # a dataclass: what the caller changed in it meets a file's rules
+        runner.check_spec(cs.check(spec))
+    else:
+        spec = runner.load(spec)
+    return cs.with_runs(spec, runs, "runs")
 
 
 def run_campaign(spec: Any, runs: int | None = None, workers: int | None = None, scheduler: str | None = None,

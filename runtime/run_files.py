@@ -35,7 +35,7 @@ def fly_scenario(scenario: str | Path | scn.Scenario, controller: str | None = N
     if isinstance(scenario, scn.Scenario):
         if overrides:
             raise InputError("overrides apply to a scenario name or file, not to a Scenario object")
-        sc = scenario
+        sc = scn.check(scenario)  # a dataclass: what the caller changed in it meets a file's rules
     else:
         sc = document.overridden(scenario, overrides) if overrides else scn.load(scenario)
     if controller is not None:

@@ -254,6 +254,25 @@ def parse(data: dict[str, Any], src: str) -> CampaignSpec:
     return CampaignSpec(name, description, scenario, runs, seed, sampler, tuple(ctrls), crit, disps, batch, src)
 
 
+def to_document(spec: CampaignSpec) -> dict[str, Any]:
+    """The spec file's document of ``spec``: every key a file gives, so that :func:`parse` of it is
+    ``spec`` again and meets a file's every rule."""
+    dispersions = [{"key": d.key, "op": d.op, "dist": d.dist, **d.args} if isinstance(d, Dispersion) else d
+                   for d in spec.dispersions]
+    return {"name": spec.name, "description": spec.description, "scenario": spec.scenario, "runs": spec.runs,
+            "seed": spec.seed, "sampler": spec.sampler, "controllers": list(spec.controllers),
+            "batch_size": spec.batch_size, "criteria": spec.criteria, "dispersion": dispersions}
+
+
+def check(spec: CampaignSpec) -> CampaignSpec:
+    """``spec`` itself once it meets every rule a spec file meets (:func:`parse` of
+    :func:`to_document`); raises :class:`SpecError` naming the key and the condition. A
+    :class:`CampaignSpec` is a plain dataclass: what a caller changed in one after it was loaded
+    (``dataclasses.replace``) is checked here before it flies."""
+    parse(to_document(spec), f"CampaignSpec {spec.name!r} (its file's keys)")
+    return spec
+
+
 def load(name_or_path: str | Path) -> CampaignSpec:
     """A shipped spec by name (``standard``, ``realism``) or a spec file by path."""
     p = datafiles.resolve(name_or_path, SPEC_DIR, "campaign spec", SpecError)

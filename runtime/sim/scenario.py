@@ -35,7 +35,7 @@ from model.layout import (
     PLANT_PARAM_RANGE,
     RATES,
 )
-from model.units import DEG2RAD
+from model.units import DEG2RAD, RAD2DEG
 from model.vehicle import VehicleError, load_vehicle
 from runtime import paths, validation
 from runtime.errors import InputError
@@ -387,7 +387,7 @@ def _loop(data: dict[str, Any], src: str) -> tuple[Array, Array, int]:
             v = _vec(sn, key, 3, "[sensor]", src)
             if (v < 0).any() or (v * scale > 0.1).any():
                 raise ScenarioError(f"{src}: [sensor] {key} must hold standard deviations >= 0 (at most 0.1 "
-                                    f"rad or rad/s), got {list(v)}")
+                                    f"rad or rad/s), got {v.tolist()}")
             sigma[sl] = v * scale
     seed = _seed(sn, "[sensor]", src, required=bool(sigma.any()))
     return u, sigma, seed
@@ -420,6 +420,86 @@ def _ramps(data: dict[str, Any], pp: Array, src: str) -> list[tuple[int, float, 
             raise ScenarioError(f"{src}: {where} start_s and duration_s must be >= 0, got {start:g}, {dur:g}")
         out.append((i, to, start, dur))
     return out
+
+
+def _field(sc: Scenario, name: str, n: int | None = None) -> Any:
+    """The field ``name`` of ``sc`` as a float (``n`` None) or a list of ``n`` floats, for
+    :func:`to_document`; raises :class:`ScenarioError` naming the field when it is neither."""
+    v = getattr(sc, name)
+    try:
+        a = np.asarray(v, dtype=np.float64)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.shape != (() if n is None else (n,)):
+        what = "a number" if n is None else f"{n} numbers"
+        raise ScenarioError(f"Scenario {sc.name!r}: field {name} must be {what}, got {v!r}")
+    return float(a) if n is None else a.tolist()
+
+
+def _integer(v: Any) -> Any:
+    """``v`` as a Python int where it is a numpy integer (a file's TOML integer), else as it is."""
+    return int(v) if isinstance(v, np.integer) else v
+
+
+def to_document(sc: Scenario) -> dict[str, Any]:
+    """The scenario file's document of ``sc``: every key a file can give, in the file's units
+    (degrees where it takes degrees), so that :func:`parse` of it is ``sc`` again (its angles to
+    within the degree conversion's rounding) and meets a file's every rule. Raises
+    :class:`ScenarioError` naming a field that is not of its shape."""
+    x0, u, sigma = _field(sc, "x0", NX), _field(sc, "loop_params", len(LOOP_PARAM)), _field(sc, "noise_sigma", NNOISE)
+    prm, pp, md = _field(sc, "params", cp.NPARAM), _field(sc, "plant_params", len(PLANT_PARAM)), _field(sc, "md", 3)
+    command = _field(sc, "command", 3)
+
+    def loop(prefix: str, names: str | tuple[str, ...], scale: float = 1.0) -> list[float]:
+        return [u[LOOP_PARAM_NAMES.index(f"{prefix}_{q}")] * scale for q in names]
+
+    dist: dict[str, Any] = {"moment_N_m": md, "form": sc.md_form}
+    if sc.md_form in ("sine", "random"):  # the keys the form uses: a file gives just those
+        dist["omega_rad_s"] = _field(sc, "md_omega")
+    if sc.md_form == "ramp":
+        dist["ramp_s"] = _field(sc, "md_ramp")
+    if sc.md_form == "random":
+        dist["seed"] = _integer(sc.md_seed)
+    ramps = []
+    for j, ramp in enumerate(sc.plant_ramps):
+        i = _integer(ramp[0]) if len(ramp) == 4 else None
+        if not isinstance(i, int) or isinstance(i, bool) or not 0 <= i < len(PLANT_PARAM):
+            raise ScenarioError(f"Scenario {sc.name!r}: plant_ramps[{j}] must be (an index into PLANT_PARAM, to, "
+                                f"start [s], duration [s]), got {ramp!r}")
+        ramps.append({"param": PLANT_PARAM[i], "to": ramp[1], "start_s": ramp[2], "duration_s": ramp[3]})
+    doc: dict[str, Any] = {
+        "name": sc.name, "description": sc.description, "vehicle": sc.vehicle, "controller": sc.controller,
+        "duration_s": _field(sc, "duration"),
+        "initial": {"altitude_m": x0[IDX["H"]], "speed_m_s": x0[IDX["V"]],
+                    **{f"{q}_deg": x0[IDX[q]] * RAD2DEG
+                       for q in ("theta", "sigma", "lambda", "phi", "gammaV", "beta", "alpha")},
+                    "rates_rad_s": [x0[i] for i in range(RATES.start, RATES.stop)]},
+        "command": {**{f"{q}_deg": c * RAD2DEG for q, c in zip(ATTITUDE_NAMES, command)},
+                    "step_time_s": _field(sc, "step_time")},
+        "disturbance": dist,
+        "plant": dict(zip(PLANT_PARAM, pp)),
+        "controller_params": {k: prm[cp.OFFSET[k]] if cp.ENTRY[k].size == 1 else prm[cp.slice_of(k)]
+                              for k in cp.NAMES},
+        "actuator": {"tau_s": loop("act_tau", "xyz"), "rate_limit_rad_s": loop("act_rate", "xyz"),
+                     "bias_deg": loop("act_bias", "xyz", RAD2DEG)},
+        "sensor": {"bias_deg": loop("sensor_bias", ATTITUDE_NAMES, RAD2DEG),
+                   "rate_bias_rad_s": loop("sensor_bias", ("wx1", "wy1", "wz1")),
+                   "delay": u[LOOP_PARAM_NAMES.index("sensor_delay")],
+                   "noise_deg": [v * RAD2DEG for v in sigma[:3]], "rate_noise_rad_s": sigma[3:],
+                   "seed": _integer(sc.noise_seed)},
+    }
+    if ramps:
+        doc["plant_ramp"] = ramps
+    return doc
+
+
+def check(sc: Scenario) -> Scenario:
+    """``sc`` itself once it meets every rule a scenario file meets (:func:`parse` of
+    :func:`to_document`); raises :class:`ScenarioError` naming the key and the condition. A
+    :class:`Scenario` is a plain dataclass: what a caller changed in one after it was loaded is
+    checked here before it flies."""
+    parse(to_document(sc), f"Scenario {sc.name!r} (its file's keys)")
+    return sc
 
 
 def _toml_value(v: Any, where: str) -> str:
