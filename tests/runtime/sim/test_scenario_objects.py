@@ -19,7 +19,8 @@ from runtime.errors import InputError
 from runtime.sim import scenario as scn
 
 
-def _same_scenario(a: scn.Scenario, b: scn.Scenario) -> None:
+def same_scenario(a: scn.Scenario, b: scn.Scenario) -> None:
+    """Every field of ``b`` that of ``a`` (its angles to within their degree conversions)."""
     for f in dataclasses.fields(a):
         if f.name == "source":  # where it was read from: the file, or the object
             continue
@@ -47,7 +48,7 @@ def test_a_scenario_s_document_parses_back_to_it() -> None:
     scenarios = _run_scenarios()
     assert any(s.plant_ramps for s in scenarios) or any(s.noise_sigma.any() for s in scenarios)
     for sc in scenarios:
-        _same_scenario(sc, scn.parse(scn.to_document(sc), "back"))
+        same_scenario(sc, scn.parse(scn.to_document(sc), "back"))
         assert scn.check(sc) is sc
 
 

@@ -1,7 +1,8 @@
 """Property tests of the scenario parser: documents mutated from the shipped ones (hypothesis).
 
 Whatever the mutation, parsing either gives a valid scenario or raises ScenarioError with a
-message naming the file; a misspelt key at any depth is always refused by its name.
+message naming the file, and a valid one's document parses back to it; a misspelt key at any
+depth is always refused by its name.
 """
 
 from __future__ import annotations
@@ -15,8 +16,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from runtime import validation
-from runtime.sim.scenario import SCENARIO_DIR, ScenarioError, parse
+from runtime.sim.scenario import SCENARIO_DIR, ScenarioError, parse, to_document
 from tests.parser_mutations import deleted, element_retyped, misspelt, retyped
+from tests.runtime.sim.test_scenario_objects import same_scenario
 
 DOCS = {n: tomllib.loads((SCENARIO_DIR / f"{n}.toml").read_text()) for n in ("nominal", "backstepping", "low-fast")}
 SETTINGS = settings(max_examples=int(os.environ.get("HGV_PROPERTY_EXAMPLES", "150")), deadline=None)
@@ -31,6 +33,7 @@ def _parse_or_refuse(doc: dict[str, Any]) -> None:
     assert not validation.controller_param_violations(sc.params)
     assert validation.state_violations(sc.x0) == []
     assert 1 <= sc.steps <= validation.MAX_SAMPLES
+    same_scenario(sc, parse(to_document(sc), "back"))  # what a Scenario object is checked by
 
 
 @pytest.mark.parametrize("name", DOCS)
