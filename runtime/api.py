@@ -83,7 +83,8 @@ def load_scenario(name_or_path: str | Path = "nominal", overrides: Mapping[str, 
 
 def fly(scenario: str | Path | scn.Scenario = "nominal", controller: str | None = None, backend: str = "run",
         overrides: Mapping[str, Any] | None = None) -> Flight:
-    """Fly a scenario (a shipped name, a file, or a :class:`runtime.sim.scenario.Scenario`).
+    """Fly a scenario (a shipped name, a file, or a :class:`runtime.sim.scenario.Scenario`, which
+    is checked by its file's rules first: :func:`runtime.sim.scenario.check`).
 
     ``controller``: "neso" or "backstepping" (default: the scenario's); ``backend``: "run" (the
     generated whole-run C call), "step" (the C step per period) or "casadi" (CasADi's own
@@ -117,7 +118,8 @@ def _spec(spec: Any, runs: int | None) -> Any:
 
 def run_campaign(spec: Any, runs: int | None = None, workers: int | None = None, scheduler: str | None = None,
              out: str | Path | None = None) -> CampaignResult:
-    """Fly a campaign spec (a shipped name, a file, or a :class:`runtime.campaign.spec.CampaignSpec`).
+    """Fly a campaign spec (a shipped name, a file, or a :class:`runtime.campaign.spec.CampaignSpec`,
+    which is checked by its file's rules first: :func:`runtime.campaign.spec.check`).
 
     ``runs``: per controller (default: the spec's); ``workers``: local processes (default: every
     core; 1 runs in this process); ``scheduler``: a Dask scheduler address instead; ``out``: a
