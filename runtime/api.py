@@ -126,6 +126,7 @@ def run_campaign(spec: Any, runs: int | None = None, workers: int | None = None,
     folder for the table, the report and the worst runs (resumable; default: a temporary folder,
     removed after the table is read).
     """
+    _check_engine(workers, scheduler)
     from runtime.campaign import engine, report
 
     s = _spec(spec, runs)
@@ -135,6 +136,14 @@ def run_campaign(spec: Any, runs: int | None = None, workers: int | None = None,
         if out is not None:
             report.write_report(s, table, folder)
         return CampaignResult(table.to_pandas(), summary, folder if out is not None else None)
+
+
+def _check_engine(workers: Any, scheduler: Any) -> None:
+    """``workers`` and ``scheduler`` checked before anything is written
+    (:func:`runtime.campaign.engine.check_engine`)."""
+    from runtime.campaign.engine import check_engine
+
+    check_engine(workers, scheduler)
 
 
 @contextmanager
@@ -156,6 +165,7 @@ def worst_case(spec: Any, budget: int, trials: int = 1, controller: str = "neso"
                ) -> dict[str, Any]:
     """The worst point of the spec's dispersion box by optimisation (``python -m runtime worst-case``);
     the result as ``worst_case.json`` holds it. ``out`` (default: temporary) receives its files."""
+    _check_engine(workers, scheduler)
     from runtime.clearance import worst_case as wc
 
     s = _spec(spec, None)
@@ -171,6 +181,7 @@ def envelope(spec: Any = None, altitude: str = "30000:55000:6", speed: str = "30
     """The base scenario's maneuver from the level-glide trim over an altitude x speed grid
     (``LO:HI:N`` each, metres and m/s), optionally a campaign of ``runs`` per point; the result
     has a ``cells`` list (a row per point and controller)."""
+    _check_engine(workers, scheduler)
     from runtime.clearance import envelope as env
 
     alt, spd = env.grid(altitude, speed)
@@ -199,6 +210,7 @@ def tune(spec: Any, candidates: int = 12, runs: int | None = None, controller: s
     (``python -m runtime tune``); ``parameters``: "open" (N, h0, r_β), "shaping" (every parameter
     that shapes the commands), "governor" (the authority-aware command filter's) or "governed" (both);
     ``out`` receives ``tuned.toml`` and the report."""
+    _check_engine(workers, scheduler)
     from runtime.clearance import tune as tn
 
     s = _spec(spec, None)
@@ -213,6 +225,7 @@ def variants(scenarios: list[str], spec: Any = "standard", runs: int | None = No
              scheduler: str | None = None) -> dict[str, Any]:
     """Controller configurations (scenarios) side by side on the same samples of the spec's campaign,
     with their tracking cost (``python -m runtime variants``); ``seed``: another root seed."""
+    _check_engine(workers, scheduler)
     from runtime.campaign import runner
     from runtime.campaign import spec as cs
     from runtime.clearance import variants as vr
@@ -230,6 +243,7 @@ def rare_event(spec: Any, controller: str = "neso", per_level: int = 1000, p0: f
                ) -> dict[str, Any]:
     """The controller's failure probability under the spec's dispersions by subset simulation
     (``python -m runtime rare-event``): an estimate with its spread over ``repeats``, not a bound."""
+    _check_engine(workers, scheduler)
     from runtime.clearance import rare_event as re_
 
     s = _spec(spec, None)

@@ -282,6 +282,25 @@ def _process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
             pool.shutdown(wait=True)
 
 
+#: The most local worker processes a campaign starts.
+MAX_WORKERS = 1024
+#: The Dask scheduler addresses' schemes.
+SCHEDULER_SCHEMES = ("tcp://", "tls://", "inproc://")
+
+
+def check_engine(workers: object, scheduler: object, prefix: str = "") -> None:
+    """Where the runs fly, checked: ``workers`` None (every core) or an integer with 1 <= workers
+    <= :data:`MAX_WORKERS`, ``scheduler`` None or a Dask scheduler address; raises
+    :class:`InputError` naming ``{prefix}workers`` or ``{prefix}scheduler`` (the command line's
+    ``--``)."""
+    w, d = f"{prefix}workers", f"{prefix}scheduler"
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or not 1 <= workers <= MAX_WORKERS):
+        raise InputError(f"{w} must satisfy 1 <= {w} <= {MAX_WORKERS} (an integer), got {workers!r}")
+    if scheduler is not None and not (isinstance(scheduler, str) and scheduler.startswith(SCHEDULER_SCHEMES)):
+        raise InputError(f"{d} must be a Dask scheduler address (tcp://HOST:PORT), got {scheduler!r}")
+
+
 @contextmanager
 def _dask_client(address: str) -> Iterator[Any]:
     """A client of the Dask scheduler at ``address``, closed after."""
@@ -460,6 +479,7 @@ class Evaluator:
 
     def __init__(self, spec: CampaignSpec, workers: int | None = None, scheduler: str | None = None) -> None:
         _stop_if_a_worker_imports_the_script()
+        check_engine(workers, scheduler)
         check_spec(spec)
         binding.load(auto_build=True)  # built once here, before any worker needs it
         self.spec, self.workers, self.scheduler = spec, workers or os.cpu_count() or 1, scheduler
@@ -535,6 +555,7 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
     the requirement P (:class:`Sequential`), the runs flown so far kept (resumable like any).
     """
     _stop_if_a_worker_imports_the_script()
+    check_engine(workers, scheduler)
     check_spec(spec)
     if until_bound is not None and not 0.0 < until_bound < 1.0:
         raise InputError(f"--until-bound must satisfy 0 < --until-bound < 1 (a success rate), got {until_bound!r}")

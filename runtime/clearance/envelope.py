@@ -47,7 +47,7 @@ MAPS = (("passed", "pass (1) / fail (0)", ""), ("steady_state_error_deg", "stead
 
 def parse_axis(flag: str, text: str) -> np.ndarray:
     """``LO:HI:N``: N evenly spaced values from LO to HI (N = 1: LO alone, and HI must equal it)."""
-    parts = text.split(":")
+    parts = text.split(":") if isinstance(text, str) else []
     if len(parts) != 3:
         raise InputError(f"{flag} must be LO:HI:N, got {text!r}")
     try:

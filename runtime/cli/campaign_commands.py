@@ -23,10 +23,9 @@ def spec_and_engine(args: argparse.Namespace) -> Any:
 
 def check_engine_options(args: argparse.Namespace) -> None:
     """``--workers`` and ``--scheduler`` checked (see :func:`add_engine_options`)."""
-    if args.workers is not None and not 1 <= args.workers <= 1024:
-        raise InputError(f"--workers must satisfy 1 <= --workers <= 1024, got {args.workers}")
-    if args.scheduler is not None and not args.scheduler.startswith(("tcp://", "tls://", "inproc://")):
-        raise InputError(f"--scheduler must be a Dask scheduler address (tcp://HOST:PORT), got {args.scheduler!r}")
+    from runtime.campaign.engine import check_engine
+
+    check_engine(args.workers, args.scheduler, "--")
 
 
 def add_engine_options(p: argparse.ArgumentParser) -> None:

@@ -9,6 +9,7 @@ import subprocess
 import sys
 import textwrap
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -115,3 +116,27 @@ def test_a_script_without_a_main_guard_is_told_to_add_one(tmp_path: Path) -> Non
                        env=env)
     assert "REFUSED:" in p.stdout and 'if __name__ == "__main__":' in p.stdout, (p.stdout, p.stderr)
     assert "BrokenProcessPool" not in p.stdout
+
+
+@pytest.mark.parametrize("call,needle", [
+    (lambda: runtime.run_campaign("standard", runs=2, workers="2"), "workers must satisfy 1 <= workers <= 1024"),
+    (lambda: runtime.run_campaign("standard", runs=2, workers=0), "workers must satisfy 1 <= workers <= 1024"),
+    (lambda: runtime.run_campaign("standard", runs=2, workers=True), "(an integer), got True"),
+    (lambda: runtime.run_campaign("standard", runs=2, scheduler=8786), "scheduler must be a Dask scheduler address"),
+    (lambda: runtime.worst_case("standard", budget=10, workers=2.0), "workers must satisfy"),
+    (lambda: runtime.tune("standard", workers=-1), "workers must satisfy"),
+    (lambda: runtime.rare_event("standard", scheduler="localhost:8786"), "scheduler must be a Dask scheduler address"),
+    (lambda: runtime.variants(["nominal", "cleared"], workers=[2]), "workers must satisfy"),
+    (lambda: runtime.envelope("standard", altitude=(30000, 55000, 6)), "--altitude must be LO:HI:N, got (30000"),
+    (lambda: runtime.fly(None), "scenario must be a shipped name or a file path"),
+    (lambda: runtime.fly(5), "got int 5"),
+    (lambda: runtime.margins(scenario=load("nominal")), "scenario must be a shipped name or a file path"),
+    (lambda: runtime.run_campaign(3, runs=2), "campaign spec must be a shipped name or a file path"),
+])
+def test_a_call_with_an_argument_of_the_wrong_kind_is_refused_by_name(call: Any, needle: str, tmp_path: Path,
+                                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(InputError) as exc:
+        call()
+    assert needle in str(exc.value)
+    assert list(tmp_path.iterdir()) == []  # refused before anything is written
