@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from runtime import validation
 from runtime.campaign.engine import WorkerStartError  # noqa: F401 (part of the API)
 from runtime.errors import InputError
 from runtime.sim import document
@@ -70,7 +71,7 @@ class Flight:
         """Write ``timeseries.csv``, ``metrics.json`` and the paper's figures into ``out``; returns it."""
         from runtime.run_files import write_files
 
-        return write_files(self.result, self.metrics, Path(out))
+        return write_files(self.result, self.metrics, validation.output_dir("out", out))
 
 
 def load_scenario(name_or_path: str | Path = "nominal", overrides: Mapping[str, Any] | None = None
@@ -148,9 +149,16 @@ def _check_engine(workers: Any, scheduler: Any) -> None:
 
 @contextmanager
 def _folder(out: str | Path | None) -> Iterator[Path]:
-    """``out``, or a temporary folder removed after the call."""
+    """``out`` checked (:func:`runtime.validation.output_dir`: created where missing, and removed
+    again while empty if the call is refused), or a temporary folder removed after the call."""
     if out is not None:
-        yield Path(out)
+        created = validation.missing_folders(out)
+        path = validation.output_dir("out", out)
+        try:
+            yield path
+        except (InputError, KeyboardInterrupt):
+            validation.remove_if_empty(created)
+            raise
         return
     tmp = Path(tempfile.mkdtemp(prefix="hgv-"))
     try:

@@ -88,6 +88,8 @@ def substep_count(name: str, value: object) -> int:
 def output_dir(name: str, value: str | os.PathLike[str]) -> Path:
     """A folder results can be written into, checked before any run: not empty, not an existing file,
     not under a file, and writable (created when missing)."""
+    if not isinstance(value, (str, os.PathLike)):
+        raise InputError(f"{name} must be a folder's path (a string or a path), got {value!r}")
     text = os.fspath(value)
     if not text.strip():
         raise InputError(f"{name} must name a folder, got an empty path")
@@ -106,6 +108,28 @@ def output_dir(name: str, value: str | os.PathLike[str]) -> Path:
     if not os.access(path, os.W_OK | os.X_OK):
         raise InputError(f"{name} '{path}' is not writable")
     return path
+
+
+def missing_folders(value: object) -> list[Path]:
+    """The folders of the path ``value`` that do not exist yet, deepest first (what writing into it
+    may create; none for what is not a non-empty path)."""
+    if not isinstance(value, (str, os.PathLike)) or not os.fspath(value).strip():
+        return []
+    out: list[Path] = []
+    p = Path(os.fspath(value)).absolute()
+    while not p.exists() and p != p.parent:
+        out.append(p)
+        p = p.parent
+    return out
+
+
+def remove_if_empty(folders: list[Path]) -> None:
+    """Remove the folders a refused call created and left empty (never one that holds anything)."""
+    for p in folders:
+        try:
+            p.rmdir()
+        except OSError:
+            pass
 
 
 def controller_input_violations(values: npt.ArrayLike, labels: list[str], in_degrees: list[bool]) -> list[str]:

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from model.vehicle import VehicleError
+from runtime import validation
 from runtime.cli import campaign_commands, clearance_commands, closed_loop_commands, plant_commands, theorem1_commands
 from runtime.cli.common import Parser
 from runtime.errors import HGVError, InputError
@@ -62,25 +63,7 @@ OUTPUT_OPTIONS = ("out", "report")
 
 def _missing_folders(args: argparse.Namespace) -> list[Path]:
     """The folders of the output options that do not exist yet, deepest first (the command may create them)."""
-    out: list[Path] = []
-    for name in OUTPUT_OPTIONS:
-        value = getattr(args, name, None)
-        if not isinstance(value, str) or not value.strip():
-            continue
-        p = Path(value).absolute()
-        while not p.exists() and p != p.parent:
-            out.append(p)
-            p = p.parent
-    return out
-
-
-def _remove_if_empty(folders: list[Path]) -> None:
-    """Remove the folders a refused command created and left empty (never one that holds anything)."""
-    for p in folders:
-        try:
-            p.rmdir()
-        except OSError:
-            pass
+    return [p for name in OUTPUT_OPTIONS for p in validation.missing_folders(getattr(args, name, None))]
 
 
 def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
@@ -99,14 +82,14 @@ def main(argv: list[str] | None = None) -> int:
             warnings.showwarning = _show_warning  # one line per warning, restored after
             return int(args.func(args))
     except (InputError, VehicleError) as exc:
-        _remove_if_empty(created)
+        validation.remove_if_empty(created)
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except HGVError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        _remove_if_empty(created)
+        validation.remove_if_empty(created)
         print("interrupted: the files already written are kept (a campaign keeps every finished batch; the same "
               "command resumes it)", file=sys.stderr)
         return 130

@@ -140,3 +140,29 @@ def test_a_call_with_an_argument_of_the_wrong_kind_is_refused_by_name(call: Any,
         call()
     assert needle in str(exc.value)
     assert list(tmp_path.iterdir()) == []  # refused before anything is written
+
+
+@pytest.mark.parametrize("call", [
+    lambda out: runtime.run_campaign("standard", runs=2, workers=1, out=out),
+    lambda out: runtime.envelope("standard", altitude="40000:40000:1", speed="5000:5000:1", out=out),
+    lambda out: runtime.margins(out=out),
+    lambda out: runtime.fly("nominal").save(out),
+])
+def test_an_out_that_is_a_file_or_under_one_is_refused_by_name(call: Any, tmp_path: Path) -> None:
+    f = tmp_path / "afile"
+    f.write_text("kept")
+    with pytest.raises(InputError, match="out '.*afile' is an existing file, not a folder"):
+        call(f)
+    with pytest.raises(InputError, match="out '.*afile/sub' lies under '.*afile', which is a file"):
+        call(f / "sub")
+    assert f.read_text() == "kept" and list(tmp_path.iterdir()) == [f]
+
+
+def test_a_call_refused_after_its_out_was_made_leaves_no_folder_behind(tmp_path: Path) -> None:
+    spec = tmp_path / "spec.toml"  # disperses a key the envelope sets at each grid point: refused inside
+    spec.write_text((Path(runtime.__file__).parent / "campaign" / "specs" / "standard.toml").read_text()
+                    + '\n[[dispersion]]\nkey = "initial.altitude_m"\ndist = "uniform"\nlo = 40000.0\nhi = 45000.0\n')
+    with pytest.raises(InputError, match="initial.altitude_m"):
+        runtime.envelope(spec, altitude="40000:40000:1", speed="5000:5000:1", runs=2, workers=1,
+                         out=tmp_path / "new" / "deeper")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["spec.toml"]
