@@ -156,6 +156,26 @@ def test_tables_do_not_depend_on_workers_or_engine_and_a_resume_completes_them(
         assert len(set(p["controller"])) == 1 and p["run"] == list(range(p["run"][0], p["run"][0] + len(p["run"])))
 
 
+@pytest.mark.slow  # the worker compiles the library: `make test-slow`
+def test_a_dask_worker_without_a_library_builds_its_own_and_its_results_come_back(tmp_path: Path) -> None:
+    """The cluster how-to on a LocalCluster stand-in: a worker whose library file is missing (its
+    own HGV_LIBRARY, as on a machine of its own) builds it from generated/ on its first task, and
+    the client writes the table, equal to one process's; the worker writes nothing into --out."""
+    from distributed import LocalCluster
+
+    from codegen.build import sidecar
+
+    spec = dataclasses.replace(_spec(tmp_path), controllers=("neso",))
+    one = _table_of(engine.run_campaign(spec, tmp_path / "one", workers=1))
+    worker_lib = tmp_path / "worker" / "libhgv.so"
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0",
+                      env={"HGV_LIBRARY": str(worker_lib)}) as cluster:
+        dask = _table_of(engine.run_campaign(spec, tmp_path / "dask", scheduler=cluster.scheduler_address))
+    assert _same(dask, one)
+    assert worker_lib.is_file() and sidecar(worker_lib).is_file()
+    assert not [p for p in (tmp_path / "dask").rglob("*") if p.suffix in (".so", ".o")]
+
+
 def test_a_folder_of_another_campaign_is_refused(tmp_path: Path) -> None:
     spec = _spec(tmp_path)
     small = dataclasses.replace(spec, runs=2, controllers=("neso",))
