@@ -462,7 +462,7 @@ def to_document(sc: Scenario) -> dict[str, Any]:
         dist["seed"] = _integer(sc.md_seed)
     ramps = []
     for j, ramp in enumerate(sc.plant_ramps):
-        i = _integer(ramp[0]) if len(ramp) == 4 else None
+        i = _integer(ramp[0]) if isinstance(ramp, (tuple, list)) and len(ramp) == 4 else None
         if not isinstance(i, int) or isinstance(i, bool) or not 0 <= i < len(PLANT_PARAM):
             raise ScenarioError(f"Scenario {sc.name!r}: plant_ramps[{j}] must be (an index into PLANT_PARAM, to, "
                                 f"start [s], duration [s]), got {ramp!r}")

@@ -65,6 +65,8 @@ def _loop_param(name: str, value: float) -> Callable[[scn.Scenario], None]:
     (lambda s: setattr(s, "md_form", "wobble"), "[disturbance] form must be one of"),
     (lambda s: s.noise_sigma.__setitem__(0, -1.0), "[sensor] noise_deg must hold standard deviations >= 0"),
     (lambda s: setattr(s, "plant_ramps", [(99, 1.0, 0.0, 1.0)]), "plant_ramps[0] must be (an index into PLANT_PARAM"),
+    (lambda s: setattr(s, "plant_ramps", [7]), "plant_ramps[0] must be (an index into PLANT_PARAM"),
+    (lambda s: setattr(s, "plant_ramps", [(3, 1.0, -1.0, 1.0)]), "start_s and duration_s must be >= 0"),
     (lambda s: setattr(s, "controller", "pid"), "key 'controller' must be \"neso\" or \"backstepping\""),
     (lambda s: s.params.__setitem__(cp.OFFSET["use_neso"], 0.0), "use_neso = 0.0 contradicts controller = \"neso\""),
     (_loop_param("sensor_delay", 0.5), "[sensor] delay must be 0 or 1 (periods), got 0.5"),
