@@ -82,3 +82,8 @@ def deleted(draw: st.DrawFn, doc: dict[str, Any]) -> dict[str, Any]:
     path = draw(st.sampled_from(key_paths(d)))
     del _parent(d, path)[path[-1]]
     return d
+
+
+def any_mutation(doc: dict[str, Any]) -> st.SearchStrategy[dict[str, Any]]:
+    """``doc`` with one value retyped (at any depth, or one list element) or one key deleted."""
+    return st.one_of(retyped(doc), element_retyped(doc), deleted(doc))

@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from model.vehicle import VEHICLE_DIR, VehicleError, parse_vehicle
-from tests.parser_mutations import deleted, element_retyped, misspelt, retyped
+from tests.parser_mutations import any_mutation, misspelt
 
 B1 = tomllib.loads((VEHICLE_DIR / "b1.toml").read_text())
 SETTINGS = settings(max_examples=int(os.environ.get("HGV_PROPERTY_EXAMPLES", "200")), deadline=None)
@@ -32,7 +32,7 @@ def test_a_misspelt_key_at_any_depth_is_refused_by_name(data: st.DataObject) -> 
 @SETTINGS
 @given(data=st.data())
 def test_any_value_of_any_type_gives_a_vehicle_or_a_named_refusal(data: st.DataObject) -> None:
-    doc = data.draw(st.one_of(retyped(B1), element_retyped(B1), deleted(B1)))
+    doc = data.draw(any_mutation(B1))
     try:
         v = parse_vehicle(doc, "mutated.toml")
     except VehicleError as exc:

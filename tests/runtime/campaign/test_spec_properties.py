@@ -17,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from runtime.campaign.spec import SPEC_DIR, SpecError, parse, shipped, to_document
-from tests.parser_mutations import deleted, element_retyped, misspelt, retyped
+from tests.parser_mutations import any_mutation, misspelt
 
 DOCS = {n: tomllib.loads((SPEC_DIR / f"{n}.toml").read_text()) for n in shipped()}
 SETTINGS = settings(max_examples=int(os.environ.get("HGV_PROPERTY_EXAMPLES", "150")), deadline=None)
@@ -46,4 +46,4 @@ def test_a_misspelt_key_is_refused_by_name(name: str, data: st.DataObject) -> No
 @SETTINGS
 @given(data=st.data())
 def test_any_value_of_any_type_gives_a_spec_or_a_named_refusal(name: str, data: st.DataObject) -> None:
-    _parse_or_refuse(data.draw(st.one_of(retyped(DOCS[name]), element_retyped(DOCS[name]), deleted(DOCS[name]))))
+    _parse_or_refuse(data.draw(any_mutation(DOCS[name])))

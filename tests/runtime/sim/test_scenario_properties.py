@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from runtime import validation
 from runtime.sim.scenario import SCENARIO_DIR, ScenarioError, parse, to_document
-from tests.parser_mutations import deleted, element_retyped, misspelt, retyped
+from tests.parser_mutations import any_mutation, misspelt
 from tests.runtime.sim.test_scenario_objects import same_scenario
 
 DOCS = {n: tomllib.loads((SCENARIO_DIR / f"{n}.toml").read_text()) for n in ("nominal", "backstepping", "low-fast")}
@@ -49,4 +49,4 @@ def test_a_misspelt_key_at_any_depth_is_refused_by_name(name: str, data: st.Data
 @SETTINGS
 @given(data=st.data())
 def test_any_value_of_any_type_gives_a_scenario_or_a_named_refusal(name: str, data: st.DataObject) -> None:
-    _parse_or_refuse(data.draw(st.one_of(retyped(DOCS[name]), element_retyped(DOCS[name]), deleted(DOCS[name]))))
+    _parse_or_refuse(data.draw(any_mutation(DOCS[name])))
