@@ -6,8 +6,6 @@ given by a shipped name or by a path; this module is the one place that rule is 
 
 from __future__ import annotations
 
-import os
-import reprlib
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -21,9 +19,6 @@ def shipped_names(folder: Path) -> list[str]:
 def resolve(name_or_path: str | Path, folder: Path, kind: str, error: type[Exception]) -> Path:
     """The file meant by ``name_or_path``: a path to an existing file (or any ``*.toml`` path), else
     ``folder/<name>.toml`` (case-insensitive name). Raises ``error`` naming what is wrong."""
-    if not isinstance(name_or_path, (str, os.PathLike)) or not str(name_or_path):
-        raise error(f"{kind} must be a shipped name or a file path (a non-empty string or a path), got "
-                    f"{type(name_or_path).__name__} {reprlib.repr(name_or_path)}")
     p = Path(name_or_path)
     if p.suffix != ".toml" and not p.exists():
         p = folder / f"{str(name_or_path).lower()}.toml"

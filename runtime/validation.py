@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import os
+import reprlib
 from pathlib import Path
 
 import casadi as ca
@@ -83,6 +84,15 @@ def substep_count(name: str, value: object) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_SUBSTEPS:
         raise InputError(f"{name} must be an integer with 1 <= {name} <= {MAX_SUBSTEPS}, got {value!r}")
     return value
+
+
+def name_or_path(kind: str, value: object, error: type[Exception] = InputError) -> str | Path:
+    """``value`` (a path as a :class:`~pathlib.Path`) where it can name a shipped ``kind`` or a file
+    (a non-empty string or a path); else raises ``error`` saying what it is."""
+    if not isinstance(value, (str, os.PathLike)) or not os.fspath(value):
+        raise error(f"{kind} must be a shipped name or a file path (a non-empty string or a path), got "
+                    f"{type(value).__name__} {reprlib.repr(value)}")
+    return value if isinstance(value, str) else Path(value)
 
 
 def output_dir(name: str, value: str | os.PathLike[str]) -> Path:

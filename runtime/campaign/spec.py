@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from model import datafiles
-from runtime import paths
+from runtime import paths, validation
 from runtime.errors import InputError
 from runtime.sim import document
 from runtime.sim.scenario import CONTROLLERS, SCENARIO_DIR
@@ -275,7 +275,8 @@ def check(spec: CampaignSpec) -> CampaignSpec:
 
 def load(name_or_path: str | Path) -> CampaignSpec:
     """A shipped spec by name (``standard``, ``realism``) or a spec file by path."""
-    p = datafiles.resolve(name_or_path, SPEC_DIR, "campaign spec", SpecError)
+    p = datafiles.resolve(validation.name_or_path("campaign spec", name_or_path, SpecError), SPEC_DIR, "campaign spec",
+                          SpecError)
     try:
         data = tomllib.loads(p.read_text())
     except tomllib.TOMLDecodeError as exc:

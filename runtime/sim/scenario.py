@@ -537,6 +537,7 @@ def to_toml(doc: dict[str, Any]) -> str:
 
 def load(name_or_path: str | Path) -> Scenario:
     """A shipped scenario by name or a scenario file by path."""
-    p = datafiles.resolve(name_or_path, SCENARIO_DIR, "scenario", ScenarioError)
+    p = datafiles.resolve(validation.name_or_path("scenario", name_or_path, ScenarioError), SCENARIO_DIR, "scenario",
+                          ScenarioError)
     data, _ = datafiles.read_toml(p, ScenarioError)
     return parse(data, p.name)
