@@ -44,7 +44,7 @@ def test_variants_fly_the_same_samples_and_report_each_ones_campaign_and_cost(tm
 
 
 @pytest.mark.parametrize("scenarios, message", [
-    (["nominal"], "--scenario must be given at least twice"),
+    (["nominal"], "--scenario must name at least two scenarios"),
     (["nominal", "nominal"], "--scenario values must have distinct names"),
     (["nominal", "no-such-scenario"], "no-such-scenario"),
 ])
