@@ -243,7 +243,7 @@ def variants(scenarios: list[str], spec: Any = "standard", runs: int | None = No
         runner.check_spec(s)
     if isinstance(scenarios, (str, Path)):
         raise InputError(f"scenarios must be a list of scenario names or paths, got {scenarios!r}")
-    vr.check_variants(list(scenarios), "scenarios")
+    vr.check_variants(list(scenarios))
     with _folder(out) as folder:
         return vr.compare(s, list(scenarios), folder, controller, workers, scheduler)
 
@@ -257,6 +257,6 @@ def rare_event(spec: Any, controller: str = "neso", per_level: int = 1000, p0: f
     from runtime.clearance import rare_event as re_
 
     s = _spec(spec, None)
-    re_.check(per_level, p0, repeats, ("per_level", "p0", "repeats"))
+    re_.check(per_level, p0, repeats)
     with _folder(out) as folder:
         return re_.rare_event(s, folder, controller, per_level, p0, repeats, workers, scheduler)

@@ -134,8 +134,8 @@ def envelope(spec: CampaignSpec | None, altitudes: np.ndarray, speeds: np.ndarra
     """Fly the map; writes ``envelope.csv``, ``envelope.json``, ``envelope.md`` and the heat maps."""
     check_grid(altitudes, speeds)
     base_spec = default_spec() if spec is None else spec
-    if not 0 <= runs <= 10_000:
-        raise InputError(f"--runs must satisfy 0 <= --runs <= 10000, got {runs}")
+    if isinstance(runs, bool) or not isinstance(runs, int) or not 0 <= runs <= 10_000:
+        raise InputError(f"--runs must satisfy 0 <= --runs <= 10000 (an integer), got {runs!r}")
     if runs and not base_spec.dispersions:
         raise InputError("--runs needs a spec with dispersions (a campaign per point)")
     # one flight per point flies the base scenario as it is; a campaign per point adds the dispersions

@@ -145,19 +145,15 @@ def estimate(limit: Any, marginals: list[Any], n_per_level: int, p0: float, seed
                     thresholds, fail.reshape(-1, dim))
 
 
-#: The settings' names on the command line (the Python API names them as its arguments).
-FLAGS = ("--per-level", "--p0", "--repeats")
-
-
-def check(n_per_level: int, p0: float, repeats: int, names: tuple[str, str, str] = FLAGS) -> None:
-    """The algorithm's settings, each refused by its name in ``names``."""
-    n, p, r = names
+def check(n_per_level: int, p0: float, repeats: int) -> None:
+    """The algorithm's settings, each refused by name (its command line flag, as the other clearance
+    settings are in the Python API's messages too)."""
     if isinstance(n_per_level, bool) or not isinstance(n_per_level, int) or not 100 <= n_per_level <= 1_000_000:
-        raise InputError(f"{n} must satisfy 100 <= {n} <= 1000000 (an integer), got {n_per_level!r}")
+        raise InputError(f"--per-level must satisfy 100 <= --per-level <= 1000000 (an integer), got {n_per_level!r}")
     if isinstance(p0, bool) or not isinstance(p0, (int, float)) or not 0.0 < p0 <= 0.5:
-        raise InputError(f"{p} must satisfy 0 < {p} <= 0.5 (the conditional probability of a level), got {p0!r}")
+        raise InputError(f"--p0 must satisfy 0 < --p0 <= 0.5 (the conditional probability of a level), got {p0!r}")
     if isinstance(repeats, bool) or not isinstance(repeats, int) or not 1 <= repeats <= 100:
-        raise InputError(f"{r} must satisfy 1 <= {r} <= 100 (an integer), got {repeats!r}")
+        raise InputError(f"--repeats must satisfy 1 <= --repeats <= 100 (an integer), got {repeats!r}")
 
 
 def monte_carlo_runs(p: float, cov: float) -> float:

@@ -34,16 +34,15 @@ COST: tuple[tuple[str, str], ...] = (
 REQUIREMENT = 0.9973
 
 
-def check_variants(scenarios: list[str], flag: str = "--scenario") -> list[str]:
-    """At least two variants, each loadable, with distinct folder names (their file stems); ``flag``
-    names them in a refusal (the Python API's argument: ``scenarios``)."""
+def check_variants(scenarios: list[str]) -> list[str]:
+    """At least two variants, each loadable, with distinct folder names (their file stems)."""
     if len(scenarios) < 2:
-        raise InputError(f"{flag} must name at least two scenarios (the variants compared), got {len(scenarios)}")
+        raise InputError(f"--scenario must name at least two scenarios (the variants compared), got {len(scenarios)}")
     for s in scenarios:
         scn.load(s)  # refused by name when it cannot be loaded
     stems = [Path(s).stem for s in scenarios]
     if len(set(stems)) != len(stems):
-        raise InputError(f"{flag} values must have distinct names (each names its campaign folder), got {stems}")
+        raise InputError(f"--scenario values must have distinct names (each names its campaign folder), got {stems}")
     return stems
 
 

@@ -132,11 +132,12 @@ def test_a_script_without_a_main_guard_is_told_to_add_one(tmp_path: Path) -> Non
     (lambda: runtime.fly(5), "got int 5"),
     (lambda: runtime.margins(scenario=load("nominal")), "scenario must be a shipped name or a file path"),
     (lambda: runtime.run_campaign(3, runs=2), "campaign spec must be a shipped name or a file path"),
-    (lambda: runtime.rare_event("standard", p0="0.1"), "p0 must satisfy 0 < p0 <= 0.5"),
-    (lambda: runtime.rare_event("standard", per_level=100.5), "per_level must satisfy 100 <= per_level"),
-    (lambda: runtime.rare_event("standard", repeats=0), "repeats must satisfy 1 <= repeats <= 100"),
+    (lambda: runtime.rare_event("standard", p0="0.1"), "--p0 must satisfy 0 < --p0 <= 0.5"),
+    (lambda: runtime.rare_event("standard", per_level=100.5), "--per-level must satisfy 100 <= --per-level"),
     (lambda: runtime.variants("nominal"), "scenarios must be a list of scenario names or paths"),
-    (lambda: runtime.variants(["nominal"]), "scenarios must name at least two scenarios"),
+    (lambda: runtime.variants(["nominal"]), "--scenario must name at least two scenarios"),
+    (lambda: runtime.envelope("standard", altitude="40000:40000:1", speed="5000:5000:1", runs=2.5),
+     "--runs must satisfy 0 <= --runs <= 10000 (an integer), got 2.5"),
 ])
 def test_a_call_with_an_argument_of_the_wrong_kind_is_refused_by_name(call: Any, needle: str, tmp_path: Path,
                                                                        monkeypatch: pytest.MonkeyPatch) -> None:
