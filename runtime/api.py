@@ -28,8 +28,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from model.vehicle import VehicleError
 from runtime import validation
-from runtime.campaign.engine import WorkerStartError  # noqa: F401 (part of the API)
+from runtime.campaign.engine import WorkerStartError, check_engine  # noqa: F401 (WorkerStartError: part of the API)
 from runtime.errors import InputError
 from runtime.sim import document
 from runtime.sim import scenario as scn
@@ -111,7 +112,8 @@ def _spec(spec: Any, runs: int | None) -> Any:
     from runtime.campaign import spec as cs
 
     if isinstance(spec, cs.CampaignSpec):  # a dataclass: what the caller changed in it meets a file's rules
-        runner.check_spec(cs.check(spec))
+        spec = cs.check(spec)
+        runner.check_spec(spec)
     else:
         spec = runner.load(spec)
     return cs.with_runs(spec, runs, "runs")
@@ -127,7 +129,7 @@ def run_campaign(spec: Any, runs: int | None = None, workers: int | None = None,
     folder for the table, the report and the worst runs (resumable; default: a temporary folder,
     removed after the table is read).
     """
-    _check_engine(workers, scheduler)
+    check_engine(workers, scheduler)
     from runtime.campaign import engine, report
 
     s = _spec(spec, runs)
@@ -139,14 +141,6 @@ def run_campaign(spec: Any, runs: int | None = None, workers: int | None = None,
         return CampaignResult(table.to_pandas(), summary, folder if out is not None else None)
 
 
-def _check_engine(workers: Any, scheduler: Any) -> None:
-    """``workers`` and ``scheduler`` checked before anything is written
-    (:func:`runtime.campaign.engine.check_engine`)."""
-    from runtime.campaign.engine import check_engine
-
-    check_engine(workers, scheduler)
-
-
 @contextmanager
 def _folder(out: str | Path | None) -> Iterator[Path]:
     """``out`` checked (:func:`runtime.validation.output_dir`: created where missing, and removed
@@ -156,7 +150,7 @@ def _folder(out: str | Path | None) -> Iterator[Path]:
         path = validation.output_dir("out", out)
         try:
             yield path
-        except (InputError, KeyboardInterrupt):
+        except (InputError, VehicleError, KeyboardInterrupt):  # as the command line's refusals
             validation.remove_if_empty(created)
             raise
         return
@@ -173,7 +167,7 @@ def worst_case(spec: Any, budget: int, trials: int = 1, controller: str = "neso"
                ) -> dict[str, Any]:
     """The worst point of the spec's dispersion box by optimisation (``python -m runtime worst-case``);
     the result as ``worst_case.json`` holds it. ``out`` (default: temporary) receives its files."""
-    _check_engine(workers, scheduler)
+    check_engine(workers, scheduler)
     from runtime.clearance import worst_case as wc
 
     s = _spec(spec, None)
@@ -189,7 +183,7 @@ def envelope(spec: Any = None, altitude: str = "30000:55000:6", speed: str = "30
     """The base scenario's maneuver from the level-glide trim over an altitude x speed grid
     (``LO:HI:N`` each, metres and m/s), optionally a campaign of ``runs`` per point; the result
     has a ``cells`` list (a row per point and controller)."""
-    _check_engine(workers, scheduler)
+    check_engine(workers, scheduler)
     from runtime.clearance import envelope as env
 
     alt, spd = env.grid(altitude, speed)
@@ -218,7 +212,7 @@ def tune(spec: Any, candidates: int = 12, runs: int | None = None, controller: s
     (``python -m runtime tune``); ``parameters``: "open" (N, h0, r_β), "shaping" (every parameter
     that shapes the commands), "governor" (the authority-aware command filter's) or "governed" (both);
     ``out`` receives ``tuned.toml`` and the report."""
-    _check_engine(workers, scheduler)
+    check_engine(workers, scheduler)
     from runtime.clearance import tune as tn
 
     s = _spec(spec, None)
@@ -233,7 +227,7 @@ def variants(scenarios: list[str], spec: Any = "standard", runs: int | None = No
              scheduler: str | None = None) -> dict[str, Any]:
     """Controller configurations (scenarios) side by side on the same samples of the spec's campaign,
     with their tracking cost (``python -m runtime variants``); ``seed``: another root seed."""
-    _check_engine(workers, scheduler)
+    check_engine(workers, scheduler)
     from runtime.campaign import runner
     from runtime.campaign import spec as cs
     from runtime.clearance import variants as vr
@@ -241,9 +235,7 @@ def variants(scenarios: list[str], spec: Any = "standard", runs: int | None = No
     s = cs.with_seed(_spec(spec, runs), seed, "seed")
     if seed is not None:
         runner.check_spec(s)
-    if isinstance(scenarios, (str, Path)):
-        raise InputError(f"scenarios must be a list of scenario names or paths, got {scenarios!r}")
-    vr.check_variants(list(scenarios))
+    vr.check_variants(scenarios)
     with _folder(out) as folder:
         return vr.compare(s, list(scenarios), folder, controller, workers, scheduler)
 
@@ -253,7 +245,7 @@ def rare_event(spec: Any, controller: str = "neso", per_level: int = 1000, p0: f
                ) -> dict[str, Any]:
     """The controller's failure probability under the spec's dispersions by subset simulation
     (``python -m runtime rare-event``): an estimate with its spread over ``repeats``, not a bound."""
-    _check_engine(workers, scheduler)
+    check_engine(workers, scheduler)
     from runtime.clearance import rare_event as re_
 
     s = _spec(spec, None)

@@ -265,12 +265,15 @@ def to_document(spec: CampaignSpec) -> dict[str, Any]:
 
 
 def check(spec: CampaignSpec) -> CampaignSpec:
-    """``spec`` itself once it meets every rule a spec file meets (:func:`parse` of
-    :func:`to_document`); raises :class:`SpecError` naming the key and the condition. A
-    :class:`CampaignSpec` is a plain dataclass: what a caller changed in one after it was loaded
-    (``dataclasses.replace``) is checked here before it flies."""
-    parse(to_document(spec), f"CampaignSpec {spec.name!r} (its file's keys)")
-    return spec
+    """``spec`` as parsed from its document (:func:`to_document`), with its own source and text:
+    equal to ``spec`` when it meets every rule a spec file meets, its values in the parsed types
+    (a dispersion given as a table becomes a :class:`Dispersion`); raises :class:`SpecError`
+    naming the key and the condition. A :class:`CampaignSpec` is a plain dataclass: what a caller
+    changed in one after it was loaded (``dataclasses.replace``) is checked here before it flies."""
+    import dataclasses
+
+    parsed = parse(to_document(spec), f"CampaignSpec {spec.name!r} (its file's keys)")
+    return dataclasses.replace(parsed, source=spec.source, text=spec.text)
 
 
 def load(name_or_path: str | Path) -> CampaignSpec:

@@ -35,7 +35,10 @@ REQUIREMENT = 0.9973
 
 
 def check_variants(scenarios: list[str]) -> list[str]:
-    """At least two variants, each loadable, with distinct folder names (their file stems)."""
+    """At least two variants (a list, not one name), each loadable, with distinct folder names (their
+    file stems)."""
+    if isinstance(scenarios, (str, Path)):
+        raise InputError(f"scenarios must be a list of scenario names or paths, got {scenarios!r}")
     if len(scenarios) < 2:
         raise InputError(f"--scenario must name at least two scenarios (the variants compared), got {len(scenarios)}")
     for s in scenarios:

@@ -94,7 +94,7 @@ def test_a_spec_s_document_parses_back_to_it() -> None:
     for name in cs.shipped():
         spec = runner.load(name)
         back = cs.parse(cs.to_document(spec), spec.source)
-        assert dataclasses.replace(back, text=spec.text) == spec and cs.check(spec) is spec
+        assert dataclasses.replace(back, text=spec.text) == spec and cs.check(spec) == spec
 
 
 @pytest.mark.parametrize("change,needle", [
@@ -117,3 +117,13 @@ def test_a_spec_object_whose_dispersion_makes_no_valid_scenario_is_refused() -> 
     bad = dataclasses.replace(d, key="plant.moment_scale", op="set", dist="uniform", args={"lo": -5.0, "hi": -4.0})
     with pytest.raises(InputError, match="the dispersions make an invalid scenario"):
         runtime.run_campaign(dataclasses.replace(spec, dispersions=[bad, *spec.dispersions[1:]]), runs=2, workers=1)
+
+
+def test_a_spec_object_with_a_dispersion_given_as_a_table_flies_as_the_file_would() -> None:
+    spec = dataclasses.replace(runner.load("standard"), controllers=("neso",))
+    d = spec.dispersions[0]
+    as_table = dataclasses.replace(spec, dispersions=[{"key": d.key, "op": d.op, "dist": d.dist, **d.args},
+                                                      *spec.dispersions[1:]])
+    assert cs.check(as_table) == spec
+    a, b = (runtime.run_campaign(s, runs=2, workers=1).table for s in (as_table, spec))
+    assert a.equals(b)
