@@ -104,9 +104,15 @@ class Condition:
     """One condition a parameter vector must meet: ``label = value must satisfy text``."""
 
     label: str
-    index: int  # the entry whose value the message quotes
+    index: int  # the entry the condition is about
     text: str
     predicate: Callable[[Any], Any]  # p (SX or DM) -> 1 when met
+    #: the quantity the condition bounds, p -> value, where it is not the entry itself (a sub-step's |h·λ|)
+    quantity: Callable[[Any], Any] | None = None
+
+    def value(self, p: Any) -> Any:
+        """What a message quotes for ``p``: the bounded quantity, else the entry ``p[index]``."""
+        return p[self.index] if self.quantity is None else self.quantity(p)
 
 
 def _range(lo: float, hi: float, i: int) -> Callable[[Any], Any]:
@@ -144,11 +150,12 @@ def conditions() -> list[Condition]:
         out.append(Condition(f"{g} observer sub-step", OFFSET["period"],
                              f"|lambda| * period / {SUBSTEPS[g]} <= {RK4_STEP_BOUND:g}, lambda the fastest mode of the "
                              f"linear zone, s^2 + beta1 s + beta2 / delta^(1 - a) (RK4 stability)",
-                             _observer_step_stable(g)))
+                             _observer_step_stable(g), _observer_step_of(g)))
     for k in range(3):
         out.append(Condition(f"pf_omega[{k}] filter sub-step", OFFSET["pf_omega"] + k,
                              f"|lambda| * period / {SUBSTEPS['pf']} <= {RK4_STEP_BOUND:g}, lambda the fastest mode of "
-                             f"s^2 + 2 zeta omega s + omega^2 (RK4 stability)", _filter_step_stable(k)))
+                             f"s^2 + 2 zeta omega s + omega^2 (RK4 stability)", _filter_step_stable(k),
+                             _filter_step_of(k)))
     return out
 
 
@@ -172,6 +179,14 @@ def filter_step(p: Any, k: int) -> Any:
     fastest mode of s² + 2ζω·s + ω², h the period over the filter's :data:`SUBSTEPS`."""
     zeta, omega, per = OFFSET["pf_zeta"] + k, OFFSET["pf_omega"] + k, OFFSET["period"]
     return fastest_mode(2.0 * p[zeta] * p[omega], p[omega] ** 2) * p[per] / SUBSTEPS["pf"]
+
+
+def _observer_step_of(group: str) -> Callable[[Any], Any]:
+    return lambda p: observer_step(p, group)
+
+
+def _filter_step_of(k: int) -> Callable[[Any], Any]:
+    return lambda p: filter_step(p, k)
 
 
 def _observer_step_stable(group: str) -> Callable[[Any], Any]:

@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 from model.vehicle import VehicleError
 from runtime import validation
 from runtime.campaign.engine import WorkerStartError, check_engine  # noqa: F401 (WorkerStartError: part of the API)
-from runtime.errors import InputError
+from runtime.errors import InputError, RunsRaisedWarning
 from runtime.sim import document
 from runtime.sim import scenario as scn
 from runtime.sim.closed_loop_run import ClosedLoopResult
@@ -78,9 +78,20 @@ class Flight:
 def load_scenario(name_or_path: str | Path = "nominal", overrides: Mapping[str, Any] | None = None
                   ) -> scn.Scenario:
     """A shipped scenario by name or a scenario file, with ``overrides`` (key: value) set and checked."""
-    if not overrides:
+    ov = _overrides(overrides)
+    if not ov:
         return scn.load(name_or_path)
-    return document.overridden(name_or_path, dict(overrides))
+    return document.overridden(name_or_path, ov)
+
+
+def _overrides(overrides: object) -> dict[str, Any]:
+    """``overrides`` as a dict of scenario keys to values; InputError naming it when it is not a mapping."""
+    if overrides is None:
+        return {}
+    if not isinstance(overrides, Mapping):
+        raise InputError(f"overrides must be a mapping of scenario keys to values, e.g. {{\"duration_s\": 10.0}}, "
+                         f"got {overrides!r}")
+    return dict(overrides)
 
 
 def fly(scenario: str | Path | scn.Scenario = "nominal", controller: str | None = None, backend: str = "run",
@@ -94,7 +105,7 @@ def fly(scenario: str | Path | scn.Scenario = "nominal", controller: str | None 
     """
     from runtime.run_files import fly_scenario
 
-    return Flight(*fly_scenario(scenario, controller, backend, dict(overrides) if overrides else None))
+    return Flight(*fly_scenario(scenario, controller, backend, _overrides(overrides) or None))
 
 
 @dataclass
@@ -138,7 +149,21 @@ def run_campaign(spec: Any, runs: int | None = None, workers: int | None = None,
         summary = report.summary(s, table)
         if out is not None:
             report.write_report(s, table, folder)
+        _say_errors(summary)
         return CampaignResult(table.to_pandas(), summary, folder if out is not None else None)
+
+
+def _say_errors(summary: dict[str, Any]) -> None:
+    """A :class:`runtime.errors.RunsRaisedWarning` per controller whose runs raised (the command
+    line's exit status 1)."""
+    import warnings
+
+    for ctrl, r in summary["controllers"].items():
+        if r["errors"]:
+            first = r["error_runs"][0]
+            warnings.warn(f"{r['errors']} {ctrl} run(s) raised and are counted in no rate (run {first['run']}: "
+                          f"{first['status']}); summary['controllers'][{ctrl!r}]['error_runs'] lists them",
+                          RunsRaisedWarning, stacklevel=3)
 
 
 @contextmanager
@@ -161,20 +186,33 @@ def _folder(out: str | Path | None) -> Iterator[Path]:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+def _scenario_kept(res: dict[str, Any], key: str, out: str | Path | None) -> dict[str, Any]:
+    """``res`` with the scenario file it names (``res["scenario"]``) as a :class:`Scenario` under
+    ``key``, read while the file is there; without ``out`` the file is in a temporary folder that
+    is removed after the call, so ``res["scenario"]`` is None then (never a path to nothing)."""
+    res[key] = scn.load(res["scenario"])
+    if out is None:
+        res["scenario"] = None
+    return res
+
+
 def worst_case(spec: Any, budget: int, trials: int = 1, controller: str = "neso",
                campaign_dir: str | Path | None = None, out: str | Path | None = None, workers: int | None = None,
                scheduler: str | None = None
                ) -> dict[str, Any]:
     """The worst point of the spec's dispersion box by optimisation (``python -m runtime worst-case``);
-    the result as ``worst_case.json`` holds it. ``out`` (default: temporary) receives its files."""
+    the result as ``worst_case.json`` holds it, and ``worst_scenario``: the worst point as a
+    :class:`Scenario` (``runtime.fly`` flies it again). ``out`` (default: temporary) receives its
+    files; without it ``scenario`` (the file's path) is None."""
     check_engine(workers, scheduler)
     from runtime.clearance import worst_case as wc
 
     s = _spec(spec, None)
     wc.check_budget(budget, "budget")
     with _folder(out) as folder:
-        return wc.search(s, folder, budget, trials, controller, Path(campaign_dir) if campaign_dir else None,
-                         workers, scheduler)
+        return _scenario_kept(wc.search(s, folder, budget, trials, controller,
+                                        Path(campaign_dir) if campaign_dir else None, workers, scheduler,
+                                        validation.ARGUMENTS), "worst_scenario", out)
 
 
 def envelope(spec: Any = None, altitude: str = "30000:55000:6", speed: str = "3000:7000:6", runs: int = 0,
@@ -186,10 +224,10 @@ def envelope(spec: Any = None, altitude: str = "30000:55000:6", speed: str = "30
     check_engine(workers, scheduler)
     from runtime.clearance import envelope as env
 
-    alt, spd = env.grid(altitude, speed)
+    alt, spd = env.grid(altitude, speed, validation.ARGUMENTS)
     s = _spec(spec, None) if spec is not None else None
     with _folder(out) as folder:
-        return env.envelope(s, alt, spd, folder, runs, workers, scheduler)
+        return env.envelope(s, alt, spd, folder, runs, workers, scheduler, validation.ARGUMENTS)
 
 
 def margins(altitude: str | None = None, speed: str | None = None, scenario: str = "nominal",
@@ -211,15 +249,17 @@ def tune(spec: Any, candidates: int = 12, runs: int | None = None, controller: s
     """Tune a set of controller parameters on the spec's campaign and check on held-out samples
     (``python -m runtime tune``); ``parameters``: "open" (N, h0, r_β), "shaping" (every parameter
     that shapes the commands), "governor" (the authority-aware command filter's) or "governed" (both);
-    ``out`` receives ``tuned.toml`` and the report."""
+    ``out`` receives ``tuned.toml`` and the report (without it ``scenario``, the file's path, is
+    None); ``tuned_scenario`` is the tuned configuration as a :class:`Scenario`."""
     check_engine(workers, scheduler)
     from runtime.clearance import tune as tn
 
     s = _spec(spec, None)
     tn.check_candidates(candidates, "candidates")
-    tunables = tn.tunable_set(parameters)
+    tunables = tn.tunable_set(parameters, "parameters")
     with _folder(out) as folder:
-        return tn.tune(s, folder, candidates, runs, controller, workers, scheduler, tunables)
+        return _scenario_kept(tn.tune(s, folder, candidates, runs, controller, workers, scheduler, tunables,
+                                      validation.ARGUMENTS), "tuned_scenario", out)
 
 
 def variants(scenarios: list[str], spec: Any = "standard", runs: int | None = None, seed: int | None = None,
@@ -235,9 +275,9 @@ def variants(scenarios: list[str], spec: Any = "standard", runs: int | None = No
     s = cs.with_seed(_spec(spec, runs), seed, "seed")
     if seed is not None:
         runner.check_spec(s)
-    vr.check_variants(scenarios)
+    vr.check_variants(scenarios, "scenarios")
     with _folder(out) as folder:
-        return vr.compare(s, list(scenarios), folder, controller, workers, scheduler)
+        return vr.compare(s, list(scenarios), folder, controller, workers, scheduler, validation.ARGUMENTS)
 
 
 def rare_event(spec: Any, controller: str = "neso", per_level: int = 1000, p0: float = 0.1, repeats: int = 3,

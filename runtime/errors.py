@@ -17,3 +17,8 @@ class LibraryError(HGVError, RuntimeError):
 
 class SimulationError(HGVError, RuntimeError):
     """A run left the model's validity (altitude outside US76, non-finite state)."""
+
+
+class RunsRaisedWarning(UserWarning):
+    """Runs of a campaign raised: they were not flown to their end and are counted in no rate (the
+    summary's ``errors`` and ``error_runs`` say which and why)."""

@@ -33,6 +33,16 @@ def strict(v: Any) -> Any:
     return v
 
 
+def shown(v: Any, fmt: str = ".4g") -> str:
+    """A number as a printout or a Markdown page shows it: ``null`` where it is undefined (None, NaN,
+    ±inf, as in the JSON files), else in ``fmt``; anything else by ``str``."""
+    if v is None or (isinstance(v, (float, np.floating)) and not math.isfinite(v)):
+        return "null"
+    if isinstance(v, (float, np.floating)):
+        return format(float(v), fmt)
+    return str(v)
+
+
 def dumps(v: Any, indent: int | None = 2) -> str:
     """Strict JSON text of ``v`` (:func:`strict`; ``allow_nan=False`` guards the rest)."""
     return json.dumps(strict(v), indent=indent, allow_nan=False)

@@ -22,6 +22,22 @@ Z_TOP = interface.Z_TOP
 
 
 
+#: How a setting shared by a command and its Python function is named in their messages: the command
+#: line's flag (the default of every such function) ...
+FLAGS = {"trials": "--trials", "controller": "--controller", "campaign": "--campaign", "runs": "--runs",
+         "altitude": "--altitude", "speed": "--speed", "parameters": "--parameters", "scenarios": "--scenario",
+         "candidates": "--candidates", "budget": "--budget"}
+#: ... or the Python API's argument (:mod:`runtime.api`).
+ARGUMENTS = {**{k: k for k in FLAGS}, "campaign": "campaign_dir"}
+
+
+def count(name: str, value: object, lo: int, hi: int, what: str = "") -> int:
+    """An integer (not a bool, not a float) with lo <= value <= hi; InputError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not lo <= int(value) <= hi:
+        raise InputError(f"{name} must satisfy {lo} <= {name} <= {hi} (an integer{what}), got {value!r}")
+    return int(value)
+
+
 def finite(name: str, value: float) -> float:
     """A finite number."""
     v = float(value)
@@ -245,6 +261,12 @@ _PARAM_CHECK: ca.Function | None = None
 _VIOLATIONS: dict[bytes, tuple[str, ...]] = {}
 
 
+def _quoted(c: cp.Condition, arr: npt.NDArray[np.float64]) -> str:
+    """The value a violated condition's message quotes: the entry as the vector holds it, or the
+    bounded quantity (a sub-step's |h·λ|) to six digits."""
+    return str(arr[c.index]) if c.quantity is None else f"{float(c.value(ca.DM(arr))):.6g}"
+
+
 def controller_param_violations(p: npt.ArrayLike) -> list[str]:
     """Every violated condition of a controller parameter vector, each naming the parameter (empty: valid).
 
@@ -261,6 +283,6 @@ def controller_param_violations(p: npt.ArrayLike) -> list[str]:
         met = np.asarray(_PARAM_CHECK(ca.DM(arr))[1], dtype=np.float64).ravel()
         if len(_VIOLATIONS) >= 256:
             _VIOLATIONS.clear()
-        _VIOLATIONS[key] = tuple(f"{c.label} = {arr[c.index]} must satisfy {c.text}"
+        _VIOLATIONS[key] = tuple(f"{c.label} = {_quoted(c, arr)} must satisfy {c.text}"
                                  for c, ok in zip(cp.CONDITIONS, met) if ok < 0.5)
     return list(_VIOLATIONS[key])

@@ -38,7 +38,19 @@ import pyarrow.parquet as pq
 
 from runtime import strict_json
 from runtime.backend import binding
-from runtime.campaign.runner import Batch, Designs, Part, check_spec, designs, evaluate_task, task, worker_start
+from runtime.campaign import spec as cs
+from runtime.campaign.runner import (
+    Batch,
+    Designs,
+    Part,
+    base_document,
+    check_spec,
+    designs,
+    evaluate_task,
+    flown_dispersions,
+    task,
+    worker_start,
+)
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.campaign.statistics import clopper_pearson
@@ -79,12 +91,29 @@ def manifest(spec: CampaignSpec, lib: binding.Library) -> dict[str, Any]:
             versions[pkg] = importlib.metadata.version(pkg)
         except importlib.metadata.PackageNotFoundError:
             versions[pkg] = None
-    return {"spec": spec.source, "spec_sha256": spec.digest, "spec_text": spec.text, "name": spec.name,
-            "scenario": spec.scenario,
+    document = cs.to_document(spec)
+    # the file's text only while it still says what flies: a spec changed in Python after loading is
+    # recorded by its document alone
+    text = spec.text if _file_says(spec) else None
+    return {"spec": spec.source, "spec_sha256": spec.digest, "spec_document": document, "spec_text": text,
+            "name": spec.name, "scenario": spec.scenario,
+            "dispersions_flown": flown_dispersions(spec, base_document(spec)),
             "root_seed": spec.seed, "runs": spec.runs, "sampler": spec.sampler,
             "controllers": list(spec.controllers),
             "model_sha256": lib.manifest["model_sha256"], "hgv_c_sha256": lib.manifest["files"]["hgv.c"],
             "python": platform.python_version(), "packages": versions}
+
+
+def _file_says(spec: CampaignSpec) -> bool:
+    """Whether the spec's file text (``spec.text``) parses to ``spec`` as it flies (a spec changed in
+    Python after loading does not)."""
+    import tomllib
+
+    try:
+        return bool(spec.text) and cs.to_document(cs.parse(tomllib.loads(spec.text), spec.source)) == \
+            cs.to_document(spec)
+    except (tomllib.TOMLDecodeError, InputError):
+        return False
 
 
 #: The campaign a Parquet part belongs to, in its schema metadata: checked on every resume, so that a

@@ -24,7 +24,7 @@ import pyarrow as pa
 from scipy import stats
 
 from runtime import strict_json
-from runtime.campaign.runner import base_document, document_for
+from runtime.campaign.runner import ERROR_STATUS, base_document, column_factors, document_for, flown_dispersions
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.campaign.statistics import clopper_pearson, lower_bound, runs_needed
@@ -44,26 +44,46 @@ def _median(v: np.ndarray) -> float | None:
     return float(np.median(v)) if v.size else None
 
 
+def raised(cols: Columns) -> np.ndarray:
+    """Per row, whether the run raised (its ``error`` column; a table without one: its status)."""
+    if "error" in cols:
+        # null: a part written without the column
+        return np.asarray([e is not None and bool(e) for e in cols["error"]], dtype=bool)
+    return np.asarray([str(s).startswith(ERROR_STATUS) for s in cols["status"]], dtype=bool)
+
+
+#: The runs that raised a summary lists by their status, at most.
+MAX_ERRORS_LISTED = 10
+
+
 def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
-    """Per controller: n, successes, rate, the intervals, the drivers and the worst runs."""
+    """Per controller: n (the runs flown to their end), successes, rate, the intervals, the drivers
+    and the worst runs; and apart, the runs that raised (``errors``, ``error_runs``: their run and
+    status), which are in none of those. ``dispersions``: each one as flown on the base scenario
+    (:func:`runtime.campaign.runner.flown_dispersions`)."""
     cols = Columns(table)
     out: dict[str, Any] = {"requirement": {"p": 0.9973, "confidence": 0.9,
-                                           "failure_free_runs_needed": runs_needed(0.9973, 0.9)}, "controllers": {}}
+                                           "failure_free_runs_needed": runs_needed(0.9973, 0.9)}, "controllers": {},
+                           "base_scenario": spec.scenario,
+                           "dispersions": flown_dispersions(spec, base_document(spec))}
     ctrl_col = np.asarray(cols["controller"])
+    error = raised(cols)
+    middles = [0.5 * sum(d.bounds()) * f for d, f in zip(spec.dispersions, column_factors(spec, base_document(spec)))]
     for ctrl in spec.controllers:
-        sel = ctrl_col == ctrl
+        errs = (ctrl_col == ctrl) & error
+        sel = (ctrl_col == ctrl) & ~error
         passed = np.asarray(cols["passed"], dtype=bool)[sel]
         n, k = int(sel.sum()), int(passed.sum())
         rob = np.asarray(cols["robustness"], dtype=np.float64)[sel]
         runs = np.asarray(cols["run"])[sel]
         drivers: list[dict[str, Any]] = []
-        for d in spec.dispersions:
+        for d, middle in zip(spec.dispersions, middles):
             x = np.asarray(cols[d.column], dtype=np.float64)[sel]
-            if np.ptp(x) > 0 and 0 < k < n:
+            if 0 < k < n and np.ptp(x) > 0:
                 rho = float(stats.spearmanr(x, ~passed).statistic)
                 # a quantity whose both ends fail (a bias, a sign-symmetric error) shows in its
                 # distance from the middle of its box, not in its signed value
-                rho_abs = float(stats.spearmanr(np.abs(x - 0.5 * sum(d.bounds())), ~passed).statistic)
+                rho_abs = float(stats.spearmanr(np.abs(x - middle), ~passed).statistic)
                 drivers.append({"quantity": d.column, "spearman_with_failure": rho,
                                 "spearman_distance_from_middle": rho_abs,
                                 "strength": max(abs(rho), abs(rho_abs))})
@@ -91,8 +111,12 @@ def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
                            "certificate_ratio_median": _median(ratio),
                            "certificate_ratio_max": float(ratio.max()) if ratio.size else None,
                            "channels_within_radius": float((ratio <= 1.0).mean()) if ratio.size else None}
+        status = np.asarray(cols["status"])[errs]
         out["controllers"][ctrl] = {
             "runs": n, "passed": k, "rate": k / n if n else math.nan,
+            "errors": int(errs.sum()),
+            "error_runs": [{"run": int(r), "status": str(st)} for r, st in
+                           zip(np.asarray(cols["run"])[errs][:MAX_ERRORS_LISTED], status[:MAX_ERRORS_LISTED])],
             "clopper_pearson_90": clopper_pearson(k, n, 0.90), "clopper_pearson_95": clopper_pearson(k, n, 0.95),
             "lower_bound_90": lower_bound(k, n, 0.90),
             "meets_99_73_at_90": lower_bound(k, n, 0.90) >= 0.9973,
@@ -182,7 +206,16 @@ def export_worst(spec: CampaignSpec, table: pa.Table, out: Path, k: int = 5) -> 
 
 
 def _num(v: float | None) -> str:
-    return "–" if v is None else f"{v:.4g}"
+    return strict_json.shown(v)
+
+
+def _g(v: Any) -> str:
+    """A number, or a list of them (nested), in short form."""
+    return f"[{', '.join(_g(x) for x in v)}]" if isinstance(v, list) else f"{v:g}"
+
+
+def _args(args: dict[str, Any]) -> str:
+    return ", ".join(f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in args.items())
 
 
 def _fmt(lo_hi: tuple[float, float]) -> str:
@@ -209,6 +242,15 @@ def write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
         lines.append(f"| {ctrl} | {r['passed']}/{r['runs']} | {r['rate'] * 100:.2f} % | "
                      f"{_fmt(r['clopper_pearson_90'])} | {_fmt(r['clopper_pearson_95'])} | "
                      f"{r['lower_bound_90'] * 100:.2f} % |")
+    for ctrl, r in s["controllers"].items():
+        if r["errors"]:
+            lines += ["", f"**{r['errors']} {ctrl} run(s) raised** and are counted in no rate above (neither passed "
+                          "nor failed): " + "; ".join(f"run {e['run']}: {e['status']}" for e in r["error_runs"]) +
+                      ("; ..." if r["errors"] > len(r["error_runs"]) else "") + "."]
+    lines += ["", "Dispersions as flown on the base scenario (a factor key's box is relative to the base's value):",
+              "", "| key | as written | flown as | base value | box flown |", "|---|---|---|---|---|"]
+    lines += [f"| `{d['key']}` | {d['dist']} {_args(d['args'])}{'' if d['op'] == 'auto' else ', op ' + d['op']} | "
+              f"{d['flown_as']} | {_g(d['base_value'])} | {_g(d['box_flown'])} |" for d in s["dispersions"]]
     req = s["requirement"]
     lines += ["", f"A requirement of {req['p'] * 100:.2f} % at {req['confidence'] * 100:.0f} % confidence needs "
                   f"{req['failure_free_runs_needed']} failure-free runs (exact binomial).", ""]

@@ -9,6 +9,7 @@ parser like any file, so a run exported as TOML flies bit for bit the same.
 
 from __future__ import annotations
 
+import functools
 import math
 import signal
 import tomllib
@@ -20,6 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from model.layout import ATTITUDE_NAMES, RUN_SERIES
+from model.vehicle import load_vehicle
 from runtime.backend import binding
 from runtime.campaign import spec as cs
 from runtime.campaign.sampling import run_seed
@@ -81,9 +83,99 @@ def check_dispersible(spec: CampaignSpec, d: Dispersion) -> None:
         raise SpecError(f"{where} cannot be dispersed: {FIXED_KEYS[(table, name)]}")
     if (table, name) in INTEGER_KEYS:
         vals = d.args.get("values", [d.args.get("value")])
-        if d.op != "set" or d.dist not in ("choice", "fixed") or any(v is None or v != round(v) for v in vals):
-            raise SpecError(f"{where} takes integer values: disperse it with op = \"set\" and dist = \"choice\" "
-                            f"(or \"fixed\") of integers, got op = \"{d.op}\", dist = \"{d.dist}\" {d.args}")
+        if d.op == "scale" or d.dist not in ("choice", "fixed") or any(v is None or v != round(v) for v in vals):
+            raise SpecError(f"{where} takes integer values: disperse it with dist = \"choice\" (or \"fixed\") of "
+                            f"integers and no op = \"scale\", got op = \"{d.op}\", dist = \"{d.dist}\" {d.args}")
+
+
+@functools.lru_cache(maxsize=1)
+def _shipped_nominal() -> dict[str, Any]:
+    return document.load("nominal")
+
+
+def reference_value(key: str) -> Any:
+    """What ``key`` is unless a scenario changes it: the schema's default (:func:`runtime.sim.document.default`),
+    else the shipped ``nominal`` scenario's value; None where neither gives one. One element of a list for an
+    indexed key."""
+    table, name, i = document.parse_key(key)
+    ref = document.default(table, name)
+    if ref is None:
+        t = _shipped_nominal() if table is None else _shipped_nominal().get(table, {})
+        ref = t.get(name) if isinstance(t, dict) else None
+    if i is not None:
+        return ref[i] if isinstance(ref, list) and i < len(ref) else None
+    return ref
+
+
+def _box_text(d: Dispersion) -> str:
+    a = d.args
+    if d.dist in ("uniform", "loguniform"):
+        return f"{d.dist}({a['lo']:g}, {a['hi']:g})"
+    if d.dist == "fixed":
+        return f"fixed {a['value']:g}"
+    if d.dist == "choice":
+        return f"choice {[float(v) for v in a['values']]}"
+    return f"{d.dist}(mean {a['mean']:g}, sd {a['sd']:g}" + (f", [{a['lo']:g}, {a['hi']:g}])" if "lo" in a else ")")
+
+
+def flown_ops(spec: CampaignSpec, base: dict[str, Any]) -> list[str]:
+    """How each dispersion of ``spec`` flies on the base document ``base``: "scale" (the base value
+    times the sample) or "set" (the sample). An "auto" dispersion (:data:`runtime.campaign.spec.OPS`)
+    of a factor key (:func:`runtime.sim.document.is_factor`) composes with the base: "scale"; of any
+    other key it sets the sample, which is refused (SpecError naming the key, the base's value, the
+    default and the box) where the base gives the key another value than :func:`reference_value`:
+    the dispersion would discard it without a word."""
+    ops = []
+    for d in spec.dispersions:
+        table, name, i = d.path
+        if d.op != "auto":
+            ops.append(d.op)
+            continue
+        if document.is_factor(table, name):
+            ops.append("scale")
+            continue
+        cur = base_value(spec, base, d)
+        mine = cur[i] if i is not None else cur
+        ref = reference_value(d.key)
+        if ref is None or mine != ref:
+            told = "it has no default" if ref is None else f"the key's default: {ref!r}"
+            raise SpecError(f"{spec.source}: dispersion key '{d.key}' ({_box_text(d)}) would replace the base "
+                            f"scenario's value {mine!r} ({told}); write op = \"set\" to fly the box as written, "
+                            "or op = \"scale\" to disperse around the base's value")
+        ops.append("set")
+    return ops
+
+
+def column_factors(spec: CampaignSpec, base: dict[str, Any]) -> Array:
+    """Per dispersion, what its sample is multiplied by in the campaign table's column (so that the
+    column holds the value flown, :attr:`runtime.campaign.spec.Dispersion.column`): the base's value
+    for an "auto" dispersion of a factor key, else 1."""
+    out = np.ones(len(spec.dispersions))
+    for j, d in enumerate(spec.dispersions):
+        if d.op == "auto" and document.is_factor(*d.path[:2]):
+            out[j] = float(base_value(spec, base, d))
+    return out
+
+
+def flown_dispersions(spec: CampaignSpec, base: dict[str, Any]) -> list[dict[str, Any]]:
+    """Per dispersion, what a run flies, for the manifest and the report: the key, the op as written
+    and as flown, the base scenario's value, the distribution as written and the box of the value
+    flown (the sample's box times the base value where the base value multiplies it; per element
+    for a list)."""
+    out = []
+    for d, op in zip(spec.dispersions, flown_ops(spec, base)):
+        cur = base_value(spec, base, d)
+        i = d.path[2]
+        b = cur[i] if i is not None and isinstance(cur, list) else cur
+        lo, hi = d.bounds()
+        if op == "set":
+            flown: Any = [lo, hi]
+        else:
+            flown = [sorted([float(v) * lo, float(v) * hi]) for v in (b if isinstance(b, list) else [b])]
+            flown = flown if isinstance(b, list) else flown[0]
+        out.append({"key": d.key, "op": d.op, "flown_as": "base value × sample" if op == "scale" else "sample",
+                    "base_value": b, "dist": d.dist, "args": d.args, "box_flown": flown})
+    return out
 
 
 def check_not_set_by(spec: CampaignSpec, keys: list[str], command: str) -> None:
@@ -98,11 +190,12 @@ def check_not_set_by(spec: CampaignSpec, keys: list[str], command: str) -> None:
 
 
 def document_for(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index: int,
-                 controller: str) -> dict[str, Any]:
-    """Run ``index``'s scenario document (``values``: its sample, in the spec's dispersion order)."""
+                 controller: str, ops: list[str] | None = None) -> dict[str, Any]:
+    """Run ``index``'s scenario document (``values``: its sample, in the spec's dispersion order;
+    ``ops``: :func:`flown_ops` of ``spec`` and ``base``, given by a caller that makes many)."""
     doc = document.copy_document(base)
-    for d, v in zip(spec.dispersions, values):  # each key's base value was checked once, by check_spec
-        document.apply(doc, d.key, float(v), d.op, f"{spec.source}: dispersion", SpecError)
+    for d, v, op in zip(spec.dispersions, values, flown_ops(spec, base) if ops is None else ops):
+        document.apply(doc, d.key, float(v), op, f"{spec.source}: dispersion", SpecError)
     doc["name"] = f"{spec.name}-{controller}-{index:06d}"
     doc["controller"] = controller
     if "controller_params" in doc and isinstance(doc["controller_params"], dict):
@@ -128,14 +221,20 @@ def _support(d: Dispersion) -> list[float]:
     return [lo, 0.5 * (lo + hi), hi]
 
 
-def check_spec(spec: CampaignSpec) -> None:
-    """Refuse a spec whose base scenario or dispersed keys do not make a valid scenario: every key
-    dispersible (:func:`check_dispersible`) with a number as its base value, and a valid scenario at
-    a value inside every support with each dispersion alone at each of its support's values."""
-    base = base_document(spec)
-    for d in spec.dispersions:
-        check_dispersible(spec, d)
-        base_value(spec, base, d)
+#: The most dispersions of one table whose joint corners :func:`check_spec` parses (2**12 corners);
+#: beyond it, the corners of every pair of them.
+MAX_JOINT = 12
+
+
+def _trials(spec: CampaignSpec) -> list[np.ndarray]:
+    """The samples :func:`check_spec` parses: the middle of the box; each dispersion alone at each of
+    its support's values; and the joint corners (each dispersion at an end of its support) of the
+    dispersions of each table: a table's conditions may tie its keys together (the observer's
+    sub-step bound is a function of its four gains and the period, each monotone in them, so that
+    its worst case is a corner). A table with more than :data:`MAX_JOINT` dispersed keys: every
+    pair's corners."""
+    import itertools
+
     supports = [_support(d) for d in spec.dispersions]
     mid = np.array([s[len(s) // 2] for s in supports])
     trials = [mid]
@@ -144,13 +243,50 @@ def check_spec(spec: CampaignSpec) -> None:
             v = mid.copy()
             v[j] = value
             trials.append(v)
-    for values in trials:
+    by_table: dict[str, list[int]] = {}
+    for j, d in enumerate(spec.dispersions):
+        if len(supports[j]) > 1:
+            by_table.setdefault(d.path[0], []).append(j)
+    for cols in by_table.values():
+        groups = [cols] if len(cols) <= MAX_JOINT else [list(p) for p in itertools.combinations(cols, 2)]
+        for g in groups:
+            if len(g) < 2:
+                continue
+            for ends in itertools.product(*[(min(supports[j]), max(supports[j])) for j in g]):
+                v = mid.copy()
+                v[g] = ends
+                trials.append(v)
+    return trials
+
+
+def check_spec(spec: CampaignSpec) -> None:
+    """Refuse a spec whose base scenario or dispersed keys do not make a valid scenario flown by the
+    generated library: every key dispersible (:func:`check_dispersible`) with a number as its base
+    value and flown as the spec says it (:func:`flown_ops`); the base scenario's vehicle the one
+    the library was generated for; and a valid scenario at every sample of :func:`_trials` (the
+    joint corners of each table's dispersions among them), the failing values named."""
+    from runtime.backend.selection import require_generated_for
+
+    base = base_document(spec)
+    for d in spec.dispersions:
+        check_dispersible(spec, d)
+        base_value(spec, base, d)
+    ops = flown_ops(spec, base)
+    try:
+        sc = scn.parse(document_for(spec, base, _trials(spec)[0], 0, spec.controllers[0], ops),
+                       f"{spec.source} (run document)")
+    except InputError as exc:
+        raise SpecError(f"{spec.source}: the dispersions make an invalid scenario: {exc}") from None
+    require_generated_for(_library(), load_vehicle(sc.vehicle), f"{spec.source}: base scenario vehicle {sc.vehicle!r}")
+    for values in _trials(spec):
         for ctrl in spec.controllers:
-            doc = document_for(spec, base, values, 0, ctrl)
+            doc = document_for(spec, base, values, 0, ctrl, ops)
             try:
                 scn.parse(doc, f"{spec.source} (run document)")
             except InputError as exc:
-                raise SpecError(f"{spec.source}: the dispersions make an invalid scenario: {exc}") from None
+                at = ", ".join(f"{d.key} = {float(v):g}" for d, v in zip(spec.dispersions, values))
+                raise SpecError(f"{spec.source}: the dispersions make an invalid scenario at a point of their box "
+                                f"({at}): {exc}") from None
 
 
 def load(name_or_path: str | Path) -> CampaignSpec:
@@ -202,13 +338,20 @@ def run_one(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index:
     return _rows(spec, base, values[None, :], [index], controller, seed_index)[0]
 
 
+#: The status of a run that raised begins with this (its ``error`` column is true).
+ERROR_STATUS = "error: "
+
+
 def _failed(spec: CampaignSpec, row: dict[str, Any], exc: Exception) -> None:
-    """Mark ``row`` as a run that raised ``exc``: a run must never stop the campaign, its row says why."""
-    row.update({"status": f"error: {type(exc).__name__}: {exc}", "diverged": True, "passed": False,
-                "robustness": -math.inf})
+    """Mark ``row`` as a run that raised ``exc``: a run must never stop the campaign, its row says why.
+    It was not flown to the end, so it neither passed nor failed a criterion: its ``error`` is true,
+    its criteria and ``diverged`` null, and a rate counts it apart (:func:`runtime.campaign.report.summary`);
+    its robustness is −∞ so that nothing ranks below it."""
+    row.update({"status": f"{ERROR_STATUS}{type(exc).__name__}: {exc}", "error": True, "diverged": None,
+                "passed": False, "robustness": -math.inf})
     for name in spec.criteria:
-        row[f"pass_{name}"] = False
-        row[f"margin_{name}"] = -math.inf
+        row[f"pass_{name}"] = None
+        row[f"margin_{name}"] = None
 
 
 def _rows(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, indices: list[int], controller: str,
@@ -221,12 +364,14 @@ def _rows(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, indices:
     rows: list[dict[str, Any]] = []
     lib = _library()
     prepared: list[tuple[scn.Scenario, FlightInputs] | None] = []
+    ops, factors = flown_ops(spec, base), column_factors(spec, base)
+    columns = [d.column for d in spec.dispersions]
     for v, i in zip(values, indices):
         row: dict[str, Any] = {"controller": controller, "run": i}
-        row.update({d.column: float(x) for d, x in zip(spec.dispersions, v)})
+        row.update(zip(columns, (v * factors).tolist()))  # the values flown (column_factors)
         rows.append(row)
         try:
-            doc = document_for(spec, base, v, i if seed_index is None else seed_index, controller)
+            doc = document_for(spec, base, v, i if seed_index is None else seed_index, controller, ops)
             sc = scn.parse(doc, f"run {i}")
             prepared.append((sc, flight_inputs(sc, lib)))
         except Exception as exc:
@@ -266,7 +411,7 @@ def _results(spec: CampaignSpec, sc: scn.Scenario, smy: Summary, signals: Array)
     """A flown run's columns: its metrics, Theorem 1 in flight, the criteria, its signals."""
     m = metrics.from_summary(smy, sc, "run")
     margins = criteria_margins(spec, m)
-    row: dict[str, Any] = {"status": m["status"], "diverged": bool(m["diverged"])}
+    row: dict[str, Any] = {"status": m["status"], "error": False, "diverged": bool(m["diverged"])}
     for k, columns in _LIST_COLUMNS:
         row.update(zip(columns, (math.nan if v is None else float(v) for v in m[k])))
     row.update((k, math.nan if m[k] is None else float(m[k])) for k in _SCALAR_COLUMNS)

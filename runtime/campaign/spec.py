@@ -3,9 +3,12 @@
 A spec names a base scenario, the quantities to disperse and how, the sampler, the number of
 runs, one root seed, the pass criteria and the controllers to compare on the same samples.
 Each dispersion addresses a key of the scenario document (``plant.moment_scale``,
-``actuator.tau_s[2]``, ``disturbance.moment_N_m``) and either sets it or scales its base value,
-so that a run *is* a scenario document: exported as a file, ``python -m runtime run`` flies it
-bit for bit. Every key is checked; a misspelt one is refused by name.
+``actuator.tau_s[2]``, ``disturbance.moment_N_m``) and disperses it around the base scenario
+(:data:`OPS`): a factor key (a plant ``*_scale*``) is multiplied by the sample, any other key is
+set to it where the base leaves it at its default (a base value it would discard is refused), or
+the spec says ``op = "set"`` or ``op = "scale"`` explicitly. A run *is* a scenario document:
+exported as a file, ``python -m runtime run`` flies it bit for bit. Every key is checked; a
+misspelt one is refused by name.
 """
 
 from __future__ import annotations
@@ -27,7 +30,11 @@ from runtime.sim.scenario import CONTROLLERS, SCENARIO_DIR
 SPEC_DIR = paths.CAMPAIGN_SPECS
 DISTRIBUTIONS = ("uniform", "normal", "truncnormal", "loguniform", "choice", "fixed")
 SAMPLERS = ("random", "lhs", "sobol")
-OPS = ("set", "scale")
+#: How a dispersion's sample meets the base scenario's value (docs/howto/campaign.md):
+#: "auto" (the default): a factor key's base value times the sample; any other key the sample,
+#: refused where the base sets the key to another value than its default (it would be discarded);
+#: "set": the sample, whatever the base says; "scale": the base value times the sample (a factor).
+OPS = ("auto", "set", "scale")
 #: The pass criteria a spec may name: each a limit on a metric of metrics.json (booleans: required).
 CRITERIA = {
     "no_departure": "the run neither left the plant model nor departed (bool)",
@@ -56,7 +63,7 @@ class Dispersion:
     """One dispersed quantity: the scenario key it addresses, set or scaled, and its distribution."""
 
     key: str  # "table.name" or "table.name[i]"
-    op: str  # "set" | "scale"
+    op: str  # "auto" | "set" | "scale" (:data:`OPS`)
     dist: str
     args: dict[str, Any]
 
@@ -69,9 +76,10 @@ class Dispersion:
 
     @property
     def column(self) -> str:
-        """The campaign table's column of this dispersion's sampled value: the key (in the key's unit)
-        for op "set", ``"<key> (factor)"`` for op "scale", whose value is a unitless factor."""
-        return self.key if self.op == "set" else f"{self.key} (factor)"
+        """The campaign table's column of this dispersion: the key, holding the value flown (in the
+        key's unit), for ops "auto" and "set"; ``"<key> (factor)"``, holding the sampled unitless
+        factor, for op "scale"."""
+        return f"{self.key} (factor)" if self.op == "scale" else self.key
 
     def bounds(self) -> tuple[float, float]:
         """The box the quantity lives in (its support; normal: ±4 sd), for the worst-case search."""
@@ -104,11 +112,17 @@ class CampaignSpec:
 
     @property
     def digest(self) -> str:
-        """sha256 of the spec's meaning (its parsed content, not its formatting)."""
-        doc = {"name": self.name, "scenario": self.scenario, "runs": self.runs, "seed": self.seed,
+        """sha256 of the spec's meaning: its parsed content (not its formatting), the base scenario's
+        text and the content of that scenario's vehicle file; not where the files lie, so that the
+        same campaign has the same identity from any working directory."""
+        from model.vehicle import load_vehicle
+        from runtime.sim import scenario as scn
+
+        doc = {"name": self.name, "runs": self.runs, "seed": self.seed,
                "sampler": self.sampler, "controllers": list(self.controllers), "criteria": self.criteria,
                "dispersions": [[d.key, d.op, d.dist, d.args] for d in self.dispersions],
-               "scenario_text": Path(self.scenario_path()).read_text()}
+               "scenario_text": self.scenario_path().read_text(),
+               "vehicle_sha256": load_vehicle(scn.load(self.scenario_path()).vehicle).digest}
         return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
 
     def scenario_path(self) -> Path:
@@ -158,7 +172,7 @@ def _dispersion(t: Any, j: int, src: str) -> Dispersion:
     key = t.get("key")
     if not isinstance(key, str) or not document.KEY.match(key) or "." not in key.split("[")[0]:
         raise _err(src, f"{where} key must look like \"plant.moment_scale\" or \"actuator.tau_s[2]\", got {key!r}")
-    op = t.get("op", "set")
+    op = t.get("op", "auto")
     if op not in OPS:
         raise _err(src, f"{where} op must be one of {list(OPS)}, got {op!r}")
     dist = t.get("dist")
@@ -210,7 +224,7 @@ def parse(data: dict[str, Any], src: str) -> CampaignSpec:
         raise _err(src, f"key 'scenario' must be a scenario name or path, got {scenario!r}")
     if not (SCENARIO_DIR / f"{scenario}.toml").exists():
         sp = Path(scenario)
-        scenario = str(sp if sp.is_absolute() else (Path(src).parent / sp))
+        scenario = str(sp if sp.is_absolute() else (Path(src).parent / sp).absolute())
     runs = data.get("runs", 100)
     if isinstance(runs, bool) or not isinstance(runs, int) or not 1 <= runs <= MAX_RUNS:
         raise _err(src, f"key 'runs' must be an integer with 1 <= runs <= {MAX_RUNS}, got {runs!r}")

@@ -19,6 +19,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -63,21 +64,21 @@ def parse_axis(flag: str, text: str) -> np.ndarray:
     return np.linspace(lo, hi, n)
 
 
-def check_grid(altitudes: np.ndarray, speeds: np.ndarray) -> None:
+def check_grid(altitudes: np.ndarray, speeds: np.ndarray, names: Mapping[str, str] = validation.FLAGS) -> None:
     """A grid the map can fly: at most :data:`MAX_POINTS` points, altitudes in the atmosphere model,
-    speeds > 0 (the flags are named in the messages)."""
+    speeds > 0 (``names``: how the messages name the axes, :data:`runtime.validation.FLAGS` or ``ARGUMENTS``)."""
     if altitudes.size * speeds.size > MAX_POINTS:
         raise InputError(f"the grid has {altitudes.size * speeds.size} points; at most {MAX_POINTS}")
     for h in altitudes:
-        validation.altitude("--altitude", float(h))
+        validation.altitude(names["altitude"], float(h))
     for v in speeds:
-        validation.positive("--speed", float(v))
+        validation.positive(names["speed"], float(v))
 
 
-def grid(altitude: str, speed: str) -> tuple[np.ndarray, np.ndarray]:
+def grid(altitude: str, speed: str, names: Mapping[str, str] = validation.FLAGS) -> tuple[np.ndarray, np.ndarray]:
     """The checked grid of ``--altitude LO:HI:N`` and ``--speed LO:HI:N``."""
-    alt, spd = parse_axis("--altitude", altitude), parse_axis("--speed", speed)
-    check_grid(alt, spd)
+    alt, spd = parse_axis(names["altitude"], altitude), parse_axis(names["speed"], speed)
+    check_grid(alt, spd, names)
     return alt, spd
 
 
@@ -130,14 +131,15 @@ def _worst(rows: list[dict[str, Any]], key: str) -> float:
 
 
 def envelope(spec: CampaignSpec | None, altitudes: np.ndarray, speeds: np.ndarray, out: Path, runs: int = 0,
-             workers: int | None = None, scheduler: str | None = None) -> dict[str, Any]:
-    """Fly the map; writes ``envelope.csv``, ``envelope.json``, ``envelope.md`` and the heat maps."""
-    check_grid(altitudes, speeds)
+             workers: int | None = None, scheduler: str | None = None,
+             names: Mapping[str, str] = validation.FLAGS) -> dict[str, Any]:
+    """Fly the map; writes ``envelope.csv``, ``envelope.json``, ``envelope.md`` and the heat maps
+    (``names``: how the messages name the settings)."""
+    check_grid(altitudes, speeds, names)
     base_spec = default_spec() if spec is None else spec
-    if isinstance(runs, bool) or not isinstance(runs, int) or not 0 <= runs <= 10_000:
-        raise InputError(f"--runs must satisfy 0 <= --runs <= 10000 (an integer), got {runs!r}")
+    runs = validation.count(names["runs"], runs, 0, 10_000)
     if runs and not base_spec.dispersions:
-        raise InputError("--runs needs a spec with dispersions (a campaign per point)")
+        raise InputError(f"{names['runs']} needs a spec with dispersions (a campaign per point)")
     # one flight per point flies the base scenario as it is; a campaign per point adds the dispersions
     gs = grid_spec(base_spec if runs else dataclasses.replace(base_spec, dispersions=[]))
     vehicle = scn.load(base_spec.scenario).vehicle
@@ -227,8 +229,7 @@ def _write_md(path: Path, res: dict[str, Any], figs: list[Path]) -> None:
     lines += ["", "| controller | altitude [m] | speed [m/s] | trim α [deg] | passed | steady-state error [deg] | "
                   "sideslip peak [deg] | saturated fraction | status |", "|---|---|---|---|---|---|---|---|---|"]
     for x in res["cells"]:
-        def f(v: Any) -> str:
-            return "-" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
+        f = strict_json.shown
         lines.append(f"| {x['controller']} | {x['altitude_m']:g} | {x['speed_m_s']:g} | {f(x['trim_alpha_deg'])} | "
                      f"{f(x['success_rate']) if res['runs_per_point'] > 1 else f(x['passed'])} | "
                      f"{f(x['steady_state_error_deg'])} | {f(x['sideslip_peak_deg'])} | "

@@ -23,6 +23,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +31,7 @@ import numpy as np
 from scipy.stats import qmc
 
 from model import controller_params as cp
-from runtime import strict_json
+from runtime import strict_json, validation
 from runtime.campaign.engine import Evaluator
 from runtime.campaign.runner import base_document, base_value, check_not_set_by, document_for
 from runtime.campaign.sampling import samples
@@ -87,10 +88,10 @@ TUNABLE_SETS: dict[str, tuple[Tunable, ...]] = {"open": TUNABLES, "shaping": SHA
                                                 "governed": GOVERNED}
 
 
-def tunable_set(name: str) -> tuple[Tunable, ...]:
-    """A named set of tunables (:data:`TUNABLE_SETS`)."""
-    if name not in TUNABLE_SETS:
-        raise InputError(f"--parameters must be one of {sorted(TUNABLE_SETS)}, got {name!r}")
+def tunable_set(name: str, flag: str = "--parameters") -> tuple[Tunable, ...]:
+    """A named set of tunables (:data:`TUNABLE_SETS`; ``flag``: the setting's name in the message)."""
+    if not isinstance(name, str) or name not in TUNABLE_SETS:
+        raise InputError(f"{flag} must be one of {sorted(TUNABLE_SETS)}, got {name!r}")
     return TUNABLE_SETS[name]
 
 
@@ -162,15 +163,13 @@ def _fly(spec: CampaignSpec, tunables: tuple[Tunable, ...], params: np.ndarray, 
 
 def tune(spec: CampaignSpec, out: Path, n_candidates: int = 12, runs: int | None = None, controller: str = "neso",
          workers: int | None = None, scheduler: str | None = None,
-         tunables: tuple[Tunable, ...] = TUNABLES) -> dict[str, Any]:
+         tunables: tuple[Tunable, ...] = TUNABLES, names: Mapping[str, str] = validation.FLAGS) -> dict[str, Any]:
     """Search, pick, check on held-out samples; writes ``tune.json``, ``tune.md``, ``candidates.csv``
-    and ``tuned.toml`` into ``out``; returns the result."""
+    and ``tuned.toml`` into ``out``; returns the result (``names``: how the messages name the settings)."""
     if controller not in spec.controllers:
-        raise InputError(f"--controller must be one of the spec's controllers {list(spec.controllers)}, "
+        raise InputError(f"{names['controller']} must be one of the spec's controllers {list(spec.controllers)}, "
                          f"got {controller!r}")
-    n = spec.runs if runs is None else runs
-    if not 1 <= n <= 100_000:
-        raise InputError(f"--runs must satisfy 1 <= --runs <= 100000, got {n}")
+    n = validation.count(names["runs"], spec.runs if runs is None else runs, 1, 100_000)
     cands = candidates(spec, tunables, n_candidates, spec.seed)
     train = _fly(spec, tunables, cands, n, controller, workers, scheduler)
     best = max(range(len(cands)), key=lambda j: (train[j]["lower_bound_90"], train[j]["median_robustness"], -j))

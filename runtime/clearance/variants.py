@@ -16,11 +16,11 @@ and ``variants.md`` hold the comparison.
 from __future__ import annotations
 
 import dataclasses
-import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from runtime import strict_json
+from runtime import strict_json, validation
 from runtime.campaign import engine, report
 from runtime.campaign.spec import CampaignSpec
 from runtime.errors import InputError
@@ -34,18 +34,18 @@ COST: tuple[tuple[str, str], ...] = (
 REQUIREMENT = 0.9973
 
 
-def check_variants(scenarios: list[str]) -> list[str]:
-    """At least two variants (a list, not one name), each loadable, with distinct folder names (their
-    file stems)."""
-    if isinstance(scenarios, (str, Path)):
-        raise InputError(f"scenarios must be a list of scenario names or paths, got {scenarios!r}")
+def check_variants(scenarios: list[str], flag: str = "--scenario") -> list[str]:
+    """At least two variants (a list or tuple, not one name nor a generator), each loadable, with
+    distinct folder names (their file stems); ``flag``: the setting's name in the messages."""
+    if not isinstance(scenarios, (list, tuple)):
+        raise InputError(f"{flag} must be a list of scenario names or paths, got {scenarios!r}")
     if len(scenarios) < 2:
-        raise InputError(f"--scenario must name at least two scenarios (the variants compared), got {len(scenarios)}")
+        raise InputError(f"{flag} must name at least two scenarios (the variants compared), got {len(scenarios)}")
     for s in scenarios:
         scn.load(s)  # refused by name when it cannot be loaded
     stems = [Path(s).stem for s in scenarios]
     if len(set(stems)) != len(stems):
-        raise InputError(f"--scenario values must have distinct names (each names its campaign folder), got {stems}")
+        raise InputError(f"{flag} values must have distinct names (each names its campaign folder), got {stems}")
     return stems
 
 
@@ -57,11 +57,13 @@ def _cost(scenario: str, controller: str) -> dict[str, Any]:
 
 
 def compare(spec: CampaignSpec, scenarios: list[str], out: Path, controller: str = "neso",
-            workers: int | None = None, scheduler: str | None = None) -> dict[str, Any]:
-    """Fly ``spec`` on each scenario of ``scenarios`` (same samples), write the comparison; returns it."""
-    stems = check_variants(scenarios)
+            workers: int | None = None, scheduler: str | None = None,
+            names: Mapping[str, str] = validation.FLAGS) -> dict[str, Any]:
+    """Fly ``spec`` on each scenario of ``scenarios`` (same samples), write the comparison; returns it
+    (``names``: how the messages name the settings)."""
+    stems = check_variants(scenarios, names["scenarios"])
     if controller not in spec.controllers:
-        raise InputError(f"--controller must be one of the spec's controllers {list(spec.controllers)}, "
+        raise InputError(f"{names['controller']} must be one of the spec's controllers {list(spec.controllers)}, "
                          f"got {controller!r}")
     rows = []
     for name, sc in zip(stems, scenarios):
@@ -82,9 +84,8 @@ def compare(spec: CampaignSpec, scenarios: list[str], out: Path, controller: str
 def _num(v: Any, unit: str = "") -> str:
     if isinstance(v, list):  # per channel
         return " / ".join(_num(x) for x in v) + (f" {unit}" if unit else "")
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return "-"
-    return f"{v:.3g}{(' ' + unit) if unit else ''}"
+    shown = strict_json.shown(v, ".3g")
+    return shown if shown == "null" else f"{shown}{(' ' + unit) if unit else ''}"
 
 
 def markdown(res: dict[str, Any]) -> str:

@@ -24,6 +24,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -34,9 +35,9 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 from scipy.optimize import differential_evolution
 
-from runtime import strict_json
+from runtime import strict_json, validation
 from runtime.campaign.engine import TABLE, Evaluator
-from runtime.campaign.runner import base_document, criteria_margins, document_for
+from runtime.campaign.runner import base_document, column_factors, criteria_margins, document_for
 from runtime.campaign.sampling import run_seed, samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.errors import InputError
@@ -104,19 +105,22 @@ class Box:
         return np.asarray(np.clip((v - self.lo[self.free]) / (self.hi[self.free] - self.lo[self.free]), 0.0, 1.0))
 
 
-def campaign_worst(spec: CampaignSpec, table: pa.Table, controller: str, k: int) -> tuple[Array, list[float]]:
-    """The k worst runs of ``controller`` in a campaign table of ``spec``: their values and robustness."""
+def campaign_worst(spec: CampaignSpec, table: pa.Table, controller: str, k: int, name: str = "--campaign"
+                   ) -> tuple[Array, list[float]]:
+    """The k worst runs of ``controller`` in a campaign table of ``spec``: their samples and
+    robustness (``name``: the table's setting, for the messages)."""
     keys = [d.column for d in spec.dispersions]
     missing = [key for key in keys if key not in table.column_names]
     if missing:
-        raise InputError(f"--campaign: the table is not of this spec (no column {missing[0]!r})")
+        raise InputError(f"{name}: the table is not of this spec (no column {missing[0]!r})")
     rows = [r for r in table.select(["controller", "run", "robustness", *keys]).to_pylist()
             if r["controller"] == controller]
     if not rows:
-        raise InputError(f"--campaign: the table has no runs of controller {controller!r}")
+        raise InputError(f"{name}: the table has no runs of controller {controller!r}")
     worst = sorted(rows, key=lambda r: (r["robustness"], r["run"]))[:k]
-    vals = np.array([[r[key] for key in keys] for r in worst], dtype=np.float64).reshape(len(worst), len(keys))
-    return vals, [float(r["robustness"]) for r in worst]
+    flown = np.array([[r[key] for key in keys] for r in worst], dtype=np.float64).reshape(len(worst), len(keys))
+    # the table holds the values flown: a factor key's sample times the base value (column_factors)
+    return flown / column_factors(spec, base_document(spec)), [float(r["robustness"]) for r in worst]
 
 
 class _Objective:
@@ -125,6 +129,7 @@ class _Objective:
     def __init__(self, box: Box, ev: Evaluator, controller: str, budget: int) -> None:
         self.box, self.ev, self.controller, self.budget = box, ev, controller, budget
         self.evaluations: list[dict[str, Any]] = []
+        self.samples: list[Array] = []  # each evaluation's sample (its row holds the values flown)
         self.phase = "global"
 
     @property
@@ -134,15 +139,18 @@ class _Objective:
     def __call__(self, u: Array) -> Array:
         """Robustness of points u (k, dims) (the optimiser's FLOOR for a run that raised)."""
         u = np.atleast_2d(u)
-        rows = self.ev.rows(self.box.values(u), self.controller, len(self.evaluations), SEED_RUN)
+        values = self.box.values(u)
+        rows = self.ev.rows(values, self.controller, len(self.evaluations), SEED_RUN)
         for r in rows:
             r["phase"] = self.phase
         self.evaluations.extend(rows)
+        self.samples.extend(values)
         return np.array([max(float(r["robustness"]), FLOOR) for r in rows])
 
-    def worst(self) -> dict[str, Any]:
-        """The evaluation of smallest robustness (the first of equals)."""
-        return min(self.evaluations, key=lambda r: (float(r["robustness"]), r["run"]))
+    def worst(self) -> tuple[dict[str, Any], Array]:
+        """The evaluation of smallest robustness (the first of equals) and its sample."""
+        j = min(range(len(self.evaluations)), key=lambda i: (float(self.evaluations[i]["robustness"]), i))
+        return self.evaluations[j], self.samples[j]
 
 
 def _first_generation(box: Box, spec: CampaignSpec, seeds: Array | None, size: int) -> Array:
@@ -198,11 +206,9 @@ def run_trial(spec: CampaignSpec, ev: Evaluator, controller: str, budget: int, s
         differential_evolution(lambda x: obj(x.T), [(0.0, 1.0)] * box.dims, init=init, maxiter=generations,
                                rng=np.random.default_rng(seed), vectorized=True, updating="deferred", polish=False,
                                tol=0.0, atol=0.0, callback=at_floor)
-    w = obj.worst()
-    start = box.unit(np.array([[w[d.column] for d in spec.dispersions]]))[0]
-    _compass(obj, start, max(float(w["robustness"]), FLOOR))
-    w = obj.worst()
-    vals = np.array([w[d.column] for d in spec.dispersions], dtype=np.float64)
+    w, vals = obj.worst()
+    _compass(obj, box.unit(vals[None, :])[0], max(float(w["robustness"]), FLOOR))
+    w, vals = obj.worst()
     for r in obj.evaluations:
         r["trial_seed"] = seed
     return Trial(seed, vals, float(w["robustness"]), obj.evaluations)
@@ -254,23 +260,23 @@ def replayed_robustness(spec: CampaignSpec, metrics: dict[str, Any]) -> float:
 
 
 def search(spec: CampaignSpec, out: Path, budget: int, trials: int = 1, controller: str = "neso",
-           campaign: Path | None = None, workers: int | None = None, scheduler: str | None = None
-           ) -> dict[str, Any]:
+           campaign: Path | None = None, workers: int | None = None, scheduler: str | None = None,
+           names: Mapping[str, str] = validation.FLAGS) -> dict[str, Any]:
     """``trials`` searches of ``budget`` evaluations each; writes into ``out``: ``evaluations.csv``,
     ``trial-<k>.toml`` per trial, ``worst_case.toml`` (the worst of all) flown again into
-    ``worst_case_run/`` (its CSV, metrics and figures), and ``worst_case.json``; returns the latter."""
-    if not 1 <= trials <= 100:
-        raise InputError(f"--trials must satisfy 1 <= --trials <= 100, got {trials}")
+    ``worst_case_run/`` (its CSV, metrics and figures), and ``worst_case.json``; returns the latter.
+    ``names``: how the messages name the settings (:data:`runtime.validation.FLAGS` or ``ARGUMENTS``)."""
+    validation.count(names["trials"], trials, 1, 100)
     if controller not in spec.controllers:
-        raise InputError(f"--controller must be one of the spec's controllers {list(spec.controllers)}, "
+        raise InputError(f"{names['controller']} must be one of the spec's controllers {list(spec.controllers)}, "
                          f"got {controller!r}")
     seeds_vals: Array | None = None
     campaign_worst_rob: float | None = None
     if campaign is not None:
         path = campaign / TABLE if campaign.is_dir() else campaign
         if not path.is_file():
-            raise InputError(f"--campaign {campaign}: no campaign table ({TABLE}) there")
-        seeds_vals, robs = campaign_worst(spec, pq.read_table(path), controller, 5 * Box(spec).dims)
+            raise InputError(f"{names['campaign']} {campaign}: no campaign table ({TABLE}) there")
+        seeds_vals, robs = campaign_worst(spec, pq.read_table(path), controller, 5 * Box(spec).dims, names["campaign"])
         campaign_worst_rob = robs[0]
     results = []
     with Evaluator(spec, workers, scheduler) as ev:
@@ -291,7 +297,8 @@ def search(spec: CampaignSpec, out: Path, budget: int, trials: int = 1, controll
         "spec": spec.source, "controller": controller, "budget": budget, "trials": trials,
         "worst_robustness": worst.worst_robustness, "replayed_robustness": replay,
         "replay_exact": replay == worst.worst_robustness,
-        "worst_values": {d.column: float(v) for d, v in zip(spec.dispersions, worst.worst_values)},
+        "worst_values": {d.column: float(v) for d, v in zip(
+            spec.dispersions, worst.worst_values * column_factors(spec, base_document(spec)))},  # as flown
         "worst_status": status,
         "trial_worst_robustness": [t.worst_robustness for t in results], "spread": spread(results),
         "evaluations_per_trial": [len(t.evaluations) for t in results],

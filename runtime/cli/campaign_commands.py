@@ -55,7 +55,7 @@ def with_base(spec: Any, scenario: str | None, seed: int | None) -> Any:
 
 def cmd_campaign(args: argparse.Namespace) -> int:
     """Fly the spec's runs not yet in ``--out`` (or until ``--until-bound`` decides), then write the
-    table and the report; exit 0."""
+    table and the report; exit 0, or 1 when a run raised (:func:`errors_said`)."""
     from runtime.campaign import engine, report, statistics
 
     spec = with_base(spec_and_engine(args), args.scenario, args.seed)
@@ -90,10 +90,24 @@ def cmd_campaign(args: argparse.Namespace) -> int:
             if "until_bound" in r:
                 verdict = (f"; requirement {args.until_bound * 100:g} % at 90 %: {r['until_bound']['verdict']} "
                            f"(one-sided lower bound {r['lower_bound_90'] * 100:.2f} %)")
-            print(f"{ctrl}: {r['passed']}/{r['runs']} passed ({r['rate'] * 100:.1f} %, 90 % interval "
-                  f"[{lo * 100:.1f}, {hi * 100:.1f}] %){verdict}")
+            rate = "no run flown to its end" if not r["runs"] else (
+                f"{r['rate'] * 100:.1f} %, 90 % interval [{lo * 100:.1f}, {hi * 100:.1f}] %")
+            print(f"{ctrl}: {r['passed']}/{r['runs']} passed ({rate}){verdict}")
         print(f"table {out / engine.TABLE}, report {path}")
-    return 0
+    return errors_said(s)
+
+
+def errors_said(s: dict[str, Any]) -> int:
+    """The exit status of a campaign whose summary is ``s``: 1, after one line on standard error per
+    controller whose runs raised (counted in no rate: they were not flown to their end), else 0."""
+    status = 0
+    for ctrl, r in s["controllers"].items():
+        if r["errors"]:
+            first = r["error_runs"][0]
+            print(f"error: {r['errors']} {ctrl} run(s) raised and are counted in no rate (run {first['run']}: "
+                  f"{first['status']}); the report lists them", file=sys.stderr)
+            status = 1
+    return status
 
 
 def cmd_rate_sweep(args: argparse.Namespace) -> int:

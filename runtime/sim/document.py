@@ -17,6 +17,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from model import controller_params as cp
 from model import datafiles
 from model.layout import PLANT_PARAM, PLANT_PARAM_DEFAULT
@@ -77,6 +79,13 @@ def default(table: str | None, name: str) -> Any:
     return None
 
 
+def is_factor(table: str | None, name: str) -> bool:
+    """True for a factor key: a plant parameter that multiplies a vehicle quantity (its default 1, the
+    vehicle as it is), so that a campaign disperses it relative to the base's value."""
+    return table == "plant" and name in PLANT_PARAM and "_scale" in name \
+        and PLANT_PARAM_DEFAULT[PLANT_PARAM.index(name)] == 1.0
+
+
 def current(doc: dict[str, Any], key: str, where: str, error: type[InputError] = InputError) -> Any:
     """What ``doc`` gives ``key`` (the whole list for an indexed key), else the schema's default;
     ``error`` (its message starting with ``where``) when there is neither or the index is missing."""
@@ -93,12 +102,24 @@ def current(doc: dict[str, Any], key: str, where: str, error: type[InputError] =
     return cur
 
 
+def plain(value: Any) -> Any:
+    """``value`` with numpy scalars and arrays as the Python numbers and lists a TOML file gives
+    (``np.float32(2.0)`` is the number 2.0, an array a list), so that a value is taken as a
+    number whatever made it; anything else as it is."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (np.ndarray, list, tuple)):
+        return [plain(v) for v in value]
+    return value
+
+
 def apply(doc: dict[str, Any], key: str, value: Any, op: str = "set", where: str = "override",
           error: type[InputError] = InputError) -> None:
     """Set ``key`` of ``doc`` to ``value`` (``op`` "set"; a number set on a list sets every element)
     or multiply its current value by ``value`` ("scale": each element of a list), in place; an
     indexed key changes one element."""
     table, name, i = parse_key(key)
+    value = plain(value)
     cur = current(doc, key, where, error)
     t = doc if table is None else doc.setdefault(table, {})
     if i is None:

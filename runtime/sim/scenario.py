@@ -10,6 +10,7 @@ message naming it (``nominal.toml: [initial] speed_m_s must be > 0``).
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import math
 from dataclasses import dataclass, field
@@ -493,11 +494,60 @@ def to_document(sc: Scenario) -> dict[str, Any]:
     return doc
 
 
+#: The fields of a :class:`Scenario` that are arrays, with their lengths.
+_ARRAYS = {"x0": NX, "command": 3, "md": 3, "plant_params": len(PLANT_PARAM), "params": cp.NPARAM,
+           "loop_params": len(LOOP_PARAM), "noise_sigma": NNOISE}
+_NUMBERS = ("duration", "step_time", "md_omega", "md_ramp")
+_INTEGERS = ("noise_seed", "md_seed")
+_STRINGS = ("name", "description", "vehicle", "controller", "md_form", "source")
+
+
+def _real(v: Any) -> bool:
+    """A real number: a Python or numpy integer or float, not a bool."""
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
+
+
+def normalised(sc: Scenario) -> Scenario:
+    """A copy of ``sc`` with every field in its own type, its values unchanged: the arrays float64
+    arrays of their lengths (from any sequence of real numbers), the numbers floats, the seeds ints,
+    ``plant_ramps`` a list of (index, to, start, duration) tuples (from a list or tuple); raises
+    :class:`ScenarioError` naming the field that is not of its kind (a string, None, a generator:
+    what a generator yields is read once, so it could not be both checked and flown)."""
+    bad = f"Scenario {sc.name!r}: field"
+    out: dict[str, Any] = {}
+    for name, n in _ARRAYS.items():
+        v = getattr(sc, name)
+        ok = isinstance(v, (list, tuple, np.ndarray)) and len(v) == n and all(_real(x) for x in np.asarray(v).ravel())
+        if not ok or np.asarray(v).shape != (n,):
+            raise ScenarioError(f"{bad} {name} must be {n} real numbers (a list, tuple or array), got {v!r}")
+        out[name] = np.array(v, dtype=np.float64)
+    for name in _NUMBERS:
+        v = getattr(sc, name)
+        if not _real(v):
+            raise ScenarioError(f"{bad} {name} must be a real number, got {v!r}")
+        out[name] = float(v)
+    for name in _INTEGERS:
+        v = getattr(sc, name)
+        if not isinstance(v, (int, np.integer)) or isinstance(v, (bool, np.bool_)):
+            raise ScenarioError(f"{bad} {name} must be an integer, got {v!r}")
+        out[name] = int(v)
+    for name in _STRINGS:
+        if not isinstance(getattr(sc, name), str):
+            raise ScenarioError(f"{bad} {name} must be a string, got {getattr(sc, name)!r}")
+    ramps = sc.plant_ramps
+    if not isinstance(ramps, (list, tuple)):
+        raise ScenarioError(f"{bad} plant_ramps must be a list of (an index into PLANT_PARAM, to, start [s], "
+                            f"duration [s]), got {ramps!r}")
+    out["plant_ramps"] = [tuple(r) if isinstance(r, (list, tuple)) else r for r in ramps]
+    return dataclasses.replace(sc, **out)
+
+
 def check(sc: Scenario) -> Scenario:
-    """``sc`` itself once it meets every rule a scenario file meets (:func:`parse` of
-    :func:`to_document`); raises :class:`ScenarioError` naming the key and the condition. A
-    :class:`Scenario` is a plain dataclass: what a caller changed in one after it was loaded is
-    checked here before it flies."""
+    """``sc`` in its fields' own types (:func:`normalised`) once it meets every rule a scenario file
+    meets (:func:`parse` of :func:`to_document`); raises :class:`ScenarioError` naming the key and
+    the condition. A :class:`Scenario` is a plain dataclass: what a caller changed in one after it
+    was loaded is checked here before it flies, and what flies is the object checked."""
+    sc = normalised(sc)
     parse(to_document(sc), f"Scenario {sc.name!r} (its file's keys)")
     return sc
 

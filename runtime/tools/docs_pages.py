@@ -75,6 +75,8 @@ def scenario_page() -> str:
               ("[disturbance]", scn._DIST), ("[actuator]", scn._ACTUATOR), ("[sensor]", scn._SENSOR),
               ("[[plant_ramp]]", scn._RAMP)]
     lines += _table(["table", "keys"], [[t, ", ".join(f"`{k}`" for k in sorted(keys))] for t, keys in tables])
+    lines += ["", "Shipped scenarios (`runtime/sim/scenarios/`, flown by name): "
+              + ", ".join(f"`{n}`" for n in scn.shipped()) + "."]
     lines += ["", f"Disturbance forms: {', '.join(f'`{f}`' for f in scn.MD_FORMS)}.", "",
               "## `[plant]`: plant parameters", ""]
     lines += _table(["name", "default", "range", "meaning"],
@@ -102,25 +104,35 @@ def scenario_page() -> str:
 
 def spec_page() -> str:
     """The campaign spec's keys and the rules its dispersions follow."""
+    from model.layout import PLANT_PARAM
     from runtime.campaign import runner
     from runtime.campaign import spec as cs
+    from runtime.sim import document
 
     lines = ["# Campaign specs", "", "Generated from the spec parser. A spec is TOML: a base scenario, the runs, the "
              "pass criteria and the dispersions; every key is checked, and so is every value each dispersion can "
-             "give (each `choice` value, the ends and the middle of a continuous box) against the scenario parser.",
+             "give (each `choice` value, the ends and the middle of a continuous box, and the joint corners of the "
+             f"dispersions of each table, every pair's where a table has more than {runner.MAX_JOINT}) against the "
+             "scenario parser, with the base scenario's vehicle checked against the generated library's.",
              "", f"Top-level keys: {', '.join(f'`{k}`' for k in sorted(cs._TOP))}; at most {cs.MAX_RUNS} runs.",
              "", f"Samplers: {', '.join(f'`{s}`' for s in cs.SAMPLERS)}.", "",
              f"Criteria (`[criteria]`): {', '.join(f'`{c}`' for c in sorted(cs.CRITERIA))}.", "",
+             f"Shipped specs (`runtime/campaign/specs/`): {', '.join(f'`{n}`' for n in cs.shipped())}.", "",
              "`[[dispersion]]`: `key` (`table.name` or `table.name[i]`), `op` "
-             f"({', '.join(f'`{o}`' for o in cs.OPS)}; `scale` multiplies the base value, and the table's column "
-             "is then `KEY (factor)`), `dist` and its arguments:", ""]
+             f"({', '.join(f'`{o}`' for o in cs.OPS)}; default `auto`: a factor key, "
+             + ", ".join(f"`plant.{n}`" for n in PLANT_PARAM if document.is_factor("plant", n))
+             + ", flies the base scenario's value times the sample, any other key the sample, refused where the "
+             "base gives the key another value than its default; `set`: the sample whatever the base says; "
+             "`scale` multiplies the base value, and the table's column is then `KEY (factor)`), `dist` and its "
+             "arguments:", ""]
     need = {"uniform": "lo < hi", "loguniform": "0 < lo < hi", "normal": "mean, sd > 0",
             "truncnormal": "mean, sd > 0, lo < hi, lo <= mean <= hi", "choice": "values (a non-empty list)",
             "fixed": "value"}
     lines += _table(["dist", "arguments"], [[f"`{d}`", need[d]] for d in cs.DISTRIBUTIONS])
     lines += ["", "Keys no dispersion may address:", ""]
     lines += [f"- `{t}.{n}`: {why}" for (t, n), why in runner.FIXED_KEYS.items()]
-    lines += ["", "Keys with integer values (dispersed with `op = \"set\"` by a `choice` or `fixed` of integers): "
+    lines += ["", "Keys with integer values (dispersed by a `choice` or `fixed` of integers, not with `op = "
+              "\"scale\"`): "
               + ", ".join(f"`{t}.{n}`" for t, n in sorted(runner.INTEGER_KEYS)) + "."]
     return "\n".join(lines) + "\n"
 

@@ -118,6 +118,12 @@ def test_a_script_without_a_main_guard_is_told_to_add_one(tmp_path: Path) -> Non
     assert "BrokenProcessPool" not in p.stdout
 
 
+def _changed(**fields: Any) -> Any:
+    import dataclasses
+
+    return dataclasses.replace(load("nominal"), **fields)
+
+
 @pytest.mark.parametrize("call,needle", [
     (lambda: runtime.run_campaign("standard", runs=2, workers="2"), "workers must satisfy 1 <= workers <= 1024"),
     (lambda: runtime.run_campaign("standard", runs=2, workers=0), "workers must satisfy 1 <= workers <= 1024"),
@@ -127,7 +133,7 @@ def test_a_script_without_a_main_guard_is_told_to_add_one(tmp_path: Path) -> Non
     (lambda: runtime.tune("standard", workers=-1), "workers must satisfy"),
     (lambda: runtime.rare_event("standard", scheduler="localhost:8786"), "scheduler must be a Dask scheduler address"),
     (lambda: runtime.variants(["nominal", "cleared"], workers=[2]), "workers must satisfy"),
-    (lambda: runtime.envelope("standard", altitude=(30000, 55000, 6)), "--altitude must be LO:HI:N, got (30000"),
+    (lambda: runtime.envelope("standard", altitude=(30000, 55000, 6)), "altitude must be LO:HI:N, got (30000"),
     (lambda: runtime.fly(None), "scenario must be a shipped name or a file path"),
     (lambda: runtime.fly(5), "got int 5"),
     (lambda: runtime.margins(scenario=load("nominal")), "scenario must be a shipped name or a file path"),
@@ -135,9 +141,23 @@ def test_a_script_without_a_main_guard_is_told_to_add_one(tmp_path: Path) -> Non
     (lambda: runtime.rare_event("standard", p0="0.1"), "--p0 must satisfy 0 < --p0 <= 0.5"),
     (lambda: runtime.rare_event("standard", per_level=100.5), "--per-level must satisfy 100 <= --per-level"),
     (lambda: runtime.variants("nominal"), "scenarios must be a list of scenario names or paths"),
-    (lambda: runtime.variants(["nominal"]), "--scenario must name at least two scenarios"),
+    (lambda: runtime.variants(["nominal"]), "scenarios must name at least two scenarios"),
+    (lambda: runtime.variants(s for s in ["nominal", "cleared"]), "scenarios must be a list of scenario names"),
     (lambda: runtime.envelope("standard", altitude="40000:40000:1", speed="5000:5000:1", runs=2.5),
-     "--runs must satisfy 0 <= --runs <= 10000 (an integer), got 2.5"),
+     "runs must satisfy 0 <= runs <= 10000 (an integer), got 2.5"),
+    (lambda: runtime.worst_case("standard", budget=40, trials=1.5), "trials must satisfy 1 <= trials <= 100 (an "
+                                                                     "integer), got 1.5"),
+    (lambda: runtime.worst_case("standard", budget=40, trials=True), "trials must satisfy 1 <= trials"),
+    (lambda: runtime.worst_case("standard", budget=40, controller="pid"), "controller must be one of the spec's"),
+    (lambda: runtime.tune("standard", parameters="all"), "parameters must be one of"),
+    (lambda: runtime.fly("nominal", overrides="duration_s=2"), "overrides must be a mapping of scenario keys"),
+    (lambda: runtime.load_scenario("nominal", overrides=["duration_s"]), "overrides must be a mapping"),
+    (lambda: runtime.fly(_changed(duration="30")), "field duration must be a real number, got '30'"),
+    (lambda: runtime.fly(_changed(plant_ramps=None)), "field plant_ramps must be a list of (an index"),
+    (lambda: runtime.fly(_changed(plant_ramps=(r for r in [(7, 0.5, 1.0, 2.0)]))), "field plant_ramps must be a "
+                                                                                  "list"),
+    (lambda: runtime.fly(_changed(x0=["50000"] * 12)), "field x0 must be 12 real numbers"),
+    (lambda: runtime.fly(_changed(noise_seed=1.5)), "field noise_seed must be an integer, got 1.5"),
 ])
 def test_a_call_with_an_argument_of_the_wrong_kind_is_refused_by_name(call: Any, needle: str, tmp_path: Path,
                                                                        monkeypatch: pytest.MonkeyPatch) -> None:
@@ -172,3 +192,35 @@ def test_a_call_refused_after_its_out_was_made_leaves_no_folder_behind(tmp_path:
         runtime.envelope(spec, altitude="40000:40000:1", speed="5000:5000:1", runs=2, workers=1,
                          out=tmp_path / "new" / "deeper")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["spec.toml"]
+
+
+def test_a_scenario_object_with_fields_of_other_sequence_types_flies_as_checked() -> None:
+    import dataclasses
+
+    sc = load("nominal")
+    ramp = (7, 0.5, 1.0, 2.0)  # moment_scale to 0.5 from 1 s over 2 s
+    f = runtime.fly(dataclasses.replace(sc, x0=list(sc.x0), plant_ramps=[list(ramp)], duration=np.int64(30)))
+    g = runtime.fly(dataclasses.replace(sc, plant_ramps=[ramp]))
+    assert f.scenario.plant_ramps == [ramp] and isinstance(f.scenario.x0, np.ndarray)
+    np.testing.assert_array_equal(f.result.x, g.result.x)  # the ramp that was checked is the one flown
+    assert not np.array_equal(f.result.x, runtime.fly("nominal").result.x)
+
+
+def test_numpy_scalars_are_numbers_in_overrides() -> None:
+    f = runtime.fly("nominal", overrides={"duration_s": np.float32(2.0), "sensor.delay": np.int64(1),
+                                          "controller_params.cmd_accel": np.array([0.1, 0.2, 0.3], np.float32)})
+    g = runtime.fly("nominal", overrides={"duration_s": 2.0, "sensor.delay": 1,
+                                          "controller_params.cmd_accel": [float(np.float32(v)) for v in (0.1, 0.2, 0.3)]})
+    np.testing.assert_array_equal(f.result.x, g.result.x)
+
+
+def test_clearance_results_without_out_name_no_file_and_carry_the_scenario(tmp_path: Path) -> None:
+    spec = tmp_path / "spec.toml"
+    spec.write_text((Path(runtime.__file__).parent / "campaign" / "specs" / "standard.toml").read_text()
+                    .replace("runs = 1000", "runs = 4"))
+    res = runtime.worst_case(spec, budget=12, workers=1)
+    assert res["scenario"] is None
+    again = runtime.fly(res["worst_scenario"])
+    kept = runtime.worst_case(spec, budget=12, workers=1, out=tmp_path / "wc")
+    assert Path(kept["scenario"]).is_file()
+    np.testing.assert_array_equal(again.result.x, runtime.fly(kept["scenario"]).result.x)

@@ -401,8 +401,11 @@ def test_a_run_that_raises_is_recorded_and_its_batch_flies_on(tmp_path: Path, mo
     assert [r["run"] for r in rows] == [0, 1, 2]
     bad = rows[1]
     assert bad["status"] == f"error: RuntimeError: injected in the {stage} pass"
-    assert bad["passed"] is False and bad["diverged"] is True and bad["robustness"] == -math.inf
-    assert all(bad[f"pass_{n}"] is False for n in spec.criteria)
+    # neither passed nor failed a criterion: counted apart from the rate (test_trust)
+    assert bad["error"] is True and bad["passed"] is False and bad["diverged"] is None
+    assert bad["robustness"] == -math.inf
+    assert all(bad[f"pass_{n}"] is None and bad[f"margin_{n}"] is None for n in spec.criteria)
+    assert rows[0]["error"] is False and rows[2]["error"] is False
     assert runner.SERIES_KEY not in bad and "sideslip_peak_deg" not in bad  # nothing of a half-made row
     for k in (0, 2):
         assert _same({c: [v] for c, v in rows[k].items() if c != runner.SERIES_KEY},
