@@ -5,7 +5,7 @@ the actuator-lag sweep, each discrete realisation against the continuous-time re
 predictor realisation against the delay-free one on the single changes, the sweeps of h0 and
 of the window N, the ``standard`` and
 ``realism`` campaigns (1,000 runs per controller; ``--quick``: 100) and why NESO fails on
-``standard``, the rate sweep of ``standard`` (100 runs per point; ``--quick``: 20), the margins at
+``standard``, ``standard`` on a user's base scenario (a rudder 30 % weaker), the rate sweep of ``standard`` (100 runs per point; ``--quick``: 20), the margins at
 the paper's two flight conditions and (not ``--quick``) over the 6 × 6 envelope's grid, the
 envelope, the worst-case search (3 trials of 300; ``--quick``: 1 of 60) and the tuning, the
 controller variants side by side on held-out samples, the rare-event estimates, processor in the loop (``make pil``,
@@ -118,6 +118,36 @@ def campaign_section(runs: int) -> list[str]:
               true_error_line(flown["realism"].table), ""]
     std = flown["standard"]
     return lines + failure_section(std.table, runs) + theorem1_lines(std.summary["controllers"]["neso"], std.table)
+
+
+#: The user's vehicle of the composed-base campaign: B1 with a rudder (yaw control row) 30 % weaker.
+WEAKER_RUDDER = "\n[plant]\ncontrol_scale_y = 0.7\n"
+
+
+def composed_base_section(runs: int) -> list[str]:
+    """``standard`` on a user's base scenario that changes a dispersed key (the nominal case with
+    ``control_scale_y = 0.7``), flown as ``campaign standard --scenario FILE`` flies it: the box
+    composed with the base's value."""
+    import runtime
+    from runtime.campaign import runner
+    from runtime.sim.scenario import SCENARIO_DIR
+
+    with tempfile.TemporaryDirectory() as tmp:
+        base = Path(tmp) / "weaker_rudder.toml"
+        base.write_text((SCENARIO_DIR / "nominal.toml").read_text() + WEAKER_RUDDER)
+        spec = dataclasses.replace(runner.load("standard"), scenario=str(base), controllers=("neso",), runs=runs)
+        c = runtime.run_campaign(spec)
+    r = c.summary["controllers"]["neso"]
+    d = next(x for x in c.summary["dispersions"] if x["key"] == "plant.control_scale_y")
+    lo, hi = r["clopper_pearson_90"]
+    flown = c.table["plant.control_scale_y"]
+    return ["### A user's base scenario composed with the dispersions", "",
+            f"`standard` ({runs} runs, NESO) on the nominal case with a rudder 30 % weaker (`[plant] control_scale_y = "
+            f"{d['base_value']:g}`), as `campaign standard --scenario FILE` flies it: the spec's U(0.7, 1.3) composes "
+            f"with the base's {d['base_value']:g}, so the runs flew `control_scale_y` in [{d['box_flown'][0]:.3g}, "
+            f"{d['box_flown'][1]:.3g}] (the table's values: {flown.min():.4f} to {flown.max():.4f}). "
+            f"{r['passed']}/{r['runs']} passed (90 % interval [{lo * 100:.1f}, {hi * 100:.1f}] %), "
+            f"{r['errors']} run(s) raised.", ""]
 
 
 def theorem1_lines(neso: dict[str, Any], table: Any) -> list[str]:
@@ -722,7 +752,8 @@ def write(out: Path, quick: bool = False) -> Path:
     fig.savefig(out.parent / "images" / "nominal.png", dpi=90)
     for section in (compare_section, lag_section, realisation_section, predictor_section, window_h0_section,
                     substep_section,
-                    lambda: campaign_section(100 if quick else 1000), lambda: rate_sweep_section(quick),
+                    lambda: campaign_section(100 if quick else 1000),
+                    lambda: composed_base_section(100 if quick else 1000), lambda: rate_sweep_section(quick),
                     lambda: clearance_section(quick), lambda: cleared_section(quick),
                     lambda: rare_event_section(quick), pil_section, bench_section):
         lines += section()

@@ -49,7 +49,18 @@ def test_a_scenario_s_document_parses_back_to_it() -> None:
     assert any(s.plant_ramps for s in scenarios) or any(s.noise_sigma.any() for s in scenarios)
     for sc in scenarios:
         same_scenario(sc, scn.parse(scn.to_document(sc), "back"))
-        assert scn.check(sc) is sc
+        _identical(scn.check(sc), sc)  # what flies is the object, its values untouched
+
+
+def _identical(a: scn.Scenario, b: scn.Scenario) -> None:
+    """Every field of ``a`` equal to ``b``'s, bit for bit, and of the same type."""
+    for f in dataclasses.fields(a):
+        x, y = getattr(a, f.name), getattr(b, f.name)
+        assert type(x) is type(y), f.name
+        if isinstance(x, np.ndarray):
+            assert x.dtype == y.dtype and np.array_equal(x, y), f.name
+        else:
+            assert x == y, f.name
 
 
 def _loop_param(name: str, value: float) -> Callable[[scn.Scenario], None]:
@@ -61,7 +72,7 @@ def _loop_param(name: str, value: float) -> Callable[[scn.Scenario], None]:
     (lambda s: s.x0.__setitem__(IDX["H"], np.nan), "[initial] altitude_m must be a finite number, got nan"),
     (lambda s: s.x0.__setitem__(IDX["beta"], 2.0), "[initial] beta_deg must satisfy |beta_deg| < 90"),
     (lambda s: setattr(s, "duration", 30.01), "duration_s = 30.01 s must be a positive whole multiple of the period"),
-    (lambda s: setattr(s, "x0", [1.0, 2.0]), "field x0 must be 12 numbers, got [1.0, 2.0]"),
+    (lambda s: setattr(s, "x0", [1.0, 2.0]), "field x0 must be 12 real numbers (a list, tuple or array), got [1.0, 2.0]"),
     (lambda s: setattr(s, "md_form", "wobble"), "[disturbance] form must be one of"),
     (lambda s: s.noise_sigma.__setitem__(0, -1.0), "[sensor] noise_deg must hold standard deviations >= 0"),
     (lambda s: setattr(s, "plant_ramps", [(99, 1.0, 0.0, 1.0)]), "plant_ramps[0] must be (an index into PLANT_PARAM"),
@@ -87,7 +98,7 @@ def test_a_scenario_object_changed_within_the_rules_flies_as_the_file_would() ->
     f = runtime.fly(sc)
     g = runtime.fly("nominal", overrides={"disturbance.moment_N_m": (scn.load("nominal").md * 0.5).tolist()})
     np.testing.assert_array_equal(f.result.x, g.result.x)
-    assert f.scenario is sc
+    _identical(f.scenario, sc)
 
 
 def test_a_spec_s_document_parses_back_to_it() -> None:
