@@ -5,7 +5,8 @@ the actuator-lag sweep, each discrete realisation against the continuous-time re
 predictor realisation against the delay-free one on the single changes, the sweeps of h0 and
 of the window N, the ``standard`` and
 ``realism`` campaigns (1,000 runs per controller; ``--quick``: 100) and why NESO fails on
-``standard``, ``standard`` on a user's base scenario (a rudder 30 % weaker), the rate sweep of ``standard`` (100 runs per point; ``--quick``: 20), the margins at
+``standard``, ``standard`` on a user's base scenario (a rudder 30 % weaker), the rate sweep of
+``standard`` (100 runs per point; ``--quick``: 20), the margins at
 the paper's two flight conditions and (not ``--quick``) over the 6 × 6 envelope's grid, the
 envelope, the worst-case search (3 trials of 300; ``--quick``: 1 of 60) and the tuning, the
 controller variants side by side on held-out samples, the rare-event estimates, processor in the loop (``make pil``,

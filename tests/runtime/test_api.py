@@ -209,8 +209,8 @@ def test_a_scenario_object_with_fields_of_other_sequence_types_flies_as_checked(
 def test_numpy_scalars_are_numbers_in_overrides() -> None:
     f = runtime.fly("nominal", overrides={"duration_s": np.float32(2.0), "sensor.delay": np.int64(1),
                                           "controller_params.cmd_accel": np.array([0.1, 0.2, 0.3], np.float32)})
-    g = runtime.fly("nominal", overrides={"duration_s": 2.0, "sensor.delay": 1,
-                                          "controller_params.cmd_accel": [float(np.float32(v)) for v in (0.1, 0.2, 0.3)]})
+    accel = [float(np.float32(v)) for v in (0.1, 0.2, 0.3)]
+    g = runtime.fly("nominal", overrides={"duration_s": 2.0, "sensor.delay": 1, "controller_params.cmd_accel": accel})
     np.testing.assert_array_equal(f.result.x, g.result.x)
 
 

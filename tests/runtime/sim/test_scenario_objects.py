@@ -72,7 +72,8 @@ def _loop_param(name: str, value: float) -> Callable[[scn.Scenario], None]:
     (lambda s: s.x0.__setitem__(IDX["H"], np.nan), "[initial] altitude_m must be a finite number, got nan"),
     (lambda s: s.x0.__setitem__(IDX["beta"], 2.0), "[initial] beta_deg must satisfy |beta_deg| < 90"),
     (lambda s: setattr(s, "duration", 30.01), "duration_s = 30.01 s must be a positive whole multiple of the period"),
-    (lambda s: setattr(s, "x0", [1.0, 2.0]), "field x0 must be 12 real numbers (a list, tuple or array), got [1.0, 2.0]"),
+    (lambda s: setattr(s, "x0", [1.0, 2.0]), "field x0 must be 12 real numbers (a list, tuple or array), got "
+                                             "[1.0, 2.0]"),
     (lambda s: setattr(s, "md_form", "wobble"), "[disturbance] form must be one of"),
     (lambda s: s.noise_sigma.__setitem__(0, -1.0), "[sensor] noise_deg must hold standard deviations >= 0"),
     (lambda s: setattr(s, "plant_ramps", [(99, 1.0, 0.0, 1.0)]), "plant_ramps[0] must be (an index into PLANT_PARAM"),
