@@ -11,20 +11,30 @@ the same folder flies only the runs no part holds, so an interrupted campaign re
 table an uninterrupted one gives. The table ``campaign.parquet`` is every part, sorted by
 controller and run. The results never depend on the workers or the engine: the samples and every
 run's seeds depend only on the spec and its root seed.
+
+One campaign writes a folder at a time (:func:`folder_lock`), and every run counts once: a part
+whose runs another part holds, that holds a run outside ``0..runs-1`` or of a controller the spec
+does not fly, or whose columns cannot be read as runs is set aside (``.bad``) and its runs flown
+again. A campaign of a sampler whose first runs do not depend on ``runs``
+(:data:`EXTENSIBLE_SAMPLERS`) is extended by a larger ``runs`` into its folder.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.metadata
 import json
 import math
 import os
 import platform
+import re
+import secrets
+import sys
 import threading
 import time
 import warnings
 from collections import deque
-from collections.abc import Callable, Container, Iterator
+from collections.abc import Callable, Container, Generator, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import ExitStack, contextmanager
@@ -38,7 +48,8 @@ import pyarrow.parquet as pq
 
 from runtime import strict_json
 from runtime.backend import binding
-from runtime.campaign.runner import Batch, Designs, Part, check_spec, designs, evaluate_task, task, worker_start
+from runtime.campaign import worker
+from runtime.campaign.runner import Batch, Designs, Part, check_spec, designs, evaluate_task, task
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.campaign.statistics import clopper_pearson
@@ -91,10 +102,73 @@ def manifest(spec: CampaignSpec, lib: binding.Library) -> dict[str, Any]:
 #: folder cannot hold two campaigns whatever happened to its manifest.
 IDENTITY_KEYS = ("spec_sha256", "model_sha256")
 _META_PREFIX = "hgv."
+#: The samplers whose first N samples are the same for every larger number of runs (numpy's
+#: uniforms drawn row after row; the first points of one scrambled Sobol sequence): a campaign of
+#: them is extended by a larger ``runs`` into its folder. A Latin hypercube of N points is not the
+#: start of one of more points.
+EXTENSIBLE_SAMPLERS = ("random", "sobol")
+
+
+class FolderBusyError(InputError):
+    """The campaign folder is being written by another campaign that is still running."""
+
+
+class CampaignWriteError(HGVError, RuntimeError):
+    """A file of the campaign folder could not be written (a full disk, a read-only folder); the
+    parts written before it are kept and the same command resumes."""
+
+    def __init__(self, path: Path, exc: OSError) -> None:
+        super().__init__(f"cannot write {path}: {exc.strerror or exc}; the parts written so far are kept: make room "
+                         "(or make the folder writable) and run the same command again to resume")
+        self.path = path
+
+
+@contextmanager
+def folder_lock(out: Path) -> Iterator[None]:
+    """Hold ``out`` for this campaign while inside: an exclusive ``flock`` on the folder itself
+    (nothing is written for it), refused with :class:`FolderBusyError` while another process
+    holds it. The operating system releases it when this process ends, however it ends, so a
+    killed campaign leaves no stale lock. Where there is no ``flock`` (Windows) nothing is held."""
+    try:
+        import fcntl
+    except ImportError:
+        yield
+        return
+    fd = os.open(out, os.O_RDONLY)  # not inherited by child processes (Python's descriptors are not)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise FolderBusyError(f"--out {out} is being written by another campaign (a running process holds its "
+                                  "lock): wait until it ends, or use another folder") from None
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def _temporary(path: Path) -> Path:
+    """A name beside ``path`` no other process or thread writes: its pid and a random tag."""
+    return path.with_name(f"{path.name}.{os.getpid()}-{secrets.token_hex(4)}.tmp")
+
+
+def _replace_with(path: Path, write: Callable[[Path], None]) -> None:
+    """``write`` a temporary file (:func:`_temporary`) and rename it to ``path``: the file is there
+    whole or not at all. The temporary file is removed when anything fails (it is no part, only a
+    partial write); an OSError (a full disk) is :class:`CampaignWriteError` naming ``path``."""
+    tmp = _temporary(path)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException as exc:
+        tmp.unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            raise CampaignWriteError(path, exc) from None
+        raise
 
 
 class WorkerStartError(HGVError, RuntimeError):
-    """The worker processes could not start, most often a script without a ``__main__`` guard."""
+    """The worker processes could not start, most often a script without a ``__main__`` guard, or a
+    script read from standard input."""
 
 
 GUARD_HINT = ("the campaign's worker processes import the calling script again (Python's forkserver and spawn "
@@ -103,16 +177,35 @@ GUARD_HINT = ("the campaign's worker processes import the calling script again (
               "this process")
 
 
+STDIN_HINT = ("the calling script was read from standard input (`python - < script`), which the campaign's worker "
+              "processes cannot import again: save the script to a file and run that file, or pass workers=1 to "
+              "run in this process")
+
+
 def _stop_if_a_worker_imports_the_script() -> None:
     """In a worker process that runs the parent's script as ``__mp_main__`` (a script without a
-    ``__main__`` guard), end the worker at once: it would start a campaign of its own. The parent
-    then raises :class:`WorkerStartError` with :data:`GUARD_HINT`."""
+    ``__main__`` guard), end the worker at once and quietly: it would start a campaign of its own.
+    The parent then raises :class:`WorkerStartError` with :data:`GUARD_HINT`."""
     import multiprocessing
-    import sys
 
-    main = sys.modules.get("__main__")
-    if multiprocessing.parent_process() is not None and getattr(main, "__name__", "") == "__mp_main__":
+    # a starting worker imports the script while multiprocessing prepares it (``_inheriting``),
+    # before it knows its parent process: the condition multiprocessing itself refuses to start a
+    # process under
+    if getattr(multiprocessing.current_process(), "_inheriting", False) or (
+            multiprocessing.parent_process() is not None
+            and getattr(sys.modules.get("__main__"), "__name__", "") == "__mp_main__"):
         os._exit(3)
+
+
+def _check_main_importable() -> None:
+    """Refuse (:class:`WorkerStartError`, :data:`STDIN_HINT`) a main module the workers cannot import
+    again: one that names a file that is not there (``<stdin>``). A main module without a file
+    (an interactive session, ``python -c``) is not imported by the workers and is fine."""
+    main = sys.modules.get("__main__")
+    name = getattr(getattr(main, "__spec__", None), "name", None)
+    path = getattr(main, "__file__", None)
+    if name in (None, "__main__") and isinstance(path, str) and not os.path.isfile(path):
+        raise WorkerStartError(f"the main module's file {path!r} is not a file; {STDIN_HINT}")
 
 
 class RecoveredPartWarning(UserWarning):
@@ -126,7 +219,45 @@ def identity(man: dict[str, Any]) -> dict[str, str]:
 
 def _part_identity(schema: pa.Schema) -> dict[str, str]:
     meta = schema.metadata or {}
-    return {k: meta.get(f"{_META_PREFIX}{k}".encode(), b"").decode() for k in IDENTITY_KEYS}
+    return {k: meta.get(f"{_META_PREFIX}{k}".encode(), b"").decode() for k in (*IDENTITY_KEYS, "runs")}
+
+
+def identity_runs(text: object) -> int | None:
+    """The ``runs`` an identity gives (a part's metadata, a manifest), None when it gives none."""
+    if isinstance(text, bool):
+        return None
+    if isinstance(text, int):
+        return text
+    return int(text) if isinstance(text, str) and text.isdigit() else None
+
+
+def check_identity(spec: CampaignSpec, ident: dict[str, str], got: dict[str, Any], where: str, item: str,
+                   flag: str = "--out") -> None:
+    """Refuse (:class:`InputError`) data of another campaign: ``got`` (a part's or a manifest's
+    ``spec_sha256``, ``model_sha256`` and ``runs``) must be this campaign's (``ident``), or this
+    campaign at fewer runs when its sampler is extensible (:data:`EXTENSIBLE_SAMPLERS`): then its
+    runs are the first of this one's. ``where`` is the folder (or file) given as ``flag``, ``item`` the
+    file that holds ``got``."""
+    what = f"{flag} {where}"
+    if got.get("spec_sha256") == ident["spec_sha256"] and got.get("model_sha256") == ident["model_sha256"]:
+        return
+    runs = identity_runs(got.get("runs"))
+    if (got.get("model_sha256") == ident["model_sha256"] and runs is not None and runs != spec.runs
+            and got.get("spec_sha256") == dataclasses.replace(spec, runs=runs).digest):
+        if runs > spec.runs:
+            raise InputError(f"--runs {spec.runs}: {what} holds this campaign at {runs} runs per controller "
+                             f"({item}), more than --runs: pass --runs {runs} (or more), or use another folder")
+        if spec.sampler not in EXTENSIBLE_SAMPLERS:
+            raise InputError(f"--runs {spec.runs}: {what} holds this campaign at {runs} runs per controller, and the "
+                             f"'{spec.sampler}' sampler's samples change with the number of runs (its first {runs} "
+                             f"runs of {spec.runs} are not those of {runs}), so it cannot be extended: fly "
+                             f"--runs {spec.runs} into another folder, or use a spec with sampler \"random\" or "
+                             "\"sobol\", whose first runs stay the same")
+        return
+    sha, model = str(got.get("spec_sha256") or "?"), str(got.get("model_sha256") or "?")
+    raise InputError(f"{what} holds another campaign: {item} belongs to spec {sha[:12]}, model {model[:12]} (this "
+                     f"campaign: spec {ident['spec_sha256'][:12]}, model {ident['model_sha256'][:12]}); use another "
+                     "folder")
 
 
 def _set_aside(path: Path, reason: str) -> None:
@@ -137,37 +268,100 @@ def _set_aside(path: Path, reason: str) -> None:
                   stacklevel=3)
 
 
-def _read_part(path: Path, columns: list[str] | None, ident: dict[str, str], out: Path) -> pa.Table | None:
-    """A part's table (``columns`` of it, with the part's schema metadata), or None after setting aside an
-    unreadable or empty one. A part of another campaign (or without an identity) is refused: it is that
-    campaign's data."""
+def _read_part(path: Path, columns: list[str] | None, spec: CampaignSpec, ident: dict[str, str], out: Path
+               ) -> pa.Table | None:
+    """A part's table (those of ``columns`` it has, with the part's schema metadata), or None after
+    setting aside an unreadable or empty one. A part of another campaign (or without an identity) is
+    refused (:func:`check_identity`): it is that campaign's data."""
     try:
         pf = pq.ParquetFile(path)
-        table = pf.read(columns=columns).replace_schema_metadata(pf.schema_arrow.metadata)
+        names = set(pf.schema_arrow.names)
+        table = pf.read(columns=None if columns is None else [c for c in columns if c in names]
+                        ).replace_schema_metadata(pf.schema_arrow.metadata)
     except (pa.ArrowException, OSError) as exc:
         _set_aside(path, f"unreadable Parquet ({str(exc).splitlines()[0]})")
         return None
-    got = _part_identity(pf.schema_arrow)
-    if got != ident:
-        raise InputError(f"--out {out} holds another campaign: {path} belongs to spec {got['spec_sha256'][:12] or '?'}"
-                         f", model {got['model_sha256'][:12] or '?'} (this campaign: spec "
-                         f"{ident['spec_sha256'][:12]}, model {ident['model_sha256'][:12]}); use another folder")
+    check_identity(spec, ident, _part_identity(pf.schema_arrow), str(out), str(path))
     if table.num_rows == 0:
         _set_aside(path, "holds no rows")
         return None
     return table
 
 
-def _done_runs(out: Path, ident: dict[str, str]) -> dict[tuple[str, int], bool]:
-    """The (controller, run) pairs the folder's parts hold, each with whether it passed. Each part is
-    checked: its identity (another campaign's is refused), readable and non-empty, and its signals'
-    part there and whole when it has signals; an unusable part is set aside (:func:`_set_aside`) and
-    its runs flown again."""
-    parts = sorted((out / PARTS).glob("*.parquet")) if (out / PARTS).exists() else []
-    done: dict[tuple[str, int], bool] = {}
+#: A part's name as the engine writes it: controller, first and last run.
+_PART_NAME = re.compile(r"^[A-Za-z0-9_]+-\d{7}-\d{7}\.parquet$")
+
+
+def _damage(t: pa.Table, spec: CampaignSpec) -> str | None:
+    """Why a readable part's rows cannot be counted as runs of ``spec``, None when they can: a
+    column of the key (``controller``, ``run``) or ``passed`` missing, of another type or with a
+    null, a controller the spec does not fly, a run outside 0..runs-1, a run twice."""
+    kinds = {"controller": (pa.types.is_string, "strings"), "run": (pa.types.is_integer, "integers"),
+             "passed": (pa.types.is_boolean, "booleans")}
+    for name, (ok, kind) in kinds.items():
+        if name not in t.column_names:
+            return f"no column '{name}'"
+        col = t.column(name)
+        if not ok(col.type):
+            return f"its column '{name}' holds {col.type}, not {kind}"
+        if col.null_count:
+            return f"its column '{name}' has {col.null_count} null value(s)"
+    ctrls = set(t.column("controller").to_pylist())
+    if ctrls - set(spec.controllers):
+        return f"a run of controller {sorted(ctrls - set(spec.controllers))[0]!r}, which the spec does not fly"
+    runs = t.column("run").to_numpy()
+    if runs.min() < 0 or runs.max() >= spec.runs:
+        bad = int(runs.min() if runs.min() < 0 else runs.max())
+        return f"run {bad} is outside 0..{spec.runs - 1}"
+    keys = list(zip(t.column("controller").to_pylist(), runs.tolist()))
+    if len(set(keys)) != len(keys):
+        return "it holds a run twice"
+    return None
+
+
+def _errors(t: pa.Table) -> list[bool]:
+    """Which rows are runs that raised: their ``status`` begins with "error:" (False without a status)."""
+    if "status" not in t.column_names:
+        return [False] * t.num_rows
+    return [isinstance(v, str) and v.startswith("error:") for v in t.column("status").to_pylist()]
+
+
+#: A run's outcome as counted: True passed, False failed, None raised (counted apart: no pass, no fail).
+Outcome = bool | None
+
+
+def _outcomes(passed: list[Any], errors: list[bool]) -> list[Outcome]:
+    return [None if e else bool(p) for p, e in zip(passed, errors)]
+
+
+def part_outcomes(part: Part) -> list[Outcome]:
+    """The outcomes of a task's runs (:data:`Outcome`)."""
+    status = part.columns.get("status", [None] * len(part.columns["run"]))
+    return _outcomes(part.columns["passed"], [isinstance(v, str) and v.startswith("error:") for v in status])
+
+
+def _done_runs(out: Path, spec: CampaignSpec, ident: dict[str, str]) -> dict[tuple[str, int], Outcome]:
+    """The (controller, run) pairs the folder's parts hold, each with its outcome. Each part is
+    checked: its identity (another campaign's is refused), readable, non-empty, its rows runs of
+    this spec (:func:`_damage`), none of them held by a part read before it (the engine's own names
+    first, so that a stray copy is the one set aside), and its signals' part there and whole when
+    it has signals; an unusable part is set aside (:func:`_set_aside`) and its runs flown again."""
+    parts = sorted((out / PARTS).glob("*.parquet"), key=lambda p: (not _PART_NAME.match(p.name), p.name)) \
+        if (out / PARTS).exists() else []
+    done: dict[tuple[str, int], Outcome] = {}
+    owner: dict[tuple[str, int], str] = {}
     for p in parts:
-        t = _read_part(p, ["controller", "run", "passed"], ident, out)
+        t = _read_part(p, ["controller", "run", "passed", "status"], spec, ident, out)
         if t is None:
+            continue
+        why = _damage(t, spec)
+        if why is not None:
+            _set_aside(p, why)
+            continue
+        keys = list(zip(t.column("controller").to_pylist(), t.column("run").to_pylist()))
+        held = next((k for k in keys if k in done), None)
+        if held is not None:
+            _set_aside(p, f"its run {held[0]} {held[1]} is also in {owner[held]} (a run counts once)")
             continue
         meta = t.schema.metadata or {}
         if meta.get(f"{_META_PREFIX}series".encode()) == b"1":
@@ -175,13 +369,13 @@ def _done_runs(out: Path, ident: dict[str, str]) -> dict[tuple[str, int], bool]:
             if not sp.exists():
                 _set_aside(p, f"its signals {SERIES}/{p.name} are missing")
                 continue
-            sig = _read_part(sp, ["controller", "run"], ident, out)
+            sig = _read_part(sp, ["controller", "run"], spec, ident, out)
             if sig is None or sig.num_rows != t.num_rows:
                 if p.exists():
                     _set_aside(p, f"its signals {SERIES}/{p.name} are unusable")
                 continue
-        keys = zip(t.column("controller").to_pylist(), t.column("run").to_pylist())
-        done.update(zip(keys, t.column("passed").to_pylist()))
+        done.update(zip(keys, _outcomes(t.column("passed").to_pylist(), _errors(t))))
+        owner.update((k, p.name) for k in keys)
     return done
 
 
@@ -199,11 +393,13 @@ def series_table(part: Part) -> pa.Table | None:
     return pa.table(cols)
 
 
-def _write_part(out: Path, part: Part, ident: dict[str, str]) -> None:
+def _write_part(out: Path, part: Part, ident: dict[str, str], runs_per_controller: int | None = None) -> None:
     runs = part.runs
     name = f"{part.controller}-{runs[0]:07d}-{runs[-1]:07d}.parquet"
     sig = series_table(part)
     meta = {f"{_META_PREFIX}{k}": v for k, v in ident.items()}
+    if runs_per_controller is not None:  # the campaign's: an extension recognises its parts
+        meta[f"{_META_PREFIX}runs"] = str(runs_per_controller)
     meta[f"{_META_PREFIX}series"] = "1" if sig is not None else "0"
     if sig is not None:  # the signals first: a part whose table is there always has its signals
         _atomic(sig.replace_schema_metadata(meta), out / SERIES / name)
@@ -211,11 +407,9 @@ def _write_part(out: Path, part: Part, ident: dict[str, str]) -> None:
 
 
 def _atomic(table: pa.Table, path: Path) -> None:
-    tmp = path.with_suffix(".tmp")
     # a part is read whole, once, by assemble and the report: no dictionary pages (trying them on
     # every column of doubles was most of the write) and no column statistics
-    pq.write_table(table, tmp, use_dictionary=False, write_statistics=False)
-    os.replace(tmp, path)  # a file is there whole or not at all
+    _replace_with(path, lambda tmp: pq.write_table(table, tmp, use_dictionary=False, write_statistics=False))
 
 
 def _start_context() -> Any:
@@ -229,7 +423,7 @@ def _start_context() -> Any:
 
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = get_context("forkserver")
-        ctx.set_forkserver_preload(["runtime.campaign.runner"])
+        ctx.set_forkserver_preload(["runtime.campaign.worker"])  # the runner, and the workers' start
         return ctx
     return get_context("spawn")
 
@@ -268,8 +462,9 @@ def _process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
     """Worker processes (:func:`_start_context`) with numpy's BLAS/OpenMP pinned to one thread. The
     variables are set for the pool's whole life (its workers, and the fork server the first pool
     starts, read them as they import numpy), and this process's values are restored after."""
+    _check_main_importable()
     with _threads_pinned():
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=_start_context(), initializer=worker_start)
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=_start_context(), initializer=worker.start)
         try:
             yield pool
         except BrokenProcessPool as exc:
@@ -389,8 +584,9 @@ def _windowed(submit: Callable[[Any], Any], wait: Callable[[set[Any]], Any], tod
 
 
 def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: int, known: Designs,
-           skip: Callable[[str], bool] = lambda c: False) -> Iterator[tuple[Batch, Part]]:
-    work = tasks(todo, workers)
+           skip: Callable[[str], bool] = lambda c: False, sequential: bool = False
+           ) -> Generator[tuple[Batch, Part], None, None]:
+    work = tasks(todo, workers, 1 if sequential else None)
     if workers == 1:
         for b in work:
             if not skip(b[0]):
@@ -407,8 +603,8 @@ def _local(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], workers: i
     # process stops flying (its flights beside the workers' would oversubscribe the cores)
     with _process_pool(workers) as pool:
         for b, f in _windowed(lambda b: pool.submit(task, spec, values[b[1]], b, known),
-                              lambda fs: next(iter(wait(fs, return_when=FIRST_COMPLETED).done)), work, 2 * workers,
-                              skip, here, first_batch=spec.batch_size):
+                              lambda fs: next(iter(wait(fs, return_when=FIRST_COMPLETED).done)), work,
+                              _window(workers, sequential), skip, here, first_batch=spec.batch_size):
             yield b, (f if isinstance(f, Part) else f.result())
 
 
@@ -426,15 +622,23 @@ TASK_RUNS = 400
 TASKS_PER_WORKER = 2
 
 
-def tasks(todo: list[Batch], workers: int) -> list[Batch]:
-    """The tasks of ``todo`` (controller, its runs): each up to :data:`TASK_BATCHES` batches and
+def _window(workers: int, sequential: bool) -> int:
+    """The tasks kept in flight: two per worker, so that none waits for its next; one per worker in
+    a sequential campaign, whose runs in flight when a controller's verdict falls are flown past it."""
+    return workers if sequential else 2 * workers
+
+
+def tasks(todo: list[Batch], workers: int, most_batches: int | None = None) -> list[Batch]:
+    """The tasks of ``todo`` (controller, its runs): each up to ``most_batches`` (default
+    :data:`TASK_BATCHES`) batches and
     :data:`TASK_RUNS` runs of one controller that follow one another in that controller's order
     with no run between them (a resumed campaign's parts do not overlap), as many as leaves
     :data:`TASKS_PER_WORKER` batches per worker after the task's first; the tasks in the order of
     their first batches."""
     open_: dict[str, tuple[list[Batch], int]] = {}
     groups: list[list[Batch]] = []
-    most = max(1, min(TASK_BATCHES, TASK_RUNS // max((len(b[1]) for b in todo), default=1)))
+    most = max(1, min(TASK_BATCHES if most_batches is None else most_batches,
+                      TASK_RUNS // max((len(b[1]) for b in todo), default=1)))
     for k, b in enumerate(todo):
         g, per = open_.get(b[0], (None, 0))
         if g is None or len(g) == per or g[-1][1][-1] + 1 != b[1][0]:
@@ -447,7 +651,8 @@ def tasks(todo: list[Batch], workers: int) -> list[Batch]:
 
 
 def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any, known: Designs,
-          skip: Callable[[str], bool] = lambda c: False) -> Iterator[tuple[Batch, Part]]:
+          skip: Callable[[str], bool] = lambda c: False, sequential: bool = False
+           ) -> Generator[tuple[Batch, Part], None, None]:
     from distributed import as_completed
 
     threads = max(1, sum(client.nthreads().values()))
@@ -461,7 +666,8 @@ def _dask(spec: CampaignSpec, values: np.ndarray, todo: list[Batch], client: Any
         return f
 
     try:
-        for g, f in _windowed(submit, lambda fs: next(finished), tasks(todo, threads), 2 * threads, skip):
+        work = tasks(todo, threads, 1 if sequential else None)
+        for g, f in _windowed(submit, lambda fs: next(finished), work, _window(threads, sequential), skip):
             part = f.result()
             flying.discard(f)
             f.release()
@@ -495,8 +701,10 @@ class Evaluator:
             self._pool = self._stack.enter_context(_process_pool(self.workers))
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self._stack.close()
+    def __exit__(self, *exc: Any) -> bool:
+        # the exception goes through the pool's context (:func:`_process_pool`), which shuts the pool
+        # down after it and names a broken pool
+        return bool(self._stack.__exit__(*exc))
 
     def rows(self, values: np.ndarray, controller: str, first_index: int = 0, seed_index: int | None = None
              ) -> list[dict[str, Any]]:
@@ -515,8 +723,11 @@ class Evaluator:
                                                              seed_index, known, pure=False) for v, i in chunks])
         else:
             assert self._pool is not None
-            parts = [f.result() for f in [self._pool.submit(evaluate_task, self.spec, v, i, controller, seed_index,
-                                                            known) for v, i in chunks]]
+            try:
+                parts = [f.result() for f in [self._pool.submit(evaluate_task, self.spec, v, i, controller,
+                                                                seed_index, known) for v, i in chunks]]
+            except BrokenProcessPool as exc:  # named here too: rows() may be called outside the with block
+                raise WorkerStartError(f"a worker process stopped before it could fly ({exc}); {GUARD_HINT}") from None
         return [r for part in parts for r in part]
 
 
@@ -524,13 +735,18 @@ class Sequential:
     """The state of a sequential campaign (``--until-bound P``): per controller the runs and the
     successes so far and its verdict (:func:`runtime.campaign.statistics.sequential_verdict`)."""
 
-    def __init__(self, spec: CampaignSpec, p: float, done: list[tuple[str, bool]]) -> None:
+    def __init__(self, spec: CampaignSpec, p: float, done: list[tuple[str, Outcome]]) -> None:
         self.p = p
         self.counts = {c: [0, 0] for c in spec.controllers}
+        self.errors = {c: 0 for c in spec.controllers}
         for ctrl, passed in done:
             self.add(ctrl, passed)
 
-    def add(self, ctrl: str, passed: bool) -> None:
+    def add(self, ctrl: str, passed: Outcome) -> None:
+        """One run's outcome; a run that raised (None) is counted apart, not as a success or a failure."""
+        if passed is None:
+            self.errors[ctrl] += 1
+            return
         self.counts[ctrl][0] += int(passed)
         self.counts[ctrl][1] += 1
 
@@ -548,11 +764,16 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
                  ) -> pa.Table:
     """Fly every run of ``spec`` not yet in ``out`` and write the table; returns it.
 
-    Nothing is written before the folder is known to be this campaign's (the manifest's and every
-    part's identity, :func:`_done_runs`) and the scheduler, if any, answers. A manifest that is
-    unreadable or not a JSON object is named and written again from the spec (the identity lives
+    The folder is held for this campaign throughout (:func:`folder_lock`: another running campaign's
+    folder is refused). Nothing is written into it before it is known to be this campaign's, or
+    this campaign at fewer runs of an extensible sampler (the manifest's and every part's identity,
+    :func:`check_identity`, :func:`_done_runs`), and the scheduler, if any, answers. A manifest that
+    is unreadable or not a JSON object is named and written again from the spec (the identity lives
     in the parts). With ``until_bound`` = P the campaign stops once every controller has a verdict on
-    the requirement P (:class:`Sequential`), the runs flown so far kept (resumable like any).
+    the requirement P (:class:`Sequential`), the runs flown so far kept (resumable like any); each
+    controller flies its tasks a batch each with at most one task per worker in flight, so it flies
+    at most that many batches past the batch in which its verdict falls. A file that cannot be
+    written raises :class:`CampaignWriteError` naming it, the parts written before it kept.
     """
     _stop_if_a_worker_imports_the_script()
     check_engine(workers, scheduler)
@@ -561,97 +782,132 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
         raise InputError(f"--until-bound must satisfy 0 < --until-bound < 1 (a success rate), got {until_bound!r}")
     lib = binding.load(auto_build=True)  # built once here, before any worker needs it
     if scheduler is None and (workers or os.cpu_count() or 1) > 1:
+        _check_main_importable()
         start_fork_server()
     man = manifest(spec, lib)
     ident = identity(man)
     man_path = out / MANIFEST
-    if man_path.exists():
-        old = _read_json(man_path)
-        if old is None:
-            warnings.warn(f"{man_path}: unreadable or not a JSON object; written again from the spec",
-                          RecoveredPartWarning, stacklevel=2)
-        elif old.get("spec_sha256") != man["spec_sha256"] or old.get("model_sha256") != man["model_sha256"]:
-            raise InputError(f"--out {out} holds another campaign (its manifest's spec or model differs); "
-                             "use another folder")
-    done_runs = _done_runs(out, ident)
-    seq = Sequential(spec, until_bound, [(c, bool(ok)) for (c, _), ok in done_runs.items()]) \
-        if until_bound is not None else None
-    with ExitStack() as stack:
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--out {out} cannot be created: {exc.strerror}") from None
+    with folder_lock(out), ExitStack() as stack:
+        if man_path.exists():
+            old = _read_json(man_path)
+            if old is None:
+                warnings.warn(f"{man_path}: unreadable or not a JSON object; written again from the spec",
+                              RecoveredPartWarning, stacklevel=2)
+            else:
+                check_identity(spec, ident, old, str(out), str(man_path))
+        done_runs = _done_runs(out, spec, ident)
+        seq = Sequential(spec, until_bound, [(c, ok) for (c, _), ok in done_runs.items()]) \
+            if until_bound is not None else None
         client = stack.enter_context(_dask_client(scheduler)) if scheduler else None
-        (out / PARTS).mkdir(parents=True, exist_ok=True)
-        (out / SERIES).mkdir(parents=True, exist_ok=True)
-        strict_json.write(man_path, man)
+        try:
+            (out / PARTS).mkdir(parents=True, exist_ok=True)
+            (out / SERIES).mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise CampaignWriteError(out / PARTS, exc) from None
+        _write_json(man_path, man)
         values = samples(spec)
         todo = _interleaved(batches(spec, done_runs))
         total = spec.runs * len(spec.controllers)
         done = len(done_runs)
 
-        def skip(ctrl: str) -> bool:  # a decided controller flies no further task
+        def decided(ctrl: str) -> bool:  # a decided controller flies no further task
             return seq is not None and seq.verdicts()[ctrl] is not None
 
         known = designs(spec, values[0])
-        engine = _dask(spec, values, todo, client, known, skip) if client is not None else _local(
-            spec, values, todo, workers or os.cpu_count() or 1, known, skip)
-        tally = Tally(spec, done_runs, total)
+        sequential = seq is not None
+        engine = _dask(spec, values, todo, client, known, decided, sequential) if client is not None else _local(
+            spec, values, todo, workers or os.cpu_count() or 1, known, decided, sequential)
+        stack.callback(engine.close)  # on an error: the pool shut down here, not when the generator is collected
+        tally = Tally(spec, done_runs, total, decided if sequential else None)
         tally.write(out)
         for (ctrl, _), part in engine:
-            _write_part(out, part, ident)
-            passed = part.passed
-            done += len(passed)
-            tally.add(ctrl, passed)
+            _write_part(out, part, ident, spec.runs)
+            outcomes = part_outcomes(part)
+            done += len(outcomes)
+            tally.add(ctrl, outcomes)
+            if seq is not None:
+                for ok in outcomes:
+                    seq.add(ctrl, ok)
             tally.write(out)
             if progress is not None:
                 progress(done, total, tally.line())
-            if seq is not None:
-                for ok in passed:
-                    seq.add(ctrl, ok)
-    return assemble(out)
+        tally.stopped = True
+        tally.write(out)
+        return assemble(out)
 
 
 class Tally:
     """A campaign's running count, for a user to read while it flies: per controller the runs and
-    passes so far (resumed ones included) with the 90 % Clopper-Pearson interval of the rate, the
-    throughput of this session and the time left at it. Written as ``progress.json`` after every
-    task (atomically), and as one line beside the progress bar."""
+    passes so far (resumed ones included) with the 90 % Clopper-Pearson interval of the rate, and
+    apart the runs that raised (``errors``: in no rate, its n or its interval); the throughput of
+    this session and the time left at it (null once the campaign has stopped, or when every
+    controller still to fly is decided). Written as ``progress.json`` after every task
+    (atomically), and as one line beside the progress bar."""
 
-    def __init__(self, spec: CampaignSpec, done: dict[tuple[str, int], bool], total: int) -> None:
-        self.counts = {c: [0, 0] for c in spec.controllers}  # [passed, runs]
+    def __init__(self, spec: CampaignSpec, done: dict[tuple[str, int], Outcome], total: int,
+                 decided: Callable[[str], bool] | None = None) -> None:
+        self.counts = {c: [0, 0] for c in spec.controllers}  # [passed, runs counted]
+        self.errors = {c: 0 for c in spec.controllers}
         for (c, _), ok in done.items():
-            self.counts[c][0] += int(ok)
-            self.counts[c][1] += 1
+            self._one(c, ok)
         self.total, self.start, self.resumed = total, time.monotonic(), len(done)
+        self.runs = spec.runs
+        self.decided = decided or (lambda c: False)
+        #: Set once the campaign flies no more: the time left is null then.
+        self.stopped = False
 
-    def add(self, ctrl: str, passed: list[bool]) -> None:
-        """One task's passes."""
-        self.counts[ctrl][0] += sum(passed)
-        self.counts[ctrl][1] += len(passed)
+    def _one(self, ctrl: str, ok: Outcome) -> None:
+        if ok is None:
+            self.errors[ctrl] += 1
+        else:
+            self.counts[ctrl][0] += int(ok)
+            self.counts[ctrl][1] += 1
+
+    def add(self, ctrl: str, outcomes: list[Outcome]) -> None:
+        """One task's outcomes (:data:`Outcome`)."""
+        for ok in outcomes:
+            self._one(ctrl, ok)
 
     def state(self) -> dict[str, Any]:
-        """The running count as strict-JSON-ready numbers."""
-        flown = sum(n for _, n in self.counts.values())
+        """The running count as strict-JSON-ready numbers (``eta_s`` None: no time left to tell)."""
+        flown = sum(n for _, n in self.counts.values()) + sum(self.errors.values())
         elapsed = time.monotonic() - self.start
         rate = (flown - self.resumed) / elapsed if elapsed > 0 else 0.0
+        left = sum(self.runs - n - self.errors[c] for c, (_, n) in self.counts.items() if not self.decided(c))
+        eta: float | None = None
+        if not self.stopped and left > 0:
+            eta = left / rate if rate > 0 else math.nan
         ctrls = {}
         for c, (k, n) in self.counts.items():
             lo, hi = clopper_pearson(k, n, 0.90) if n else (math.nan, math.nan)
-            ctrls[c] = {"runs": n, "passed": k, "rate": k / n if n else math.nan, "clopper_pearson_90": [lo, hi]}
+            ctrls[c] = {"runs": n, "passed": k, "errors": self.errors[c], "rate": k / n if n else math.nan,
+                        "clopper_pearson_90": [lo, hi]}
         return {"runs_done": flown, "runs_total": self.total, "elapsed_s": elapsed, "runs_per_s": rate,
-                "eta_s": (self.total - flown) / rate if rate > 0 else math.nan, "controllers": ctrls}
+                "eta_s": eta, "stopped": self.stopped, "controllers": ctrls}
 
     def line(self) -> str:
-        """The count in one line, e.g. ``neso 965/1000 (90 %: 95.4-97.4 %)``."""
+        """The count in one line, e.g. ``neso 965/1000 (90 %: 95.4-97.4 %)``, with ``, 2 raised``
+        after a controller with runs that raised."""
         parts = []
         for c, r in self.state()["controllers"].items():
             lo, hi = r["clopper_pearson_90"]
             parts.append(f"{c} {r['passed']}/{r['runs']}" + (f" (90 %: {lo * 100:.1f}-{hi * 100:.1f} %)"
-                                                             if r["runs"] else ""))
+                                                             if r["runs"] else "")
+                         + (f", {r['errors']} raised" if r["errors"] else ""))
         return ", ".join(parts)
 
     def write(self, out: Path) -> None:
         """``out/progress.json``, replaced atomically."""
-        tmp = out / (PROGRESS + ".tmp")
-        strict_json.write(tmp, self.state())
-        os.replace(tmp, out / PROGRESS)
+        _write_json(out / PROGRESS, self.state())
+
+
+def _write_json(path: Path, doc: Any) -> None:
+    """``doc`` as strict JSON at ``path``, replaced atomically (:func:`_replace_with`)."""
+    _replace_with(path, lambda tmp: strict_json.write(tmp, doc))
 
 
 def _read_json(path: Path) -> dict[str, Any] | None:
@@ -672,16 +928,44 @@ def assemble(out: Path) -> pa.Table:
     :data:`ROW_GROUP_ROWS` rows, streamed, so that the parts of a large campaign are never held
     twice. The parts' names
     order them by controller and first run and their runs do not overlap (checked): their order is
-    the table's; any other set of parts is concatenated and sorted in memory."""
+    the table's; any other set of parts is concatenated and sorted in memory, and a run two parts
+    hold is refused (:class:`InputError` naming them: a run counts once; a campaign run into the
+    folder sets one of them aside). The table's schema metadata is the campaign's identity, from
+    the folder's manifest (:func:`table_identity`)."""
     parts = sorted((out / PARTS).glob("*.parquet"))
     if not parts:
         raise InputError(f"{out}: no results yet")
-    tmp = out / (TABLE + ".tmp")
-    if not _stream_in_order(parts, tmp):
-        _assemble_any(parts, tmp)
-    os.replace(tmp, out / TABLE)
+    man = _read_json(out / MANIFEST) or {}
+    meta = {f"{_META_PREFIX}{k}": str(man[k]) for k in (*IDENTITY_KEYS, "runs") if k in man} or None
+
+    def write(tmp: Path) -> None:
+        if not _stream_in_order(parts, tmp, meta):
+            _assemble_any(parts, tmp, meta)
+
+    _replace_with(out / TABLE, write)
     # read back on one thread: reading its row groups in parallel took 2.5 times the memory at 100,000 runs
     return pq.read_table(out / TABLE, use_threads=False, pre_buffer=False)
+
+
+def table_identity(path: Path, flag: str = "--campaign") -> tuple[pa.Table, dict[str, str] | None]:
+    """A campaign table (a file, or a folder's :data:`TABLE`) and the identity it carries (its schema
+    metadata, written by :func:`assemble`; else the manifest beside it; None when neither gives
+    one). A missing or unreadable file is refused (:class:`InputError` naming ``flag``)."""
+    file = path / TABLE if path.is_dir() else path
+    if not file.is_file():
+        raise InputError(f"{flag} {path}: no campaign table ({TABLE}) there")
+    try:
+        table = pq.read_table(file)
+    except (pa.ArrowException, OSError) as exc:
+        raise InputError(f"{flag} {path}: {file} is not a readable Parquet table ({str(exc).splitlines()[0]})"
+                         ) from None
+    got = _part_identity(table.schema)
+    if all(got[k] for k in IDENTITY_KEYS):
+        return table, got
+    man = _read_json(file.parent / MANIFEST)
+    if man is not None and all(isinstance(man.get(k), str) for k in IDENTITY_KEYS):
+        return table, {k: str(man.get(k, "")) for k in (*IDENTITY_KEYS, "runs")}
+    return table, None
 
 
 def _keys(table: pa.Table) -> tuple[np.ndarray, np.ndarray]:
@@ -693,7 +977,7 @@ def _in_order(ctrl: np.ndarray, runs: np.ndarray) -> bool:
     return bool(np.all((ctrl[1:] > ctrl[:-1]) | ((ctrl[1:] == ctrl[:-1]) & (runs[1:] > runs[:-1]))))
 
 
-def _stream_in_order(parts: list[Path], tmp: Path) -> bool:
+def _stream_in_order(parts: list[Path], tmp: Path, meta: dict[str, str] | None) -> bool:
     """The common case of :func:`assemble` in one read of each part: every part with the first's
     schema and the parts in order, each written as a row group as it is read. False (``tmp`` to be
     written again) at the first part that is not."""
@@ -703,10 +987,10 @@ def _stream_in_order(parts: list[Path], tmp: Path) -> bool:
     first = read(parts[0])
     schema, last = first.schema, None
     group: list[pa.Table] = []
-    with pq.ParquetWriter(tmp, schema) as writer:
+    with pq.ParquetWriter(tmp, schema if meta is None else schema.with_metadata(meta)) as writer:
         for i, p in enumerate(parts):
             t = first if i == 0 else read(p)
-            if t.num_rows == 0 or not t.schema.equals(schema):
+            if t.num_rows == 0 or not t.schema.equals(schema, check_metadata=False):
                 return False
             ctrl, runs = _keys(t)
             if last is not None:
@@ -731,16 +1015,25 @@ def _conform(table: pa.Table, schema: pa.Schema) -> pa.Table:
     return pa.Table.from_arrays(cols, names=schema.names).cast(schema)
 
 
-def _assemble_any(parts: list[Path], tmp: Path) -> None:
+def _assemble_any(parts: list[Path], tmp: Path, meta: dict[str, str] | None) -> None:
     """:func:`assemble` for parts of differing schemas (unified, a column missing from a part is
-    null there) or out of order (sorted in memory)."""
+    null there) or out of order (sorted in memory); a run two parts hold is refused."""
     schema = pa.unify_schemas([pq.read_schema(p).remove_metadata() for p in parts], promote_options="permissive")
     keys = [_keys(pq.read_table(p, columns=["controller", "run"])) for p in parts]
-    if _in_order(np.concatenate([k[0] for k in keys]), np.concatenate([k[1] for k in keys])):
-        with pq.ParquetWriter(tmp, schema) as writer:
+    ctrl, runs = np.concatenate([k[0] for k in keys]), np.concatenate([k[1] for k in keys])
+    if _in_order(ctrl, runs):
+        with pq.ParquetWriter(tmp, schema if meta is None else schema.with_metadata(meta)) as writer:
             for p in parts:
                 writer.write_table(_conform(pq.read_table(p), schema))
-    else:
-        table = pa.concat_tables([pq.read_table(p) for p in parts], promote_options="permissive")
-        pq.write_table(table.sort_by([("controller", "ascending"), ("run", "ascending")]), tmp)
-        del table
+        return
+    owner = np.repeat(np.arange(len(parts)), [len(k[1]) for k in keys])
+    order = np.lexsort((runs, ctrl))
+    same = np.flatnonzero((ctrl[order][1:] == ctrl[order][:-1]) & (runs[order][1:] == runs[order][:-1]))
+    if len(same):
+        i, j = order[same[0]], order[same[0] + 1]
+        raise InputError(f"{parts[owner[i]]} and {parts[owner[j]]} both hold run {ctrl[i]} {runs[i]}: a run counts "
+                         "once; run the campaign into the folder again, which sets the part that repeats runs aside")
+    table = pa.concat_tables([pq.read_table(p) for p in parts], promote_options="permissive")
+    pq.write_table(table.sort_by([("controller", "ascending"), ("run", "ascending")]).replace_schema_metadata(meta),
+                   tmp)
+    del table

@@ -31,11 +31,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 import pyarrow as pa
-import pyarrow.parquet as pq
 from scipy.optimize import differential_evolution
 
 from runtime import strict_json
-from runtime.campaign.engine import TABLE, Evaluator
+from runtime.backend import binding
+from runtime.campaign.engine import Evaluator, identity_runs, table_identity
 from runtime.campaign.runner import base_document, criteria_margins, document_for
 from runtime.campaign.sampling import run_seed, samples
 from runtime.campaign.spec import CampaignSpec
@@ -102,6 +102,26 @@ class Box:
         """Unit coordinates of values (k, dispersions), clipped to the box."""
         v = np.atleast_2d(values)[:, self.free]
         return np.asarray(np.clip((v - self.lo[self.free]) / (self.hi[self.free] - self.lo[self.free]), 0.0, 1.0))
+
+
+def campaign_table(spec: CampaignSpec, campaign: Path) -> pa.Table:
+    """The table of ``--campaign`` (a campaign folder or its table), refused (:class:`InputError`)
+    unless it is a readable Parquet table of a campaign of ``spec`` on this model, at any number of
+    runs (its identity: :func:`runtime.campaign.engine.table_identity`)."""
+    table, got = table_identity(campaign)
+    if got is None:
+        raise InputError(f"--campaign {campaign}: the table carries no campaign identity and has no manifest.json "
+                         "beside it, so it cannot be told to be of this spec; give the campaign's folder")
+    lib = binding.load(auto_build=True)
+    ident = {"spec_sha256": spec.digest, "model_sha256": lib.manifest["model_sha256"]}
+    runs = identity_runs(got.get("runs"))
+    if got["model_sha256"] != ident["model_sha256"] or got["spec_sha256"] != (
+            spec.digest if runs is None else dataclasses.replace(spec, runs=runs).digest):
+        raise InputError(f"--campaign {campaign} holds another campaign (spec {got['spec_sha256'][:12]}, model "
+                         f"{got['model_sha256'][:12]}), not one of this spec ({spec.name}, at any runs) on this model "
+                         f"({ident['model_sha256'][:12]}): its worst runs are not this configuration's; give a "
+                         "campaign of this spec")
+    return table
 
 
 def campaign_worst(spec: CampaignSpec, table: pa.Table, controller: str, k: int) -> tuple[Array, list[float]]:
@@ -267,10 +287,7 @@ def search(spec: CampaignSpec, out: Path, budget: int, trials: int = 1, controll
     seeds_vals: Array | None = None
     campaign_worst_rob: float | None = None
     if campaign is not None:
-        path = campaign / TABLE if campaign.is_dir() else campaign
-        if not path.is_file():
-            raise InputError(f"--campaign {campaign}: no campaign table ({TABLE}) there")
-        seeds_vals, robs = campaign_worst(spec, pq.read_table(path), controller, 5 * Box(spec).dims)
+        seeds_vals, robs = campaign_worst(spec, campaign_table(spec, campaign), controller, 5 * Box(spec).dims)
         campaign_worst_rob = robs[0]
     results = []
     with Evaluator(spec, workers, scheduler) as ev:

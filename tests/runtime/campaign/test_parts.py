@@ -92,10 +92,13 @@ def test_parts_of_differing_schemas_or_out_of_order_take_the_general_path(tmp_pa
     t = engine.assemble(_folder(tmp_path / "schemas", parts))
     assert _table_rows(t) == _expected(parts)
     assert t.column("note").to_pylist() == [None, None, None, "x"]
-    # overlapping parts (run 1 twice): not in order, so sorted in memory, every row kept
+    # overlapping parts (run 1 twice): refused, both named (a run counts once), no table written
     overlapping = [[_row("neso", i) for i in (0, 1)], [_row("neso", i) for i in (1, 2)]]
-    t = engine.assemble(_folder(tmp_path / "overlap", overlapping))
-    assert _table_rows(t) == _expected(overlapping)
+    out = _folder(tmp_path / "overlap", overlapping)
+    with pytest.raises(InputError, match=r"neso-0000000-0000001\.parquet and .*neso-0000001-0000002\.parquet both "
+                                         r"hold run neso 1: a run counts once"):
+        engine.assemble(out)
+    assert not (out / engine.TABLE).exists() and not list(out.glob("*.tmp"))
 
 
 def test_an_empty_folder_has_no_table(tmp_path: Path) -> None:
