@@ -910,6 +910,19 @@ def _write_json(path: Path, doc: Any) -> None:
     _replace_with(path, lambda tmp: strict_json.write(tmp, doc))
 
 
+def counted(table: pa.Table) -> dict[str, tuple[int, int, int]]:
+    """Per controller of a campaign table: its passes and runs as a rate counts them, and apart its
+    runs that raised (``status`` beginning with "error:"), as (passed, runs, errors)."""
+    out: dict[str, list[int]] = {}
+    for c, ok, e in zip(table.column("controller").to_pylist(), table.column("passed").to_pylist(), _errors(table)):
+        k = out.setdefault(c, [0, 0, 0])
+        if e:
+            k[2] += 1
+        else:
+            k[0], k[1] = k[0] + int(bool(ok)), k[1] + 1
+    return {c: (k[0], k[1], k[2]) for c, k in out.items()}
+
+
 def _read_json(path: Path) -> dict[str, Any] | None:
     """A manifest read back; None when it is not a readable JSON object."""
     try:

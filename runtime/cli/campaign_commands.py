@@ -78,9 +78,11 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     path = report.write_report(spec, table, out)
     s = report.summary(spec, table)
     if args.until_bound is not None:
-        for r in s["controllers"].values():
-            r["until_bound"] = {"p": args.until_bound, "verdict": statistics.sequential_verdict(
-                r["passed"], r["runs"], args.until_bound) or "undecided at the spec's runs"}
+        counts = engine.counted(table)
+        for ctrl, r in s["controllers"].items():
+            k, n, errors = counts.get(ctrl, (0, 0, 0))  # a run that raised is no success and no failure
+            verdict = statistics.sequential_verdict(k, n, args.until_bound) or "undecided at the spec's runs"
+            r["until_bound"] = {"p": args.until_bound, "runs": n, "errors": errors, "verdict": verdict}
     if args.json:
         print(strict_json.dumps(s))
     else:

@@ -339,3 +339,28 @@ def test_a_script_from_standard_input_is_told_to_be_saved_to_a_file(tmp_path: Pa
     assert "REFUSED:" in p.stdout and "read from standard input" in p.stdout, (p.stdout, p.stderr)
     assert "save the script to a file" in p.stdout and "workers=1" in p.stdout
     assert "Traceback" not in p.stderr, p.stderr
+
+
+# the report's correlations of a column that is constant over these few runs warn (report.py's own)
+@pytest.mark.filterwarnings("ignore::scipy.stats.ConstantInputWarning")
+def test_the_command_s_verdict_counts_runs_that_raised_apart(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                             capsys: pytest.CaptureFixture[str]) -> None:
+    p = tmp_path / "seq.toml"
+    text = SMALL.replace("{sampler}", "random").replace("runs = 6", "runs = 40")
+    p.write_text(text.replace('controllers = ["neso", "backstepping"]', 'controllers = ["neso"]'))
+    real = runner.fly_summary
+
+    def odd_raise(sc: Any, *args: Any, **kw: Any) -> Any:
+        if int(sc.name.rsplit("-", 1)[1]) % 2:
+            raise RuntimeError("injected")
+        return real(sc, *args, **kw)
+
+    monkeypatch.setattr(runner, "fly_summary", odd_raise)
+    out = tmp_path / "s"
+    assert main(["campaign", str(p), "--until-bound", "0.5", "--workers", "1", "--out", str(out), "--json"]) == 0
+    ub = json.loads(capsys.readouterr().out)["controllers"]["neso"]["until_bound"]
+    table = pq.read_table(out / engine.TABLE)
+    # every other run raised and every flown one passed: "met" on the flown ones alone (with the
+    # raised ones as failures the rate is a half, and the lower bound stays below 0.5)
+    assert ub["errors"] == table.num_rows // 2 and ub["runs"] == table.num_rows - ub["errors"]
+    assert ub["verdict"] == "met" == sequential_verdict(ub["runs"], ub["runs"], 0.5)
