@@ -268,11 +268,12 @@ def _set_aside(path: Path, reason: str) -> None:
                   stacklevel=3)
 
 
-def _read_part(path: Path, columns: list[str] | None, spec: CampaignSpec, ident: dict[str, str], out: Path
-               ) -> pa.Table | None:
+def _read_part(path: Path, columns: list[str] | None, spec: CampaignSpec, ident: dict[str, str], out: Path,
+               runs: int | None = None) -> pa.Table | None:
     """A part's table (those of ``columns`` it has, with the part's schema metadata), or None after
     setting aside an unreadable or empty one. A part of another campaign (or without an identity) is
-    refused (:func:`check_identity`): it is that campaign's data."""
+    refused (:func:`check_identity`): it is that campaign's data. ``runs``: the campaign's runs a
+    part without its own (written before parts carried them) belongs to, from the manifest."""
     try:
         pf = pq.ParquetFile(path)
         names = set(pf.schema_arrow.names)
@@ -281,7 +282,10 @@ def _read_part(path: Path, columns: list[str] | None, spec: CampaignSpec, ident:
     except (pa.ArrowException, OSError) as exc:
         _set_aside(path, f"unreadable Parquet ({str(exc).splitlines()[0]})")
         return None
-    check_identity(spec, ident, _part_identity(pf.schema_arrow), str(out), str(path))
+    got = _part_identity(pf.schema_arrow)
+    if not got["runs"] and runs is not None:
+        got["runs"] = str(runs)
+    check_identity(spec, ident, got, str(out), str(path))
     if table.num_rows == 0:
         _set_aside(path, "holds no rows")
         return None
@@ -340,18 +344,20 @@ def part_outcomes(part: Part) -> list[Outcome]:
     return _outcomes(part.columns["passed"], [isinstance(v, str) and v.startswith("error:") for v in status])
 
 
-def _done_runs(out: Path, spec: CampaignSpec, ident: dict[str, str]) -> dict[tuple[str, int], Outcome]:
+def _done_runs(out: Path, spec: CampaignSpec, ident: dict[str, str], runs: int | None = None
+               ) -> dict[tuple[str, int], Outcome]:
     """The (controller, run) pairs the folder's parts hold, each with its outcome. Each part is
     checked: its identity (another campaign's is refused), readable, non-empty, its rows runs of
     this spec (:func:`_damage`), none of them held by a part read before it (the engine's own names
     first, so that a stray copy is the one set aside), and its signals' part there and whole when
-    it has signals; an unusable part is set aside (:func:`_set_aside`) and its runs flown again."""
+    it has signals; an unusable part is set aside (:func:`_set_aside`) and its runs flown again.
+    ``runs``: the manifest's (:func:`_read_part`)."""
     parts = sorted((out / PARTS).glob("*.parquet"), key=lambda p: (not _PART_NAME.match(p.name), p.name)) \
         if (out / PARTS).exists() else []
     done: dict[tuple[str, int], Outcome] = {}
     owner: dict[tuple[str, int], str] = {}
     for p in parts:
-        t = _read_part(p, ["controller", "run", "passed", "status"], spec, ident, out)
+        t = _read_part(p, ["controller", "run", "passed", "status"], spec, ident, out, runs)
         if t is None:
             continue
         why = _damage(t, spec)
@@ -369,7 +375,7 @@ def _done_runs(out: Path, spec: CampaignSpec, ident: dict[str, str]) -> dict[tup
             if not sp.exists():
                 _set_aside(p, f"its signals {SERIES}/{p.name} are missing")
                 continue
-            sig = _read_part(sp, ["controller", "run"], spec, ident, out)
+            sig = _read_part(sp, ["controller", "run"], spec, ident, out, runs)
             if sig is None or sig.num_rows != t.num_rows:
                 if p.exists():
                     _set_aside(p, f"its signals {SERIES}/{p.name} are unusable")
@@ -792,14 +798,13 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
     except OSError as exc:
         raise InputError(f"--out {out} cannot be created: {exc.strerror}") from None
     with folder_lock(out), ExitStack() as stack:
-        if man_path.exists():
-            old = _read_json(man_path)
-            if old is None:
-                warnings.warn(f"{man_path}: unreadable or not a JSON object; written again from the spec",
-                              RecoveredPartWarning, stacklevel=2)
-            else:
-                check_identity(spec, ident, old, str(out), str(man_path))
-        done_runs = _done_runs(out, spec, ident)
+        old = _read_json(man_path) if man_path.exists() else None
+        if man_path.exists() and old is None:
+            warnings.warn(f"{man_path}: unreadable or not a JSON object; written again from the spec",
+                          RecoveredPartWarning, stacklevel=2)
+        elif old is not None:
+            check_identity(spec, ident, old, str(out), str(man_path))
+        done_runs = _done_runs(out, spec, ident, identity_runs(old.get("runs")) if old is not None else None)
         seq = Sequential(spec, until_bound, [(c, ok) for (c, _), ok in done_runs.items()]) \
             if until_bound is not None else None
         client = stack.enter_context(_dask_client(scheduler)) if scheduler else None

@@ -233,6 +233,17 @@ def test_an_undecided_sequential_campaign_of_a_random_sampler_is_extended_by_mor
     assert json.loads((out / engine.MANIFEST).read_text())["runs"] == 30
 
 
+def test_a_folder_whose_parts_do_not_carry_their_runs_is_extended_by_its_manifest_s(tmp_path: Path) -> None:
+    out = tmp_path / "c"
+    engine.run_campaign(_spec(tmp_path, "sobol", runs=4), out, workers=1)
+    for p in (out / engine.PARTS).glob("*.parquet"):  # parts as written before they carried the runs
+        t = pq.read_table(p)
+        pq.write_table(t.replace_schema_metadata({k: v for k, v in t.schema.metadata.items() if k != b"hgv.runs"}), p)
+    got = engine.run_campaign(_spec(tmp_path, "sobol", runs=8), out, workers=1)
+    want = engine.run_campaign(_spec(tmp_path, "sobol", runs=8), tmp_path / "fresh", workers=1)
+    assert _same(_table_of(got), _table_of(want))
+
+
 def test_a_campaign_whose_samples_change_with_the_runs_is_not_extended_and_fewer_runs_are_refused(
         tmp_path: Path) -> None:
     out = tmp_path / "c"
@@ -319,7 +330,10 @@ except runtime.WorkerStartError as exc:
 """
 
 
-@pytest.mark.parametrize("call", ['worst_case("standard", budget=10, workers=2)'])
+@pytest.mark.parametrize("call", ['worst_case("standard", budget=10, workers=2)',
+                                  'envelope(altitude="30000:40000:2", speed="3000:4000:2", workers=2)',
+                                  'tune("standard", candidates=2, runs=2, workers=2)',
+                                  'rare_event("standard", per_level=100, repeats=1, workers=2)'])
 def test_a_script_without_a_main_guard_is_told_so_by_a_search_quietly(tmp_path: Path, call: str) -> None:
     script = tmp_path / "unguarded.py"
     script.write_text(GUARDLESS.format(call=call))
