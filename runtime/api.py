@@ -15,7 +15,9 @@ Campaign workers are separate processes that import the calling script again (Py
 ``forkserver`` start method, ``spawn`` where there is none):
 in a script, call :func:`run_campaign` and the clearance functions under ``if __name__ == "__main__":``
 (a notebook needs nothing). Without the guard the call stops with a :class:`WorkerStartError`
-that says so, or use ``workers=1``, which runs in this process.
+that says so, or use ``workers=1``, which runs in this process. A script read from standard input
+(``python - < script``) cannot be imported again: the call stops with a :class:`WorkerStartError`
+that says to save it to a file (or to use ``workers=1``).
 """
 
 from __future__ import annotations
@@ -150,7 +152,7 @@ def _folder(out: str | Path | None) -> Iterator[Path]:
         path = validation.output_dir("out", out)
         try:
             yield path
-        except (InputError, VehicleError, KeyboardInterrupt):  # as the command line's refusals
+        except (InputError, VehicleError, WorkerStartError, KeyboardInterrupt):  # as the command line's refusals
             validation.remove_if_empty(created)
             raise
         return

@@ -330,7 +330,7 @@ except runtime.WorkerStartError as exc:
 """
 
 
-@pytest.mark.parametrize("call", ['worst_case("standard", budget=10, workers=2)',
+@pytest.mark.parametrize("call", ['worst_case("standard", budget=10, workers=2, out="w")',
                                   'envelope(altitude="30000:40000:2", speed="3000:4000:2", workers=2)',
                                   'tune("standard", candidates=2, runs=2, workers=2)',
                                   'rare_event("standard", per_level=100, repeats=1, workers=2)'])
@@ -342,6 +342,7 @@ def test_a_script_without_a_main_guard_is_told_so_by_a_search_quietly(tmp_path: 
                        env=env)
     assert "REFUSED:" in p.stdout and 'if __name__ == "__main__":' in p.stdout, (p.stdout, p.stderr)
     assert "Traceback" not in p.stderr, p.stderr  # the workers end quietly
+    assert not (tmp_path / "w").exists()  # the folder the call made is removed again
 
 
 def test_a_script_from_standard_input_is_told_to_be_saved_to_a_file(tmp_path: Path) -> None:
