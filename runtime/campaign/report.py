@@ -24,7 +24,7 @@ import pyarrow as pa
 from scipy import stats
 
 from runtime import strict_json
-from runtime.campaign.runner import ERROR_STATUS, base_document, column_factors, document_for, flown_dispersions
+from runtime.campaign.runner import base_document, column_factors, document_for, flown_dispersions, raised
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.campaign.statistics import clopper_pearson, lower_bound, runs_needed
@@ -44,14 +44,6 @@ def _median(v: np.ndarray) -> float | None:
     return float(np.median(v)) if v.size else None
 
 
-def raised(cols: Columns) -> np.ndarray:
-    """Per row, whether the run raised (its ``error`` column; a table without one: its status)."""
-    if "error" in cols:
-        # null: a part written without the column
-        return np.asarray([e is not None and bool(e) for e in cols["error"]], dtype=bool)
-    return np.asarray([str(s).startswith(ERROR_STATUS) for s in cols["status"]], dtype=bool)
-
-
 #: The runs that raised a summary lists by their status, at most.
 MAX_ERRORS_LISTED = 10
 
@@ -67,7 +59,7 @@ def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
                            "base_scenario": spec.scenario,
                            "dispersions": flown_dispersions(spec, base_document(spec))}
     ctrl_col = np.asarray(cols["controller"])
-    error = raised(cols)
+    error = np.asarray([raised(st) for st in cols["status"]], dtype=bool)
     middles = [0.5 * sum(d.bounds()) * f for d, f in zip(spec.dispersions, column_factors(spec, base_document(spec)))]
     for ctrl in spec.controllers:
         errs = (ctrl_col == ctrl) & error

@@ -342,6 +342,11 @@ def run_one(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index:
 ERROR_STATUS = "error: "
 
 
+def raised(status: object) -> bool:
+    """Whether a row's ``status`` is that of a run that raised (:func:`_failed`): counted in no rate."""
+    return isinstance(status, str) and status.startswith(ERROR_STATUS)
+
+
 def _failed(spec: CampaignSpec, row: dict[str, Any], exc: Exception) -> None:
     """Mark ``row`` as a run that raised ``exc``: a run must never stop the campaign, its row says why.
     It was not flown to the end, so it neither passed nor failed a criterion: its ``error`` is true,

@@ -32,11 +32,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 import pyarrow as pa
-import pyarrow.parquet as pq
 from scipy.optimize import differential_evolution
 
 from runtime import strict_json, validation
-from runtime.campaign.engine import TABLE, Evaluator
+from runtime.backend import binding
+from runtime.campaign.engine import Evaluator, identity_runs, table_identity
 from runtime.campaign.runner import base_document, column_factors, criteria_margins, document_for
 from runtime.campaign.sampling import run_seed, samples
 from runtime.campaign.spec import CampaignSpec
@@ -105,6 +105,27 @@ class Box:
         return np.asarray(np.clip((v - self.lo[self.free]) / (self.hi[self.free] - self.lo[self.free]), 0.0, 1.0))
 
 
+def campaign_table(spec: CampaignSpec, campaign: Path, name: str = "--campaign") -> pa.Table:
+    """The table of ``--campaign`` (a campaign folder or its table), refused (:class:`InputError`)
+    unless it is a readable Parquet table of a campaign of ``spec`` on this model, at any number of
+    runs (its identity: :func:`runtime.campaign.engine.table_identity`); ``name``: the setting's
+    name in the messages."""
+    table, got = table_identity(campaign, name)
+    if got is None:
+        raise InputError(f"{name} {campaign}: the table carries no campaign identity and has no manifest.json "
+                         "beside it, so it cannot be told to be of this spec; give the campaign's folder")
+    lib = binding.load(auto_build=True)
+    ident = {"spec_sha256": spec.digest, "model_sha256": lib.manifest["model_sha256"]}
+    runs = identity_runs(got.get("runs"))
+    if got["model_sha256"] != ident["model_sha256"] or got["spec_sha256"] != (
+            spec.digest if runs is None else dataclasses.replace(spec, runs=runs).digest):
+        raise InputError(f"{name} {campaign} holds another campaign (spec {got['spec_sha256'][:12]}, model "
+                         f"{got['model_sha256'][:12]}), not one of this spec ({spec.name}, at any runs) on this model "
+                         f"({ident['model_sha256'][:12]}): its worst runs are not this configuration's; give a "
+                         "campaign of this spec")
+    return table
+
+
 def campaign_worst(spec: CampaignSpec, table: pa.Table, controller: str, k: int, name: str = "--campaign"
                    ) -> tuple[Array, list[float]]:
     """The k worst runs of ``controller`` in a campaign table of ``spec``: their samples and
@@ -113,10 +134,11 @@ def campaign_worst(spec: CampaignSpec, table: pa.Table, controller: str, k: int,
     missing = [key for key in keys if key not in table.column_names]
     if missing:
         raise InputError(f"{name}: the table is not of this spec (no column {missing[0]!r})")
-    rows = [r for r in table.select(["controller", "run", "robustness", *keys]).to_pylist()
-            if r["controller"] == controller]
+    flag = ["error"] if "error" in table.column_names else []
+    rows = [r for r in table.select(["controller", "run", "robustness", *keys, *flag]).to_pylist()
+            if r["controller"] == controller and not r.get("error")]  # a run that raised tells nothing of its point
     if not rows:
-        raise InputError(f"{name}: the table has no runs of controller {controller!r}")
+        raise InputError(f"{name}: the table has no runs of controller {controller!r} flown to their end")
     worst = sorted(rows, key=lambda r: (r["robustness"], r["run"]))[:k]
     flown = np.array([[r[key] for key in keys] for r in worst], dtype=np.float64).reshape(len(worst), len(keys))
     # the table holds the values flown: a factor key's sample times the base value (column_factors)
@@ -273,10 +295,8 @@ def search(spec: CampaignSpec, out: Path, budget: int, trials: int = 1, controll
     seeds_vals: Array | None = None
     campaign_worst_rob: float | None = None
     if campaign is not None:
-        path = campaign / TABLE if campaign.is_dir() else campaign
-        if not path.is_file():
-            raise InputError(f"{names['campaign']} {campaign}: no campaign table ({TABLE}) there")
-        seeds_vals, robs = campaign_worst(spec, pq.read_table(path), controller, 5 * Box(spec).dims, names["campaign"])
+        seeds_vals, robs = campaign_worst(spec, campaign_table(spec, campaign, names["campaign"]), controller,
+                                          5 * Box(spec).dims, names["campaign"])
         campaign_worst_rob = robs[0]
     results = []
     with Evaluator(spec, workers, scheduler) as ev:

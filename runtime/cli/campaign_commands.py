@@ -78,9 +78,10 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     path = report.write_report(spec, table, out)
     s = report.summary(spec, table)
     if args.until_bound is not None:
-        for r in s["controllers"].values():
-            r["until_bound"] = {"p": args.until_bound, "verdict": statistics.sequential_verdict(
-                r["passed"], r["runs"], args.until_bound) or "undecided at the spec's runs"}
+        for r in s["controllers"].values():  # the summary counts a run that raised apart: no success, no failure
+            verdict = statistics.sequential_verdict(r["passed"], r["runs"], args.until_bound) or \
+                "undecided at the spec's runs"
+            r["until_bound"] = {"p": args.until_bound, "runs": r["runs"], "errors": r["errors"], "verdict": verdict}
     if args.json:
         print(strict_json.dumps(s))
     else:
