@@ -206,6 +206,11 @@ def _g(v: Any) -> str:
     return f"[{', '.join(_g(x) for x in v)}]" if isinstance(v, list) else f"{v:g}"
 
 
+def _percent(rate: float) -> str:
+    """A rate in percent, ``null`` where no run was flown to its end."""
+    return strict_json.shown(rate * 100 if math.isfinite(rate) else None, ".2f") + " %"
+
+
 def _args(args: dict[str, Any]) -> str:
     return ", ".join(f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in args.items())
 
@@ -231,7 +236,7 @@ def write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
              "", "| controller | passed | rate | 90 % interval | 95 % interval | one-sided 90 % lower bound |",
              "|---|---|---|---|---|---|"]
     for ctrl, r in s["controllers"].items():
-        lines.append(f"| {ctrl} | {r['passed']}/{r['runs']} | {r['rate'] * 100:.2f} % | "
+        lines.append(f"| {ctrl} | {r['passed']}/{r['runs']} | {_percent(r['rate'])} | "
                      f"{_fmt(r['clopper_pearson_90'])} | {_fmt(r['clopper_pearson_95'])} | "
                      f"{r['lower_bound_90'] * 100:.2f} % |")
     for ctrl, r in s["controllers"].items():

@@ -9,7 +9,6 @@ parser like any file, so a run exported as TOML flies bit for bit the same.
 
 from __future__ import annotations
 
-import functools
 import math
 import signal
 import tomllib
@@ -53,10 +52,11 @@ INTEGER_KEYS = {("controller_params", "window"), ("sensor", "delay")}
 
 
 def base_document(spec: CampaignSpec) -> dict[str, Any]:
-    """The base scenario's parsed TOML (malformed TOML refused, naming the file)."""
+    """The base scenario's parsed TOML (malformed TOML refused, naming the file; a vehicle file
+    beside it named by its absolute path, :func:`runtime.sim.scenario.with_vehicle_beside`)."""
     path = spec.scenario_path()
     try:
-        return tomllib.loads(path.read_text())
+        return scn.with_vehicle_beside(tomllib.loads(path.read_text()), path)
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise SpecError(f"{spec.source}: its base scenario {path} is malformed TOML: {exc}") from None
 
@@ -88,20 +88,13 @@ def check_dispersible(spec: CampaignSpec, d: Dispersion) -> None:
                             f"integers and no op = \"scale\", got op = \"{d.op}\", dist = \"{d.dist}\" {d.args}")
 
 
-@functools.lru_cache(maxsize=1)
-def _shipped_nominal() -> dict[str, Any]:
-    return document.load("nominal")
-
-
 def reference_value(key: str) -> Any:
-    """What ``key`` is unless a scenario changes it: the schema's default (:func:`runtime.sim.document.default`),
-    else the shipped ``nominal`` scenario's value; None where neither gives one. One element of a list for an
-    indexed key."""
+    """What ``key`` is unless a scenario changes it: the schema's default
+    (:func:`runtime.sim.document.default`; one element of a list for an indexed key), None where
+    the schema has none (``initial.*``, ``command.*``, ``disturbance.moment_N_m``: every scenario
+    gives its own)."""
     table, name, i = document.parse_key(key)
     ref = document.default(table, name)
-    if ref is None:
-        t = _shipped_nominal() if table is None else _shipped_nominal().get(table, {})
-        ref = t.get(name) if isinstance(t, dict) else None
     if i is not None:
         return ref[i] if isinstance(ref, list) and i < len(ref) else None
     return ref
@@ -123,22 +116,34 @@ def flown_ops(spec: CampaignSpec, base: dict[str, Any]) -> list[str]:
     times the sample) or "set" (the sample). An "auto" dispersion (:data:`runtime.campaign.spec.OPS`)
     of a factor key (:func:`runtime.sim.document.is_factor`) composes with the base: "scale"; of any
     other key it sets the sample, which is refused (SpecError naming the key, the base's value, the
-    default and the box) where the base gives the key another value than :func:`reference_value`:
-    the dispersion would discard it without a word."""
+    default and the box) where the key has no default or the base gives it another value than its
+    default (:func:`reference_value`), unless every value the dispersion gives is the base's: the
+    dispersion would discard the base's value without a word."""
     ops = []
+    ramped = {r.get("param"): r for r in base.get("plant_ramp", []) if isinstance(r, dict)}
     for d in spec.dispersions:
         table, name, i = d.path
+        if table == "plant" and name in ramped:
+            r = ramped[name]
+            raise SpecError(f"{spec.source}: dispersion key '{d.key}': the base scenario ramps {name} to {r.get('to')} "
+                            f"from {r.get('start_s')} s, so every run would end the ramp at that value whatever it "
+                            "drew; disperse a key the base does not ramp")
         if d.op != "auto":
             ops.append(d.op)
             continue
         if document.is_factor(table, name):
+            if base_value(spec, base, d) == 0:
+                raise SpecError(f"{spec.source}: dispersion key '{d.key}' ({_box_text(d)}) multiplies the base "
+                                "scenario's value 0, so it would disperse nothing; write op = \"set\" to fly the box "
+                                "as written")
             ops.append("scale")
             continue
         cur = base_value(spec, base, d)
         mine = cur[i] if i is not None else cur
         ref = reference_value(d.key)
-        if ref is None or mine != ref:
-            told = "it has no default" if ref is None else f"the key's default: {ref!r}"
+        same = all(v == mine for v in (_support(d) if d.dist in ("fixed", "choice") else [math.nan]))
+        if (ref is None or mine != ref) and not same:  # a fixed value equal to the base's discards nothing
+            told = "a key every scenario gives its own value" if ref is None else f"the key's default: {ref!r}"
             raise SpecError(f"{spec.source}: dispersion key '{d.key}' ({_box_text(d)}) would replace the base "
                             f"scenario's value {mine!r} ({told}); write op = \"set\" to fly the box as written, "
                             "or op = \"scale\" to disperse around the base's value")
@@ -174,7 +179,8 @@ def flown_dispersions(spec: CampaignSpec, base: dict[str, Any]) -> list[dict[str
             flown = [sorted([float(v) * lo, float(v) * hi]) for v in (b if isinstance(b, list) else [b])]
             flown = flown if isinstance(b, list) else flown[0]
         out.append({"key": d.key, "op": d.op, "flown_as": "base value × sample" if op == "scale" else "sample",
-                    "base_value": b, "dist": d.dist, "args": d.args, "box_flown": flown})
+                    "base_value": b, "dist": d.dist, "args": d.args, "box_flown": flown,
+                    "box_is": "mean ± 4 sd (a normal is unbounded)" if d.dist == "normal" else "the support"})
     return out
 
 
@@ -210,19 +216,27 @@ def document_for(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, i
     return doc
 
 
+#: How far out :func:`check_spec` checks a normal dispersion [sd]: a sample beyond it (2e-9 of them)
+#: that makes an invalid scenario is a run that raises.
+NORMAL_CHECKED_SD = 6.0
+
+
 def _support(d: Dispersion) -> list[float]:
     """The values a dispersion can give that the check flies: each choice, the fixed value, or the
-    ends and the middle of a continuous distribution's box."""
+    ends and the middle of a continuous distribution's box (a normal's: ±:data:`NORMAL_CHECKED_SD`)."""
     if d.dist == "choice":
         return [float(v) for v in d.args["values"]]
     if d.dist == "fixed":
         return [float(d.args["value"])]
+    if d.dist == "normal":  # unbounded: checked out to ±6 sd (beyond: 2e-9 of the samples)
+        m, sd = float(d.args["mean"]), float(d.args["sd"])
+        return [m - NORMAL_CHECKED_SD * sd, m, m + NORMAL_CHECKED_SD * sd]
     lo, hi = d.bounds()
     return [lo, 0.5 * (lo + hi), hi]
 
 
 #: The most dispersions of one table whose joint corners :func:`check_spec` parses (2**12 corners);
-#: beyond it, the corners of every pair of them.
+#: beyond it, the corners of every pair of them and of each parameter's elements together.
 MAX_JOINT = 12
 
 
@@ -230,9 +244,11 @@ def _trials(spec: CampaignSpec) -> list[np.ndarray]:
     """The samples :func:`check_spec` parses: the middle of the box; each dispersion alone at each of
     its support's values; and the joint corners (each dispersion at an end of its support) of the
     dispersions of each table: a table's conditions may tie its keys together (the observer's
-    sub-step bound is a function of its four gains and the period, each monotone in them, so that
-    its worst case is a corner). A table with more than :data:`MAX_JOINT` dispersed keys: every
-    pair's corners."""
+    sub-step bound |h·λ| is a function of its four entries and the period that grows with β1 and,
+    in β2, δ and a, first falls and then rises, so that its largest value over a box is at a
+    corner). A table with more than :data:`MAX_JOINT` dispersed keys: every pair's corners and the
+    joint corners of each parameter's elements (``neso2[1]``, ``[2]`` and ``[3]`` are one
+    condition's)."""
     import itertools
 
     supports = [_support(d) for d in spec.dispersions]
@@ -244,11 +260,14 @@ def _trials(spec: CampaignSpec) -> list[np.ndarray]:
             v[j] = value
             trials.append(v)
     by_table: dict[str, list[int]] = {}
+    by_name: dict[tuple[str, str], list[int]] = {}
     for j, d in enumerate(spec.dispersions):
         if len(supports[j]) > 1:
             by_table.setdefault(d.path[0], []).append(j)
-    for cols in by_table.values():
-        groups = [cols] if len(cols) <= MAX_JOINT else [list(p) for p in itertools.combinations(cols, 2)]
+            by_name.setdefault(d.path[:2], []).append(j)
+    for table, cols in by_table.items():
+        groups = [cols] if len(cols) <= MAX_JOINT else [list(p) for p in itertools.combinations(cols, 2)] + [
+            g for (t, _), g in by_name.items() if t == table]  # and a parameter's elements together (a NESO group)
         for g in groups:
             if len(g) < 2:
                 continue
@@ -268,23 +287,22 @@ def check_spec(spec: CampaignSpec) -> None:
     from runtime.backend.selection import require_generated_for
 
     base = base_document(spec)
+    try:
+        sc = scn.parse(document.copy_document(base), f"{spec.scenario_path()}")
+    except InputError as exc:
+        raise SpecError(f"{spec.source}: its base scenario is invalid: {exc}") from None
+    require_generated_for(_library(), load_vehicle(sc.vehicle), f"{spec.source}: base scenario vehicle {sc.vehicle!r}")
     for d in spec.dispersions:
         check_dispersible(spec, d)
         base_value(spec, base, d)
-    ops = flown_ops(spec, base)
-    try:
-        sc = scn.parse(document_for(spec, base, _trials(spec)[0], 0, spec.controllers[0], ops),
-                       f"{spec.source} (run document)")
-    except InputError as exc:
-        raise SpecError(f"{spec.source}: the dispersions make an invalid scenario: {exc}") from None
-    require_generated_for(_library(), load_vehicle(sc.vehicle), f"{spec.source}: base scenario vehicle {sc.vehicle!r}")
+    ops, factors = flown_ops(spec, base), column_factors(spec, base)
     for values in _trials(spec):
         for ctrl in spec.controllers:
             doc = document_for(spec, base, values, 0, ctrl, ops)
             try:
                 scn.parse(doc, f"{spec.source} (run document)")
-            except InputError as exc:
-                at = ", ".join(f"{d.key} = {float(v):g}" for d, v in zip(spec.dispersions, values))
+            except InputError as exc:  # the point as the table would give it: the values flown
+                at = ", ".join(f"{d.key} = {float(v):g}" for d, v in zip(spec.dispersions, values * factors))
                 raise SpecError(f"{spec.source}: the dispersions make an invalid scenario at a point of their box "
                                 f"({at}): {exc}") from None
 

@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from model import datafiles
 from runtime import paths, validation
 from runtime.errors import InputError
@@ -157,7 +159,8 @@ def _err(src: str, msg: str) -> SpecError:
 
 
 def _number(v: Any, what: str, src: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(float(v)):
         raise _err(src, f"{what} must be a finite number, got {v!r}")
     return float(v)
 
@@ -222,7 +225,9 @@ def parse(data: dict[str, Any], src: str) -> CampaignSpec:
     scenario = data.get("scenario", "nominal")
     if not isinstance(scenario, str) or not scenario:
         raise _err(src, f"key 'scenario' must be a scenario name or path, got {scenario!r}")
-    if not (SCENARIO_DIR / f"{scenario}.toml").exists():
+    if scenario.lower() in datafiles.shipped_names(SCENARIO_DIR):  # a shipped name, any case (as everywhere)
+        scenario = scenario.lower()
+    else:
         sp = Path(scenario)
         scenario = str(sp if sp.is_absolute() else (Path(src).parent / sp).absolute())
     runs = data.get("runs", 100)
@@ -265,6 +270,11 @@ def parse(data: dict[str, Any], src: str) -> CampaignSpec:
     dup = sorted({k for k in keys if keys.count(k) > 1})
     if dup:
         raise _err(src, f"each key may be dispersed once; repeated: {dup}")
+    whole = {d.path[:2]: d.key for d in disps if d.path[2] is None}
+    both = sorted(f"{whole[d.path[:2]]} and {d.key}" for d in disps if d.path[2] is not None and d.path[:2] in whole)
+    if both:
+        raise _err(src, f"a list and one of its elements may not both be dispersed (the element would fly both "
+                        f"samples at once); repeated: {both}")
     return CampaignSpec(name, description, scenario, runs, seed, sampler, tuple(ctrls), crit, disps, batch, src)
 
 

@@ -196,17 +196,21 @@ def _cell(ctrl: str, p: Point, rows: list[dict[str, Any]] | None, campaign: bool
     """A map cell: the point, its trim and, where it was flown, its runs' summary (worst over them)."""
     cell: dict[str, Any] = {"controller": ctrl, "altitude_m": p.altitude, "speed_m_s": p.speed,
                             "trim": p.alpha_deg is not None, "trim_alpha_deg": p.alpha_deg, "no_trim_reason": p.reason}
-    if rows is None:
+    flown = [r for r in rows or [] if not r.get("error")]  # a run that raised counts in no rate
+    raised = len(rows or []) - len(flown)
+    if not flown:
         cell.update({"runs": 0, "passed_runs": 0, "passed": None, "success_rate": None, "robustness": None,
-                     **{m: None for m, _, _ in MAPS[1:]}, "status": "no trim"})
+                     **{m: None for m, _, _ in MAPS[1:]}, "raised_runs": raised,
+                     "status": "no trim" if rows is None else rows[0]["status"]})
         return cell
-    npass = sum(1 for r in rows if r["passed"])
-    cell.update({"runs": len(rows), "passed_runs": npass, "passed": npass == len(rows),
-                 "success_rate": npass / len(rows), "robustness": min(float(r["robustness"]) for r in rows),
-                 **{m: _worst(rows, m) for m, _, _ in MAPS[1:]},
-                 "status": rows[0]["status"] if not campaign else f"{npass}/{len(rows)} passed"})
+    npass = sum(1 for r in flown if r["passed"])
+    cell.update({"runs": len(flown), "passed_runs": npass, "passed": npass == len(flown),
+                 "success_rate": npass / len(flown), "robustness": min(float(r["robustness"]) for r in flown),
+                 **{m: _worst(flown, m) for m, _, _ in MAPS[1:]}, "raised_runs": raised,
+                 "status": flown[0]["status"] if not campaign else
+                 f"{npass}/{len(flown)} passed" + (f", {raised} raised (counted in no rate)" if raised else "")})
     if campaign:
-        cell["clopper_pearson_90"] = list(clopper_pearson(npass, len(rows), 0.90))
+        cell["clopper_pearson_90"] = list(clopper_pearson(npass, len(flown), 0.90))
     return cell
 
 

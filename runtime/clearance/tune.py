@@ -141,11 +141,19 @@ def tuning_spec(spec: CampaignSpec, tunables: tuple[Tunable, ...]) -> CampaignSp
     return dataclasses.replace(spec, dispersions=[*_dispersions(spec, tunables), *spec.dispersions])
 
 
+def _or(v: float | None) -> float:
+    """A score's median robustness for ranking: a candidate none of whose runs was flown ranks last."""
+    return -math.inf if v is None else v
+
+
 def _score(rows: list[dict[str, Any]]) -> dict[str, Any]:
-    k, n = sum(1 for r in rows if r["passed"]), len(rows)
-    rob = np.array([float(r["robustness"]) for r in rows])
-    return {"passed": k, "runs": n, "rate": k / n, "lower_bound_90": lower_bound(k, n, 0.90),
-            "median_robustness": float(np.median(rob))}
+    """A candidate's runs as a campaign counts them: the runs that raised apart (``raised``), in no rate."""
+    flown = [r for r in rows if not r.get("error")]
+    k, n = sum(1 for r in flown if r["passed"]), len(flown)
+    rob = np.array([float(r["robustness"]) for r in flown])
+    return {"passed": k, "runs": n, "raised": len(rows) - n, "rate": k / n if n else None,
+            "lower_bound_90": lower_bound(k, n, 0.90) if n else 0.0,
+            "median_robustness": float(np.median(rob)) if n else None}
 
 
 def _fly(spec: CampaignSpec, tunables: tuple[Tunable, ...], params: np.ndarray, runs: int,
@@ -172,7 +180,7 @@ def tune(spec: CampaignSpec, out: Path, n_candidates: int = 12, runs: int | None
     n = validation.count(names["runs"], spec.runs if runs is None else runs, 1, 100_000)
     cands = candidates(spec, tunables, n_candidates, spec.seed)
     train = _fly(spec, tunables, cands, n, controller, workers, scheduler)
-    best = max(range(len(cands)), key=lambda j: (train[j]["lower_bound_90"], train[j]["median_robustness"], -j))
+    best = max(range(len(cands)), key=lambda j: (train[j]["lower_bound_90"], _or(train[j]["median_robustness"]), -j))
     held_spec = dataclasses.replace(spec, seed=spec.seed + HELD_OUT_OFFSET)
     held = _fly(held_spec, tunables, cands[[0, best]], n, controller, workers, scheduler)
     keys = [t[0] for t in tunables]
@@ -211,8 +219,10 @@ def _tuned_document(spec: CampaignSpec, tunables: tuple[Tunable, ...], values: n
 
 def _write_md(path: Path, res: dict[str, Any]) -> None:
     def row(name: str, s: dict[str, Any]) -> str:
-        return (f"| {name} | {s['passed']}/{s['runs']} | {s['rate'] * 100:.1f} % | {s['lower_bound_90'] * 100:.2f} % | "
-                f"{s['median_robustness']:.4g} |")
+        rate = strict_json.shown(None if s["rate"] is None else s["rate"] * 100, ".1f")
+        raised = f" ({s['raised']} raised, counted in no rate)" if s["raised"] else ""
+        return (f"| {name} | {s['passed']}/{s['runs']}{raised} | {rate} % | {s['lower_bound_90'] * 100:.2f} % | "
+                f"{strict_json.shown(s['median_robustness'])} |")
 
     lines = [f"# Tuning of {len(res['tunables'])} controller parameters ({res['controller']}, spec "
              f"`{Path(res['spec']).stem}`, base scenario `{res['scenario_in_use']}`)", "",

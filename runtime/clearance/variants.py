@@ -22,6 +22,7 @@ from typing import Any
 
 from runtime import strict_json, validation
 from runtime.campaign import engine, report
+from runtime.campaign.runner import check_spec
 from runtime.campaign.spec import CampaignSpec
 from runtime.errors import InputError
 from runtime.sim import scenario as scn
@@ -65,12 +66,18 @@ def compare(spec: CampaignSpec, scenarios: list[str], out: Path, controller: str
     if controller not in spec.controllers:
         raise InputError(f"{names['controller']} must be one of the spec's controllers {list(spec.controllers)}, "
                          f"got {controller!r}")
+    specs = [dataclasses.replace(spec, scenario=sc, controllers=(controller,)) for sc in scenarios]
+    for sc, vs in zip(scenarios, specs):  # every variant checked before any flies (a refusal leaves nothing)
+        try:
+            check_spec(vs)
+        except InputError as exc:
+            raise type(exc)(f"{names['scenarios']} {sc}: {exc}") from None
     rows = []
-    for name, sc in zip(stems, scenarios):
-        vs = dataclasses.replace(spec, scenario=sc, controllers=(controller,))
+    for name, sc, vs in zip(stems, scenarios, specs):
         table = engine.run_campaign(vs, out / name, workers, scheduler)
         s = report.summary(vs, table)["controllers"][controller]
         rows.append({"variant": name, "scenario": sc, "passed": s["passed"], "runs": s["runs"], "rate": s["rate"],
+                     "raised": s["errors"],
                      "lower_bound_90": s["lower_bound_90"], "meets_requirement": s["lower_bound_90"] >= REQUIREMENT,
                      "failures_by_criterion": s["failures_by_criterion"], "nominal": _cost(sc, controller)})
     res = {"spec": spec.source, "seed": spec.seed, "runs": spec.runs, "controller": controller,
@@ -88,6 +95,10 @@ def _num(v: Any, unit: str = "") -> str:
     return shown if shown == "null" else f"{shown}{(' ' + unit) if unit else ''}"
 
 
+def _raised(r: dict[str, Any]) -> str:
+    return f" ({r['raised']} raised, counted in no rate)" if r.get("raised") else ""
+
+
 def markdown(res: dict[str, Any]) -> str:
     """The comparison as two tables: the campaign on the same samples, and the nominal tracking cost."""
     lines = [f"Spec `{Path(res['spec']).stem}`, root seed {res['seed']}, {res['runs']} runs per variant, the same "
@@ -97,7 +108,8 @@ def markdown(res: dict[str, Any]) -> str:
              "|---|---|---|---|---|---|"]
     for r in res["variants"]:
         fails = ", ".join(f"{k} {v}" for k, v in r["failures_by_criterion"].items() if v) or "none"
-        lines.append(f"| `{r['variant']}` | {r['passed']}/{r['runs']} | {r['rate'] * 100:.2f} % | "
+        lines.append(f"| `{r['variant']}` | {r['passed']}/{r['runs']}{_raised(r)} | "
+                     f"{strict_json.shown(r['rate'] * 100 if r['runs'] else None, '.2f')} % | "
                      f"{r['lower_bound_90'] * 100:.3f} % | {'yes' if r['meets_requirement'] else 'no'} | {fails} |")
     lines += ["", "Tracking cost in each variant's undispersed manoeuvre:", "",
               "| variant | " + " | ".join(k + (" (x / y / z)" if k == "max_deflection_deg" else "") for k, _ in COST)

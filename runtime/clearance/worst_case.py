@@ -38,16 +38,19 @@ from runtime import strict_json, validation
 from runtime.backend import binding
 from runtime.campaign.engine import Evaluator, identity_runs, table_identity
 from runtime.campaign.runner import base_document, column_factors, criteria_margins, document_for
-from runtime.campaign.sampling import run_seed, samples
+from runtime.campaign.sampling import from_unit, run_seed, samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.errors import InputError
 from runtime.run_files import run_scenario
 from runtime.sim import scenario as scn
 
 Array = npt.NDArray[np.float64]
-#: The robustness the optimiser sees for a run that raised (its row says -inf): worse than any
-#: violated criterion's margin, but finite (the optimiser's arithmetic needs it).
+#: The robustness the optimiser sees for a departure (its row says -inf): worse than any violated
+#: criterion's margin, but finite (the optimiser's arithmetic needs it).
 FLOOR = -1.0e6
+#: What it sees for a run that raised: it tells nothing of the point, so the search is not drawn to it
+#: (and the worst point is never one).
+RAISED = 1.0e6
 #: Share of a trial's budget for the global phase; the rest refines locally.
 GLOBAL_SHARE = 0.7
 #: The smallest budget a trial can use: a first generation of five points and one poll.
@@ -93,16 +96,29 @@ class Box:
         return int(self.free.size)
 
     def values(self, u: Array) -> Array:
-        """(k, dispersions) values of unit points u (k, dims); fixed quantities at their value."""
+        """(k, dispersions) values of unit points u (k, dims); fixed quantities at their value, a
+        ``choice`` at one of its values (the sampler's map: u in [j/n, (j+1)/n) gives the j-th), so
+        that every point searched is one the campaign can draw."""
         u = np.clip(np.atleast_2d(u), 0.0, 1.0)
         out = np.repeat(self.lo[None, :], u.shape[0], axis=0)
         out[:, self.free] = self.lo[self.free] + u * (self.hi[self.free] - self.lo[self.free])
+        for j, k in enumerate(self.free):
+            if self.spec.dispersions[k].dist == "choice":
+                out[:, k] = from_unit(self.spec.dispersions[k], u[:, j])
         return out
 
     def unit(self, values: Array) -> Array:
-        """Unit coordinates of values (k, dispersions), clipped to the box."""
+        """Unit coordinates of values (k, dispersions), clipped to the box (a ``choice`` value: the
+        middle of its interval, the nearest value's for any other)."""
         v = np.atleast_2d(values)[:, self.free]
-        return np.asarray(np.clip((v - self.lo[self.free]) / (self.hi[self.free] - self.lo[self.free]), 0.0, 1.0))
+        u = np.asarray(np.clip((v - self.lo[self.free]) / (self.hi[self.free] - self.lo[self.free]), 0.0, 1.0))
+        for j, k in enumerate(self.free):
+            d = self.spec.dispersions[k]
+            if d.dist == "choice":
+                vals = np.asarray(d.args["values"], dtype=np.float64)
+                near = np.abs(v[:, j, None] - vals[None, :]).argmin(axis=1)
+                u[:, j] = (near + 0.5) / len(vals)
+        return u
 
 
 def campaign_table(spec: CampaignSpec, campaign: Path, name: str = "--campaign") -> pa.Table:
@@ -159,7 +175,8 @@ class _Objective:
         return self.budget - len(self.evaluations)
 
     def __call__(self, u: Array) -> Array:
-        """Robustness of points u (k, dims) (the optimiser's FLOOR for a run that raised)."""
+        """Robustness of points u (k, dims) (the optimiser's FLOOR for a departure, RAISED for a run
+        that raised)."""
         u = np.atleast_2d(u)
         values = self.box.values(u)
         rows = self.ev.rows(values, self.controller, len(self.evaluations), SEED_RUN)
@@ -167,11 +184,16 @@ class _Objective:
             r["phase"] = self.phase
         self.evaluations.extend(rows)
         self.samples.extend(values)
-        return np.array([max(float(r["robustness"]), FLOOR) for r in rows])
+        return np.array([RAISED if r.get("error") else max(float(r["robustness"]), FLOOR) for r in rows])
 
     def worst(self) -> tuple[dict[str, Any], Array]:
-        """The evaluation of smallest robustness (the first of equals) and its sample."""
-        j = min(range(len(self.evaluations)), key=lambda i: (float(self.evaluations[i]["robustness"]), i))
+        """The evaluation of smallest robustness (the first of equals) and its sample, among those
+        flown to their end; InputError naming the first status when every one raised."""
+        flown = [i for i, r in enumerate(self.evaluations) if not r.get("error")]
+        if not flown:
+            raise InputError(f"every evaluation of the worst-case search raised (the first: "
+                             f"{self.evaluations[0]['status']}); nothing was flown to its end")
+        j = min(flown, key=lambda i: (float(self.evaluations[i]["robustness"]), i))
         return self.evaluations[j], self.samples[j]
 
 
@@ -245,6 +267,12 @@ def scenario_document(spec: CampaignSpec, values: Array, controller: str, robust
     return doc
 
 
+def _cell(v: Any) -> str:
+    """A CSV cell: a number by its shortest repr, empty where it is undefined (a run that raised has
+    no margins: its status says why)."""
+    return "" if v is None else repr(float(v))
+
+
 def write_evaluations(path: Path, spec: CampaignSpec, trials: list[Trial]) -> None:
     """Every evaluation of every trial as CSV: trial seed, evaluation number, phase, the sample,
     the robustness and each criterion's margin (ARCH-COMP falsification style)."""
@@ -256,9 +284,8 @@ def write_evaluations(path: Path, spec: CampaignSpec, trials: list[Trial]) -> No
         w.writerow(head)
         for t in trials:
             for r in t.evaluations:
-                w.writerow([t.seed, r["run"], r["phase"], *[repr(float(r[k])) for k in keys],
-                            repr(float(r["robustness"])), *[repr(float(r[f"margin_{c}"])) for c in spec.criteria],
-                            r["status"]])
+                w.writerow([t.seed, r["run"], r["phase"], *[_cell(r[k]) for k in keys], _cell(r["robustness"]),
+                            *[_cell(r[f"margin_{c}"]) for c in spec.criteria], r["status"]])
 
 
 def export(spec: CampaignSpec, trial: Trial, controller: str, path: Path) -> Path:
@@ -322,10 +349,12 @@ def search(spec: CampaignSpec, out: Path, budget: int, trials: int = 1, controll
         "worst_status": status,
         "trial_worst_robustness": [t.worst_robustness for t in results], "spread": spread(results),
         "evaluations_per_trial": [len(t.evaluations) for t in results],
-        "failing_evaluations_per_trial": [sum(1 for r in t.evaluations if not r["passed"]) for t in results],
+        "failing_evaluations_per_trial": [sum(1 for r in t.evaluations if not r["passed"] and not r.get("error"))
+                                          for t in results],
+        "raised_evaluations_per_trial": [sum(1 for r in t.evaluations if r.get("error")) for t in results],
         # ARCH-COMP's count: the evaluations up to and including the first failing one (None: none failed)
-        "evaluations_to_first_failure": [next((j + 1 for j, r in enumerate(t.evaluations) if not r["passed"]), None)
-                                         for t in results],
+        "evaluations_to_first_failure": [next((j + 1 for j, r in enumerate(t.evaluations)
+                                               if not r["passed"] and not r.get("error")), None) for t in results],
         "campaign_worst_robustness": campaign_worst_rob,
         "scenario": str(path),
     }

@@ -73,6 +73,8 @@ def pass_fail_scatter(table: pa.Table, spec: Any, summary: dict[str, Any], out: 
             continue
         kx, ky = rep["drivers"][0]["quantity"], rep["drivers"][1]["quantity"]
         sel = np.asarray(cols["controller"]) == ctrl
+        if "error" in cols:  # a run that raised neither passed nor failed
+            sel &= ~(np.asarray(cols["error"]) == True)  # noqa: E712 (elementwise; null is not True)
         x, y = np.asarray(cols[kx], dtype=float)[sel], np.asarray(cols[ky], dtype=float)[sel]
         ok = np.asarray(cols["passed"], dtype=bool)[sel]
         fig, ax = plt.subplots(figsize=(6, 5))

@@ -106,7 +106,7 @@ def plain(value: Any) -> Any:
     """``value`` with numpy scalars and arrays as the Python numbers and lists a TOML file gives
     (``np.float32(2.0)`` is the number 2.0, an array a list), so that a value is taken as a
     number whatever made it; anything else as it is."""
-    if isinstance(value, np.generic):
+    if isinstance(value, np.generic) or (isinstance(value, np.ndarray) and value.ndim == 0):
         return value.item()
     if isinstance(value, (np.ndarray, list, tuple)):
         return [plain(v) for v in value]
@@ -120,6 +120,12 @@ def apply(doc: dict[str, Any], key: str, value: Any, op: str = "set", where: str
     indexed key changes one element."""
     table, name, i = parse_key(key)
     value = plain(value)
+    t0 = doc if table is None else doc.get(table, {})
+    if op == "set" and i is None and isinstance(t0, dict) and name not in t0 and default(table, name) is None:
+        # a key the document leaves out and the schema has no default for (``disturbance.omega_rad_s``
+        # of a constant disturbance): set, it replaces nothing; the parser judges it
+        (doc if table is None else doc.setdefault(table, {}))[name] = value
+        return
     cur = current(doc, key, where, error)
     t = doc if table is None else doc.setdefault(table, {})
     if i is None:
@@ -139,7 +145,7 @@ def load(name_or_path: str | Path) -> dict[str, Any]:
     """A shipped scenario's or a scenario file's document (malformed TOML refused by name)."""
     p = datafiles.resolve(name_or_path, scn.SCENARIO_DIR, "scenario", scn.ScenarioError)
     data, _ = datafiles.read_toml(p, scn.ScenarioError)
-    return copy_document(data)
+    return copy_document(scn.with_vehicle_beside(data, p))
 
 
 def value_of(text: str) -> Any:

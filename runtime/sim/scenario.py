@@ -37,7 +37,7 @@ from model.layout import (
     RATES,
 )
 from model.units import DEG2RAD, RAD2DEG
-from model.vehicle import VehicleError, load_vehicle
+from model.vehicle import VEHICLE_DIR, VehicleError, load_vehicle
 from runtime import paths, validation
 from runtime.errors import InputError
 
@@ -419,6 +419,11 @@ def _ramps(data: dict[str, Any], pp: Array, src: str) -> list[tuple[int, float, 
         dur = _num(t, "duration_s", where, src)
         if start < 0 or dur < 0:
             raise ScenarioError(f"{src}: {where} start_s and duration_s must be >= 0, got {start:g}, {dur:g}")
+        for k, (i2, _, s2, d2) in enumerate(out):
+            if i2 == i and start < s2 + d2 and s2 < start + dur or i2 == i and start == s2:
+                raise ScenarioError(f"{src}: {where} ramps {name} over [{start:g}, {start + dur:g}] s, which overlaps "
+                                    f"[[plant_ramp]] #{k + 1}'s [{s2:g}, {s2 + d2:g}] s: one ramp of a parameter at "
+                                    "a time")
         out.append((i, to, start, dur))
     return out
 
@@ -538,8 +543,16 @@ def normalised(sc: Scenario) -> Scenario:
     if not isinstance(ramps, (list, tuple)):
         raise ScenarioError(f"{bad} plant_ramps must be a list of (an index into PLANT_PARAM, to, start [s], "
                             f"duration [s]), got {ramps!r}")
-    out["plant_ramps"] = [tuple(r) if isinstance(r, (list, tuple)) else r for r in ramps]
+    out["plant_ramps"] = [_ramp(r) for r in ramps]
     return dataclasses.replace(sc, **out)
+
+
+def _ramp(r: Any) -> Any:
+    """A ramp as a tuple of Python numbers (index, to, start, duration) where it is a sequence of
+    four real numbers; as it is otherwise (:func:`to_document` names what is wrong)."""
+    if isinstance(r, (list, tuple)) and len(r) == 4 and all(_real(x) for x in r):
+        return (int(r[0]) if isinstance(r[0], (int, np.integer)) else r[0], *(float(x) for x in r[1:]))
+    return tuple(r) if isinstance(r, (list, tuple)) else r
 
 
 def check(sc: Scenario) -> Scenario:
@@ -590,4 +603,17 @@ def load(name_or_path: str | Path) -> Scenario:
     p = datafiles.resolve(validation.name_or_path("scenario", name_or_path, ScenarioError), SCENARIO_DIR, "scenario",
                           ScenarioError)
     data, _ = datafiles.read_toml(p, ScenarioError)
-    return parse(data, p.name)
+    return parse(with_vehicle_beside(data, p), p.name)
+
+
+def with_vehicle_beside(data: dict[str, Any], path: Path) -> dict[str, Any]:
+    """A scenario file's document (``data``, read from ``path``) whose ``vehicle`` is a relative
+    path to a file beside the scenario (``path``'s folder) with that path made absolute: a
+    scenario flies the same vehicle from any working directory. A shipped vehicle's name, an
+    absolute path and a path with no file beside the scenario are left as they are."""
+    v = data.get("vehicle")
+    if not isinstance(v, str) or Path(v).is_absolute() or (Path(v).suffix != ".toml"
+                                                            and v.lower() in datafiles.shipped_names(VEHICLE_DIR)):
+        return data
+    beside = path.parent / v
+    return {**data, "vehicle": str(beside.resolve())} if beside.is_file() else data

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import subprocess
 import sys
 import textwrap
@@ -38,13 +39,14 @@ def test_an_override_sets_one_element_in_the_file_s_units_and_flies_as_the_edite
 
 
 @pytest.mark.parametrize("overrides,needle", [
-    ({"plant.nosuch": 1.0}, "the scenario has no 'nosuch' in [plant]"),
+    ({"plant.nosuch": 1.0}, "unknown key(s) ['nosuch'] in [plant]; allowed: ['control_scale'"),
+    ({"controller_params.nosuch[1]": 1.0}, "the scenario has no 'nosuch' in [controller_params]"),
     ({"controller_params.cmd_accel[5]": 1.0}, "cmd_accel has no element 5"),
     ({"initial.rates_rad_s[0]": 25.0}, "[initial] rates_rad_s[0] = 25 must satisfy"),
     ({"plant..x": 1.0}, "key must look like"),
 ])
 def test_a_bad_override_is_refused_by_name(overrides: dict[str, float], needle: str) -> None:
-    with pytest.raises(InputError, match=".*" + needle.replace("[", r"\[").replace("]", r"\]")):
+    with pytest.raises(InputError, match=".*" + re.escape(needle)):
         runtime.fly("nominal", overrides=overrides)
 
 

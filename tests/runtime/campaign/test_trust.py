@@ -210,3 +210,106 @@ def test_the_identity_follows_the_base_vehicle_file_s_content(tmp_path: Path) ->
     assert spec.digest != before
     with pytest.raises(InputError, match="the library was generated for"):
         runner.check_spec(spec)
+
+
+def _with(text: str, *dispersions: tuple[str, str]) -> str:
+    """``text`` with a [[dispersion]] per (key, body) appended."""
+    return text + "".join(f'\n[[dispersion]]\nkey = "{k}"\n{body}\n' for k, body in dispersions)
+
+
+def test_a_factor_dispersion_on_a_base_value_of_zero_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(cs.SpecError, match=r"'plant.control_scale_y' \(uniform\(0.7, 1.3\)\) multiplies the base "
+                                           r"scenario's value 0, so it would disperse nothing"):
+        _spec(tmp_path, _base(tmp_path, "[plant]\ncontrol_scale_y = 0.0\n"))
+
+
+def test_a_key_without_a_default_is_not_replaced_without_a_word(tmp_path: Path) -> None:
+    text = _with(SPEC.split("[[dispersion]]")[0], ("disturbance.moment_N_m", 'dist = "uniform"\nlo = 0.0\nhi = 2.0'))
+    with pytest.raises(cs.SpecError, match=r"'disturbance.moment_N_m' \(uniform\(0, 2\)\) would replace the base "
+                                           r"scenario's value \[50.0, 10.0, 100.0\] \(a key every scenario gives"):
+        _spec(tmp_path, "nominal", text)
+    assert _spec(tmp_path, "nominal", text.replace('dist = "uniform"', 'op = "set"\ndist = "uniform"'))
+    # a fixed value equal to the base's replaces nothing
+    base = _base(tmp_path, "[sensor]\nnoise_deg = [0.01, 0.01, 0.01]\nseed = 1\n")
+    ok = _with(SPEC, ("sensor.noise_deg[0]", 'dist = "fixed"\nvalue = 0.01'))
+    assert _spec(tmp_path, base, ok).dispersions[-1].op == "auto"
+
+
+def test_a_list_and_one_of_its_elements_are_not_both_dispersed(tmp_path: Path) -> None:
+    text = _with(SPEC, ("actuator.tau_s", 'op = "set"\ndist = "uniform"\nlo = 0.0\nhi = 0.02'),
+                 ("actuator.tau_s[2]", 'op = "set"\ndist = "uniform"\nlo = 0.0\nhi = 0.02'))
+    with pytest.raises(cs.SpecError, match=r"a list and one of its elements may not both be dispersed .*actuator.tau_s "
+                                           r"and actuator.tau_s\[2\]"):
+        _spec(tmp_path, "nominal", text)
+
+
+def test_three_coupled_keys_of_a_large_table_are_checked_together(tmp_path: Path) -> None:
+    # every pair of these is valid, the three together break the observer's sub-step bound
+    coupled = [("controller_params.neso2[1]", "dist = \"choice\"\nvalues = [600.0, 400.0]"),
+               ("controller_params.neso2[2]", "dist = \"choice\"\nvalues = [0.3, 0.9]"),
+               ("controller_params.neso2[3]", "dist = \"choice\"\nvalues = [0.002, 0.02]")]
+    harmless = [(f"controller_params.{k}[{i}]", 'dist = "uniform"\nlo = 0.9\nhi = 1.1')
+                for k in ("k1_small", "k2_small", "pf_zeta") for i in range(3)] + [
+        ("controller_params.k1_large[0]", 'dist = "uniform"\nlo = 1.4\nhi = 1.6')]
+    text = _with(SPEC, *coupled, *harmless)
+    with pytest.raises(cs.SpecError, match=r"neso2\[1\] = 600, .*neso2\[2\] = 0.3, .*neso2\[3\] = 0.002.*neso2 "
+                                           r"observer sub-step = "):
+        _spec(tmp_path, "nominal", text)
+    assert len([d for d in cs.parse(tomllib_loads(text), "x").dispersions if d.key.startswith("controller")]) > \
+        runner.MAX_JOINT
+
+
+def tomllib_loads(text: str) -> dict[str, object]:
+    import tomllib
+
+    return tomllib.loads(text.replace("{scenario}", "nominal"))
+
+
+def test_a_normal_dispersion_is_checked_far_beyond_four_sd(tmp_path: Path) -> None:
+    text = _with(SPEC, ("plant.inertia_scale_x", 'dist = "normal"\nmean = 0.51\nsd = 0.1'))
+    with pytest.raises(cs.SpecError, match=r"plant.inertia_scale_x = (-0.09|-0.0900*[0-9]*)\b.*inertia_scale_x"):
+        _spec(tmp_path, "nominal", text)
+
+
+def test_a_dispersion_of_a_key_the_base_ramps_is_refused_and_overlapping_ramps_too(tmp_path: Path) -> None:
+    ramp = '[[plant_ramp]]\nparam = "control_scale_y"\nto = 0.3\nstart_s = 5.0\nduration_s = 5.0\n'
+    with pytest.raises(cs.SpecError, match=r"'plant.control_scale_y': the base scenario ramps control_scale_y to 0.3 "
+                                           r"from 5.0 s"):
+        _spec(tmp_path, _base(tmp_path, ramp))
+    with pytest.raises(scn.ScenarioError, match=r"ramps control_scale_y over \[6, 8\] s, which overlaps "
+                                                r"\[\[plant_ramp\]\] #1's \[5, 10\] s"):
+        scn.load(_base(tmp_path, ramp + ramp.replace("start_s = 5.0", "start_s = 6.0").replace(
+            "duration_s = 5.0", "duration_s = 2.0"), "two"))
+
+
+def test_a_vehicle_file_beside_the_base_scenario_is_found_from_any_working_directory(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    (tmp_path / "v").mkdir()
+    (tmp_path / "v" / "b1copy.toml").write_text((VEHICLE_DIR / "b1.toml").read_text())
+    base = tmp_path / "base.toml"
+    base.write_text((scn.SCENARIO_DIR / "nominal.toml").read_text().replace('vehicle = "b1"',
+                                                                             'vehicle = "v/b1copy.toml"'))
+    (tmp_path / "elsewhere").mkdir()
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    spec = _spec(tmp_path, base)
+    doc = runner.document_for(spec, runner.base_document(spec), sampling.samples(spec)[0], 0, "neso")
+    assert doc["vehicle"] == str((tmp_path / "v" / "b1copy.toml").resolve())
+    assert scn.load(base).vehicle == doc["vehicle"]
+
+
+def test_a_refusal_names_the_point_as_flown_and_a_broken_base_as_the_base(tmp_path: Path) -> None:
+    base = _base(tmp_path, "[plant]\nmass_scale = 0.12\n")
+    text = _with(SPEC, ("plant.mass_scale", 'dist = "uniform"\nlo = 0.7\nhi = 1.3'))
+    with pytest.raises(cs.SpecError, match=r"at a point of their box \(.*plant.mass_scale = 0.084\)"):
+        _spec(tmp_path, base, text)
+    with pytest.raises(cs.SpecError, match=r"its base scenario is invalid: .*\[plant\] control_scale_y"):
+        _spec(tmp_path, _base(tmp_path, "[plant]\ncontrol_scale_y = [0.7]\n", "broken"))
+
+
+def test_a_shipped_base_is_named_in_any_case_and_keys_without_a_default_can_be_set(tmp_path: Path) -> None:
+    assert _spec(tmp_path, "Nominal").scenario == "nominal"
+    sc = scn.load("nominal")
+    from runtime.sim import document
+
+    sine = document.overridden("nominal", {"disturbance.form": "sine", "disturbance.omega_rad_s": 1.0})
+    assert sine.md_form == "sine" and sine.md_omega == 1.0 and sc.md_form == "constant"
