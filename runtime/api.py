@@ -244,11 +244,17 @@ def rare_event(spec: Any, controller: str = "neso", per_level: int = 1000, p0: f
                out: str | Path | None = None, workers: int | None = None, scheduler: str | None = None
                ) -> dict[str, Any]:
     """The controller's failure probability under the spec's dispersions by subset simulation
-    (``python -m runtime rare-event``): an estimate with its spread over ``repeats``, not a bound."""
+    (``python -m runtime rare-event``): an estimate with its spread over ``repeats``, not a bound.
+    Settings refused by their argument names (``per_level``, ``p0``); the failure samples are in
+    ``failure_documents`` (scenario documents, for :func:`runtime.fly` via
+    ``runtime.sim.scenario.parse``), and with ``out`` also written there (``failure_scenarios``: their
+    file names under ``out/failures``)."""
     check_engine(workers, scheduler)
     from runtime.clearance import rare_event as re_
 
     s = _spec(spec, None)
     re_.check(per_level, p0, repeats)
+    if out is None:  # nothing written: the failure samples are in the result as scenario documents
+        return re_.rare_event(s, None, controller, per_level, p0, repeats, workers, scheduler)
     with _folder(out) as folder:
         return re_.rare_event(s, folder, controller, per_level, p0, repeats, workers, scheduler)

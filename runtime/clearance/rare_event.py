@@ -13,11 +13,29 @@ level's block at a time (local processes or a Dask cluster).
 Subset simulation gives an **estimate**, not a bound: OpenTURNS' coefficient of variation ignores the
 correlation of the Markov chains, so the spread over independent repeats is reported beside it. The
 requirement's evidence stays the Clopper-Pearson bound of plain Monte Carlo (``campaign``).
+
+Subset simulation is only as good as the grade of its limit state. Two shapes defeat it and are
+said so, never averaged into an estimate:
+
+* **a tie at a level's quantile** (a plateau: with only pass/fail criteria almost every run has
+  robustness exactly 1): the level's conditional probability is then not ``p0``; the run is refused
+  (:class:`Tied`, an :class:`runtime.errors.InputError` naming the criteria on the plateau);
+* **a cliff**: the last level before failure still sat at a margin of :data:`CLIFF` or more and its
+  failures are all departures (robustness −∞): the levels followed a margin that does not lead to
+  the failure, and the estimate is flagged ``graded: false`` (on ``standard`` at r_γV = 4.55°/s²
+  such estimates fall below Monte Carlo's, see the results page's validation).
+
+Undefined values (a coefficient of variation of one repeat, OpenTURNS' −1 for an undefined one) are
+``None``: ``null`` in the JSON and in the printout.
 """
 
 from __future__ import annotations
 
 import math
+import re
+import signal
+import threading
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -32,15 +50,37 @@ from runtime.sim import scenario as scn
 
 #: The limit state OpenTURNS sees for a run of robustness −∞ (a departure, a run that raised).
 FLOOR = -1e6
-#: Failure samples exported as scenario files, at most.
+#: Failure samples exported as scenario files, at most (distinct samples, each once).
 MAX_EXPORTED = 10
 #: Levels a subset simulation may take: p0**MAX_LEVELS is the smallest probability it resolves (1e-6 at
 #: p0 = 0.1); a failure domain it has not reached by then is reported as below that.
 MAX_LEVELS = 6
+#: A reached estimate whose last level before failure had a threshold of this normalised margin or more,
+#: and whose failures are all departures, crossed a cliff (see the module docstring).
+CLIFF = 0.1
+#: A level's quantile is tied when more than this share of p0 × n samples hold exactly its value.
+TIE_SHARE = 0.2
 
 
 class _LevelsExhausted(Exception):
     """Raised inside the limit state once the level budget is spent."""
+
+
+class _Interrupted(Exception):
+    """Ctrl-C inside the limit state, carried through OpenTURNS (which turns a KeyboardInterrupt raised
+    in a Python function into its own error) and raised again as KeyboardInterrupt after it."""
+
+
+class Tied(InputError):
+    """A level's p0-quantile of the limit state is tied: subset simulation cannot split that level."""
+
+
+def repeat_seed(spec_seed: int, repeat: int) -> int:
+    """The OpenTURNS seed of repeat ``repeat`` of a spec seeded ``spec_seed``: drawn from numpy's
+    ``SeedSequence((spec_seed, repeat))``, so that two (spec seed, repeat) pairs never share a
+    stream (seeds s and s + 1 do not share repeats, as consecutive seeds would)."""
+    return int(np.random.SeedSequence([int(spec_seed) % 2**63, int(repeat)]).generate_state(1, np.uint32)[0]
+               >> 1)
 
 
 def distribution(d: Dispersion) -> Any:
@@ -60,30 +100,42 @@ def distribution(d: Dispersion) -> Any:
                     "(make it 'fixed' or continuous)")
 
 
+def _defined(v: float) -> float | None:
+    """A coefficient of variation as reported: None where undefined (NaN, ±∞, OpenTURNS' −1)."""
+    return float(v) if math.isfinite(v) and v >= 0.0 else None
+
+
 @dataclass
 class Estimate:
-    """One subset simulation: the estimate, OpenTURNS' coefficient of variation, the evaluations,
-    the thresholds and conditional probabilities per level, and the failure samples found. When
-    ``reached`` is False the failure domain was not reached within :data:`MAX_LEVELS` levels and
-    ``probability`` is the bound p0**MAX_LEVELS it lies below (an estimate's statement, not a proof)."""
+    """One subset simulation: the estimate (None when not ``reached``), OpenTURNS' coefficient of
+    variation (None where undefined), the evaluations, the thresholds per level, the failure samples
+    found and its seed. When ``reached`` is False the failure domain was not reached within
+    :data:`MAX_LEVELS` levels and ``below`` is the bound p0**levels it lies below (an estimate's
+    statement, not a proof). ``cliff``: the threshold the last level fell from to departures only
+    (:data:`CLIFF`), None when the levels were graded to failure."""
 
-    probability: float
-    cov: float
+    probability: float | None
+    cov: float | None
     evaluations: int
     thresholds: list[float]
     failures: np.ndarray  # (k, dispersions): the samples of the last level in the failure domain
     reached: bool = True
+    below: float | None = None
+    seed: int = 0
+    cliff: float | None = None
 
 
 class LimitState:
     """The robustness of samples of the spec's free dispersions (the fixed ones inserted), flown in
-    blocks through an Evaluator; counts its evaluations."""
+    blocks through an Evaluator; counts its evaluations and remembers, per robustness value, the
+    criteria that set it (for :class:`Tied`'s message)."""
 
     def __init__(self, spec: CampaignSpec, controller: str, evaluator: Any) -> None:
         self.spec, self.controller, self.ev = spec, controller, evaluator
         self.free = [j for j, d in enumerate(spec.dispersions) if d.dist != "fixed"]
         self.fixed = {j: float(d.args["value"]) for j, d in enumerate(spec.dispersions) if d.dist == "fixed"}
         self.evaluations = 0
+        self.setters: dict[float, set[str]] = {}
 
     def full(self, free: np.ndarray) -> np.ndarray:
         """Samples of the free dispersions completed with the fixed ones, in the spec's order."""
@@ -93,83 +145,223 @@ class LimitState:
             out[:, j] = v
         return out
 
+    def criteria(self, value: float) -> list[str]:
+        """The criteria whose margin set a robustness of ``value`` in some run flown."""
+        return sorted(self.setters.get(float(value), set()))
+
     def __call__(self, free: np.ndarray) -> np.ndarray:
         rows = self.ev.rows(self.full(np.asarray(free, dtype=np.float64)), self.controller, seed_index=0)
         self.evaluations += len(rows)
-        return np.array([[max(float(r["robustness"]), FLOOR)] for r in rows])
+        out = np.array([[max(float(r["robustness"]), FLOOR)] for r in rows])
+        for r, (g,) in zip(rows, out):
+            if len(self.setters) < 100_000 or float(g) in self.setters:
+                self.setters.setdefault(float(g), set()).update(
+                    n for n in self.spec.criteria if float(r.get(f"margin_{n}", math.nan)) == float(r["robustness"]))
+        return out
 
 
-def estimate(limit: Any, marginals: list[Any], n_per_level: int, p0: float, seed: int, block: int = 100
-             ) -> Estimate:
+def _tie(values: np.ndarray, inputs: np.ndarray, p0: float) -> tuple[float, int] | None:
+    """(the tied value, the distinct samples at it) when the p0-quantile of a level's ``values`` is
+    tied: more than :data:`TIE_SHARE` × p0 × n samples, two distinct ones at least, hold exactly
+    that value (so the share below the threshold is off from p0 by that much); None otherwise. A
+    Markov chain (1/p0 states) repeats a value when it rejects a move (or moves along an input the
+    limit state does not depend on): equal values up to two chains' length, 2/p0, are no plateau."""
+    v = np.asarray(values, dtype=np.float64).ravel()
+    k = min(len(v) - 1, max(0, int(p0 * len(v))))
+    q = float(np.sort(v)[k])
+    if q <= 0.0:  # the failure domain: the level is the last, its threshold is 0
+        return None
+    same = v == q
+    if same.sum() <= max(TIE_SHARE * p0 * len(v), 2.0 / p0):
+        return None
+    n = len(np.unique(np.asarray(inputs, dtype=np.float64).reshape(len(v), -1)[same], axis=0))
+    return (q, int(same.sum())) if n >= 2 else None
+
+
+def _tied_message(q: float, n: int, total: int, level: int, p0: float, criteria: list[str]) -> str:
+    named = ", ".join(criteria) if criteria else "unknown"
+    return (f"subset simulation: the limit state's {p0:g}-quantile at level {level} is tied: {n} samples of {total} "
+            f"have robustness exactly {q:.6g}, set by the criteria {named} (a pass/fail criterion's "
+            "margin is 1 while it holds); the level's conditional probability is then not p0 and the estimate "
+            "is biased. Add a criterion graded towards the failure (a limit on a metric) or use a Monte Carlo "
+            "campaign")
+
+
+def _run_guarded(run: Callable[[], None], interrupted: list[BaseException]) -> None:
+    """``run()`` (OpenTURNS' ``algo.run``) on a thread of its own that never sees SIGINT, the main
+    thread waiting: a KeyboardInterrupt raised while OpenTURNS waits in a Python function (a worker's
+    result, a sleep) crashes the process (a segmentation fault or an uncaught
+    ``OT::InterruptionException``, OpenTURNS 1.28). Ctrl-C is noted in ``interrupted``, the limit
+    state stops the run at its next call (the end of the level being flown), and KeyboardInterrupt
+    is raised again here once OpenTURNS has returned. Called off the main thread, ``run()`` runs
+    there."""
+    if threading.current_thread() is not threading.main_thread():
+        run()
+        return
+    failed: list[BaseException] = []
+
+    def target() -> None:
+        if hasattr(signal, "pthread_sigmask"):
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            run()
+        except BaseException as exc:  # handed to the main thread
+            failed.append(exc)
+
+    def note(signum: int, frame: Any) -> None:
+        interrupted.append(KeyboardInterrupt())
+
+    previous = signal.getsignal(signal.SIGINT)
+    t = threading.Thread(target=target, name="subset-simulation", daemon=True)
+    try:
+        signal.signal(signal.SIGINT, note)
+        t.start()
+        while t.is_alive():
+            t.join(0.1)
+            signal.signal(signal.SIGINT, note)  # again: OpenTURNS sets a handler of its own as it runs
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if interrupted:
+        raise KeyboardInterrupt
+    if failed:
+        raise failed[0]
+
+
+def estimate(limit: Any, marginals: list[Any], n_per_level: int, p0: float, seed: int,
+             criteria: Any = None) -> Estimate:
     """One subset simulation of P(limit(x) < 0) for independent ``marginals``: ``n_per_level`` samples
-    per level, conditional probability ``p0``, OpenTURNS' generator seeded with ``seed``; ``limit``
-    maps an (n, d) array to an (n, 1) array."""
+    per level (each level one call of ``limit``), conditional probability ``p0``, OpenTURNS'
+    generator seeded with ``seed``; ``limit`` maps an (n, d) array to an (n, 1) array.
+    ``criteria(value)``: the names :class:`Tied` gives for a tied value. Raises :class:`Tied` when a
+    level's quantile is tied, KeyboardInterrupt after Ctrl-C."""
     import openturns as ot
 
     ot.RandomGenerator.SetSeed(int(seed) % (2**31))
     dim = len(marginals)
     counted = [0]
-
+    interrupted: list[BaseException] = []
+    tied: list[str] = []
     budget = n_per_level * MAX_LEVELS
 
     def f(x: Any) -> Any:
         arr = np.asarray(x, dtype=np.float64).reshape(-1, dim)
+        if interrupted:
+            raise _Interrupted
         if counted[0] >= budget:
             raise _LevelsExhausted
+        try:
+            out = limit(arr)
+        except KeyboardInterrupt as exc:
+            interrupted.append(exc)
+            raise _Interrupted from None
+        if interrupted:
+            raise _Interrupted
+        if counted[0] == 0:  # level 0: plain Monte Carlo, refused before more is flown when tied
+            t = _tie(out[:, 0], arr, p0)
+            if t is not None:
+                tied.append(_tied_message(t[0], t[1], len(out), 0, p0, list(criteria(t[0])) if criteria else []))
+                raise _LevelsExhausted
         counted[0] += arr.shape[0]
-        return limit(arr)
+        return out
 
     g = ot.PythonFunction(dim, 1, func_sample=f)
     vector = ot.RandomVector(ot.JointDistribution(marginals))
     event = ot.ThresholdEvent(ot.CompositeRandomVector(g, vector), ot.Less(), 0.0)
     algo = ot.SubsetSampling(event)
-    block = max(1, min(block, n_per_level))
-    algo.setBlockSize(block)
-    algo.setMaximumOuterSampling(max(1, n_per_level // block))
+    algo.setBlockSize(n_per_level)  # a level in one call: exactly n_per_level runs a level
+    algo.setMaximumOuterSampling(1)
     algo.setConditionalProbability(p0)
     algo.setKeepSample(True)
     try:
-        algo.run()
-    except Exception:  # OpenTURNS re-raises the limit state's exception as its own
+        _run_guarded(algo.run, interrupted)
+    except Exception as exc:  # OpenTURNS re-raises the limit state's exception as its own
+        if interrupted or re.search(r"\bInterruption\b", str(exc)):
+            raise KeyboardInterrupt from None
+        if tied:
+            raise Tied(tied[0]) from None
         if counted[0] < budget:
             raise
-        return Estimate(p0 ** MAX_LEVELS, math.nan, counted[0], [], np.zeros((0, dim)), reached=False)
-    res = algo.getResult()
+        return Estimate(None, None, counted[0], [], np.zeros((0, dim)), reached=False, below=p0 ** MAX_LEVELS,
+                        seed=seed)
     steps = algo.getStepsNumber()
     thresholds = [float(t) for t in algo.getThresholdPerStep()]
+    for k in range(1, steps):  # the Markov-chain levels' quantiles (level 0's was checked in f)
+        t = _tie(np.asarray(algo.getOutputSample(k, ot.SubsetSampling.BOTH))[:, 0],
+                 np.asarray(algo.getInputSample(k, ot.SubsetSampling.BOTH)), p0)
+        if t is not None:
+            raise Tied(_tied_message(t[0], t[1], n_per_level, k, p0, list(criteria(t[0])) if criteria else []))
     if not thresholds or thresholds[-1] > 0.0:  # it stalled above the failure domain: not reached
-        return Estimate(p0 ** max(steps, 1), math.nan, counted[0], thresholds, np.zeros((0, dim)), reached=False)
+        return Estimate(None, None, counted[0], thresholds, np.zeros((0, dim)), reached=False,
+                        below=p0 ** max(steps, 1), seed=seed)
     fail = np.asarray(algo.getInputSample(steps - 1, ot.SubsetSampling.EVENT1), dtype=np.float64) if steps else \
         np.zeros((0, dim))
-    return Estimate(float(res.getProbabilityEstimate()), float(res.getCoefficientOfVariation()), counted[0],
-                    thresholds, fail.reshape(-1, dim))
+    fail_g = np.asarray(algo.getOutputSample(steps - 1, ot.SubsetSampling.EVENT1), dtype=np.float64).ravel()
+    cliff = thresholds[-2] if (len(thresholds) >= 2 and thresholds[-2] >= CLIFF and fail_g.size
+                               and bool((fail_g <= FLOOR).all())) else None
+    res = algo.getResult()
+    return Estimate(float(res.getProbabilityEstimate()), _defined(float(res.getCoefficientOfVariation())),
+                    counted[0], thresholds, fail.reshape(-1, dim), seed=seed, cliff=cliff)
 
 
-def check(n_per_level: int, p0: float, repeats: int) -> None:
-    """The algorithm's settings, each refused by name (its command line flag, as the other clearance
-    settings are in the Python API's messages too)."""
+#: The settings' names in the Python API (its arguments) and on the command line (its flags).
+API_NAMES = {"per_level": "per_level", "p0": "p0", "repeats": "repeats", "controller": "controller"}
+CLI_NAMES = {"per_level": "--per-level", "p0": "--p0", "repeats": "--repeats", "controller": "--controller"}
+
+
+def check(n_per_level: int, p0: float, repeats: int, names: dict[str, str] | None = None) -> None:
+    """The algorithm's settings, each refused by name: ``names`` maps a setting to the caller's name
+    for it (:data:`API_NAMES`, the default, or :data:`CLI_NAMES`)."""
+    n = API_NAMES if names is None else names
+    per, pp, rep = n["per_level"], n["p0"], n["repeats"]
     if isinstance(n_per_level, bool) or not isinstance(n_per_level, int) or not 100 <= n_per_level <= 1_000_000:
-        raise InputError(f"--per-level must satisfy 100 <= --per-level <= 1000000 (an integer), got {n_per_level!r}")
+        raise InputError(f"{per} must satisfy 100 <= {per} <= 1000000 (an integer), got {n_per_level!r}")
     if isinstance(p0, bool) or not isinstance(p0, (int, float)) or not 0.0 < p0 <= 0.5:
-        raise InputError(f"--p0 must satisfy 0 < --p0 <= 0.5 (the conditional probability of a level), got {p0!r}")
+        raise InputError(f"{pp} must satisfy 0 < {pp} <= 0.5 (the conditional probability of a level), got {p0!r}")
+    if p0 * n_per_level < 1.0:
+        raise InputError(f"{pp} × {per} must be >= 1 (a level keeps that many samples as its Markov chains' "
+                         f"seeds), got {p0!r} × {n_per_level} = {p0 * n_per_level:.3g}")
     if isinstance(repeats, bool) or not isinstance(repeats, int) or not 1 <= repeats <= 100:
-        raise InputError(f"--repeats must satisfy 1 <= --repeats <= 100 (an integer), got {repeats!r}")
+        raise InputError(f"{rep} must satisfy 1 <= {rep} <= 100 (an integer), got {repeats!r}")
 
 
-def monte_carlo_runs(p: float, cov: float) -> float:
-    """Plain Monte Carlo runs for the same coefficient of variation: (1 − p)/(p·cov²)."""
-    return math.inf if p <= 0 or cov <= 0 else (1.0 - p) / (p * cov * cov)
+def monte_carlo_runs(p: float | None, cov: float | None) -> float | None:
+    """Plain Monte Carlo runs for the same coefficient of variation: (1 − p)/(p·cov²); None where
+    undefined (no estimate, no spread)."""
+    if p is None or cov is None or not math.isfinite(p) or not math.isfinite(cov) or p <= 0 or cov <= 0:
+        return None
+    return (1.0 - p) / (p * cov * cov)
 
 
-def rare_event(spec: CampaignSpec, out: Path, controller: str = "neso", n_per_level: int = 1000, p0: float = 0.1,
-               repeats: int = 3, workers: int | None = None, scheduler: str | None = None) -> dict[str, Any]:
-    """``repeats`` independent subset simulations of the spec's failure probability; writes
-    ``rare_event.json``, ``rare_event.md`` and ``failures/*.toml`` (failure samples as scenarios)."""
+def spread(probs: list[float]) -> float | None:
+    """The coefficient of variation over repeats: their standard deviation (ddof 1) over their mean;
+    None for fewer than two or a zero mean."""
+    if len(probs) < 2 or float(np.mean(probs)) <= 0.0:
+        return None
+    return float(np.std(probs, ddof=1) / np.mean(probs))
+
+
+def distinct(samples: np.ndarray) -> np.ndarray:
+    """The distinct rows of ``samples`` in their first order (a Markov chain repeats a sample it
+    does not leave)."""
+    if samples.shape[0] == 0:
+        return samples
+    _, first = np.unique(samples, axis=0, return_index=True)
+    return samples[np.sort(first)]
+
+
+def rare_event(spec: CampaignSpec, out: Path | None, controller: str = "neso", n_per_level: int = 1000,
+               p0: float = 0.1, repeats: int = 3, workers: int | None = None, scheduler: str | None = None,
+               names: dict[str, str] | None = None) -> dict[str, Any]:
+    """``repeats`` independent subset simulations of the spec's failure probability (repeat k seeded
+    :func:`repeat_seed` (spec seed, k)). With ``out``, writes ``rare_event.json``, ``rare_event.md``
+    and ``failures/*.toml`` (distinct failure samples as scenarios); the result holds the scenario
+    documents too (``failure_documents``), and their file names only when written."""
     from runtime.campaign.engine import Evaluator
 
-    check(n_per_level, p0, repeats)
+    check(n_per_level, p0, repeats, names)
+    n = API_NAMES if names is None else names
     if controller not in spec.controllers:
-        raise InputError(f"--controller must be one of the spec's controllers {list(spec.controllers)}, "
+        raise InputError(f"{n['controller']} must be one of the spec's controllers {list(spec.controllers)}, "
                          f"got {controller!r}")
     marginals = [distribution(d) for d in spec.dispersions if d.dist != "fixed"]
     if not marginals:
@@ -178,37 +370,67 @@ def rare_event(spec: CampaignSpec, out: Path, controller: str = "neso", n_per_le
     with Evaluator(spec, workers, scheduler) as ev:
         limit = LimitState(spec, controller, ev)
         for k in range(repeats):
-            runs.append(estimate(limit, marginals, n_per_level, p0, spec.seed + k, block=spec.batch_size * 5))
-        failures = limit.full(np.vstack([r.failures for r in runs])) if runs else np.zeros((0, 0))
-    probs = np.array([r.probability for r in runs])
-    mean = float(probs.mean())
-    spread = float(probs.std(ddof=1) / mean) if repeats > 1 and mean > 0 else math.nan
-    out.mkdir(parents=True, exist_ok=True)
-    exported = _export(spec, failures, controller, out / "failures")
-    res: dict[str, Any] = {
-        "spec": spec.source, "scenario": spec.scenario, "controller": controller, "n_per_level": n_per_level,
-        "p0": p0, "repeats": repeats, "probability": mean,
-        "cov_library": [r.cov for r in runs], "cov_over_repeats": spread,
-        "reached": all(r.reached for r in runs),
-        "runs": [{"probability": r.probability, "reached": r.reached, "cov": r.cov, "evaluations": r.evaluations,
-                  "thresholds": r.thresholds, "failures_found": int(r.failures.shape[0])} for r in runs],
-        "evaluations": int(sum(r.evaluations for r in runs)),
-        "monte_carlo_runs_for_the_same_cov": monte_carlo_runs(mean, spread if math.isfinite(spread) else
-                                                              float(np.mean([r.cov for r in runs]))),
-        "failure_scenarios": [p.name for p in exported],
-        "note": "an estimate, not a bound: the requirement's evidence is plain Monte Carlo's Clopper-Pearson bound",
-    }
-    strict_json.write(out / "rare_event.json", res)
-    _write_md(out / "rare_event.md", res)
+            runs.append(estimate(limit, marginals, n_per_level, p0, repeat_seed(spec.seed, k), limit.criteria))
+        failures = distinct(limit.full(np.vstack([r.failures for r in runs])))
+    res = summarise(spec, controller, n_per_level, p0, runs)
+    docs = _documents(spec, failures, controller)
+    res["failure_documents"] = docs
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        res["failure_scenarios"] = [p.name for p in _export(docs, out / "failures")]
+        strict_json.write(out / "rare_event.json", res)
+        _write_md(out / "rare_event.md", res)
     return res
 
 
-def _export(spec: CampaignSpec, failures: np.ndarray, controller: str, folder: Path) -> list[Path]:
+def summarise(spec: CampaignSpec, controller: str, n_per_level: int, p0: float, runs: list[Estimate]
+              ) -> dict[str, Any]:
+    """The result of ``runs``: the reached repeats and the not reached ones apart. ``probability``
+    (the mean) only when every repeat reached the failure domain; ``probability_reached`` (the mean
+    of those that did) when some did not; ``below`` (the largest bound) only when none did."""
+    reached = [r for r in runs if r.reached]
+    probs = [float(r.probability) for r in reached if r.probability is not None]
+    res: dict[str, Any] = {
+        "spec": spec.source, "scenario": spec.scenario, "controller": controller, "n_per_level": n_per_level,
+        "p0": p0, "repeats": len(runs), "reached": len(reached), "not_reached": len(runs) - len(reached)}
+    cov = spread(probs)
+    if len(reached) == len(runs):
+        res["probability"] = float(np.mean(probs))
+        res["cov_over_repeats"] = cov
+        res["monte_carlo_runs_for_the_same_cov"] = monte_carlo_runs(res["probability"], cov)
+    elif reached:
+        res["probability_reached"] = float(np.mean(probs))
+        res["cov_over_reached"] = cov
+    else:
+        res["below"] = max(float(r.below) for r in runs if r.below is not None)
+    cliffs = [r.cliff for r in reached if r.cliff is not None]
+    res["graded"] = not cliffs
+    if cliffs:
+        res["warning"] = (f"{len(cliffs)} of {len(reached)} reached repeat(s) fell from a level at robustness >= "
+                          f"{min(cliffs):.3g} straight to departures: the limit state has a cliff there and the "
+                          "estimate is not trusted (it runs below Monte Carlo's on such limit states)")
+    res["runs"] = [{"seed": r.seed, "reached": r.reached, "probability": r.probability, "below": r.below,
+                    "cov": r.cov, "evaluations": r.evaluations, "thresholds": r.thresholds,
+                    "failures_found": int(r.failures.shape[0]), "cliff_from": r.cliff} for r in runs]
+    res["evaluations"] = int(sum(r.evaluations for r in runs))
+    res["note"] = "an estimate, not a bound: the requirement's evidence is plain Monte Carlo's Clopper-Pearson bound"
+    return res
+
+
+def _documents(spec: CampaignSpec, failures: np.ndarray, controller: str) -> list[dict[str, Any]]:
+    """The first :data:`MAX_EXPORTED` distinct failure samples as scenario documents."""
     base = base_document(spec)
-    paths = []
+    docs = []
     for i, v in enumerate(failures[:MAX_EXPORTED]):
         doc = document_for(spec, base, v, 0, controller)
         doc["name"] = f"{spec.name}-rare-failure-{i:02d}"
+        docs.append(doc)
+    return docs
+
+
+def _export(docs: list[dict[str, Any]], folder: Path) -> list[Path]:
+    paths = []
+    for i, doc in enumerate(docs):
         folder.mkdir(parents=True, exist_ok=True)
         p = folder / f"failure-{i:02d}.toml"
         p.write_text(scn.to_toml(doc))
@@ -216,23 +438,41 @@ def _export(spec: CampaignSpec, failures: np.ndarray, controller: str, folder: P
     return paths
 
 
+def fmt(v: float | None, spec: str = ".3g") -> str:
+    """A number as the printout shows it: ``null`` when undefined (as in the JSON)."""
+    return "null" if v is None or not math.isfinite(v) else format(v, spec)
+
+
 def _write_md(path: Path, res: dict[str, Any]) -> None:
+    n, k = res["repeats"], res["reached"]
+    if k == n:
+        verdict = f"**Failure probability ≈ {fmt(res['probability'])}** (the mean over the {n} repeats)."
+    elif k:
+        verdict = (f"**The failure domain was reached in {k} of {n} repeats** (mean of those: "
+                   f"{fmt(res['probability_reached'])}); the others did not reach it, so there is no estimate "
+                   "over the repeats.")
+    else:
+        verdict = (f"**The failure domain was not reached in any of the {n} repeats**: the failure probability is "
+                   f"below about {fmt(res['below'], '.0e')} as far as the samples tell.")
+    cov = res.get("cov_over_repeats", res.get("cov_over_reached"))
     lines = [f"# Rare-event estimate ({res['controller']}, spec `{res['spec']}`, scenario `{res['scenario']}`)", "",
              f"Subset simulation (OpenTURNS SubsetSampling), {res['n_per_level']} samples per level, p0 = "
-             f"{res['p0']:g}, {res['repeats']} independent repeat(s), {res['evaluations']} runs flown.", "",
-             (f"**Failure probability ≈ {res['probability']:.3g}** (the mean over the repeats)." if res["reached"] else
-              "**The failure domain was not reached in some repeat** (see the levels below): the failure probability "
-              f"is below about {res['probability']:.3g} as far as the samples tell.") + " This is an "
-             "estimate, not a bound; the requirement's evidence is plain Monte Carlo's Clopper-Pearson bound.", "",
-             f"Coefficient of variation: over the repeats {res['cov_over_repeats']:.3g}; OpenTURNS' (which ignores "
-             "the chains' correlation): " + ", ".join(f"{c:.3g}" for c in res["cov_library"]) + ".", "",
-             f"Plain Monte Carlo would need about {res['monte_carlo_runs_for_the_same_cov']:.3g} runs for the same "
-             "coefficient of variation.", "", "| repeat | estimate | CoV (OpenTURNS) | runs | thresholds per level |",
-             "|---|---|---|---|---|"]
-    for k, r in enumerate(res["runs"]):
-        lines.append(f"| {k} | {r['probability']:.3g} | {r['cov']:.3g} | {r['evaluations']} | "
-                     + ", ".join(f"{t:.3g}" for t in r["thresholds"]) + " |")
-    if res["failure_scenarios"]:
-        lines += ["", "Failure samples found (scenario files, flown again by `python -m runtime run --scenario`): "
-                  + ", ".join(f"`failures/{n}`" for n in res["failure_scenarios"]) + "."]
+             f"{res['p0']:g}, {n} independent repeat(s), {res['evaluations']} runs flown.", "",
+             verdict + " This is an estimate, not a bound; the requirement's evidence is plain Monte Carlo's "
+             "Clopper-Pearson bound.", ""]
+    if not res["graded"]:
+        lines += [f"**Not trusted:** {res['warning']}.", ""]
+    lines += [f"Coefficient of variation over the reached repeats: {fmt(cov)} (null: fewer than two).", ""]
+    if "monte_carlo_runs_for_the_same_cov" in res:
+        lines += [f"Plain Monte Carlo would need about {fmt(res['monte_carlo_runs_for_the_same_cov'])} runs for "
+                  "the same coefficient of variation (null: no spread).", ""]
+    lines += ["| repeat | seed | reached | estimate | CoV (OpenTURNS, ignores the chains' correlation) | runs | "
+              "thresholds per level |", "|---|---|---|---|---|---|---|"]
+    for i, r in enumerate(res["runs"]):
+        est = fmt(r["probability"]) if r["reached"] else f"below about {fmt(r['below'], '.0e')}"
+        lines.append(f"| {i} | {r['seed']} | {'yes' if r['reached'] else 'no'} | {est} | {fmt(r['cov'])} | "
+                     f"{r['evaluations']} | " + ", ".join(fmt(t) for t in r["thresholds"]) + " |")
+    if res.get("failure_scenarios"):
+        lines += ["", "Distinct failure samples found (scenario files, flown again by `python -m runtime run "
+                  "--scenario`): " + ", ".join(f"`failures/{f}`" for f in res["failure_scenarios"]) + "."]
     path.write_text("\n".join(lines) + "\n")

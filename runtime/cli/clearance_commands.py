@@ -111,10 +111,10 @@ def cmd_rare_event(args: argparse.Namespace) -> int:
     from runtime.clearance import rare_event
 
     spec = with_base(spec_and_engine(args), args.scenario, None)
-    rare_event.check(args.per_level, args.p0, args.repeats)
+    rare_event.check(args.per_level, args.p0, args.repeats, rare_event.CLI_NAMES)
     out = validation.output_dir("--out", args.out)
     res = rare_event.rare_event(spec, out, args.controller, args.per_level, args.p0, args.repeats, args.workers,
-                                args.scheduler)
+                                args.scheduler, rare_event.CLI_NAMES)
     if args.json:
         print(strict_json.dumps(res))
     else:
