@@ -453,66 +453,13 @@ def cleared_section(quick: bool) -> list[str]:
     return lines + [""]
 
 
-#: The bank acceleration bound [deg/s²] of the validation case whose failure probability on
-#: ``standard`` is about 1e-3 (2.5e-4 at 4.5, 2e-3 at 4.6 in 4,000-run probes).
-VALIDATION_R_GAMMAV = 4.55
-
-
 def rare_event_section(quick: bool) -> list[str]:
-    """Subset simulation against plain Monte Carlo where both are affordable, then the cleared
-    configuration's failure probability on ``standard`` and ``realism``."""
-    import dataclasses
+    """Subset simulation against plain Monte Carlo on three limit states, then the cleared
+    configuration's failure probability on ``standard`` and ``realism``
+    (:mod:`runtime.tools.rare_event_validation`, which rewrites this section alone too)."""
+    from runtime.tools.rare_event_validation import section
 
-    import runtime
-    from runtime.campaign import runner
-    from runtime.clearance.rare_event import monte_carlo_runs
-
-    per_level, repeats, mc_runs = (200, 2, 2000) if quick else (1000, 5, 20000)
-    std = runner.load("standard")
-    lines = ["## Rare events (subset simulation, OpenTURNS SubsetSampling)", "",
-             f"{per_level} samples per level, p0 = 0.1, {repeats} independent repeats; the spread is the standard "
-             "deviation of the repeats over their mean (OpenTURNS' own coefficient of variation ignores the chains' "
-             "correlation). An estimate, not a bound: the requirement's evidence is the Monte Carlo bound above.", "",
-             "| case | subset simulation | its spread | runs flown | plain Monte Carlo | within twice the spread |",
-             "|---|---|---|---|---|---|"]
-    with tempfile.TemporaryDirectory() as tmp:
-        from runtime.sim.scenario import SCENARIO_DIR
-
-        text = (SCENARIO_DIR / "nominal.toml").read_text()
-        case = Path(tmp) / "validation.toml"
-        case.write_text(text.replace('name = "nominal"', 'name = "validation"')
-                        + f"\n[controller_params]\ncmd_accel = [{math.radians(VALIDATION_R_GAMMAV)!r}, "
-                          f"{math.radians(20.0)!r}, {math.radians(20.0)!r}]\n")
-        for label, scenario, n in (("paper, `standard`", "nominal", mc_runs // 10),
-                                   (f"r_γV = {VALIDATION_R_GAMMAV}°/s², `standard`", str(case), mc_runs)):
-            spec = dataclasses.replace(std, scenario=scenario, controllers=("neso",))
-            r = runtime.rare_event(spec, per_level=per_level, repeats=repeats)
-            mc = runtime.run_campaign(dataclasses.replace(spec, runs=n)).summary["controllers"]["neso"]
-            p_mc = 1.0 - mc["rate"]
-            ok = abs(r["probability"] - p_mc) <= 2.0 * r["cov_over_repeats"] * r["probability"]
-            lines.append(f"| {label} | {r['probability']:.3g} | {_f(r['cov_over_repeats'], '.2f')} | "
-                         f"{r['evaluations']} | {p_mc:.3g} ({mc['runs'] - mc['passed']} of {mc['runs']}) | "
-                         f"{'yes' if ok else 'no'} |")
-    lines += ["", "The cleared configuration:", "",
-              "| spec | estimate | spread | runs flown | Monte Carlo runs for the same spread | failure samples |",
-              "|---|---|---|---|---|---|"]
-    for name in ("standard", "realism"):
-        spec = dataclasses.replace(runner.load(name), scenario="cleared", controllers=("neso",))
-        r = runtime.rare_event(spec, per_level=per_level, repeats=repeats)
-        cov = r["cov_over_repeats"]
-        if r["reached"]:
-            lines.append(f"| `{name}` | {r['probability']:.3g} | {_f(cov, '.2f')} | {r['evaluations']} | "
-                         f"{_f(monte_carlo_runs(r['probability'], cov), '.3g')} | {len(r['failure_scenarios'])} |")
-        else:
-            missed = sum(1 for x in r["runs"] if not x["reached"])
-            lines.append(f"| `{name}` | not reached in {missed} of {r['repeats']} repeats: below about "
-                         f"{r['probability']:.0e} | - | "
-                         f"{r['evaluations']} | - | {len(r['failure_scenarios'])} |")
-    return lines + ["", "Every subset-simulation run flies with run 0's random streams (sensor noise, a random "
-                    "disturbance), so on `realism` its estimate is conditional on that noise; plain Monte Carlo "
-                    "draws each run's own streams and averages over the noise too (the cleared configuration's "
-                    "`realism` campaign above), which is why the two can differ there and not on `standard`, which "
-                    "has no random streams.", ""]
+    return section(quick)
 
 
 def compare_section() -> list[str]:

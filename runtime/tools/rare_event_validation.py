@@ -1,0 +1,219 @@
+"""Subset simulation against plain Monte Carlo: the rare-event estimator's validation, the results
+page's section "Rare events".
+
+``python -m runtime.tools.rare_event_validation [--quick] [--page docs/results.md]`` flies, for
+each limit state of :data:`CASES` on the ``standard`` spec, a Monte Carlo reference (a campaign,
+its failures' 90 % Clopper-Pearson interval) and :data:`SEEDS` independent subset simulations (one
+:func:`runtime.clearance.rare_event.rare_event` call of that many repeats, each repeat's OpenTURNS
+seed drawn from the spec's seed and its number), then the cleared configuration's estimates, and
+prints the section; with ``--page`` it rewrites that section of the page in place (the rest of the
+page as it was), stamped with the machine and the date. The whole page (``make results``) writes
+the same section.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import datetime
+import math
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+#: Independent subset simulations per limit state.
+SEEDS = 10
+#: The confidence of the Monte Carlo reference's Clopper-Pearson interval.
+CONFIDENCE = 0.90
+#: The page's section this module writes, from its heading to the next one.
+HEADING = "## Rare events"
+
+
+@dataclass(frozen=True)
+class Case:
+    """A limit state of the validation: a label, the bank acceleration bound r_γV [deg/s²] of the
+    base scenario (None: the paper's nominal), the criteria (None: the spec's) and the Monte Carlo
+    runs of its reference (``quick``: a tenth)."""
+
+    label: str
+    r_gamma_v_deg_s2: float | None
+    criteria: dict[str, float | bool] | None
+    mc_runs: int
+    shape: str
+
+
+#: The bank acceleration bound [deg/s²] of the validation case whose failure probability on
+#: ``standard`` is about 1e-3 (2.5e-4 at 4.5, 2e-3 at 4.6 in 4,000-run probes).
+VALIDATION_R_GAMMAV = 4.55
+
+#: The limit states: about 3e-2, about 1e-3 (margins near 0.5, then a drop to a departure: a
+#: cliff), and the paper's case with pass/fail criteria only (a plateau at 1, ties, then −∞).
+CASES = (
+    Case("paper, `standard`", None, None, 4000, "graded criteria, failures mostly at level 0"),
+    Case(f"r_γV = {VALIDATION_R_GAMMAV}°/s², `standard`", VALIDATION_R_GAMMAV, None, 20000,
+         "margins near 0.5, then a cliff to departures"),
+    Case("paper, `standard`, pass/fail criteria only", None, {"no_departure": True, "finite_outputs": True}, 4000,
+         "a plateau at 1 (ties), then −∞"),
+)
+
+
+def _scenario(tmp: Path, r_gamma_v_deg_s2: float | None) -> str:
+    """The base scenario of a case: ``nominal``, or a copy of it with r_γV changed (a file in ``tmp``)."""
+    if r_gamma_v_deg_s2 is None:
+        return "nominal"
+    from runtime.sim.scenario import SCENARIO_DIR
+
+    text = (SCENARIO_DIR / "nominal.toml").read_text()
+    case = tmp / f"validation-{r_gamma_v_deg_s2:g}.toml"
+    case.write_text(text.replace('name = "nominal"', 'name = "validation"')
+                    + f"\n[controller_params]\ncmd_accel = [{math.radians(r_gamma_v_deg_s2)!r}, "
+                      f"{math.radians(20.0)!r}, {math.radians(20.0)!r}]\n")
+    return str(case)
+
+
+def validate_case(case: Case, tmp: Path, per_level: int = 1000, seeds: int = SEEDS, quick: bool = False,
+                  workers: int | None = None) -> dict[str, Any]:
+    """One limit state: the Monte Carlo reference (failures k of n, the estimate k/n, its
+    :data:`CONFIDENCE` Clopper-Pearson interval) and ``seeds`` subset simulations (their mean and
+    empirical coefficient of variation over the reached ones, how many reached, were flagged at a
+    cliff or refused as tied, the mean runs per estimate) and the verdict: is the mean within the
+    interval (None when there is no mean)."""
+    import runtime
+    from runtime.campaign import runner, statistics
+    from runtime.clearance import rare_event as rv
+
+    spec = dataclasses.replace(runner.load("standard"), scenario=_scenario(tmp, case.r_gamma_v_deg_s2),
+                               controllers=("neso",))
+    if case.criteria is not None:
+        spec = dataclasses.replace(spec, criteria=dict(case.criteria))
+    n = case.mc_runs // 10 if quick else case.mc_runs
+    mc = runtime.run_campaign(dataclasses.replace(spec, runs=n), workers=workers).summary["controllers"]["neso"]
+    k = int(mc["runs"] - mc["passed"])
+    lo, hi = statistics.clopper_pearson(k, int(mc["runs"]), CONFIDENCE)
+    out: dict[str, Any] = {"label": case.label, "shape": case.shape, "mc_failures": k, "mc_runs": int(mc["runs"]),
+                           "mc_estimate": k / int(mc["runs"]), "mc_interval": [lo, hi], "seeds": seeds,
+                           "per_level": per_level, "refused": None}
+    try:
+        r = rv.rare_event(spec, None, "neso", per_level, 0.1, seeds, workers)
+    except rv.Tied as exc:
+        out.update({"reached": 0, "cliff": 0, "mean": None, "cov": None, "runs_per_estimate": None,
+                    "within": None, "refused": str(exc)})
+        return out
+    probs = [float(x["probability"]) for x in r["runs"] if x["reached"]]
+    mean = float(np.mean(probs)) if probs else None
+    out.update({"reached": len(probs), "cliff": sum(1 for x in r["runs"] if x["cliff_from"] is not None),
+                "estimates": [x["probability"] for x in r["runs"]], "mean": mean, "cov": rv.spread(probs),
+                "runs_per_estimate": r["evaluations"] / seeds,
+                "within": None if mean is None else bool(lo <= mean <= hi)})
+    return out
+
+
+def validate(quick: bool = False, workers: int | None = None) -> list[dict[str, Any]]:
+    """Every case of :data:`CASES` (``quick``: 200 per level, 3 seeds, a tenth of the Monte Carlo runs)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        return [validate_case(c, Path(tmp), 200 if quick else 1000, 3 if quick else SEEDS, quick, workers)
+                for c in CASES]
+
+
+def _f(v: float | None, fmt: str = ".3g") -> str:
+    return "null" if v is None or not math.isfinite(v) else format(v, fmt)
+
+
+def table(rows: list[dict[str, Any]]) -> list[str]:
+    """The validation as a Markdown table, a row per limit state, and what each verdict means."""
+    lines = [f"| limit state | its shape | Monte Carlo: failures, estimate, {CONFIDENCE:.0%} interval | subset "
+             "simulation: mean of the seeds | empirical CoV over the seeds | reached | flagged at a cliff | "
+             "runs per estimate | mean within the Monte Carlo interval |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        mc = (f"{r['mc_failures']} of {r['mc_runs']}: {r['mc_estimate']:.3g} [{r['mc_interval'][0]:.3g}, "
+              f"{r['mc_interval'][1]:.3g}]")
+        if r["refused"] is not None:
+            lines.append(f"| {r['label']} | {r['shape']} | {mc} | refused: the level's quantile is tied | - | - | - | "
+                         f"- | refused (not estimated) |")
+            continue
+        verdict = "null" if r["within"] is None else ("yes" if r["within"] else "**no**")
+        lines.append(f"| {r['label']} | {r['shape']} | {mc} | {_f(r['mean'])} | {_f(r['cov'], '.2f')} | "
+                     f"{r['reached']} of {r['seeds']} | {r['cliff']} of {r['seeds']} | "
+                     f"{_f(r['runs_per_estimate'], '.0f')} | {verdict} |")
+    return lines
+
+
+def section(quick: bool = False, workers: int | None = None) -> list[str]:
+    """The results page's section: the validation, then the cleared configuration's estimates."""
+    import runtime
+    from runtime.campaign import runner
+    from runtime.clearance.rare_event import CLIFF, monte_carlo_runs
+
+    rows = validate(quick, workers)
+    per_level, seeds = (200, 3) if quick else (1000, SEEDS)
+    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    from runtime.tools.results import machine
+
+    lines = [f"{HEADING} (subset simulation, OpenTURNS SubsetSampling)", "",
+             f"Measured on {stamp} on {machine()} (`python -m runtime.tools.rare_event_validation --page "
+             f"docs/results.md` rewrites this section alone; `make results` writes it with the page).", "",
+             f"Subset simulation against plain Monte Carlo on three limit states of `standard`: {per_level} samples "
+             f"per level, p0 = 0.1, {seeds} independent seeds (repeat k's OpenTURNS seed drawn from the spec's seed "
+             "and k). The mean and the empirical coefficient of variation are over the seeds that reached the "
+             f"failure domain; a seed is flagged at a cliff when its last level before failure sat at a margin of "
+             f"{CLIFF:g} or more and its failures are all departures (the estimate says `graded: false`, not "
+             "trusted); a tied quantile is refused. An estimate, not a bound: the requirement's evidence is the "
+             "Monte Carlo bound above.", "", *table(rows), ""]
+    lines += ["The cleared configuration:", "",
+              "| spec | estimate | spread | runs flown | Monte Carlo runs for the same spread | failure samples |",
+              "|---|---|---|---|---|---|"]
+    for name in ("standard", "realism"):
+        spec = dataclasses.replace(runner.load(name), scenario="cleared", controllers=("neso",))
+        r = runtime.rare_event(spec, per_level=per_level, repeats=3 if quick else 5, workers=workers)
+        cov = r.get("cov_over_repeats")
+        flag = "" if r["graded"] else " (flagged at a cliff: not trusted)"
+        if r["not_reached"] == 0:
+            lines.append(f"| `{name}` | {r['probability']:.3g}{flag} | {_f(cov, '.2f')} | {r['evaluations']} | "
+                         f"{_f(monte_carlo_runs(r['probability'], cov), '.3g')} | {len(r['failure_documents'])} |")
+        elif r["reached"]:
+            lines.append(f"| `{name}` | reached in {r['reached']} of {r['repeats']} repeats (mean of those "
+                         f"{r['probability_reached']:.3g}){flag}: no estimate | null | {r['evaluations']} | null | "
+                         f"{len(r['failure_documents'])} |")
+        else:
+            lines.append(f"| `{name}` | not reached in any of {r['repeats']} repeats: below about {r['below']:.0e} | "
+                         f"null | {r['evaluations']} | null | {len(r['failure_documents'])} |")
+    return lines + ["", "Every subset-simulation run flies with run 0's random streams (sensor noise, a random "
+                    "disturbance), so on `realism` its estimate is conditional on that noise; plain Monte Carlo "
+                    "draws each run's own streams and averages over the noise too (the cleared configuration's "
+                    "`realism` campaign above), which is why the two can differ there and not on `standard`, which "
+                    "has no random streams.", ""]
+
+
+def rewrite(page: Path, lines: list[str]) -> None:
+    """Replace the page's :data:`HEADING` section (to the next ``## `` heading) with ``lines``."""
+    text = page.read_text().splitlines()
+    start = next((i for i, x in enumerate(text) if x.startswith(HEADING)), None)
+    if start is None:
+        from runtime.errors import InputError
+
+        raise InputError(f"--page {page}: no section '{HEADING}' to rewrite")
+    end = next((i for i in range(start + 1, len(text)) if text[i].startswith("## ")), len(text))
+    page.write_text("\n".join(text[:start] + lines + text[end:]).rstrip() + "\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m runtime.tools.rare_event_validation",
+                                 description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="200 per level, 3 seeds, a tenth of the Monte Carlo runs")
+    ap.add_argument("--page", default=None, metavar="FILE", help="rewrite this page's rare-event section in place")
+    ap.add_argument("--workers", type=int, default=None, help="local processes (default: every core)")
+    args = ap.parse_args(argv)
+    lines = section(args.quick, args.workers)
+    if args.page:
+        rewrite(Path(args.page), lines)
+        print(f"rewrote the section '{HEADING}' of {args.page}")
+    else:
+        print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
