@@ -22,8 +22,8 @@ said so, never averaged into an estimate:
   (:class:`Tied`, an :class:`runtime.errors.InputError` naming the criteria on the plateau);
 * **a cliff**: the last level before failure still sat at a margin of :data:`CLIFF` or more and its
   failures are all departures (robustness −∞): the levels followed a margin that does not lead to
-  the failure, and the estimate is flagged ``graded: false`` (on ``standard`` at r_γV = 4.55°/s²
-  such estimates fall below Monte Carlo's, see the results page's validation).
+  the failure, a repeat's estimate scatters widely, and the estimate is flagged ``graded: false``
+  with a warning (the results page's validation measures the spread over seeds against Monte Carlo).
 
 Undefined values (a coefficient of variation of one repeat, OpenTURNS' −1 for an undefined one) are
 ``None``: ``null`` in the JSON and in the printout.
@@ -407,8 +407,10 @@ def summarise(spec: CampaignSpec, controller: str, n_per_level: int, p0: float, 
     res["graded"] = not cliffs
     if cliffs:
         res["warning"] = (f"{len(cliffs)} of {len(reached)} reached repeat(s) fell from a level at robustness >= "
-                          f"{min(cliffs):.3g} straight to departures: the limit state has a cliff there and the "
-                          "estimate is not trusted (it runs below Monte Carlo's on such limit states)")
+                          f"{min(cliffs):.3g} straight to departures: the limit state has a cliff there, so one "
+                          "repeat's estimate scatters widely (OpenTURNS' coefficient of variation understates it); "
+                          "judge the mean by the spread of many repeats, and compare with plain Monte Carlo, which "
+                          "can reach the same spread in fewer runs there (the results page's validation)")
     res["runs"] = [{"seed": r.seed, "reached": r.reached, "probability": r.probability, "below": r.below,
                     "cov": r.cov, "evaluations": r.evaluations, "thresholds": r.thresholds,
                     "failures_found": int(r.failures.shape[0]), "cliff_from": r.cliff} for r in runs]
@@ -461,7 +463,7 @@ def _write_md(path: Path, res: dict[str, Any]) -> None:
              verdict + " This is an estimate, not a bound; the requirement's evidence is plain Monte Carlo's "
              "Clopper-Pearson bound.", ""]
     if not res["graded"]:
-        lines += [f"**Not trusted:** {res['warning']}.", ""]
+        lines += [f"**Graded: no.** {res['warning']}.", ""]
     lines += [f"Coefficient of variation over the reached repeats: {fmt(cov)} (null: fewer than two).", ""]
     if "monte_carlo_runs_for_the_same_cov" in res:
         lines += [f"Plain Monte Carlo would need about {fmt(res['monte_carlo_runs_for_the_same_cov'])} runs for "

@@ -49,12 +49,13 @@ class Case:
 #: ``standard`` is about 1e-3 (2.5e-4 at 4.5, 2e-3 at 4.6 in 4,000-run probes).
 VALIDATION_R_GAMMAV = 4.55
 
-#: The limit states: about 3e-2, about 1e-3 (margins near 0.5, then a drop to a departure: a
-#: cliff), and the paper's case with pass/fail criteria only (a plateau at 1, ties, then −∞).
+#: The limit states: about 3e-2, about 1e-3 and about 3e-4 (margins near 0.5, then a drop to a
+#: departure: a cliff), and the paper's case with pass/fail criteria only (a plateau at 1, ties, then −∞).
 CASES = (
     Case("paper, `standard`", None, None, 4000, "graded criteria, failures mostly at level 0"),
     Case(f"r_γV = {VALIDATION_R_GAMMAV}°/s², `standard`", VALIDATION_R_GAMMAV, None, 20000,
          "margins near 0.5, then a cliff to departures"),
+    Case("r_γV = 4.5°/s², `standard`", 4.5, None, 40000, "margins near 0.5, then a cliff to departures"),
     Case("paper, `standard`, pass/fail criteria only", None, {"no_departure": True, "finite_outputs": True}, 4000,
          "a plateau at 1 (ties), then −∞"),
 )
@@ -99,14 +100,16 @@ def validate_case(case: Case, tmp: Path, per_level: int = 1000, seeds: int = SEE
     try:
         r = rv.rare_event(spec, None, "neso", per_level, 0.1, seeds, workers)
     except rv.Tied as exc:
-        out.update({"reached": 0, "cliff": 0, "mean": None, "cov": None, "runs_per_estimate": None,
-                    "within": None, "refused": str(exc)})
+        out.update({"reached": 0, "cliff": 0, "mean": None, "cov": None, "range": None, "runs_per_estimate": None,
+                    "mc_runs_for_the_same_cov": None, "within": None, "refused": str(exc)})
         return out
     probs = [float(x["probability"]) for x in r["runs"] if x["reached"]]
     mean = float(np.mean(probs)) if probs else None
+    cov = rv.spread(probs)
     out.update({"reached": len(probs), "cliff": sum(1 for x in r["runs"] if x["cliff_from"] is not None),
-                "estimates": [x["probability"] for x in r["runs"]], "mean": mean, "cov": rv.spread(probs),
-                "runs_per_estimate": r["evaluations"] / seeds,
+                "estimates": [x["probability"] for x in r["runs"]], "mean": mean, "cov": cov,
+                "range": [min(probs), max(probs)] if probs else None, "runs_per_estimate": r["evaluations"] / seeds,
+                "mc_runs_for_the_same_cov": rv.monte_carlo_runs(mean, cov),
                 "within": None if mean is None else bool(lo <= mean <= hi)})
     return out
 
@@ -125,19 +128,21 @@ def _f(v: float | None, fmt: str = ".3g") -> str:
 def table(rows: list[dict[str, Any]]) -> list[str]:
     """The validation as a Markdown table, a row per limit state, and what each verdict means."""
     lines = [f"| limit state | its shape | Monte Carlo: failures, estimate, {CONFIDENCE:.0%} interval | subset "
-             "simulation: mean of the seeds | empirical CoV over the seeds | reached | flagged at a cliff | "
-             "runs per estimate | mean within the Monte Carlo interval |", "|---|---|---|---|---|---|---|---|---|"]
+             "simulation: mean of the seeds | their range | empirical CoV over the seeds | reached | flagged at a "
+             "cliff | runs per estimate | plain Monte Carlo runs for the same CoV | mean within the Monte Carlo "
+             "interval |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         mc = (f"{r['mc_failures']} of {r['mc_runs']}: {r['mc_estimate']:.3g} [{r['mc_interval'][0]:.3g}, "
               f"{r['mc_interval'][1]:.3g}]")
         if r["refused"] is not None:
-            lines.append(f"| {r['label']} | {r['shape']} | {mc} | refused: the level's quantile is tied | - | - | - | "
-                         f"- | refused (not estimated) |")
+            lines.append(f"| {r['label']} | {r['shape']} | {mc} | refused: the level's quantile is tied | - | - | - "
+                         "| - | - | - | refused (not estimated) |")
             continue
         verdict = "null" if r["within"] is None else ("yes" if r["within"] else "**no**")
-        lines.append(f"| {r['label']} | {r['shape']} | {mc} | {_f(r['mean'])} | {_f(r['cov'], '.2f')} | "
+        span = "null" if r["range"] is None else f"{r['range'][0]:.3g} to {r['range'][1]:.3g}"
+        lines.append(f"| {r['label']} | {r['shape']} | {mc} | {_f(r['mean'])} | {span} | {_f(r['cov'], '.2f')} | "
                      f"{r['reached']} of {r['seeds']} | {r['cliff']} of {r['seeds']} | "
-                     f"{_f(r['runs_per_estimate'], '.0f')} | {verdict} |")
+                     f"{_f(r['runs_per_estimate'], '.0f')} | {_f(r['mc_runs_for_the_same_cov'], '.0f')} | {verdict} |")
     return lines
 
 
@@ -159,9 +164,11 @@ def section(quick: bool = False, workers: int | None = None) -> list[str]:
              f"per level, p0 = 0.1, {seeds} independent seeds (repeat k's OpenTURNS seed drawn from the spec's seed "
              "and k). The mean and the empirical coefficient of variation are over the seeds that reached the "
              f"failure domain; a seed is flagged at a cliff when its last level before failure sat at a margin of "
-             f"{CLIFF:g} or more and its failures are all departures (the estimate says `graded: false`, not "
-             "trusted); a tied quantile is refused. An estimate, not a bound: the requirement's evidence is the "
-             "Monte Carlo bound above.", "", *table(rows), ""]
+             f"{CLIFF:g} or more and its failures are all departures (the estimate says `graded: false`); a tied "
+             "quantile is refused. Plain Monte Carlo runs for the same CoV: (1 − p)/(p·CoV²) at the seeds' mean "
+             "and CoV; where it is below the runs per estimate, plain Monte Carlo is the cheaper estimate of the "
+             "two. An estimate, not a bound: the requirement's evidence is the Monte Carlo bound above.", "",
+             *table(rows), ""]
     lines += ["The cleared configuration:", "",
               "| spec | estimate | spread | runs flown | Monte Carlo runs for the same spread | failure samples |",
               "|---|---|---|---|---|---|"]

@@ -13,7 +13,8 @@ from runtime.tools import rare_event_validation as rev
 def _row(mean: float | None, within: bool | None, refused: str | None = None) -> dict[str, object]:
     return {"label": "case", "shape": "s", "mc_failures": 25, "mc_runs": 20000, "mc_estimate": 25 / 20000,
             "mc_interval": [0.0009, 0.0017], "seeds": 10, "per_level": 1000, "refused": refused, "reached": 10,
-            "cliff": 10, "mean": mean, "cov": 0.4, "runs_per_estimate": 3000.0, "within": within}
+            "cliff": 10, "mean": mean, "cov": 0.4, "range": None if mean is None else [mean / 2, mean * 2],
+            "runs_per_estimate": 3000.0, "mc_runs_for_the_same_cov": 5000.0, "within": within}
 
 
 def test_the_table_gives_each_verdict_and_a_refusal_no_number() -> None:
