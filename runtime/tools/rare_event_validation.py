@@ -52,12 +52,13 @@ VALIDATION_R_GAMMAV = 4.55
 #: The limit states: about 3e-2, about 1e-3 and about 3e-4 (margins near 0.5, then a drop to a
 #: departure: a cliff), and the paper's case with pass/fail criteria only (a plateau at 1, ties, then −∞).
 CASES = (
-    Case("paper, `standard`", None, None, 4000, "graded criteria, failures mostly at level 0"),
+    Case("paper, `standard`", None, None, 4000, "the spec's criteria; its failures are departures"),
     Case(f"r_γV = {VALIDATION_R_GAMMAV}°/s², `standard`", VALIDATION_R_GAMMAV, None, 20000,
-         "margins near 0.5, then a cliff to departures"),
-    Case("r_γV = 4.5°/s², `standard`", 4.5, None, 40000, "margins near 0.5, then a cliff to departures"),
+         "the spec's criteria: margins near 0.5, then a cliff to departures"),
+    Case("r_γV = 4.5°/s², `standard`", 4.5, None, 40000,
+         "the spec's criteria: margins near 0.5, then a cliff to departures"),
     Case("paper, `standard`, pass/fail criteria only", None, {"no_departure": True, "finite_outputs": True}, 4000,
-         "a plateau at 1 (ties), then −∞"),
+         "pass/fail criteria: a plateau at 1 (ties), then −∞"),
 )
 
 
@@ -160,14 +161,15 @@ def section(quick: bool = False, workers: int | None = None) -> list[str]:
     lines = [f"{HEADING} (subset simulation, OpenTURNS SubsetSampling)", "",
              f"Measured on {stamp} on {machine()} (`python -m runtime.tools.rare_event_validation --page "
              f"docs/results.md` rewrites this section alone; `make results` writes it with the page).", "",
-             f"Subset simulation against plain Monte Carlo on three limit states of `standard`: {per_level} samples "
-             f"per level, p0 = 0.1, {seeds} independent seeds (repeat k's OpenTURNS seed drawn from the spec's seed "
-             "and k). The mean and the empirical coefficient of variation are over the seeds that reached the "
-             f"failure domain; a seed is flagged at a cliff when its last level before failure sat at a margin of "
-             f"{CLIFF:g} or more and its failures are all departures (the estimate says `graded: false`); a tied "
-             "quantile is refused. Plain Monte Carlo runs for the same CoV: (1 − p)/(p·CoV²) at the seeds' mean "
-             "and CoV; where it is below the runs per estimate, plain Monte Carlo is the cheaper estimate of the "
-             "two. An estimate, not a bound: the requirement's evidence is the Monte Carlo bound above.", "",
+             f"Subset simulation against plain Monte Carlo on {len(CASES)} limit states of `standard`: "
+             f"{per_level} samples per level, p0 = 0.1, {seeds} independent seeds (repeat k's OpenTURNS seed "
+             "drawn from the spec's seed and k). The mean and the empirical coefficient of variation are over the "
+             "seeds that reached the failure domain; a seed is flagged at a cliff when its last level before "
+             f"failure sat at a margin of {CLIFF:g} or more and its failures are all departures (the estimate says "
+             "`graded: false`); a tied quantile is refused. Plain Monte Carlo runs for the same CoV: "
+             "(1 − p)/(p·CoV²) at the seeds' mean and CoV; where it is below the runs per estimate, plain Monte "
+             "Carlo is the cheaper estimate of the two. An estimate, not a bound: the requirement's evidence is "
+             "the Monte Carlo bound above.", "",
              *table(rows), ""]
     lines += ["The cleared configuration:", "",
               "| spec | estimate | spread | runs flown | Monte Carlo runs for the same spread | failure samples |",
