@@ -156,7 +156,7 @@ def section(quick: bool = False, workers: int | None = None) -> list[str]:
     rows = validate(quick, workers)
     per_level, seeds = (200, 3) if quick else (1000, SEEDS)
     stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    from runtime.tools.results import machine
+    from runtime.tools.machine import machine
 
     lines = [f"{HEADING} (subset simulation, OpenTURNS SubsetSampling)", "",
              f"Measured on {stamp} on {machine()} (`python -m runtime.tools.rare_event_validation --page "

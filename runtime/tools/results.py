@@ -21,8 +21,6 @@ import dataclasses
 import datetime
 import io
 import math
-import os
-import platform
 import tempfile
 import time
 from collections.abc import Sequence
@@ -32,23 +30,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from model.layout import ATTITUDE, ATTITUDE_NAMES, IDX
+from runtime.tools.machine import machine
 
 if TYPE_CHECKING:
     from runtime.tools.bench import Aim
-
-
-def machine() -> str:
-    """The processor, the cores and the Python that made the page."""
-    cpu = platform.processor() or "unknown processor"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return (f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, "
-            f"Python {platform.python_version()}")
 
 
 def _f(v: Any, fmt: str = ".4g") -> str:
