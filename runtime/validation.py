@@ -26,7 +26,8 @@ Z_TOP = interface.Z_TOP
 #: line's flag (the default of every such function) ...
 FLAGS = {"trials": "--trials", "controller": "--controller", "campaign": "--campaign", "runs": "--runs",
          "altitude": "--altitude", "speed": "--speed", "parameters": "--parameters", "scenarios": "--scenario",
-         "candidates": "--candidates", "budget": "--budget"}
+         "candidates": "--candidates", "budget": "--budget", "per_level": "--per-level", "p0": "--p0",
+         "repeats": "--repeats"}
 #: ... or the Python API's argument (:mod:`runtime.api`).
 ARGUMENTS = {**{k: k for k in FLAGS}, "campaign": "campaign_dir"}
 

@@ -6,6 +6,7 @@ at trim points), ``tune`` (the open controller parameters for a campaign's succe
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -107,7 +108,8 @@ def cmd_variants(args: argparse.Namespace) -> int:
 
 
 def cmd_rare_event(args: argparse.Namespace) -> int:
-    """Estimate the spec's failure probability by subset simulation; exit 0."""
+    """Estimate the spec's failure probability by subset simulation; exit 0, or 1 when an evaluation
+    raised (the result's ``raised_evaluations``)."""
     from runtime.clearance import rare_event
 
     spec = with_base(spec_and_engine(args), args.scenario, None)
@@ -119,6 +121,9 @@ def cmd_rare_event(args: argparse.Namespace) -> int:
         print(strict_json.dumps(res))
     else:
         print((out / "rare_event.md").read_text())
+    if res.get("raised_warning"):
+        print(f"error: {res['raised_warning']}", file=sys.stderr)
+        return 1
     return 0
 
 

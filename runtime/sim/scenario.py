@@ -401,7 +401,7 @@ def _ramps(data: dict[str, Any], pp: Array, src: str) -> list[tuple[int, float, 
     items = data["plant_ramp"]
     if not isinstance(items, list) or not all(isinstance(t, dict) for t in items):
         raise ScenarioError(f"{src}: plant_ramp must be an array of tables ([[plant_ramp]])")
-    out = []
+    out: list[tuple[int, float, float, float]] = []
     for j, t in enumerate(items):
         where = f"[[plant_ramp]] #{j + 1}"
         unknown = sorted(set(t) - _RAMP)

@@ -61,11 +61,12 @@ def test_variants_are_all_checked_before_any_flies(tmp_path: Path) -> None:
 class _Flights:
     """An evaluator whose runs at the even evaluations raise, the others pass with a margin."""
 
-    def rows(self, values: np.ndarray, controller: str, first: int, seed_index: int | None) -> list[dict[str, Any]]:
+    def rows(self, values: np.ndarray, controller: str, first: int = 0, seed_index: int | None = None
+             ) -> list[dict[str, Any]]:
         rows = [_row(first + j, None) if (first + j) % 2 == 0 else _row(first + j, True, float(v[0]))
                 for j, v in enumerate(values)]
         for r, v in zip(rows, values):  # the sampled columns, as the runner writes them before flying
-            r.update({"plant.static_scale_x": float(v[0]), "controller_params.window": float(v[1])})
+            r.update({"plant.static_scale_x": float(v[0]), "controller_params.window": float(v[-1])})
         return rows
 
 
@@ -102,3 +103,14 @@ def test_the_worst_case_box_searches_a_choice_over_its_values(tmp_path: Path) ->
     v = box.values(np.random.default_rng(2).random((200, box.dims)))
     assert set(v[:, 1]) == {10.0, 20.0, 40.0} and 0.7 <= v[:, 0].min() and v[:, 0].max() <= 1.3
     np.testing.assert_array_equal(box.values(box.unit(v)), v)  # a choice value maps back to itself
+
+
+def test_a_rare_event_evaluation_that_raised_is_no_failure_and_is_counted(tmp_path: Path) -> None:
+    from runtime.clearance import rare_event
+
+    spec = _choice_spec(tmp_path)
+    spec = cs.check(cs.parse({**cs.to_document(spec), "dispersion": cs.to_document(spec)["dispersion"][:1]}, "x"))
+    limit = rare_event.LimitState(spec, "neso", _Flights())
+    g = limit(np.array([[0.8], [0.9], [1.0]]))
+    assert g[0, 0] == rare_event.RAISED and g[2, 0] == rare_event.RAISED and g[1, 0] == 0.9
+    assert limit.raised == ["error: RuntimeError: x"] * 2 and limit.evaluations == 3
