@@ -561,6 +561,11 @@ def check(sc: Scenario) -> Scenario:
     the condition. A :class:`Scenario` is a plain dataclass: what a caller changed in one after it
     was loaded is checked here before it flies, and what flies is the object checked."""
     sc = normalised(sc)
+    implied = 1.0 if sc.controller == "neso" else 0.0
+    if sc.controller in CONTROLLERS and sc.params[cp.OFFSET["use_neso"]] != implied:
+        raise ScenarioError(f"Scenario {sc.name!r}: field controller = {sc.controller!r} but params' use_neso = "
+                            f"{sc.params[cp.OFFSET['use_neso']]:g} (the other controller's); change the controller "
+                            f"with sc.with_controller({sc.controller!r}) or runtime.fly(sc, controller=...)")
     parse(to_document(sc), f"Scenario {sc.name!r} (its file's keys)")
     return sc
 

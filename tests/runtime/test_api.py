@@ -160,6 +160,9 @@ def _changed(**fields: Any) -> Any:
                                                                                   "list"),
     (lambda: runtime.fly(_changed(x0=["50000"] * 12)), "field x0 must be 12 real numbers"),
     (lambda: runtime.fly(_changed(noise_seed=1.5)), "field noise_seed must be an integer, got 1.5"),
+    (lambda: runtime.fly(_changed(controller="backstepping")), "field controller = 'backstepping' but params' "
+                                                                "use_neso = 1 (the other controller's); change the "
+                                                                "controller with sc.with_controller('backstepping')"),
 ])
 def test_a_call_with_an_argument_of_the_wrong_kind_is_refused_by_name(call: Any, needle: str, tmp_path: Path,
                                                                        monkeypatch: pytest.MonkeyPatch) -> None:

@@ -80,7 +80,8 @@ def _loop_param(name: str, value: float) -> Callable[[scn.Scenario], None]:
     (lambda s: setattr(s, "plant_ramps", [7]), "plant_ramps[0] must be (an index into PLANT_PARAM"),
     (lambda s: setattr(s, "plant_ramps", [(3, 1.0, -1.0, 1.0)]), "start_s and duration_s must be >= 0"),
     (lambda s: setattr(s, "controller", "pid"), "key 'controller' must be \"neso\" or \"backstepping\""),
-    (lambda s: s.params.__setitem__(cp.OFFSET["use_neso"], 0.0), "use_neso = 0.0 contradicts controller = \"neso\""),
+    (lambda s: s.params.__setitem__(cp.OFFSET["use_neso"], 0.0), "field controller = 'neso' but params' use_neso = 0 "
+                                                                 "(the other controller's)"),
     (_loop_param("sensor_delay", 0.5), "[sensor] delay must be 0 or 1 (periods), got 0.5"),
     (_loop_param("act_tau_y", -0.1), "gives act_tau_y = -0.1, which must satisfy"),
 ])
