@@ -21,6 +21,7 @@ again. A campaign of a sampler whose first runs do not depend on ``runs``
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import importlib.metadata
 import json
@@ -292,6 +293,9 @@ def check_identity(spec: CampaignSpec, ident: dict[str, str], got: dict[str, Any
 def _set_aside(path: Path, reason: str) -> None:
     """Rename an unusable part to ``<name>.bad`` (kept, never deleted) and say so; its runs are flown again."""
     bad = path.with_name(path.name + ".bad")
+    k = 1
+    while bad.exists():  # a part set aside before under this name stays as it was
+        bad, k = path.with_name(f"{path.name}.bad.{k}"), k + 1
     os.replace(path, bad)
     warnings.warn(f"{path}: {reason}; kept as {bad.name}, its runs are flown again", RecoveredPartWarning,
                   stacklevel=3)
@@ -394,6 +398,12 @@ def _done_runs(out: Path, spec: CampaignSpec, ident: dict[str, str], runs: int |
             _set_aside(p, why)
             continue
         keys = list(zip(t.column("controller").to_pylist(), t.column("run").to_pylist()))
+        named = part_name(keys[0][0], keys[0][1], keys[-1][1])
+        if _PART_NAME.match(p.name) and (p.name != named or len({c for c, _ in keys}) != 1):
+            # the engine writes the runs of its name under that name: a part named for other runs
+            # would be replaced when those are flown, and the runs it holds lost with it
+            _set_aside(p, f"its name says other runs than it holds ({named[:-len('.parquet')]})")
+            continue
         held = next((k for k in keys if k in done), None)
         if held is not None:
             _set_aside(p, f"its run {held[0]} {held[1]} is also in {owner[held]} (a run counts once)")
@@ -428,9 +438,14 @@ def series_table(part: Part) -> pa.Table | None:
     return pa.table(cols)
 
 
+def part_name(controller: str, first: int, last: int) -> str:
+    """The file name of a part of ``controller``'s runs ``first`` to ``last``."""
+    return f"{controller}-{first:07d}-{last:07d}.parquet"
+
+
 def _write_part(out: Path, part: Part, ident: dict[str, str], runs_per_controller: int | None = None) -> None:
     runs = part.runs
-    name = f"{part.controller}-{runs[0]:07d}-{runs[-1]:07d}.parquet"
+    name = part_name(part.controller, runs[0], runs[-1])
     sig = series_table(part)
     meta = {f"{_META_PREFIX}{k}": v for k, v in ident.items()}
     if runs_per_controller is not None:  # the campaign's: an extension recognises its parts
@@ -858,6 +873,13 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
         stack.callback(engine.close)  # on an error: the pool shut down here, not when the generator is collected
         tally = Tally(spec, done_runs, total, decided if sequential else None)
         tally.write(out)
+
+        def stopped() -> None:  # however the loop ends (Ctrl-C, a full disk): progress.json says so
+            tally.stopped = True
+            with contextlib.suppress(OSError):
+                tally.write(out)
+
+        stack.callback(stopped)
         for (ctrl, _), part in engine:
             _write_part(out, part, ident, spec.runs)
             outcomes = part_outcomes(part)
@@ -869,8 +891,7 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
             tally.write(out)
             if progress is not None:
                 progress(done, total, tally.line())
-        tally.stopped = True
-        tally.write(out)
+        stopped()
         return assemble(out)
 
 

@@ -183,18 +183,14 @@ def export_worst(spec: CampaignSpec, table: pa.Table, out: Path, k: int = 5) -> 
     """The k worst runs of each controller as scenario files in ``out/worst``."""
     s = summary(spec, table)
     base, values = base_document(spec), samples(spec)
-    folder = out / "worst"
-    folder.mkdir(parents=True, exist_ok=True)
-    paths = []
+    docs = {}
     for ctrl, rep in s["controllers"].items():
         for w in rep["worst_runs"][:k]:
             doc = document_for(spec, base, values[w["run"]], w["run"], ctrl)
             doc["description"] = (f"campaign {spec.name} run {w['run']} ({ctrl}): robustness "
                                   f"{w['robustness']:.4g}; exported to be flown again exactly")
-            path = folder / f"{ctrl}-{w['run']:06d}.toml"
-            path.write_text(scn.to_toml(doc))
-            paths.append(path)
-    return paths
+            docs[f"{ctrl}-{w['run']:06d}"] = doc
+    return scn.write_files(out / "worst", docs)  # the k worst of this table, no file of an earlier one
 
 
 def _num(v: float | None) -> str:

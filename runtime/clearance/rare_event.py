@@ -80,8 +80,9 @@ class Tied(InputError):
 
 def repeat_seed(spec_seed: int, repeat: int) -> int:
     """The OpenTURNS seed of repeat ``repeat`` of a spec seeded ``spec_seed``: drawn from numpy's
-    ``SeedSequence((spec_seed, repeat))``, so that two (spec seed, repeat) pairs never share a
-    stream (seeds s and s + 1 do not share repeats, as consecutive seeds would)."""
+    ``SeedSequence((spec_seed, repeat))``, so that seeds s and s + 1 do not share repeats, as
+    consecutive seeds would; 31 bits (OpenTURNS seeds its generator with 32), so two pairs share a
+    stream with a chance of about 2^-31."""
     return int(np.random.SeedSequence([int(spec_seed) % 2**63, int(repeat)]).generate_state(1, np.uint32)[0]
                >> 1)
 
@@ -438,13 +439,7 @@ def _documents(spec: CampaignSpec, failures: np.ndarray, controller: str) -> lis
 
 
 def _export(docs: list[dict[str, Any]], folder: Path) -> list[Path]:
-    paths = []
-    for i, doc in enumerate(docs):
-        folder.mkdir(parents=True, exist_ok=True)
-        p = folder / f"failure-{i:02d}.toml"
-        p.write_text(scn.to_toml(doc))
-        paths.append(p)
-    return paths
+    return scn.write_files(folder, {f"failure-{i:02d}": doc for i, doc in enumerate(docs)})
 
 
 def fmt(v: float | None, spec: str = ".3g") -> str:

@@ -603,6 +603,21 @@ def to_toml(doc: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def write_files(folder: Path, docs: dict[str, dict[str, Any]]) -> list[Path]:
+    """Scenario documents as the files ``folder/<name>.toml`` (:func:`to_toml`), the folder's
+    other ``*.toml`` files removed: what an export writes is exactly what is there afterwards (a
+    file of an earlier export does not stand beside it as if it were this one's)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for old in folder.glob("*.toml"):
+        if old.stem not in docs:
+            old.unlink()
+    paths = []
+    for name, doc in docs.items():
+        paths.append(folder / f"{name}.toml")
+        paths[-1].write_text(to_toml(doc))
+    return paths
+
+
 def load(name_or_path: str | Path) -> Scenario:
     """A shipped scenario by name or a scenario file by path."""
     p = datafiles.resolve(validation.name_or_path("scenario", name_or_path, ScenarioError), SCENARIO_DIR, "scenario",
