@@ -160,12 +160,10 @@ def _say_errors(summary: dict[str, Any]) -> None:
     line's exit status 1)."""
     import warnings
 
-    for ctrl, r in summary["controllers"].items():
-        if r["errors"]:
-            first = r["error_runs"][0]
-            warnings.warn(f"{r['errors']} {ctrl} run(s) raised and are counted in no rate (run {first['run']}: "
-                          f"{first['status']}); summary['controllers'][{ctrl!r}]['error_runs'] lists them",
-                          RunsRaisedWarning, stacklevel=3)
+    from runtime.campaign import report
+
+    for line in report.raised_lines(summary, "summary['controllers'][{ctrl!r}]['error_runs'] lists them"):
+        warnings.warn(line, RunsRaisedWarning, stacklevel=3)
 
 
 @contextmanager

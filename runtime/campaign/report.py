@@ -44,6 +44,14 @@ def _median(v: np.ndarray) -> float | None:
     return float(np.median(v)) if v.size else None
 
 
+def raised_lines(s: dict[str, Any], where: str) -> list[str]:
+    """One line per controller of the summary ``s`` whose runs raised: how many, the first one's run
+    and status, and ``where`` the rest are listed (the command line's error lines, the API's warnings)."""
+    return [f"{r['errors']} {ctrl} run(s) raised and are counted in no rate (run {r['error_runs'][0]['run']}: "
+            f"{r['error_runs'][0]['status']}); {where.format(ctrl=ctrl)}"
+            for ctrl, r in s["controllers"].items() if r["errors"]]
+
+
 #: The runs that raised a summary lists by their status, at most.
 MAX_ERRORS_LISTED = 10
 

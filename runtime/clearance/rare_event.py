@@ -443,8 +443,8 @@ def _export(docs: list[dict[str, Any]], folder: Path) -> list[Path]:
 
 
 def fmt(v: float | None, spec: str = ".3g") -> str:
-    """A number as the printout shows it: ``null`` when undefined (as in the JSON)."""
-    return "null" if v is None or not math.isfinite(v) else format(v, spec)
+    """A number as the printout shows it: ``null`` when undefined (:func:`runtime.strict_json.shown`)."""
+    return strict_json.shown(v, spec)
 
 
 def _write_md(path: Path, res: dict[str, Any]) -> None:

@@ -101,14 +101,12 @@ def cmd_campaign(args: argparse.Namespace) -> int:
 def errors_said(s: dict[str, Any]) -> int:
     """The exit status of a campaign whose summary is ``s``: 1, after one line on standard error per
     controller whose runs raised (counted in no rate: they were not flown to their end), else 0."""
-    status = 0
-    for ctrl, r in s["controllers"].items():
-        if r["errors"]:
-            first = r["error_runs"][0]
-            print(f"error: {r['errors']} {ctrl} run(s) raised and are counted in no rate (run {first['run']}: "
-                  f"{first['status']}); the report lists them", file=sys.stderr)
-            status = 1
-    return status
+    from runtime.campaign import report
+
+    lines = report.raised_lines(s, "the report lists them")
+    for line in lines:
+        print(f"error: {line}", file=sys.stderr)
+    return 1 if lines else 0
 
 
 def cmd_rate_sweep(args: argparse.Namespace) -> int:
