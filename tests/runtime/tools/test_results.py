@@ -136,7 +136,6 @@ def test_a_departure_is_said_by_where_it_departed_and_another_stop_by_its_first_
     assert results.departure(left) == left
 
 
-@pytest.mark.slow
 def test_the_aims_table_has_a_row_per_figure_and_a_verdict_other_than_met_in_bold() -> None:
     from runtime.tools.bench import Aim
 
@@ -147,6 +146,7 @@ def test_the_aims_table_has_a_row_per_figure_and_a_verdict_other_than_met_in_bol
     assert "|---|---|---|---|" in rows and rows[-1] == ""
 
 
+@pytest.mark.slow  # about 90 s on 2 cores: `make test-slow`, as the tests page says
 def test_the_quick_page_has_every_section_from_real_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     # processor in the loop and the benchmarks have their own tests and take minutes: left out here
     monkeypatch.setattr(results, "pil_section", lambda: ["## PIL (left out)", ""])
