@@ -1,7 +1,14 @@
 """``python -m runtime``: the command line (see ``python -m runtime --help``)."""
 
+import os
 import sys
 
-from runtime.cli.main import main
+try:
+    from runtime.cli.main import main
+except KeyboardInterrupt:  # Ctrl-C while the command's modules load: nothing was written yet
+    print("interrupted: nothing was written", file=sys.stderr, flush=True)
+    # os._exit: an extension module's start-up code that Ctrl-C interrupted leaves CPython's flag
+    # for an unhandled KeyboardInterrupt set, and sys.exit would then end the process by SIGINT
+    os._exit(130)
 
 sys.exit(main())

@@ -197,39 +197,39 @@ def _tied_message(q: float, n: int, total: int, level: int, p0: float, criteria:
 
 
 def _run_guarded(run: Callable[[], None], interrupted: list[BaseException]) -> None:
-    """``run()`` (OpenTURNS' ``algo.run``) on a thread of its own that never sees SIGINT, the main
-    thread waiting: a KeyboardInterrupt raised while OpenTURNS waits in a Python function (a worker's
-    result, a sleep) crashes the process (a segmentation fault or an uncaught
-    ``OT::InterruptionException``, OpenTURNS 1.28). Ctrl-C is noted in ``interrupted``, the limit
-    state stops the run at its next call (the end of the level being flown), and KeyboardInterrupt
-    is raised again here once OpenTURNS has returned. Called off the main thread, ``run()`` runs
-    there."""
-    if threading.current_thread() is not threading.main_thread():
+    """``run()`` (OpenTURNS' ``algo.run``) on a thread of its own, with SIGINT blocked in every thread
+    of the process while it runs; the main thread takes a pending SIGINT with ``sigtimedwait``. No
+    signal handler runs meanwhile: OpenTURNS 1.28 installs a C handler of its own while it calls a
+    Python function, which throws ``OT::InterruptionException`` from the signal and aborts the process
+    (SIGABRT), and a KeyboardInterrupt raised while OpenTURNS waits in a Python function crashes it
+    too. Ctrl-C is noted in ``interrupted``, the limit state stops the run at its next call (the end
+    of the level being flown), and KeyboardInterrupt is raised here once OpenTURNS has returned.
+    Called off the main thread, or where the platform has no ``sigtimedwait``, ``run()`` runs in
+    place."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "sigtimedwait"):
         run()
         return
     failed: list[BaseException] = []
 
     def target() -> None:
-        if hasattr(signal, "pthread_sigmask"):
-            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         try:
             run()
         except BaseException as exc:  # handed to the main thread
             failed.append(exc)
 
-    def note(signum: int, frame: Any) -> None:
-        interrupted.append(KeyboardInterrupt())
-
-    previous = signal.getsignal(signal.SIGINT)
     t = threading.Thread(target=target, name="subset-simulation", daemon=True)
+    # blocked before the thread starts: it and every thread it starts (the pool's) inherit the mask
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
-        signal.signal(signal.SIGINT, note)
         t.start()
         while t.is_alive():
-            t.join(0.1)
-            signal.signal(signal.SIGINT, note)  # again: OpenTURNS sets a handler of its own as it runs
+            if signal.sigtimedwait({signal.SIGINT}, 0.1) is not None and not interrupted:
+                interrupted.append(KeyboardInterrupt())
+        t.join()
+        while signal.sigtimedwait({signal.SIGINT}, 0) is not None:  # one that came as it ended
+            interrupted.append(KeyboardInterrupt())
     finally:
-        signal.signal(signal.SIGINT, previous)
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
     if interrupted:
         raise KeyboardInterrupt
     if failed:

@@ -25,6 +25,14 @@ from runtime.cli import campaign_commands, clearance_commands, closed_loop_comma
 from runtime.cli.common import Parser
 from runtime.errors import HGVError, InputError
 
+#: What Ctrl-C keeps, by command (the line it prints); any other command keeps the files it has written.
+INTERRUPTED = {
+    "campaign": "a campaign keeps every finished batch; the same command resumes it",
+    "rate-sweep": "each duration's campaign keeps every finished batch; the same command resumes it",
+    "variants": "each variant's campaign keeps every finished batch; the same command resumes it",
+    "rare-event": "no estimate is written (rare_event.json and failures/ in --out are left as they were)",
+}
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The whole command line."""
@@ -75,8 +83,10 @@ def main(argv: list[str] | None = None) -> int:
     """Run one command; the exit status as documented above (130 after Ctrl-C). A refused command
     leaves no folder it created behind."""
     created: list[Path] = []
+    command = None
     try:
         args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else list(argv)))
+        command = args.command
         created = _missing_folders(args)
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning  # one line per warning, restored after
@@ -90,6 +100,6 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     except KeyboardInterrupt:
         validation.remove_if_empty(created)
-        print("interrupted: the files already written are kept (a campaign keeps every finished batch; the same "
-              "command resumes it)", file=sys.stderr)
+        kept = INTERRUPTED.get(command or "", "the files already written are kept")
+        print(f"interrupted: {kept}", file=sys.stderr)
         return 130

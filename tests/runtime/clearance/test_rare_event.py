@@ -180,7 +180,48 @@ def test_ctrl_c_stops_cleanly_with_workers(tmp_path: Path) -> None:
     os.killpg(p.pid, signal.SIGINT)  # Ctrl-C: the whole foreground group
     _, err = p.communicate(timeout=60)
     assert p.returncode == 130, err.decode()[-500:]
+    assert err.decode().strip().splitlines()[-1].startswith("interrupted: no estimate is written"), err.decode()
     assert not out.exists()
     time.sleep(2.0)
     with pytest.raises(ProcessLookupError):  # no worker left behind
         os.killpg(p.pid, 0)
+
+
+GUARD_PROBE = r"""
+import ctypes, os, signal, sys, time
+from runtime.clearance import rare_event as rv
+
+libc = ctypes.CDLL(None)
+libc.signal.restype = ctypes.c_void_p
+libc.signal.argtypes = [ctypes.c_int, ctypes.c_void_p]
+seen = []
+
+def run():
+    # what OpenTURNS does as it calls a Python function: a C-level SIGINT handler of its own (here
+    # the default action, which ends the process), then the signal arrives
+    libc.signal(int(signal.SIGINT), 0)  # SIG_DFL
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(0.3)
+    seen.append("ran on")
+
+try:
+    rv._run_guarded(run, [])
+except KeyboardInterrupt:
+    print("interrupted after", seen)
+    sys.exit(0)
+print("not interrupted")
+sys.exit(3)
+"""
+
+
+def test_ctrl_c_reaches_no_signal_handler_while_openturns_runs() -> None:
+    """Ctrl-C while OpenTURNS has a C-level SIGINT handler of its own in place (OpenTURNS 1.28 throws
+    from its handler, which aborts the process) is taken by the main thread, the run goes on to its
+    end and KeyboardInterrupt follows: no handler runs, whichever is installed."""
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, "-c", GUARD_PROBE], cwd=Path(__file__).parents[3], capture_output=True,
+                       text=True, timeout=60)
+    assert p.returncode == 0, (p.returncode, p.stdout, p.stderr[-500:])
+    assert "interrupted after ['ran on']" in p.stdout

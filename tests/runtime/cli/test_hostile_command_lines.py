@@ -233,3 +233,25 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path: Path) -> None:
     assert proc.returncode == 130, err
     assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("interrupted:"), err
     assert any(parts.glob("*.parquet"))  # the finished batches are kept
+
+
+CTRL_C_WHILE_LOADING = r"""
+import runpy, sys
+
+class Interrupting:  # Ctrl-C while the command line's modules load
+    def find_spec(self, name, path=None, target=None):
+        if name == "runtime.cli.main":
+            raise KeyboardInterrupt
+        return None
+
+sys.meta_path.insert(0, Interrupting())
+sys.argv = ["runtime", "--help"]
+runpy.run_module("runtime", run_name="__main__")
+"""
+
+
+def test_ctrl_c_while_the_command_loads_exits_130_without_a_traceback() -> None:
+    proc = subprocess.run([os.fspath(Path(os.sys.executable)), "-c", CTRL_C_WHILE_LOADING], cwd=ROOT,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 130, proc.stderr
+    assert "Traceback" not in proc.stderr and proc.stderr.strip().startswith("interrupted:"), proc.stderr
