@@ -2,7 +2,7 @@
 
     python examples/fly_with_a_changed_gain.py [OUT]
 
-The command filter's γV acceleration bound r_γV (``controller_params.cmd_accel[0]``, rad/s², the
+The command filter's γV acceleration bound r_γV (``controller_params.cmd_accel_rad_s2[0]``, rad/s², the
 unit of the scenario file) goes from the paper's 5 deg/s² to 4 deg/s²; both flights' metrics are
 printed side by side, the changed flight's time series is written as CSV with pandas, and its
 overview figure as PNG.
@@ -19,7 +19,7 @@ import runtime
 
 def main(out: Path) -> None:
     paper = runtime.fly("nominal")
-    changed = runtime.fly("nominal", overrides={"controller_params.cmd_accel[0]": math.radians(4.0)})
+    changed = runtime.fly("nominal", overrides={"controller_params.cmd_accel_rad_s2[0]": math.radians(4.0)})
     for name in ("bank_rise_time_s", "bank_settling_time_s", "sideslip_peak_deg"):
         print(f"{name:24s} paper {paper.metrics[name]:8.4f}   r_gammaV = 4 deg/s^2 {changed.metrics[name]:8.4f}")
     out.mkdir(parents=True, exist_ok=True)

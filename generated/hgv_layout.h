@@ -58,8 +58,10 @@
 #define HGV_CP_CMD_ACCEL_SIZE 3
 #define HGV_CP_CMD_H0 4 /* size 1, [0.0001, 1.0] s: filter factor h0 of Han's tracking differentiator (not given by the paper; h0 >= period; 2T: at h0 = T its acceleration chatters every period at the target, see docs/controller.md) */
 #define HGV_CP_CMD_H0_SIZE 1
-#define HGV_CP_CMD_GOVERNOR 5 /* size 3, [0.0, 1.0] -, -, rad/s: authority-aware command filter (not in the paper): [onset, span, floor speed v0]; while the reference is faster than v0 the filter brakes it with the weight clip((rho - onset) / span, 0, 1), rho the largest unsaturated deflection demand |u_cmd_i| / delta_max_i; span = 0: off, the paper's filter */
-#define HGV_CP_CMD_GOVERNOR_SIZE 3
+#define HGV_CP_CMD_GOVERNOR 5 /* size 2, [0.0, 1.0] -: authority-aware command filter (not in the paper): [onset, span]; while the reference is faster than the floor speed the filter brakes it with the weight clip((rho - onset) / span, 0, 1), rho the largest unsaturated deflection demand |u_cmd_i| / delta_max_i; span = 0: off, the paper's filter */
+#define HGV_CP_CMD_GOVERNOR_SIZE 2
+#define HGV_CP_CMD_GOVERNOR_FLOOR 7 /* size 1, [0.0, 1.0] rad/s: the authority-aware command filter's floor speed v0: it brakes no reference slower than this */
+#define HGV_CP_CMD_GOVERNOR_FLOOR_SIZE 1
 #define HGV_CP_K1_SMALL 8 /* size 3, [0.001, 100.0] 1/s: K1 while the NESO estimate is trusted */
 #define HGV_CP_K1_SMALL_SIZE 3
 #define HGV_CP_K1_LARGE 11 /* size 3, [0.001, 100.0] 1/s: K1 while it is not (and in plain backstepping) */
@@ -92,38 +94,38 @@
 
 /* Codes of hgv_param_check (0: valid; k: condition k violated, the first one). */
 #define HGV_NPC 64
-/*   1: period: 0.0001 <= period <= 0.1 [s] */
-/*   2: cmd_accel[0]: 0.0001 <= cmd_accel[0] <= 10 [rad/s^2] */
-/*   3: cmd_accel[1]: 0.0001 <= cmd_accel[1] <= 10 [rad/s^2] */
-/*   4: cmd_accel[2]: 0.0001 <= cmd_accel[2] <= 10 [rad/s^2] */
-/*   5: cmd_h0: 0.0001 <= cmd_h0 <= 1 [s] */
-/*   6: cmd_governor[0]: 0 <= cmd_governor[0] <= 1 [-, -, rad/s] */
-/*   7: cmd_governor[1]: 0 <= cmd_governor[1] <= 1 [-, -, rad/s] */
-/*   8: cmd_governor[2]: 0 <= cmd_governor[2] <= 1 [-, -, rad/s] */
-/*   9: k1_small[0]: 0.001 <= k1_small[0] <= 100 [1/s] */
-/*  10: k1_small[1]: 0.001 <= k1_small[1] <= 100 [1/s] */
-/*  11: k1_small[2]: 0.001 <= k1_small[2] <= 100 [1/s] */
-/*  12: k1_large[0]: 0.001 <= k1_large[0] <= 100 [1/s] */
-/*  13: k1_large[1]: 0.001 <= k1_large[1] <= 100 [1/s] */
-/*  14: k1_large[2]: 0.001 <= k1_large[2] <= 100 [1/s] */
-/*  15: k2_small[0]: 0.001 <= k2_small[0] <= 100 [1/s] */
-/*  16: k2_small[1]: 0.001 <= k2_small[1] <= 100 [1/s] */
-/*  17: k2_small[2]: 0.001 <= k2_small[2] <= 100 [1/s] */
-/*  18: k2_large[0]: 0.001 <= k2_large[0] <= 100 [1/s] */
-/*  19: k2_large[1]: 0.001 <= k2_large[1] <= 100 [1/s] */
-/*  20: k2_large[2]: 0.001 <= k2_large[2] <= 100 [1/s] */
+/*   1: period_s: 0.0001 <= period_s <= 0.1 [s] */
+/*   2: cmd_accel_rad_s2[0]: 0.0001 <= cmd_accel_rad_s2[0] <= 10 [rad/s^2] */
+/*   3: cmd_accel_rad_s2[1]: 0.0001 <= cmd_accel_rad_s2[1] <= 10 [rad/s^2] */
+/*   4: cmd_accel_rad_s2[2]: 0.0001 <= cmd_accel_rad_s2[2] <= 10 [rad/s^2] */
+/*   5: cmd_h0_s: 0.0001 <= cmd_h0_s <= 1 [s] */
+/*   6: cmd_governor[0]: 0 <= cmd_governor[0] <= 1 [-] */
+/*   7: cmd_governor[1]: 0 <= cmd_governor[1] <= 1 [-] */
+/*   8: cmd_governor_floor_rad_s: 0 <= cmd_governor_floor_rad_s <= 1 [rad/s] */
+/*   9: k1_small_per_s[0]: 0.001 <= k1_small_per_s[0] <= 100 [1/s] */
+/*  10: k1_small_per_s[1]: 0.001 <= k1_small_per_s[1] <= 100 [1/s] */
+/*  11: k1_small_per_s[2]: 0.001 <= k1_small_per_s[2] <= 100 [1/s] */
+/*  12: k1_large_per_s[0]: 0.001 <= k1_large_per_s[0] <= 100 [1/s] */
+/*  13: k1_large_per_s[1]: 0.001 <= k1_large_per_s[1] <= 100 [1/s] */
+/*  14: k1_large_per_s[2]: 0.001 <= k1_large_per_s[2] <= 100 [1/s] */
+/*  15: k2_small_per_s[0]: 0.001 <= k2_small_per_s[0] <= 100 [1/s] */
+/*  16: k2_small_per_s[1]: 0.001 <= k2_small_per_s[1] <= 100 [1/s] */
+/*  17: k2_small_per_s[2]: 0.001 <= k2_small_per_s[2] <= 100 [1/s] */
+/*  18: k2_large_per_s[0]: 0.001 <= k2_large_per_s[0] <= 100 [1/s] */
+/*  19: k2_large_per_s[1]: 0.001 <= k2_large_per_s[1] <= 100 [1/s] */
+/*  20: k2_large_per_s[2]: 0.001 <= k2_large_per_s[2] <= 100 [1/s] */
 /*  21: pf_zeta[0]: 0.1 <= pf_zeta[0] <= 10 [-] */
 /*  22: pf_zeta[1]: 0.1 <= pf_zeta[1] <= 10 [-] */
 /*  23: pf_zeta[2]: 0.1 <= pf_zeta[2] <= 10 [-] */
-/*  24: pf_omega[0]: 0.1 <= pf_omega[0] <= 200 [rad/s] */
-/*  25: pf_omega[1]: 0.1 <= pf_omega[1] <= 200 [rad/s] */
-/*  26: pf_omega[2]: 0.1 <= pf_omega[2] <= 200 [rad/s] */
-/*  27: pf_rate[0]: 0.001 <= pf_rate[0] <= 100 [rad/s^2] */
-/*  28: pf_rate[1]: 0.001 <= pf_rate[1] <= 100 [rad/s^2] */
-/*  29: pf_rate[2]: 0.001 <= pf_rate[2] <= 100 [rad/s^2] */
-/*  30: pf_amp[0]: 0.001 <= pf_amp[0] <= 10 [rad/s] */
-/*  31: pf_amp[1]: 0.001 <= pf_amp[1] <= 10 [rad/s] */
-/*  32: pf_amp[2]: 0.001 <= pf_amp[2] <= 10 [rad/s] */
+/*  24: pf_omega_rad_s[0]: 0.1 <= pf_omega_rad_s[0] <= 200 [rad/s] */
+/*  25: pf_omega_rad_s[1]: 0.1 <= pf_omega_rad_s[1] <= 200 [rad/s] */
+/*  26: pf_omega_rad_s[2]: 0.1 <= pf_omega_rad_s[2] <= 200 [rad/s] */
+/*  27: pf_rate_rad_s2[0]: 0.001 <= pf_rate_rad_s2[0] <= 100 [rad/s^2] */
+/*  28: pf_rate_rad_s2[1]: 0.001 <= pf_rate_rad_s2[1] <= 100 [rad/s^2] */
+/*  29: pf_rate_rad_s2[2]: 0.001 <= pf_rate_rad_s2[2] <= 100 [rad/s^2] */
+/*  30: pf_amp_rad_s[0]: 0.001 <= pf_amp_rad_s[0] <= 10 [rad/s] */
+/*  31: pf_amp_rad_s[1]: 0.001 <= pf_amp_rad_s[1] <= 10 [rad/s] */
+/*  32: pf_amp_rad_s[2]: 0.001 <= pf_amp_rad_s[2] <= 10 [rad/s] */
 /*  33: neso1[0]: 0 <= neso1[0] <= 1e+06 [-] */
 /*  34: neso1[1]: 0 <= neso1[1] <= 1e+06 [-] */
 /*  35: neso1[2]: 0 <= neso1[2] <= 1e+06 [-] */
@@ -132,16 +134,16 @@
 /*  38: neso2[1]: 0 <= neso2[1] <= 1e+06 [-] */
 /*  39: neso2[2]: 0 <= neso2[2] <= 1e+06 [-] */
 /*  40: neso2[3]: 0 <= neso2[3] <= 1e+06 [-] */
-/*  41: th1[0]: 0 <= th1[0] <= 10 [rad] */
-/*  42: th1[1]: 0 <= th1[1] <= 10 [rad] */
-/*  43: th1[2]: 0 <= th1[2] <= 10 [rad] */
-/*  44: th2[0]: 0 <= th2[0] <= 10 [rad/s] */
-/*  45: th2[1]: 0 <= th2[1] <= 10 [rad/s] */
-/*  46: th2[2]: 0 <= th2[2] <= 10 [rad/s] */
-/*  47: window: 1 <= window <= 10000 [samples] */
+/*  41: th1_rad[0]: 0 <= th1_rad[0] <= 10 [rad] */
+/*  42: th1_rad[1]: 0 <= th1_rad[1] <= 10 [rad] */
+/*  43: th1_rad[2]: 0 <= th1_rad[2] <= 10 [rad] */
+/*  44: th2_rad_s[0]: 0 <= th2_rad_s[0] <= 10 [rad/s] */
+/*  45: th2_rad_s[1]: 0 <= th2_rad_s[1] <= 10 [rad/s] */
+/*  46: th2_rad_s[2]: 0 <= th2_rad_s[2] <= 10 [rad/s] */
+/*  47: window_samples: 1 <= window_samples <= 10000 [samples] */
 /*  48: use_neso: 0 <= use_neso <= 1 [-] */
-/*  49: cmd_h0: cmd_h0 >= period (Han's tracking differentiator needs h0 >= h) */
-/*  50: window: window is an integer */
+/*  49: cmd_h0_s: cmd_h0_s >= period_s (Han's tracking differentiator needs h0 >= h) */
+/*  50: window_samples: window_samples is an integer */
 /*  51: use_neso: use_neso is 0 or 1 */
 /*  52: neso1 gain beta1: beta1 > 0 */
 /*  53: neso1 gain beta2: beta2 > 0 */
@@ -153,9 +155,9 @@
 /*  59: neso2 delta: delta > 0 */
 /*  60: neso1 observer sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of the linear zone, s^2 + beta1 s + beta2 / delta^(1 - a) (RK4 stability) */
 /*  61: neso2 observer sub-step: |lambda| * period / 2 <= 2, lambda the fastest mode of the linear zone, s^2 + beta1 s + beta2 / delta^(1 - a) (RK4 stability) */
-/*  62: pf_omega[0] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
-/*  63: pf_omega[1] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
-/*  64: pf_omega[2] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
+/*  62: pf_omega_rad_s[0] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
+/*  63: pf_omega_rad_s[1] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
+/*  64: pf_omega_rad_s[2] filter sub-step: |lambda| * period / 1 <= 2, lambda the fastest mode of s^2 + 2 zeta omega s + omega^2 (RK4 stability) */
 
 /* Bits of hgv_input_check's mask: input i outside [lo, hi] or not finite. */
 #define HGV_NINPUT 11

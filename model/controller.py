@@ -105,13 +105,13 @@ def governor_weight(veh: Vehicle, u_cmd: ca.SX, p: ca.SX) -> ca.SX:
     """How hard the authority-aware command filter slows its reference (not in the paper), in [0, 1].
 
     ρ = max_i |u_cmd_i| / δmax_i is the largest unsaturated deflection demand of eq. (49) at this
-    sample, a fraction of the vehicle's limits; with ``cmd_governor`` = [onset, span, v0] the weight is
+    sample, a fraction of the vehicle's limits; with ``cmd_governor`` = [onset, span] the weight is
     w = clip((ρ − onset) / span, 0, 1): 0 while ρ ≤ onset, 1 from onset + span on. Why: under
     dispersion the paper's configuration fails by departures in which the rudder's demand grows
     with the bank rate until it saturates (rolling about the velocity vector at α needs a body yaw
     rate ∝ sin α·γ̇V); slowing the reference while the demand nears the limit lowers the rate the
     loop is asked for, and costs nothing in manoeuvres whose demand stays below the onset. Only the
-    speed above v0 is braked, so a demand that stays high at the end (a large trim deflection)
+    speed above v0 (``cmd_governor_floor``) is braked, so a demand that stays high at the end (a large trim deflection)
     cannot hold the reference short of the command. The filter plans again from the slower
     reference (Han's synthesis is time-optimal from any state) once the demand falls. A NaN
     demand gives w = 0 (fmin/fmax drop it; the deflection itself is NaN and caught downstream).
@@ -129,7 +129,7 @@ def command_filter_step(veh: Vehicle, x1r: ca.SX, x1r_dot: ca.SX, command: ca.SX
     r, h0, h = _param(p, "cmd_accel"), _param(p, "cmd_h0")[0], _param(p, "period")[0]
     gov = _param(p, "cmd_governor")
     w = ca.if_else(gov[1] > 0.0, governor_weight(veh, u_cmd, p), 0.0)
-    return td_step(x1r, x1r_dot, command, r, h0, h, (w, gov[2]))
+    return td_step(x1r, x1r_dot, command, r, h0, h, (w, _param(p, "cmd_governor_floor")[0]))
 
 
 def pseudo_filter_rhs(q1: ca.SX, q2: ca.SX, x2c: ca.SX, zeta: ca.SX, omega: ca.SX, rate: ca.SX, amp: ca.SX

@@ -32,6 +32,13 @@ RK4_STEP_BOUND = 2.0
 NESO_MAX = 1e6
 
 
+#: A scenario key's suffix for each unit of the table: a ``[controller_params]`` key says its unit, as
+#: the scenario's other keys do (``cmd_accel_rad_s2``); a dimensionless entry keeps its name. The NESO
+#: gain vectors ``neso1`` and ``neso2`` ([beta1, beta2, a, delta]) are taken as the paper gives them.
+UNIT_SUFFIX = {"s": "_s", "rad": "_rad", "rad/s": "_rad_s", "rad/s^2": "_rad_s2", "1/s": "_per_s",
+               "samples": "_samples", "-": ""}
+
+
 @dataclass(frozen=True)
 class Entry:
     """One named block of the parameter vector: its defaults, closed range [lo, hi], unit and meaning."""
@@ -48,6 +55,12 @@ class Entry:
         """Number of entries of the block."""
         return len(self.default)
 
+    @property
+    def key(self) -> str:
+        """Its key in a scenario's ``[controller_params]`` table, in a campaign's dispersions and in an
+        override: the name with its unit's suffix (:data:`UNIT_SUFFIX`)."""
+        return self.name + UNIT_SUFFIX[self.unit]
+
 
 TABLE: tuple[Entry, ...] = (
     Entry("period", (0.02,), 1e-4, 0.1, "s", "controller period T (paper: h = 0.02 s)"),
@@ -57,10 +70,12 @@ TABLE: tuple[Entry, ...] = (
     Entry("cmd_h0", (0.04,), 1e-4, 1.0, "s",
           "filter factor h0 of Han's tracking differentiator (not given by the paper; h0 >= period; "
           "2T: at h0 = T its acceleration chatters every period at the target, see docs/controller.md)"),
-    Entry("cmd_governor", (0.8, 0.0, 0.1), 0.0, 1.0, "-, -, rad/s",
-          "authority-aware command filter (not in the paper): [onset, span, floor speed v0]; while the "
-          "reference is faster than v0 the filter brakes it with the weight clip((rho - onset) / span, 0, 1), "
-          "rho the largest unsaturated deflection demand |u_cmd_i| / delta_max_i; span = 0: off, the paper's filter"),
+    Entry("cmd_governor", (0.8, 0.0), 0.0, 1.0, "-",
+          "authority-aware command filter (not in the paper): [onset, span]; while the reference is faster "
+          "than the floor speed the filter brakes it with the weight clip((rho - onset) / span, 0, 1), rho the "
+          "largest unsaturated deflection demand |u_cmd_i| / delta_max_i; span = 0: off, the paper's filter"),
+    Entry("cmd_governor_floor", (0.1,), 0.0, 1.0, "rad/s",
+          "the authority-aware command filter's floor speed v0: it brakes no reference slower than this"),
     Entry("k1_small", (1.0, 1.0, 1.0), 1e-3, 100.0, "1/s", "K1 while the NESO estimate is trusted"),
     Entry("k1_large", (1.5, 1.5, 1.5), 1e-3, 100.0, "1/s", "K1 while it is not (and in plain backstepping)"),
     Entry("k2_small", (1.0, 1.0, 1.0), 1e-3, 100.0, "1/s", "K2 while the NESO estimate is trusted"),
@@ -91,6 +106,11 @@ for _e in TABLE:
 NPARAM = _o
 DEFAULT = tuple(v for e in TABLE for v in e.default)
 ENTRY = {e.name: e for e in TABLE}
+#: The scenario keys, in the table's order, and each key's entry.
+KEYS = tuple(e.key for e in TABLE)
+BY_KEY = {e.key: e for e in TABLE}
+#: An entry's name where it is not its key: a scenario that writes the name is told the key.
+RENAMED = {e.name: e.key for e in TABLE if e.name != e.key}
 
 
 def slice_of(name: str) -> slice:
@@ -133,12 +153,13 @@ def conditions() -> list[Condition]:
     for e in TABLE:
         for k in range(e.size):
             i = OFFSET[e.name] + k
-            label = e.name if e.size == 1 else f"{e.name}[{k}]"
+            label = e.key if e.size == 1 else f"{e.key}[{k}]"
             out.append(Condition(label, i, f"{e.lo:g} <= {label} <= {e.hi:g} [{e.unit}]", _range(e.lo, e.hi, i)))
     per, h0, win, use = OFFSET["period"], OFFSET["cmd_h0"], OFFSET["window"], OFFSET["use_neso"]
-    out.append(Condition("cmd_h0", h0, "cmd_h0 >= period (Han's tracking differentiator needs h0 >= h)",
+    out.append(Condition("cmd_h0_s", h0, "cmd_h0_s >= period_s (Han's tracking differentiator needs h0 >= h)",
                          lambda p: p[h0] >= p[per]))
-    out.append(Condition("window", win, "window is an integer", lambda p: ca.floor(p[win]) == p[win]))
+    out.append(Condition("window_samples", win, "window_samples is an integer",
+                         lambda p: ca.floor(p[win]) == p[win]))
     out.append(Condition("use_neso", use, "use_neso is 0 or 1", lambda p: ca.logic_or(p[use] == 0, p[use] == 1)))
     for g in ("neso1", "neso2"):
         o = OFFSET[g]
@@ -152,7 +173,7 @@ def conditions() -> list[Condition]:
                              f"linear zone, s^2 + beta1 s + beta2 / delta^(1 - a) (RK4 stability)",
                              _observer_step_stable(g), _observer_step_of(g)))
     for k in range(3):
-        out.append(Condition(f"pf_omega[{k}] filter sub-step", OFFSET["pf_omega"] + k,
+        out.append(Condition(f"pf_omega_rad_s[{k}] filter sub-step", OFFSET["pf_omega"] + k,
                              f"|lambda| * period / {SUBSTEPS['pf']} <= {RK4_STEP_BOUND:g}, lambda the fastest mode of "
                              f"s^2 + 2 zeta omega s + omega^2 (RK4 stability)", _filter_step_stable(k),
                              _filter_step_of(k)))

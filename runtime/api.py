@@ -1,13 +1,13 @@
 """The Python API: a flight, a campaign and the clearance analyses, the same code the command line runs.
 
 >>> import runtime
->>> f = runtime.fly("nominal", overrides={"controller_params.cmd_accel[0]": 0.07})
+>>> f = runtime.fly("nominal", overrides={"controller_params.cmd_accel_rad_s2[0]": 0.07})
 >>> f.metrics["steady_state_error_deg"]          # doctest: +SKIP
 >>> df = f.to_pandas()                           # a column per signal, its unit in its name
 >>> c = runtime.run_campaign("standard", runs=50)    # the table as pandas, the summary as a dict
 
 Overrides address a scenario's keys as in :mod:`runtime.sim.document` (``duration_s``,
-``plant.moment_scale``, ``controller_params.cmd_accel[0]``), in the units the scenario file uses;
+``plant.moment_scale``, ``controller_params.cmd_accel_rad_s2[0]``), in the units the scenario file uses;
 the result is checked like any scenario file. Every function refuses bad input with
 :class:`runtime.errors.InputError`, whose message names the parameter and the condition.
 

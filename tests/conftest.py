@@ -126,7 +126,7 @@ def random_inputs(name: str, shape: tuple[int, int], n: int, rng: np.random.Gene
         gov = cp.OFFSET["cmd_governor"]  # half the vectors with the authority-aware command filter on
         base[:, gov] = rng.uniform(0.0, 0.9, n)
         base[:, gov + 1] = np.where(rng.integers(0, 2, n) == 1, rng.uniform(0.05, 1.0, n), 0.0)
-        base[:, gov + 2] = rng.uniform(0.0, 0.5, n)
+        base[:, cp.OFFSET["cmd_governor_floor"]] = rng.uniform(0.0, 0.5, n)
         return base
     if name in ("z", "y"):
         return rng.uniform(-0.5, 0.5, (n, size))

@@ -44,11 +44,11 @@ FIXED_KEYS = {
     ("controller_params", "use_neso"): "the spec's 'controllers' sets it for every run",
     ("sensor", "seed"): "every run draws its own noise seed from the spec's seed",
     ("disturbance", "seed"): "every run draws its own disturbance seed from the spec's seed",
-    ("controller_params", "period"): "its valid values are not an interval (a run's duration_s must be a whole "
+    ("controller_params", "period_s"): "its valid values are not an interval (a run's duration_s must be a whole "
                                      "multiple of it); set it in the base scenario",
 }
 #: Scenario keys with integer values: dispersed only with op "set" by a choice or fixed of integers.
-INTEGER_KEYS = {("controller_params", "window"), ("sensor", "delay")}
+INTEGER_KEYS = {("controller_params", "window_samples"), ("sensor", "delay")}
 
 
 def base_document(spec: CampaignSpec) -> dict[str, Any]:

@@ -48,7 +48,8 @@ def _deg(lo: float, hi: float) -> tuple[float, float]:
 
 
 def _key(name: str, i: int | None = None) -> str:
-    return f"controller_params.{name}" + ("" if i is None else f"[{i}]")
+    """The dispersion key of entry ``name`` (its element ``i``): the entry's scenario key."""
+    return f"controller_params.{cp.ENTRY[name].key}" + ("" if i is None else f"[{i}]")
 
 
 def _around(name: str, lo: float, hi: float) -> tuple[Tunable, ...]:
@@ -79,7 +80,7 @@ SHAPING: tuple[Tunable, ...] = (
 GOVERNOR: tuple[Tunable, ...] = (
     (_key("cmd_governor", 0), 0.2, 0.7, False),
     (_key("cmd_governor", 1), 0.1, 0.6, False),
-    (_key("cmd_governor", 2), *_deg(3.0, 20.0), False),
+    (_key("cmd_governor_floor"), *_deg(3.0, 20.0), False),
 )
 #: :data:`SHAPING` and :data:`GOVERNOR`.
 GOVERNED: tuple[Tunable, ...] = (*SHAPING, *GOVERNOR)

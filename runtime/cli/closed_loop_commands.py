@@ -38,7 +38,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def set_options(items: list[str]) -> dict[str, Any]:
     """``--set KEY=VALUE`` items (:mod:`runtime.sim.document`: ``plant.moment_scale=0.8``,
-    ``controller_params.cmd_accel[0]=0.07``, ``disturbance.form="sine"``), each key once."""
+    ``controller_params.cmd_accel_rad_s2[0]=0.07``, ``disturbance.form="sine"``), each key once."""
     from runtime.sim import document
 
     out: dict[str, Any] = {}
@@ -91,7 +91,7 @@ def add_parsers(sub: Any) -> None:
                         "casadi: CasADi's own evaluation per period")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario key in the file's units (repeatable), e.g. plant.moment_scale=0.8 or "
-                        "controller_params.cmd_accel[0]=0.07")
+                        "controller_params.cmd_accel_rad_s2[0]=0.07")
     r.add_argument("--allow-divergence", action="store_true", help="exit 0 even if the run diverged")
     r.add_argument("--json", action="store_true")
     r.set_defaults(func=cmd_run)

@@ -3,8 +3,8 @@ one-off overrides (``runtime.fly(..., overrides=...)``, ``run --set KEY=VALUE``)
 
 A key is ``name`` (a top-level key: ``duration_s``, ``controller``), ``table.name``
 (``plant.moment_scale``, ``disturbance.form``) or ``table.name[i]`` for one element of a list
-(``controller_params.cmd_accel[0]``, ``actuator.tau_s[2]``). Values are in the units the scenario
-file uses (the key's suffix: ``_deg``, ``_s``, ``_rad_s``; controller parameters in SI, rad). A key
+(``controller_params.cmd_accel_rad_s2[0]``, ``actuator.tau_s[2]``). Values are in the units the
+scenario file uses, which each key's suffix says (``_deg``, ``_s``, ``_rad_s``, ``_rad_s2``). A key
 the document does not give starts from the schema's default where there is one (:func:`default`).
 The document is then parsed like any file, so every value is checked by the one validation layer.
 """
@@ -50,7 +50,7 @@ def parse_key(key: str, what: str = "key") -> Path_:
     parts = _key_parts(key) if isinstance(key, str) else None  # a campaign parses its keys for every run
     if parts is None:
         raise InputError(f"{what} must look like \"duration_s\", \"plant.moment_scale\" or "
-                         f"\"controller_params.cmd_accel[0]\", got {key!r}")
+                         f"\"controller_params.cmd_accel_rad_s2[0]\", got {key!r}")
     return parts
 
 
@@ -73,8 +73,8 @@ def default(table: str | None, name: str) -> Any:
         return list(LIST_DEFAULTS[(table, name)])  # type: ignore[index]
     if (table, name) in SCALAR_DEFAULTS:
         return SCALAR_DEFAULTS[(table, name)]  # type: ignore[index]
-    if table == "controller_params" and name in cp.NAMES:
-        vals = [float(v) for v in cp.DEFAULT[cp.slice_of(name)]]
+    if table == "controller_params" and name in cp.BY_KEY:
+        vals = [float(v) for v in cp.DEFAULT[cp.slice_of(cp.BY_KEY[name].name)]]
         return vals if len(vals) > 1 else vals[0]
     return None
 
@@ -94,6 +94,9 @@ def current(doc: dict[str, Any], key: str, where: str, error: type[InputError] =
     if not isinstance(t, dict):
         raise error(f"{where} key '{key}': [{table}] is not a table in the scenario")
     cur = t.get(name, default(table, name))
+    if cur is None and table == "controller_params" and name in cp.RENAMED:
+        raise error(f"{where} key '{key}': {name} is written {cp.RENAMED[name]} (its unit, "
+                    f"{cp.ENTRY[name].unit}, in its name)")
     if cur is None:
         place = "at the top level" if table is None else f"in [{table}]"
         raise error(f"{where} key '{key}': the scenario has no '{name}' {place} and it has no default")

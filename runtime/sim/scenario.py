@@ -315,13 +315,18 @@ def parse(data: dict[str, Any], src: str) -> Scenario:
             raise ScenarioError(f"{src}: [plant] {exc}") from None
 
     prm = np.array(cp.DEFAULT)
-    for k, v in _table(data, "controller_params", set(cp.NAMES), src, required=False).items():
-        e = cp.ENTRY[k]
+    named = [k for k in data.get("controller_params", {}) if k in cp.RENAMED] \
+        if isinstance(data.get("controller_params"), dict) else []
+    if named:  # the entry's name without its unit: a value meant in other units would be taken silently
+        raise ScenarioError(f"{src}: [controller_params] " + "; ".join(
+            f"{k} is written {cp.RENAMED[k]} (its unit, {cp.ENTRY[k].unit}, in its name)" for k in named))
+    for k, v in _table(data, "controller_params", set(cp.KEYS), src, required=False).items():
+        e = cp.BY_KEY[k]
         vals = [v] if e.size == 1 and not isinstance(v, list) else v
         if not isinstance(vals, list) or len(vals) != e.size:
             what = "a number" if e.size == 1 else f"a list of {e.size} numbers"
             raise ScenarioError(f"{src}: [controller_params] {k} must be {what}")
-        prm[cp.slice_of(k)] = _vec({k: vals}, k, e.size, "[controller_params]", src)
+        prm[cp.slice_of(e.name)] = _vec({k: vals}, k, e.size, "[controller_params]", src)
     implied = 1.0 if controller == "neso" else 0.0
     cparams = data.get("controller_params", {})
     if "use_neso" in cparams and prm[cp.OFFSET["use_neso"]] != implied:
@@ -484,8 +489,8 @@ def to_document(sc: Scenario) -> dict[str, Any]:
                     "step_time_s": _field(sc, "step_time")},
         "disturbance": dist,
         "plant": dict(zip(PLANT_PARAM, pp)),
-        "controller_params": {k: prm[cp.OFFSET[k]] if cp.ENTRY[k].size == 1 else prm[cp.slice_of(k)]
-                              for k in cp.NAMES},
+        "controller_params": {e.key: prm[cp.OFFSET[e.name]] if e.size == 1 else prm[cp.slice_of(e.name)]
+                              for e in cp.TABLE},
         "actuator": {"tau_s": loop("act_tau", "xyz"), "rate_limit_rad_s": loop("act_rate", "xyz"),
                      "bias_deg": loop("act_bias", "xyz", RAD2DEG)},
         "sensor": {"bias_deg": loop("sensor_bias", ATTITUDE_NAMES, RAD2DEG),

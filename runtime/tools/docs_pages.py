@@ -84,10 +84,13 @@ def scenario_page() -> str:
                      for n, d, (lo, hi), doc in zip(PLANT_PARAM, PLANT_PARAM_DEFAULT, PLANT_PARAM_RANGE,
                                                     PLANT_PARAM_DOC)])
     lines += ["", "## `[controller_params]`: controller parameters", "",
-              "In SI units and radians, as the file takes them (a list for a block of several entries; one "
-              "element can be set from Python or with `run --set controller_params.NAME[i]=VALUE`).", ""]
-    lines += _table(["name", "default", "range", "unit", "meaning"],
-                    [[f"`{e.name}`", ", ".join(_num(v) for v in e.default), f"[{_num(e.lo)}, {_num(e.hi)}]",
+              "In SI units and radians, as the file takes them; each key ends in its unit (`_s`, `_rad`, "
+              "`_rad_s`, `_rad_s2`, `_per_s`, `_samples`; none for a dimensionless entry and for the NESO gain "
+              "vectors, taken as the paper gives them). A list for a block of several entries; one element can "
+              "be set from Python or with `run --set controller_params.KEY[i]=VALUE`. The C layout "
+              "(`HGV_CP_*`) names each entry without its unit.", ""]
+    lines += _table(["key", "default", "range", "unit", "meaning"],
+                    [[f"`{e.key}`", ", ".join(_num(v) for v in e.default), f"[{_num(e.lo)}, {_num(e.hi)}]",
                       e.unit, e.doc] for e in cp.TABLE])
     lines += ["", "Conditions between entries, checked in Python and in C (`hgv_param_check`):", ""]
     lines += [f"- `{c.label}`: {c.text}" for c in cp.CONDITIONS]

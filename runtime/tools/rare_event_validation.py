@@ -71,7 +71,7 @@ def _scenario(tmp: Path, r_gamma_v_deg_s2: float | None) -> str:
     text = (SCENARIO_DIR / "nominal.toml").read_text()
     case = tmp / f"validation-{r_gamma_v_deg_s2:g}.toml"
     case.write_text(text.replace('name = "nominal"', 'name = "validation"')
-                    + f"\n[controller_params]\ncmd_accel = [{math.radians(r_gamma_v_deg_s2)!r}, "
+                    + f"\n[controller_params]\ncmd_accel_rad_s2 = [{math.radians(r_gamma_v_deg_s2)!r}, "
                       f"{math.radians(20.0)!r}, {math.radians(20.0)!r}]\n")
     return str(case)
 

@@ -489,7 +489,7 @@ def compare_section() -> list[str]:
 
 
 #: The predictor form's own setting in its comparison (the delay-free one flies the defaults).
-PREDICTOR_SETTING = {"controller_params.window": 30, "controller_params.cmd_h0": 0.02}
+PREDICTOR_SETTING = {"controller_params.window_samples": 30, "controller_params.cmd_h0_s": 0.02}
 
 
 def departure(status: str) -> str:
@@ -573,7 +573,7 @@ def window_h0_section() -> list[str]:
     period = runtime.load_scenario("nominal").period
     angles = ("alpha_overshoot_deg", "bank_overshoot_deg", "sideslip_peak_deg")
     h0s = (1.0, 1.5, 2.0, 4.0)
-    base = {c: fly(c, {"controller_params.cmd_h0": period}).metrics for c in CHANGES}
+    base = {c: fly(c, {"controller_params.cmd_h0_s": period}).metrics for c in CHANGES}
     lines = ["## The command filter's h0 and the window length N", "",
              f"The nominal case, the bank channel: the sign changes of the differentiator's acceleration over the "
              f"last {LIMIT_CYCLE_WINDOW_S:g} s (a limit cycle), when its reference comes within {REACHED_DEG:g} deg of "
@@ -582,7 +582,7 @@ def window_h0_section() -> list[str]:
              "| h0 | sign changes | reference at the command | overshoots, sideslip peak | steady-state errors |",
              "|---|---|---|---|---|"]
     for h in h0s:
-        flown = {c: fly(c, {"controller_params.cmd_h0": h * period}) for c in CHANGES}
+        flown = {c: fly(c, {"controller_params.cmd_h0_s": h * period}) for c in CHANGES}
         moved = {c: f.metrics for c, f in flown.items()}
         r = flown["none"].result
         acc = np.diff(r.telemetry["x1r_dot"][:, 0])
@@ -600,7 +600,7 @@ def window_h0_section() -> list[str]:
     departed, nominal = 0, {}
     for n in range(1, 31):
         for c in sweep:
-            f = fly(c, {"controller_params.window": n})
+            f = fly(c, {"controller_params.window_samples": n})
             departed += bool(f.metrics["diverged"])
             peaks[c].append(f.metrics["sideslip_peak_deg"])
             if c == "none":
@@ -614,7 +614,7 @@ def window_h0_section() -> list[str]:
         return math.degrees(float(np.abs(np.diff(nominal[n].telemetry["delta"][:, 2])).max()))
 
     harder = single_change("control effectiveness x0.8", runtime.load_scenario(
-        "nominal", overrides={"controller_params.window": 50}))
+        "nominal", overrides={"controller_params.window_samples": 50}))
     status = runtime.fly(single_change("disturbance x2", harder)).metrics["status"].split(";")[0]
     return lines + ["", f"N from 1 to 30 on the nominal case and the three single changes that leave N: {departed} of "
                     f"{30 * len(sweep)} runs depart; the sideslip peak's spread over N [deg]: {spread}. Mode switches "

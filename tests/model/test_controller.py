@@ -235,7 +235,7 @@ def test_governor_brakes_the_reference_to_its_floor_speed_while_the_demand_is_hi
     f = _filter_function(b1)
     dmax = np.asarray(b1.deflection_max)
     floor_speed = 5 * DEG
-    p = _params(cmd_governor=[0.5, 0.25, floor_speed])
+    p = _params(cmd_governor=[0.5, 0.25], cmd_governor_floor=[floor_speed])
     r = p[cp.slice_of("cmd_accel")]
     x0, v0, target = np.array([60, 0, 0]) * DEG, np.array([-20, 0, 0]) * DEG, np.array([-60, 0, 0]) * DEG
     low, high, mid = 0.4 * dmax, 0.8 * dmax, 0.625 * dmax  # weights 0, 1 and 0.5
@@ -260,7 +260,7 @@ def test_governor_brakes_the_reference_to_its_floor_speed_while_the_demand_is_hi
 
 def test_governed_filter_still_reaches_the_command_under_a_permanently_high_demand(b1: Vehicle) -> None:
     f = _filter_function(b1)
-    p = _params(cmd_governor=[0.3, 0.2, 5 * DEG])
+    p = _params(cmd_governor=[0.3, 0.2], cmd_governor_floor=[5 * DEG])
     high = 0.9 * np.asarray(b1.deflection_max)
     xs, vs, target = np.array([60, 0, 0]) * DEG, np.zeros(3), np.array([-60, 0, 15]) * DEG
     for _ in range(3000):  # 60 s

@@ -25,13 +25,13 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_an_override_sets_one_element_in_the_file_s_units_and_flies_as_the_edited_file(tmp_path: Path) -> None:
-    f = runtime.fly("nominal", overrides={"controller_params.cmd_accel[0]": 0.07, "plant.moment_scale": 0.9})
+    f = runtime.fly("nominal", overrides={"controller_params.cmd_accel_rad_s2[0]": 0.07, "plant.moment_scale": 0.9})
     want = np.array(cp.DEFAULT[cp.slice_of("cmd_accel")])
     want[0] = 0.07
     np.testing.assert_array_equal(f.scenario.params[cp.slice_of("cmd_accel")], want)
     edited = tmp_path / "edited.toml"
     edited.write_text((SCENARIO_DIR / "nominal.toml").read_text()
-                      + f"\n[plant]\nmoment_scale = 0.9\n\n[controller_params]\ncmd_accel = {want.tolist()}\n")
+                      + f"\n[plant]\nmoment_scale = 0.9\n\n[controller_params]\ncmd_accel_rad_s2 = {want.tolist()}\n")
     g = runtime.fly(edited)
     np.testing.assert_array_equal(f.result.x, g.result.x)
     assert f.metrics == {**g.metrics, "scenario": f.metrics["scenario"]}
@@ -41,7 +41,9 @@ def test_an_override_sets_one_element_in_the_file_s_units_and_flies_as_the_edite
 @pytest.mark.parametrize("overrides,needle", [
     ({"plant.nosuch": 1.0}, "unknown key(s) ['nosuch'] in [plant]; allowed: ['control_scale'"),
     ({"controller_params.nosuch[1]": 1.0}, "the scenario has no 'nosuch' in [controller_params]"),
-    ({"controller_params.cmd_accel[5]": 1.0}, "cmd_accel has no element 5"),
+    ({"controller_params.cmd_accel_rad_s2[5]": 1.0}, "cmd_accel_rad_s2 has no element 5"),
+    ({"controller_params.cmd_accel[0]": 4.0}, "cmd_accel is written cmd_accel_rad_s2 (its unit, rad/s^2, in its name)"),
+    ({"controller_params.period": 0.01}, "period is written period_s"),
     ({"initial.rates_rad_s[0]": 25.0}, "[initial] rates_rad_s[0] = 25 must satisfy"),
     ({"plant..x": 1.0}, "key must look like"),
 ])
@@ -90,12 +92,12 @@ def test_margins_from_python_at_the_paper_s_points() -> None:
 
 
 def test_run_set_is_the_api_s_override(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["run", "--set", "controller_params.cmd_accel[0]=0.07", "--set", "plant.moment_scale=0.9",
+    assert main(["run", "--set", "controller_params.cmd_accel_rad_s2[0]=0.07", "--set", "plant.moment_scale=0.9",
                  "--out", str(tmp_path / "r"), "--json"]) == 0
     import json
 
     got = json.loads(capsys.readouterr().out)
-    want = runtime.fly("nominal", overrides={"controller_params.cmd_accel[0]": 0.07, "plant.moment_scale": 0.9})
+    want = runtime.fly("nominal", overrides={"controller_params.cmd_accel_rad_s2[0]": 0.07, "plant.moment_scale": 0.9})
     assert got["steady_state_error_deg"] == want.metrics["steady_state_error_deg"]
     assert main(["run", "--set", "plant.moment_scale", "--out", str(tmp_path / "b")]) == 2
     assert "--set must be KEY=VALUE" in capsys.readouterr().err
@@ -213,9 +215,10 @@ def test_a_scenario_object_with_fields_of_other_sequence_types_flies_as_checked(
 
 def test_numpy_scalars_are_numbers_in_overrides() -> None:
     f = runtime.fly("nominal", overrides={"duration_s": np.float32(2.0), "sensor.delay": np.int64(1),
-                                          "controller_params.cmd_accel": np.array([0.1, 0.2, 0.3], np.float32)})
+                                          "controller_params.cmd_accel_rad_s2": np.array([0.1, 0.2, 0.3], np.float32)})
     accel = [float(np.float32(v)) for v in (0.1, 0.2, 0.3)]
-    g = runtime.fly("nominal", overrides={"duration_s": 2.0, "sensor.delay": 1, "controller_params.cmd_accel": accel})
+    g = runtime.fly("nominal", overrides={"duration_s": 2.0, "sensor.delay": 1,
+                                          "controller_params.cmd_accel_rad_s2": accel})
     np.testing.assert_array_equal(f.result.x, g.result.x)
 
 

@@ -261,10 +261,10 @@ def test_samplers_stay_in_their_boxes_and_depend_on_the_seed_only(tmp_path: Path
     ('key = "plant.control_scale_z"\ndist = "uniform"\nlo = 0.7\nhi = 1.3',
      'key = "controller_params.use_neso"\ndist = "choice"\nvalues = [0, 1]', "the spec's 'controllers' sets it"),
     ('key = "plant.control_scale_z"\ndist = "uniform"\nlo = 0.7\nhi = 1.3',
-     'key = "controller_params.period"\ndist = "uniform"\nlo = 0.01\nhi = 0.03', "its valid values are not an "
+     'key = "controller_params.period_s"\ndist = "uniform"\nlo = 0.01\nhi = 0.03', "its valid values are not an "
                                                                                    "interval"),
     ('key = "plant.control_scale_z"\ndist = "uniform"\nlo = 0.7\nhi = 1.3',
-     'key = "controller_params.window"\ndist = "uniform"\nlo = 10\nhi = 21', "takes integer values"),
+     'key = "controller_params.window_samples"\ndist = "uniform"\nlo = 10\nhi = 21', "takes integer values"),
     ('key = "plant.control_scale_z"\ndist = "uniform"\nlo = 0.7\nhi = 1.3',
      'key = "sensor.delay"\ndist = "choice"\nvalues = [0, 0.5]', "takes integer values"),
     ('key = "plant.control_scale_z"\ndist = "uniform"\nlo = 0.7\nhi = 1.3',
@@ -282,7 +282,7 @@ def test_a_bad_spec_is_refused_by_name(tmp_path: Path, old: str, new: str, needl
         _spec(tmp_path, "lhs", SMALL.replace(old, new, 1))
 
 
-@pytest.mark.parametrize("key,values", [("controller_params.window", "[10, 21]"), ("sensor.delay", "[0, 1]")])
+@pytest.mark.parametrize("key,values", [("controller_params.window_samples", "[10, 21]"), ("sensor.delay", "[0, 1]")])
 def test_a_choice_over_valid_integers_is_accepted_and_flies_each_value(tmp_path: Path, key: str, values: str
                                                                        ) -> None:
     text = SMALL.replace('key = "plant.control_scale_z"\ndist = "uniform"\nlo = 0.7\nhi = 1.3',

@@ -249,8 +249,8 @@ def test_three_coupled_keys_of_a_large_table_are_checked_together(tmp_path: Path
                ("controller_params.neso2[2]", "dist = \"choice\"\nvalues = [0.3, 0.9]"),
                ("controller_params.neso2[3]", "dist = \"choice\"\nvalues = [0.002, 0.02]")]
     harmless = [(f"controller_params.{k}[{i}]", 'dist = "uniform"\nlo = 0.9\nhi = 1.1')
-                for k in ("k1_small", "k2_small", "pf_zeta") for i in range(3)] + [
-        ("controller_params.k1_large[0]", 'dist = "uniform"\nlo = 1.4\nhi = 1.6')]
+                for k in ("k1_small_per_s", "k2_small_per_s", "pf_zeta") for i in range(3)] + [
+        ("controller_params.k1_large_per_s[0]", 'dist = "uniform"\nlo = 1.4\nhi = 1.6')]
     text = _with(SPEC, *coupled, *harmless)
     with pytest.raises(cs.SpecError, match=r"neso2\[1\] = 600, .*neso2\[2\] = 0.3, .*neso2\[3\] = 0.002.*neso2 "
                                            r"observer sub-step = "):

@@ -66,7 +66,7 @@ class _Flights:
         rows = [_row(first + j, None) if (first + j) % 2 == 0 else _row(first + j, True, float(v[0]))
                 for j, v in enumerate(values)]
         for r, v in zip(rows, values):  # the sampled columns, as the runner writes them before flying
-            r.update({"plant.static_scale_x": float(v[0]), "controller_params.window": float(v[-1])})
+            r.update({"plant.static_scale_x": float(v[0]), "controller_params.window_samples": float(v[-1])})
         return rows
 
 
@@ -74,7 +74,7 @@ def _choice_spec(tmp_path: Path) -> cs.CampaignSpec:
     p = tmp_path / "spec.toml"
     p.write_text('name = "c"\nruns = 4\n[criteria]\nno_departure = true\n'
                  '[[dispersion]]\nkey = "plant.static_scale_x"\ndist = "uniform"\nlo = 0.7\nhi = 1.3\n'
-                 '[[dispersion]]\nkey = "controller_params.window"\ndist = "choice"\nvalues = [10, 20, 40]\n')
+                 '[[dispersion]]\nkey = "controller_params.window_samples"\ndist = "choice"\nvalues = [10, 20, 40]\n')
     return runner.load(p)
 
 

@@ -53,13 +53,13 @@ def test_tune_scores_the_campaign_as_it_is_first_and_checks_on_held_out_samples(
     assert main(["tune", str(path), "--out", str(out), "--candidates", "3", "--workers", "1", "--json"]) == 0
     res = json.loads((out / "tune.json").read_text())
     # candidate 0 is the parameters in use, and its score is the plain campaign's
-    assert res["in_use"] == {"controller_params.window": 20.0, "controller_params.cmd_h0": 0.04,
-                             "controller_params.cmd_accel[1]": cp.DEFAULT[cp.OFFSET["cmd_accel"] + 1]}
+    assert res["in_use"] == {"controller_params.window_samples": 20.0, "controller_params.cmd_h0_s": 0.04,
+                             "controller_params.cmd_accel_rad_s2[1]": cp.DEFAULT[cp.OFFSET["cmd_accel"] + 1]}
     table = engine.run_campaign(spec, tmp_path / "c", workers=1)
     assert res["training"]["in_use"]["passed"] == sum(table.column("passed").to_pylist())
     with (out / "candidates.csv").open() as fh:
         cands = list(csv.DictReader(fh))
-    assert len(cands) == 3 and float(cands[0]["controller_params.window"]) == 20.0
+    assert len(cands) == 3 and float(cands[0]["controller_params.window_samples"]) == 20.0
     for c in cands[1:]:  # inside the box, the window an integer
         for key, lo, hi, integer in tune.TUNABLES:
             assert lo <= float(c[key]) <= hi and (not integer or float(c[key]).is_integer())
@@ -73,9 +73,9 @@ def test_tune_scores_the_campaign_as_it_is_first_and_checks_on_held_out_samples(
                                         res["held_out"]["in_use"]["lower_bound_90"])
     # the tuned scenario flies the tuned values
     sc = load(out / "tuned.toml")
-    assert sc.params[cp.OFFSET["window"]] == res["tuned"]["controller_params.window"]
-    assert sc.params[cp.OFFSET["cmd_h0"]] == res["tuned"]["controller_params.cmd_h0"]
-    assert sc.params[cp.OFFSET["cmd_accel"] + 1] == res["tuned"]["controller_params.cmd_accel[1]"]
+    assert sc.params[cp.OFFSET["window"]] == res["tuned"]["controller_params.window_samples"]
+    assert sc.params[cp.OFFSET["cmd_h0"]] == res["tuned"]["controller_params.cmd_h0_s"]
+    assert sc.params[cp.OFFSET["cmd_accel"] + 1] == res["tuned"]["controller_params.cmd_accel_rad_s2[1]"]
 
 
 def test_tune_refuses_a_single_candidate(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -85,12 +85,13 @@ def test_tune_refuses_a_single_candidate(tmp_path: Path, capsys: pytest.CaptureF
     assert "--candidates must satisfy 2 <=" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("key", ["controller_params.cmd_h0", "controller_params.cmd_accel", "controller_params.window"])
+@pytest.mark.parametrize("key", ["controller_params.cmd_h0_s", "controller_params.cmd_accel_rad_s2",
+                                 "controller_params.window_samples"])
 def test_a_spec_that_disperses_a_tunable_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                                      key: str) -> None:
     path = tmp_path / "tiny.toml"
-    dist = 'dist = "choice"\nvalues = [10, 20]' if key.endswith("window") else 'op = "scale"\ndist = "uniform"\n' \
-        'lo = 0.9\nhi = 1.1'
+    dist = 'dist = "choice"\nvalues = [10, 20]' if key.endswith("window_samples") else \
+        'op = "scale"\ndist = "uniform"\nlo = 0.9\nhi = 1.1'
     path.write_text(SPEC + f'\n[[dispersion]]\nkey = "{key}"\n{dist}\n')
     assert main(["tune", str(path), "--candidates", "2", "--runs", "2", "--out", str(tmp_path / "t")]) == 2
     assert f"dispersion key '{key}' is set by tune" in capsys.readouterr().err
@@ -106,17 +107,18 @@ def test_the_governed_set_tunes_every_shaping_parameter_and_the_governor(tmp_pat
     res = json.loads((out / "tune.json").read_text())
     keys = {t["key"] for t in res["tunables"]}
     for name in ("cmd_accel", "pf_rate", "pf_amp", "cmd_governor"):
-        assert {f"controller_params.{name}[{i}]" for i in range(cp.ENTRY[name].size)} <= keys
-    assert {"controller_params.cmd_h0", "controller_params.window"} <= keys
+        assert {f"controller_params.{cp.ENTRY[name].key}[{i}]" for i in range(cp.ENTRY[name].size)} <= keys
+    assert {"controller_params.cmd_h0_s", "controller_params.window_samples",
+            "controller_params.cmd_governor_floor_rad_s"} <= keys
     # candidate 0 is the base scenario's parameters: cleared's r_gammaV, the governor off
     cleared = load("cleared")
-    assert res["in_use"]["controller_params.cmd_accel[0]"] == cleared.params[cp.OFFSET["cmd_accel"]]
+    assert res["in_use"]["controller_params.cmd_accel_rad_s2[0]"] == cleared.params[cp.OFFSET["cmd_accel"]]
     assert res["in_use"]["controller_params.cmd_governor[1]"] == 0.0
     sc = load(out / "tuned.toml")
     for key, value in res["tuned"].items():
         name, i = key.removeprefix("controller_params.").rstrip("]").split("[") if "[" in key else (
             key.removeprefix("controller_params."), "0")
-        assert sc.params[cp.OFFSET[name] + int(i)] == value
+        assert sc.params[cp.OFFSET[cp.BY_KEY[name].name] + int(i)] == value
 
 
 def test_tune_refuses_an_unknown_parameter_set(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

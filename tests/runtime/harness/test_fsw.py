@@ -52,9 +52,9 @@ def test_each_parameter_condition_is_refused_with_its_code(fsw_lib: Path, k: int
     cond = cp.CONDITIONS[k]
     p = np.array(cp.DEFAULT)
     # a value that violates this condition and (for ranges) only this one
-    bad = {"window is an integer": 30.5, "use_neso is 0 or 1": 0.5, "beta1 > 0": -1.0, "beta2 > 0": -1.0,
+    bad = {"window_samples is an integer": 30.5, "use_neso is 0 or 1": 0.5, "beta1 > 0": -1.0, "beta2 > 0": -1.0,
            "0 < a < 1": 1.5, "delta > 0": -1.0}.get(cond.text)
-    if cond.text.startswith("cmd_h0 >= period"):
+    if cond.text.startswith("cmd_h0_s >= period_s"):
         p[cp.OFFSET["period"]], p[cp.OFFSET["cmd_h0"]] = 0.05, 0.03
     elif cond.label.endswith("observer sub-step"):  # a stiff linear zone: beta2 far up, inside its range
         p[cp.OFFSET[cond.label.split()[0]] + 1] = 1e6
@@ -63,7 +63,7 @@ def test_each_parameter_condition_is_refused_with_its_code(fsw_lib: Path, k: int
     elif bad is not None:
         p[cond.index] = bad
     else:
-        e = cp.ENTRY[cond.label.split("[")[0]]
+        e = cp.BY_KEY[cond.label.split("[")[0]]
         p[cond.index] = e.hi * 2 + 1 if math.isfinite(e.hi) else -1.0
     want = next(i + 1 for i, c in enumerate(cp.CONDITIONS) if c.predicate(p) == 0 or not bool(c.predicate(p)))
     c = fsw.Controller(fsw_lib)

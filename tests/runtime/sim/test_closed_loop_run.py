@@ -125,7 +125,11 @@ def _broken(tmp_path: Path, old: str, new: str) -> Path:
     ("[command]", "[commands]", "unknown key(s) ['commands']"),
     ("step_time_s = 0.0", "step_time_s = 0.0\nramp = 1", "unknown key(s) ['ramp'] in [command]"),
     ('vehicle = "b1"', 'vehicle = "x51"', "key 'vehicle': unknown vehicle 'x51'"),
-    ("[disturbance]", "[controller_params]\nwindow = 0\n\n[disturbance]", "window = 0.0 must satisfy"),
+    ("[disturbance]", "[controller_params]\nwindow_samples = 0\n\n[disturbance]", "window_samples = 0.0 must satisfy"),
+    # a key without its unit (4 meant as deg/s^2 would fly 229 deg/s^2): refused, the key with its unit named
+    ("[disturbance]", "[controller_params]\ncmd_accel = [4.0, 20.0, 20.0]\n\n[disturbance]",
+     "cmd_accel is written cmd_accel_rad_s2 (its unit, rad/s^2, in its name)"),
+    ("[disturbance]", "[controller_params]\nwindow = 0.4\n\n[disturbance]", "window is written window_samples"),
     ("[disturbance]", "[controller_params]\nneso1 = [30, 50, 1.5, 1e-4]\n\n[disturbance]", "neso1 exponent a = 1.5"),
     ("[disturbance]", "[plant]\nmass_scale = 0\n\n[disturbance]", "[plant] mass_scale = 0.0 must satisfy"),
     ('name = "nominal"', "name = ", "malformed TOML"),

@@ -47,8 +47,8 @@ def test_a_shipped_scenario_copies_whole() -> None:
 
 
 def test_a_key_parses_alike_every_time_and_a_bad_one_is_refused_each_time() -> None:
-    assert document.parse_key("controller_params.cmd_accel[2]") == ("controller_params", "cmd_accel", 2)
-    assert document.parse_key("controller_params.cmd_accel[2]") == ("controller_params", "cmd_accel", 2)
+    assert document.parse_key("controller_params.cmd_accel_rad_s2[2]") == ("controller_params", "cmd_accel_rad_s2", 2)
+    assert document.parse_key("controller_params.cmd_accel_rad_s2[2]") == ("controller_params", "cmd_accel_rad_s2", 2)
     for _ in range(2):  # a refusal is not remembered as a result
         with pytest.raises(InputError, match="--set KEY must look like"):
             document.parse_key("plant..x", "--set KEY")

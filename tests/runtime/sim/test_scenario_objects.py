@@ -68,7 +68,7 @@ def _loop_param(name: str, value: float) -> Callable[[scn.Scenario], None]:
 
 
 @pytest.mark.parametrize("change,needle", [
-    (lambda s: s.params.__setitem__(cp.OFFSET["period"], -1.0), "[controller_params] period = -1.0 must satisfy"),
+    (lambda s: s.params.__setitem__(cp.OFFSET["period"], -1.0), "[controller_params] period_s = -1.0 must satisfy"),
     (lambda s: s.x0.__setitem__(IDX["H"], np.nan), "[initial] altitude_m must be a finite number, got nan"),
     (lambda s: s.x0.__setitem__(IDX["beta"], 2.0), "[initial] beta_deg must satisfy |beta_deg| < 90"),
     (lambda s: setattr(s, "duration", 30.01), "duration_s = 30.01 s must be a positive whole multiple of the period"),

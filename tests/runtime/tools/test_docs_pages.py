@@ -56,7 +56,7 @@ def test_the_generated_pages_hold_every_parameter_and_function() -> None:
     from model.layout import LOOP_PARAM_NAMES, PLANT_PARAM
 
     page = docs_pages.scenario_page()
-    assert all(f"`{n}`" in page for n in (*PLANT_PARAM, *cp.NAMES, *LOOP_PARAM_NAMES))
+    assert all(f"`{n}`" in page for n in (*PLANT_PARAM, *cp.KEYS, *LOOP_PARAM_NAMES))
     api = docs_pages.c_api_page()
     man = json.loads((ROOT / "generated" / "MANIFEST.json").read_text())
     assert all(f"`{f['name']}`" in api for f in man["functions"]) and "hgv_fsw_init" in api
