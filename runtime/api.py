@@ -120,7 +120,12 @@ class CampaignResult:
     out: Path | None
 
 
-def _spec(spec: Any, runs: int | None) -> Any:
+def _spec(spec: Any, runs: int | None, scenario: str | Path | None = None, overrides: object = None,
+          seed: int | None = None) -> Any:
+    """The spec (a name, a file or a checked :class:`CampaignSpec`) on another base ``scenario``, with
+    ``overrides`` changing it and another root ``seed``, each refused by its argument's name."""
+    import dataclasses
+
     from runtime.campaign import runner
     from runtime.campaign import spec as cs
 
@@ -129,25 +134,45 @@ def _spec(spec: Any, runs: int | None) -> Any:
         runner.check_spec(spec)
     else:
         spec = runner.load(spec)
+    if scenario is not None:
+        if not isinstance(scenario, (str, Path)):
+            raise InputError(f"scenario must be a shipped scenario's name or a file's path, got {scenario!r}")
+        scn.load(scenario)  # refused by name when it cannot be loaded
+        spec = dataclasses.replace(spec, scenario=str(scenario))
+    if overrides is not None:
+        spec = cs.with_overrides(spec, _overrides(overrides), "overrides")
+    spec = cs.with_seed(spec, seed, "seed")
+    if scenario is not None or overrides is not None or seed is not None:
+        runner.check_spec(spec)
     return cs.with_runs(spec, runs, "runs")
 
 
 def run_campaign(spec: Any, runs: int | None = None, workers: int | None = None, scheduler: str | None = None,
-             out: str | Path | None = None) -> CampaignResult:
+                 out: str | Path | None = None, *, scenario: str | Path | None = None,
+                 overrides: Mapping[str, Any] | None = None, seed: int | None = None,
+                 until_bound: float | None = None) -> CampaignResult:
     """Fly a campaign spec (a shipped name, a file, or a :class:`runtime.campaign.spec.CampaignSpec`,
     which is checked by its file's rules first: :func:`runtime.campaign.spec.check`).
 
-    ``runs``: per controller (default: the spec's); ``workers``: local processes (default: every
-    core; 1 runs in this process); ``scheduler``: a Dask scheduler address instead; ``out``: a
-    folder for the table, the report and the worst runs (resumable; default: a temporary folder,
-    removed after the table is read).
+    ``runs``: per controller (default: the spec's; with ``until_bound`` the most); ``workers``:
+    local processes (default: every core; 1 runs in this process); ``scheduler``: a Dask scheduler
+    address instead; ``out``: a folder for the table, the report and the worst runs (resumable;
+    default: a temporary folder, removed after the table is read). ``scenario``: another base
+    scenario (a name or a file); ``overrides``: changes to it (``{"plant.control_scale_y": 0.7}``, in
+    the scenario file's units), which every run flies and the dispersions compose with; ``seed``:
+    another root seed (samples the spec was not chosen on); ``until_bound`` = P: stop once every
+    controller's one-sided 90 % Clopper-Pearson bound decides the requirement P (``--until-bound``).
     """
     check_engine(workers, scheduler)
     from runtime.campaign import engine, report
 
-    s = _spec(spec, runs)
+    s = _spec(spec, runs, scenario, overrides, seed)
+    if until_bound is not None and (isinstance(until_bound, bool) or not isinstance(until_bound, (int, float))
+                                    or not 0.0 < until_bound < 1.0):
+        raise InputError(f"until_bound must satisfy 0 < until_bound < 1 (a success rate), got {until_bound!r}")
     with _folder(out) as folder:
-        table = engine.run_campaign(s, folder, workers, scheduler)
+        table = engine.run_campaign(s, folder, workers, scheduler, None,
+                                    None if until_bound is None else float(until_bound))
         summary = report.summary(s, table)
         if out is not None:
             report.write_report(s, table, folder)
@@ -198,16 +223,17 @@ def _scenario_kept(res: dict[str, Any], key: str, out: str | Path | None) -> dic
 
 def worst_case(spec: Any, budget: int, trials: int = 1, controller: str = "neso",
                campaign_dir: str | Path | None = None, out: str | Path | None = None, workers: int | None = None,
-               scheduler: str | None = None
-               ) -> dict[str, Any]:
+               scheduler: str | None = None, *, scenario: str | Path | None = None,
+               overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """The worst point of the spec's dispersion box by optimisation (``python -m runtime worst-case``);
     the result as ``worst_case.json`` holds it, and ``worst_scenario``: the worst point as a
     :class:`Scenario` (``runtime.fly`` flies it again). ``out`` (default: temporary) receives its
-    files; without it ``scenario`` (the file's path) is None."""
+    files; without it ``scenario`` (the file's path) is None. ``scenario`` and ``overrides``: another
+    base scenario and changes to it, as :func:`run_campaign` takes them."""
     check_engine(workers, scheduler)
     from runtime.clearance import worst_case as wc
 
-    s = _spec(spec, None)
+    s = _spec(spec, None, scenario, overrides)
     wc.check_budget(budget, "budget")
     with _folder(out) as folder:
         return _scenario_kept(wc.search(s, folder, budget, trials, controller,
@@ -245,16 +271,18 @@ def margins(altitude: str | None = None, speed: str | None = None, scenario: str
 
 def tune(spec: Any, candidates: int = 12, runs: int | None = None, controller: str = "neso",
          out: str | Path | None = None, workers: int | None = None, scheduler: str | None = None,
-         parameters: str = "open") -> dict[str, Any]:
+         parameters: str = "open", *, scenario: str | Path | None = None,
+         overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Tune a set of controller parameters on the spec's campaign and check on held-out samples
     (``python -m runtime tune``); ``parameters``: "open" (N, h0, r_β), "shaping" (every parameter
     that shapes the commands), "governor" (the authority-aware command filter's) or "governed" (both);
     ``out`` receives ``tuned.toml`` and the report (without it ``scenario``, the file's path, is
-    None); ``tuned_scenario`` is the tuned configuration as a :class:`Scenario`."""
+    None); ``tuned_scenario`` is the tuned configuration as a :class:`Scenario`. ``scenario`` and
+    ``overrides``: another base scenario and changes to it, as :func:`run_campaign` takes them."""
     check_engine(workers, scheduler)
     from runtime.clearance import tune as tn
 
-    s = _spec(spec, None)
+    s = _spec(spec, None, scenario, overrides)
     tn.check_candidates(candidates, "candidates")
     tunables = tn.tunable_set(parameters, "parameters")
     with _folder(out) as folder:
@@ -264,35 +292,33 @@ def tune(spec: Any, candidates: int = 12, runs: int | None = None, controller: s
 
 def variants(scenarios: list[str], spec: Any = "standard", runs: int | None = None, seed: int | None = None,
              controller: str = "neso", out: str | Path | None = None, workers: int | None = None,
-             scheduler: str | None = None) -> dict[str, Any]:
+             scheduler: str | None = None, *, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Controller configurations (scenarios) side by side on the same samples of the spec's campaign,
-    with their tracking cost (``python -m runtime variants``); ``seed``: another root seed."""
+    with their tracking cost (``python -m runtime variants``); ``seed``: another root seed;
+    ``overrides``: changes every variant flies (a vehicle that differs from theirs)."""
     check_engine(workers, scheduler)
-    from runtime.campaign import runner
-    from runtime.campaign import spec as cs
     from runtime.clearance import variants as vr
 
-    s = cs.with_seed(_spec(spec, runs), seed, "seed")
-    if seed is not None:
-        runner.check_spec(s)
+    s = _spec(spec, runs, None, overrides, seed)
     vr.check_variants(scenarios, "scenarios")
     with _folder(out) as folder:
         return vr.compare(s, list(scenarios), folder, controller, workers, scheduler, validation.ARGUMENTS)
 
 
 def rare_event(spec: Any, controller: str = "neso", per_level: int = 1000, p0: float = 0.1, repeats: int = 3,
-               out: str | Path | None = None, workers: int | None = None, scheduler: str | None = None
-               ) -> dict[str, Any]:
+               out: str | Path | None = None, workers: int | None = None, scheduler: str | None = None, *,
+               scenario: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """The controller's failure probability under the spec's dispersions by subset simulation
     (``python -m runtime rare-event``): an estimate with its spread over ``repeats``, not a bound.
     Settings refused by their argument names (``per_level``, ``p0``); the failure samples are in
     ``failure_documents`` (scenario documents, for :func:`runtime.fly` via
     ``runtime.sim.scenario.parse``), and with ``out`` also written there (``failure_scenarios``: their
-    file names under ``out/failures``)."""
+    file names under ``out/failures``). ``scenario`` and ``overrides``: another base scenario and
+    changes to it, as :func:`run_campaign` takes them."""
     check_engine(workers, scheduler)
     from runtime.clearance import rare_event as re_
 
-    s = _spec(spec, None)
+    s = _spec(spec, None, scenario, overrides)
     re_.check(per_level, p0, repeats, validation.ARGUMENTS)
     if out is None:  # nothing written: the failure samples are in the result as scenario documents
         return re_.rare_event(s, None, controller, per_level, p0, repeats, workers, scheduler, validation.ARGUMENTS)

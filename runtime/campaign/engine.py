@@ -108,7 +108,7 @@ def manifest(spec: CampaignSpec, lib: binding.Library) -> dict[str, Any]:
     # recorded by its document alone
     text = spec.text if _file_says(spec) else None
     return {"spec": spec.source, "spec_sha256": spec.digest, "spec_document": document, "spec_text": text,
-            "name": spec.name, "scenario": spec.scenario,
+            "name": spec.name, "scenario": spec.scenario, "set": dict(spec.overrides),
             "dispersions_flown": flown_dispersions(spec, base_document(spec)),
             "root_seed": spec.seed, "runs": spec.runs, "sampler": spec.sampler,
             "controllers": list(spec.controllers),

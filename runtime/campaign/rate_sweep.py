@@ -20,7 +20,7 @@ from typing import Any
 from model.layout import PLANT_PARAM, PLANT_PARAM_DEFAULT, PLANT_PARAM_RANGE
 from runtime import strict_json
 from runtime.campaign import engine, report
-from runtime.campaign.runner import base_document, check_spec
+from runtime.campaign.runner import base_document, base_scenario, check_spec
 from runtime.campaign.spec import CampaignSpec, SpecError
 from runtime.sim import scenario as scn
 
@@ -78,7 +78,7 @@ def check_sweep(spec: CampaignSpec, durations: list[float], start: float) -> Non
     dup = sorted({d for d in durations if durations.count(d) > 1})
     if dup:
         raise SpecError(f"--durations lists {', '.join(f'{d:g}' for d in dup)} more than once; give each once")
-    end = scn.load(spec.scenario).duration
+    end = base_scenario(spec).duration
     if not (math.isfinite(start) and 0 <= start < end):
         raise SpecError(f"--start must satisfy 0 <= --start < {end:g} s (the base scenario's duration_s: a ramp "
                         f"starting later never happens), got {start:g}")

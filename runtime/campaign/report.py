@@ -24,7 +24,15 @@ import pyarrow as pa
 from scipy import stats
 
 from runtime import strict_json
-from runtime.campaign.runner import base_document, column_factors, document_for, flown_dispersions, raised
+from runtime.campaign.runner import (
+    base_document,
+    base_name,
+    base_scenario,
+    column_factors,
+    document_for,
+    flown_dispersions,
+    raised,
+)
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.campaign.statistics import clopper_pearson, lower_bound, runs_needed
@@ -64,7 +72,7 @@ def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
     cols = Columns(table)
     out: dict[str, Any] = {"requirement": {"p": 0.9973, "confidence": 0.9,
                                            "failure_free_runs_needed": runs_needed(0.9973, 0.9)}, "controllers": {},
-                           "base_scenario": spec.scenario,
+                           "base_scenario": spec.scenario, "base_set": dict(spec.overrides),
                            "dispersions": flown_dispersions(spec, base_document(spec))}
     ctrl_col = np.asarray(cols["controller"])
     error = np.asarray([raised(st) for st in cols["status"]], dtype=bool)
@@ -230,12 +238,12 @@ def write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
 
     s = summary(spec, table)
     worst = export_worst(spec, table, out)
-    sc = scn.load(spec.scenario)
+    sc = base_scenario(spec)
     figs = histograms(table, spec, out) + pass_fail_scatter(table, spec, s, out) + envelope_figures(
         envelopes(spec, out), sc.period * SERIES_EVERY, spec.name, out) + certificate_figure(table, spec, out)
     strict_json.write(out / "summary.json", s)
     lines = [f"# Campaign {spec.name}", "", spec.description, "",
-             f"Base scenario `{spec.scenario}`, {spec.runs} runs per controller, sampler `{spec.sampler}`, "
+             f"Base scenario `{base_name(spec)}`, {spec.runs} runs per controller, sampler `{spec.sampler}`, "
              f"root seed {spec.seed}. Criteria: " + ", ".join(f"`{k}` {v}" for k, v in spec.criteria.items()) + ".",
              "", "| controller | passed | rate | 90 % interval | 95 % interval | one-sided 90 % lower bound |",
              "|---|---|---|---|---|---|"]

@@ -53,12 +53,27 @@ INTEGER_KEYS = {("controller_params", "window_samples"), ("sensor", "delay")}
 
 def base_document(spec: CampaignSpec) -> dict[str, Any]:
     """The base scenario's parsed TOML (malformed TOML refused, naming the file; a vehicle file
-    beside it named by its absolute path, :func:`runtime.sim.scenario.with_vehicle_beside`)."""
+    beside it named by its absolute path, :func:`runtime.sim.scenario.with_vehicle_beside`) with
+    the spec's changes to it (``spec.overrides``) applied."""
     path = spec.scenario_path()
     try:
-        return scn.with_vehicle_beside(tomllib.loads(path.read_text()), path)
+        doc = scn.with_vehicle_beside(tomllib.loads(path.read_text()), path)
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise SpecError(f"{spec.source}: its base scenario {path} is malformed TOML: {exc}") from None
+    for key, value in spec.overrides:
+        document.apply(doc, key, value, where=f"{spec.source}: set", error=SpecError)
+    return doc
+
+
+def base_scenario(spec: CampaignSpec) -> scn.Scenario:
+    """The scenario every run of ``spec`` starts from: the base scenario with the spec's changes."""
+    return scn.parse(base_document(spec), base_name(spec))
+
+
+def base_name(spec: CampaignSpec) -> str:
+    """The base scenario as a report names it: the scenario, and the changes to it when there are any."""
+    return spec.scenario + ("" if not spec.overrides else " with " + ", ".join(
+        f"{k} = {v!r}" for k, v in spec.overrides))
 
 
 def base_value(spec: CampaignSpec, doc: dict[str, Any], d: Dispersion) -> Any:
@@ -288,7 +303,8 @@ def check_spec(spec: CampaignSpec) -> None:
 
     base = base_document(spec)
     try:
-        sc = scn.parse(document.copy_document(base), f"{spec.scenario_path()}")
+        sc = scn.parse(document.copy_document(base), f"{spec.scenario_path()}" + (
+            "" if not spec.overrides else " with the spec's [set]"))
     except InputError as exc:
         raise SpecError(f"{spec.source}: its base scenario is invalid: {exc}") from None
     require_generated_for(_library(), load_vehicle(sc.vehicle), f"{spec.source}: base scenario vehicle {sc.vehicle!r}")

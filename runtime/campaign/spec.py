@@ -1,6 +1,7 @@
 """Campaign specs: TOML files, validated into a :class:`CampaignSpec` (docs/howto/campaign.md).
 
-A spec names a base scenario, the quantities to disperse and how, the sampler, the number of
+A spec names a base scenario and the values it changes there (``[set]``: a vehicle that differs
+from the scenario's, ``"plant.control_scale_y" = 0.7``), the quantities to disperse and how, the sampler, the number of
 runs, one root seed, the pass criteria and the controllers to compare on the same samples.
 Each dispersion addresses a key of the scenario document (``plant.moment_scale``,
 ``actuator.tau_s[2]``, ``disturbance.moment_N_m``) and disperses it around the base scenario
@@ -51,8 +52,8 @@ CRITERIA = {
 }
 #: The longest campaign a spec may ask for (runs per controller).
 MAX_RUNS = 1_000_000
-_TOP = {"name", "description", "scenario", "runs", "seed", "sampler", "controllers", "criteria", "dispersion",
-        "batch_size"}
+_TOP = {"name", "description", "scenario", "set", "runs", "seed", "sampler", "controllers", "criteria",
+        "dispersion", "batch_size"}
 _DIST_KEYS = {"key", "op", "dist", "lo", "hi", "mean", "sd", "values", "value"}
 
 
@@ -111,6 +112,9 @@ class CampaignSpec:
     batch_size: int = 20
     source: str = ""
     text: str = ""  # the file's text, hashed into the manifest
+    #: the base scenario's keys the spec changes, each with its value (``[set]``, ``--set``, ``overrides=``),
+    #: in the scenario file's units (:mod:`runtime.sim.document`), applied before any dispersion
+    overrides: tuple[tuple[str, Any], ...] = ()
 
     @property
     def digest(self) -> str:
@@ -125,6 +129,11 @@ class CampaignSpec:
                "dispersions": [[d.key, d.op, d.dist, d.args] for d in self.dispersions],
                "scenario_text": self.scenario_path().read_text(),
                "vehicle_sha256": load_vehicle(scn.load(self.scenario_path()).vehicle).digest}
+        if self.overrides:  # a spec without changes keeps the identity it has always had
+            from runtime.campaign.runner import base_scenario
+
+            doc["set"] = [[k, v] for k, v in self.overrides]
+            doc["vehicle_sha256"] = load_vehicle(base_scenario(self).vehicle).digest  # a changed vehicle's
         return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
 
     def scenario_path(self) -> Path:
@@ -141,6 +150,33 @@ def with_runs(spec: CampaignSpec, runs: object, flag: str = "--runs") -> Campaig
     if isinstance(runs, bool) or not isinstance(runs, int) or not 1 <= runs <= MAX_RUNS:
         raise SpecError(f"{flag} must satisfy 1 <= {flag} <= {MAX_RUNS} (an integer), got {runs!r}")
     return dataclasses.replace(spec, runs=runs)
+
+
+def overrides_of(items: object, where: str) -> tuple[tuple[str, Any], ...]:
+    """Changes to a base scenario as a spec holds them: ``items`` a mapping of scenario keys
+    (:func:`runtime.sim.document.parse_key`) to values (numpy numbers taken as numbers); ``where``
+    names the setting in a refusal. Whether each value is valid is judged with the base scenario."""
+    if not isinstance(items, dict):
+        raise SpecError(f"{where} must be a table of scenario keys and values (\"plant.control_scale_y\" = 0.7), "
+                        f"got {type(items).__name__}")
+    out = []
+    for k, v in items.items():
+        document.parse_key(k, f"{where} key")
+        out.append((k, document.plain(v)))
+    return tuple(out)
+
+
+def with_overrides(spec: CampaignSpec, items: object, where: str = "overrides") -> CampaignSpec:
+    """``spec`` with more changes to its base scenario (``items``: :func:`overrides_of`); a key it
+    already changes takes the new value. The base with them is checked by
+    :func:`runtime.campaign.runner.check_spec`."""
+    import dataclasses
+
+    if items is None:
+        return spec
+    new = dict(spec.overrides)
+    new.update(overrides_of(items, where))
+    return dataclasses.replace(spec, overrides=tuple(new.items()))
 
 
 def with_seed(spec: CampaignSpec, seed: object, flag: str = "--seed") -> CampaignSpec:
@@ -230,6 +266,7 @@ def parse(data: dict[str, Any], src: str) -> CampaignSpec:
     else:
         sp = Path(scenario)
         scenario = str(sp if sp.is_absolute() else (Path(src).parent / sp).absolute())
+    overrides = overrides_of(data.get("set", {}), "[set]") if "set" in data else ()
     runs = data.get("runs", 100)
     if isinstance(runs, bool) or not isinstance(runs, int) or not 1 <= runs <= MAX_RUNS:
         raise _err(src, f"key 'runs' must be an integer with 1 <= runs <= {MAX_RUNS}, got {runs!r}")
@@ -275,7 +312,8 @@ def parse(data: dict[str, Any], src: str) -> CampaignSpec:
     if both:
         raise _err(src, f"a list and one of its elements may not both be dispersed (the element would fly both "
                         f"samples at once); repeated: {both}")
-    return CampaignSpec(name, description, scenario, runs, seed, sampler, tuple(ctrls), crit, disps, batch, src)
+    return CampaignSpec(name, description, scenario, runs, seed, sampler, tuple(ctrls), crit, disps, batch, src,
+                        overrides=overrides)
 
 
 def to_document(spec: CampaignSpec) -> dict[str, Any]:
@@ -283,9 +321,12 @@ def to_document(spec: CampaignSpec) -> dict[str, Any]:
     ``spec`` again and meets a file's every rule."""
     dispersions = [{"key": d.key, "op": d.op, "dist": d.dist, **d.args} if isinstance(d, Dispersion) else d
                    for d in spec.dispersions]
-    return {"name": spec.name, "description": spec.description, "scenario": spec.scenario, "runs": spec.runs,
-            "seed": spec.seed, "sampler": spec.sampler, "controllers": list(spec.controllers),
-            "batch_size": spec.batch_size, "criteria": spec.criteria, "dispersion": dispersions}
+    doc = {"name": spec.name, "description": spec.description, "scenario": spec.scenario, "runs": spec.runs,
+           "seed": spec.seed, "sampler": spec.sampler, "controllers": list(spec.controllers),
+           "batch_size": spec.batch_size, "criteria": spec.criteria, "dispersion": dispersions}
+    if spec.overrides:
+        doc["set"] = dict(spec.overrides)
+    return doc
 
 
 def check(spec: CampaignSpec) -> CampaignSpec:

@@ -34,7 +34,6 @@ from runtime.campaign.report import clopper_pearson
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec, Dispersion
 from runtime.errors import InputError
-from runtime.sim import scenario as scn
 from runtime.sim.trim import NoTrimError, level_glide
 
 #: The most grid points (altitudes × speeds) a map may have.
@@ -142,7 +141,7 @@ def envelope(spec: CampaignSpec | None, altitudes: np.ndarray, speeds: np.ndarra
         raise InputError(f"{names['runs']} needs a spec with dispersions (a campaign per point)")
     # one flight per point flies the base scenario as it is; a campaign per point adds the dispersions
     gs = grid_spec(base_spec if runs else dataclasses.replace(base_spec, dispersions=[]))
-    vehicle = scn.load(base_spec.scenario).vehicle
+    vehicle = runner.base_scenario(base_spec).vehicle
     points = trims(vehicle, altitudes, speeds)
     own = samples(dataclasses.replace(base_spec, runs=max(runs, 1))) if runs else np.zeros((1, 0))
     per_point = own.shape[0]
@@ -155,7 +154,8 @@ def envelope(spec: CampaignSpec | None, altitudes: np.ndarray, speeds: np.ndarra
     out.mkdir(parents=True, exist_ok=True)
     _write_csv(out / "envelope.csv", cells)
     result = {"spec": base_spec.source if spec is not None else None, "vehicle": vehicle,
-              "scenario": base_spec.scenario, "altitudes_m": altitudes.tolist(), "speeds_m_s": speeds.tolist(),
+              "scenario": base_spec.scenario, "set": dict(base_spec.overrides), "altitudes_m": altitudes.tolist(),
+              "speeds_m_s": speeds.tolist(),
               "runs_per_point": per_point if runs else 1, "controllers": list(base_spec.controllers),
               "points": len(points), "points_with_trim": len(flown),
               "pass_region": {c: sum(1 for x in cells if x["controller"] == c and x["passed"]) for c in

@@ -399,8 +399,9 @@ def summarise(spec: CampaignSpec, controller: str, n_per_level: int, p0: float, 
     reached = [r for r in runs if r.reached]
     probs = [float(r.probability) for r in reached if r.probability is not None]
     res: dict[str, Any] = {
-        "spec": spec.source, "scenario": spec.scenario, "controller": controller, "n_per_level": n_per_level,
-        "p0": p0, "repeats": len(runs), "reached": len(reached), "not_reached": len(runs) - len(reached)}
+        "spec": spec.source, "scenario": spec.scenario, "set": dict(spec.overrides), "controller": controller,
+        "n_per_level": n_per_level, "p0": p0, "repeats": len(runs), "reached": len(reached),
+        "not_reached": len(runs) - len(reached)}
     cov = spread(probs)
     if len(reached) == len(runs):
         res["probability"] = float(np.mean(probs))

@@ -188,7 +188,8 @@ def tune(spec: CampaignSpec, out: Path, n_candidates: int = 12, runs: int | None
     doc = _tuned_document(spec, tunables, cands[best], controller)
     out.mkdir(parents=True, exist_ok=True)
     (out / "tuned.toml").write_text(scn.to_toml(doc))
-    res = {"spec": spec.source, "scenario_in_use": spec.scenario, "controller": controller, "runs": n,
+    res = {"spec": spec.source, "scenario_in_use": spec.scenario, "set": dict(spec.overrides), "controller": controller,
+           "runs": n,
            "candidates": len(cands),
            "tunables": [{"key": t[0], "lo": t[1], "hi": t[2], "integer": t[3]} for t in tunables],
            "in_use": dict(zip(keys, cands[0].tolist())), "tuned": dict(zip(keys, cands[best].tolist())),

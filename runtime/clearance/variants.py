@@ -22,7 +22,7 @@ from typing import Any
 
 from runtime import strict_json, validation
 from runtime.campaign import engine, report
-from runtime.campaign.runner import check_spec
+from runtime.campaign.runner import base_scenario, check_spec
 from runtime.campaign.spec import CampaignSpec
 from runtime.errors import InputError
 from runtime.sim import scenario as scn
@@ -50,10 +50,11 @@ def check_variants(scenarios: list[str], flag: str = "--scenario") -> list[str]:
     return stems
 
 
-def _cost(scenario: str, controller: str) -> dict[str, Any]:
+def _cost(spec: CampaignSpec, controller: str) -> dict[str, Any]:
+    """The tracking cost of the variant's undispersed manoeuvre: its base scenario with the spec's changes."""
     from runtime.run_files import fly_scenario
 
-    _, _, metrics = fly_scenario(scenario, controller, "run", None)
+    _, _, metrics = fly_scenario(base_scenario(spec), controller, "run", None)
     return {"status": metrics["status"], **{k: metrics[k] for k, _ in COST}}
 
 
@@ -79,8 +80,9 @@ def compare(spec: CampaignSpec, scenarios: list[str], out: Path, controller: str
         rows.append({"variant": name, "scenario": sc, "passed": s["passed"], "runs": s["runs"], "rate": s["rate"],
                      "raised": s["errors"],
                      "lower_bound_90": s["lower_bound_90"], "meets_requirement": s["lower_bound_90"] >= REQUIREMENT,
-                     "failures_by_criterion": s["failures_by_criterion"], "nominal": _cost(sc, controller)})
-    res = {"spec": spec.source, "seed": spec.seed, "runs": spec.runs, "controller": controller,
+                     "failures_by_criterion": s["failures_by_criterion"], "nominal": _cost(vs, controller)})
+    res = {"spec": spec.source, "seed": spec.seed, "runs": spec.runs, "set": dict(spec.overrides),
+           "controller": controller,
            "requirement": {"p": REQUIREMENT, "confidence": 0.9}, "variants": rows}
     out.mkdir(parents=True, exist_ok=True)
     strict_json.write(out / "variants.json", res)
@@ -101,9 +103,11 @@ def _raised(r: dict[str, Any]) -> str:
 
 def markdown(res: dict[str, Any]) -> str:
     """The comparison as two tables: the campaign on the same samples, and the nominal tracking cost."""
+    changed = "" if not res.get("set") else " Every variant with " + ", ".join(
+        f"`{k} = {v!r}`" for k, v in res["set"].items()) + "."
     lines = [f"Spec `{Path(res['spec']).stem}`, root seed {res['seed']}, {res['runs']} runs per variant, the same "
              f"samples for every variant; controller {res['controller']}; requirement "
-             f"{res['requirement']['p'] * 100:g} % at one-sided 90 % confidence.", "",
+             f"{res['requirement']['p'] * 100:g} % at one-sided 90 % confidence.{changed}", "",
              "| variant | passed | rate | lower bound (90 %) | meets | failures by criterion |",
              "|---|---|---|---|---|---|"]
     for r in res["variants"]:

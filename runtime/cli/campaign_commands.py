@@ -35,11 +35,23 @@ def add_engine_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the result as JSON, no progress bar")
 
 
-def with_base(spec: Any, scenario: str | None, seed: int | None) -> Any:
-    """``spec`` on another base scenario (``--scenario``) or root seed (``--seed``: held-out samples),
-    checked again; the campaign's identity changes with either."""
+def add_base_options(p: argparse.ArgumentParser, scenario: bool = True) -> None:
+    """``--scenario`` (another base scenario) and ``--set KEY=VALUE`` (a change to it, repeatable:
+    the syntax of ``run --set``), for every command that flies a spec's runs."""
+    if scenario:
+        p.add_argument("--scenario", default=None, metavar="NAME_OR_PATH",
+                       help="another base scenario (e.g. cleared, or a file of your vehicle's)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="a change to the base scenario, in its file's units (repeatable), e.g. "
+                        "plant.control_scale_y=0.7 or actuator.tau_s=0.02; every run flies it")
+
+
+def with_base(spec: Any, scenario: str | None, seed: int | None, sets: list[str] | None = None) -> Any:
+    """``spec`` on another base scenario (``--scenario``), with changes to it (``--set``) or another
+    root seed (``--seed``: held-out samples), checked again; the campaign's identity changes with each."""
     from runtime.campaign import runner
     from runtime.campaign import spec as cs
+    from runtime.cli.closed_loop_commands import set_options
 
     if scenario is not None:
         from runtime.sim import scenario as scn
@@ -47,7 +59,9 @@ def with_base(spec: Any, scenario: str | None, seed: int | None) -> Any:
         scn.load(scenario)  # refused by name when it cannot be loaded
         spec = dataclasses.replace(spec, scenario=scenario)
     spec = cs.with_seed(spec, seed)
-    if scenario is not None or seed is not None:
+    if sets:
+        spec = cs.with_overrides(spec, set_options(sets), "--set")
+    if scenario is not None or seed is not None or sets:
         runner.check_spec(spec)
     assert isinstance(spec, cs.CampaignSpec)
     return spec
@@ -58,7 +72,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     table and the report; exit 0, or 1 when a run raised (:func:`errors_said`)."""
     from runtime.campaign import engine, report, statistics
 
-    spec = with_base(spec_and_engine(args), args.scenario, args.seed)
+    spec = with_base(spec_and_engine(args), args.scenario, args.seed, args.set)
     out = validation.output_dir("--out", args.out)
     bar: Any = None
     if not args.json and sys.stderr.isatty():
@@ -113,7 +127,7 @@ def cmd_rate_sweep(args: argparse.Namespace) -> int:
     """The spec's campaign with plant parameters ramped over each duration; exit 0."""
     from runtime.campaign import rate_sweep
 
-    spec = spec_and_engine(args)
+    spec = with_base(spec_and_engine(args), None, None, args.set)
     try:
         durations = [float(v) for v in args.durations.split(",")]
     except ValueError:
@@ -135,7 +149,7 @@ def add_parsers(sub: Any) -> None:
     c.add_argument("--out", required=True, metavar="DIR")
     c.add_argument("--runs", type=int, default=None, help="runs per controller (default: the spec's; with "
                    "--until-bound the most)")
-    c.add_argument("--scenario", default=None, metavar="NAME_OR_PATH", help="another base scenario (e.g. cleared)")
+    add_base_options(c)
     c.add_argument("--seed", type=int, default=None, help="another root seed: samples the spec was not chosen on")
     c.add_argument("--until-bound", type=float, default=None, metavar="P",
                    help="stop once every controller's one-sided 90 %% Clopper-Pearson lower bound reaches P "
@@ -150,5 +164,6 @@ def add_parsers(sub: Any) -> None:
     r.add_argument("--durations", default="20,10,5,2,1", help="ramp durations [s] (default 20,10,5,2,1)")
     r.add_argument("--start", type=float, default=5.0, help="when the ramps start [s] (default 5)")
     r.add_argument("--runs", type=int, default=None, help="runs per controller and duration (default: the spec's)")
+    add_base_options(r, scenario=False)
     add_engine_options(r)
     r.set_defaults(func=cmd_rate_sweep)

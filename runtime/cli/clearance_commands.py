@@ -11,7 +11,13 @@ from pathlib import Path
 from typing import Any
 
 from runtime import strict_json, validation
-from runtime.cli.campaign_commands import add_engine_options, check_engine_options, spec_and_engine, with_base
+from runtime.cli.campaign_commands import (
+    add_base_options,
+    add_engine_options,
+    check_engine_options,
+    spec_and_engine,
+    with_base,
+)
 from runtime.errors import InputError
 
 
@@ -19,7 +25,7 @@ def cmd_worst_case(args: argparse.Namespace) -> int:
     """Search the spec's box for its worst run; write the evaluations, the scenario and its files; exit 0."""
     from runtime.clearance import worst_case
 
-    spec = spec_and_engine(args)
+    spec = with_base(spec_and_engine(args), args.scenario, None, args.set)
     worst_case.check_budget(args.budget)
     out = validation.output_dir("--out", args.out)
     res = worst_case.search(spec, out, args.budget, args.trials, args.controller,
@@ -46,6 +52,8 @@ def cmd_envelope(args: argparse.Namespace) -> int:
     alt, spd = envelope.grid(args.altitude, args.speed)
     check_engine_options(args)
     spec = runner.load(args.spec) if args.spec else None
+    if args.scenario is not None or args.set:
+        spec = with_base(spec if spec is not None else envelope.default_spec(), args.scenario, None, args.set)
     out = validation.output_dir("--out", args.out)
     res = envelope.envelope(spec, alt, spd, out, args.runs, args.workers, args.scheduler)
     if args.json:
@@ -80,7 +88,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
     from runtime.clearance import tune
     from runtime.clearance.tune import check_candidates
 
-    spec = with_base(spec_and_engine(args), args.scenario, None)
+    spec = with_base(spec_and_engine(args), args.scenario, None, args.set)
     check_candidates(args.candidates)
     tunables = tune.tunable_set(args.parameters)
     out = validation.output_dir("--out", args.out)
@@ -96,7 +104,7 @@ def cmd_variants(args: argparse.Namespace) -> int:
     """Fly the spec on each variant's scenario (the same samples), write the comparison; exit 0."""
     from runtime.clearance import variants
 
-    spec = with_base(spec_and_engine(args), None, args.seed)
+    spec = with_base(spec_and_engine(args), None, args.seed, args.set)
     variants.check_variants(args.scenario)
     out = validation.output_dir("--out", args.out)
     res = variants.compare(spec, args.scenario, out, args.controller, args.workers, args.scheduler)
@@ -112,7 +120,7 @@ def cmd_rare_event(args: argparse.Namespace) -> int:
     raised (the result's ``raised_evaluations``)."""
     from runtime.clearance import rare_event
 
-    spec = with_base(spec_and_engine(args), args.scenario, None)
+    spec = with_base(spec_and_engine(args), args.scenario, None, args.set)
     rare_event.check(args.per_level, args.p0, args.repeats)
     out = validation.output_dir("--out", args.out)
     res = rare_event.rare_event(spec, out, args.controller, args.per_level, args.p0, args.repeats, args.workers,
@@ -137,6 +145,7 @@ def add_parsers(sub: Any) -> None:
     w.add_argument("--controller", default="neso", help="the controller searched (default neso)")
     w.add_argument("--campaign", default=None, metavar="DIR",
                    help="a campaign of this spec whose worst runs start the search")
+    add_base_options(w)
     add_engine_options(w)
     w.set_defaults(func=cmd_worst_case, runs=None)
     e = sub.add_parser("envelope", help="the maneuver from the level-glide trim over an altitude x speed grid")
@@ -147,6 +156,7 @@ def add_parsers(sub: Any) -> None:
     e.add_argument("--speed", required=True, metavar="LO:HI:N", help="speeds [m/s], e.g. 3000:7000:6")
     e.add_argument("--out", required=True, metavar="DIR")
     e.add_argument("--runs", type=int, default=0, help="a campaign of the spec's first N samples per point")
+    add_base_options(e)
     add_engine_options(e)
     e.set_defaults(func=cmd_envelope)
     m = sub.add_parser("margins", help="linear margins at trim points, the loop broken at each actuator")
@@ -167,7 +177,7 @@ def add_parsers(sub: Any) -> None:
     t.add_argument("--parameters", default="open", metavar="SET",
                    help="the parameters tuned: open (N, h0, r_beta; default), shaping (every command-shaping "
                         "parameter), governor (the authority-aware command filter's) or governed (both)")
-    t.add_argument("--scenario", default=None, metavar="NAME_OR_PATH", help="another base scenario (e.g. cleared)")
+    add_base_options(t)
     add_engine_options(t)
     t.set_defaults(func=cmd_tune)
     v = sub.add_parser("variants", help="controller configurations side by side on the same campaign samples, "
@@ -179,13 +189,14 @@ def add_parsers(sub: Any) -> None:
     v.add_argument("--runs", type=int, default=None, help="runs per variant (default: the spec's)")
     v.add_argument("--seed", type=int, default=None, help="another root seed: samples no variant was chosen on")
     v.add_argument("--controller", default="neso", help="the controller flown (default neso)")
+    add_base_options(v, scenario=False)  # each --scenario is a variant; --set changes every one of them
     add_engine_options(v)
     v.set_defaults(func=cmd_variants)
     r = sub.add_parser("rare-event", help="a controller's failure probability under a spec by subset simulation "
                                           "(an estimate, not a bound)")
     r.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
     r.add_argument("--out", required=True, metavar="DIR")
-    r.add_argument("--scenario", default=None, metavar="NAME_OR_PATH", help="another base scenario (e.g. cleared)")
+    add_base_options(r)
     r.add_argument("--controller", default="neso", help="the controller (default neso)")
     r.add_argument("--per-level", type=int, default=1000, help="samples per level (default 1000)")
     r.add_argument("--p0", type=float, default=0.1, help="conditional probability of a level (default 0.1)")
