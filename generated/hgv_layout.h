@@ -28,7 +28,7 @@
 #define HGV_MD_Y 1
 #define HGV_MD_Z 2
 
-#define HGV_NP 20 /* plant parameters */
+#define HGV_NP 23 /* plant parameters */
 #define HGV_P_INERTIA_SCALE_X 0 /* default 1.0, range [0.1, 10.0]: multiplies Jx1 */
 #define HGV_P_INERTIA_SCALE_Y 1 /* default 1.0, range [0.1, 10.0]: multiplies Jy1 */
 #define HGV_P_INERTIA_SCALE_Z 2 /* default 1.0, range [0.1, 10.0]: multiplies Jz1 */
@@ -49,6 +49,9 @@
 #define HGV_P_CONTROL_SCALE_Y 17 /* default 1.0, range [-10.0, 10.0]: multiplies the yaw row of the control matrix (m_y^dy, m_y^dx) */
 #define HGV_P_CONTROL_SCALE_Z 18 /* default 1.0, range [-10.0, 10.0]: multiplies the pitch control derivative m_z^dz */
 #define HGV_P_CROSS_COUPLING_SCALE 19 /* default 1.0, range [-10.0, 10.0]: multiplies the roll-yaw cross terms m_x^wy, m_y^wx, m_x^dy, m_y^dx (a sign flip is allowed) */
+#define HGV_P_AILERON_SCALE 20 /* default 1.0, range [-10.0, 10.0]: multiplies everything the aileron makes: its column of the control matrix (m_x^dx, m_y^dx) */
+#define HGV_P_RUDDER_SCALE 21 /* default 1.0, range [-10.0, 10.0]: multiplies everything the rudder makes: its column of the control matrix (m_x^dy, m_y^dy) and its side force (c_z^dy) */
+#define HGV_P_ELEVATOR_SCALE 22 /* default 1.0, range [-10.0, 10.0]: multiplies everything the elevator makes: its column of the control matrix (m_z^dz) */
 
 /* Controller parameter vector (model/controller_params.py): offset, size, range, default. */
 #define HGV_NCP 48

@@ -31,7 +31,8 @@ from model.vehicle import TABLES, Vehicle
 
 #: The plant dispersions :func:`aero_loads` reads (each 1 when not given).
 SCALES = ("lift_scale", "drag_scale", "moment_scale", "control_scale",
-          *(f"{q}_scale_{a}" for q in ("static", "damping", "control") for a in "xyz"), "cross_coupling_scale")
+          *(f"{q}_scale_{a}" for q in ("static", "damping", "control") for a in "xyz"), "cross_coupling_scale",
+          "aileron_scale", "rudder_scale", "elevator_scale")
 
 
 #: The cell lookups built so far, by table grid and data: one Function object per vehicle, so that
@@ -160,15 +161,17 @@ class AeroLoads:
 
 
 def control_matrix(veh: Vehicle, c: dict[str, ca.SX], qbar: ca.SX, gain: ca.SX | float,
-                   rows: tuple[Any, Any, Any] = (1.0, 1.0, 1.0), cross: Any = 1.0) -> ca.SX:
+                   rows: tuple[Any, Any, Any] = (1.0, 1.0, 1.0), cross: Any = 1.0,
+                   columns: tuple[Any, Any, Any] = (1.0, 1.0, 1.0)) -> ca.SX:
     """Cδ = q S_m · [[m_x^δx b, m_x^δy b, 0], [m_y^δx b, m_y^δy b, 0], [0, 0, m_z^δz c]] · gain,
-    row i multiplied by ``rows[i]`` (a per-axis control-effectiveness scale) and the roll-yaw
-    cross terms m_x^δy, m_y^δx by ``cross`` (the cross-coupling scale)."""
+    row i multiplied by ``rows[i]`` (a per-axis control-effectiveness scale), column j by
+    ``columns[j]`` (a per-surface scale: aileron, rudder, elevator) and the roll-yaw cross terms
+    m_x^δy, m_y^δx by ``cross`` (the cross-coupling scale)."""
     b, ch = veh.span, veh.chord
     return (qbar * veh.moment_area * gain) * ca.vertcat(
-        ca.horzcat(rows[0] * c["mx_dx"] * b, rows[0] * cross * c["mx_dy"] * b, 0),
-        ca.horzcat(rows[1] * cross * c["my_dx"] * b, rows[1] * c["my_dy"] * b, 0),
-        ca.horzcat(0, 0, rows[2] * c["mz_dz"] * ch),
+        ca.horzcat(rows[0] * columns[0] * c["mx_dx"] * b, rows[0] * columns[1] * cross * c["mx_dy"] * b, 0),
+        ca.horzcat(rows[1] * columns[0] * cross * c["my_dx"] * b, rows[1] * columns[1] * c["my_dy"] * b, 0),
+        ca.horzcat(0, 0, rows[2] * columns[2] * c["mz_dz"] * ch),
     )
 
 
@@ -191,7 +194,9 @@ def aero_loads(
     ``control_effectiveness``), then per moment axis x, y, z: ``static_scale_*`` (m_x^β, m_y^β,
     m_z^α), ``damping_scale_*`` (the direct damping m_x^ω̄x, m_y^ω̄y, m_z^ω̄z) and ``control_scale_*``
     (that axis's row of Cδ), and ``cross_coupling_scale`` (the roll-yaw cross terms m_x^ω̄y, m_y^ω̄x,
-    m_x^δy, m_y^δx). Each multiplies, so 1 leaves the plant bit for bit as it was.
+    m_x^δy, m_y^δx), and per control surface ``aileron_scale``, ``rudder_scale``, ``elevator_scale``:
+    everything that surface makes (its column of Cδ, and for the rudder its side force c_z^δy).
+    Each multiplies, so 1 leaves the plant bit for bit as it was.
     """
     k: dict[str, Any] = {name: 1.0 for name in SCALES}
     k.update(scales or {})
@@ -212,11 +217,12 @@ def aero_loads(
         b * (st[1] * c["my_b"] * beta + dm[1] * c["my_wy"] * wby + cc * c["my_wx"] * wbx),
         ch * (st[2] * c["mz_a"] * (alpha - veh.balance_alpha) + dm[2] * c["mz_wz"] * wbz),
     )
-    side = qsm * (km * c["cz_b"] * beta + kc * c["cz_dy"] * delta_y)
+    side = qsm * (km * c["cz_b"] * beta + kc * k["rudder_scale"] * c["cz_dy"] * delta_y)
     drag = fc.qbar * veh.force_area * cd * k["drag_scale"]
     lift = fc.qbar * veh.force_area * cl * k["lift_scale"]
     rows = (k["control_scale_x"], k["control_scale_y"], k["control_scale_z"])
-    return AeroLoads(drag, lift, side, m0, control_matrix(veh, c, fc.qbar, kc, rows, cc))
+    cols = (k["aileron_scale"], k["rudder_scale"], k["elevator_scale"])
+    return AeroLoads(drag, lift, side, m0, control_matrix(veh, c, fc.qbar, kc, rows, cc, cols))
 
 
 def control_effectiveness(veh: Vehicle, alpha: ca.SX, altitude: ca.SX, speed: ca.SX, lookup: str = "cells"

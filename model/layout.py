@@ -72,9 +72,12 @@ PLANT_PARAM = (
     "control_scale_y",
     "control_scale_z",
     "cross_coupling_scale",
+    "aileron_scale",
+    "rudder_scale",
+    "elevator_scale",
 )
 NP = len(PLANT_PARAM)
-PLANT_PARAM_DEFAULT = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0) + (1.0,) * 10
+PLANT_PARAM_DEFAULT = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0) + (1.0,) * 13
 #: Valid closed ranges of each plant parameter (lower, upper); one source for Python and tests.
 PLANT_PARAM_RANGE = (
     (0.1, 10.0),
@@ -87,7 +90,7 @@ PLANT_PARAM_RANGE = (
     (0.0, 10.0),
     (0.0, 10.0),
     (-1e-3, 1e-3),
-) + ((-10.0, 10.0),) * 10
+) + ((-10.0, 10.0),) * 13
 PLANT_PARAM_DOC = (
     "multiplies Jx1",
     "multiplies Jy1",
@@ -109,6 +112,10 @@ PLANT_PARAM_DOC = (
     "multiplies the yaw row of the control matrix (m_y^dy, m_y^dx)",
     "multiplies the pitch control derivative m_z^dz",
     "multiplies the roll-yaw cross terms m_x^wy, m_y^wx, m_x^dy, m_y^dx (a sign flip is allowed)",
+    "multiplies everything the aileron makes: its column of the control matrix (m_x^dx, m_y^dx)",
+    "multiplies everything the rudder makes: its column of the control matrix (m_x^dy, m_y^dy) and "
+    "its side force (c_z^dy)",
+    "multiplies everything the elevator makes: its column of the control matrix (m_z^dz)",
 )
 EARTH_RATE = 7.292115e-5
 

@@ -133,3 +133,37 @@ def test_density_scale_zero_switches_all_aerodynamics_off(lib: Library) -> None:
 def test_an_unknown_lookup_is_refused_by_name(b1: Vehicle) -> None:
     with pytest.raises(ValueError, match="lookup must be one of"):
         coefficients(b1, ca.SX.sym("a"), ca.SX.sym("m"), "nearest")
+
+
+@pytest.mark.parametrize("surface,column", [("aileron_scale", 0), ("rudder_scale", 1), ("elevator_scale", 2)])
+def test_a_surface_scale_scales_everything_that_surface_makes_and_nothing_else(
+        lib: Library, b1: Vehicle, surface: str, column: int) -> None:
+    """Per control surface: its column of Cδ and, for the rudder, its side force, times the scale
+    (the side force's rudder term by hand: side(δ) = side(δy = 0) + s · [side(δ) − side(δy = 0)] at s = 1);
+    every other entry, force and moment as it is. CasADi's evaluation and the generated C alike."""
+    from model.interface import aero_function
+
+    f = aero_function(b1)
+    rng = np.random.default_rng(11 + column)
+    for _ in range(20):
+        x = np.zeros(12)
+        x[0], x[1] = rng.uniform(30e3, 60e3), rng.uniform(2000, 6000)
+        x[7], x[8], x[9:12] = rng.uniform(-5, 5) * DEG, rng.uniform(0, 20) * DEG, rng.uniform(-0.3, 0.3, 3)
+        d = rng.uniform(-10, 10, 3) * DEG
+        s = rng.uniform(0.2, 1.8)
+        p = list(PLANT_PARAM_DEFAULT)
+        p[PLANT_PARAM.index(surface)] = s
+        nominal, scaled = f(x, d, PLANT_PARAM_DEFAULT), f(x, d, p)
+        c1, cs = np.asarray(nominal[2]), np.asarray(scaled[2])
+        want = c1.copy()
+        want[:, column] *= s
+        np.testing.assert_allclose(cs, want, rtol=1e-14, atol=0.0)
+        np.testing.assert_array_equal(np.asarray(scaled[1]), np.asarray(nominal[1]))  # M0: static + damping
+        forces1, forces_s = np.asarray(nominal[0]).ravel(), np.asarray(scaled[0]).ravel()
+        np.testing.assert_array_equal(forces_s[:2], forces1[:2])  # drag, lift
+        no_rudder = np.asarray(f(x, [d[0], 0.0, d[2]], PLANT_PARAM_DEFAULT)[0]).ravel()[2]
+        side = no_rudder + (s if surface == "rudder_scale" else 1.0) * (forces1[2] - no_rudder)
+        np.testing.assert_allclose(forces_s[2], side, rtol=1e-12)
+        c = lib["hgv_aero"](x=x, delta=d, p=p)  # the generated C: the same numbers
+        np.testing.assert_allclose(c["C_delta"], cs, rtol=1e-13, atol=0.0)
+        np.testing.assert_allclose(np.asarray(c["forces"]).ravel(), forces_s, rtol=1e-13)
