@@ -130,10 +130,11 @@ class CampaignSpec:
                "scenario_text": self.scenario_path().read_text(),
                "vehicle_sha256": load_vehicle(scn.load(self.scenario_path()).vehicle).digest}
         if self.overrides:  # a spec without changes keeps the identity it has always had
-            from runtime.campaign.runner import base_scenario
-
+            base = scn.with_vehicle_beside(tomllib.loads(self.scenario_path().read_text()), self.scenario_path())
+            for k, v in self.overrides:
+                document.apply(base, k, v, where=f"{self.source}: set", error=SpecError)
             doc["set"] = [[k, v] for k, v in self.overrides]
-            doc["vehicle_sha256"] = load_vehicle(base_scenario(self).vehicle).digest  # a changed vehicle's
+            doc["vehicle_sha256"] = load_vehicle(scn.parse(base, self.source).vehicle).digest  # a changed vehicle's
         return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
 
     def scenario_path(self) -> Path:

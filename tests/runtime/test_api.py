@@ -39,7 +39,7 @@ def test_an_override_sets_one_element_in_the_file_s_units_and_flies_as_the_edite
 
 
 @pytest.mark.parametrize("overrides,needle", [
-    ({"plant.nosuch": 1.0}, "unknown key(s) ['nosuch'] in [plant]; allowed: ['control_scale'"),
+    ({"plant.nosuch": 1.0}, "unknown key(s) ['nosuch'] in [plant]; allowed: ['aileron_scale', 'control_scale'"),
     ({"controller_params.nosuch[1]": 1.0}, "the scenario has no 'nosuch' in [controller_params]"),
     ({"controller_params.cmd_accel_rad_s2[5]": 1.0}, "cmd_accel_rad_s2 has no element 5"),
     ({"controller_params.cmd_accel[0]": 4.0}, "cmd_accel is written cmd_accel_rad_s2 (its unit, rad/s^2, in its name)"),

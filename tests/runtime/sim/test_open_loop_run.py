@@ -59,9 +59,10 @@ def test_leaving_the_atmosphere_stops_the_run_and_keeps_the_samples(lib: Library
         ({"dt": 1e-300}, "at most 200000 samples per run"),
         ({"duration": 1e308, "dt": 1e-308}, "at most 200000 samples per run"),
         ({"md": [0.0, float("nan"), 0.0]}, "disturbance Md[1] must be finite"),
-        ({"p": [1.0] * 9 + [0.01] + [1.0] * 10}, "earth_rate = 0.01 must satisfy"),
-        ({"p": [0.0] + [1.0] * 8 + [0.0] + [1.0] * 10}, "inertia_scale_x = 0.0 must satisfy"),
-        ({"p": [1.0] * 9 + [0.0] + [1.0] * 9 + [11.0]}, "cross_coupling_scale = 11.0 must satisfy"),
+        ({"p": [1.0] * 9 + [0.01] + [1.0] * 13}, "earth_rate = 0.01 must satisfy"),
+        ({"p": [0.0] + [1.0] * 8 + [0.0] + [1.0] * 13}, "inertia_scale_x = 0.0 must satisfy"),
+        ({"p": [1.0] * 9 + [0.0] + [1.0] * 9 + [11.0] + [1.0] * 3}, "cross_coupling_scale = 11.0 must satisfy"),
+        ({"p": [1.0] * 9 + [0.0] + [1.0] * 11 + [-11.0, 1.0]}, "rudder_scale = -11.0 must satisfy"),
     ],
 )
 def test_bad_run_inputs_are_named(lib: Library, kwargs: dict[str, object], needle: str) -> None:
