@@ -10,6 +10,7 @@ Top-level modules (used by every subpackage):
 - ``paths``: where the generated code, the library, the harness and the scenarios live.
 - ``validation``: the one validation layer every entry point calls (ranges, finiteness, parameters).
 - ``strict_json``: strict JSON for every JSON output (an undefined number is ``null``).
+- ``atomic_files``: result files written whole or not at all (a temporary file renamed onto them).
 - ``table_columns``: a table's columns as numpy arrays, one at a time (no Python object per value).
 - ``run_files``: a closed-loop scenario flown and its files written (CSV, metrics.json, figures).
 

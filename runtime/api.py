@@ -146,7 +146,7 @@ def run_campaign(spec: Any, runs: int | None = None, workers: int | None = None,
     from runtime.campaign import engine, report
 
     s = _spec(spec, runs)
-    with _folder(out) as folder:
+    with _folder(out) as folder, engine.folder_lock(folder):  # held from the first run to the report
         table = engine.run_campaign(s, folder, workers, scheduler)
         summary = report.summary(s, table)
         if out is not None:

@@ -11,6 +11,15 @@ class InputError(HGVError, ValueError):
     """A user-supplied value outside its valid range; the message names it and the condition."""
 
 
+class OutputWriteError(HGVError, RuntimeError):
+    """A result file could not be written (a full disk, an unwritable folder or file): the message
+    names the file, the operating system's error and what is kept (``kept``)."""
+
+    def __init__(self, path: object, exc: OSError, kept: str) -> None:
+        super().__init__(f"cannot write {path}: {exc.strerror or exc}; {kept}")
+        self.path = path
+
+
 class LibraryError(HGVError, RuntimeError):
     """The shared library is missing, stale, or does not match the generated manifest."""
 

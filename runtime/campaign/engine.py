@@ -12,11 +12,15 @@ table an uninterrupted one gives. The table ``campaign.parquet`` is every part, 
 controller and run. The results never depend on the workers or the engine: the samples and every
 run's seeds depend only on the spec and its root seed.
 
-One campaign writes a folder at a time (:func:`folder_lock`), and every run counts once: a part
-whose runs another part holds, that holds a run outside ``0..runs-1`` or of a controller the spec
-does not fly, or whose columns cannot be read as runs is set aside (``.bad``) and its runs flown
-again. A campaign of a sampler whose first runs do not depend on ``runs``
-(:data:`EXTENSIBLE_SAMPLERS`) is extended by a larger ``runs`` into its folder.
+One campaign writes a folder at a time (:func:`folder_lock`, held by the ``campaign`` command
+through its report too), and every run counts once: a part whose runs another part holds, that
+holds a run outside ``0..runs-1`` or of a controller the spec does not fly, whose columns cannot be
+read as runs (:func:`_damage`), or that belongs to this spec's campaign at a number of runs this
+one cannot use (:func:`_other_runs`) is set aside (``.bad``) and its runs flown again. Every file
+is written whole or not at all (:mod:`runtime.atomic_files`); the temporary files a killed writer
+left are removed when a campaign next runs into the folder (:func:`_remove_leftovers`). A campaign
+of a sampler whose first runs do not depend on ``runs`` (:data:`EXTENSIBLE_SAMPLERS`) is extended
+by a larger ``runs`` into its folder.
 """
 
 from __future__ import annotations
@@ -29,7 +33,6 @@ import math
 import os
 import platform
 import re
-import secrets
 import sys
 import threading
 import time
@@ -47,7 +50,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from runtime import strict_json
+from runtime import atomic_files, strict_json
 from runtime.backend import binding
 from runtime.campaign import spec as cs
 from runtime.campaign import worker
@@ -66,7 +69,7 @@ from runtime.campaign.runner import (
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.campaign.statistics import clopper_pearson
-from runtime.errors import HGVError, InputError
+from runtime.errors import HGVError, InputError, OutputWriteError
 
 TABLE = "campaign.parquet"
 MANIFEST = "manifest.json"
@@ -143,57 +146,98 @@ class FolderBusyError(InputError):
     """The campaign folder is being written by another campaign that is still running."""
 
 
-class CampaignWriteError(HGVError, RuntimeError):
+class CampaignWriteError(OutputWriteError):
     """A file of the campaign folder could not be written (a full disk, a read-only folder); the
     parts written before it are kept and the same command resumes."""
 
     def __init__(self, path: Path, exc: OSError) -> None:
-        super().__init__(f"cannot write {path}: {exc.strerror or exc}; the parts written so far are kept: make room "
-                         "(or make the folder writable) and run the same command again to resume")
-        self.path = path
+        super().__init__(path, exc, "the parts written so far are kept: make room (or make the folder writable) "
+                                    "and run the same command again to resume")
+
+
+#: The folders this process holds (:func:`folder_lock`), by (device, inode): the descriptor its
+#: ``flock`` is on, the thread that holds it and how many times that thread has entered it.
+_HELD: dict[tuple[int, int], list[int]] = {}
+_HELD_GUARD = threading.Lock()
+
+
+def _busy(out: Path) -> FolderBusyError:
+    return FolderBusyError(f"--out {out} is being written by another campaign (a running process holds its "
+                           "lock): wait until it ends, or use another folder")
 
 
 @contextmanager
 def folder_lock(out: Path) -> Iterator[None]:
     """Hold ``out`` for this campaign while inside: an exclusive ``flock`` on the folder itself
-    (nothing is written for it), refused with :class:`FolderBusyError` while another process
-    holds it. The operating system releases it when this process ends, however it ends, so a
-    killed campaign leaves no stale lock. Where there is no ``flock`` (Windows) nothing is held."""
+    (nothing is written for it), refused with :class:`FolderBusyError` while another process, or
+    another thread of this one, holds it. Reentrant in the thread that holds it: a nested
+    ``folder_lock`` of the same folder (the report, written under the campaign command's hold)
+    counts on the one descriptor, and the lock is released when the outermost ends. The operating
+    system releases it when this process ends, however it ends, so a killed campaign leaves no stale
+    lock. Where there is no ``flock`` (Windows) nothing is held."""
     try:
         import fcntl
     except ImportError:
         yield
         return
-    fd = os.open(out, os.O_RDONLY)  # not inherited by child processes (Python's descriptors are not)
-    try:
+    st = os.stat(out)
+    key, me = (st.st_dev, st.st_ino), threading.get_ident()
+    with _HELD_GUARD:
+        held = _HELD.get(key)
+        if held is not None:
+            if held[1] != me:
+                raise _busy(out)
+            held[2] += 1
+    if held is None:
+        fd = os.open(out, os.O_RDONLY)  # not inherited by child processes (Python's descriptors are not)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise FolderBusyError(f"--out {out} is being written by another campaign (a running process holds its "
-                                  "lock): wait until it ends, or use another folder") from None
+            os.close(fd)
+            raise _busy(out) from None
+        with _HELD_GUARD:
+            _HELD[key] = [fd, me, 1]
+    try:
         yield
     finally:
-        os.close(fd)  # releases the lock
-
-
-def _temporary(path: Path) -> Path:
-    """A name beside ``path`` no other process or thread writes: its pid and a random tag."""
-    return path.with_name(f"{path.name}.{os.getpid()}-{secrets.token_hex(4)}.tmp")
+        with _HELD_GUARD:
+            entry = _HELD[key]
+            entry[2] -= 1
+            if entry[2] == 0:
+                del _HELD[key]
+                os.close(entry[0])  # releases the lock
 
 
 def _replace_with(path: Path, write: Callable[[Path], None]) -> None:
-    """``write`` a temporary file (:func:`_temporary`) and rename it to ``path``: the file is there
-    whole or not at all. The temporary file is removed when anything fails (it is no part, only a
-    partial write); an OSError (a full disk) is :class:`CampaignWriteError` naming ``path``."""
-    tmp = _temporary(path)
+    """``write`` a temporary file and rename it to ``path``: the file is there whole or not at all
+    (:func:`runtime.atomic_files.replace_with`: the temporary file is removed when anything fails);
+    an OSError (a full disk) is :class:`CampaignWriteError` naming ``path``."""
     try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException as exc:
-        tmp.unlink(missing_ok=True)
-        if isinstance(exc, OSError):
-            raise CampaignWriteError(path, exc) from None
-        raise
+        atomic_files.replace_with(path, write)
+    except OSError as exc:
+        raise CampaignWriteError(path, exc) from None
+
+
+#: The files a campaign writes in its folder (the report's included), by folder: a temporary file
+#: of one of them (:data:`runtime.atomic_files.TEMPORARY`) that is there when a campaign starts was
+#: left by a killed writer (the folder is held: no one else writes it) and is removed.
+_WRITTEN: dict[str, Callable[[str], bool]] = {
+    "": lambda n: n in (TABLE, MANIFEST, PROGRESS, "summary.json", "report.md") or n.endswith(".png"),
+    PARTS: lambda n: n.endswith(".parquet"),
+    SERIES: lambda n: n.endswith(".parquet"),
+    "worst": lambda n: n.endswith(".toml"),
+}
+
+
+def _remove_leftovers(out: Path) -> None:
+    """Remove the temporary files a killed writer left in the campaign folder ``out`` (:data:`_WRITTEN`):
+    only those of the files a campaign writes, by their name; any other file is left as it is."""
+    for sub, written in _WRITTEN.items():
+        for p in atomic_files.leftovers(out / sub if sub else out, written):
+            try:
+                p.unlink(missing_ok=True)
+            except OSError as exc:
+                raise CampaignWriteError(p, exc) from None
 
 
 class WorkerStartError(HGVError, RuntimeError):
@@ -291,22 +335,47 @@ def check_identity(spec: CampaignSpec, ident: dict[str, str], got: dict[str, Any
 
 
 def _set_aside(path: Path, reason: str) -> None:
-    """Rename an unusable part to ``<name>.bad`` (kept, never deleted) and say so; its runs are flown again."""
+    """Rename an unusable part to ``<name>.bad`` (kept, never deleted) and say so; the campaign then
+    flies whichever of its runs no other part holds."""
     bad = path.with_name(path.name + ".bad")
     k = 1
     while bad.exists():  # a part set aside before under this name stays as it was
         bad, k = path.with_name(f"{path.name}.bad.{k}"), k + 1
     os.replace(path, bad)
-    warnings.warn(f"{path}: {reason}; kept as {bad.name}, its runs are flown again", RecoveredPartWarning,
-                  stacklevel=3)
+    warnings.warn(f"{path}: {reason}; kept as {bad.name}, and the campaign flies whichever of its runs no part "
+                  "holds", RecoveredPartWarning, stacklevel=3)
+
+
+def _other_runs(spec: CampaignSpec, ident: dict[str, str], got: dict[str, str]) -> int | None:
+    """The runs per controller of this spec's campaign at another number of runs when ``got`` (a
+    part's identity) is that campaign's and its runs cannot be this one's: more runs than ``spec``
+    (a larger campaign's part), or fewer of a sampler whose samples change with the runs (a Latin
+    hypercube of fewer points is another design); None when ``got`` is this campaign, this campaign
+    at fewer runs of an extensible sampler (:data:`EXTENSIBLE_SAMPLERS`), or another campaign."""
+    if got.get("model_sha256") != ident["model_sha256"] or got.get("spec_sha256") == ident["spec_sha256"]:
+        return None
+    runs = identity_runs(got.get("runs"))
+    if runs is None or runs == spec.runs or (runs < spec.runs and spec.sampler in EXTENSIBLE_SAMPLERS):
+        return None
+    return runs if got.get("spec_sha256") == dataclasses.replace(spec, runs=runs).digest else None
+
+
+def _other_runs_reason(spec: CampaignSpec, runs: int) -> str:
+    """Why a part of this spec's campaign at ``runs`` runs per controller (:func:`_other_runs`) is set aside."""
+    why = (f"its '{spec.sampler}' samples are not those of {spec.runs} runs" if spec.sampler not in
+           EXTENSIBLE_SAMPLERS else f"more than this campaign's {spec.runs}")
+    return f"it belongs to this spec's campaign at {runs} runs per controller ({why}), not to this one"
 
 
 def _read_part(path: Path, columns: list[str] | None, spec: CampaignSpec, ident: dict[str, str], out: Path,
-               runs: int | None = None) -> pa.Table | None:
-    """A part's table (those of ``columns`` it has, with the part's schema metadata), or None after
-    setting aside an unreadable or empty one. A part of another campaign (or without an identity) is
-    refused (:func:`check_identity`): it is that campaign's data. ``runs``: the campaign's runs a
-    part without its own (written before parts carried them) belongs to, from the manifest."""
+               runs: int | None = None, ours: bool = False) -> tuple[pa.Table, pa.Schema] | None:
+    """A part's table (those of ``columns`` it has, with the part's schema metadata) and its whole
+    schema, or None after setting aside an unreadable or empty one. A part of another campaign (or
+    without an identity) is refused (:func:`check_identity`): it is that campaign's data. With
+    ``ours`` (the folder is known to be this campaign's), a part of this spec's campaign at a number
+    of runs this one cannot use (:func:`_other_runs`: a stray part of a larger campaign, or of a
+    Latin hypercube of other points) is set aside instead. ``runs``: the campaign's runs a part
+    without its own (written before parts carried them) belongs to, from the manifest."""
     try:
         pf = pq.ParquetFile(path)
         names = set(pf.schema_arrow.names)
@@ -318,31 +387,57 @@ def _read_part(path: Path, columns: list[str] | None, spec: CampaignSpec, ident:
     got = _part_identity(pf.schema_arrow)
     if not got["runs"] and runs is not None:
         got["runs"] = str(runs)
+    other = _other_runs(spec, ident, got) if ours else None
+    if other is not None:
+        _set_aside(path, _other_runs_reason(spec, other))
+        return None
     check_identity(spec, ident, got, str(out), str(path))
     if table.num_rows == 0:
         _set_aside(path, "holds no rows")
         return None
-    return table
+    return table, pf.schema_arrow
 
 
 #: A part's name as the engine writes it: controller, first and last run.
 _PART_NAME = re.compile(r"^[A-Za-z0-9_]+-\d{7}-\d{7}\.parquet$")
 
 
-def _damage(t: pa.Table, spec: CampaignSpec) -> str | None:
+def _required(spec: CampaignSpec) -> list[tuple[str, Callable[[pa.DataType], bool], str]]:
+    """The columns every part of ``spec`` holds, each with the test of its type and the type's name:
+    the key (``controller``, ``run``), the outcome (``passed``, ``status``), ``robustness``, every
+    criterion's ``pass_<name>`` and every dispersion's column. A null type (a column whose values are
+    all null: the results of runs that raised) is allowed where a value may be null."""
+    def null_or(test: Callable[[pa.DataType], bool]) -> Callable[[pa.DataType], bool]:
+        return lambda t: pa.types.is_null(t) or test(t)
+
+    def number(t: pa.DataType) -> bool:
+        return pa.types.is_floating(t) or pa.types.is_integer(t)
+
+    return [("controller", pa.types.is_string, "strings"), ("run", pa.types.is_integer, "integers"),
+            ("passed", pa.types.is_boolean, "booleans"), ("status", pa.types.is_string, "strings"),
+            ("robustness", null_or(number), "numbers"),
+            *((f"pass_{n}", null_or(pa.types.is_boolean), "booleans") for n in spec.criteria),
+            *((d.column, null_or(number), "numbers") for d in spec.dispersions)]
+
+
+#: The required columns (:func:`_required`) that may hold no null: a run's key and its outcome.
+_NEVER_NULL = ("controller", "run", "passed", "status")
+
+
+def _damage(t: pa.Table, spec: CampaignSpec, schema: pa.Schema | None = None) -> str | None:
     """Why a readable part's rows cannot be counted as runs of ``spec``, None when they can: a
-    column of the key (``controller``, ``run``) or ``passed`` missing, of another type or with a
-    null, a controller the spec does not fly, a run outside 0..runs-1, a run twice."""
-    kinds = {"controller": (pa.types.is_string, "strings"), "run": (pa.types.is_integer, "integers"),
-             "passed": (pa.types.is_boolean, "booleans")}
-    for name, (ok, kind) in kinds.items():
-        if name not in t.column_names:
+    required column (:func:`_required`) missing from the part's ``schema`` (default: ``t``'s) or of
+    another type, a null in a column of the key or the outcome (:data:`_NEVER_NULL`, read in ``t``),
+    a controller the spec does not fly, a run outside 0..runs-1, a run twice."""
+    schema = t.schema if schema is None else schema
+    for name, ok, kind in _required(spec):
+        if name not in schema.names:
             return f"no column '{name}'"
-        col = t.column(name)
-        if not ok(col.type):
-            return f"its column '{name}' holds {col.type}, not {kind}"
-        if col.null_count:
-            return f"its column '{name}' has {col.null_count} null value(s)"
+        typ = schema.field(name).type
+        if not ok(typ):
+            return f"its column '{name}' holds {typ}, not {kind}"
+        if name in _NEVER_NULL and t.column(name).null_count:
+            return f"its column '{name}' has {t.column(name).null_count} null value(s)"
     ctrls = set(t.column("controller").to_pylist())
     if ctrls - set(spec.controllers):
         return f"a run of controller {sorted(ctrls - set(spec.controllers))[0]!r}, which the spec does not fly"
@@ -357,9 +452,7 @@ def _damage(t: pa.Table, spec: CampaignSpec) -> str | None:
 
 
 def _errors(t: pa.Table) -> list[bool]:
-    """Which rows are runs that raised (:func:`runtime.campaign.runner.raised`; False without a status)."""
-    if "status" not in t.column_names:
-        return [False] * t.num_rows
+    """Which rows are runs that raised (:func:`runtime.campaign.runner.raised`)."""
     return [raised(v) for v in t.column("status").to_pylist()]
 
 
@@ -377,23 +470,48 @@ def part_outcomes(part: Part) -> list[Outcome]:
     return _outcomes(part.columns["passed"], [raised(v) for v in status])
 
 
-def _done_runs(out: Path, spec: CampaignSpec, ident: dict[str, str], runs: int | None = None
-               ) -> dict[tuple[str, int], Outcome]:
+def _folder_is_ours(parts: list[Path], spec: CampaignSpec, ident: dict[str, str], runs: int | None) -> bool:
+    """Whether a part of ``parts`` belongs to this campaign (:func:`check_identity` passes on its
+    identity; ``runs``: the manifest's, for a part without its own): the folder is then this
+    campaign's, and a part of this spec at other runs in it is a stray (:func:`_read_part`). An
+    unreadable part tells nothing."""
+    for p in parts:
+        try:
+            got = _part_identity(pq.read_schema(p))
+        except (pa.ArrowException, OSError):
+            continue
+        if not got["runs"] and runs is not None:
+            got["runs"] = str(runs)
+        try:
+            check_identity(spec, ident, got, "", "")
+        except InputError:
+            continue
+        return True
+    return False
+
+
+def _done_runs(out: Path, spec: CampaignSpec, ident: dict[str, str], runs: int | None = None,
+               ours: bool = False) -> dict[tuple[str, int], Outcome]:
     """The (controller, run) pairs the folder's parts hold, each with its outcome. Each part is
     checked: its identity (another campaign's is refused), readable, non-empty, its rows runs of
     this spec (:func:`_damage`), none of them held by a part read before it (the engine's own names
     first, so that a stray copy is the one set aside), and its signals' part there and whole when
     it has signals; an unusable part is set aside (:func:`_set_aside`) and its runs flown again.
-    ``runs``: the manifest's (:func:`_read_part`)."""
+    ``ours``: the folder's manifest is this campaign's; without it, the folder is this campaign's
+    when one of its parts is (:func:`_folder_is_ours`). In a folder of this campaign a part of this
+    spec at other runs (:func:`_other_runs`) is set aside too; in any other it is refused with what
+    to pass. ``runs``: the manifest's (:func:`_read_part`)."""
     parts = sorted((out / PARTS).glob("*.parquet"), key=lambda p: (not _PART_NAME.match(p.name), p.name)) \
         if (out / PARTS).exists() else []
+    ours = ours or _folder_is_ours(parts, spec, ident, runs)
     done: dict[tuple[str, int], Outcome] = {}
     owner: dict[tuple[str, int], str] = {}
     for p in parts:
-        t = _read_part(p, ["controller", "run", "passed", "status"], spec, ident, out, runs)
-        if t is None:
+        read = _read_part(p, ["controller", "run", "passed", "status"], spec, ident, out, runs, ours)
+        if read is None:
             continue
-        why = _damage(t, spec)
+        t, schema = read
+        why = _damage(t, spec, schema)
         if why is not None:
             _set_aside(p, why)
             continue
@@ -414,8 +532,8 @@ def _done_runs(out: Path, spec: CampaignSpec, ident: dict[str, str], runs: int |
             if not sp.exists():
                 _set_aside(p, f"its signals {SERIES}/{p.name} are missing")
                 continue
-            sig = _read_part(sp, ["controller", "run"], spec, ident, out, runs)
-            if sig is None or sig.num_rows != t.num_rows:
+            sig = _read_part(sp, ["controller", "run"], spec, ident, out, runs, ours)
+            if sig is None or sig[0].num_rows != t.num_rows:
                 if p.exists():
                     _set_aside(p, f"its signals {SERIES}/{p.name} are unusable")
                 continue
@@ -823,7 +941,9 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
     the requirement P (:class:`Sequential`), the runs flown so far kept (resumable like any); each
     controller flies its tasks a batch each with at most one task per worker in flight, so it flies
     at most that many batches past the batch in which its verdict falls. A file that cannot be
-    written raises :class:`CampaignWriteError` naming it, the parts written before it kept.
+    written raises :class:`CampaignWriteError` naming it, the parts written before it kept. Once
+    the folder is known to be this campaign's, the temporary files a killed writer left in it are
+    removed (:func:`_remove_leftovers`).
     """
     _stop_if_a_worker_imports_the_script()
     check_engine(workers, scheduler)
@@ -848,7 +968,9 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
                           RecoveredPartWarning, stacklevel=2)
         elif old is not None:
             check_identity(spec, ident, old, str(out), str(man_path))
-        done_runs = _done_runs(out, spec, ident, identity_runs(old.get("runs")) if old is not None else None)
+        done_runs = _done_runs(out, spec, ident, identity_runs(old.get("runs")) if old is not None else None,
+                               ours=old is not None)
+        _remove_leftovers(out)  # the folder is this campaign's: what a killed writer left is removed
         seq = Sequential(spec, until_bound, [(c, ok) for (c, _), ok in done_runs.items()]) \
             if until_bound is not None else None
         client = stack.enter_context(_dask_client(scheduler)) if scheduler else None

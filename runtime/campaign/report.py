@@ -23,11 +23,13 @@ import numpy as np
 import pyarrow as pa
 from scipy import stats
 
-from runtime import strict_json
+from runtime import atomic_files, strict_json
+from runtime.atomic_files import NotWritten
 from runtime.campaign.runner import base_document, column_factors, document_for, flown_dispersions, raised
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.campaign.statistics import clopper_pearson, lower_bound, runs_needed
+from runtime.errors import OutputWriteError
 from runtime.sim import scenario as scn
 from runtime.table_columns import Columns
 
@@ -223,8 +225,27 @@ def _fmt(lo_hi: tuple[float, float]) -> str:
     return f"[{lo_hi[0] * 100:.2f} %, {lo_hi[1] * 100:.2f} %]"
 
 
+#: What a report that could not be written keeps (:class:`runtime.errors.OutputWriteError`'s line).
+REPORT_KEPT = ("the campaign's table and parts are kept, and the report's files written before it: make room "
+               "(or make the file writable) and run the same command again, which flies no run again and writes "
+               "the report")
+
+
 def write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
-    """report.md, summary.json, the figures and the worst runs' scenario files."""
+    """report.md, summary.json, the figures and the worst runs' scenario files, with the folder
+    held (:func:`runtime.campaign.engine.folder_lock`, reentrant: the campaign command holds it from
+    its first run to here). Each file is written whole or not at all; a file that cannot be written
+    (a full disk) raises :class:`runtime.errors.OutputWriteError` naming it (:data:`REPORT_KEPT`)."""
+    from runtime.campaign.engine import folder_lock
+
+    with folder_lock(out):
+        try:
+            return _write_report(spec, table, out)
+        except NotWritten as exc:
+            raise OutputWriteError(exc.path, exc, REPORT_KEPT) from None
+
+
+def _write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
     from runtime.campaign.runner import SERIES_EVERY
     from runtime.plots.campaign_figures import certificate_figure, envelope_figures, histograms, pass_fail_scatter
 
@@ -233,7 +254,7 @@ def write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
     sc = scn.load(spec.scenario)
     figs = histograms(table, spec, out) + pass_fail_scatter(table, spec, s, out) + envelope_figures(
         envelopes(spec, out), sc.period * SERIES_EVERY, spec.name, out) + certificate_figure(table, spec, out)
-    strict_json.write(out / "summary.json", s)
+    atomic_files.replace_with(out / "summary.json", lambda tmp: strict_json.write(tmp, s))
     lines = [f"# Campaign {spec.name}", "", spec.description, "",
              f"Base scenario `{spec.scenario}`, {spec.runs} runs per controller, sampler `{spec.sampler}`, "
              f"root seed {spec.seed}. Criteria: " + ", ".join(f"`{k}` {v}" for k, v in spec.criteria.items()) + ".",
@@ -292,5 +313,5 @@ def write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
               "Worst runs as scenario files (`python -m runtime run --scenario FILE` flies each again): " +
               ", ".join(f"`worst/{p.name}`" for p in worst) + ".", ""]
     path = out / "report.md"
-    path.write_text("\n".join(lines))
+    atomic_files.write_text(path, "\n".join(lines))
     return path

@@ -60,22 +60,8 @@ def cmd_campaign(args: argparse.Namespace) -> int:
 
     spec = with_base(spec_and_engine(args), args.scenario, args.seed)
     out = validation.output_dir("--out", args.out)
-    bar: Any = None
-    if not args.json and sys.stderr.isatty():
-        from tqdm import tqdm
-
-        bar = tqdm(total=spec.runs * len(spec.controllers), unit="run", desc=spec.name)
-
-    def progress(done: int, total: int, tally: str) -> None:
-        if bar is not None:
-            bar.n = done
-            bar.set_postfix_str(tally, refresh=False)
-            bar.refresh()
-
-    table = engine.run_campaign(spec, out, args.workers, args.scheduler, progress, args.until_bound)
-    if bar is not None:
-        bar.close()
-    path = report.write_report(spec, table, out)
+    with engine.folder_lock(out):  # the whole command: no other writer between the runs and the report
+        table, path = _fly_and_report(args, spec, out)
     s = report.summary(spec, table)
     if args.until_bound is not None:
         for r in s["controllers"].values():  # the summary counts a run that raised apart: no success, no failure
@@ -96,6 +82,31 @@ def cmd_campaign(args: argparse.Namespace) -> int:
             print(f"{ctrl}: {r['passed']}/{r['runs']} passed ({rate}){verdict}")
         print(f"table {out / engine.TABLE}, report {path}")
     return errors_said(s)
+
+
+def _fly_and_report(args: argparse.Namespace, spec: Any, out: Any) -> tuple[Any, Any]:
+    """The campaign flown into ``out`` (a progress bar on a terminal) and its report written: the
+    table and the report's path."""
+    from runtime.campaign import engine, report
+
+    bar: Any = None
+    if not args.json and sys.stderr.isatty():
+        from tqdm import tqdm
+
+        bar = tqdm(total=spec.runs * len(spec.controllers), unit="run", desc=spec.name)
+
+    def progress(done: int, total: int, tally: str) -> None:
+        if bar is not None:
+            bar.n = done
+            bar.set_postfix_str(tally, refresh=False)
+            bar.refresh()
+
+    try:
+        table = engine.run_campaign(spec, out, args.workers, args.scheduler, progress, args.until_bound)
+    finally:
+        if bar is not None:
+            bar.close()
+    return table, report.write_report(spec, table, out)
 
 
 def errors_said(s: dict[str, Any]) -> int:

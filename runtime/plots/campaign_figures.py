@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pyarrow as pa
 
+from runtime import atomic_files
 from runtime.table_columns import Columns
 
 #: (column, axis label, the spec criterion it is judged by).
@@ -23,9 +24,13 @@ METRICS = (("steady_state_error_deg_alpha", "steady-state error α [deg]", "stea
 
 
 def _save(fig: Any, path: Path, dpi: int) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
+    """``fig`` at ``path``, whole or not at all (:func:`runtime.atomic_files.replace_with`: a file
+    that cannot be written raises :class:`runtime.atomic_files.NotWritten` naming it), then closed."""
+    try:
+        fig.tight_layout()
+        atomic_files.replace_with(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".")))
+    finally:
+        plt.close(fig)
     return path
 
 

@@ -38,7 +38,7 @@ from model.layout import (
 )
 from model.units import DEG2RAD, RAD2DEG
 from model.vehicle import VEHICLE_DIR, VehicleError, load_vehicle
-from runtime import paths, validation
+from runtime import atomic_files, paths, validation
 from runtime.errors import InputError
 
 SCENARIO_DIR = paths.SCENARIOS
@@ -606,15 +606,20 @@ def to_toml(doc: dict[str, Any]) -> str:
 def write_files(folder: Path, docs: dict[str, dict[str, Any]]) -> list[Path]:
     """Scenario documents as the files ``folder/<name>.toml`` (:func:`to_toml`), the folder's
     other ``*.toml`` files removed: what an export writes is exactly what is there afterwards (a
-    file of an earlier export does not stand beside it as if it were this one's)."""
-    folder.mkdir(parents=True, exist_ok=True)
-    for old in folder.glob("*.toml"):
-        if old.stem not in docs:
-            old.unlink()
+    file of an earlier export does not stand beside it as if it were this one's). Each file is
+    written whole or not at all; a file or the folder that cannot be written raises
+    :class:`runtime.atomic_files.NotWritten` naming it."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        for old in folder.glob("*.toml"):
+            if old.stem not in docs:
+                old.unlink()
+    except OSError as exc:
+        raise atomic_files.NotWritten(Path(exc.filename) if exc.filename else folder, exc) from None
     paths = []
     for name, doc in docs.items():
         paths.append(folder / f"{name}.toml")
-        paths[-1].write_text(to_toml(doc))
+        atomic_files.write_text(paths[-1], to_toml(doc))
     return paths
 
 

@@ -109,6 +109,15 @@ DAMAGE = {
     "passed as text": (lambda t: _set(t, "passed", pa.array(["yes", "no"])),
                        "its column 'passed' holds string, not booleans"),
     "a run twice": (lambda t: _set(t, "run", pa.array([2, 2])), "it holds a run twice"),
+    "no status column": (lambda t: t.drop_columns(["status"]), "no column 'status'"),
+    "a null status": (lambda t: _set(t, "status", pa.array(["ok", None], pa.string())),
+                      "its column 'status' has 1 null value"),
+    "status as numbers": (lambda t: _set(t, "status", pa.array([0, 1])),
+                          "its column 'status' holds int64, not strings"),
+    "no robustness column": (lambda t: t.drop_columns(["robustness"]), "no column 'robustness'"),
+    "no criterion column": (lambda t: t.drop_columns(["pass_no_departure"]), "no column 'pass_no_departure'"),
+    "no dispersion column": (lambda t: t.drop_columns(["plant.control_scale_z"]),
+                             "no column 'plant.control_scale_z'"),
 }
 
 

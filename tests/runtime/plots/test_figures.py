@@ -10,6 +10,7 @@ from typing import Any
 import pytest
 from matplotlib.figure import Figure
 
+from runtime.atomic_files import TEMPORARY
 from runtime.cli.main import main
 
 #: Axis labels that are counts or names, not quantities.
@@ -26,7 +27,10 @@ def _record(monkeypatch: pytest.MonkeyPatch) -> list[dict[str, Any]]:
             has_data = bool(ax.lines or ax.collections or ax.patches or ax.images)
             if has_data and ax.get_visible() and ax.get_label() != "<colorbar>":
                 panels.append({"title": ax.get_title(), "x": ax.get_xlabel(), "y": ax.get_ylabel()})
-        seen.append({"file": Path(str(fname)).name, "suptitle": self.get_suptitle(), "panels": panels})
+        name = Path(str(fname)).name
+        written = TEMPORARY.match(name)  # a figure written through a temporary file beside it
+        seen.append({"file": written.group("name") if written else name, "suptitle": self.get_suptitle(),
+                     "panels": panels})
         return original(self, fname, *args, **kwargs)
 
     monkeypatch.setattr(Figure, "savefig", savefig)
