@@ -26,7 +26,9 @@ said so, never averaged into an estimate:
   with a warning (the results page's validation measures the spread over seeds against Monte Carlo).
 
 Undefined values (a coefficient of variation of one repeat, OpenTURNS' −1 for an undefined one) are
-``None``: ``null`` in the JSON and in the printout.
+``None``: ``null`` in the JSON and in the printout, each with its reason (the result's ``undefined``,
+and each repeat's). At most :data:`MAX_EXPORTED` distinct failure samples are exported; the result
+says how many there were (``failures_distinct``) and how many are exported (``failures_exported``).
 """
 
 from __future__ import annotations
@@ -42,10 +44,11 @@ from typing import Any
 
 import numpy as np
 
-from runtime import strict_json, validation
+from runtime import atomic_files, strict_json, validation
+from runtime.atomic_files import NotWritten
 from runtime.campaign.runner import base_document, document_for
 from runtime.campaign.spec import CampaignSpec, Dispersion, SpecError
-from runtime.errors import InputError
+from runtime.errors import InputError, OutputWriteError
 from runtime.sim import scenario as scn
 
 #: The limit state OpenTURNS sees for a run of robustness −∞ (a departure).
@@ -236,13 +239,23 @@ def _run_guarded(run: Callable[[], None], interrupted: list[BaseException]) -> N
         raise failed[0]
 
 
+def _thresholds(algo: Any) -> list[float]:
+    """The threshold of every level OpenTURNS' ``SubsetSampling`` ``algo`` has flown (kept when the
+    level budget stopped it: the levels a repeat that did not reach the failure domain went through)."""
+    try:
+        return [float(t) for t in algo.getThresholdPerStep()]
+    except Exception:  # OpenTURNS raises its own errors, none of them an OSError or a ValueError
+        return []
+
+
 def estimate(limit: Any, marginals: list[Any], n_per_level: int, p0: float, seed: int,
              criteria: Any = None) -> Estimate:
     """One subset simulation of P(limit(x) < 0) for independent ``marginals``: ``n_per_level`` samples
     per level (each level one call of ``limit``), conditional probability ``p0``, OpenTURNS'
     generator seeded with ``seed``; ``limit`` maps an (n, d) array to an (n, 1) array.
     ``criteria(value)``: the names :class:`Tied` gives for a tied value. Raises :class:`Tied` when a
-    level's quantile is tied, KeyboardInterrupt after Ctrl-C."""
+    level's quantile is tied, KeyboardInterrupt after Ctrl-C. A repeat that does not reach the
+    failure domain gives the thresholds of the levels it flew all the same."""
     import openturns as ot
 
     ot.RandomGenerator.SetSeed(int(seed) % (2**31))
@@ -290,10 +303,10 @@ def estimate(limit: Any, marginals: list[Any], n_per_level: int, p0: float, seed
             raise Tied(tied[0]) from None
         if counted[0] < budget:
             raise
-        return Estimate(None, None, counted[0], [], np.zeros((0, dim)), reached=False, below=p0 ** MAX_LEVELS,
-                        seed=seed)
+        return Estimate(None, None, counted[0], _thresholds(algo), np.zeros((0, dim)), reached=False,
+                        below=p0 ** MAX_LEVELS, seed=seed)
     steps = algo.getStepsNumber()
-    thresholds = [float(t) for t in algo.getThresholdPerStep()]
+    thresholds = _thresholds(algo)
     for k in range(1, steps):  # the Markov-chain levels' quantiles (level 0's was checked in f)
         t = _tie(np.asarray(algo.getOutputSample(k, ot.SubsetSampling.BOTH))[:, 0],
                  np.asarray(algo.getInputSample(k, ot.SubsetSampling.BOTH)), p0)
@@ -338,10 +351,19 @@ def monte_carlo_runs(p: float | None, cov: float | None) -> float | None:
 
 def spread(probs: list[float]) -> float | None:
     """The coefficient of variation over repeats: their standard deviation (ddof 1) over their mean;
-    None for fewer than two or a zero mean."""
+    None for fewer than two or a zero mean (:func:`no_spread` says which)."""
     if len(probs) < 2 or float(np.mean(probs)) <= 0.0:
         return None
     return float(np.std(probs, ddof=1) / np.mean(probs))
+
+
+def no_spread(probs: list[float]) -> str:
+    """Why :func:`spread` of the reached repeats' estimates ``probs`` is undefined."""
+    if not probs:
+        return "no repeat reached the failure domain"
+    if len(probs) == 1:
+        return "only one repeat reached the failure domain, and a spread needs two"
+    return "the reached repeats' mean estimate is 0"
 
 
 def distinct(samples: np.ndarray) -> np.ndarray:
@@ -382,13 +404,38 @@ def rare_event(spec: CampaignSpec, out: Path | None, controller: str = "neso", n
         res["raised_warning"] = (f"{len(limit.raised)} evaluation(s) raised (the first: {limit.raised[0]}); each "
                                  "was taken as no failure, so the estimate may be low")
     docs = _documents(spec, failures, controller)
+    res["failures_distinct"] = int(failures.shape[0])
+    res["failures_exported"] = len(docs)
     res["failure_documents"] = docs
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        res["failure_scenarios"] = [p.name for p in _export(docs, out / "failures")]
-        strict_json.write(out / "rare_event.json", res)
-        _write_md(out / "rare_event.md", res)
+        try:
+            _write(out, res)
+        except NotWritten as exc:
+            raise RareEventWriteError(exc.path, exc, res) from None
     return res
+
+
+class RareEventWriteError(OutputWriteError):
+    """A file of a rare-event estimate could not be written (a full disk, an unwritable file): the
+    estimate is in ``result`` (the command prints it), the files written before it are kept."""
+
+    def __init__(self, path: Path, exc: OSError, result: dict[str, Any]) -> None:
+        super().__init__(path, exc, "the estimate is not lost: it is printed on standard output (in Python: the "
+                                    "error's result); make room (or make the file writable) and run the same "
+                                    "command again to write its files (the same seeds give the same estimate)")
+        self.result = result
+
+
+def _write(out: Path, res: dict[str, Any]) -> None:
+    """``failures/*.toml``, ``rare_event.json`` and ``rare_event.md`` into ``out``, each file whole or
+    not at all; a file that cannot be written raises :class:`runtime.atomic_files.NotWritten`."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise NotWritten(out, exc) from None
+    res["failure_scenarios"] = [p.name for p in _export(res["failure_documents"], out / "failures")]
+    atomic_files.replace_with(out / "rare_event.json", lambda tmp: strict_json.write(tmp, res))
+    atomic_files.write_text(out / "rare_event.md", markdown(res))
 
 
 def summarise(spec: CampaignSpec, controller: str, n_per_level: int, p0: float, runs: list[Estimate]
@@ -402,15 +449,25 @@ def summarise(spec: CampaignSpec, controller: str, n_per_level: int, p0: float, 
         "spec": spec.source, "scenario": spec.scenario, "controller": controller, "n_per_level": n_per_level,
         "p0": p0, "repeats": len(runs), "reached": len(reached), "not_reached": len(runs) - len(reached)}
     cov = spread(probs)
+    undefined: dict[str, str] = {}
     if len(reached) == len(runs):
         res["probability"] = float(np.mean(probs))
         res["cov_over_repeats"] = cov
         res["monte_carlo_runs_for_the_same_cov"] = monte_carlo_runs(res["probability"], cov)
+        if cov is None:
+            undefined["cov_over_repeats"] = no_spread(probs)
+        if res["monte_carlo_runs_for_the_same_cov"] is None:
+            undefined["monte_carlo_runs_for_the_same_cov"] = (
+                "the coefficient of variation over the repeats is undefined" if cov is None else
+                "the repeats' estimates are all equal (a spread of 0)")
     elif reached:
         res["probability_reached"] = float(np.mean(probs))
         res["cov_over_reached"] = cov
+        if cov is None:
+            undefined["cov_over_reached"] = no_spread(probs)
     else:
         res["below"] = max(float(r.below) for r in runs if r.below is not None)
+    res["undefined"] = undefined
     cliffs = [r.cliff for r in reached if r.cliff is not None]
     res["graded"] = not cliffs
     if cliffs:
@@ -421,10 +478,17 @@ def summarise(spec: CampaignSpec, controller: str, n_per_level: int, p0: float, 
                           "can reach the same spread in fewer runs there (the results page's validation)")
     res["runs"] = [{"seed": r.seed, "reached": r.reached, "probability": r.probability, "below": r.below,
                     "cov": r.cov, "evaluations": r.evaluations, "thresholds": r.thresholds,
-                    "failures_found": int(r.failures.shape[0]), "cliff_from": r.cliff} for r in runs]
+                    "failures_found": int(r.failures.shape[0]), "cliff_from": r.cliff,
+                    "undefined": {} if r.cov is not None else {"cov": _no_cov(r)}} for r in runs]
     res["evaluations"] = int(sum(r.evaluations for r in runs))
     res["note"] = "an estimate, not a bound: the requirement's evidence is plain Monte Carlo's Clopper-Pearson bound"
     return res
+
+
+def _no_cov(r: Estimate) -> str:
+    """Why a repeat's OpenTURNS coefficient of variation is undefined."""
+    return ("the repeat did not reach the failure domain: no estimate" if not r.reached else
+            "OpenTURNS gives none for this repeat")
 
 
 def _documents(spec: CampaignSpec, failures: np.ndarray, controller: str) -> list[dict[str, Any]]:
@@ -447,8 +511,12 @@ def fmt(v: float | None, spec: str = ".3g") -> str:
     return strict_json.shown(v, spec)
 
 
-def _write_md(path: Path, res: dict[str, Any]) -> None:
+def markdown(res: dict[str, Any]) -> str:
+    """``rare_event.md`` (and the command's printout) of the result ``res``: an undefined value is
+    said so with its reason (``res["undefined"]``), and an export cut at :data:`MAX_EXPORTED` says
+    how many of the distinct failure samples it holds."""
     n, k = res["repeats"], res["reached"]
+    undefined = res.get("undefined", {})
     if k == n:
         verdict = f"**Failure probability ≈ {fmt(res['probability'])}** (the mean over the {n} repeats)."
     elif k:
@@ -458,7 +526,6 @@ def _write_md(path: Path, res: dict[str, Any]) -> None:
     else:
         verdict = (f"**The failure domain was not reached in any of the {n} repeats**: the failure probability is "
                    f"below about {fmt(res['below'], '.0e')} as far as the samples tell.")
-    cov = res.get("cov_over_repeats", res.get("cov_over_reached"))
     lines = [f"# Rare-event estimate ({res['controller']}, spec `{res['spec']}`, scenario `{res['scenario']}`)", "",
              f"Subset simulation (OpenTURNS SubsetSampling), {res['n_per_level']} samples per level, p0 = "
              f"{res['p0']:g}, {n} independent repeat(s), {res['evaluations']} runs flown.", "",
@@ -466,17 +533,30 @@ def _write_md(path: Path, res: dict[str, Any]) -> None:
              "Clopper-Pearson bound.", ""]
     if not res["graded"]:
         lines += [f"**Graded: no.** {res['warning']}.", ""]
-    lines += [f"Coefficient of variation over the reached repeats: {fmt(cov)} (null: fewer than two).", ""]
+    key = "cov_over_repeats" if k == n else "cov_over_reached"
+    if key in res:  # not when no repeat reached the failure domain: there is nothing to spread
+        cov = res[key]
+        lines += [f"Coefficient of variation over the {k} reached repeat(s): {fmt(cov)}." if cov is not None else
+                  f"Coefficient of variation over the reached repeats: undefined (null): {undefined.get(key)}.", ""]
     if "monte_carlo_runs_for_the_same_cov" in res:
-        lines += [f"Plain Monte Carlo would need about {fmt(res['monte_carlo_runs_for_the_same_cov'])} runs for "
-                  "the same coefficient of variation (null: no spread).", ""]
+        mc = res["monte_carlo_runs_for_the_same_cov"]
+        lines += [f"Plain Monte Carlo would need about {fmt(mc)} runs for the same coefficient of variation."
+                  if mc is not None else "Plain Monte Carlo runs for the same coefficient of variation: undefined "
+                  f"(null): {undefined.get('monte_carlo_runs_for_the_same_cov')}.", ""]
     lines += ["| repeat | seed | reached | estimate | CoV (OpenTURNS, ignores the chains' correlation) | runs | "
               "thresholds per level |", "|---|---|---|---|---|---|---|"]
     for i, r in enumerate(res["runs"]):
         est = fmt(r["probability"]) if r["reached"] else f"below about {fmt(r['below'], '.0e')}"
         lines.append(f"| {i} | {r['seed']} | {'yes' if r['reached'] else 'no'} | {est} | {fmt(r['cov'])} | "
                      f"{r['evaluations']} | " + ", ".join(fmt(t) for t in r["thresholds"]) + " |")
-    if res.get("failure_scenarios"):
-        lines += ["", "Distinct failure samples found (scenario files, flown again by `python -m runtime run "
-                  "--scenario`): " + ", ".join(f"`failures/{f}`" for f in res["failure_scenarios"]) + "."]
-    path.write_text("\n".join(lines) + "\n")
+    nulls = [f"repeat {i}: {r['undefined']['cov']}" for i, r in enumerate(res["runs"])
+             if "cov" in r.get("undefined", {})]
+    if nulls:
+        lines += ["", "A null CoV is undefined: " + "; ".join(nulls) + "."]
+    found, shown = res.get("failures_distinct", 0), res.get("failure_scenarios", [])
+    if shown:
+        cut = (f"{len(shown)} of {found} distinct failure samples exported (at most {MAX_EXPORTED})"
+               if found > len(shown) else f"The {len(shown)} distinct failure sample(s) found")
+        lines += ["", f"{cut}, as scenario files flown again by `python -m runtime run --scenario`: " +
+                  ", ".join(f"`failures/{f}`" for f in shown) + "."]
+    return "\n".join(lines) + "\n"

@@ -14,6 +14,10 @@ from runtime import strict_json, validation
 from runtime.cli.campaign_commands import add_engine_options, check_engine_options, spec_and_engine, with_base
 from runtime.errors import InputError
 
+#: The failure samples ``rare-event`` exports at most, for its help
+#: (:data:`runtime.clearance.rare_event.MAX_EXPORTED`; the parser does not import the estimator).
+RARE_EVENT_EXPORTED = 10
+
 
 def cmd_worst_case(args: argparse.Namespace) -> int:
     """Search the spec's box for its worst run; write the evaluations, the scenario and its files; exit 0."""
@@ -115,12 +119,13 @@ def cmd_rare_event(args: argparse.Namespace) -> int:
     spec = with_base(spec_and_engine(args), args.scenario, None)
     rare_event.check(args.per_level, args.p0, args.repeats)
     out = validation.output_dir("--out", args.out)
-    res = rare_event.rare_event(spec, out, args.controller, args.per_level, args.p0, args.repeats, args.workers,
-                                args.scheduler)
-    if args.json:
-        print(strict_json.dumps(res))
-    else:
-        print((out / "rare_event.md").read_text())
+    try:
+        res = rare_event.rare_event(spec, out, args.controller, args.per_level, args.p0, args.repeats, args.workers,
+                                    args.scheduler)
+    except rare_event.RareEventWriteError as exc:  # the estimate printed all the same, then the error line
+        print(strict_json.dumps(exc.result) if args.json else rare_event.markdown(exc.result))
+        raise
+    print(strict_json.dumps(res) if args.json else rare_event.markdown(res))
     if res.get("raised_warning"):
         print(f"error: {res['raised_warning']}", file=sys.stderr)
         return 1
@@ -182,9 +187,15 @@ def add_parsers(sub: Any) -> None:
     add_engine_options(v)
     v.set_defaults(func=cmd_variants)
     r = sub.add_parser("rare-event", help="a controller's failure probability under a spec by subset simulation "
-                                          "(an estimate, not a bound)")
+                                          "(an estimate, not a bound)",
+                       description="A controller's failure probability under a spec by subset simulation (an "
+                                   "estimate, not a bound). Writes rare_event.json, rare_event.md and the distinct "
+                                   "failure samples as scenario files in failures/ (at most "
+                                   f"{RARE_EVENT_EXPORTED}, the first found; the output says how many of how many "
+                                   "were exported).")
     r.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
-    r.add_argument("--out", required=True, metavar="DIR")
+    r.add_argument("--out", required=True, metavar="DIR", help="the folder of rare_event.json, rare_event.md and "
+                   f"failures/ (at most {RARE_EVENT_EXPORTED} failure samples)")
     r.add_argument("--scenario", default=None, metavar="NAME_OR_PATH", help="another base scenario (e.g. cleared)")
     r.add_argument("--controller", default="neso", help="the controller (default neso)")
     r.add_argument("--per-level", type=int, default=1000, help="samples per level (default 1000)")

@@ -148,8 +148,7 @@ def test_reached_and_not_reached_repeats_are_reported_apart(tmp_path: Path) -> N
     assert one["monte_carlo_runs_for_the_same_cov"] is None and rv._defined(-1.0) is None
     for res in (mixed, none, one):
         res["failure_scenarios"] = []
-        rv._write_md(tmp_path / "r.md", res)
-        text = (tmp_path / "r.md").read_text()
+        text = rv.markdown(res)
         assert "nan" not in text and "inf" not in text.replace("infinite", "") and "| -1 |" not in text
     assert "null" in text
 
