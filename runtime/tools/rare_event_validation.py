@@ -2,13 +2,13 @@
 page's section "Rare events".
 
 ``python -m runtime.tools.rare_event_validation [--quick] [--page docs/results.md]`` flies, for
-each limit state of :data:`CASES` on the ``standard`` spec, a Monte Carlo reference (a campaign,
-its failures' 90 % Clopper-Pearson interval) and :data:`SEEDS` independent subset simulations (one
-:func:`runtime.clearance.rare_event.rare_event` call of that many repeats, each repeat's OpenTURNS
-seed drawn from the spec's seed and its number), then the cleared configuration's estimates, and
-prints the section; with ``--page`` it rewrites that section of the page in place (the rest of the
-page as it was), stamped with the machine and the date. The whole page (``make results``) writes
-the same section.
+each limit state of :data:`CASES` on the ``standard`` spec, a Monte Carlo reference (a campaign of
+independent random draws, its failures' 90 % Clopper-Pearson interval) and :data:`SEEDS`
+independent subset simulations (one :func:`runtime.clearance.rare_event.rare_event` call of that
+many repeats, each repeat's OpenTURNS seed drawn from the spec's seed and its number), then the
+cleared configuration's estimates, and prints the section; with ``--page`` it rewrites that
+section of the page in place (the rest of the page as it was), stamped with the machine and the
+date. The whole page (``make results``) writes the same section.
 """
 
 from __future__ import annotations
@@ -76,23 +76,36 @@ def _scenario(tmp: Path, r_gamma_v_deg_s2: float | None) -> str:
     return str(case)
 
 
-def validate_case(case: Case, tmp: Path, per_level: int = 1000, seeds: int = SEEDS, quick: bool = False,
-                  workers: int | None = None) -> dict[str, Any]:
-    """One limit state: the Monte Carlo reference (failures k of n, the estimate k/n, its
-    :data:`CONFIDENCE` Clopper-Pearson interval) and ``seeds`` subset simulations (their mean and
-    empirical coefficient of variation over the reached ones, how many reached, were flagged at a
-    cliff or refused as tied, the mean runs per estimate) and the verdict: is the mean within the
-    interval (None when there is no mean)."""
-    import runtime
-    from runtime.campaign import runner, statistics
-    from runtime.clearance import rare_event as rv
+def case_spec(case: Case, tmp: Path) -> Any:
+    """The ``standard`` spec of a case: its base scenario (:func:`_scenario`), ``neso`` alone, the
+    case's criteria (if any); what the subset simulations estimate."""
+    from runtime.campaign import runner
 
     spec = dataclasses.replace(runner.load("standard"), scenario=_scenario(tmp, case.r_gamma_v_deg_s2),
                                controllers=("neso",))
-    if case.criteria is not None:
-        spec = dataclasses.replace(spec, criteria=dict(case.criteria))
-    n = case.mc_runs // 10 if quick else case.mc_runs
-    mc = runtime.run_campaign(dataclasses.replace(spec, runs=n), workers=workers).summary["controllers"]["neso"]
+    return spec if case.criteria is None else dataclasses.replace(spec, criteria=dict(case.criteria))
+
+
+def reference_spec(spec: Any, case: Case, quick: bool = False) -> Any:
+    """The Monte Carlo reference's campaign of the case's ``spec``: its ``mc_runs`` runs (``quick``: a
+    tenth) drawn independently (the ``random`` sampler, not the shipped specs' Latin hypercube), as
+    the Clopper-Pearson interval of its failures assumes (independent Bernoulli trials)."""
+    return dataclasses.replace(spec, runs=case.mc_runs // 10 if quick else case.mc_runs, sampler="random")
+
+
+def validate_case(case: Case, tmp: Path, per_level: int = 1000, seeds: int = SEEDS, quick: bool = False,
+                  workers: int | None = None) -> dict[str, Any]:
+    """One limit state: the Monte Carlo reference (:func:`reference_spec`: failures k of n
+    independent draws, the estimate k/n, its :data:`CONFIDENCE` Clopper-Pearson interval) and
+    ``seeds`` subset simulations (their mean and empirical coefficient of variation over the reached
+    ones, how many reached, were flagged at a cliff or refused as tied, the mean runs per estimate)
+    and the verdict: is the mean within the interval (None when there is no mean)."""
+    import runtime
+    from runtime.campaign import statistics
+    from runtime.clearance import rare_event as rv
+
+    spec = case_spec(case, tmp)
+    mc = runtime.run_campaign(reference_spec(spec, case, quick), workers=workers).summary["controllers"]["neso"]
     k = int(mc["runs"] - mc["passed"])
     lo, hi = statistics.clopper_pearson(k, int(mc["runs"]), CONFIDENCE)
     out: dict[str, Any] = {"label": case.label, "shape": case.shape, "mc_failures": k, "mc_runs": int(mc["runs"]),
@@ -161,7 +174,9 @@ def section(quick: bool = False, workers: int | None = None) -> list[str]:
     lines = [f"{HEADING} (subset simulation, OpenTURNS SubsetSampling)", "",
              f"Measured on {stamp} on {machine()} (`python -m runtime.tools.rare_event_validation --page "
              f"docs/results.md` rewrites this section alone; `make results` writes it with the page).", "",
-             f"Subset simulation against plain Monte Carlo on {len(CASES)} limit states of `standard`: "
+             f"Subset simulation against plain Monte Carlo on {len(CASES)} limit states of `standard`. The Monte "
+             "Carlo reference draws its runs independently (the `random` sampler, not the spec's Latin hypercube), "
+             f"as its {CONFIDENCE:.0%} Clopper-Pearson interval assumes. Subset simulation: "
              f"{per_level} samples per level, p0 = 0.1, {seeds} independent seeds (repeat k's OpenTURNS seed "
              "drawn from the spec's seed and k). The mean and the empirical coefficient of variation are over the "
              "seeds that reached the failure domain; a seed is flagged at a cliff when its last level before "

@@ -34,3 +34,35 @@ def test_the_page_s_rare_event_section_alone_is_rewritten(tmp_path: Path) -> Non
     page.write_text("# Results\n\n## Other\n")
     with pytest.raises(InputError, match="no section '## Rare events'"):
         rev.rewrite(page, ["x"])
+
+
+def test_the_monte_carlo_reference_draws_its_runs_independently(tmp_path: Path,
+                                                                monkeypatch: pytest.MonkeyPatch) -> None:
+    import dataclasses
+    from types import SimpleNamespace
+
+    import runtime
+    from runtime.campaign import runner
+    from runtime.clearance import rare_event as rv
+
+    flown: list[object] = []
+
+    def campaign(spec: object, workers: object = None) -> SimpleNamespace:
+        flown.append(spec)
+        n = spec.runs  # type: ignore[attr-defined]
+        return SimpleNamespace(summary={"controllers": {"neso": {"runs": n, "passed": n - 3}}})
+
+    def tied(*args: object, **kw: object) -> None:
+        raise rv.Tied("tied")
+
+    monkeypatch.setattr(runtime, "run_campaign", campaign)
+    monkeypatch.setattr(rv, "rare_event", tied)
+    case = rev.CASES[1]
+    row = rev.validate_case(case, tmp_path, quick=True)
+    ref = flown[0]
+    assert ref.sampler == "random" and ref.runs == case.mc_runs // 10  # type: ignore[attr-defined]
+    estimated = rev.case_spec(case, tmp_path)
+    assert dataclasses.replace(ref, sampler=estimated.sampler, runs=estimated.runs) == estimated  # nothing else
+    assert rev.reference_spec(estimated, case).runs == case.mc_runs
+    assert row["mc_runs"] == case.mc_runs // 10 and row["mc_failures"] == 3 and row["refused"] == "tied"
+    assert runner.load("standard").sampler == "lhs"  # the shipped spec is as it was
