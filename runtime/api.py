@@ -170,7 +170,7 @@ def run_campaign(spec: Any, runs: int | None = None, workers: int | None = None,
     if until_bound is not None and (isinstance(until_bound, bool) or not isinstance(until_bound, (int, float))
                                     or not 0.0 < until_bound < 1.0):
         raise InputError(f"until_bound must satisfy 0 < until_bound < 1 (a success rate), got {until_bound!r}")
-    with _folder(out) as folder:
+    with _folder(out) as folder, engine.folder_lock(folder):  # held from the first run to the report
         table = engine.run_campaign(s, folder, workers, scheduler, None,
                                     None if until_bound is None else float(until_bound))
         summary = report.summary(s, table)
