@@ -199,20 +199,51 @@ def _tied_message(q: float, n: int, total: int, level: int, p0: float, criteria:
             "campaign")
 
 
+class _SigintHandler:
+    """The C-level SIGINT handler in place when OpenTURNS starts, put back in place at each call of
+    the limit state. OpenTURNS 1.28 installs a C handler of its own for the length of every call of a
+    Python function, which throws ``OT::InterruptionException`` from the signal and aborts the
+    process (SIGABRT); a thread that does not block SIGINT (numpy's BLAS threads start before any
+    mask is set) would run it. Put back, Python's own handler notes the signal instead."""
+
+    def __init__(self) -> None:
+        self.libc: Any = None
+        self.handler: int | None = None
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None)
+            libc.signal.restype = ctypes.c_void_p
+            libc.signal.argtypes = [ctypes.c_int, ctypes.c_void_p]
+        except (OSError, AttributeError):
+            return  # no C library to call: OpenTURNS' handler stays (the mask still covers two threads)
+        self.libc = libc
+        self.handler = libc.signal(int(signal.SIGINT), 1)  # read by setting SIG_IGN for a moment
+        libc.signal(int(signal.SIGINT), self.handler)
+
+    def restore(self) -> None:
+        """Put the handler back (called inside the limit state, while OpenTURNS' would be in place)."""
+        if self.libc is not None:
+            self.libc.signal(int(signal.SIGINT), self.handler)
+
+
 def _run_guarded(run: Callable[[], None], interrupted: list[BaseException]) -> None:
-    """``run()`` (OpenTURNS' ``algo.run``) on a thread of its own, with SIGINT blocked in every thread
-    of the process while it runs; the main thread takes a pending SIGINT with ``sigtimedwait``. No
-    signal handler runs meanwhile: OpenTURNS 1.28 installs a C handler of its own while it calls a
-    Python function, which throws ``OT::InterruptionException`` from the signal and aborts the process
-    (SIGABRT), and a KeyboardInterrupt raised while OpenTURNS waits in a Python function crashes it
-    too. Ctrl-C is noted in ``interrupted``, the limit state stops the run at its next call (the end
-    of the level being flown), and KeyboardInterrupt is raised here once OpenTURNS has returned.
-    Called off the main thread, or where the platform has no ``sigtimedwait``, ``run()`` runs in
-    place."""
+    """``run()`` (OpenTURNS' ``algo.run``) on a thread of its own, with SIGINT blocked in this thread
+    and in every thread started from it while it runs; the main thread takes a pending SIGINT with
+    ``sigtimedwait``, and Python's handler, while it runs, only notes the signal (one delivered to a
+    thread that does not block it). A KeyboardInterrupt raised while OpenTURNS waits in a Python
+    function crashes it, and OpenTURNS' own C handler throws (:class:`_SigintHandler`). Ctrl-C is
+    noted in ``interrupted``, the limit state stops the run at its next call (the end of the level
+    being flown), and KeyboardInterrupt is raised here once OpenTURNS has returned. Called off the
+    main thread, or where the platform has no ``sigtimedwait``, ``run()`` runs in place."""
     if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "sigtimedwait"):
         run()
         return
     failed: list[BaseException] = []
+
+    def note(signum: int, frame: Any) -> None:
+        if not interrupted:
+            interrupted.append(KeyboardInterrupt())
 
     def target() -> None:
         try:
@@ -221,9 +252,12 @@ def _run_guarded(run: Callable[[], None], interrupted: list[BaseException]) -> N
             failed.append(exc)
 
     t = threading.Thread(target=target, name="subset-simulation", daemon=True)
+    previous = signal.getsignal(signal.SIGINT)
     # blocked before the thread starts: it and every thread it starts (the pool's) inherit the mask
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
+        if callable(previous):  # a caller's SIG_IGN or SIG_DFL is kept as it is
+            signal.signal(signal.SIGINT, note)
         t.start()
         while t.is_alive():
             if signal.sigtimedwait({signal.SIGINT}, 0.1) is not None and not interrupted:
@@ -233,6 +267,8 @@ def _run_guarded(run: Callable[[], None], interrupted: list[BaseException]) -> N
             interrupted.append(KeyboardInterrupt())
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+        if callable(previous):
+            signal.signal(signal.SIGINT, previous)
     if interrupted:
         raise KeyboardInterrupt
     if failed:
@@ -264,8 +300,10 @@ def estimate(limit: Any, marginals: list[Any], n_per_level: int, p0: float, seed
     interrupted: list[BaseException] = []
     tied: list[str] = []
     budget = n_per_level * MAX_LEVELS
+    handler = _SigintHandler()
 
     def f(x: Any) -> Any:
+        handler.restore()  # first: OpenTURNS' own SIGINT handler is in place while this runs
         arr = np.asarray(x, dtype=np.float64).reshape(-1, dim)
         if interrupted:
             raise _Interrupted

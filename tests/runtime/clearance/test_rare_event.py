@@ -187,26 +187,25 @@ def test_ctrl_c_stops_cleanly_with_workers(tmp_path: Path) -> None:
 
 
 GUARD_PROBE = r"""
-import ctypes, os, signal, sys, time
+import os, signal, sys, time
+import numpy as np
+import openturns as ot
 from runtime.clearance import rare_event as rv
 
-libc = ctypes.CDLL(None)
-libc.signal.restype = ctypes.c_void_p
-libc.signal.argtypes = [ctypes.c_int, ctypes.c_void_p]
-seen = []
+calls = []
 
-def run():
-    # what OpenTURNS does as it calls a Python function: a C-level SIGINT handler of its own (here
-    # the default action, which ends the process), then the signal arrives
-    libc.signal(int(signal.SIGINT), 0)  # SIG_DFL
-    os.kill(os.getpid(), signal.SIGINT)
-    time.sleep(0.3)
-    seen.append("ran on")
+def limit(x):
+    # Ctrl-C in the middle of a level, while OpenTURNS' own SIGINT handler would be in place
+    calls.append(len(x))
+    if len(calls) == 1:
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.5)  # a level that takes its time: the signal is noted before it ends
+    return np.asarray(x)[:, :1] + 0.5
 
 try:
-    rv._run_guarded(run, [])
+    rv.estimate(limit, [ot.Uniform(0.0, 1.0), ot.Uniform(0.0, 1.0)], 100, 0.1, 1)
 except KeyboardInterrupt:
-    print("interrupted after", seen)
+    print("interrupted after", calls)
     sys.exit(0)
 print("not interrupted")
 sys.exit(3)
@@ -214,13 +213,14 @@ sys.exit(3)
 
 
 def test_ctrl_c_reaches_no_signal_handler_while_openturns_runs() -> None:
-    """Ctrl-C while OpenTURNS has a C-level SIGINT handler of its own in place (OpenTURNS 1.28 throws
-    from its handler, which aborts the process) is taken by the main thread, the run goes on to its
-    end and KeyboardInterrupt follows: no handler runs, whichever is installed."""
+    """Ctrl-C while OpenTURNS calls the limit state (OpenTURNS 1.28 installs a C handler of its own
+    then, which throws and aborts the process): noted, the level ends and KeyboardInterrupt follows.
+    Repeated: the signal may land on any thread that does not block it."""
     import subprocess
     import sys
 
-    p = subprocess.run([sys.executable, "-c", GUARD_PROBE], cwd=Path(__file__).parents[3], capture_output=True,
-                       text=True, timeout=60)
-    assert p.returncode == 0, (p.returncode, p.stdout, p.stderr[-500:])
-    assert "interrupted after ['ran on']" in p.stdout
+    for _ in range(5):
+        p = subprocess.run([sys.executable, "-c", GUARD_PROBE], cwd=Path(__file__).parents[3], capture_output=True,
+                           text=True, timeout=60)
+        assert p.returncode == 0, (p.returncode, p.stdout, p.stderr[-500:])
+        assert "interrupted after [100]" in p.stdout
