@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import signal
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -54,15 +53,8 @@ INTEGER_KEYS = {("controller_params", "window_samples"), ("sensor", "delay")}
 def base_document(spec: CampaignSpec) -> dict[str, Any]:
     """The base scenario's parsed TOML (malformed TOML refused, naming the file; a vehicle file
     beside it named by its absolute path, :func:`runtime.sim.scenario.with_vehicle_beside`) with
-    the spec's changes to it (``spec.overrides``) applied."""
-    path = spec.scenario_path()
-    try:
-        doc = scn.with_vehicle_beside(tomllib.loads(path.read_text()), path)
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise SpecError(f"{spec.source}: its base scenario {path} is malformed TOML: {exc}") from None
-    for key, value in spec.overrides:
-        document.apply(doc, key, value, where=f"{spec.source}: set", error=SpecError)
-    return doc
+    the spec's changes to it (``spec.overrides``) applied: :meth:`CampaignSpec.base_document`."""
+    return spec.base_document()
 
 
 def base_scenario(spec: CampaignSpec) -> scn.Scenario:

@@ -28,6 +28,7 @@ from model import datafiles
 from runtime import paths, validation
 from runtime.errors import InputError
 from runtime.sim import document
+from runtime.sim import scenario as scn
 from runtime.sim.scenario import CONTROLLERS, SCENARIO_DIR
 
 SPEC_DIR = paths.CAMPAIGN_SPECS
@@ -130,12 +131,23 @@ class CampaignSpec:
                "scenario_text": self.scenario_path().read_text(),
                "vehicle_sha256": load_vehicle(scn.load(self.scenario_path()).vehicle).digest}
         if self.overrides:  # a spec without changes keeps the identity it has always had
-            base = scn.with_vehicle_beside(tomllib.loads(self.scenario_path().read_text()), self.scenario_path())
-            for k, v in self.overrides:
-                document.apply(base, k, v, where=f"{self.source}: set", error=SpecError)
+            base = self.base_document()
             doc["set"] = [[k, v] for k, v in self.overrides]
             doc["vehicle_sha256"] = load_vehicle(scn.parse(base, self.source).vehicle).digest  # a changed vehicle's
         return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
+
+    def base_document(self) -> dict[str, Any]:
+        """The base scenario's parsed TOML (malformed TOML refused, naming the file; a vehicle file
+        beside it named by its absolute path, :func:`runtime.sim.scenario.with_vehicle_beside`) with
+        the spec's changes to it (``overrides``) applied."""
+        path = self.scenario_path()
+        try:
+            doc = scn.with_vehicle_beside(tomllib.loads(path.read_text()), path)
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise SpecError(f"{self.source}: its base scenario {path} is malformed TOML: {exc}") from None
+        for key, value in self.overrides:
+            document.apply(doc, key, value, where=f"{self.source}: set", error=SpecError)
+        return doc
 
     def scenario_path(self) -> Path:
         """The base scenario's file."""
