@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from runtime import atomic_files
+
 
 def strict(v: Any) -> Any:
     """``v`` with every non-finite float as None, numpy values as Python ones, tuples as lists."""
@@ -49,5 +51,6 @@ def dumps(v: Any, indent: int | None = 2) -> str:
 
 
 def write(path: Path, v: Any) -> None:
-    """Write ``v`` to ``path`` as strict JSON with a final newline."""
-    path.write_text(dumps(v) + "\n")
+    """Write ``v`` to ``path`` as strict JSON with a final newline, whole or not at all
+    (:func:`runtime.atomic_files.write_text`)."""
+    atomic_files.write_text(path, dumps(v) + "\n")

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from model.layout import PLANT_PARAM, PLANT_PARAM_DEFAULT, PLANT_PARAM_RANGE
-from runtime import strict_json
+from runtime import atomic_files, strict_json
 from runtime.campaign import engine, report
 from runtime.campaign.runner import base_document, base_scenario, check_spec
 from runtime.campaign.spec import CampaignSpec, SpecError
@@ -64,7 +64,7 @@ def ramped_spec(spec: CampaignSpec, text: str, duration: float, folder: Path) ->
     """``spec`` on the ramped scenario ``text`` (written into ``folder``)."""
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / "scenario.toml"
-    path.write_text(text)
+    atomic_files.write_text(path, text)
     out = dataclasses.replace(spec, name=f"{spec.name}-ramp-{duration:g}s", scenario=str(path))
     check_spec(out)
     return out
@@ -131,5 +131,5 @@ def sweep(spec: CampaignSpec, targets: dict[str, float], durations: list[float],
         lines.append(f"| {r['duration_s']:g} s | {r['controller']} | {r['passed']}/{r['runs']} | "
                      f"{r['rate'] * 100:.1f} % | [{lo * 100:.1f}, {hi * 100:.1f}] % | "
                      f"{ins.get('d1', float('nan')) * 100:.1f} % / {ins.get('d2', float('nan')) * 100:.1f} % |")
-    (out / "rate_sweep.md").write_text("\n".join(lines) + "\n")
+    atomic_files.write_text(out / "rate_sweep.md", "\n".join(lines) + "\n")
     return result

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from model.vehicle import load_vehicle
-from runtime import strict_json, validation
+from runtime import atomic_files, strict_json, validation
 from runtime.campaign import runner
 from runtime.campaign.engine import Evaluator
 from runtime.campaign.report import clopper_pearson
@@ -239,4 +239,4 @@ def _write_md(path: Path, res: dict[str, Any], figs: list[Path]) -> None:
                      f"{f(x['steady_state_error_deg'])} | {f(x['sideslip_peak_deg'])} | "
                      f"{f(x['saturated_fraction'])} | {x['status'][:80]} |")
     lines += ["", "Maps: " + ", ".join(p.name for p in figs) + "."]
-    path.write_text("\n".join(lines) + "\n")
+    atomic_files.write_text(path, "\n".join(lines) + "\n")

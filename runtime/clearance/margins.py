@@ -58,7 +58,7 @@ from model.layout import (
     RATES,
 )
 from model.vehicle import load_vehicle
-from runtime import strict_json
+from runtime import atomic_files, strict_json
 from runtime.errors import InputError
 from runtime.sim import scenario as scn
 from runtime.sim.trim import NoTrimError, level_glide
@@ -356,4 +356,4 @@ def _write_md(path: Path, res: dict[str, Any], figs: list[Path]) -> None:
                          f"{ch['enters_exclusion_region']} |")
     if figs:
         lines += ["", "Nichols plots: " + ", ".join(p.name for p in figs) + "."]
-    path.write_text("\n".join(lines) + "\n")
+    atomic_files.write_text(path, "\n".join(lines) + "\n")

@@ -31,7 +31,7 @@ import numpy as np
 from scipy.stats import qmc
 
 from model import controller_params as cp
-from runtime import strict_json, validation
+from runtime import atomic_files, strict_json, validation
 from runtime.campaign.engine import Evaluator
 from runtime.campaign.runner import base_document, base_value, check_not_set_by, document_for
 from runtime.campaign.sampling import samples
@@ -187,7 +187,7 @@ def tune(spec: CampaignSpec, out: Path, n_candidates: int = 12, runs: int | None
     keys = [t[0] for t in tunables]
     doc = _tuned_document(spec, tunables, cands[best], controller)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "tuned.toml").write_text(scn.to_toml(doc))
+    atomic_files.write_text(out / "tuned.toml", scn.to_toml(doc))
     res = {"spec": spec.source, "scenario_in_use": spec.scenario, "set": dict(spec.overrides), "controller": controller,
            "runs": n,
            "candidates": len(cands),
@@ -242,4 +242,4 @@ def _write_md(path: Path, res: dict[str, Any]) -> None:
                   f"improved: `{Path(res['scenario']).name}` holds the tuned parameters." if res["improved_held_out"]
                   else f"did not improve: `{Path(res['scenario']).name}` holds the training's best candidate, which "
                        "the held-out samples do not confirm; the parameters in use are as good as any found.")]
-    path.write_text("\n".join(lines) + "\n")
+    atomic_files.write_text(path, "\n".join(lines) + "\n")

@@ -20,7 +20,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from runtime import strict_json, validation
+from runtime import atomic_files, strict_json, validation
 from runtime.campaign import engine, report
 from runtime.campaign.runner import base_scenario, check_spec
 from runtime.campaign.spec import CampaignSpec
@@ -86,7 +86,7 @@ def compare(spec: CampaignSpec, scenarios: list[str], out: Path, controller: str
            "requirement": {"p": REQUIREMENT, "confidence": 0.9}, "variants": rows}
     out.mkdir(parents=True, exist_ok=True)
     strict_json.write(out / "variants.json", res)
-    (out / "variants.md").write_text(markdown(res))
+    atomic_files.write_text(out / "variants.md", markdown(res))
     return res
 
 

@@ -34,7 +34,7 @@ import numpy.typing as npt
 import pyarrow as pa
 from scipy.optimize import differential_evolution
 
-from runtime import strict_json, validation
+from runtime import atomic_files, strict_json, validation
 from runtime.backend import binding
 from runtime.campaign.engine import Evaluator, identity_runs, table_identity
 from runtime.campaign.runner import base_document, column_factors, criteria_margins, document_for
@@ -290,7 +290,8 @@ def write_evaluations(path: Path, spec: CampaignSpec, trials: list[Trial]) -> No
 
 def export(spec: CampaignSpec, trial: Trial, controller: str, path: Path) -> Path:
     """The trial's worst point as a scenario file."""
-    path.write_text(scn.to_toml(scenario_document(spec, trial.worst_values, controller, trial.worst_robustness)))
+    atomic_files.write_text(path, scn.to_toml(scenario_document(spec, trial.worst_values, controller,
+                                                                 trial.worst_robustness)))
     return path
 
 

@@ -8,7 +8,7 @@ import math
 from typing import Any
 
 from model.interface import FORMS
-from runtime import strict_json, validation
+from runtime import atomic_files, strict_json, validation
 from runtime.errors import InputError
 from runtime.sim.closed_loop_run import BACKENDS
 from runtime.sim.scenario import CONTROLLERS
@@ -73,7 +73,7 @@ def cmd_realisation(args: argparse.Namespace) -> int:
     result = study(load(args.scenario), tuple(args.period or PERIODS))
     text = table(result)
     strict_json.write(out / "realisation.json", result)
-    (out / "realisation.txt").write_text(text + "\n")
+    atomic_files.write_text(out / "realisation.txt", text + "\n")
     print(text)
     print(f"results in {out}/ (realisation.json, realisation.txt)")
     return 0 if all(row[FORMS[0]]["status"] == "ok" for row in result["rows"]) else 1

@@ -6,13 +6,15 @@ Commands: ``atmosphere``, ``trim``, ``plant`` (:mod:`runtime.cli.plant_commands`
 (:mod:`runtime.cli.campaign_commands`); ``worst-case`` (:mod:`runtime.cli.clearance_commands`).
 
 Exit status: 0 success; 1 a run that stopped early or a check that failed (its files are still
-written); 2 bad input (the message names the parameter and the violated condition); 130 after
+written) or a result file that could not be written (a full disk: one line names the file); 2 bad
+input (the message names the parameter and the violated condition); 130 after
 Ctrl-C (one line says what was kept).
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import re
 import sys
 import warnings
@@ -32,6 +34,11 @@ INTERRUPTED = {
     "variants": "each variant's campaign keeps every finished batch; the same command resumes it",
     "rare-event": "no estimate is written (rare_event.json and failures/ in --out are left as they were)",
 }
+
+
+#: The operating system's errors of a result file that cannot be written (a full disk, a quota, a
+#: read-only or unwritable folder): one line naming the file, exit status 1.
+WRITE_ERRORS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EACCES, errno.EPERM})
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -97,6 +104,13 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except HGVError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        if exc.errno not in WRITE_ERRORS:
+            raise
+        print(f"error: cannot write {exc.filename}: {exc.strerror}; every file written before it is kept whole "
+              "(each is written whole or not at all); make room (or make the folder writable) and run the same "
+              "command again", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         validation.remove_if_empty(created)

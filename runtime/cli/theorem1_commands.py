@@ -6,7 +6,7 @@ import argparse
 import sys
 from typing import Any
 
-from runtime import strict_json, validation
+from runtime import atomic_files, strict_json, validation
 from runtime.cli.common import print_result
 from runtime.errors import InputError
 
@@ -70,7 +70,7 @@ def cmd_verify(args: argparse.Namespace) -> int:
         from runtime.plots.theorem1_figures import design_figure, regions_figure
 
         strict_json.write(out / "verify.json", report)
-        (out / "verify.md").write_text(vf.to_markdown(report))
+        atomic_files.write_text(out / "verify.md", vf.to_markdown(report))
         checked = [g for g in report["groups"] if g["regions"]]
         if checked:
             regions_figure(checked[0], out / "regions.png")

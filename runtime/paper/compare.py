@@ -6,7 +6,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from runtime import strict_json
+from runtime import atomic_files, strict_json
 from runtime.paper.reference import PAPER, SCENARIOS, STEADY_STATE_BOUND_DEG
 from runtime.plots.closed_loop_figures import baseline_figures, low_fast_figures
 from runtime.run_files import run_scenario
@@ -103,5 +103,5 @@ def compare(out: Path) -> Path:
     ]
     strict_json.write(out / METRICS_FILE, {"nominal": nom, "backstepping": base, "low-fast": low})
     path = out / "report.md"
-    path.write_text("\n".join(lines))
+    atomic_files.write_text(path, "\n".join(lines))
     return path

@@ -13,6 +13,7 @@ import copy
 import dataclasses
 import json
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -611,21 +612,36 @@ def to_toml(doc: dict[str, Any]) -> str:
 def write_files(folder: Path, docs: dict[str, dict[str, Any]]) -> list[Path]:
     """Scenario documents as the files ``folder/<name>.toml`` (:func:`to_toml`), the folder's
     other ``*.toml`` files removed: what an export writes is exactly what is there afterwards (a
-    file of an earlier export does not stand beside it as if it were this one's). Each file is
-    written whole or not at all; a file or the folder that cannot be written raises
-    :class:`runtime.atomic_files.NotWritten` naming it."""
+    file of an earlier export does not stand beside it as if it were this one's). The export is
+    whole or not at all: every file is written into a folder beside ``folder`` first, and only
+    when all are written do they replace the earlier export's (a full disk mid-export leaves the
+    earlier export as it was, never a mix of the two). A file or the folder that cannot be written
+    raises :class:`runtime.atomic_files.NotWritten` naming it (the file as it is named in ``folder``)."""
+    import shutil
+
+    staging = atomic_files.temporary(folder)
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        for old in folder.glob("*.toml"):
-            if old.stem not in docs:
-                old.unlink()
+        staging.mkdir(parents=True)
     except OSError as exc:
-        raise atomic_files.NotWritten(Path(exc.filename) if exc.filename else folder, exc) from None
-    paths = []
-    for name, doc in docs.items():
-        paths.append(folder / f"{name}.toml")
-        atomic_files.write_text(paths[-1], to_toml(doc))
-    return paths
+        raise atomic_files.NotWritten(folder, exc) from None
+    try:
+        for name, doc in docs.items():
+            try:
+                (staging / f"{name}.toml").write_text(to_toml(doc))
+            except OSError as exc:
+                raise atomic_files.NotWritten(folder / f"{name}.toml", exc) from None
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            for old in folder.glob("*.toml"):
+                if old.stem not in docs:
+                    old.unlink()
+            for name in docs:  # renames within one file system: no space is needed
+                os.replace(staging / f"{name}.toml", folder / f"{name}.toml")
+        except OSError as exc:
+            raise atomic_files.NotWritten(Path(exc.filename) if exc.filename else folder, exc) from None
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return [folder / f"{name}.toml" for name in docs]
 
 
 def load(name_or_path: str | Path) -> Scenario:
