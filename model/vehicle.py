@@ -87,6 +87,7 @@ class Vehicle:
     table_mach: tuple[float, ...]  # [-]
     tables: dict[str, tuple[tuple[float, ...], ...]]
     digest: str  # sha256 of the file's bytes, recorded in the generated manifest
+    source: str = ""  # the file it was read from (what its own library is generated from)
 
 
 def _get(d: dict[str, Any], key: str, where: str, src: str) -> Any:
@@ -217,6 +218,7 @@ def parse_vehicle(data: dict[str, Any], src: str, digest: str = "") -> Vehicle:
         table_mach=tm,
         tables=tables,
         digest=digest,
+        source=src,
     )
 
 

@@ -42,6 +42,12 @@ def build_dir() -> Path:
     return cache / "hgv-neso-control"
 
 
+def vehicle_libraries() -> Path:
+    """Where the libraries of vehicles other than the committed one are generated and cached
+    (:mod:`codegen.vehicle_library`): ``build_dir()/vehicles``."""
+    return build_dir() / "vehicles"
+
+
 def library() -> Path:
     """The shared library the runtime loads: ``$HGV_LIBRARY`` if set, else ``build_dir()/libhgv.so``."""
     env = os.environ.get("HGV_LIBRARY")

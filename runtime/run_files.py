@@ -5,8 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from model.vehicle import load_vehicle
 from runtime import strict_json
-from runtime.backend import binding
+from runtime.backend.selection import library_for
 from runtime.errors import InputError
 from runtime.plots.closed_loop_figures import figures
 from runtime.sim import document
@@ -40,7 +41,7 @@ def fly_scenario(scenario: str | Path | scn.Scenario, controller: str | None = N
         sc = document.overridden(scenario, overrides) if overrides else scn.load(scenario)
     if controller is not None:
         sc = sc.with_controller(controller)
-    lib = binding.load(auto_build=True) if backend != "casadi" else None
+    lib = library_for(load_vehicle(sc.vehicle)) if backend != "casadi" else None
     res = simulate(sc, lib, backend)
     return sc, res, compute(res)
 

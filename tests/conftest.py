@@ -15,8 +15,9 @@ from model import controller_params as cp
 from model.atmosphere import Z_TOP
 from model.layout import CONTROLLER_STATE_SLICES as CS
 from model.layout import LOOP_PARAM, NCONTROLLER_STATE, NLOOP_PARAM, NP, PLANT_PARAM, PLANT_PARAM_RANGE
-from model.vehicle import Vehicle, load_vehicle
+from model.vehicle import VEHICLE_DIR, Vehicle, load_vehicle
 from runtime.backend.binding import GENERATED, Library
+from runtime.sim.scenario import SCENARIO_DIR
 
 DEG = math.pi / 180.0
 
@@ -36,6 +37,28 @@ def lib_path(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def _session_library(lib_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Every command-line run in a test loads the session's library, never the checkout's build/."""
     monkeypatch.setenv("HGV_LIBRARY", str(lib_path))
+
+
+def own_vehicle_text() -> str:
+    """A vehicle file other than B1 (lighter, 20 % more control effectiveness): one content for
+    every test that flies a vehicle of its own, so its C is generated and compiled once
+    (``build/vehicles/``) and found there by the other tests and later sessions."""
+    text = (VEHICLE_DIR / "b1.toml").read_text()
+    for old, new in (("mass_kg = 907.185", "mass_kg = 880.0"), ('name = "B1"', 'name = "B1-own"'),
+                     ("control_effectiveness = 2.0", "control_effectiveness = 2.4")):
+        assert old in text, old
+        text = text.replace(old, new)
+    return text
+
+
+@pytest.fixture
+def own_vehicle(tmp_path: Path) -> Path:
+    """:func:`own_vehicle_text` as a file, and a scenario ``own.toml`` beside it: nominal on it."""
+    veh = tmp_path / "own_vehicle.toml"
+    veh.write_text(own_vehicle_text())
+    (tmp_path / "own.toml").write_text((SCENARIO_DIR / "nominal.toml").read_text().replace(
+        'vehicle = "b1"', f'vehicle = "{veh}"').replace('name = "nominal"', 'name = "own"'))
+    return veh
 
 
 @pytest.fixture(scope="session")

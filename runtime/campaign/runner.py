@@ -21,6 +21,7 @@ import numpy.typing as npt
 from model.layout import ATTITUDE_NAMES, RUN_SERIES
 from model.vehicle import load_vehicle
 from runtime.backend import binding
+from runtime.backend.selection import library_for
 from runtime.campaign import spec as cs
 from runtime.campaign.sampling import run_seed
 from runtime.campaign.spec import CampaignSpec, Dispersion, SpecError
@@ -288,18 +289,17 @@ def _trials(spec: CampaignSpec) -> list[np.ndarray]:
 def check_spec(spec: CampaignSpec) -> None:
     """Refuse a spec whose base scenario or dispersed keys do not make a valid scenario flown by the
     generated library: every key dispersible (:func:`check_dispersible`) with a number as its base
-    value and flown as the spec says it (:func:`flown_ops`); the base scenario's vehicle the one
-    the library was generated for; and a valid scenario at every sample of :func:`_trials` (the
-    joint corners of each table's dispersions among them), the failing values named."""
-    from runtime.backend.selection import require_generated_for
-
+    value and flown as the spec says it (:func:`flown_ops`); the base scenario's vehicle with a
+    library (its own generated and compiled here, once, when it is not the committed one); and a
+    valid scenario at every sample of :func:`_trials` (the joint corners of each table's
+    dispersions among them), the failing values named."""
     base = base_document(spec)
     try:
         sc = scn.parse(document.copy_document(base), f"{spec.scenario_path()}" + (
             "" if not spec.overrides else " with the spec's [set]"))
     except InputError as exc:
         raise SpecError(f"{spec.source}: its base scenario is invalid: {exc}") from None
-    require_generated_for(_library(), load_vehicle(sc.vehicle), f"{spec.source}: base scenario vehicle {sc.vehicle!r}")
+    _library(sc.vehicle)  # the vehicle's C, generated and compiled here once when it is not the committed one
     for d in spec.dispersions:
         check_dispersible(spec, d)
         base_value(spec, base, d)
@@ -322,10 +322,10 @@ def load(name_or_path: str | Path) -> CampaignSpec:
     return spec
 
 
-def _library() -> binding.Library:
-    """This thread's library (:func:`runtime.backend.binding.load`: one per thread, as a Dask worker
-    runs a task per thread and ``dask worker`` starts one per core)."""
-    return binding.load(auto_build=True)
+def _library(vehicle: str) -> binding.Library:
+    """This thread's library of ``vehicle`` (:func:`runtime.backend.selection.library_for`: one per
+    thread, as a Dask worker runs a task per thread and ``dask worker`` starts one per core)."""
+    return library_for(load_vehicle(vehicle))
 
 
 def criteria_margins(spec: CampaignSpec, m: dict[str, Any]) -> dict[str, float]:
@@ -393,8 +393,7 @@ def _rows(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, indices:
     batch runs on warm caches (each piece of it is slower right after a C call: ``make bench`` measures
     by how much, "the run's Python between its batch's C calls")."""
     rows: list[dict[str, Any]] = []
-    lib = _library()
-    prepared: list[tuple[scn.Scenario, FlightInputs] | None] = []
+    prepared: list[tuple[scn.Scenario, binding.Library, FlightInputs] | None] = []
     ops, factors = flown_ops(spec, base), column_factors(spec, base)
     columns = [d.column for d in spec.dispersions]
     for v, i in zip(values, indices):
@@ -404,14 +403,15 @@ def _rows(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, indices:
         try:
             doc = document_for(spec, base, v, i if seed_index is None else seed_index, controller, ops)
             sc = scn.parse(doc, f"run {i}")
-            prepared.append((sc, flight_inputs(sc, lib)))
+            lib = _library(sc.vehicle)
+            prepared.append((sc, lib, flight_inputs(sc, lib)))
         except Exception as exc:
             _failed(spec, row, exc)
             prepared.append(None)
     flights: list[tuple[Array, Array] | None] = []
     for row, ready in zip(rows, prepared):
         try:
-            flights.append(None if ready is None else fly_summary(ready[0], lib, ready[1]))
+            flights.append(None if ready is None else fly_summary(*ready))
         except Exception as exc:
             _failed(spec, row, exc)
             flights.append(None)

@@ -148,7 +148,8 @@ def add_parsers(sub: Any) -> None:
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--vehicle", default="b1", metavar="NAME_OR_FILE")
     p.add_argument("--backend", choices=PLANT_BACKENDS, default="auto",
-                   help="auto: the generated C library when it was generated for the vehicle")
+                   help="auto or c: the vehicle's generated C (generated and compiled once for a vehicle file other "
+                        "than the committed one); casadi: CasADi's VM")
     p.add_argument("--start", choices=("trim", "table2"), default="trim",
                    help="level-glide trim at --altitude/--speed, or the paper's Table 2 state")
     p.add_argument("--altitude", type=float, default=None, metavar="METRES", help="initial H (default 50000)")

@@ -573,6 +573,68 @@ def campaign_bench(runs: int = 2000) -> None:
           f"{swept / 1e6:.2f} MB of inputs, outputs and work sweep the caches the Python runs from")
 
 
+#: The bench's own vehicle: B1 lighter, with 20 % more control effectiveness and another m_z^α
+#: table (each entry 10 % larger), a file the committed C was not generated for.
+OWN_VEHICLE_CHANGES = (("mass_kg = 907.185", "mass_kg = 880.0"), ('name = "B1"', 'name = "B1-bench"'),
+                       ("control_effectiveness = 2.0", "control_effectiveness = 2.4"))
+
+
+def own_vehicle_file(folder: Path) -> Path:
+    """:data:`OWN_VEHICLE_CHANGES` applied to B1's file, and its m_z^α table scaled by 1.1, in ``folder``."""
+    import re
+
+    from model.vehicle import VEHICLE_DIR
+
+    text = (VEHICLE_DIR / "b1.toml").read_text()
+    for old, new in OWN_VEHICLE_CHANGES:
+        text = text.replace(old, new)
+    head, rest = text.split("mz_a = [", 1)
+    table, tail = rest.split("\n]", 1)
+    table = re.sub(r"-?\d+\.\d+", lambda m: f"{float(m.group()) * 1.1:.6f}", table)
+    path = folder / "b1_bench.toml"
+    path.write_text(f"{head}mz_a = [{table}\n]{tail}")
+    return path
+
+
+def own_vehicle_bench(rounds: int = 15) -> None:
+    """A vehicle file of one's own (:func:`own_vehicle_file`): the one-time cost of its C (generated
+    and compiled into a fresh cache folder), and a campaign batch's per-run cost on it beside B1's,
+    flown alternately (aim: within 1.2 x)."""
+    import dataclasses
+    import tempfile
+
+    from codegen import vehicle_library
+    from runtime.campaign import runner, sampling
+
+    with tempfile.TemporaryDirectory() as tmp:
+        veh_path = own_vehicle_file(Path(tmp))
+        veh = load_vehicle(veh_path)
+        model = binding.load(auto_build=True).manifest["model_sha256"]
+        t0 = time.perf_counter()
+        vehicle_library.library_for(veh_path, veh.digest, veh.name, model, Path(tmp) / "cache")
+        once = time.perf_counter() - t0
+        from runtime.sim.scenario import SCENARIO_DIR
+
+        base = Path(tmp) / "own.toml"
+        base.write_text((SCENARIO_DIR / "nominal.toml").read_text().replace('vehicle = "b1"', f'vehicle = "{veh_path}"'))
+        b1 = dataclasses.replace(runner.load("standard"), controllers=("neso",))
+        own = dataclasses.replace(b1, scenario=str(base))
+        runner.check_spec(own)  # its library for the runs (build/vehicles), untimed
+        vals = sampling.samples(b1)
+        idx = list(range(b1.batch_size))
+        pairs = [(_median_of(lambda: runner.run_batch(b1, vals[idx], idx, "neso"), 1),
+                  _median_of(lambda: runner.run_batch(own, vals[idx], idx, "neso"), 1)) for _ in range(rounds)]
+    t_b1, t_own = (statistics.median(p[i] for p in pairs) / len(idx) for i in range(2))
+    ratio = statistics.median(o / b for b, o in pairs)
+    aim = judged("a run of one's own vehicle against a B1 run", round(ratio, 2), f"{ratio:.2f} x", "<=", 1.2, "1.2 x")
+    print("your own vehicle (B1 lighter, control effectiveness x 1.2, another m_z^alpha table)")
+    print(f"  one-time cost of its C      {once:9.2f} s (generated and compiled once, then cached by content)")
+    print(f"  a campaign run, B1          {t_b1 * 1e3:9.2f} ms (standard, a batch of {len(idx)}; median of {rounds} "
+          "rounds, alternating)")
+    print(f"  a campaign run, own vehicle {t_own * 1e3:9.2f} ms ({ratio:.2f} x B1's, the median of the rounds' own; "
+          f"{aim})")
+
+
 def _c_loop(calls: int, folder: str) -> None:
     """Make ``calls`` back-to-back calls of the nominal whole-run summary (no Python between them
     besides ctypes') once the file ``go`` is in ``folder``, and print the wall-clock times at which
@@ -702,6 +764,7 @@ def main(argv: list[str] | None = None) -> int:
 
     closed_loop_bench(lib, opts.baseline)
     campaign_bench()
+    own_vehicle_bench()
 
     from runtime.stability.report import check_group, paper_specs
 

@@ -14,12 +14,15 @@ import pyarrow.parquet as pq
 import pytest
 
 from model.layout import PLANT_PARAM
-from model.vehicle import VEHICLE_DIR
+from model.vehicle import VEHICLE_DIR, load_vehicle
+from runtime import paths
+from runtime.backend.selection import library_for
 from runtime.campaign import engine, report, runner, sampling
 from runtime.campaign import spec as cs
 from runtime.cli.main import main
-from runtime.errors import InputError, RunsRaisedWarning
+from runtime.errors import RunsRaisedWarning
 from runtime.sim import scenario as scn
+from tests.conftest import own_vehicle_text
 
 SPEC = """
 name = "composed"
@@ -114,22 +117,20 @@ def test_the_cli_campaign_on_a_changed_base_composes_and_says_the_base_value(
     assert flown.max() <= 0.91
 
 
-def test_a_base_whose_vehicle_the_library_was_not_generated_for_is_refused_before_anything_runs(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    veh = tmp_path / "b1_heavy.toml"
-    veh.write_text((VEHICLE_DIR / "b1.toml").read_text().replace("mass_kg = 907.185", "mass_kg = 880.0"))
-    base = tmp_path / "heavy.toml"
-    base.write_text((scn.SCENARIO_DIR / "nominal.toml").read_text().replace('vehicle = "b1"', f'vehicle = "{veh}"'))
+def test_a_base_with_a_vehicle_of_its_own_flies_its_own_c_on_every_command(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], own_vehicle: Path) -> None:
+    veh, base = own_vehicle, own_vehicle.parent / "own.toml"
     spec = tmp_path / "spec.toml"
     spec.write_text(SPEC.replace("{scenario}", str(base)))
     out = tmp_path / "o"
-    assert main(["campaign", str(spec), "--workers", "1", "--out", str(out)]) == 2
-    err = capsys.readouterr().err
-    assert "base scenario vehicle" in err and "the library was generated for" in err and "regenerate" in err
-    assert not out.exists()
-    for cmd in (["rare-event", str(spec)], ["worst-case", str(spec), "--budget", "40"]):
-        assert main([*cmd, "--workers", "1", "--out", str(out)]) == 2, cmd
-        assert "the library was generated for" in capsys.readouterr().err and not out.exists()
+    assert main(["campaign", str(spec), "--workers", "1", "--out", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert all(c["errors"] == 0 for c in summary["controllers"].values())
+    lib = library_for(load_vehicle(veh))
+    assert lib.manifest["vehicle"]["sha256"] == load_vehicle(veh).digest and lib.path.parent.parent == \
+        paths.vehicle_libraries()
+    assert main(["worst-case", str(spec), "--budget", "10", "--workers", "1", "--out", str(tmp_path / "w")]) == 0
+    assert "generating" not in capsys.readouterr().err  # built once, by the campaign
 
 
 def test_dispersions_valid_alone_but_not_jointly_are_refused_naming_the_point(tmp_path: Path) -> None:
@@ -206,10 +207,10 @@ def test_the_identity_follows_the_base_vehicle_file_s_content(tmp_path: Path) ->
     base.write_text((scn.SCENARIO_DIR / "nominal.toml").read_text().replace('vehicle = "b1"', f'vehicle = "{veh}"'))
     spec = _spec(tmp_path, base)
     before = spec.digest
-    veh.write_text((VEHICLE_DIR / "b1.toml").read_text().replace("mass_kg = 907.185", "mass_kg = 880.0"))
+    veh.write_text(own_vehicle_text())
     assert spec.digest != before
-    with pytest.raises(InputError, match="the library was generated for"):
-        runner.check_spec(spec)
+    runner.check_spec(spec)  # the changed file flies its own C
+    assert library_for(load_vehicle(veh)).manifest["vehicle"]["sha256"] == load_vehicle(veh).digest
 
 
 def _with(text: str, *dispersions: tuple[str, str]) -> str:

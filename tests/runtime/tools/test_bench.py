@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from runtime.tools import bench
@@ -106,3 +107,14 @@ def test_a_flight_s_phases_are_timed_and_the_wrapped_functions_restored() -> Non
     assert set(phases) == {"inputs", "call", "result", "metrics", "rest"}
     assert all(v > 0.0 for v in phases.values()) and phases["call"] > 1e-4  # the C call flies 1,500 periods
     assert clr.flight_inputs is inputs and clr._finish is finish and "call_into" not in vars(flight)
+
+
+def test_the_bench_s_own_vehicle_differs_from_b1_where_it_says(tmp_path: Path) -> None:
+    from model.vehicle import load_vehicle
+
+    own, b1 = load_vehicle(bench.own_vehicle_file(tmp_path)), load_vehicle("b1")
+    assert own.digest != b1.digest and own.name == "B1-bench"
+    assert (own.mass, own.control_effectiveness) == (880.0, 2.4)
+    ratio = np.asarray(own.tables["mz_a"]) / np.asarray(b1.tables["mz_a"])
+    np.testing.assert_allclose(ratio, 1.1, rtol=1e-4)
+    assert all(own.tables[t] == b1.tables[t] for t in own.tables if t != "mz_a")
