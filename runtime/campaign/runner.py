@@ -63,6 +63,17 @@ def base_scenario(spec: CampaignSpec) -> scn.Scenario:
     return scn.parse(base_document(spec), base_name(spec))
 
 
+def nominal_scenario(spec: CampaignSpec) -> scn.Scenario:
+    """The undispersed flight of ``spec``: its base scenario with the spec's changes and its
+    ``fixed`` dispersions applied as every run flies them (a fixed dispersion is a change every
+    run makes: a tracking cost or a map of the nominal flight flies it too)."""
+    doc = document.copy_document(base_document(spec))
+    fixed = [(d, op) for d, op in zip(spec.dispersions, flown_ops(spec, doc)) if d.dist == "fixed"]
+    for d, op in fixed:
+        document.apply(doc, d.key, float(d.args["value"]), op, f"{spec.source}: dispersion", SpecError)
+    return scn.parse(doc, base_name(spec) + (" with its fixed dispersions" if fixed else ""))
+
+
 def base_name(spec: CampaignSpec) -> str:
     """The base scenario as a report names it: the scenario, and the changes to it when there are any."""
     return spec.scenario + ("" if not spec.overrides else " with " + ", ".join(

@@ -139,11 +139,14 @@ def envelope(spec: CampaignSpec | None, altitudes: np.ndarray, speeds: np.ndarra
     runs = validation.count(names["runs"], runs, 0, 10_000)
     if runs and not base_spec.dispersions:
         raise InputError(f"{names['runs']} needs a spec with dispersions (a campaign per point)")
-    # one flight per point flies the base scenario as it is; a campaign per point adds the dispersions
-    gs = grid_spec(base_spec if runs else dataclasses.replace(base_spec, dispersions=[]))
+    # one flight per point flies the base scenario with the spec's fixed dispersions (changes every
+    # run makes); a campaign per point adds the other dispersions
+    kept = base_spec if runs else dataclasses.replace(
+        base_spec, dispersions=[d for d in base_spec.dispersions if d.dist == "fixed"])
+    gs = grid_spec(kept)
     vehicle = runner.base_scenario(base_spec).vehicle
     points = trims(vehicle, altitudes, speeds)
-    own = samples(dataclasses.replace(base_spec, runs=max(runs, 1))) if runs else np.zeros((1, 0))
+    own = samples(dataclasses.replace(kept, runs=max(runs, 1))) if kept.dispersions else np.zeros((1, 0))
     per_point = own.shape[0]
     flown = [p for p in points if p.alpha_deg is not None]
     cells: list[dict[str, Any]] = []

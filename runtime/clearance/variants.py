@@ -22,7 +22,7 @@ from typing import Any
 
 from runtime import atomic_files, strict_json, validation
 from runtime.campaign import engine, report
-from runtime.campaign.runner import base_scenario, check_spec
+from runtime.campaign.runner import check_spec, nominal_scenario
 from runtime.campaign.spec import CampaignSpec
 from runtime.errors import InputError
 from runtime.sim import scenario as scn
@@ -51,10 +51,11 @@ def check_variants(scenarios: list[str], flag: str = "--scenario") -> list[str]:
 
 
 def _cost(spec: CampaignSpec, controller: str) -> dict[str, Any]:
-    """The tracking cost of the variant's undispersed manoeuvre: its base scenario with the spec's changes."""
+    """The tracking cost of the variant's undispersed manoeuvre: its base scenario with the spec's
+    changes and fixed dispersions (:func:`runtime.campaign.runner.nominal_scenario`)."""
     from runtime.run_files import fly_scenario
 
-    _, _, metrics = fly_scenario(base_scenario(spec), controller, "run", None)
+    _, _, metrics = fly_scenario(nominal_scenario(spec), controller, "run", None)
     return {"status": metrics["status"], **{k: metrics[k] for k, _ in COST}}
 
 

@@ -138,6 +138,26 @@ def test_every_command_that_flies_a_spec_flies_the_change(tmp_path: Path) -> Non
         runtime.rare_event(spec, per_level=100, repeats=1, workers=1)  # the paper's rudder: no run departs
 
 
+FIXED = '\n[[dispersion]]\nkey = "plant.rudder_scale"\ndist = "fixed"\nvalue = 0.4\n'
+
+
+def test_a_change_written_as_a_fixed_dispersion_moves_the_tracking_cost_and_the_envelope(tmp_path: Path) -> None:
+    plain, fixed = _spec(tmp_path), tmp_path / "fixed.toml"
+    fixed.write_text(SPEC.format(extra="") + FIXED)
+    costs = []
+    for spec in (plain, fixed):
+        res = runtime.variants(["nominal", "cleared"], spec, runs=2, workers=1, out=tmp_path / f"v-{spec.stem}")
+        costs.append([v["nominal"]["max_deflection_deg"][1] for v in res["variants"]])
+    assert all(f > p for p, f in zip(*costs)), costs  # a rudder at 40 % works harder in the nominal flight
+    cells = []
+    for spec in (plain, fixed):
+        assert main(["envelope", str(spec), "--altitude", "40000:50000:2", "--speed", "4000:5000:2", "--out",
+                     str(tmp_path / f"e-{spec.stem}"), "--workers", "1", "--json"]) == 0
+        cells.append(json.loads((tmp_path / f"e-{spec.stem}" / "envelope.json").read_text())["cells"])
+    peaks = [[c["sideslip_peak_deg"] for c in cs if c["trim"]] for cs in cells]
+    assert len(peaks[0]) == 3 and all(f > p for p, f in zip(*peaks)), peaks  # every cell flies the weaker rudder
+
+
 def test_the_api_takes_the_commands_options_by_their_python_names(tmp_path: Path) -> None:
     spec = _spec(tmp_path)
     a = runtime.run_campaign(spec, workers=1, overrides={"plant.control_scale_y": 0.7})
