@@ -616,7 +616,8 @@ def own_vehicle_bench(rounds: int = 15) -> None:
         from runtime.sim.scenario import SCENARIO_DIR
 
         base = Path(tmp) / "own.toml"
-        base.write_text((SCENARIO_DIR / "nominal.toml").read_text().replace('vehicle = "b1"', f'vehicle = "{veh_path}"'))
+        nominal = (SCENARIO_DIR / "nominal.toml").read_text()
+        base.write_text(nominal.replace('vehicle = "b1"', f'vehicle = "{veh_path}"'))
         b1 = dataclasses.replace(runner.load("standard"), controllers=("neso",))
         own = dataclasses.replace(b1, scenario=str(base))
         runner.check_spec(own)  # its library for the runs (build/vehicles), untimed
