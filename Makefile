@@ -138,9 +138,11 @@ docs: $(STAMP_DOCS)
 	$(VENV)/bin/sphinx-build -W --keep-going -q -b html docs build/docs
 	@echo "site in build/docs/index.html"
 
-# The results page of the docs from real runs on this machine (about 15 minutes on 2 cores), and the README's figure.
+# The results page of the docs from real runs on this machine (about 15 minutes on 2 cores), the README's figure,
+# and the recipe page "your vehicle differs" from its commands' real output (about 2 minutes).
 results: build
 	$(PY) -m runtime.tools.results --out docs/results.md
+	$(PY) -m runtime.tools.recipe --page docs/howto/your-vehicle.md
 
 # Benchmarks, each figure beside its aim; BASELINE: the git revision whose whole-run call is timed beside today's.
 BASELINE ?= b60397d
