@@ -1,4 +1,6 @@
-"""Figures (matplotlib with the Agg backend, set here once: no display is needed).
+"""Figures, each a :class:`matplotlib.figure.Figure` made without pyplot: the runtime never
+chooses or changes matplotlib's backend (a notebook's inline backend stays the user's), and a
+figure it makes is in no pyplot list (it is shown once, where it is returned, and freed with it).
 
 - ``open_loop_figure``: the six panels of an open-loop plant run.
 - ``campaign_figures``: a campaign's histograms, pass/fail scatter, envelopes over time, Theorem 1
@@ -9,6 +11,12 @@
 - ``theorem1_figures``: the regions G0..G4 of eq. (13) (the paper's Fig. 1) and the choice of a (Fig. 3).
 """
 
-import matplotlib
+from typing import Any
 
-matplotlib.use("Agg")
+from matplotlib.figure import Figure
+
+
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float], **kw: Any) -> tuple[Figure, Any]:
+    """A figure of ``nrows`` x ``ncols`` axes (as ``pyplot.subplots`` makes them, ``kw`` passed on), outside pyplot."""
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(nrows, ncols, **kw)

@@ -9,11 +9,11 @@ import math
 from pathlib import Path
 from typing import Any
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pyarrow as pa
 
 from runtime import atomic_files
+from runtime.plots import subplots
 from runtime.table_columns import Columns
 
 #: (column, axis label, the spec criterion it is judged by).
@@ -25,12 +25,9 @@ METRICS = (("steady_state_error_deg_alpha", "steady-state error α [deg]", "stea
 
 def _save(fig: Any, path: Path, dpi: int) -> Path:
     """``fig`` at ``path``, whole or not at all (:func:`runtime.atomic_files.replace_with`: a file
-    that cannot be written raises :class:`runtime.atomic_files.NotWritten` naming it), then closed."""
-    try:
-        fig.tight_layout()
-        atomic_files.replace_with(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".")))
-    finally:
-        plt.close(fig)
+    that cannot be written raises :class:`runtime.atomic_files.NotWritten` naming it)."""
+    fig.tight_layout()
+    atomic_files.replace_with(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".")))
     return path
 
 
@@ -41,7 +38,7 @@ def histograms(table: pa.Table, spec: Any, out: Path) -> list[Path]:
     metric (departed or stopped: null) counted in the title."""
     cols = Columns(table)
     ctrls = list(spec.controllers)
-    fig, axes = plt.subplots(len(METRICS), len(ctrls), figsize=(5.0 * len(ctrls), 2.6 * len(METRICS)),
+    fig, axes = subplots(len(METRICS), len(ctrls), figsize=(5.0 * len(ctrls), 2.6 * len(METRICS)),
                              squeeze=False)
     for row, (key, label, crit) in enumerate(METRICS):
         for col, ctrl in enumerate(ctrls):
@@ -82,7 +79,7 @@ def pass_fail_scatter(table: pa.Table, spec: Any, summary: dict[str, Any], out: 
             sel &= ~(np.asarray(cols["error"]) == True)  # noqa: E712 (elementwise; null is not True)
         x, y = np.asarray(cols[kx], dtype=float)[sel], np.asarray(cols[ky], dtype=float)[sel]
         ok = np.asarray(cols["passed"], dtype=bool)[sel]
-        fig, ax = plt.subplots(figsize=(6, 5))
+        fig, ax = subplots(figsize=(6, 5))
         ax.scatter(x[ok], y[ok], s=8, c="tab:green", label="pass")
         ax.scatter(x[~ok], y[~ok], s=12, c="tab:red", marker="x", label="fail")
         ax.set_xlabel(kx)
@@ -99,7 +96,7 @@ def envelope_figures(env: dict[str, dict[str, Any]], dt: float, name: str, out: 
     paths = []
     for ctrl, sig in env.items():
         keys = [k for k in sig if not k.startswith("_")]
-        fig, axes = plt.subplots(len(keys) + 1, 1, figsize=(9, 2.0 * (len(keys) + 1)), sharex=True)
+        fig, axes = subplots(len(keys) + 1, 1, figsize=(9, 2.0 * (len(keys) + 1)), sharex=True)
         flying = None
         for ax, k in zip(axes, keys):
             e = np.asarray(sig[k])
@@ -128,7 +125,7 @@ def certificate_figure(table: pa.Table, spec: Any, out: Path) -> list[Path]:
     cols = Columns(table)
     if "r0_d1_x" not in cols:
         return []
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))
+    fig, axes = subplots(1, 2, figsize=(11, 4.8))
     for ax, d, unit in zip(axes, ("d1", "d2"), ("rad", "rad/s")):
         lo, hi = math.inf, 0.0
         for ctrl, marker in zip(spec.controllers, "ox^s"):
@@ -153,7 +150,7 @@ def certificate_figure(table: pa.Table, spec: Any, out: Path) -> list[Path]:
 def rate_sweep_figure(result: dict[str, Any], path: Path) -> Path:
     """Success rate (with its 90 % interval) against the ramp duration, one line per controller, and
     dashed the share of its runs whose ḋ stayed within Theorem 1's dv."""
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = subplots(figsize=(7, 4.5))
     for ctrl in sorted({r["controller"] for r in result["rows"]}):
         rows = sorted((r for r in result["rows"] if r["controller"] == ctrl), key=lambda r: r["duration_s"])
         d = np.array([r["duration_s"] for r in rows])

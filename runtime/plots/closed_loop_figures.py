@@ -5,13 +5,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 import numpy.typing as npt
+from matplotlib.figure import Figure
 
 from model.layout import ATTITUDE, RATES
 from model.units import RAD2DEG
 from model.vehicle import load_vehicle
+from runtime.plots import subplots
 from runtime.sim.closed_loop_run import ClosedLoopResult, summary_of
 
 ATT = ("γV", "β", "α")
@@ -19,11 +20,10 @@ RATE_LABELS = ("ωx1", "ωy1", "ωz1")
 Array = npt.NDArray[np.float64]
 
 
-def _save(fig: plt.Figure, path: Path) -> Path:
+def _save(fig: Figure, path: Path) -> Path:
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=100)
-    plt.close(fig)
     return path
 
 
@@ -31,7 +31,7 @@ def _three(t: Array, series: Sequence[tuple[Array, str, str]], labels: Sequence[
            path: Path, limits: Sequence[float] | Array | None = None, departed: float | None = None) -> Path:
     """Three stacked channels; ``limits``: ±limit lines per channel; ``departed``: the departure
     time [s], after which nothing is drawn (the run is no longer the loop under test), marked."""
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    fig, axes = subplots(3, 1, figsize=(8, 7), sharex=True)
     keep = t <= departed if departed is not None else np.ones(t.size, dtype=bool)
     for i, ax in enumerate(axes):
         for data, name, style in series:
@@ -52,7 +52,7 @@ def _three(t: Array, series: Sequence[tuple[Array, str, str]], labels: Sequence[
 
 def _one(t: Array, series: Sequence[tuple[Array, str, str]], ylabel: str, title: str, path: Path,
          limit: float | None = None) -> Path:
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, ax = subplots(figsize=(8, 4))
     for data, name, style in series:
         ax.plot(t, data, style, label=name)
     if limit is not None:
@@ -152,12 +152,12 @@ def low_fast_figures(r: ClosedLoopResult, out: Path) -> list[Path]:
     return paths
 
 
-def overview(r: ClosedLoopResult) -> plt.Figure:
+def overview(r: ClosedLoopResult) -> Figure:
     """One figure of a run (not saved): per attitude channel the attitude, its filtered reference x1r
     and the command x1c; per surface the deflection and its limits; degrees over seconds."""
     t, x, tel = r.t, r.x[: r.t.size], r.telemetry
     lim = np.asarray(load_vehicle(r.scenario.vehicle).deflection_max) * RAD2DEG
-    fig, axes = plt.subplots(3, 2, figsize=(11, 7), sharex=True)
+    fig, axes = subplots(3, 2, figsize=(11, 7), sharex=True)
     for i in range(3):
         ax = axes[i, 0]
         ax.plot(t, x[:, ATTITUDE][:, i] * RAD2DEG, "-", label=ATT[i])

@@ -6,9 +6,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
+
+from runtime.plots import subplots
 
 
 def _edges(v: np.ndarray) -> np.ndarray:
@@ -26,7 +27,7 @@ def heat_maps(result: dict[str, Any], maps: tuple[tuple[str, str, str], ...], ou
     pos = {(a, s): (i, j) for i, a in enumerate(alt) for j, s in enumerate(spd)}
     paths = []
     for key, label, unit in maps:
-        fig, axes = plt.subplots(1, len(ctrls), figsize=(5.5 * len(ctrls), 4.6), squeeze=False)
+        fig, axes = subplots(1, len(ctrls), figsize=(5.5 * len(ctrls), 4.6), squeeze=False)
         for ax, ctrl in zip(axes[0], ctrls):
             grid = np.full((alt.size, spd.size), np.nan)
             trimmed = np.zeros((alt.size, spd.size), dtype=bool)
@@ -59,6 +60,5 @@ def heat_maps(result: dict[str, Any], maps: tuple[tuple[str, str, str], ...], ou
         fig.tight_layout()
         path = out / f"envelope_{key}.png"
         fig.savefig(path, dpi=90)
-        plt.close(fig)
         paths.append(path)
     return paths

@@ -7,15 +7,16 @@ from pathlib import Path
 from typing import Any
 
 import control
-import matplotlib.pyplot as plt
 import numpy as np
+
+from runtime.plots import subplots
 
 
 def nichols_figure(loops: list[Any], names: tuple[str, ...], title: str, excl_db: float, excl_deg: float,
                    path: Path) -> Path:
     """One panel per loop: gain [dB] against phase [deg] (wrapped into (−360°, 0°]) up to the Nyquist
     frequency, and the diamond exclusion region of half-widths ``excl_db`` and ``excl_deg``."""
-    fig, axes = plt.subplots(1, len(loops), figsize=(5 * len(loops), 4.4), squeeze=False)
+    fig, axes = subplots(1, len(loops), figsize=(5 * len(loops), 4.4), squeeze=False)
     for ax, L, name in zip(axes[0], loops, names):
         nyq = math.pi / L.dt * (1.0 - 1e-9)  # up to the Nyquist frequency, not past it
         om = np.logspace(math.log10(nyq) - 6, math.log10(nyq), 4000)
@@ -45,5 +46,4 @@ def nichols_figure(loops: list[Any], names: tuple[str, ...], title: str, excl_db
         ax.legend(fontsize=7, loc="lower left")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
-    plt.close(fig)
     return path

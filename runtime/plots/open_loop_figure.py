@@ -4,16 +4,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
+from runtime.plots import subplots
 from runtime.sim.open_loop_run import Result
 
 
 def open_loop_figure(r: Result, path: Path, title: str = "") -> Path:
     """Six panels: altitude, speed, attitude Ω, body rates ω, deflections, Mach and q."""
     deg = np.degrees
-    fig, ax = plt.subplots(3, 2, figsize=(11, 9), sharex=True)
+    fig, ax = subplots(3, 2, figsize=(11, 9), sharex=True)
     t = r.t
     ax[0, 0].plot(t, r.x[:, 0] / 1000.0)
     ax[0, 0].set_ylabel("H [km]")
@@ -45,5 +45,4 @@ def open_loop_figure(r: Result, path: Path, title: str = "") -> Path:
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path

@@ -7,10 +7,10 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib.colors
-import matplotlib.pyplot as plt
 import numpy as np
 
 from model import theorem1 as th
+from runtime.plots import subplots
 from runtime.stability.checker import Checker, Params
 
 
@@ -30,7 +30,7 @@ def regions_figure(group: dict[str, Any], path: Path) -> Path:
         code[inside] = k
     code[(np.abs(x1) <= r0) & (np.abs(x2) <= b1 * r0)] = 0
     v = u
-    fig, ax = plt.subplots(figsize=(6.5, 5.5))
+    fig, ax = subplots(figsize=(6.5, 5.5))
     cmap = matplotlib.colors.ListedColormap(["black", "#dddddd", "#8fbbd9", "#f5b041", "#82c99a", "#e59866"])
     ax.pcolormesh(u, v, code, cmap=cmap, vmin=-1.5, vmax=4.5, shading="auto")
     labels: dict[str, tuple[float, float]] = {"G0": (0, 0), "G1": (2.2, 1.0), "G2": (-0.5, 2.3),
@@ -49,14 +49,13 @@ def regions_figure(group: dict[str, Any], path: Path) -> Path:
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
 def design_figure(groups: list[dict[str, Any]], path: Path) -> Path:
     """p1(a), p2(a) and p3(a) with a* at their crossing, one panel per group (Fig. 3)."""
     groups = [g for g in groups if g.get("regions")]
-    fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
+    fig, axes = subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
     a = np.linspace(0.2, 0.98, 400)
     for ax, g in zip(axes[0], groups):
         b1, b2, dv, dl = g["beta1"], g["beta2"], g["dv"], g["delta"]
@@ -76,5 +75,4 @@ def design_figure(groups: list[dict[str, Any]], path: Path) -> Path:
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
