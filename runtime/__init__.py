@@ -33,7 +33,20 @@ Subpackages, in the order they may import each other (a package imports only tho
 - ``harness``: the C of the flight-software wrapper, the SIL, the golden replay, the fuzz target.
 """
 
+from importlib import metadata
 from typing import Any
+
+
+def _version() -> str:
+    """The installed package's version (its metadata; ``pyproject.toml`` is its one home)."""
+    try:
+        return metadata.version("hgv-neso-control")
+    except metadata.PackageNotFoundError:  # the sources on a path without being installed
+        return "unknown (not installed)"
+
+
+#: The package's version, from its installed metadata.
+__version__ = _version()
 
 #: The API's names, imported from :mod:`runtime.api` on first use (``python -m runtime`` stays light).
 API = ("Flight", "CampaignResult", "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case",

@@ -72,6 +72,32 @@ def test_an_installed_wheel_trims_and_flies(wheel_env: WheelEnv) -> None:
     assert list((wheel_env.cache / "hgv-neso-control").glob("libhgv.so")), "the library is built in the cache"
 
 
+def test_the_wheel_s_hgv_command_is_the_command_line(wheel_env: WheelEnv) -> None:
+    code = ("import sys; from importlib.metadata import entry_points; (ep,) = entry_points(group='console_scripts', "
+            "name='hgv'); sys.argv = ['hgv', '--version']; ep.load()()")
+    p = subprocess.run([str(wheel_env.py), "-c", code], cwd=wheel_env.work, env=wheel_env.env, capture_output=True,
+                       text=True)
+    assert p.returncode == 0 and p.stdout.strip().startswith("hgv-neso-control "), p.stderr
+    assert subprocess.run([str(wheel_env.py), "-c", "import runtime; print(runtime.__version__)"], cwd=wheel_env.work,
+                          env=wheel_env.env, capture_output=True, text=True).stdout.strip() == p.stdout.split()[1]
+
+
+def test_an_installed_wheel_flies_a_vehicle_of_one_s_own_through_its_own_c(wheel_env: WheelEnv) -> None:
+    py, site, work, env = wheel_env.py, wheel_env.site, wheel_env.work, wheel_env.env
+    veh = work / "light.toml"
+    veh.write_text((Path(site) / "model" / "vehicles" / "b1.toml").read_text().replace(
+        "mass_kg = 907.185", "mass_kg = 850.0"))
+    base = work / "light_run.toml"
+    nominal = (Path(site) / "runtime" / "sim" / "scenarios" / "nominal.toml").read_text()
+    base.write_text(nominal.replace("duration_s = 30.0", "duration_s = 2.0").replace('vehicle = "b1"',
+                                                                                      f'vehicle = "{veh}"'))
+    run = subprocess.run([str(py), "-m", "runtime", "run", "--scenario", str(base), "--out", str(work / "light"),
+                          "--json"], cwd=work, env=env, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert json.loads(run.stdout)["backend"] == "run" and "generating and compiling" in run.stderr
+    assert list((wheel_env.cache / "hgv-neso-control" / "vehicles").glob("*/libhgv.so"))  # in the user cache
+
+
 @pytest.mark.parametrize("example,args,needle", [
     ("fly_with_a_changed_gain.py", ["{out}"], "1500 samples x"),
     ("campaign_from_python.py", ["50"], "neso: "),

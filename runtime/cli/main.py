@@ -46,6 +46,10 @@ def build_parser() -> argparse.ArgumentParser:
     ap = Parser(prog="python -m runtime",
                 description="HGV attitude-control toolkit: plant, trim, atmosphere, closed-loop runs, the paper "
                             "comparison, NESO design and Theorem 1 verification.")
+    import runtime
+
+    ap.add_argument("--version", action="version", version=f"hgv-neso-control {runtime.__version__}",
+                    help="print the installed version and exit")
     sub = ap.add_subparsers(dest="command", required=True, parser_class=Parser)
     plant_commands.add_parsers(sub)
     theorem1_commands.add_parsers(sub)
