@@ -17,7 +17,7 @@ CC := gcc
 endif
 OUT    ?= results
 
-.PHONY: setup docs results generate build test test-slow embedded-gates run compare realisation campaign clearance verify pil scale sil golden fuzz check-embedded check-generated bench lint clean
+.PHONY: setup docs results generate build test test-slow embedded-gates run compare realisation campaign clearance verify pil scale sil golden fuzz check-embedded check-generated bench lint clean clean-results
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -153,5 +153,10 @@ lint: $(STAMP_LINT)
 	$(VENV)/bin/ruff check model codegen runtime tests examples
 	$(VENV)/bin/mypy
 
+# The build and the tools' caches; results/ (what every command writes by default) is kept.
 clean:
-	rm -rf build $(OUT) .pytest_cache .mypy_cache .ruff_cache
+	rm -rf build .pytest_cache .mypy_cache .ruff_cache
+
+# The results the commands wrote into $(OUT) as well.
+clean-results:
+	rm -rf $(OUT)
