@@ -90,6 +90,20 @@ def pass_fail_scatter(table: pa.Table, spec: Any, summary: dict[str, Any], out: 
     return paths
 
 
+#: The campaign envelopes' signals (the series a campaign keeps, :data:`model.layout.RUN_SERIES`,
+#: in degrees) as their axes name them: the "command error" is x1 − x1c, against the command (a
+#: closed-loop run's Fig. 7 is the tracking error x1 − x1r, against the filtered reference).
+ENVELOPE_LABELS = {
+    "tracking_error_gammaV_deg": "command error γV − γVc [deg]",
+    "tracking_error_beta_deg": "command error β − βc [deg]",
+    "tracking_error_alpha_deg": "command error α − αc [deg]",
+    "sideslip_deg": "sideslip β [deg]",
+    "deflection_x_deg": "aileron δx [deg]",
+    "deflection_y_deg": "rudder δy [deg]",
+    "deflection_z_deg": "elevator δz [deg]",
+}
+
+
 def envelope_figures(env: dict[str, dict[str, Any]], dt: float, name: str, out: Path) -> list[Path]:
     """Per controller: each signal's envelope over the runs (5/50/95 % and the extremes) against time,
     a run drawn up to its departure or stop, and below them the share of the runs still flying."""
@@ -104,7 +118,7 @@ def envelope_figures(env: dict[str, dict[str, Any]], dt: float, name: str, out: 
             ax.fill_between(t, e[0], e[4], color="tab:blue", alpha=0.15, label="min-max")
             ax.fill_between(t, e[1], e[3], color="tab:blue", alpha=0.35, label="5-95 %")
             ax.plot(t, e[2], color="tab:blue", lw=1.0, label="median")
-            ax.set_ylabel(k.replace("_deg", " [deg]").replace("_", " "), fontsize=8)
+            ax.set_ylabel(ENVELOPE_LABELS.get(k, k.replace("_deg", " [deg]").replace("_", " ")), fontsize=8)
             ax.grid(True, alpha=0.3)
             flying = t, np.asarray(sig.get("_flying_percent", [np.full(t.size, np.nan)]))[0]
         axes[0].legend(fontsize=7, loc="upper right")

@@ -16,8 +16,24 @@ from runtime.plots import subplots
 from runtime.sim.closed_loop_run import ClosedLoopResult, summary_of
 
 ATT = ("γV", "β", "α")
+#: The attitude channels as their axes name them: the quantity and its symbol.
+ATT_NAMES = ("bank angle γV", "sideslip β", "angle of attack α")
 RATE_LABELS = ("ωx1", "ωy1", "ωz1")
+#: The body rates as their axes name them.
+RATE_NAMES = ("roll rate ωx1", "yaw rate ωy1", "pitch rate ωz1")
+#: The surfaces as their axes name them.
+SURFACE_NAMES = ("aileron δx", "rudder δy", "elevator δz")
+#: The tracking errors as their axes name them (x1 − x1r, in degrees: Fig. 7's and the campaign envelopes').
+ERRORS = ("tracking error γV − γVr", "tracking error β − βr", "tracking error α − αr")
+#: The body-rate tracking errors (ω − x2r).
+RATE_ERRORS = tuple(f"rate tracking error {w} − x2r" for w in RATE_LABELS)
 Array = npt.NDArray[np.float64]
+
+
+def _tag(r: ClosedLoopResult) -> str:
+    """What a title says the run is: the scenario, and its controller where the name does not say it."""
+    name, ctrl = r.scenario.name, r.scenario.controller
+    return name if name == ctrl else f"{name} ({ctrl})"
 
 
 def _save(fig: Figure, path: Path) -> Path:
@@ -38,7 +54,8 @@ def _three(t: Array, series: Sequence[tuple[Array, str, str]], labels: Sequence[
             ax.plot(t[keep], data[keep, i], style, label=name)
         if limits is not None:
             for s in (1, -1):
-                ax.axhline(s * limits[i], color="tab:red", lw=0.8, ls="--", label="limit" if s > 0 else None)
+                ax.axhline(s * limits[i], color="tab:red", lw=0.8, ls="--",
+                           label=f"limit ±{limits[i]:g} {unit}" if s > 0 else "_nolegend_")
         if departed is not None:
             ax.axvline(departed, color="k", lw=1.0, ls=":", label=f"departure at {departed:.2f} s")
         ax.set_ylabel(f"{labels[i]} [{unit}]")
@@ -56,8 +73,9 @@ def _one(t: Array, series: Sequence[tuple[Array, str, str]], ylabel: str, title:
     for data, name, style in series:
         ax.plot(t, data, style, label=name)
     if limit is not None:
-        for s in (-1, 1):
-            ax.axhline(s * limit, color="r", lw=0.8, ls=":")
+        for s in (1, -1):
+            ax.axhline(s * limit, color="tab:red", lw=0.8, ls="--",
+                       label=f"limit ±{limit:g} deg" if s > 0 else "_nolegend_")
     ax.set_xlabel("t [s]")
     ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)
@@ -69,40 +87,43 @@ def _one(t: Array, series: Sequence[tuple[Array, str, str]], ylabel: str, title:
 def figures(r: ClosedLoopResult, out: Path) -> list[Path]:
     """Figures 5-19 of a run (and 20-22 when it is the plain backstepping controller)."""
     t, x, tel = r.t, r.x[: r.t.size], r.telemetry
-    tag = f"{r.scenario.name} ({r.scenario.controller})"
+    tag = _tag(r)
     lim = np.asarray(load_vehicle(r.scenario.vehicle).deflection_max) * RAD2DEG
     att, ref, cmd = x[:, ATTITUDE] * RAD2DEG, tel["x1r"] * RAD2DEG, r.command * RAD2DEG
     err = att - ref
     paths = [
         _three(np.concatenate(([t[0] - r.scenario.period], t)),
                [(np.vstack((x[:1, ATTITUDE] * RAD2DEG, cmd)), "command x1c (from the initial attitude)", "-"),
-                (np.vstack((ref[:1], ref)), "filtered reference x1r", "--")], ATT, "deg",
+                (np.vstack((ref[:1], ref)), "filtered reference x1r", "--")], ATT_NAMES, "deg",
                f"Fig. 5: step attitude command and its filtered reference, {tag}", out / "fig05_command.png"),
-        _three(t, [(ref, "x1r", "-")], ATT, "deg", f"Fig. 6: reference attitude, {tag}", out / "fig06_reference.png"),
-        _three(t, [(err, "x1 - x1r", "-")], ATT, "deg", f"Fig. 7: attitude tracking error, {tag}",
+        _three(t, [(ref, "x1r", "-")], [f"reference {a}r" for a in ATT], "deg", f"Fig. 6: reference attitude, {tag}",
+               out / "fig06_reference.png"),
+        _three(t, [(err, "x1 − x1r", "-")], ERRORS, "deg", f"Fig. 7: attitude tracking error, {tag}",
                out / "fig07_tracking_error.png"),
     ]
     for num, i, name in ((8, 2, "alpha"), (9, 1, "beta"), (10, 0, "bank")):
         paths.append(_one(t, [(att[:, i], ATT[i], "-"), (ref[:, i], f"{ATT[i]} reference", "--"),
-                              (cmd[:, i], "command", ":")], f"{ATT[i]} [deg]",
+                              (cmd[:, i], "command", ":")], f"{ATT_NAMES[i]} [deg]",
                           f"Fig. {num}: {ATT[i]} tracking, {tag}", out / f"fig{num:02d}_{name}.png"))
     for num, i, name in ((11, 0, "aileron"), (12, 1, "rudder"), (13, 2, "elevator")):
-        paths.append(_one(t, [(tel["delta"][:, i] * RAD2DEG, f"δ{'xyz'[i]}", "-")], f"δ{'xyz'[i]} [deg]",
+        paths.append(_one(t, [(tel["delta"][:, i] * RAD2DEG, f"δ{'xyz'[i]}", "-")], f"{SURFACE_NAMES[i]} [deg]",
                           f"Fig. {num}: {name} deflection, {tag}", out / f"fig{num:02d}_{name}.png", lim[i]))
     paths += [
-        _three(t, [(tel["x2c"], "x2c", "-")], RATE_LABELS, "rad/s", f"Fig. 14: ideal pseudo-control, {tag}",
-               out / "fig14_ideal_pseudo_control.png"),
-        _three(t, [(tel["x2r"], "x2r", "-")], RATE_LABELS, "rad/s", f"Fig. 15: actual pseudo-control, {tag}",
-               out / "fig15_actual_pseudo_control.png"),
-        _three(t, [(x[:, RATES], "ω", "-")], RATE_LABELS, "rad/s", f"Fig. 16: body rates, {tag}",
+        _three(t, [(tel["x2c"], "x2c", "-")], [f"ideal pseudo-control x2c for {w}" for w in RATE_LABELS], "rad/s",
+               f"Fig. 14: ideal pseudo-control, {tag}", out / "fig14_ideal_pseudo_control.png"),
+        _three(t, [(tel["x2r"], "x2r", "-")], [f"pseudo-control x2r for {w}" for w in RATE_LABELS], "rad/s",
+               f"Fig. 15: actual pseudo-control, {tag}", out / "fig15_actual_pseudo_control.png"),
+        _three(t, [(x[:, RATES], "ω", "-")], RATE_NAMES, "rad/s", f"Fig. 16: body rates, {tag}",
                out / "fig16_body_rates.png"),
-        _three(t, [(x[:, RATES] - tel["x2r"], "ω - x2r", "-")], RATE_LABELS, "rad/s",
+        _three(t, [(x[:, RATES] - tel["x2r"], "ω − x2r", "-")], RATE_ERRORS, "rad/s",
                f"Fig. 17: body-rate tracking error, {tag}", out / "fig17_rate_tracking_error.png"),
         _three(t, [(tel["d2_true"], r"$d_2$ (true, from the plant)", "-"),
-                                 (tel["d2_hat"], r"$\hat{d}_2$ (NESO estimate $z_4$)", "--")], RATE_LABELS,
+                                 (tel["d2_hat"], r"$\hat{d}_2$ (NESO estimate $z_4$)", "--")],
+               [f"d2 on {w}" for w in RATE_LABELS],
                "rad/s²", f"Fig. 18: NESO estimate of the matched uncertainty d2, {tag}", out / "fig18_neso_d2.png"),
         _three(t, [(tel["d1_true"], r"$d_1$ (true, from the plant)", "-"),
-                                 (tel["d1_hat"], r"$\hat{d}_1$ (NESO estimate $z_2$)", "--")], ATT,
+                                 (tel["d1_hat"], r"$\hat{d}_1$ (NESO estimate $z_2$)", "--")],
+               [f"d1 on {a}" for a in ATT],
                "rad/s", f"Fig. 19: NESO estimate of the unmatched uncertainty d1, {tag}", out / "fig19_neso_d1.png"),
     ]
     if r.scenario.controller == "backstepping":
@@ -120,34 +141,31 @@ def baseline_figures(r: ClosedLoopResult, out: Path) -> list[Path]:
     """Figures 20-22: the plain backstepping controller's errors and deflections, drawn up to its
     departure (marked), with the deflection limits."""
     t, x, tel = r.t, r.x[: r.t.size], r.telemetry
-    tag = f"{r.scenario.name} ({r.scenario.controller})"
+    tag = _tag(r)
     dep = departure_time(r)
     lim = np.asarray(load_vehicle(r.scenario.vehicle).deflection_max) * RAD2DEG
     return [
-        _three(t, [((x[:, ATTITUDE] - tel["x1r"]) * RAD2DEG, "x1 - x1r", "-")], ATT, "deg",
-               f"Fig. 20: attitude tracking error of the backstepping controller, {tag}",
-               out / "fig20_baseline_attitude_error.png", departed=dep),
-        _three(t, [(x[:, RATES] - tel["x2r"], "ω - x2r", "-")], RATE_LABELS, "rad/s",
-               f"Fig. 21: body-rate tracking error of the backstepping controller, {tag}",
-               out / "fig21_baseline_rate_error.png", departed=dep),
-        _three(t, [(tel["delta"] * RAD2DEG, "δ", "-")], ("δx", "δy", "δz"), "deg",
-               f"Fig. 22: deflections of the backstepping controller, {tag}", out / "fig22_baseline_deflections.png",
-               limits=lim, departed=dep),
+        _three(t, [((x[:, ATTITUDE] - tel["x1r"]) * RAD2DEG, "x1 − x1r", "-")], ERRORS, "deg",
+               f"Fig. 20: attitude tracking error, {tag}", out / "fig20_baseline_attitude_error.png", departed=dep),
+        _three(t, [(x[:, RATES] - tel["x2r"], "ω − x2r", "-")], RATE_ERRORS, "rad/s",
+               f"Fig. 21: body-rate tracking error, {tag}", out / "fig21_baseline_rate_error.png", departed=dep),
+        _three(t, [(tel["delta"] * RAD2DEG, "δ", "-")], SURFACE_NAMES, "deg",
+               f"Fig. 22: deflections, {tag}", out / "fig22_baseline_deflections.png", limits=lim, departed=dep),
     ]
 
 
 def low_fast_figures(r: ClosedLoopResult, out: Path) -> list[Path]:
     """Figures 23-26: the second flight condition."""
     t, x, tel = r.t, r.x[: r.t.size], r.telemetry
-    tag = f"{r.scenario.name} ({r.scenario.controller})"
+    tag = _tag(r)
     att, ref, cmd = x[:, ATTITUDE] * RAD2DEG, tel["x1r"] * RAD2DEG, r.command * RAD2DEG
     paths = []
     for num, i, name in ((23, 2, "alpha"), (24, 1, "beta"), (25, 0, "bank")):
         paths.append(_one(t, [(att[:, i], ATT[i], "-"), (ref[:, i], "reference", "--"), (cmd[:, i], "command", ":")],
-                          f"{ATT[i]} [deg]", f"Fig. {num}: {ATT[i]} tracking, {tag}",
+                          f"{ATT_NAMES[i]} [deg]", f"Fig. {num}: {ATT[i]} tracking, {tag}",
                           out / f"fig{num}_low_fast_{name}.png"))
     lim = np.asarray(load_vehicle(r.scenario.vehicle).deflection_max) * RAD2DEG
-    paths.append(_three(t, [(tel["delta"] * RAD2DEG, "δ", "-")], ("δx", "δy", "δz"), "deg",
+    paths.append(_three(t, [(tel["delta"] * RAD2DEG, "δ", "-")], SURFACE_NAMES, "deg",
                         f"Fig. 26: deflections, {tag}", out / "fig26_low_fast_deflections.png", limits=lim))
     return paths
 
@@ -163,18 +181,19 @@ def overview(r: ClosedLoopResult) -> Figure:
         ax.plot(t, x[:, ATTITUDE][:, i] * RAD2DEG, "-", label=ATT[i])
         ax.plot(t, tel["x1r"][:, i] * RAD2DEG, "--", label="reference x1r")
         ax.plot(t, r.command[:, i] * RAD2DEG, ":", label="command x1c")
-        ax.set_ylabel(f"{ATT[i]} [deg]")
+        ax.set_ylabel(f"{ATT_NAMES[i]} [deg]")
         ax.legend(loc="best", fontsize=8)
         ax = axes[i, 1]
         ax.plot(t, tel["delta"][:, i] * RAD2DEG, "-", label=f"δ{'xyz'[i]}")
         for s in (1, -1):
-            ax.axhline(s * lim[i], color="tab:red", lw=0.8, ls="--", label="limit" if s > 0 else None)
-        ax.set_ylabel(f"δ{'xyz'[i]} [deg]")
+            ax.axhline(s * lim[i], color="tab:red", lw=0.8, ls="--",
+                       label=f"limit ±{lim[i]:g} deg" if s > 0 else "_nolegend_")
+        ax.set_ylabel(f"{SURFACE_NAMES[i]} [deg]")
         ax.legend(loc="best", fontsize=8)
     for ax in axes.ravel():
         ax.grid(True, alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("t [s]")
-    fig.suptitle(f"{r.scenario.name} ({r.scenario.controller}): {r.status}")
+    fig.suptitle(f"{_tag(r)}: {r.status}")
     fig.tight_layout()
     return fig

@@ -7,7 +7,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib.patches import Rectangle
+from matplotlib.colors import ListedColormap
+from matplotlib.patches import Patch, Rectangle
 
 from runtime.plots import subplots
 
@@ -39,11 +40,16 @@ def heat_maps(result: dict[str, Any], maps: tuple[tuple[str, str, str], ...], ou
                 v = c["success_rate"] if key == "passed" and result["runs_per_point"] > 1 else c[key]
                 grid[i, j] = np.nan if v is None else float(v)
             xe, ye = _edges(spd), _edges(alt / 1000.0)
-            if key == "passed":
-                im = ax.pcolormesh(xe, ye, grid, cmap="RdYlGn", vmin=0, vmax=1)
+            if key == "passed" and result["runs_per_point"] <= 1:  # one flight per point: pass or fail, no scale
+                ax.pcolormesh(xe, ye, grid, cmap=ListedColormap(["tab:red", "tab:green"]), vmin=0, vmax=1)
+                ax.legend(handles=[Patch(color="tab:green", label="pass"), Patch(color="tab:red", label="fail"),
+                                   Patch(facecolor="0.85", hatch="//", edgecolor="0.5", label="no trim")],
+                          loc="upper left", fontsize=7)
             else:
-                im = ax.pcolormesh(xe, ye, grid, cmap="viridis")
-            fig.colorbar(im, ax=ax, label=f"{label}" + (f" [{unit}]" if unit else ""))
+                im = ax.pcolormesh(xe, ye, grid, cmap="RdYlGn" if key == "passed" else "viridis",
+                                   **({"vmin": 0, "vmax": 1} if key == "passed" else {}))
+                fig.colorbar(im, ax=ax, label=("success rate [-]" if key == "passed" else label)
+                             + (f" [{unit}]" if unit and key != "passed" else ""))
             for i in range(alt.size):
                 for j in range(spd.size):
                     x0, x1, y0, y1 = xe[j], xe[j + 1], ye[i], ye[i + 1]

@@ -39,7 +39,7 @@ def regions_figure(group: dict[str, Any], path: Path) -> Path:
         ax.text(lx, ly, label, ha="center", va="center", fontsize=13, weight="bold")
     ax.plot(u, u, "k--", lw=0.8, label="x̃2 = β1·x̃1")
     ax.plot(u, 0.5 * (u + 1), "k:", lw=0.8, label="x̃2 = β1/2·(x̃1 ± r0)")
-    ax.plot(u, 0.5 * (u - 1), "k:", lw=0.8)
+    ax.plot(u, 0.5 * (u - 1), "k:", lw=0.8, label="_nolegend_")  # the ± pair's second line
     ax.set_xlim(-3, 3)
     ax.set_ylim(-3, 3)
     ax.set_xlabel("x̃1 / r0 [-]")
@@ -62,8 +62,8 @@ def design_figure(groups: list[dict[str, Any]], path: Path) -> Path:
         ax.semilogy(a, th.p1(a, b1, b2, dv), label="p1(a) = (dv/β2)^(1/a)")
         ax.semilogy(a, th.p2(a, b1, b2, dv), label="p2(a)")
         ax.semilogy(a, th.p3(a, b1, b2, dv, dl), "--", label=f"p3(a), δ = {dl:.3g}")
-        ax.axvline(g["a"], color="k", lw=0.8)
-        ax.plot([g["a"]], [g["p1"]], "ko")
+        ax.axvline(g["a"], color="k", lw=0.8, label="a* (where the curves cross)")
+        ax.plot([g["a"]], [g["p1"]], "ko", label="p1(a*): the radius r0")
         ax.annotate(f"a* = {g['a']:.3g}\np1(a*) = {g['p1']:.3g}\nr0 = {g['r0_theorem']:.3g}", (g["a"], g["p1"]),
                     textcoords="offset points", xytext=(-90, -45), fontsize=9)
         ax.set_ylim(g["p1"] / 30.0, g["p1"] * 30.0)

@@ -26,7 +26,10 @@ def _record(monkeypatch: pytest.MonkeyPatch) -> list[dict[str, Any]]:
         for ax in self.get_axes():
             has_data = bool(ax.lines or ax.collections or ax.patches or ax.images)
             if has_data and ax.get_visible() and ax.get_label() != "<colorbar>":
-                panels.append({"title": ax.get_title(), "x": ax.get_xlabel(), "y": ax.get_ylabel()})
+                legend = ax.get_legend()
+                panels.append({"title": ax.get_title(), "x": ax.get_xlabel(), "y": ax.get_ylabel(),
+                               "lines": [ln.get_label() for ln in ax.lines],
+                               "legend": None if legend is None else [t.get_text() for t in legend.get_texts()]})
         name = Path(str(fname)).name
         written = TEMPORARY.match(name)  # a figure written through a temporary file beside it
         seen.append({"file": written.group("name") if written else name, "suptitle": self.get_suptitle(),
@@ -35,6 +38,10 @@ def _record(monkeypatch: pytest.MonkeyPatch) -> list[dict[str, Any]]:
 
     monkeypatch.setattr(Figure, "savefig", savefig)
     return seen
+
+
+#: Channel symbols: an axis label is the plotted quantity, never a bare symbol ("γV [deg]" for a tracking error).
+BARE = re.compile(r"^(γV|β|α|ωx1|ωy1|ωz1|δx|δy|δz|x1|x2|d1|d2)\s*\[")
 
 
 def _check(seen: list[dict[str, Any]], expected: int) -> None:
@@ -49,6 +56,13 @@ def _check(seen: list[dict[str, Any]], expected: int) -> None:
         for p in fig["panels"]:
             assert fig["suptitle"] or p["title"], (fig["file"], "no title")
             assert p["y"] and has_unit(p["y"]), (fig["file"], "y", p["y"])
+            assert not BARE.match(p["y"]), (fig["file"], "a bare symbol, not the quantity", p["y"])
+            # every line of a panel with more than one, limits included, in its legend (a limit's
+            # mirror line "_nolegend_" shares its entry)
+            named = [n for n in p["lines"] if n != "_nolegend_"]
+            if len(p["lines"]) > 1 or p["legend"] is not None:
+                assert p["legend"] is not None, (fig["file"], "no legend", p["lines"])
+                assert all(n in p["legend"] for n in named), (fig["file"], named, p["legend"])
             assert not p["x"] or has_unit(p["x"]), (fig["file"], "x", p["x"])
 
 
