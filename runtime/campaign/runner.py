@@ -440,12 +440,12 @@ def _rows(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, indices:
 
 
 #: The metrics that are lists, each with its columns (one per channel), and those that are numbers.
-_LIST_COLUMNS = tuple((k, tuple(f"{k}_{c}" for c in names)) for k, names in (
+LIST_COLUMNS = tuple((k, tuple(f"{k}_{c}" for c in names)) for k, names in (
     ("steady_state_error_deg", ATTITUDE_NAMES), ("measured_steady_state_error_deg", ATTITUDE_NAMES),
     ("steady_state_error_beyond_sensor_deg", ATTITUDE_NAMES), ("max_deflection_deg", "xyz"),
     ("saturated_fraction", "xyz"), ("max_body_rate_rad_s", "xyz"), ("mode_switches", ("attitude", "rates")),
     ("trusted_fraction", ("attitude", "rates")), ("d1_estimate_error_peak", "xyz"), ("d2_estimate_error_peak", "xyz")))
-_SCALAR_COLUMNS = ("sideslip_peak_deg", "alpha_rise_time_s", "alpha_settling_time_s", "alpha_overshoot_deg",
+SCALAR_COLUMNS = ("sideslip_peak_deg", "alpha_rise_time_s", "alpha_settling_time_s", "alpha_overshoot_deg",
                    "bank_rise_time_s", "bank_settling_time_s", "bank_overshoot_deg")
 
 
@@ -454,9 +454,9 @@ def _results(spec: CampaignSpec, sc: scn.Scenario, smy: Summary, signals: Array)
     m = metrics.from_summary(smy, sc, "run")
     margins = criteria_margins(spec, m)
     row: dict[str, Any] = {"status": m["status"], "error": False, "diverged": bool(m["diverged"])}
-    for k, columns in _LIST_COLUMNS:
+    for k, columns in LIST_COLUMNS:
         row.update(zip(columns, (math.nan if v is None else float(v) for v in m[k])))
-    row.update((k, math.nan if m[k] is None else float(m[k])) for k in _SCALAR_COLUMNS)
+    row.update((k, math.nan if m[k] is None else float(m[k])) for k in SCALAR_COLUMNS)
     row.update(in_flight.from_summary(smy, sc.params, sc.period))  # Theorem 1 in flight
     row["warnings"] = ",".join(w["name"] for w in m["warnings"])
     for name, mg in margins.items():

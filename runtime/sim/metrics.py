@@ -33,6 +33,52 @@ from runtime.sim.scenario import Scenario
 
 Array = npt.NDArray[np.float64]
 
+#: Every key of a run's ``metrics.json``: its unit ("" for a name, a flag or a share) and meaning. A
+#: list holds one value per channel: [γV, β, α] for the attitude, [x, y, z] for the surfaces, rates
+#: and uncertainties, [attitude, rates] for the two observer groups. The one home of these words:
+#: the metrics reference and the campaign-table column reference are generated from it.
+METRICS: dict[str, tuple[str, str]] = {
+    "scenario": ("", "the scenario's name"),
+    "controller": ("", "the controller flown: neso or backstepping"),
+    "backend": ("", "what evaluated the run: run (the generated whole-run C), step (the C step per period) or "
+                    "casadi (CasADi's VM)"),
+    "duration_s": ("s", "the run's length"),
+    "alpha_rise_time_s": ("s", "α's rise time: from 10 % to 90 % of the commanded change (first crossings)"),
+    "alpha_settling_time_s": ("s", "α's settling time: from the command step to the last exit from the 2 % band "
+                                   "around the command; null when it never settles or the run departed"),
+    "alpha_overshoot_deg": ("deg", "α's largest excursion beyond the final command in the direction of the "
+                                   "change (0 when none)"),
+    "bank_rise_time_s": ("s", "the bank angle γV's rise time (10 % to 90 % of the commanded change)"),
+    "bank_settling_time_s": ("s", "γV's settling time (the 2 % band); null when it never settles or the run "
+                                  "departed"),
+    "bank_overshoot_deg": ("deg", "γV's largest excursion beyond the final command"),
+    "sideslip_peak_deg": ("deg", "max |β| over the run"),
+    "steady_state_error_deg": ("deg", "per attitude channel [γV, β, α], max |x − x1c| over the last 5 s (the "
+                                      "true attitude against the command); null for a run that departed"),
+    "measured_steady_state_error_deg": ("deg", "the same of the measured attitude without its noise (the true "
+                                               "attitude plus the sensor's bias)"),
+    "sensor_error_bound_deg": ("deg", "per attitude channel, the sensor's |bias| + 3σ of its noise"),
+    "steady_state_error_beyond_sensor_deg": ("deg", "per attitude channel, max(0, steady-state error − sensor "
+                                                    "error bound)"),
+    "max_body_rate_rad_s": ("rad/s", "per body axis [x, y, z], the signed rate of largest magnitude"),
+    "max_deflection_deg": ("deg", "per surface [δx aileron, δy rudder, δz elevator], max |δ|"),
+    "saturated_fraction": ("", "per surface, the share of samples at which the commanded deflection reached "
+                               "its limit"),
+    "mode_switches": ("", "per observer group [attitude, rates], how often the variable structure switched (a "
+                          "switch of any of the group's channel modes between two samples counts once)"),
+    "trusted_fraction": ("", "per observer group, the share of samples at which all three of its modes trusted "
+                             "the NESO's estimate"),
+    "d1_estimate_error_peak": ("rad/s", "per attitude channel [x, y, z], max |d̂1 − d1| over the run: the "
+                                        "attitude observer's error on the true lumped uncertainty (eq. 32)"),
+    "d2_estimate_error_peak": ("rad/s²", "per body axis, max |d̂2 − d2| over the run: the rate observer's error "
+                                         "on the true lumped uncertainty (eq. 32)"),
+    "diverged": ("", "true when the run departed (attitude more than 90° from its reference) or left its "
+                     "model (altitude outside the atmosphere, a non-finite state)"),
+    "status": ("", "ok, or why the run stopped or departed, in words"),
+    "warnings": ("", "what the run did outside what the model was fitted for (each: name, message, samples, "
+                     "first time), e.g. alpha_outside_aero_tables"),
+}
+
 
 def step_response(values: Array, m: int, y0: float, yc: float, period: float, t_step: float) -> dict[str, float]:
     """Rise time, settling time [s] and overshoot [same unit as y] of a step from y0 to yc, from its

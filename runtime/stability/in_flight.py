@@ -94,6 +94,18 @@ def certificate(res: ClosedLoopResult) -> dict[str, Any]:
 
 
 #: The keys of :func:`from_summary`'s values per group: its own, then per channel (axis order).
+#: The columns Theorem 1 in flight adds to a campaign's table, per quantity of the module docstring
+#: (``<quantity>_<group>_<axis>``, the group d1 or d2, the axis x, y or z; per group ``design_dv_<group>``
+#: and ``inside_design_<group>``), with their meanings: the campaign-table reference is generated from it.
+COLUMNS = {
+    "ddot_peak": "max |ḋ| of the group's true lumped uncertainty along the run [rad/s² for d1, rad/s³ for d2]",
+    "r0": "Theorem 1's radius (eq. 26) at dv = that peak [rad for d1, rad/s for d2]; null where β2 > dv fails",
+    "obs_error_peak": "max |x̃1| = |z1 − y| after the observers' convergence [rad for d1, rad/s for d2]",
+    "certificate_ratio": "obs_error_peak / r0 (≤ 1: inside the certified set G0) [-]",
+    "estimate_ratio": "max |d̂ − d| after convergence over β1·r0 (G0's bound on |x̃2|) [-]",
+    "design_dv": "the dv for which the flown fal exponent a is optimal (eq. 28) [rad/s² for d1, rad/s³ for d2]",
+    "inside_design": "true when every channel's ḋ peak is at most design_dv",
+}
 _KEYS = {d: (f"design_dv_{d}", f"inside_design_{d}",
              [tuple(f"{q}_{d}_{ax}" for q in ("ddot_peak", "r0", "obs_error_peak", "certificate_ratio",
                                                "estimate_ratio")) for ax in AXES]) for _, d in GROUPS}

@@ -10,6 +10,8 @@
   wrapper's checks are generated from);
 - ``spec.md``: the campaign spec's keys, criteria, distributions and the dispersion rules;
 - ``vehicle.md``: the vehicle file's sections and keys, from the vehicle parser;
+- ``metrics.md``: every key of a run's metrics.json with its unit and meaning;
+- ``campaign_columns.md``: every column of a campaign's table, by family;
 - ``c_api.md``: the generated functions with their inputs and outputs (from ``MANIFEST.json``) and
   the flight-software wrapper's header.
 """
@@ -177,8 +179,94 @@ def c_api_page() -> str:
     return "\n".join(lines) + "\n"
 
 
+def metrics_page() -> str:
+    """Every key of a run's metrics.json, its unit and meaning (:data:`runtime.sim.metrics.METRICS`)."""
+    from runtime.sim.metrics import METRICS
+
+    rows = [[f"`{k}`", unit or "-", meaning] for k, (unit, meaning) in METRICS.items()]
+    return "\n".join(["# Metrics of a run", "", "The keys of `metrics.json` (`runtime.fly(...).metrics`), in its order; "
+                      "generated from the table the metrics are computed beside. An undefined value is `null`. How "
+                      "each is measured: [the definitions](../reference/metrics.md).", "",
+                      *_table(["key", "unit", "meaning"], rows), ""])
+
+
+#: The campaign table's columns that are neither a metric, a dispersion, Theorem 1 in flight nor a
+#: criterion: their meanings.
+TABLE_COLUMNS = {
+    "controller": "the controller flown",
+    "run": "the run's number, 0 to runs − 1 (its sample and its random streams' seeds)",
+    "status": "ok, or why the run stopped, departed or raised (in words)",
+    "error": "true when the run raised (counted in no rate; its metrics are null)",
+    "diverged": "true when the run departed or left its model",
+    "warnings": "the names of the run's warnings, comma-separated",
+    "passed": "true when every criterion holds",
+    "robustness": "the smallest margin of the criteria (negative: a criterion violated; −∞: a departure)",
+}
+
+
+def column_meaning(name: str, spec: Any = None) -> str:
+    """The meaning of a campaign table's column ``name`` ("" when it has none): a column of
+    :data:`TABLE_COLUMNS`, a metric's (its channel named), Theorem 1 in flight's, a criterion's, or
+    (``spec`` given) a dispersion's value flown."""
+    from runtime.campaign import runner
+    from runtime.sim.metrics import METRICS
+    from runtime.stability.in_flight import COLUMNS
+
+    if name in TABLE_COLUMNS:
+        return TABLE_COLUMNS[name]
+    for metric, cols in runner.LIST_COLUMNS:
+        if name in cols:
+            unit, meaning = METRICS[metric]
+            return f"`{metric}` for the channel {name[len(metric) + 1:]}: {meaning}" + (f" [{unit}]" if unit else "")
+    if name in runner.SCALAR_COLUMNS:
+        unit, meaning = METRICS[name]
+        return meaning + (f" [{unit}]" if unit else "")
+    for q, meaning in COLUMNS.items():
+        if name.startswith(q + "_d"):
+            return f"{meaning}; {name[len(q) + 1:].replace('_', ', axis ')}"
+    for prefix, what in (("pass_", "true when the criterion {c} holds"),
+                         ("margin_", "the criterion {c}'s normalised margin: (limit − value)/limit, +1 or −∞ for a "
+                                     "pass/fail one")):
+        if name.startswith(prefix):
+            return what.format(c=f"`{name[len(prefix):]}`")
+    if spec is not None:
+        for d in spec.dispersions:
+            if name == d.column:
+                return (f"the value flown of the dispersion of `{d.key}`" if not name.endswith("(factor)") else
+                        f"the sampled factor of `{d.key}` (the value flown is the base's times it)")
+    return ""
+
+
+def columns_page() -> str:
+    """The campaign table's columns (``campaign.parquet``, ``CampaignResult.table``), by family."""
+    from runtime.campaign import runner
+    from runtime.sim.metrics import METRICS
+    from runtime.stability.in_flight import AXES, COLUMNS, GROUPS
+
+    rows = [[f"`{k}`", v] for k, v in TABLE_COLUMNS.items()]
+    rows += [["`<key>` (each dispersion's key)", "the value the run flew for that dispersed key, in the scenario "
+              "file's units"], ["`<key> (factor)`", "a dispersion of a factor key on a base that sets it: the "
+              "sampled factor (the value flown is the base's times it)"]]
+    for metric, cols in runner.LIST_COLUMNS:
+        unit, meaning = METRICS[metric]
+        rows.append([", ".join(f"`{c}`" for c in cols), meaning + (f" [{unit}]" if unit else "")])
+    for k in runner.SCALAR_COLUMNS:
+        unit, meaning = METRICS[k]
+        rows.append([f"`{k}`", meaning + (f" [{unit}]" if unit else "")])
+    groups = "/".join(d for _, d in GROUPS)
+    for q, meaning in COLUMNS.items():
+        per_axis = q not in ("design_dv", "inside_design")
+        rows.append([f"`{q}_<{groups}>" + (f"_<{'/'.join(AXES)}>`" if per_axis else "`"), meaning])
+    rows += [["`pass_<criterion>`", "true when that criterion of the spec holds"],
+             ["`margin_<criterion>`", "its normalised margin: (limit − value)/limit for a limit, +1 or −∞ for a "
+              "pass/fail criterion"]]
+    return "\n".join(["# Campaign table columns", "", "A row per run and controller (`campaign.parquet`, "
+                      "`runtime.run_campaign(...).table`); generated from the code that writes the rows. An "
+                      "undefined value is null.", "", *_table(["column", "meaning"], rows), ""])
+
+
 PAGES = {"cli.md": cli_page, "scenario.md": scenario_page, "spec.md": spec_page, "vehicle.md": vehicle_page,
-         "c_api.md": c_api_page}
+         "c_api.md": c_api_page, "metrics.md": metrics_page, "campaign_columns.md": columns_page}
 
 
 def write(out: Path) -> list[Path]:

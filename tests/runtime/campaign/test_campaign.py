@@ -205,8 +205,8 @@ def test_an_exported_run_flies_its_row_again(tmp_path: Path, lib: Library) -> No
         r = simulate(load(path), lib, "run")
         m = compute(r)
         # every metric and Theorem 1 column of the row, bit for bit (a null in the table is NaN)
-        flown = {c: v for k, cols in runner._LIST_COLUMNS for c, v in zip(cols, m[k])}
-        flown.update({k: m[k] for k in runner._SCALAR_COLUMNS})
+        flown = {c: v for k, cols in runner.LIST_COLUMNS for c, v in zip(cols, m[k])}
+        flown.update({k: m[k] for k in runner.SCALAR_COLUMNS})
         flown.update(in_flight.certificate(r))
         assert len(flown) > 60
         for col, v in flown.items():

@@ -99,3 +99,22 @@ def test_the_code_generation_page_gives_the_memory_the_layout_and_the_manifest_m
     assert said == [(f"{NCLOSED_LOOP_TELEMETRY * RUN_STEPS * 8 / 1e6:.2f}", f"{work['hgv_closed_loop_run']:.2f}",
                      f"{work['hgv_closed_loop_flight']:.2f}")], said
     assert f"({NCLOSED_LOOP_TELEMETRY * SUMMARY_BLOCK * 8 / 1e3:.0f} kB of telemetry)" in text
+
+
+def test_every_metric_and_every_campaign_column_has_a_meaning() -> None:
+    import runtime
+    from runtime.sim.metrics import METRICS
+
+    flown = runtime.fly("nominal", overrides={"duration_s": 6.0})
+    assert list(flown.metrics) == list(METRICS)  # the same keys, in order
+    assert all(unit is not None and meaning for unit, meaning in METRICS.values())
+    page = docs_pages.metrics_page()
+    assert all(f"`{k}`" in page for k in METRICS)
+    from runtime.campaign import runner
+
+    c = runtime.run_campaign("standard", runs=2, workers=1)
+    spec = runner.load("standard")
+    missing = [name for name in c.table.columns if not docs_pages.column_meaning(name, spec)]
+    assert missing == []
+    columns = docs_pages.columns_page()
+    assert "`margin_<criterion>`" in columns and "`r0_<d1/d2>_<x/y/z>`" in columns
