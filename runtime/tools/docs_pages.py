@@ -184,9 +184,10 @@ def metrics_page() -> str:
     from runtime.sim.metrics import METRICS
 
     rows = [[f"`{k}`", unit or "-", meaning] for k, (unit, meaning) in METRICS.items()]
-    return "\n".join(["# Metrics of a run", "", "The keys of `metrics.json` (`runtime.fly(...).metrics`), in its order; "
-                      "generated from the table the metrics are computed beside. An undefined value is `null`. How "
-                      "each is measured: [the definitions](../reference/metrics.md).", "",
+    intro = ("The keys of `metrics.json` (`runtime.fly(...).metrics`), in its order; generated from the table the "
+             "metrics are computed beside. An undefined value is `null`. How each is measured: [the "
+             "definitions](../reference/metrics.md).")
+    return "\n".join(["# Metrics of a run", "", intro, "",
                       *_table(["key", "unit", "meaning"], rows), ""])
 
 
