@@ -15,7 +15,7 @@ import runtime
 def main(runs: int) -> None:
     c = runtime.run_campaign("standard", runs=runs)
     for ctrl, s in c.summary["controllers"].items():
-        lo, hi = s["clopper_pearson_90"]
+        lo, hi = s["clopper_pearson"]
         print(f"{ctrl}: {s['passed']}/{s['runs']} passed, 90 % interval [{lo:.3f}, {hi:.3f}]")
     neso = c.table[c.table["controller"] == "neso"]
     print("the three worst NESO runs by robustness:")

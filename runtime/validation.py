@@ -27,7 +27,13 @@ Z_TOP = interface.Z_TOP
 FLAGS = {"trials": "--trials", "controller": "--controller", "campaign": "--campaign", "runs": "--runs",
          "altitude": "--altitude", "speed": "--speed", "parameters": "--parameters", "scenarios": "--scenario",
          "candidates": "--candidates", "budget": "--budget", "per_level": "--per-level", "p0": "--p0",
-         "repeats": "--repeats"}
+         "repeats": "--repeats", "requirement": "--requirement", "confidence": "--confidence",
+         "until_bound": "--until-bound", "durations": "--durations", "start": "--start", "params": "--param",
+         "out": "--out", "overrides": "--set", "scenario": "--scenario", "beta1": "--beta1", "beta2": "--beta2",
+         "dv": "--dv", "a": "--a", "delta": "--delta", "r0": "--r0", "paper": "--paper", "periods": "--period",
+         "vehicle": "--vehicle", "backend": "--backend", "start_state": "--start", "initial": "--set",
+         "deflections": "--deflection", "about_trim": "--about-trim", "disturbance": "--disturbance",
+         "duration": "--duration", "dt": "--dt", "substeps": "--substeps"}
 #: ... or the Python API's argument (:mod:`runtime.api`).
 ARGUMENTS = {**{k: k for k in FLAGS}, "campaign": "campaign_dir"}
 

@@ -68,7 +68,7 @@ from runtime.campaign.runner import (
 )
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
-from runtime.campaign.statistics import clopper_pearson
+from runtime.campaign.statistics import CONFIDENCE, clopper_pearson
 from runtime.errors import HGVError, InputError, OutputWriteError
 
 TABLE = "campaign.parquet"
@@ -903,8 +903,9 @@ class Sequential:
     """The state of a sequential campaign (``--until-bound P``): per controller the runs and the
     successes so far and its verdict (:func:`runtime.campaign.statistics.sequential_verdict`)."""
 
-    def __init__(self, spec: CampaignSpec, p: float, done: list[tuple[str, Outcome]]) -> None:
-        self.p = p
+    def __init__(self, spec: CampaignSpec, p: float, done: list[tuple[str, Outcome]],
+                 confidence: float = CONFIDENCE) -> None:
+        self.p, self.confidence = p, confidence
         self.counts = {c: [0, 0] for c in spec.controllers}
         self.errors = {c: 0 for c in spec.controllers}
         for ctrl, passed in done:
@@ -921,15 +922,15 @@ class Sequential:
     def verdicts(self) -> dict[str, str | None]:
         from runtime.campaign.statistics import sequential_verdict
 
-        return {c: sequential_verdict(k, n, self.p) for c, (k, n) in self.counts.items()}
+        return {c: sequential_verdict(k, n, self.p, self.confidence) for c, (k, n) in self.counts.items()}
 
     def decided(self) -> bool:
         return all(v is not None for v in self.verdicts().values())
 
 
 def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, scheduler: str | None = None,
-                 progress: Callable[[int, int, str], None] | None = None, until_bound: float | None = None
-                 ) -> pa.Table:
+                 progress: Callable[[int, int, str], None] | None = None, until_bound: float | None = None,
+                 confidence: float = CONFIDENCE) -> pa.Table:
     """Fly every run of ``spec`` not yet in ``out`` and write the table; returns it.
 
     The folder is held for this campaign throughout (:func:`folder_lock`: another running campaign's
@@ -938,7 +939,8 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
     :func:`check_identity`, :func:`_done_runs`), and the scheduler, if any, answers. A manifest that
     is unreadable or not a JSON object is named and written again from the spec (the identity lives
     in the parts). With ``until_bound`` = P the campaign stops once every controller has a verdict on
-    the requirement P (:class:`Sequential`), the runs flown so far kept (resumable like any); each
+    the requirement P at one-sided ``confidence`` (:class:`Sequential`), the runs flown so far kept
+    (resumable like any); each
     controller flies its tasks a batch each with at most one task per worker in flight, so it flies
     at most that many batches past the batch in which its verdict falls. A file that cannot be
     written raises :class:`CampaignWriteError` naming it, the parts written before it kept. Once
@@ -971,7 +973,7 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
         done_runs = _done_runs(out, spec, ident, identity_runs(old.get("runs")) if old is not None else None,
                                ours=old is not None)
         _remove_leftovers(out)  # the folder is this campaign's: what a killed writer left is removed
-        seq = Sequential(spec, until_bound, [(c, ok) for (c, _), ok in done_runs.items()]) \
+        seq = Sequential(spec, until_bound, [(c, ok) for (c, _), ok in done_runs.items()], confidence) \
             if until_bound is not None else None
         client = stack.enter_context(_dask_client(scheduler)) if scheduler else None
         try:
@@ -993,7 +995,7 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
         engine = _dask(spec, values, todo, client, known, decided, sequential) if client is not None else _local(
             spec, values, todo, workers or os.cpu_count() or 1, known, decided, sequential)
         stack.callback(engine.close)  # on an error: the pool shut down here, not when the generator is collected
-        tally = Tally(spec, done_runs, total, decided if sequential else None)
+        tally = Tally(spec, done_runs, total, decided if sequential else None, confidence)
         tally.write(out)
 
         def stopped() -> None:  # however the loop ends (Ctrl-C, a full disk): progress.json says so
@@ -1019,14 +1021,16 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
 
 class Tally:
     """A campaign's running count, for a user to read while it flies: per controller the runs and
-    passes so far (resumed ones included) with the 90 % Clopper-Pearson interval of the rate, and
+    passes so far (resumed ones included) with the Clopper-Pearson interval of the rate at
+    ``confidence`` (90 % by default; stated beside the counts), and
     apart the runs that raised (``errors``: in no rate, its n or its interval); the throughput of
     this session and the time left at it (null once the campaign has stopped, or when every
     controller still to fly is decided). Written as ``progress.json`` after every task
     (atomically), and as one line beside the progress bar."""
 
     def __init__(self, spec: CampaignSpec, done: dict[tuple[str, int], Outcome], total: int,
-                 decided: Callable[[str], bool] | None = None) -> None:
+                 decided: Callable[[str], bool] | None = None, confidence: float = CONFIDENCE) -> None:
+        self.confidence = confidence
         self.counts = {c: [0, 0] for c in spec.controllers}  # [passed, runs counted]
         self.errors = {c: 0 for c in spec.controllers}
         for (c, _), ok in done.items():
@@ -1060,19 +1064,20 @@ class Tally:
             eta = left / rate if rate > 0 else math.nan
         ctrls = {}
         for c, (k, n) in self.counts.items():
-            lo, hi = clopper_pearson(k, n, 0.90) if n else (math.nan, math.nan)
+            lo, hi = clopper_pearson(k, n, self.confidence) if n else (math.nan, math.nan)
             ctrls[c] = {"runs": n, "passed": k, "errors": self.errors[c], "rate": k / n if n else math.nan,
-                        "clopper_pearson_90": [lo, hi]}
+                        "clopper_pearson": [lo, hi]}
         return {"runs_done": flown, "runs_total": self.total, "elapsed_s": elapsed, "runs_per_s": rate,
-                "eta_s": eta, "stopped": self.stopped, "controllers": ctrls}
+                "eta_s": eta, "stopped": self.stopped, "confidence": self.confidence, "controllers": ctrls}
 
     def line(self) -> str:
         """The count in one line, e.g. ``neso 965/1000 (90 %: 95.4-97.4 %)``, with ``, 2 raised``
         after a controller with runs that raised."""
         parts = []
         for c, r in self.state()["controllers"].items():
-            lo, hi = r["clopper_pearson_90"]
-            parts.append(f"{c} {r['passed']}/{r['runs']}" + (f" (90 %: {lo * 100:.1f}-{hi * 100:.1f} %)"
+            lo, hi = r["clopper_pearson"]
+            parts.append(f"{c} {r['passed']}/{r['runs']}" + (f" ({self.confidence * 100:g} %: "
+                                                             f"{lo * 100:.1f}-{hi * 100:.1f} %)"
                                                              if r["runs"] else "")
                          + (f", {r['errors']} raised" if r["errors"] else ""))
         return ", ".join(parts)

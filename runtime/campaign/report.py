@@ -1,10 +1,11 @@
 """The campaign report: success rates with exact confidence intervals, failure drivers, figures,
 and the worst runs exported as scenario files.
 
-* Clopper-Pearson: the exact two-sided interval of a binomial proportion at 90 % and 95 %, and
-  the one-sided 90 % lower bound, which is what "met in ≥ p of cases at 90 % confidence" checks
-  (NASA/TP-2010-216447).
-* The runs a requirement needs: with zero failures, n = ⌈ln(1 − C)/ln(p)⌉ (852 for 99.73 % at 90 %).
+* Clopper-Pearson: the exact two-sided interval of a binomial proportion at the confidence C (by
+  default 90 %, :data:`runtime.campaign.statistics.CONFIDENCE`) and at 95 %, and the one-sided
+  lower bound at C, which is what "met in ≥ P of cases at confidence C" checks (NASA/TP-2010-216447);
+  the requirement P (by default 99.73 %) and C are stated beside the verdict (``requirement``).
+* The runs a requirement needs: with zero failures, n = ⌈ln(1 − C)/ln(P)⌉ (852 for 99.73 % at 90 %).
 * Failure drivers: Spearman's rank correlation with failure of each dispersed quantity and of its
   distance from the middle of its box (for quantities whose both ends fail), per controller,
   strongest first.
@@ -36,7 +37,7 @@ from runtime.campaign.runner import (
 )
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec
-from runtime.campaign.statistics import clopper_pearson, lower_bound, runs_needed
+from runtime.campaign.statistics import CONFIDENCE, REQUIREMENT, clopper_pearson, lower_bound, runs_needed
 from runtime.errors import OutputWriteError
 from runtime.sim import scenario as scn
 from runtime.table_columns import Columns
@@ -66,14 +67,18 @@ def raised_lines(s: dict[str, Any], where: str) -> list[str]:
 MAX_ERRORS_LISTED = 10
 
 
-def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
+def summary(spec: CampaignSpec, table: pa.Table, requirement: float = REQUIREMENT,
+            confidence: float = CONFIDENCE) -> dict[str, Any]:
     """Per controller: n (the runs flown to their end), successes, rate, the intervals, the drivers
     and the worst runs; and apart, the runs that raised (``errors``, ``error_runs``: their run and
     status), which are in none of those. ``dispersions``: each one as flown on the base scenario
-    (:func:`runtime.campaign.runner.flown_dispersions`)."""
+    (:func:`runtime.campaign.runner.flown_dispersions`). ``requirement`` P and ``confidence`` C:
+    ``clopper_pearson`` is the two-sided interval at C, ``lower_bound`` the one-sided bound at C,
+    ``meets_requirement`` whether it reaches P; both stated under ``requirement``."""
     cols = Columns(table)
-    out: dict[str, Any] = {"requirement": {"p": 0.9973, "confidence": 0.9,
-                                           "failure_free_runs_needed": runs_needed(0.9973, 0.9)}, "controllers": {},
+    out: dict[str, Any] = {"requirement": {"p": requirement, "confidence": confidence,
+                                           "failure_free_runs_needed": runs_needed(requirement, confidence)},
+                           "controllers": {},
                            "base_scenario": spec.scenario, "base_set": dict(spec.overrides),
                            "dispersions": flown_dispersions(spec, base_document(spec))}
     ctrl_col = np.asarray(cols["controller"])
@@ -127,9 +132,9 @@ def summary(spec: CampaignSpec, table: pa.Table) -> dict[str, Any]:
             "errors": int(errs.sum()),
             "error_runs": [{"run": int(r), "status": str(st)} for r, st in
                            zip(np.asarray(cols["run"])[errs][:MAX_ERRORS_LISTED], status[:MAX_ERRORS_LISTED])],
-            "clopper_pearson_90": clopper_pearson(k, n, 0.90), "clopper_pearson_95": clopper_pearson(k, n, 0.95),
-            "lower_bound_90": lower_bound(k, n, 0.90),
-            "meets_99_73_at_90": lower_bound(k, n, 0.90) >= 0.9973,
+            "clopper_pearson": clopper_pearson(k, n, confidence), "clopper_pearson_95": clopper_pearson(k, n, 0.95),
+            "lower_bound": lower_bound(k, n, confidence),
+            "meets_requirement": lower_bound(k, n, confidence) >= requirement,
             "failures_by_criterion": fails, "drivers": drivers, "mechanism": mechanism,
             "worst_runs": [{"run": int(runs[j]), "robustness": float(rob[j])} for j in order[:5]],
             "theorem1_in_flight": theorem1,
@@ -239,25 +244,28 @@ REPORT_KEPT = ("the campaign's table and parts are kept, and the report's files 
                "the report")
 
 
-def write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
+def write_report(spec: CampaignSpec, table: pa.Table, out: Path, requirement: float = REQUIREMENT,
+                 confidence: float = CONFIDENCE) -> Path:
     """report.md, summary.json, the figures and the worst runs' scenario files, with the folder
     held (:func:`runtime.campaign.engine.folder_lock`, reentrant: the campaign command holds it from
     its first run to here). Each file is written whole or not at all; a file that cannot be written
-    (a full disk) raises :class:`runtime.errors.OutputWriteError` naming it (:data:`REPORT_KEPT`)."""
+    (a full disk) raises :class:`runtime.errors.OutputWriteError` naming it (:data:`REPORT_KEPT`).
+    ``requirement`` and ``confidence``: as :func:`summary` takes them."""
     from runtime.campaign.engine import folder_lock
 
     with folder_lock(out):
         try:
-            return _write_report(spec, table, out)
+            return _write_report(spec, table, out, requirement, confidence)
         except NotWritten as exc:
             raise OutputWriteError(exc.path, exc, REPORT_KEPT) from None
 
 
-def _write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
+def _write_report(spec: CampaignSpec, table: pa.Table, out: Path, requirement: float, confidence: float) -> Path:
     from runtime.campaign.runner import SERIES_EVERY
     from runtime.plots.campaign_figures import certificate_figure, envelope_figures, histograms, pass_fail_scatter
 
-    s = summary(spec, table)
+    s = summary(spec, table, requirement, confidence)
+    c = f"{confidence * 100:g} %"
     worst = export_worst(spec, table, out)
     sc = base_scenario(spec)
     figs = histograms(table, spec, out) + pass_fail_scatter(table, spec, s, out) + envelope_figures(
@@ -266,12 +274,13 @@ def _write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
     lines = [f"# Campaign {spec.name}", "", spec.description, "",
              f"Base scenario `{base_name(spec)}`, {spec.runs} runs per controller, sampler `{spec.sampler}`, "
              f"root seed {spec.seed}. Criteria: " + ", ".join(f"`{k}` {v}" for k, v in spec.criteria.items()) + ".",
-             "", "| controller | passed | rate | 90 % interval | 95 % interval | one-sided 90 % lower bound |",
-             "|---|---|---|---|---|---|"]
+             "", f"| controller | passed | rate | {c} interval | 95 % interval | one-sided {c} lower bound | "
+                 f"meets {requirement * 100:g} % at {c} |",
+             "|---|---|---|---|---|---|---|"]
     for ctrl, r in s["controllers"].items():
         lines.append(f"| {ctrl} | {r['passed']}/{r['runs']} | {_percent(r['rate'])} | "
-                     f"{_fmt(r['clopper_pearson_90'])} | {_fmt(r['clopper_pearson_95'])} | "
-                     f"{r['lower_bound_90'] * 100:.2f} % |")
+                     f"{_fmt(r['clopper_pearson'])} | {_fmt(r['clopper_pearson_95'])} | "
+                     f"{r['lower_bound'] * 100:.2f} % | {'yes' if r['meets_requirement'] else 'no'} |")
     for ctrl, r in s["controllers"].items():
         if r["errors"]:
             lines += ["", f"**{r['errors']} {ctrl} run(s) raised** and are counted in no rate above (neither passed "
@@ -282,7 +291,7 @@ def _write_report(spec: CampaignSpec, table: pa.Table, out: Path) -> Path:
     lines += [f"| `{d['key']}` | {d['dist']} {_args(d['args'])}{'' if d['op'] == 'auto' else ', op ' + d['op']} | "
               f"{d['flown_as']} | {_g(d['base_value'])} | {_g(d['box_flown'])} |" for d in s["dispersions"]]
     req = s["requirement"]
-    lines += ["", f"A requirement of {req['p'] * 100:.2f} % at {req['confidence'] * 100:.0f} % confidence needs "
+    lines += ["", f"A requirement of {req['p'] * 100:g} % at {req['confidence'] * 100:g} % confidence needs "
                   f"{req['failure_free_runs_needed']} failure-free runs (exact binomial).", ""]
     for ctrl, r in s["controllers"].items():
         lines += [f"## {ctrl}", "", "Failures by criterion: " +

@@ -33,11 +33,24 @@ def upper_bound(k: int, n: int, confidence: float) -> float:
     return 1.0 if k == n else float(_beta().ppf(confidence, k + 1, n - k))
 
 
-#: The confidence of a sequential campaign's bounds (one-sided).
-SEQUENTIAL_CONFIDENCE = 0.90
+#: The default requirement on a campaign's success rate: 99.73 % (3σ) of the runs pass.
+REQUIREMENT = 0.9973
+#: The default confidence of the bounds a requirement is judged by (one-sided; the two-sided
+#: interval reported beside them at the same level).
+CONFIDENCE = 0.90
 
 
-def sequential_verdict(k: int, n: int, p: float, confidence: float = SEQUENTIAL_CONFIDENCE) -> str | None:
+def check_level(name: str, value: object) -> float:
+    """A requirement or a confidence level: a number with 0 < value < 1 (not a bool); InputError
+    naming ``name`` (a Python argument or a command-line flag)."""
+    from runtime.errors import InputError
+
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < float(value) < 1.0:
+        raise InputError(f"{name} must satisfy 0 < {name} < 1 (a probability), got {value!r}")
+    return float(value)
+
+
+def sequential_verdict(k: int, n: int, p: float, confidence: float = CONFIDENCE) -> str | None:
     """A sequential campaign's verdict on a success-rate requirement ``p`` after k successes of n runs:
     "met" once the one-sided lower bound reaches p, "cannot be met" once the one-sided upper bound
     falls below it, None while neither holds."""

@@ -33,6 +33,7 @@ from runtime.campaign.engine import Evaluator
 from runtime.campaign.report import clopper_pearson
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec, Dispersion
+from runtime.campaign.statistics import CONFIDENCE
 from runtime.errors import InputError
 from runtime.sim.trim import NoTrimError, level_glide
 
@@ -131,9 +132,10 @@ def _worst(rows: list[dict[str, Any]], key: str) -> float:
 
 def envelope(spec: CampaignSpec | None, altitudes: np.ndarray, speeds: np.ndarray, out: Path, runs: int = 0,
              workers: int | None = None, scheduler: str | None = None,
-             names: Mapping[str, str] = validation.FLAGS) -> dict[str, Any]:
+             names: Mapping[str, str] = validation.FLAGS, confidence: float = CONFIDENCE) -> dict[str, Any]:
     """Fly the map; writes ``envelope.csv``, ``envelope.json``, ``envelope.md`` and the heat maps
-    (``names``: how the messages name the settings)."""
+    (``names``: how the messages name the settings; a campaign per point gives each cell its
+    two-sided Clopper-Pearson interval at ``confidence``)."""
     check_grid(altitudes, speeds, names)
     base_spec = default_spec() if spec is None else spec
     runs = validation.count(names["runs"], runs, 0, 10_000)
@@ -150,13 +152,15 @@ def envelope(spec: CampaignSpec | None, altitudes: np.ndarray, speeds: np.ndarra
     with Evaluator(gs, workers, scheduler) as ev:
         for ctrl in base_spec.controllers:
             rows = iter(_fly_points(ev, gs, flown, own, ctrl, runs > 0))
-            cells += [_cell(ctrl, p, None if p.alpha_deg is None else next(rows), runs > 0) for p in points]
+            cells += [_cell(ctrl, p, None if p.alpha_deg is None else next(rows), runs > 0, confidence)
+                      for p in points]
     out.mkdir(parents=True, exist_ok=True)
     _write_csv(out / "envelope.csv", cells)
     result = {"spec": base_spec.source if spec is not None else None, "vehicle": vehicle,
               "scenario": base_spec.scenario, "set": dict(base_spec.overrides), "altitudes_m": altitudes.tolist(),
               "speeds_m_s": speeds.tolist(),
-              "runs_per_point": per_point if runs else 1, "controllers": list(base_spec.controllers),
+              "runs_per_point": per_point if runs else 1, "confidence": confidence,
+              "controllers": list(base_spec.controllers),
               "points": len(points), "points_with_trim": len(flown),
               "pass_region": {c: sum(1 for x in cells if x["controller"] == c and x["passed"]) for c in
                               base_spec.controllers},
@@ -192,7 +196,8 @@ def _fly_points(ev: Evaluator, gs: CampaignSpec, flown: list[Point], own: np.nda
     return out
 
 
-def _cell(ctrl: str, p: Point, rows: list[dict[str, Any]] | None, campaign: bool) -> dict[str, Any]:
+def _cell(ctrl: str, p: Point, rows: list[dict[str, Any]] | None, campaign: bool,
+          confidence: float = CONFIDENCE) -> dict[str, Any]:
     """A map cell: the point, its trim and, where it was flown, its runs' summary (worst over them)."""
     cell: dict[str, Any] = {"controller": ctrl, "altitude_m": p.altitude, "speed_m_s": p.speed,
                             "trim": p.alpha_deg is not None, "trim_alpha_deg": p.alpha_deg, "no_trim_reason": p.reason}
@@ -210,12 +215,12 @@ def _cell(ctrl: str, p: Point, rows: list[dict[str, Any]] | None, campaign: bool
                  "status": flown[0]["status"] if not campaign else
                  f"{npass}/{len(flown)} passed" + (f", {raised} raised (counted in no rate)" if raised else "")})
     if campaign:
-        cell["clopper_pearson_90"] = list(clopper_pearson(npass, len(flown), 0.90))
+        cell["clopper_pearson"] = list(clopper_pearson(npass, len(flown), confidence))
     return cell
 
 
 def _write_csv(path: Path, cells: list[dict[str, Any]]) -> None:
-    keys = [k for k in cells[0] if k != "clopper_pearson_90"] if cells else []
+    keys = [k for k in cells[0] if k != "clopper_pearson"] if cells else []
     with path.open("w", newline="") as fh:
         w = csv.DictWriter(fh, keys, extrasaction="ignore")
         w.writeheader()

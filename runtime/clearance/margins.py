@@ -116,11 +116,12 @@ def spectral_radius_with_gain(lin: Linearisation, i: int, k: float) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(a + k * b @ c))))
 
 
-def operating_point(base: str, altitude: float, speed: float, controller: str = "neso"
+def operating_point(base: str | Path | scn.Scenario, altitude: float, speed: float, controller: str = "neso"
                     ) -> tuple[scn.Scenario, Array, Array, Array, float]:
-    """The scenario holding the trim at (altitude, speed) and the converged (x, loop state, controller
-    state) after :data:`SETTLE_S`, with the trim α [deg]. Raises NoTrimError where there is none."""
-    sc = scn.load(base).with_controller(controller)
+    """The scenario (a name, a file or a checked Scenario: its vehicle, plant parameters, loop and
+    gains) holding the trim at (altitude, speed) and the converged (x, loop state, controller state)
+    after :data:`SETTLE_S`, with the trim α [deg]. Raises NoTrimError where there is none."""
+    sc = (base if isinstance(base, scn.Scenario) else scn.load(base)).with_controller(controller)
     trim = level_glide(load_vehicle(sc.vehicle), altitude, speed)
     x = trim.state()
     sc = dataclasses.replace(sc, x0=x, command=x[ATTITUDE].copy(), step_time=0.0, md_form="constant",
@@ -137,7 +138,8 @@ def operating_point(base: str, altitude: float, speed: float, controller: str = 
     return sc, x, ls, s, math.degrees(trim.alpha)
 
 
-def linearise(base: str, altitude: float, speed: float, controller: str = "neso", name: str = "") -> Linearisation:
+def linearise(base: str | Path | scn.Scenario, altitude: float, speed: float, controller: str = "neso",
+              name: str = "") -> Linearisation:
     """The loop linearised at the trim of (altitude, speed) (see the module docstring)."""
     sc, x, ls, s, alpha = operating_point(base, altitude, speed, controller)
     f = interface.closed_loop_step_function(load_vehicle(sc.vehicle))
@@ -267,17 +269,29 @@ def points_of(altitude: str | None, speed: str | None, flag: str = "--") -> list
     return [(f"{h:g} m, {v:g} m/s", float(h), float(v)) for h in alt for v in spd]
 
 
-def margins_table(points: list[tuple[str, float, float]], out: Path, base: str = "nominal",
-                  controller: str = "neso", nichols: bool = True) -> dict[str, Any]:
-    """Margins at each (name, altitude, speed); a point without trim is kept and marked. Writes
-    ``margins.csv``, ``margins.json``, ``margins.md`` and (``nichols``) a Nichols plot per point."""
-    scn.load(base)  # a scenario that cannot be loaded is refused by name before anything is written
+def margins_table(points: list[tuple[str, float, float]], out: Path, base: str | Path = "nominal",
+                  controller: str = "neso", nichols: bool = True, overrides: dict[str, Any] | None = None,
+                  overrides_name: str = "--set") -> dict[str, Any]:
+    """Margins at each (name, altitude, speed) of the scenario ``base`` with ``overrides`` set
+    (scenario keys in the file's units, :func:`runtime.sim.document.overridden`: a changed vehicle,
+    ``plant.control_scale_x``, flies and is linearised as changed; ``overrides_name`` names them in
+    the messages); a point without trim is kept and marked. Writes ``margins.csv``, ``margins.json``,
+    ``margins.md`` and (``nichols``) a Nichols plot per point."""
+    from runtime.sim import document
+
+    # a scenario that cannot be loaded, or a change it refuses, is refused before anything is written
+    try:
+        sc = document.overridden(base, overrides) if overrides else scn.load(base)
+    except InputError as exc:
+        if not overrides:
+            raise
+        raise type(exc)(f"{overrides_name}: {exc}") from None
     out.mkdir(parents=True, exist_ok=True)
     reports: list[dict[str, Any]] = []
     figs: list[Path] = []
     for name, h, v in points:
         try:
-            lin = linearise(base, h, v, controller, name)
+            lin = linearise(sc, h, v, controller, name)
         except NoTrimError as exc:
             reports.append({"point": name, "altitude_m": h, "speed_m_s": v, "trim": False, "linearised": False,
                             "reason": str(exc)})
@@ -293,7 +307,7 @@ def margins_table(points: list[tuple[str, float, float]], out: Path, base: str =
 
             figs.append(nichols_figure([lin.loop(i) for i in range(3)], CHANNELS, name, EXCLUSION_DB, EXCLUSION_DEG,
                                        out / f"nichols_{h / 1000:g}km_{v:g}m_s.png"))
-    res = {"controller": controller, "base_scenario": base, "settle_s": SETTLE_S,
+    res = {"controller": controller, "base_scenario": str(base), "set": dict(overrides or {}), "settle_s": SETTLE_S,
            "exclusion_region": {"gain_dB": EXCLUSION_DB, "phase_deg": EXCLUSION_DEG}, "points": reports}
     strict_json.write(out / "margins.json", res)
     _write_csv(out / "margins.csv", reports)
@@ -324,7 +338,10 @@ def _write_csv(path: Path, reports: list[dict[str, Any]]) -> None:
 
 def _write_md(path: Path, res: dict[str, Any], figs: list[Path]) -> None:
     ex = res["exclusion_region"]
+    changed = "" if not res.get("set") else "Scenario `{}` with {}.".format(
+        res["base_scenario"], ", ".join(f"`{k} = {v!r}`" for k, v in res["set"].items()))
     lines = [f"# Linear margins ({res['controller']}, loop broken at each actuator input)", "",
+             *([changed, ""] if changed else []),
              f"Trim held for {res['settle_s']:g} s, then CasADi's exact Jacobian of the closed-loop step; "
              f"Nichols exclusion region ±{ex['gain_dB']:g} dB / ±{ex['phase_deg']:g}° around (−180°, 0 dB).", "",
              f"A point is settled when no linearised state changed by more than {SETTLED_TOL:g} over the last "

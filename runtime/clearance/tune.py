@@ -8,8 +8,9 @@ r_β (the paper gives r_γV and r_α only); ``shaping``, every parameter that sh
 authority-aware command filter's three (``cmd_governor``, not in the paper); ``governed``, both.
 Each candidate is flown on the spec's campaign (its first ``runs`` samples, the same samples and
 noise for every candidate: common random numbers, so candidates differ by their parameters alone);
-its score is the one-sided 90 % Clopper-Pearson lower bound of the success rate, ties broken by the
-median robustness. The candidates: the parameters in use (candidate 0) and a Latin hypercube over
+its score is the one-sided Clopper-Pearson lower bound of the success rate at the confidence (90 %
+by default), ties broken by the median robustness; each score says whether that bound meets the
+requirement (99.73 % by default). The candidates: the parameters in use (candidate 0) and a Latin hypercube over
 the box. The score does not weigh tracking: :mod:`runtime.clearance.variants` states the cost.
 
 The best candidate and the parameters in use are then flown on held-out samples: the spec with
@@ -36,7 +37,7 @@ from runtime.campaign.engine import Evaluator
 from runtime.campaign.runner import base_document, base_value, check_not_set_by, document_for
 from runtime.campaign.sampling import samples
 from runtime.campaign.spec import CampaignSpec, Dispersion
-from runtime.campaign.statistics import lower_bound
+from runtime.campaign.statistics import CONFIDENCE, REQUIREMENT, lower_bound
 from runtime.errors import InputError
 from runtime.sim import scenario as scn
 
@@ -147,18 +148,23 @@ def _or(v: float | None) -> float:
     return -math.inf if v is None else v
 
 
-def _score(rows: list[dict[str, Any]]) -> dict[str, Any]:
-    """A candidate's runs as a campaign counts them: the runs that raised apart (``raised``), in no rate."""
+def _score(rows: list[dict[str, Any]], requirement: float = REQUIREMENT, confidence: float = CONFIDENCE
+           ) -> dict[str, Any]:
+    """A candidate's runs as a campaign counts them: the runs that raised apart (``raised``), in no
+    rate; ``lower_bound`` one-sided at ``confidence``, ``meets_requirement`` whether it reaches
+    ``requirement``."""
     flown = [r for r in rows if not r.get("error")]
     k, n = sum(1 for r in flown if r["passed"]), len(flown)
     rob = np.array([float(r["robustness"]) for r in flown])
+    bound = lower_bound(k, n, confidence) if n else 0.0
     return {"passed": k, "runs": n, "raised": len(rows) - n, "rate": k / n if n else None,
-            "lower_bound_90": lower_bound(k, n, 0.90) if n else 0.0,
+            "lower_bound": bound, "meets_requirement": bound >= requirement,
             "median_robustness": float(np.median(rob)) if n else None}
 
 
 def _fly(spec: CampaignSpec, tunables: tuple[Tunable, ...], params: np.ndarray, runs: int,
-         controller: str, workers: int | None, scheduler: str | None) -> list[dict[str, Any]]:
+         controller: str, workers: int | None, scheduler: str | None, requirement: float = REQUIREMENT,
+         confidence: float = CONFIDENCE) -> list[dict[str, Any]]:
     """Each parameter set (rows of ``params``) on the spec's first ``runs`` samples: a score each."""
     ts = tuning_spec(spec, tunables)
     own = samples(dataclasses.replace(spec, runs=runs))
@@ -166,43 +172,47 @@ def _fly(spec: CampaignSpec, tunables: tuple[Tunable, ...], params: np.ndarray, 
     with Evaluator(ts, workers, scheduler) as ev:
         for p in params:
             vals = np.hstack((np.repeat(p[None, :], runs, axis=0), own))
-            out.append(_score(ev.rows(vals, controller)))
+            out.append(_score(ev.rows(vals, controller), requirement, confidence))
     return out
 
 
 def tune(spec: CampaignSpec, out: Path, n_candidates: int = 12, runs: int | None = None, controller: str = "neso",
          workers: int | None = None, scheduler: str | None = None,
-         tunables: tuple[Tunable, ...] = TUNABLES, names: Mapping[str, str] = validation.FLAGS) -> dict[str, Any]:
+         tunables: tuple[Tunable, ...] = TUNABLES, names: Mapping[str, str] = validation.FLAGS,
+         requirement: float = REQUIREMENT, confidence: float = CONFIDENCE) -> dict[str, Any]:
     """Search, pick, check on held-out samples; writes ``tune.json``, ``tune.md``, ``candidates.csv``
-    and ``tuned.toml`` into ``out``; returns the result (``names``: how the messages name the settings)."""
+    and ``tuned.toml`` into ``out``; returns the result (``names``: how the messages name the settings;
+    the scores' bounds at ``confidence``, judged against ``requirement``)."""
     if controller not in spec.controllers:
         raise InputError(f"{names['controller']} must be one of the spec's controllers {list(spec.controllers)}, "
                          f"got {controller!r}")
     n = validation.count(names["runs"], spec.runs if runs is None else runs, 1, 100_000)
     cands = candidates(spec, tunables, n_candidates, spec.seed)
-    train = _fly(spec, tunables, cands, n, controller, workers, scheduler)
-    best = max(range(len(cands)), key=lambda j: (train[j]["lower_bound_90"], _or(train[j]["median_robustness"]), -j))
+    train = _fly(spec, tunables, cands, n, controller, workers, scheduler, requirement, confidence)
+    best = max(range(len(cands)), key=lambda j: (train[j]["lower_bound"], _or(train[j]["median_robustness"]), -j))
     held_spec = dataclasses.replace(spec, seed=spec.seed + HELD_OUT_OFFSET)
-    held = _fly(held_spec, tunables, cands[[0, best]], n, controller, workers, scheduler)
+    held = _fly(held_spec, tunables, cands[[0, best]], n, controller, workers, scheduler, requirement, confidence)
     keys = [t[0] for t in tunables]
     doc = _tuned_document(spec, tunables, cands[best], controller)
     out.mkdir(parents=True, exist_ok=True)
     (out / "tuned.toml").write_text(scn.to_toml(doc))
     res = {"spec": spec.source, "scenario_in_use": spec.scenario, "set": dict(spec.overrides), "controller": controller,
-           "runs": n,
+           "runs": n, "requirement": {"p": requirement, "confidence": confidence},
            "candidates": len(cands),
            "tunables": [{"key": t[0], "lo": t[1], "hi": t[2], "integer": t[3]} for t in tunables],
            "in_use": dict(zip(keys, cands[0].tolist())), "tuned": dict(zip(keys, cands[best].tolist())),
            "best_candidate": best, "training": {"in_use": train[0], "tuned": train[best]},
            "held_out": {"seed": held_spec.seed, "in_use": held[0], "tuned": held[1]},
-           "improved_held_out": held[1]["lower_bound_90"] > held[0]["lower_bound_90"],
+           "improved_held_out": held[1]["lower_bound"] > held[0]["lower_bound"],
            "scenario": str(out / "tuned.toml")}
     strict_json.write(out / "tune.json", res)
     with (out / "candidates.csv").open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["candidate", *keys, "passed", "runs", "rate", "lower_bound_90", "median_robustness"])
+        w.writerow(["candidate", *keys, "passed", "runs", "rate", "lower_bound", "meets_requirement",
+                    "median_robustness"])
         for j, (c, s) in enumerate(zip(cands, train)):
-            w.writerow([j, *c.tolist(), s["passed"], s["runs"], s["rate"], s["lower_bound_90"], s["median_robustness"]])
+            w.writerow([j, *c.tolist(), s["passed"], s["runs"], s["rate"], s["lower_bound"], s["meets_requirement"],
+                        s["median_robustness"]])
     _write_md(out / "tune.md", res)
     return res
 
@@ -223,18 +233,23 @@ def _write_md(path: Path, res: dict[str, Any]) -> None:
     def row(name: str, s: dict[str, Any]) -> str:
         rate = strict_json.shown(None if s["rate"] is None else s["rate"] * 100, ".1f")
         raised = f" ({s['raised']} raised, counted in no rate)" if s["raised"] else ""
-        return (f"| {name} | {s['passed']}/{s['runs']}{raised} | {rate} % | {s['lower_bound_90'] * 100:.2f} % | "
-                f"{strict_json.shown(s['median_robustness'])} |")
+        return (f"| {name} | {s['passed']}/{s['runs']}{raised} | {rate} % | {s['lower_bound'] * 100:.2f} % | "
+                f"{'yes' if s['meets_requirement'] else 'no'} | {strict_json.shown(s['median_robustness'])} |")
+
+    req = res["requirement"]
+    c = f"{req['confidence'] * 100:g} %"
 
     lines = [f"# Tuning of {len(res['tunables'])} controller parameters ({res['controller']}, spec "
              f"`{Path(res['spec']).stem}`, base scenario `{res['scenario_in_use']}`)", "",
              f"{res['candidates']} candidates (the parameters in use, then a Latin hypercube) on {res['runs']} runs "
-             "each; score: the one-sided 90 % Clopper-Pearson lower bound of the success rate.", "",
+             f"each; score: the one-sided {c} Clopper-Pearson lower bound of the success rate; the requirement "
+             f"{req['p'] * 100:g} % at {c}.", "",
              "| parameter | in use | tuned | box |", "|---|---|---|---|"]
     for t in res["tunables"]:
         lines.append(f"| `{t['key']}` | {res['in_use'][t['key']]:g} | {res['tuned'][t['key']]:g} | "
                      f"[{t['lo']:g}, {t['hi']:g}]{' (integer)' if t['integer'] else ''} |")
-    lines += ["", "| set | passed | rate | lower bound (90 %) | median robustness |", "|---|---|---|---|---|",
+    lines += ["", f"| set | passed | rate | lower bound ({c}) | meets {req['p'] * 100:g} % | median robustness |",
+              "|---|---|---|---|---|---|",
               row("training, in use", res["training"]["in_use"]), row("training, tuned", res["training"]["tuned"]),
               row(f"held-out (seed {res['held_out']['seed']}), in use", res["held_out"]["in_use"]),
               row(f"held-out (seed {res['held_out']['seed']}), tuned", res["held_out"]["tuned"]), "",

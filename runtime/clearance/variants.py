@@ -5,7 +5,8 @@ configuration, the authority-aware ``governed`` one, a ``tuned.toml`` written by
 the base scenario of the same campaign spec, so every variant flies the same dispersion samples
 and the same noise (common random numbers: the variants differ by their scenario alone), with an
 optional other root seed for samples none of them was chosen on. Per variant: the campaign's
-passes, rate and one-sided 90 % Clopper-Pearson lower bound against the requirement, the failures
+passes, rate and one-sided Clopper-Pearson lower bound (at the confidence, 90 % by default) against
+the requirement (99.73 % by default), the failures
 by criterion, and the tracking cost in the variant's own undispersed manoeuvre (rise and settling
 times of the bank and of α, the sideslip peak, the largest deflection), beside the first variant's.
 
@@ -24,6 +25,7 @@ from runtime import strict_json, validation
 from runtime.campaign import engine, report
 from runtime.campaign.runner import base_scenario, check_spec
 from runtime.campaign.spec import CampaignSpec
+from runtime.campaign.statistics import CONFIDENCE, REQUIREMENT
 from runtime.errors import InputError
 from runtime.sim import scenario as scn
 
@@ -31,8 +33,6 @@ from runtime.sim import scenario as scn
 COST: tuple[tuple[str, str], ...] = (
     ("bank_rise_time_s", "s"), ("bank_settling_time_s", "s"), ("alpha_rise_time_s", "s"),
     ("alpha_settling_time_s", "s"), ("sideslip_peak_deg", "deg"), ("max_deflection_deg", "deg"))
-#: The requirement the verdict is stated against: success rate, one-sided confidence.
-REQUIREMENT = 0.9973
 
 
 def check_variants(scenarios: list[str], flag: str = "--scenario") -> list[str]:
@@ -60,9 +60,11 @@ def _cost(spec: CampaignSpec, controller: str) -> dict[str, Any]:
 
 def compare(spec: CampaignSpec, scenarios: list[str], out: Path, controller: str = "neso",
             workers: int | None = None, scheduler: str | None = None,
-            names: Mapping[str, str] = validation.FLAGS) -> dict[str, Any]:
+            names: Mapping[str, str] = validation.FLAGS, requirement: float = REQUIREMENT,
+            confidence: float = CONFIDENCE) -> dict[str, Any]:
     """Fly ``spec`` on each scenario of ``scenarios`` (same samples), write the comparison; returns it
-    (``names``: how the messages name the settings)."""
+    (``names``: how the messages name the settings; each variant's ``lower_bound`` is one-sided at
+    ``confidence``, ``meets_requirement`` whether it reaches ``requirement``)."""
     stems = check_variants(scenarios, names["scenarios"])
     if controller not in spec.controllers:
         raise InputError(f"{names['controller']} must be one of the spec's controllers {list(spec.controllers)}, "
@@ -76,14 +78,14 @@ def compare(spec: CampaignSpec, scenarios: list[str], out: Path, controller: str
     rows = []
     for name, sc, vs in zip(stems, scenarios, specs):
         table = engine.run_campaign(vs, out / name, workers, scheduler)
-        s = report.summary(vs, table)["controllers"][controller]
+        s = report.summary(vs, table, requirement, confidence)["controllers"][controller]
         rows.append({"variant": name, "scenario": sc, "passed": s["passed"], "runs": s["runs"], "rate": s["rate"],
                      "raised": s["errors"],
-                     "lower_bound_90": s["lower_bound_90"], "meets_requirement": s["lower_bound_90"] >= REQUIREMENT,
+                     "lower_bound": s["lower_bound"], "meets_requirement": s["meets_requirement"],
                      "failures_by_criterion": s["failures_by_criterion"], "nominal": _cost(vs, controller)})
     res = {"spec": spec.source, "seed": spec.seed, "runs": spec.runs, "set": dict(spec.overrides),
            "controller": controller,
-           "requirement": {"p": REQUIREMENT, "confidence": 0.9}, "variants": rows}
+           "requirement": {"p": requirement, "confidence": confidence}, "variants": rows}
     out.mkdir(parents=True, exist_ok=True)
     strict_json.write(out / "variants.json", res)
     (out / "variants.md").write_text(markdown(res))
@@ -107,14 +109,16 @@ def markdown(res: dict[str, Any]) -> str:
         f"`{k} = {v!r}`" for k, v in res["set"].items()) + "."
     lines = [f"Spec `{Path(res['spec']).stem}`, root seed {res['seed']}, {res['runs']} runs per variant, the same "
              f"samples for every variant; controller {res['controller']}; requirement "
-             f"{res['requirement']['p'] * 100:g} % at one-sided 90 % confidence.{changed}", "",
-             "| variant | passed | rate | lower bound (90 %) | meets | failures by criterion |",
+             f"{res['requirement']['p'] * 100:g} % at one-sided {res['requirement']['confidence'] * 100:g} % "
+             f"confidence.{changed}", "",
+             f"| variant | passed | rate | lower bound ({res['requirement']['confidence'] * 100:g} %) | meets | "
+             "failures by criterion |",
              "|---|---|---|---|---|---|"]
     for r in res["variants"]:
         fails = ", ".join(f"{k} {v}" for k, v in r["failures_by_criterion"].items() if v) or "none"
         lines.append(f"| `{r['variant']}` | {r['passed']}/{r['runs']}{_raised(r)} | "
                      f"{strict_json.shown(r['rate'] * 100 if r['runs'] else None, '.2f')} % | "
-                     f"{r['lower_bound_90'] * 100:.3f} % | {'yes' if r['meets_requirement'] else 'no'} | {fails} |")
+                     f"{r['lower_bound'] * 100:.3f} % | {'yes' if r['meets_requirement'] else 'no'} | {fails} |")
     lines += ["", "Tracking cost in each variant's undispersed manoeuvre:", "",
               "| variant | " + " | ".join(k + (" (x / y / z)" if k == "max_deflection_deg" else "") for k, _ in COST)
               + " |", "|---|" + "---|" * len(COST)]

@@ -46,6 +46,31 @@ def add_base_options(p: argparse.ArgumentParser, scenario: bool = True) -> None:
                         "plant.control_scale_y=0.7 or actuator.tau_s=0.02; every run flies it")
 
 
+def add_requirement_options(p: argparse.ArgumentParser, requirement: bool = True, until_bound: bool = False) -> None:
+    """``--requirement P`` (the success rate judged; ``requirement``: the command judges one) and
+    ``--confidence C`` (the confidence of the Clopper-Pearson bounds), for every command that states
+    such bounds (``until_bound``: the command has ``--until-bound``, whose P is the default)."""
+    from runtime.campaign.statistics import CONFIDENCE, REQUIREMENT
+
+    if requirement:
+        p.add_argument("--requirement", type=float, default=None, metavar="P",
+                       help=f"the success rate required, 0 < P < 1 (default {REQUIREMENT:g}"
+                            + (", or --until-bound's P)" if until_bound else ")"))
+    p.add_argument("--confidence", type=float, default=CONFIDENCE, metavar="C",
+                   help=f"the confidence of the Clopper-Pearson bounds, 0 < C < 1 (default {CONFIDENCE:g})")
+
+
+def levels(args: argparse.Namespace) -> tuple[float, float]:
+    """(requirement, confidence) from ``--requirement`` (default: ``--until-bound``'s P where the
+    command has it, else :data:`runtime.campaign.statistics.REQUIREMENT`) and ``--confidence``,
+    each refused by its flag unless 0 < value < 1."""
+    from runtime.campaign.statistics import REQUIREMENT, check_level
+
+    req = args.requirement if args.requirement is not None else getattr(args, "until_bound", None)
+    return (check_level("--requirement", REQUIREMENT if req is None else req),
+            check_level("--confidence", args.confidence))
+
+
 def with_base(spec: Any, scenario: str | None, seed: int | None, sets: list[str] | None = None) -> Any:
     """``spec`` on another base scenario (``--scenario``), with changes to it (``--set``) or another
     root seed (``--seed``: held-out samples), checked again; the campaign's identity changes with each."""
@@ -73,32 +98,38 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     from runtime.campaign import engine, report, statistics
 
     spec = with_base(spec_and_engine(args), args.scenario, args.seed, args.set)
+    if args.until_bound is not None:
+        statistics.check_level("--until-bound", args.until_bound)
+    requirement, confidence = levels(args)
     out = validation.output_dir("--out", args.out)
     with engine.folder_lock(out):  # the whole command: no other writer between the runs and the report
-        table, path = _fly_and_report(args, spec, out)
-    s = report.summary(spec, table)
+        table, path = _fly_and_report(args, spec, out, requirement, confidence)
+    s = report.summary(spec, table, requirement, confidence)
     if args.until_bound is not None:
         for r in s["controllers"].values():  # the summary counts a run that raised apart: no success, no failure
-            verdict = statistics.sequential_verdict(r["passed"], r["runs"], args.until_bound) or \
+            verdict = statistics.sequential_verdict(r["passed"], r["runs"], args.until_bound, confidence) or \
                 "undecided at the spec's runs"
-            r["until_bound"] = {"p": args.until_bound, "runs": r["runs"], "errors": r["errors"], "verdict": verdict}
+            r["until_bound"] = {"p": args.until_bound, "confidence": confidence, "runs": r["runs"],
+                                "errors": r["errors"], "verdict": verdict}
     if args.json:
         print(strict_json.dumps(s))
     else:
+        c = f"{confidence * 100:g} %"
         for ctrl, r in s["controllers"].items():
-            lo, hi = r["clopper_pearson_90"]
+            lo, hi = r["clopper_pearson"]
             verdict = ""
             if "until_bound" in r:
-                verdict = (f"; requirement {args.until_bound * 100:g} % at 90 %: {r['until_bound']['verdict']} "
-                           f"(one-sided lower bound {r['lower_bound_90'] * 100:.2f} %)")
+                verdict = (f"; requirement {args.until_bound * 100:g} % at {c}: {r['until_bound']['verdict']} "
+                           f"(one-sided lower bound {r['lower_bound'] * 100:.2f} %)")
             rate = "no run flown to its end" if not r["runs"] else (
-                f"{r['rate'] * 100:.1f} %, 90 % interval [{lo * 100:.1f}, {hi * 100:.1f}] %")
+                f"{r['rate'] * 100:.1f} %, {c} interval [{lo * 100:.1f}, {hi * 100:.1f}] %")
             print(f"{ctrl}: {r['passed']}/{r['runs']} passed ({rate}){verdict}")
         print(f"table {out / engine.TABLE}, report {path}")
     return errors_said(s)
 
 
-def _fly_and_report(args: argparse.Namespace, spec: Any, out: Any) -> tuple[Any, Any]:
+def _fly_and_report(args: argparse.Namespace, spec: Any, out: Any, requirement: float, confidence: float
+                    ) -> tuple[Any, Any]:
     """The campaign flown into ``out`` (a progress bar on a terminal) and its report written: the
     table and the report's path."""
     from runtime.campaign import engine, report
@@ -116,11 +147,11 @@ def _fly_and_report(args: argparse.Namespace, spec: Any, out: Any) -> tuple[Any,
             bar.refresh()
 
     try:
-        table = engine.run_campaign(spec, out, args.workers, args.scheduler, progress, args.until_bound)
+        table = engine.run_campaign(spec, out, args.workers, args.scheduler, progress, args.until_bound, confidence)
     finally:
         if bar is not None:
             bar.close()
-    return table, report.write_report(spec, table, out)
+    return table, report.write_report(spec, table, out, requirement, confidence)
 
 
 def errors_said(s: dict[str, Any]) -> int:
@@ -143,9 +174,12 @@ def cmd_rate_sweep(args: argparse.Namespace) -> int:
         durations = [float(v) for v in args.durations.split(",")]
     except ValueError:
         raise InputError(f"--durations must be comma-separated seconds, got {args.durations!r}") from None
+    targets = rate_sweep.parse_targets(args.param)
+    requirement, confidence = levels(args)
+    rate_sweep.check_sweep(spec, durations, args.start)
     out = validation.output_dir("--out", args.out)
-    res = rate_sweep.sweep(spec, rate_sweep.parse_targets(args.param), durations, args.start, out, args.workers,
-                           args.scheduler)
+    res = rate_sweep.sweep(spec, targets, durations, args.start, out, args.workers, args.scheduler, None,
+                           requirement, confidence)
     if args.json:
         print(strict_json.dumps(res))
     else:
@@ -163,8 +197,9 @@ def add_parsers(sub: Any) -> None:
     add_base_options(c)
     c.add_argument("--seed", type=int, default=None, help="another root seed: samples the spec was not chosen on")
     c.add_argument("--until-bound", type=float, default=None, metavar="P",
-                   help="stop once every controller's one-sided 90 %% Clopper-Pearson lower bound reaches P "
-                        "(met) or its upper bound falls below P (cannot be met), e.g. 0.9973")
+                   help="stop once every controller's one-sided Clopper-Pearson lower bound (at --confidence) "
+                        "reaches P (met) or its upper bound falls below P (cannot be met), e.g. 0.9973")
+    add_requirement_options(c, until_bound=True)
     add_engine_options(c)
     c.set_defaults(func=cmd_campaign)
     r = sub.add_parser("rate-sweep", help="a campaign with plant parameters ramped at increasing rates")
@@ -176,5 +211,6 @@ def add_parsers(sub: Any) -> None:
     r.add_argument("--start", type=float, default=5.0, help="when the ramps start [s] (default 5)")
     r.add_argument("--runs", type=int, default=None, help="runs per controller and duration (default: the spec's)")
     add_base_options(r, scenario=False)
+    add_requirement_options(r)
     add_engine_options(r)
     r.set_defaults(func=cmd_rate_sweep)

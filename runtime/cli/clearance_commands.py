@@ -14,7 +14,9 @@ from runtime import strict_json, validation
 from runtime.cli.campaign_commands import (
     add_base_options,
     add_engine_options,
+    add_requirement_options,
     check_engine_options,
+    levels,
     spec_and_engine,
     with_base,
 )
@@ -55,11 +57,12 @@ def cmd_envelope(args: argparse.Namespace) -> int:
 
     alt, spd = envelope.grid(args.altitude, args.speed)
     check_engine_options(args)
+    confidence = levels(args)[1]
     spec = runner.load(args.spec) if args.spec else None
     if args.scenario is not None or args.set:
         spec = with_base(spec if spec is not None else envelope.default_spec(), args.scenario, None, args.set)
     out = validation.output_dir("--out", args.out)
-    res = envelope.envelope(spec, alt, spd, out, args.runs, args.workers, args.scheduler)
+    res = envelope.envelope(spec, alt, spd, out, args.runs, args.workers, args.scheduler, confidence=confidence)
     if args.json:
         print(strict_json.dumps({k: v for k, v in res.items() if k != "cells"}))
     else:
@@ -76,10 +79,13 @@ def cmd_margins(args: argparse.Namespace) -> int:
 
     if args.controller not in CONTROLLERS:
         raise InputError(f"--controller must be one of {list(CONTROLLERS)}, got {args.controller!r}")
+    from runtime.cli.closed_loop_commands import set_options
+
     points = margins.points_of(args.altitude, args.speed)
+    overrides = set_options(args.set)
     out = validation.output_dir("--out", args.out)
     res = margins.margins_table(points, out, args.scenario, args.controller,
-                                nichols=args.altitude is None or args.nichols)
+                                nichols=args.altitude is None or args.nichols, overrides=overrides)
     if args.json:
         print(strict_json.dumps(res))
     else:
@@ -95,8 +101,10 @@ def cmd_tune(args: argparse.Namespace) -> int:
     spec = with_base(spec_and_engine(args), args.scenario, None, args.set)
     check_candidates(args.candidates)
     tunables = tune.tunable_set(args.parameters)
+    requirement, confidence = levels(args)
     out = validation.output_dir("--out", args.out)
-    res = tune.tune(spec, out, args.candidates, None, args.controller, args.workers, args.scheduler, tunables)
+    res = tune.tune(spec, out, args.candidates, None, args.controller, args.workers, args.scheduler, tunables,
+                    requirement=requirement, confidence=confidence)
     if args.json:
         print(strict_json.dumps(res))
     else:
@@ -110,8 +118,10 @@ def cmd_variants(args: argparse.Namespace) -> int:
 
     spec = with_base(spec_and_engine(args), None, args.seed, args.set)
     variants.check_variants(args.scenario)
+    requirement, confidence = levels(args)
     out = validation.output_dir("--out", args.out)
-    res = variants.compare(spec, args.scenario, out, args.controller, args.workers, args.scheduler)
+    res = variants.compare(spec, args.scenario, out, args.controller, args.workers, args.scheduler,
+                           requirement=requirement, confidence=confidence)
     if args.json:
         print(strict_json.dumps(res))
     else:
@@ -162,14 +172,16 @@ def add_parsers(sub: Any) -> None:
     e.add_argument("--out", required=True, metavar="DIR")
     e.add_argument("--runs", type=int, default=0, help="a campaign of the spec's first N samples per point")
     add_base_options(e)
+    add_requirement_options(e, requirement=False)
     add_engine_options(e)
-    e.set_defaults(func=cmd_envelope)
+    e.set_defaults(func=cmd_envelope, requirement=None)
     m = sub.add_parser("margins", help="linear margins at trim points, the loop broken at each actuator")
     m.add_argument("--altitude", default=None, metavar="LO:HI:N", help="a grid's altitudes [m] (with --speed)")
     m.add_argument("--speed", default=None, metavar="LO:HI:N", help="a grid's speeds [m/s] (with --altitude)")
     m.add_argument("--scenario", default="nominal", help="the scenario whose loop, gains and disturbance are used")
     m.add_argument("--controller", default="neso", help="neso or backstepping (default neso)")
     m.add_argument("--nichols", action="store_true", help="Nichols plots for every grid point too")
+    add_base_options(m, scenario=False)  # --scenario above: margins' own default (nominal)
     m.add_argument("--out", required=True, metavar="DIR")
     m.add_argument("--json", action="store_true", help="print the result as JSON")
     m.set_defaults(func=cmd_margins)
@@ -183,6 +195,7 @@ def add_parsers(sub: Any) -> None:
                    help="the parameters tuned: open (N, h0, r_beta; default), shaping (every command-shaping "
                         "parameter), governor (the authority-aware command filter's) or governed (both)")
     add_base_options(t)
+    add_requirement_options(t)
     add_engine_options(t)
     t.set_defaults(func=cmd_tune)
     v = sub.add_parser("variants", help="controller configurations side by side on the same campaign samples, "
@@ -195,6 +208,7 @@ def add_parsers(sub: Any) -> None:
     v.add_argument("--seed", type=int, default=None, help="another root seed: samples no variant was chosen on")
     v.add_argument("--controller", default="neso", help="the controller flown (default neso)")
     add_base_options(v, scenario=False)  # each --scenario is a variant; --set changes every one of them
+    add_requirement_options(v)
     add_engine_options(v)
     v.set_defaults(func=cmd_variants)
     r = sub.add_parser("rare-event", help="a controller's failure probability under a spec by subset simulation "

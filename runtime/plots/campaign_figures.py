@@ -151,15 +151,16 @@ def certificate_figure(table: pa.Table, spec: Any, out: Path) -> list[Path]:
 
 
 def rate_sweep_figure(result: dict[str, Any], path: Path) -> Path:
-    """Success rate (with its 90 % interval) against the ramp duration, one line per controller, and
+    """Success rate (with its two-sided interval at the result's confidence) against the ramp
+    duration, one line per controller, and
     dashed the share of its runs whose ḋ stayed within Theorem 1's dv."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for ctrl in sorted({r["controller"] for r in result["rows"]}):
         rows = sorted((r for r in result["rows"] if r["controller"] == ctrl), key=lambda r: r["duration_s"])
         d = np.array([r["duration_s"] for r in rows])
         rate = np.array([r["rate"] for r in rows]) * 100
-        lo = np.array([r["clopper_pearson_90"][0] for r in rows]) * 100
-        hi = np.array([r["clopper_pearson_90"][1] for r in rows]) * 100
+        lo = np.array([r["clopper_pearson"][0] for r in rows]) * 100
+        hi = np.array([r["clopper_pearson"][1] for r in rows]) * 100
         line = ax.errorbar(d, rate, yerr=[rate - lo, hi - rate], marker="o", capsize=3, label=ctrl)
         inside = np.array([min(r["inside_design_dv"].values(), default=np.nan) for r in rows]) * 100
         ax.plot(d, inside, ls="--", marker="s", color=line[0].get_color(),

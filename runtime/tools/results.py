@@ -79,13 +79,13 @@ def _campaign_rows(name: str, runs: int) -> tuple[list[str], float, Any]:
     wall = time.perf_counter() - t0
     out = []
     for ctrl, s in c.summary["controllers"].items():
-        lo, hi = s["clopper_pearson_90"]
+        lo, hi = s["clopper_pearson"]
         fails = ", ".join(f"{k} {v}" for k, v in s["failures_by_criterion"].items() if v)
         drivers = ", ".join(f"`{d['quantity']}` ({d['strength']:.2f})" for d in s["drivers"][:3]) or "-"
         nf = s["runs"] - s["passed"]
         caveat = f" (from {nf} failures: too few to rank)" if 0 < nf < report.MIN_FAILURES_TO_RANK else ""
         out.append(f"| `{name}` | {ctrl} | {s['passed']}/{s['runs']} | [{lo * 100:.2f}, {hi * 100:.2f}] % | "
-                   f"{s['lower_bound_90'] * 100:.2f} % | {fails or '-'} | {drivers}{caveat} |")
+                   f"{s['lower_bound'] * 100:.2f} % | {fails or '-'} | {drivers}{caveat} |")
     return out, wall, c
 
 
@@ -125,7 +125,7 @@ def composed_base_section(runs: int) -> list[str]:
         c = runtime.run_campaign(spec)
     r = c.summary["controllers"]["neso"]
     d = next(x for x in c.summary["dispersions"] if x["key"] == "plant.control_scale_y")
-    lo, hi = r["clopper_pearson_90"]
+    lo, hi = r["clopper_pearson"]
     flown = c.table["plant.control_scale_y"]
     return ["### A user's base scenario composed with the dispersions", "",
             f"`standard` ({runs} runs, NESO) on the nominal case with a rudder 30 % weaker (`[plant] control_scale_y = "
@@ -235,7 +235,7 @@ def failure_section(table: Any, runs: int) -> list[str]:
             f"{passed.d2_estimate_error_peak_y.median():.3g} rad/s². The passed runs' rudder peak: {peaks(passed)} "
             f"(its limit {limit:g} deg).", "",
             f"The same {runs} samples with `cleared` (r_γV = 4°/s²): {c['passed']}/{c['runs']} passed, one-sided "
-            f"90 % lower bound {c['lower_bound_90'] * 100:.2f} %; the rudder peak of its passed runs: {peaks(cp)}.",
+            f"90 % lower bound {c['lower_bound'] * 100:.2f} %; the rudder peak of its passed runs: {peaks(cp)}.",
             ""]
 
 
@@ -386,10 +386,10 @@ def clearance_section(quick: bool) -> list[str]:
               f"{wall:.0f} s)", "",
               "Values in use → tuned: "
               + ", ".join(f"`{k}` {tn['in_use'][k]:.4g} → {v:.4g}" for k, v in tn["tuned"].items())
-              + f". Training lower bound (90 %): {tr['in_use']['lower_bound_90'] * 100:.2f} % → "
-              f"{tr['tuned']['lower_bound_90'] * 100:.2f} %. Held-out (seed {h['seed']}): "
+              + f". Training lower bound (90 %): {tr['in_use']['lower_bound'] * 100:.2f} % → "
+              f"{tr['tuned']['lower_bound'] * 100:.2f} %. Held-out (seed {h['seed']}): "
               f"{h['in_use']['passed']}/{h['in_use']['runs']} → {h['tuned']['passed']}/{h['tuned']['runs']}, lower "
-              f"bound {h['in_use']['lower_bound_90'] * 100:.2f} % → {h['tuned']['lower_bound_90'] * 100:.2f} %.", ""]
+              f"bound {h['in_use']['lower_bound'] * 100:.2f} % → {h['tuned']['lower_bound'] * 100:.2f} %.", ""]
     return lines
 
 
@@ -441,7 +441,7 @@ def cleared_section(quick: bool) -> list[str]:
     for name in ("nominal", "cleared"):
         spec = dataclasses.replace(rea, scenario=name, runs=runs // 2, controllers=("neso",))
         r = runtime.run_campaign(spec).summary["controllers"]["neso"]
-        lo, hi = r["clopper_pearson_90"]
+        lo, hi = r["clopper_pearson"]
         fails = ", ".join(f"{k} {v}" for k, v in r["failures_by_criterion"].items() if v) or "-"
         lines.append(f"| {'paper' if name == 'nominal' else 'cleared'} | {r['passed']}/{r['runs']} | "
                      f"[{lo * 100:.2f}, {hi * 100:.2f}] % | {fails} |")

@@ -51,7 +51,7 @@ if __name__ == "__main__":
             res = runtime.run_campaign(spec, scheduler=cl.scheduler_address, out=sys.argv[3])
     r = res.summary["controllers"]["neso"]
     print(json.dumps({"wall_s": time.perf_counter() - t0, "passed": r["passed"], "runs": r["runs"],
-                      "clopper_pearson_90": r["clopper_pearson_90"]}))
+                      "clopper_pearson": r["clopper_pearson"]}))
 """
 
 
@@ -181,7 +181,7 @@ def markdown(res: dict[str, Any]) -> str:
              "|---|---|---|---|---|---|---|"]
     for engine in ("local", "dask"):
         r = res[engine]
-        lo, hi = r["clopper_pearson_90"]
+        lo, hi = r["clopper_pearson"]
         top = max(p["peak_rss_mb"] for p in r["processes"])
         lines.append(f"| {engine} | {r['wall_s']:.0f} s | {r['runs'] / r['wall_s']:.0f} | "
                      f"{r['passed']:,}/{r['runs']:,} | [{lo * 100:.2f}, {hi * 100:.2f}] % | {top:.0f} MB | "

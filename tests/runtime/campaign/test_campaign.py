@@ -489,7 +489,7 @@ def test_a_sequential_campaign_stops_each_controller_at_its_verdict_and_resumes_
     s = json.loads(capsys.readouterr().out)["controllers"]
     # neso passes these runs and backstepping fails them: with no failure (no success) the one-sided 90 %
     # bound crosses 0.5 after 4 runs, so both stop well before the spec's 40
-    assert s["neso"]["until_bound"]["verdict"] == "met" and s["neso"]["lower_bound_90"] >= 0.5
+    assert s["neso"]["until_bound"]["verdict"] == "met" and s["neso"]["lower_bound"] >= 0.5
     assert s["backstepping"]["until_bound"]["verdict"] == "cannot be met"
     assert 4 <= s["neso"]["runs"] < 40 and 4 <= s["backstepping"]["runs"] < 40
     before = pq.read_table(out / engine.TABLE).num_rows

@@ -193,7 +193,7 @@ def test_runs_that_raised_are_counted_apart_from_the_rate(tmp_path: Path, monkey
     prog = json.loads((out / engine.PROGRESS).read_text())
     neso = prog["controllers"]["neso"]
     assert neso["errors"] == len(raised) and neso["runs"] == len(passed) and neso["passed"] == sum(passed)
-    assert neso["clopper_pearson_90"] == list(clopper_pearson(sum(passed), len(passed), 0.90))
+    assert neso["clopper_pearson"] == list(clopper_pearson(sum(passed), len(passed), 0.90))
     assert prog["runs_done"] == 6
     seq = engine.Sequential(spec, 0.5, [("neso", None)] * 3 + [("neso", True)] * 2)
     assert seq.counts["neso"] == [2, 2] and seq.errors["neso"] == 3

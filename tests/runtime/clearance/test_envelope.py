@@ -99,7 +99,7 @@ def test_a_campaign_per_point_gives_each_trimmed_point_its_rate_and_interval(tmp
     assert res["runs_per_point"] == 3 and flown and all(c["runs"] == 3 for c in flown)
     for c in flown:
         assert c["success_rate"] == c["passed_runs"] / 3 and c["passed"] == (c["passed_runs"] == 3)
-        lo, hi = c["clopper_pearson_90"]
+        lo, hi = c["clopper_pearson"]
         assert lo <= c["success_rate"] <= hi
     assert any(not c["trim"] for c in res["cells"])  # 50 km at 3000 m/s has none
     # without --runs the spec's dispersions are not flown: one flight of the base scenario per point

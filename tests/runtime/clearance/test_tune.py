@@ -64,13 +64,13 @@ def test_tune_scores_the_campaign_as_it_is_first_and_checks_on_held_out_samples(
         for key, lo, hi, integer in tune.TUNABLES:
             assert lo <= float(c[key]) <= hi and (not integer or float(c[key]).is_integer())
     best = cands[res["best_candidate"]]
-    assert float(best["lower_bound_90"]) == max(float(c["lower_bound_90"]) for c in cands)
+    assert float(best["lower_bound"]) == max(float(c["lower_bound"]) for c in cands)
     # the held-out check: another seed, the in-use parameters again and the tuned ones
     assert res["held_out"]["seed"] == spec.seed + 1
     held_table = engine.run_campaign(dataclasses.replace(spec, seed=spec.seed + 1), tmp_path / "h", workers=1)
     assert res["held_out"]["in_use"]["passed"] == sum(held_table.column("passed").to_pylist())
-    assert res["improved_held_out"] == (res["held_out"]["tuned"]["lower_bound_90"] >
-                                        res["held_out"]["in_use"]["lower_bound_90"])
+    assert res["improved_held_out"] == (res["held_out"]["tuned"]["lower_bound"] >
+                                        res["held_out"]["in_use"]["lower_bound"])
     # the tuned scenario flies the tuned values
     sc = load(out / "tuned.toml")
     assert sc.params[cp.OFFSET["window"]] == res["tuned"]["controller_params.window_samples"]

@@ -29,7 +29,7 @@ def test_variants_fly_the_same_samples_and_report_each_ones_campaign_and_cost(tm
         t = tables[v["variant"]]
         assert v["runs"] == t.num_rows == 4
         assert v["passed"] == sum(t.column("passed").to_pylist())
-        assert v["meets_requirement"] == (v["lower_bound_90"] >= 0.9973)
+        assert v["meets_requirement"] == (v["lower_bound"] >= 0.9973)
         _, _, metrics = fly_scenario(v["scenario"], "neso", "run", None)
         assert v["nominal"]["bank_rise_time_s"] == metrics["bank_rise_time_s"]
     # common random numbers: both variants fly the same dispersion samples

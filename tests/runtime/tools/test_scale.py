@@ -46,7 +46,7 @@ def test_tables_of_other_lengths_or_columns_differ(tmp_path: Path) -> None:
 def test_the_page_gives_the_machines_speed_before_between_and_after(lib: object) -> None:
     t = scale.summary_call_s(5)
     assert 1e-5 < t < 1.0  # one nominal whole-run summary call, in seconds
-    run = {"wall_s": 10.0, "runs": 1000, "passed": 900, "clopper_pearson_90": [0.8, 0.9],
+    run = {"wall_s": 10.0, "runs": 1000, "passed": 900, "clopper_pearson": [0.8, 0.9],
            "processes": [{"role": "campaign (client) process", "peak_rss_mb": 100.0}]}
     page = scale.markdown({"runs": 1000, "batch_size": 100, "cores": 2, "summary_call_s": [0.002, 0.0031, 0.0024],
                            "tables_differ": None, "local": run, "dask": dict(run, wall_s=11.0)})
