@@ -14,9 +14,10 @@ import runtime
 
 def main(runs: int) -> None:
     c = runtime.run_campaign("standard", runs=runs)
-    for ctrl, s in c.summary["controllers"].items():
-        lo, hi = s["clopper_pearson"]
-        print(f"{ctrl}: {s['passed']}/{s['runs']} passed, 90 % interval [{lo:.3f}, {hi:.3f}]")
+    for ctrl, r in c.controllers.items():
+        lo, hi = r.clopper_pearson
+        print(f"{ctrl}: {r.passed}/{r.runs} passed, {c.confidence * 100:g} % interval [{lo:.3f}, {hi:.3f}]; "
+              f"meets {c.requirement * 100:g} %: {r.meets_requirement}")
     neso = c.table[c.table["controller"] == "neso"]
     print("the three worst NESO runs by robustness:")
     print(neso.nsmallest(3, "robustness")[["run", "robustness", "status", "sideslip_peak_deg"]].to_string(index=False))

@@ -1,8 +1,8 @@
 """The runtime: everything that evaluates the model, drives the generated C and writes results.
 
-The Python API (:mod:`runtime.api`) is here too, imported on first use: ``runtime.fly``,
-``runtime.run_campaign``, ``runtime.worst_case``, ``runtime.envelope``, ``runtime.margins``,
-``runtime.tune``, ``runtime.rare_event``, ``runtime.load_scenario``.
+The Python API (:mod:`runtime.api`) is here too, imported on first use: a function for every
+command (``runtime.fly``, ``runtime.run_campaign``, ``runtime.margins``, ...) and their result
+types (:data:`API` lists them).
 
 Top-level modules (used by every subpackage):
 
@@ -13,6 +13,8 @@ Top-level modules (used by every subpackage):
 - ``atomic_files``: result files written whole or not at all (a temporary file renamed onto them).
 - ``table_columns``: a table's columns as numpy arrays, one at a time (no Python object per value).
 - ``run_files``: a closed-loop scenario flown and its files written (CSV, metrics.json, figures).
+- ``analysis_files``: the atmosphere, the open-loop run, the Theorem 1 verification and the
+  realisation study, computed and their files written (the commands' and the API's code).
 
 Subpackages, in the order they may import each other (a package imports only those before it):
 
@@ -36,8 +38,12 @@ Subpackages, in the order they may import each other (a package imports only tho
 from typing import Any
 
 #: The API's names, imported from :mod:`runtime.api` on first use (``python -m runtime`` stays light).
-API = ("Flight", "CampaignResult", "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case",
-       "envelope", "margins", "tune", "variants", "rare_event")
+API = ("Flight", "CampaignResult", "ControllerRate", "WorstCase", "Envelope", "EnvelopeCell", "Margins",
+       "MarginPoint", "ChannelMargins", "Tuning", "TuningScore", "Variants", "Variant", "RareEvent",
+       "RareEventRepeat", "RateSweep", "RateSweepRow", "OpenLoop", "Comparison", "Realisation", "Verification",
+       "VerifiedGroup", "Atmosphere", "Trim", "Design", "WorkerStartError", "load_scenario", "fly",
+       "run_campaign", "worst_case", "envelope", "margins", "tune", "variants", "rare_event", "rate_sweep",
+       "atmosphere", "trim", "plant", "compare", "realisation", "design_neso", "verify")
 
 
 def __getattr__(name: str) -> Any:

@@ -35,7 +35,7 @@ FLAGS = {"trials": "--trials", "controller": "--controller", "campaign": "--camp
          "deflections": "--deflection", "about_trim": "--about-trim", "disturbance": "--disturbance",
          "duration": "--duration", "dt": "--dt", "substeps": "--substeps"}
 #: ... or the Python API's argument (:mod:`runtime.api`).
-ARGUMENTS = {**{k: k for k in FLAGS}, "campaign": "campaign_dir"}
+ARGUMENTS = {**{k: k for k in FLAGS}, "campaign": "campaign_dir", "start_state": "start"}
 
 
 def count(name: str, value: object, lo: int, hi: int, what: str = "") -> int:

@@ -23,7 +23,7 @@ RUNTIME_LAYERS = (
     ("runtime.stability",),
     ("runtime.plots",),
     ("runtime.run_files",),
-    ("runtime.paper",),
+    ("runtime.paper", "runtime.analysis_files"),
     ("runtime.campaign",),
     ("runtime.clearance",),
     ("runtime.api",),

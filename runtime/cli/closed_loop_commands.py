@@ -56,24 +56,20 @@ def set_options(items: list[str]) -> dict[str, Any]:
 
 def cmd_compare(args: argparse.Namespace) -> int:
     """The three scenarios and the report beside the paper's numbers."""
-    from runtime.paper.compare import compare
+    from runtime.api import compare
 
-    path = compare(validation.output_dir("--out", args.out))
-    print(f"comparison report: {path}")
+    res = compare(validation.output_dir("--out", args.out))
+    print(f"comparison report: {res.report_file}")
     return 0
 
 
 def cmd_realisation(args: argparse.Namespace) -> int:
     """The realisation study; realisation.json and realisation.txt in ``--out``; exit 1 when the
     default realisation did not fly at every period."""
-    from runtime.sim.realisation_study import PERIODS, study, table
-    from runtime.sim.scenario import load
+    from runtime.analysis_files import realisation
 
     out = validation.output_dir("--out", args.out)
-    result = study(load(args.scenario), tuple(args.period or PERIODS))
-    text = table(result)
-    strict_json.write(out / "realisation.json", result)
-    (out / "realisation.txt").write_text(text + "\n")
+    result, text = realisation(args.scenario, args.period, out)
     print(text)
     print(f"results in {out}/ (realisation.json, realisation.txt)")
     return 0 if all(row[FORMS[0]]["status"] == "ok" for row in result["rows"]) else 1

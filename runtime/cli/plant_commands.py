@@ -3,35 +3,23 @@
 from __future__ import annotations
 
 import argparse
-import math
+import dataclasses
 import sys
 from typing import Any
 
-import numpy as np
-
-from model.layout import IDX, PLANT_PARAM, PLANT_PARAM_DEFAULT, STATE
-from model.units import DEG2RAD
+from model.layout import PLANT_PARAM
 from model.vehicle import load_vehicle
 from runtime import strict_json, validation
-from runtime.backend import binding
-from runtime.backend.selection import PLANT_BACKENDS, make_plant
+from runtime.analysis_files import STARTS, atmosphere
+from runtime.backend.selection import PLANT_BACKENDS
 from runtime.cli.common import key_values, numbers, print_result
 from runtime.errors import InputError
-from runtime.sim.open_loop_run import Schedule, simulate
 from runtime.sim.trim import level_glide
 
 
 def cmd_atmosphere(args: argparse.Namespace) -> int:
-    """US76 at one altitude."""
-    z = validation.altitude("altitude", args.altitude)
-    res = binding.load(auto_build=True)["hgv_atmosphere"](altitude=z)
-    print_result({
-        "altitude_m": z,
-        "density_kg_m3": float(res["density"][0]),
-        "pressure_Pa": float(res["pressure"][0]),
-        "temperature_K": float(res["temperature"][0]),
-        "speed_of_sound_m_s": float(res["speed_of_sound"][0]),
-    }, args.json)
+    """US76 at one altitude (:func:`runtime.analysis_files.atmosphere`)."""
+    print_result(dataclasses.asdict(atmosphere(args.altitude)), args.json)
     return 0
 
 
@@ -43,81 +31,33 @@ def cmd_trim(args: argparse.Namespace) -> int:
     return 0
 
 
-def initial_state(start: str, altitude: float | None, speed: float | None, sets: dict[str, float],
-                  veh_name: str) -> tuple[np.ndarray, np.ndarray]:
-    """(x0, trim deflection) for ``--start`` table2|trim with ``--set`` overrides (``name_deg`` in degrees).
-
-    The flight condition defaults to Table 2's (50 km, 5000 m/s); ``trim`` starts wings level on the
-    level-glide trim there.
-    """
-    from runtime.paper.reference import table2_state
-
-    x0 = table2_state()
-    if altitude is not None:
-        x0[IDX["H"]] = altitude
-    if speed is not None:
-        x0[IDX["V"]] = speed
-    trim_delta = np.zeros(3)
-    if start == "trim":
-        trim = level_glide(load_vehicle(veh_name), x0[IDX["H"]], x0[IDX["V"]])
-        x0 = trim.state()
-        trim_delta[2] = trim.delta_z
-    for k, v in sets.items():
-        name = k.removesuffix("_deg")
-        if name not in IDX:
-            raise InputError(f"--set: unknown state '{k}'; use one of {list(STATE)} (an angle as NAME_deg in degrees)")
-        x0[IDX[name]] = v * DEG2RAD if k.endswith("_deg") else v
-    return x0, trim_delta
-
-
-def _schedule(items: list[str], base: np.ndarray) -> Schedule:
-    segs = []
+def _deflections(items: list[str]) -> list[tuple[float, list[float]]]:
+    """``--deflection T:DX,DY,DZ`` items (seconds, degrees) as (t, [dx, dy, dz])."""
+    out = []
     for item in items:
         try:
             t_s, d_s = item.split(":", 1)
             t = float(t_s)
-            d = [math.radians(float(v)) for v in d_s.split(",")]
+            d = [float(v) for v in d_s.split(",")]
         except ValueError:
             raise InputError(f"--deflection '{item}' must be T:DX,DY,DZ (seconds, degrees)") from None
         if len(d) != 3:
             raise InputError(f"--deflection '{item}' must give 3 deflections DX,DY,DZ, got {len(d)}")
-        segs.append((t, list(base + np.asarray(d))))
-    return Schedule.build(segs, initial=base)
+        out.append((t, d))
+    return out
 
 
 def cmd_plant(args: argparse.Namespace) -> int:
-    """An open-loop run: CSV, figure and summary."""
-    from runtime.plots.open_loop_figure import open_loop_figure
-    from runtime.sim.timeseries_csv import result_columns, state_columns, write_csv
+    """An open-loop run: CSV, figure and summary (:func:`runtime.analysis_files.open_loop`)."""
+    from runtime.analysis_files import open_loop
 
-    p = list(PLANT_PARAM_DEFAULT)
-    for k, v in key_values(args.param, "--param").items():
-        if k not in PLANT_PARAM:
-            raise InputError(f"--param: unknown plant parameter '{k}'; use one of {list(PLANT_PARAM)}")
-        p[PLANT_PARAM.index(k)] = v
-    validation.plant_params(p)
-    x0, trim_delta = initial_state(args.start, args.altitude, args.speed, key_values(args.set, "--set"), args.vehicle)
-    base = trim_delta if args.about_trim or not args.deflection else np.zeros(3)
-    if args.about_trim and args.start != "trim":
-        raise InputError("--about-trim needs --start trim")
-    sched = _schedule(args.deflection, base)
-    md = numbers(args.disturbance, "--disturbance", 3) if args.disturbance else [0.0, 0.0, 0.0]
-    plant = make_plant(args.vehicle, args.backend)
+    params = key_values(args.param, "--param")
+    initial = key_values(args.set, "--set")
+    deflections = _deflections(args.deflection)
+    md = numbers(args.disturbance, "--disturbance", 3) if args.disturbance else None
     out = validation.output_dir("--out", args.out)
-    res = simulate(plant, x0, sched, md, p, args.duration, args.dt, args.substeps)
-    csv_path = write_csv(out / "timeseries.csv", result_columns(res))
-    png = open_loop_figure(res, out / "open_loop.png")
-    summary: dict[str, Any] = {
-        "status": res.status,
-        "stopped_at_s": res.stopped_at,
-        "vehicle": res.vehicle,
-        "backend": res.backend,
-        "samples": int(res.t.size),
-        "final_time_s": float(res.t[-1]),
-        "final_state": {k: float(v[-1]) for k, v in result_columns(res).items() if k in state_columns()},
-        "files": [str(csv_path), str(png)],
-    }
-    strict_json.write(out / "summary.json", summary)
+    res, summary = open_loop(out, args.vehicle, args.backend, args.start, args.altitude, args.speed, initial,
+                             deflections, args.about_trim, md, params, args.duration, args.dt, args.substeps)
     if args.json:
         print(strict_json.dumps(summary))
     else:
@@ -149,7 +89,7 @@ def add_parsers(sub: Any) -> None:
     p.add_argument("--vehicle", default="b1", metavar="NAME_OR_FILE")
     p.add_argument("--backend", choices=PLANT_BACKENDS, default="auto",
                    help="auto: the generated C library when it was generated for the vehicle")
-    p.add_argument("--start", choices=("trim", "table2"), default="trim",
+    p.add_argument("--start", choices=STARTS, default="trim",
                    help="level-glide trim at --altitude/--speed, or the paper's Table 2 state")
     p.add_argument("--altitude", type=float, default=None, metavar="METRES", help="initial H (default 50000)")
     p.add_argument("--speed", type=float, default=None, metavar="M_PER_S", help="initial V (default 5000)")

@@ -55,13 +55,14 @@ def _order(coarse: float, fine: float) -> float:
     return math.log2(coarse / fine)
 
 
-def study(sc: Scenario, periods: tuple[float, ...] = PERIODS) -> dict[str, Any]:
-    """The differences of every realisation to the reference at each period, and the orders."""
+def study(sc: Scenario, periods: tuple[float, ...] = PERIODS, name: str = "--period") -> dict[str, Any]:
+    """The differences of every realisation to the reference at each period, and the orders
+    (``name``: the periods' setting in the messages)."""
     lo, hi = cp.ENTRY["period"].lo, cp.ENTRY["period"].hi
     if not periods or any(not (lo <= T <= hi) for T in periods):
-        raise InputError(f"every --period must satisfy {lo:g} <= period <= {hi:g} s, got {list(periods)!r}")
+        raise InputError(f"every {name} must satisfy {lo:g} <= period <= {hi:g} s, got {list(periods)!r}")
     for T in periods:
-        validation.sample_count("the scenario's duration_s", sc.duration, "--period", T)
+        validation.sample_count("the scenario's duration_s", sc.duration, name, T)
     rows = []
     for T in periods:
         s = at_period(sc, T)

@@ -28,7 +28,23 @@ class NoTrimError(InputError):
 
 @dataclass(frozen=True)
 class Trim:
-    """A level-glide trim point: the flight condition, α and the elevator that hold it."""
+    """A level-glide trim point: the flight condition, α and the elevator that hold it.
+
+    Attributes
+    ----------
+    altitude : float
+        The altitude [m].
+    speed : float
+        The speed [m/s].
+    alpha : float
+        The angle of attack that holds level flight [rad].
+    delta_z : float
+        The elevator deflection that holds zero pitch moment [rad].
+    mach : float
+        The Mach number there.
+    qbar : float
+        The dynamic pressure [Pa].
+    """
 
     altitude: float  # [m]
     speed: float  # [m/s]

@@ -10,7 +10,7 @@ optimal exponent, then the same report: the r0 the theorem actually guarantees f
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 
 from model import theorem1 as th
@@ -21,7 +21,37 @@ from runtime.validation import finite_positive as fp
 
 @dataclass(frozen=True)
 class Design:
-    """A NESO group's Theorem 1 quantities: gains, dv, a, δ, p1, p2, p3, r0 and the conditions (9), (11)."""
+    """A NESO group's Theorem 1 quantities: gains, dv, a, δ, p1, p2, p3, r0 and the conditions (9), (11).
+
+    The observer error's units: x̃1 in the channel's angle or rate (rad, rad/s), x̃2 per second more;
+    the theorem's quantities are numbers of the channel's units, so none is written here.
+
+    Attributes
+    ----------
+    beta1, beta2 : float
+        The observer gains β1 [1/s] and β2 [1/s²] (eq. 8).
+    dv : float
+        The bound dv >= abs(ḋ) of the disturbance's rate the design is for (given, or in inverse mode the
+        one that makes ``a`` optimal).
+    a : float
+        fal's exponent: a* (eq. 28) in design mode, the given a otherwise; 0 < a < 1.
+    delta : float
+        fal's linear-zone width δ (Remark 1's, or given).
+    p1, p2, p3 : float
+        The three radii of eq. 26.
+    r0 : float
+        The radius Theorem 1 guarantees, max(p1, p2, p3).
+    eq9 : bool
+        Whether condition (9), β1²/2 > β2 > dv, holds; ``eq9_detail`` says how.
+    eq9_detail : str
+        "holds", or the failing inequalities.
+    eq11 : bool
+        Whether (11) (at a*) or (29) (at a given a) holds: p3 <= p2.
+    mode : str
+        "design" (dv given), "given" (a, δ and dv given) or "inverse" (a and δ given).
+    delta_source : str
+        "remark1" (δ from Remark 1) or "given".
+    """
 
     beta1: float
     beta2: float
@@ -35,7 +65,7 @@ class Design:
     eq9: bool
     eq9_detail: str
     eq11: bool
-    mode: str  # "design" | "inverse"
+    mode: str  # "design" | "given" | "inverse"
     delta_source: str  # "remark1" | "given"
 
     def as_dict(self) -> dict[str, object]:
@@ -122,6 +152,33 @@ def inverse(beta1: float, beta2: float, a: float, delta: float) -> Design:
     if not b1**2 / 2.0 > b2:
         raise Eq9Error(b1, b2, float("nan"), f"beta1^2/2 > beta2 fails ({b1**2 / 2.0:g} <= {b2:g})")
     return _report(b1, b2, dv_for_a(b1, b2, a), float(a), dl, "inverse", "given")
+
+
+def check_settings(beta1: object, beta2: object, dv: object, a: object, delta: object,
+                   names: Mapping[str, str] = validation.FLAGS) -> None:
+    """``beta1``, ``beta2``, ``dv`` and ``delta`` (where given) finite, > 0 and bounded
+    (:func:`runtime.validation.neso_value`), ``a`` in (0, 1); ``names``: how the messages name them."""
+    for key, v in (("beta1", beta1), ("beta2", beta2), ("dv", dv), ("delta", delta)):
+        if v is not None:
+            validation.neso_value(names[key], v)
+    if a is not None:
+        validation.open_unit(names["a"], a)
+
+
+def from_settings(beta1: float, beta2: float, dv: float | None = None, a: float | None = None,
+                  delta: float | None = None, names: Mapping[str, str] = validation.FLAGS) -> Design:
+    """``design-neso``: Remark 1's design (``dv``, optionally ``delta``), or for an existing design
+    (``a`` and ``delta``) what the theorem guarantees at ``dv`` (:func:`given`) or the dv that makes
+    ``a`` optimal (:func:`inverse`). Raises :class:`Eq9Error` when (9) fails; ``names``: how the
+    messages name the settings (:data:`runtime.validation.FLAGS` or ``ARGUMENTS``)."""
+    check_settings(beta1, beta2, dv, a, delta, names)
+    if dv is not None and a is None:
+        return design(beta1, beta2, dv, delta)
+    if a is not None and delta is not None:
+        return given(beta1, beta2, a, delta, dv) if dv is not None else inverse(beta1, beta2, a, delta)
+    n = names
+    raise InputError(f"give {n['dv']} (a design; {n['delta']} optional) or {n['a']} and {n['delta']} (an existing "
+                     "design)")
 
 
 class Eq9Error(InputError):

@@ -14,11 +14,13 @@ r = r0·(1 + 1e-9) and the report says so; ``--r0 R`` checks exactly R.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from model import interface
 from model import theorem1 as th
+from runtime import validation
 from runtime.errors import InputError
 from runtime.stability import checker as lc
 from runtime.stability.bound_sim import simulate_bound
@@ -170,6 +172,32 @@ def statement(g: dict[str, Any]) -> str:
 def paper_specs(r0: float | None = None) -> list[GroupSpec]:
     """The paper's two groups, each at the dv for which its a is optimal."""
     return [GroupSpec(p.name, p.beta1, p.beta2, None, p.a, p.delta, r0) for p in PAPER_GROUPS]
+
+
+def group_specs(paper: bool, beta1: float | None = None, beta2: float | None = None, dv: float | None = None,
+                a: float | None = None, delta: float | None = None, r0: float | None = None,
+                names: Mapping[str, str] = validation.FLAGS) -> list[GroupSpec]:
+    """The groups ``verify`` checks: the paper's two (``paper``), or one of the given gains with ``dv``
+    (a design) or ``a`` and ``delta`` (an existing design); ``r0``: a claimed radius checked instead
+    of the theorem's. Refused by ``names`` (how the messages name the settings)."""
+    from runtime.stability.design import check_settings
+
+    n = names
+    if r0 is not None:
+        validation.finite_positive(n["r0"], r0)
+    if paper:
+        if beta1 is not None or beta2 is not None:
+            raise InputError(f"{n['paper']} takes no {n['beta1']}/{n['beta2']}: it checks the paper's two groups")
+        return paper_specs(r0)
+    if beta1 is None or beta2 is None:
+        raise InputError(f"give {n['paper']}, or {n['beta1']} and {n['beta2']} with {n['dv']} or "
+                         f"{n['a']}/{n['delta']}")
+    check_settings(beta1, beta2, dv, a, delta, names)
+    if dv is None and (a is None or delta is None):
+        raise InputError(f"give {n['dv']} (a design) or {n['a']} and {n['delta']} (an existing design)")
+    if a is not None and delta is None:
+        raise InputError(f"{n['a']} needs {n['delta']}")
+    return [GroupSpec("custom", beta1, beta2, dv, a, delta, r0)]
 
 
 def exit_status(report: dict[str, Any]) -> int:

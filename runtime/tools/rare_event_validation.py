@@ -191,7 +191,7 @@ def section(quick: bool = False, workers: int | None = None) -> list[str]:
               "|---|---|---|---|---|---|"]
     for name in ("standard", "realism"):
         spec = dataclasses.replace(runner.load(name), scenario="cleared", controllers=("neso",))
-        r = runtime.rare_event(spec, per_level=per_level, repeats=3 if quick else 5, workers=workers)
+        r = runtime.rare_event(spec, per_level=per_level, repeats=3 if quick else 5, workers=workers).raw
         cov = r.get("cov_over_repeats")
         flag = "" if r["graded"] else " (flagged at a cliff: not trusted)"
         if r["not_reached"] == 0:

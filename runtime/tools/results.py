@@ -352,13 +352,13 @@ def clearance_section(quick: bool) -> list[str]:
     lines = ["## Clearance", "", "### Margins at the paper's two flight conditions (NESO)", "",
              "| point | channel | GM up [dB] | GM down [dB] | PM [deg] | disk margin | locus in the exclusion region "
              "| settled | spectral radius |", "|---|---|---|---|---|---|---|---|---|"]
-    for p in runtime.margins()["points"]:
+    for p in runtime.margins().raw["points"]:
         for ch in p.get("channels", []):
             lines.append(f"| {p['point']} | {ch['channel']} | {_f(ch['gain_margin_up_dB'], '+.2f')} | "
                          f"{_f(ch['gain_margin_down_dB'], '+.2f')} | {_f(ch['phase_margin_deg'], '.1f')} | "
                          f"{_f(ch['disk_margin'], '.3f')} | {ch['enters_exclusion_region']} | {p['settled']} | "
                          f"{p['spectral_radius']:.3f} |")
-    env = runtime.envelope(altitude="30000:55000:6", speed="3000:7000:6")
+    env = runtime.envelope(altitude="30000:55000:6", speed="3000:7000:6").raw
     failed = [c for c in env["cells"] if c["controller"] == "neso" and c["trim"] and not c["passed"]]
     lines += ["", "### Envelope: the nominal maneuver from trim over 30-55 km × 3000-7000 m/s (6 × 6)", "",
               f"{env['points']} points, {env['points_with_trim']} with a level-glide trim; passed at: "
@@ -366,10 +366,10 @@ def clearance_section(quick: bool) -> list[str]:
               + ("; ".join(f"{c['altitude_m'] / 1000:g} km, {c['speed_m_s']:g} m/s ({c['status'].split(';')[0]}; "
                            f"saturated fraction {c['saturated_fraction']:.2f})" for c in failed) or "none") + ".", ""]
     if not quick:
-        grid = runtime.margins(altitude="30000:55000:6", speed="3000:7000:6")["points"]
+        grid = runtime.margins(altitude="30000:55000:6", speed="3000:7000:6").raw["points"]
         lines += ["### Margins over the envelope's grid (NESO)", "", *grid_margins_lines(grid), ""]
     budget, trials = (60, 1) if quick else (300, 3)
-    wc = runtime.worst_case("standard", budget=budget, trials=trials)
+    wc = runtime.worst_case("standard", budget=budget, trials=trials).raw
     s = wc["spread"]
     lines += [f"### Worst case of `standard` (NESO, {trials} trial(s) of {budget} evaluations)", "",
               f"Worst robustness {_f(wc['worst_robustness'])} (spread over the trials: min {_f(s['min'])}, median "
@@ -379,7 +379,7 @@ def clearance_section(quick: bool) -> list[str]:
               f"{', '.join(_f(v, 'd') if v is not None else 'none' for v in wc['evaluations_to_first_failure'])}.",
               ""]
     t0 = time.perf_counter()
-    tn = runtime.tune("standard", candidates=4 if quick else 16, runs=100 if quick else 500)
+    tn = runtime.tune("standard", candidates=4 if quick else 16, runs=100 if quick else 500).raw
     wall = time.perf_counter() - t0
     h, tr = tn["held_out"], tn["training"]
     lines += [f"### Tuning of N, h0 and r_β on `standard` ({tn['candidates']} candidates, {tn['runs']} runs each, "
@@ -416,7 +416,7 @@ def cleared_section(quick: bool) -> list[str]:
         picks = []
         n_cand, n_runs = (4, 100) if quick else (16, 500)
         for name in ("shaping", "governed"):
-            tn = runtime.tune("standard", candidates=n_cand, runs=n_runs, parameters=name, out=Path(tmp) / name)
+            tn = runtime.tune("standard", candidates=n_cand, runs=n_runs, parameters=name, out=Path(tmp) / name).raw
             tuned = Path(tmp) / f"tuned-{name}.toml"
             tuned.write_text(Path(tn["scenario"]).read_text())
             picks.append((name, tn, tuned))
@@ -429,7 +429,7 @@ def cleared_section(quick: bool) -> list[str]:
                                                            for k, v in tn["tuned"].items()))
         res = runtime.variants(["nominal", "cleared", "governed", *(str(t) for _, _, t in picks)],
                                spec=dataclasses.replace(std, controllers=("neso",)), runs=runs, seed=HELD_OUT_SEED,
-                               out=Path(tmp) / "variants")
+                               out=Path(tmp) / "variants").raw
     lines += ["", variants.markdown(res)]
     meets = [v["variant"] for v in res["variants"] if v["meets_requirement"]]
     lines += [f"Variants that meet the requirement on these samples: {', '.join(f'`{m}`' for m in meets) or 'none'}. "
@@ -457,10 +457,10 @@ def cleared_section(quick: bool) -> list[str]:
               "at 50 km [dB] | rudder PM at 50 km [deg] |", "|---|---|---|---|---|"]
     for name in ("nominal", "cleared"):
         spec = dataclasses.replace(std, scenario=name)
-        wc = runtime.worst_case(spec, budget=budget, trials=trials)
+        wc = runtime.worst_case(spec, budget=budget, trials=trials).raw
         env = runtime.envelope(dataclasses.replace(spec, dispersions=[], runs=1), altitude="30000:55000:6",
-                               speed="3000:7000:6")
-        mg = runtime.margins(scenario=name)
+                               speed="3000:7000:6").raw
+        mg = runtime.margins(scenario=name).raw
         rud = next(ch for ch in mg["points"][0]["channels"] if ch["channel"].startswith("rudder"))
         lines.append(f"| {'paper' if name == 'nominal' else 'cleared'} | {_f(wc['worst_robustness'])} "
                      f"({wc['worst_status'].split(':')[0]}) | {env['pass_region']['neso']} of "

@@ -87,8 +87,10 @@ def test_the_package_exposes_the_api_s_names() -> None:
 
 def test_margins_from_python_at_the_paper_s_points() -> None:
     res = runtime.margins()
-    assert [p["point"] for p in res["points"]] and all(p["linearised"] for p in res["points"])
-    assert all(math.isfinite(ch["phase_margin_deg"]) for p in res["points"] for ch in p["channels"])
+    assert [p.point for p in res.points] == ["nominal: 50 km, 5000 m/s", "low-fast: 35 km, 2600 m/s"]
+    assert all(p.linearised and len(p.channels) == 3 for p in res.points)
+    assert all(math.isfinite(ch.phase_margin_deg) for p in res.points for ch in p.channels)
+    assert res.raw["points"][0]["channels"][0]["disk_margin"] == res.points[0].channels[0].disk_margin
 
 
 def test_run_set_is_the_api_s_override(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -227,8 +229,9 @@ def test_clearance_results_without_out_name_no_file_and_carry_the_scenario(tmp_p
     spec.write_text((Path(runtime.__file__).parent / "campaign" / "specs" / "standard.toml").read_text()
                     .replace("runs = 1000", "runs = 4"))
     res = runtime.worst_case(spec, budget=12, workers=1)
-    assert res["scenario"] is None
-    again = runtime.fly(res["worst_scenario"])
+    assert res.scenario_file is None and res.out is None
+    again = res.fly()
     kept = runtime.worst_case(spec, budget=12, workers=1, out=tmp_path / "wc")
-    assert Path(kept["scenario"]).is_file()
-    np.testing.assert_array_equal(again.result.x, runtime.fly(kept["scenario"]).result.x)
+    assert kept.scenario_file is not None and kept.scenario_file.is_file()
+    np.testing.assert_array_equal(again.result.x, runtime.fly(kept.scenario_file).result.x)
+    assert again.metrics["status"] == res.worst_status

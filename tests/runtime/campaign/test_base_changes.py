@@ -12,6 +12,7 @@ import pyarrow.parquet as pq
 import pytest
 
 import runtime
+from model.layout import PLANT_PARAM
 from runtime.cli.main import main
 from runtime.errors import InputError
 from runtime.sim import scenario as scn
@@ -132,8 +133,8 @@ def test_every_command_that_flies_a_spec_flies_the_change(tmp_path: Path) -> Non
     assert scn.to_document(runtime.load_scenario(tmp_path / "t" / "tuned.toml"))["plant"]["control_scale_y"] == 0.7
     # rare-event: every failure sample it exports is of the changed vehicle
     weak = runtime.rare_event(spec, per_level=100, repeats=1, workers=1, overrides={"plant.control_scale_y": 0.4})
-    assert weak["set"] == {"plant.control_scale_y": 0.4} and weak["failure_documents"]
-    assert all(doc["plant"]["control_scale_y"] <= 0.52 + 1e-12 for doc in weak["failure_documents"])
+    assert weak.raw["set"] == {"plant.control_scale_y": 0.4} and weak.failures
+    assert all(sc.plant_params[PLANT_PARAM.index("control_scale_y")] <= 0.52 + 1e-12 for sc in weak.failures)
     with pytest.raises(InputError, match="100 samples of 100 have robustness exactly 1"):
         runtime.rare_event(spec, per_level=100, repeats=1, workers=1)  # the paper's rudder: no run departs
 

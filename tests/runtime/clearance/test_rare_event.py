@@ -158,9 +158,9 @@ def test_the_api_returns_failure_documents_not_dead_paths() -> None:
     from runtime.sim import scenario as scn
 
     r = runtime.rare_event("standard", per_level=100, repeats=1, workers=1)
-    assert "failure_scenarios" not in r and r["failure_documents"]
-    sc = scn.parse(r["failure_documents"][0], "failure")
-    assert sc.controller == "neso"
+    assert r.failure_files == [] and "failure_scenarios" not in r.raw and r.failures
+    assert scn.to_document(r.failures[0]) == scn.to_document(scn.parse(r.raw["failure_documents"][0], "failure"))
+    assert r.failures[0].controller == "neso"
 
 
 @pytest.mark.slow

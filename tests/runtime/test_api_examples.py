@@ -1,0 +1,41 @@
+"""The examples of the Python API's docstrings (:mod:`runtime.api`), each run as a doctest: an example
+whose output is not what it shows fails here."""
+
+from __future__ import annotations
+
+import doctest
+from pathlib import Path
+
+import pytest
+
+import runtime
+from runtime import api
+
+#: Every docstring of the API that holds an example, by its name.
+EXAMPLES = {t.name: t for t in doctest.DocTestFinder().find(api, "runtime.api", globs={"runtime": runtime})
+            if t.examples}
+
+
+def test_every_function_and_result_type_shows_an_example() -> None:
+    missing = [n for n in api.__all__ if f"runtime.api.{n}" not in EXAMPLES
+               and n not in ("WorkerStartError", "Atmosphere", "Trim", "Design", "ControllerRate", "EnvelopeCell",
+                             "MarginPoint", "ChannelMargins", "TuningScore", "Variant", "RareEventRepeat",
+                             "RateSweepRow", "VerifiedGroup", "OpenLoop", "Comparison", "Realisation", "Verification",
+                             "CampaignResult", "WorstCase", "Envelope", "Margins", "Tuning", "Variants", "RareEvent",
+                             "RateSweep")]
+    # a result type's example is its function's, and the reverse: each pair shows one between them
+    pairs = {"worst_case": "WorstCase", "envelope": "Envelope", "margins": "Margins", "tune": "Tuning",
+             "variants": "Variants", "rare_event": "RareEvent", "rate_sweep": "RateSweep", "plant": "OpenLoop",
+             "compare": "Comparison", "realisation": "Realisation", "verify": "Verification",
+             "run_campaign": "CampaignResult"}
+    missing = [n for n in missing if not (n in pairs and f"runtime.api.{pairs[n]}" in EXAMPLES)]
+    assert missing == []
+
+
+@pytest.mark.parametrize("name", sorted(EXAMPLES))
+def test_the_example_runs_as_shown(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)  # an example that writes a folder writes it here
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    out: list[str] = []
+    result = runner.run(EXAMPLES[name], out=out.append)
+    assert result.failed == 0, "".join(out)
