@@ -10,7 +10,10 @@ sys.path.insert(0, str(ROOT))
 
 project = "HGV NESO-assisted backstepping attitude control"
 author = "the project's developers"
-extensions = ["myst_parser", "sphinx.ext.autodoc"]
+extensions = ["myst_parser", "sphinx.ext.autodoc", "sphinx.ext.napoleon"]
+# the API's numpydoc sections (Parameters, Returns, Examples; a result type's Attributes as fields)
+napoleon_google_docstring = False
+napoleon_use_ivar = True
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 exclude_patterns = ["_build", "README.md"]
 myst_heading_anchors = 3
