@@ -117,9 +117,9 @@ def test_the_folder_is_held_while_the_report_is_written(tmp_path: Path, monkeypa
     p = _spec_file(tmp_path)
     real, seen = report.write_report, []
 
-    def watched(spec: Any, table: pa.Table, out: Path) -> Path:
+    def watched(spec: Any, table: pa.Table, out: Path, *levels: float) -> Path:
         seen.append(_held(out))
-        path = real(spec, table, out)
+        path = real(spec, table, out, *levels)
         seen.append(_held(out))
         return path
 
