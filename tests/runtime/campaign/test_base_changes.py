@@ -148,7 +148,7 @@ def test_a_change_written_as_a_fixed_dispersion_moves_the_tracking_cost_and_the_
     costs = []
     for spec in (plain, fixed):
         res = runtime.variants(["nominal", "cleared"], spec, runs=2, workers=1, out=tmp_path / f"v-{spec.stem}")
-        costs.append([v["nominal"]["max_deflection_deg"][1] for v in res["variants"]])
+        costs.append([v.nominal["max_deflection_deg"][1] for v in res.variants])
     assert all(f > p for p, f in zip(*costs)), costs  # a rudder at 40 % works harder in the nominal flight
     cells = []
     for spec in (plain, fixed):
