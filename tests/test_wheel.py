@@ -98,12 +98,20 @@ def test_an_installed_wheel_flies_a_vehicle_of_one_s_own_through_its_own_c(wheel
     assert list((wheel_env.cache / "hgv-neso-control" / "vehicles").glob("*/libhgv.so"))  # in the user cache
 
 
-@pytest.mark.parametrize("example,args,needle", [
+EXAMPLES = [
     ("fly_with_a_changed_gain.py", ["{out}"], "1500 samples x"),
     ("campaign_from_python.py", ["50"], "neso: "),
     ("margins_at_the_paper_points.py", [], "GM up"),
     ("build_embedded_example.py", ["{out}"], "HGV_FSW_FAULT_INPUT"),
-])
+    ("your_vehicle_question.py", ["20", "20", "2"], "new samples, tuned: "),
+]
+
+
+def test_every_python_example_is_run() -> None:
+    assert sorted(p.name for p in (ROOT / "examples").glob("*.py")) == sorted(e[0] for e in EXAMPLES)
+
+
+@pytest.mark.parametrize("example,args,needle", EXAMPLES)
 def test_each_example_runs_against_the_installed_wheel(wheel_env: WheelEnv, example: str, args: list[str],
                                                        needle: str, tmp_path: Path) -> None:
     argv = [a.replace("{out}", str(tmp_path)) for a in args]

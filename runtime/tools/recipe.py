@@ -4,7 +4,8 @@
 (:data:`STEPS`, in a temporary folder: their ``results/`` paths are relative) at full size and
 writes the page: each command, its printed output, and what it answers, read from the files it
 wrote, stamped with the machine and the date. The tests run the same commands at a few runs
-(:func:`commands` with ``small=True``) and check what each answers.
+(:func:`commands` with ``small=True``) and check what each answers, and that the recipe's Python
+script (:data:`SCRIPT`) gives the same numbers.
 """
 
 from __future__ import annotations
@@ -88,6 +89,24 @@ def run(folder: Path, small: bool = False) -> list[tuple[str, float]]:
     return out
 
 
+#: The recipe as one Python script (the same samples and seeds as the commands).
+SCRIPT = Path(__file__).resolve().parents[2] / "examples" / "your_vehicle_question.py"
+
+
+def run_script(folder: Path, small: bool = False) -> tuple[str, float]:
+    """:data:`SCRIPT` run in ``folder/python`` (its own ``results/``): its printed output and seconds;
+    ``small``: at the tests' 20 runs."""
+    here = folder / "python"
+    here.mkdir(parents=True, exist_ok=True)
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, str(SCRIPT), *(["20", "20", "2"] if small else [])], cwd=here,
+                          capture_output=True, text=True, env=env, check=False)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{SCRIPT.name} exited {proc.returncode}: {proc.stderr.strip()}")
+    return proc.stdout.rstrip(), time.perf_counter() - t0
+
+
 def _verdict(passed: int, runs: int) -> tuple[float, bool]:
     from runtime.campaign.statistics import lower_bound
 
@@ -131,7 +150,8 @@ def answers(folder: Path) -> list[str]:
 TITLE = "# Your vehicle differs: does it clear, and what should you fly?"
 
 
-def page(outputs: list[tuple[str, float]], said: list[str], stamp: str, machine: str) -> str:
+def page(outputs: list[tuple[str, float]], said: list[str], stamp: str, machine: str,
+         script: tuple[str, float] | None = None) -> str:
     """The recipe page: the question, each step's command, output and answer."""
     change = ", ".join(f"`{c}`" for c in CHANGE)
     lines = [TITLE, "",
@@ -148,6 +168,12 @@ def page(outputs: list[tuple[str, float]], said: list[str], stamp: str, machine:
         lines += [f"## {i}. {step.question}", "", "```sh", shown(args), "```", "",
                   f"It took {seconds:.0f} s on this machine and printed:", "", "```text", text, "```", "",
                   answer, ""]
+    if script is not None:
+        text, seconds = script
+        lines += ["## The same in Python", "", f"`examples/{SCRIPT.name}` asks the same question through the Python "
+                  "API, on the same samples and seeds, so its numbers are the commands' (the tests check that they "
+                  "are):", "", "```python", SCRIPT.read_text().rstrip(), "```", "",
+                  f"It took {seconds:.0f} s and printed:", "", "```text", text, "```", ""]
     return "\n".join(lines)
 
 
@@ -161,8 +187,9 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         outputs = run(Path(tmp))
         said = answers(Path(tmp))
+        script = run_script(Path(tmp))
     stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    text = page(outputs, said, stamp, machine())
+    text = page(outputs, said, stamp, machine(), script)
     if opts.page is None:
         print(text)
     else:

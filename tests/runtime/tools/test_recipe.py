@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -27,5 +28,12 @@ def test_the_recipe_runs_and_each_step_answers_its_question(tmp_path: Path) -> N
     assert said[3].startswith(("Fly it: ", "Not yet: ")) and "on 20 new samples" in said[3]
     tuned = scn.to_document(scn.load(tmp_path / "results" / "tuned" / "tuned.toml"))
     assert tuned["plant"]["rudder_scale"] == 0.7 and tuned["actuator"]["tau_s"] == [0.02] * 3  # of your vehicle
-    page = recipe.page(outputs, said, "now", "this machine")
+    script, _ = recipe.run_script(tmp_path, small=True)
+    mine = json.loads((tmp_path / "results" / "mine" / "summary.json").read_text())["controllers"]["neso"]
+    assert f"the paper's controller: {mine['passed']}/{mine['runs']}," in script  # the API flew the same runs
+    check = json.loads((tmp_path / "results" / "check" / "variants.json").read_text())["variants"]
+    for v in check:
+        assert f"new samples, {v['variant']}: {v['passed']}/{v['runs']}," in script, (v, script)
+    page = recipe.page(outputs, said, "now", "this machine", (script, 1.0))
     assert page.startswith(recipe.TITLE) and page.count("```sh") == len(recipe.STEPS)
+    assert "```python" in page and script in page
