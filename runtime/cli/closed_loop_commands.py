@@ -98,7 +98,8 @@ def add_parsers(sub: Any) -> None:
 
     q = sub.add_parser("realisation", help="each discrete realisation of the controller against the continuous-time "
                                            "reference at T = 0.02, 0.01, 0.005 s, with the order of convergence")
-    q.add_argument("--scenario", default="nominal", metavar="NAME_OR_PATH")
+    q.add_argument("--scenario", default="nominal", metavar="NAME_OR_PATH",
+                   help="the scenario each realisation flies (a shipped name or a file; default nominal)")
     q.add_argument("--out", required=True, metavar="DIR")
     q.add_argument("--period", type=float, action="append", metavar="T",
                    help="a controller period [s] (repeat; default 0.02, 0.01, 0.005)")

@@ -9,9 +9,23 @@ from typing import Any
 from runtime import strict_json
 from runtime.errors import InputError
 
+#: The meaning of an option many commands share, given where a command's own says nothing.
+SHARED_HELP = {
+    "--out": "the folder the results are written into (created where missing)",
+    "--json": "print the result as strict JSON instead of text (an undefined number is null)",
+    "--vehicle": "a shipped vehicle's name (b1) or a vehicle file's path",
+}
+
 
 class Parser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors raise :class:`InputError` (exit 2 with the usage line)."""
+    """An ArgumentParser whose errors raise :class:`InputError` (exit 2 with the usage line), and
+    whose shared options (:data:`SHARED_HELP`) say what they mean where a command does not."""
+
+    def add_argument(self, *args: Any, **kwargs: Any) -> argparse.Action:
+        """``argparse``'s, with a shared option's meaning when none is given."""
+        if not kwargs.get("help") and args and args[0] in SHARED_HELP:
+            kwargs["help"] = SHARED_HELP[args[0]]
+        return super().add_argument(*args, **kwargs)
 
     def error(self, message: str) -> Any:
         """Raise :class:`InputError` after printing the usage line (argparse would exit)."""

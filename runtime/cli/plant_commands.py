@@ -78,8 +78,8 @@ def add_parsers(sub: Any) -> None:
     a.set_defaults(func=cmd_atmosphere)
 
     t = sub.add_parser("trim", help="level-glide trim (theta_dot = 0 at theta = 0, zero pitch moment)")
-    t.add_argument("--altitude", type=float, required=True, metavar="METRES")
-    t.add_argument("--speed", type=float, required=True, metavar="M_PER_S")
+    t.add_argument("--altitude", type=float, required=True, metavar="METRES", help="the glide's altitude H [m]")
+    t.add_argument("--speed", type=float, required=True, metavar="M_PER_S", help="the glide's speed V [m/s]")
     t.add_argument("--vehicle", default="b1", metavar="NAME_OR_FILE")
     t.add_argument("--json", action="store_true")
     t.set_defaults(func=cmd_trim)
@@ -102,7 +102,7 @@ def add_parsers(sub: Any) -> None:
     p.add_argument("--disturbance", default=None, metavar="MDX,MDY,MDZ", help="constant Md [N m]")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help=f"plant parameters {list(PLANT_PARAM)}")
-    p.add_argument("--duration", type=float, default=20.0, metavar="SECONDS")
+    p.add_argument("--duration", type=float, default=20.0, metavar="SECONDS", help="the run's length [s] (default 20)")
     p.add_argument("--dt", type=float, default=0.02, metavar="SECONDS", help="sample period")
     p.add_argument("--substeps", type=int, default=1, help="RK4 steps per sample")
     p.add_argument("--json", action="store_true")

@@ -56,8 +56,8 @@ def cmd_verify(args: argparse.Namespace) -> int:
 def add_parsers(sub: Any) -> None:
     """Register ``design-neso`` and ``verify``."""
     d = sub.add_parser("design-neso", help="Theorem 1's NESO parameter design (Remark 1) or its inverse")
-    d.add_argument("--beta1", type=float, required=True)
-    d.add_argument("--beta2", type=float, required=True)
+    d.add_argument("--beta1", type=float, required=True, help="the NESO gain β1 of eq. (7) [1/s]")
+    d.add_argument("--beta2", type=float, required=True, help="the NESO gain β2 of eq. (7)")
     d.add_argument("--dv", type=float, default=None, help="bound of |d_dot| (design mode)")
     d.add_argument("--a", type=float, default=None, help="fal exponent of an existing design")
     d.add_argument("--delta", type=float, default=None, help="linear-zone width (default: Remark 1's)")
@@ -66,11 +66,11 @@ def add_parsers(sub: Any) -> None:
 
     v = sub.add_parser("verify", help="check Theorem 1's Lyapunov conditions in G1..G4")
     v.add_argument("--paper", action="store_true", help="the paper's two NESO groups")
-    v.add_argument("--beta1", type=float, default=None)
-    v.add_argument("--beta2", type=float, default=None)
-    v.add_argument("--dv", type=float, default=None)
-    v.add_argument("--a", type=float, default=None)
-    v.add_argument("--delta", type=float, default=None)
+    v.add_argument("--beta1", type=float, default=None, help="a group's NESO gain β1 (without --paper)")
+    v.add_argument("--beta2", type=float, default=None, help="a group's NESO gain β2 (without --paper)")
+    v.add_argument("--dv", type=float, default=None, help="the bound of |d_dot| it is designed or checked for")
+    v.add_argument("--a", type=float, default=None, help="the fal exponent of an existing design (with --delta)")
+    v.add_argument("--delta", type=float, default=None, help="the fal linear-zone width δ")
     v.add_argument("--r0", type=float, default=None, help="check the regions of a claimed radius instead")
     v.add_argument("--no-simulate", action="store_true", help="skip the dynamic cross-check of G0")
     v.add_argument("--report", default=None, metavar="DIR", help="write verify.json, verify.md and figures")

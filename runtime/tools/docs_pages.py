@@ -58,8 +58,10 @@ def cli_page() -> str:
             if isinstance(a, argparse._HelpAction):
                 continue
             flag = ", ".join(a.option_strings) if a.option_strings else a.dest
-            default = "" if a.default in (None, argparse.SUPPRESS, False, []) or a.required else f"{a.default}"
-            rows.append([f"`{flag}`", "required" if a.required or not a.option_strings else default, a.help or ""])
+            required = a.required or (not a.option_strings and a.nargs not in ("?", "*"))
+            default = "" if a.default in (None, argparse.SUPPRESS, False, []) or required else f"{a.default}"
+            meaning = p._get_formatter()._expand_help(a) if a.help else ""  # "%%" and %(default)s as --help shows them
+            rows.append([f"`{flag}`", "required" if required else default, meaning])
         if rows:
             lines += _table(["option", "default", "meaning"], rows) + [""]
     return "\n".join(lines)

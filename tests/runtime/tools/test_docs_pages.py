@@ -42,6 +42,17 @@ def test_the_command_line_page_names_every_command_and_option() -> None:
                     assert f"`{opt}" in page, (name, opt)
 
 
+def test_every_option_of_every_command_says_what_it_means() -> None:
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    empty = [(name, a.option_strings or a.dest) for name, p in sub.choices.items() for a in p._actions
+             if not isinstance(a, argparse._HelpAction) and not (a.help or "").strip()]
+    assert empty == []
+    page = docs_pages.cli_page()
+    assert "%%" not in page and "%(" not in page  # as --help shows it
+    envelope = page.split("## `envelope`")[1].split("## `")[0]
+    assert "| `spec` | required |" not in envelope  # its spec is optional
+
+
 def test_the_closed_loop_page_names_every_scenario_key() -> None:
     text = (DOCS / "closed-loop.md").read_text()
     for keys in (scn._TOP, scn._INITIAL, scn._COMMAND, scn._DIST, scn._ACTUATOR, scn._SENSOR, scn._RAMP):
