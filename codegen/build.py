@@ -14,8 +14,10 @@ programs (:func:`build_target_program`, cross-compiled for :data:`TARGETS`) and 
 instruction-counting plugin (:func:`build_plugin`) all go through it, with the flag sets named
 below. The callers pass the source files: this module knows no folder of the runtime.
 
-Beside the library a small ``.json`` records the sha256 of the C source it was built from, so that
-the runtime can tell a stale library from a current one.
+Beside the library a small ``.json`` records the sha256 of the C source it was built from and of the
+library itself, so that the runtime can tell a stale library from a current one, and a damaged one
+(truncated by a full disk, replaced by hand) from a whole one before it maps it: a truncated shared
+object crashes the process that loads it (``SIGBUS``), it raises nothing.
 """
 
 from __future__ import annotations
@@ -144,18 +146,38 @@ def source_digest(src_dir: Path = GENERATED) -> str:
     return hashlib.sha256((src_dir / "hgv.c").read_bytes()).hexdigest()
 
 
-def recorded_source(lib: Path) -> str | None:
-    """The sha256 of the ``hgv.c`` that ``lib`` was built from, per its build record (None: no record)."""
+def file_digest(path: Path) -> str:
+    """sha256 of a file's bytes."""
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _recorded(lib: Path, key: str) -> str | None:
     try:
-        got = json.loads(sidecar(lib).read_text()).get("source_sha256")
-    except (FileNotFoundError, json.JSONDecodeError, AttributeError):
+        got = json.loads(sidecar(lib).read_text()).get(key)
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, AttributeError):
         return None
     return got if isinstance(got, str) else None
 
 
+def recorded_source(lib: Path) -> str | None:
+    """The sha256 of the ``hgv.c`` that ``lib`` was built from, per its build record (None: no record)."""
+    return _recorded(lib, "source_sha256")
+
+
+def intact(lib: Path) -> bool:
+    """True when ``lib``'s bytes are the ones its build record says were written (sha256; about 2 ms
+    for the 1.4 MB library): a library truncated by a full disk or replaced since is not, nor one
+    whose record predates the library's sha256 (it is rebuilt, never mapped unchecked)."""
+    want = _recorded(lib, "library_sha256")
+    try:
+        return want is not None and file_digest(lib) == want
+    except OSError:
+        return False
+
+
 def is_current(lib: Path, source_sha256: str) -> bool:
-    """True when ``lib`` exists and was built from the C source with that sha256."""
-    return lib.exists() and recorded_source(lib) == source_sha256
+    """True when ``lib`` exists, whole (:func:`intact`), and was built from the C source with that sha256."""
+    return lib.exists() and recorded_source(lib) == source_sha256 and intact(lib)
 
 
 def build_library(src_dir: Path = GENERATED, out: Path = LIBRARY, cc: str | None = None,
@@ -173,12 +195,13 @@ def build_library(src_dir: Path = GENERATED, out: Path = LIBRARY, cc: str | None
             "-lm"]
     try:
         compile_c(args, f"compiling {src_dir / 'hgv.c'}", cc)
+        library_sha256 = file_digest(tmp)
         # A new inode, never an overwrite of a mapped file: a process that has the old library
         # loaded keeps it, and the next dlopen of this path sees the new one.
         os.replace(tmp, out)
     finally:
         tmp.unlink(missing_ok=True)
-    record = {"source_sha256": source_digest(src_dir),
+    record = {"source_sha256": source_digest(src_dir), "library_sha256": library_sha256,
               "command": [*compiler(cc), *(str(out) if c == str(tmp) else c for c in args)]}
     sidecar(out).write_text(json.dumps(record, indent=2) + "\n")
     return out

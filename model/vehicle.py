@@ -117,12 +117,19 @@ def _vector(value: Any, n: int, field: str, src: str, *, positive: bool = False)
     return tuple(_number(v, f"{field}[{i}]", src, positive=positive) for i, v in enumerate(value))
 
 
-def _grid(value: Any, field: str, src: str) -> tuple[float, ...]:
+def _grid(value: Any, field: str, src: str, scale: float = 1.0) -> tuple[float, ...]:
+    """The breakpoints of ``field``, strictly increasing in the file and once multiplied by
+    ``scale`` (the model's unit: radians for a ``_deg`` grid), where the interpolation reads them."""
     if not isinstance(value, list) or len(value) < 2:
         raise VehicleError(f"{src}: field '{field}' must be a list of at least 2 breakpoints")
     g = tuple(_number(v, f"{field}[{i}]", src) for i, v in enumerate(value))
     if any(b <= a for a, b in zip(g, g[1:])):
         raise VehicleError(f"{src}: field '{field}' must be strictly increasing, got {list(g)}")
+    for a, b in zip(g, g[1:]):
+        if not b * scale > a * scale:
+            raise VehicleError(f"{src}: field '{field}' must be strictly increasing in the model's unit too: "
+                               f"breakpoints {a!r} and {b!r} are one number once converted (x {scale!r}); "
+                               "space them further apart")
     return g
 
 
@@ -180,14 +187,15 @@ def parse_vehicle(data: dict[str, Any], src: str, digest: str = "") -> Vehicle:
 
     deg = DEG2RAD
     alpha_min, alpha_max = num(lim, "limits", "alpha_min_deg"), num(lim, "limits", "alpha_max_deg")
-    if not alpha_min < alpha_max:
-        raise VehicleError(f"{src}: field 'limits.alpha_min_deg' must be < 'limits.alpha_max_deg'")
+    if not alpha_min * deg < alpha_max * deg:  # in radians, as the model reads them (two denormals are one)
+        raise VehicleError(f"{src}: field 'limits.alpha_min_deg' must be < 'limits.alpha_max_deg' (in radians too), "
+                           f"got {alpha_min!r} and {alpha_max!r}")
     dmax = vec(lim, "limits", "deflection_max_deg", 3, positive=True)
 
     unknown_tab = sorted(set(tab) - set(TABLES) - {"alpha_deg", "mach"})
     if unknown_tab:
         raise VehicleError(f"{src}: unknown table(s) {unknown_tab} in 'moments.tables'")
-    ta = _grid(_get(tab, "alpha_deg", "moments.tables", src), "moments.tables.alpha_deg", src)
+    ta = _grid(_get(tab, "alpha_deg", "moments.tables", src), "moments.tables.alpha_deg", src, DEG2RAD)
     tm = _grid(_get(tab, "mach", "moments.tables", src), "moments.tables.mach", src)
     tables: dict[str, tuple[tuple[float, ...], ...]] = {}
     for t in TABLES:

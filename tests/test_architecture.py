@@ -119,8 +119,9 @@ def violations(g: dict[str, set[str]]) -> list[str]:
                 bad.append(f"{src} -> {dst}: runtime takes from model only {sorted(RUNTIME_MAY_IMPORT)}")
             elif top == "runtime" and dtop == "runtime" and layer(dst) > layer(src):
                 bad.append(f"{src} -> {dst}: an arrow back up the runtime's layers")
-            elif top == "runtime" and dtop == "codegen" and dst != "codegen.build":
-                bad.append(f"{src} -> {dst}: runtime calls codegen only to build")
+            elif top == "runtime" and dtop == "codegen" and dst not in ("codegen.build", "codegen.vehicle_library"):
+                bad.append(f"{src} -> {dst}: runtime calls codegen only to build (a library: the committed "
+                           "one's or a vehicle's own)")
     return sorted(bad)
 
 

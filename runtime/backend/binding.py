@@ -175,13 +175,16 @@ class Library:
         return LibraryError(f"{self.path} does not match generated/ ({what}): rebuild it with 'make build'")
 
     def _check_build_record(self, generated: Path) -> None:
-        from codegen.build import recorded_source
+        from codegen.build import intact, recorded_source
 
         got = recorded_source(self.path)
         if got is None:
             raise self._stale(f"no valid build record {self.path.name}.json")
         if got != self.manifest["files"]["hgv.c"]:
             raise self._stale("built from another hgv.c")
+        if not intact(self.path):  # mapped, a truncated library kills the process (SIGBUS)
+            raise self._stale(f"its bytes are not the ones {self.path.name}.json records (truncated, or replaced "
+                              "since it was built)")
 
     def _check_abi(self) -> None:
         for sym, want in (("hgv_casadi_int_size", ctypes.sizeof(ctypes.c_longlong)),

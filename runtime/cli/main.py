@@ -108,7 +108,8 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:
         if exc.errno not in WRITE_ERRORS:
             raise
-        print(f"error: cannot write {exc.filename}: {exc.strerror}; every file written before it is kept whole "
+        what = exc.filename if exc.filename is not None else "a file (the operating system named none)"
+        print(f"error: cannot write {what}: {exc.strerror}; every file written before it is kept whole "
               "(each is written whole or not at all); make room (or make the folder writable) and run the same "
               "command again", file=sys.stderr)
         return 1

@@ -3,6 +3,8 @@
 - ``bench``: ``make bench``: plant step, closed-loop run, controller instructions, ``verify --paper``.
 - ``docs_pages``: the documentation's reference pages generated from the code (``make docs``).
 - ``results``: ``make results``: the documentation's results page from real runs.
+- ``recipe``: ``make results``: the how-to "your vehicle differs" (docs/howto/your-vehicle.md) from
+  its commands' real output.
 - ``rare_event_validation``: subset simulation against Monte Carlo, the results page's rare-event section
   (rewritable alone).
 - ``machine``: the machine a measured page names (processor, cores, system, Python).

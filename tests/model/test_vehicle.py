@@ -51,6 +51,10 @@ def _broken(tmp_path: Path, old: str, new: str) -> Path:
         ("control_effectiveness = 2.0", "", "missing field 'moments.control_effectiveness'"),
         ("[lift]", "[lifts]", "unknown field(s) ['lifts']"),
         ("alpha_max_deg = 20.0", "alpha_max_deg = -5.0", "alpha_min_deg' must be <"),
+        # distinct in degrees, one number in radians (the model's unit): CasADi's interpolant failed
+        ("alpha_deg = [4.0, 6.0, 8.0, 10.0, 12.0]", "alpha_deg = [0.0, 5e-324, 8.0, 10.0, 12.0]",
+         "breakpoints 0.0 and 5e-324 are one number once converted"),
+        ("alpha_max_deg = 20.0", "alpha_max_deg = 5e-324", "(in radians too)"),
         ("[-0.0885, -0.0801, -0.0641, -0.0491, -0.0352, -0.0164, 0.0001, 0.0098, 0.0259],", "",
          "'moments.tables.mz_a' must have 5 rows"),
         ("[-0.0166, -0.0160, -0.0149, -0.0138, -0.0127, -0.0110, -0.0094, -0.0083, -0.0060],",

@@ -4,14 +4,19 @@ from __future__ import annotations
 
 import json
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from codegen.build import build_library, sidecar
+from codegen.build import build_library, intact, is_current, sidecar, source_digest
 from runtime.backend.binding import GENERATED, Library, load
 from runtime.errors import LibraryError
+
+ROOT = Path(__file__).resolve().parents[3]
+GENERATED_SOURCE = source_digest(GENERATED)
 
 
 def _copy_generated(tmp_path: Path) -> Path:
@@ -38,6 +43,23 @@ def test_library_built_from_other_source_says_rebuild(tmp_path: Path, lib_path: 
     sidecar(lib).write_text(json.dumps({"source_sha256": "0" * 64}))
     with pytest.raises(LibraryError, match=rf"{lib}.*built from another hgv.c.*rebuild"):
         Library(lib, GENERATED)
+
+
+_LOAD = "import sys\nfrom runtime.backend.binding import Library\ntry:\n    Library(sys.argv[1])\n" \
+        "except Exception as exc:\n    print(exc)\n"
+
+
+def test_a_truncated_library_is_refused_before_it_is_mapped(tmp_path: Path, lib_path: Path) -> None:
+    # a full disk or a killed copy leaves the first bytes: mapped, they killed the process with SIGBUS
+    lib = _copy_library(tmp_path, lib_path)
+    with open(lib, "r+b") as f:
+        f.truncate(1000)
+    assert not is_current(lib, GENERATED_SOURCE) and not intact(lib)
+    proc = subprocess.run([sys.executable, "-c", _LOAD, str(lib)], capture_output=True, text=True, check=False,
+                          cwd=ROOT)
+    assert proc.returncode == 0, (proc.returncode, proc.stderr)
+    assert f"{lib} does not match generated/ (its bytes are not the ones libhgv.so.json records" in proc.stdout
+    assert is_current(lib_path, GENERATED_SOURCE)  # the whole one is current
 
 
 def test_manifest_shape_mismatch_is_caught(tmp_path: Path, lib_path: Path) -> None:
