@@ -64,6 +64,7 @@ from runtime.campaign.runner import (
     evaluate_task,
     flown_dispersions,
     raised,
+    spec_library,
     task,
 )
 from runtime.campaign.sampling import samples
@@ -854,9 +855,10 @@ class Evaluator:
     def __init__(self, spec: CampaignSpec, workers: int | None = None, scheduler: str | None = None) -> None:
         _stop_if_a_worker_imports_the_script()
         check_engine(workers, scheduler)
-        check_spec(spec)
-        binding.load(auto_build=True)  # built once here, before any worker needs it
-        self.spec, self.workers, self.scheduler = spec, workers or os.cpu_count() or 1, scheduler
+        check_spec(spec)  # the vehicle's library built here, before any worker needs it
+        # every batch flies these files' content or none (runner.check_unchanged)
+        self.spec = dataclasses.replace(spec, pinned=spec.digest)
+        self.workers, self.scheduler = workers or os.cpu_count() or 1, scheduler
         self._stack = ExitStack()
         self._pool: ProcessPoolExecutor | None = None
         self._client: Any = None
@@ -950,7 +952,8 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
     check_spec(spec)
     if until_bound is not None and not 0.0 < until_bound < 1.0:
         raise InputError(f"--until-bound must satisfy 0 < --until-bound < 1 (a success rate), got {until_bound!r}")
-    lib = binding.load(auto_build=True)  # built once here, before any worker needs it
+    spec = dataclasses.replace(spec, pinned=spec.digest)  # every batch flies these files' content or none
+    lib = spec_library(spec)  # built once here (check_spec), before any worker needs it; the manifest's C
     if scheduler is None and (workers or os.cpu_count() or 1) > 1:
         _check_main_importable()
         start_fork_server()

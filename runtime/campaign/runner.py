@@ -576,6 +576,32 @@ def evaluate_task(spec: CampaignSpec, values: np.ndarray, indices: list[int], co
 def run_batch(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,
               seed_index: int | None = None) -> list[dict[str, Any]]:
     """A batch of runs of one controller (``values``: their samples, one row each): their rows
-    (``seed_index``: see :func:`run_one`)."""
-    return _rows(spec, base_document(spec), np.asarray(values, dtype=np.float64).reshape(len(indices), -1),
+    (``seed_index``: see :func:`run_one`). Each worker reads the base scenario and its vehicle file
+    again: with ``spec.pinned``, a batch is refused before and after it flies when they no longer
+    read as the campaign began with (:func:`check_unchanged`), never mixed into its table."""
+    check_unchanged(spec)
+    rows = _rows(spec, base_document(spec), np.asarray(values, dtype=np.float64).reshape(len(indices), -1),
                  list(indices), controller, seed_index)
+    check_unchanged(spec)
+    return rows
+
+
+def check_unchanged(spec: CampaignSpec) -> None:
+    """Raise :class:`SpecError` when ``spec.pinned`` is set and the spec's inputs (its base scenario's
+    text, its vehicle file's content: :attr:`CampaignSpec.digest`, about 0.4 ms) no longer are the
+    ones it names: a file edited while the campaign flew, or another copy of it on a worker."""
+    if not spec.pinned or spec.digest == spec.pinned:
+        return
+    try:
+        vehicle = f" or its vehicle file {base_scenario(spec).vehicle}"
+    except InputError:
+        vehicle = " or its vehicle file"
+    raise SpecError(f"{spec.source}: its base scenario {spec.scenario_path()}{vehicle} changed while the runs flew "
+                    "(or reads otherwise on a worker): no run flies content other than the campaign began with. A "
+                    "campaign keeps the batches flown before the change: put the file back and the same command "
+                    "finishes it, or fly the new content into another --out")
+
+
+def spec_library(spec: CampaignSpec) -> binding.Library:
+    """The library the runs of ``spec`` fly: its base scenario's vehicle's (:func:`_library`)."""
+    return _library(base_scenario(spec).vehicle)

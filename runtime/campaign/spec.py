@@ -116,6 +116,10 @@ class CampaignSpec:
     #: the base scenario's keys the spec changes, each with its value (``[set]``, ``--set``, ``overrides=``),
     #: in the scenario file's units (:mod:`runtime.sim.document`), applied before any dispersion
     overrides: tuple[tuple[str, Any], ...] = ()
+    #: the :attr:`digest` a campaign (or an evaluator) began with, set by the engine: a batch whose
+    #: base scenario or vehicle file no longer reads so refuses to fly (:func:`runtime.campaign.runner.run_batch`);
+    #: empty, nothing checked. Not part of the spec's meaning: no equality, document or digest holds it.
+    pinned: str = field(default="", compare=False)
 
     @property
     def digest(self) -> str:

@@ -129,8 +129,55 @@ def test_a_base_with_a_vehicle_of_its_own_flies_its_own_c_on_every_command(
     lib = library_for(load_vehicle(veh))
     assert lib.manifest["vehicle"]["sha256"] == load_vehicle(veh).digest and lib.path.parent.parent == \
         paths.vehicle_libraries()
+    # the manifest names the C that flew: the vehicle's own, not the committed B1's
+    assert json.loads((out / "manifest.json").read_text())["hgv_c_sha256"] == lib.manifest["files"]["hgv.c"]
     assert main(["worst-case", str(spec), "--budget", "10", "--workers", "1", "--out", str(tmp_path / "w")]) == 0
     assert "generating" not in capsys.readouterr().err  # built once, by the campaign
+
+
+def test_a_vehicle_file_edited_while_the_campaign_flies_stops_it_and_the_same_command_finishes_it(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, own_vehicle: Path) -> None:
+    # each batch reads the base scenario and its vehicle file again: an edit after the first batch
+    # flew the rest on the new content (B1's here) under the identity of the old, one table of two vehicles
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SPEC.replace("{scenario}", str(own_vehicle.parent / "own.toml")))
+    own, rows, calls = own_vehicle.read_text(), runner._rows, []
+
+    def edit_after_the_first(*args: object, **kw: object) -> object:
+        got = rows(*args, **kw)  # type: ignore[arg-type]
+        calls.append(1)
+        if len(calls) == 1:
+            own_vehicle.write_text((VEHICLE_DIR / "b1.toml").read_text())
+        return got
+
+    monkeypatch.setattr(runner, "_rows", edit_after_the_first)
+    out = tmp_path / "o"
+    argv = ["campaign", str(spec), "--workers", "1", "--out", str(out), "--json"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith(f"error: {spec}: its base scenario {own_vehicle.parent / 'own.toml'} or its vehicle file "
+                              f"{own_vehicle} changed while the runs flew"), err
+    kept = pq.read_table(out / "parts").num_rows if (out / "parts").is_dir() else 0
+    monkeypatch.setattr(runner, "_rows", rows)
+    own_vehicle.write_text(own)  # put back: the same command finishes the campaign
+    assert main(argv) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["controllers"]["neso"]["runs"] == 8 and kept < 8
+    flown = {r: pq.read_table(out / "campaign.parquet").to_pydict()["robustness"][i] for i, r in
+             enumerate(pq.read_table(out / "campaign.parquet").to_pydict()["run"])}
+    own_only = engine.run_campaign(runner.load(spec), tmp_path / "again", workers=1).to_pydict()
+    assert flown == dict(zip(own_only["run"], own_only["robustness"]))  # every run flew the own vehicle
+
+
+def test_an_evaluator_refuses_to_fly_a_base_scenario_edited_since_it_began(tmp_path: Path) -> None:
+    # worst-case, tune, envelope and rare-event fly through one evaluator for minutes: each call read the files again
+    base = _base(tmp_path, "")
+    spec = _spec(tmp_path, base)
+    with engine.Evaluator(spec, workers=1) as ev:
+        assert len(ev.rows(np.full((2, 2), 0.5), "neso")) == 2
+        base.write_text(base.read_text().replace("duration_s = 30.0", "duration_s = 20.0"))
+        with pytest.raises(cs.SpecError, match=f"its base scenario {base} or its vehicle file b1 changed while"):
+            ev.rows(np.full((2, 2), 0.5), "neso")
 
 
 def test_dispersions_valid_alone_but_not_jointly_are_refused_naming_the_point(tmp_path: Path) -> None:
