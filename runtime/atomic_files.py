@@ -12,8 +12,10 @@ from __future__ import annotations
 import os
 import re
 import secrets
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import TextIO
 
 #: The name of a temporary file :func:`temporary` makes: the target's name, the pid, a random tag.
 TEMPORARY = re.compile(r"^(?P<name>.+)\.\d+-[0-9a-f]{8}\.tmp$")
@@ -40,6 +42,23 @@ def replace_with(path: Path, write: Callable[[Path], None]) -> None:
     tmp = temporary(path)
     try:
         write(tmp)
+        os.replace(tmp, path)
+    except BaseException as exc:
+        tmp.unlink(missing_ok=True)
+        if isinstance(exc, OSError) and not isinstance(exc, NotWritten):
+            raise NotWritten(path, exc) from None
+        raise
+
+
+@contextmanager
+def writing(path: Path) -> Iterator[TextIO]:
+    """A text file to write (newlines as given: the ``csv`` module's rows) whose content is at ``path``
+    when the block ends, whole, or not at all (:func:`replace_with`; an OSError raised as
+    :class:`NotWritten` naming ``path``)."""
+    tmp = temporary(path)
+    try:
+        with tmp.open("w", newline="") as fh:
+            yield fh
         os.replace(tmp, path)
     except BaseException as exc:
         tmp.unlink(missing_ok=True)

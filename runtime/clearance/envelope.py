@@ -219,7 +219,7 @@ def _cell(ctrl: str, p: Point, rows: list[dict[str, Any]] | None, campaign: bool
 
 def _write_csv(path: Path, cells: list[dict[str, Any]]) -> None:
     keys = [k for k in cells[0] if k != "clopper_pearson_90"] if cells else []
-    with path.open("w", newline="") as fh:
+    with atomic_files.writing(path) as fh:
         w = csv.DictWriter(fh, keys, extrasaction="ignore")
         w.writeheader()
         for c in cells:

@@ -308,7 +308,7 @@ _COLS = ("gain_margin_dB", "gain_margin_up", "gain_margin_up_dB", "gain_margin_d
 
 
 def _write_csv(path: Path, reports: list[dict[str, Any]]) -> None:
-    with path.open("w", newline="") as fh:
+    with atomic_files.writing(path) as fh:
         w = csv.writer(fh)
         w.writerow(["point", "altitude_m", "speed_m_s", "trim", "trim_alpha_deg", "spectral_radius", "residual",
                     "settled", "channel", *_COLS])

@@ -198,7 +198,7 @@ def tune(spec: CampaignSpec, out: Path, n_candidates: int = 12, runs: int | None
            "improved_held_out": held[1]["lower_bound_90"] > held[0]["lower_bound_90"],
            "scenario": str(out / "tuned.toml")}
     strict_json.write(out / "tune.json", res)
-    with (out / "candidates.csv").open("w", newline="") as fh:
+    with atomic_files.writing(out / "candidates.csv") as fh:
         w = csv.writer(fh)
         w.writerow(["candidate", *keys, "passed", "runs", "rate", "lower_bound_90", "median_robustness"])
         for j, (c, s) in enumerate(zip(cands, train)):

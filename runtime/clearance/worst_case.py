@@ -279,7 +279,7 @@ def write_evaluations(path: Path, spec: CampaignSpec, trials: list[Trial]) -> No
     keys = [d.column for d in spec.dispersions]
     head = ["trial_seed", "evaluation", "phase", *keys, "robustness", *[f"margin_{c}" for c in spec.criteria],
             "status"]
-    with path.open("w", newline="") as fh:
+    with atomic_files.writing(path) as fh:
         w = csv.writer(fh)
         w.writerow(head)
         for t in trials:

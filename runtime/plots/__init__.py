@@ -7,6 +7,7 @@
 - ``margin_figures``: Nichols plots of the loops broken at each actuator, with the exclusion region.
 - ``closed_loop_figures``: a closed-loop run's figures, numbered as the paper's Figs. 5-26.
 - ``theorem1_figures``: the regions G0..G4 of eq. (13) (the paper's Fig. 1) and the choice of a (Fig. 3).
+- ``figure_files``: a figure written to its file whole or not at all (a full disk: one error naming it).
 """
 
 import matplotlib

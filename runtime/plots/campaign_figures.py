@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pyarrow as pa
 
-from runtime import atomic_files
+from runtime.plots.figure_files import save
 from runtime.table_columns import Columns
 
 #: (column, axis label, the spec criterion it is judged by).
@@ -21,17 +21,6 @@ METRICS = (("steady_state_error_deg_alpha", "steady-state error α [deg]", "stea
            ("steady_state_error_deg_gammaV", "steady-state error γV [deg]", "steady_state_error_deg"),
            ("sideslip_peak_deg", "sideslip peak [deg]", "sideslip_peak_deg"),
            ("saturated_fraction_y", "rudder saturated fraction [-]", "saturated_fraction"))
-
-
-def _save(fig: Any, path: Path, dpi: int) -> Path:
-    """``fig`` at ``path``, whole or not at all (:func:`runtime.atomic_files.replace_with`: a file
-    that cannot be written raises :class:`runtime.atomic_files.NotWritten` naming it), then closed."""
-    try:
-        fig.tight_layout()
-        atomic_files.replace_with(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".")))
-    finally:
-        plt.close(fig)
-    return path
 
 
 def histograms(table: pa.Table, spec: Any, out: Path) -> list[Path]:
@@ -66,7 +55,7 @@ def histograms(table: pa.Table, spec: Any, out: Path) -> list[Path]:
             ax.set_title(f"{spec.name}, {ctrl}: {fin.size} runs" + (f", {v.size - fin.size} without it (null)"
                                                                    if v.size > fin.size else "")
                          + (f", {zeros} at 0 (off the log axis)" if zeros else ""), fontsize=9)
-    return [_save(fig, out / "campaign_histograms.png", 90)]
+    return [save(fig, out / "campaign_histograms.png", 90)]
 
 
 def pass_fail_scatter(table: pa.Table, spec: Any, summary: dict[str, Any], out: Path) -> list[Path]:
@@ -89,7 +78,7 @@ def pass_fail_scatter(table: pa.Table, spec: Any, summary: dict[str, Any], out: 
         ax.set_ylabel(ky)
         ax.set_title(f"{spec.name}: {ctrl}")
         ax.legend()
-        paths.append(_save(fig, out / f"campaign_pass_fail_{ctrl}.png", 90))
+        paths.append(save(fig, out / f"campaign_pass_fail_{ctrl}.png", 90))
     return paths
 
 
@@ -118,7 +107,7 @@ def envelope_figures(env: dict[str, dict[str, Any]], dt: float, name: str, out: 
         axes[-1].grid(True, alpha=0.3)
         axes[-1].set_xlabel("t [s]")
         fig.suptitle(f"{name}: {ctrl}, envelopes over the runs (a run is drawn until it departs or stops)")
-        paths.append(_save(fig, out / f"campaign_envelopes_{ctrl}.png", 80))
+        paths.append(save(fig, out / f"campaign_envelopes_{ctrl}.png", 80))
     return paths
 
 
@@ -147,7 +136,7 @@ def certificate_figure(table: pa.Table, spec: Any, out: Path) -> list[Path]:
         ax.set_xlabel(f"certified radius r0 at the observed rate [{unit}]")
         ax.set_ylabel(f"observed |x̃1| peak after convergence [{unit}]")
         ax.set_title(f"{spec.name}: NESO group {d[1]} ({d})")
-    return [_save(fig, out / "campaign_theorem1.png", 90)]
+    return [save(fig, out / "campaign_theorem1.png", 90)]
 
 
 def rate_sweep_figure(result: dict[str, Any], path: Path) -> Path:
@@ -170,4 +159,4 @@ def rate_sweep_figure(result: dict[str, Any], path: Path) -> Path:
     ax.set_ylabel("runs [%]")
     ax.set_title("success rate against the rate of parameter change")
     ax.legend()
-    return _save(fig, path, 90)
+    return save(fig, path, 90)

@@ -12,6 +12,7 @@ import numpy.typing as npt
 from model.layout import ATTITUDE, RATES
 from model.units import RAD2DEG
 from model.vehicle import load_vehicle
+from runtime.plots.figure_files import save
 from runtime.sim.closed_loop_run import ClosedLoopResult, summary_of
 
 ATT = ("γV", "β", "α")
@@ -20,10 +21,7 @@ Array = npt.NDArray[np.float64]
 
 
 def _save(fig: plt.Figure, path: Path) -> Path:
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save(fig, path, 100)
     return path
 
 

@@ -10,6 +10,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
 
+from runtime.plots.figure_files import save
+
 
 def _edges(v: np.ndarray) -> np.ndarray:
     if v.size == 1:
@@ -56,9 +58,7 @@ def heat_maps(result: dict[str, Any], maps: tuple[tuple[str, str, str], ...], ou
             ax.set_xlabel("speed [m/s]")
             ax.set_ylabel("altitude [km]")
             ax.set_title(f"{ctrl}: {label}")
-        fig.tight_layout()
         path = out / f"envelope_{key}.png"
-        fig.savefig(path, dpi=90)
-        plt.close(fig)
+        save(fig, path, 90)
         paths.append(path)
     return paths

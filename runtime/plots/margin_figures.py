@@ -10,6 +10,8 @@ import control
 import matplotlib.pyplot as plt
 import numpy as np
 
+from runtime.plots.figure_files import save
+
 
 def nichols_figure(loops: list[Any], names: tuple[str, ...], title: str, excl_db: float, excl_deg: float,
                    path: Path) -> Path:
@@ -43,7 +45,5 @@ def nichols_figure(loops: list[Any], names: tuple[str, ...], title: str, excl_db
         ax.set_title(f"{title}\n{name}", fontsize=9)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7, loc="lower left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    save(fig, path, 90)
     return path

@@ -7,6 +7,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from runtime.plots.figure_files import save
 from runtime.sim.open_loop_run import Result
 
 
@@ -42,8 +43,5 @@ def open_loop_figure(r: Result, path: Path, title: str = "") -> Path:
         a.grid(True, alpha=0.3)
     status = "" if r.ok else f"  [stopped: {r.status}]"
     fig.suptitle((title or f"open loop, vehicle {r.vehicle}, {r.backend} backend") + status, fontsize=10)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path, 110)
     return path

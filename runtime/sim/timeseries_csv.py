@@ -9,6 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 from model.layout import ATTITUDE_NAMES, DEFLECTION, RATE_NAMES, STATE, STATE_UNITS, TELEMETRY_CHANNELS
+from runtime import atomic_files
 from runtime.sim.closed_loop_run import ClosedLoopResult
 from runtime.sim.open_loop_run import Result
 
@@ -45,17 +46,23 @@ def result_columns(r: Result) -> dict[str, Array]:
 
 
 def write_csv(path: Path, columns: dict[str, Array]) -> Path:
-    """Write equal-length columns with a header row; floats in repr precision (round-trip exact)."""
+    """Write equal-length columns with a header row; floats in repr precision (round-trip exact).
+    The file is written whole or not at all (:func:`runtime.atomic_files.replace_with`: a full disk
+    raises :class:`runtime.atomic_files.NotWritten` naming it, never leaves a truncated table)."""
     names = list(columns)
     n = {len(v) for v in columns.values()}
     if len(n) != 1:
         raise ValueError(f"columns differ in length: { {k: len(v) for k, v in columns.items()} }")
     path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(names)
-        for row in zip(*(columns[k] for k in names)):
-            w.writerow([repr(float(v)) for v in row])
+
+    def write(tmp: Path) -> None:
+        with tmp.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(names)
+            for row in zip(*(columns[k] for k in names)):
+                w.writerow([repr(float(v)) for v in row])
+
+    atomic_files.replace_with(path, write)
     return path
 
 
