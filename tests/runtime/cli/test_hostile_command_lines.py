@@ -152,10 +152,18 @@ def test_a_vehicle_file_of_the_same_name_but_other_content_is_said_to_differ(
     assert "mass_kg = 907.185" in text
     other = tmp_path / "b1_heavier.toml"
     other.write_text(text.replace("mass_kg = 907.185", "mass_kg = 907.0"))
+    # the command flies that file's own C (generated for its content); the committed library, generated
+    # for the shipped B1, is said to differ from it by content, not by name
     assert main(["plant", "--out", str(tmp_path / "o"), "--vehicle", str(other), "--backend", "c",
-                 "--duration", "0.1"]) == 2
-    err = capsys.readouterr().err
-    assert "named B1 whose content differs" in err and "not B1" not in err
+                 "--duration", "0.1"]) == 0
+    from model.vehicle import load_vehicle
+    from runtime.backend import binding
+    from runtime.backend.selection import require_generated_for
+    from runtime.errors import InputError
+
+    with pytest.raises(InputError, match="named B1 whose content differs") as got:
+        require_generated_for(binding.load(auto_build=True), load_vehicle(other), "plant")
+    assert "not B1" not in str(got.value)
 
 
 ALL_FIXED = """
