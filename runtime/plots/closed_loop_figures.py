@@ -13,6 +13,7 @@ from model.layout import ATTITUDE, RATES
 from model.units import RAD2DEG
 from model.vehicle import load_vehicle
 from runtime.plots import subplots
+from runtime.plots.figure_files import save
 from runtime.sim.closed_loop_run import ClosedLoopResult, summary_of
 
 ATT = ("γV", "β", "α")
@@ -37,9 +38,7 @@ def _tag(r: ClosedLoopResult) -> str:
 
 
 def _save(fig: Figure, path: Path) -> Path:
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
+    save(fig, path, 100)
     return path
 
 

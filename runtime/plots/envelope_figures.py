@@ -11,6 +11,7 @@ from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch, Rectangle
 
 from runtime.plots import subplots
+from runtime.plots.figure_files import save
 
 
 def _edges(v: np.ndarray) -> np.ndarray:
@@ -63,8 +64,7 @@ def heat_maps(result: dict[str, Any], maps: tuple[tuple[str, str, str], ...], ou
             ax.set_xlabel("speed [m/s]")
             ax.set_ylabel("altitude [km]")
             ax.set_title(f"{ctrl}: {label}")
-        fig.tight_layout()
         path = out / f"envelope_{key}.png"
-        fig.savefig(path, dpi=90)
+        save(fig, path, 90)
         paths.append(path)
     return paths
