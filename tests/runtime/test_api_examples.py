@@ -4,6 +4,8 @@ whose output is not what it shows fails here."""
 from __future__ import annotations
 
 import doctest
+import importlib
+import pkgutil
 from pathlib import Path
 
 import pytest
@@ -11,9 +13,16 @@ import pytest
 import runtime
 from runtime import api
 
-#: Every docstring of the API that holds an example, by its name.
-EXAMPLES = {t.name: t for t in doctest.DocTestFinder().find(api, "runtime.api", globs={"runtime": runtime})
-            if t.examples}
+#: The package and its modules (a finder takes a module's own definitions only, not what it imports).
+MODULES = [api, *(importlib.import_module(f"runtime.api.{m.name}") for m in pkgutil.iter_modules(api.__path__))]
+#: Every docstring of the API that holds an example, by its name under ``runtime.api`` (``runtime.api.fly``).
+FOUND = [t for m in MODULES for t in doctest.DocTestFinder().find(m, "runtime.api", globs={"runtime": runtime})
+         if t.examples]
+EXAMPLES = {t.name: t for t in FOUND}
+
+
+def test_no_two_examples_share_a_name() -> None:
+    assert len(EXAMPLES) == len(FOUND), sorted(t.name for t in FOUND)
 
 
 def test_every_function_and_result_type_shows_an_example() -> None:

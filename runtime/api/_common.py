@@ -1,0 +1,118 @@
+"""What the API's functions share: the argument types (``SpecLike``, ``ScenarioName``), the checks of
+``overrides`` and of a campaign spec, the output folder (given or temporary) and a typed result from a
+command's JSON document."""
+
+from __future__ import annotations
+
+import dataclasses
+import shutil
+import tempfile
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, TypeVar
+
+from model.vehicle import VehicleError
+from runtime import validation
+from runtime.campaign.engine import WorkerStartError
+from runtime.campaign.spec import CampaignSpec
+from runtime.errors import InputError, RunsRaisedWarning
+from runtime.sim import scenario as scn
+
+#: A campaign spec: a shipped spec's name, a spec file, or a :class:`runtime.campaign.spec.CampaignSpec`.
+SpecLike = str | Path | CampaignSpec
+#: A scenario: a shipped scenario's name or a scenario file.
+ScenarioName = str | Path
+
+T = TypeVar("T")
+
+
+def _typed(cls: type[T], d: Mapping[str, Any], **given: Any) -> T:
+    """A ``cls`` (a dataclass) from the JSON document ``d``: each field from ``given`` or from the key
+    of its name (a field with a default may be missing from ``d``)."""
+    kw: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+        if f.name in given:
+            kw[f.name] = given[f.name]
+        elif f.name in d:
+            kw[f.name] = d[f.name]
+        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+            raise KeyError(f"{cls.__name__}: the result has no {f.name!r}")
+    return cls(**kw)
+
+
+def _overrides(overrides: object) -> dict[str, Any]:
+    """``overrides`` as a dict of scenario keys to values; InputError naming it when it is not a mapping."""
+    if overrides is None:
+        return {}
+    if not isinstance(overrides, Mapping):
+        raise InputError(f"overrides must be a mapping of scenario keys to values, e.g. {{\"duration_s\": 10.0}}, "
+                         f"got {overrides!r}")
+    return dict(overrides)
+
+
+def _spec(spec: object, runs: int | None, scenario: str | Path | None = None, overrides: object = None,
+          seed: int | None = None) -> CampaignSpec:
+    """The spec (a name, a file or a checked :class:`CampaignSpec`) on another base ``scenario``, with
+    ``overrides`` changing it and another root ``seed``, each refused by its argument's name."""
+    from runtime.campaign import runner
+    from runtime.campaign import spec as cs
+
+    if isinstance(spec, cs.CampaignSpec):  # a dataclass: what the caller changed in it meets a file's rules
+        spec = cs.check(spec)
+        runner.check_spec(spec)
+    else:
+        spec = runner.load(spec)  # type: ignore[arg-type]  # refused by name when it is no name or path
+    if scenario is not None:
+        if not isinstance(scenario, (str, Path)):
+            raise InputError(f"scenario must be a shipped scenario's name or a file's path, got {scenario!r}")
+        scn.load(scenario)  # refused by name when it cannot be loaded
+        spec = dataclasses.replace(spec, scenario=str(scenario))
+    if overrides is not None:
+        spec = cs.with_overrides(spec, _overrides(overrides), "overrides")
+    spec = cs.with_seed(spec, seed, "seed")
+    given = [n for n, v in (("scenario", scenario), ("overrides", overrides), ("seed", seed)) if v is not None]
+    if given:
+        try:
+            runner.check_spec(spec)
+        except InputError as exc:  # the spec's own check says "the spec's [set]": say what the caller gave
+            raise type(exc)(f"{' and '.join(given)} refused: {exc}") from None
+    out = cs.with_runs(spec, runs, "runs")
+    assert isinstance(out, cs.CampaignSpec)
+    return out
+
+
+def _say_errors(summary: dict[str, Any]) -> None:
+    """A :class:`runtime.errors.RunsRaisedWarning` per controller whose runs raised (the command
+    line's exit status 1)."""
+    import warnings
+
+    from runtime.campaign import report
+
+    for line in report.raised_lines(summary, "summary['controllers'][{ctrl!r}]['error_runs'] lists them"):
+        warnings.warn(line, RunsRaisedWarning, stacklevel=3)
+
+
+@contextmanager
+def _folder(out: str | Path | None) -> Iterator[Path]:
+    """``out`` checked (:func:`runtime.validation.output_dir`: created where missing, and removed
+    again while empty if the call is refused), or a temporary folder removed after the call."""
+    if out is not None:
+        created = validation.missing_folders(out)
+        path = validation.output_dir("out", out)
+        try:
+            yield path
+        except (InputError, VehicleError, WorkerStartError, KeyboardInterrupt):  # as the command line's refusals
+            validation.remove_if_empty(created)
+            raise
+        return
+    tmp = Path(tempfile.mkdtemp(prefix="hgv-"))
+    try:
+        yield tmp
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _kept(path: str | None, out: str | Path | None) -> Path | None:
+    """A file of the result: its path when ``out`` was given, None when it was in a temporary folder."""
+    return Path(path) if out is not None and path is not None else None

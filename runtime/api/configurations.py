@@ -1,0 +1,284 @@
+"""Controller configurations judged on a campaign: a tuning checked on held-out samples (:func:`tune`,
+:class:`Tuning`, :class:`TuningScore`) and configurations side by side (:func:`variants`,
+:class:`Variants`, :class:`Variant`)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from runtime import validation
+from runtime.api._common import ScenarioName, SpecLike, _folder, _kept, _spec, _typed
+from runtime.campaign.engine import check_engine
+from runtime.campaign.statistics import CONFIDENCE, REQUIREMENT, check_level
+from runtime.sim import scenario as scn
+
+
+@dataclass
+class TuningScore:
+    """A candidate's runs as a campaign counts them.
+
+    Attributes
+    ----------
+    passed, runs : int
+        The passes and the runs flown to their end.
+    raised : int
+        The runs that raised, counted in no rate.
+    rate : float or None
+        passed / runs.
+    lower_bound : float
+        The one-sided Clopper-Pearson lower bound at the confidence (the score).
+    meets_requirement : bool
+        Whether ``lower_bound`` reaches the requirement.
+    median_robustness : float or None
+        The tie-break: the median robustness.
+    """
+
+    passed: int
+    runs: int
+    raised: int
+    rate: float | None
+    lower_bound: float
+    meets_requirement: bool
+    median_robustness: float | None
+
+
+@dataclass
+class Tuning:
+    """A tuning of controller parameters for a campaign's success (``python -m runtime tune``).
+
+    Attributes
+    ----------
+    controller : str
+    runs : int
+        Runs per candidate.
+    candidates : int
+        The candidates tried, the parameters in use (0) included.
+    requirement, confidence : float
+        The requirement the scores are judged against and the bounds' confidence.
+    tunables : list of dict
+        Each tuned key with its box (``key``, ``lo``, ``hi``, ``integer``), in the key's unit.
+    in_use, tuned : dict
+        Key → the value in use, and the tuned value (in the key's unit).
+    best_candidate : int
+        The training's best candidate.
+    training_in_use, training_tuned : TuningScore
+        The scores on the training samples.
+    held_out_seed : int
+        The held-out samples' root seed.
+    held_out_in_use, held_out_tuned : TuningScore
+        The scores on the held-out samples.
+    improved_held_out : bool
+        Whether the held-out lower bound improved.
+    scenario : runtime.sim.scenario.Scenario
+        The tuned configuration (``tuned.toml``).
+    scenario_file : Path or None
+        ``tuned.toml`` in ``out``.
+    out : Path or None
+    raw : dict
+        The ``tune.json`` content.
+
+    Examples
+    --------
+    >>> t = runtime.tune("standard", candidates=2, runs=2, workers=1, overrides={"duration_s": 2.0})
+    >>> t.candidates, t.training_in_use.runs, t.requirement
+    (2, 2, 0.9973)
+    """
+
+    controller: str
+    runs: int
+    candidates: int
+    requirement: float
+    confidence: float
+    tunables: list[dict[str, Any]]
+    in_use: dict[str, float]
+    tuned: dict[str, float]
+    best_candidate: int
+    training_in_use: TuningScore
+    training_tuned: TuningScore
+    held_out_seed: int
+    held_out_in_use: TuningScore
+    held_out_tuned: TuningScore
+    improved_held_out: bool
+    scenario: scn.Scenario
+    scenario_file: Path | None
+    out: Path | None
+    raw: dict[str, Any] = field(repr=False, default_factory=dict)
+
+
+def tune(spec: SpecLike, candidates: int = 12, runs: int | None = None, controller: str = "neso",
+         out: str | Path | None = None, workers: int | None = None, scheduler: str | None = None,
+         parameters: str = "open", *, scenario: ScenarioName | None = None,
+         overrides: Mapping[str, Any] | None = None, requirement: float = REQUIREMENT,
+         confidence: float = CONFIDENCE) -> Tuning:
+    """Tune a set of controller parameters on the spec's campaign and check them on held-out
+    samples (``python -m runtime tune``).
+
+    Parameters
+    ----------
+    spec : str, Path or CampaignSpec
+        The campaign the candidates fly.
+    candidates : int
+        Parameter sets tried, the one in use included (2 to 10,000).
+    runs : int, optional
+        Runs per candidate (default: the spec's).
+    controller : str
+        The controller tuned (one of the spec's).
+    out : str or Path, optional
+        A folder for ``tuned.toml``, ``tune.json``, ``tune.md`` and ``candidates.csv``.
+    workers, scheduler
+        Where the runs fly, as :func:`run_campaign` takes them.
+    parameters : str
+        "open" (N, h0, r_β), "shaping" (every command-shaping parameter), "governor" (the
+        authority-aware command filter's) or "governed" (both).
+    scenario, overrides
+        Another base scenario and changes to it, as :func:`run_campaign` takes them.
+    requirement, confidence : float
+        The success rate judged and the confidence of the scores' bounds (0 < each < 1).
+
+    Returns
+    -------
+    Tuning
+    """
+    check_engine(workers, scheduler)
+    from runtime.clearance import tune as tn
+
+    s = _spec(spec, None, scenario, overrides)
+    tn.check_candidates(candidates, "candidates")
+    tunables = tn.tunable_set(parameters, "parameters")
+    req, conf = check_level("requirement", requirement), check_level("confidence", confidence)
+    with _folder(out) as folder:
+        res = tn.tune(s, folder, candidates, runs, controller, workers, scheduler, tunables, validation.ARGUMENTS,
+                      req, conf)
+        sc = scn.load(res["scenario"])
+    tr, ho = res["training"], res["held_out"]
+    return _typed(Tuning, res, requirement=req, confidence=conf, training_in_use=_typed(TuningScore, tr["in_use"]),
+                  training_tuned=_typed(TuningScore, tr["tuned"]), held_out_seed=ho["seed"],
+                  held_out_in_use=_typed(TuningScore, ho["in_use"]), held_out_tuned=_typed(TuningScore, ho["tuned"]),
+                  scenario=sc, scenario_file=_kept(res["scenario"], out), out=Path(out) if out is not None else None,
+                  raw=res)
+
+
+@dataclass
+class Variant:
+    """One configuration's campaign on the shared samples, and its tracking cost.
+
+    Attributes
+    ----------
+    variant : str
+        Its name (the scenario file's stem; its campaign folder under ``out``).
+    scenario : str
+        The scenario (a name or a file).
+    passed, runs, raised : int
+        Passes, runs flown to their end, runs that raised (in no rate).
+    rate : float
+        passed / runs.
+    lower_bound : float
+        The one-sided Clopper-Pearson lower bound at the confidence.
+    meets_requirement : bool
+        Whether ``lower_bound`` reaches the requirement.
+    failures_by_criterion : dict
+        Criterion → failed runs.
+    nominal : dict
+        The tracking cost in the variant's undispersed manoeuvre: ``status`` and the metrics
+        ``bank_rise_time_s``, ``bank_settling_time_s``, ``alpha_rise_time_s``,
+        ``alpha_settling_time_s`` [s], ``sideslip_peak_deg``, ``max_deflection_deg`` (per surface) [deg].
+    """
+
+    variant: str
+    scenario: str
+    passed: int
+    runs: int
+    raised: int
+    rate: float
+    lower_bound: float
+    meets_requirement: bool
+    failures_by_criterion: dict[str, int]
+    nominal: dict[str, Any]
+
+
+@dataclass
+class Variants:
+    """Controller configurations side by side on the same samples (``python -m runtime variants``).
+
+    Attributes
+    ----------
+    controller : str
+    runs : int
+        Runs per variant.
+    seed : int
+        The root seed of the shared samples.
+    overrides : dict
+        The changes every variant flies (``set``).
+    requirement, confidence : float
+        The success rate judged and the bounds' confidence.
+    variants : list of Variant
+    out : Path or None
+        The folder of ``variants.json``, ``variants.md`` and a campaign folder per variant.
+    raw : dict
+        The ``variants.json`` content.
+
+    Examples
+    --------
+    >>> v = runtime.variants(["nominal", "cleared"], runs=2, workers=1, overrides={"duration_s": 2.0})
+    >>> [(x.variant, x.runs) for x in v.variants], v.confidence
+    ([('nominal', 2), ('cleared', 2)], 0.9)
+    """
+
+    controller: str
+    runs: int
+    seed: int
+    overrides: dict[str, Any]
+    requirement: float
+    confidence: float
+    variants: list[Variant]
+    out: Path | None
+    raw: dict[str, Any] = field(repr=False, default_factory=dict)
+
+
+def variants(scenarios: list[str], spec: SpecLike = "standard", runs: int | None = None, seed: int | None = None,
+             controller: str = "neso", out: str | Path | None = None, workers: int | None = None,
+             scheduler: str | None = None, *, overrides: Mapping[str, Any] | None = None,
+             requirement: float = REQUIREMENT, confidence: float = CONFIDENCE) -> Variants:
+    """Controller configurations (scenarios) side by side on the same samples of the spec's campaign,
+    with their tracking cost (``python -m runtime variants``).
+
+    Parameters
+    ----------
+    scenarios : list of str
+        At least two variants: shipped scenarios (``nominal``, ``cleared``, ``governed``) or files
+        with distinct names (``--scenario``, repeated).
+    spec : str, Path or CampaignSpec
+        The campaign every variant flies.
+    runs : int, optional
+        Runs per variant (default: the spec's).
+    seed : int, optional
+        Another root seed: samples no variant was chosen on.
+    controller : str
+        The controller flown (one of the spec's).
+    out : str or Path, optional
+        A folder for the comparison and each variant's campaign (default: temporary).
+    workers, scheduler
+        Where the runs fly, as :func:`run_campaign` takes them.
+    overrides : mapping, optional
+        Changes every variant flies (a vehicle that differs from theirs).
+    requirement, confidence : float
+        The success rate judged and the confidence of the bounds (0 < each < 1).
+
+    Returns
+    -------
+    Variants
+    """
+    check_engine(workers, scheduler)
+    from runtime.clearance import variants as vr
+
+    s = _spec(spec, runs, None, overrides, seed)
+    vr.check_variants(scenarios, "scenarios")
+    req, conf = check_level("requirement", requirement), check_level("confidence", confidence)
+    with _folder(out) as folder:
+        res = vr.compare(s, list(scenarios), folder, controller, workers, scheduler, validation.ARGUMENTS, req, conf)
+    return _typed(Variants, res, overrides=res["set"], requirement=req, confidence=conf,
+                  variants=[_typed(Variant, r) for r in res["variants"]], out=Path(out) if out is not None else None,
+                  raw=res)

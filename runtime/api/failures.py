@@ -1,0 +1,287 @@
+"""Where and how often a spec's dispersions fail: the worst point by optimisation (:func:`worst_case`,
+:class:`WorstCase`) and the failure probability by subset simulation (:func:`rare_event`,
+:class:`RareEvent`, :class:`RareEventRepeat`)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from runtime import validation
+from runtime.api._common import ScenarioName, SpecLike, _folder, _kept, _spec, _typed
+from runtime.api.flights import Flight, fly
+from runtime.campaign.engine import check_engine
+from runtime.sim import scenario as scn
+
+
+@dataclass
+class WorstCase:
+    """The worst point of a spec's dispersion box (``python -m runtime worst-case``).
+
+    Robustness is a run's smallest normalised criterion margin: negative fails, positive passes.
+
+    Attributes
+    ----------
+    controller : str
+        The controller searched.
+    budget, trials : int
+        Evaluations per trial, and the trials (seeds).
+    worst_robustness : float
+        The worst robustness found over the trials.
+    replayed_robustness : float
+        The robustness of the worst scenario flown again; ``replay_exact`` says if it is the same.
+    replay_exact : bool
+        Whether the replay gave ``worst_robustness`` bit for bit.
+    worst_status : str
+        The replayed run's status ("ok" or why it stopped).
+    worst_values : dict
+        Each dispersed quantity's value at the worst point, as flown (campaign column → value, in
+        the column's unit).
+    trial_worst_robustness : list of float
+        Each trial's worst robustness.
+    spread : dict
+        ``min``, ``median``, ``max`` of the trials' worst, and ``finite``.
+    evaluations_to_first_failure : list of int or None
+        Per trial, the evaluations up to the first failing one (None: none failed).
+    campaign_worst_robustness : float or None
+        The worst run of the campaign that seeded the search (``campaign_dir``), if any.
+    scenario : runtime.sim.scenario.Scenario
+        The worst point as a scenario (:meth:`fly` flies it again).
+    scenario_file : Path or None
+        ``worst_case.toml`` in ``out`` (None without ``out``).
+    out : Path or None
+        The folder of ``worst_case.json``, ``evaluations.csv``, the trials' scenarios and the replay.
+    raw : dict
+        The ``worst_case.json`` content.
+
+    Examples
+    --------
+    >>> w = runtime.worst_case("standard", budget=10, workers=1, overrides={"duration_s": 2.0})
+    >>> w.scenario.duration, w.fly().metrics["status"] == w.worst_status
+    (2.0, True)
+    """
+
+    controller: str
+    budget: int
+    trials: int
+    worst_robustness: float
+    replayed_robustness: float
+    replay_exact: bool
+    worst_status: str
+    worst_values: dict[str, float]
+    trial_worst_robustness: list[float]
+    spread: dict[str, Any]
+    evaluations_to_first_failure: list[int | None]
+    campaign_worst_robustness: float | None
+    scenario: scn.Scenario
+    scenario_file: Path | None
+    out: Path | None
+    raw: dict[str, Any] = field(repr=False, default_factory=dict)
+
+    def fly(self, backend: str = "run") -> Flight:
+        """Fly the worst scenario again (:func:`fly`)."""
+        return fly(self.scenario, backend=backend)
+
+
+def worst_case(spec: SpecLike, budget: int, trials: int = 1, controller: str = "neso",
+               campaign_dir: str | Path | None = None, out: str | Path | None = None, workers: int | None = None,
+               scheduler: str | None = None, *, scenario: ScenarioName | None = None,
+               overrides: Mapping[str, Any] | None = None) -> WorstCase:
+    """The worst point of the spec's dispersion box by optimisation (``python -m runtime worst-case``).
+
+    Parameters
+    ----------
+    spec : str, Path or CampaignSpec
+        The campaign spec whose box, criteria and base scenario are searched.
+    budget : int
+        Evaluations (runs) per trial, at least 10.
+    trials : int
+        Trials with different seeds (1 to 100).
+    controller : str
+        The controller searched (one of the spec's).
+    campaign_dir : str or Path, optional
+        A campaign folder of this spec whose worst runs start the search (``--campaign``).
+    out : str or Path, optional
+        A folder for the evaluations, the scenarios and the replay (default: temporary).
+    workers, scheduler
+        Where the runs fly, as :func:`run_campaign` takes them.
+    scenario, overrides
+        Another base scenario and changes to it, as :func:`run_campaign` takes them.
+
+    Returns
+    -------
+    WorstCase
+    """
+    check_engine(workers, scheduler)
+    from runtime.clearance import worst_case as wc
+
+    s = _spec(spec, None, scenario, overrides)
+    wc.check_budget(budget, "budget")
+    with _folder(out) as folder:
+        res = wc.search(s, folder, budget, trials, controller, Path(campaign_dir) if campaign_dir else None,
+                        workers, scheduler, validation.ARGUMENTS)
+        sc = scn.load(res["scenario"])  # read while the file is there
+    return _typed(WorstCase, res, scenario=sc, scenario_file=_kept(res["scenario"], out),
+                  out=Path(out) if out is not None else None, raw=res)
+
+
+@dataclass
+class RareEventRepeat:
+    """One repeat of the subset simulation.
+
+    Attributes
+    ----------
+    seed : int
+        Its OpenTURNS seed.
+    reached : bool
+        Whether it reached the failure domain.
+    probability : float or None
+        Its estimate of the failure probability (None: not reached).
+    below : float or None
+        Not reached: the probability is below this.
+    cov : float or None
+        OpenTURNS' coefficient of variation of the estimate (None: undefined).
+    evaluations : int
+        Runs flown.
+    thresholds : list of float
+        The levels' robustness thresholds.
+    failures_found : int
+        Failure samples found.
+    cliff_from : float or None
+        The robustness of the last level before a fall straight to departures (a cliff), if any.
+    """
+
+    seed: int
+    reached: bool
+    probability: float | None
+    below: float | None
+    cov: float | None
+    evaluations: int
+    thresholds: list[float]
+    failures_found: int
+    cliff_from: float | None
+
+
+@dataclass
+class RareEvent:
+    """A controller's failure probability by subset simulation (``python -m runtime rare-event``):
+    an estimate with its spread over the repeats, not a bound (the requirement's evidence is a
+    campaign's Clopper-Pearson bound, :func:`run_campaign`).
+
+    Attributes
+    ----------
+    controller : str
+    n_per_level : int
+        Samples per level.
+    p0 : float
+        The conditional probability of a level.
+    repeats, reached, not_reached : int
+        The repeats, and those that reached the failure domain or did not.
+    probability : float or None
+        The mean estimate when every repeat reached it (else None).
+    cov_over_repeats : float or None
+        The estimates' coefficient of variation over the repeats.
+    probability_reached : float or None
+        The mean of the repeats that reached it, when some did not.
+    below : float or None
+        When none reached it: the probability is below this.
+    monte_carlo_runs_for_the_same_cov : float or None
+        Plain Monte Carlo's runs for the same coefficient of variation.
+    graded : bool
+        False when a repeat fell from a level straight to departures (``warning`` says so).
+    warning : str or None
+    undefined : dict
+        Each undefined value's name → why.
+    evaluations : int
+        Runs flown over all repeats.
+    raised_evaluations : int
+        Evaluations that raised (taken as no failure: the estimate may be low).
+    runs : list of RareEventRepeat
+    failures : list of runtime.sim.scenario.Scenario
+        The distinct failure samples exported (at most 10), as scenarios to fly.
+    failures_distinct : int
+        Distinct failure samples found.
+    failure_files : list of Path
+        Their files under ``out/failures`` (empty without ``out``).
+    out : Path or None
+    raw : dict
+        The ``rare_event.json`` content (with the failure samples' scenario documents).
+
+    Examples
+    --------
+    >>> r = runtime.rare_event("standard", per_level=100, repeats=1, workers=1)
+    >>> r.reached, r.runs[0].evaluations, 0.0 < r.probability < 0.5, r.probability_reached is None
+    (1, 200, True, True)
+    """
+
+    controller: str
+    n_per_level: int
+    p0: float
+    repeats: int
+    reached: int
+    not_reached: int
+    graded: bool
+    undefined: dict[str, str]
+    evaluations: int
+    raised_evaluations: int
+    runs: list[RareEventRepeat]
+    failures: list[scn.Scenario]
+    failures_distinct: int
+    failure_files: list[Path]
+    out: Path | None
+    probability: float | None = None
+    cov_over_repeats: float | None = None
+    probability_reached: float | None = None
+    below: float | None = None
+    monte_carlo_runs_for_the_same_cov: float | None = None
+    warning: str | None = None
+    raw: dict[str, Any] = field(repr=False, default_factory=dict)
+
+
+def rare_event(spec: SpecLike, controller: str = "neso", per_level: int = 1000, p0: float = 0.1, repeats: int = 3,
+               out: str | Path | None = None, workers: int | None = None, scheduler: str | None = None, *,
+               scenario: ScenarioName | None = None, overrides: Mapping[str, Any] | None = None) -> RareEvent:
+    """The controller's failure probability under the spec's dispersions by subset simulation
+    (``python -m runtime rare-event``): an estimate with its spread over ``repeats``, not a bound,
+    so it takes no requirement.
+
+    Parameters
+    ----------
+    spec : str, Path or CampaignSpec
+        The campaign spec whose dispersions are the inputs.
+    controller : str
+        The controller (one of the spec's).
+    per_level : int
+        Samples per level (100 to 1,000,000).
+    p0 : float
+        The conditional probability of a level, 0 < p0 <= 0.5.
+    repeats : int
+        Independent repeats, for the spread (1 to 100).
+    out : str or Path, optional
+        A folder for ``rare_event.json``, ``rare_event.md`` and ``failures/`` (default: nothing written).
+    workers, scheduler
+        Where the runs fly, as :func:`run_campaign` takes them.
+    scenario, overrides
+        Another base scenario and changes to it, as :func:`run_campaign` takes them.
+
+    Returns
+    -------
+    RareEvent
+    """
+    check_engine(workers, scheduler)
+    from runtime.clearance import rare_event as re_
+
+    s = _spec(spec, None, scenario, overrides)
+    re_.check(per_level, p0, repeats, validation.ARGUMENTS)
+    if out is None:  # nothing written: the failure samples are in the result as scenario documents
+        res = re_.rare_event(s, None, controller, per_level, p0, repeats, workers, scheduler, validation.ARGUMENTS)
+    else:
+        with _folder(out) as folder:
+            res = re_.rare_event(s, folder, controller, per_level, p0, repeats, workers, scheduler,
+                                 validation.ARGUMENTS)
+    failures = [scn.parse(d, f"failure sample {k}") for k, d in enumerate(res["failure_documents"])]
+    files = [Path(out) / "failures" / n for n in res.get("failure_scenarios", [])] if out is not None else []
+    return _typed(RareEvent, res, runs=[_typed(RareEventRepeat, r) for r in res["runs"]], failures=failures,
+                  failure_files=files, out=Path(out) if out is not None else None, raw=res)

@@ -1,0 +1,154 @@
+"""Theorem 1: the NESO design (:func:`design_neso`, :class:`runtime.stability.design.Design`) and the check
+of its region conditions (:func:`verify`, :class:`Verification`, :class:`VerifiedGroup`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from runtime import validation
+from runtime.api._common import _typed
+from runtime.errors import InputError
+from runtime.stability.design import Design
+
+
+def design_neso(beta1: float, beta2: float, dv: float | None = None, a: float | None = None,
+                delta: float | None = None) -> Design:
+    """Theorem 1's NESO design (Remark 1) or, for an existing design, what the theorem guarantees
+    (``python -m runtime design-neso``).
+
+    Parameters
+    ----------
+    beta1, beta2 : float
+        The observer gains β1 [1/s] and β2 [1/s²].
+    dv : float, optional
+        The bound of abs(ḋ), the disturbance's rate: with it alone, Remark 1's design (the optimal a*, δ).
+    a : float, optional
+        fal's exponent of an existing design, 0 < a < 1 (with ``delta``; with ``dv`` too, the
+        guarantee at that dv, else the dv that makes ``a`` optimal).
+    delta : float, optional
+        fal's linear-zone width (default in design mode: Remark 1's).
+
+    Returns
+    -------
+    runtime.stability.design.Design
+
+    Raises
+    ------
+    runtime.stability.design.Eq9Error
+        Condition (9) fails (an :class:`~runtime.errors.InputError` with its ``detail``).
+
+    Examples
+    --------
+    >>> d = runtime.design_neso(30.0, 50.0, dv=0.0871)
+    >>> d.mode, d.eq9, 0.0 < d.a < 1.0, d.r0 == max(d.p1, d.p2, d.p3)
+    ('design', True, True, True)
+    """
+    from runtime.stability.design import from_settings
+
+    return from_settings(beta1, beta2, dv, a, delta, validation.ARGUMENTS)
+
+
+@dataclass
+class VerifiedGroup:
+    """One NESO group's Theorem 1 check.
+
+    Attributes
+    ----------
+    name : str
+    beta1, beta2 : float
+        The gains.
+    dv, a, delta : float or None
+        The design's disturbance-rate bound, exponent and linear-zone width.
+    r0 : float or None
+        The radius checked (the theorem's, just above it, or the claimed one).
+    eq9 : bool
+        Whether condition (9) holds (False: the regions were not checked).
+    eq11 : bool or None
+    verdict : str
+        "holds", "fails" or "not applicable", over every region.
+    regions : dict
+        Region ("G1" ... "G4") → its ``verdict``, ``sup`` of dV/dt and its cases.
+    errors : list of str
+        Disagreements between the two engines (none expected).
+    statement : str
+        The check in one sentence.
+    """
+
+    name: str
+    beta1: float
+    beta2: float
+    dv: float | None
+    a: float | None
+    delta: float | None
+    r0: float | None
+    eq9: bool
+    eq11: bool | None
+    verdict: str
+    regions: dict[str, Any]
+    errors: list[str]
+    statement: str
+
+
+@dataclass
+class Verification:
+    """Theorem 1's Lyapunov conditions in the regions G1..G4 (``python -m runtime verify``).
+
+    Attributes
+    ----------
+    groups : list of VerifiedGroup
+    holds : bool
+        Every region of every group holds and the engines agree (the command's exit status 0).
+    report : Path or None
+        The folder of ``verify.json``, ``verify.md`` and the figures.
+    raw : dict
+        The ``verify.json`` content.
+
+    Examples
+    --------
+    >>> v = runtime.verify(beta1=30.0, beta2=50.0, a=0.75, delta=1.5e-4, simulate=False)
+    >>> v.holds, [g.verdict for g in v.groups]
+    (True, ['holds'])
+    """
+
+    groups: list[VerifiedGroup]
+    holds: bool
+    report: Path | None
+    raw: dict[str, Any] = field(repr=False, default_factory=dict)
+
+
+def verify(paper: bool = False, beta1: float | None = None, beta2: float | None = None, dv: float | None = None,
+           a: float | None = None, delta: float | None = None, r0: float | None = None, simulate: bool = True,
+           report: str | Path | None = None) -> Verification:
+    """Check Theorem 1's region conditions (``python -m runtime verify``).
+
+    Parameters
+    ----------
+    paper : bool
+        The paper's two NESO groups (then no ``beta1``/``beta2``).
+    beta1, beta2 : float, optional
+        A group's gains, with ``dv`` (a design) or ``a`` and ``delta`` (an existing design).
+    dv, a, delta : float, optional
+        As :func:`design_neso` takes them.
+    r0 : float, optional
+        A claimed radius, checked instead of the theorem's.
+    simulate : bool
+        The dynamic cross-check of G0 (``--no-simulate`` is ``simulate=False``).
+    report : str or Path, optional
+        A folder for ``verify.json``, ``verify.md``, ``regions.png`` and ``design.png``.
+
+    Returns
+    -------
+    Verification
+    """
+    from runtime.analysis_files import verify as check
+    from runtime.stability import report as vf
+
+    if not isinstance(paper, bool) or not isinstance(simulate, bool):
+        raise InputError(f"paper and simulate must be True or False, got {paper!r}, {simulate!r}")
+    specs = vf.group_specs(paper, beta1, beta2, dv, a, delta, r0, validation.ARGUMENTS)
+    folder = validation.output_dir("report", report) if report is not None else None
+    res = check(specs, simulate, folder)
+    groups = [_typed(VerifiedGroup, g) for g in res["groups"]]
+    return Verification(groups, vf.exit_status(res) == 0, folder, res)
