@@ -29,7 +29,8 @@ Subpackages, in the order they may import each other (a package imports only tho
   report, the rate sweep.
 - ``clearance``: beyond Monte Carlo: the worst-case search, the flight envelope, linear margins,
   the tuning of the open parameters (Theorem 1 in flight is in ``stability``).
-- ``api``: the Python API, the same code the command line runs (flights, campaigns, clearance).
+- ``api``: the Python API, the same code the command line runs: a package of a module per concern
+  (flights, the open loop, the paper, Theorem 1, campaigns, clearance).
 - ``cli``: the command line (parser and dispatch, one module per group of commands).
 - ``tools``: ``make bench`` and the flight-software harness tools.
 - ``harness``: the C of the flight-software wrapper, the SIL, the golden replay, the fuzz target.

@@ -144,8 +144,8 @@ def test_the_checks_would_catch_a_cycle_and_a_wrong_direction() -> None:
 
 
 @pytest.mark.parametrize("pkg", [p for p in PACKAGES] + ["runtime.backend", "runtime.sim", "runtime.stability",
-                                                         "runtime.plots", "runtime.paper", "runtime.cli",
-                                                         "runtime.tools"])
+                                                         "runtime.plots", "runtime.paper", "runtime.api",
+                                                         "runtime.cli", "runtime.tools"])
 def test_every_package_docstring_lists_its_modules(pkg: str) -> None:
     folder = ROOT / pkg.replace(".", "/")
     doc = ast.get_docstring(ast.parse((folder / "__init__.py").read_text())) or ""
