@@ -1091,8 +1091,12 @@ class Tally:
 
 
 def _write_json(path: Path, doc: Any) -> None:
-    """``doc`` as strict JSON at ``path``, replaced atomically (:func:`_replace_with`)."""
-    _replace_with(path, lambda tmp: strict_json.write(tmp, doc))
+    """``doc`` as strict JSON at ``path``, replaced atomically (:func:`runtime.strict_json.write`); an
+    OSError (a full disk) is :class:`CampaignWriteError` naming ``path``."""
+    try:
+        strict_json.write(path, doc)
+    except OSError as exc:
+        raise CampaignWriteError(path, exc) from None
 
 
 def _read_json(path: Path) -> dict[str, Any] | None:

@@ -270,7 +270,7 @@ def _write_report(spec: CampaignSpec, table: pa.Table, out: Path, requirement: f
     sc = base_scenario(spec)
     figs = histograms(table, spec, out) + pass_fail_scatter(table, spec, s, out) + envelope_figures(
         envelopes(spec, out), sc.period * SERIES_EVERY, spec.name, out) + certificate_figure(table, spec, out)
-    atomic_files.replace_with(out / "summary.json", lambda tmp: strict_json.write(tmp, s))
+    strict_json.write(out / "summary.json", s)  # whole or not at all
     lines = [f"# Campaign {spec.name}", "", spec.description, "",
              f"Base scenario `{base_name(spec)}`, {spec.runs} runs per controller, sampler `{spec.sampler}`, "
              f"root seed {spec.seed}. Criteria: " + ", ".join(f"`{k}` {v}" for k, v in spec.criteria.items()) + ".",

@@ -472,7 +472,7 @@ def _write(out: Path, res: dict[str, Any]) -> None:
     except OSError as exc:
         raise NotWritten(out, exc) from None
     res["failure_scenarios"] = [p.name for p in _export(res["failure_documents"], out / "failures")]
-    atomic_files.replace_with(out / "rare_event.json", lambda tmp: strict_json.write(tmp, res))
+    strict_json.write(out / "rare_event.json", res)  # whole or not at all
     atomic_files.write_text(out / "rare_event.md", markdown(res))
 
 

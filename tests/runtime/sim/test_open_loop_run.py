@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from model.layout import PLANT_PARAM_DEFAULT
-from model.vehicle import VEHICLE_DIR, Vehicle
+from model.vehicle import Vehicle
 from runtime.backend.binding import Library
 from runtime.backend.evaluators import CasadiPlant, CPlant
 from runtime.cli.main import main
@@ -114,16 +114,18 @@ def test_cli_plant_writes_csv_figure_and_summary(tmp_path: Path, capsys: pytest.
     assert summary["status"] == "ok" and summary["backend"] == "c"
 
 
-def test_cli_plant_with_a_user_vehicle_uses_casadi(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    veh = tmp_path / "b1_heavy.toml"
-    veh.write_text((VEHICLE_DIR / "b1.toml").read_text().replace("mass_kg = 907.185", "mass_kg = 880.0"))
-    rc = main(["plant", "--out", str(tmp_path / "r"), "--vehicle", str(veh), "--duration", "0.2", "--json"])
-    assert rc == 0
-    summary = json.loads(capsys.readouterr().out)
-    assert summary["backend"] == "casadi" and summary["vehicle"] == "B1"
-    assert main(["plant", "--out", str(tmp_path / "r2"), "--vehicle", str(veh), "--backend", "c",
-                 "--duration", "0.2"]) == 2
-    assert "regenerate" in capsys.readouterr().err
+def test_cli_plant_with_a_user_vehicle_flies_its_own_c_and_equals_casadi(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], own_vehicle: Path) -> None:
+    runs = {}
+    for backend in ("auto", "casadi"):
+        rc = main(["plant", "--out", str(tmp_path / backend), "--vehicle", str(own_vehicle), "--backend", backend,
+                   "--duration", "0.2", "--json"])
+        assert rc == 0
+        runs[backend] = json.loads(capsys.readouterr().out)
+    assert runs["auto"]["backend"] == "c" and runs["casadi"]["backend"] == "casadi"
+    assert runs["auto"]["vehicle"] == "B1-own"
+    c, vm = (read_csv(tmp_path / b / "timeseries.csv") for b in ("auto", "casadi"))
+    assert set(c) == set(vm) and all(np.array_equal(c[k], vm[k]) for k in c)  # the same model, the same numbers
 
 
 def test_cli_plant_stopping_early_exits_1_and_keeps_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
