@@ -66,6 +66,7 @@ print(vehicle_library.library_for(Path(v.source), v.digest, v.name, sys.argv[2],
 """
 
 
+@pytest.mark.slow  # a vehicle's C compiled afresh (about 8 s): `make test-slow`
 def test_two_processes_that_ask_for_a_new_vehicle_at_once_build_it_once(tmp_path: Path) -> None:
     veh = tmp_path / "v.toml"  # a content no other test builds: this test builds it in its own cache
     veh.write_text(own_vehicle_text().replace("mass_kg = 880.0", f"mass_kg = {870.0 + (tmp_path.stat().st_ino % 97)}"))
@@ -100,6 +101,7 @@ def _cached_copy(own_vehicle: Path, cache: Path) -> tuple[Path, Path]:
     return folder, lib.path
 
 
+@pytest.mark.slow  # a vehicle's C compiled afresh (about 8 s): `make test-slow`
 def test_a_truncated_cached_library_is_built_again_and_a_killed_build_s_folder_removed(own_vehicle: Path,
                                                                                      tmp_path: Path) -> None:
     v = load_vehicle(own_vehicle)
@@ -117,6 +119,7 @@ def test_a_truncated_cached_library_is_built_again_and_a_killed_build_s_folder_r
     assert stat.S_IMODE(folder.stat().st_mode) == stat.S_IMODE(cache.stat().st_mode)  # not mkdtemp's 0700
 
 
+@pytest.mark.slow  # a vehicle's C compiled afresh (about 8 s): `make test-slow`
 def test_a_cached_library_that_does_not_load_is_built_again(own_vehicle: Path, tmp_path: Path,
                                                             monkeypatch: pytest.MonkeyPatch) -> None:
     # a manifest edited by hand (the vehicle's sha256 kept): the binding refuses it, and it said 'make build'

@@ -19,8 +19,8 @@ COMMANDS = [
     (["variants", "standard", "--scenario", "nominal", "--scenario", "cleared", "--runs", "2", "--workers", "1"],
      "variants.md"),
     (["envelope", "--altitude", "33000:33000:1", "--speed", "4000:4000:1"], "envelope.json"),
-    (["margins"], "margins.md"),
-    (["realisation"], "realisation.json"),
+    (["margins", "--altitude", "50000:50000:1", "--speed", "5000:5000:1"], "margins.md"),
+    (["realisation", "--period", "0.02"], "realisation.json"),
 ]
 
 
@@ -68,7 +68,7 @@ CSV_COMMANDS = [
     (["plant", "--duration", "2"], "timeseries.csv"),
     (["tune", "standard", "--runs", "2", "--candidates", "2", "--workers", "1"], "candidates.csv"),
     (["envelope", "--altitude", "33000:33000:1", "--speed", "4000:4000:1"], "envelope.csv"),
-    (["margins"], "margins.csv"),
+    (["margins", "--altitude", "50000:50000:1", "--speed", "5000:5000:1"], "margins.csv"),
 ]
 
 

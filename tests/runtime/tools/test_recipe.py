@@ -6,6 +6,8 @@ import json
 import re
 from pathlib import Path
 
+import pytest
+
 from runtime.sim import scenario as scn
 from runtime.tools import recipe
 
@@ -18,6 +20,7 @@ def test_the_page_shows_the_recipe_s_commands_and_at_most_five() -> None:
     assert len(shown) <= 5 and all(c.count("--set") == len(recipe.CHANGE) for c in shown)
 
 
+@pytest.mark.slow  # four campaigns and a tuning, twice (the commands and the script): `make test-slow`
 def test_the_recipe_runs_and_each_step_answers_its_question(tmp_path: Path) -> None:
     outputs = recipe.run(tmp_path, small=True)
     said = recipe.answers(tmp_path)
