@@ -17,7 +17,7 @@ CC := gcc
 endif
 OUT    ?= results
 
-.PHONY: setup docs results generate build test test-slow embedded-gates run compare realisation campaign clearance verify pil scale sil golden fuzz check-embedded check-generated bench lint clean clean-results
+.PHONY: setup docs results generate build test test-slow embedded-gates run compare realisation campaign clearance verify pil scale sil golden fuzz check-embedded check-generated bench lint clean clean-results notebooks
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -143,6 +143,10 @@ docs: $(STAMP_DOCS)
 results: build
 	$(PY) -m runtime.tools.results --out docs/results.md
 	$(PY) -m runtime.tools.recipe --page docs/howto/your-vehicle.md
+
+# The gallery's notebooks run top to bottom and saved with their outputs (the site shows them; about 1 minute).
+notebooks: build $(STAMP_TEST)
+	$(PY) -m runtime.tools.notebooks
 
 # Benchmarks, each figure beside its aim; BASELINE: the git revision whose whole-run call is timed beside today's.
 BASELINE ?= b60397d

@@ -14,11 +14,14 @@ project = "HGV NESO-assisted backstepping attitude control"
 author = "the project's developers"
 copyright = f"2026, {author}"  # noqa: A001 (Sphinx's name for the footer's holder)
 release = version = runtime.__version__
-extensions = ["myst_parser", "sphinx.ext.autodoc", "sphinx.ext.napoleon"]
+# myst_nb: MyST Markdown (it includes myst_parser) and the gallery's notebooks, shown with the outputs
+# they were saved with (make notebooks runs them; the site never does)
+extensions = ["myst_nb", "sphinx.ext.autodoc", "sphinx.ext.napoleon"]
+nb_execution_mode = "off"
 # the API's numpydoc sections (Parameters, Returns, Examples; a result type's Attributes as fields)
 napoleon_google_docstring = False
 napoleon_use_ivar = True
-source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
+source_suffix = {".md": "myst-nb", ".ipynb": "myst-nb", ".rst": "restructuredtext"}
 exclude_patterns = ["_build", "README.md"]
 myst_heading_anchors = 3
 # $...$ and $$...$$ typeset (MathJax), with amsmath environments (cases, aligned)

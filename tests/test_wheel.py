@@ -121,3 +121,36 @@ def test_each_example_runs_against_the_installed_wheel(wheel_env: WheelEnv, exam
     assert needle in p.stdout, p.stdout
     if example == "fly_with_a_changed_gain.py":
         assert (tmp_path / "changed_gain.csv").is_file() and (tmp_path / "changed_gain.png").is_file()
+
+
+def _notebooks() -> list[str]:
+    from runtime.tools.notebooks import notebooks
+
+    return [p.name for p in notebooks()]
+
+
+@pytest.mark.parametrize("notebook", _notebooks())
+def test_each_gallery_notebook_runs_in_a_kernel_of_the_wheel_and_shows_its_figures(wheel_env: WheelEnv,
+                                                                                    notebook: str) -> None:
+    pytest.importorskip("nbclient", reason="the gallery's notebooks need nbclient and ipykernel (the test extra)")
+    import nbformat
+
+    from runtime.tools.notebooks import GALLERY, execute, images
+
+    saved = nbformat.read(GALLERY / notebook, as_version=4)
+    ran = execute(GALLERY / notebook, str(wheel_env.py), wheel_env.env)  # a cell that raises fails the test
+    assert images(ran) == images(saved)  # the figures it was saved with, each shown
+    for cell in ran.cells:  # a figure the runtime returns is shown inline, once (the backend left alone)
+        if cell.cell_type == "code" and cell.source.strip().endswith(".plot()"):
+            assert sum("image/png" in o.get("data", {}) for o in cell.outputs) == 1, cell.source
+
+
+def test_the_gallery_has_at_least_four_notebooks_and_the_first_shows_a_flight() -> None:
+    import nbformat
+
+    from runtime.tools.notebooks import GALLERY, images
+
+    names = _notebooks()
+    assert len(names) >= 4
+    first = nbformat.read(GALLERY / names[0], as_version=4)
+    assert images(first) >= 2 and any("matplotlib.get_backend() == backend" in c.source for c in first.cells)

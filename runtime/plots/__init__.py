@@ -12,12 +12,25 @@ figure it makes is in no pyplot list (it is shown once, where it is returned, an
 - ``figure_files``: a figure written to its file whole or not at all (a full disk: one error naming it).
 """
 
+import io
 from typing import Any
 
 from matplotlib.figure import Figure
 
 
+class ShownFigure(Figure):
+    """A :class:`~matplotlib.figure.Figure` that a notebook shows inline by itself (``_repr_png_``):
+    the runtime's figures are in no pyplot list, so no backend draws them; IPython asks the figure
+    for its PNG instead (once: where matplotlib's inline backend is active, its own printer of
+    figures is used in the place of this one)."""
+
+    def _repr_png_(self) -> bytes:
+        buf = io.BytesIO()
+        self.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+        return buf.getvalue()
+
+
 def subplots(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float], **kw: Any) -> tuple[Figure, Any]:
     """A figure of ``nrows`` x ``ncols`` axes (as ``pyplot.subplots`` makes them, ``kw`` passed on), outside pyplot."""
-    fig = Figure(figsize=figsize)
+    fig = ShownFigure(figsize=figsize)
     return fig, fig.subplots(nrows, ncols, **kw)

@@ -12,6 +12,7 @@
 - ``vehicle.md``: the vehicle file's sections and keys, from the vehicle parser;
 - ``metrics.md``: every key of a run's metrics.json with its unit and meaning;
 - ``campaign_columns.md``: every column of a campaign's table, by family;
+- ``gallery/``: the gallery's notebooks (``examples/notebooks``), rendered with their outputs;
 - ``c_api.md``: the generated functions with their inputs and outputs (from ``MANIFEST.json``) and
   the flight-software wrapper's header.
 """
@@ -273,13 +274,23 @@ PAGES = {"cli.md": cli_page, "scenario.md": scenario_page, "spec.md": spec_page,
 
 
 def write(out: Path) -> list[Path]:
-    """Write every page into ``out``; returns their paths."""
+    """Write every page into ``out``, and the gallery's notebooks (with their outputs, as
+    ``make notebooks`` ran them) into ``out/gallery``; returns their paths."""
+    import shutil
+
+    from runtime.tools.notebooks import notebooks
+
     out.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, fn in PAGES.items():
         p = out / name
         p.write_text(fn())
         paths.append(p)
+    gallery = out / "gallery"
+    shutil.rmtree(gallery, ignore_errors=True)
+    gallery.mkdir()
+    for nb in notebooks():
+        paths.append(Path(shutil.copy(nb, gallery / nb.name)))
     return paths
 
 
