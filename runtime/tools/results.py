@@ -24,7 +24,7 @@ import io
 import math
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -672,10 +672,25 @@ def aims_table(aims: Sequence[Aim]) -> list[str]:
             "was measured.", "", "| figure | measured | aim | verdict |", "|---|---|---|---|", *rows, ""]
 
 
+def sections(quick: bool = False) -> dict[str, Callable[[], list[str]]]:
+    """The page's sections in its order, by the name ``--section`` takes (each writes its own
+    heading, ``## ...``, and its measured lines)."""
+    return {"compare": compare_section, "lag": lag_section, "realisation": realisation_section,
+            "predictor": predictor_section, "window-h0": window_h0_section, "substeps": substep_section,
+            "campaign": lambda: campaign_section(100 if quick else 1000),
+            "composed-base": lambda: composed_base_section(100 if quick else 1000),
+            "rate-sweep": lambda: rate_sweep_section(quick), "clearance": lambda: clearance_section(quick),
+            "cleared": lambda: cleared_section(quick), "rare-event": lambda: rare_event_section(quick),
+            "pil": pil_section, "bench": bench_section}
+
+
+def _stamp() -> str:
+    return datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+
+
 def write(out: Path, quick: bool = False) -> Path:
     """Fly everything and write the page, and the README's figure beside it (``images/nominal.png``)."""
-    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    lines = ["# Results", "", f"Written by `make results` (`python -m runtime.tools.results`) on {stamp}, on "
+    lines = ["# Results", "", f"Written by `make results` (`python -m runtime.tools.results`) on {_stamp()}, on "
              f"{machine()}{' (quick: smaller campaigns and searches)' if quick else ''}. Timings vary with the "
              "machine and its load; the other numbers are deterministic.", ""]
     import runtime
@@ -683,14 +698,30 @@ def write(out: Path, quick: bool = False) -> Path:
     fig = runtime.fly("nominal").plot()  # the README's figure, made here with the page
     (out.parent / "images").mkdir(parents=True, exist_ok=True)
     fig.savefig(out.parent / "images" / "nominal.png", dpi=90)
-    for section in (compare_section, lag_section, realisation_section, predictor_section, window_h0_section,
-                    substep_section,
-                    lambda: campaign_section(100 if quick else 1000),
-                    lambda: composed_base_section(100 if quick else 1000), lambda: rate_sweep_section(quick),
-                    lambda: clearance_section(quick), lambda: cleared_section(quick),
-                    lambda: rare_event_section(quick), pil_section, bench_section):
+    for section in sections(quick).values():
         lines += section()
     out.write_text("\n".join(lines).rstrip() + "\n")
+    return out
+
+
+def rewrite(out: Path, names: list[str]) -> Path:
+    """Run only the sections ``names`` (:func:`sections`) and put each in the place of its heading's
+    section in the page ``out`` (the rest as it was), each stamped with the machine and the date."""
+    table = sections()
+    unknown = [n for n in names if n not in table]
+    if unknown:
+        raise SystemExit(f"--section must be among {list(table)}, got {unknown}")
+    text = out.read_text()
+    for name in names:
+        lines = table[name]()
+        heading = lines[0]
+        start = text.find(heading.split(" (")[0] if heading not in text else heading)
+        if not heading.startswith("## ") or start < 0:
+            raise SystemExit(f"--section {name}: no section {heading!r} in {out} to rewrite (run the whole page)")
+        end = text.find("\n## ", start + 3)
+        body = [lines[0], "", f"Rewritten alone on {_stamp()}, on {machine()}.", *lines[1:]]
+        text = text[:start] + "\n".join(body).rstrip() + "\n" + (text[end:] if end >= 0 else "")
+    out.write_text(text)
     return out
 
 
@@ -698,7 +729,12 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m runtime.tools.results", description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="docs/results.md", metavar="FILE")
     ap.add_argument("--quick", action="store_true", help="smaller campaigns and searches (a check, not the page)")
+    ap.add_argument("--section", action="append", default=[], metavar="NAME",
+                    help="rewrite only this section of the page in place (repeatable), e.g. bench")
     args = ap.parse_args(argv)
+    if args.section:
+        print(f"rewrote {', '.join(args.section)} in {rewrite(Path(args.out), args.section)}")
+        return 0
     print(f"wrote {write(Path(args.out), args.quick)}")
     return 0
 

@@ -163,3 +163,19 @@ def test_the_quick_page_has_every_section_from_real_runs(tmp_path: Path, monkeyp
     assert "(quick: smaller campaigns and searches)" in page
     assert " nan" not in page.lower() and "inf " not in page  # undefined values are null, −∞ a departure
     assert (tmp_path / "docs" / "images" / "nominal.png").stat().st_size > 10_000
+
+
+def test_a_section_is_rewritten_alone_and_the_rest_of_the_page_kept(tmp_path: Path,
+                                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    from runtime.tools import results
+
+    page = tmp_path / "results.md"
+    page.write_text("# Results\n\nintro\n\n## A\n\nold a\n\n## Benchmarks (`make bench`)\n\nold bench\n\n## C\n\nc\n")
+    monkeypatch.setattr(results, "sections", lambda quick=False: {"bench": lambda: ["## Benchmarks (`make bench`)",
+                                                                                  "", "new bench"]})
+    results.rewrite(page, ["bench"])
+    text = page.read_text()
+    assert "old bench" not in text and "new bench" in text and "Rewritten alone on " in text
+    assert text.startswith("# Results\n\nintro\n\n## A\n\nold a\n\n## Benchmarks") and text.endswith("## C\n\nc\n")
+    with pytest.raises(SystemExit, match="--section must be among"):
+        results.rewrite(page, ["nope"])
