@@ -88,6 +88,23 @@ class CampaignResult:
     confidence: float = CONFIDENCE
     controllers: dict[str, ControllerRate] = field(default_factory=dict)
 
+    def _rates(self) -> list[tuple[str, str]]:
+        return [(name, f"{r.passed}/{r.runs} passed, lower bound {r.lower_bound:.2%}, "
+                       f"{'meets' if r.meets_requirement else 'misses'} {self.requirement:.2%}")
+                for name, r in self.controllers.items()]
+
+    def __repr__(self) -> str:
+        rates = "; ".join(f"{n} {t}" for n, t in self._rates())
+        return f"CampaignResult({rates}; {len(self.table)} rows; out {self.out})"
+
+    def _repr_html_(self) -> str:
+        """The rates as a table, for a notebook."""
+        import html
+
+        rows = "".join(f"<tr><td>{html.escape(n)}</td><td>{html.escape(t)}</td></tr>" for n, t in self._rates())
+        return (f"<table><caption>campaign: {len(self.table)} rows, one-sided {self.confidence:.0%} "
+                f"Clopper-Pearson bounds</caption><tr><th>controller</th><th>rate</th></tr>{rows}</table>")
+
 
 def run_campaign(spec: SpecLike, runs: int | None = None, workers: int | None = None, scheduler: str | None = None,
                  out: str | Path | None = None, *, scenario: ScenarioName | None = None,

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from runtime import validation
 from runtime.api._common import _overrides
+from runtime.errors import InputError
 from runtime.sim import document
 from runtime.sim import scenario as scn
 from runtime.sim.closed_loop_run import ClosedLoopResult
@@ -31,6 +32,9 @@ class Flight:
         The samples: time [s], state (SI and rad), deflections [rad], telemetry.
     metrics : dict
         The ``metrics.json`` content (:doc:`/reference/metrics`): each key's unit in its name.
+    overrides : dict
+        The scenario keys :func:`fly` changed, and their values (what sets this flight apart: its
+        plot's label says them).
 
     Examples
     --------
@@ -42,6 +46,20 @@ class Flight:
     scenario: scn.Scenario
     result: ClosedLoopResult
     metrics: dict[str, Any]
+    overrides: dict[str, Any] = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        m = self.metrics
+        return (f"Flight({self.label()!r}: {m['status']}, {self.result.t.size} samples, bank settling "
+                f"{m['bank_settling_time_s']} s, sideslip peak {m['sideslip_peak_deg']:.3g} deg)")
+
+    def label(self) -> str:
+        """What this flight is: the scenario, its controller where its name does not say it, and
+        the overrides (``nominal (neso) with controller_params.cmd_accel_rad_s2[0] = 0.0698``)."""
+        name, ctrl = self.scenario.name, self.scenario.controller
+        base = name if name == ctrl else f"{name} ({ctrl})"
+        return base + ("" if not self.overrides else " with " + ", ".join(
+            f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v!r}" for k, v in self.overrides.items()))
 
     def to_pandas(self) -> pd.DataFrame:
         """The time series as a table: a row per sample, the ``timeseries.csv`` columns (units in
@@ -50,12 +68,25 @@ class Flight:
 
         return pd.DataFrame(closed_loop_columns(self.result))
 
-    def plot(self) -> Figure:
+    def plot(self, on: Figure | None = None, label: str | None = None) -> Figure:
         """One figure of the run: the attitude against the command and the filtered reference, and
-        the deflections against their limits (degrees over seconds)."""
+        the deflections against their limits (degrees over seconds); shown inline in a notebook.
+
+        ``on``: the figure of another flight's ``plot()``, to overlay this one on it; ``label``:
+        this flight's name in the legends and the title (default :meth:`label`).
+
+        >>> a = runtime.fly("nominal", overrides={"duration_s": 2.0})
+        >>> b = runtime.fly("nominal", overrides={"duration_s": 2.0, "controller_params.cmd_accel_rad_s2[0]": 0.07})
+        >>> fig = b.plot(on=a.plot())
+        >>> [line.get_label() for line in fig.axes[0].lines]  # doctest: +NORMALIZE_WHITESPACE
+        ['nominal (neso) with duration_s = 2', 'reference x1r', 'command x1c',
+         'nominal (neso) with duration_s = 2, controller_params.cmd_accel_rad_s2[0] = 0.07']
+        """
         from runtime.plots.closed_loop_figures import overview
 
-        return overview(self.result)
+        if on is not None and not (hasattr(on, "axes") and len(on.axes) >= 6):
+            raise InputError(f"on must be the figure another flight's plot() returned, got {on!r}")
+        return overview(self.result, on, label or self.label())
 
     def save(self, out: str | Path) -> Path:
         """Write ``timeseries.csv``, ``metrics.json`` and the paper's figures into ``out``; returns it."""
@@ -120,4 +151,5 @@ def fly(scenario: str | Path | scn.Scenario = "nominal", controller: str | None 
     """
     from runtime.run_files import fly_scenario
 
-    return Flight(*fly_scenario(scenario, controller, backend, _overrides(overrides) or None))
+    ov = _overrides(overrides)
+    return Flight(*fly_scenario(scenario, controller, backend, ov or None), overrides=ov)

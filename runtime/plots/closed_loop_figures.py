@@ -169,21 +169,37 @@ def low_fast_figures(r: ClosedLoopResult, out: Path) -> list[Path]:
     return paths
 
 
-def overview(r: ClosedLoopResult) -> Figure:
+def overview(r: ClosedLoopResult, on: Figure | None = None, label: str | None = None) -> Figure:
     """One figure of a run (not saved): per attitude channel the attitude, its filtered reference x1r
-    and the command x1c; per surface the deflection and its limits; degrees over seconds."""
+    and the command x1c; per surface the deflection and its limits; degrees over seconds.
+
+    ``on``: a figure an earlier call made, to overlay this run on it (its attitude and deflections,
+    labelled ``label``; the reference, command and limits are the first run's); ``label``: the
+    run's name in the legends and the title (default: the scenario and its controller)."""
     t, x, tel = r.t, r.x[: r.t.size], r.telemetry
+    name = label or _tag(r)
+    if on is not None:
+        axes = np.asarray(on.axes[:6], dtype=object).reshape(3, 2)
+        if axes.shape != (3, 2) or len(on.axes) < 6:
+            raise ValueError("on must be a figure a run's plot() made (3 x 2 panels)")
+        for i in range(3):
+            axes[i, 0].plot(t, x[:, ATTITUDE][:, i] * RAD2DEG, "-", label=name)
+            axes[i, 1].plot(t, tel["delta"][:, i] * RAD2DEG, "-", label=name)
+            for ax in axes[i]:
+                ax.legend(loc="best", fontsize=8)
+        on.suptitle(f"{on.get_suptitle()} | {name}: {r.status}")
+        return on
     lim = np.asarray(load_vehicle(r.scenario.vehicle).deflection_max) * RAD2DEG
     fig, axes = subplots(3, 2, figsize=(11, 7), sharex=True)
     for i in range(3):
         ax = axes[i, 0]
-        ax.plot(t, x[:, ATTITUDE][:, i] * RAD2DEG, "-", label=ATT[i])
+        ax.plot(t, x[:, ATTITUDE][:, i] * RAD2DEG, "-", label=name)
         ax.plot(t, tel["x1r"][:, i] * RAD2DEG, "--", label="reference x1r")
         ax.plot(t, r.command[:, i] * RAD2DEG, ":", label="command x1c")
         ax.set_ylabel(f"{ATT_NAMES[i]} [deg]")
         ax.legend(loc="best", fontsize=8)
         ax = axes[i, 1]
-        ax.plot(t, tel["delta"][:, i] * RAD2DEG, "-", label=f"δ{'xyz'[i]}")
+        ax.plot(t, tel["delta"][:, i] * RAD2DEG, "-", label=name)
         for s in (1, -1):
             ax.axhline(s * lim[i], color="tab:red", lw=0.8, ls="--",
                        label=f"limit ±{lim[i]:g} deg" if s > 0 else "_nolegend_")
@@ -193,6 +209,6 @@ def overview(r: ClosedLoopResult) -> Figure:
         ax.grid(True, alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("t [s]")
-    fig.suptitle(f"{_tag(r)}: {r.status}")
+    fig.suptitle(f"{name}: {r.status}")
     fig.tight_layout()
     return fig

@@ -235,3 +235,20 @@ def test_clearance_results_without_out_name_no_file_and_carry_the_scenario(tmp_p
     assert kept.scenario_file is not None and kept.scenario_file.is_file()
     np.testing.assert_array_equal(again.result.x, runtime.fly(kept.scenario_file).result.x)
     assert again.metrics["status"] == res.worst_status
+
+
+def test_a_flight_and_a_campaign_say_what_they_are_in_a_line_and_overlay() -> None:
+    a = runtime.fly("nominal", overrides={"duration_s": 2.0})
+    b = runtime.fly("nominal", overrides={"duration_s": 2.0, "controller_params.cmd_accel_rad_s2[0]": 0.07})
+    assert len(repr(a)) < 200 and repr(a).startswith("Flight('nominal (neso) with duration_s = 2': ok")
+    fig = b.plot(on=a.plot())
+    labels = [ln.get_label() for ln in fig.axes[1].lines]
+    assert labels[0] == a.label() and labels[-1] == b.label() and b.label().endswith("[0] = 0.07")
+    assert b.label() in fig.get_suptitle() and a.label() in fig.get_suptitle()
+    with pytest.raises(InputError, match="on must be the figure"):
+        b.plot(on="a figure")  # type: ignore[arg-type]
+    assert fig._repr_png_()[:8] == b"\x89PNG\r\n\x1a\n"  # shown inline by itself
+    c = runtime.run_campaign("standard", runs=2, workers=1, overrides={"duration_s": 2.0})
+    r = c.controllers["neso"]
+    assert len(repr(c)) < 300 and f"neso {r.passed}/{r.runs} passed" in repr(c)
+    assert "<table>" in c._repr_html_() and f"{r.passed}/{r.runs} passed" in c._repr_html_()
