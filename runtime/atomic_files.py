@@ -44,10 +44,16 @@ def replace_with(path: Path, write: Callable[[Path], None]) -> None:
         write(tmp)
         os.replace(tmp, path)
     except BaseException as exc:
-        tmp.unlink(missing_ok=True)
-        if isinstance(exc, OSError) and not isinstance(exc, NotWritten):
-            raise NotWritten(path, exc) from None
+        _discard(tmp, path, exc)
         raise
+
+
+def _discard(tmp: Path, path: Path, exc: BaseException) -> None:
+    """Remove the temporary file ``tmp`` of ``path`` after ``exc``; an OSError is raised again as
+    :class:`NotWritten` naming ``path`` (the caller re-raises anything else)."""
+    tmp.unlink(missing_ok=True)
+    if isinstance(exc, OSError) and not isinstance(exc, NotWritten):
+        raise NotWritten(path, exc) from None
 
 
 @contextmanager
@@ -61,9 +67,7 @@ def writing(path: Path) -> Iterator[TextIO]:
             yield fh
         os.replace(tmp, path)
     except BaseException as exc:
-        tmp.unlink(missing_ok=True)
-        if isinstance(exc, OSError) and not isinstance(exc, NotWritten):
-            raise NotWritten(path, exc) from None
+        _discard(tmp, path, exc)
         raise
 
 
