@@ -138,6 +138,7 @@ def open_loop(out: Path | None, vehicle: str = "b1", backend: str = "auto", star
     ``open_loop.png`` and ``summary.json`` written there (the summary's ``files``)."""
     from runtime.backend.selection import PLANT_BACKENDS, make_plant
 
+    vehicle = validation.name_or_path(names["vehicle"], vehicle)  # type: ignore[assignment]
     p = list(PLANT_PARAM_DEFAULT)
     for k, v in _mapping(names["params"], params).items():
         if k not in PLANT_PARAM:
@@ -211,7 +212,9 @@ def realisation(scenario: Any, periods: Sequence[float] | None, out: Path | None
                                 or not all(isinstance(T, (int, float)) and not isinstance(T, bool)
                                            and math.isfinite(T) for T in periods)):
         raise InputError(f"{names['periods']} must be a list of controller periods [s], got {periods!r}")
-    result = study(sc, tuple(float(T) for T in periods) if periods else PERIODS, names["periods"])
+    if periods is not None and not periods:  # an empty list is no request for the default periods
+        raise InputError(f"{names['periods']} must name at least one controller period [s], got {periods!r}")
+    result = study(sc, tuple(float(T) for T in periods) if periods is not None else PERIODS, names["periods"])
     text = table(result)
     if out is not None:
         strict_json.write(out / "realisation.json", result)

@@ -46,7 +46,9 @@ def count(name: str, value: object, lo: int, hi: int, what: str = "") -> int:
 
 
 def finite(name: str, value: float) -> float:
-    """A finite number."""
+    """A finite number (a real number: not a bool, not a string, not None)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputError(f"{name} must be a number, got {reprlib.repr(value)}")
     v = float(value)
     if not math.isfinite(v):
         raise InputError(f"{name} must be finite, got {v}")
@@ -116,6 +118,14 @@ def name_or_path(kind: str, value: object, error: type[Exception] = InputError) 
         raise error(f"{kind} must be a shipped name or a file path (a non-empty string or a path), got "
                     f"{type(value).__name__} {reprlib.repr(value)}")
     return value if isinstance(value, str) else Path(value)
+
+
+def given_path(name: str, value: object, what: str) -> Path:
+    """``value`` as a path to read ``what`` from (a non-empty string or a path); InputError naming ``name``."""
+    if not isinstance(value, (str, os.PathLike)) or not os.fspath(value).strip():
+        raise InputError(f"{name} must be {what}'s path (a non-empty string or a path), got "
+                         f"{type(value).__name__} {reprlib.repr(value)}")
+    return Path(os.fspath(value))
 
 
 def output_dir(name: str, value: str | os.PathLike[str]) -> Path:
@@ -230,8 +240,13 @@ def plant_params(p: npt.ArrayLike) -> npt.NDArray[np.float64]:
 
 
 def vector(name: str, values: npt.ArrayLike, n: int) -> npt.NDArray[np.float64]:
-    """A finite vector of length n."""
-    arr = np.asarray(values, dtype=np.float64).reshape(-1)
+    """A finite vector of length n (of numbers: not a string)."""
+    try:
+        if isinstance(values, (str, bytes)):
+            raise ValueError
+        arr = np.asarray(values, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be {n} numbers, got {reprlib.repr(values)}") from None
     if arr.size != n:
         raise InputError(f"{name} must have {n} entries, got {arr.size}")
     for i, v in enumerate(arr):

@@ -12,6 +12,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy as np
+
 from model.vehicle import VehicleError
 from runtime import validation
 from runtime.campaign.engine import WorkerStartError
@@ -39,6 +41,28 @@ def _typed(cls: type[T], d: Mapping[str, Any], **given: Any) -> T:
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
             raise KeyError(f"{cls.__name__}: the result has no {f.name!r}")
     return cls(**kw)
+
+
+def _plain(value: Any) -> Any:
+    """An argument with numpy's numbers as Python's (``np.float32(0.9)`` the float it holds,
+    ``np.int64(2)`` the int 2, ``np.bool_`` a bool), inside lists, tuples and mappings too, and an array
+    as a list, so that every check takes a number as a number whatever made it; anything else (a
+    generator, a string, a Scenario) as it is, for its check to judge."""
+    if isinstance(value, np.generic) or (isinstance(value, np.ndarray) and value.ndim == 0):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return [_plain(v) for v in value]
+    if isinstance(value, (list, tuple)):
+        return type(value)(_plain(v) for v in value) if type(value) in (list, tuple) else value
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
+
+
+def _numbers(*values: Any) -> Any:
+    """The arguments ``values``, each :func:`_plain` (one value: itself, several: a tuple)."""
+    out = tuple(_plain(v) for v in values)
+    return out[0] if len(out) == 1 else out
 
 
 def _overrides(overrides: object) -> dict[str, Any]:
@@ -97,20 +121,31 @@ def _say_errors(summary: dict[str, Any]) -> None:
 def _folder(out: str | Path | None) -> Iterator[Path]:
     """``out`` checked (:func:`runtime.validation.output_dir`: created where missing, and removed
     again while empty if the call is refused), or a temporary folder removed after the call."""
+    with _given_folder(out, "out") as given:
+        if given is not None:
+            yield given
+            return
+    tmp = Path(tempfile.mkdtemp(prefix="hgv-"))
+    try:
+        yield tmp
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+@contextmanager
+def _given_folder(out: str | Path | None, name: str = "out") -> Iterator[Path | None]:
+    """``out`` checked as :func:`_folder` checks it (the argument called ``name``), or None when
+    none was given (a call that then writes nothing)."""
     if out is not None:
         created = validation.missing_folders(out)
-        path = validation.output_dir("out", out)
+        path = validation.output_dir(name, out)
         try:
             yield path
         except (InputError, VehicleError, WorkerStartError, KeyboardInterrupt):  # as the command line's refusals
             validation.remove_if_empty(created)
             raise
         return
-    tmp = Path(tempfile.mkdtemp(prefix="hgv-"))
-    try:
-        yield tmp
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    yield None
 
 
 def _kept(path: str | None, out: str | Path | None) -> Path | None:

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from runtime import validation
-from runtime.api._common import ScenarioName, SpecLike, _folder, _say_errors, _spec, _typed
+from runtime.api._common import ScenarioName, SpecLike, _folder, _numbers, _say_errors, _spec, _typed
 from runtime.campaign.engine import check_engine
 from runtime.campaign.statistics import CONFIDENCE, REQUIREMENT, check_level
 
@@ -139,6 +139,8 @@ def run_campaign(spec: SpecLike, runs: int | None = None, workers: int | None = 
     >>> r.runs, r.lower_bound <= r.rate, c.summary["requirement"]["p"]
     (3, True, 0.5)
     """
+    runs, workers, overrides, seed, until_bound, requirement, confidence = _numbers(
+        runs, workers, overrides, seed, until_bound, requirement, confidence)
     check_engine(workers, scheduler)
     from runtime.campaign import engine, report, statistics
 
@@ -150,7 +152,7 @@ def run_campaign(spec: SpecLike, runs: int | None = None, workers: int | None = 
     conf = check_level("confidence", confidence)
     with _folder(out) as folder, engine.folder_lock(folder):  # held from the first run to the report
         table = engine.run_campaign(s, folder, workers, scheduler, None,
-                                    None if until_bound is None else float(until_bound), conf)
+                                    None if until_bound is None else float(until_bound), conf, ("out", "runs"))
         summary = report.summary(s, table, req, conf)
         if out is not None:
             report.write_report(s, table, folder, req, conf)
@@ -272,6 +274,8 @@ def rate_sweep(spec: SpecLike, params: Mapping[str, float], durations: Sequence[
     -------
     RateSweep
     """
+    params, durations, start, runs, workers, overrides, requirement, confidence = _numbers(
+        params, durations, start, runs, workers, overrides, requirement, confidence)
     check_engine(workers, scheduler)
     from runtime.campaign import rate_sweep as rs
 

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from runtime import validation
-from runtime.api._common import ScenarioName, SpecLike, _folder, _kept, _spec, _typed
+from runtime.api._common import ScenarioName, SpecLike, _folder, _kept, _numbers, _spec, _typed
 from runtime.campaign.engine import check_engine
 from runtime.campaign.statistics import CONFIDENCE, REQUIREMENT, check_level
 from runtime.sim import scenario as scn
@@ -142,6 +142,8 @@ def tune(spec: SpecLike, candidates: int = 12, runs: int | None = None, controll
     -------
     Tuning
     """
+    candidates, runs, workers, overrides, requirement, confidence = _numbers(candidates, runs, workers, overrides,
+                                                                             requirement, confidence)
     check_engine(workers, scheduler)
     from runtime.clearance import tune as tn
 
@@ -271,6 +273,8 @@ def variants(scenarios: list[str], spec: SpecLike = "standard", runs: int | None
     -------
     Variants
     """
+    runs, seed, workers, overrides, requirement, confidence = _numbers(runs, seed, workers, overrides, requirement,
+                                                                      confidence)
     check_engine(workers, scheduler)
     from runtime.clearance import variants as vr
 

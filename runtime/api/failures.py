@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from runtime import validation
-from runtime.api._common import ScenarioName, SpecLike, _folder, _kept, _spec, _typed
+from runtime.api._common import ScenarioName, SpecLike, _folder, _kept, _numbers, _spec, _typed
 from runtime.api.flights import Flight, fly
 from runtime.campaign.engine import check_engine
 from runtime.sim import scenario as scn
@@ -114,14 +114,15 @@ def worst_case(spec: SpecLike, budget: int, trials: int = 1, controller: str = "
     -------
     WorstCase
     """
+    budget, trials, workers, overrides = _numbers(budget, trials, workers, overrides)
     check_engine(workers, scheduler)
     from runtime.clearance import worst_case as wc
 
     s = _spec(spec, None, scenario, overrides)
     wc.check_budget(budget, "budget")
+    seeds = None if campaign_dir is None else validation.given_path("campaign_dir", campaign_dir, "a campaign folder")
     with _folder(out) as folder:
-        res = wc.search(s, folder, budget, trials, controller, Path(campaign_dir) if campaign_dir else None,
-                        workers, scheduler, validation.ARGUMENTS)
+        res = wc.search(s, folder, budget, trials, controller, seeds, workers, scheduler, validation.ARGUMENTS)
         sc = scn.load(res["scenario"])  # read while the file is there
     return _typed(WorstCase, res, scenario=sc, scenario_file=_kept(res["scenario"], out),
                   out=Path(out) if out is not None else None, raw=res)
@@ -270,6 +271,7 @@ def rare_event(spec: SpecLike, controller: str = "neso", per_level: int = 1000, 
     -------
     RareEvent
     """
+    per_level, p0, repeats, workers, overrides = _numbers(per_level, p0, repeats, workers, overrides)
     check_engine(workers, scheduler)
     from runtime.clearance import rare_event as re_
 

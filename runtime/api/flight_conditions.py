@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from runtime import validation
-from runtime.api._common import ScenarioName, SpecLike, _folder, _overrides, _spec, _typed
+from runtime.api._common import ScenarioName, SpecLike, _folder, _numbers, _overrides, _spec, _typed
 from runtime.campaign.engine import check_engine
 from runtime.campaign.statistics import CONFIDENCE, check_level
 from runtime.errors import InputError
@@ -165,6 +165,7 @@ def envelope(spec: SpecLike | None = None, altitude: str = "30000:55000:6", spee
     -------
     Envelope
     """
+    runs, workers, overrides, confidence = _numbers(runs, workers, overrides, confidence)
     check_engine(workers, scheduler)
     from runtime.clearance import envelope as env
 
@@ -350,12 +351,13 @@ def margins(altitude: str | None = None, speed: str | None = None, scenario: Sce
     """
     from runtime.clearance import margins as mg
 
+    nichols, overrides = _numbers(nichols, overrides)
     if controller not in scn.CONTROLLERS:
         raise InputError(f"controller must be one of {list(scn.CONTROLLERS)}, got {controller!r}")
     if not isinstance(nichols, bool):
         raise InputError(f"nichols must be True or False, got {nichols!r}")
     validation.name_or_path("scenario", scenario)
-    points = mg.points_of(altitude, speed, flag="")
+    points = mg.points_of(altitude, speed, validation.ARGUMENTS)
     with _folder(out) as folder:
         res = mg.margins_table(points, folder, scenario, controller, nichols=out is not None and (
             altitude is None or nichols), overrides=_overrides(overrides) or None, overrides_name="overrides")

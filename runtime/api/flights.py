@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from runtime import validation
-from runtime.api._common import _overrides
+from runtime.api._common import _numbers, _overrides
 from runtime.sim import document
 from runtime.sim import scenario as scn
 from runtime.sim.closed_loop_run import ClosedLoopResult
@@ -85,7 +85,7 @@ def load_scenario(name_or_path: str | Path = "nominal", overrides: Mapping[str, 
     >>> runtime.load_scenario("nominal", {"duration_s": 5.0}).duration
     5.0
     """
-    ov = _overrides(overrides)
+    ov = _overrides(_numbers(overrides))
     if not ov:
         return scn.load(name_or_path)
     return document.overridden(name_or_path, ov)
@@ -120,4 +120,4 @@ def fly(scenario: str | Path | scn.Scenario = "nominal", controller: str | None 
     """
     from runtime.run_files import fly_scenario
 
-    return Flight(*fly_scenario(scenario, controller, backend, _overrides(overrides) or None))
+    return Flight(*fly_scenario(scenario, controller, backend, _overrides(_numbers(overrides)) or None))

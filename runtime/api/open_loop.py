@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 from runtime import validation
 from runtime.analysis_files import Atmosphere
-from runtime.api._common import _typed
+from runtime.api._common import _given_folder, _numbers, _typed
 from runtime.sim.open_loop_run import Result as OpenLoopResult
 from runtime.sim.trim import Trim
 
@@ -38,7 +38,7 @@ def atmosphere(altitude: float) -> Atmosphere:
     """
     from runtime.analysis_files import atmosphere as at
 
-    return at(altitude, "altitude")
+    return at(_numbers(altitude), "altitude")
 
 
 def trim(altitude: float, speed: float, vehicle: str = "b1") -> Trim:
@@ -68,6 +68,7 @@ def trim(altitude: float, speed: float, vehicle: str = "b1") -> Trim:
     from model.vehicle import load_vehicle
     from runtime.sim.trim import level_glide
 
+    altitude, speed = _numbers(altitude, speed)
     return level_glide(load_vehicle(validation.name_or_path("vehicle", vehicle)),
                        validation.finite("altitude", altitude), validation.finite("speed", speed))
 
@@ -165,10 +166,9 @@ def plant(out: str | Path | None = None, vehicle: str = "b1", backend: str = "au
     """
     from runtime.analysis_files import open_loop
 
-    if out is not None:
-        folder: Path | None = validation.output_dir("out", out)
-    else:
-        folder = None
-    res, summary = open_loop(folder, vehicle, backend, start, altitude, speed, initial, deflections, about_trim,
-                             disturbance, params, duration, dt, substeps, validation.ARGUMENTS)
+    altitude, speed, initial, deflections, about_trim, disturbance, params, duration, dt, substeps = _numbers(
+        altitude, speed, initial, deflections, about_trim, disturbance, params, duration, dt, substeps)
+    with _given_folder(out) as folder:  # removed again if the call is refused
+        res, summary = open_loop(folder, vehicle, backend, start, altitude, speed, initial, deflections, about_trim,
+                                 disturbance, params, duration, dt, substeps, validation.ARGUMENTS)
     return _typed(OpenLoop, summary, result=res, files=[Path(p) for p in summary["files"]], out=folder)

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from runtime import validation
-from runtime.api._common import _folder
+from runtime.api._common import _folder, _given_folder, _numbers
 from runtime.sim import scenario as scn
 
 
@@ -126,7 +126,8 @@ def realisation(scenario: str | Path | scn.Scenario = "nominal", periods: Sequen
     from model.interface import FORMS
     from runtime.analysis_files import realisation as study
 
-    folder = validation.output_dir("out", out) if out is not None else None
-    res, text = study(scenario, periods, folder, validation.ARGUMENTS)
+    periods = _numbers(periods)
+    with _given_folder(out) as folder:  # removed again if the call is refused
+        res, text = study(scenario, periods, folder, validation.ARGUMENTS)
     ok = all(row[FORMS[0]]["status"] == "ok" for row in res["rows"])
     return Realisation(res["scenario"], res["rows"], res["orders"], text, ok, folder)

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from runtime import validation
-from runtime.api._common import _typed
+from runtime.api._common import _given_folder, _numbers, _typed
 from runtime.errors import InputError
 from runtime.stability.design import Design
 
@@ -47,6 +47,7 @@ def design_neso(beta1: float, beta2: float, dv: float | None = None, a: float | 
     """
     from runtime.stability.design import from_settings
 
+    beta1, beta2, dv, a, delta = _numbers(beta1, beta2, dv, a, delta)
     return from_settings(beta1, beta2, dv, a, delta, validation.ARGUMENTS)
 
 
@@ -145,10 +146,11 @@ def verify(paper: bool = False, beta1: float | None = None, beta2: float | None 
     from runtime.analysis_files import verify as check
     from runtime.stability import report as vf
 
+    paper, beta1, beta2, dv, a, delta, r0, simulate = _numbers(paper, beta1, beta2, dv, a, delta, r0, simulate)
     if not isinstance(paper, bool) or not isinstance(simulate, bool):
         raise InputError(f"paper and simulate must be True or False, got {paper!r}, {simulate!r}")
     specs = vf.group_specs(paper, beta1, beta2, dv, a, delta, r0, validation.ARGUMENTS)
-    folder = validation.output_dir("report", report) if report is not None else None
-    res = check(specs, simulate, folder)
+    with _given_folder(report, "report") as folder:  # removed again if the call is refused
+        res = check(specs, simulate, folder)
     groups = [_typed(VerifiedGroup, g) for g in res["groups"]]
     return Verification(groups, vf.exit_status(res) == 0, folder, res)

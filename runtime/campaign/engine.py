@@ -307,26 +307,26 @@ def identity_runs(text: object) -> int | None:
 
 
 def check_identity(spec: CampaignSpec, ident: dict[str, str], got: dict[str, Any], where: str, item: str,
-                   flag: str = "--out") -> None:
+                   flag: str = "--out", runs_flag: str = "--runs") -> None:
     """Refuse (:class:`InputError`) data of another campaign: ``got`` (a part's or a manifest's
     ``spec_sha256``, ``model_sha256`` and ``runs``) must be this campaign's (``ident``), or this
     campaign at fewer runs when its sampler is extensible (:data:`EXTENSIBLE_SAMPLERS`): then its
     runs are the first of this one's. ``where`` is the folder (or file) given as ``flag``, ``item`` the
-    file that holds ``got``."""
-    what = f"{flag} {where}"
+    file that holds ``got``; ``runs_flag`` names the runs (``runs`` in Python)."""
+    what, rf = f"{flag} {where}", runs_flag
     if got.get("spec_sha256") == ident["spec_sha256"] and got.get("model_sha256") == ident["model_sha256"]:
         return
     runs = identity_runs(got.get("runs"))
     if (got.get("model_sha256") == ident["model_sha256"] and runs is not None and runs != spec.runs
             and got.get("spec_sha256") == dataclasses.replace(spec, runs=runs).digest):
         if runs > spec.runs:
-            raise InputError(f"--runs {spec.runs}: {what} holds this campaign at {runs} runs per controller "
-                             f"({item}), more than --runs: pass --runs {runs} (or more), or use another folder")
+            raise InputError(f"{rf} {spec.runs}: {what} holds this campaign at {runs} runs per controller "
+                             f"({item}), more than {rf}: pass {rf} {runs} (or more), or use another folder")
         if spec.sampler not in EXTENSIBLE_SAMPLERS:
-            raise InputError(f"--runs {spec.runs}: {what} holds this campaign at {runs} runs per controller, and the "
+            raise InputError(f"{rf} {spec.runs}: {what} holds this campaign at {runs} runs per controller, and the "
                              f"'{spec.sampler}' sampler's samples change with the number of runs (its first {runs} "
                              f"runs of {spec.runs} are not those of {runs}), so it cannot be extended: fly "
-                             f"--runs {spec.runs} into another folder, or use a spec with sampler \"random\" or "
+                             f"{rf} {spec.runs} into another folder, or use a spec with sampler \"random\" or "
                              "\"sobol\", whose first runs stay the same")
         return
     sha, model = str(got.get("spec_sha256") or "?"), str(got.get("model_sha256") or "?")
@@ -369,7 +369,8 @@ def _other_runs_reason(spec: CampaignSpec, runs: int) -> str:
 
 
 def _read_part(path: Path, columns: list[str] | None, spec: CampaignSpec, ident: dict[str, str], out: Path,
-               runs: int | None = None, ours: bool = False) -> tuple[pa.Table, pa.Schema] | None:
+               runs: int | None = None, ours: bool = False,
+               flags: tuple[str, str] = ("--out", "--runs")) -> tuple[pa.Table, pa.Schema] | None:
     """A part's table (those of ``columns`` it has, with the part's schema metadata) and its whole
     schema, or None after setting aside an unreadable or empty one. A part of another campaign (or
     without an identity) is refused (:func:`check_identity`): it is that campaign's data. With
@@ -392,7 +393,7 @@ def _read_part(path: Path, columns: list[str] | None, spec: CampaignSpec, ident:
     if other is not None:
         _set_aside(path, _other_runs_reason(spec, other))
         return None
-    check_identity(spec, ident, got, str(out), str(path))
+    check_identity(spec, ident, got, str(out), str(path), *flags)
     if table.num_rows == 0:
         _set_aside(path, "holds no rows")
         return None
@@ -492,7 +493,7 @@ def _folder_is_ours(parts: list[Path], spec: CampaignSpec, ident: dict[str, str]
 
 
 def _done_runs(out: Path, spec: CampaignSpec, ident: dict[str, str], runs: int | None = None,
-               ours: bool = False) -> dict[tuple[str, int], Outcome]:
+               ours: bool = False, flags: tuple[str, str] = ("--out", "--runs")) -> dict[tuple[str, int], Outcome]:
     """The (controller, run) pairs the folder's parts hold, each with its outcome. Each part is
     checked: its identity (another campaign's is refused), readable, non-empty, its rows runs of
     this spec (:func:`_damage`), none of them held by a part read before it (the engine's own names
@@ -508,7 +509,7 @@ def _done_runs(out: Path, spec: CampaignSpec, ident: dict[str, str], runs: int |
     done: dict[tuple[str, int], Outcome] = {}
     owner: dict[tuple[str, int], str] = {}
     for p in parts:
-        read = _read_part(p, ["controller", "run", "passed", "status"], spec, ident, out, runs, ours)
+        read = _read_part(p, ["controller", "run", "passed", "status"], spec, ident, out, runs, ours, flags)
         if read is None:
             continue
         t, schema = read
@@ -533,7 +534,7 @@ def _done_runs(out: Path, spec: CampaignSpec, ident: dict[str, str], runs: int |
             if not sp.exists():
                 _set_aside(p, f"its signals {SERIES}/{p.name} are missing")
                 continue
-            sig = _read_part(sp, ["controller", "run"], spec, ident, out, runs, ours)
+            sig = _read_part(sp, ["controller", "run"], spec, ident, out, runs, ours, flags)
             if sig is None or sig[0].num_rows != t.num_rows:
                 if p.exists():
                     _set_aside(p, f"its signals {SERIES}/{p.name} are unusable")
@@ -932,7 +933,7 @@ class Sequential:
 
 def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, scheduler: str | None = None,
                  progress: Callable[[int, int, str], None] | None = None, until_bound: float | None = None,
-                 confidence: float = CONFIDENCE) -> pa.Table:
+                 confidence: float = CONFIDENCE, flags: tuple[str, str] = ("--out", "--runs")) -> pa.Table:
     """Fly every run of ``spec`` not yet in ``out`` and write the table; returns it.
 
     The folder is held for this campaign throughout (:func:`folder_lock`: another running campaign's
@@ -947,7 +948,8 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
     at most that many batches past the batch in which its verdict falls. A file that cannot be
     written raises :class:`CampaignWriteError` naming it, the parts written before it kept. Once
     the folder is known to be this campaign's, the temporary files a killed writer left in it are
-    removed (:func:`_remove_leftovers`).
+    removed (:func:`_remove_leftovers`). ``flags``: how refusals name the folder and the runs (the
+    command line's ``--out``, ``--runs``; the Python API's ``out``, ``runs``).
     """
     _stop_if_a_worker_imports_the_script()
     check_engine(workers, scheduler)
@@ -972,9 +974,9 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
             warnings.warn(f"{man_path}: unreadable or not a JSON object; written again from the spec",
                           RecoveredPartWarning, stacklevel=2)
         elif old is not None:
-            check_identity(spec, ident, old, str(out), str(man_path))
+            check_identity(spec, ident, old, str(out), str(man_path), *flags)
         done_runs = _done_runs(out, spec, ident, identity_runs(old.get("runs")) if old is not None else None,
-                               ours=old is not None)
+                               ours=old is not None, flags=flags)
         _remove_leftovers(out)  # the folder is this campaign's: what a killed writer left is removed
         seq = Sequential(spec, until_bound, [(c, ok) for (c, _), ok in done_runs.items()], confidence) \
             if until_bound is not None else None

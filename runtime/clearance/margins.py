@@ -37,6 +37,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -58,7 +59,7 @@ from model.layout import (
     RATES,
 )
 from model.vehicle import load_vehicle
-from runtime import atomic_files, strict_json
+from runtime import atomic_files, strict_json, validation
 from runtime.errors import InputError
 from runtime.sim import scenario as scn
 from runtime.sim.trim import NoTrimError, level_glide
@@ -256,16 +257,19 @@ def point_report(lin: Linearisation) -> dict[str, Any]:
 PAPER_POINTS = (("nominal: 50 km, 5000 m/s", 50_000.0, 5_000.0), ("low-fast: 35 km, 2600 m/s", 35_000.0, 2_600.0))
 
 
-def points_of(altitude: str | None, speed: str | None, flag: str = "--") -> list[tuple[str, float, float]]:
+def points_of(altitude: str | None, speed: str | None, names: Mapping[str, str] = validation.FLAGS
+              ) -> list[tuple[str, float, float]]:
     """The paper's two flight conditions (neither axis given) or every point of an altitude x speed
-    grid (``LO:HI:N`` each, :func:`runtime.clearance.envelope.grid`)."""
+    grid (``LO:HI:N`` each, :func:`runtime.clearance.envelope.grid`); ``names``: how the messages name
+    the axes (:data:`runtime.validation.FLAGS` or ``ARGUMENTS``)."""
     from runtime.clearance.envelope import grid
 
     if (altitude is None) != (speed is None):
-        raise InputError(f"{flag}altitude and {flag}speed go together (a grid), or neither (the paper's two points)")
+        raise InputError(f"{names['altitude']} and {names['speed']} go together (a grid), or neither (the paper's "
+                         "two points)")
     if altitude is None or speed is None:
         return list(PAPER_POINTS)
-    alt, spd = grid(altitude, speed)
+    alt, spd = grid(altitude, speed, names)
     return [(f"{h:g} m, {v:g} m/s", float(h), float(v)) for h in alt for v in spd]
 
 
