@@ -4,6 +4,7 @@ command's JSON document."""
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import shutil
 import tempfile
@@ -30,14 +31,15 @@ T = TypeVar("T")
 
 
 def _typed(cls: type[T], d: Mapping[str, Any], **given: Any) -> T:
-    """A ``cls`` (a dataclass) from the JSON document ``d``: each field from ``given`` or from the key
-    of its name (a field with a default may be missing from ``d``)."""
+    """A ``cls`` (a dataclass) from the JSON document ``d``: each field from ``given`` or a copy of the
+    key of its name (a field with a default may be missing from ``d``), so that changing a field's
+    list or dict leaves the document (a result's ``raw``, ``summary``) as it was written."""
     kw: dict[str, Any] = {}
     for f in dataclasses.fields(cls):  # type: ignore[arg-type]
         if f.name in given:
             kw[f.name] = given[f.name]
         elif f.name in d:
-            kw[f.name] = d[f.name]
+            kw[f.name] = copy.deepcopy(d[f.name])
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
             raise KeyError(f"{cls.__name__}: the result has no {f.name!r}")
     return cls(**kw)

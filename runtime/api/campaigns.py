@@ -81,8 +81,8 @@ class CampaignResult:
     (2, 4, 0.9973, 0.9)
     """
 
-    table: pd.DataFrame
-    summary: dict[str, Any]
+    table: pd.DataFrame = field(repr=False)  # a row per run
+    summary: dict[str, Any] = field(repr=False)  # ``controllers`` holds its rates
     out: Path | None
     requirement: float = REQUIREMENT
     confidence: float = CONFIDENCE

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from runtime import validation
 from runtime.api._common import _numbers, _overrides
-from runtime.sim import document
+from runtime.sim import document, values
 from runtime.sim import scenario as scn
 from runtime.sim.closed_loop_run import ClosedLoopResult
 from runtime.sim.timeseries_csv import closed_loop_columns
@@ -40,8 +40,10 @@ class Flight:
     """
 
     scenario: scn.Scenario
-    result: ClosedLoopResult
-    metrics: dict[str, Any]
+    result: ClosedLoopResult = field(repr=False)  # thousands of samples: ``to_pandas()`` shows them
+    metrics: dict[str, Any] = field(repr=False)
+
+    __eq__ = values.fields_equal  # the samples compared by their elements, an undefined (NaN) metric equal to itself
 
     def to_pandas(self) -> pd.DataFrame:
         """The time series as a table: a row per sample, the ``timeseries.csv`` columns (units in

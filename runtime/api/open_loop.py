@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -104,7 +104,7 @@ class OpenLoop:
     ('ok', 51, 1.0)
     """
 
-    result: OpenLoopResult
+    result: OpenLoopResult = field(repr=False)  # the samples: ``to_pandas()`` shows them
     status: str
     stopped_at_s: float | None
     vehicle: str

@@ -5,7 +5,7 @@ and the controller's discrete realisations against the continuous-time reference
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -30,8 +30,8 @@ class Comparison:
         The folder of the report, the figures and each run's files.
     """
 
-    metrics: dict[str, dict[str, Any]]
-    report: str
+    metrics: dict[str, dict[str, Any]] = field(repr=False)
+    report: str = field(repr=False)
     report_file: Path | None
     out: Path | None
 

@@ -87,7 +87,7 @@ class VerifiedGroup:
     eq9: bool
     eq11: bool | None
     verdict: str
-    regions: dict[str, Any]
+    regions: dict[str, Any] = field(repr=False)  # every case of every region: ``verdict`` sums them
     errors: list[str]
     statement: str
 

@@ -13,4 +13,5 @@
 - ``run_summary``: a run's summary: the fold's settings, the fold over a recorded run, its status.
 - ``metrics``: rise, settling, overshoot, steady-state error and peaks of a closed-loop run.
 - ``timeseries_csv``: runs as CSV columns, units in the names, read back exactly.
+- ``values``: equality of scenarios and results that hold arrays (element by element, NaN equal).
 """

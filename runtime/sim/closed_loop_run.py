@@ -40,7 +40,7 @@ from model.vehicle import load_vehicle
 from runtime.backend.binding import CFunction, Library
 from runtime.backend.selection import require_generated_for
 from runtime.errors import InputError
-from runtime.sim import run_summary
+from runtime.sim import run_summary, values
 from runtime.sim.scenario import Scenario
 
 Array = npt.NDArray[np.float64]
@@ -68,6 +68,13 @@ class ClosedLoopResult:
     #: while ``x``, ``telemetry`` and ``command`` are the arrays it was made of, which are read-only)
     recorded: tuple[Array, dict[str, Array], Array, run_summary.Summary] | None = field(default=None, repr=False,
                                                                                          compare=False)
+
+    __eq__ = values.fields_equal  # its arrays compared by their elements
+
+    def __getstate__(self) -> dict[str, Any]:
+        """What a pickle keeps: every field but the library, which is mapped into this process and
+        serves its thread only; a copy folds its metrics again without it (by CasADi's evaluation)."""
+        return {**self.__dict__, "library": None}
 
 
 #: The loop's and the controller's initial states already computed, by (the code that computes the

@@ -18,6 +18,7 @@ from model.layout import NU, STATE
 from runtime import validation
 from runtime.backend.evaluators import OUTPUTS, Plant
 from runtime.errors import InputError
+from runtime.sim import values
 
 Array = npt.NDArray[np.float64]
 
@@ -65,6 +66,8 @@ class Result:
     vehicle: str
     status: str = "ok"
     stopped_at: float | None = None
+
+    __eq__ = values.fields_equal  # its arrays compared by their elements
 
     @property
     def ok(self) -> bool:

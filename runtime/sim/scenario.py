@@ -41,6 +41,7 @@ from model.units import DEG2RAD, RAD2DEG
 from model.vehicle import VEHICLE_DIR, VehicleError, load_vehicle
 from runtime import atomic_files, paths, validation
 from runtime.errors import InputError
+from runtime.sim import values
 
 SCENARIO_DIR = paths.SCENARIOS
 Array = npt.NDArray[np.float64]
@@ -118,6 +119,8 @@ class Scenario:
     plant_ramps: list[tuple[int, float, float, float]] = field(default_factory=list)
     md_ramp: float = 0.0  # [s] rise time of the "ramp" disturbance
     md_seed: int = 0  # seed of the "random" disturbance
+
+    __eq__ = values.fields_equal  # its arrays compared by their elements
 
     @property
     def period(self) -> float:

@@ -1,9 +1,10 @@
 """The Python API attacked as a hostile caller would: numpy numbers, strings and None where numbers
 go, refused calls that must leave no folder behind, messages that must name the Python argument
-(not the command line's flag)."""
+(not the command line's flag), and results that must print short, pickle and compare."""
 
 from __future__ import annotations
 
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -90,6 +91,26 @@ def test_a_refused_call_leaves_no_folder_behind(tmp_path: Path) -> None:
 
 
 def test_a_folder_of_another_campaign_is_refused_naming_out_and_runs(tmp_path: Path) -> None:
-    runtime.run_campaign("standard", runs=1, workers=1, overrides={"duration_s": 1.0}, out=tmp_path)
+    c = runtime.run_campaign("standard", runs=1, workers=1, overrides={"duration_s": 1.0}, out=tmp_path)
     with pytest.raises(InputError, match=f"^out {tmp_path} holds another campaign"):
         runtime.run_campaign("standard", runs=1, workers=1, overrides=D, out=tmp_path)
+    # a typed field is a copy: changing it leaves the summary as written
+    c.controllers["neso"].failures_by_criterion["no_departure"] = 99
+    assert c.summary["controllers"]["neso"]["failures_by_criterion"]["no_departure"] == 0
+    assert len(repr(c)) < 1500 and "table=" not in repr(c) and "summary=" not in repr(c)
+
+
+def test_results_print_short_pickle_and_compare_by_value() -> None:
+    f = runtime.fly("nominal", overrides=D)
+    assert len(repr(f)) < 2500 and "telemetry" not in repr(f)
+    g = pickle.loads(pickle.dumps(f))  # a multiprocessing worker's return: without its C library
+    assert g == f and g.result == f.result and g.scenario == f.scenario
+    assert g.to_pandas().equals(f.to_pandas())
+    g.result.x = g.result.x + 1.0
+    assert g != f
+    assert runtime.load_scenario("nominal") == runtime.load_scenario("nominal")
+    assert runtime.load_scenario("nominal") != runtime.load_scenario("nominal", D)
+    ol = runtime.plant(duration=0.2)
+    assert len(repr(ol)) < 1000 and pickle.loads(pickle.dumps(ol)) == ol
+    v = runtime.verify(beta1=1.0, beta2=50.0, a=0.75, delta=1.5e-4, simulate=False)
+    assert len(repr(v)) < 1000 and "regions=" not in repr(v) and pickle.loads(pickle.dumps(v)) == v
