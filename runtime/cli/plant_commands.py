@@ -27,7 +27,7 @@ def cmd_trim(args: argparse.Namespace) -> int:
     """The level-glide trim of a vehicle at one flight condition."""
     veh = load_vehicle(args.vehicle)
     trim = level_glide(veh, args.altitude, args.speed)
-    print_result({"vehicle": veh.name, **trim.as_dict()}, args.json)
+    print_result(trim.as_dict(), args.json)
     return 0
 
 

@@ -44,6 +44,8 @@ class Trim:
         The Mach number there.
     qbar : float
         The dynamic pressure [Pa].
+    vehicle : str
+        The vehicle's name (``B1``).
     """
 
     altitude: float  # [m]
@@ -52,6 +54,7 @@ class Trim:
     delta_z: float  # elevator [rad]
     mach: float
     qbar: float  # [Pa]
+    vehicle: str = ""
 
     def state(self) -> np.ndarray:
         """The trimmed plant state (θ = σ = λ = φ = γV = β = 0, ω = 0)."""
@@ -59,9 +62,10 @@ class Trim:
         x[IDX["H"]], x[IDX["V"]], x[IDX["alpha"]] = self.altitude, self.speed, self.alpha
         return x
 
-    def as_dict(self) -> dict[str, float]:
-        """The trim in the CLI's units (degrees where the key says so)."""
+    def as_dict(self) -> dict[str, float | str]:
+        """The trim in the CLI's units (degrees where the key says so): the ``trim`` command's JSON."""
         return {
+            "vehicle": self.vehicle,
             "altitude_m": self.altitude,
             "speed_m_s": self.speed,
             "alpha_deg": math.degrees(self.alpha),
@@ -113,4 +117,4 @@ def level_glide(veh: Vehicle, altitude: float, speed: float) -> Trim:
         )
     atm = interface.atmosphere_function()(h)
     a, rho = float(atm[3]), float(atm[2])
-    return Trim(h, v, alpha, delta_z, v / a, 0.5 * rho * v * v)
+    return Trim(h, v, alpha, delta_z, v / a, 0.5 * rho * v * v, veh.name)

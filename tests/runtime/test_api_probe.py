@@ -114,3 +114,24 @@ def test_results_print_short_pickle_and_compare_by_value() -> None:
     assert len(repr(ol)) < 1000 and pickle.loads(pickle.dumps(ol)) == ol
     v = runtime.verify(beta1=1.0, beta2=50.0, a=0.75, delta=1.5e-4, simulate=False)
     assert len(repr(v)) < 1000 and "regions=" not in repr(v) and pickle.loads(pickle.dumps(v)) == v
+
+
+def test_a_function_s_result_is_its_command_s_json(capsys: pytest.CaptureFixture[str]) -> None:
+    import dataclasses
+    import json
+
+    from runtime.cli.main import main
+
+    def command(*argv: str, status: int = 0) -> object:
+        capsys.readouterr()
+        assert main([*argv, "--json"]) == status
+        return json.loads(capsys.readouterr().out)
+
+    assert command("trim", "--altitude", "50000", "--speed", "5000") == runtime.trim(50000.0, 5000.0).as_dict()
+    assert command("atmosphere", "--altitude", "1000") == dataclasses.asdict(runtime.atmosphere(1000.0))
+    assert command("design-neso", "--beta1", "30", "--beta2", "50", "--dv", "0.0871") == \
+        runtime.design_neso(30.0, 50.0, dv=0.0871).as_dict()
+    # condition (9) fails (exit 1, `holds` False): no region is checked
+    v = runtime.verify(beta1=1.0, beta2=50.0, a=0.75, delta=1.5e-4)
+    assert command("verify", "--beta1", "1", "--beta2", "50", "--a", "0.75", "--delta", "1.5e-4", status=1) == v.raw
+    assert not v.holds
