@@ -90,8 +90,10 @@ def _spec(spec: object, runs: int | None, scenario: str | Path | None = None, ov
     else:
         spec = runner.load(spec)  # type: ignore[arg-type]  # refused by name when it is no name or path
     if scenario is not None:
-        if not isinstance(scenario, (str, Path)):
-            raise InputError(f"scenario must be a shipped scenario's name or a file's path, got {scenario!r}")
+        if isinstance(scenario, scn.Scenario):  # its repr is kilobytes of arrays: name it
+            raise InputError(f"scenario must be a shipped scenario's name or a file's path, got the Scenario object "
+                             f"{scenario.name!r}: give its name or file, and its changes as overrides")
+        scenario = validation.name_or_path("scenario", scenario)
         scn.load(scenario)  # refused by name when it cannot be loaded
         spec = dataclasses.replace(spec, scenario=str(scenario))
     if overrides is not None:

@@ -135,3 +135,12 @@ def test_a_function_s_result_is_its_command_s_json(capsys: pytest.CaptureFixture
     v = runtime.verify(beta1=1.0, beta2=50.0, a=0.75, delta=1.5e-4)
     assert command("verify", "--beta1", "1", "--beta2", "50", "--a", "0.75", "--delta", "1.5e-4", status=1) == v.raw
     assert not v.holds
+
+
+def test_a_scenario_object_where_a_name_goes_is_refused_in_one_short_line() -> None:
+    for call in (lambda sc: runtime.run_campaign("standard", runs=1, workers=1, scenario=sc),
+                 lambda sc: runtime.worst_case("standard", budget=10, workers=1, scenario=sc)):
+        with pytest.raises(InputError, match="^scenario must be a shipped scenario's name or a file's path, got the "
+                                             "Scenario object 'nominal': give its name or file") as exc:
+            call(runtime.load_scenario("nominal"))
+        assert len(str(exc.value)) < 200
