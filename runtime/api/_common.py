@@ -68,12 +68,17 @@ def _numbers(*values: Any) -> Any:
 
 
 def _overrides(overrides: object) -> dict[str, Any]:
-    """``overrides`` as a dict of scenario keys to values; InputError naming it when it is not a mapping."""
+    """``overrides`` as a dict of scenario keys to values; InputError naming it when it is not a mapping
+    or a key is not of a key's form (:func:`runtime.sim.document.parse_key`)."""
+    from runtime.sim import document
+
     if overrides is None:
         return {}
     if not isinstance(overrides, Mapping):
         raise InputError(f"overrides must be a mapping of scenario keys to values, e.g. {{\"duration_s\": 10.0}}, "
                          f"got {overrides!r}")
+    for key in overrides:
+        document.parse_key(key, "overrides key")
     return dict(overrides)
 
 

@@ -183,8 +183,8 @@ def group_specs(paper: bool, beta1: float | None = None, beta2: float | None = N
     from runtime.stability.design import check_settings
 
     n = names
-    if r0 is not None:
-        validation.finite_positive(n["r0"], r0)
+    if r0 is not None:  # bounded as the gains are: a larger radius overflows the regions' arithmetic
+        validation.neso_value(n["r0"], r0)
     if paper:
         if beta1 is not None or beta2 is not None:
             raise InputError(f"{n['paper']} takes no {n['beta1']}/{n['beta2']}: it checks the paper's two groups")

@@ -70,6 +70,8 @@ def test_numpy_numbers_are_taken_as_numbers_by_every_function(tmp_path: Path) ->
      "campaign_dir must be a campaign folder's path (a non-empty string or a path), got str ''"),
     (lambda: runtime.margins(altitude="40000:50000:2", speed="x"), "speed must be LO:HI:N, got 'x'"),
     (lambda: runtime.margins(altitude="40000:50000:2", speed="-5:5000:2"), "speed must be > 0"),
+    (lambda: runtime.fly("nominal", overrides={5: 1.0}), "overrides key must look like \"duration_s\""),
+    (lambda: runtime.load_scenario("nominal", {"plant..x": 1.0}), "overrides key must look like \"duration_s\""),
 ])
 def test_a_value_of_the_wrong_kind_is_refused_naming_the_python_argument(call: object, message: str) -> None:
     with pytest.raises(InputError) as exc:
@@ -144,3 +146,9 @@ def test_a_scenario_object_where_a_name_goes_is_refused_in_one_short_line() -> N
                                              "Scenario object 'nominal': give its name or file") as exc:
             call(runtime.load_scenario("nominal"))
         assert len(str(exc.value)) < 200
+
+
+def test_a_claimed_radius_too_large_for_the_regions_arithmetic_is_refused_by_name() -> None:
+    # r0 = 1e300 overflowed (RuntimeWarning) into an "unknown" verdict no docstring names
+    with pytest.raises(InputError, match=r"^r0 = 1e\+300 must satisfy 0 < r0 <= 1e\+06$"):
+        runtime.verify(beta1=30.0, beta2=50.0, a=0.75, delta=1.5e-4, r0=1e300, simulate=False)
