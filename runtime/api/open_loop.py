@@ -147,8 +147,9 @@ def plant(out: str | Path | None = None, vehicle: str = "b1", backend: str = "au
         Initial states set (``--set``): a state name in SI and radians, or ``NAME_deg`` in degrees
         (``{"gammaV_deg": 10.0, "wx1": 0.1}``).
     deflections : sequence
-        (t [s], (dx, dy, dz) [deg]) each (``--deflection T:DX,DY,DZ``): the deflections from t on
-        (default: the trim deflection throughout).
+        (t [s], (dx, dy, dz) [deg]) each (``--deflection T:DX,DY,DZ``): the deflections commanded from
+        t on (default: the trim deflection throughout); the plant applies them saturated at the
+        vehicle's limits (``result.delta_cmd`` holds them as commanded).
     about_trim : bool
         ``deflections`` are added to the trim deflection (needs ``start="trim"``).
     disturbance : sequence of 3 floats, optional

@@ -351,10 +351,14 @@ def check(spec: CampaignSpec) -> CampaignSpec:
     equal to ``spec`` when it meets every rule a spec file meets, its values in the parsed types
     (a dispersion given as a table becomes a :class:`Dispersion`); raises :class:`SpecError`
     naming the key and the condition. A :class:`CampaignSpec` is a plain dataclass: what a caller
-    changed in one after it was loaded (``dataclasses.replace``) is checked here before it flies."""
+    changed in one after it was loaded (``dataclasses.replace``) is checked here before it flies,
+    a numpy number taken as the number it holds (``runs=np.int64(5)``: 5), as a Scenario's."""
     import dataclasses
 
-    parsed = parse(to_document(spec), f"CampaignSpec {spec.name!r} (its file's keys)")
+    doc = to_document(spec)
+    for key in ("runs", "seed", "batch_size"):
+        doc[key] = document.plain(doc[key])
+    parsed = parse(doc, f"CampaignSpec {spec.name!r} (its file's keys)")
     return dataclasses.replace(parsed, source=spec.source, text=spec.text)
 
 

@@ -152,3 +152,18 @@ def test_a_claimed_radius_too_large_for_the_regions_arithmetic_is_refused_by_nam
     # r0 = 1e300 overflowed (RuntimeWarning) into an "unknown" verdict no docstring names
     with pytest.raises(InputError, match=r"^r0 = 1e\+300 must satisfy 0 < r0 <= 1e\+06$"):
         runtime.verify(beta1=30.0, beta2=50.0, a=0.75, delta=1.5e-4, r0=1e300, simulate=False)
+
+
+def test_a_campaign_spec_s_numpy_integers_are_taken_as_integers(tmp_path: Path) -> None:
+    import dataclasses
+
+    from runtime.campaign import runner
+    from runtime.campaign import spec as cs
+
+    spec = runner.load("standard")
+    got = cs.check(dataclasses.replace(spec, runs=np.int64(5), seed=np.int64(7), batch_size=np.int32(4)))
+    assert (got.runs, got.seed, got.batch_size, type(got.runs)) == (5, 7, 4, int)
+    with pytest.raises(InputError, match="^out .* is an existing file"):  # every other argument taken
+        runtime.run_campaign(dataclasses.replace(spec, runs=np.int64(2)), workers=1, out=_a_file(tmp_path))
+    with pytest.raises(InputError, match="key 'runs' must be an integer"):
+        cs.check(dataclasses.replace(spec, runs=np.float64(2.0)))
