@@ -8,9 +8,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from runtime import validation
-from runtime.api._common import _overrides
+from runtime.api._common import _numbers, _overrides
 from runtime.errors import InputError
-from runtime.sim import document
+from runtime.sim import document, values
 from runtime.sim import scenario as scn
 from runtime.sim.closed_loop_run import ClosedLoopResult
 from runtime.sim.timeseries_csv import closed_loop_columns
@@ -44,9 +44,11 @@ class Flight:
     """
 
     scenario: scn.Scenario
-    result: ClosedLoopResult
-    metrics: dict[str, Any]
+    result: ClosedLoopResult = field(repr=False)  # thousands of samples: ``to_pandas()`` shows them
+    metrics: dict[str, Any] = field(repr=False)
     overrides: dict[str, Any] = field(default_factory=dict)
+
+    __eq__ = values.fields_equal  # the samples compared by their elements, an undefined (NaN) metric equal to itself
 
     def __repr__(self) -> str:
         m = self.metrics
@@ -116,7 +118,7 @@ def load_scenario(name_or_path: str | Path = "nominal", overrides: Mapping[str, 
     >>> runtime.load_scenario("nominal", {"duration_s": 5.0}).duration
     5.0
     """
-    ov = _overrides(overrides)
+    ov = _overrides(_numbers(overrides))
     if not ov:
         return scn.load(name_or_path)
     return document.overridden(name_or_path, ov)
@@ -151,5 +153,5 @@ def fly(scenario: str | Path | scn.Scenario = "nominal", controller: str | None 
     """
     from runtime.run_files import fly_scenario
 
-    ov = _overrides(overrides)
+    ov = _overrides(_numbers(overrides))
     return Flight(*fly_scenario(scenario, controller, backend, ov or None), overrides=ov)

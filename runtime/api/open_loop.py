@@ -4,13 +4,13 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from runtime import validation
 from runtime.analysis_files import Atmosphere
-from runtime.api._common import _typed
+from runtime.api._common import _given_folder, _numbers, _typed
 from runtime.sim.open_loop_run import Result as OpenLoopResult
 from runtime.sim.trim import Trim
 
@@ -38,7 +38,7 @@ def atmosphere(altitude: float) -> Atmosphere:
     """
     from runtime.analysis_files import atmosphere as at
 
-    return at(altitude, "altitude")
+    return at(_numbers(altitude), "altitude")
 
 
 def trim(altitude: float, speed: float, vehicle: str = "b1") -> Trim:
@@ -68,6 +68,7 @@ def trim(altitude: float, speed: float, vehicle: str = "b1") -> Trim:
     from model.vehicle import load_vehicle
     from runtime.sim.trim import level_glide
 
+    altitude, speed = _numbers(altitude, speed)
     return level_glide(load_vehicle(validation.name_or_path("vehicle", vehicle)),
                        validation.finite("altitude", altitude), validation.finite("speed", speed))
 
@@ -103,7 +104,7 @@ class OpenLoop:
     ('ok', 51, 1.0)
     """
 
-    result: OpenLoopResult
+    result: OpenLoopResult = field(repr=False)  # the samples: ``to_pandas()`` shows them
     status: str
     stopped_at_s: float | None
     vehicle: str
@@ -146,8 +147,9 @@ def plant(out: str | Path | None = None, vehicle: str = "b1", backend: str = "au
         Initial states set (``--set``): a state name in SI and radians, or ``NAME_deg`` in degrees
         (``{"gammaV_deg": 10.0, "wx1": 0.1}``).
     deflections : sequence
-        (t [s], (dx, dy, dz) [deg]) each (``--deflection T:DX,DY,DZ``): the deflections from t on
-        (default: the trim deflection throughout).
+        (t [s], (dx, dy, dz) [deg]) each (``--deflection T:DX,DY,DZ``): the deflections commanded from
+        t on (default: the trim deflection throughout); the plant applies them saturated at the
+        vehicle's limits (``result.delta_cmd`` holds them as commanded).
     about_trim : bool
         ``deflections`` are added to the trim deflection (needs ``start="trim"``).
     disturbance : sequence of 3 floats, optional
@@ -165,10 +167,9 @@ def plant(out: str | Path | None = None, vehicle: str = "b1", backend: str = "au
     """
     from runtime.analysis_files import open_loop
 
-    if out is not None:
-        folder: Path | None = validation.output_dir("out", out)
-    else:
-        folder = None
-    res, summary = open_loop(folder, vehicle, backend, start, altitude, speed, initial, deflections, about_trim,
-                             disturbance, params, duration, dt, substeps, validation.ARGUMENTS)
+    altitude, speed, initial, deflections, about_trim, disturbance, params, duration, dt, substeps = _numbers(
+        altitude, speed, initial, deflections, about_trim, disturbance, params, duration, dt, substeps)
+    with _given_folder(out) as folder:  # removed again if the call is refused
+        res, summary = open_loop(folder, vehicle, backend, start, altitude, speed, initial, deflections, about_trim,
+                                 disturbance, params, duration, dt, substeps, validation.ARGUMENTS)
     return _typed(OpenLoop, summary, result=res, files=[Path(p) for p in summary["files"]], out=folder)
