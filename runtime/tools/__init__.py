@@ -11,4 +11,5 @@
 - ``harness``: the flight-software harness: case files, the SIL, float vs double, stack use, fuzzing.
 - ``scale``: ``make scale``: 100,000-run campaigns, local and on Dask, with every process's peak memory.
 - ``pil``: ``make pil``: processor in the loop on emulated Cortex-M7 and Cortex-M4F boards (QEMU).
+- ``notebooks``: ``make notebooks``: the gallery's notebooks run and saved with their outputs.
 """
