@@ -10,6 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+#: The hostile probe's cases, about 40 s of runs: `make test-slow` (CI runs them).
+pytestmark = pytest.mark.slow
+
 import runtime
 from runtime.errors import InputError
 

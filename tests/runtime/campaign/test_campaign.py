@@ -193,6 +193,7 @@ def test_clopper_pearson_matches_scipy(k: int, n: int) -> None:
     assert report.runs_needed(0.9973, 0.90) == 852
 
 
+@pytest.mark.slow  # a campaign and its exports flown again: `make test-slow`
 def test_an_exported_run_flies_its_row_again(tmp_path: Path, lib: Library) -> None:
     spec = _spec(tmp_path)
     out = tmp_path / "c"

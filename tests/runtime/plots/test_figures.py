@@ -66,6 +66,7 @@ def _check(seen: list[dict[str, Any]], expected: int) -> None:
             assert not p["x"] or has_unit(p["x"]), (fig["file"], "x", p["x"])
 
 
+@pytest.mark.slow  # every figure of nine commands: `make test-slow`
 def test_the_closed_loop_figures(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     seen = _record(monkeypatch)
     assert main(["run", "--scenario", "nominal", "--out", str(tmp_path / "n")]) == 0
@@ -77,6 +78,7 @@ def test_the_closed_loop_figures(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     assert {"fig05_command.png", "fig20_baseline_attitude_error.png", "fig26_low_fast_deflections.png"} <= files
 
 
+@pytest.mark.slow  # every figure of nine commands: `make test-slow`
 def test_the_campaign_and_clearance_figures(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     seen = _record(monkeypatch)
     assert main(["campaign", "standard", "--runs", "6", "--workers", "1", "--out", str(tmp_path / "c")]) == 0

@@ -47,6 +47,7 @@ def test_an_unknown_target_is_refused(capsys: pytest.CaptureFixture[str], tmp_pa
 
 
 @needs_targets
+@pytest.mark.slow  # the emulator; make pil runs the same in CI: `make test-slow`
 def test_the_plugin_counts_every_instruction_of_a_window_exactly(tmp_path: Path) -> None:
     src = tmp_path / "counted.c"
     src.write_text(COUNTED)
@@ -64,6 +65,7 @@ def test_the_plugin_counts_every_instruction_of_a_window_exactly(tmp_path: Path)
 
 
 @needs_targets
+@pytest.mark.slow  # the emulator; make pil runs the same in CI: `make test-slow`
 def test_the_fault_script_gives_the_hosts_statuses_on_the_m7(tmp_path: Path) -> None:
     ref = pil.host_faults(tmp_path)
     assert "step_nan_beta rc=4 code=4" in ref and "init_period_zero rc=2 code=2 param_code=1" in ref
