@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-#: The hostile probe's cases, about 40 s of runs: `make test-slow` (CI runs them).
-pytestmark = pytest.mark.slow
-
 import runtime
 from runtime.errors import InputError
+
+#: The hostile probe's cases, about 40 s of runs: `make test-slow` (CI runs them).
+pytestmark = pytest.mark.slow
 
 D = {"duration_s": 2.0}
 

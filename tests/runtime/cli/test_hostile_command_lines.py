@@ -236,8 +236,14 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path: Path) -> None:
     parts = tmp_path / "c" / "parts"
     while time.monotonic() < deadline and not (parts.exists() and any(parts.glob("*.parquet"))):
         time.sleep(0.2)
+    sent = time.monotonic() < deadline  # parts were written before the signal (else the deadline passed)
     proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=120)
+    try:
+        out, err = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, err = proc.communicate()
+        pytest.fail(f"no exit 120 s after Ctrl-C (parts before it: {sent}); stderr: {err[-2000:]}")
     assert proc.returncode == 130, err
     assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("interrupted:"), err
     assert any(parts.glob("*.parquet"))  # the finished batches are kept
