@@ -16,6 +16,13 @@ the properties ``fcs/hgv-delta-x-rad``, ``-y-``, ``-z-``: the driver writes them
 vehicle's limits as the model saturates them (no JSBSim FCS). The disturbance moment Md [N·m,
 body axes] enters through ``hgv/md-x-nm``, ``-y-``, ``-z-``.
 
+Dispersions. The plant's aerodynamic dispersions (:data:`model.aerodynamics.SCALES`) and its
+density scale are properties of the aircraft, ``hgv/plant/<name>`` (1 unless written), multiplying
+the same terms as in :func:`model.aerodynamics.aero_loads`; the density's multiplies q̄ in every
+aerodynamic load (not in Md: the model scales the density, and Md is a moment). JSBSim reads the
+mass and the inertia from the file only, so their scales (:data:`FILE_PARAMS`) are written into a
+run's own file (:func:`aircraft_xml`'s ``scales``).
+
 Planet. Spherical (R0 = 6371 km, :data:`model.plant.R_EARTH`), not rotating, μ of
 :data:`model.plant.MU_EARTH`, no J2, so that JSBSim's GM/r² gravity (``simulation/gravity-model``
 0) is the model's; JSBSim's US 1976 atmosphere stands for :mod:`model.atmosphere`.
@@ -28,8 +35,11 @@ the newton-metre to foot-pound factor of Md.
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Mapping
 from xml.sax.saxutils import escape
 
+from model.aerodynamics import SCALES
 from model.plant import MU_EARTH, R_EARTH
 from model.vehicle import Vehicle
 
@@ -37,6 +47,11 @@ from model.vehicle import Vehicle
 DEFLECTIONS = ("fcs/hgv-delta-x-rad", "fcs/hgv-delta-y-rad", "fcs/hgv-delta-z-rad")
 #: The disturbance moment's properties [N·m], the model's body axes x1, y1, z1.
 DISTURBANCE = ("hgv/md-x-nm", "hgv/md-y-nm", "hgv/md-z-nm")
+#: The plant dispersions JSBSim reads from the aircraft's properties, by plant parameter
+#: (:data:`model.layout.PLANT_PARAM`): each 1 unless written.
+PLANT_PROPERTIES = {name: f"hgv/plant/{name}" for name in (*SCALES, "density_scale")}
+#: The plant dispersions an aircraft file carries (JSBSim reads the mass and inertia from the file only).
+FILE_PARAMS = ("inertia_scale_x", "inertia_scale_y", "inertia_scale_z", "mass_scale")
 #: One newton-metre in foot-pounds (JSBSim's own factor, ``convert["N*M"]["FT*LBS"]``).
 FTLB_PER_NM = 1.0 / 1.35581795
 #: One slug·ft² in kg·m², exact (a slug is 1 lbf·s²/ft: 0.45359237 kg × 9.80665 m/s² / 0.3048 m/s²·ft, times
@@ -80,11 +95,26 @@ def _function(name: str, description: str, body: str) -> str:
             f"      {body}\n    </function>")
 
 
-def aircraft_xml(veh: Vehicle) -> str:
-    """The JSBSim aircraft of ``veh``, as text (the same vehicle, the same bytes)."""
+def _scaled(veh: Vehicle, scales: Mapping[str, float]) -> Vehicle:
+    """``veh`` with its inertia and mass multiplied by ``scales``' :data:`FILE_PARAMS` (1 if missing)."""
+    unknown = sorted(set(scales) - set(FILE_PARAMS))
+    if unknown:
+        raise ValueError(f"scales: {unknown[0]!r} is not a plant parameter of the file; use {list(FILE_PARAMS)}")
+    k = {name: float(scales.get(name, 1.0)) for name in FILE_PARAMS}
+    if all(v == 1.0 for v in k.values()):
+        return veh
+    jx, jy, jz = veh.inertia
+    inertia = (jx * k["inertia_scale_x"], jy * k["inertia_scale_y"], jz * k["inertia_scale_z"])
+    return dataclasses.replace(veh, inertia=inertia, mass=veh.mass * k["mass_scale"])
+
+
+def aircraft_xml(veh: Vehicle, scales: Mapping[str, float] | None = None) -> str:
+    """The JSBSim aircraft of ``veh``, as text (the same vehicle, the same bytes); ``scales``: the
+    mass and inertia scales of a dispersed run (:data:`FILE_PARAMS`; none: the vehicle's own)."""
+    veh = _scaled(veh, scales or {})
     ce = veh.control_effectiveness
     b, c = "metrics/bw-ft", "metrics/cbarw-ft"
-    q_s = (_p("aero/qbar-psf"), _p("metrics/Sw-sqft"))  # S_m: the moment and side-force area
+    q_s = (_p("aero/qbar-psf"), _p(PLANT_PROPERTIES["density_scale"]), _p("metrics/Sw-sqft"))  # S_m
     area_ratio = veh.force_area / veh.moment_area  # S / S_m: lift and drag use S
     tables = {name: _table(name, veh) for name in veh.tables}
     wbx = _product(_p("velocities/p-aero-rad_sec"), _p("aero/bi2vel"))  # ω̄x = ωx1 b/(2V)
@@ -92,23 +122,36 @@ def aircraft_xml(veh: Vehicle) -> str:
     wbz = _product(_p("velocities/q-aero-rad_sec"), _p("aero/ci2vel"))  # ω̄z = ωz1 c/(2V)
     dx, dy, dz = (_p(d) for d in DEFLECTIONS)
 
-    def term(table: str, *factors: str, control: bool = False) -> str:
-        return _product(tables[table], *factors, *((_v(ce),) if control else ()))
+    def k(name: str) -> str:
+        return _p(PLANT_PROPERTIES[name])
 
-    mx1 = "<sum>" + "".join((term("mx_b", _p("aero/beta-rad")), term("mx_wx", wbx), term("mx_wy", wby),
-                             term("mx_dx", dx, control=True), term("mx_dy", dy, control=True))) + "</sum>"
-    my1 = "<sum>" + "".join((term("my_b", _p("aero/beta-rad")), term("my_wy", wby), term("my_wx", wbx),
-                             term("my_dx", dx, control=True), term("my_dy", dy, control=True))) + "</sum>"
-    mz1 = "<sum>" + "".join((term("mz_a", f"<difference>{_p('aero/alpha-rad')}{_v(veh.balance_alpha)}</difference>"),
-                             term("mz_wz", wbz), term("mz_dz", dz, control=True))) + "</sum>"
-    side = "<sum>" + term("cz_b", _p("aero/beta-rad")) + term("cz_dy", dy, control=True) + "</sum>"
+    km, cc = k("moment_scale"), k("cross_coupling_scale")
+    kc = (_v(ce), k("control_scale"))  # the vehicle's control effectiveness, then the dispersion's
+
+    def term(table: str, *factors: str) -> str:
+        return _product(tables[table], *factors)
+
+    # the terms and scales of model.aerodynamics.aero_loads and control_matrix, one for one
+    mx1 = "<sum>" + "".join((term("mx_b", km, k("static_scale_x"), _p("aero/beta-rad")),
+                             term("mx_wx", km, k("damping_scale_x"), wbx), term("mx_wy", km, cc, wby),
+                             term("mx_dx", dx, *kc, k("control_scale_x"), k("aileron_scale")),
+                             term("mx_dy", dy, *kc, k("control_scale_x"), k("rudder_scale"), cc))) + "</sum>"
+    my1 = "<sum>" + "".join((term("my_b", km, k("static_scale_y"), _p("aero/beta-rad")),
+                             term("my_wy", km, k("damping_scale_y"), wby), term("my_wx", km, cc, wbx),
+                             term("my_dx", dx, *kc, k("control_scale_y"), k("aileron_scale"), cc),
+                             term("my_dy", dy, *kc, k("control_scale_y"), k("rudder_scale")))) + "</sum>"
+    mz1 = "<sum>" + "".join((term("mz_a", km, k("static_scale_z"),
+                                  f"<difference>{_p('aero/alpha-rad')}{_v(veh.balance_alpha)}</difference>"),
+                             term("mz_wz", km, k("damping_scale_z"), wbz),
+                             term("mz_dz", dz, *kc, k("control_scale_z"), k("elevator_scale")))) + "</sum>"
+    side = "<sum>" + term("cz_b", km, _p("aero/beta-rad")) + term("cz_dy", dy, *kc, k("rudder_scale")) + "</sum>"
     mach, a_deg = _p("velocities/mach"), _p("aero/alpha-deg")
-    cl = "<sum>" + "".join((_v(veh.lift.c0), _product(_v(veh.lift.c_alpha), a_deg),
-                            _product(_v(veh.lift.c_mach), "<exp>" + _product(_v(veh.lift.k_mach), mach) + "</exp>"))) \
-        + "</sum>"
-    cd = "<sum>" + "".join((_v(veh.drag.c0), _product(_v(veh.drag.c_alpha2), a_deg, a_deg),
-                            _product(_v(veh.drag.c_mach), "<exp>" + _product(_v(veh.drag.k_mach), mach) + "</exp>"))) \
-        + "</sum>"
+    cl = _product(k("lift_scale"), "<sum>" + "".join((
+        _v(veh.lift.c0), _product(_v(veh.lift.c_alpha), a_deg),
+        _product(_v(veh.lift.c_mach), "<exp>" + _product(_v(veh.lift.k_mach), mach) + "</exp>"))) + "</sum>")
+    cd = _product(k("drag_scale"), "<sum>" + "".join((
+        _v(veh.drag.c0), _product(_v(veh.drag.c_alpha2), a_deg, a_deg),
+        _product(_v(veh.drag.c_mach), "<exp>" + _product(_v(veh.drag.k_mach), mach) + "</exp>"))) + "</sum>")
     md = [_product(_p(DISTURBANCE[i]), _v(FTLB_PER_NM)) for i in range(3)]
     j = veh.inertia
     out = [
@@ -152,6 +195,7 @@ def aircraft_xml(veh: Vehicle) -> str:
         '  <flight_control name="none"/>',
         '  <aerodynamics name="the model\'s (docs/plant.md 5)">',
         *(f"    <property>{name}</property>" for name in (*DEFLECTIONS, *DISTURBANCE)),
+        *(f'    <property value="1.0">{name}</property>' for name in PLANT_PROPERTIES.values()),
         _function("CL", "the lift coefficient (the CAV-H fit, alpha in degrees)", cl),
         _function("CD", "the drag coefficient (the CAV-H fit)", cd),
         _function("mx1", "the roll moment coefficient mx1 (model axes)", mx1),

@@ -11,7 +11,8 @@ The commands and their functions: ``atmosphere`` :func:`atmosphere`, ``trim`` :f
 :func:`realisation`, ``design-neso`` :func:`design_neso`, ``verify`` :func:`verify`, ``campaign``
 :func:`run_campaign`, ``rate-sweep`` :func:`rate_sweep`, ``worst-case`` :func:`worst_case`,
 ``envelope`` :func:`envelope`, ``margins`` :func:`margins`, ``tune`` :func:`tune`, ``variants``
-:func:`variants`, ``rare-event`` :func:`rare_event`, ``jsbsim-agreement`` :func:`jsbsim_agreement`.
+:func:`variants`, ``rare-event`` :func:`rare_event`, ``jsbsim-agreement`` :func:`jsbsim_agreement`,
+``jsbsim-fly`` :func:`jsbsim_flight`, ``jsbsim-campaign`` :func:`jsbsim_campaign`.
 A function takes its command's options under
 their Python names (``--per-level`` is ``per_level``, ``--set KEY=VALUE`` is
 ``overrides={KEY: VALUE}``, ``--format`` is ``figure_format``), and its messages name those.
@@ -50,7 +51,8 @@ The modules (each name is imported here, and from ``runtime``):
 - ``failures``: the worst point (:func:`worst_case`) and the failure probability (:func:`rare_event`).
 - ``flight_conditions``: the envelope over a grid (:func:`envelope`) and the linear margins (:func:`margins`).
 - ``configurations``: a tuning (:func:`tune`) and configurations side by side (:func:`variants`).
-- ``jsbsim_checks``: the plant checked against JSBSim (:func:`jsbsim_agreement`).
+- ``jsbsim_checks``: the plant checked against JSBSim (:func:`jsbsim_agreement`), the controller flown in it
+  (:func:`jsbsim_flight`, :func:`jsbsim_campaign`).
 - ``_common``: what the functions share: argument types and checks, the output folder, typed results.
 """
 
@@ -68,7 +70,14 @@ from runtime.api.flight_conditions import (
     margins,
 )
 from runtime.api.flights import Flight, fly, load_scenario
-from runtime.api.jsbsim_checks import JSBSimAgreement, jsbsim_agreement
+from runtime.api.jsbsim_checks import (
+    JSBSimAgreement,
+    JSBSimCampaign,
+    JSBSimFlight,
+    jsbsim_agreement,
+    jsbsim_campaign,
+    jsbsim_flight,
+)
 from runtime.api.open_loop import OpenLoop, Trim, atmosphere, plant, trim
 from runtime.api.paper import Comparison, Realisation, compare, realisation
 from runtime.api.theorem1 import Design, Verification, VerifiedGroup, design_neso, verify
@@ -78,6 +87,7 @@ from runtime.campaign.engine import WorkerStartError
 __all__ = ["Flight", "CampaignResult", "ControllerRate", "WorstCase", "Envelope", "EnvelopeCell", "Margins",
            "MarginPoint", "ChannelMargins", "Tuning", "TuningScore", "Variants", "Variant", "RareEvent",
            "RareEventRepeat", "RateSweep", "RateSweepRow", "OpenLoop", "Comparison", "Realisation", "Verification",
-           "VerifiedGroup", "Atmosphere", "Trim", "Design", "JSBSimAgreement", "WorkerStartError", "load_scenario",
-           "fly", "run_campaign", "worst_case", "envelope", "margins", "tune", "variants", "rare_event", "rate_sweep",
-           "atmosphere", "trim", "plant", "compare", "realisation", "design_neso", "verify", "jsbsim_agreement"]
+           "VerifiedGroup", "Atmosphere", "Trim", "Design", "JSBSimAgreement", "JSBSimFlight", "JSBSimCampaign",
+           "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case", "envelope", "margins", "tune",
+           "variants", "rare_event", "rate_sweep", "atmosphere", "trim", "plant", "compare", "realisation",
+           "design_neso", "verify", "jsbsim_agreement", "jsbsim_flight", "jsbsim_campaign"]

@@ -1,20 +1,24 @@
 """The plant checked against JSBSim, an engine written by others: the open-loop agreement
-(:func:`jsbsim_agreement`, :class:`JSBSimAgreement`). JSBSim is an optional extra
+(:func:`jsbsim_agreement`, :class:`JSBSimAgreement`), a scenario flown by the wrapper's C on both
+plants (:func:`jsbsim_flight`, :class:`JSBSimFlight`) and a campaign's samples on both
+(:func:`jsbsim_campaign`, :class:`JSBSimCampaign`). JSBSim is an optional extra
 (``pip install .[jsbsim]``)."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from runtime import atomic_files, strict_json
 from runtime.api._common import _given_folder, _numbers
+from runtime.api.flights import Flight
 from runtime.display import Shown
 from runtime.errors import InputError
 
 if TYPE_CHECKING:
+    import pandas as pd
     from matplotlib.figure import Figure
 
 #: The attitude's key in a case's differences.
@@ -135,3 +139,258 @@ def _agreement(out: str | Path | None, cases: Sequence[str] | None, dt: float | 
             strict_json.write(folder / "agreement.json", res)
             atomic_files.write_text(folder / "agreement.md", ag.markdown(res))
     return JSBSimAgreement(res["vehicle"], res["jsbsim"]["dt_s"], res["cases"], folder, res)
+
+
+@dataclass(repr=False)
+class JSBSimFlight(Shown):
+    """A scenario flown by the flight-software wrapper's C on JSBSim and on the model's plant
+    (``python -m runtime jsbsim-fly``).
+
+    Attributes
+    ----------
+    model : Flight
+        The scenario on the model's plant (the generated closed loop).
+    jsbsim : Flight
+        The same scenario on JSBSim's vehicle (backend ``"jsbsim"``; its metrics by the same
+        definitions, the NESO's estimate errors undefined: JSBSim gives no lumped uncertainty).
+    attitude_difference_deg : list of float
+        Per channel (γV, β, α) the largest difference between the two flights [deg].
+    out : Path or None
+        The folder of ``flight.json``, ``flight.md``, ``timeseries_jsbsim.csv`` and the figure.
+    """
+
+    model: Flight
+    jsbsim: Flight
+    attitude_difference_deg: list[float]
+    out: Path | None = None
+
+    def _summary(self) -> tuple[str, list[tuple[str, str]]]:
+        rows = [("largest attitude difference", " / ".join(f"{v:.3g}" for v in self.attitude_difference_deg)
+                 + " deg (γV / β / α)")]
+        for name, f in (("model's plant", self.model), ("JSBSim", self.jsbsim)):
+            ss = f.metrics["steady_state_error_deg"]
+            rows.append((name, f"{f.metrics['status']}, steady-state error "
+                         + " / ".join("–" if v is None or v != v else f"{v:.3g}" for v in ss) + " deg"))
+        return f"{self.model.scenario.name!r} on the model's plant and on JSBSim", rows
+
+    def plot(self, ax: Any = None) -> Figure:
+        """The two flights overlaid (:meth:`Flight.plot`): the attitude against the command, the
+        deflections against their limits; ``ax``: six axes of one figure to draw on."""
+        fig = self.model.plot(label="the model's plant", ax=ax)
+        return self.jsbsim.plot(on=fig, label="JSBSim")
+
+
+def jsbsim_flight(scenario: str | Path = "nominal", overrides: Mapping[str, Any] | None = None,
+                  out: str | Path | None = None) -> JSBSimFlight:
+    """A scenario flown by the flight-software wrapper's C on JSBSim's vehicle and on the model's
+    plant (``python -m runtime jsbsim-fly``).
+
+    Parameters
+    ----------
+    scenario : str or Path
+        A shipped scenario or a file whose loop is ideal: no sensor noise, actuators or ramps
+        (``nominal``, ``low-fast``, ``cleared``); others are refused by name.
+    overrides : mapping, optional
+        Scenario keys and their values (:func:`fly`'s), ``plant.*`` among them: JSBSim flies them
+        as its aircraft's properties (the mass and inertia in its file).
+    out : str or Path, optional
+        A folder for ``flight.json``, ``flight.md``, ``timeseries_jsbsim.csv`` and
+        ``jsbsim_flight.png`` (default: none written).
+
+    Returns
+    -------
+    JSBSimFlight
+
+    Examples
+    --------
+    >>> f = runtime.jsbsim_flight("low-fast")  # doctest: +SKIP
+    >>> max(abs(e) for e in f.jsbsim.metrics["steady_state_error_deg"]) < 0.05  # doctest: +SKIP
+    True
+    """
+    return _flight(scenario, overrides, out, {"scenario": "scenario", "overrides": "overrides", "out": "out"})
+
+
+def _flight(scenario: str | Path, overrides: Mapping[str, Any] | None, out: str | Path | None,
+            names: dict[str, str]) -> JSBSimFlight:
+    """:func:`jsbsim_flight`, its messages naming the arguments by ``names``."""
+    from runtime.api._common import _overrides
+    from runtime.jsbsim.closed_loop import compare
+    from runtime.sim import document
+    from runtime.sim import scenario as scn
+
+    if isinstance(scenario, scn.Scenario) or not isinstance(scenario, (str, Path)):
+        raise InputError(f"{names['scenario']} must be a shipped scenario's name or a file's path, got "
+                         f"{type(scenario).__name__}")
+    ov = _overrides(_numbers(overrides))
+    sc = document.overridden(scenario, ov) if ov else scn.load(scenario)
+    with _given_folder(out, names["out"], "jsbsim-fly") as folder:
+        r = compare(sc)
+        got = JSBSimFlight(Flight(sc, r["model"], r["metrics_model"], ov),
+                           Flight(sc, r["jsbsim"], r["metrics_jsbsim"], ov), r["attitude_difference_deg"], folder)
+        if folder is not None:
+            _write_flight(got, folder)
+    return got
+
+
+def _write_flight(f: JSBSimFlight, folder: Path) -> None:
+    from runtime.sim.timeseries_csv import closed_loop_columns, write_csv
+
+    doc = {"scenario": f.model.scenario.name, "attitude_difference_deg": f.attitude_difference_deg,
+           "model": f.model.metrics, "jsbsim": f.jsbsim.metrics}
+    strict_json.write(folder / "flight.json", doc)
+    atomic_files.write_text(folder / "flight.md", flight_markdown([f]))
+    write_csv(folder / "timeseries_jsbsim.csv", closed_loop_columns(f.jsbsim.result))
+    f.plot().savefig(folder / "jsbsim_flight.png", dpi=100)
+
+
+def flight_markdown(flights: Sequence[JSBSimFlight]) -> str:
+    """The flights' comparison as a Markdown table (the results page's and ``flight.md``)."""
+    def three(v: Sequence[Any]) -> str:
+        return " / ".join("–" if x is None or x != x else f"{x:.3g}" for x in v)
+
+    rows = [f"| {f.model.scenario.name} | {three(f.attitude_difference_deg)} | "
+            f"{three(f.jsbsim.metrics['steady_state_error_deg'])} | "
+            f"{three(f.model.metrics['steady_state_error_deg'])} | "
+            f"{f.jsbsim.metrics['bank_settling_time_s']:.3g} / {f.model.metrics['bank_settling_time_s']:.3g} | "
+            f"{three(f.jsbsim.metrics['max_deflection_deg'])} | {three(f.model.metrics['max_deflection_deg'])} |"
+            for f in flights]
+    return "\n".join(["| scenario | attitude difference, largest [deg] | steady-state error on JSBSim [deg] | "
+                      "steady-state error on the model [deg] | bank settling JSBSim / model [s] | peak deflections "
+                      "on JSBSim [deg] | peak deflections on the model [deg] |",
+                      "|---|---|---|---|---|---|---|", *rows]) + "\n"
+
+
+@dataclass(repr=False)
+class JSBSimCampaign(Shown):
+    """A campaign's samples flown on JSBSim and on the model's plant, the same criteria
+    (``python -m runtime jsbsim-campaign``).
+
+    Attributes
+    ----------
+    spec : str
+        The campaign spec's name.
+    runs : int
+        Runs flown on each plant.
+    controller : str
+        The controller flown.
+    summary : dict
+        Per plant (``model``, ``jsbsim``): ``passed``, ``judged``, ``raised``, ``rate``, ``interval``
+        (two-sided Clopper-Pearson at ``confidence``); ``agree`` (runs judged alike), ``model_only``
+        and ``jsbsim_only`` (the runs passed on one plant only), ``steady_state_error_difference_deg``.
+    table : pandas.DataFrame
+        A row per run: its sampled values, and per plant ``passed``, ``robustness``, ``status``,
+        the steady-state error, sideslip peak and bank settling time.
+    out : Path or None
+        The folder of ``runs.csv``, ``summary.json``, ``summary.md`` and ``robustness.png``.
+    """
+
+    spec: str
+    runs: int
+    controller: str
+    summary: dict[str, Any]
+    table: pd.DataFrame = field(repr=False)
+    out: Path | None = None
+
+    def _summary(self) -> tuple[str, list[tuple[str, str]]]:
+        rows = []
+        for plant, name in (("model", "model's plant"), ("jsbsim", "JSBSim")):
+            p = self.summary[plant]
+            raised = f", {p['raised']} raised" if p["raised"] else ""
+            rows.append((name, f"{p['passed']}/{p['judged']} passed{raised}"))
+        rows.append(("judged alike", f"{self.summary['agree']} runs"))
+        return f"{self.spec}: {self.runs} runs ({self.controller}) on the model's plant and on JSBSim", rows
+
+    def plot(self, ax: Any = None) -> Figure:
+        """Each run's robustness (its smallest criterion margin) on JSBSim against the model's, with
+        the pass lines at 0 and the diagonal; ``ax``: a matplotlib axes (default: a new figure)."""
+        import numpy as np
+
+        from runtime.plots import result_figures as rf
+
+        fig, (axes,) = rf.axes_for(ax, 1, (6.4, 6.0))
+        t = self.table
+        x, y = t["model_robustness"].to_numpy(float), t["jsbsim_robustness"].to_numpy(float)
+        ok = np.isfinite(x) & np.isfinite(y)
+        axes.scatter(x[ok], y[ok], s=12, label=f"a run ({int(ok.sum())})")
+        if ok.any():
+            lo, hi = float(min(x[ok].min(), y[ok].min(), 0.0)), float(max(x[ok].max(), y[ok].max()))
+            axes.plot([lo, hi], [lo, hi], color="0.5", lw=0.8, label="the same on both")
+        axes.axhline(0.0, color="tab:red", ls="--", lw=0.8, label="a criterion's limit")
+        axes.axvline(0.0, color="tab:red", ls="--", lw=0.8, label="_nolegend_")
+        axes.set_xlabel("robustness on the model's plant [-]")
+        axes.set_ylabel("robustness on JSBSim [-]")
+        axes.set_title(f"{self.spec}: {self.runs} runs on both plants", fontsize=10)
+        axes.grid(True, alpha=0.3)
+        axes.legend(loc="lower right", fontsize=8)
+        return fig
+
+
+def jsbsim_campaign(spec: str | Path = "standard", runs: int = 200, controller: str = "neso",
+                    seed: int | None = None, workers: int | None = None,
+                    out: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> JSBSimCampaign:
+    """A campaign's first ``runs`` samples flown on JSBSim's vehicle and on the model's plant,
+    judged by the spec's criteria (``python -m runtime jsbsim-campaign``).
+
+    Parameters
+    ----------
+    spec : str or Path
+        A shipped campaign spec or a file, whose base scenario's loop is ideal (``standard``).
+    runs : int
+        Runs on each plant, 1 to the spec's limit (default 200).
+    controller : str
+        One of the spec's controllers (default ``"neso"``).
+    seed : int, optional
+        Another root seed for the samples (default: the spec's).
+    workers : int, optional
+        Local worker processes (default: every core).
+    out : str or Path, optional
+        A folder for ``runs.csv``, ``summary.json``, ``summary.md`` and ``robustness.png``.
+    overrides : mapping, optional
+        Changes to the spec's base scenario (:func:`run_campaign`'s), which every run flies.
+
+    Returns
+    -------
+    JSBSimCampaign
+
+    Examples
+    --------
+    >>> c = runtime.jsbsim_campaign("standard", runs=4)  # doctest: +SKIP
+    >>> c.summary["agree"]  # doctest: +SKIP
+    4
+    """
+    return _campaign(spec, runs, controller, seed, workers, out, overrides, None,
+                     {n: n for n in ("spec", "runs", "controller", "seed", "workers", "out", "overrides")})
+
+
+def _campaign(spec: str | Path, runs: int, controller: str, seed: int | None, workers: int | None,
+              out: str | Path | None, overrides: Mapping[str, Any] | None, progress: Any,
+              names: dict[str, str]) -> JSBSimCampaign:
+    """:func:`jsbsim_campaign`, its messages naming the arguments by ``names``."""
+    import pandas as pd
+
+    from runtime.api._common import _spec
+    from runtime.campaign.engine import check_engine
+    from runtime.jsbsim import campaign as jc
+
+    if isinstance(spec, bool) or not isinstance(spec, (str, Path)):
+        raise InputError(f"{names['spec']} must be a shipped campaign spec's name or a file's path, got "
+                         f"{type(spec).__name__}")
+    from runtime.campaign import spec as cs
+
+    check_engine(workers, None, "" if names["workers"] == "workers" else "--")
+    if not isinstance(controller, str):
+        raise InputError(f"{names['controller']} must be a controller's name, got {type(controller).__name__}")
+    ov = _numbers(overrides)
+    s = _spec(spec, None, overrides=ov) if ov is not None else _spec(spec, None)
+    s = cs.with_runs(cs.with_seed(s, seed, names["seed"]), runs, names["runs"])
+    with _given_folder(out, names["out"], "jsbsim-campaign") as folder:
+        res = jc.campaign(s, controller, workers, progress)
+        table = pd.DataFrame(res["rows"])
+        if folder is not None:
+            atomic_files.write_text(folder / "runs.csv", table.to_csv(index=False))
+            strict_json.write(folder / "summary.json", {k: v for k, v in res.items() if k != "rows"})
+            atomic_files.write_text(folder / "summary.md", jc.markdown(res))
+        got = JSBSimCampaign(res["spec"], res["runs"], controller, res["summary"], table, folder)
+        if folder is not None:
+            got.plot().savefig(folder / "robustness.png", dpi=100)
+    return got

@@ -148,6 +148,8 @@ class Library:
 
     def __init__(self, path: Path | None = None, generated: Path = GENERATED) -> None:
         self.path = Path(path) if path is not None else paths.library()
+        #: the folder of the C it was compiled from (its manifest, hgv.c)
+        self.generated = Path(generated)
         #: the thread that loaded it, whose calls alone it serves (see the module docstring)
         self.thread = threading.get_ident()
         self.manifest = read_manifest(generated)

@@ -1,8 +1,11 @@
-"""The JSBSim commands: ``jsbsim-agreement`` (the model's plant and JSBSim, the same open-loop runs)."""
+"""The JSBSim commands: ``jsbsim-agreement`` (the model's plant and JSBSim, the same open-loop runs),
+``jsbsim-fly`` (a scenario flown by the wrapper's C on both plants) and ``jsbsim-campaign`` (a
+campaign's samples on both, the same criteria)."""
 
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 
@@ -18,8 +21,61 @@ def cmd_jsbsim_agreement(args: argparse.Namespace) -> int:
     return 0 if all(c["verdict"] == "within the aim" for c in res.cases) else 1
 
 
+def cmd_jsbsim_fly(args: argparse.Namespace) -> int:
+    """A scenario on both plants; exit 0 when JSBSim's flight meets the steady-state requirement of
+    the campaigns (0.05 deg on each channel), 1 when not."""
+    from runtime.api.jsbsim_checks import _flight, flight_markdown
+    from runtime.cli.closed_loop_commands import set_options
+
+    res = _flight(args.scenario, set_options(args.set) or None, args.out,
+                  {"scenario": "--scenario", "overrides": "--set", "out": "--out"})
+    print(flight_markdown([res]), end="")
+    print(f"flight in {args.out}/ (flight.json, flight.md, timeseries_jsbsim.csv, jsbsim_flight.png)")
+    ss = res.jsbsim.metrics["steady_state_error_deg"]
+    return 0 if all(v is not None and v == v and v <= STEADY_DEG for v in ss) else 1
+
+
+#: The steady-state requirement ``jsbsim-fly`` judges JSBSim's flight by [deg] (the campaigns').
+STEADY_DEG = 0.05
+
+
+def cmd_jsbsim_campaign(args: argparse.Namespace) -> int:
+    """A campaign's samples on both plants; exit 0 unless a run raised on either."""
+    from runtime.api.jsbsim_checks import _campaign
+    from runtime.jsbsim.campaign import markdown
+
+    bar: Any = None
+    if sys.stderr.isatty():
+        from tqdm import tqdm
+
+        bar = tqdm(total=args.runs, unit="run", desc="jsbsim-campaign")
+
+    def progress(done: int, total: int) -> None:
+        if bar is not None:
+            bar.n = done
+            bar.refresh()
+
+    try:
+        from runtime.cli.closed_loop_commands import set_options
+
+        res = _campaign(args.spec, args.runs, args.controller, args.seed, args.workers, args.out,
+                        set_options(args.set) or None, progress,
+                        {"spec": "SPEC", "runs": "--runs", "controller": "--controller", "seed": "--seed",
+                         "workers": "--workers", "out": "--out", "overrides": "--set"})
+    finally:
+        if bar is not None:
+            bar.close()
+    print(markdown({"spec": res.spec, "runs": res.runs, "controller": res.controller, "summary": res.summary,
+                    "seed": args.seed if args.seed is not None else "of the spec", "scenario": "the spec's"}), end="")
+    print(f"runs in {args.out}/ (runs.csv, summary.json, summary.md, robustness.png)")
+    raised = res.summary["model"]["raised"] + res.summary["jsbsim"]["raised"]
+    if raised:
+        print(f"error: {raised} runs raised (their status in runs.csv); counted in no rate", file=sys.stderr)
+    return 1 if raised else 0
+
+
 def add_parsers(sub: Any) -> None:
-    """Register ``jsbsim-agreement``."""
+    """Register ``jsbsim-agreement``, ``jsbsim-fly`` and ``jsbsim-campaign``."""
     a = sub.add_parser("jsbsim-agreement", help="the model's plant and JSBSim flying the same open-loop runs "
                                                 "(needs pip install '.[jsbsim]')")
     a.add_argument("--out", required=True, metavar="DIR")
@@ -28,3 +84,23 @@ def add_parsers(sub: Any) -> None:
                         "replay-nominal)")
     a.add_argument("--dt", type=float, default=None, metavar="S", help="JSBSim's step [s] (default 1/4800)")
     a.set_defaults(func=cmd_jsbsim_agreement)
+    f = sub.add_parser("jsbsim-fly", help="a scenario flown by the flight-software wrapper's C on JSBSim and on the "
+                                          "model's plant (needs pip install '.[jsbsim]')")
+    f.add_argument("--scenario", default="nominal", metavar="NAME|FILE",
+                   help="a scenario of the ideal loop: no sensors, actuators or ramps (default nominal)")
+    f.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a scenario key's value (repeated)")
+    f.add_argument("--out", required=True, metavar="DIR")
+    f.set_defaults(func=cmd_jsbsim_fly)
+    c = sub.add_parser("jsbsim-campaign", help="a campaign's samples flown on JSBSim and on the model's plant, the "
+                                               "same criteria (needs pip install '.[jsbsim]')")
+    c.add_argument("spec", nargs="?", default="standard", metavar="SPEC", help="a campaign spec (default standard)")
+    c.add_argument("--runs", type=int, default=200, metavar="N", help="runs on each plant (default 200)")
+    c.add_argument("--controller", default="neso", metavar="NAME",
+                   help="one of the spec's controllers (default neso)")
+    c.add_argument("--seed", type=int, default=None, metavar="N", help="another root seed (default the spec's)")
+    c.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="local worker processes (default: every core)")
+    c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="a change to the spec's base scenario, every run flies it (repeated)")
+    c.add_argument("--out", required=True, metavar="DIR")
+    c.set_defaults(func=cmd_jsbsim_campaign)

@@ -3,7 +3,8 @@
 Commands: ``atmosphere``, ``trim``, ``plant`` (:mod:`runtime.cli.plant_commands`); ``run``,
 ``compare``, ``realisation`` (:mod:`runtime.cli.closed_loop_commands`); ``design-neso``, ``verify``
 (:mod:`runtime.cli.theorem1_commands`); ``campaign``, ``rate-sweep``
-(:mod:`runtime.cli.campaign_commands`); ``worst-case`` (:mod:`runtime.cli.clearance_commands`).
+(:mod:`runtime.cli.campaign_commands`); ``worst-case`` (:mod:`runtime.cli.clearance_commands`);
+``jsbsim-agreement``, ``jsbsim-fly``, ``jsbsim-campaign`` (:mod:`runtime.cli.jsbsim_commands`).
 
 A command that writes figures has ``--format`` and ``--dpi`` (:func:`runtime.cli.common.add_figure_options`):
 its figures are written in that format and resolution (:mod:`runtime.figure_format`).

@@ -6,5 +6,6 @@ extra: ``pip install .[jsbsim]``).
 - ``agreement``: the same open-loop runs in both engines and their largest differences, each
   traced to its term (the integrator, the atmosphere).
 - ``closed_loop``: the flight-software wrapper's controller closing the loop on JSBSim, beside
-  the same scenario on the model's plant.
+  the same scenario on the model's plant, its record folded into the model's metrics.
+- ``campaign``: a campaign's samples flown on both plants, judged by the same criteria.
 """

@@ -4,71 +4,139 @@ state every period, beside the same scenario flown on the model's plant.
 
 Per period the wrapper reads JSBSim's attitude, rates, altitude and speed and the scenario's
 command, and its deflections are held on JSBSim for the period (the scenario's disturbance moment
-with them). The scenario is flown as the model's closed loop flies it when it has no sensor
-noise, no actuator model and no plant ramps (the paper's ``nominal`` and ``low-fast``); other
-scenarios are refused by name.
+with them). The scenario's plant dispersions are JSBSim's (:meth:`JSBSimPlant.of`: the aircraft's
+properties, and its file for the mass and inertia). The scenario is flown as the model's closed
+loop flies it when it has no sensor noise, no actuator model and no plant ramps (the ideal loop of
+the paper's ``nominal`` and ``low-fast`` and of the ``standard`` campaign); other scenarios are
+refused by name.
+
+JSBSim's run is recorded as a model run is (:data:`model.layout.CLOSED_LOOP_TELEMETRY`) and its
+metrics are folded by the same C (:func:`runtime.sim.closed_loop_run.recorded_result`), so that a
+criterion means the same on both plants. JSBSim does not give the paper's lumped uncertainties d1,
+d2 (eq. 32) of its own plant: their telemetry is NaN, and the metrics built on them (the NESO's
+estimate errors, Theorem 1 in flight) are not defined for a JSBSim run.
 """
 
 from __future__ import annotations
 
+import hashlib
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
+import casadi as ca
 import numpy as np
+import numpy.typing as npt
 
-from model.layout import ATTITUDE, LOOP_PARAM_DEFAULT, RATES
+from model.aerodynamics import flight_condition
+from model.layout import ATTITUDE, CLOSED_LOOP_TELEMETRY_SLICES, LOOP_PARAM_DEFAULT, NCLOSED_LOOP_TELEMETRY, NX, RATES
+from model.plant import outside_tables
 from model.units import RAD2DEG
 from model.vehicle import load_vehicle
-from runtime.errors import InputError
+from runtime.backend.binding import Library
+from runtime.errors import HGVError, InputError
 from runtime.jsbsim.engine import JSBSimPlant
-from runtime.paths import GENERATED, HARNESS, build_dir
+from runtime.paths import HARNESS, build_dir
+from runtime.sim.closed_loop_run import ClosedLoopResult, flight_inputs, recorded_result
+from runtime.sim.scenario import Scenario
+
+Array = npt.NDArray[np.float64]
+
+#: JSBSim's step in the closed loop [s]: 24 steps per 20 ms period, AB5 (its attitude converges to
+#: 1e-3 deg at this step in the agreement's convergence study; the results page's JSBSim section).
+LOOP_DT = 1.0 / 1200.0
 
 
-def wrapper_library(path: Path | None = None) -> Path:
-    """The flight-software wrapper and the generated C as a shared library, in the build folder
-    (built when missing or older than its sources)."""
+def wrapper_library(lib: Library | None = None) -> Path:
+    """The flight-software wrapper and ``lib``'s generated C (default the committed B1's) as a shared
+    library, in the build folder under the C's digest (built when missing or older than its sources;
+    written atomically, so that two processes may ask at once)."""
     from codegen import build as cb
+    from runtime.paths import GENERATED
 
-    path = path or build_dir() / "jsbsim" / "libhgv_fsw.so"
-
-    sources = [GENERATED / "hgv.c", HARNESS / "hgv_fsw.c", HARNESS / "hgv_fsw.h"]
+    src = GENERATED if lib is None else lib.generated
+    digest = hashlib.sha256((src / "hgv.c").read_bytes()).hexdigest()[:16]
+    path = build_dir() / "jsbsim" / digest / "libhgv_fsw.so"
+    sources = [src / "hgv.c", HARNESS / "hgv_fsw.c", HARNESS / "hgv_fsw.h"]
     if not path.exists() or any(s.stat().st_mtime > path.stat().st_mtime for s in sources):
-        path.parent.mkdir(parents=True, exist_ok=True)
-        cb.build_library(GENERATED, path, extra_sources=[HARNESS / "hgv_fsw.c"], include=[HARNESS])
+        cb.build_library(src, path, extra_sources=[HARNESS / "hgv_fsw.c"], include=[HARNESS])
     return path
 
 
-def fly(name: str) -> dict[str, Any]:
-    """The scenario ``name`` flown by the wrapper on JSBSim and on the model's plant: per channel the
-    largest attitude difference between the two [deg], the final tracking error of each [deg], and
-    the peak deflections [deg]."""
+def check_flyable(sc: Scenario) -> None:
+    """Refuse a scenario whose loop JSBSim's is not: sensors, actuators, or plant ramps of its own."""
+    if np.any(sc.noise_sigma) or sc.plant_ramps or not np.array_equal(sc.loop_params, LOOP_PARAM_DEFAULT):
+        raise InputError(f"scenario {sc.name!r} has sensors, actuators or plant ramps of its own, which the JSBSim "
+                         "loop does not model: give a scenario of the ideal loop (nominal, low-fast)")
+
+
+@lru_cache(maxsize=8)
+def _plant_checks(vehicle: str) -> ca.Function:
+    """[the atmosphere's range flag, Mach outside the tables, α outside] at a state (the model's own
+    definitions: the telemetry's ``ok`` and ``aero_outside``)."""
+    veh = load_vehicle(vehicle)
+    x = ca.SX.sym("x", NX)
+    return ca.Function("checks", [x], [ca.vertcat(flight_condition(x[0], x[1]).in_range, outside_tables(veh, x))])
+
+
+def fly(sc: Scenario, lib: Library, dt: float = LOOP_DT) -> ClosedLoopResult:
+    """``sc`` flown by the wrapper's C on JSBSim (``lib``: the vehicle's generated library, whose C
+    the wrapper is built with and whose fold makes the metrics): the result, backend ``"jsbsim"``.
+    A JSBSim state that is not finite, or a JSBSim that stops, ends the run there as a plant that
+    leaves its model ends a model run."""
     from runtime.backend import fsw_binding as fsw
+
+    check_flyable(sc)
+    js = JSBSimPlant.of(sc.vehicle, sc.plant_params, dt)
+    ctrl = fsw.Controller(wrapper_library(lib))
+    checks = _plant_checks(sc.vehicle)
+    x0 = np.asarray(sc.x0, dtype=float)
+    if ctrl.init(sc.params, x0[ATTITUDE], x0[RATES]) != fsw.OK:
+        raise InputError(f"scenario {sc.name!r}: the wrapper refused its parameter table (code {ctrl.status.code})")
+    seqs = flight_inputs(sc, lib).sequences
+    cmds, mds = np.array(seqs["command"], dtype=float), np.array(seqs["Md"], dtype=float)
+    n = sc.steps
+    xs = np.full((n + 1, NX), np.nan)
+    tel = np.full((n, NCLOSED_LOOP_TELEMETRY), np.nan)
+    sl = CLOSED_LOOP_TELEMETRY_SLICES
+    js.start(x0, np.zeros(3), mds[:, 0])
+    xs[0] = js.state()
+    for k in range(n):
+        x = xs[k]
+        ctrl.step(x[ATTITUDE], x[RATES], x[0:2], cmds[:, k])
+        delta = np.clip(ctrl.delta, -np.asarray(js.limits), np.asarray(js.limits))
+        row = tel[k]
+        row[:ctrl.telemetry.size] = ctrl.telemetry
+        row[sl["delta"]] = row[sl["delta_actual"]] = delta
+        ok, mach_out, alpha_out = np.asarray(checks(x)).ravel()
+        row[sl["ok"]] = ok
+        row[sl["aero_outside"]] = (mach_out, alpha_out)
+        row[sl["measurement"]] = np.r_[x[ATTITUDE], x[RATES]]
+        try:
+            js.set_inputs(delta, mds[:, k])
+            js.advance(sc.period)
+        except HGVError:
+            break  # JSBSim stopped: x(k+1) stays NaN, the run left its model in period k
+        xs[k + 1] = js.state()
+        if not np.isfinite(xs[k + 1]).all():
+            break
+    return recorded_result(sc, xs, tel, cmds, mds, "jsbsim", lib)
+
+
+def compare(name: str | Path | Scenario) -> dict[str, Any]:
+    """The scenario ``name`` flown by the wrapper on JSBSim and on the model's plant: both results
+    and metrics, and per channel the largest attitude difference between the two [deg]."""
     from runtime.run_files import fly_scenario
+    from runtime.sim.metrics import compute
 
     sc, res, metrics = fly_scenario(name)
-    if np.any(sc.noise_sigma) or sc.plant_ramps or not np.array_equal(sc.loop_params, LOOP_PARAM_DEFAULT):
-        raise InputError(f"scenario {name!r} has sensors, actuators or plant ramps of its own, which the JSBSim "
-                         "loop does not model: give a scenario of the ideal loop (nominal, low-fast)")
-    veh = load_vehicle(sc.vehicle)
-    js = JSBSimPlant(veh.name.lower(), veh.deflection_max)
-    ctrl = fsw.Controller(wrapper_library())
-    x = np.asarray(sc.x0, dtype=float)
-    if ctrl.init(sc.params, x[ATTITUDE], x[RATES]) != fsw.OK:
-        raise InputError(f"scenario {name!r}: the wrapper refused its parameter table (code {ctrl.status.code})")
-    cmd, md = res.command, res.md
-    n = len(res.t)
-    xs, ds = np.empty((n, x.size)), np.empty((n, 3))
-    js.start(x, np.zeros(3), md[0])
-    for k in range(n):
-        xs[k] = js.state()
-        ctrl.step(xs[k][ATTITUDE], xs[k][RATES], xs[k][0:2], cmd[k])
-        ds[k] = ctrl.delta
-        js.set_inputs(ctrl.delta, md[k])
-        js.advance(sc.period)
-    diff = np.abs(xs[:, ATTITUDE] - res.x[:n, ATTITUDE]) * RAD2DEG
-    return {"scenario": name, "samples": n, "period_s": sc.period,
+    check_flyable(sc)
+    assert res.library is not None
+    js = fly(sc, res.library)
+    n = min(len(res.t), len(js.t))
+    diff = np.abs(js.x[:n, ATTITUDE] - res.x[:n, ATTITUDE]) * RAD2DEG
+    return {"scenario": sc.name, "samples": n, "period_s": sc.period, "model": res, "jsbsim": js,
+            "metrics_model": metrics, "metrics_jsbsim": compute(js),
             "attitude_difference_deg": diff.max(axis=0).tolist(),
-            "final_error_jsbsim_deg": ((xs[-1, ATTITUDE] - cmd[-1]) * RAD2DEG).tolist(),
-            "final_error_model_deg": ((res.x[n - 1, ATTITUDE] - cmd[-1]) * RAD2DEG).tolist(),
-            "peak_deflection_jsbsim_deg": (np.abs(ds).max(axis=0) * RAD2DEG).tolist(),
-            "peak_deflection_model_deg": list(metrics["max_deflection_deg"])}
+            "final_error_jsbsim_deg": ((js.x[n - 1, ATTITUDE] - js.command[n - 1]) * RAD2DEG).tolist(),
+            "final_error_model_deg": ((res.x[n - 1, ATTITUDE] - res.command[n - 1]) * RAD2DEG).tolist()}

@@ -11,6 +11,7 @@ Its settings here are the closest to the model's that it allows: the aircraft's 
 from __future__ import annotations
 
 import math
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from model import frames
-from model.layout import IDX, NX
+from model.layout import IDX, NX, PLANT_PARAM, PLANT_PARAM_DEFAULT
 from runtime.errors import HGVError, InputError
 from runtime.paths import GENERATED
 
@@ -147,6 +148,43 @@ class JSBSimPlant:
         self.fdm["simulation/gravity-model"] = 0  # GM/r², the model's
         for key, name in INTEGRATORS[self.integrators].items():
             self.fdm[f"simulation/integrator/{key}"] = INTEGRATOR_NAMES[name]
+
+    @classmethod
+    def of(cls, vehicle: str | Path, plant: npt.ArrayLike | None = None, dt: float = 1.0 / 1200.0,
+           integrators: str = "ab5") -> JSBSimPlant:
+        """The vehicle file ``vehicle`` (a name or a path) in JSBSim, its plant dispersed by ``plant``
+        (the model's plant parameters, :data:`model.layout.PLANT_PARAM`; default nominal).
+
+        The aerodynamic and density scales are written to the aircraft's properties
+        (:data:`codegen.jsbsim.aircraft.PLANT_PROPERTIES`); the mass and inertia scales go into the
+        aircraft file JSBSim loads (it reads them from the file only), written for the run into a
+        temporary folder, as is the aircraft of a vehicle that has none committed. A non-zero
+        ``earth_rate`` is refused: the aircraft's planet does not rotate (the agreement's)."""
+        from codegen.jsbsim.aircraft import FILE_PARAMS, PLANT_PROPERTIES, aircraft_xml
+        from model.vehicle import load_vehicle
+
+        p = np.asarray(PLANT_PARAM_DEFAULT if plant is None else plant, dtype=float)
+        if p.shape != (len(PLANT_PARAM),) or not np.all(np.isfinite(p)):
+            raise InputError(f"plant must be {len(PLANT_PARAM)} finite plant parameters (model.layout.PLANT_PARAM), "
+                             f"got shape {p.shape}")
+        values = dict(zip(PLANT_PARAM, p.tolist()))
+        if values["earth_rate"] != 0.0:
+            raise InputError(f"earth_rate = {values['earth_rate']!r}: JSBSim's aircraft flies the non-rotating planet "
+                             "of the model's agreement; give earth_rate 0")
+        veh = load_vehicle(vehicle)
+        name = veh.name.lower()
+        text = aircraft_xml(veh, {k: values[k] for k in FILE_PARAMS})
+        committed = AIRCRAFT / name / f"{name}.xml"
+        if committed.is_file() and committed.read_text(encoding="utf-8") == text:
+            js = cls(name, veh.deflection_max, dt, integrators)
+        else:  # JSBSim reads the file when it loads the model: the folder is not needed after that
+            with tempfile.TemporaryDirectory(prefix="hgv-jsbsim-") as tmp:
+                (Path(tmp) / name).mkdir()
+                (Path(tmp) / name / f"{name}.xml").write_text(text, encoding="utf-8")
+                js = cls(name, veh.deflection_max, dt, integrators, Path(tmp))
+        for key, prop in PLANT_PROPERTIES.items():
+            js.fdm[prop] = values[key]
+        return js
 
     def start(self, x: Array, delta: Array, md: Array) -> None:
         """Set the state ``x`` (the model's 12), the deflections and the disturbance, and initialise."""

@@ -274,6 +274,15 @@ def summary_of(r: ClosedLoopResult) -> run_summary.Summary:
     return smy
 
 
+def recorded_result(sc: Scenario, xs: Array, tel: Array, cmds: Array, mds: Array, backend: str,
+                    lib: Library) -> ClosedLoopResult:
+    """The result of ``sc`` flown by another engine (JSBSim's loop, :mod:`runtime.jsbsim.closed_loop`)
+    from its record: ``xs`` (steps + 1, 12) the states at the samples, ``tel`` (steps, ·) the
+    closed-loop telemetry (:data:`model.layout.CLOSED_LOOP_TELEMETRY`), ``cmds`` and ``mds`` (3,
+    steps); its summary folded by ``lib``'s C exactly as a run's (the same metrics' definitions)."""
+    return _finish(sc, xs, tel, cmds, mds, backend, lib, None)
+
+
 def _finish(sc: Scenario, xs: Array, tel: Array, cmds: Array, mds: Array, backend: str,
             lib: Library | None, acc: Array | None) -> ClosedLoopResult:
     """The result of a recorded run with its summary: ``acc`` when the flight folded it (``run``),

@@ -696,26 +696,28 @@ def jsbsim_section() -> list[str]:
             "when its integration changes.", "", *jsbsim_closed_loop_lines()]
 
 
-def jsbsim_closed_loop_lines() -> list[str]:
-    """The paper's two conditions flown by the flight-software wrapper on JSBSim and on the model's plant."""
-    from runtime.jsbsim.closed_loop import fly
+def jsbsim_closed_loop_lines(runs: int = 200) -> list[str]:
+    """The paper's two conditions flown by the flight-software wrapper on JSBSim and on the model's
+    plant, and ``standard``'s first ``runs`` samples on both."""
+    import runtime
+    from runtime.api.jsbsim_checks import flight_markdown
+    from runtime.jsbsim.campaign import markdown
 
-    def three(v: list[float]) -> str:
-        return " / ".join(f"{x:.3g}" for x in v)
+    flights = [runtime.jsbsim_flight(name) for name in ("nominal", "low-fast")]
+    c = runtime.jsbsim_campaign("standard", runs=runs)
+    from runtime.campaign.spec import load
 
-    rows = []
-    for name in ("nominal", "low-fast"):
-        r = fly(name)
-        rows.append(f"| {name} | {three(r['attitude_difference_deg'])} | {three(r['final_error_jsbsim_deg'])} | "
-                    f"{three(r['final_error_model_deg'])} | {three(r['peak_deflection_jsbsim_deg'])} | "
-                    f"{three(r['peak_deflection_model_deg'])} |")
+    spec = load("standard")
+    res = {"spec": c.spec, "runs": c.runs, "controller": c.controller, "summary": c.summary, "seed": spec.seed,
+           "scenario": spec.scenario}
     return ["The controller in JSBSim's loop: the generated C through the flight-software wrapper (the code a "
             "flight computer runs) reads JSBSim's state every 20 ms and its deflections are held on JSBSim, beside "
             "the same scenario on the model's plant (30 s; channels γV / β / α and aileron / rudder / elevator; "
-            "the steady-state requirement: 0.05°).", "",
-            "| scenario | attitude difference, largest [deg] | final error on JSBSim [deg] | final error on the "
-            "model [deg] | peak deflections on JSBSim [deg] | peak deflections on the model [deg] |",
-            "|---|---|---|---|---|---|", *rows, ""]
+            "the steady-state requirement: 0.05°). Both runs' metrics come from the same fold of their records "
+            "(`python -m runtime jsbsim-fly`).", "", flight_markdown(flights),
+            "A campaign's samples on both plants (`python -m runtime jsbsim-campaign standard --runs "
+            f"{runs}`): every dispersion of `standard` is one JSBSim expresses, the aerodynamic and density scales "
+            "as its aircraft's properties, the inertia in the aircraft file each run loads.", "", markdown(res)]
 
 
 def aims_table(aims: Sequence[Aim]) -> list[str]:

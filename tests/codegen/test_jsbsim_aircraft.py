@@ -24,24 +24,34 @@ def test_the_committed_aircraft_is_the_writer_s_from_the_vehicle_file() -> None:
 
 
 def _model_loads() -> ca.Function:
-    """The model's forces and moments at a flight condition given as Mach and q (JSBSim's)."""
+    """The model's forces and moments at a flight condition given as Mach and q (JSBSim's), with
+    the aerodynamic dispersions ``k`` (:data:`model.aerodynamics.SCALES`)."""
     veh = load_vehicle("b1")
     al, be, v, mach, qbar = (ca.SX.sym(n) for n in ("alpha", "beta", "V", "mach", "qbar"))
-    w, d, md = ca.SX.sym("w", 3), ca.SX.sym("d", 3), ca.SX.sym("md", 3)
+    w, d, md, k = ca.SX.sym("w", 3), ca.SX.sym("d", 3), ca.SX.sym("md", 3), ca.SX.sym("k", len(aero.SCALES))
     fc = aero.FlightCondition(ca.SX(0), ca.SX(0), mach, qbar, ca.SX(1))
-    loads = aero.aero_loads(veh, al, be, w, v, fc, d[1])
-    return ca.Function("loads", [al, be, v, mach, qbar, w, d, md],
+    loads = aero.aero_loads(veh, al, be, w, v, fc, d[1], dict(zip(aero.SCALES, ca.vertsplit(k))))
+    return ca.Function("loads", [al, be, v, mach, qbar, w, d, md, k],
                        [ca.vertcat(loads.drag, loads.lift, loads.side), loads.m0 + loads.c_delta @ d + md])
 
 
-def test_every_load_jsbsim_computes_is_the_model_s() -> None:
+@pytest.mark.parametrize("dispersed", [False, True], ids=["nominal", "dispersed"])
+def test_every_load_jsbsim_computes_is_the_model_s(dispersed: bool) -> None:
+    """Nominal, and with every aerodynamic dispersion and the density's written to the aircraft's
+    properties (each drawn apart, so that a scale on the wrong term shows)."""
     pytest.importorskip("jsbsim", reason="JSBSim is not installed (pip install '.[jsbsim]')")
+    from codegen.jsbsim.aircraft import PLANT_PROPERTIES
     from runtime.jsbsim.engine import FT, LBF, JSBSimPlant
 
     veh = load_vehicle("b1")
     f = _model_loads()
     js = JSBSimPlant("b1", veh.deflection_max)
     rng = np.random.default_rng(7)
+    k = rng.uniform(0.5, 1.5, len(aero.SCALES)) if dispersed else np.ones(len(aero.SCALES))
+    density = 0.8 if dispersed else 1.0
+    for name, value in zip(aero.SCALES, k):
+        js.fdm[PLANT_PROPERTIES[name]] = float(value)
+    js.fdm[PLANT_PROPERTIES["density_scale"]] = density
     grid_alpha = [math.degrees(a) for a in veh.table_alpha]
     # the grid's own points, points between them, and points outside the tables (clamped)
     alphas = [*grid_alpha, *rng.uniform(0.0, 20.0, 12)]
@@ -58,8 +68,9 @@ def test_every_load_jsbsim_computes_is_the_model_s() -> None:
         js.start(x, d, md)
         got = js.loads()
         fdm = js.fdm
+        qbar = fdm["aero/qbar-psf"] * LBF / FT**2 * density  # the model scales the density, so q
         forces, moments = f(fdm["aero/alpha-rad"], fdm["aero/beta-rad"], fdm["velocities/vt-fps"] * FT,
-                            fdm["velocities/mach"], fdm["aero/qbar-psf"] * LBF / FT**2, x[9:12], d, md)
+                            fdm["velocities/mach"], qbar, x[9:12], d, md, k)
         want = np.r_[np.asarray(forces).ravel(), np.asarray(moments).ravel()]
         scale = fdm["aero/qbar-psf"] * LBF / FT**2 * veh.moment_area * max(veh.span, veh.chord)
         err = np.abs(np.r_[got["forces"], got["moments"]] - want)

@@ -21,7 +21,7 @@ from runtime.cli.main import build_parser, main
 from runtime.errors import InputError
 
 #: The commands whose function is not named after them.
-FUNCTION_OF = {"run": "fly", "campaign": "run_campaign"}
+FUNCTION_OF = {"run": "fly", "campaign": "run_campaign", "jsbsim-fly": "jsbsim_flight"}
 #: An option's Python name where it is not the flag's (``--set KEY=VALUE`` is ``overrides``, ...).
 PYTHON_NAME = {"set": "overrides", "campaign": "campaign_dir", "param": "params", "period": "periods",
                "no_simulate": "simulate"}
@@ -42,7 +42,7 @@ def _commands() -> dict[str, argparse.ArgumentParser]:
 
 def test_every_command_has_a_function_that_takes_its_options() -> None:
     commands = _commands()
-    assert len(commands) == 17
+    assert len(commands) == 19
     for command, parser in commands.items():
         name = FUNCTION_OF.get(command, command.replace("-", "_"))
         assert name in api.__all__, f"{command}: no runtime.{name}"

@@ -44,13 +44,31 @@
     <property>hgv/md-x-nm</property>
     <property>hgv/md-y-nm</property>
     <property>hgv/md-z-nm</property>
+    <property value="1.0">hgv/plant/lift_scale</property>
+    <property value="1.0">hgv/plant/drag_scale</property>
+    <property value="1.0">hgv/plant/moment_scale</property>
+    <property value="1.0">hgv/plant/control_scale</property>
+    <property value="1.0">hgv/plant/static_scale_x</property>
+    <property value="1.0">hgv/plant/static_scale_y</property>
+    <property value="1.0">hgv/plant/static_scale_z</property>
+    <property value="1.0">hgv/plant/damping_scale_x</property>
+    <property value="1.0">hgv/plant/damping_scale_y</property>
+    <property value="1.0">hgv/plant/damping_scale_z</property>
+    <property value="1.0">hgv/plant/control_scale_x</property>
+    <property value="1.0">hgv/plant/control_scale_y</property>
+    <property value="1.0">hgv/plant/control_scale_z</property>
+    <property value="1.0">hgv/plant/cross_coupling_scale</property>
+    <property value="1.0">hgv/plant/aileron_scale</property>
+    <property value="1.0">hgv/plant/rudder_scale</property>
+    <property value="1.0">hgv/plant/elevator_scale</property>
+    <property value="1.0">hgv/plant/density_scale</property>
     <function name="hgv/CL">
       <description>the lift coefficient (the CAV-H fit, alpha in degrees)</description>
-      <sum><value>-0.2317</value><product><value>0.0513</value><property>aero/alpha-deg</property></product><product><value>0.2945</value><exp><product><value>-0.1028</value><property>velocities/mach</property></product></exp></product></sum>
+      <product><property>hgv/plant/lift_scale</property><sum><value>-0.2317</value><product><value>0.0513</value><property>aero/alpha-deg</property></product><product><value>0.2945</value><exp><product><value>-0.1028</value><property>velocities/mach</property></product></exp></product></sum></product>
     </function>
     <function name="hgv/CD">
       <description>the drag coefficient (the CAV-H fit)</description>
-      <sum><value>0.024</value><product><value>0.000724</value><property>aero/alpha-deg</property><property>aero/alpha-deg</property></product><product><value>0.406</value><exp><product><value>-0.323</value><property>velocities/mach</property></product></exp></product></sum>
+      <product><property>hgv/plant/drag_scale</property><sum><value>0.024</value><product><value>0.000724</value><property>aero/alpha-deg</property><property>aero/alpha-deg</property></product><product><value>0.406</value><exp><product><value>-0.323</value><property>velocities/mach</property></product></exp></product></sum></product>
     </function>
     <function name="hgv/mx1">
       <description>the roll moment coefficient mx1 (model axes)</description>
@@ -65,7 +83,7 @@
            0.17453292519943295                -0.0518                 -0.044                -0.0341                -0.0289                 -0.026                -0.0231                 -0.021                  -0.02                -0.0188
            0.20943951023931956                -0.0531                -0.0453                -0.0354                -0.0302                -0.0273                -0.0244                -0.0222                -0.0212                -0.0201
       </tableData>
-    </table><property>aero/beta-rad</property></product><product><table name="hgv/table/mx_wx">
+    </table><property>hgv/plant/moment_scale</property><property>hgv/plant/static_scale_x</property><property>aero/beta-rad</property></product><product><table name="hgv/table/mx_wx">
       <independentVar lookup="row">aero/alpha-rad</independentVar>
       <independentVar lookup="column">velocities/mach</independentVar>
       <tableData>
@@ -76,7 +94,7 @@
            0.17453292519943295                 -0.112                -0.0976                -0.0811                -0.0739                -0.0709                -0.0692                -0.0695                -0.0712                -0.0754
            0.20943951023931956                -0.1193                -0.1051                -0.0891                -0.0826                -0.0802                -0.0796                 -0.081                -0.0837                -0.0897
       </tableData>
-    </table><product><property>velocities/p-aero-rad_sec</property><property>aero/bi2vel</property></product></product><product><table name="hgv/table/mx_wy">
+    </table><property>hgv/plant/moment_scale</property><property>hgv/plant/damping_scale_x</property><product><property>velocities/p-aero-rad_sec</property><property>aero/bi2vel</property></product></product><product><table name="hgv/table/mx_wy">
       <independentVar lookup="row">aero/alpha-rad</independentVar>
       <independentVar lookup="column">velocities/mach</independentVar>
       <tableData>
@@ -87,7 +105,7 @@
            0.17453292519943295                -0.1222                -0.1037                 -0.082                -0.0706                -0.0632                -0.0561                -0.0568                -0.0627                -0.0721
            0.20943951023931956                -0.1248                -0.1062                -0.0842                -0.0726                 -0.065                -0.0576                -0.0579                -0.0636                -0.0728
       </tableData>
-    </table><product><value>-1.0</value><property>velocities/r-aero-rad_sec</property><property>aero/bi2vel</property></product></product><product><table name="hgv/table/mx_dx">
+    </table><property>hgv/plant/moment_scale</property><property>hgv/plant/cross_coupling_scale</property><product><value>-1.0</value><property>velocities/r-aero-rad_sec</property><property>aero/bi2vel</property></product></product><product><table name="hgv/table/mx_dx">
       <independentVar lookup="row">aero/alpha-rad</independentVar>
       <independentVar lookup="column">velocities/mach</independentVar>
       <tableData>
@@ -98,7 +116,7 @@
            0.17453292519943295                -0.0136                -0.0136                -0.0137                -0.0137                -0.0138                -0.0139                 -0.014                 -0.014                -0.0142
            0.20943951023931956                -0.0136                -0.0136                -0.0137                -0.0138                -0.0139                 -0.014                -0.0141                -0.0142                -0.0143
       </tableData>
-    </table><property>fcs/hgv-delta-x-rad</property><value>2.0</value></product><product><table name="hgv/table/mx_dy">
+    </table><property>fcs/hgv-delta-x-rad</property><value>2.0</value><property>hgv/plant/control_scale</property><property>hgv/plant/control_scale_x</property><property>hgv/plant/aileron_scale</property></product><product><table name="hgv/table/mx_dy">
       <independentVar lookup="row">aero/alpha-rad</independentVar>
       <independentVar lookup="column">velocities/mach</independentVar>
       <tableData>
@@ -109,7 +127,7 @@
            0.17453292519943295                -0.0042                 -0.004                -0.0036                -0.0033                 -0.003                -0.0024                -0.0019                -0.0016                -0.0009
            0.20943951023931956                -0.0039                -0.0037                -0.0034                -0.0031                -0.0027                -0.0022                -0.0017                -0.0014                -0.0007
       </tableData>
-    </table><property>fcs/hgv-delta-y-rad</property><value>2.0</value></product></sum>
+    </table><property>fcs/hgv-delta-y-rad</property><value>2.0</value><property>hgv/plant/control_scale</property><property>hgv/plant/control_scale_x</property><property>hgv/plant/rudder_scale</property><property>hgv/plant/cross_coupling_scale</property></product></sum>
     </function>
     <function name="hgv/my1">
       <description>the yaw moment coefficient my1 (model axes, y1 up)</description>
@@ -124,7 +142,7 @@
            0.17453292519943295                -0.0463                -0.0289                 0.0083                  0.039                 0.0584                 0.0695                 0.0732                 0.0783                 0.0867
            0.20943951023931956                -0.0433                 -0.026                 0.0108                  0.041                 0.0599                 0.0707                 0.0746                 0.0798                 0.0865
       </tableData>
-    </table><property>aero/beta-rad</property></product><product><table name="hgv/table/my_wy">
+    </table><property>hgv/plant/moment_scale</property><property>hgv/plant/static_scale_y</property><property>aero/beta-rad</property></product><product><table name="hgv/table/my_wy">
       <independentVar lookup="row">aero/alpha-rad</independentVar>
       <independentVar lookup="column">velocities/mach</independentVar>
       <tableData>
@@ -135,7 +153,7 @@
            0.17453292519943295                -0.8491                -0.7341                -0.5979                -0.5312                -0.4927                -0.4523                -0.4316                -0.4362                -0.4647
            0.20943951023931956                -0.8728                -0.7575                -0.6205                 -0.553                -0.5138                -0.4724                -0.4507                -0.4547                -0.4821
       </tableData>
-    </table><product><value>-1.0</value><property>velocities/r-aero-rad_sec</property><property>aero/bi2vel</property></product></product><product><table name="hgv/table/my_wx">
+    </table><property>hgv/plant/moment_scale</property><property>hgv/plant/damping_scale_y</property><product><value>-1.0</value><property>velocities/r-aero-rad_sec</property><property>aero/bi2vel</property></product></product><product><table name="hgv/table/my_wx">
       <independentVar lookup="row">aero/alpha-rad</independentVar>
       <independentVar lookup="column">velocities/mach</independentVar>
       <tableData>
@@ -146,7 +164,7 @@
            0.17453292519943295                -0.1029                -0.0839                 -0.061                 -0.049                 -0.041                -0.0307                -0.0219                 -0.018                -0.0111
            0.20943951023931956                -0.1029                -0.0839                 -0.061                 -0.049                 -0.041                -0.0307                -0.0219                 -0.018                -0.0111
       </tableData>
-    </table><product><property>velocities/p-aero-rad_sec</property><property>aero/bi2vel</property></product></product><product><table name="hgv/table/my_dx">
+    </table><property>hgv/plant/moment_scale</property><property>hgv/plant/cross_coupling_scale</property><product><property>velocities/p-aero-rad_sec</property><property>aero/bi2vel</property></product></product><product><table name="hgv/table/my_dx">
       <independentVar lookup="row">aero/alpha-rad</independentVar>
       <independentVar lookup="column">velocities/mach</independentVar>
       <tableData>
@@ -157,7 +175,7 @@
            0.17453292519943295                 -0.002                -0.0021                -0.0023                -0.0025                -0.0027                 -0.003                -0.0033                -0.0035                -0.0039
            0.20943951023931956                -0.0021                -0.0022                -0.0025                -0.0027                 -0.003                -0.0033                -0.0037                -0.0039                -0.0044
       </tableData>
-    </table><property>fcs/hgv-delta-x-rad</property><value>2.0</value></product><product><table name="hgv/table/my_dy">
+    </table><property>fcs/hgv-delta-x-rad</property><value>2.0</value><property>hgv/plant/control_scale</property><property>hgv/plant/control_scale_y</property><property>hgv/plant/aileron_scale</property><property>hgv/plant/cross_coupling_scale</property></product><product><table name="hgv/table/my_dy">
       <independentVar lookup="row">aero/alpha-rad</independentVar>
       <independentVar lookup="column">velocities/mach</independentVar>
       <tableData>
@@ -168,7 +186,7 @@
            0.17453292519943295                -0.0185                -0.0177                -0.0162                -0.0146                -0.0131                -0.0108                -0.0085                 -0.007                -0.0039
            0.20943951023931956                 -0.017                -0.0163                -0.0149                -0.0134                -0.0119                -0.0097                -0.0076                -0.0061                -0.0032
       </tableData>
-    </table><property>fcs/hgv-delta-y-rad</property><value>2.0</value></product></sum>
+    </table><property>fcs/hgv-delta-y-rad</property><value>2.0</value><property>hgv/plant/control_scale</property><property>hgv/plant/control_scale_y</property><property>hgv/plant/rudder_scale</property></product></sum>
     </function>
     <function name="hgv/mz1">
       <description>the pitch moment coefficient mz1</description>
@@ -183,7 +201,7 @@
            0.17453292519943295                -0.0534                -0.0472                -0.0368                -0.0289                -0.0238                -0.0209                -0.0241                -0.0295                -0.0482
            0.20943951023931956                -0.0674                -0.0619                -0.0533                -0.0478                -0.0456                -0.0481                -0.0577                -0.0681                -0.0985
       </tableData>
-    </table><difference><property>aero/alpha-rad</property><value>0.2792526803190927</value></difference></product><product><table name="hgv/table/mz_wz">
+    </table><property>hgv/plant/moment_scale</property><property>hgv/plant/static_scale_z</property><difference><property>aero/alpha-rad</property><value>0.2792526803190927</value></difference></product><product><table name="hgv/table/mz_wz">
       <independentVar lookup="row">aero/alpha-rad</independentVar>
       <independentVar lookup="column">velocities/mach</independentVar>
       <tableData>
@@ -194,7 +212,7 @@
            0.17453292519943295                -0.5229                -0.4674                -0.4121                -0.3936                 -0.387                -0.3847                 -0.404                -0.4371                -0.5167
            0.20943951023931956                -0.5639                 -0.509                -0.4555                -0.4396                -0.4362                -0.4401                 -0.467                -0.5061                -0.5996
       </tableData>
-    </table><product><property>velocities/q-aero-rad_sec</property><property>aero/ci2vel</property></product></product><product><table name="hgv/table/mz_dz">
+    </table><property>hgv/plant/moment_scale</property><property>hgv/plant/damping_scale_z</property><product><property>velocities/q-aero-rad_sec</property><property>aero/ci2vel</property></product></product><product><table name="hgv/table/mz_dz">
       <independentVar lookup="row">aero/alpha-rad</independentVar>
       <independentVar lookup="column">velocities/mach</independentVar>
       <tableData>
@@ -205,7 +223,7 @@
            0.17453292519943295                -0.0354                -0.0349                -0.0338                -0.0326                -0.0315                -0.0298                -0.0281                 -0.027                -0.0248
            0.20943951023931956                -0.0366                 -0.036                 -0.035                -0.0339                -0.0328                -0.0312                -0.0296                -0.0285                -0.0263
       </tableData>
-    </table><property>fcs/hgv-delta-z-rad</property><value>2.0</value></product></sum>
+    </table><property>fcs/hgv-delta-z-rad</property><value>2.0</value><property>hgv/plant/control_scale</property><property>hgv/plant/control_scale_z</property><property>hgv/plant/elevator_scale</property></product></sum>
     </function>
     <function name="hgv/cz">
       <description>the side-force coefficient (per S_m, along +z3)</description>
@@ -220,7 +238,7 @@
            0.17453292519943295                 -0.592                -0.5806                -0.5268                -0.4696                -0.4309                -0.4096                -0.4017                -0.3878                -0.3756
            0.20943951023931956                -0.6044                -0.5937                -0.5415                -0.4856                -0.4481                -0.4278                -0.4193                -0.4038                -0.3841
       </tableData>
-    </table><property>aero/beta-rad</property></product><product><table name="hgv/table/cz_dy">
+    </table><property>hgv/plant/moment_scale</property><property>aero/beta-rad</property></product><product><table name="hgv/table/cz_dy">
       <independentVar lookup="row">aero/alpha-rad</independentVar>
       <independentVar lookup="column">velocities/mach</independentVar>
       <tableData>
@@ -231,42 +249,42 @@
            0.17453292519943295                 -0.013                -0.0125                -0.0116                -0.0107                -0.0097                -0.0083                -0.0069                 -0.006                -0.0042
            0.20943951023931956                -0.0118                -0.0114                -0.0105                -0.0096                -0.0087                -0.0074                -0.0061                -0.0053                -0.0035
       </tableData>
-    </table><property>fcs/hgv-delta-y-rad</property><value>2.0</value></product></sum>
+    </table><property>fcs/hgv-delta-y-rad</property><value>2.0</value><property>hgv/plant/control_scale</property><property>hgv/plant/rudder_scale</property></product></sum>
     </function>
     <axis name="LIFT">
     <function name="hgv/lift_lbs">
       <description>L = q S CL</description>
-      <product><property>aero/qbar-psf</property><property>metrics/Sw-sqft</property><value>0.3357618651124063</value><property>hgv/CL</property></product>
+      <product><property>aero/qbar-psf</property><property>hgv/plant/density_scale</property><property>metrics/Sw-sqft</property><value>0.3357618651124063</value><property>hgv/CL</property></product>
     </function>
     </axis>
     <axis name="DRAG">
     <function name="hgv/drag_lbs">
       <description>D = q S CD</description>
-      <product><property>aero/qbar-psf</property><property>metrics/Sw-sqft</property><value>0.3357618651124063</value><property>hgv/CD</property></product>
+      <product><property>aero/qbar-psf</property><property>hgv/plant/density_scale</property><property>metrics/Sw-sqft</property><value>0.3357618651124063</value><property>hgv/CD</property></product>
     </function>
     </axis>
     <axis name="SIDE">
     <function name="hgv/side_lbs">
       <description>Z = q S_m cz</description>
-      <product><property>aero/qbar-psf</property><property>metrics/Sw-sqft</property><property>hgv/cz</property></product>
+      <product><property>aero/qbar-psf</property><property>hgv/plant/density_scale</property><property>metrics/Sw-sqft</property><property>hgv/cz</property></product>
     </function>
     </axis>
     <axis name="ROLL">
     <function name="hgv/roll_ftlbs">
       <description>L = Mx1 = q S_m b mx1 + Mdx</description>
-      <sum><product><property>aero/qbar-psf</property><property>metrics/Sw-sqft</property><property>metrics/bw-ft</property><property>hgv/mx1</property></product><product><property>hgv/md-x-nm</property><value>0.7375621483695506</value></product></sum>
+      <sum><product><property>aero/qbar-psf</property><property>hgv/plant/density_scale</property><property>metrics/Sw-sqft</property><property>metrics/bw-ft</property><property>hgv/mx1</property></product><product><property>hgv/md-x-nm</property><value>0.7375621483695506</value></product></sum>
     </function>
     </axis>
     <axis name="PITCH">
     <function name="hgv/pitch_ftlbs">
       <description>M = Mz1 = q S_m c mz1 + Mdz</description>
-      <sum><product><property>aero/qbar-psf</property><property>metrics/Sw-sqft</property><property>metrics/cbarw-ft</property><property>hgv/mz1</property></product><product><property>hgv/md-z-nm</property><value>0.7375621483695506</value></product></sum>
+      <sum><product><property>aero/qbar-psf</property><property>hgv/plant/density_scale</property><property>metrics/Sw-sqft</property><property>metrics/cbarw-ft</property><property>hgv/mz1</property></product><product><property>hgv/md-z-nm</property><value>0.7375621483695506</value></product></sum>
     </function>
     </axis>
     <axis name="YAW">
     <function name="hgv/yaw_ftlbs">
       <description>N = -My1 = -(q S_m b my1 + Mdy)</description>
-      <sum><product><value>-1.0</value><property>aero/qbar-psf</property><property>metrics/Sw-sqft</property><property>metrics/bw-ft</property><property>hgv/my1</property></product><product><value>-1.0</value><product><property>hgv/md-y-nm</property><value>0.7375621483695506</value></product></product></sum>
+      <sum><product><value>-1.0</value><property>aero/qbar-psf</property><property>hgv/plant/density_scale</property><property>metrics/Sw-sqft</property><property>metrics/bw-ft</property><property>hgv/my1</property></product><product><value>-1.0</value><product><property>hgv/md-y-nm</property><value>0.7375621483695506</value></product></product></sum>
     </function>
     </axis>
   </aerodynamics>

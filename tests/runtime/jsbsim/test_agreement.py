@@ -69,14 +69,15 @@ def test_every_case_and_its_terms() -> None:
 
 @pytest.mark.slow  # the wrapper's library built once, two 30 s closed loops on JSBSim
 def test_the_wrapper_flies_jsbsim_s_vehicle_as_it_flies_the_model_s() -> None:
-    from runtime.jsbsim.closed_loop import fly
+    from runtime.jsbsim.closed_loop import compare
 
     for name in ("nominal", "low-fast"):
-        r = fly(name)
+        r = compare(name)
         assert max(r["attitude_difference_deg"]) < 0.05, r
         assert max(abs(e) for e in r["final_error_jsbsim_deg"]) < 0.05, r  # the paper's steady-state accuracy
+        assert max(r["metrics_jsbsim"]["steady_state_error_deg"]) < 0.05, r  # the campaigns' criterion
     with pytest.raises(InputError, match="unknown scenario"):
-        fly("realism")
+        compare("realism")
 
 
 def test_the_case_names_checked_before_flying_are_the_cases_flown() -> None:
