@@ -16,6 +16,9 @@ RUNTIME_MAY_IMPORT = {"model.interface", "model.layout", "model.units", "model.v
                       "model.controller_params", "model.theorem1",
                       # the frames' matrices, evaluated to set and read JSBSim's attitude (runtime.jsbsim)
                       "model.frames"}
+#: What runtime may call in codegen: the builds of a library (the committed one's or a vehicle's own),
+#: and the writer of a dispersed run's JSBSim aircraft (JSBSim reads the mass and inertia from its file only).
+RUNTIME_MAY_CALL = ("codegen.build", "codegen.vehicle_library", "codegen.jsbsim.aircraft")
 #: The runtime's layers, lowest first: a module imports only from its own layer or a lower one.
 RUNTIME_LAYERS = (
     ("runtime.errors", "runtime.paths", "runtime.validation", "runtime.strict_json", "runtime.table_columns",
@@ -122,9 +125,9 @@ def violations(g: dict[str, set[str]]) -> list[str]:
                 bad.append(f"{src} -> {dst}: runtime takes from model only {sorted(RUNTIME_MAY_IMPORT)}")
             elif top == "runtime" and dtop == "runtime" and layer(dst) > layer(src):
                 bad.append(f"{src} -> {dst}: an arrow back up the runtime's layers")
-            elif top == "runtime" and dtop == "codegen" and dst not in ("codegen.build", "codegen.vehicle_library"):
+            elif top == "runtime" and dtop == "codegen" and dst not in RUNTIME_MAY_CALL:
                 bad.append(f"{src} -> {dst}: runtime calls codegen only to build (a library: the committed "
-                           "one's or a vehicle's own)")
+                           "one's or a vehicle's own; a dispersed run's JSBSim aircraft)")
     return sorted(bad)
 
 

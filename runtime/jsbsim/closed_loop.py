@@ -20,17 +20,13 @@ estimate errors, Theorem 1 in flight) are not defined for a JSBSim run.
 from __future__ import annotations
 
 import hashlib
-from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-import casadi as ca
 import numpy as np
 import numpy.typing as npt
 
-from model.aerodynamics import flight_condition
 from model.layout import ATTITUDE, CLOSED_LOOP_TELEMETRY_SLICES, LOOP_PARAM_DEFAULT, NCLOSED_LOOP_TELEMETRY, NX, RATES
-from model.plant import outside_tables
 from model.units import RAD2DEG
 from model.vehicle import load_vehicle
 from runtime.backend.binding import Library
@@ -70,15 +66,6 @@ def check_flyable(sc: Scenario) -> None:
                          "loop does not model: give a scenario of the ideal loop (nominal, low-fast)")
 
 
-@lru_cache(maxsize=8)
-def _plant_checks(vehicle: str) -> ca.Function:
-    """[the atmosphere's range flag, Mach outside the tables, α outside] at a state (the model's own
-    definitions: the telemetry's ``ok`` and ``aero_outside``)."""
-    veh = load_vehicle(vehicle)
-    x = ca.SX.sym("x", NX)
-    return ca.Function("checks", [x], [ca.vertcat(flight_condition(x[0], x[1]).in_range, outside_tables(veh, x))])
-
-
 def fly(sc: Scenario, lib: Library, dt: float = LOOP_DT) -> ClosedLoopResult:
     """``sc`` flown by the wrapper's C on JSBSim (``lib``: the vehicle's generated library, whose C
     the wrapper is built with and whose fold makes the metrics): the result, backend ``"jsbsim"``.
@@ -89,7 +76,11 @@ def fly(sc: Scenario, lib: Library, dt: float = LOOP_DT) -> ClosedLoopResult:
     check_flyable(sc)
     js = JSBSimPlant.of(sc.vehicle, sc.plant_params, dt)
     ctrl = fsw.Controller(wrapper_library(lib))
-    checks = _plant_checks(sc.vehicle)
+    veh = load_vehicle(sc.vehicle)
+    # the telemetry's ``ok`` and ``aero_outside`` by the model's definitions: the plant's outputs
+    # (the atmosphere's range, Mach) at JSBSim's state, and the tables' grid (model.plant.outside_tables)
+    outputs = lib["hgv_plant_outputs"]
+    mach_grid, alpha_grid = (veh.table_mach[0], veh.table_mach[-1]), (veh.table_alpha[0], veh.table_alpha[-1])
     x0 = np.asarray(sc.x0, dtype=float)
     if ctrl.init(sc.params, x0[ATTITUDE], x0[RATES]) != fsw.OK:
         raise InputError(f"scenario {sc.name!r}: the wrapper refused its parameter table (code {ctrl.status.code})")
@@ -108,9 +99,11 @@ def fly(sc: Scenario, lib: Library, dt: float = LOOP_DT) -> ClosedLoopResult:
         row = tel[k]
         row[:ctrl.telemetry.size] = ctrl.telemetry
         row[sl["delta"]] = row[sl["delta_actual"]] = delta
-        ok, mach_out, alpha_out = np.asarray(checks(x)).ravel()
-        row[sl["ok"]] = ok
-        row[sl["aero_outside"]] = (mach_out, alpha_out)
+        o = outputs(x=x, delta=delta, Md=mds[:, k], p=sc.plant_params)
+        mach = float(np.asarray(o["mach"]).ravel()[0])
+        row[sl["ok"]] = float(np.asarray(o["in_range"]).ravel()[0])
+        row[sl["aero_outside"]] = (float(not mach_grid[0] <= mach <= mach_grid[1]),
+                                   float(not alpha_grid[0] <= x[8] <= alpha_grid[1]))
         row[sl["measurement"]] = np.r_[x[ATTITUDE], x[RATES]]
         try:
             js.set_inputs(delta, mds[:, k])
