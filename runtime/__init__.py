@@ -57,12 +57,12 @@ def _version() -> str:
 __version__ = _version()
 
 #: The API's names, imported from :mod:`runtime.api` on first use (``python -m runtime`` stays light).
-API = ("Flight", "CampaignResult", "ControllerRate", "WorstCase", "Envelope", "EnvelopeCell", "Margins",
-       "MarginPoint", "ChannelMargins", "Tuning", "TuningScore", "Variants", "Variant", "RareEvent",
-       "RareEventRepeat", "RateSweep", "RateSweepRow", "OpenLoop", "Comparison", "Realisation", "Verification",
-       "VerifiedGroup", "Atmosphere", "Trim", "Design", "JSBSimAgreement", "WorkerStartError", "load_scenario",
-       "fly", "run_campaign", "worst_case", "envelope", "margins", "tune", "variants", "rare_event", "rate_sweep",
-       "atmosphere", "trim", "plant", "compare", "realisation", "design_neso", "verify", "jsbsim_agreement")
+API = ("Flight", "CampaignResult", "ControllerRate", "WorstCase", "Envelope", "EnvelopeCell", "Margins", "MarginPoint",
+       "ChannelMargins", "Tuning", "TuningScore", "Variants", "Variant", "RareEvent", "RareEventRepeat", "RateSweep",
+       "RateSweepRow", "OpenLoop", "Comparison", "Realisation", "Verification", "VerifiedGroup", "Atmosphere", "Trim",
+       "Design", "JSBSimAgreement", "JSBSimAirframe", "WorkerStartError", "load_scenario", "fly", "run_campaign",
+       "worst_case", "envelope", "margins", "tune", "variants", "rare_event", "rate_sweep", "atmosphere", "trim",
+       "plant", "compare", "realisation", "design_neso", "verify", "jsbsim_agreement", "jsbsim_airframe")
 
 
 #: ``from runtime import *`` and the names a notebook's tab completion offers.

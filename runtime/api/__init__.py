@@ -11,7 +11,8 @@ The commands and their functions: ``atmosphere`` :func:`atmosphere`, ``trim`` :f
 :func:`realisation`, ``design-neso`` :func:`design_neso`, ``verify`` :func:`verify`, ``campaign``
 :func:`run_campaign`, ``rate-sweep`` :func:`rate_sweep`, ``worst-case`` :func:`worst_case`,
 ``envelope`` :func:`envelope`, ``margins`` :func:`margins`, ``tune`` :func:`tune`, ``variants``
-:func:`variants`, ``rare-event`` :func:`rare_event`, ``jsbsim-agreement`` :func:`jsbsim_agreement`.
+:func:`variants`, ``rare-event`` :func:`rare_event`, ``jsbsim-agreement`` :func:`jsbsim_agreement`,
+``jsbsim-airframe`` :func:`jsbsim_airframe`.
 A function takes its command's options under
 their Python names (``--per-level`` is ``per_level``, ``--set KEY=VALUE`` is
 ``overrides={KEY: VALUE}``, ``--format`` is ``figure_format``), and its messages name those.
@@ -51,6 +52,7 @@ The modules (each name is imported here, and from ``runtime``):
 - ``flight_conditions``: the envelope over a grid (:func:`envelope`) and the linear margins (:func:`margins`).
 - ``configurations``: a tuning (:func:`tune`) and configurations side by side (:func:`variants`).
 - ``jsbsim_checks``: the plant checked against JSBSim (:func:`jsbsim_agreement`).
+- ``jsbsim_airframe``: JSBSim's X-15 flown by the controller (:func:`jsbsim_airframe`).
 - ``_common``: what the functions share: argument types and checks, the output folder, typed results.
 """
 
@@ -68,6 +70,7 @@ from runtime.api.flight_conditions import (
     margins,
 )
 from runtime.api.flights import Flight, fly, load_scenario
+from runtime.api.jsbsim_airframe import JSBSimAirframe, jsbsim_airframe
 from runtime.api.jsbsim_checks import JSBSimAgreement, jsbsim_agreement
 from runtime.api.open_loop import OpenLoop, Trim, atmosphere, plant, trim
 from runtime.api.paper import Comparison, Realisation, compare, realisation
@@ -78,6 +81,7 @@ from runtime.campaign.engine import WorkerStartError
 __all__ = ["Flight", "CampaignResult", "ControllerRate", "WorstCase", "Envelope", "EnvelopeCell", "Margins",
            "MarginPoint", "ChannelMargins", "Tuning", "TuningScore", "Variants", "Variant", "RareEvent",
            "RareEventRepeat", "RateSweep", "RateSweepRow", "OpenLoop", "Comparison", "Realisation", "Verification",
-           "VerifiedGroup", "Atmosphere", "Trim", "Design", "JSBSimAgreement", "WorkerStartError", "load_scenario",
-           "fly", "run_campaign", "worst_case", "envelope", "margins", "tune", "variants", "rare_event", "rate_sweep",
-           "atmosphere", "trim", "plant", "compare", "realisation", "design_neso", "verify", "jsbsim_agreement"]
+           "VerifiedGroup", "Atmosphere", "Trim", "Design", "JSBSimAgreement", "JSBSimAirframe", "WorkerStartError",
+           "load_scenario", "fly", "run_campaign", "worst_case", "envelope", "margins", "tune", "variants",
+           "rare_event", "rate_sweep", "atmosphere", "trim", "plant", "compare", "realisation", "design_neso", "verify",
+           "jsbsim_agreement", "jsbsim_airframe"]

@@ -125,13 +125,17 @@ class JSBSimPlant:
     """A vehicle's aircraft in JSBSim, stepped at ``dt`` [s] with the given ``integrators``.
 
     ``limits``: the deflection limits [rad] the written deflections are saturated at (the model's
-    saturation; JSBSim's aircraft has no FCS)."""
+    saturation; JSBSim's aircraft has no FCS). ``deflections``: the properties [rad] the model's
+    δx, δy, δz are written to (a shipped aircraft's own surface positions, :mod:`runtime.jsbsim.second_airframe`);
+    ``disturbance``: the properties [N·m] of Md, or None for an aircraft that has none (Md must then be 0)."""
 
     aircraft: str
     limits: tuple[float, float, float]
     dt: float = 1.0 / 1200.0
     integrators: str = "ab5"
     root: Path = AIRCRAFT
+    deflections: tuple[str, str, str] = DEFLECTIONS
+    disturbance: tuple[str, str, str] | None = DISTURBANCE
 
     def __post_init__(self) -> None:
         if self.integrators not in INTEGRATORS:
@@ -158,9 +162,13 @@ class JSBSimPlant:
 
     def set_inputs(self, delta: Array, md: Array) -> None:
         """The deflections [rad] (saturated at :attr:`limits`, the model's signs) and the disturbance [N·m]."""
-        for name, d, lim in zip(DEFLECTIONS, delta, self.limits):
+        for name, d, lim in zip(self.deflections, delta, self.limits):
             self.fdm[name] = float(min(max(float(d), -lim), lim))
-        for name, m in zip(DISTURBANCE, md):
+        if self.disturbance is None:
+            if np.any(np.asarray(md, dtype=float) != 0.0):
+                raise InputError(f"the aircraft {self.aircraft!r} has no disturbance-moment input: Md must be 0")
+            return
+        for name, m in zip(self.disturbance, md):
             self.fdm[name] = float(m)
 
     def advance(self, duration: float) -> None:

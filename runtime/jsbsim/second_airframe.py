@@ -1,0 +1,313 @@
+"""A second airframe that nobody here wrote: JSBSim's X-15, flown by the controller whose nominal
+model is the vehicle file built from JSBSim's own aerodynamics (:mod:`codegen.jsbsim.from_aircraft`,
+``runtime/jsbsim/airframes/x15.toml``).
+
+The scenario (``runtime/jsbsim/airframes/x15-manoeuvre.toml``) is the paper's kind of manoeuvre
+scaled to the airframe: from 28 km, Mach 5 (1502.5 m/s), α 0 (a trim: the X-15's pitch moment is
+zero there with the surfaces at 0), γV 0, rates zero, an α step to 3° and a velocity-roll (γV) step
+to 30° at 1 s with β held at 0, unpowered, no disturbance moment, 25 s, the paper's controller
+parameters (the defaults: the model's own plant flies them within 0.03°, so none was changed). It is
+flown twice:
+
+- on the model's plant of the vehicle file (the nominal model: what the controller believes),
+  through the vehicle's generated whole-run C (:func:`runtime.run_files.fly_scenario`);
+- in JSBSim's X-15 (its shipped aerodynamics, mass and inertia, the product of inertia Ixz
+  included; :func:`codegen.jsbsim.from_aircraft.bare_aircraft`: the FCS and autopilot removed, the
+  surfaces written directly, the model's spherical non-rotating planet, GM/r² gravity, US 1976
+  atmosphere, JSBSim's AB5 integrators at 1/1200 s), the flight-software wrapper's C
+  (``runtime/harness/hgv_fsw.c``, built with the X-15's generated C) closing the loop each 0.02 s
+  period on JSBSim's state, as :mod:`runtime.jsbsim.closed_loop` does for B1. The mass is the
+  file's (14 560 lb empty and its 6 lb of fuel; the engine is not lit).
+
+Metrics (:func:`tracking`) follow :mod:`runtime.sim.metrics`' definitions and are computed the same
+way from both runs' samples (a test holds them equal to the runtime's on the model's run). The
+model error is measured along JSBSim's flight (:func:`model_error`): the moments JSBSim computes
+against the vehicle file's at the same state and deflection, the angular acceleration that JSBSim's
+product of inertia adds, the lift, and the NESO's estimate of the rate-loop uncertainty d2 against
+the d2 JSBSim's flight really has (eq. 32: ω̇ − B̄(Ω)δ).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import casadi as ca
+import numpy as np
+import numpy.typing as npt
+
+from model.layout import ATTITUDE, CONTROLLER_TELEMETRY_SLICES, IDX, RATES
+from model.units import RAD2DEG
+from model.vehicle import Vehicle, load_vehicle
+from runtime.errors import InputError
+from runtime.jsbsim.engine import FT, LBF, JSBSimPlant
+from runtime.paths import HARNESS, build_dir
+
+Array = npt.NDArray[np.float64]
+
+#: The airframes' folder: the generated vehicle files and their scenarios.
+AIRFRAMES = Path(__file__).resolve().parent / "airframes"
+#: The aircraft flown and its vehicle file.
+AIRCRAFT = ("X15",)
+VEHICLE_FILE = {"X15": AIRFRAMES / "x15.toml"}
+#: The cases flown per aircraft: (name, scenario file, controller). The manoeuvre within the
+#: elevator's trim authority with the NESO-assisted controller and with plain backstepping (what the
+#: NESO adds), and an α command beyond what the elevator can trim (0 -> 6 deg: 4.45 deg at most at
+#: Mach 5 with |δz| <= 14.9 deg).
+CASES = {"X15": (("manoeuvre", AIRFRAMES / "x15-manoeuvre.toml", "neso"),
+                 ("manoeuvre-backstepping", AIRFRAMES / "x15-manoeuvre.toml", "backstepping"),
+                 ("beyond-authority", AIRFRAMES / "x15-beyond-authority.toml", "neso"))}
+#: JSBSim's step [s] (24 per controller period) and integrators.
+JSBSIM_DT = 1.0 / 1200.0
+INTEGRATORS = "ab5"
+#: The steady-state window [s] (:mod:`runtime.sim.metrics`).
+STEADY_WINDOW_S = 5.0
+
+
+def bare_root() -> Path:
+    """The folder of the bare shipped aircraft (:func:`codegen.jsbsim.from_aircraft.bare_aircraft`), in the
+    build folder."""
+    from codegen.jsbsim.from_aircraft import bare_aircraft
+
+    return bare_aircraft(AIRCRAFT[0], build_dir() / "jsbsim" / "airframes")
+
+
+def wrapper_library(veh: Vehicle) -> Path:
+    """The flight-software wrapper compiled with ``veh``'s generated C (generated and compiled on
+    first use, :mod:`codegen.vehicle_library`), as ``build/jsbsim/<vehicle sha16>/libhgv_fsw.so``;
+    built again when older than its sources."""
+    from codegen import build as cb
+    from codegen.vehicle_library import library_for
+    from runtime import paths
+    from runtime.backend import binding
+
+    model_sha = binding.load(auto_build=True).manifest["model_sha256"]
+    folder = library_for(Path(veh.source), veh.digest, veh.name, model_sha, paths.vehicle_libraries()).generated
+    path = build_dir() / "jsbsim" / veh.digest[:16] / "libhgv_fsw.so"
+    sources = [folder / "hgv.c", folder / "hgv.h", HARNESS / "hgv_fsw.c", HARNESS / "hgv_fsw.h"]
+    if not path.exists() or any(s.stat().st_mtime > path.stat().st_mtime for s in sources):
+        cb.build_library(folder, path, extra_sources=[HARNESS / "hgv_fsw.c"], include=[HARNESS])
+    return path
+
+
+@dataclass(frozen=True)
+class Flight:
+    """One closed-loop flight's samples (one per 0.02 s period, n of them): time [s], the model's
+    12 states (SI, rad), the command [γV, β, α] [rad], the controller's deflection command before
+    saturation and the applied deflection [rad], and the NESO's estimate of d2 [rad/s²] (model axes)."""
+
+    t: Array
+    x: Array
+    command: Array
+    delta_cmd: Array
+    delta: Array
+    d2_hat: Array
+
+
+def step_response(y: Array, t: Array, y0: float, yc: float, t_step: float) -> dict[str, float]:
+    """Rise time (10 % to 90 % of the change, first crossings) [s], settling time (from the step to
+    the last exit from the 2 % band; NaN if it never settles) [s] and overshoot beyond yc in the
+    direction of the change (0 if none), in y's unit: :mod:`runtime.sim.metrics`' definitions."""
+    change = yc - y0
+    if change == 0.0:
+        return {"rise": math.nan, "settling": math.nan, "overshoot": math.nan}
+    after = t >= t_step - 1e-9
+    frac = (y - y0) / change
+    i10 = np.flatnonzero(after & (frac >= 0.1))
+    i90 = np.flatnonzero(after & (frac >= 0.9))
+    rise = float(t[i90[0]] - t[i10[0]]) if i10.size and i90.size else math.nan
+    outside = np.flatnonzero(after & (np.abs(y - yc) > 0.02 * abs(change)))
+    if outside.size == 0:
+        settling = 0.0
+    elif outside[-1] == t.size - 1:
+        settling = math.nan
+    else:
+        settling = float(t[outside[-1] + 1] - t_step)
+    over = float(np.max((y[after] - yc) * math.copysign(1.0, change))) if after.any() else 0.0
+    return {"rise": rise, "settling": settling, "overshoot": max(0.0, over)}
+
+
+def tracking(f: Flight, limits: tuple[float, float, float], t_step: float, duration: float) -> dict[str, Any]:
+    """The runtime's metrics of a flight (:mod:`runtime.sim.metrics`; degrees, seconds)."""
+    g, b, a = (IDX[k] for k in ("gammaV", "beta", "alpha"))
+    cmd = f.command[-1]
+    alpha = step_response(f.x[:, a], f.t, float(f.x[0, a]), float(cmd[2]), t_step)
+    bank = step_response(f.x[:, g], f.t, float(f.x[0, g]), float(cmd[0]), t_step)
+    last = f.t > duration - STEADY_WINDOW_S - 1e-9
+    ss = np.max(np.abs(f.x[last][:, ATTITUDE] - f.command[last]), axis=0) * RAD2DEG
+    lim = np.array(limits)
+    return {
+        "alpha_rise_time_s": alpha["rise"], "alpha_settling_time_s": alpha["settling"],
+        "alpha_overshoot_deg": alpha["overshoot"] * RAD2DEG,
+        "bank_rise_time_s": bank["rise"], "bank_settling_time_s": bank["settling"],
+        "bank_overshoot_deg": bank["overshoot"] * RAD2DEG,
+        "sideslip_peak_deg": float(np.max(np.abs(f.x[:, b])) * RAD2DEG),
+        "steady_state_error_deg": ss.tolist(),
+        "max_deflection_deg": (np.max(np.abs(f.delta), axis=0) * RAD2DEG).tolist(),
+        "saturated_fraction": np.mean(np.abs(f.delta_cmd) >= lim, axis=0).tolist(),
+    }
+
+
+def fly_model(scenario: Path, controller: str) -> tuple[Any, Flight, dict[str, Any]]:
+    """The scenario on the model's plant of the vehicle file: (scenario, flight, the runtime's metrics)."""
+    from runtime.run_files import fly_scenario
+
+    sc, res, metrics = fly_scenario(scenario, controller)
+    tel = res.telemetry
+    n = len(res.t)
+    return sc, Flight(np.asarray(res.t, dtype=float), np.asarray(res.x[:n], dtype=float),
+                      np.asarray(res.command[:n], dtype=float), np.asarray(tel["delta_cmd"], dtype=float),
+                      np.asarray(tel["delta"], dtype=float), np.asarray(tel["d2_hat"], dtype=float)), metrics
+
+
+#: What :func:`fly_jsbsim` records of JSBSim after each period: its aerodynamic moments [ft·lbf],
+#: Mach, q [Pa], lift [N] and ω̇ [rad/s²] (model axes), computed in the period's last step, with
+#: the period's deflection.
+RECORDED = ("l", "m", "n", "mach", "qbar_pa", "lift_n", "wdot_x", "wdot_y", "wdot_z")
+
+
+def fly_jsbsim(sc: Any, veh: Vehicle, command: Array) -> tuple[Flight, Array]:
+    """The scenario in JSBSim's aircraft, the wrapper closing the loop each period: the flight and,
+    per period, what JSBSim computed in its last step (:data:`RECORDED`; row k: the period from
+    sample k to k + 1, with deflection k, at a state 1/1200 s before sample k + 1)."""
+    from runtime.backend import fsw_binding as fsw
+
+    js = JSBSimPlant(AIRCRAFT[0], veh.deflection_max, dt=JSBSIM_DT, integrators=INTEGRATORS, root=bare_root(),
+                     deflections=_surfaces(), disturbance=None)
+    ctrl = fsw.Controller(wrapper_library(veh))
+    x = np.asarray(sc.x0, dtype=float)
+    if ctrl.init(sc.params, x[ATTITUDE], x[RATES]) != fsw.OK:
+        raise InputError(f"scenario {sc.name!r}: the wrapper refused its parameter table (code {ctrl.status.code})")
+    n = command.shape[0]
+    xs, dc, ds, d2 = (np.empty((n, k)) for k in (x.size, 3, 3, 3))
+    rec = np.empty((n, len(RECORDED)))
+    tel = CONTROLLER_TELEMETRY_SLICES
+    lim = np.array(veh.deflection_max)
+    js.start(x, np.zeros(3), np.zeros(3))
+    fdm = js.fdm
+    for k in range(n):
+        xs[k] = js.state()
+        if ctrl.step(xs[k][ATTITUDE], xs[k][RATES], xs[k][0:2], command[k]) != fsw.OK:
+            raise InputError(f"the wrapper faulted at t = {k * sc.period:.2f} s (code {ctrl.status.code})")
+        dc[k] = ctrl.telemetry[tel["delta_cmd"]]
+        d2[k] = ctrl.telemetry[tel["d2_hat"]]
+        ds[k] = np.clip(ctrl.delta, -lim, lim)
+        js.set_inputs(ctrl.delta, np.zeros(3))
+        js.advance(sc.period)
+        rec[k] = (fdm["moments/l-aero-lbsft"], fdm["moments/m-aero-lbsft"], fdm["moments/n-aero-lbsft"],
+                  fdm["velocities/mach"], fdm["aero/qbar-psf"] * LBF / FT**2, fdm["forces/fwz-aero-lbs"] * LBF,
+                  fdm["accelerations/pdot-rad_sec2"], -fdm["accelerations/rdot-rad_sec2"],
+                  fdm["accelerations/qdot-rad_sec2"])
+    return Flight(np.arange(n) * sc.period, xs, command, dc, ds, d2), rec
+
+
+def _surfaces() -> tuple[str, str, str]:
+    from codegen.jsbsim.from_aircraft import AIRCRAFT as KNOWN
+
+    return KNOWN[AIRCRAFT[0]].surfaces
+
+
+def _model_functions(veh: Vehicle) -> tuple[ca.Function, ca.Function]:
+    """(the model's aerodynamic moments [N·m] and lift [N] at α, β, ω, V, Mach, q and δ; B̄(Ω) at the state)."""
+    from model import aerodynamics as aero
+    from model.plant import nominal_control_matrix
+
+    al, be, v, mach, qbar = (ca.SX.sym(n) for n in ("alpha", "beta", "V", "mach", "qbar"))
+    w, d = ca.SX.sym("w", 3), ca.SX.sym("d", 3)
+    fc = aero.FlightCondition(ca.SX(0), ca.SX(0), mach, qbar, ca.SX(1))
+    lo = aero.aero_loads(veh, al, be, w, v, fc, d[1])
+    loads = ca.Function("loads", [al, be, v, mach, qbar, w, d], [lo.m0 + lo.c_delta @ d, lo.lift])
+    att, h = ca.SX.sym("att", 3), ca.SX.sym("h")
+    b_nom = ca.Function("b_nom", [att, h, v], [nominal_control_matrix(veh, att, h, v)])
+    return loads, b_nom
+
+
+def model_error(veh: Vehicle, f: Flight, rec: Array) -> dict[str, Any]:
+    """The nominal model against JSBSim along JSBSim's flight (``rec``: :func:`fly_jsbsim`'s), per
+    axis (model axes x1, y1, z1), each period's JSBSim loads paired with the sample that ends it:
+
+    - ``moment_error_N_m``: the largest |JSBSim's aerodynamic moment − the vehicle file's| at the
+      same α, β, rates, Mach, q and applied deflection, and ``moment_peak_N_m`` JSBSim's largest;
+    - ``inertia_coupling_rad_s2``: the largest |ω̇ JSBSim − J⁻¹(M − ω×Jω)| with JSBSim's own moment
+      and the diagonal inertia: what JSBSim's product of inertia Ixz adds;
+    - ``lift_error``: the largest |JSBSim's lift − the model's| over JSBSim's lift's largest;
+    - ``d2_true_peak_rad_s2`` and ``d2_estimate_error_*``: d2 = ω̇ − B̄(Ω)δ of JSBSim's flight and
+      the NESO's estimate's error, its largest and its RMS after the first second (the command's
+      step and the NESO's start excluded)."""
+    loads, b_nom = _model_functions(veh)
+    nm = LBF * FT
+    j = np.array(veh.inertia)
+    n = f.t.size - 1
+    m_err, m_peak, coupling = np.zeros(3), np.zeros(3), np.zeros(3)
+    lift_err, lift_peak = 0.0, 0.0
+    d2_true = np.full((f.t.size, 3), np.nan)
+    for k in range(n):
+        x, d, r = f.x[k + 1], f.delta[k], rec[k]
+        w = x[RATES]
+        ours, lift = loads(x[IDX["alpha"]], x[IDX["beta"]], x[IDX["V"]], r[3], r[4], w, d)
+        theirs = np.array([r[0], -r[2], r[1]]) * nm
+        m_err = np.maximum(m_err, np.abs(np.asarray(ours).ravel() - theirs))
+        m_peak = np.maximum(m_peak, np.abs(theirs))
+        wdot = r[6:9]
+        coupling = np.maximum(coupling, np.abs(wdot - (theirs - np.cross(w, j * w)) / j))
+        lift_err = max(lift_err, abs(float(lift) - r[5]))
+        lift_peak = max(lift_peak, abs(r[5]))
+        d2_true[k + 1] = wdot - np.asarray(b_nom(x[ATTITUDE], x[IDX["H"]], x[IDX["V"]])) @ d
+    late = f.t >= 1.0
+    e = (f.d2_hat - d2_true)[late]
+    return {"moment_error_N_m": m_err.tolist(), "moment_peak_N_m": m_peak.tolist(),
+            "inertia_coupling_rad_s2": coupling.tolist(), "lift_error": lift_err / lift_peak,
+            "d2_true_peak_rad_s2": np.nanmax(np.abs(d2_true), axis=0).tolist(),
+            "d2_estimate_error_peak_rad_s2": np.max(np.abs(e), axis=0).tolist(),
+            "d2_estimate_error_rms_rad_s2": np.sqrt(np.mean(e**2, axis=0)).tolist(),
+            "d2_true": d2_true}
+
+
+def fly_case(case: str, scenario: Path, controller: str) -> dict[str, Any]:
+    """One case on the model's plant and in JSBSim (module docstring): both flights' metrics, their
+    largest attitude difference [deg], the model error along JSBSim's flight, and the series."""
+    sc, ours, metrics = fly_model(scenario, controller)
+    veh = load_vehicle(sc.vehicle)
+    theirs, rec = fly_jsbsim(sc, veh, ours.command)
+    err = model_error(veh, theirs, rec)
+    return {
+        "case": case, "scenario": sc.name, "controller": sc.controller, "description": sc.description,
+        "period_s": sc.period, "duration_s": sc.duration, "step_time_s": sc.step_time,
+        "start": {"altitude_m": float(sc.x0[IDX["H"]]), "speed_m_s": float(sc.x0[IDX["V"]]),
+                  "attitude_deg": (sc.x0[ATTITUDE] * RAD2DEG).tolist()},
+        "command_deg": (ours.command[-1] * RAD2DEG).tolist(),
+        "model": tracking(ours, veh.deflection_max, sc.step_time, sc.duration),
+        "model_runtime_metrics": {k: metrics[k] for k in ("alpha_rise_time_s", "alpha_settling_time_s",
+                                                          "bank_rise_time_s", "bank_settling_time_s",
+                                                          "sideslip_peak_deg", "steady_state_error_deg",
+                                                          "max_deflection_deg", "saturated_fraction")},
+        "jsbsim": tracking(theirs, veh.deflection_max, sc.step_time, sc.duration),
+        "attitude_difference_deg": (np.max(np.abs(theirs.x[:, ATTITUDE] - ours.x[:, ATTITUDE]), axis=0)
+                                    * RAD2DEG).tolist(),
+        "end": {"model": {"altitude_m": float(ours.x[-1, IDX["H"]]), "speed_m_s": float(ours.x[-1, IDX["V"]])},
+                "jsbsim": {"altitude_m": float(theirs.x[-1, IDX["H"]]),
+                           "speed_m_s": float(theirs.x[-1, IDX["V"]])}},
+        "model_error": {k: v for k, v in err.items() if k != "d2_true"},
+        "series": {"model": ours, "jsbsim": theirs, "d2_true_jsbsim": err["d2_true"]},
+    }
+
+
+def airframe_flight(name: str = "X15", cases: tuple[str, ...] | None = None) -> dict[str, Any]:
+    """Every case of :data:`CASES` of aircraft ``name`` (or those named in ``cases``): per case
+    :func:`fly_case`'s result; with the vehicle file's identity, its deflection limits and its
+    header's residuals."""
+    if name not in AIRCRAFT:
+        raise InputError(f"aircraft must be one of {list(AIRCRAFT)}, got {name!r}")
+    veh = load_vehicle(VEHICLE_FILE[name])
+    header = [ln[1:].strip() for ln in VEHICLE_FILE[name].read_text(encoding="utf-8").splitlines()
+              if ln.startswith("#   ")]
+    rows = [fly_case(c, f, ctl) for c, f, ctl in CASES[name] if cases is None or c in cases]
+    return {"aircraft": name, "vehicle_file": f"runtime/jsbsim/airframes/{VEHICLE_FILE[name].name}",
+            "vehicle_sha256": veh.digest,
+            "jsbsim": {"dt_s": JSBSIM_DT, "integrators": "Adams-Bashforth 5 for every state",
+                       "planet": "spherical, non-rotating (the model's radius and GM), GM/r^2 gravity",
+                       "fcs": "removed: the controller's deflections written to the surfaces' positions"},
+            "deflection_max_deg": (np.array(veh.deflection_max) * RAD2DEG).tolist(),
+            "fit_residuals": dict(ln.split(": ", 1) for ln in header), "cases": rows}
