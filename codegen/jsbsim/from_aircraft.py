@@ -380,7 +380,7 @@ class Built:
 def build(name: str = "X15", altitude: float = ALTITUDE_M, alpha_deg: Sequence[float] = ALPHA_DEG,
           mach: Sequence[float] = MACH, fit_alpha_deg: Sequence[float] = FIT_ALPHA_DEG,
           fit_mach: Sequence[float] = FIT_MACH, mach_condition: float = MACH_CONDITION,
-          check_points: int = 24) -> Built:
+          check_points: int = 400) -> Built:
     """The vehicle file of JSBSim's aircraft ``name`` (module docstring), evaluated at ``altitude`` [m]."""
     airframe = AIRCRAFT.get(name)
     if airframe is None:

@@ -20,8 +20,8 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 #: The attitude channels [γV, β, α] and the surfaces [δx, δy, δz], for labels.
-CHANNELS = ("γV", "β", "α")
-SURFACES = ("δx (aileron)", "δy (rudder)", "δz (elevator)")
+CHANNELS = ("bank angle γV", "sideslip β", "angle of attack α")
+SURFACES = ("aileron δx", "rudder δy", "elevator δz")
 
 
 def _s(v: float, unit: str) -> str:
@@ -96,8 +96,8 @@ class JSBSimAirframe(Shown):
             a.set_xlabel("t [s]")
             a.set_ylabel(f"{CHANNELS[k]} [deg]")
             a.grid(True, alpha=0.3)
-        axes[0].legend(fontsize=7)
-        axes[1].set_title(f"{self.aircraft}, case {name}: attitude against the command", fontsize=10)
+            a.legend(fontsize=7)
+        fig.suptitle(f"{self.aircraft}, case {name}: attitude against the command", fontsize=10)
         return fig
 
     def plot_deflections(self, ax: Any = None, case: str | None = None) -> Figure:
@@ -112,13 +112,13 @@ class JSBSimAirframe(Shown):
         for k, a in enumerate(axes):
             a.plot(s["model"].t, s["model"].delta[:, k] * 180 / math.pi, lw=1.6, label="model's plant")
             a.plot(s["jsbsim"].t, s["jsbsim"].delta[:, k] * 180 / math.pi, "--", lw=1.2, label="JSBSim's X-15")
-            for sign in (-1, 1):
-                a.axhline(sign * lim[k], color="tab:red", ls=":", lw=0.9)
+            for sign, label in ((1, "limit"), (-1, "_nolegend_")):
+                a.axhline(sign * lim[k], color="tab:red", ls=":", lw=0.9, label=label)
             a.set_xlabel("t [s]")
             a.set_ylabel(f"{SURFACES[k]} [deg]")
             a.grid(True, alpha=0.3)
-        axes[0].legend(fontsize=7)
-        axes[1].set_title(f"{self.aircraft}, case {name}: deflections (limits dotted)", fontsize=10)
+            a.legend(fontsize=7)
+        fig.suptitle(f"{self.aircraft}, case {name}: deflections against their limits", fontsize=10)
         return fig
 
     def plot_uncertainty(self, ax: Any = None, case: str | None = None) -> Figure:
@@ -133,10 +133,10 @@ class JSBSimAirframe(Shown):
             a.plot(s["jsbsim"].t, s["d2_true_jsbsim"][:, k], lw=1.6, label="d2 of JSBSim's flight")
             a.plot(s["jsbsim"].t, s["jsbsim"].d2_hat[:, k], "--", lw=1.2, label="the NESO's estimate")
             a.set_xlabel("t [s]")
-            a.set_ylabel(f"d2 {('x1', 'y1', 'z1')[k]} [rad/s²]")
+            a.set_ylabel(f"rate-loop uncertainty d2, {('x1', 'y1', 'z1')[k]} [rad/s²]")
             a.grid(True, alpha=0.3)
-        axes[0].legend(fontsize=7)
-        axes[1].set_title(f"{self.aircraft}, case {name}: the rate loop's uncertainty in JSBSim", fontsize=10)
+            a.legend(fontsize=7)
+        fig.suptitle(f"{self.aircraft}, case {name}: the rate loop's uncertainty in JSBSim", fontsize=10)
         return fig
 
 

@@ -42,10 +42,12 @@ BUILDERS: dict[str, Callable[[], Any]] = {
                                                periods=[0.02, 0.01]),
     "Comparison": lambda: runtime.compare(),
     "JSBSimAgreement": lambda: runtime.jsbsim_agreement(cases=["doublet-elevator"]),
+    "JSBSimAirframe": lambda: runtime.jsbsim_airframe(cases=["beyond-authority"]),
 }
 #: In ``make test-slow``: three 30 s flights and their 25 figures; the region checks of Theorem 1;
-#: a search of ten runs and the two flights its plot flies; a linearisation.
-SLOW = {"Comparison", "Verification", "WorstCase", "Margins"}
+#: a search of ten runs and the two flights its plot flies; a linearisation; the X-15's C generated and
+#: compiled on first use (about 15 s).
+SLOW = {"Comparison", "Verification", "WorstCase", "Margins", "JSBSimAirframe"}
 
 
 def _result_types() -> set[str]:
@@ -64,7 +66,7 @@ def test_every_result_type_has_a_builder_here() -> None:
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in SLOW else n for n in BUILDERS])
 def test_a_result_shows_itself_in_a_line_and_a_table_and_plots(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
-    if name == "JSBSimAgreement":
+    if name in ("JSBSimAgreement", "JSBSimAirframe"):
         pytest.importorskip("jsbsim", reason="JSBSim is not installed (pip install '.[jsbsim]')")
     result = BUILDERS[name]()
     assert type(result).__name__ == name

@@ -1,0 +1,80 @@
+"""JSBSim's X-15 flown by the controller (runtime.jsbsim.second_airframe, ``jsbsim-airframe``,
+``runtime.jsbsim_airframe``): the metrics follow the runtime's definitions, the refusals name the
+argument, and the whole flight (slow) measures what holds and what does not."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import runtime
+from runtime.cli.main import main
+from runtime.errors import InputError
+from runtime.jsbsim import second_airframe as sa
+
+
+def test_the_step_response_follows_the_runtime_s_definitions() -> None:
+    t = np.arange(0.0, 10.0, 0.02)
+    y = np.where(t < 1.0, 0.0, 1.0 - np.exp(-(t - 1.0)))  # a first-order rise from 1 s
+    r = sa.step_response(y, t, 0.0, 1.0, 1.0)
+    assert r["rise"] == pytest.approx(math.log(9.0), abs=0.021)  # 10 % -> 90 %: ln 9 s
+    assert r["settling"] == pytest.approx(-math.log(0.02), abs=0.021)  # inside 2 % after ln 50 s
+    assert r["overshoot"] == 0.0
+    over = sa.step_response(np.where(t < 1.0, 0.0, 1.1), t, 0.0, 1.0, 1.0)
+    assert over["overshoot"] == pytest.approx(0.1) and math.isnan(over["settling"])  # never inside the band
+    down = sa.step_response(np.where(t < 1.0, 2.0, 1.0), t, 2.0, 1.0, 1.0)
+    assert down["settling"] == pytest.approx(0.0, abs=1e-12) and down["overshoot"] == 0.0
+    assert math.isnan(sa.step_response(y, t, 1.0, 1.0, 1.0)["rise"])  # no change commanded
+
+
+def test_the_api_and_the_command_refuse_what_they_cannot_fly_by_name(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(InputError, match="^aircraft must be one of"):
+        runtime.jsbsim_airframe(aircraft="Shuttle")
+    with pytest.raises(InputError, match="^cases: unknown case 'nope'"):
+        runtime.jsbsim_airframe(cases=["nope"])
+    with pytest.raises(InputError, match="^cases must be a list"):
+        runtime.jsbsim_airframe(cases="manoeuvre")  # type: ignore[arg-type]
+    assert main(["jsbsim-airframe", "--out", "/nonexistent-dir/x", "--aircraft", "B2"]) != 0
+    assert "--aircraft must be one of" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_the_x15_flies_the_manoeuvre_in_jsbsim_as_on_its_model_s_plant(tmp_path: sa.Path,
+                                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    pytest.importorskip("jsbsim", reason="JSBSim is not installed (pip install '.[jsbsim]')")
+    from tests.runtime.plots.test_figures import _check, _record
+
+    seen = _record(monkeypatch)
+    res = runtime.jsbsim_airframe(tmp_path / "x15")
+    _check(seen, 9)  # three figures per case, each labelled with its units and legends
+    cases = {c["case"]: c for c in res.cases}
+    assert list(cases) == ["manoeuvre", "manoeuvre-backstepping", "beyond-authority"]
+    man = cases["manoeuvre"]
+    # the metrics computed here are the runtime's on the model's run
+    for key, value in man["model_runtime_metrics"].items():
+        assert man["model"][key] == pytest.approx(value, rel=1e-9, abs=1e-12), key
+    # what holds: tracking within 0.05 deg in JSBSim, as on the model's plant, no saturation
+    for plant in ("model", "jsbsim"):
+        m = man[plant]
+        assert max(m["steady_state_error_deg"]) < 0.05, plant
+        assert m["sideslip_peak_deg"] < 0.1 and max(m["saturated_fraction"]) == 0.0
+        assert m["alpha_settling_time_s"] < 5.0 and m["bank_settling_time_s"] < 8.0
+    assert max(man["attitude_difference_deg"]) < 0.05
+    err = man["model_error"]
+    assert err["moment_error_N_m"][2] < 1e-3 * err["moment_peak_N_m"][2]  # the pitch moment: within 0.1 %
+    assert err["lift_error"] > 0.05  # the lift law is the model's largest error
+    # the NESO estimates d2 (the X-15's whole pitch stiffness in it) to within 2 % of its peak
+    assert err["d2_estimate_error_rms_rad_s2"][2] < 0.02 * err["d2_true_peak_rad_s2"][2]
+    # what does not hold: plain backstepping leaves the stiffness uncompensated; beyond authority
+    back = cases["manoeuvre-backstepping"]
+    assert back["jsbsim"]["steady_state_error_deg"][2] > 1.0 and back["model"]["steady_state_error_deg"][2] > 1.0
+    far = cases["beyond-authority"]
+    for plant in ("model", "jsbsim"):
+        assert far[plant]["saturated_fraction"][2] > 0.5 and far[plant]["steady_state_error_deg"][2] > 1.0
+        assert math.isnan(far[plant]["alpha_settling_time_s"])
+    names = {p.name for p in (tmp_path / "x15").iterdir()}
+    assert {"airframe.json", "airframe.md", "manoeuvre_attitude.png", "beyond-authority_deflections.png",
+            "manoeuvre_uncertainty.png"} <= names
+    assert "never" in (tmp_path / "x15" / "airframe.md").read_text(encoding="utf-8")
