@@ -226,6 +226,9 @@ def _airframe(out: str | Path | None, aircraft: str, cases: Sequence[str] | None
         unknown = [c for c in cases if c not in known]
         if unknown:
             raise InputError(f"{names['cases']}: unknown case {unknown[0]!r}; use one of {known}")
+    from runtime.jsbsim.engine import _jsbsim
+
+    _jsbsim()  # JSBSim missing: refused before a folder is claimed or anything flies
     with _given_folder(out, names["out"], "jsbsim-airframe") as folder:
         res = sa.airframe_flight(aircraft, None if cases is None else tuple(cases))
         series = {c["case"]: c.pop("series") for c in res["cases"]}

@@ -40,6 +40,19 @@ def test_the_api_and_the_command_refuse_what_they_cannot_fly_by_name(capsys: pyt
     assert "--aircraft must be one of" in capsys.readouterr().err
 
 
+def test_without_jsbsim_the_command_fails_before_it_writes(tmp_path: sa.Path, monkeypatch: pytest.MonkeyPatch,
+                                                          capsys: pytest.CaptureFixture[str]) -> None:
+    import sys
+
+    out = tmp_path / "x"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    monkeypatch.setitem(sys.modules, "jsbsim", None)
+    assert main(["jsbsim-airframe", "--out", str(out)]) == 1
+    assert "JSBSim is not installed" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
+
+
 @pytest.mark.slow
 def test_the_x15_flies_the_manoeuvre_in_jsbsim_as_on_its_model_s_plant(tmp_path: sa.Path,
                                                                        monkeypatch: pytest.MonkeyPatch) -> None:
