@@ -12,7 +12,8 @@ The commands and their functions: ``atmosphere`` :func:`atmosphere`, ``trim`` :f
 :func:`run_campaign`, ``rate-sweep`` :func:`rate_sweep`, ``worst-case`` :func:`worst_case`,
 ``envelope`` :func:`envelope`, ``margins`` :func:`margins`, ``tune`` :func:`tune`, ``variants``
 :func:`variants`, ``rare-event`` :func:`rare_event`, ``jsbsim-agreement`` :func:`jsbsim_agreement`,
-``jsbsim-fly`` :func:`jsbsim_flight`, ``jsbsim-campaign`` :func:`jsbsim_campaign`.
+``jsbsim-fly`` :func:`jsbsim_flight`, ``jsbsim-campaign`` :func:`jsbsim_campaign`, ``jsbsim-airframe``
+:func:`jsbsim_airframe`.
 A function takes its command's options under
 their Python names (``--per-level`` is ``per_level``, ``--set KEY=VALUE`` is
 ``overrides={KEY: VALUE}``, ``--format`` is ``figure_format``), and its messages name those.
@@ -53,6 +54,7 @@ The modules (each name is imported here, and from ``runtime``):
 - ``configurations``: a tuning (:func:`tune`) and configurations side by side (:func:`variants`).
 - ``jsbsim_checks``: the plant checked against JSBSim (:func:`jsbsim_agreement`), the controller flown in it
   (:func:`jsbsim_flight`, :func:`jsbsim_campaign`).
+- ``jsbsim_airframe``: JSBSim's X-15 flown by the controller (:func:`jsbsim_airframe`).
 - ``_common``: what the functions share: argument types and checks, the output folder, typed results.
 """
 
@@ -70,6 +72,7 @@ from runtime.api.flight_conditions import (
     margins,
 )
 from runtime.api.flights import Flight, fly, load_scenario
+from runtime.api.jsbsim_airframe import JSBSimAirframe, jsbsim_airframe
 from runtime.api.jsbsim_checks import (
     JSBSimAgreement,
     JSBSimCampaign,
@@ -88,6 +91,7 @@ __all__ = ["Flight", "CampaignResult", "ControllerRate", "WorstCase", "Envelope"
            "MarginPoint", "ChannelMargins", "Tuning", "TuningScore", "Variants", "Variant", "RareEvent",
            "RareEventRepeat", "RateSweep", "RateSweepRow", "OpenLoop", "Comparison", "Realisation", "Verification",
            "VerifiedGroup", "Atmosphere", "Trim", "Design", "JSBSimAgreement", "JSBSimFlight", "JSBSimCampaign",
-           "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case", "envelope", "margins", "tune",
-           "variants", "rare_event", "rate_sweep", "atmosphere", "trim", "plant", "compare", "realisation",
-           "design_neso", "verify", "jsbsim_agreement", "jsbsim_flight", "jsbsim_campaign"]
+           "JSBSimAirframe", "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case", "envelope",
+           "margins", "tune", "variants", "rare_event", "rate_sweep", "atmosphere", "trim", "plant", "compare",
+           "realisation", "design_neso", "verify", "jsbsim_agreement", "jsbsim_flight", "jsbsim_campaign",
+           "jsbsim_airframe"]

@@ -1,6 +1,7 @@
 """The JSBSim commands: ``jsbsim-agreement`` (the model's plant and JSBSim, the same open-loop runs),
-``jsbsim-fly`` (a scenario flown by the wrapper's C on both plants) and ``jsbsim-campaign`` (a
-campaign's samples on both, the same criteria)."""
+``jsbsim-fly`` (a scenario flown by the wrapper's C on both plants), ``jsbsim-campaign`` (a
+campaign's samples on both, the same criteria) and ``jsbsim-airframe`` (JSBSim's X-15 flown by the
+controller, beside its vehicle file's plant)."""
 
 from __future__ import annotations
 
@@ -74,8 +75,20 @@ def cmd_jsbsim_campaign(args: argparse.Namespace) -> int:
     return 1 if raised else 0
 
 
+def cmd_jsbsim_airframe(args: argparse.Namespace) -> int:
+    """JSBSim's X-15 flown by the controller; exit 0 (a failed tracking is a result, reported in its files)."""
+    from runtime.api.jsbsim_airframe import _airframe
+
+    res = _airframe(args.out, args.aircraft, args.case, {"out": "--out", "aircraft": "--aircraft", "cases": "--case"})
+    for name, row in res._summary()[1]:
+        print(f"{name}: {row}")
+    print(f"airframe in {args.out}/ (airframe.json, airframe.md, <case>_attitude.png, <case>_deflections.png, "
+          "<case>_uncertainty.png)")
+    return 0
+
+
 def add_parsers(sub: Any) -> None:
-    """Register ``jsbsim-agreement``, ``jsbsim-fly`` and ``jsbsim-campaign``."""
+    """Register ``jsbsim-agreement``, ``jsbsim-fly``, ``jsbsim-campaign`` and ``jsbsim-airframe``."""
     a = sub.add_parser("jsbsim-agreement", help="the model's plant and JSBSim flying the same open-loop runs "
                                                 "(needs pip install '.[jsbsim]')")
     a.add_argument("--out", required=True, metavar="DIR")
@@ -104,3 +117,12 @@ def add_parsers(sub: Any) -> None:
                    help="a change to the spec's base scenario, every run flies it (repeated)")
     c.add_argument("--out", required=True, metavar="DIR")
     c.set_defaults(func=cmd_jsbsim_campaign)
+    b = sub.add_parser("jsbsim-airframe", help="JSBSim's X-15 flown by the controller whose nominal model is built "
+                                              "from "
+                                              "its own aerodynamics, beside that model's plant (needs pip install "
+                                              "'.[jsbsim]')")
+    b.add_argument("--out", required=True, metavar="DIR")
+    b.add_argument("--aircraft", default="X15", metavar="NAME", help="the JSBSim aircraft (default and only: X15)")
+    b.add_argument("--case", action="append", default=None, metavar="NAME",
+                   help="a case to fly (repeated; default all: manoeuvre, manoeuvre-backstepping, beyond-authority)")
+    b.set_defaults(func=cmd_jsbsim_airframe)

@@ -44,10 +44,12 @@ BUILDERS: dict[str, Callable[[], Any]] = {
     "JSBSimAgreement": lambda: runtime.jsbsim_agreement(cases=["doublet-elevator"]),
     "JSBSimFlight": lambda: runtime.jsbsim_flight("nominal", overrides=SHORT),
     "JSBSimCampaign": lambda: runtime.jsbsim_campaign("standard", runs=2, workers=1, overrides=SHORT),
+    "JSBSimAirframe": lambda: runtime.jsbsim_airframe(cases=["beyond-authority"]),
 }
 #: In ``make test-slow``: three 30 s flights and their 25 figures; the region checks of Theorem 1;
-#: a search of ten runs and the two flights its plot flies; a linearisation.
-SLOW = {"Comparison", "Verification", "WorstCase", "Margins"}
+#: a search of ten runs and the two flights its plot flies; a linearisation; the X-15's C generated and
+#: compiled on first use (about 15 s).
+SLOW = {"Comparison", "Verification", "WorstCase", "Margins", "JSBSimAirframe"}
 
 
 def _result_types() -> set[str]:
