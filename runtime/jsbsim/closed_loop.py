@@ -20,6 +20,7 @@ estimate errors, Theorem 1 in flight) are not defined for a JSBSim run.
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -66,15 +67,20 @@ def check_flyable(sc: Scenario) -> None:
                          "loop does not model: give a scenario of the ideal loop (nominal, low-fast)")
 
 
-def fly(sc: Scenario, lib: Library, dt: float = LOOP_DT) -> ClosedLoopResult:
+def fly(sc: Scenario, lib: Library, dt: float = LOOP_DT, plant: JSBSimPlant | None = None,
+        after_period: Callable[[int, JSBSimPlant], None] | None = None) -> ClosedLoopResult:
     """``sc`` flown by the wrapper's C on JSBSim (``lib``: the vehicle's generated library, whose C
     the wrapper is built with and whose fold makes the metrics): the result, backend ``"jsbsim"``.
     A JSBSim state that is not finite, or a JSBSim that stops, ends the run there as a plant that
-    leaves its model ends a model run."""
+    leaves its model ends a model run.
+
+    ``plant``: the JSBSim aircraft to fly (default :meth:`JSBSimPlant.of` the scenario's vehicle and
+    plant dispersions, stepped at ``dt``); ``after_period(k, plant)``: called after period k's
+    JSBSim steps (to record what JSBSim computed in them)."""
     from runtime.backend import fsw_binding as fsw
 
     check_flyable(sc)
-    js = JSBSimPlant.of(sc.vehicle, sc.plant_params, dt)
+    js = JSBSimPlant.of(sc.vehicle, sc.plant_params, dt) if plant is None else plant
     ctrl = fsw.Controller(wrapper_library(lib))
     veh = load_vehicle(sc.vehicle)
     # the telemetry's ``ok`` and ``aero_outside`` by the model's definitions: the plant's outputs
@@ -110,6 +116,8 @@ def fly(sc: Scenario, lib: Library, dt: float = LOOP_DT) -> ClosedLoopResult:
             js.advance(sc.period)
         except HGVError:
             break  # JSBSim stopped: x(k+1) stays NaN, the run left its model in period k
+        if after_period is not None:
+            after_period(k, js)
         xs[k + 1] = js.state()
         if not np.isfinite(xs[k + 1]).all():
             break

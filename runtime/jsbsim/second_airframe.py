@@ -29,7 +29,6 @@ the d2 JSBSim's flight really has (eq. 32: ω̇ − B̄(Ω)δ).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -38,12 +37,11 @@ import casadi as ca
 import numpy as np
 import numpy.typing as npt
 
-from model.layout import ATTITUDE, CONTROLLER_TELEMETRY_SLICES, IDX, NX, PLANT_PARAM, PLANT_PARAM_DEFAULT, RATES
+from model.layout import ATTITUDE, IDX, NX, PLANT_PARAM, PLANT_PARAM_DEFAULT, RATES
 from model.units import RAD2DEG
 from model.vehicle import Vehicle, load_vehicle
 from runtime.backend.selection import library_for
 from runtime.errors import InputError
-from runtime.jsbsim.closed_loop import wrapper_library
 from runtime.jsbsim.engine import FT, LBF, JSBSimPlant
 from runtime.paths import build_dir
 
@@ -64,8 +62,6 @@ CASES = {"X15": (("manoeuvre", AIRFRAMES / "x15-manoeuvre.toml", "neso"),
 #: JSBSim's step [s] (24 per controller period) and integrators.
 JSBSIM_DT = 1.0 / 1200.0
 INTEGRATORS = "ab5"
-#: The steady-state window [s] (:mod:`runtime.sim.metrics`).
-STEADY_WINDOW_S = 5.0
 
 
 def bare_root() -> Path:
@@ -90,60 +86,25 @@ class Flight:
     d2_hat: Array
 
 
-def step_response(y: Array, t: Array, y0: float, yc: float, t_step: float) -> dict[str, float]:
-    """Rise time (10 % to 90 % of the change, first crossings) [s], settling time (from the step to
-    the last exit from the 2 % band; NaN if it never settles) [s] and overshoot beyond yc in the
-    direction of the change (0 if none), in y's unit: :mod:`runtime.sim.metrics`' definitions."""
-    change = yc - y0
-    if change == 0.0:
-        return {"rise": math.nan, "settling": math.nan, "overshoot": math.nan}
-    after = t >= t_step - 1e-9
-    frac = (y - y0) / change
-    i10 = np.flatnonzero(after & (frac >= 0.1))
-    i90 = np.flatnonzero(after & (frac >= 0.9))
-    rise = float(t[i90[0]] - t[i10[0]]) if i10.size and i90.size else math.nan
-    outside = np.flatnonzero(after & (np.abs(y - yc) > 0.02 * abs(change)))
-    if outside.size == 0:
-        settling = 0.0
-    elif outside[-1] == t.size - 1:
-        settling = math.nan
-    else:
-        settling = float(t[outside[-1] + 1] - t_step)
-    over = float(np.max((y[after] - yc) * math.copysign(1.0, change))) if after.any() else 0.0
-    return {"rise": rise, "settling": settling, "overshoot": max(0.0, over)}
+#: The runtime's metrics (:mod:`runtime.sim.metrics`, the same fold for both plants) a case reports.
+METRICS = ("alpha_rise_time_s", "alpha_settling_time_s", "alpha_overshoot_deg", "bank_rise_time_s",
+           "bank_settling_time_s", "bank_overshoot_deg", "sideslip_peak_deg", "steady_state_error_deg",
+           "max_deflection_deg", "saturated_fraction")
 
 
-def tracking(f: Flight, limits: tuple[float, float, float], t_step: float, duration: float) -> dict[str, Any]:
-    """The runtime's metrics of a flight (:mod:`runtime.sim.metrics`; degrees, seconds)."""
-    g, b, a = (IDX[k] for k in ("gammaV", "beta", "alpha"))
-    cmd = f.command[-1]
-    alpha = step_response(f.x[:, a], f.t, float(f.x[0, a]), float(cmd[2]), t_step)
-    bank = step_response(f.x[:, g], f.t, float(f.x[0, g]), float(cmd[0]), t_step)
-    last = f.t > duration - STEADY_WINDOW_S - 1e-9
-    ss = np.max(np.abs(f.x[last][:, ATTITUDE] - f.command[last]), axis=0) * RAD2DEG
-    lim = np.array(limits)
-    return {
-        "alpha_rise_time_s": alpha["rise"], "alpha_settling_time_s": alpha["settling"],
-        "alpha_overshoot_deg": alpha["overshoot"] * RAD2DEG,
-        "bank_rise_time_s": bank["rise"], "bank_settling_time_s": bank["settling"],
-        "bank_overshoot_deg": bank["overshoot"] * RAD2DEG,
-        "sideslip_peak_deg": float(np.max(np.abs(f.x[:, b])) * RAD2DEG),
-        "steady_state_error_deg": ss.tolist(),
-        "max_deflection_deg": (np.max(np.abs(f.delta), axis=0) * RAD2DEG).tolist(),
-        "saturated_fraction": np.mean(np.abs(f.delta_cmd) >= lim, axis=0).tolist(),
-    }
+def _flight(res: Any) -> Flight:
+    """A recorded run's samples (:class:`runtime.sim.closed_loop_run.ClosedLoopResult`) as a :class:`Flight`."""
+    tel, n = res.telemetry, len(res.t)
+    return Flight(np.asarray(res.t, dtype=float), np.asarray(res.x[:n], dtype=float),
+                  np.asarray(res.command[:n], dtype=float), np.asarray(tel["delta_cmd"], dtype=float),
+                  np.asarray(tel["delta"], dtype=float), np.asarray(tel["d2_hat"], dtype=float))
 
 
-def fly_model(scenario: Path, controller: str) -> tuple[Any, Flight, dict[str, Any]]:
-    """The scenario on the model's plant of the vehicle file: (scenario, flight, the runtime's metrics)."""
+def fly_model(scenario: Path, controller: str) -> tuple[Any, Any, dict[str, Any]]:
+    """The scenario on the model's plant of the vehicle file: (scenario, result, the runtime's metrics)."""
     from runtime.run_files import fly_scenario
 
-    sc, res, metrics = fly_scenario(scenario, controller)
-    tel = res.telemetry
-    n = len(res.t)
-    return sc, Flight(np.asarray(res.t, dtype=float), np.asarray(res.x[:n], dtype=float),
-                      np.asarray(res.command[:n], dtype=float), np.asarray(tel["delta_cmd"], dtype=float),
-                      np.asarray(tel["delta"], dtype=float), np.asarray(tel["d2_hat"], dtype=float)), metrics
+    return fly_scenario(scenario, controller)
 
 
 #: What :func:`fly_jsbsim` records of JSBSim after each period: its aerodynamic moments [ft·lbf],
@@ -152,39 +113,26 @@ def fly_model(scenario: Path, controller: str) -> tuple[Any, Flight, dict[str, A
 RECORDED = ("l", "m", "n", "mach", "qbar_pa", "lift_n", "wdot_x", "wdot_y", "wdot_z")
 
 
-def fly_jsbsim(sc: Any, veh: Vehicle, command: Array) -> tuple[Flight, Array]:
-    """The scenario in JSBSim's aircraft, the wrapper closing the loop each period: the flight and,
-    per period, what JSBSim computed in its last step (:data:`RECORDED`; row k: the period from
-    sample k to k + 1, with deflection k, at a state 1/1200 s before sample k + 1)."""
-    from runtime.backend import fsw_binding as fsw
+def fly_jsbsim(sc: Any, veh: Vehicle) -> tuple[Any, Array]:
+    """The scenario in JSBSim's bare aircraft, the wrapper closing the loop each period
+    (:func:`runtime.jsbsim.closed_loop.fly`): the result and, per period, what JSBSim computed in its
+    last step (:data:`RECORDED`; row k: the period from sample k to k + 1, with deflection k, at a
+    state 1/1200 s before sample k + 1)."""
+    from runtime.jsbsim.closed_loop import fly
 
     js = JSBSimPlant(AIRCRAFT[0], veh.deflection_max, dt=JSBSIM_DT, integrators=INTEGRATORS, root=bare_root(),
                      deflections=_surfaces(), disturbance=None)
-    ctrl = fsw.Controller(wrapper_library(library_for(veh)))
-    x = np.asarray(sc.x0, dtype=float)
-    if ctrl.init(sc.params, x[ATTITUDE], x[RATES]) != fsw.OK:
-        raise InputError(f"scenario {sc.name!r}: the wrapper refused its parameter table (code {ctrl.status.code})")
-    n = command.shape[0]
-    xs, dc, ds, d2 = (np.empty((n, k)) for k in (x.size, 3, 3, 3))
-    rec = np.empty((n, len(RECORDED)))
-    tel = CONTROLLER_TELEMETRY_SLICES
-    lim = np.array(veh.deflection_max)
-    js.start(x, np.zeros(3), np.zeros(3))
-    fdm = js.fdm
-    for k in range(n):
-        xs[k] = js.state()
-        if ctrl.step(xs[k][ATTITUDE], xs[k][RATES], xs[k][0:2], command[k]) != fsw.OK:
-            raise InputError(f"the wrapper faulted at t = {k * sc.period:.2f} s (code {ctrl.status.code})")
-        dc[k] = ctrl.telemetry[tel["delta_cmd"]]
-        d2[k] = ctrl.telemetry[tel["d2_hat"]]
-        ds[k] = np.clip(ctrl.delta, -lim, lim)
-        js.set_inputs(ctrl.delta, np.zeros(3))
-        js.advance(sc.period)
+    rec = np.full((sc.steps, len(RECORDED)), np.nan)
+
+    def record(k: int, plant: JSBSimPlant) -> None:
+        fdm = plant.fdm
         rec[k] = (fdm["moments/l-aero-lbsft"], fdm["moments/m-aero-lbsft"], fdm["moments/n-aero-lbsft"],
                   fdm["velocities/mach"], fdm["aero/qbar-psf"] * LBF / FT**2, fdm["forces/fwz-aero-lbs"] * LBF,
                   fdm["accelerations/pdot-rad_sec2"], -fdm["accelerations/rdot-rad_sec2"],
                   fdm["accelerations/qdot-rad_sec2"])
-    return Flight(np.arange(n) * sc.period, xs, command, dc, ds, d2), rec
+
+    res = fly(sc, library_for(veh), plant=js, after_period=record)
+    return res, rec[:len(res.t)]
 
 
 def _surfaces() -> tuple[str, str, str]:
@@ -255,9 +203,13 @@ def model_error(veh: Vehicle, f: Flight, rec: Array) -> dict[str, Any]:
 def fly_case(case: str, scenario: Path, controller: str) -> dict[str, Any]:
     """One case on the model's plant and in JSBSim (module docstring): both flights' metrics, their
     largest attitude difference [deg], the model error along JSBSim's flight, and the series."""
-    sc, ours, metrics = fly_model(scenario, controller)
+    from runtime.sim.metrics import compute
+
+    sc, model_res, metrics = fly_model(scenario, controller)
     veh = load_vehicle(sc.vehicle)
-    theirs, rec = fly_jsbsim(sc, veh, ours.command)
+    js_res, rec = fly_jsbsim(sc, veh)
+    ours, theirs = _flight(model_res), _flight(js_res)
+    js_metrics = compute(js_res)
     err = model_error(veh, theirs, rec)
     return {
         "case": case, "scenario": sc.name, "controller": sc.controller, "description": sc.description,
@@ -265,12 +217,8 @@ def fly_case(case: str, scenario: Path, controller: str) -> dict[str, Any]:
         "start": {"altitude_m": float(sc.x0[IDX["H"]]), "speed_m_s": float(sc.x0[IDX["V"]]),
                   "attitude_deg": (sc.x0[ATTITUDE] * RAD2DEG).tolist()},
         "command_deg": (ours.command[-1] * RAD2DEG).tolist(),
-        "model": tracking(ours, veh.deflection_max, sc.step_time, sc.duration),
-        "model_runtime_metrics": {k: metrics[k] for k in ("alpha_rise_time_s", "alpha_settling_time_s",
-                                                          "bank_rise_time_s", "bank_settling_time_s",
-                                                          "sideslip_peak_deg", "steady_state_error_deg",
-                                                          "max_deflection_deg", "saturated_fraction")},
-        "jsbsim": tracking(theirs, veh.deflection_max, sc.step_time, sc.duration),
+        "model": {k: metrics[k] for k in METRICS},
+        "jsbsim": {k: js_metrics[k] for k in METRICS},
         "attitude_difference_deg": (np.max(np.abs(theirs.x[:, ATTITUDE] - ours.x[:, ATTITUDE]), axis=0)
                                     * RAD2DEG).tolist(),
         "end": {"model": {"altitude_m": float(ours.x[-1, IDX["H"]]), "speed_m_s": float(ours.x[-1, IDX["V"]])},

@@ -1,32 +1,17 @@
 """JSBSim's X-15 flown by the controller (runtime.jsbsim.second_airframe, ``jsbsim-airframe``,
-``runtime.jsbsim_airframe``): the metrics follow the runtime's definitions, the refusals name the
-argument, and the whole flight (slow) measures what holds and what does not."""
+``runtime.jsbsim_airframe``): the refusals name the argument, and the whole flight (slow) measures
+what holds and what does not, both plants' metrics by the runtime's one fold."""
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 
 import runtime
 from runtime.cli.main import main
 from runtime.errors import InputError
 from runtime.jsbsim import second_airframe as sa
-
-
-def test_the_step_response_follows_the_runtime_s_definitions() -> None:
-    t = np.arange(0.0, 10.0, 0.02)
-    y = np.where(t < 1.0, 0.0, 1.0 - np.exp(-(t - 1.0)))  # a first-order rise from 1 s
-    r = sa.step_response(y, t, 0.0, 1.0, 1.0)
-    assert r["rise"] == pytest.approx(math.log(9.0), abs=0.021)  # 10 % -> 90 %: ln 9 s
-    assert r["settling"] == pytest.approx(-math.log(0.02), abs=0.021)  # inside 2 % after ln 50 s
-    assert r["overshoot"] == 0.0
-    over = sa.step_response(np.where(t < 1.0, 0.0, 1.1), t, 0.0, 1.0, 1.0)
-    assert over["overshoot"] == pytest.approx(0.1) and math.isnan(over["settling"])  # never inside the band
-    down = sa.step_response(np.where(t < 1.0, 2.0, 1.0), t, 2.0, 1.0, 1.0)
-    assert down["settling"] == pytest.approx(0.0, abs=1e-12) and down["overshoot"] == 0.0
-    assert math.isnan(sa.step_response(y, t, 1.0, 1.0, 1.0)["rise"])  # no change commanded
 
 
 def test_the_api_and_the_command_refuse_what_they_cannot_fly_by_name(capsys: pytest.CaptureFixture[str]) -> None:
@@ -65,9 +50,10 @@ def test_the_x15_flies_the_manoeuvre_in_jsbsim_as_on_its_model_s_plant(tmp_path:
     cases = {c["case"]: c for c in res.cases}
     assert list(cases) == ["manoeuvre", "manoeuvre-backstepping", "beyond-authority"]
     man = cases["manoeuvre"]
-    # the metrics computed here are the runtime's on the model's run
-    for key, value in man["model_runtime_metrics"].items():
-        assert man["model"][key] == pytest.approx(value, rel=1e-9, abs=1e-12), key
+    # both plants' metrics are the runtime's fold of each run's record: the model's those of its run
+    model_run = runtime.fly(runtime.load_scenario(sa.AIRFRAMES / "x15-manoeuvre.toml"))
+    for key, value in man["model"].items():
+        assert value == model_run.metrics[key], key
     # what holds: tracking within 0.05 deg in JSBSim, as on the model's plant, no saturation
     for plant in ("model", "jsbsim"):
         m = man[plant]
