@@ -17,7 +17,7 @@ CC := gcc
 endif
 OUT    ?= results
 
-.PHONY: setup docs inventories results generate build test test-slow embedded-gates run compare realisation campaign clearance verify pil scale sil golden fuzz check-embedded check-generated bench lint clean clean-results notebooks
+.PHONY: cppcheck setup docs inventories results generate build test test-slow embedded-gates run compare realisation campaign clearance verify pil scale sil golden fuzz check-embedded check-generated bench lint clean clean-results notebooks
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -101,13 +101,17 @@ FUZZ_SECONDS ?= 60
 check-embedded: embedded-gates $(STAMP_TEST)
 	$(PY) -m pytest -q -n auto tests/runtime/harness
 
-# The gates alone (the harness tests run in `make test` too, where clang is installed).
+# The gates alone (the harness tests run in `make test` and `make test-slow` too, where clang is
+# installed: the stack and single-precision gates among the slow ones).
 embedded-gates: $(STAMP)
 	$(PY) -m runtime.tools.harness stack
 	$(PY) -m runtime.tools.harness float
+	$(MAKE) cppcheck fuzz
+
+# cppcheck's static analysis of the wrapper, warnings as errors.
+cppcheck:
 	cppcheck --error-exitcode=1 --enable=warning,portability,performance --std=c99 --inline-suppr \
 	    --suppress=missingIncludeSystem -Igenerated -Iruntime/harness runtime/harness/hgv_fsw.c
-	$(MAKE) fuzz
 
 # libFuzzer on hgv_fsw_step with AddressSanitizer and UndefinedBehaviorSanitizer, bounded in time
 # (built with clang through codegen/build.py).

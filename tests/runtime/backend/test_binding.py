@@ -83,6 +83,7 @@ def test_manifest_name_mismatch_is_caught(tmp_path: Path, lib_path: Path) -> Non
         Library(lib, gen)
 
 
+@pytest.mark.slow  # the library compiled from scratch (about 30 s); make test-slow
 def test_auto_build_builds_a_missing_library(tmp_path: Path) -> None:
     lib = load(tmp_path / "libhgv.so", GENERATED, auto_build=True)
     out = lib["hgv_atmosphere"](altitude=0.0)

@@ -135,6 +135,7 @@ def test_sil_equals_the_python_closed_loop_bit_for_bit(lib: Library, tmp_path: P
     assert not rows[:, 16].any()
 
 
+@pytest.mark.slow  # the generated C compiled again with -pedantic (about 30 s); make test-slow
 def test_objects_reference_no_allocation_or_stdio(tmp_path: Path) -> None:
     for src in (GENERATED / "hgv.c", WRAPPER):
         obj = cb.compile_object(src, tmp_path / (src.stem + ".o"), [HARNESS], (*cb.PROGRAM_FLAGS, "-pedantic"))
@@ -161,6 +162,7 @@ def test_wrapper_compiles_with_strict_warnings(tmp_path: Path) -> None:
     build_program(tmp_path / "sil_strict", [HARNESS / "sil.c"], extra=("-pedantic",))
 
 
+@pytest.mark.slow  # about 30 s of compiling; make test-slow, and make embedded-gates runs the same gate
 def test_stack_use_of_a_step_is_within_the_stated_bound(tmp_path: Path) -> None:
     from runtime.tools.harness import stack_usage
 
@@ -205,6 +207,7 @@ def test_golden_replay_runs_clean_under_sanitizers(tmp_path: Path) -> None:
     assert proc.returncode == 0 and "runtime error" not in proc.stderr, proc.stdout + proc.stderr
 
 
+@pytest.mark.slow  # about 25 s of compiling; make test-slow, and make embedded-gates runs the same gate
 def test_single_precision_build_is_clean_and_tracks_double(tmp_path: Path) -> None:
     from runtime.tools.harness import FLOAT_BOUND_DEG, float_vs_double
 
