@@ -9,6 +9,7 @@ STAMP  := $(VENV)/.installed-stamp
 STAMP_TEST := $(VENV)/.installed-test
 STAMP_LINT := $(VENV)/.installed-lint
 STAMP_DOCS := $(VENV)/.installed-docs
+STAMP_FMU  := $(VENV)/.installed-fmu
 PIP    := $(PY) -m pip install --quiet --disable-pip-version-check
 # make's own default CC is "cc"; replace only that default, so that `make CC=clang` (or CC in the
 # environment) is honoured and a plain `make` uses gcc.
@@ -17,7 +18,7 @@ CC := gcc
 endif
 OUT    ?= results
 
-.PHONY: setup docs inventories results generate build test test-slow embedded-gates run compare realisation campaign clearance verify pil scale sil golden fuzz check-embedded check-generated bench lint clean clean-results notebooks
+.PHONY: setup docs inventories results generate build test test-slow embedded-gates run compare realisation campaign clearance verify pil scale sil golden fuzz check-embedded check-generated bench lint clean clean-results notebooks fmu
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,12 +26,16 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 $(STAMP_TEST): $(STAMP)
-	$(PIP) -e ".[test,jsbsim]"
+	$(PIP) -e ".[test,jsbsim,fmu]"
 	touch $(STAMP_TEST)
 
 $(STAMP_LINT): $(STAMP)
 	$(PIP) -e ".[lint]"
 	touch $(STAMP_LINT)
+
+$(STAMP_FMU): $(STAMP)
+	$(PIP) -e ".[fmu]"
+	touch $(STAMP_FMU)
 
 $(STAMP_DOCS): $(STAMP)
 	$(PIP) -e ".[docs]"
@@ -93,6 +98,11 @@ pil: $(STAMP)
 # The C-only software-in-the-loop run of the nominal scenario (runtime/harness/sil.c).
 sil: $(STAMP)
 	$(PY) -m runtime.tools.harness sil --out $(OUT)/sil
+
+# The controller and the plant as FMI 2.0 co-simulation FMUs (docs/howto/fmu.md): build/fmu/hgv_controller.fmu
+# and build/fmu/hgv_plant.fmu, each with its linux64 binary and its C sources.
+fmu: $(STAMP_FMU)
+	$(PY) -m runtime.embedded.fmu_build --out build/fmu
 
 # Embedded-quality gates of the wrapper and the generated code (strict builds, no heap/stdio,
 # stack bound, sanitizers, SIL = Python bit for bit, fault handling, parameter refusal).

@@ -38,6 +38,7 @@ Subpackages, in the order they may import each other (a package imports only tho
   (flights, the open loop, the paper, Theorem 1, campaigns, clearance).
 - ``cli``: the command line (parser and dispatch, one module per group of commands).
 - ``tools``: ``make bench`` and the flight-software harness tools.
+- ``embedded``: the controller and the plant as FMUs (built, described, co-simulated with fmpy).
 - ``harness``: the C of the flight-software wrapper, the SIL, the golden replay, the fuzz target.
 """
 

@@ -30,7 +30,7 @@ RUNTIME_LAYERS = (
     ("runtime.clearance",),
     ("runtime.jsbsim",),
     ("runtime.api",),
-    ("runtime.cli", "runtime.tools", "runtime.__main__", "runtime"),
+    ("runtime.cli", "runtime.tools", "runtime.embedded", "runtime.__main__", "runtime"),
 )
 
 
@@ -149,7 +149,7 @@ def test_the_checks_would_catch_a_cycle_and_a_wrong_direction() -> None:
 
 @pytest.mark.parametrize("pkg", [p for p in PACKAGES] + ["runtime.backend", "runtime.sim", "runtime.stability",
                                                          "runtime.plots", "runtime.paper", "runtime.api",
-                                                         "runtime.cli", "runtime.tools"])
+                                                         "runtime.cli", "runtime.tools", "runtime.embedded"])
 def test_every_package_docstring_lists_its_modules(pkg: str) -> None:
     folder = ROOT / pkg.replace(".", "/")
     doc = ast.get_docstring(ast.parse((folder / "__init__.py").read_text())) or ""

@@ -202,7 +202,7 @@ def co_simulate(controller_dir: Path, plant_dir: Path, sc: Scenario, steps: int 
             plant.fmu.setReal(p_in, [*dk, *mds[:, k]])
             plant.fmu.doStep(t, T)
             xk = np.array(plant.fmu.getReal(p_out))
-    return CoSimulation(np.arange(n) * T, x, delta, status)
+    return CoSimulation(np.arange(n, dtype=np.float64) * T, x, delta, status)
 
 
 @dataclass

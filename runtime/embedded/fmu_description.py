@@ -154,7 +154,8 @@ def controller_variables(sc: Scenario) -> list[Variable]:
         out.append(Variable(name, C_VR_STATUS + i, "Integer", "output", "discrete", doc))
     for i, (name, _, _) in enumerate(interface.INPUTS):
         out.append(Variable(f"fault.{name}", C_VR_FAULT + i, "Boolean", "output", "discrete",
-                            f"at the last step, {name} was NaN, infinite or out of range (bit {i} of status.input_mask)"))
+                            f"at the last step, {name} was NaN, infinite or out of range (bit {i} of "
+                            "status.input_mask)"))
     for e in cp.TABLE:
         for k in range(e.size):
             i = cp.OFFSET[e.name] + k

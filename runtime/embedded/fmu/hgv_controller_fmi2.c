@@ -89,7 +89,7 @@ static void log_inputs(controller_fmu *f, fmi2Status status, int category, const
     for (i = 0; i < HGV_NINPUT; ++i) {
         if ((mask >> i) & 1UL) {
             HGV_FMI2_LOG(&f->base, status, category,
-                         "%s at t = %.6f s: input %s = %.17g is NaN, infinite or outside [%.17g, %.17g]", what, t,
+                         "%s at t = %.6f s: input %s = %.17g is NaN, infinite or outside [%g, %g]", what, t,
                          input_names[i], f->input[i], input_lo[i], input_hi[i]);
         }
     }

@@ -95,7 +95,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     for (i = 0; i < HGV_NP; ++i) {
         if (!(f->param[i] >= param_lo[i] && f->param[i] <= param_hi[i])) { /* false for NaN */
             HGV_FMI2_LOG(&f->base, fmi2Error, HGV_FMI2_LOG_ERROR,
-                         "fmi2ExitInitializationMode: parameter %s = %.17g is outside [%.17g, %.17g]", param_names[i],
+                         "fmi2ExitInitializationMode: parameter %s = %.17g is outside [%g, %g]", param_names[i],
                          f->param[i], param_lo[i], param_hi[i]);
             bad = 1;
         }
