@@ -104,6 +104,7 @@ EXAMPLES = [
     ("margins_at_the_paper_points.py", [], "GM up"),
     ("build_embedded_example.py", ["{out}"], "HGV_FSW_FAULT_INPUT"),
     ("your_vehicle_question.py", ["20", "20", "2"], "new samples, tuned: "),
+    ("fmu_closed_loop.py", ["{out}"], "runtime.fly with the same change: largest difference 0 "),
 ]
 
 

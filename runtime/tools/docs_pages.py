@@ -14,7 +14,9 @@
 - ``campaign_columns.md``: every column of a campaign's table, by family;
 - ``gallery/``: the gallery's notebooks (``examples/notebooks``), rendered with their outputs;
 - ``c_api.md``: the generated functions with their inputs and outputs (from ``MANIFEST.json``) and
-  the flight-software wrapper's header.
+  the flight-software wrapper's header;
+- ``fmu_variables.md``: every variable of the controller and plant FMUs, from the lists their model
+  descriptions are written from (:mod:`runtime.embedded.fmu_description`).
 """
 
 from __future__ import annotations
@@ -269,8 +271,17 @@ def columns_page() -> str:
                       "undefined value is null.", "", *_table(["column", "meaning"], rows), ""])
 
 
+def fmu_variables_page() -> str:
+    """The FMUs' variables with the nominal scenario's start values."""
+    from runtime.embedded.fmu_description import variables_page
+    from runtime.sim.scenario import load
+
+    return variables_page(load("nominal"))
+
+
 PAGES = {"cli.md": cli_page, "scenario.md": scenario_page, "spec.md": spec_page, "vehicle.md": vehicle_page,
-         "c_api.md": c_api_page, "metrics.md": metrics_page, "campaign_columns.md": columns_page}
+         "c_api.md": c_api_page, "metrics.md": metrics_page, "campaign_columns.md": columns_page,
+         "fmu_variables.md": fmu_variables_page}
 
 
 def write(out: Path) -> list[Path]:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -281,3 +282,14 @@ def test_the_disturbance_input_acts(unzipped: dict[str, Path]) -> None:
             return p.get(STATE)
 
     assert final(5000.0)[11] > final(0.0)[11]  # a pitch-up moment raises the pitch rate
+
+
+def test_the_example_closes_the_loop_with_a_changed_parameter(fmus: dict[str, Path], tmp_path: Path) -> None:
+    root = Path(__file__).resolve().parents[3]
+    p = subprocess.run([sys.executable, str(root / "examples" / "fmu_closed_loop.py"), str(tmp_path)],
+                       capture_output=True, text=True, timeout=300, check=False)
+    assert p.returncode == 0, p.stderr
+    assert "runtime.fly with the same change: largest difference 0 " in p.stdout, p.stdout
+    paper, changed = (float(ln.split(" at ")[1].split()[0]) for ln in p.stdout.splitlines()[:2])
+    assert changed > paper + 0.5  # r_gammaV 4 deg/s^2 instead of 5: the bank reversal is slower
+    assert (tmp_path / "hgv_controller.fmu").read_bytes() == fmus[CONTROLLER_ID].read_bytes()
