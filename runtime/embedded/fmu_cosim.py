@@ -37,10 +37,13 @@ STATUS = ("status.code", "status.param_code", "status.input_mask", "status.conse
 
 @dataclass
 class Log:
-    """The messages an FMU instance logged: (status, category, message), collected through fmpy's
-    logger proxy (it expands the printf-style message the FMU passes)."""
+    """The callbacks an importer gives an FMU, recording: the messages the FMU logged (status,
+    category, message; fmpy's logger proxy expands the printf-style message the FMU passes) and its
+    calls of allocateMemory and freeMemory (each allocation's byte count, the number of frees)."""
 
     messages: list[tuple[int, str, str]] = field(default_factory=list)
+    allocations: list[int] = field(default_factory=list)
+    frees: int = 0
     callbacks: Any = None
 
     def __post_init__(self) -> None:
@@ -55,10 +58,20 @@ class Log:
         libc = ctypes.CDLL(None)
         libc.calloc.restype, libc.calloc.argtypes = ctypes.c_void_p, [ctypes.c_size_t, ctypes.c_size_t]
         libc.free.argtypes = [ctypes.c_void_p]
+        self._libc = libc
+
+        def allocate(nobj: int, size: int) -> int | None:
+            self.allocations.append(int(nobj) * int(size))
+            return libc.calloc(nobj, size)
+
+        def free(obj: int | None) -> None:
+            self.frees += 1
+            libc.free(obj)
+
         cb = fmi2CallbackFunctions()
         cb.logger = fmi2CallbackLoggerTYPE(self._log)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(libc.calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(libc.free)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(allocate)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         addLoggerProxy(ctypes.byref(cb))
         self.callbacks = cb
 

@@ -5,6 +5,7 @@ independent instances)."""
 from __future__ import annotations
 
 import math
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -114,7 +115,8 @@ def test_two_controller_instances_at_once_share_nothing(unzipped: dict[str, Path
 
 
 def test_reset_terminate_and_reinstantiation_start_afresh(unzipped: dict[str, Path]) -> None:
-    s = _controller(unzipped)
+    log = fc.Log()
+    s = _controller(unzipped, log=log)
     first = _open_loop(s, 50)
     s.fmu.terminate()
     with pytest.raises(FMICallException):
@@ -123,9 +125,12 @@ def test_reset_terminate_and_reinstantiation_start_afresh(unzipped: dict[str, Pa
     assert s.get_int(["status.code"]) == [FSW_NOT_INIT] and not s.get(DEFLECTION).any()
     s.start(None, dict(zip(fc.CONTROLLER_INPUTS, NOMINAL_IN)))
     np.testing.assert_array_equal(_open_loop(s, 50), first)
+    assert len(log.allocations) == 1 and log.frees == 0  # one instance block, nothing more, through reset too
     s.close()
-    with _controller(unzipped) as again:
+    assert log.frees == 1
+    with _controller(unzipped, log=log) as again:
         np.testing.assert_array_equal(_open_loop(again, 50), first)
+    assert len(log.allocations) == 2 and log.frees == 2
 
 
 def test_a_step_other_than_the_period_is_an_error_and_is_logged(unzipped: dict[str, Path]) -> None:
@@ -240,15 +245,52 @@ def test_the_archives_are_byte_reproducible_and_export_the_fmi_api_only(fmus: di
         assert not {n for n in names if not n.startswith("fmi2")}, names
 
 
-def test_the_glue_allocates_only_through_the_fmi_callbacks_and_has_no_stdio(tmp_path: Path) -> None:
+GLUE = ("hgv_controller_fmi2.c", "hgv_plant_fmi2.c", "hgv_fmi2_common.c")
+
+
+def _glue_include(tmp_path: Path) -> list[Path]:
     (tmp_path / "hgv_fmu_config.h").write_text(fd.config_header(NOMINAL, {CONTROLLER_ID: "{c}", PLANT_ID: "{p}"}))
-    include = [fmu_build.paths.HARNESS, fmu_build.FMU_C, tmp_path, fmu_build.fmi_headers()]
-    for src in ("hgv_controller_fmi2.c", "hgv_plant_fmi2.c", "hgv_fmi2_common.c"):
+    return [fmu_build.paths.HARNESS, fmu_build.FMU_C, tmp_path, fmu_build.fmi_headers()]
+
+
+def test_the_glue_allocates_only_through_the_fmi_callbacks_and_has_no_stdio(tmp_path: Path) -> None:
+    include = _glue_include(tmp_path)
+    for src in GLUE:
         obj = cb.compile_object(fmu_build.FMU_C / src, tmp_path / f"{src}.o", include, fmu_build.GLUE_FLAGS)
         undefined = subprocess.run(["nm", "-u", str(obj)], check=True, capture_output=True, text=True).stdout
         names = {ln.split()[-1] for ln in undefined.splitlines() if ln.strip()}
         assert not names & {"malloc", "calloc", "realloc", "free", "printf", "fprintf", "snprintf", "vsnprintf",
                             "sprintf", "puts", "fopen", "stdout", "stderr"}, (src, names)
+
+
+@pytest.mark.parametrize("cc", ["gcc", "clang"])
+def test_the_glue_compiles_with_the_wrapper_s_strict_flags(cc: str, tmp_path: Path) -> None:
+    if shutil.which(cc) is None:
+        pytest.skip(f"{cc} is not installed")
+    include = _glue_include(tmp_path)
+    for src in GLUE:  # ISO C99, pedantic, -Wconversion -Wshadow, every warning an error, unused parameters too
+        cb.compile_object(fmu_build.FMU_C / src, tmp_path / f"{cc}_{src}.o", include, cb.WRAPPER_STRICT_FLAGS, cc)
+
+
+def test_cppcheck_finds_nothing_in_the_glue(tmp_path: Path) -> None:
+    if shutil.which("cppcheck") is None:
+        pytest.skip("cppcheck is not installed (apt-get install cppcheck)")
+    include = _glue_include(tmp_path)
+    p = subprocess.run(["cppcheck", "--error-exitcode=1", "--enable=warning,portability,performance", "--std=c99",
+                        "--inline-suppr", "--suppress=missingIncludeSystem", "--quiet",
+                        *(f"-I{d}" for d in (fmu_build.paths.GENERATED, *include)),
+                        *(str(fmu_build.FMU_C / s) for s in GLUE)], capture_output=True, text=True, check=False)
+    assert p.returncode == 0, p.stdout + p.stderr
+
+
+def test_fmpy_s_own_simulation_runs_the_controller_fmu_from_its_start_values(fmus: dict[str, Path],
+                                                                           unzipped: dict[str, Path]) -> None:
+    r = fmpy.simulate_fmu(str(fmus[CONTROLLER_ID]), stop_time=1.0, output=[*DEFLECTION, "status.code"])
+    assert len(r) == 51 and not r["status.code"].any()
+    with _controller(unzipped) as s:  # the same steps through this package's master: the inputs' start values
+        mine = _open_loop(s, 50)
+    np.testing.assert_array_equal(np.column_stack([r[d][1:] for d in DEFLECTION]), mine)
+    assert np.abs(mine[-1]).max() > 0.01
 
 
 @pytest.mark.slow
