@@ -88,6 +88,9 @@ def _zip(out: Path, members: list[tuple[str, bytes, int]]) -> None:
                 info.create_system = 3  # Unix: the permissions below are read
                 info.external_attr = (0o100000 | mode) << 16
                 z.writestr(info, data, compresslevel=9)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp_name, 0o666 & ~umask)  # what a plain open() would give, not mkstemp's 0600
         os.replace(tmp_name, out)
     finally:
         Path(tmp_name).unlink(missing_ok=True)

@@ -294,6 +294,29 @@ def test_fmpy_s_own_simulation_runs_the_controller_fmu_from_its_start_values(fmu
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("model_id", [CONTROLLER_ID, PLANT_ID])
+def test_the_glue_runs_clean_under_sanitizers(model_id: str, tmp_path: Path) -> None:
+    """A C master (fmi2_drive.c) through the whole life cycle, ASan and UBSan on every file."""
+    include = _glue_include(tmp_path)
+    flags = (*cb.PROGRAM_FLAGS, *cb.SANITIZER_FLAGS)
+    try:  # hgv.c as the wrapper's sanitizer SIL compiles it (tests/runtime/harness): one cached object
+        gen = cb.generated_object(flags, [fmu_build.paths.HARNESS])
+    except cb.BuildError as exc:
+        if "libasan" in str(exc) or "libubsan" in str(exc) or "cannot find" in str(exc):
+            pytest.skip(f"sanitizer runtime not installed: {exc}")
+        raise
+    which = "-DHGV_DRIVE_CONTROLLER" if model_id == CONTROLLER_ID else "-DHGV_DRIVE_PLANT"
+    glue = [s for s in fd.SOURCES[model_id] if s != "hgv.c"] + ["fmi2_drive.c"]
+    objs = [cb.compile_object(fmu_build.source_path(s, tmp_path / "hgv_fmu_config.h"), tmp_path / f"{s}.o",
+                              include, (*flags, which)) for s in glue]
+    exe = tmp_path / "drive"
+    cb.compile_c([*flags, str(gen), *map(str, objs), "-o", str(exe), "-lm"], "linking fmi2_drive")
+    p = subprocess.run([str(exe), "60"], capture_output=True, text=True, check=False, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "all calls as expected" in p.stdout and "runtime error" not in p.stderr
+
+
+@pytest.mark.slow
 def test_an_importer_builds_the_fmus_from_their_sources(fmus: dict[str, Path], unzipped: dict[str, Path],
                                                         tmp_path: Path) -> None:
     """sources/ alone (with the importer's FMI headers) build binaries that fly the same loop."""
