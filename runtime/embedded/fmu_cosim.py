@@ -23,8 +23,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from model import controller_params as cp
 from model import interface
-from model.layout import DEFLECTION, DISTURBANCE, STATE
+from model.layout import DEFLECTION, DISTURBANCE, PLANT_PARAM, STATE
 from runtime.sim.scenario import Scenario
 
 Array = npt.NDArray[np.float64]
@@ -154,8 +155,6 @@ def extract(fmu: Path, into: Path) -> Path:
 
 def controller_parameters(params: Array) -> dict[str, float]:
     """The controller FMU's parameter names → the values of the flat table ``params`` (HGV_CP_*)."""
-    from model import controller_params as cp
-
     out = {}
     for e in cp.TABLE:
         for k in range(e.size):
@@ -165,8 +164,6 @@ def controller_parameters(params: Array) -> dict[str, float]:
 
 def plant_parameters(sc: Scenario) -> dict[str, float]:
     """The plant FMU's parameters for ``sc``: its plant parameters, initial state, max_step = T."""
-    from model.layout import PLANT_PARAM
-
     out = {f"plant.{n}": float(v) for n, v in zip(PLANT_PARAM, sc.plant_params)}
     out.update({f"x0.{n}": float(v) for n, v in zip(STATE, sc.x0)})
     out["max_step"] = sc.period / interface.PLANT_SUBSTEPS
@@ -234,8 +231,6 @@ class Golden:
 
 def read_golden(path: Path) -> Golden:
     """Parse a golden file (its layout: ``runtime/harness/golden_replay.c``)."""
-    from model import controller_params as cp
-
     text = path.read_text()
     if not text.startswith("# hgv golden "):
         raise ValueError(f"{path} is not a golden file")
@@ -269,7 +264,7 @@ def replay_golden(controller_dir: Path, golden: Golden) -> Replay:
         first = [*golden.attitude0, *golden.rates0, *golden.inputs[0, 6:]]
         ctrl.start(controller_parameters(golden.param), dict(zip(CONTROLLER_INPUTS, first)))
         c_in, c_out, c_status = ctrl.refs(CONTROLLER_INPUTS), ctrl.refs(DEFLECTION), ctrl.refs(STATUS[:1])
-        T = float(golden.param[0])
+        T = float(golden.param[cp.OFFSET["period"]])
         for k in range(n):
             ctrl.fmu.setReal(c_in, list(golden.inputs[k]))
             ctrl.fmu.doStep(k * T, T)
