@@ -358,3 +358,16 @@ def test_the_example_closes_the_loop_with_a_changed_parameter(fmus: dict[str, Pa
     paper, changed = (float(ln.split(" at ")[1].split()[0]) for ln in p.stdout.splitlines()[:2])
     assert changed > paper + 0.5  # r_gammaV 4 deg/s^2 instead of 5: the bank reversal is slower
     assert (tmp_path / "hgv_controller.fmu").read_bytes() == fmus[CONTROLLER_ID].read_bytes()
+
+
+def test_the_docs_variable_table_is_what_the_built_model_descriptions_declare(fmus: dict[str, Path]) -> None:
+    from runtime.tools.docs_pages import fmu_variables_page
+
+    page = fmu_variables_page()
+    for m in (CONTROLLER_ID, PLANT_ID):
+        md = fmpy.read_model_description(str(fmus[m]))
+        assert len(md.modelVariables) == len(fd.variables_of(m, NOMINAL))
+        for v in md.modelVariables:
+            start = "" if v.start is None else f"{float(v.start):.6g}"
+            row = f"| `{v.name}` | {v.valueReference} | {v.type} | {v.causality} | {v.unit or ''} | {start} |"
+            assert row in page, row
