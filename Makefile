@@ -93,11 +93,11 @@ scale: build
 # Processor in the loop: the controller on emulated Cortex-M7 (double) and Cortex-M4F (float) boards,
 # against the host (needs the Debian packages gcc-arm-none-eabi, picolibc-arm-none-eabi, qemu-system-arm).
 pil: $(STAMP)
-	$(PY) -m runtime.tools.pil --out $(OUT)/pil
+	$(PY) -m runtime.embedded.pil --out $(OUT)/pil
 
-# The C-only software-in-the-loop run of the nominal scenario (runtime/harness/sil.c).
+# The C-only software-in-the-loop run of the nominal scenario (runtime/embedded/c/sil.c).
 sil: $(STAMP)
-	$(PY) -m runtime.tools.harness sil --out $(OUT)/sil
+	$(PY) -m runtime.embedded.gates sil --out $(OUT)/sil
 
 # The controller and the plant as FMI 2.0 co-simulation FMUs (docs/howto/fmu.md): build/fmu/hgv_controller.fmu
 # and build/fmu/hgv_plant.fmu, each with its linux64 binary and its C sources.
@@ -109,30 +109,30 @@ fmu: $(STAMP_FMU)
 # (needs clang and cppcheck from the system packages: apt-get install clang cppcheck)
 FUZZ_SECONDS ?= 60
 check-embedded: embedded-gates $(STAMP_TEST)
-	$(PY) -m pytest -q -n auto tests/runtime/harness
+	$(PY) -m pytest -q -n auto tests/runtime/embedded/c
 
 # The gates alone (the harness tests run in `make test` and `make test-slow` too, where clang is
 # installed: the stack and single-precision gates among the slow ones).
 embedded-gates: $(STAMP)
-	$(PY) -m runtime.tools.harness stack
-	$(PY) -m runtime.tools.harness float
+	$(PY) -m runtime.embedded.gates stack
+	$(PY) -m runtime.embedded.gates float
 	$(MAKE) cppcheck fuzz
 
 # cppcheck's static analysis of the wrapper, warnings as errors.
 cppcheck:
 	cppcheck --error-exitcode=1 --enable=warning,portability,performance --std=c99 --inline-suppr \
-	    --suppress=missingIncludeSystem -Igenerated -Iruntime/harness runtime/harness/hgv_fsw.c
+	    --suppress=missingIncludeSystem -Igenerated -Iruntime/embedded/c runtime/embedded/c/hgv_fsw.c
 
 # libFuzzer on hgv_fsw_step with AddressSanitizer and UndefinedBehaviorSanitizer, bounded in time
 # (built with clang through codegen/build.py).
 fuzz: $(STAMP)
-	$(PY) -m runtime.tools.harness fuzz --seconds $(FUZZ_SECONDS) --out build
+	$(PY) -m runtime.embedded.gates fuzz --seconds $(FUZZ_SECONDS) --out build
 
 # Regenerate everything under generated/ into a temporary folder (the golden vectors from the
 # nominal case) and compare byte for byte.
 check-generated: $(STAMP)
 	@tmp=$$(mktemp -d) && $(PY) -m codegen.generate --out $$tmp >/dev/null && \
-	$(PY) -m runtime.tools.harness case nominal --out $$tmp/nominal_case.txt && \
+	$(PY) -m runtime.embedded.gates case nominal --out $$tmp/nominal_case.txt && \
 	$(PY) -m codegen.golden --case $$tmp/nominal_case.txt --src $$tmp --out $$tmp/golden_nominal.txt >/dev/null && ok=1 && \
 	$(PY) -m codegen.jsbsim --out $$tmp/jsbsim >/dev/null && \
 	for f in hgv.c hgv.h hgv_layout.h MANIFEST.json golden_nominal.txt jsbsim/b1/b1.xml; do cmp -s generated/$$f $$tmp/$$f || { echo "generated/$$f differs"; ok=0; }; done; \
@@ -143,12 +143,12 @@ check-generated: $(STAMP)
 generate: $(STAMP)
 	$(PY) -m codegen.generate
 	$(PY) -m codegen.jsbsim
-	$(PY) -m runtime.tools.harness case nominal --out build/nominal_case.txt
+	$(PY) -m runtime.embedded.gates case nominal --out build/nominal_case.txt
 	$(PY) -m codegen.golden --case build/nominal_case.txt
 
 # Only the golden vectors of the nominal run's controller steps.
 golden: $(STAMP)
-	$(PY) -m runtime.tools.harness case nominal --out build/nominal_case.txt
+	$(PY) -m runtime.embedded.gates case nominal --out build/nominal_case.txt
 	$(PY) -m codegen.golden --case build/nominal_case.txt
 
 # The documentation site from docs/ (the reference pages generated from the code first), warnings as errors.

@@ -103,7 +103,7 @@ class Target:
     precision_flags: tuple[str, ...]  # () for double, FLOAT_FLAGS for the single-precision build
     precision: str
     #: The single-precision elementary functions (sinf, expf, ...) instead of libm's double ones:
-    #: the caller force-includes its header (runtime/harness/hgv_float_math.h).
+    #: the caller force-includes its header (runtime/embedded/c/hgv_float_math.h).
     float_math: bool = False
 
 

@@ -1,13 +1,13 @@
 """Write the golden vectors: a closed-loop case's controller steps, evaluated on the model.
 
 Usage: ``python -m codegen.golden --case FILE [--out FILE]``. The case file holds plain numbers
-(the runtime writes it from a scenario: ``python -m runtime.tools.harness case nominal``): the
+(the runtime writes it from a scenario: ``python -m runtime.embedded.gates case nominal``): the
 number of periods N, the plant's initial state x0[12], the controller parameters param, the plant
 parameters p, then per period the command x1c[3] and the disturbance Md[3]. This module flies the
 case through CasADi's own evaluation of ``hgv_closed_loop_step`` (bit-identical to the generated C,
 which the equivalence tests establish) and records, per period, the controller's inputs and the
 deflection that ``hgv_controller_step`` returns, then the final controller state. The header names
-the sha256 of the ``hgv.c`` they prove; ``runtime/harness/golden_replay.c`` replays the file
+the sha256 of the ``hgv.c`` they prove; ``runtime/embedded/c/golden_replay.c`` replays the file
 through the flight-software API and requires exact equality.
 """
 

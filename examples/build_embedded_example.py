@@ -10,7 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from runtime.tools.harness import build_program
+from runtime.embedded.gates import build_program
 
 HERE = Path(__file__).resolve().parent
 

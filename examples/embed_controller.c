@@ -1,11 +1,11 @@
 /*
  * embed_controller.c - the generated controller in a program of your own, through the
- * flight-software wrapper (runtime/harness/hgv_fsw.h): one static instance, the paper's parameter
+ * flight-software wrapper (runtime/embedded/c/hgv_fsw.h): one static instance, the paper's parameter
  * table, fifty periods of the nominal case's first sample, then one faulty input.
  *
  * Build (what `python examples/build_embedded_example.py` runs through codegen/build.py):
- *   cc -std=c99 -O2 -fno-math-errno -Igenerated -Iruntime/harness examples/embed_controller.c \
- *      runtime/harness/hgv_fsw.c generated/hgv.c -lm -o embed_controller
+ *   cc -std=c99 -O2 -fno-math-errno -Igenerated -Iruntime/embedded/c examples/embed_controller.c \
+ *      runtime/embedded/c/hgv_fsw.c generated/hgv.c -lm -o embed_controller
  * Exit status 0 when every call returned what the comments say.
  */
 #include <math.h>

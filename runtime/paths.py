@@ -14,7 +14,7 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parent
 ROOT = PACKAGE.parent
 #: The flight-software wrapper and the C programs around it (C sources, shipped as package data).
-HARNESS = PACKAGE / "harness"
+HARNESS = PACKAGE / "embedded" / "c"
 #: The shipped closed-loop scenarios.
 SCENARIOS = PACKAGE / "sim" / "scenarios"
 #: The shipped campaign specs.

@@ -45,8 +45,9 @@ class JSBSimAirframe(Shown):
         ``command_deg``; the metrics of the flight on the model's plant (``model``) and in JSBSim
         (``jsbsim``): rise and settling times [s] (NaN: never), overshoots, the sideslip peak, the
         steady-state error over the last 5 s per channel [γV, β, α], the deflection peaks [deg] and
-        the saturated fractions; ``attitude_difference_deg`` (largest |JSBSim − model| per
-        channel); ``model_error`` along JSBSim's flight (:func:`runtime.jsbsim.second_airframe.model_error`).
+        the saturated fractions; ``attitude_difference_deg`` (the largest absolute difference of
+        JSBSim from the model, per channel); ``model_error`` along JSBSim's flight
+        (:func:`runtime.jsbsim.second_airframe.model_error`).
     out : Path or None
         The folder of ``airframe.json``, ``airframe.md`` and the figures.
     raw : dict

@@ -1,4 +1,4 @@
-"""ctypes access to the flight-software wrapper (``runtime/harness/hgv_fsw.h``), for tests and tools.
+"""ctypes access to the flight-software wrapper (``runtime/embedded/c/hgv_fsw.h``), for tests and tools.
 
 Each :class:`Controller` owns one ``hgv_fsw_ctrl`` instance in caller memory, as a flight
 scheduler would; two instances share nothing.

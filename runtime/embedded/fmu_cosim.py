@@ -2,7 +2,7 @@
 
 :class:`Slave` is one FMU instance through fmpy's ``FMU2Slave`` with its variables by name;
 :func:`co_simulate` closes the loop of the controller FMU and the plant FMU over a scenario the way
-the C software-in-the-loop run does (``runtime/harness/sil.c``): at each period start t_k the
+the C software-in-the-loop run does (``runtime/embedded/c/sil.c``): at each period start t_k the
 controller samples the plant's state and its step gives the deflection δ_k, which the plant holds
 over [t_k, t_k + T] (Gauss-Seidel: the controller steps before the plant). :func:`replay_golden` feeds
 the golden vectors' inputs (``generated/golden_nominal.txt``) through the controller FMU and
@@ -230,7 +230,7 @@ class Golden:
 
 
 def read_golden(path: Path) -> Golden:
-    """Parse a golden file (its layout: ``runtime/harness/golden_replay.c``)."""
+    """Parse a golden file (its layout: ``runtime/embedded/c/golden_replay.c``)."""
     text = path.read_text()
     if not text.startswith("# hgv golden "):
         raise ValueError(f"{path} is not a golden file")

@@ -89,7 +89,7 @@ TELEMETRY_DOC = {
     "gamma1": "gamma1 of eq. (38)", "obs_error": "observation errors of the NESOs",
     "delta_cmd": "deflection demand before saturation", "k1": "K1 gain in use", "k2": "K2 gain in use",
 }
-#: The wrapper's status, the Integer outputs (runtime/harness/hgv_fsw.h).
+#: The wrapper's status, the Integer outputs (runtime/embedded/c/hgv_fsw.h).
 STATUS_DOC = (
     ("status.code", "the wrapper's status: 0 ok, 3 not initialised, 4 input fault, 5 output fault, 6 internal "
                     "(HGV_FSW_* of hgv_fsw.h)"),

@@ -1,5 +1,5 @@
 """The controller flying JSBSim's vehicle: the generated C through the flight-software wrapper
-(``runtime/harness/hgv_fsw.c``, the code a flight computer runs) closes the loop on JSBSim's
+(``runtime/embedded/c/hgv_fsw.c``, the code a flight computer runs) closes the loop on JSBSim's
 state every period, beside the same scenario flown on the model's plant.
 
 Per period the wrapper reads JSBSim's attitude, rates, altitude and speed and the scenario's

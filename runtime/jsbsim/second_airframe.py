@@ -15,7 +15,7 @@ flown twice:
   included; :func:`codegen.jsbsim.from_aircraft.bare_aircraft`: the FCS and autopilot removed, the
   surfaces written directly, the model's spherical non-rotating planet, GM/r² gravity, US 1976
   atmosphere, JSBSim's AB5 integrators at 1/1200 s), the flight-software wrapper's C
-  (``runtime/harness/hgv_fsw.c``, built with the X-15's generated C) closing the loop each 0.02 s
+  (``runtime/embedded/c/hgv_fsw.c``, built with the X-15's generated C) closing the loop each 0.02 s
   period on JSBSim's state, as :mod:`runtime.jsbsim.closed_loop` does for B1. The mass is the
   file's (14 560 lb empty and its 6 lb of fuel; the engine is not lit).
 

@@ -1,4 +1,4 @@
-"""Developer tools run by the Makefile.
+"""The project's own tools, run by the Makefile (what an integrator runs is in :mod:`runtime.embedded`).
 
 - ``bench``: ``make bench``: plant step, closed-loop run, controller instructions, ``verify --paper``.
 - ``docs_pages``: the documentation's reference pages generated from the code (``make docs``).
@@ -10,8 +10,6 @@
 - ``rare_event_validation``: subset simulation against Monte Carlo, the results page's rare-event section
   (rewritable alone).
 - ``machine``: the machine a measured page names (processor, cores, system, Python).
-- ``harness``: the flight-software harness: case files, the SIL, float vs double, stack use, fuzzing.
 - ``scale``: ``make scale``: 100,000-run campaigns, local and on Dask, with every process's peak memory.
-- ``pil``: ``make pil``: processor in the loop on emulated Cortex-M7 and Cortex-M4F boards (QEMU).
 - ``notebooks``: ``make notebooks``: the gallery's notebooks run and saved with their outputs.
 """

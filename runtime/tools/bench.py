@@ -310,8 +310,8 @@ def whole_run_instructions(workdir: Path, calls: tuple[int, int] = (1, 2)) -> di
     import shutil
     import subprocess
 
+    from runtime.embedded.gates import callgrind_total
     from runtime.errors import HGVError
-    from runtime.tools.harness import callgrind_total
 
     if shutil.which("valgrind") is None:
         return None
@@ -423,8 +423,8 @@ def embedded_bench() -> None:
     import tempfile
     from pathlib import Path
 
+    from runtime.embedded import gates as harness
     from runtime.sim.scenario import load
-    from runtime.tools import harness
 
     with tempfile.TemporaryDirectory() as tmp:
         fp = harness.footprint(Path(tmp))

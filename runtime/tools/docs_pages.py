@@ -172,7 +172,7 @@ def c_api_page() -> str:
                          for a in args)
 
     lines = ["# C API", "", f"Generated from `generated/MANIFEST.json` (CasADi {man['casadi_version']}) and "
-             "`runtime/harness/hgv_fsw.h`.", "", "## The generated functions (`generated/hgv.c`)", "",
+             "`runtime/embedded/c/hgv_fsw.h`.", "", "## The generated functions (`generated/hgv.c`)", "",
              "Each follows CasADi's calling convention (`arg`, `res`, `iw`, `w`, `mem`) with its "
              "`_work`, `_n_in`, `_name_in`, ... companions; the flight-software wrapper below is the "
              "calling convention for embedding.", ""]
@@ -180,7 +180,7 @@ def c_api_page() -> str:
                     [[f"`{f['name']}`", io(f["inputs"]), io(f["outputs"]), str(f["sz_w"]), str(f["n_instructions"])]
                      for f in man["functions"]])
     header = (HARNESS / "hgv_fsw.h").read_text()
-    lines += ["", "## The flight-software wrapper (`runtime/harness/hgv_fsw.h`)", "", "```c", header.rstrip(), "```"]
+    lines += ["", "## The flight-software wrapper (`runtime/embedded/c/hgv_fsw.h`)", "", "```c", header.rstrip(), "```"]
     return "\n".join(lines) + "\n"
 
 

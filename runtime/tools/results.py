@@ -640,7 +640,7 @@ def pil_section() -> list[str]:
     """Processor in the loop on every target (``make pil``), or the packages it lacks here."""
     import tempfile
 
-    from runtime.tools import pil
+    from runtime.embedded import pil
 
     head = ["## Processor in the loop (`make pil`)", ""]
     missing = pil.missing_packages()

@@ -2,7 +2,7 @@
  * hgv_controller_fmi2.c - the attitude controller as an FMI 2.0 co-simulation FMU.
  *
  * The FMU holds no control law and no validation of its own: each instance owns one flight-software
- * wrapper instance (hgv_fsw_ctrl, runtime/harness/hgv_fsw.h) and maps FMI's calls onto it:
+ * wrapper instance (hgv_fsw_ctrl, runtime/embedded/c/hgv_fsw.h) and maps FMI's calls onto it:
  *   fmi2ExitInitializationMode  hgv_fsw_init with the parameter table and the inputs' attitude and
  *                               rates (a refused table or initial measurement: fmi2Error, logged);
  *   fmi2DoStep(t, h)            one hgv_fsw_step with the inputs as set for the communication point t;

@@ -29,10 +29,10 @@ from runtime.backend.binding import Library  # noqa: E402
 from runtime.embedded import fmu_build  # noqa: E402
 from runtime.embedded import fmu_cosim as fc  # noqa: E402
 from runtime.embedded import fmu_description as fd  # noqa: E402
+from runtime.embedded.gates import run_sil  # noqa: E402
 from runtime.paths import GOLDEN  # noqa: E402
 from runtime.sim.closed_loop_run import simulate  # noqa: E402
 from runtime.sim.scenario import load  # noqa: E402
-from runtime.tools.harness import run_sil  # noqa: E402
 
 DEG = math.pi / 180.0
 NOMINAL = load("nominal")
@@ -78,7 +78,7 @@ def test_fmpy_validates_the_fmu(fmus: dict[str, Path], model_id: str) -> None:
 def test_the_fmu_loop_equals_the_c_sil_and_the_python_loop_bit_for_bit(unzipped: dict[str, Path], lib: Library,
                                                                       tmp_path: Path) -> None:
     r = fc.co_simulate(unzipped[CONTROLLER_ID], unzipped[PLANT_ID], NOMINAL)
-    sil = run_sil(NOMINAL, tmp_path)  # runtime/harness/sil.c: hgv_fsw_step + hgv_plant_step, the same C
+    sil = run_sil(NOMINAL, tmp_path)  # runtime/embedded/c/sil.c: hgv_fsw_step + hgv_plant_step, the same C
     assert r.x.shape == (NOMINAL.steps, 12)
     np.testing.assert_array_equal(r.x, sil[:, 1:13])
     np.testing.assert_array_equal(r.delta, sil[:, 13:16])
@@ -299,7 +299,7 @@ def test_the_glue_runs_clean_under_sanitizers(model_id: str, tmp_path: Path) -> 
     """A C master (fmi2_drive.c) through the whole life cycle, ASan and UBSan on every file."""
     include = _glue_include(tmp_path)
     flags = (*cb.PROGRAM_FLAGS, *cb.SANITIZER_FLAGS)
-    try:  # hgv.c as the wrapper's sanitizer SIL compiles it (tests/runtime/harness): one cached object
+    try:  # hgv.c as the wrapper's sanitizer SIL compiles it (tests/runtime/embedded/c): one cached object
         gen = cb.generated_object(flags, [fmu_build.paths.HARNESS])
     except cb.BuildError as exc:
         if "libasan" in str(exc) or "libubsan" in str(exc) or "cannot find" in str(exc):

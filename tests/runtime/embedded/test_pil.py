@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from codegen import build as cb
-from runtime.tools import pil
+from runtime.embedded import pil
 
 MISSING = pil.missing_packages()
 needs_targets = pytest.mark.skipif(bool(MISSING), reason=f"needs the Debian packages {', '.join(MISSING)}")

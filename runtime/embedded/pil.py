@@ -1,6 +1,6 @@
 """Processor in the loop: the generated controller on emulated flight processors, against the host.
 
-``python -m runtime.tools.pil [--targets m7,m4f] [--out results/pil] [--json]`` (``make pil``).
+``python -m runtime.embedded.pil [--targets m7,m4f] [--out results/pil] [--json]`` (``make pil``).
 Every target program is cross-compiled by :mod:`codegen.build` (picolibc, semihosting) and run under
 ``qemu-system-arm`` on the target's board (:data:`codegen.build.TARGETS`), bounded by a timeout.
 Per target:
@@ -49,9 +49,9 @@ import numpy as np
 
 from codegen import build as cb
 from runtime import paths, strict_json
+from runtime.embedded import gates as harness
 from runtime.errors import HGVError, InputError
 from runtime.sim.scenario import load
-from runtime.tools import harness
 
 HARNESS = paths.HARNESS
 GOLDEN = paths.GENERATED / "golden_nominal.txt"
@@ -447,7 +447,7 @@ def markdown(res: dict[str, Any]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m runtime.tools.pil", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m runtime.embedded.pil", description=__doc__.splitlines()[0])
     ap.add_argument("--targets", default=",".join(cb.TARGETS),
                     help=f"comma-separated, of {list(cb.TARGETS)} (default: all)")
     ap.add_argument("--out", default="results/pil", metavar="DIR")

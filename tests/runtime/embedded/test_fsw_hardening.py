@@ -18,8 +18,8 @@ from model import controller_params as cp
 from model import interface
 from runtime import validation
 from runtime.backend import fsw_binding as fsw
+from runtime.embedded.gates import HARNESS, WRAPPER, build_program
 from runtime.paths import GENERATED
-from runtime.tools.harness import HARNESS, WRAPPER, build_program
 
 DEG = math.pi / 180.0
 ATT = np.array([60 * DEG, 0.0, 0.0])

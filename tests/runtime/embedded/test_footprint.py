@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from runtime.tools import harness
+from runtime.embedded import gates as harness
 
 
 def test_embeddable_build_keeps_only_what_flight_software_needs(tmp_path: Path) -> None:

@@ -16,10 +16,10 @@ from model import interface
 from runtime import validation
 from runtime.backend import fsw_binding as fsw
 from runtime.backend.binding import Library
+from runtime.embedded.gates import HARNESS, WRAPPER, build_program, case_text, run_sil
 from runtime.paths import GENERATED, GOLDEN
 from runtime.sim.closed_loop_run import simulate
 from runtime.sim.scenario import load
-from runtime.tools.harness import HARNESS, WRAPPER, build_program, case_text, run_sil
 
 DEG = math.pi / 180.0
 ATT = np.array([60 * DEG, 0.0, 0.0])
@@ -164,7 +164,7 @@ def test_wrapper_compiles_with_strict_warnings(tmp_path: Path) -> None:
 
 @pytest.mark.slow  # about 30 s of compiling; make test-slow, and make embedded-gates runs the same gate
 def test_stack_use_of_a_step_is_within_the_stated_bound(tmp_path: Path) -> None:
-    from runtime.tools.harness import stack_usage
+    from runtime.embedded.gates import stack_usage
 
     rep = stack_usage(tmp_path)
     assert rep["within"], rep
@@ -209,7 +209,7 @@ def test_golden_replay_runs_clean_under_sanitizers(tmp_path: Path) -> None:
 
 @pytest.mark.slow  # about 25 s of compiling; make test-slow, and make embedded-gates runs the same gate
 def test_single_precision_build_is_clean_and_tracks_double(tmp_path: Path) -> None:
-    from runtime.tools.harness import FLOAT_BOUND_DEG, float_vs_double
+    from runtime.embedded.gates import FLOAT_BOUND_DEG, float_vs_double
 
     for src, extra in ((GENERATED / "hgv.c", ("-Wno-unused-parameter",)),
                        (WRAPPER, ("-pedantic", "-Wconversion", "-Wshadow"))):

@@ -1,6 +1,6 @@
 """The flight-software harness tools: case files, the SIL, float vs double, stack use, the fuzzer.
 
-``python -m runtime.tools.harness {case,sil,float,stack,fuzz}``. The C programs (``runtime/harness``)
+``python -m runtime.embedded.gates {case,sil,float,stack,fuzz}``. The C programs (``runtime/embedded/c``)
 are compiled through :mod:`codegen.build`, the project's one home of compiler calls; this module
 only names the sources and runs the programs.
 
@@ -216,7 +216,7 @@ def fuzz(seconds: int, workdir: Path, cc: str = "clang") -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """The harness command line (see the module docstring)."""
-    ap = argparse.ArgumentParser(prog="python -m runtime.tools.harness", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m runtime.embedded.gates", description=__doc__.splitlines()[0])
     ap.add_argument("what", choices=("case", "sil", "float", "stack", "fuzz", "footprint", "instructions"))
     ap.add_argument("scenario", nargs="?", default="nominal", help="the scenario of 'case' (default nominal)")
     ap.add_argument("--out", default=None, help="output file (case) or folder (sil: results/sil; fuzz: build)")
