@@ -18,7 +18,7 @@ CC := gcc
 endif
 OUT    ?= results
 
-.PHONY: cppcheck setup docs inventories results generate build test test-slow embedded-gates run compare realisation campaign clearance verify pil scale sil golden fuzz check-embedded check-generated bench lint clean clean-results notebooks fmu
+.PHONY: cppcheck evidence misra-generated setup docs inventories results generate build test test-slow embedded-gates run compare realisation campaign clearance verify pil scale sil golden fuzz check-embedded check-generated bench lint clean clean-results notebooks fmu
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -117,6 +117,16 @@ embedded-gates: $(STAMP)
 	$(PY) -m runtime.embedded.gates stack
 	$(PY) -m runtime.embedded.gates float
 	$(MAKE) cppcheck fuzz
+
+# The reviewer's evidence: line and branch coverage of the wrapper and the generated C under the
+# golden replay, the fault script and the fuzz corpus (make fuzz's), and the MISRA C:2012 reports
+# (results/evidence/evidence.md); the generated code's MISRA report is the committed one, checked to
+# be today's (make misra-generated writes it again, a few minutes).
+evidence: $(STAMP)
+	$(PY) -m runtime.embedded.evidence --out results/evidence --corpus build/fuzz-corpus
+
+misra-generated: $(STAMP)
+	$(PY) -m runtime.embedded.evidence misra-generated
 
 # cppcheck's static analysis of the wrapper, warnings as errors.
 cppcheck:

@@ -18,9 +18,10 @@ RUNTIME_MAY_IMPORT = {"model.interface", "model.layout", "model.units", "model.v
                       "model.frames"}
 #: What runtime may call in codegen: the builds of a library (the committed one's or a vehicle's own),
 #: the writer of a dispersed run's JSBSim aircraft (JSBSim reads the mass and inertia from its file only)
-#: and of a shipped aircraft's bare copy (its FCS removed, :mod:`codegen.jsbsim.from_aircraft`).
+#: and of a shipped aircraft's bare copy (its FCS removed, :mod:`codegen.jsbsim.from_aircraft`), and the
+#: writer of the generated functions the wrapper calls, which the MISRA report analyses (:mod:`codegen.misra.subset`).
 RUNTIME_MAY_CALL = ("codegen.build", "codegen.vehicle_library", "codegen.jsbsim.aircraft",
-                    "codegen.jsbsim.from_aircraft")
+                    "codegen.jsbsim.from_aircraft", "codegen.misra.subset")
 #: The runtime's layers, lowest first: a module imports only from its own layer or a lower one.
 RUNTIME_LAYERS = (
     ("runtime.errors", "runtime.paths", "runtime.validation", "runtime.strict_json", "runtime.table_columns",

@@ -41,16 +41,16 @@ static unsigned long param_checksum(const casadi_real *param) {
     unsigned long h = 2166136261UL;
     unsigned long i;
     uint32_t w;
-    for (i = 0; i + 4 <= (unsigned long)(sizeof(casadi_real) * HGV_NCP); i += 4) {
-        memcpy(&w, b + i, 4);
+    for (i = 0UL; (i + 4UL) <= ((unsigned long)sizeof(casadi_real) * (unsigned long)HGV_NCP); i += 4UL) {
+        (void)memcpy(&w, &b[i], sizeof w);
         h = ((h ^ (unsigned long)w) * 16777619UL) & 0xFFFFFFFFUL;
     }
     return h;
 }
 
 static int is_initialised(const hgv_fsw_ctrl *c) {
-    return c->magic == HGV_FSW_MAGIC && c->magic_inv == (~HGV_FSW_MAGIC & 0xFFFFFFFFUL) &&
-           c->checksum == param_checksum(c->param);
+    return (c->magic == HGV_FSW_MAGIC) && (c->magic_inv == (~HGV_FSW_MAGIC & 0xFFFFFFFFUL)) &&
+           (c->checksum == param_checksum(c->param));
 }
 
 static void clear_status(hgv_fsw_status *st, int code) {
@@ -66,16 +66,17 @@ HGV_FSW_API unsigned long hgv_fsw_size(void) {
 
 HGV_FSW_API int hgv_fsw_init(hgv_fsw_ctrl *c, const casadi_real param[HGV_NCP], const casadi_real attitude[3],
                              const casadi_real rates[3], hgv_fsw_status *st) {
-    casadi_real code = 0, mask = 0;
+    casadi_real code = 0.0;
+    casadi_real mask = 0.0;
     casadi_real met[HGV_NPC];
-    if (c != 0) { /* any refused init, a NULL argument's included, leaves the instance uninitialised */
+    if (c != NULL) { /* any refused init, a NULL argument's included, leaves the instance uninitialised */
         c->magic = 0UL;
         c->magic_inv = 0UL;
     }
-    if (st == 0) {
+    if (st == NULL) {
         return HGV_FSW_ERR_NULL;
     }
-    if (c == 0 || param == 0 || attitude == 0 || rates == 0) {
+    if ((c == NULL) || (param == NULL) || (attitude == NULL) || (rates == NULL)) {
         clear_status(st, HGV_FSW_ERR_NULL);
         return st->code;
     }
@@ -87,7 +88,7 @@ HGV_FSW_API int hgv_fsw_init(hgv_fsw_ctrl *c, const casadi_real param[HGV_NCP], 
         st->code = HGV_FSW_ERR_INTERNAL;
         return st->code;
     }
-    if (mask != 0) {
+    if (mask != 0.0) {
         st->code = HGV_FSW_ERR_INIT_INPUT;
         st->input_mask = (unsigned long)mask;
         return st->code;
@@ -99,7 +100,7 @@ HGV_FSW_API int hgv_fsw_init(hgv_fsw_ctrl *c, const casadi_real param[HGV_NCP], 
         st->code = HGV_FSW_ERR_INTERNAL;
         return st->code;
     }
-    if (code != 0) {
+    if (code != 0.0) {
         st->code = HGV_FSW_ERR_PARAM;
         st->param_code = (int)code;
         return st->code;
@@ -133,14 +134,15 @@ static int hold(hgv_fsw_ctrl *c, casadi_real delta[3], hgv_fsw_status *st, int c
 HGV_FSW_API int hgv_fsw_step(hgv_fsw_ctrl *c, const casadi_real attitude[3], const casadi_real rates[3],
                              const casadi_real flight[2], const casadi_real command[3], casadi_real delta[3],
                              casadi_real telemetry[HGV_NTELEMETRY], hgv_fsw_status *st) {
-    casadi_real mask = 0;
+    casadi_real mask = 0.0;
     casadi_real out[3];
     int i;
-    if (st == 0) {
+    if (st == NULL) {
         return HGV_FSW_ERR_NULL;
     }
     clear_status(st, HGV_FSW_OK);
-    if (c == 0 || attitude == 0 || rates == 0 || flight == 0 || command == 0 || delta == 0) {
+    if ((c == NULL) || (attitude == NULL) || (rates == NULL) || (flight == NULL) || (command == NULL) ||
+        (delta == NULL)) {
         st->code = HGV_FSW_ERR_NULL;
         return st->code;
     }
@@ -156,7 +158,7 @@ HGV_FSW_API int hgv_fsw_step(hgv_fsw_ctrl *c, const casadi_real attitude[3], con
     if (hgv_input_check(c->arg, c->res, c->iw, c->w, 0) != 0) {
         return hold(c, delta, st, HGV_FSW_ERR_INTERNAL);
     }
-    if (mask != 0) {
+    if (mask != 0.0) {
         st->input_mask = (unsigned long)mask;
         return hold(c, delta, st, HGV_FSW_FAULT_INPUT);
     }
@@ -181,7 +183,7 @@ HGV_FSW_API int hgv_fsw_step(hgv_fsw_ctrl *c, const casadi_real attitude[3], con
     copy(c->state, c->next, HGV_NCS);
     copy(c->delta, out, 3);
     copy(delta, out, 3);
-    if (telemetry != 0) {
+    if (telemetry != NULL) {
         copy(telemetry, c->telemetry, HGV_NTELEMETRY);
     }
     c->consecutive_faults = 0UL;
