@@ -36,6 +36,7 @@ the newton-metre to foot-pound factor of Md.
 from __future__ import annotations
 
 import dataclasses
+import re
 from collections.abc import Mapping
 from xml.sax.saxutils import escape
 
@@ -47,6 +48,9 @@ from model.vehicle import Vehicle
 DEFLECTIONS = ("fcs/hgv-delta-x-rad", "fcs/hgv-delta-y-rad", "fcs/hgv-delta-z-rad")
 #: The disturbance moment's properties [N·m], the model's body axes x1, y1, z1.
 DISTURBANCE = ("hgv/md-x-nm", "hgv/md-y-nm", "hgv/md-z-nm")
+#: A vehicle's name that is a JSBSim aircraft's folder and file name as it is (lower case; no separator,
+#: no ".."): another would put the aircraft's file outside the folder it is written into.
+AIRCRAFT_NAME = re.compile(r"[a-z0-9_][a-z0-9_-]*")
 #: The plant dispersions JSBSim reads from the aircraft's properties, by plant parameter
 #: (:data:`model.layout.PLANT_PARAM`): each 1 unless written.
 PLANT_PROPERTIES = {name: f"hgv/plant/{name}" for name in (*SCALES, "density_scale")}

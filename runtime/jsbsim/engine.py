@@ -164,7 +164,7 @@ class JSBSimPlant:
         aircraft file JSBSim loads (it reads them from the file only), written for the run into a
         temporary folder, as is the aircraft of a vehicle that has none committed. A non-zero
         ``earth_rate`` is refused: the aircraft's planet does not rotate (the agreement's)."""
-        from codegen.jsbsim.aircraft import FILE_PARAMS, PLANT_PROPERTIES, aircraft_xml
+        from codegen.jsbsim.aircraft import AIRCRAFT_NAME, FILE_PARAMS, PLANT_PROPERTIES, aircraft_xml
         from model.vehicle import load_vehicle
 
         p = np.asarray(PLANT_PARAM_DEFAULT if plant is None else plant, dtype=float)
@@ -176,7 +176,9 @@ class JSBSimPlant:
             raise InputError(f"earth_rate = {values['earth_rate']!r}: JSBSim's aircraft flies the non-rotating planet "
                              "of the model's agreement; give earth_rate 0")
         veh = load_vehicle(vehicle)
-        name = veh.name.lower()
+        # the vehicle's name as JSBSim's folder and file name only when it is a plain one: a name with a
+        # "/" or ".." ("../notes") would write the run's aircraft outside its temporary folder
+        name = veh.name.lower() if AIRCRAFT_NAME.fullmatch(veh.name.lower()) else "vehicle"
         text = aircraft_xml(veh, {k: values[k] for k in FILE_PARAMS})
         committed = AIRCRAFT / name / f"{name}.xml"
         if committed.is_file() and committed.read_text(encoding="utf-8") == text:
