@@ -352,6 +352,11 @@ def jsbsim_campaign(spec: str | Path = "standard", runs: int = 200, controller: 
     -------
     JSBSimCampaign
 
+    Warns
+    -----
+    RunsRaisedWarning
+        Per plant on which runs raised (their ``status`` in ``table``; counted in no rate).
+
     Examples
     --------
     >>> c = runtime.jsbsim_campaign("standard", runs=4)  # doctest: +SKIP
@@ -364,12 +369,18 @@ def jsbsim_campaign(spec: str | Path = "standard", runs: int = 200, controller: 
 
 def _campaign(spec: str | Path, runs: int, controller: str, seed: int | None, workers: int | None,
               out: str | Path | None, overrides: Mapping[str, Any] | None, progress: Any,
-              names: dict[str, str]) -> JSBSimCampaign:
-    """:func:`jsbsim_campaign`, its messages naming the arguments by ``names``."""
+              names: dict[str, str], warn_raised: bool = True) -> JSBSimCampaign:
+    """:func:`jsbsim_campaign`, its messages naming the arguments by ``names``; runs that raised
+    said by a :class:`runtime.errors.RunsRaisedWarning` per plant (``warn_raised``: the command
+    line says them on stderr and in its exit status instead)."""
+    import warnings
+    from contextlib import nullcontext
+
     import pandas as pd
 
     from runtime.api._common import _spec
-    from runtime.campaign.engine import check_engine
+    from runtime.campaign.engine import check_engine, folder_lock
+    from runtime.errors import RunsRaisedWarning
     from runtime.jsbsim import campaign as jc
 
     if isinstance(spec, bool) or not isinstance(spec, (str, Path)):
@@ -383,7 +394,11 @@ def _campaign(spec: str | Path, runs: int, controller: str, seed: int | None, wo
     ov = _numbers(overrides)
     s = _spec(spec, None, overrides=ov) if ov is not None else _spec(spec, None)
     s = cs.with_runs(cs.with_seed(s, seed, names["seed"]), runs, names["runs"])
-    with _given_folder(out, names["out"], "jsbsim-campaign") as folder:
+    if controller not in s.controllers:
+        raise InputError(f"{names['controller']} must be one of the spec's {list(s.controllers)}, got {controller!r}")
+    # the folder held from the first run to the last file, as a campaign's (another writer refused by name)
+    with _given_folder(out, names["out"], "jsbsim-campaign") as folder, \
+            (nullcontext() if folder is None else folder_lock(folder)):
         res = jc.campaign(s, controller, workers, progress)
         table = pd.DataFrame(res["rows"])
         if folder is not None:
@@ -393,4 +408,10 @@ def _campaign(spec: str | Path, runs: int, controller: str, seed: int | None, wo
         got = JSBSimCampaign(res["spec"], res["runs"], controller, res["summary"], table, folder)
         if folder is not None:
             got.plot().savefig(folder / "robustness.png", dpi=100)
+    if warn_raised:
+        for plant, name in (("model", "the model's plant"), ("jsbsim", "JSBSim")):
+            p = res["summary"][plant]
+            if p["raised"]:
+                warnings.warn(f"{p['raised']} of {res['runs']} runs raised on {name} (their {plant}_status in table); "
+                              "counted in no rate", RunsRaisedWarning, stacklevel=3)
     return got

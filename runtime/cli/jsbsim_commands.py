@@ -62,7 +62,7 @@ def cmd_jsbsim_campaign(args: argparse.Namespace) -> int:
         res = _campaign(args.spec, args.runs, args.controller, args.seed, args.workers, args.out,
                         set_options(args.set) or None, progress,
                         {"spec": "SPEC", "runs": "--runs", "controller": "--controller", "seed": "--seed",
-                         "workers": "--workers", "out": "--out", "overrides": "--set"})
+                         "workers": "--workers", "out": "--out", "overrides": "--set"}, warn_raised=False)
     finally:
         if bar is not None:
             bar.close()

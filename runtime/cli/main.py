@@ -135,7 +135,8 @@ def main(argv: list[str] | None = None) -> int:
         validation.remove_if_empty(created)
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except HGVError as exc:
+    except HGVError as exc:  # a failure (JSBSim missing, a library that does not build): a folder it made empty goes
+        validation.remove_if_empty(created)
         print(f"error: {exc}", file=sys.stderr)
         return 1
     except OSError as exc:

@@ -77,7 +77,7 @@ def check(spec: CampaignSpec) -> None:
     from runtime.jsbsim.closed_loop import check_flyable
 
     runner.check_spec(spec)
-    check_flyable(runner.base_scenario(spec))
+    check_flyable(runner.base_scenario(spec))  # its sensors, actuators, Earth rotation; JSBSim installed
     for d in spec.dispersions:
         if d.key == "plant.earth_rate":
             raise InputError(f"{spec.source}: dispersion {d.key!r}: JSBSim's aircraft flies a non-rotating planet")
@@ -93,7 +93,7 @@ def campaign(spec: CampaignSpec, controller: str = "neso", workers: int | None =
 
     from runtime.campaign.engine import _process_pool
 
-    if controller not in spec.controllers:
+    if controller not in spec.controllers:  # the API and the command line say it by their names first
         raise InputError(f"controller must be one of the spec's {list(spec.controllers)}, got {controller!r}")
     check(spec)
     from runtime.campaign.runner import spec_library

@@ -61,10 +61,22 @@ def wrapper_library(lib: Library | None = None) -> Path:
 
 
 def check_flyable(sc: Scenario) -> None:
-    """Refuse a scenario whose loop JSBSim's is not: sensors, actuators, or plant ramps of its own."""
-    if np.any(sc.noise_sigma) or sc.plant_ramps or not np.array_equal(sc.loop_params, LOOP_PARAM_DEFAULT):
-        raise InputError(f"scenario {sc.name!r} has sensors, actuators or plant ramps of its own, which the JSBSim "
-                         "loop does not model: give a scenario of the ideal loop (nominal, low-fast)")
+    """Refuse a scenario whose loop JSBSim's is not: sensors, actuators, or plant ramps of its own
+    (what it has named), or the Earth's rotation (the aircraft's planet does not rotate); and refuse
+    it before anything is flown when JSBSim is not installed (:class:`runtime.jsbsim.engine.JSBSimMissing`)."""
+    from model.layout import LOOP_PARAM_NAMES, PLANT_PARAM
+    from runtime.jsbsim.engine import require_jsbsim
+
+    has = (["sensor noise"] if np.any(sc.noise_sigma) else []) + (["plant ramps"] if sc.plant_ramps else []) + [
+        name for name, v, d in zip(LOOP_PARAM_NAMES, sc.loop_params, LOOP_PARAM_DEFAULT) if v != d]
+    if has:
+        raise InputError(f"scenario {sc.name!r} has sensors, actuators or plant ramps of its own ({', '.join(has)}), "
+                         "which the JSBSim loop does not model: give a scenario of the ideal loop (nominal, low-fast)")
+    earth = float(sc.plant_params[PLANT_PARAM.index("earth_rate")])
+    if earth != 0.0:
+        raise InputError(f"scenario {sc.name!r}: plant.earth_rate = {earth!r}: JSBSim's aircraft flies a non-rotating "
+                         "planet; give plant.earth_rate 0")
+    require_jsbsim()
 
 
 def fly(sc: Scenario, lib: Library, dt: float = LOOP_DT, plant: JSBSimPlant | None = None,
@@ -128,10 +140,11 @@ def compare(name: str | Path | Scenario) -> dict[str, Any]:
     """The scenario ``name`` flown by the wrapper on JSBSim and on the model's plant: both results
     and metrics, and per channel the largest attitude difference between the two [deg]."""
     from runtime.run_files import fly_scenario
+    from runtime.sim import scenario as scn
     from runtime.sim.metrics import compute
 
+    check_flyable(name if isinstance(name, Scenario) else scn.load(name))  # before the model's flight
     sc, res, metrics = fly_scenario(name)
-    check_flyable(sc)
     assert res.library is not None
     js = fly(sc, res.library)
     n = min(len(res.t), len(js.t))

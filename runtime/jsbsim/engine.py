@@ -62,6 +62,12 @@ def _jsbsim() -> Any:
     return jsbsim
 
 
+def require_jsbsim() -> None:
+    """Raise :class:`JSBSimMissing` when JSBSim cannot be imported: a command that needs it says so
+    before it flies anything."""
+    _jsbsim()
+
+
 def _quiet_exec(jsbsim: Any) -> Any:
     """A new ``FGFDMExec``, made with JSBSim's debug level 0 (it reads ``JSBSIM_DEBUG`` when an
     executive is made): its banner and load log stay off the command's output. The caller's own

@@ -54,3 +54,79 @@ def test_codegen_jsbsim_keeps_the_committed_aircraft_and_refuses_a_path_name(tmp
     assert "name '../x'" in capsys.readouterr().err and not (tmp_path / "x.xml").exists()
     assert gen.main(["nosuch", "--out", str(tmp_path / "o")]) == 2
     assert "unknown vehicle 'nosuch'" in capsys.readouterr().err
+
+
+SHORT = {"duration_s": 1.0}
+
+
+def test_what_jsbsim_cannot_fly_is_refused_by_name_before_a_run(tmp_path: Path,
+                                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    from runtime.cli.main import main
+
+    for args, said in ((["jsbsim-campaign", "--runs", "2", "--workers", "1", "--set", "plant.earth_rate=7.29e-5"],
+                        "plant.earth_rate = 7.29e-05"),
+                       (["jsbsim-fly", "--set", "plant.earth_rate=7.29e-5"], "plant.earth_rate = 7.29e-05"),
+                       (["jsbsim-fly", "--set", "actuator.tau_s=[0.01, 0, 0]"], "(act_tau_x)"),
+                       (["jsbsim-campaign", "--runs", "1", "--controller", "pid"], "--controller must be one of")):
+        assert main([*args, "--set", "duration_s=1", "--out", str(tmp_path / "o")]) == 2, args
+        assert said in capsys.readouterr().err, args
+    assert not any(tmp_path.iterdir())
+
+
+def test_jsbsim_missing_is_said_before_a_campaign_flies(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                        capsys: pytest.CaptureFixture[str]) -> None:
+    import sys
+
+    import runtime
+    from runtime.cli.main import main
+    from runtime.jsbsim.engine import JSBSimMissing
+
+    monkeypatch.setitem(sys.modules, "jsbsim", None)  # import jsbsim raises ImportError
+    with pytest.raises(JSBSimMissing):
+        runtime.jsbsim_campaign(runs=1, workers=1, overrides=SHORT)
+    assert main(["jsbsim-campaign", "--runs", "1", "--workers", "1", "--set", "duration_s=1",
+                 "--out", str(tmp_path / "c")]) == 1
+    assert "JSBSim is not installed" in capsys.readouterr().err
+    assert not (tmp_path / "c").exists()  # nothing written: the folder it made is gone again
+
+
+def test_runs_that_raised_on_jsbsim_are_said_by_the_api(monkeypatch: pytest.MonkeyPatch) -> None:
+    import runtime
+    from runtime.errors import RunsRaisedWarning
+    from runtime.jsbsim import closed_loop
+
+    def broken(*args: object, **kw: object) -> None:
+        raise RuntimeError("JSBSim broke")
+
+    monkeypatch.setattr(closed_loop, "fly", broken)
+    with pytest.warns(RunsRaisedWarning, match="2 of 2 runs raised on JSBSim"):
+        c = runtime.jsbsim_campaign(runs=2, workers=1, overrides=SHORT)
+    assert c.summary["jsbsim"]["raised"] == 2
+
+
+def test_a_second_jsbsim_campaign_into_a_held_folder_is_refused(tmp_path: Path) -> None:
+    import threading
+
+    import runtime
+    from runtime.campaign.engine import FolderBusyError, folder_lock
+
+    out = tmp_path / "c"
+    out.mkdir()
+    held, done = threading.Event(), threading.Event()
+
+    def hold() -> None:
+        with folder_lock(out):
+            held.set()
+            done.wait(60)
+
+    t = threading.Thread(target=hold)
+    t.start()
+    try:
+        held.wait(10)
+        with pytest.raises(FolderBusyError, match="being written by another campaign"):
+            runtime.jsbsim_campaign(runs=1, workers=1, overrides=SHORT, out=out)
+    finally:
+        done.set()
+        t.join()
+    assert not any(out.iterdir())
+
