@@ -14,6 +14,7 @@ from runtime.campaign.engine import check_engine
 from runtime.campaign.statistics import CONFIDENCE, REQUIREMENT, check_level
 from runtime.display import Shown, percent
 from runtime.figure_format import writing_as
+from runtime.sim.values import fields_equal
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -113,6 +114,8 @@ class CampaignResult(Shown):
     >>> c.controllers["neso"].runs, len(c.table), c.requirement, c.confidence
     (2, 4, 0.9973, 0.9)
     """
+
+    __eq__ = fields_equal  # its table compared by its cells (a DataFrame's == has no truth value)
 
     table: pd.DataFrame = field(repr=False)  # a row per run
     summary: dict[str, Any] = field(repr=False)  # ``controllers`` holds its rates

@@ -15,6 +15,7 @@ from runtime import atomic_files, strict_json
 from runtime.api._common import _given_folder
 from runtime.display import Shown
 from runtime.errors import InputError
+from runtime.sim import values
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -54,6 +55,8 @@ class JSBSimAirframe(Shown):
     series : dict
         Per case the two flights' samples (:class:`runtime.jsbsim.second_airframe.Flight`), for the plots.
     """
+
+    __eq__ = values.fields_equal  # its arrays, tables and undefined (NaN) metrics compared by value
 
     aircraft: str
     vehicle_file: str

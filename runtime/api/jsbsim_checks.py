@@ -16,6 +16,7 @@ from runtime.api._common import _given_folder, _numbers
 from runtime.api.flights import Flight
 from runtime.display import Shown
 from runtime.errors import InputError
+from runtime.sim import values
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -45,6 +46,8 @@ class JSBSimAgreement(Shown):
     raw : dict
         The ``agreement.json`` content.
     """
+
+    __eq__ = values.fields_equal  # its arrays, tables and undefined (NaN) metrics compared by value
 
     vehicle: str
     jsbsim_dt_s: float
@@ -158,6 +161,8 @@ class JSBSimFlight(Shown):
     out : Path or None
         The folder of ``flight.json``, ``flight.md``, ``timeseries_jsbsim.csv`` and the figure.
     """
+
+    __eq__ = values.fields_equal  # its arrays, tables and undefined (NaN) metrics compared by value
 
     model: Flight
     jsbsim: Flight
@@ -283,6 +288,8 @@ class JSBSimCampaign(Shown):
     out : Path or None
         The folder of ``runs.csv``, ``summary.json``, ``summary.md`` and ``robustness.png``.
     """
+
+    __eq__ = values.fields_equal  # its arrays, tables and undefined (NaN) metrics compared by value
 
     spec: str
     runs: int

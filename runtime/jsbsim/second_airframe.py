@@ -44,6 +44,7 @@ from runtime.backend.selection import library_for
 from runtime.errors import InputError
 from runtime.jsbsim.engine import FT, LBF, JSBSimPlant
 from runtime.paths import build_dir
+from runtime.sim import values
 
 Array = npt.NDArray[np.float64]
 
@@ -77,6 +78,8 @@ class Flight:
     """One closed-loop flight's samples (one per 0.02 s period, n of them): time [s], the model's
     12 states (SI, rad), the command [γV, β, α] [rad], the controller's deflection command before
     saturation and the applied deflection [rad], and the NESO's estimate of d2 [rad/s²] (model axes)."""
+
+    __eq__ = values.fields_equal  # its arrays compared by their elements
 
     t: Array
     x: Array

@@ -13,8 +13,11 @@ import numpy as np
 
 def equal(a: Any, b: Any) -> bool:
     """Whether ``a`` and ``b`` hold the same values: arrays of one shape and the same elements (NaN
-    equal to NaN), mappings, lists and tuples by their items, two NaN floats (an undefined metric) as
-    equal, anything else by ``==``."""
+    equal to NaN), pandas tables by :meth:`pandas.DataFrame.equals` (NaN equal to NaN), mappings,
+    lists and tuples by their items, two NaN floats (an undefined metric) as equal, anything else
+    by ``==``."""
+    if _is_frame(a) or _is_frame(b):  # a table: its columns, index and cells (NaN equal to NaN)
+        return _is_frame(a) and _is_frame(b) and bool(a.equals(b))
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         return (isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and a.shape == b.shape
                 and bool(np.array_equal(a, b, equal_nan=a.dtype.kind in "fc" and b.dtype.kind in "fc")))
@@ -25,6 +28,11 @@ def equal(a: Any, b: Any) -> bool:
     if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
         return True
     return bool(a == b)
+
+
+def _is_frame(v: Any) -> bool:
+    """Whether ``v`` is a pandas DataFrame or Series (pandas is not imported for it)."""
+    return type(v).__module__.split(".")[0] == "pandas" and hasattr(v, "equals")
 
 
 def fields_equal(self: Any, other: Any) -> bool:

@@ -130,3 +130,31 @@ def test_a_second_jsbsim_campaign_into_a_held_folder_is_refused(tmp_path: Path) 
         t.join()
     assert not any(out.iterdir())
 
+
+def test_the_results_compare_by_value_after_a_pickle() -> None:
+    import math
+    import pickle
+
+    import numpy as np
+
+    import runtime
+    from runtime.api.jsbsim_airframe import JSBSimAirframe
+    from runtime.jsbsim.second_airframe import Flight
+
+    c = runtime.jsbsim_campaign(runs=2, workers=1, overrides=SHORT)
+    twin = pickle.loads(pickle.dumps(c))
+    assert twin == c and twin is not c
+    twin.table.loc[0, "jsbsim_robustness"] += 1.0
+    assert twin != c
+    f = runtime.jsbsim_flight("nominal", {"duration_s": 0.2})
+    g = pickle.loads(pickle.dumps(f))
+    assert g == f
+    g.attitude_difference_deg[0], f.attitude_difference_deg[0] = math.nan, math.nan  # a run that left its model
+    assert g == f
+    ts = np.linspace(0.0, 1.0, 3)
+    series = {"manoeuvre": Flight(ts, np.zeros((3, 12)), *(np.full((3, 3), math.nan) for _ in range(4)))}
+    cases = [{"case": "manoeuvre", "model": {"alpha_settling_time_s": math.nan}}]
+    a = JSBSimAirframe("X15", "x15.toml", cases, None, {}, series)
+    assert a == pickle.loads(pickle.dumps(a))
+    own = runtime.run_campaign("standard", runs=1, workers=1, overrides=SHORT)  # the model's campaign alike
+    assert pickle.loads(pickle.dumps(own)) == own
