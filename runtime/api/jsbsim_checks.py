@@ -102,7 +102,8 @@ def jsbsim_agreement(out: str | Path | None = None, cases: Sequence[str] | None 
         The cases flown (default: all: ``held``, ``step-<surface>``, ``doublet-<surface>``,
         ``replay-nominal``).
     dt : float, optional
-        JSBSim's step [s], 1e-5 <= dt <= 0.02 (default 1/4800 s).
+        JSBSim's step [s], 1e-5 <= dt <= 0.02, a whole number of them in the 20 ms sample (default
+        1/4800 s).
 
     Returns
     -------
@@ -126,6 +127,10 @@ def _agreement(out: str | Path | None, cases: Sequence[str] | None, dt: float | 
     if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not 1e-5 <= dt <= 0.02:
         raise InputError(f"{names['dt']} must be a number of seconds, 1e-5 <= {names['dt']} <= 0.02 (100 kHz to "
                          f"50 Hz), got {dt!r}")
+    steps = ag.SAMPLE_S / float(dt)  # JSBSim is read at the model's samples: a whole number of its steps each
+    if abs(steps - round(steps)) > 1e-6 * steps:
+        raise InputError(f"{names['dt']} must divide the {ag.SAMPLE_S * 1000:g} ms sample into whole steps (1/4800, "
+                         f"1/1200 s, ...), got {dt!r}: {steps:.6g} steps")
     known = list(ag.CASE_NAMES)
     if cases is not None:
         if isinstance(cases, str) or not isinstance(cases, (list, tuple)) or not cases \
@@ -253,10 +258,14 @@ def flight_markdown(flights: Sequence[JSBSimFlight]) -> str:
     def three(v: Sequence[Any]) -> str:
         return " / ".join("–" if x is None or x != x else f"{x:.3g}" for x in v)
 
+    def settling(x: Any) -> str:  # undefined: the bank angle never settled in the run
+        return "never" if x is None or x != x else f"{x:.3g}"
+
     rows = [f"| {f.model.scenario.name} | {three(f.attitude_difference_deg)} | "
             f"{three(f.jsbsim.metrics['steady_state_error_deg'])} | "
             f"{three(f.model.metrics['steady_state_error_deg'])} | "
-            f"{f.jsbsim.metrics['bank_settling_time_s']:.3g} / {f.model.metrics['bank_settling_time_s']:.3g} | "
+            f"{settling(f.jsbsim.metrics['bank_settling_time_s'])} / "
+            f"{settling(f.model.metrics['bank_settling_time_s'])} | "
             f"{three(f.jsbsim.metrics['max_deflection_deg'])} | {three(f.model.metrics['max_deflection_deg'])} |"
             for f in flights]
     return "\n".join(["| scenario | attitude difference, largest [deg] | steady-state error on JSBSim [deg] | "

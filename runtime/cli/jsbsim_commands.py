@@ -95,7 +95,8 @@ def add_parsers(sub: Any) -> None:
     a.add_argument("--case", action="append", default=None, metavar="NAME",
                    help="a case to fly (repeated; default all: held, step-/doublet-aileron, -rudder, -elevator, "
                         "replay-nominal)")
-    a.add_argument("--dt", type=float, default=None, metavar="S", help="JSBSim's step [s] (default 1/4800)")
+    a.add_argument("--dt", type=float, default=None, metavar="S",
+                   help="JSBSim's step [s], a whole number of them in the 20 ms sample (default 1/4800)")
     a.set_defaults(func=cmd_jsbsim_agreement)
     f = sub.add_parser("jsbsim-fly", help="a scenario flown by the flight-software wrapper's C on JSBSim and on the "
                                           "model's plant (needs pip install '.[jsbsim]')")

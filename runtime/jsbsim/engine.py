@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from model import frames
-from model.layout import IDX, NX, PLANT_PARAM, PLANT_PARAM_DEFAULT
+from model.layout import IDX, NX, PLANT_PARAM, PLANT_PARAM_DEFAULT, PLANT_PARAM_RANGE
 from runtime.errors import HGVError, InputError
 from runtime.paths import GENERATED
 
@@ -106,6 +106,17 @@ def _frames() -> tuple[ca.Function, ca.Function]:
     return _FRAMES
 
 
+def _finite(name: str, value: Any, n: int) -> Array:
+    """``value`` as ``n`` finite floats, or InputError naming ``name``."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be {n} finite numbers, got {value!r}") from None
+    if a.shape != (n,) or not np.all(np.isfinite(a)):
+        raise InputError(f"{name} must be {n} finite numbers, got {a.tolist()!r}")
+    return a
+
+
 def initial_conditions(x: Array) -> dict[str, float]:
     """JSBSim's initial-condition properties of the model's state ``x`` (12, SI and rad): position,
     body velocity (u, v, w in JSBSim's body axes), body Euler angles (JSBSim's ψ, θ, φ from the
@@ -147,8 +158,10 @@ class JSBSimPlant:
     def __post_init__(self) -> None:
         if self.integrators not in INTEGRATORS:
             raise InputError(f"integrators must be one of {list(INTEGRATORS)}, got {self.integrators!r}")
-        if not (isinstance(self.dt, float) and 1e-5 <= self.dt <= 0.02):
-            raise InputError(f"dt must satisfy 1e-5 <= dt <= 0.02 s, got {self.dt!r}")
+        if isinstance(self.dt, (bool, np.bool_)) or not isinstance(self.dt, (int, float, np.integer, np.floating)) \
+                or not 1e-5 <= float(self.dt) <= 0.02:
+            raise InputError(f"dt must be a number of seconds, 1e-5 <= dt <= 0.02, got {self.dt!r}")
+        self.dt = float(self.dt)
         self.fdm = _quiet_exec(_jsbsim())
         self.fdm.set_debug_level(0)
         self.fdm.set_aircraft_path(str(self.root))
@@ -173,14 +186,23 @@ class JSBSimPlant:
         from codegen.jsbsim.aircraft import AIRCRAFT_NAME, FILE_PARAMS, PLANT_PROPERTIES, aircraft_xml
         from model.vehicle import load_vehicle
 
-        p = np.asarray(PLANT_PARAM_DEFAULT if plant is None else plant, dtype=float)
-        if p.shape != (len(PLANT_PARAM),) or not np.all(np.isfinite(p)):
-            raise InputError(f"plant must be {len(PLANT_PARAM)} finite plant parameters (model.layout.PLANT_PARAM), "
-                             f"got shape {p.shape}")
+        raw = np.asarray(PLANT_PARAM_DEFAULT if plant is None else plant)
+        if raw.dtype.kind not in "iuf" or raw.shape != (len(PLANT_PARAM),) or not np.all(np.isfinite(raw)):
+            raise InputError(f"plant must be {len(PLANT_PARAM)} finite numbers, the plant parameters "
+                             f"(model.layout.PLANT_PARAM), got {raw.dtype} of shape {raw.shape}")
+        p = raw.astype(float)
+        outside = [f"{n} = {v!r} (range [{lo:g}, {hi:g}])" for n, v, (lo, hi) in zip(PLANT_PARAM, p.tolist(),
+                                                                                     PLANT_PARAM_RANGE)
+                   if not lo <= v <= hi and n != "earth_rate"]
+        if outside:
+            raise InputError(f"plant: {'; '.join(outside)}")
         values = dict(zip(PLANT_PARAM, p.tolist()))
         if values["earth_rate"] != 0.0:
             raise InputError(f"earth_rate = {values['earth_rate']!r}: JSBSim's aircraft flies the non-rotating planet "
                              "of the model's agreement; give earth_rate 0")
+        if not isinstance(vehicle, (str, Path)):
+            raise InputError(f"vehicle must be a shipped vehicle's name or a vehicle file's path, got "
+                             f"{type(vehicle).__name__}")
         veh = load_vehicle(vehicle)
         # the vehicle's name as JSBSim's folder and file name only when it is a plain one: a name with a
         # "/" or ".." ("../notes") would write the run's aircraft outside its temporary folder
@@ -200,14 +222,18 @@ class JSBSimPlant:
 
     def start(self, x: Array, delta: Array, md: Array) -> None:
         """Set the state ``x`` (the model's 12), the deflections and the disturbance, and initialise."""
-        for key, value in initial_conditions(np.asarray(x, dtype=float)).items():
+        x = _finite("x", x, NX)
+        for key, value in initial_conditions(x).items():
             self.fdm[key] = float(value)
         self.set_inputs(delta, md)
         if not self.fdm.run_ic():
             raise HGVError("JSBSim refused the initial conditions")
 
     def set_inputs(self, delta: Array, md: Array) -> None:
-        """The deflections [rad] (saturated at :attr:`limits`, the model's signs) and the disturbance [N·m]."""
+        """The deflections [rad] (saturated at :attr:`limits`, the model's signs) and the disturbance [N·m],
+        three finite numbers each (a NaN would fly JSBSim on a NaN surface; a shorter list leave a surface
+        at its previous deflection)."""
+        delta, md = _finite("delta", delta, 3), _finite("md", md, 3)
         for name, d, lim in zip(self.deflections, delta, self.limits):
             self.fdm[name] = float(min(max(float(d), -lim), lim))
         if self.disturbance is None:
@@ -218,8 +244,14 @@ class JSBSimPlant:
             self.fdm[name] = float(m)
 
     def advance(self, duration: float) -> None:
-        """Step JSBSim until ``duration`` [s] more have passed (a whole number of its steps)."""
-        for _ in range(int(round(duration / self.dt))):
+        """Step JSBSim until ``duration`` [s] more have passed: a whole number of its steps, else refused
+        (a rounded count would fly JSBSim for another time than the caller's)."""
+        steps = float(duration) / self.dt if isinstance(duration, (int, float, np.integer, np.floating)) \
+            and not isinstance(duration, (bool, np.bool_)) else math.nan
+        if not (math.isfinite(steps) and steps >= 0 and abs(steps - round(steps)) <= 1e-6 * max(1.0, steps)):
+            raise InputError(f"duration must be a whole number of JSBSim's steps (dt = {self.dt:.6g} s), >= 0, got "
+                             f"{duration!r}")
+        for _ in range(int(round(steps))):
             if not self.fdm.run():
                 raise HGVError(f"JSBSim stopped at t = {self.time():.6g} s")
 

@@ -158,3 +158,59 @@ def test_the_results_compare_by_value_after_a_pickle() -> None:
     assert a == pickle.loads(pickle.dumps(a))
     own = runtime.run_campaign("standard", runs=1, workers=1, overrides=SHORT)  # the model's campaign alike
     assert pickle.loads(pickle.dumps(own)) == own
+
+
+def test_the_plant_s_inputs_are_checked_by_name() -> None:
+    import math
+
+    import numpy as np
+
+    import runtime
+    from model.layout import PLANT_PARAM, PLANT_PARAM_DEFAULT
+    from runtime.errors import InputError
+    from runtime.jsbsim.engine import JSBSimPlant
+
+    zero_mass = list(PLANT_PARAM_DEFAULT)
+    zero_mass[PLANT_PARAM.index("mass_scale")] = 0.0
+    for plant, said in (("abc", "plant must be 23 finite numbers"), ([True] * 23, "plant must be 23"),
+                        (zero_mass, r"mass_scale = 0.0 \(range \[0.1, 10\]\)")):
+        with pytest.raises(InputError, match=said):
+            JSBSimPlant.of("b1", plant)
+    with pytest.raises(InputError, match="vehicle must be"):
+        JSBSimPlant.of(None)  # type: ignore[arg-type]
+    assert JSBSimPlant.of("b1", None, np.float32(0.001)).dt == pytest.approx(0.001)  # a numpy number is a number
+    js = JSBSimPlant.of("b1")
+    x0 = np.asarray(runtime.load_scenario("nominal").x0, dtype=float)
+    with pytest.raises(InputError, match="x must be 12 finite numbers"):
+        js.start(np.full(12, math.nan), np.zeros(3), np.zeros(3))
+    js.start(x0, np.zeros(3), np.zeros(3))
+    for delta, md, said in (([math.nan, 0, 0], [0, 0, 0], "delta must be 3"), ([0.0], [0.0], "delta must be 3"),
+                            ([0, 0, 0], [math.inf, 0, 0], "md must be 3")):
+        with pytest.raises(InputError, match=said):
+            js.set_inputs(delta, md)
+    for duration in (math.nan, -0.02, 0.0213, 0.0004):  # 0.0213 s would have been 26 steps: 0.021667 s
+        with pytest.raises(InputError, match="whole number of JSBSim's steps"):
+            js.advance(duration)
+    assert js.time() == 0.0
+    js.advance(0.02)
+    assert js.time() == pytest.approx(0.02, abs=1e-12)
+
+
+def test_an_agreement_step_that_does_not_divide_the_sample_is_refused(tmp_path: Path,
+                                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    from runtime.cli.main import main
+
+    # 0.015 s: one JSBSim step per 20 ms sample, JSBSim flown 3/4 of the model's time and the difference blamed on it
+    assert main(["jsbsim-agreement", "--case", "held", "--dt", "0.015", "--out", str(tmp_path / "a")]) == 2
+    assert "--dt must divide the 20 ms sample" in capsys.readouterr().err
+    assert not (tmp_path / "a").exists()
+
+
+def test_a_flight_that_never_settles_says_never_not_nan() -> None:
+    import runtime
+    from runtime.api.jsbsim_checks import flight_markdown
+
+    f = runtime.jsbsim_flight("nominal", {"duration_s": 0.2})  # too short for the bank angle to settle
+    assert f.jsbsim.metrics["bank_settling_time_s"] != f.jsbsim.metrics["bank_settling_time_s"]  # NaN
+    md = flight_markdown([f])
+    assert "nan" not in md.lower() and "| never / never |" in md
