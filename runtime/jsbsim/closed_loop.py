@@ -60,10 +60,12 @@ def wrapper_library(lib: Library | None = None) -> Path:
     return path
 
 
-def check_flyable(sc: Scenario) -> None:
+def check_flyable(sc: Scenario, dt: float = LOOP_DT) -> None:
     """Refuse a scenario whose loop JSBSim's is not: sensors, actuators, or plant ramps of its own
-    (what it has named), or the Earth's rotation (the aircraft's planet does not rotate); and refuse
-    it before anything is flown when JSBSim is not installed (:class:`runtime.jsbsim.engine.JSBSimMissing`)."""
+    (what it has named), the Earth's rotation (the aircraft's planet does not rotate), or a period
+    that is not a whole number of JSBSim's steps ``dt`` (the deflections are held for the period);
+    and refuse it before anything is flown when JSBSim is not installed
+    (:class:`runtime.jsbsim.engine.JSBSimMissing`)."""
     from model.layout import LOOP_PARAM_NAMES, PLANT_PARAM
     from runtime.jsbsim.engine import require_jsbsim
 
@@ -76,6 +78,11 @@ def check_flyable(sc: Scenario) -> None:
     if earth != 0.0:
         raise InputError(f"scenario {sc.name!r}: plant.earth_rate = {earth!r}: JSBSim's aircraft flies a non-rotating "
                          "planet; give plant.earth_rate 0")
+    steps = sc.period / dt
+    if abs(steps - round(steps)) > 1e-6 * steps:
+        raise InputError(f"scenario {sc.name!r}: controller_params.period_s = {sc.period!r} s is not a whole number "
+                         f"of JSBSim's steps ({dt:.6g} s, 1/{1 / dt:.6g} s): give a period of whole steps (0.02, 0.01, "
+                         "0.025 s, ...)")
     require_jsbsim()
 
 
@@ -91,7 +98,7 @@ def fly(sc: Scenario, lib: Library, dt: float = LOOP_DT, plant: JSBSimPlant | No
     JSBSim steps (to record what JSBSim computed in them)."""
     from runtime.backend import fsw_binding as fsw
 
-    check_flyable(sc)
+    check_flyable(sc, dt if plant is None else plant.dt)
     js = JSBSimPlant.of(sc.vehicle, sc.plant_params, dt) if plant is None else plant
     ctrl = fsw.Controller(wrapper_library(lib))
     veh = load_vehicle(sc.vehicle)

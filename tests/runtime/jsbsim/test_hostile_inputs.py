@@ -214,3 +214,14 @@ def test_a_flight_that_never_settles_says_never_not_nan() -> None:
     assert f.jsbsim.metrics["bank_settling_time_s"] != f.jsbsim.metrics["bank_settling_time_s"]  # NaN
     md = flight_markdown([f])
     assert "nan" not in md.lower() and "| never / never |" in md
+
+
+def test_a_period_of_no_whole_jsbsim_steps_is_refused_by_name(tmp_path: Path,
+                                                               capsys: pytest.CaptureFixture[str]) -> None:
+    from runtime.cli.main import main
+
+    # 0.0123 s is 14.76 JSBSim steps: rounded, JSBSim flew 0.0125 s a period, beside the model's 0.0123 s
+    assert main(["jsbsim-fly", "--set", "duration_s=1.23", "--set", "controller_params.period_s=0.0123",
+                 "--out", str(tmp_path / "f")]) == 2
+    assert "controller_params.period_s = 0.0123 s is not a whole number of JSBSim's steps" in capsys.readouterr().err
+    assert not (tmp_path / "f").exists()
