@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -48,6 +48,10 @@ INTEGRATORS = {
     "ab5": {"rate/rotational": "ab5", "rate/translational": "ab5", "position/rotational": "ab5",
             "position/translational": "ab5"},
 }
+
+
+#: The states JSBSim gives wrapped and the model integrates continuously: γV, σ and λ.
+CONTINUED = (IDX["gammaV"], IDX["sigma"], IDX["lambda"])
 
 
 class JSBSimMissing(HGVError):
@@ -154,6 +158,8 @@ class JSBSimPlant:
     root: Path = AIRCRAFT
     deflections: tuple[str, str, str] = DEFLECTIONS
     disturbance: tuple[str, str, str] | None = DISTURBANCE
+    #: The last angles read (γV, σ, λ), from which :meth:`state` continues them (None before :meth:`start`).
+    _angles: dict[int, float] | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.integrators not in INTEGRATORS:
@@ -223,6 +229,7 @@ class JSBSimPlant:
     def start(self, x: Array, delta: Array, md: Array) -> None:
         """Set the state ``x`` (the model's 12), the deflections and the disturbance, and initialise."""
         x = _finite("x", x, NX)
+        self._angles = {i: float(x[i]) for i in CONTINUED}
         for key, value in initial_conditions(x).items():
             self.fdm[key] = float(value)
         self.set_inputs(delta, md)
@@ -274,6 +281,11 @@ class JSBSimPlant:
         x[IDX["gammaV"]], x[IDX["beta"]], x[IDX["alpha"]] = gv, beta, alpha
         x[IDX["wx1"]], x[IDX["wy1"]], x[IDX["wz1"]] = f["velocities/p-rad_sec"], -f["velocities/r-rad_sec"], \
             f["velocities/q-rad_sec"]
+        if self._angles is not None:  # JSBSim's angles are wrapped (γV in ±180°, the track in 0…360°): the
+            for i, last in self._angles.items():  # model's are continuous, so each is taken nearest its last value
+                if math.isfinite(x[i]):
+                    x[i] = last + math.remainder(x[i] - last, 2.0 * math.pi)
+                    self._angles[i] = float(x[i])
         return x
 
     def loads(self) -> dict[str, Array]:

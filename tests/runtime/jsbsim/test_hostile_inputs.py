@@ -225,3 +225,25 @@ def test_a_period_of_no_whole_jsbsim_steps_is_refused_by_name(tmp_path: Path,
                  "--out", str(tmp_path / "f")]) == 2
     assert "controller_params.period_s = 0.0123 s is not a whole number of JSBSim's steps" in capsys.readouterr().err
     assert not (tmp_path / "f").exists()
+
+
+def test_jsbsim_s_bank_angle_is_continued_past_180_degrees_as_the_model_s() -> None:
+    import numpy as np
+
+    import runtime
+    from model.layout import IDX
+    from runtime.jsbsim.engine import JSBSimPlant
+
+    x0 = np.asarray(runtime.load_scenario("nominal").x0, dtype=float)
+    x0[IDX["gammaV"]], x0[IDX["wx1"]] = np.radians(179.9), 0.5  # rolling through 180°
+    js = JSBSimPlant.of("b1")
+    js.start(x0, np.zeros(3), np.zeros(3))
+    assert js.state()[IDX["gammaV"]] == pytest.approx(x0[IDX["gammaV"]], abs=1e-9)
+    js.advance(0.1)
+    assert np.degrees(js.state()[IDX["gammaV"]]) == pytest.approx(179.9 + np.degrees(0.05), abs=0.5)  # not -177°
+    # a bank command near 180° flown on both: JSBSim's wrapped angle turned the wrapper's controller the other way
+    f = runtime.jsbsim_flight("nominal", {"duration_s": 6.0, "initial.gammaV_deg": 150.0, "command.gammaV_deg": 179.5,
+                                          "disturbance.moment_N_m": [0, 0, 0]})
+    assert np.degrees(f.model.result.x[:, IDX["gammaV"]]).max() > 180.0
+    assert max(f.attitude_difference_deg) < 0.01, f.attitude_difference_deg
+    assert f.jsbsim.metrics["status"] == f.model.metrics["status"] == "ok"
