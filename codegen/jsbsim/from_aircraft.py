@@ -385,6 +385,11 @@ def build(name: str = "X15", altitude: float = ALTITUDE_M, alpha_deg: Sequence[f
     airframe = AIRCRAFT.get(name)
     if airframe is None:
         raise AircraftError(f"aircraft must be one of {sorted(AIRCRAFT)}, got {name!r}")
+    from model.atmosphere import Z_TOP
+
+    if isinstance(altitude, bool) or not isinstance(altitude, (int, float)) or not 0.0 <= altitude <= Z_TOP:
+        raise AircraftError(f"altitude must be a number of metres inside the atmosphere, 0 <= altitude <= "
+                            f"{Z_TOP:.0f}, got {altitude!r}")
     src = shipped_file(name)
     raw = src.read_bytes()
     text = raw.decode("utf-8")
@@ -529,13 +534,26 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--altitude-m", type=float, default=ALTITUDE_M, help=f"altitude of the evaluation [m] "
                     f"(default {ALTITUDE_M:g})")
     args = ap.parse_args(argv)
+    from model.atmosphere import Z_TOP
+
+    if args.out.is_dir():
+        print(f"error: --out {args.out} is a folder: give the vehicle file to write", file=sys.stderr)
+        return 2
+    if not 0.0 <= args.altitude_m <= Z_TOP:  # NaN too: JSBSim's tables would be read at no altitude
+        print(f"error: --altitude-m must be inside the atmosphere, 0 <= --altitude-m <= {Z_TOP:.0f}, got "
+              f"{args.altitude_m!r}", file=sys.stderr)
+        return 2
     try:
         built = build(args.aircraft, args.altitude_m)
     except AircraftError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(built.text, encoding="utf-8")
+    try:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(built.text, encoding="utf-8")
+    except OSError as exc:
+        print(f"error: --out {args.out}: cannot write it: {exc.strerror or exc}", file=sys.stderr)
+        return 1
     print(args.out)
     return 0
 

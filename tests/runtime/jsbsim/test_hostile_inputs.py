@@ -247,3 +247,16 @@ def test_jsbsim_s_bank_angle_is_continued_past_180_degrees_as_the_model_s() -> N
     assert np.degrees(f.model.result.x[:, IDX["gammaV"]]).max() > 180.0
     assert max(f.attitude_difference_deg) < 0.01, f.attitude_difference_deg
     assert f.jsbsim.metrics["status"] == f.model.metrics["status"] == "ok"
+
+
+def test_from_aircraft_refuses_an_altitude_outside_the_atmosphere_and_a_folder(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from codegen.jsbsim.from_aircraft import main
+
+    for args, said in ((["--altitude-m", "nan"], "--altitude-m must be inside the atmosphere"),
+                       (["--altitude-m", "-5"], "--altitude-m must be inside the atmosphere"),
+                       ([], "is a folder")):
+        out = tmp_path if not args else tmp_path / "x15.toml"
+        assert main(["X15", *args, "--out", str(out)]) == 2, args
+        assert said in capsys.readouterr().err, args
+    assert not any(tmp_path.iterdir())
