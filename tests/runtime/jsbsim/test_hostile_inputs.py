@@ -260,3 +260,18 @@ def test_from_aircraft_refuses_an_altitude_outside_the_atmosphere_and_a_folder(
         assert main(["X15", *args, "--out", str(out)]) == 2, args
         assert said in capsys.readouterr().err, args
     assert not any(tmp_path.iterdir())
+
+
+def test_ctrl_c_during_a_jsbsim_campaign_says_that_its_runs_are_not_kept(tmp_path: Path,
+                                                                          monkeypatch: pytest.MonkeyPatch,
+                                                                          capsys: pytest.CaptureFixture[str]) -> None:
+    from runtime.cli.main import main
+    from runtime.jsbsim import campaign as jc
+
+    def interrupted(*args: object, **kw: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(jc, "campaign", interrupted)
+    assert main(["jsbsim-campaign", "--runs", "1", "--out", str(tmp_path / "c")]) == 130
+    assert "none of this campaign's runs is kept" in capsys.readouterr().err
+    assert not (tmp_path / "c").exists()
