@@ -404,6 +404,7 @@ def _campaign(spec: str | Path, runs: int, controller: str, seed: int | None, wo
                          f"{type(spec).__name__}")
     from runtime.campaign import spec as cs
 
+    runs, seed, workers = _numbers(runs, seed, workers)  # numpy's integers taken as integers, as run_campaign's
     check_engine(workers, None, "" if names["workers"] == "workers" else "--")
     if not isinstance(controller, str):
         raise InputError(f"{names['controller']} must be a controller's name, got {type(controller).__name__}")

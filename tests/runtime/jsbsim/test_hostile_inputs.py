@@ -275,3 +275,16 @@ def test_ctrl_c_during_a_jsbsim_campaign_says_that_its_runs_are_not_kept(tmp_pat
     assert main(["jsbsim-campaign", "--runs", "1", "--out", str(tmp_path / "c")]) == 130
     assert "none of this campaign's runs is kept" in capsys.readouterr().err
     assert not (tmp_path / "c").exists()
+
+
+def test_numpy_integers_are_integers_to_jsbsim_campaign(tmp_path: Path) -> None:
+    import json
+
+    import numpy as np
+
+    import runtime
+
+    c = runtime.jsbsim_campaign(runs=np.int64(1), seed=np.int64(3), workers=np.int64(1),
+                                overrides={"duration_s": np.float64(0.2)}, out=tmp_path / "c")
+    assert c.runs == 1 and type(c.runs) is int
+    assert json.loads((tmp_path / "c" / "summary.json").read_text())["seed"] == 3
