@@ -49,6 +49,7 @@ def fly_pair(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index
     from runtime.sim import scenario as scn
     from runtime.sim.metrics import compute
 
+    unchanged(spec)
     model = runner.run_one(spec, base, values, index, controller)
     row: dict[str, Any] = {"run": index, **{d.column: model[d.column] for d in spec.dispersions}}
     row.update(_plant_columns("model", None if model["error"] else bool(model["passed"]),
@@ -68,7 +69,26 @@ def fly_pair(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index
     except Exception as exc:  # a run never stops the campaign: its row says why
         row.update(_plant_columns("jsbsim", None, -math.inf, f"{runner.ERROR_STATUS}{type(exc).__name__}: {exc}",
                                   None))
+    unchanged(spec)
     return row
+
+
+def unchanged(spec: CampaignSpec) -> None:
+    """Refuse (a :class:`runtime.campaign.spec.SpecError`) a run whose spec, base scenario or vehicle
+    file no longer reads as the campaign began with (``spec.pinned``): a file edited while the runs
+    flew would mix two vehicles in one table, the later runs of both plants flying the new one."""
+    from runtime.campaign.spec import SpecError
+
+    try:
+        runner.check_unchanged(spec)
+    except SpecError:
+        try:
+            vehicle = f" or its vehicle file {runner.base_scenario(spec).vehicle}"
+        except InputError:
+            vehicle = " or its vehicle file"
+        raise SpecError(f"{spec.source}: its base scenario {spec.scenario_path()}{vehicle} changed while the runs "
+                        "flew: no run flies content other than the campaign began with, and none is written; put the "
+                        "file back, or fly the new content again") from None
 
 
 def check(spec: CampaignSpec) -> None:
@@ -96,6 +116,9 @@ def campaign(spec: CampaignSpec, controller: str = "neso", workers: int | None =
     if controller not in spec.controllers:  # the API and the command line say it by their names first
         raise InputError(f"controller must be one of the spec's {list(spec.controllers)}, got {controller!r}")
     check(spec)
+    import dataclasses
+
+    spec = dataclasses.replace(spec, pinned=spec.digest)  # every run flies these files' content or none
     from runtime.campaign.runner import spec_library
     from runtime.jsbsim.closed_loop import wrapper_library
 

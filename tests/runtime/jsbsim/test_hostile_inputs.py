@@ -288,3 +288,21 @@ def test_numpy_integers_are_integers_to_jsbsim_campaign(tmp_path: Path) -> None:
                                 overrides={"duration_s": np.float64(0.2)}, out=tmp_path / "c")
     assert c.runs == 1 and type(c.runs) is int
     assert json.loads((tmp_path / "c" / "summary.json").read_text())["seed"] == 3
+
+
+def test_a_vehicle_file_edited_while_a_jsbsim_campaign_flies_stops_it_by_name(tmp_path: Path) -> None:
+    from runtime.api.jsbsim_checks import _campaign
+    from runtime.campaign.spec import SpecError
+
+    veh = tmp_path / "mine.toml"
+    veh.write_text(B1, encoding="utf-8")
+
+    def edit(done: int, total: int) -> None:  # after the first run: the later ones would fly a heavier vehicle
+        if done == 1:
+            veh.write_text(B1.replace("mass_kg = 907.185", "mass_kg = 1800.0", 1), encoding="utf-8")
+
+    names = {n: n for n in ("spec", "runs", "controller", "seed", "workers", "out", "overrides")}
+    with pytest.raises(SpecError, match="changed while the runs flew"):
+        _campaign("standard", 3, "neso", None, 1, tmp_path / "c", {"duration_s": 0.2, "vehicle": str(veh)}, edit,
+                  names)
+    assert not (tmp_path / "c").exists()
