@@ -109,8 +109,7 @@ def _model_run(vehicle: str, case: Case, density_scale: float = 1.0, substeps: i
 
 def _jsbsim_run(vehicle: str, case: Case, dt: float) -> tuple[Array, float]:
     """JSBSim's states at the model's samples, and its density ratio to the model's at the start."""
-    veh = load_vehicle(vehicle)
-    js = JSBSimPlant(veh.name.lower(), veh.deflection_max, dt=dt)
+    js = JSBSimPlant.of(vehicle, None, dt)  # the vehicle file as it reads now, not a committed aircraft gone stale
     n = int(round(case.duration / SAMPLE_S))
     js.start(case.x0, case.schedule.at(0.0), case.md)
     rho_ratio = _density_ratio(js, float(case.x0[IDX["H"]]))

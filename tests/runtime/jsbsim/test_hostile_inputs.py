@@ -306,3 +306,22 @@ def test_a_vehicle_file_edited_while_a_jsbsim_campaign_flies_stops_it_by_name(tm
         _campaign("standard", 3, "neso", None, 1, tmp_path / "c", {"duration_s": 0.2, "vehicle": str(veh)}, edit,
                   names)
     assert not (tmp_path / "c").exists()
+
+
+def test_the_agreement_flies_the_vehicle_file_as_it_reads_not_a_stale_committed_aircraft(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    import numpy as np
+
+    from codegen.jsbsim import aircraft
+    from runtime.jsbsim import agreement as ag
+
+    case = next(c for c in ag.cases() if c.name == "doublet-elevator")
+    before = ag._jsbsim_run("b1", case, ag.JSBSIM_DT)[0]
+    written = aircraft.aircraft_xml
+
+    def heavier(veh: object, scales: object = None) -> str:  # the vehicle file now reads otherwise than committed
+        return written(veh, {**(scales or {}), "mass_scale": 2.0})  # type: ignore[arg-type, dict-item]
+
+    monkeypatch.setattr(aircraft, "aircraft_xml", heavier)
+    after = ag._jsbsim_run("b1", case, ag.JSBSIM_DT)[0]
+    assert np.abs(after - before).max() > 1e-6  # JSBSim flew the vehicle as it reads, not the committed file
