@@ -41,7 +41,7 @@ from model.layout import ATTITUDE, IDX, NX, PLANT_PARAM, PLANT_PARAM_DEFAULT, RA
 from model.units import RAD2DEG
 from model.vehicle import Vehicle, load_vehicle
 from runtime.backend.selection import library_for
-from runtime.errors import InputError
+from runtime.errors import HGVError, InputError
 from runtime.jsbsim.engine import FT, LBF, JSBSimPlant
 from runtime.paths import build_dir
 from runtime.sim import values
@@ -232,12 +232,34 @@ def fly_case(case: str, scenario: Path, controller: str) -> dict[str, Any]:
     }
 
 
+def check_source(name: str) -> None:
+    """Raise :class:`runtime.errors.HGVError` when the installed JSBSim's aircraft ``name`` is not the
+    file its vehicle file was built from (the sha256 its header records): JSBSim would fly another
+    airframe than the controller's nominal model describes, and their difference would read as the
+    model's error."""
+    import hashlib
+    import re
+
+    from codegen.jsbsim.from_aircraft import jsbsim_module, shipped_file
+
+    header = VEHICLE_FILE[name].read_text(encoding="utf-8")
+    m = re.search(r"# Source: (jsbsim \S+) aircraft/\S+, sha256 ([0-9a-f]{64})", header)
+    src = shipped_file(name)
+    got = hashlib.sha256(src.read_bytes()).hexdigest() if src.is_file() else "(no such file)"
+    if m is None or got != m.group(2):
+        built = f"{m.group(1)}'s, sha256 {m.group(2)}" if m else "another"
+        raise HGVError(f"the installed JSBSim {jsbsim_module().__version__}'s {src} (sha256 {got}) is not the aircraft "
+                       f"{VEHICLE_FILE[name].name} was built from ({built}): install that JSBSim, or build the "
+                       f"vehicle file again (python -m codegen.jsbsim.from_aircraft {name} --out FILE)")
+
+
 def airframe_flight(name: str = "X15", cases: tuple[str, ...] | None = None) -> dict[str, Any]:
     """Every case of :data:`CASES` of aircraft ``name`` (or those named in ``cases``): per case
     :func:`fly_case`'s result; with the vehicle file's identity, its deflection limits and its
     header's residuals."""
     if name not in AIRCRAFT:
         raise InputError(f"aircraft must be one of {list(AIRCRAFT)}, got {name!r}")
+    check_source(name)
     veh = load_vehicle(VEHICLE_FILE[name])
     header = [ln[1:].strip() for ln in VEHICLE_FILE[name].read_text(encoding="utf-8").splitlines()
               if ln.startswith("#   ")]

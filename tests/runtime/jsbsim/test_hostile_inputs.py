@@ -325,3 +325,18 @@ def test_the_agreement_flies_the_vehicle_file_as_it_reads_not_a_stale_committed_
     monkeypatch.setattr(aircraft, "aircraft_xml", heavier)
     after = ag._jsbsim_run("b1", case, ag.JSBSIM_DT)[0]
     assert np.abs(after - before).max() > 1e-6  # JSBSim flew the vehicle as it reads, not the committed file
+
+
+def test_an_x15_other_than_the_one_its_vehicle_file_was_built_from_is_refused(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    from codegen.jsbsim import from_aircraft
+    from runtime.cli.main import main
+
+    shipped = from_aircraft.shipped_file("X15")
+    other = tmp_path / "X15.xml"  # another JSBSim's X-15: its bytes not the ones recorded
+    other.write_text(shipped.read_text(encoding="utf-8").replace("</fdm_config>", "<!-- 1.3.4 -->\n</fdm_config>"),
+                     encoding="utf-8")
+    monkeypatch.setattr(from_aircraft, "shipped_file", lambda name: other)
+    assert main(["jsbsim-airframe", "--case", "manoeuvre", "--out", str(tmp_path / "a")]) == 1
+    assert "is not the aircraft x15.toml was built from (jsbsim 1.3.3's" in capsys.readouterr().err
+    assert not (tmp_path / "a").exists()
