@@ -160,7 +160,7 @@ def aircraft_xml(veh: Vehicle, scales: Mapping[str, float] | None = None) -> str
     j = veh.inertia
     out = [
         '<?xml version="1.0"?>',
-        f'<fdm_config name="{escape(veh.name)}" version="2.0" release="ALPHA">',
+        f'<fdm_config name="{escape(veh.name, {chr(34): "&quot;"})}" version="2.0" release="ALPHA">',  # an attribute
         "  <fileheader>",
         "    <author>written by codegen.jsbsim from the vehicle file; do not edit</author>",
         f"    <description>{escape(veh.description)}</description>",

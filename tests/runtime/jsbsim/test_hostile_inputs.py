@@ -340,3 +340,16 @@ def test_an_x15_other_than_the_one_its_vehicle_file_was_built_from_is_refused(
     assert main(["jsbsim-airframe", "--case", "manoeuvre", "--out", str(tmp_path / "a")]) == 1
     assert "is not the aircraft x15.toml was built from (jsbsim 1.3.3's" in capsys.readouterr().err
     assert not (tmp_path / "a").exists()
+
+
+def test_a_vehicle_name_with_quotes_and_markup_makes_a_well_formed_aircraft(tmp_path: Path) -> None:
+    import xml.etree.ElementTree as ET
+
+    from codegen.jsbsim.aircraft import aircraft_xml
+    from model.vehicle import load_vehicle
+    from runtime.jsbsim.engine import JSBSimPlant
+
+    path = tmp_path / "mine.toml"
+    path.write_text(B1.replace('name = "B1"', 'name = "B1 \\"q\\" & <x>"', 1), encoding="utf-8")
+    assert ET.fromstring(aircraft_xml(load_vehicle(path))).get("name") == 'B1 "q" & <x>'
+    JSBSimPlant.of(path)  # JSBSim loads it (it raised its own XML parse error)
