@@ -16,6 +16,7 @@ from runtime.api._common import _given_folder, _numbers
 from runtime.api.flights import Flight
 from runtime.display import Shown
 from runtime.errors import InputError
+from runtime.sim import values
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -45,6 +46,8 @@ class JSBSimAgreement(Shown):
     raw : dict
         The ``agreement.json`` content.
     """
+
+    __eq__ = values.fields_equal  # its arrays, tables and undefined (NaN) metrics compared by value
 
     vehicle: str
     jsbsim_dt_s: float
@@ -99,7 +102,8 @@ def jsbsim_agreement(out: str | Path | None = None, cases: Sequence[str] | None 
         The cases flown (default: all: ``held``, ``step-<surface>``, ``doublet-<surface>``,
         ``replay-nominal``).
     dt : float, optional
-        JSBSim's step [s], 1e-5 <= dt <= 0.02 (default 1/4800 s).
+        JSBSim's step [s], 1e-5 <= dt <= 0.02, a whole number of them in the 20 ms sample (default
+        1/4800 s).
 
     Returns
     -------
@@ -123,6 +127,10 @@ def _agreement(out: str | Path | None, cases: Sequence[str] | None, dt: float | 
     if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not 1e-5 <= dt <= 0.02:
         raise InputError(f"{names['dt']} must be a number of seconds, 1e-5 <= {names['dt']} <= 0.02 (100 kHz to "
                          f"50 Hz), got {dt!r}")
+    steps = ag.SAMPLE_S / float(dt)  # JSBSim is read at the model's samples: a whole number of its steps each
+    if abs(steps - round(steps)) > 1e-6 * steps:
+        raise InputError(f"{names['dt']} must divide the {ag.SAMPLE_S * 1000:g} ms sample into whole steps (1/4800, "
+                         f"1/1200 s, ...), got {dt!r}: {steps:.6g} steps")
     known = list(ag.CASE_NAMES)
     if cases is not None:
         if isinstance(cases, str) or not isinstance(cases, (list, tuple)) or not cases \
@@ -158,6 +166,8 @@ class JSBSimFlight(Shown):
     out : Path or None
         The folder of ``flight.json``, ``flight.md``, ``timeseries_jsbsim.csv`` and the figure.
     """
+
+    __eq__ = values.fields_equal  # its arrays, tables and undefined (NaN) metrics compared by value
 
     model: Flight
     jsbsim: Flight
@@ -248,10 +258,14 @@ def flight_markdown(flights: Sequence[JSBSimFlight]) -> str:
     def three(v: Sequence[Any]) -> str:
         return " / ".join("–" if x is None or x != x else f"{x:.3g}" for x in v)
 
+    def settling(x: Any) -> str:  # undefined: the bank angle never settled in the run
+        return "never" if x is None or x != x else f"{x:.3g}"
+
     rows = [f"| {f.model.scenario.name} | {three(f.attitude_difference_deg)} | "
             f"{three(f.jsbsim.metrics['steady_state_error_deg'])} | "
             f"{three(f.model.metrics['steady_state_error_deg'])} | "
-            f"{f.jsbsim.metrics['bank_settling_time_s']:.3g} / {f.model.metrics['bank_settling_time_s']:.3g} | "
+            f"{settling(f.jsbsim.metrics['bank_settling_time_s'])} / "
+            f"{settling(f.model.metrics['bank_settling_time_s'])} | "
             f"{three(f.jsbsim.metrics['max_deflection_deg'])} | {three(f.model.metrics['max_deflection_deg'])} |"
             for f in flights]
     return "\n".join(["| scenario | attitude difference, largest [deg] | steady-state error on JSBSim [deg] | "
@@ -283,6 +297,8 @@ class JSBSimCampaign(Shown):
     out : Path or None
         The folder of ``runs.csv``, ``summary.json``, ``summary.md`` and ``robustness.png``.
     """
+
+    __eq__ = values.fields_equal  # its arrays, tables and undefined (NaN) metrics compared by value
 
     spec: str
     runs: int
@@ -352,6 +368,11 @@ def jsbsim_campaign(spec: str | Path = "standard", runs: int = 200, controller: 
     -------
     JSBSimCampaign
 
+    Warns
+    -----
+    RunsRaisedWarning
+        Per plant on which runs raised (their ``status`` in ``table``; counted in no rate).
+
     Examples
     --------
     >>> c = runtime.jsbsim_campaign("standard", runs=4)  # doctest: +SKIP
@@ -364,12 +385,18 @@ def jsbsim_campaign(spec: str | Path = "standard", runs: int = 200, controller: 
 
 def _campaign(spec: str | Path, runs: int, controller: str, seed: int | None, workers: int | None,
               out: str | Path | None, overrides: Mapping[str, Any] | None, progress: Any,
-              names: dict[str, str]) -> JSBSimCampaign:
-    """:func:`jsbsim_campaign`, its messages naming the arguments by ``names``."""
+              names: dict[str, str], warn_raised: bool = True) -> JSBSimCampaign:
+    """:func:`jsbsim_campaign`, its messages naming the arguments by ``names``; runs that raised
+    said by a :class:`runtime.errors.RunsRaisedWarning` per plant (``warn_raised``: the command
+    line says them on stderr and in its exit status instead)."""
+    import warnings
+    from contextlib import nullcontext
+
     import pandas as pd
 
     from runtime.api._common import _spec
-    from runtime.campaign.engine import check_engine
+    from runtime.campaign.engine import check_engine, folder_lock
+    from runtime.errors import RunsRaisedWarning
     from runtime.jsbsim import campaign as jc
 
     if isinstance(spec, bool) or not isinstance(spec, (str, Path)):
@@ -377,13 +404,18 @@ def _campaign(spec: str | Path, runs: int, controller: str, seed: int | None, wo
                          f"{type(spec).__name__}")
     from runtime.campaign import spec as cs
 
+    runs, seed, workers = _numbers(runs, seed, workers)  # numpy's integers taken as integers, as run_campaign's
     check_engine(workers, None, "" if names["workers"] == "workers" else "--")
     if not isinstance(controller, str):
         raise InputError(f"{names['controller']} must be a controller's name, got {type(controller).__name__}")
     ov = _numbers(overrides)
     s = _spec(spec, None, overrides=ov) if ov is not None else _spec(spec, None)
     s = cs.with_runs(cs.with_seed(s, seed, names["seed"]), runs, names["runs"])
-    with _given_folder(out, names["out"], "jsbsim-campaign") as folder:
+    if controller not in s.controllers:
+        raise InputError(f"{names['controller']} must be one of the spec's {list(s.controllers)}, got {controller!r}")
+    # the folder held from the first run to the last file, as a campaign's (another writer refused by name)
+    with _given_folder(out, names["out"], "jsbsim-campaign") as folder, \
+            (nullcontext() if folder is None else folder_lock(folder)):
         res = jc.campaign(s, controller, workers, progress)
         table = pd.DataFrame(res["rows"])
         if folder is not None:
@@ -393,4 +425,10 @@ def _campaign(spec: str | Path, runs: int, controller: str, seed: int | None, wo
         got = JSBSimCampaign(res["spec"], res["runs"], controller, res["summary"], table, folder)
         if folder is not None:
             got.plot().savefig(folder / "robustness.png", dpi=100)
+    if warn_raised:
+        for plant, name in (("model", "the model's plant"), ("jsbsim", "JSBSim")):
+            p = res["summary"][plant]
+            if p["raised"]:
+                warnings.warn(f"{p['raised']} of {res['runs']} runs raised on {name} (their {plant}_status in table); "
+                              "counted in no rate", RunsRaisedWarning, stacklevel=3)
     return got

@@ -44,6 +44,8 @@ INTERRUPTED = {
     "rate-sweep": "each duration's campaign keeps every finished batch; the same command resumes it",
     "variants": "each variant's campaign keeps every finished batch; the same command resumes it",
     "rare-event": "no estimate is written (rare_event.json and failures/ in --out are left as they were)",
+    "jsbsim-campaign": "its files are written once every run has flown on both plants: none of this campaign's "
+                       "runs is kept (what --out held is left as it was)",
 }
 
 
@@ -135,7 +137,8 @@ def main(argv: list[str] | None = None) -> int:
         validation.remove_if_empty(created)
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except HGVError as exc:
+    except HGVError as exc:  # a failure (JSBSim missing, a library that does not build): a folder it made empty goes
+        validation.remove_if_empty(created)
         print(f"error: {exc}", file=sys.stderr)
         return 1
     except OSError as exc:

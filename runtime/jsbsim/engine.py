@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from model import frames
-from model.layout import IDX, NX, PLANT_PARAM, PLANT_PARAM_DEFAULT
+from model.layout import IDX, NX, PLANT_PARAM, PLANT_PARAM_DEFAULT, PLANT_PARAM_RANGE
 from runtime.errors import HGVError, InputError
 from runtime.paths import GENERATED
 
@@ -50,6 +50,10 @@ INTEGRATORS = {
 }
 
 
+#: The states JSBSim gives wrapped and the model integrates continuously: γV, σ and λ.
+CONTINUED = (IDX["gammaV"], IDX["sigma"], IDX["lambda"])
+
+
 class JSBSimMissing(HGVError):
     """JSBSim is not installed: ``pip install .[jsbsim]``."""
 
@@ -60,6 +64,12 @@ def _jsbsim() -> Any:
     except ImportError:
         raise JSBSimMissing("JSBSim is not installed: pip install '.[jsbsim]' (or pip install jsbsim)") from None
     return jsbsim
+
+
+def require_jsbsim() -> None:
+    """Raise :class:`JSBSimMissing` when JSBSim cannot be imported: a command that needs it says so
+    before it flies anything."""
+    _jsbsim()
 
 
 def _quiet_exec(jsbsim: Any) -> Any:
@@ -100,6 +110,17 @@ def _frames() -> tuple[ca.Function, ca.Function]:
     return _FRAMES
 
 
+def _finite(name: str, value: Any, n: int) -> Array:
+    """``value`` as ``n`` finite floats, or InputError naming ``name``."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be {n} finite numbers, got {value!r}") from None
+    if a.shape != (n,) or not np.all(np.isfinite(a)):
+        raise InputError(f"{name} must be {n} finite numbers, got {a.tolist()!r}")
+    return a
+
+
 def initial_conditions(x: Array) -> dict[str, float]:
     """JSBSim's initial-condition properties of the model's state ``x`` (12, SI and rad): position,
     body velocity (u, v, w in JSBSim's body axes), body Euler angles (JSBSim's ψ, θ, φ from the
@@ -137,12 +158,16 @@ class JSBSimPlant:
     root: Path = AIRCRAFT
     deflections: tuple[str, str, str] = DEFLECTIONS
     disturbance: tuple[str, str, str] | None = DISTURBANCE
+    #: The last angles read (γV, σ, λ), from which :meth:`state` continues them (None before :meth:`start`).
+    _angles: dict[int, float] | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.integrators not in INTEGRATORS:
             raise InputError(f"integrators must be one of {list(INTEGRATORS)}, got {self.integrators!r}")
-        if not (isinstance(self.dt, float) and 1e-5 <= self.dt <= 0.02):
-            raise InputError(f"dt must satisfy 1e-5 <= dt <= 0.02 s, got {self.dt!r}")
+        if isinstance(self.dt, (bool, np.bool_)) or not isinstance(self.dt, (int, float, np.integer, np.floating)) \
+                or not 1e-5 <= float(self.dt) <= 0.02:
+            raise InputError(f"dt must be a number of seconds, 1e-5 <= dt <= 0.02, got {self.dt!r}")
+        self.dt = float(self.dt)
         self.fdm = _quiet_exec(_jsbsim())
         self.fdm.set_debug_level(0)
         self.fdm.set_aircraft_path(str(self.root))
@@ -164,19 +189,30 @@ class JSBSimPlant:
         aircraft file JSBSim loads (it reads them from the file only), written for the run into a
         temporary folder, as is the aircraft of a vehicle that has none committed. A non-zero
         ``earth_rate`` is refused: the aircraft's planet does not rotate (the agreement's)."""
-        from codegen.jsbsim.aircraft import FILE_PARAMS, PLANT_PROPERTIES, aircraft_xml
+        from codegen.jsbsim.aircraft import AIRCRAFT_NAME, FILE_PARAMS, PLANT_PROPERTIES, aircraft_xml
         from model.vehicle import load_vehicle
 
-        p = np.asarray(PLANT_PARAM_DEFAULT if plant is None else plant, dtype=float)
-        if p.shape != (len(PLANT_PARAM),) or not np.all(np.isfinite(p)):
-            raise InputError(f"plant must be {len(PLANT_PARAM)} finite plant parameters (model.layout.PLANT_PARAM), "
-                             f"got shape {p.shape}")
+        raw = np.asarray(PLANT_PARAM_DEFAULT if plant is None else plant)
+        if raw.dtype.kind not in "iuf" or raw.shape != (len(PLANT_PARAM),) or not np.all(np.isfinite(raw)):
+            raise InputError(f"plant must be {len(PLANT_PARAM)} finite numbers, the plant parameters "
+                             f"(model.layout.PLANT_PARAM), got {raw.dtype} of shape {raw.shape}")
+        p = raw.astype(float)
+        outside = [f"{n} = {v!r} (range [{lo:g}, {hi:g}])" for n, v, (lo, hi) in zip(PLANT_PARAM, p.tolist(),
+                                                                                     PLANT_PARAM_RANGE)
+                   if not lo <= v <= hi and n != "earth_rate"]
+        if outside:
+            raise InputError(f"plant: {'; '.join(outside)}")
         values = dict(zip(PLANT_PARAM, p.tolist()))
         if values["earth_rate"] != 0.0:
             raise InputError(f"earth_rate = {values['earth_rate']!r}: JSBSim's aircraft flies the non-rotating planet "
                              "of the model's agreement; give earth_rate 0")
+        if not isinstance(vehicle, (str, Path)):
+            raise InputError(f"vehicle must be a shipped vehicle's name or a vehicle file's path, got "
+                             f"{type(vehicle).__name__}")
         veh = load_vehicle(vehicle)
-        name = veh.name.lower()
+        # the vehicle's name as JSBSim's folder and file name only when it is a plain one: a name with a
+        # "/" or ".." ("../notes") would write the run's aircraft outside its temporary folder
+        name = veh.name.lower() if AIRCRAFT_NAME.fullmatch(veh.name.lower()) else "vehicle"
         text = aircraft_xml(veh, {k: values[k] for k in FILE_PARAMS})
         committed = AIRCRAFT / name / f"{name}.xml"
         if committed.is_file() and committed.read_text(encoding="utf-8") == text:
@@ -192,14 +228,19 @@ class JSBSimPlant:
 
     def start(self, x: Array, delta: Array, md: Array) -> None:
         """Set the state ``x`` (the model's 12), the deflections and the disturbance, and initialise."""
-        for key, value in initial_conditions(np.asarray(x, dtype=float)).items():
+        x = _finite("x", x, NX)
+        self._angles = {i: float(x[i]) for i in CONTINUED}
+        for key, value in initial_conditions(x).items():
             self.fdm[key] = float(value)
         self.set_inputs(delta, md)
         if not self.fdm.run_ic():
             raise HGVError("JSBSim refused the initial conditions")
 
     def set_inputs(self, delta: Array, md: Array) -> None:
-        """The deflections [rad] (saturated at :attr:`limits`, the model's signs) and the disturbance [N·m]."""
+        """The deflections [rad] (saturated at :attr:`limits`, the model's signs) and the disturbance [N·m],
+        three finite numbers each (a NaN would fly JSBSim on a NaN surface; a shorter list leave a surface
+        at its previous deflection)."""
+        delta, md = _finite("delta", delta, 3), _finite("md", md, 3)
         for name, d, lim in zip(self.deflections, delta, self.limits):
             self.fdm[name] = float(min(max(float(d), -lim), lim))
         if self.disturbance is None:
@@ -210,8 +251,14 @@ class JSBSimPlant:
             self.fdm[name] = float(m)
 
     def advance(self, duration: float) -> None:
-        """Step JSBSim until ``duration`` [s] more have passed (a whole number of its steps)."""
-        for _ in range(int(round(duration / self.dt))):
+        """Step JSBSim until ``duration`` [s] more have passed: a whole number of its steps, else refused
+        (a rounded count would fly JSBSim for another time than the caller's)."""
+        steps = float(duration) / self.dt if isinstance(duration, (int, float, np.integer, np.floating)) \
+            and not isinstance(duration, (bool, np.bool_)) else math.nan
+        if not (math.isfinite(steps) and steps >= 0 and abs(steps - round(steps)) <= 1e-6 * max(1.0, steps)):
+            raise InputError(f"duration must be a whole number of JSBSim's steps (dt = {self.dt:.6g} s), >= 0, got "
+                             f"{duration!r}")
+        for _ in range(int(round(steps))):
             if not self.fdm.run():
                 raise HGVError(f"JSBSim stopped at t = {self.time():.6g} s")
 
@@ -234,6 +281,11 @@ class JSBSimPlant:
         x[IDX["gammaV"]], x[IDX["beta"]], x[IDX["alpha"]] = gv, beta, alpha
         x[IDX["wx1"]], x[IDX["wy1"]], x[IDX["wz1"]] = f["velocities/p-rad_sec"], -f["velocities/r-rad_sec"], \
             f["velocities/q-rad_sec"]
+        if self._angles is not None:  # JSBSim's angles are wrapped (γV in ±180°, the track in 0…360°): the
+            for i, last in self._angles.items():  # model's are continuous, so each is taken nearest its last value
+                if math.isfinite(x[i]):
+                    x[i] = last + math.remainder(x[i] - last, 2.0 * math.pi)
+                    self._angles[i] = float(x[i])
         return x
 
     def loads(self) -> dict[str, Array]:
