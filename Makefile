@@ -120,10 +120,10 @@ embedded-gates: $(STAMP)
 
 # The reviewer's evidence: line and branch coverage of the wrapper and the generated C under the
 # golden replay, the fault script and the fuzz corpus (make fuzz's), and the MISRA C:2012 reports
-# (results/evidence/evidence.md); the generated code's MISRA report is the committed one, checked to
-# be today's (make misra-generated writes it again, a few minutes).
+# (docs/evidence/evidence.md, which the embedding page includes); the generated code's MISRA report
+# is the committed one, checked to be today's (make misra-generated writes it again, a few minutes).
 evidence: $(STAMP)
-	$(PY) -m runtime.embedded.evidence --out results/evidence --corpus build/fuzz-corpus
+	$(PY) -m runtime.embedded.evidence --out docs/evidence --corpus build/fuzz-corpus
 
 misra-generated: $(STAMP)
 	$(PY) -m runtime.embedded.evidence misra-generated

@@ -23,7 +23,7 @@ nb_execution_mode = "off"
 napoleon_google_docstring = False
 napoleon_use_ivar = True
 source_suffix = {".md": "myst-nb", ".ipynb": "myst-nb", ".rst": "restructuredtext"}
-exclude_patterns = ["_build", "README.md"]
+exclude_patterns = ["_build", "README.md", "evidence/*.md"]  # evidence.md: included by howto/embedding.md
 myst_heading_anchors = 3
 # $...$ and $$...$$ typeset (MathJax), with amsmath environments (cases, aligned)
 myst_enable_extensions = ["dollarmath", "amsmath"]

@@ -2,8 +2,9 @@
 and the generated C under the programs that exercise them, and a MISRA C:2012 report
 (cppcheck's MISRA addon) of the wrapper and the generated code.
 
-``python -m runtime.embedded.evidence --out DIR [--corpus DIR]`` (``make evidence``) writes
-``coverage.json``, ``misra.json`` and ``evidence.md``.
+``python -m runtime.embedded.evidence --out DIR [--corpus DIR]`` (``make evidence``: into
+``docs/evidence``, which the embedding page includes) writes ``coverage.json``, ``misra.json`` and
+``evidence.md``.
 
 Coverage. The wrapper (``c/hgv_fsw.c``) and ``generated/hgv.c`` are compiled once with gcc's
 ``--coverage`` at -O0 and linked into three drivers whose counts add up: the golden replay (the
@@ -172,6 +173,10 @@ WRAPPER_DEVIATIONS = {
 }
 
 
+def gcc_version() -> str:
+    return _run([*cb.compiler(), "--version"], "the compiler's --version").splitlines()[0].strip()
+
+
 def cppcheck_version() -> str:
     return _run(["cppcheck", "--version"], "cppcheck --version").strip()
 
@@ -238,9 +243,15 @@ def _pct(k: int, n: int) -> str:
 
 def markdown(cov: dict[str, Any], wrapper: dict[str, Any], generated: dict[str, Any]) -> str:
     """The evidence page: coverage, then the two MISRA reports, every finding with its justification."""
+    import datetime
+    import os
+    import platform
+
     w, g = cov["wrapper"], cov["generated"]
+    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    where = f"{platform.machine()}, {os.cpu_count()} cores, {platform.system()}, {gcc_version()}"
     lines = ["# Evidence: coverage and MISRA C:2012", "",
-             "Written by `make evidence` (`python -m runtime.embedded.evidence`).", "",
+             f"Written by `make evidence` (`python -m runtime.embedded.evidence`) on {stamp}, on {where}.", "",
              "## Coverage (gcc `--coverage`, gcov)", "",
              "The drivers, their counts added: " + "; ".join(
                  f"{name}: {cov['drivers'][name]}" for name in cov["drivers"]
@@ -290,7 +301,8 @@ def main(argv: list[str] | None = None) -> int:
     the generated code's report is stale."""
     ap = argparse.ArgumentParser(prog="python -m runtime.embedded.evidence", description=__doc__.splitlines()[0])
     ap.add_argument("what", nargs="?", choices=("report", "misra-generated"), default="report")
-    ap.add_argument("--out", type=Path, default=Path("results/evidence"), help="the report's folder")
+    ap.add_argument("--out", type=Path, default=Path("results/evidence"),
+                    help="the report's folder (make evidence: docs/evidence)")
     ap.add_argument("--corpus", type=Path, default=None,
                     help="the fuzz target's corpus (make fuzz's: build/fuzz-corpus)")
     args = ap.parse_args(argv)

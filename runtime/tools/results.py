@@ -651,20 +651,6 @@ def pil_section() -> list[str]:
     return [*head, pil.markdown(res), ""]
 
 
-def evidence_section() -> list[str]:
-    """Coverage and the MISRA reports (``make evidence``), the corpus the last ``make fuzz`` grew."""
-    from runtime import paths
-    from runtime.embedded import evidence as ev
-
-    corpus = paths.build_dir() / "fuzz-corpus"
-    with tempfile.TemporaryDirectory() as tmp, contextlib.redirect_stdout(io.StringIO()):
-        ev.main(["--out", tmp, "--corpus", str(corpus)])
-        page = (Path(tmp) / "evidence.md").read_text(encoding="utf-8").splitlines()
-    # the page's own title dropped, its sections one level down
-    body = ["#" + ln if ln.startswith("## ") else ln for ln in page[1:]]
-    return ["## Evidence for a reviewer: coverage and MISRA C:2012 (`make evidence`)", "", *body, ""]
-
-
 def bench_section() -> list[str]:
     from runtime.tools import bench
 
@@ -754,7 +740,7 @@ def sections(quick: bool = False) -> dict[str, Callable[[], list[str]]]:
             "composed-base": lambda: composed_base_section(100 if quick else 1000),
             "rate-sweep": lambda: rate_sweep_section(quick), "clearance": lambda: clearance_section(quick),
             "cleared": lambda: cleared_section(quick), "rare-event": lambda: rare_event_section(quick),
-            "jsbsim": jsbsim_section, "pil": pil_section, "evidence": evidence_section, "bench": bench_section}
+            "jsbsim": jsbsim_section, "pil": pil_section, "bench": bench_section}
 
 
 def _stamp() -> str:

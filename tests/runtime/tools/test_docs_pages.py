@@ -26,7 +26,7 @@ def test_every_page_is_in_the_site() -> None:
     index = (DOCS / "index.md").read_text()
     listed = set(re.findall(r"^([\w/.-]+)$", index, flags=re.M))
     pages = {p.relative_to(DOCS).with_suffix("").as_posix() for p in DOCS.rglob("*.md")
-             if "_generated" not in p.parts and p.name != "index.md"}
+             if "_generated" not in p.parts and "evidence" not in p.parts and p.name != "index.md"}
     assert pages <= listed, sorted(pages - listed)
     assert {f"_generated/{n.removesuffix('.md')}" for n in docs_pages.PAGES} <= listed
 
