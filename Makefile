@@ -109,7 +109,7 @@ fmu: $(STAMP_FMU)
 # (needs clang and cppcheck from the system packages: apt-get install clang cppcheck)
 FUZZ_SECONDS ?= 60
 check-embedded: embedded-gates $(STAMP_TEST)
-	$(PY) -m pytest -q -n auto tests/runtime/embedded/c
+	$(PY) -m pytest -q -n auto tests/runtime/embedded
 
 # The gates alone (the harness tests run in `make test` and `make test-slow` too, where clang is
 # installed: the stack and single-precision gates among the slow ones).

@@ -299,7 +299,7 @@ def test_the_glue_runs_clean_under_sanitizers(model_id: str, tmp_path: Path) -> 
     """A C master (fmi2_drive.c) through the whole life cycle, ASan and UBSan on every file."""
     include = _glue_include(tmp_path)
     flags = (*cb.PROGRAM_FLAGS, *cb.SANITIZER_FLAGS)
-    try:  # hgv.c as the wrapper's sanitizer SIL compiles it (tests/runtime/embedded/c): one cached object
+    try:  # hgv.c as the wrapper's sanitizer SIL compiles it (tests/runtime/embedded): one cached object
         gen = cb.generated_object(flags, [fmu_build.paths.HARNESS])
     except cb.BuildError as exc:
         if "libasan" in str(exc) or "libubsan" in str(exc) or "cannot find" in str(exc):
