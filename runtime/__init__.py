@@ -61,10 +61,10 @@ __version__ = _version()
 API = ("Flight", "CampaignResult", "ControllerRate", "WorstCase", "Envelope", "EnvelopeCell", "Margins", "MarginPoint",
        "ChannelMargins", "Tuning", "TuningScore", "Variants", "Variant", "RareEvent", "RareEventRepeat", "RateSweep",
        "RateSweepRow", "OpenLoop", "Comparison", "Realisation", "Verification", "VerifiedGroup", "Atmosphere", "Trim",
-       "Design", "JSBSimAgreement", "JSBSimFlight", "JSBSimCampaign", "JSBSimAirframe", "WorkerStartError",
-       "load_scenario", "fly", "run_campaign", "worst_case", "envelope", "margins", "tune", "variants", "rare_event",
-       "rate_sweep", "atmosphere", "trim", "plant", "compare", "realisation", "design_neso", "verify",
-       "jsbsim_agreement", "jsbsim_flight", "jsbsim_campaign", "jsbsim_airframe")
+       "Design", "JSBSimAgreement", "JSBSimFlight", "JSBSimCampaign", "JSBSimAirframe", "Sensitivity",
+       "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case", "envelope", "margins", "tune",
+       "variants", "rare_event", "rate_sweep", "atmosphere", "trim", "plant", "compare", "realisation", "design_neso",
+       "verify", "jsbsim_agreement", "jsbsim_flight", "jsbsim_campaign", "jsbsim_airframe", "sensitivity")
 
 
 #: ``from runtime import *`` and the names a notebook's tab completion offers.

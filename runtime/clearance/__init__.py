@@ -12,4 +12,6 @@
   their tracking cost in the undispersed manoeuvre.
 - ``rare_event``: a controller's failure probability under a spec by subset simulation (OpenTURNS),
   its spread over repeats and the failure samples found.
+- ``sensitivity``: which uncertainty matters: Sobol indices (first and total order, OpenTURNS) of a
+  spec's robustness margin and metrics, validated on the Ishigami function.
 """

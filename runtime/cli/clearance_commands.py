@@ -151,8 +151,24 @@ def cmd_rare_event(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sensitivity(args: argparse.Namespace) -> int:
+    """The spec's Sobol indices; exit 0, or 1 when a run raised."""
+    from runtime.api.sensitivities import _sensitivity
+    from runtime.clearance import sensitivity as sn
+    from runtime.cli.closed_loop_commands import set_options
+
+    res = _sensitivity(args.spec, args.controller, args.base_runs, args.metric or None, args.out, args.workers,
+                       args.scheduler, args.scenario, set_options(args.set) or None, None)
+    print(strict_json.dumps(res.raw) if args.json else sn.markdown(res.raw))
+    if res.raw["raised"]:
+        print(f"error: {res.raw['raised']} runs raised (taken at the design's smallest robustness)", file=sys.stderr)
+        return 1
+    return 0
+
+
 def add_parsers(sub: Any) -> None:
-    """The ``worst-case``, ``envelope``, ``margins``, ``tune``, ``variants`` and ``rare-event`` sub-commands."""
+    """The ``worst-case``, ``envelope``, ``margins``, ``tune``, ``variants``, ``rare-event`` and
+    ``sensitivity`` sub-commands."""
     w = sub.add_parser("worst-case", help="the worst point of a campaign spec's dispersion box, by optimisation")
     w.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
     w.add_argument("--out", required=True, metavar="DIR")
@@ -232,3 +248,16 @@ def add_parsers(sub: Any) -> None:
     r.add_argument("--repeats", type=int, default=3, help="independent repeats, for the spread (default 3)")
     add_engine_options(r)
     r.set_defaults(func=cmd_rare_event, runs=None)
+    s = sub.add_parser("sensitivity", help="which uncertainty matters: Sobol indices of a spec's robustness margin "
+                                          "and metrics")
+    s.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
+    s.add_argument("--out", required=True, metavar="DIR", help="the folder of sensitivity.json and sensitivity.md")
+    s.add_argument("--controller", default="neso", help="the controller (default neso)")
+    s.add_argument("--base-runs", type=int, default=256, metavar="N",
+                   help="the design's base points: N x (inputs + 2) runs (default 256)")
+    s.add_argument("--metric", action="append", default=None, metavar="COLUMN",
+                   help="a campaign table column beside the robustness margin (repeated; default "
+                        "bank_settling_time_s, sideslip_peak_deg)")
+    add_base_options(s)
+    add_engine_options(s)
+    s.set_defaults(func=cmd_sensitivity)

@@ -636,6 +636,27 @@ def substep_section() -> list[str]:
             "own integration error):", "", substep_study.table(res), ""]
 
 
+def sensitivity_section(quick: bool = False) -> list[str]:
+    """The Sobol indices of ``standard`` and ``realism`` for both controllers, and the estimator on the
+    Ishigami function."""
+    import runtime
+    from runtime.clearance import sensitivity as sn
+
+    n = 64 if quick else 512
+    ish = sn.ishigami(4096)["indices"]
+    lines = ["## Which uncertainty matters: Sobol indices (`python -m runtime sensitivity`)", "",
+             "The estimator on the Ishigami function (N = 4096, 20,480 evaluations): "
+             + "; ".join(f"{k}: S {v['first']:.3f} (exact {v['exact_first']:.4f}), S_T {v['total']:.3f} "
+                         f"(exact {v['exact_total']:.4f})" for k, v in ish.items()) + ".", "",
+             f"Each spec's indices of the robustness margin and two metrics, N = {n} base points (N · (d + 2) "
+             "runs), the six inputs of largest total index, with the Spearman rank correlation of each with "
+             "failure over the design's independent draws (the campaign report's failure driver) beside them.", ""]
+    for spec in ("standard", "realism"):
+        for ctrl in ("neso", "backstepping"):
+            lines.append(sn.markdown(runtime.sensitivity(spec, ctrl, base_runs=n).raw))
+    return lines
+
+
 def pil_section() -> list[str]:
     """Processor in the loop on every target (``make pil``), or the packages it lacks here."""
     import tempfile
@@ -740,7 +761,8 @@ def sections(quick: bool = False) -> dict[str, Callable[[], list[str]]]:
             "composed-base": lambda: composed_base_section(100 if quick else 1000),
             "rate-sweep": lambda: rate_sweep_section(quick), "clearance": lambda: clearance_section(quick),
             "cleared": lambda: cleared_section(quick), "rare-event": lambda: rare_event_section(quick),
-            "jsbsim": jsbsim_section, "pil": pil_section, "bench": bench_section}
+            "sensitivity": lambda: sensitivity_section(quick), "jsbsim": jsbsim_section, "pil": pil_section,
+            "bench": bench_section}
 
 
 def _stamp() -> str:

@@ -27,7 +27,8 @@ PYTHON_NAME = {"set": "overrides", "campaign": "campaign_dir", "param": "params"
                "no_simulate": "simulate"}
 #: Per command, an option's Python name where the command's own differs from :data:`PYTHON_NAME`.
 PYTHON_NAME_OF = {"plant": {"set": "initial", "deflection": "deflections"}, "variants": {"scenario": "scenarios"},
-                  "jsbsim-agreement": {"case": "cases"}, "jsbsim-airframe": {"case": "cases"}}
+                  "jsbsim-agreement": {"case": "cases"}, "jsbsim-airframe": {"case": "cases"},
+                  "sensitivity": {"metric": "metrics"}}
 #: Options with no argument: printing (``--json``) and an exit status.
 NOT_ARGUMENTS = {"json", "help", "allow_divergence"}
 #: Options that are the arguments of a result's method instead: ``run --out``, ``--format`` and
@@ -42,7 +43,7 @@ def _commands() -> dict[str, argparse.ArgumentParser]:
 
 def test_every_command_has_a_function_that_takes_its_options() -> None:
     commands = _commands()
-    assert len(commands) == 20
+    assert len(commands) == 21
     for command, parser in commands.items():
         name = FUNCTION_OF.get(command, command.replace("-", "_"))
         assert name in api.__all__, f"{command}: no runtime.{name}"

@@ -41,6 +41,7 @@ BUILDERS: dict[str, Callable[[], Any]] = {
     "Realisation": lambda: runtime.realisation(runtime.load_scenario("nominal", {"duration_s": 0.4}),
                                                periods=[0.02, 0.01]),
     "Comparison": lambda: runtime.compare(),
+    "Sensitivity": lambda: runtime.sensitivity("standard", base_runs=8, workers=1, overrides={"duration_s": 12.0}),
     "JSBSimAgreement": lambda: runtime.jsbsim_agreement(cases=["doublet-elevator"]),
     "JSBSimFlight": lambda: runtime.jsbsim_flight("nominal", overrides=SHORT),
     "JSBSimCampaign": lambda: runtime.jsbsim_campaign("standard", runs=2, workers=1, overrides=SHORT),
