@@ -296,6 +296,10 @@ class JSBSimCampaign(Shown):
         the steady-state error, sideslip peak and bank settling time.
     out : Path or None
         The folder of ``runs.csv``, ``summary.json``, ``summary.md`` and ``robustness.png``.
+    seed : int or None
+        The root seed of the samples (the spec's, or the one given).
+    scenario : str
+        The base scenario the runs flew, with the changes given to it.
     """
 
     __eq__ = values.fields_equal  # its arrays, tables and undefined (NaN) metrics compared by value
@@ -306,6 +310,8 @@ class JSBSimCampaign(Shown):
     summary: dict[str, Any]
     table: pd.DataFrame = field(repr=False)
     out: Path | None = None
+    seed: int | None = None
+    scenario: str = ""
 
     def _summary(self) -> tuple[str, list[tuple[str, str]]]:
         rows = []
@@ -422,7 +428,8 @@ def _campaign(spec: str | Path, runs: int, controller: str, seed: int | None, wo
             atomic_files.write_text(folder / "runs.csv", table.to_csv(index=False))
             strict_json.write(folder / "summary.json", {k: v for k, v in res.items() if k != "rows"})
             atomic_files.write_text(folder / "summary.md", jc.markdown(res))
-        got = JSBSimCampaign(res["spec"], res["runs"], controller, res["summary"], table, folder)
+        got = JSBSimCampaign(res["spec"], res["runs"], controller, res["summary"], table, folder, res["seed"],
+                             res["scenario"])
         if folder is not None:
             got.plot().savefig(folder / "robustness.png", dpi=100)
     if warn_raised:

@@ -67,7 +67,7 @@ def cmd_jsbsim_campaign(args: argparse.Namespace) -> int:
         if bar is not None:
             bar.close()
     print(markdown({"spec": res.spec, "runs": res.runs, "controller": res.controller, "summary": res.summary,
-                    "seed": args.seed if args.seed is not None else "of the spec", "scenario": "the spec's"}), end="")
+                    "seed": res.seed, "scenario": res.scenario}), end="")
     print(f"runs in {args.out}/ (runs.csv, summary.json, summary.md, robustness.png)")
     raised = res.summary["model"]["raised"] + res.summary["jsbsim"]["raised"]
     if raised:
