@@ -39,11 +39,10 @@ class Parser(argparse.ArgumentParser):
 
 
 def _dpi(text: str) -> int:
-    """``--dpi``'s value: a whole number 1 <= N <= :data:`runtime.figure_format.MAX_DPI`."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
+    """``--dpi``'s value: a whole number 1 <= N <= :data:`runtime.figure_format.MAX_DPI`, in plain
+    decimal digits (Python's ``int`` also takes ``1_00`` and ``٣٠٠``, which no user means)."""
+    digits = text.strip()
+    value = int(digits) if digits.isascii() and digits.isdigit() else 0
     if not 1 <= value <= MAX_DPI:
         raise argparse.ArgumentTypeError(f"must be a whole number of dots per inch, 1 <= --dpi <= {MAX_DPI}, "
                                          f"got {text!r}")

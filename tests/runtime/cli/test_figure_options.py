@@ -83,6 +83,8 @@ def test_dpi_sets_a_pngs_size_and_the_default_is_the_figures_own(tmp_path: Path,
     (["run", "--dpi", "x"], "argument --dpi: must be a whole number of dots per inch, 1 <= --dpi <= 1200, got 'x'"),
     (["campaign", "standard", "--dpi", "1201"], "argument --dpi: must be a whole number"),
     (["margins", "--dpi", "-3"], "got '-3'"),
+    (["plant", "--dpi", "1_00"], "got '1_00'"),  # Python's int() takes it; no user means 100 by it
+    (["plant", "--dpi", "\u0663\u0660\u0660"], "must be a whole number"),  # Arabic-Indic 300
     (["envelope", "--altitude", "50000:50000:1", "--speed", "5000:5000:1", "--dpi", "72.5"], "got '72.5'"),
     (["tune", "standard", "--format", "svg"], "unrecognized arguments: --format svg"),  # it draws nothing
     (["realisation", "--dpi", "100"], "unrecognized arguments: --dpi 100"),
