@@ -55,7 +55,7 @@ test: build $(STAMP_TEST) $(STAMP_DOCS)
 # the results page in its quick form (without processor in the loop and the benchmarks). On every
 # core, a file's tests on one worker (the wheel's environment is built once).
 test-slow: build $(STAMP_TEST)
-	$(PY) -m pytest -m slow -n auto --dist loadfile
+	$(PY) -m pytest -m slow -n auto --dist loadfile --durations=15
 
 # The main job: the paper's nominal closed-loop scenario (Section 4), figures and metrics.
 run: build

@@ -23,16 +23,19 @@ object crashes the process that loads it (``SIGBUS``), it raises nothing.
 from __future__ import annotations
 
 import argparse
+import fcntl
 import functools
 import hashlib
 import json
 import os
 import shlex
+import shutil
 import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -209,8 +212,100 @@ def build_library(src_dir: Path = GENERATED, out: Path = LIBRARY, cc: str | None
 
 #: Objects of the generated file, one per compiler, flags and source (:func:`generated_object`).
 OBJECTS = ROOT / "build" / "objects"
-#: Days an unused object is kept.
+#: Shared libraries, one per compiler, flags and sources (:func:`library_entry`).
+LIBRARIES = ROOT / "build" / "libraries"
+#: Days an unused object or library is kept.
 OBJECT_DAYS = 7
+
+
+@contextmanager
+def _exclusive(path: Path) -> Iterator[None]:
+    """An exclusive lock on ``path`` (created) for the block: two processes that want the same
+    artefact at once (the test suite's workers, two sessions) compile it once, the second waiting
+    for the first and then finding it."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
+def _once(out: Path, done: Path, build: Callable[[], object], prune: Callable[[float], None]) -> Path:
+    """``out``, made by ``build()`` when ``done`` (the last file ``build`` writes) is missing, under a
+    lock beside it; its use refreshes its time, and ``prune(t)`` then removes what was last used
+    before t, :data:`OBJECT_DAYS` days ago."""
+    if not done.exists():
+        with _exclusive(out.with_name(out.name + ".lock")):
+            if not done.exists():
+                build()
+        prune(time.time() - OBJECT_DAYS * 86_400.0)
+    os.utime(done)  # used: kept
+    return out
+
+
+def _prune_objects(before: float) -> None:
+    for old in OBJECTS.glob("hgv-*.o"):
+        if old.stat().st_mtime < before:
+            old.unlink(missing_ok=True)
+
+
+def _prune_libraries(cache: Path) -> Callable[[float], None]:
+    def prune(before: float) -> None:
+        for record in cache.glob("*/libhgv.so.json"):
+            if record.stat().st_mtime < before:
+                shutil.rmtree(record.parent, ignore_errors=True)
+    return prune
+
+
+def _content_key(cmd: Sequence[str], args: Sequence[str], files: Sequence[Path]) -> str:
+    """sha256 of the compiler's identity, its arguments (and the content of any file an argument
+    names) and the content of ``files``."""
+    key = hashlib.sha256(_compiler_version(tuple(cmd)))
+    for part in (*cmd, *args):
+        key.update(part.encode() + b"\0")
+        if os.path.isfile(part):
+            key.update(Path(part).read_bytes())
+    for f in files:
+        key.update(str(f.name).encode() + b"\0" + f.read_bytes())
+    return key.hexdigest()[:16]
+
+
+def library_entry(src_dir: Path = GENERATED, cc: str | None = None, extra_sources: Sequence[Path] = (),
+                  include: Sequence[Path] = (), cache: Path | None = None) -> Path:
+    """:func:`build_library`'s library of ``src_dir/hgv.c`` and ``extra_sources`` (flags
+    :data:`CFLAGS`), compiled once per content: kept in ``cache`` under the sha256 of the compiler's
+    identity, the flags, the sources and every header of ``src_dir`` and ``include``, with its build
+    record (written last: a library without one is being built); ``cache`` default :data:`LIBRARIES`.
+    Returns the kept library; callers
+    that load it in a process that may also load another build copy it (:func:`cached_library`)."""
+    cache = LIBRARIES if cache is None else cache
+    headers = sorted(h for d in (src_dir, *include) for h in Path(d).glob("*.h"))
+    key = _content_key(compiler(cc), CFLAGS, [src_dir / "hgv.c", *extra_sources, *headers])
+    out = cache / key / "libhgv.so"
+    if sidecar(out).exists() and not intact(out):  # damaged since (a full disk, a hand): built again
+        sidecar(out).unlink(missing_ok=True)
+    return _once(out, sidecar(out), lambda: build_library(src_dir, out, cc, extra_sources=extra_sources,
+                                                           include=include), _prune_libraries(cache))
+
+
+def cached_library(out: Path, src_dir: Path = GENERATED, cc: str | None = None,
+                   extra_sources: Sequence[Path] = (), include: Sequence[Path] = (), cache: Path | None = None) -> Path:
+    """:func:`library_entry`'s library copied to ``out`` with its build record (a new inode at a path of
+    the caller's: dlopen caches a library by its path, so a test session's private path never maps
+    another build's library). Written atomically."""
+    entry = library_entry(src_dir, cc, extra_sources, include, cache)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    for src, dst in ((entry, out), (sidecar(entry), sidecar(out))):
+        fd, tmp = tempfile.mkstemp(prefix=dst.name + ".", suffix=".tmp", dir=dst.parent)
+        os.close(fd)
+        try:
+            shutil.copyfile(src, tmp)
+            os.replace(tmp, dst)
+        finally:
+            Path(tmp).unlink(missing_ok=True)
+    return out
 
 
 @functools.cache
@@ -225,33 +320,25 @@ def generated_object(flags: Sequence[str], include: Sequence[Path], cc: str | No
     the compiler's identity, the flags (and the content of any file a flag names, such as a
     ``-include`` header), the include folders and the source with its folder's headers: a harness
     program links it instead of compiling the 1 MB file again (the test suite builds a dozen with
-    the same flags). Written atomically; an object unused for :data:`OBJECT_DAYS` days is removed."""
-    cmd = tuple(compiler(cc))
-    key = hashlib.sha256(_compiler_version(cmd))
-    for part in (*cmd, *flags, *map(str, include)):
-        key.update(part.encode() + b"\0")
-        if os.path.isfile(part):
-            key.update(Path(part).read_bytes())
+    the same flags). Written atomically, once (:func:`_once`: two processes that ask at once compile it
+    once); an object unused for :data:`OBJECT_DAYS` days is removed."""
+    headers = sorted(src_dir.glob("*.h"))
+    key = _content_key(compiler(cc), [*flags, *map(str, include)], [])
     source = hashlib.sha256((src_dir / "hgv.c").read_bytes())
-    for header in sorted(src_dir.glob("*.h")):
+    for header in headers:
         source.update(header.read_bytes())
-    out = OBJECTS / f"hgv-{source.hexdigest()[:16]}-{key.hexdigest()[:16]}.o"
-    if out.exists():
-        os.utime(out)  # used: kept
-        return out
-    OBJECTS.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=out.name + ".", suffix=".tmp", dir=OBJECTS)
-    os.close(fd)
-    try:
-        compile_object(src_dir / "hgv.c", Path(tmp_name), include, flags, cc, src_dir)
-        os.replace(tmp_name, out)
-    finally:
-        Path(tmp_name).unlink(missing_ok=True)
-    unused = time.time() - OBJECT_DAYS * 86_400.0
-    for old in OBJECTS.glob("hgv-*.o"):
-        if old.stat().st_mtime < unused:
-            old.unlink(missing_ok=True)
-    return out
+    out = OBJECTS / f"hgv-{source.hexdigest()[:16]}-{key}.o"
+
+    def build() -> None:
+        fd, tmp_name = tempfile.mkstemp(prefix=out.name + ".", suffix=".tmp", dir=OBJECTS)
+        os.close(fd)
+        try:
+            compile_object(src_dir / "hgv.c", Path(tmp_name), include, flags, cc, src_dir)
+            os.replace(tmp_name, out)
+        finally:
+            Path(tmp_name).unlink(missing_ok=True)
+
+    return _once(out, out, build, _prune_objects)
 
 
 def build_program(out: Path, sources: Sequence[Path], include: Sequence[Path], flags: Sequence[str] = PROGRAM_FLAGS,
@@ -311,7 +398,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cc", default=None, help="C compiler (default: $CC or gcc)")
     args = ap.parse_args(argv)
     try:
-        lib = build_library(args.src, args.out, args.cc)
+        lib = cached_library(args.out, args.src, args.cc)
     except BuildError as exc:
         print(exc, file=sys.stderr)
         return 1

@@ -3,9 +3,10 @@
 A second command's same-named files (``metrics.json``, ``summary.json``, ``timeseries.csv``) would
 replace the first's in part. So a command names itself in its folder (:data:`OWNER_FILE`) when it
 starts, created exclusively so that of two commands starting at once one wins; a folder that holds
-another command's results, or lies inside one, is refused by name. The same command may write its
-folder again (a campaign resumes there). A command that is refused, or that ends having written
-nothing, takes its name away again; one that wrote (all, or up to Ctrl-C or a full disk) leaves it.
+another command's results, or lies inside one, is refused by name, and so is a folder that holds
+files but names no command (the user's own files, another tool's). The same command may write its
+folder again (a campaign resumes there). A command that ends having written nothing takes its
+name away again; one that wrote (all, or up to a refusal mid-run, Ctrl-C or a full disk) leaves it.
 The command line and the Python API claim the same way, under the command line's command names.
 """
 
@@ -98,6 +99,12 @@ def claim(name: str, folder: Path, command: str) -> Claim:
     created exclusively, or the one there judged again (a command that started first)."""
     check(name, folder, command)
     before = _names(folder)
+    if before and not (folder / OWNER_FILE).exists():
+        # Files that no command names as its results: the user's own, or another tool's, whose
+        # same-named files (metrics.json, summary.json, ...) this command would replace.
+        shown = ", ".join(sorted(before)[:3]) + (", ..." if len(before) > 3 else "")
+        raise InputError(f"{name} '{folder}' holds files that are not a command's results ({shown}): give "
+                         f"`{command}` a new or empty folder")
     try:
         fd = os.open(folder / OWNER_FILE, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
     except FileExistsError:

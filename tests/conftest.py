@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from codegen import registry
-from codegen.build import build_library
+from codegen.build import cached_library
 from model import controller_params as cp
 from model.atmosphere import Z_TOP
 from model.layout import CONTROLLER_STATE_SLICES as CS
@@ -35,8 +35,9 @@ def b1() -> Vehicle:
 
 @pytest.fixture(scope="session")
 def lib_path(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    # A private path per session: dlopen caches by path, so tests never share a stale mapping.
-    return build_library(GENERATED, tmp_path_factory.mktemp("lib") / "libhgv.so")
+    # A private path per session: dlopen caches by path, so tests never share a stale mapping. The
+    # library is compiled once per content (make build's, or the first worker's), then copied here.
+    return cached_library(tmp_path_factory.mktemp("lib") / "libhgv.so")
 
 
 @pytest.fixture(autouse=True)

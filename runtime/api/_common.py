@@ -15,10 +15,8 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from model.vehicle import VehicleError
 from runtime import figure_format as ff
 from runtime import result_folders, validation
-from runtime.campaign.engine import WorkerStartError
 from runtime.campaign.spec import CampaignSpec
 from runtime.errors import InputError, RunsRaisedWarning
 from runtime.sim import scenario as scn
@@ -167,11 +165,7 @@ def _given_folder(out: str | Path | None, name: str, command: str) -> Iterator[P
             raise
         try:
             yield path
-        except (InputError, VehicleError, WorkerStartError):  # as the command line's refusals
-            result_folders.release(claimed, wrote=False)
-            validation.remove_if_empty(created)
-            raise
-        except BaseException:  # Ctrl-C, a full disk: what was written is this command's
+        except BaseException:  # a refusal (one mid-run too), Ctrl-C, a full disk: what was written is this command's
             result_folders.release(claimed)
             validation.remove_if_empty(created)
             raise

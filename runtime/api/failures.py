@@ -160,7 +160,8 @@ def worst_case(spec: SpecLike, budget: int, trials: int = 1, controller: str = "
     seeds = None if campaign_dir is None else validation.given_path("campaign_dir", campaign_dir, "a campaign folder")
     choice = _figures(figure_format, dpi)
     with _folder(out, "worst-case") as folder, writing_as(choice):
-        res = wc.search(s, folder, budget, trials, controller, seeds, workers, scheduler, validation.ARGUMENTS)
+        res = wc.search(s, folder, budget, trials, controller, seeds, workers, scheduler, validation.ARGUMENTS,
+                        replay_files=out is not None)  # a temporary folder's replay: no figures to draw
         sc = scn.load(res["scenario"])  # read while the file is there
     from runtime.campaign.runner import nominal_scenario
 

@@ -41,7 +41,7 @@ from runtime.campaign.runner import base_document, column_factors, criteria_marg
 from runtime.campaign.sampling import from_unit, run_seed, samples
 from runtime.campaign.spec import CampaignSpec
 from runtime.errors import InputError
-from runtime.run_files import run_scenario
+from runtime.run_files import fly_scenario, run_scenario
 from runtime.sim import scenario as scn
 
 Array = npt.NDArray[np.float64]
@@ -311,11 +311,12 @@ def replayed_robustness(spec: CampaignSpec, metrics: dict[str, Any]) -> float:
 
 def search(spec: CampaignSpec, out: Path, budget: int, trials: int = 1, controller: str = "neso",
            campaign: Path | None = None, workers: int | None = None, scheduler: str | None = None,
-           names: Mapping[str, str] = validation.FLAGS) -> dict[str, Any]:
+           names: Mapping[str, str] = validation.FLAGS, replay_files: bool = True) -> dict[str, Any]:
     """``trials`` searches of ``budget`` evaluations each; writes into ``out``: ``evaluations.csv``,
     ``trial-<k>.toml`` per trial, ``worst_case.toml`` (the worst of all) flown again into
-    ``worst_case_run/`` (its CSV, metrics and figures), and ``worst_case.json``; returns the latter.
-    ``names``: how the messages name the settings (:data:`runtime.validation.FLAGS` or ``ARGUMENTS``)."""
+    ``worst_case_run/`` (its CSV, metrics and figures; flown without them when ``replay_files`` is
+    False: a caller whose folder is removed after the call), and ``worst_case.json``; returns the
+    latter. ``names``: how the messages name the settings (:data:`runtime.validation.FLAGS` or ``ARGUMENTS``)."""
     validation.count(names["trials"], trials, 1, 100)
     if controller not in spec.controllers:
         raise InputError(f"{names['controller']} must be one of the spec's controllers {list(spec.controllers)}, "
@@ -337,8 +338,11 @@ def search(spec: CampaignSpec, out: Path, budget: int, trials: int = 1, controll
     worst = min(results, key=lambda t: t.worst_robustness)
     path = export(spec, worst, controller, out / "worst_case.toml")
     try:
-        flown = run_scenario(str(path), out / "worst_case_run")
-        replay, status = replayed_robustness(spec, flown["metrics"]), flown["metrics"]["status"]
+        if replay_files:
+            metrics = run_scenario(str(path), out / "worst_case_run")["metrics"]
+        else:
+            metrics = fly_scenario(str(path))[2]
+        replay, status = replayed_robustness(spec, metrics), metrics["status"]
     except InputError as exc:  # a corner of the box no scenario accepts: the search's row said so too
         replay, status = -math.inf, f"error: {type(exc).__name__}: {exc}"
     res = {

@@ -122,11 +122,8 @@ def main(argv: list[str] | None = None) -> int:
             with warnings.catch_warnings(), figure_format.writing_as(figure_options(args)):
                 warnings.showwarning = _show_warning  # one line per warning, restored after
                 status = int(args.func(args))
-        except (InputError, VehicleError):  # a refusal: it wrote nothing
-            for c in claims:
-                result_folders.release(c, wrote=False)
-            raise
-        except BaseException:  # what it wrote up to Ctrl-C, a full disk or a failure is this command's
+        except BaseException:  # what it wrote up to a refusal (one mid-run too), Ctrl-C, a full disk or a
+            # failure is this command's: its claim stays where it wrote, and goes where it wrote nothing
             for c in claims:
                 result_folders.release(c)
             raise

@@ -19,7 +19,6 @@ estimate errors, Theorem 1 in flight) are not defined for a JSBSim run.
 
 from __future__ import annotations
 
-import hashlib
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -46,18 +45,14 @@ LOOP_DT = 1.0 / 1200.0
 
 def wrapper_library(lib: Library | None = None) -> Path:
     """The flight-software wrapper and ``lib``'s generated C (default the committed B1's) as a shared
-    library, in the build folder under the C's digest (built when missing or older than its sources;
-    written atomically, so that two processes may ask at once)."""
+    library, compiled once per content in the build folder (:func:`codegen.build.library_entry`: two
+    processes that ask at once compile it once)."""
     from codegen import build as cb
     from runtime.paths import GENERATED
 
     src = GENERATED if lib is None else lib.generated
-    digest = hashlib.sha256((src / "hgv.c").read_bytes()).hexdigest()[:16]
-    path = build_dir() / "jsbsim" / digest / "libhgv_fsw.so"
-    sources = [src / "hgv.c", HARNESS / "hgv_fsw.c", HARNESS / "hgv_fsw.h"]
-    if not path.exists() or any(s.stat().st_mtime > path.stat().st_mtime for s in sources):
-        cb.build_library(src, path, extra_sources=[HARNESS / "hgv_fsw.c"], include=[HARNESS])
-    return path
+    return cb.library_entry(src, extra_sources=[HARNESS / "hgv_fsw.c"], include=[HARNESS],
+                            cache=build_dir() / "libraries")
 
 
 def check_flyable(sc: Scenario, dt: float = LOOP_DT) -> None:
@@ -91,7 +86,9 @@ def fly(sc: Scenario, lib: Library, dt: float = LOOP_DT, plant: JSBSimPlant | No
     """``sc`` flown by the wrapper's C on JSBSim (``lib``: the vehicle's generated library, whose C
     the wrapper is built with and whose fold makes the metrics): the result, backend ``"jsbsim"``.
     A JSBSim state that is not finite, or a JSBSim that stops, ends the run there as a plant that
-    leaves its model ends a model run.
+    leaves its model ends a model run; so does a period whose step the wrapper refuses (an input
+    outside its ranges: it would hold its last output, which is not the law's), with a warning
+    ``wrapper_fault`` naming its code and input mask.
 
     ``plant``: the JSBSim aircraft to fly (default :meth:`JSBSimPlant.of` the scenario's vehicle and
     plant dispersions, stepped at ``dt``); ``after_period(k, plant)``: called after period k's
@@ -117,9 +114,13 @@ def fly(sc: Scenario, lib: Library, dt: float = LOOP_DT, plant: JSBSimPlant | No
     sl = CLOSED_LOOP_TELEMETRY_SLICES
     js.start(x0, np.zeros(3), mds[:, 0])
     xs[0] = js.state()
+    fault: tuple[int, int, int] | None = None
     for k in range(n):
         x = xs[k]
-        ctrl.step(x[ATTITUDE], x[RATES], x[0:2], cmds[:, k])
+        code = ctrl.step(x[ATTITUDE], x[RATES], x[0:2], cmds[:, k])
+        if code != fsw.OK:  # the wrapper refused the period: its held output is not the law's
+            fault = (k, code, int(ctrl.status.input_mask))
+            break
         delta = np.clip(ctrl.delta, -np.asarray(js.limits), np.asarray(js.limits))
         row = tel[k]
         row[:ctrl.telemetry.size] = ctrl.telemetry
@@ -140,7 +141,13 @@ def fly(sc: Scenario, lib: Library, dt: float = LOOP_DT, plant: JSBSimPlant | No
         xs[k + 1] = js.state()
         if not np.isfinite(xs[k + 1]).all():
             break
-    return recorded_result(sc, xs, tel, cmds, mds, "jsbsim", lib)
+    res = recorded_result(sc, xs, tel, cmds, mds, "jsbsim", lib)
+    if fault is not None:
+        k, code, mask = fault
+        res.warnings.append({"name": "wrapper_fault", "code": code, "input_mask": mask, "first_t_s": k * sc.period,
+                             "text": f"the wrapper's step returned code {code} (input mask {mask:#x}) at t = "
+                                     f"{k * sc.period:.2f} s: the run ends there"})
+    return res
 
 
 def compare(name: str | Path | Scenario) -> dict[str, Any]:

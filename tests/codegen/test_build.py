@@ -75,3 +75,46 @@ def test_a_source_that_refuses_its_flags_fails_before_the_generated_file_compile
     with pytest.raises(cb.BuildError, match="refused"):
         cb.build_program(tmp_path / "e", [main], [], ("-std=c99", "-ffast-math"), src_dir=src)
     assert seen == []
+
+
+COUNTING_CC = """#!/bin/sh
+# gcc, with each compile (not --version) logged and slowed, so that two processes overlap
+case "$*" in *--version*) ;; *) echo compile >> "{log}"; sleep 0.5 ;; esac
+exec gcc "$@"
+"""
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
+def test_a_library_is_compiled_once_per_content_and_each_caller_gets_its_own_copy(
+        small: tuple[Path, Path], tmp_path: Path) -> None:
+    src, _ = small
+    log, cc = tmp_path / "compiles.log", tmp_path / "cc.sh"
+    cc.write_text(COUNTING_CC.format(log=log))
+    cc.chmod(0o755)
+    cache = tmp_path / "libraries"
+    entry = cb.library_entry(src, str(cc), cache=cache)
+    assert cb.library_entry(src, str(cc), cache=cache) == entry and log.read_text().count("compile") == 1
+    a = cb.cached_library(tmp_path / "a" / "lib.so", src, str(cc), cache=cache)
+    assert a.read_bytes() == entry.read_bytes() and cb.is_current(a, cb.source_digest(src))
+    assert a.stat().st_ino != entry.stat().st_ino  # a path of the caller's: its own inode
+    entry.write_bytes(entry.read_bytes()[:100])  # truncated since: not taken, compiled again
+    assert cb.intact(cb.library_entry(src, str(cc), cache=cache)) and log.read_text().count("compile") == 2
+    (src / "hgv.h").write_text((src / "hgv.h").read_text() + "/* a header changed */\n")
+    assert cb.library_entry(src, str(cc), cache=cache) != entry  # any header of the folder is content
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
+def test_two_processes_asking_at_once_compile_the_library_once(small: tuple[Path, Path], tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    src, _ = small
+    log, cc = tmp_path / "compiles.log", tmp_path / "cc.sh"
+    cc.write_text(COUNTING_CC.format(log=log))
+    cc.chmod(0o755)
+    code = (f"from pathlib import Path; from codegen import build as cb; "
+            f"print(cb.library_entry(Path({str(src)!r}), {str(cc)!r}, cache=Path({str(tmp_path / 'libraries')!r})))")
+    procs = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True) for _ in range(2)]
+    outs = [p.communicate(timeout=60)[0].strip() for p in procs]
+    assert [p.returncode for p in procs] == [0, 0] and outs[0] == outs[1]
+    assert log.read_text().count("compile") == 1

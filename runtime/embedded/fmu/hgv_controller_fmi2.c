@@ -168,7 +168,8 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
 }
 
 /* The Real behind a value reference, NULL for none; *settable: 1 an input, 2 a parameter, 0 an output. */
-static fmi2Real *real_at(controller_fmu *f, fmi2ValueReference vr, int *settable) {
+static fmi2Real *real_at(void *instance, fmi2ValueReference vr, int *settable) {
+    controller_fmu *f = (controller_fmu *)instance;
     if (hgv_fmi2_in_block(vr, HGV_FMU_C_VR_INPUT, HGV_NINPUT)) {
         *settable = 1;
         return &f->input[vr - HGV_FMU_C_VR_INPUT];
@@ -187,58 +188,12 @@ static fmi2Real *real_at(controller_fmu *f, fmi2ValueReference vr, int *settable
     return 0;
 }
 
-static fmi2Status unknown(controller_fmu *f, const char *function, fmi2ValueReference vr) {
-    HGV_FMI2_LOG(&f->base, fmi2Error, HGV_FMI2_LOG_ERROR, "%s: no variable of this type has value reference %u",
-                 function, (unsigned)vr);
-    return fmi2Error;
-}
-
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-    controller_fmu *f = (controller_fmu *)c;
-    size_t i;
-    int settable;
-    fmi2Real *v;
-    if (f == 0 || (nvr > 0U && (vr == 0 || value == 0))) {
-        return fmi2Error;
-    }
-    for (i = 0; i < nvr; ++i) {
-        v = real_at(f, vr[i], &settable);
-        if (v == 0) {
-            return unknown(f, "fmi2GetReal", vr[i]);
-        }
-        value[i] = *v;
-    }
-    return fmi2OK;
+    return hgv_fmi2_get_real(c, real_at, vr, nvr, value);
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-    controller_fmu *f = (controller_fmu *)c;
-    size_t i;
-    int settable;
-    fmi2Real *v;
-    if (f == 0 || (nvr > 0U && (vr == 0 || value == 0)) ||
-        !hgv_fmi2_allowed(&f->base, "fmi2SetReal", HGV_FMI2_INSTANTIATED | HGV_FMI2_INIT | HGV_FMI2_STEP)) {
-        return fmi2Error;
-    }
-    for (i = 0; i < nvr; ++i) {
-        v = real_at(f, vr[i], &settable);
-        if (v == 0) {
-            return unknown(f, "fmi2SetReal", vr[i]);
-        }
-        if (settable == 0) {
-            HGV_FMI2_LOG(&f->base, fmi2Error, HGV_FMI2_LOG_ERROR, "fmi2SetReal: value reference %u is an output",
-                         (unsigned)vr[i]);
-            return fmi2Error;
-        }
-        if (settable == 2 && f->base.mode == HGV_FMI2_STEP) {
-            HGV_FMI2_LOG(&f->base, fmi2Error, HGV_FMI2_LOG_ERROR,
-                         "fmi2SetReal: parameter %u is fixed: set it before fmi2ExitInitializationMode (or after "
-                         "fmi2Reset)", (unsigned)vr[i]);
-            return fmi2Error;
-        }
-        *v = value[i];
-    }
-    return fmi2OK;
+    return hgv_fmi2_set_real(c, real_at, vr, nvr, value);
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
@@ -263,7 +218,7 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
                                                                          : (fmi2Integer)f->st.consecutive_faults;
             break;
         default:
-            return unknown(f, "fmi2GetInteger", vr[i]);
+            return hgv_fmi2_unknown(&f->base, "fmi2GetInteger", vr[i]);
         }
     }
     return fmi2OK;
@@ -278,7 +233,7 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
     }
     for (i = 0; i < nvr; ++i) {
         if (!hgv_fmi2_in_block(vr[i], HGV_FMU_C_VR_FAULT, HGV_NINPUT)) {
-            return unknown(f, "fmi2GetBoolean", vr[i]);
+            return hgv_fmi2_unknown(&f->base, "fmi2GetBoolean", vr[i]);
         }
         k = vr[i] - HGV_FMU_C_VR_FAULT;
         value[i] = ((f->st.input_mask >> k) & 1UL) != 0UL ? fmi2True : fmi2False;
@@ -292,7 +247,7 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     if (f == 0) {
         return fmi2Error;
     }
-    return nvr == 0U ? fmi2OK : unknown(f, "fmi2SetInteger (the Integer variables are outputs)", vr[0]);
+    return nvr == 0U ? fmi2OK : hgv_fmi2_unknown(&f->base, "fmi2SetInteger (the Integer variables are outputs)", vr[0]);
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
@@ -301,5 +256,5 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
     if (f == 0) {
         return fmi2Error;
     }
-    return nvr == 0U ? fmi2OK : unknown(f, "fmi2SetBoolean (the Boolean variables are outputs)", vr[0]);
+    return nvr == 0U ? fmi2OK : hgv_fmi2_unknown(&f->base, "fmi2SetBoolean (the Boolean variables are outputs)", vr[0]);
 }

@@ -87,6 +87,62 @@ int hgv_fmi2_in_block(fmi2ValueReference vr, fmi2ValueReference base, int n) {
     return vr >= base && vr - base < (fmi2ValueReference)n;
 }
 
+fmi2Status hgv_fmi2_unknown(hgv_fmi2_base *b, const char *function, fmi2ValueReference vr) {
+    HGV_FMI2_LOG(b, fmi2Error, HGV_FMI2_LOG_ERROR, "%s: no variable of this type has value reference %u",
+                 function, (unsigned)vr);
+    return fmi2Error;
+}
+
+fmi2Status hgv_fmi2_get_real(void *instance, hgv_fmi2_real_at at, const fmi2ValueReference vr[], size_t nvr,
+                             fmi2Real value[]) {
+    hgv_fmi2_base *b = (hgv_fmi2_base *)instance;
+    size_t i;
+    int kind;
+    fmi2Real *v;
+    if (b == 0 || (nvr > 0U && (vr == 0 || value == 0))) {
+        return fmi2Error;
+    }
+    for (i = 0; i < nvr; ++i) {
+        v = at(instance, vr[i], &kind);
+        if (v == 0) {
+            return hgv_fmi2_unknown(b, "fmi2GetReal", vr[i]);
+        }
+        value[i] = *v;
+    }
+    return fmi2OK;
+}
+
+fmi2Status hgv_fmi2_set_real(void *instance, hgv_fmi2_real_at at, const fmi2ValueReference vr[], size_t nvr,
+                             const fmi2Real value[]) {
+    hgv_fmi2_base *b = (hgv_fmi2_base *)instance;
+    size_t i;
+    int kind;
+    fmi2Real *v;
+    if (b == 0 || (nvr > 0U && (vr == 0 || value == 0)) ||
+        !hgv_fmi2_allowed(b, "fmi2SetReal", HGV_FMI2_INSTANTIATED | HGV_FMI2_INIT | HGV_FMI2_STEP)) {
+        return fmi2Error;
+    }
+    for (i = 0; i < nvr; ++i) {
+        v = at(instance, vr[i], &kind);
+        if (v == 0) {
+            return hgv_fmi2_unknown(b, "fmi2SetReal", vr[i]);
+        }
+        if (kind == 0) {
+            HGV_FMI2_LOG(b, fmi2Error, HGV_FMI2_LOG_ERROR, "fmi2SetReal: value reference %u is an output",
+                         (unsigned)vr[i]);
+            return fmi2Error;
+        }
+        if (kind == 2 && b->mode == HGV_FMI2_STEP) {
+            HGV_FMI2_LOG(b, fmi2Error, HGV_FMI2_LOG_ERROR,
+                         "fmi2SetReal: parameter %u is fixed: set it before fmi2ExitInitializationMode (or after "
+                         "fmi2Reset)", (unsigned)vr[i]);
+            return fmi2Error;
+        }
+        *v = value[i];
+    }
+    return fmi2OK;
+}
+
 static fmi2Status refuse(fmi2Component c, const char *function, const char *why) {
     hgv_fmi2_base *b = (hgv_fmi2_base *)c;
     if (b == 0) {

@@ -68,4 +68,18 @@ int hgv_fmi2_allowed(hgv_fmi2_base *b, const char *function, int modes);
 /* 1 when value reference vr is one of the n starting at base. */
 int hgv_fmi2_in_block(fmi2ValueReference vr, fmi2ValueReference base, int n);
 
+/* An FMU's Real behind a value reference of its instance, NULL for none; *kind: 1 an input, 2 a
+ * parameter (fixed once the instance steps), 0 an output. */
+typedef fmi2Real *(*hgv_fmi2_real_at)(void *instance, fmi2ValueReference vr, int *kind);
+
+/* Logs that no variable of the function's type has value reference vr; returns fmi2Error. */
+fmi2Status hgv_fmi2_unknown(hgv_fmi2_base *b, const char *function, fmi2ValueReference vr);
+
+/* fmi2GetReal and fmi2SetReal of an instance whose first member is its hgv_fmi2_base, through its
+ * real_at: a setter refuses an output, and a parameter once the instance steps, naming it. */
+fmi2Status hgv_fmi2_get_real(void *instance, hgv_fmi2_real_at at, const fmi2ValueReference vr[], size_t nvr,
+                             fmi2Real value[]);
+fmi2Status hgv_fmi2_set_real(void *instance, hgv_fmi2_real_at at, const fmi2ValueReference vr[], size_t nvr,
+                             const fmi2Real value[]);
+
 #endif /* HGV_FMI2_COMMON_H */

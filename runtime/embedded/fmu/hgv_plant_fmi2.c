@@ -183,7 +183,8 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
 }
 
 /* The Real behind a value reference, NULL for none; *kind: 1 an input, 2 a parameter, 0 an output. */
-static fmi2Real *real_at(plant_fmu *f, fmi2ValueReference vr, int *kind) {
+static fmi2Real *real_at(void *instance, fmi2ValueReference vr, int *kind) {
+    plant_fmu *f = (plant_fmu *)instance;
     *kind = 1;
     if (hgv_fmi2_in_block(vr, HGV_FMU_P_VR_INPUT, NIN)) {
         return &f->input[vr - HGV_FMU_P_VR_INPUT];
@@ -207,58 +208,12 @@ static fmi2Real *real_at(plant_fmu *f, fmi2ValueReference vr, int *kind) {
     return 0;
 }
 
-static fmi2Status unknown(plant_fmu *f, const char *function, fmi2ValueReference vr) {
-    HGV_FMI2_LOG(&f->base, fmi2Error, HGV_FMI2_LOG_ERROR, "%s: no variable of this type has value reference %u",
-                 function, (unsigned)vr);
-    return fmi2Error;
-}
-
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-    plant_fmu *f = (plant_fmu *)c;
-    size_t i;
-    int kind;
-    fmi2Real *v;
-    if (f == 0 || (nvr > 0U && (vr == 0 || value == 0))) {
-        return fmi2Error;
-    }
-    for (i = 0; i < nvr; ++i) {
-        v = real_at(f, vr[i], &kind);
-        if (v == 0) {
-            return unknown(f, "fmi2GetReal", vr[i]);
-        }
-        value[i] = *v;
-    }
-    return fmi2OK;
+    return hgv_fmi2_get_real(c, real_at, vr, nvr, value);
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-    plant_fmu *f = (plant_fmu *)c;
-    size_t i;
-    int kind;
-    fmi2Real *v;
-    if (f == 0 || (nvr > 0U && (vr == 0 || value == 0)) ||
-        !hgv_fmi2_allowed(&f->base, "fmi2SetReal", HGV_FMI2_INSTANTIATED | HGV_FMI2_INIT | HGV_FMI2_STEP)) {
-        return fmi2Error;
-    }
-    for (i = 0; i < nvr; ++i) {
-        v = real_at(f, vr[i], &kind);
-        if (v == 0) {
-            return unknown(f, "fmi2SetReal", vr[i]);
-        }
-        if (kind == 0) {
-            HGV_FMI2_LOG(&f->base, fmi2Error, HGV_FMI2_LOG_ERROR, "fmi2SetReal: value reference %u is an output",
-                         (unsigned)vr[i]);
-            return fmi2Error;
-        }
-        if (kind == 2 && f->base.mode == HGV_FMI2_STEP) {
-            HGV_FMI2_LOG(&f->base, fmi2Error, HGV_FMI2_LOG_ERROR,
-                         "fmi2SetReal: parameter %u is fixed: set it before fmi2ExitInitializationMode (or after "
-                         "fmi2Reset)", (unsigned)vr[i]);
-            return fmi2Error;
-        }
-        *v = value[i];
-    }
-    return fmi2OK;
+    return hgv_fmi2_set_real(c, real_at, vr, nvr, value);
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
@@ -267,7 +222,7 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     if (f == 0) {
         return fmi2Error;
     }
-    return nvr == 0U ? fmi2OK : unknown(f, "fmi2GetInteger (the plant has no Integer variables)", vr[0]);
+    return nvr == 0U ? fmi2OK : hgv_fmi2_unknown(&f->base, "fmi2GetInteger (the plant has no Integer variables)", vr[0]);
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
@@ -276,7 +231,7 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
     if (f == 0) {
         return fmi2Error;
     }
-    return nvr == 0U ? fmi2OK : unknown(f, "fmi2GetBoolean (the plant has no Boolean variables)", vr[0]);
+    return nvr == 0U ? fmi2OK : hgv_fmi2_unknown(&f->base, "fmi2GetBoolean (the plant has no Boolean variables)", vr[0]);
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
@@ -285,7 +240,7 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     if (f == 0) {
         return fmi2Error;
     }
-    return nvr == 0U ? fmi2OK : unknown(f, "fmi2SetInteger (the plant has no Integer variables)", vr[0]);
+    return nvr == 0U ? fmi2OK : hgv_fmi2_unknown(&f->base, "fmi2SetInteger (the plant has no Integer variables)", vr[0]);
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
@@ -294,5 +249,5 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
     if (f == 0) {
         return fmi2Error;
     }
-    return nvr == 0U ? fmi2OK : unknown(f, "fmi2SetBoolean (the plant has no Boolean variables)", vr[0]);
+    return nvr == 0U ? fmi2OK : hgv_fmi2_unknown(&f->base, "fmi2SetBoolean (the plant has no Boolean variables)", vr[0]);
 }

@@ -22,6 +22,7 @@ import pytest
 from runtime.campaign import engine, report
 from runtime.cli.main import main
 from runtime.errors import InputError
+from runtime.result_folders import OWNER_FILE
 from tests.runtime.campaign.test_campaign import SMALL, _same, _table_of
 from tests.runtime.campaign.test_store import _rewrite, _rows, _set, _spec
 
@@ -223,6 +224,7 @@ def test_an_unwritable_summary_is_one_line_naming_it(tmp_path: Path, capsys: pyt
     p = _spec_file(tmp_path)
     out = tmp_path / "c"
     (out / "summary.json").mkdir(parents=True)  # a folder in the file's place: it cannot be replaced
+    (out / OWNER_FILE).write_text("campaign\n")  # a campaign's folder (one of no command's is refused)
     assert main(["campaign", str(p), "--workers", "1", "--out", str(out), "--json"]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"error: cannot write {out}/summary.json: "), err

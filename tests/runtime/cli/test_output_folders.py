@@ -75,10 +75,23 @@ def test_a_command_that_fails_having_written_nothing_leaves_no_claim(tmp_path: P
 
     out = tmp_path / "u"
     out.mkdir()
-    (out / "notes.txt").write_text("mine")
     monkeypatch.setitem(sys.modules, "jsbsim", None)  # JSBSim missing: the command fails before it writes
     assert main(["jsbsim-agreement", "--out", str(out), "--case", "doublet-elevator"]) == 1
-    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
+    assert list(out.iterdir()) == []
+
+
+def test_a_folder_of_files_that_name_no_command_is_refused_and_kept(tmp_path: Path,
+                                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "metrics.json").write_text("{\"my\": 1}")  # the user's own file of a name a run writes
+    assert main(["run", "--scenario", "nominal", "--out", str(out), *SHORT]) == 2
+    assert "holds files that are not a command's results (metrics.json)" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json"]
+    assert (out / "metrics.json").read_text() == "{\"my\": 1}"
+    with pytest.raises(InputError, match="out '.*' holds files that are not a command's results"):
+        runtime.run_campaign("standard", runs=2, workers=1, out=out, overrides={"duration_s": 1.0})
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json"]
 
 
 def test_odd_owner_files_and_nested_folders(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

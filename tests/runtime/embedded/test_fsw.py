@@ -30,8 +30,8 @@ CMD = np.array([-60 * DEG, 0.0, 15 * DEG])
 
 @pytest.fixture(scope="module")
 def fsw_lib(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return cb.build_library(GENERATED, tmp_path_factory.mktemp("fsw") / "libhgv_fsw.so", extra_sources=[WRAPPER],
-                            include=[HARNESS])
+    return cb.cached_library(tmp_path_factory.mktemp("fsw") / "libhgv_fsw.so", extra_sources=[WRAPPER],
+                             include=[HARNESS])
 
 
 def _ready(path: Path) -> fsw.Controller:

@@ -19,7 +19,6 @@ from model import interface
 from runtime import validation
 from runtime.backend import fsw_binding as fsw
 from runtime.embedded.gates import HARNESS, WRAPPER, build_program
-from runtime.paths import GENERATED
 
 DEG = math.pi / 180.0
 ATT = np.array([60 * DEG, 0.0, 0.0])
@@ -32,8 +31,8 @@ EXAMPLES = int(os.environ.get("HGV_PROPERTY_EXAMPLES", "60"))
 
 @pytest.fixture(scope="module")
 def fsw_lib(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return cb.build_library(GENERATED, tmp_path_factory.mktemp("fswh") / "libhgv_fsw.so", extra_sources=[WRAPPER],
-                            include=[HARNESS])
+    return cb.cached_library(tmp_path_factory.mktemp("fswh") / "libhgv_fsw.so", extra_sources=[WRAPPER],
+                             include=[HARNESS])
 
 
 @pytest.mark.parametrize("channel", range(6))

@@ -91,3 +91,22 @@ def test_bad_input_is_refused_by_name(tmp_path: Path, capsys: pytest.CaptureFixt
         runtime.jsbsim_flight(runtime.load_scenario("nominal"))  # type: ignore[arg-type]
     with pytest.raises(InputError, match="runs must satisfy"):
         runtime.jsbsim_campaign(runs=True)  # type: ignore[arg-type]
+
+
+def test_a_period_the_wrapper_refuses_ends_the_run_there_with_its_code(monkeypatch: pytest.MonkeyPatch) -> None:
+    from runtime.backend import fsw_binding as fsw
+    from runtime.jsbsim import closed_loop
+    real, calls = fsw.Controller.step, [0]
+
+    def faulting(self: fsw.Controller, *args: object) -> int:
+        calls[0] += 1
+        return fsw.FAULT_INPUT if calls[0] == 6 else real(self, *args)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(fsw.Controller, "step", faulting)
+    model = runtime.fly("nominal", overrides=SHORT).result
+    sc, lib = model.scenario, model.library
+    assert lib is not None
+    res = closed_loop.fly(sc, lib)
+    assert res.t.size == 6 and res.status != "ok"  # periods 0..4 flown, period 5 refused
+    (w,) = [w for w in res.warnings if w["name"] == "wrapper_fault"]
+    assert w["code"] == fsw.FAULT_INPUT and w["first_t_s"] == pytest.approx(5 * sc.period)

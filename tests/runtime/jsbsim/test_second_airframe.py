@@ -31,11 +31,10 @@ def test_without_jsbsim_the_command_fails_before_it_writes(tmp_path: sa.Path, mo
 
     out = tmp_path / "x"
     out.mkdir()
-    (out / "notes.txt").write_text("mine")
     monkeypatch.setitem(sys.modules, "jsbsim", None)
     assert main(["jsbsim-airframe", "--out", str(out)]) == 1
     assert "JSBSim is not installed" in capsys.readouterr().err
-    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
+    assert list(out.iterdir()) == []  # nor its claim
 
 
 @pytest.mark.slow
