@@ -55,6 +55,15 @@ def test_a_run_in_svg_writes_svg_figures_and_no_png(tmp_path: Path, capsys: pyte
     assert "fig*.svg" in capsys.readouterr().out
 
 
+def test_a_run_again_in_another_format_replaces_its_figures(tmp_path: Path) -> None:
+    out = tmp_path / "r"
+    assert main(["plant", "--duration", "1", "--out", str(out)]) == 0
+    png = _figures(out)["png"]
+    assert main(["plant", "--duration", "1", "--format", "svg", "--out", str(out)]) == 0
+    figs = _figures(out)
+    assert list(figs) == ["svg"] and [f[:-4] for f in figs["svg"]] == [f[:-4] for f in png]  # each once, in svg
+
+
 def test_an_open_loop_run_in_pdf_lists_its_pdf(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["plant", "--duration", "1", "--format", "pdf", "--dpi", "300", "--out", str(tmp_path / "p"),
                  "--json"]) == 0

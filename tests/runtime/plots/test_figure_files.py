@@ -50,7 +50,7 @@ def test_a_chosen_format_is_the_files_suffix_and_content(tmp_path: Path) -> None
         assert path == tmp_path / f"fig05_command.{fmt}"
         head = path.read_bytes()[:400]
         assert (head.startswith(magic) if fmt == "pdf" else magic in head), head[:80]
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig05_command.pdf", "fig05_command.svg"]
+        assert sorted(p.name for p in tmp_path.iterdir()) == [f"fig05_command.{fmt}"]  # the earlier format's gone
 
 
 def test_a_chosen_dpi_sets_a_pngs_size(tmp_path: Path) -> None:
