@@ -15,7 +15,10 @@ from __future__ import annotations
 import os
 import re
 import stat
+import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,6 +26,10 @@ from runtime.errors import InputError
 
 #: The file that names the command whose results a folder holds.
 OWNER_FILE = ".hgv-command"
+class FolderBusyError(InputError):
+    """The output folder is being written by another command that is still running."""
+
+
 #: A command's name as the file holds it (the command line's): anything else is not an owner.
 _NAME = re.compile(r"[a-z][a-z0-9-]{0,39}")
 
@@ -135,3 +142,58 @@ def release(c: Claim, wrote: bool | None = None) -> None:
             atomic_files.write_text(f, c.command + "\n")
     except (OSError, InputError):  # a full disk, a folder gone: the folder only goes without its writer's name
         pass
+
+
+#: The folders this process holds (:func:`folder_lock`), by (device, inode): the descriptor its
+#: ``flock`` is on, the thread that holds it and how many times that thread has entered it.
+_HELD: dict[tuple[int, int], list[int]] = {}
+_HELD_GUARD = threading.Lock()
+
+
+def _busy(out: Path, command: str) -> FolderBusyError:
+    return FolderBusyError(f"--out {out} is being written by another command (a running process holds its "
+                           f"lock): wait until it ends, or give `{command}` another folder")
+
+
+@contextmanager
+def folder_lock(out: Path, command: str = "campaign") -> Iterator[None]:
+    """Hold ``out`` for this ``command`` while inside: an exclusive ``flock`` on the folder itself
+    (nothing is written for it), refused with :class:`FolderBusyError` while another process, or
+    another thread of this one, holds it. Reentrant in the thread that holds it: a nested
+    ``folder_lock`` of the same folder (the report, written under the campaign command's hold)
+    counts on the one descriptor, and the lock is released when the outermost ends. The operating
+    system releases it when this process ends, however it ends, so a killed campaign leaves no stale
+    lock. Where there is no ``flock`` (Windows) nothing is held. Every command holds its output
+    folders so (the command line's :func:`runtime.cli.main.main`, the API's calls): two writers of
+    one folder never interleave their files."""
+    try:
+        import fcntl
+    except ImportError:
+        yield
+        return
+    st = os.stat(out)
+    key, me = (st.st_dev, st.st_ino), threading.get_ident()
+    with _HELD_GUARD:
+        held = _HELD.get(key)
+        if held is not None:
+            if held[1] != me:
+                raise _busy(out, command)
+            held[2] += 1
+    if held is None:
+        fd = os.open(out, os.O_RDONLY)  # not inherited by child processes (Python's descriptors are not)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise _busy(out, command) from None
+        with _HELD_GUARD:
+            _HELD[key] = [fd, me, 1]
+    try:
+        yield
+    finally:
+        with _HELD_GUARD:
+            entry = _HELD[key]
+            entry[2] -= 1
+            if entry[2] == 0:
+                del _HELD[key]
+                os.close(entry[0])  # releases the lock

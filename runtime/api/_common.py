@@ -155,6 +155,11 @@ def _given_folder(out: str | Path | None, name: str, command: str) -> Iterator[P
     none was given (a call that then writes nothing); once the call has written into it, the
     folder names ``command`` as its writer (:mod:`runtime.result_folders`)."""
     if out is not None:
+        from runtime.campaign.engine import stop_if_a_worker_imports_the_script
+
+        # a worker re-running a script without a main guard ends here, before it takes the folder
+        # its parent holds; the parent then says to add the guard (WorkerStartError)
+        stop_if_a_worker_imports_the_script()
         result_folders.check(name, out, command)
         created = validation.missing_folders(out)
         path = validation.output_dir(name, out)
@@ -164,7 +169,8 @@ def _given_folder(out: str | Path | None, name: str, command: str) -> Iterator[P
             validation.remove_if_empty(created)
             raise
         try:
-            yield path
+            with result_folders.folder_lock(path, command):  # no second writer while the call writes
+                yield path
         except BaseException:  # a refusal (one mid-run too), Ctrl-C, a full disk: what was written is this command's
             result_folders.release(claimed)
             validation.remove_if_empty(created)

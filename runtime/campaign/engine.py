@@ -72,6 +72,7 @@ from runtime.campaign.spec import CampaignSpec
 from runtime.campaign.statistics import CONFIDENCE, clopper_pearson
 from runtime.errors import HGVError, InputError, OutputWriteError
 from runtime.figure_format import SUFFIXES
+from runtime.result_folders import FolderBusyError, folder_lock  # noqa: F401 (engine.FolderBusyError)
 
 TABLE = "campaign.parquet"
 MANIFEST = "manifest.json"
@@ -144,10 +145,6 @@ _META_PREFIX = "hgv."
 EXTENSIBLE_SAMPLERS = ("random", "sobol")
 
 
-class FolderBusyError(InputError):
-    """The campaign folder is being written by another campaign that is still running."""
-
-
 class CampaignWriteError(OutputWriteError):
     """A file of the campaign folder could not be written (a full disk, a read-only folder); the
     parts written before it are kept and the same command resumes."""
@@ -155,59 +152,6 @@ class CampaignWriteError(OutputWriteError):
     def __init__(self, path: Path, exc: OSError) -> None:
         super().__init__(path, exc, "the parts written so far are kept: make room (or make the folder writable) "
                                     "and run the same command again to resume")
-
-
-#: The folders this process holds (:func:`folder_lock`), by (device, inode): the descriptor its
-#: ``flock`` is on, the thread that holds it and how many times that thread has entered it.
-_HELD: dict[tuple[int, int], list[int]] = {}
-_HELD_GUARD = threading.Lock()
-
-
-def _busy(out: Path) -> FolderBusyError:
-    return FolderBusyError(f"--out {out} is being written by another campaign (a running process holds its "
-                           "lock): wait until it ends, or use another folder")
-
-
-@contextmanager
-def folder_lock(out: Path) -> Iterator[None]:
-    """Hold ``out`` for this campaign while inside: an exclusive ``flock`` on the folder itself
-    (nothing is written for it), refused with :class:`FolderBusyError` while another process, or
-    another thread of this one, holds it. Reentrant in the thread that holds it: a nested
-    ``folder_lock`` of the same folder (the report, written under the campaign command's hold)
-    counts on the one descriptor, and the lock is released when the outermost ends. The operating
-    system releases it when this process ends, however it ends, so a killed campaign leaves no stale
-    lock. Where there is no ``flock`` (Windows) nothing is held."""
-    try:
-        import fcntl
-    except ImportError:
-        yield
-        return
-    st = os.stat(out)
-    key, me = (st.st_dev, st.st_ino), threading.get_ident()
-    with _HELD_GUARD:
-        held = _HELD.get(key)
-        if held is not None:
-            if held[1] != me:
-                raise _busy(out)
-            held[2] += 1
-    if held is None:
-        fd = os.open(out, os.O_RDONLY)  # not inherited by child processes (Python's descriptors are not)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            os.close(fd)
-            raise _busy(out) from None
-        with _HELD_GUARD:
-            _HELD[key] = [fd, me, 1]
-    try:
-        yield
-    finally:
-        with _HELD_GUARD:
-            entry = _HELD[key]
-            entry[2] -= 1
-            if entry[2] == 0:
-                del _HELD[key]
-                os.close(entry[0])  # releases the lock
 
 
 def _replace_with(path: Path, write: Callable[[Path], None]) -> None:
@@ -258,7 +202,7 @@ STDIN_HINT = ("the calling script was read from standard input (`python - < scri
               "run in this process")
 
 
-def _stop_if_a_worker_imports_the_script() -> None:
+def stop_if_a_worker_imports_the_script() -> None:
     """In a worker process that runs the parent's script as ``__mp_main__`` (a script without a
     ``__main__`` guard), end the worker at once and quietly: it would start a campaign of its own.
     The parent then raises :class:`WorkerStartError` with :data:`GUARD_HINT`."""
@@ -855,7 +799,7 @@ class Evaluator:
     """
 
     def __init__(self, spec: CampaignSpec, workers: int | None = None, scheduler: str | None = None) -> None:
-        _stop_if_a_worker_imports_the_script()
+        stop_if_a_worker_imports_the_script()
         check_engine(workers, scheduler)
         check_spec(spec)  # the vehicle's library built here, before any worker needs it
         # every batch flies these files' content or none (runner.check_unchanged)
@@ -952,7 +896,7 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
     removed (:func:`_remove_leftovers`). ``flags``: how refusals name the folder and the runs (the
     command line's ``--out``, ``--runs``; the Python API's ``out``, ``runs``).
     """
-    _stop_if_a_worker_imports_the_script()
+    stop_if_a_worker_imports_the_script()
     check_engine(workers, scheduler)
     check_spec(spec)
     if until_bound is not None and not 0.0 < until_bound < 1.0:

@@ -22,6 +22,7 @@ import errno
 import re
 import sys
 import warnings
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
@@ -119,7 +120,9 @@ def main(argv: list[str] | None = None) -> int:
         claims = [result_folders.claim(flag, validation.output_dir(flag, folder), command)
                   for flag, folder in folders.items()]
         try:
-            with warnings.catch_warnings(), figure_format.writing_as(figure_options(args)):
+            with warnings.catch_warnings(), figure_format.writing_as(figure_options(args)), ExitStack() as held:
+                for c in claims:  # no second writer of a folder while this command writes it
+                    held.enter_context(result_folders.folder_lock(c.folder, command))
                 warnings.showwarning = _show_warning  # one line per warning, restored after
                 status = int(args.func(args))
         except BaseException:  # what it wrote up to a refusal (one mid-run too), Ctrl-C, a full disk or a

@@ -60,7 +60,7 @@ def test_a_folder_another_running_campaign_holds_is_refused_and_a_killed_one_lea
         """)], cwd=ROOT, stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout is not None and holder.stdout.readline().strip() == "held"
-        with pytest.raises(engine.FolderBusyError, match=f"--out {out} is being written by another campaign"):
+        with pytest.raises(engine.FolderBusyError, match=f"--out {out} is being written by another command"):
             engine.run_campaign(spec, out, workers=1)
         assert not any(out.iterdir())  # nothing written
     finally:

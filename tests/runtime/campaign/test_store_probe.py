@@ -153,7 +153,7 @@ def test_the_folder_lock_is_reentrant_in_its_thread_and_refused_to_another(tmp_p
         t = threading.Thread(target=other)
         t.start()
         t.join()
-    assert len(refused) == 1 and "is being written by another campaign" in str(refused[0])
+    assert len(refused) == 1 and "is being written by another command" in str(refused[0])
     assert not _held(out)
     with engine.folder_lock(out):  # taken again after it was released
         assert _held(out)

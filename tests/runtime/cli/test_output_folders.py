@@ -114,3 +114,33 @@ def test_odd_owner_files_and_nested_folders(tmp_path: Path, capsys: pytest.Captu
     assert main(["plant", "--out", str(g / "inner"), "--duration", "1"]) == 2  # inside run's folder
     err = capsys.readouterr().err
     assert f"lies inside '{g}', which holds the results of `run`" in err and len(err) < 400
+
+
+def test_a_folder_another_writer_holds_is_refused_by_every_command(tmp_path: Path,
+                                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    import threading
+
+    from runtime import result_folders
+
+    out = tmp_path / "r"
+    out.mkdir()
+    held, done = threading.Event(), threading.Event()
+
+    def writer() -> None:  # another writer of the folder (a thread stands for a second process)
+        with result_folders.folder_lock(out, "run"):
+            held.set()
+            done.wait(30)
+
+    t = threading.Thread(target=writer)
+    t.start()
+    try:
+        assert held.wait(30)
+        assert main(["run", "--scenario", "nominal", "--out", str(out), *SHORT]) == 2
+        assert f"--out {out} is being written by another command" in capsys.readouterr().err
+        with pytest.raises(InputError, match="being written by another command.*give `margins`"):
+            runtime.margins(out=out)
+        assert list(out.iterdir()) == []  # neither wrote, nor kept a claim
+    finally:
+        done.set()
+        t.join()
+    assert main(["run", "--scenario", "nominal", "--out", str(out), *SHORT]) == 0  # free again

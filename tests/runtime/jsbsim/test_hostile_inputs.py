@@ -123,7 +123,7 @@ def test_a_second_jsbsim_campaign_into_a_held_folder_is_refused(tmp_path: Path) 
     t.start()
     try:
         held.wait(10)
-        with pytest.raises(FolderBusyError, match="being written by another campaign"):
+        with pytest.raises(FolderBusyError, match="being written by another command.*give `jsbsim-campaign`"):
             runtime.jsbsim_campaign(runs=1, workers=1, overrides=SHORT, out=out)
     finally:
         done.set()
