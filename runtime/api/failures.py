@@ -220,6 +220,15 @@ class RareEvent(Shown):
         The conditional probability of a level.
     repeats, reached, not_reached : int
         The repeats, and those that reached the failure domain or did not.
+    noise : str
+        ``"sampled"`` (the random streams a sampled input: a Monte Carlo campaign's question),
+        ``"fixed"`` (held at run 0's: conditional on that realisation) or ``"none"`` (the spec draws none).
+    question : str
+        The probability it estimates, in words.
+    random_streams : list of str
+        The streams the spec's runs draw (``"sensor noise"``, ``"random disturbance"``).
+    inputs : list of str
+        The sampled inputs: the free dispersions' keys, then ``"noise"`` when sampled.
     probability : float or None
         The mean estimate when every repeat reached it (else None).
     cov_over_repeats : float or None
@@ -263,6 +272,10 @@ class RareEvent(Shown):
     repeats: int
     reached: int
     not_reached: int
+    noise: str
+    question: str
+    random_streams: list[str]
+    inputs: list[str]
     graded: bool
     undefined: dict[str, str]
     evaluations: int
@@ -310,10 +323,13 @@ class RareEvent(Shown):
 
 def rare_event(spec: SpecLike, controller: str = "neso", per_level: int = 1000, p0: float = 0.1, repeats: int = 3,
                out: str | Path | None = None, workers: int | None = None, scheduler: str | None = None, *,
-               scenario: ScenarioName | None = None, overrides: Mapping[str, Any] | None = None) -> RareEvent:
+               scenario: ScenarioName | None = None, overrides: Mapping[str, Any] | None = None,
+               fixed_noise: bool = False) -> RareEvent:
     """The controller's failure probability under the spec's dispersions by subset simulation
     (``python -m runtime rare-event``): an estimate with its spread over ``repeats``, not a bound,
-    so it takes no requirement.
+    so it takes no requirement. On a spec whose runs draw random streams (sensor noise, a random
+    disturbance) the streams are a sampled input, and the estimate answers a Monte Carlo
+    campaign's question; ``fixed_noise`` holds them at run 0's (the conditional estimate).
 
     Parameters
     ----------
@@ -333,6 +349,8 @@ def rare_event(spec: SpecLike, controller: str = "neso", per_level: int = 1000, 
         Where the runs fly, as :func:`run_campaign` takes them.
     scenario, overrides
         Another base scenario and changes to it, as :func:`run_campaign` takes them.
+    fixed_noise : bool
+        Hold every run's random streams at run 0's (default False: sampled where the spec has any).
 
     Returns
     -------
@@ -343,13 +361,14 @@ def rare_event(spec: SpecLike, controller: str = "neso", per_level: int = 1000, 
     from runtime.clearance import rare_event as re_
 
     s = _spec(spec, None, scenario, overrides)
-    re_.check(per_level, p0, repeats, validation.ARGUMENTS)
+    re_.check(per_level, p0, repeats, validation.ARGUMENTS, fixed_noise)  # before a folder is taken
     if out is None:  # nothing written: the failure samples are in the result as scenario documents
-        res = re_.rare_event(s, None, controller, per_level, p0, repeats, workers, scheduler, validation.ARGUMENTS)
+        res = re_.rare_event(s, None, controller, per_level, p0, repeats, workers, scheduler, validation.ARGUMENTS,
+                             fixed_noise)
     else:
         with _folder(out, "rare-event") as folder:
             res = re_.rare_event(s, folder, controller, per_level, p0, repeats, workers, scheduler,
-                                 validation.ARGUMENTS)
+                                 validation.ARGUMENTS, fixed_noise)
     failures = [scn.parse(d, f"failure sample {k}") for k, d in enumerate(res["failure_documents"])]
     files = [Path(out) / "failures" / n for n in res.get("failure_scenarios", [])] if out is not None else []
     return _typed(RareEvent, res, runs=[_typed(RareEventRepeat, r) for r in res["runs"]], failures=failures,

@@ -58,12 +58,14 @@ from runtime.campaign.runner import (
     Batch,
     Designs,
     Part,
+    SeedIndex,
     base_document,
     check_spec,
     designs,
     evaluate_task,
     flown_dispersions,
     raised,
+    seed_indices,
     spec_library,
     task,
 )
@@ -878,26 +880,29 @@ class Evaluator:
         # down after it and names a broken pool
         return bool(self._stack.__exit__(*exc))
 
-    def rows(self, values: np.ndarray, controller: str, first_index: int = 0, seed_index: int | None = None
+    def rows(self, values: np.ndarray, controller: str, first_index: int = 0, seed_index: SeedIndex = None
              ) -> list[dict[str, Any]]:
-        """The rows of the samples ``values`` (one per row), numbered from ``first_index``."""
+        """The rows of the samples ``values`` (one per row), numbered from ``first_index``;
+        ``seed_index``: whose random streams each flies (:data:`runtime.campaign.runner.SeedIndex`:
+        its own run's, one run's for all, or one per sample)."""
         n = len(values)
         idx = list(range(first_index, first_index + n))
         if n == 0:
             return []
+        seeds = seed_indices(seed_index, idx)  # a list of the wrong length refused here, before any flight
         known = designs(self.spec, values[0], (controller,))
         if self._pool is None and self._client is None:
-            return evaluate_task(self.spec, values, idx, controller, seed_index, known)
+            return evaluate_task(self.spec, values, idx, controller, seeds, known)
         size = max(1, min(self.spec.batch_size, -(-n // (2 * self.workers))))  # two tasks per worker at least
-        chunks = [(values[i:i + size], idx[i:i + size]) for i in range(0, n, size)]
+        chunks = [(values[i:i + size], idx[i:i + size], seeds[i:i + size]) for i in range(0, n, size)]
         if self._client is not None:
             parts = self._client.gather([self._client.submit(evaluate_task, self.spec, v, i, controller,
-                                                             seed_index, known, pure=False) for v, i in chunks])
+                                                             k, known, pure=False) for v, i, k in chunks])
         else:
             assert self._pool is not None
             try:
                 parts = [f.result() for f in [self._pool.submit(evaluate_task, self.spec, v, i, controller,
-                                                                seed_index, known) for v, i in chunks]]
+                                                                k, known) for v, i, k in chunks]]
             except BrokenProcessPool as exc:  # named here too: rows() may be called outside the with block
                 raise WorkerStartError(f"a worker process stopped before it could fly ({exc}); {GUARD_HINT}") from None
         return [r for part in parts for r in part]

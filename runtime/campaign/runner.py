@@ -225,14 +225,39 @@ def document_for(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, i
     doc["controller"] = controller
     if "controller_params" in doc and isinstance(doc["controller_params"], dict):
         doc["controller_params"].pop("use_neso", None)  # the controller sets it
+    drawn = streams_of(doc)
+    if "sensor noise" in drawn:
+        doc["sensor"]["seed"] = run_seed(spec.seed, index, NOISE_STREAM)
+    if "random disturbance" in drawn:
+        doc["disturbance"]["seed"] = run_seed(spec.seed, index, DISTURBANCE_STREAM)
+    return doc
+
+
+def streams_of(doc: dict[str, Any]) -> tuple[str, ...]:
+    """The random streams a run document draws, by name: ``"sensor noise"`` when a sensor noise
+    (attitude [deg] or rate [rad/s], any channel) is not zero, ``"random disturbance"`` when the
+    disturbance's form is ``random``. Each takes its run's seed (:func:`document_for`)."""
+    out: list[str] = []
     sensor = doc.get("sensor")
     if isinstance(sensor, dict) and any(float(x) != 0.0 for k in ("noise_deg", "rate_noise_rad_s")
                                         for x in sensor.get(k, [])):
-        sensor["seed"] = run_seed(spec.seed, index, NOISE_STREAM)
+        out.append("sensor noise")
     dist = doc.get("disturbance")
     if isinstance(dist, dict) and dist.get("form") == "random":
-        dist["seed"] = run_seed(spec.seed, index, DISTURBANCE_STREAM)
-    return doc
+        out.append("random disturbance")
+    return tuple(out)
+
+
+def random_streams(spec: CampaignSpec) -> tuple[str, ...]:
+    """The random streams some run of ``spec`` draws (:func:`streams_of`), judged at the samples
+    :func:`check_spec` flies (each dispersion's ends and middle, the joint corners): empty for a
+    spec whose runs are a function of their sample alone."""
+    base = base_document(spec)
+    ops = flown_ops(spec, base)
+    found: set[str] = set()
+    for values in _trials(spec):
+        found.update(streams_of(document_for(spec, base, values, 0, spec.controllers[0], ops)))
+    return tuple(s for s in ("sensor noise", "random disturbance") if s in found)
 
 
 #: How far out :func:`check_spec` checks a normal dispersion [sd]: a sample beyond it (2e-9 of them)
@@ -368,6 +393,23 @@ def _finite_metrics(m: dict[str, Any]) -> bool:
     return True
 
 
+#: Which run's random streams a run flies: None for its own index, one index for every run of a
+#: batch, or one per run (:func:`run_one`, :func:`run_batch`).
+SeedIndex = int | list[int] | None
+
+
+def seed_indices(seed_index: SeedIndex, indices: list[int]) -> list[int]:
+    """The index whose random streams each of the runs ``indices`` flies (``seed_index``:
+    :data:`SeedIndex`); a list must hold one index per run."""
+    if seed_index is None:
+        return list(indices)
+    if isinstance(seed_index, list):
+        if len(seed_index) != len(indices):
+            raise ValueError(f"seed_index: {len(seed_index)} indices for {len(indices)} runs")
+        return [int(k) for k in seed_index]
+    return [int(seed_index)] * len(indices)
+
+
 def run_one(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, index: int, controller: str,
             seed_index: int | None = None) -> dict[str, Any]:
     """Fly one run; its table row. A run that raises is recorded with its status, never raised.
@@ -397,7 +439,7 @@ def _failed(spec: CampaignSpec, row: dict[str, Any], exc: Exception) -> None:
 
 
 def _rows(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, indices: list[int], controller: str,
-          seed_index: int | None) -> list[dict[str, Any]]:
+          seed_index: SeedIndex) -> list[dict[str, Any]]:
     """The rows of a batch, in three passes: every run's scenario and flight inputs, then the
     flights back to back, then every row. The C calls sweep the processor's caches; between two of
     them only the inputs of the next run are written and its summary kept, so the Python work of a
@@ -407,12 +449,12 @@ def _rows(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, indices:
     prepared: list[tuple[scn.Scenario, binding.Library, FlightInputs] | None] = []
     ops, factors = flown_ops(spec, base), column_factors(spec, base)
     columns = [d.column for d in spec.dispersions]
-    for v, i in zip(values, indices):
+    for v, i, k in zip(values, indices, seed_indices(seed_index, indices)):
         row: dict[str, Any] = {"controller": controller, "run": i}
         row.update(zip(columns, (v * factors).tolist()))  # the values flown (column_factors)
         rows.append(row)
         try:
-            doc = document_for(spec, base, v, i if seed_index is None else seed_index, controller, ops)
+            doc = document_for(spec, base, v, k, controller, ops)
             sc = scn.parse(doc, f"run {i}")
             lib = _library(sc.vehicle)
             prepared.append((sc, lib, flight_inputs(sc, lib)))
@@ -564,7 +606,7 @@ def task(spec: CampaignSpec, rows: np.ndarray, batch: Batch, known: Designs) -> 
 
 
 def evaluate_task(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,
-                  seed_index: int | None, known: Designs) -> list[dict[str, Any]]:
+                  seed_index: SeedIndex, known: Designs) -> list[dict[str, Any]]:
     """:func:`task` for :class:`runtime.campaign.engine.Evaluator`: the rows without their signals."""
     in_flight.remember(known)
     rows = run_batch(spec, values, indices, controller, seed_index)
@@ -574,9 +616,9 @@ def evaluate_task(spec: CampaignSpec, values: np.ndarray, indices: list[int], co
 
 
 def run_batch(spec: CampaignSpec, values: np.ndarray, indices: list[int], controller: str,
-              seed_index: int | None = None) -> list[dict[str, Any]]:
+              seed_index: SeedIndex = None) -> list[dict[str, Any]]:
     """A batch of runs of one controller (``values``: their samples, one row each): their rows
-    (``seed_index``: see :func:`run_one`). Each worker reads the base scenario and its vehicle file
+    (``seed_index``: :data:`SeedIndex`). Each worker reads the base scenario and its vehicle file
     again: with ``spec.pinned``, a batch is refused before and after it flies when they no longer
     read as the campaign began with (:func:`check_unchanged`), never mixed into its table."""
     check_unchanged(spec)

@@ -11,7 +11,8 @@
 - ``variants``: controller configurations (scenarios) side by side on the same campaign samples, with
   their tracking cost in the undispersed manoeuvre.
 - ``rare_event``: a controller's failure probability under a spec by subset simulation (OpenTURNS),
-  its spread over repeats and the failure samples found.
+  the runs' random streams a sampled input (or held at run 0's), its spread over repeats and the
+  failure samples found.
 - ``sensitivity``: which uncertainty matters: Sobol indices (first and total order, OpenTURNS) of a
   spec's robustness margin and metrics, validated on the Ishigami function.
 """

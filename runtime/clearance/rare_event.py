@@ -3,12 +3,41 @@ simulation on the graded robustness, with OpenTURNS' ``SubsetSampling``.
 
 The input space is the spec's dispersions as OpenTURNS distributions (:func:`distribution`; a fixed
 one is held at its value, a ``choice`` is refused: subset simulation moves through a continuous
-space). The limit state is a run's robustness (the smallest criterion margin, −∞ for a departure,
-given to OpenTURNS as :data:`FLOOR`), failure where it is negative. Every evaluation flies with run
-0's random streams, as the worst-case search does, so that the limit state is a function of the
-sample alone (on a spec with sensor noise or a random disturbance the estimate is conditional on
-that one realisation); the samples go to the campaign engine's :class:`runtime.campaign.engine.Evaluator` a
-level's block at a time (local processes or a Dask cluster).
+space), and, on a spec whose runs draw random streams (sensor noise, a random disturbance:
+:func:`runtime.campaign.runner.random_streams`), the **noise input** U ~ Uniform(0, 1). The limit
+state is a run's robustness (the smallest criterion margin, −∞ for a departure, given to OpenTURNS
+as :data:`FLOOR`), failure where it is negative; the samples go to the campaign engine's
+:class:`runtime.campaign.engine.Evaluator` a level's block at a time (local processes or a Dask
+cluster).
+
+**Which question it answers.** A campaign run i flies the streams seeded from the spec's root seed
+and i (:func:`runtime.campaign.sampling.run_seed`), so a Monte Carlo campaign estimates the failure
+probability over the dispersions *and* the noise. Here an evaluation flies the streams of stream
+index k = ⌊U · :data:`NOISE_STREAMS`⌋ (:func:`noise_index`): the limit state is a deterministic
+function of (dispersions, U), U selects one of 2^52 independent realisations with equal
+probability, and the estimate answers the campaign's question (``noise: "sampled"``, the
+default). ``fixed_noise`` holds every evaluation at run 0's streams instead (``noise: "fixed"``):
+the failure probability conditional on that one realisation, another question, kept to show the
+difference. A spec without random streams has no noise input (``noise: "none"``). The result's
+``question`` says which in words.
+
+**Why OpenTURNS' own Markov chains stay valid with the noise input.** ``SubsetSampling`` works in
+the standard space (every input mapped to a standard normal ξ by its iso-probabilistic
+transformation: ξ_U = Φ⁻¹(U)) and moves each chain by the modified Metropolis step of Au and Beck:
+every component gets a symmetric uniform random-walk proposal of width ``ProposalRange`` (default 2,
+one width for all components), accepted with probability min(1, φ(ξ')/φ(ξ)); the candidate is
+then kept only when its limit state lies below the level's threshold. It offers no other proposal
+for one component (no independent redraw from the prior), and needs none: the component step is
+reversible with respect to φ, so it keeps the standard normal prior of ξ_U invariant, and the
+accept-if-below-threshold step makes the chain's stationary law the prior conditioned on the
+level, for U as for any input. What the random walk means for U: a step of ξ_U of order 1 moves U
+by order 0.1, across about 10^14 stream indices, so an accepted move of U flies a new, independent
+noise realisation, as an independence sampler would; the limit state is a step function of U with
+2^52 steps whose heights are independent draws, with no grade along U. The levels therefore follow
+the grade of the dispersions alone, and the noise enters as the spread of the robustness at a
+point: where it dominates, fewer moves are accepted and the chains correlate more (a larger spread
+over repeats), never a biased estimate. The test suite checks the stationarity on a synthetic
+limit state with a noise input (the chains' U uniform, the estimate the exact probability).
 
 Subset simulation gives an **estimate**, not a bound: OpenTURNS' coefficient of variation ignores the
 correlation of the Markov chains, so the spread over independent repeats is reported beside it. The
@@ -27,8 +56,9 @@ said so, never averaged into an estimate:
 
 Undefined values (a coefficient of variation of one repeat, OpenTURNS' −1 for an undefined one) are
 ``None``: ``null`` in the JSON and in the printout, each with its reason (the result's ``undefined``,
-and each repeat's). At most :data:`MAX_EXPORTED` distinct failure samples are exported; the result
-says how many there were (``failures_distinct``) and how many are exported (``failures_exported``).
+and each repeat's). At most :data:`MAX_EXPORTED` distinct failure samples are exported, each with the
+random streams it failed with (so that it fails again when flown); the result says how many there
+were (``failures_distinct``) and how many are exported (``failures_exported``).
 """
 
 from __future__ import annotations
@@ -46,7 +76,7 @@ import numpy as np
 
 from runtime import atomic_files, strict_json, validation
 from runtime.atomic_files import NotWritten
-from runtime.campaign.runner import base_document, document_for
+from runtime.campaign.runner import base_document, document_for, random_streams
 from runtime.campaign.spec import CampaignSpec, Dispersion, SpecError
 from runtime.errors import InputError, OutputWriteError
 from runtime.sim import scenario as scn
@@ -66,6 +96,22 @@ MAX_LEVELS = 6
 CLIFF = 0.1
 #: A level's quantile is tied when more than this share of p0 × n samples hold exactly its value.
 TIE_SHARE = 0.2
+#: The realisations of the random streams the noise input U selects among, with equal probability:
+#: stream index ⌊U · NOISE_STREAMS⌋ (:func:`noise_index`). 2^52: a double's mantissa, so that every
+#: U OpenTURNS draws in [0.5, 1) gives its own index; two of a simulation's 10^4 evaluations share a
+#: realisation with a chance of about 10^-8.
+NOISE_STREAMS = 2**52
+#: The noise input's name (the last column of a failure sample when the noise is sampled).
+NOISE_INPUT = "noise"
+#: What each noise setting answers (the result's ``noise`` → its ``question``).
+QUESTIONS = {
+    "sampled": "P(failure) over the dispersions and the random streams ({streams}), the streams a sampled input: "
+               "the question a Monte Carlo campaign of the spec answers",
+    "fixed": "P(failure | run 0's random streams ({streams})): conditional on one realisation held fixed for every "
+             "evaluation (fixed noise), not the question a Monte Carlo campaign of the spec answers",
+    "none": "P(failure) over the dispersions (the spec's runs draw no random streams): the question a Monte Carlo "
+            "campaign of the spec answers",
+}
 
 
 class _LevelsExhausted(Exception):
@@ -88,6 +134,14 @@ def repeat_seed(spec_seed: int, repeat: int) -> int:
     stream with a chance of about 2^-31."""
     return int(np.random.SeedSequence([int(spec_seed) % 2**63, int(repeat)]).generate_state(1, np.uint32)[0]
                >> 1)
+
+
+def noise_index(u: Any) -> list[int]:
+    """The stream index each noise input ``u`` in [0, 1] selects: ⌊u · :data:`NOISE_STREAMS`⌋, u = 1
+    (Φ of a standard-space ξ beyond 8.3 rounds to 1) the last; a run of stream index k flies the
+    streams campaign run k would (:func:`runtime.campaign.runner.document_for`)."""
+    k = np.floor(np.asarray(u, dtype=np.float64).ravel() * NOISE_STREAMS)
+    return [int(x) for x in np.clip(k, 0, NOISE_STREAMS - 1)]
 
 
 def distribution(d: Dispersion) -> Any:
@@ -135,10 +189,12 @@ class Estimate:
 class LimitState:
     """The robustness of samples of the spec's free dispersions (the fixed ones inserted), flown in
     blocks through an Evaluator; counts its evaluations and remembers, per robustness value, the
-    criteria that set it (for :class:`Tied`'s message)."""
+    criteria that set it (for :class:`Tied`'s message). With ``noise``, a sample's last column is the
+    noise input U and a run flies the random streams of stream index :func:`noise_index` (U);
+    without, every run flies run 0's."""
 
-    def __init__(self, spec: CampaignSpec, controller: str, evaluator: Any) -> None:
-        self.spec, self.controller, self.ev = spec, controller, evaluator
+    def __init__(self, spec: CampaignSpec, controller: str, evaluator: Any, noise: bool = False) -> None:
+        self.spec, self.controller, self.ev, self.noise = spec, controller, evaluator, noise
         self.free = [j for j, d in enumerate(spec.dispersions) if d.dist != "fixed"]
         self.fixed = {j: float(d.args["value"]) for j, d in enumerate(spec.dispersions) if d.dist == "fixed"}
         self.evaluations = 0
@@ -146,19 +202,27 @@ class LimitState:
         self.setters: dict[float, set[str]] = {}
 
     def full(self, free: np.ndarray) -> np.ndarray:
-        """Samples of the free dispersions completed with the fixed ones, in the spec's order."""
+        """Samples of the free dispersions (and the noise input, dropped) completed with the fixed
+        ones, in the spec's order."""
+        free = np.asarray(free, dtype=np.float64)
         out = np.empty((free.shape[0], len(self.spec.dispersions)))
-        out[:, self.free] = free
+        out[:, self.free] = free[:, :len(self.free)]
         for j, v in self.fixed.items():
             out[:, j] = v
         return out
+
+    def seed_indices(self, free: np.ndarray) -> list[int]:
+        """The stream index each sample flies: :func:`noise_index` of its noise input, or run 0's."""
+        free = np.asarray(free, dtype=np.float64)
+        return noise_index(free[:, -1]) if self.noise else [0] * free.shape[0]
 
     def criteria(self, value: float) -> list[str]:
         """The criteria whose margin set a robustness of ``value`` in some run flown."""
         return sorted(self.setters.get(float(value), set()))
 
     def __call__(self, free: np.ndarray) -> np.ndarray:
-        rows = self.ev.rows(self.full(np.asarray(free, dtype=np.float64)), self.controller, seed_index=0)
+        arr = np.asarray(free, dtype=np.float64)
+        rows = self.ev.rows(self.full(arr), self.controller, seed_index=self.seed_indices(arr))
         self.evaluations += len(rows)
         # a run that raised tells nothing of its point: not a failure (RAISED), counted apart
         out = np.array([[RAISED if r.get("error") else max(float(r["robustness"]), FLOOR)] for r in rows])
@@ -365,10 +429,14 @@ def estimate(limit: Any, marginals: list[Any], n_per_level: int, p0: float, seed
                     counted[0], thresholds, fail.reshape(-1, dim), seed=seed, cliff=cliff)
 
 
-def check(n_per_level: int, p0: float, repeats: int, names: Mapping[str, str] = validation.FLAGS) -> None:
+def check(n_per_level: int, p0: float, repeats: int, names: Mapping[str, str] = validation.FLAGS,
+          fixed_noise: object = False) -> None:
     """The algorithm's settings, each refused by name: ``names`` maps a setting to the caller's name
     for it (:data:`runtime.validation.FLAGS`, the command line's, or ``ARGUMENTS``, the API's)."""
     n = names
+    if not isinstance(fixed_noise, (bool, np.bool_)):
+        raise InputError(f"{n['fixed_noise']} must be True or False (hold the random streams at run 0's), "
+                         f"got {fixed_noise!r}")
     per, pp, rep = n["per_level"], n["p0"], n["repeats"]
     if isinstance(n_per_level, bool) or not isinstance(n_per_level, int) or not 100 <= n_per_level <= 1_000_000:
         raise InputError(f"{per} must satisfy 100 <= {per} <= 1000000 (an integer), got {n_per_level!r}")
@@ -417,14 +485,16 @@ def distinct(samples: np.ndarray) -> np.ndarray:
 
 def rare_event(spec: CampaignSpec, out: Path | None, controller: str = "neso", n_per_level: int = 1000,
                p0: float = 0.1, repeats: int = 3, workers: int | None = None, scheduler: str | None = None,
-               names: Mapping[str, str] = validation.FLAGS) -> dict[str, Any]:
+               names: Mapping[str, str] = validation.FLAGS, fixed_noise: bool = False) -> dict[str, Any]:
     """``repeats`` independent subset simulations of the spec's failure probability (repeat k seeded
-    :func:`repeat_seed` (spec seed, k)). With ``out``, writes ``rare_event.json``, ``rare_event.md``
-    and ``failures/*.toml`` (distinct failure samples as scenarios); the result holds the scenario
-    documents too (``failure_documents``), and their file names only when written."""
+    :func:`repeat_seed` (spec seed, k)); on a spec with random streams the noise input is sampled
+    unless ``fixed_noise`` (see the module docstring: the result's ``noise`` and ``question`` say
+    which). With ``out``, writes ``rare_event.json``, ``rare_event.md`` and ``failures/*.toml``
+    (distinct failure samples as scenarios, each with its random streams' seeds); the result holds
+    the scenario documents too (``failure_documents``), and their file names only when written."""
     from runtime.campaign.engine import Evaluator
 
-    check(n_per_level, p0, repeats, names)
+    check(n_per_level, p0, repeats, names, fixed_noise)
     n = names
     if controller not in spec.controllers:
         raise InputError(f"{n['controller']} must be one of the spec's controllers {list(spec.controllers)}, "
@@ -432,18 +502,29 @@ def rare_event(spec: CampaignSpec, out: Path | None, controller: str = "neso", n
     marginals = [distribution(d) for d in spec.dispersions if d.dist != "fixed"]
     if not marginals:
         raise InputError(f"{spec.source}: no dispersion is continuous (every one is fixed): nothing to simulate")
+    streams = random_streams(spec)
+    noise = "none" if not streams else ("fixed" if fixed_noise else "sampled")
+    if noise == "sampled":
+        import openturns as ot
+
+        marginals.append(ot.Uniform(0.0, 1.0))  # the noise input U, the last column (noise_index)
     runs: list[Estimate] = []
     with Evaluator(spec, workers, scheduler) as ev:
-        limit = LimitState(spec, controller, ev)
+        limit = LimitState(spec, controller, ev, noise == "sampled")
         for k in range(repeats):
             runs.append(estimate(limit, marginals, n_per_level, p0, repeat_seed(spec.seed, k), limit.criteria))
-        failures = distinct(limit.full(np.vstack([r.failures for r in runs])))
+        failures = distinct(np.vstack([r.failures for r in runs]))
     res = summarise(spec, controller, n_per_level, p0, runs)
+    res["random_streams"] = list(streams)
+    res["noise"] = noise
+    res["question"] = QUESTIONS[noise].format(streams=", ".join(streams))
+    res["inputs"] = [d.key for d in spec.dispersions if d.dist != "fixed"] + ([NOISE_INPUT] if noise == "sampled"
+                                                                            else [])
     res["raised_evaluations"] = len(limit.raised)
     if limit.raised:
         res["raised_warning"] = (f"{len(limit.raised)} evaluation(s) raised (the first: {limit.raised[0]}); each "
                                  "was taken as no failure, so the estimate may be low")
-    docs = _documents(spec, failures, controller)
+    docs = _documents(spec, limit.full(failures), limit.seed_indices(failures), controller)
     res["failures_distinct"] = int(failures.shape[0])
     res["failures_exported"] = len(docs)
     res["failure_documents"] = docs
@@ -532,12 +613,15 @@ def _no_cov(r: Estimate) -> str:
             "OpenTURNS gives none for this repeat")
 
 
-def _documents(spec: CampaignSpec, failures: np.ndarray, controller: str) -> list[dict[str, Any]]:
-    """The first :data:`MAX_EXPORTED` distinct failure samples as scenario documents."""
+def _documents(spec: CampaignSpec, failures: np.ndarray, seed_indices: list[int], controller: str
+               ) -> list[dict[str, Any]]:
+    """The first :data:`MAX_EXPORTED` distinct failure samples (``failures``: their dispersions in the
+    spec's order; ``seed_indices``: the stream index each flew) as scenario documents, each with the
+    seeds of the random streams it failed with."""
     base = base_document(spec)
     docs = []
-    for i, v in enumerate(failures[:MAX_EXPORTED]):
-        doc = document_for(spec, base, v, 0, controller)
+    for i, (v, k) in enumerate(zip(failures[:MAX_EXPORTED], seed_indices)):
+        doc = document_for(spec, base, v, k, controller)
         doc["name"] = f"{spec.name}-rare-failure-{i:02d}"
         docs.append(doc)
     return docs
@@ -545,6 +629,12 @@ def _documents(spec: CampaignSpec, failures: np.ndarray, controller: str) -> lis
 
 def _export(docs: list[dict[str, Any]], folder: Path) -> list[Path]:
     return scn.write_files(folder, {f"failure-{i:02d}": doc for i, doc in enumerate(docs)})
+
+
+#: The printout's words for each noise setting (the result's ``noise``).
+_NOISE_SHOWN = {"sampled": "a sampled input (the noise input U selects each run's realisation)",
+                "fixed": "held at run 0's for every run (fixed noise: `--fixed-noise`, `fixed_noise=True`)",
+                "none": "none (the spec's runs draw none)"}
 
 
 def fmt(v: float | None, spec: str = ".3g") -> str:
@@ -570,6 +660,8 @@ def markdown(res: dict[str, Any]) -> str:
     lines = [f"# Rare-event estimate ({res['controller']}, spec `{res['spec']}`, scenario `{res['scenario']}`)", "",
              f"Subset simulation (OpenTURNS SubsetSampling), {res['n_per_level']} samples per level, p0 = "
              f"{res['p0']:g}, {n} independent repeat(s), {res['evaluations']} runs flown.", "",
+             *([f"Random streams: {_NOISE_SHOWN[res['noise']]}. It estimates {res['question']}.", ""]
+               if "noise" in res else []),
              verdict + " This is an estimate, not a bound; the requirement's evidence is plain Monte Carlo's "
              "Clopper-Pearson bound.", ""]
     if not res["graded"]:

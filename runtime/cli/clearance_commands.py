@@ -140,7 +140,7 @@ def cmd_rare_event(args: argparse.Namespace) -> int:
     out = validation.output_dir("--out", args.out)
     try:
         res = rare_event.rare_event(spec, out, args.controller, args.per_level, args.p0, args.repeats, args.workers,
-                                    args.scheduler)
+                                    args.scheduler, fixed_noise=args.fixed_noise)
     except rare_event.RareEventWriteError as exc:  # the estimate printed all the same, then the error line
         print(strict_json.dumps(exc.result) if args.json else rare_event.markdown(exc.result))
         raise
@@ -246,6 +246,11 @@ def add_parsers(sub: Any) -> None:
     r.add_argument("--per-level", type=int, default=1000, help="samples per level (default 1000)")
     r.add_argument("--p0", type=float, default=0.1, help="conditional probability of a level (default 0.1)")
     r.add_argument("--repeats", type=int, default=3, help="independent repeats, for the spread (default 3)")
+    r.add_argument("--fixed-noise", action="store_true",
+                   help="hold every run's random streams (sensor noise, a random disturbance) at run 0's: the "
+                        "failure probability conditional on that one realisation. Default: on a spec whose runs "
+                        "draw random streams they are a sampled input, and the estimate answers the question a "
+                        "Monte Carlo campaign of the spec answers")
     add_engine_options(r)
     r.set_defaults(func=cmd_rare_event, runs=None)
     s = sub.add_parser("sensitivity", help="which uncertainty matters: Sobol indices of a spec's robustness margin "

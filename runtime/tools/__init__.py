@@ -7,8 +7,8 @@
 - ``results``: ``make results``: the documentation's results page from real runs.
 - ``recipe``: ``make results``: the how-to "your vehicle differs" (docs/howto/your-vehicle.md) from
   its commands' real output.
-- ``rare_event_validation``: subset simulation against Monte Carlo, the results page's rare-event section
-  (rewritable alone).
+- ``rare_event_validation``: subset simulation against Monte Carlo (on ``realism`` with the sensor
+  noise sampled and held fixed), the results page's rare-event section (rewritable alone).
 - ``machine``: the machine a measured page names (processor, cores, system, Python).
 - ``scale``: ``make scale``: 100,000-run campaigns, local and on Dask, with every process's peak memory.
 - ``notebooks``: ``make notebooks``: the gallery's notebooks run and saved with their outputs.

@@ -6,7 +6,10 @@ each limit state of :data:`CASES` on the ``standard`` spec, a Monte Carlo refere
 independent random draws, its failures' 90 % Clopper-Pearson interval) and :data:`SEEDS`
 independent subset simulations (one :func:`runtime.clearance.rare_event.rare_event` call of that
 many repeats, each repeat's OpenTURNS seed drawn from the spec's seed and its number), then the
-cleared configuration's estimates, and prints the section; with ``--page`` it rewrites that
+cleared configuration's estimate on ``standard``, then, on ``realism`` (whose runs draw sensor
+noise) for each configuration of :data:`NOISE_CASES`, the same Monte Carlo reference beside the
+subset simulations with the noise a sampled input (the campaign's question) and with it held at
+run 0's (the conditional estimate), and prints the section; with ``--page`` it rewrites that
 section of the page in place (the rest of the page as it was), stamped with the machine and the
 date. The whole page (``make results``) writes the same section.
 """
@@ -93,38 +96,92 @@ def reference_spec(spec: Any, case: Case, quick: bool = False) -> Any:
     return dataclasses.replace(spec, runs=case.mc_runs // 10 if quick else case.mc_runs, sampler="random")
 
 
-def validate_case(case: Case, tmp: Path, per_level: int = 1000, seeds: int = SEEDS, quick: bool = False,
-                  workers: int | None = None) -> dict[str, Any]:
-    """One limit state: the Monte Carlo reference (:func:`reference_spec`: failures k of n
-    independent draws, the estimate k/n, its :data:`CONFIDENCE` Clopper-Pearson interval) and
-    ``seeds`` subset simulations (their mean and empirical coefficient of variation over the reached
-    ones, how many reached, were flagged at a cliff or refused as tied, the mean runs per estimate)
-    and the verdict: is the mean within the interval (None when there is no mean)."""
+def monte_carlo(spec: Any, workers: int | None = None) -> dict[str, Any]:
+    """The Monte Carlo reference of a campaign ``spec`` (``neso``; its runs drawn independently):
+    failures k of n, the estimate k/n and its :data:`CONFIDENCE` Clopper-Pearson interval."""
     import runtime
     from runtime.campaign import statistics
+
+    mc = runtime.run_campaign(spec, workers=workers).summary["controllers"]["neso"]
+    k, n = int(mc["runs"] - mc["passed"]), int(mc["runs"])
+    lo, hi = statistics.clopper_pearson(k, n, CONFIDENCE)
+    return {"mc_failures": k, "mc_runs": n, "mc_estimate": k / n, "mc_interval": [lo, hi]}
+
+
+def subset_simulations(spec: Any, interval: list[float], per_level: int, seeds: int, workers: int | None = None,
+                       fixed_noise: bool = False) -> dict[str, Any]:
+    """``seeds`` subset simulations of ``spec`` (``neso``): their mean and empirical coefficient of
+    variation over the reached ones, how many reached, were flagged at a cliff or refused as tied
+    (``refused``: the message), the mean runs and levels per estimate, the first seed's thresholds,
+    the noise setting and the question answered, and the verdict: is the mean within ``interval``
+    (None when there is no mean)."""
     from runtime.clearance import rare_event as rv
 
-    spec = case_spec(case, tmp)
-    mc = runtime.run_campaign(reference_spec(spec, case, quick), workers=workers).summary["controllers"]["neso"]
-    k = int(mc["runs"] - mc["passed"])
-    lo, hi = statistics.clopper_pearson(k, int(mc["runs"]), CONFIDENCE)
-    out: dict[str, Any] = {"label": case.label, "shape": case.shape, "mc_failures": k, "mc_runs": int(mc["runs"]),
-                           "mc_estimate": k / int(mc["runs"]), "mc_interval": [lo, hi], "seeds": seeds,
-                           "per_level": per_level, "refused": None}
+    out: dict[str, Any] = {"seeds": seeds, "per_level": per_level, "refused": None}
     try:
-        r = rv.rare_event(spec, None, "neso", per_level, 0.1, seeds, workers)
+        r = rv.rare_event(spec, None, "neso", per_level, 0.1, seeds, workers, fixed_noise=fixed_noise)
     except rv.Tied as exc:
         out.update({"reached": 0, "cliff": 0, "mean": None, "cov": None, "range": None, "runs_per_estimate": None,
-                    "mc_runs_for_the_same_cov": None, "within": None, "refused": str(exc)})
+                    "mc_runs_for_the_same_cov": None, "within": None, "refused": str(exc), "levels": None,
+                    "thresholds": None, "noise": None, "question": None})
         return out
     probs = [float(x["probability"]) for x in r["runs"] if x["reached"]]
     mean = float(np.mean(probs)) if probs else None
     cov = rv.spread(probs)
+    lo, hi = interval
     out.update({"reached": len(probs), "cliff": sum(1 for x in r["runs"] if x["cliff_from"] is not None),
                 "estimates": [x["probability"] for x in r["runs"]], "mean": mean, "cov": cov,
                 "range": [min(probs), max(probs)] if probs else None, "runs_per_estimate": r["evaluations"] / seeds,
                 "mc_runs_for_the_same_cov": rv.monte_carlo_runs(mean, cov),
+                "levels": float(np.mean([len(x["thresholds"]) for x in r["runs"]])),
+                "thresholds": r["runs"][0]["thresholds"], "noise": r["noise"], "question": r["question"],
                 "within": None if mean is None else bool(lo <= mean <= hi)})
+    return out
+
+
+def validate_case(case: Case, tmp: Path, per_level: int = 1000, seeds: int = SEEDS, quick: bool = False,
+                  workers: int | None = None) -> dict[str, Any]:
+    """One limit state: the Monte Carlo reference (:func:`reference_spec`, :func:`monte_carlo`) and
+    ``seeds`` subset simulations (:func:`subset_simulations`) with the verdict."""
+    spec = case_spec(case, tmp)
+    out: dict[str, Any] = {"label": case.label, "shape": case.shape,
+                           **monte_carlo(reference_spec(spec, case, quick), workers)}
+    out.update(subset_simulations(spec, out["mc_interval"], per_level, seeds, workers))
+    return out
+
+
+@dataclass(frozen=True)
+class NoiseCase:
+    """A configuration of ``realism`` (whose runs draw sensor noise): a label, its base scenario and
+    the Monte Carlo runs of its reference (``quick``: a tenth)."""
+
+    label: str
+    scenario: str
+    mc_runs: int
+
+
+#: The configurations of the noise-aware validation: the paper's (about 12 % failures on
+#: ``realism``) and the cleared one (about 6 %).
+NOISE_CASES = (NoiseCase("paper (`nominal`)", "nominal", 8000), NoiseCase("cleared (`cleared`)", "cleared", 8000))
+
+
+def noise_spec(case: NoiseCase) -> Any:
+    """The ``realism`` spec of a configuration: its base scenario, ``neso`` alone."""
+    from runtime.campaign import runner
+
+    return dataclasses.replace(runner.load("realism"), scenario=case.scenario, controllers=("neso",))
+
+
+def validate_noise(case: NoiseCase, per_level: int = 1000, seeds: int = SEEDS, quick: bool = False,
+                   workers: int | None = None) -> dict[str, Any]:
+    """One configuration of ``realism``: the Monte Carlo reference (independent draws, each run its
+    own noise) and the subset simulations with the noise sampled (``sampled``) and held at run 0's
+    (``fixed``), each with its verdict against the reference's interval."""
+    spec = noise_spec(case)
+    ref = dataclasses.replace(spec, runs=case.mc_runs // 10 if quick else case.mc_runs, sampler="random")
+    out: dict[str, Any] = {"label": case.label, **monte_carlo(ref, workers)}
+    for key, fixed in (("sampled", False), ("fixed", True)):
+        out[key] = subset_simulations(spec, out["mc_interval"], per_level, seeds, workers, fixed_noise=fixed)
     return out
 
 
@@ -133,6 +190,40 @@ def validate(quick: bool = False, workers: int | None = None) -> list[dict[str, 
     with tempfile.TemporaryDirectory() as tmp:
         return [validate_case(c, Path(tmp), 200 if quick else 1000, 3 if quick else SEEDS, quick, workers)
                 for c in CASES]
+
+
+def validate_noises(quick: bool = False, workers: int | None = None) -> list[dict[str, Any]]:
+    """Every configuration of :data:`NOISE_CASES` (``quick``: 200 per level, 3 seeds, a tenth of the
+    Monte Carlo runs)."""
+    return [validate_noise(c, 200 if quick else 1000, 3 if quick else SEEDS, quick, workers) for c in NOISE_CASES]
+
+
+#: The noise-aware table's words for each noise setting.
+NOISE_SHOWN = {"sampled": "sampled (the campaign's question)", "fixed": "held at run 0's (conditional)"}
+
+
+def noise_table(rows: list[dict[str, Any]]) -> list[str]:
+    """The noise-aware validation as a Markdown table: a row per configuration and noise setting."""
+    lines = [f"| configuration | Monte Carlo: failures, estimate, {CONFIDENCE:.0%} interval | random streams in the "
+             "subset simulation | mean of the seeds | their range | empirical CoV over the seeds | reached | flagged "
+             "at a cliff | levels per estimate | runs per estimate | thresholds per level (first seed) | mean within "
+             "the Monte Carlo interval |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        mc = (f"{r['mc_failures']} of {r['mc_runs']}: {r['mc_estimate']:.3g} [{r['mc_interval'][0]:.3g}, "
+              f"{r['mc_interval'][1]:.3g}]")
+        for key in ("sampled", "fixed"):
+            e = r[key]
+            if e["refused"] is not None:
+                lines.append(f"| {r['label']} | {mc} | {NOISE_SHOWN[key]} | refused: the level's quantile is tied | "
+                             "- | - | - | - | - | - | - | refused (not estimated) |")
+                continue
+            verdict = "null" if e["within"] is None else ("yes" if e["within"] else "**no**")
+            span = "null" if e["range"] is None else f"{e['range'][0]:.3g} to {e['range'][1]:.3g}"
+            levels = ", ".join(_f(t) for t in e["thresholds"])
+            lines.append(f"| {r['label']} | {mc} | {NOISE_SHOWN[key]} | {_f(e['mean'])} | {span} | "
+                         f"{_f(e['cov'], '.2f')} | {e['reached']} of {e['seeds']} | {e['cliff']} of {e['seeds']} | "
+                         f"{_f(e['levels'], '.1f')} | {_f(e['runs_per_estimate'], '.0f')} | {levels} | {verdict} |")
+    return lines
 
 
 def _f(v: float | None, fmt: str = ".3g") -> str:
@@ -186,29 +277,64 @@ def section(quick: bool = False, workers: int | None = None) -> list[str]:
              "Carlo is the cheaper estimate of the two. An estimate, not a bound: the requirement's evidence is "
              "the Monte Carlo bound above.", "",
              *table(rows), ""]
-    lines += ["The cleared configuration:", "",
+    lines += ["The cleared configuration on `standard`:", "",
               "| spec | estimate | spread | runs flown | Monte Carlo runs for the same spread | failure samples |",
               "|---|---|---|---|---|---|"]
-    for name in ("standard", "realism"):
-        spec = dataclasses.replace(runner.load(name), scenario="cleared", controllers=("neso",))
-        r = runtime.rare_event(spec, per_level=per_level, repeats=3 if quick else 5, workers=workers).raw
-        cov = r.get("cov_over_repeats")
-        flag = "" if r["graded"] else " (flagged at a cliff: not trusted)"
-        if r["not_reached"] == 0:
-            lines.append(f"| `{name}` | {r['probability']:.3g}{flag} | {_f(cov, '.2f')} | {r['evaluations']} | "
-                         f"{_f(monte_carlo_runs(r['probability'], cov), '.3g')} | {len(r['failure_documents'])} |")
-        elif r["reached"]:
-            lines.append(f"| `{name}` | reached in {r['reached']} of {r['repeats']} repeats (mean of those "
-                         f"{r['probability_reached']:.3g}){flag}: no estimate | null | {r['evaluations']} | null | "
-                         f"{len(r['failure_documents'])} |")
-        else:
-            lines.append(f"| `{name}` | not reached in any of {r['repeats']} repeats: below about {r['below']:.0e} | "
-                         f"null | {r['evaluations']} | null | {len(r['failure_documents'])} |")
-    return lines + ["", "Every subset-simulation run flies with run 0's random streams (sensor noise, a random "
-                    "disturbance), so on `realism` its estimate is conditional on that noise; plain Monte Carlo "
-                    "draws each run's own streams and averages over the noise too (the cleared configuration's "
-                    "`realism` campaign above), which is why the two can differ there and not on `standard`, which "
-                    "has no random streams.", ""]
+    spec = dataclasses.replace(runner.load("standard"), scenario="cleared", controllers=("neso",))
+    r = runtime.rare_event(spec, per_level=per_level, repeats=3 if quick else 5, workers=workers).raw
+    cov = r.get("cov_over_repeats")
+    flag = "" if r["graded"] else " (flagged at a cliff: not trusted)"
+    if r["not_reached"] == 0:
+        lines.append(f"| `standard` | {r['probability']:.3g}{flag} | {_f(cov, '.2f')} | {r['evaluations']} | "
+                     f"{_f(monte_carlo_runs(r['probability'], cov), '.3g')} | {len(r['failure_documents'])} |")
+    elif r["reached"]:
+        lines.append(f"| `standard` | reached in {r['reached']} of {r['repeats']} repeats (mean of those "
+                     f"{r['probability_reached']:.3g}){flag}: no estimate | null | {r['evaluations']} | null | "
+                     f"{len(r['failure_documents'])} |")
+    else:
+        lines.append(f"| `standard` | not reached in any of {r['repeats']} repeats: below about {r['below']:.0e} | "
+                     f"null | {r['evaluations']} | null | {len(r['failure_documents'])} |")
+    noisy = validate_noises(quick, workers)
+    lines += ["", "### With the sensor noise as a sampled input (`realism`)", "",
+              "A run of `realism` flies its own realisation of the sensor noise (its seed drawn from the spec's "
+              "root seed and the run's number), so a Monte Carlo campaign estimates the failure probability over "
+              "the dispersions and the noise. `rare-event` makes the noise a sampled input on such a spec: a "
+              "uniform U selects the realisation an evaluation flies (one of 2^52, with equal probability), "
+              "OpenTURNS' Markov chains move U as any input, and the estimate answers the campaign's question. "
+              "`--fixed-noise` holds every evaluation at run 0's realisation instead: the failure probability "
+              "conditional on it. Both beside plain Monte Carlo of the same configuration (NESO, independent "
+              f"draws, each run its own noise), {per_level} samples per level, p0 = 0.1, {seeds} seeds each:", "",
+              *noise_table(noisy), ""]
+    lines += _noise_verdicts(noisy)
+    return lines + [""]
+
+
+def _noise_verdicts(rows: list[dict[str, Any]]) -> list[str]:
+    """What the noise-aware table shows, in words from its numbers."""
+    out = []
+    for r in rows:
+        s, f = r["sampled"], r["fixed"]
+        if s["mean"] is None or f["mean"] is None:
+            out.append(f"- {r['label']}: no mean to compare (a setting reached no failure or was refused).")
+            continue
+        said = ("within" if s["within"] else "**outside**")
+        out.append(f"- {r['label']}: with the noise sampled the mean {s['mean']:.3g} lies {said} the Monte Carlo "
+                   f"interval [{r['mc_interval'][0]:.3g}, {r['mc_interval'][1]:.3g}]; held at run 0's it is "
+                   f"{f['mean']:.3g} ({f['mean'] / r['mc_estimate']:.2f} × the Monte Carlo estimate, "
+                   f"{'within' if f['within'] else 'outside'} its interval): the estimate of another question, "
+                   "that one realisation's.")
+    cliffs = sum(r[k]["cliff"] for r in rows for k in ("sampled", "fixed"))
+    tied = [r["label"] for r in rows for k in ("sampled", "fixed") if r[k]["refused"] is not None]
+    grade = (f"- The limit state's grade: {cliffs} seed(s) flagged at a cliff, "
+             + (f"tied quantiles refused on {', '.join(tied)}" if tied else "no tied quantile") + ". ")
+    if not cliffs and not tied:
+        grade += ("`realism`'s criteria are limits on metrics (the measured steady-state error, the true error "
+                  "beyond the sensor's, the sideslip peak) beside its two pass/fail ones, so the robustness is "
+                  "graded down to 0 and the thresholds above fall through graded margins. ")
+    out.append(grade + "The noise adds no grade of its own (the limit state is a step function of U with "
+               "independent heights): it spreads the robustness at a point, and the levels follow the "
+               "dispersions' grade.")
+    return out
 
 
 def rewrite(page: Path, lines: list[str]) -> None:
