@@ -470,9 +470,10 @@ def cleared_section(quick: bool) -> list[str]:
 
 
 def rare_event_section(quick: bool) -> list[str]:
-    """Subset simulation against plain Monte Carlo on three limit states, then the cleared
-    configuration's failure probability on ``standard`` and ``realism``
-    (:mod:`runtime.tools.rare_event_validation`, which rewrites this section alone too)."""
+    """Subset simulation against plain Monte Carlo on the limit states of ``standard``, the cleared
+    configuration's failure probability on ``standard``, and on ``realism`` the estimate with the
+    sensor noise sampled and held fixed beside Monte Carlo for the paper's and the cleared
+    configuration (:mod:`runtime.tools.rare_event_validation`, which rewrites this section alone too)."""
     from runtime.tools.rare_event_validation import section
 
     return section(quick)
