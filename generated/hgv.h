@@ -340,7 +340,7 @@ int hgv_closed_loop_run_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casad
 #define hgv_closed_loop_run_SZ_ARG 35
 #define hgv_closed_loop_run_SZ_RES 109
 #define hgv_closed_loop_run_SZ_IW 8
-#define hgv_closed_loop_run_SZ_W 42928
+#define hgv_closed_loop_run_SZ_W 42934
 int hgv_closed_loop_summary(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_closed_loop_summary_checkout(void);
 void hgv_closed_loop_summary_release(int mem);
@@ -358,7 +358,7 @@ int hgv_closed_loop_summary_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define hgv_closed_loop_summary_SZ_ARG 122
 #define hgv_closed_loop_summary_SZ_RES 112
 #define hgv_closed_loop_summary_SZ_IW 8
-#define hgv_closed_loop_summary_SZ_W 22523
+#define hgv_closed_loop_summary_SZ_W 22529
 int hgv_closed_loop_flight(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_closed_loop_flight_checkout(void);
 void hgv_closed_loop_flight_release(int mem);
@@ -376,7 +376,7 @@ int hgv_closed_loop_flight_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define hgv_closed_loop_flight_SZ_ARG 122
 #define hgv_closed_loop_flight_SZ_RES 112
 #define hgv_closed_loop_flight_SZ_IW 8
-#define hgv_closed_loop_flight_SZ_W 47923
+#define hgv_closed_loop_flight_SZ_W 47929
 int hgv_recorded_summary(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int hgv_recorded_summary_checkout(void);
 void hgv_recorded_summary_release(int mem);

@@ -84,7 +84,7 @@ def fhan(x1: ca.SX, x2: ca.SX, r: ca.SX, h0: ca.SX) -> ca.SX:
 
 
 def td_step(x: ca.SX, v: ca.SX, command: ca.SX, r: ca.SX, h0: ca.SX, h: ca.SX,
-            governor: tuple[ca.SX, ca.SX] | None = None) -> tuple[ca.SX, ca.SX]:
+            governor: tuple[ca.SX, ca.SX] | None = None, relief: ca.SX | None = None) -> tuple[ca.SX, ca.SX]:
     """One step of Han's discrete tracking differentiator: the command filter of Fig. 4.
 
     ``governor`` (optional): (w in [0, 1], a floor speed v0 ≥ 0 [rad/s]). While |ẋ1r| > v0 the
@@ -92,8 +92,16 @@ def td_step(x: ca.SX, v: ca.SX, command: ca.SX, r: ca.SX, h0: ca.SX, h: ca.SX,
     above the floor: |a| ≤ r still, and w = 1 brakes the reference down to v0 within a step, not
     beyond. At or below v0, Han's fhan alone: the reference never stalls short of the command
     (:func:`governor_weight`).
+
+    ``relief`` (optional, per channel, in [0, 0.95]): c = q·w. While Han's acceleration speeds the
+    reference up (a·ẋ1r ≥ 0) it is scaled by (1 − c); braking stays Han's, planned with the full
+    bound r, so the reference still stops at the command without overshoot: a reference the
+    surfaces are short of reaches a lower peak rate and brakes from it. c = 0 gives a·1 = a, Han's
+    filter bit for bit.
     """
     a = fhan(x - command, v, r, h0)
+    if relief is not None:
+        a = ca.if_else(a * v >= 0.0, a * (1.0 - relief), a)
     if governor is not None:
         w, floor_speed = governor
         excess = v - clip(v, floor_speed)
@@ -117,7 +125,8 @@ def governor_weight(veh: Vehicle, u_cmd: ca.SX, p: ca.SX) -> ca.SX:
     demand gives w = 0 (fmin/fmax drop it; the deflection itself is NaN and caught downstream).
     """
     onset, span = _param(p, "cmd_governor")[0], _param(p, "cmd_governor")[1]
-    demand = ca.mmax(ca.vertcat(*(ca.fabs(u_cmd[i]) / veh.deflection_max[i] for i in range(3))))
+    scale = _param(p, "cmd_governor_scale")
+    demand = ca.mmax(ca.vertcat(*(ca.fabs(u_cmd[i]) / (scale[i] * veh.deflection_max[i]) for i in range(3))))
     return ca.fmin(ca.fmax((demand - onset) / span, 0.0), 1.0)
 
 
@@ -129,7 +138,8 @@ def command_filter_step(veh: Vehicle, x1r: ca.SX, x1r_dot: ca.SX, command: ca.SX
     r, h0, h = _param(p, "cmd_accel"), _param(p, "cmd_h0")[0], _param(p, "period")[0]
     gov = _param(p, "cmd_governor")
     w = ca.if_else(gov[1] > 0.0, governor_weight(veh, u_cmd, p), 0.0)
-    return td_step(x1r, x1r_dot, command, r, h0, h, (w, _param(p, "cmd_governor_floor")[0]))
+    return td_step(x1r, x1r_dot, command, r, h0, h, (w, _param(p, "cmd_governor_floor")[0]),
+                   relief=_param(p, "cmd_governor_relief") * w)
 
 
 def pseudo_filter_rhs(q1: ca.SX, q2: ca.SX, x2c: ca.SX, zeta: ca.SX, omega: ca.SX, rate: ca.SX, amp: ca.SX

@@ -76,6 +76,13 @@ TABLE: tuple[Entry, ...] = (
           "largest unsaturated deflection demand |u_cmd_i| / delta_max_i; span = 0: off, the paper's filter"),
     Entry("cmd_governor_floor", (0.1,), 0.0, 1.0, "rad/s",
           "the authority-aware command filter's floor speed v0: it brakes no reference slower than this"),
+    Entry("cmd_governor_scale", (1.0, 1.0, 1.0), 0.1, 10.0, "-",
+          "the authority-aware command filter's demand scale per deflection [x, y, z] (not in the paper): its "
+          "demand is rho = max_i |u_cmd_i| / (scale_i * delta_max_i); 1: the vehicle's limits"),
+    Entry("cmd_governor_relief", (0.0, 0.0, 0.0), 0.0, 0.95, "-",
+          "authority relief of the command filter (not in the paper), per channel [gammaV, beta, alpha]: at the "
+          "governor's weight w a reference that speeds up does so at (1 - relief * w) times Han's acceleration; "
+          "braking is untouched; 0: the paper's filter"),
     Entry("k1_small", (1.0, 1.0, 1.0), 1e-3, 100.0, "1/s", "K1 while the NESO estimate is trusted"),
     Entry("k1_large", (1.5, 1.5, 1.5), 1e-3, 100.0, "1/s", "K1 while it is not (and in plain backstepping)"),
     Entry("k2_small", (1.0, 1.0, 1.0), 1e-3, 100.0, "1/s", "K2 while the NESO estimate is trusted"),

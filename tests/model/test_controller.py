@@ -267,3 +267,89 @@ def test_governed_filter_still_reaches_the_command_under_a_permanently_high_dema
         xs, vs = (np.asarray(o).ravel() for o in f(xs, vs, target, high, p))
     np.testing.assert_allclose(xs, target, atol=1e-9)
     assert np.all(np.abs(vs) <= 5 * DEG)
+
+
+
+def test_relief_and_scale_at_their_defaults_leave_the_governed_filter_bit_for_bit(b1: Vehicle) -> None:
+    """q = 0 and scale = 1 (the defaults): the step is the governed filter's without them, bit for bit;
+    w = 0 (a demand below the onset) with q > 0: Han's filter."""
+    f = _filter_function(b1)
+    assert cp.ENTRY["cmd_governor_relief"].default == (0.0, 0.0, 0.0)
+    assert cp.ENTRY["cmd_governor_scale"].default == (1.0, 1.0, 1.0)
+    x, v, c, r, h0, h, w = (ca.SX.sym(n, k) for n, k in (("x", 3), ("v", 3), ("c", 3), ("r", 3), ("h0", 1),
+                                                         ("h", 1), ("w", 1)))
+    fl = ca.SX.sym("fl")
+    governed = ca.Function("g", [x, v, c, r, h0, h, w, fl], list(ctl.td_step(x, v, c, r, h0, h, (w, fl))))
+    rng = np.random.default_rng(11)
+    on = _params(cmd_governor=[0.5, 0.25], cmd_governor_floor=[5 * DEG])
+    relieved = _params(cmd_governor=[0.5, 0.25], cmd_governor_floor=[5 * DEG], cmd_governor_relief=[0.9, 0.9, 0.9])
+    dmax = np.asarray(b1.deflection_max)
+    low = 0.4 * dmax  # below the onset: w = 0
+    for _ in range(100):
+        xs, vs, cs = rng.uniform(-1, 1, 3), rng.uniform(-0.5, 0.5, 3), rng.uniform(-1, 1, 3)
+        u = rng.uniform(-2, 2, 3) * dmax
+        weight = float(np.clip((np.max(np.abs(u) / dmax) - 0.5) / 0.25, 0.0, 1.0))
+        want = governed(xs, vs, cs, on[cp.slice_of("cmd_accel")], 0.04, 0.02, weight, 5 * DEG)
+        for g, ww in zip(f(xs, vs, cs, u, on), want):
+            np.testing.assert_array_equal(np.asarray(g), np.asarray(ww))
+        for g, ww in zip(f(xs, vs, cs, low, relieved), f(xs, vs, cs, low, _params())):
+            np.testing.assert_array_equal(np.asarray(g), np.asarray(ww))
+
+
+def test_relief_slows_the_speeding_up_and_leaves_the_braking_to_han(b1: Vehicle) -> None:
+    """Floor brake off (a floor above every speed), w = 1: a reference speeding up gains (1 − q)·a per
+    step, a braking one Han's full a; w = 1/2: (1 − q/2)·a."""
+    f = _filter_function(b1)
+    q = np.array([0.8, 0.0, 0.0])
+    p = _params(cmd_governor=[0.5, 0.25], cmd_governor_floor=[1.0], cmd_governor_relief=list(q))
+    dmax = np.asarray(b1.deflection_max)
+    start, target = np.array([60, 0, 0]) * DEG, np.array([-60, 0, 0]) * DEG
+    for demand, w in ((0.8 * dmax, 1.0), (0.625 * dmax, 0.5)):
+        # from rest towards the target: speeding up
+        a_han = (np.asarray(f(start, np.zeros(3), target, demand, _params())[1]).ravel()[0]) / 0.02
+        a_got = (np.asarray(f(start, np.zeros(3), target, demand, p)[1]).ravel()[0]) / 0.02
+        assert a_han != 0.0 and a_got == pytest.approx((1.0 - q[0] * w) * a_han, rel=1e-12)
+        # near the target and fast: braking, as Han's
+        near, fast = np.array([-55, 0, 0]) * DEG, np.array([-20, 0, 0]) * DEG
+        han = np.asarray(f(near, fast, target, demand, _params())[1]).ravel()
+        assert (han[0] - fast[0]) * fast[0] < 0  # it brakes
+        np.testing.assert_array_equal(np.asarray(f(near, fast, target, demand, p)[1]).ravel(), han)
+
+
+def test_relieved_reference_still_reaches_the_command_without_overshoot(b1: Vehicle) -> None:
+    f = _filter_function(b1)
+    p = _params(cmd_governor=[0.3, 0.2], cmd_governor_floor=[1.0], cmd_governor_relief=[0.9, 0.9, 0.9])
+    high = 0.9 * np.asarray(b1.deflection_max)  # w = 1 throughout
+    xs, vs, target = np.array([60, 0, 0]) * DEG, np.zeros(3), np.array([-60, 0, 15]) * DEG
+    lowest = xs[0]
+    for _ in range(5000):  # 100 s
+        xs, vs = (np.asarray(o).ravel() for o in f(xs, vs, target, high, p))
+        lowest = min(lowest, xs[0])
+    np.testing.assert_allclose(xs, target, atol=1e-9)
+    assert lowest >= target[0] - 1e-9
+
+
+def test_governor_scale_divides_each_channels_demand(b1: Vehicle) -> None:
+    """scale_i: the demand of channel i counts as |u_i| / (scale_i·δmax_i): a rudder demand of 0.6·δmax with
+    scale_y = 0.5 is 1.2, past onset + span."""
+    u = ca.SX.sym("u", 3)
+    p = ca.SX.sym("p", cp.NPARAM)
+    weight = ca.Function("w", [u, p], [ctl.governor_weight(b1, u, p)])
+    dmax = np.asarray(b1.deflection_max)
+    pv = _params(cmd_governor=[0.7, 0.2])
+    assert float(weight(np.array([0.0, 0.6, 0.0]) * dmax, pv)) == 0.0
+    assert float(weight(np.array([0.0, 0.6, 0.0]) * dmax, _params(cmd_governor=[0.7, 0.2],
+                                                                  cmd_governor_scale=[1.0, 0.5, 1.0]))) == 1.0
+    assert float(weight(np.array([0.0, 0.8, 0.0]) * dmax, pv)) == pytest.approx(0.5, rel=1e-12)
+    # a large scale silences a channel
+    assert float(weight(np.array([0.95, 0.0, 0.0]) * dmax, _params(cmd_governor=[0.7, 0.2],
+                                                                   cmd_governor_scale=[10.0, 1.0, 1.0]))) == 0.0
+
+
+@pytest.mark.parametrize(("name", "value"), [("cmd_governor_relief", -0.01), ("cmd_governor_relief", 0.96),
+                                             ("cmd_governor_relief", float("nan")), ("cmd_governor_scale", 0.05),
+                                             ("cmd_governor_scale", 10.5)])
+def test_relief_and_scale_out_of_their_ranges_are_refused(name: str, value: float) -> None:
+    p = _params(**{name: [cp.ENTRY[name].default[0], value, cp.ENTRY[name].default[2]]})
+    failed = [c.label for c in cp.CONDITIONS if not bool(c.predicate(ca.DM(p)))]
+    assert failed == [f"{name}[1]"]
