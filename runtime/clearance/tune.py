@@ -5,7 +5,10 @@ The tuned parameters, a named set (:data:`TUNABLE_SETS`) or the caller's: ``open
 command filter's h0 (Han's tracking differentiator) and the sideslip channel's acceleration bound
 r_β (the paper gives r_γV and r_α only); ``shaping``, every parameter that shapes the commands
 (the three bounds r, h0, N, the pseudo-control filter's limits); ``governor``, the
-authority-aware command filter's three (``cmd_governor``, not in the paper); ``governed``, both.
+authority-aware command filter's three (``cmd_governor``, not in the paper); ``governed``, both;
+``rudder``, the governor's on the rudder's demand alone (its onset, span and floor speed and the
+bank channel's relief ``cmd_governor_relief``, not in the paper; fly it on a base scenario whose
+demand scale leaves the aileron and the elevator out, such as ``rudder-governed``).
 Each candidate is flown on the spec's campaign (its first ``runs`` samples, the same samples and
 noise for every candidate: common random numbers, so candidates differ by their parameters alone);
 its score is the one-sided Clopper-Pearson lower bound of the success rate at the confidence (90 %
@@ -85,9 +88,18 @@ GOVERNOR: tuple[Tunable, ...] = (
 )
 #: :data:`SHAPING` and :data:`GOVERNOR`.
 GOVERNED: tuple[Tunable, ...] = (*SHAPING, *GOVERNOR)
+#: The governor on the rudder's demand (a base scenario's ``cmd_governor_scale`` leaves the other
+#: deflections out): onset and span (fractions of the rudder's limit), the floor speed [rad/s] and
+#: the bank channel's relief (:func:`model.controller.td_step`).
+RUDDER: tuple[Tunable, ...] = (
+    (_key("cmd_governor", 0), 0.02, 0.3, False),
+    (_key("cmd_governor", 1), 0.02, 0.2, False),
+    (_key("cmd_governor_floor"), 0.1, 0.4, False),
+    (_key("cmd_governor_relief", 0), 0.0, 0.9, False),
+)
 #: The named sets ``tune --parameters`` offers.
 TUNABLE_SETS: dict[str, tuple[Tunable, ...]] = {"open": TUNABLES, "shaping": SHAPING, "governor": GOVERNOR,
-                                                "governed": GOVERNED}
+                                                "governed": GOVERNED, "rudder": RUDDER}
 
 
 def tunable_set(name: str, flag: str = "--parameters") -> tuple[Tunable, ...]:

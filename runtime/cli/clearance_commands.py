@@ -213,7 +213,8 @@ def add_parsers(sub: Any) -> None:
     t.add_argument("--controller", default="neso", help="the controller tuned (default neso)")
     t.add_argument("--parameters", default="open", metavar="SET",
                    help="the parameters tuned: open (N, h0, r_beta; default), shaping (every command-shaping "
-                        "parameter), governor (the authority-aware command filter's) or governed (both)")
+                        "parameter), governor (the authority-aware command filter's), governed (both) or rudder "
+                        "(the governor's on the rudder's demand, on a base scenario such as rudder-governed)")
     add_base_options(t)
     add_requirement_options(t)
     add_engine_options(t)
