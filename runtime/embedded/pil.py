@@ -172,15 +172,16 @@ def _build(target: cb.Target, work: Path, name: str, sources: list[Path], opt: s
                                    opt, _extra(target))
 
 
-def golden_replay(target: cb.Target, work: Path, plugin: Path) -> dict[str, Any]:
-    """The golden inputs through the wrapper on ``target``: the comparison, the instructions, the stack."""
+def golden_replay(target: cb.Target, work: Path, plugin: Path, golden: Path = GOLDEN) -> dict[str, Any]:
+    """The golden inputs through the wrapper on ``target``: the comparison, the instructions, the stack
+    (``golden``: another golden file, e.g. a scenario's other than the nominal one)."""
     elf = _build(target, work, "pil_step", [HARNESS / "pil_step.c"])
     sym = symbols(elf)
-    run = qemu(target, elf, [str(GOLDEN)], work, plugin, [(sym[b], sym[e]) for _, b, e in WINDOWS])
+    run = qemu(target, elf, [str(golden)], work, plugin, [(sym[b], sym[e]) for _, b, e in WINDOWS])
     if run.rc != 0:
         raise HGVError(f"pil_step on {target.board} exited {run.rc}: {run.stderr[-1000:]}")
     got = parse_step_output(run.stdout)
-    gold = read_golden()
+    gold = read_golden(golden)
     ref = gold["rows"][:, 11:14]
     diff = np.abs(got["delta"] - ref)
     differing = diff.max(axis=1) > 0

@@ -9,6 +9,8 @@
   its commands' real output.
 - ``rare_event_validation``: subset simulation against Monte Carlo, the results page's rare-event section
   (rewritable alone).
+- ``wide_box``: the results page's wide-box section: the trade-off between clearing ``wide`` and the
+  nominal tracking, the held-out boxes, the M7 cost and what limits it.
 - ``machine``: the machine a measured page names (processor, cores, system, Python).
 - ``scale``: ``make scale``: 100,000-run campaigns, local and on Dask, with every process's peak memory.
 - ``notebooks``: ``make notebooks``: the gallery's notebooks run and saved with their outputs.

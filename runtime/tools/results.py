@@ -9,7 +9,8 @@ of the window N, the ``standard`` and
 ``standard`` (100 runs per point; ``--quick``: 20), the margins at
 the paper's two flight conditions and (not ``--quick``) over the 6 × 6 envelope's grid, the
 envelope, the worst-case search (3 trials of 300; ``--quick``: 1 of 60) and the tuning, the
-controller variants side by side on held-out samples, the rare-event estimates, processor in the loop (``make pil``,
+controller variants side by side on held-out samples, the wide box's trade-off between clearance
+and nominal tracking, the rare-event estimates, processor in the loop (``make pil``,
 where its packages are installed), then ``make bench``, and writes every number it prints with the
 machine and the date. Nothing on the page is typed by hand.
 """
@@ -469,6 +470,14 @@ def cleared_section(quick: bool) -> list[str]:
     return lines + [""]
 
 
+def wide_section(quick: bool) -> list[str]:
+    """Clearing the wide box while keeping the nominal tracking: the design's trade-off curve, the
+    held-out boxes, the tracking, margins and M7 cost, and what limits it (:mod:`runtime.tools.wide_box`)."""
+    from runtime.tools.wide_box import section
+
+    return section(quick)
+
+
 def rare_event_section(quick: bool) -> list[str]:
     """Subset simulation against plain Monte Carlo on three limit states, then the cleared
     configuration's failure probability on ``standard`` and ``realism``
@@ -760,7 +769,8 @@ def sections(quick: bool = False) -> dict[str, Callable[[], list[str]]]:
             "campaign": lambda: campaign_section(100 if quick else 1000),
             "composed-base": lambda: composed_base_section(100 if quick else 1000),
             "rate-sweep": lambda: rate_sweep_section(quick), "clearance": lambda: clearance_section(quick),
-            "cleared": lambda: cleared_section(quick), "rare-event": lambda: rare_event_section(quick),
+            "cleared": lambda: cleared_section(quick), "wide": lambda: wide_section(quick),
+            "rare-event": lambda: rare_event_section(quick),
             "sensitivity": lambda: sensitivity_section(quick), "jsbsim": jsbsim_section, "pil": pil_section,
             "bench": bench_section}
 

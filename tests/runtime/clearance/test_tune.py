@@ -126,5 +126,5 @@ def test_tune_refuses_an_unknown_parameter_set(tmp_path: Path, capsys: pytest.Ca
     path.write_text(SPEC)
     assert main(["tune", str(path), "--out", str(tmp_path / "t"), "--parameters", "all"]) == 2
     err = capsys.readouterr().err
-    assert "--parameters must be one of ['governed', 'governor', 'open', 'shaping'], got 'all'" in err
+    assert "--parameters must be one of ['governed', 'governor', 'open', 'rudder', 'shaping'], got 'all'" in err
     assert not (tmp_path / "t").exists()

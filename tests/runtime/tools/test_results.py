@@ -151,6 +151,10 @@ def test_the_quick_page_has_every_section_from_real_runs(tmp_path: Path, monkeyp
     # processor in the loop and the benchmarks have their own tests and take minutes: left out here
     monkeypatch.setattr(results, "pil_section", lambda: ["## PIL (left out)", ""])
     monkeypatch.setattr(results, "bench_section", lambda: ["## Benchmarks (left out)", ""])
+    from runtime.tools import wide_box
+
+    monkeypatch.setattr(wide_box, "pil_cost", lambda names: None)
+    monkeypatch.setattr(wide_box, "FIGURE", tmp_path / "docs" / "images" / "wide_tradeoff.png")
     page = results.write(tmp_path / "docs" / "results.md", quick=True).read_text()
     for heading in ("## The paper's Section 4 beside this reproduction", "## The actuator lag",
                     "## The discrete realisations against the continuous-time reference",
@@ -158,7 +162,8 @@ def test_the_quick_page_has_every_section_from_real_runs(tmp_path: Path, monkeyp
                     "## The command filter's h0 and the window length N",
                     "## Plant RK4 steps per period", "## Campaigns", "### Why NESO fails on `standard`",
                     "### Theorem 1 in flight (`standard`, NESO)", "## Rate sweep", "## Clearance",
-                    "### Tuning of N, h0 and r_β on `standard`", "## The cleared configuration", "## Rare events"):
+                    "### Tuning of N, h0 and r_β on `standard`", "## The cleared configuration",
+                    "## The wide box (`wide`) and the rudder-governed configuration", "## Rare events"):
         assert heading in page
     assert "(quick: smaller campaigns and searches)" in page
     assert " nan" not in page.lower() and "inf " not in page  # undefined values are null, −∞ a departure
