@@ -66,11 +66,13 @@ def base_scenario(spec: CampaignSpec) -> scn.Scenario:
 def nominal_scenario(spec: CampaignSpec) -> scn.Scenario:
     """The undispersed flight of ``spec``: its base scenario with the spec's changes and its
     ``fixed`` dispersions applied as every run flies them (a fixed dispersion is a change every
-    run makes: a tracking cost or a map of the nominal flight flies it too)."""
+    run makes: a tracking cost or a map of the nominal flight flies it too). A random stream it then
+    draws without a seed of its own (a fixed sensor noise) takes run 0's (:func:`seed_streams`)."""
     doc = document.copy_document(base_document(spec))
     fixed = [(d, op) for d, op in zip(spec.dispersions, flown_ops(spec, doc)) if d.dist == "fixed"]
     for d, op in fixed:
         document.apply(doc, d.key, float(d.args["value"]), op, f"{spec.source}: dispersion", SpecError)
+    seed_streams(doc, spec, 0, unseeded_only=True)
     return scn.parse(doc, base_name(spec) + (" with its fixed dispersions" if fixed else ""))
 
 
@@ -225,12 +227,18 @@ def document_for(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, i
     doc["controller"] = controller
     if "controller_params" in doc and isinstance(doc["controller_params"], dict):
         doc["controller_params"].pop("use_neso", None)  # the controller sets it
-    drawn = streams_of(doc)
-    if "sensor noise" in drawn:
-        doc["sensor"]["seed"] = run_seed(spec.seed, index, NOISE_STREAM)
-    if "random disturbance" in drawn:
-        doc["disturbance"]["seed"] = run_seed(spec.seed, index, DISTURBANCE_STREAM)
+    seed_streams(doc, spec, index)
     return doc
+
+
+def seed_streams(doc: dict[str, Any], spec: CampaignSpec, index: int, unseeded_only: bool = False) -> None:
+    """The random streams ``doc`` draws (:func:`streams_of`) seeded as run ``index``'s of ``spec``
+    (``unseeded_only``: only those the document gives no seed)."""
+    drawn = streams_of(doc)
+    for stream, table, which in (("sensor noise", "sensor", NOISE_STREAM),
+                                 ("random disturbance", "disturbance", DISTURBANCE_STREAM)):
+        if stream in drawn and not (unseeded_only and "seed" in doc[table]):
+            doc[table]["seed"] = run_seed(spec.seed, index, which)
 
 
 def streams_of(doc: dict[str, Any]) -> tuple[str, ...]:

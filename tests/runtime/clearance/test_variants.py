@@ -56,3 +56,16 @@ def test_variants_refuse_bad_scenario_lists(tmp_path: Path, capsys: pytest.Captu
     assert main(["variants", str(path), *args, "--out", str(tmp_path / "v")]) == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "v").exists()
+
+
+def test_variants_on_a_spec_with_a_fixed_sensor_noise_fly_its_undispersed_case_with_run_0_s_noise() -> None:
+    import runtime
+    from runtime.campaign import runner
+    from runtime.campaign.sampling import run_seed
+
+    spec = runner.load("realism")
+    nominal = runner.nominal_scenario(spec)  # realism's sensors are fixed dispersions: no seed of their own
+    assert nominal.noise_sigma.any() and nominal.noise_seed == run_seed(spec.seed, 0, runner.NOISE_STREAM)
+    v = runtime.variants(["nominal", "cleared"], "realism", runs=2, workers=1, overrides={"duration_s": 4.0})
+    assert [x.variant for x in v.variants] == ["nominal", "cleared"]
+    assert all(x.nominal["status"] == "ok" for x in v.variants)
