@@ -64,7 +64,8 @@ API = ("Flight", "CampaignResult", "ControllerRate", "WorstCase", "Envelope", "E
        "Design", "JSBSimAgreement", "JSBSimFlight", "JSBSimCampaign", "JSBSimAirframe", "Sensitivity",
        "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case", "envelope", "margins", "tune",
        "variants", "rare_event", "rate_sweep", "atmosphere", "trim", "plant", "compare", "realisation", "design_neso",
-       "verify", "jsbsim_agreement", "jsbsim_flight", "jsbsim_campaign", "jsbsim_airframe", "sensitivity")
+       "verify", "jsbsim_agreement", "jsbsim_flight", "jsbsim_campaign", "jsbsim_airframe", "sensitivity",
+       "ClearanceRegion", "RegionLine", "clearance_region")
 
 
 #: ``from runtime import *`` and the names a notebook's tab completion offers.

@@ -11,7 +11,8 @@ The commands and their functions: ``atmosphere`` :func:`atmosphere`, ``trim`` :f
 :func:`realisation`, ``design-neso`` :func:`design_neso`, ``verify`` :func:`verify`, ``campaign``
 :func:`run_campaign`, ``rate-sweep`` :func:`rate_sweep`, ``worst-case`` :func:`worst_case`,
 ``envelope`` :func:`envelope`, ``margins`` :func:`margins`, ``tune`` :func:`tune`, ``variants``
-:func:`variants`, ``rare-event`` :func:`rare_event`, ``sensitivity`` :func:`sensitivity`,
+:func:`variants`, ``rare-event`` :func:`rare_event`, ``sensitivity`` :func:`sensitivity`, ``clearance-region``
+:func:`clearance_region`,
 ``jsbsim-agreement`` :func:`jsbsim_agreement`,
 ``jsbsim-fly`` :func:`jsbsim_flight`, ``jsbsim-campaign`` :func:`jsbsim_campaign`, ``jsbsim-airframe``
 :func:`jsbsim_airframe`.
@@ -57,6 +58,7 @@ The modules (each name is imported here, and from ``runtime``):
   (:func:`jsbsim_flight`, :func:`jsbsim_campaign`).
 - ``jsbsim_airframe``: JSBSim's X-15 flown by the controller (:func:`jsbsim_airframe`).
 - ``sensitivities``: which uncertainty matters, by Sobol indices (:func:`sensitivity`).
+- ``regions``: where the cleared region ends, the box scaled about its centre (:func:`clearance_region`).
 - ``_common``: what the functions share: argument types and checks, the output folder, typed results.
 """
 
@@ -85,6 +87,7 @@ from runtime.api.jsbsim_checks import (
 )
 from runtime.api.open_loop import OpenLoop, Trim, atmosphere, plant, trim
 from runtime.api.paper import Comparison, Realisation, compare, realisation
+from runtime.api.regions import ClearanceRegion, RegionLine, clearance_region
 from runtime.api.sensitivities import Sensitivity, sensitivity
 from runtime.api.theorem1 import Design, Verification, VerifiedGroup, design_neso, verify
 from runtime.campaign.engine import WorkerStartError
@@ -97,4 +100,4 @@ __all__ = ["Flight", "CampaignResult", "ControllerRate", "WorstCase", "Envelope"
            "JSBSimAirframe", "Sensitivity", "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case",
            "envelope", "margins", "tune", "variants", "rare_event", "rate_sweep", "atmosphere", "trim", "plant",
            "compare", "realisation", "design_neso", "verify", "jsbsim_agreement", "jsbsim_flight", "jsbsim_campaign",
-           "jsbsim_airframe", "sensitivity"]
+           "jsbsim_airframe", "sensitivity", "ClearanceRegion", "RegionLine", "clearance_region"]

@@ -878,25 +878,29 @@ class Evaluator:
         # down after it and names a broken pool
         return bool(self._stack.__exit__(*exc))
 
-    def rows(self, values: np.ndarray, controller: str, first_index: int = 0, seed_index: int | None = None
-             ) -> list[dict[str, Any]]:
-        """The rows of the samples ``values`` (one per row), numbered from ``first_index``."""
+    def rows(self, values: np.ndarray, controller: str, first_index: int = 0, seed_index: int | None = None,
+             spec: CampaignSpec | None = None) -> list[dict[str, Any]]:
+        """The rows of the samples ``values`` (one per row), numbered from ``first_index``. ``spec``:
+        another spec flown on the same pool (default the evaluator's), already checked by the caller
+        (:func:`runtime.campaign.runner.check_spec`) and on the same base scenario, e.g. the
+        evaluator's spec with its dispersion box scaled (:mod:`runtime.clearance.region`)."""
         n = len(values)
         idx = list(range(first_index, first_index + n))
         if n == 0:
             return []
-        known = designs(self.spec, values[0], (controller,))
+        flown = self.spec if spec is None else dataclasses.replace(spec, pinned=spec.digest)
+        known = designs(flown, values[0], (controller,))
         if self._pool is None and self._client is None:
-            return evaluate_task(self.spec, values, idx, controller, seed_index, known)
-        size = max(1, min(self.spec.batch_size, -(-n // (2 * self.workers))))  # two tasks per worker at least
+            return evaluate_task(flown, values, idx, controller, seed_index, known)
+        size = max(1, min(flown.batch_size, -(-n // (2 * self.workers))))  # two tasks per worker at least
         chunks = [(values[i:i + size], idx[i:i + size]) for i in range(0, n, size)]
         if self._client is not None:
-            parts = self._client.gather([self._client.submit(evaluate_task, self.spec, v, i, controller,
+            parts = self._client.gather([self._client.submit(evaluate_task, flown, v, i, controller,
                                                              seed_index, known, pure=False) for v, i in chunks])
         else:
             assert self._pool is not None
             try:
-                parts = [f.result() for f in [self._pool.submit(evaluate_task, self.spec, v, i, controller,
+                parts = [f.result() for f in [self._pool.submit(evaluate_task, flown, v, i, controller,
                                                                 seed_index, known) for v, i in chunks]]
             except BrokenProcessPool as exc:  # named here too: rows() may be called outside the with block
                 raise WorkerStartError(f"a worker process stopped before it could fly ({exc}); {GUARD_HINT}") from None

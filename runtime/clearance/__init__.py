@@ -14,4 +14,6 @@
   its spread over repeats and the failure samples found.
 - ``sensitivity``: which uncertainty matters: Sobol indices (first and total order, OpenTURNS) of a
   spec's robustness margin and metrics, validated on the Ishigami function.
+- ``region``: where the cleared region ends: the largest scale of a spec's box about its centre (whole,
+  and each key alone) that still meets the requirement, by sequential verdicts on held-out samples.
 """

@@ -1,7 +1,8 @@
 """The clearance commands: ``worst-case`` (the worst point of a spec's dispersion box by optimisation),
 ``envelope`` (the maneuver from trim over an altitude × speed grid), ``margins`` (linear margins
 at trim points), ``tune`` (the open controller parameters for a campaign's success), ``rare-event``
-(the failure probability by subset simulation)."""
+(the failure probability by subset simulation), ``sensitivity`` (Sobol indices), ``clearance-region``
+(where the cleared region ends: the largest scale of the box that still meets the requirement)."""
 
 from __future__ import annotations
 
@@ -166,9 +167,36 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_clearance_region(args: argparse.Namespace) -> int:
+    """The search on every line of the spec's box; exit 0, or 1 when a run raised (counted in no rate)."""
+    from runtime.clearance import region as rg
+
+    spec = with_base(spec_and_engine(args), args.scenario, None, args.set)
+    requirement, confidence = levels(args)
+    rg.check_settings(args.tolerance, args.k_max, {"tolerance": "--tolerance", "k_max": "--k-max"})
+    if args.key:
+        unknown = [k for k in args.key if k not in rg.lines(spec)]
+        if unknown:
+            raise InputError(f"--key must be among {rg.lines(spec)}, got {unknown}")
+    out = validation.output_dir("--out", args.out)
+    seed_said = args.seed if args.seed is not None else rg.held_out_seed(spec.seed)
+    if not args.json:
+        print(f"held-out root seed {seed_said}" + (" (derived from the spec's)" if args.seed is None else ""),
+              flush=True)
+    res = rg.region(spec, out, args.controller, args.seed, args.runs, requirement, confidence, args.tolerance,
+                    args.k_max, args.workers, args.scheduler, only=args.key or None,
+                    progress=None if args.json else lambda line: print(line, file=sys.stderr, flush=True))
+    print(strict_json.dumps(res) if args.json else (out / rg.MARKDOWN).read_text())
+    raised = sum(q["raised"] for r in res["lines"] for q in r["points"])
+    if raised:
+        print(f"error: {raised} runs raised (counted in no rate; region.json gives each k's)", file=sys.stderr)
+        return 1
+    return 0
+
+
 def add_parsers(sub: Any) -> None:
-    """The ``worst-case``, ``envelope``, ``margins``, ``tune``, ``variants``, ``rare-event`` and
-    ``sensitivity`` sub-commands."""
+    """The ``worst-case``, ``envelope``, ``margins``, ``tune``, ``variants``, ``rare-event``,
+    ``sensitivity`` and ``clearance-region`` sub-commands."""
     w = sub.add_parser("worst-case", help="the worst point of a campaign spec's dispersion box, by optimisation")
     w.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
     w.add_argument("--out", required=True, metavar="DIR")
@@ -261,3 +289,22 @@ def add_parsers(sub: Any) -> None:
     add_base_options(s)
     add_engine_options(s)
     s.set_defaults(func=cmd_sensitivity)
+    cr = sub.add_parser("clearance-region", help="where the cleared region ends: the largest scale of the spec's box "
+                                                 "(whole, and each key alone) that still meets the requirement")
+    cr.add_argument("spec", help="a shipped spec (standard, realism) or a spec file")
+    cr.add_argument("--out", required=True, metavar="DIR",
+                    help="the folder of region.json, region.md and region.png (a rerun resumes)")
+    cr.add_argument("--controller", default="neso", help="the controller judged (default neso)")
+    cr.add_argument("--seed", type=int, default=None,
+                    help="the samples' root seed, not the spec's (default: derived from it, printed and stored)")
+    cr.add_argument("--runs", type=int, default=None,
+                    help="the run cap per k (default: twice the failure-free runs that meet the requirement)")
+    cr.add_argument("--tolerance", type=float, default=0.02, help="the bisection's tolerance on k (default 0.02)")
+    cr.add_argument("--k-max", type=float, default=4.0,
+                    help="the search's upper limit on k (default 4; lowered to the largest valid k)")
+    cr.add_argument("--key", action="append", default=[], metavar="LINE",
+                    help="search only this line: box or a dispersion's key (repeatable; default every one)")
+    add_base_options(cr)
+    add_requirement_options(cr)
+    add_engine_options(cr)
+    cr.set_defaults(func=cmd_clearance_region)

@@ -657,6 +657,14 @@ def sensitivity_section(quick: bool = False) -> list[str]:
     return lines
 
 
+def region_section(quick: bool = False) -> list[str]:
+    """Where the cleared region ends, for the paper's configuration and ``cleared`` on ``standard`` and
+    ``realism`` (:mod:`runtime.tools.region_page`)."""
+    from runtime.tools import region_page
+
+    return region_page.section(quick)
+
+
 def pil_section() -> list[str]:
     """Processor in the loop on every target (``make pil``), or the packages it lacks here."""
     import tempfile
@@ -761,7 +769,8 @@ def sections(quick: bool = False) -> dict[str, Callable[[], list[str]]]:
             "composed-base": lambda: composed_base_section(100 if quick else 1000),
             "rate-sweep": lambda: rate_sweep_section(quick), "clearance": lambda: clearance_section(quick),
             "cleared": lambda: cleared_section(quick), "rare-event": lambda: rare_event_section(quick),
-            "sensitivity": lambda: sensitivity_section(quick), "jsbsim": jsbsim_section, "pil": pil_section,
+            "sensitivity": lambda: sensitivity_section(quick), "clearance-region": lambda: region_section(quick),
+            "jsbsim": jsbsim_section, "pil": pil_section,
             "bench": bench_section}
 
 

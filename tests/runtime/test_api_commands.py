@@ -28,7 +28,7 @@ PYTHON_NAME = {"set": "overrides", "campaign": "campaign_dir", "param": "params"
 #: Per command, an option's Python name where the command's own differs from :data:`PYTHON_NAME`.
 PYTHON_NAME_OF = {"plant": {"set": "initial", "deflection": "deflections"}, "variants": {"scenario": "scenarios"},
                   "jsbsim-agreement": {"case": "cases"}, "jsbsim-airframe": {"case": "cases"},
-                  "sensitivity": {"metric": "metrics"}}
+                  "sensitivity": {"metric": "metrics"}, "clearance-region": {"key": "keys"}}
 #: Options with no argument: printing (``--json``) and an exit status.
 NOT_ARGUMENTS = {"json", "help", "allow_divergence"}
 #: Options that are the arguments of a result's method instead: ``run --out``, ``--format`` and
@@ -43,7 +43,7 @@ def _commands() -> dict[str, argparse.ArgumentParser]:
 
 def test_every_command_has_a_function_that_takes_its_options() -> None:
     commands = _commands()
-    assert len(commands) == 21
+    assert len(commands) == 22
     for command, parser in commands.items():
         name = FUNCTION_OF.get(command, command.replace("-", "_"))
         assert name in api.__all__, f"{command}: no runtime.{name}"

@@ -41,6 +41,8 @@ BUILDERS: dict[str, Callable[[], Any]] = {
     "Realisation": lambda: runtime.realisation(runtime.load_scenario("nominal", {"duration_s": 0.4}),
                                                periods=[0.02, 0.01]),
     "Comparison": lambda: runtime.compare(),
+    "ClearanceRegion": lambda: runtime.clearance_region("standard", runs=20, requirement=0.8, tolerance=0.5,
+                                                        k_max=1.0, workers=1, keys=["plant.control_scale_y"]),
     "Sensitivity": lambda: runtime.sensitivity("standard", base_runs=8, workers=1, overrides={"duration_s": 12.0}),
     "JSBSimAgreement": lambda: runtime.jsbsim_agreement(cases=["doublet-elevator"]),
     "JSBSimFlight": lambda: runtime.jsbsim_flight("nominal", overrides=SHORT),

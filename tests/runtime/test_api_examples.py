@@ -32,13 +32,14 @@ def test_every_function_and_result_type_shows_an_example() -> None:
                              "RateSweepRow", "VerifiedGroup", "OpenLoop", "Comparison", "Realisation", "Verification",
                              "CampaignResult", "WorstCase", "Envelope", "Margins", "Tuning", "Variants", "RareEvent",
                              "RateSweep", "Sensitivity", "JSBSimAgreement", "JSBSimFlight", "JSBSimCampaign",
-                             "JSBSimAirframe")]
+                             "JSBSimAirframe", "ClearanceRegion", "RegionLine")]
     # a result type's example is its function's, and the reverse: each pair shows one between them
     pairs = {"worst_case": "WorstCase", "envelope": "Envelope", "margins": "Margins", "tune": "Tuning",
              "variants": "Variants", "rare_event": "RareEvent", "rate_sweep": "RateSweep", "plant": "OpenLoop",
              "compare": "Comparison", "realisation": "Realisation", "verify": "Verification",
              "run_campaign": "CampaignResult", "jsbsim_agreement": "JSBSimAgreement", "sensitivity": "Sensitivity",
-             "jsbsim_flight": "JSBSimFlight", "jsbsim_campaign": "JSBSimCampaign", "jsbsim_airframe": "JSBSimAirframe"}
+             "jsbsim_flight": "JSBSimFlight", "jsbsim_campaign": "JSBSimCampaign", "jsbsim_airframe": "JSBSimAirframe",
+             "clearance_region": "ClearanceRegion"}
     missing = [n for n in missing if not (n in pairs and f"runtime.api.{pairs[n]}" in EXAMPLES)]
     assert missing == []
 

@@ -1,0 +1,77 @@
+"""The results page's section on where the cleared region ends (``python -m runtime.tools.results
+--section clearance-region``): the paper's configuration and ``cleared`` on ``standard`` and
+``realism``, the whole box and each key alone, with their figures in ``docs/images/``.
+
+The searches are written into ``results/clearance-region/<configuration>-<spec>/`` (``box/`` and
+``keys/``), so that the section run again resumes them: it flies only what is not yet there."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+#: The four cases: (configuration, spec).
+CASES = (("nominal", "standard"), ("cleared", "standard"), ("nominal", "realism"), ("cleared", "realism"))
+#: The searches' settings on the page: the box to the default tolerance, each key to a coarser one
+#: (the keys are many: 16 lines of `standard`, 31 of `realism`), two local workers.
+BOX_TOLERANCE = 0.02
+KEY_TOLERANCE = 0.05
+WORKERS = 2
+FOLDER = Path("results/clearance-region")
+IMAGES = Path("docs/images")
+
+
+def _merged(box: dict[str, Any], keys: dict[str, Any]) -> dict[str, Any]:
+    """One document of the box's search and the keys' (their lines together), for the figure."""
+    return {**box, "lines": [*box["lines"], *keys["lines"]],
+            "tolerance": f"{box['tolerance']:g} on the box, {keys['tolerance']:g} per key"}
+
+
+def section(quick: bool = False) -> list[str]:
+    """The section's lines; ``quick``: the box line only, on 300 runs per k (a check, not the page)."""
+    import runtime
+    from runtime.campaign import runner
+    from runtime.clearance import region as rg
+    from runtime.plots import figure_files
+
+    head = ["## Where the cleared region ends (`python -m runtime clearance-region`)", "",
+            "Each spec's dispersion box scaled about its centre by k (k = 1: the spec; a uniform's half-width, a "
+            "normal's sd, a log-uniform's half-width in log space times k; `fixed` dispersions unchanged), the "
+            "largest k at which the configuration still meets 99.73 % at one-sided 90 % on held-out samples (the "
+            "root seed derived from the spec's, the same samples at every k). The verdict at a k is "
+            "`campaign --until-bound`'s, judged every 20 runs, at most "
+            f"{rg.default_runs(0.9973, 0.9)} runs per k (undecided there: unknown, counted as not met); bracketing "
+            f"from k = 1, then bisection to {BOX_TOLERANCE} on the whole box and {KEY_TOLERANCE} per key. "
+            "\"Each key alone\": that key scaled by k, every other dispersion at its centre (one at a time), so that "
+            "a key's line is its own reach without the others' spread. A box the spec keeps strictly positive (the "
+            "plant's scales, the inertia, a rate limit) stays positive, which bounds the search's upper limit (k "
+            "< 3.33 for a ±30 % scale); an actuator lag from 0 s cannot widen beyond k = 1 (a negative lag is "
+            "refused), and the disturbance factor U(0, 2) widens to negative factors, the moment reversed.", ""]
+    lines = list(head)
+    IMAGES.mkdir(parents=True, exist_ok=True)
+    cases = [c for c in CASES if not quick or c == ("cleared", "standard")]
+    runs = 300 if quick else None
+    boxes = {(scenario, spec): runtime.clearance_region(  # every box first: the headline before the keys
+        spec, out=FOLDER / f"{scenario}-{spec}" / "box", scenario=scenario, keys=["box"], runs=runs,
+        tolerance=BOX_TOLERANCE, workers=WORKERS).raw for scenario, spec in cases}
+    for scenario, spec in cases:
+        where = FOLDER / f"{scenario}-{spec}"
+        box = boxes[(scenario, spec)]
+        keys = None if quick else runtime.clearance_region(
+            spec, out=where / "keys", scenario=scenario, keys=rg.lines(runner.load(spec))[1:],
+            tolerance=KEY_TOLERANCE, workers=WORKERS).raw
+        doc = box if keys is None else _merged(box, keys)
+        name = f"clearance_region_{scenario}_{spec}.png"
+        fig = rg.figure(doc)
+        figure_files.save(fig, IMAGES / name, 90)
+        b = box["lines"][0]
+        runs_flown = sum(q["runs"] + q["raised"] for r in doc["lines"] for q in r["points"])
+        lines += [f"### `{scenario}` on `{spec}`", "",
+                  f"The whole box: {rg.boundary_text(b)}. {runs_flown} runs in all; the box's k flown: "
+                  + ", ".join(f"{q['k']:.3f} {q['verdict']} ({q['passed']}/{q['runs']})" for q in b["points"])
+                  + ".", "", f"![{scenario} on {spec}: pass rate and lower bound against k](images/{name})", "",
+                  rg.markdown(doc)]
+        nm = [r["line"] for r in doc["lines"] if not r["monotone"]]
+        if nm:
+            lines += [f"Not monotone in k (a k not met below a k met): {', '.join(f'`{x}`' for x in nm)}.", ""]
+    return lines
