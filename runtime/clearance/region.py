@@ -507,6 +507,20 @@ def boundary_text(r: dict[str, Any]) -> str:
     return f"{_k(r['k_met'])} – {_k(r['k_not_met'])}"
 
 
+def cap_text(reason: str) -> str:
+    """A line's upper-limit refusal, short: "k = 3.344: `plant.static_scale_x` reaches -0.003 (kept
+    positive)", or the refusal without the files' paths."""
+    import re
+
+    m = re.search(r"k = (\S+) makes dispersion key '([^']+)' reach (\S+) .*keeps it (positive|negative)", reason)
+    if m:
+        return f"k = {float(m[1]):.4g}: `{m[2]}` reaches {float(m[3]):.3g} (its box is kept {m[4]})"
+    m = re.search(r"k = (\S+) on line .*invalid scenario at a point of their box \(.*\): (.*)$", reason)
+    if m:  # the point's every value is in region.json; the table keeps the condition broken
+        return f"k = {float(m[1]):.4g}: {m[2]}"
+    return re.sub(r"\S+\.toml(?: \(run document\))?: ", "", reason)
+
+
 def markdown(doc: dict[str, Any]) -> str:
     """The search as a table, a row per line: the boundary, the verdict above it, the upper limit and
     what bounds it, the k flown, the runs and whether the verdicts were monotone in k."""
@@ -534,7 +548,7 @@ def markdown(doc: dict[str, Any]) -> str:
     bounded = [(r["line"], r["cap_reason"]) for r in doc["lines"] if r["cap_reason"]]
     if bounded:
         lines_ += ["", "Upper limits below the search's own, and why (the smallest invalid k found):", ""]
-        lines_ += [f"- `{ln}`: {why.split(': ', 1)[-1] if why.startswith('k = ') else why}" for ln, why in bounded]
+        lines_ += [f"- `{ln}`: {cap_text(why)}" for ln, why in bounded]
     return "\n".join(lines_) + "\n"
 
 
@@ -555,6 +569,10 @@ def figure(doc: dict[str, Any]) -> Any:
             a.plot(ks, [100 * q["lower_bound"] for q in r["points"]], "s--", label=f"lower bound ({conf:g} %)")
         elif r["k_not_met"] is not None:
             b.plot(ks, [100 * q["lower_bound"] for q in r["points"]], ".-", label=r["line"])
+    box = next((r for r in doc["lines"] if r["line"] == BOX), None)
+    if box is not None and box["k_met"] is not None and box["k_not_met"] is not None:
+        a.axvspan(box["k_met"], box["k_not_met"], color="tab:green", alpha=0.25,
+                  label=f"boundary: {box['k_met']:.3f} – {box['k_not_met']:.3f}")
     for ax in (a, b):
         ax.axhline(100 * p, color="k", lw=0.8, ls=":", label=f"requirement {100 * p:g} %")
         ax.set_xlabel("box scale k about its centre [-]")

@@ -9,6 +9,8 @@
   its commands' real output.
 - ``rare_event_validation``: subset simulation against Monte Carlo, the results page's rare-event section
   (rewritable alone).
+- ``region_page``: the results page's section on where the cleared region ends (four cases, resumable
+  searches in ``results/clearance-region/``).
 - ``machine``: the machine a measured page names (processor, cores, system, Python).
 - ``scale``: ``make scale``: 100,000-run campaigns, local and on Dask, with every process's peak memory.
 - ``notebooks``: ``make notebooks``: the gallery's notebooks run and saved with their outputs.

@@ -46,7 +46,10 @@ def section(quick: bool = False) -> list[str]:
             "a key's line is its own reach without the others' spread. A box the spec keeps strictly positive (the "
             "plant's scales, the inertia, a rate limit) stays positive, which bounds the search's upper limit (k "
             "< 3.33 for a ±30 % scale); an actuator lag from 0 s cannot widen beyond k = 1 (a negative lag is "
-            "refused), and the disturbance factor U(0, 2) widens to negative factors, the moment reversed.", ""]
+            "refused), and the disturbance factor U(0, 2) widens to negative factors, the moment reversed. A "
+            "single failure in the first 20 runs already puts the one-sided upper bound below 99.73 % (0.9^(1/20) = "
+            "99.47 %), so \"cannot be met\" at 19/20 is a verdict, not noise; the looks after every 20 runs "
+            "hold each verdict at somewhat less than the nominal 90 %, as for `--until-bound`.", ""]
     lines = list(head)
     IMAGES.mkdir(parents=True, exist_ok=True)
     cases = [c for c in CASES if not quick or c == ("cleared", "standard")]
@@ -71,6 +74,14 @@ def section(quick: bool = False) -> list[str]:
                   + ", ".join(f"{q['k']:.3f} {q['verdict']} ({q['passed']}/{q['runs']})" for q in b["points"])
                   + ".", "", f"![{scenario} on {spec}: pass rate and lower bound against k](images/{name})", "",
                   rg.markdown(doc)]
+        if b["k_met"] is None:
+            low = b["points"][0]
+            fixed = [d.key for d in runner.load(spec).dispersions if d.dist in ("fixed", "choice")]
+            lines += [f"Not met at any k flown: at the smallest, k = {low['k']:.3f} (the box nearly at its centre), "
+                      f"{low['passed']}/{low['runs']} passed, failed runs by criterion: "
+                      + (", ".join(f"{c} {n}" for c, n in low["failures_by_criterion"].items()) or "none")
+                      + ". What k does not scale stays: the box's centre and the spec's `fixed` dispersions ("
+                      + (", ".join(f"`{x}`" for x in fixed) or "none") + ").", ""]
         nm = [r["line"] for r in doc["lines"] if not r["monotone"]]
         if nm:
             lines += [f"Not monotone in k (a k not met below a k met): {', '.join(f'`{x}`' for x in nm)}.", ""]

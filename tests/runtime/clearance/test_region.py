@@ -118,6 +118,11 @@ def test_the_upper_limit_is_the_largest_valid_k_with_its_reason(tiny: Path) -> N
                                                   "hi": 0.03}]}, str(spec.source))
     cap, why = rg.largest_valid_k(lag, "box", 4.0, 0.02)
     assert cap == 1.0 and "act_tau_x" in (why or "")  # a lag from 0 s: the scenario refuses a negative one
+    # the table's short form: the key and the condition, no file path
+    short = rg.cap_text(why or "")
+    assert short.startswith("k = 1.00") and "act_tau_x" in short and ".toml" not in short
+    short = rg.cap_text(rg.largest_valid_k(spec, "plant.control_scale_y", 8.0, 0.02)[1] or "")
+    assert short.startswith("k = 5.0") and "`plant.control_scale_y` reaches" in short and "kept positive" in short
 
 
 def _doc(spec: cs.CampaignSpec) -> dict[str, Any]:
