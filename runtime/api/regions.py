@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from runtime.api._common import ScenarioName, SpecLike, _folder, _numbers, _spec
+from runtime.api._common import ScenarioName, SpecLike, _figures, _folder, _numbers, _spec
 from runtime.campaign.engine import check_engine
 from runtime.campaign.statistics import CONFIDENCE, REQUIREMENT, check_level
 from runtime.display import Shown
@@ -133,7 +133,8 @@ def clearance_region(spec: SpecLike = "standard", out: str | Path | None = None,
                      confidence: float = CONFIDENCE, tolerance: float = 0.02, k_max: float = 4.0,
                      workers: int | None = None, scheduler: str | None = None, *,
                      scenario: ScenarioName | None = None, overrides: Mapping[str, Any] | None = None,
-                     keys: Sequence[str] | None = None) -> ClearanceRegion:
+                     keys: Sequence[str] | None = None, figure_format: str = "png",
+                     dpi: int | None = None) -> ClearanceRegion:
     """The largest scale k of the spec's box (about its centre; whole, and each key alone) at which
     the configuration still meets ``requirement`` at one-sided ``confidence`` on held-out samples,
     by a sequential verdict per k (``campaign --until-bound``'s) and bracketing then bisection
@@ -164,6 +165,10 @@ def clearance_region(spec: SpecLike = "standard", out: str | Path | None = None,
         Another base scenario (the configuration judged) and changes to it.
     keys : sequence of str, optional
         The lines searched (default: ``"box"`` and every continuous dispersion's key).
+    figure_format : str
+        The figure's format: "png" (the default), "svg" or "pdf".
+    dpi : int, optional
+        The figure's resolution (1 to 1200; default: its own, 100 dpi).
 
     Returns
     -------
@@ -179,8 +184,10 @@ def clearance_region(spec: SpecLike = "standard", out: str | Path | None = None,
     """
     from runtime.clearance import region as rg
     from runtime.errors import InputError
+    from runtime.figure_format import writing_as
 
     runs, workers, seed, overrides = _numbers(runs, workers, seed, overrides)
+    choice = _figures(figure_format, dpi)
     requirement, confidence = check_level("requirement", requirement), check_level("confidence", confidence)
     check_engine(workers, scheduler)
     s = _spec(spec, None, scenario, overrides)
@@ -192,7 +199,7 @@ def clearance_region(spec: SpecLike = "standard", out: str | Path | None = None,
         if unknown:
             raise InputError(f"keys must be among {rg.lines(s)}, got {unknown}")
         only = list(keys)
-    with _folder(out, "clearance-region") as folder:
+    with _folder(out, "clearance-region") as folder, writing_as(choice):
         res = rg.region(s, folder, controller, seed, runs, requirement, confidence, tolerance, k_max, workers,
                         scheduler, NAMES, only=only)
     lines = [RegionLine(r["line"], r["k_met"], r["k_not_met"], r["verdict_at_k_not_met"], r["capped"],

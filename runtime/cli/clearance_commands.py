@@ -307,4 +307,5 @@ def add_parsers(sub: Any) -> None:
     add_base_options(cr)
     add_requirement_options(cr)
     add_engine_options(cr)
+    add_figure_options(cr)  # region.png
     cr.set_defaults(func=cmd_clearance_region)

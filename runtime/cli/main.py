@@ -43,6 +43,8 @@ INTERRUPTED = {
     "campaign": "a campaign keeps every finished batch; the same command resumes it",
     "rate-sweep": "each duration's campaign keeps every finished batch; the same command resumes it",
     "variants": "each variant's campaign keeps every finished batch; the same command resumes it",
+    "clearance-region": "every k flown is kept in region.json (written whole after each); the same command resumes "
+                        "the search",
     "rare-event": "no estimate is written (rare_event.json and failures/ in --out are left as they were)",
     "jsbsim-campaign": "its files are written once every run has flown on both plants: none of this campaign's "
                        "runs is kept (what --out held is left as it was)",

@@ -238,9 +238,10 @@ def test_the_command_prints_the_seed_and_the_table_and_owns_its_folder(tiny: Pat
     out = tmp_path / "cr"
     assert main(["clearance-region", str(tiny), "--out", str(out), "--workers", "1", "--runs", "20",
                  "--requirement", "0.8", "--tolerance", "0.5", "--k-max", "1", "--key", "disturbance.moment_N_m",
-                 "--seed", "123"]) == 0
+                 "--seed", "123", "--format", "svg"]) == 0
     text = capsys.readouterr().out
     assert "held-out root seed 123" in text and "| `disturbance.moment_N_m` |" in text
+    assert (out / "region.svg").read_bytes().find(b"<svg") >= 0 and not (out / "region.png").exists()
     assert (out / ".hgv-command").read_text().strip() == "clearance-region"
     assert main(["campaign", str(tiny), "--out", str(out), "--runs", "1", "--workers", "1"]) == 2  # not its folder
 

@@ -14,7 +14,8 @@ from runtime.cli.main import build_parser, main
 from tests.runtime.plots.test_figure_files import png_size
 
 #: The commands that write figures.
-DRAWING = {"run", "compare", "plant", "verify", "campaign", "rate-sweep", "worst-case", "envelope", "margins"}
+DRAWING = {"run", "compare", "plant", "verify", "campaign", "rate-sweep", "worst-case", "envelope", "margins",
+           "clearance-region"}
 MAGIC = {"svg": b"<svg", "pdf": b"%PDF"}
 
 
