@@ -28,7 +28,18 @@ def _merged(box: dict[str, Any], keys: dict[str, Any]) -> dict[str, Any]:
 
 
 def section(quick: bool = False) -> list[str]:
-    """The section's lines; ``quick``: the box line only, on 300 runs per k (a check, not the page)."""
+    """The section's lines; ``quick``: `cleared` on `standard`, the box line only, on 300 runs per k,
+    searched and drawn in a temporary folder (a check, not the page: nothing in ``results/`` or
+    ``docs/images/`` is touched)."""
+    import tempfile
+
+    if quick:
+        with tempfile.TemporaryDirectory() as tmp:
+            return _section(True, Path(tmp) / "searches", Path(tmp) / "images")
+    return _section(False, FOLDER, IMAGES)
+
+
+def _section(quick: bool, folder: Path, images: Path) -> list[str]:
     import runtime
     from runtime.campaign import runner
     from runtime.clearance import region as rg
@@ -51,14 +62,14 @@ def section(quick: bool = False) -> list[str]:
             "99.47 %), so \"cannot be met\" at 19/20 is a verdict, not noise; the looks after every 20 runs "
             "hold each verdict at somewhat less than the nominal 90 %, as for `--until-bound`.", ""]
     lines = list(head)
-    IMAGES.mkdir(parents=True, exist_ok=True)
+    images.mkdir(parents=True, exist_ok=True)
     cases = [c for c in CASES if not quick or c == ("cleared", "standard")]
     runs = 300 if quick else None
     boxes = {(scenario, spec): runtime.clearance_region(  # every box first: the headline before the keys
-        spec, out=FOLDER / f"{scenario}-{spec}" / "box", scenario=scenario, keys=["box"], runs=runs,
+        spec, out=folder / f"{scenario}-{spec}" / "box", scenario=scenario, keys=["box"], runs=runs,
         tolerance=BOX_TOLERANCE, workers=WORKERS).raw for scenario, spec in cases}
     for scenario, spec in cases:
-        where = FOLDER / f"{scenario}-{spec}"
+        where = folder / f"{scenario}-{spec}"
         box = boxes[(scenario, spec)]
         keys = None if quick else runtime.clearance_region(
             spec, out=where / "keys", scenario=scenario, keys=rg.lines(runner.load(spec))[1:],
@@ -66,7 +77,7 @@ def section(quick: bool = False) -> list[str]:
         doc = box if keys is None else _merged(box, keys)
         name = f"clearance_region_{scenario}_{spec}.png"
         fig = rg.figure(doc)
-        figure_files.save(fig, IMAGES / name, 90)
+        figure_files.save(fig, images / name, 90)
         b = box["lines"][0]
         runs_flown = sum(q["runs"] + q["raised"] for r in doc["lines"] for q in r["points"])
         lines += [f"### `{scenario}` on `{spec}`", "",

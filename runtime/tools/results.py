@@ -9,7 +9,9 @@ of the window N, the ``standard`` and
 ``standard`` (100 runs per point; ``--quick``: 20), the margins at
 the paper's two flight conditions and (not ``--quick``) over the 6 × 6 envelope's grid, the
 envelope, the worst-case search (3 trials of 300; ``--quick``: 1 of 60) and the tuning, the
-controller variants side by side on held-out samples, the rare-event estimates, processor in the loop (``make pil``,
+controller variants side by side on held-out samples, the rare-event estimates, where the cleared region
+ends (:mod:`runtime.tools.region_page`; its searches resumable in ``results/clearance-region/``),
+processor in the loop (``make pil``,
 where its packages are installed), then ``make bench``, and writes every number it prints with the
 machine and the date. Nothing on the page is typed by hand.
 """

@@ -158,7 +158,8 @@ def test_the_quick_page_has_every_section_from_real_runs(tmp_path: Path, monkeyp
                     "## The command filter's h0 and the window length N",
                     "## Plant RK4 steps per period", "## Campaigns", "### Why NESO fails on `standard`",
                     "### Theorem 1 in flight (`standard`, NESO)", "## Rate sweep", "## Clearance",
-                    "### Tuning of N, h0 and r_β on `standard`", "## The cleared configuration", "## Rare events"):
+                    "### Tuning of N, h0 and r_β on `standard`", "## The cleared configuration", "## Rare events",
+                    "## Where the cleared region ends"):
         assert heading in page
     assert "(quick: smaller campaigns and searches)" in page
     assert " nan" not in page.lower() and "inf " not in page  # undefined values are null, −∞ a departure
