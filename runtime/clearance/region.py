@@ -316,10 +316,10 @@ def fly_point(s: CampaignSpec, k: float, line: str, fly: Flyer, p: float, confid
 
 
 def summarise(points: list[Point], cap: float, tolerance: float) -> dict[str, Any]:
-    """A line's boundary from its points: ``k_met`` the largest k met below every k not met that the
-    bisection kept (None: not met even at the tolerance), ``k_not_met`` the smallest k above it not
-    met and that k's verdict; ``capped`` (met at the upper limit), ``monotone`` (no k not met
-    below a k met)."""
+    """A line's boundary from its points: ``k_met`` the largest k met (None: none), ``k_not_met``
+    the smallest k above it not met and that k's verdict; ``capped`` (met at the upper limit),
+    ``below_tolerance`` (not met down to the tolerance), ``monotone`` (no k not met below
+    ``k_met``; those that are, in ``not_met_below_k_met``)."""
     by_k = sorted(points, key=lambda q: q.k)
     met = [q.k for q in by_k if q.verdict == MET]
     not_met = [q for q in by_k if q.verdict != MET]
