@@ -10,7 +10,9 @@ of the window N, the ``standard`` and
 the paper's two flight conditions and (not ``--quick``) over the 6 × 6 envelope's grid, the
 envelope, the worst-case search (3 trials of 300; ``--quick``: 1 of 60) and the tuning, the
 controller variants side by side on held-out samples, the wide box's trade-off between clearance
-and nominal tracking, the rare-event estimates, processor in the loop (``make pil``,
+and nominal tracking, the rare-event estimates, where the cleared region ends
+(:mod:`runtime.tools.region_page`; its searches resumable in ``results/clearance-region/``),
+processor in the loop (``make pil``,
 where its packages are installed), then ``make bench``, and writes every number it prints with the
 machine and the date. Nothing on the page is typed by hand.
 """
@@ -667,6 +669,14 @@ def sensitivity_section(quick: bool = False) -> list[str]:
     return lines
 
 
+def region_section(quick: bool = False) -> list[str]:
+    """Where the cleared region ends, for the paper's configuration and ``cleared`` on ``standard`` and
+    ``realism`` (:mod:`runtime.tools.region_page`)."""
+    from runtime.tools import region_page
+
+    return region_page.section(quick)
+
+
 def pil_section() -> list[str]:
     """Processor in the loop on every target (``make pil``), or the packages it lacks here."""
     import tempfile
@@ -772,7 +782,8 @@ def sections(quick: bool = False) -> dict[str, Callable[[], list[str]]]:
             "rate-sweep": lambda: rate_sweep_section(quick), "clearance": lambda: clearance_section(quick),
             "cleared": lambda: cleared_section(quick), "wide": lambda: wide_section(quick),
             "rare-event": lambda: rare_event_section(quick),
-            "sensitivity": lambda: sensitivity_section(quick), "jsbsim": jsbsim_section, "pil": pil_section,
+            "sensitivity": lambda: sensitivity_section(quick), "clearance-region": lambda: region_section(quick),
+            "jsbsim": jsbsim_section, "pil": pil_section,
             "bench": bench_section}
 
 
