@@ -14,6 +14,8 @@
 - ``neso``: Han's fal, the NESO (eq. 7), its error dynamics (eq. 12) and discrete step.
 - ``theorem1``: Theorem 1's design quantities p1, p2, p3 and Remark 1's δ.
 - ``lyapunov``: V1..V4, the regions G0..G4 and dV/dt (eq. 13).
+- ``invariant``: a smooth Lyapunov candidate of the observer error, eq. (12) with measurement error, and
+  the sampled observer's one-period error map.
 - ``controller_params``: the controller's parameter table and the conditions it must meet.
 - ``controller``: the NESO-assisted backstepping variable-structure law (eqs. 36-52).
 - ``reference``: the continuous-time reference closed loop (plant and controller as one ODE, law sampled).

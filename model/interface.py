@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import casadi as ca
 
 from model import actuator_sensor as act
-from model import atmosphere, lyapunov, plant, reference, run_summary
+from model import atmosphere, invariant, lyapunov, plant, reference, run_summary
 from model import controller as ctl
 from model import controller_params as cp
 from model.aerodynamics import aero_loads, control_effectiveness, flight_condition
@@ -661,6 +661,68 @@ def error_bound_step_function(strategy: str) -> ca.Function:
         return ca.vertcat(d1, d2)
 
     return ca.Function("err_step", [x, p, h], [rk4(rhs, x, h)])
+
+
+def invariant_candidate_function() -> ca.Function:
+    """``inv_V(e1, v, q, p) -> V``: the smooth Lyapunov candidate of :mod:`model.invariant` in
+    (x̃1, v = x̃2 − β1·x̃1) (q = [ε, k, λ], p = [β1, β2, a, δ])."""
+    e1, v, q, p = ca.SX.sym("e1"), ca.SX.sym("v"), ca.SX.sym("q", 3), ca.SX.sym("p", invariant.NP)
+    return ca.Function("inv_V", [e1, v, q, p], [invariant.candidate(e1, v, q, p)], ["e1", "v", "q", "p"], ["V"])
+
+
+def invariant_rate_function() -> ca.Function:
+    """``inv_dV(e1, v, d_dot, n, q, p) -> dVdt``: the candidate's derivative along eq. (12) with the
+    measurement error n (:func:`model.invariant.candidate_rate`), in (x̃1, v)."""
+    e1, v, w, n = (ca.SX.sym(k) for k in ("e1", "v", "d_dot", "n"))
+    q, p = ca.SX.sym("q", 3), ca.SX.sym("p", invariant.NP)
+    return ca.Function("inv_dV", [e1, v, w, n, q, p], [invariant.candidate_rate(e1, v, w, n, q, p)],
+                       ["e1", "v", "d_dot", "n", "q", "p"], ["dVdt"])
+
+
+def sampled_error_map_function(substeps: int) -> ca.Function:
+    """``err_map(e1, v, sigma, jump, n0, n1, p, period) -> [e1, v]``: one period of the generated
+    observer in its errors (x̃1, v = x̃2 − β1·x̃1), ``substeps`` RK4 sub-steps
+    (:func:`model.invariant.sampled_error_map`)."""
+    e1, v, sg, jp, n0, n1, per = (ca.SX.sym(k) for k in ("e1", "v", "sigma", "jump", "n0", "n1", "period"))
+    p = ca.SX.sym("p", invariant.NP)
+    out = invariant.sampled_error_map(e1, v, sg, jp, n0, n1, p, per, substeps)
+    return ca.Function(f"err_map_{substeps}", [e1, v, sg, jp, n0, n1, p, per], [out[0], out[1]],
+                       ["e1", "v", "sigma", "jump", "n0", "n1", "p", "period"], ["e1_next", "v_next"])
+
+
+def invariant_rate_with_gradient_function() -> ca.Function:
+    """``inv_dV_grad(e1, v, d_dot, n, q, p) -> [dVdt, grad]``: dV/dt and its gradient in (e1, v, d_dot, n)
+    (for a mean-value enclosure)."""
+    e1, v, w, n = (ca.SX.sym(k) for k in ("e1", "v", "d_dot", "n"))
+    q, p = ca.SX.sym("q", 3), ca.SX.sym("p", invariant.NP)
+    val = invariant.candidate_rate(e1, v, w, n, q, p)
+    return ca.Function("inv_dV_grad", [e1, v, w, n, q, p], [val, ca.jacobian(val, ca.vertcat(e1, v, w, n))],
+                       ["e1", "v", "d_dot", "n", "q", "p"], ["dVdt", "grad"])
+
+
+def sampled_level_function(substeps: int) -> ca.Function:
+    """``inv_VF(e1, v, sigma, jump, n0, n1, q, p, period) -> [V, grad]``: the candidate V at the end of one
+    period of the sampled observer (:func:`model.invariant.sampled_error_map`) and its gradient in
+    (e1, v, sigma, jump, n0, n1)."""
+    e1, v, sg, jp, n0, n1, per = (ca.SX.sym(k) for k in ("e1", "v", "sigma", "jump", "n0", "n1", "period"))
+    q, p = ca.SX.sym("q", 3), ca.SX.sym("p", invariant.NP)
+    nxt = invariant.sampled_error_map(e1, v, sg, jp, n0, n1, p, per, substeps)
+    val = invariant.candidate(nxt[0], nxt[1], q, p)
+    return ca.Function(f"inv_VF_{substeps}", [e1, v, sg, jp, n0, n1, q, p, per],
+                       [val, ca.jacobian(val, ca.vertcat(e1, v, sg, jp, n0, n1))],
+                       ["e1", "v", "sigma", "jump", "n0", "n1", "q", "p", "period"], ["V", "grad"])
+
+
+def sampled_worst_jump_function(substeps: int) -> ca.Function:
+    """``inv_VJ(e1, v, sigma, n0, n1, q, p, period, dv) -> [V, grad]``: the largest V at the end of one
+    sampled period over the disturbance's jump (:func:`model.invariant.sampled_worst_jump_level`) and
+    its gradient in (e1, v, sigma, n0, n1)."""
+    e1, v, sg, n0, n1, per, dv = (ca.SX.sym(k) for k in ("e1", "v", "sigma", "n0", "n1", "period", "dv"))
+    q, p = ca.SX.sym("q", 3), ca.SX.sym("p", invariant.NP)
+    val = invariant.sampled_worst_jump_level(e1, v, sg, n0, n1, q, p, per, substeps, dv)
+    return ca.Function(f"inv_VJ_{substeps}", [e1, v, sg, n0, n1, q, p, per, dv],
+                       [val, ca.jacobian(val, ca.vertcat(e1, v, sg, n0, n1))],
+                       ["e1", "v", "sigma", "n0", "n1", "q", "p", "period", "dv"], ["V", "grad"])
 
 
 # ---- the generated list -------------------------------------------------------------------------

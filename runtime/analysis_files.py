@@ -217,13 +217,16 @@ def open_loop(out: Path | None, vehicle: str = "b1", backend: str = "auto", star
     return res, summary
 
 
-def verify(specs: list[Any], simulate_g0: bool = True, out: Path | None = None) -> dict[str, Any]:
+def verify(specs: list[Any], simulate_g0: bool = True, out: Path | None = None, invariant: bool = False,
+           period: float | None = None, largest: bool = True) -> dict[str, Any]:
     """Theorem 1's region conditions for each group of ``specs``
-    (:func:`runtime.stability.report.group_specs`); with ``out``, ``verify.json``, ``verify.md``,
-    ``regions.png`` and ``design.png`` written there."""
+    (:func:`runtime.stability.report.group_specs`) and, with ``invariant``, the bounds that hold
+    (continuous, sampled at ``period`` [s] with the largest certified period when ``largest``, noisy);
+    with ``out``, ``verify.json``, ``verify.md``, ``regions.png`` and ``design.png`` written there."""
     from runtime.stability import report as vf
 
-    report = {"groups": [vf.check_group(s, simulate=simulate_g0) for s in specs]}
+    report = {"groups": [vf.check_group(s, simulate=simulate_g0, invariant=invariant, period=period, largest=largest)
+                         for s in specs]}
     if out is not None:
         from runtime.plots.theorem1_figures import design_figure, regions_figure
 

@@ -34,7 +34,7 @@ FLAGS = {"trials": "--trials", "controller": "--controller", "campaign": "--camp
          "vehicle": "--vehicle", "backend": "--backend", "start_state": "--start", "initial": "--set",
          "deflections": "--deflection", "about_trim": "--about-trim", "disturbance": "--disturbance",
          "duration": "--duration", "dt": "--dt", "substeps": "--substeps", "figure_format": "--format",
-         "dpi": "--dpi"}
+         "dpi": "--dpi", "period": "--period", "noise": "--noise"}
 #: ... or the Python API's argument (:mod:`runtime.api`).
 ARGUMENTS = {**{k: k for k in FLAGS}, "campaign": "campaign_dir", "start_state": "start"}
 

@@ -171,7 +171,9 @@ class Verification(Shown):
 
 def verify(paper: bool = False, beta1: float | None = None, beta2: float | None = None, dv: float | None = None,
            a: float | None = None, delta: float | None = None, r0: float | None = None, simulate: bool = True,
-           report: str | Path | None = None, figure_format: str = "png", dpi: int | None = None) -> Verification:
+           report: str | Path | None = None, figure_format: str = "png", dpi: int | None = None,
+           invariant: bool = False, period: float | None = None, substeps: int | None = None,
+           noise: float | None = None) -> Verification:
     """Check Theorem 1's region conditions (``python -m runtime verify``).
 
     Parameters
@@ -192,6 +194,16 @@ def verify(paper: bool = False, beta1: float | None = None, beta2: float | None 
         The figures' format with ``report``: "png", "svg" or "pdf" (``--format``; the files' suffix).
     dpi : int, optional
         Their resolution in dots per inch, 1 to 1200 (``--dpi``; default: each figure's own, 110).
+    invariant : bool
+        Also prove the invariant-set bounds (``--invariant``): continuous, sampled at ``period`` with the
+        largest certified period, and with the measurement error; each group's ``raw`` entry
+        ``invariant`` holds them (minutes for the paper's groups).
+    period : float, optional
+        The sampled bound's controller period [s] (``--period``; default the generated 0.02).
+    substeps : int, optional
+        A custom group's observer RK4 sub-steps per period (``--substeps``; default 1).
+    noise : float, optional
+        A custom group's measurement error bound n̄ >= 0 (``--noise``).
 
     Returns
     -------
@@ -203,9 +215,17 @@ def verify(paper: bool = False, beta1: float | None = None, beta2: float | None 
     paper, beta1, beta2, dv, a, delta, r0, simulate = _numbers(paper, beta1, beta2, dv, a, delta, r0, simulate)
     if not isinstance(paper, bool) or not isinstance(simulate, bool):
         raise InputError(f"paper and simulate must be True or False, got {paper!r}, {simulate!r}")
-    specs = vf.group_specs(paper, beta1, beta2, dv, a, delta, r0, validation.ARGUMENTS)
+    if not isinstance(invariant, bool):
+        raise InputError(f"invariant must be True or False, got {invariant!r}")
+    specs = vf.group_specs(paper, beta1, beta2, dv, a, delta, r0, validation.ARGUMENTS, substeps, noise)
+    if period is not None:
+        period = validation.in_range("period", period, 1e-4, 0.1, "s", "T")
+    if invariant:
+        from runtime.campaign.spec import with_sensor_errors
+
+        specs = with_sensor_errors(specs)
     choice = _figures(figure_format, dpi)
     with _given_folder(report, "report", "verify") as folder, writing_as(choice):  # the folder removed again if refused
-        res = check(specs, simulate, folder)
+        res = check(specs, simulate, folder, invariant, period)
     groups = [_typed(VerifiedGroup, g) for g in res["groups"]]
     return Verification(groups, vf.exit_status(res) == 0, folder, res)

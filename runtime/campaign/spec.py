@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from model import datafiles
+from model import datafiles, units
 from runtime import paths, validation
 from runtime.errors import InputError
 from runtime.sim import document
@@ -380,3 +380,30 @@ def load(name_or_path: str | Path) -> CampaignSpec:
 def shipped() -> list[str]:
     """Names of the shipped specs."""
     return datafiles.shipped_names(SPEC_DIR)
+
+
+def sensor_error(spec_name: str = "realism") -> tuple[float, float]:
+    """The NESO groups' measurement error bound n̄ from a campaign spec's sensors (``verify --invariant``):
+    3σ + the largest |bias| over the three axes, the
+    attitude's [rad] (group 1) and the rates' [rad/s] (group 2), read from the spec's dispersions."""
+    sp = load(spec_name)
+    bound: dict[str, float] = {}
+    for d in sp.dispersions:
+        lo, hi = d.bounds()
+        bound[d.key] = max(abs(lo), abs(hi))
+
+    def worst(stem: str) -> float:
+        return max((v for k, v in bound.items() if k.startswith(stem + "[")), default=0.0)
+
+    att = 3.0 * worst("sensor.noise_deg") + worst("sensor.bias_deg")
+    rate = 3.0 * worst("sensor.rate_noise_rad_s") + worst("sensor.rate_bias_rad_s")
+    return att * units.DEG2RAD, rate
+
+
+def with_sensor_errors(specs: list[Any]) -> list[Any]:
+    """``verify``'s group specs (:class:`runtime.stability.report.GroupSpec`) with the measurement error
+    of the campaign named in their ``sensors`` (group i of the paper's: :func:`sensor_error`'s i-th)."""
+    import dataclasses
+
+    return [dataclasses.replace(s, noise=sensor_error(s.sensors)[i], sensors=None) if s.sensors else s
+            for i, s in enumerate(specs)]

@@ -33,9 +33,15 @@ def cmd_verify(args: argparse.Namespace) -> int:
     from runtime.analysis_files import verify
     from runtime.stability import report as vf
 
-    specs = vf.group_specs(args.paper, args.beta1, args.beta2, args.dv, args.a, args.delta, args.r0)
+    specs = vf.group_specs(args.paper, args.beta1, args.beta2, args.dv, args.a, args.delta, args.r0,
+                           substeps=args.substeps, noise=args.noise)
+    if args.invariant:
+        from runtime.campaign.spec import with_sensor_errors
+
+        specs = with_sensor_errors(specs)
+    period = None if args.period is None else validation.in_range("--period", args.period, 1e-4, 0.1, "s", "T")
     out = validation.output_dir("--report", args.report) if args.report is not None else None
-    report = verify(specs, not args.no_simulate, out)
+    report = verify(specs, not args.no_simulate, out, args.invariant, period, not args.no_largest_period)
     if args.json:
         print(strict_json.dumps(report))
     else:
@@ -43,6 +49,8 @@ def cmd_verify(args: argparse.Namespace) -> int:
             print(g["statement"])
             for name, r in g["regions"].items():
                 print(f"  {name}: {r['verdict']:7s} sup dV/dt = {r['sup']} ({r['sup_note']})")
+            for line in vf.invariant_statement(g.get("invariant")):
+                print(f"  {line}")
             for e in g["errors"]:
                 print(f"  ERROR: {e}")
         if args.report:
@@ -74,6 +82,17 @@ def add_parsers(sub: Any) -> None:
     v.add_argument("--delta", type=float, default=None, help="the fal linear-zone width δ")
     v.add_argument("--r0", type=float, default=None, help="check the regions of a claimed radius instead")
     v.add_argument("--no-simulate", action="store_true", help="skip the dynamic cross-check of G0")
+    v.add_argument("--invariant", action="store_true",
+                   help="also prove the invariant-set bounds: continuous, sampled (and the largest certified "
+                        "period), with the measurement error (minutes)")
+    v.add_argument("--period", type=float, default=None, metavar="T",
+                   help="the controller period of the sampled bound [s] (default the generated 0.02)")
+    v.add_argument("--substeps", type=int, default=None, metavar="N",
+                   help="the observer's RK4 sub-steps per period of a custom group (default 1; --paper: generated)")
+    v.add_argument("--noise", type=float, default=None, metavar="NBAR",
+                   help="a custom group's measurement error bound |n| <= NBAR (noise + bias) for the noisy bounds")
+    v.add_argument("--no-largest-period", action="store_true",
+                   help="skip the bisection for the largest certified period")
     v.add_argument("--report", default=None, metavar="DIR", help="write verify.json, verify.md and figures")
     add_figure_options(v)
     v.add_argument("--json", action="store_true")

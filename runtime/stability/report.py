@@ -42,6 +42,9 @@ class GroupSpec:
     a: float | None = None
     delta: float | None = None
     r0: float | None = None  # user-claimed radius (--r0)
+    substeps: int = 1  # the observer's RK4 sub-steps per period (the sampled bound)
+    noise: float | None = None  # the measurement error bound n̄ (noise and bias) of the noisy bounds
+    sensors: str | None = None  # or the campaign spec whose sensors give n̄ (resolved by the caller)
 
 
 #: The paper's two NESO groups (Section 4).
@@ -82,15 +85,18 @@ def _cross_check(case: lc.Case, s_max: float, s_point: dict[str, float] | None, 
     return None
 
 
-def check_group(spec: GroupSpec, simulate: bool = True) -> dict[str, Any]:
-    """The report of one group (the JSON 'groups' entry)."""
+def check_group(spec: GroupSpec, simulate: bool = True, invariant: bool = False, period: float | None = None,
+                largest: bool = True) -> dict[str, Any]:
+    """The report of one group (the JSON 'groups' entry); ``invariant``: the bounds that hold
+    (:func:`runtime.stability.bounds.group_bounds`) at ``period`` [s] (default the controller's)."""
     out: dict[str, Any] = {"name": spec.name, "beta1": spec.beta1, "beta2": spec.beta2}
     try:
         d = _design(spec)
     except Eq9Error as exc:
         out.update({"dv": spec.dv, "a": spec.a, "delta": spec.delta, "eq9": False, "eq9_detail": exc.detail,
                     "eq11": None, "r0": None, "verdict": "not applicable", "regions": {},
-                    "counterexamples": [], "simulated_bound": None, "errors": [], "method": lc.METHOD,
+                    "counterexamples": [], "simulated_bound": None, "invariant": None, "errors": [],
+                    "method": lc.METHOD,
                     "statement": f"condition (9) fails ({exc.detail}): Theorem 1's design, which needs it for the "
                                  "optimality of a*, does not apply; the regions were not checked"})
         return out
@@ -120,6 +126,14 @@ def check_group(spec: GroupSpec, simulate: bool = True) -> dict[str, Any]:
                       "definition": interface.region_info(g).description, "cases": entries}
     verdict = lc.aggregate([r["verdict"] for r in regions.values()])
     bound = simulate_bound(d.beta1, d.beta2, d.a, d.delta, d.dv, r_checked) if simulate else None
+    inv_part = None
+    if invariant:
+        from runtime.stability.bounds import PERIOD, group_bounds
+
+        resonant = bound["by_strategy"]["resonant"]["x1"] if bound else None
+        inv_part = group_bounds(d.beta1, d.beta2, d.a, d.delta, d.dv, d.r0, spec.substeps,
+                                PERIOD if period is None else period, spec.noise, resonant, largest)
+        errors.extend(inv_part["errors"])
     out.update({
         "mode": d.mode, "dv": d.dv, "a": d.a, "delta": d.delta, "delta_source": d.delta_source,
         "delta_remark1": th.remark1_delta(d.a, d.beta1, d.beta2),
@@ -128,7 +142,7 @@ def check_group(spec: GroupSpec, simulate: bool = True) -> dict[str, Any]:
         "r0_source": ("claimed (--r0), checked as given" if spec.r0 is not None else
                       f"Theorem 1, checked at r0*(1 + {R0_MARGIN:g}) since eqs. 21/26 need r > r0"),
         "verdict": verdict, "regions": regions, "counterexamples": counterexamples,
-        "simulated_bound": bound, "errors": errors, "method": f"{lc.METHOD}. {SAMPLER}.",
+        "simulated_bound": bound, "invariant": inv_part, "errors": errors, "method": f"{lc.METHOD}. {SAMPLER}.",
     })
     out["statement"] = statement(out)
     return out
@@ -164,22 +178,63 @@ def statement(g: dict[str, Any]) -> str:
             f"{st['resonant']['x1_over_r0']:.4f} r0 and {st['resonant']['x2_over_beta1_r0']:.4f} beta1*r0"
             + (" (G0 is left: the region conditions hold, yet G0 is not invariant under an admissible d_dot)."
                if sb["exceeds_G0"] else " (inside G0)."))
+    parts.extend(invariant_statement(g.get("invariant")))
     if g["errors"]:
         parts.append(f"ENGINE DISAGREEMENT: {len(g['errors'])} case(s), see errors.")
     return " ".join(parts)
 
 
+def _bound_words(e: dict[str, Any]) -> str:
+    if e["verdict"] != "holds":
+        cx = f", counterexample {e['counterexample']}" if e.get("counterexample") else ""
+        return f"{e['verdict']} ({e['detail']}{cx})"
+    return (f"holds: |x1| <= {e['x1_bound']:.4g} ({e['x1_over_r0']:.3f} r0), |x2| <= {e['x2_bound']:.4g}")
+
+
+def invariant_statement(inv: dict[str, Any] | None) -> list[str]:
+    """The invariant part's sentences (the bound that holds, sampled, noisy)."""
+    if not inv:
+        return []
+    c = inv["continuous"]
+    out = [f"Invariant set {{V <= c}} (continuous, eq. 12 under every |d_dot| <= dv): {_bound_words(c)}"
+           + (f"; the resonant adversary reaches {c['resonant_x1_over_bound']:.3f} of it." if c.get("resonant_x1")
+              is not None and c["verdict"] == "holds" else ".")]
+    sm = inv["sampled"]
+    out.append(f"Sampled observer (T = {inv['period']:g} s, {inv['substeps']} RK4 sub-step(s), h = {inv['h']:g} s): "
+               + _bound_words(sm) + (f"; its resonant adversary reaches {sm['resonant_x1_over_bound']:.3f} of it."
+                                     if sm.get("resonant_x1_over_bound") is not None and sm["verdict"] == "holds"
+                                     else "."))
+    lp = inv.get("largest_period")
+    if lp:
+        out.append(f"Largest certified period: {lp['detail']}." if lp["largest_period"] is not None else
+                   f"Largest certified period: none ({lp['detail']}).")
+    if "noisy_sampled" in inv:
+        ns, nc = inv["noisy_sampled"], inv["noisy_continuous"]
+        out.append(f"With the measurement error |n| <= {inv['noise']:.4g}: continuous {_bound_words(nc)}; sampled "
+                   f"{_bound_words(ns)}" + (f" (the measured error |z1 - y| <= {ns['measured_x1_bound']:.4g})."
+                                             if ns["verdict"] == "holds" else "."))
+    return out
+
+
 def paper_specs(r0: float | None = None) -> list[GroupSpec]:
-    """The paper's two groups, each at the dv for which its a is optimal."""
-    return [GroupSpec(p.name, p.beta1, p.beta2, None, p.a, p.delta, r0) for p in PAPER_GROUPS]
+    """The paper's two groups, each at the dv for which its a is optimal, with the generated sub-steps,
+    their measurement error to be that of the ``realism`` campaign's sensors."""
+    from runtime.stability.bounds import GROUP_SUBSTEPS
+
+    return [GroupSpec(p.name, p.beta1, p.beta2, None, p.a, p.delta, r0, n, None, "realism")
+            for p, n in zip(PAPER_GROUPS, GROUP_SUBSTEPS)]
 
 
 def group_specs(paper: bool, beta1: float | None = None, beta2: float | None = None, dv: float | None = None,
                 a: float | None = None, delta: float | None = None, r0: float | None = None,
-                names: Mapping[str, str] = validation.FLAGS) -> list[GroupSpec]:
+                names: Mapping[str, str] = validation.FLAGS, substeps: int | None = None,
+                noise: float | None = None) -> list[GroupSpec]:
     """The groups ``verify`` checks: the paper's two (``paper``), or one of the given gains with ``dv``
     (a design) or ``a`` and ``delta`` (an existing design); ``r0``: a claimed radius checked instead
-    of the theorem's. Refused by ``names`` (how the messages name the settings)."""
+    of the theorem's; ``substeps`` (the observer's RK4 sub-steps per period, default 1) and ``noise`` (the
+    measurement error bound n̄ ≥ 0) for the sampled and noisy bounds of a custom group (the paper's take
+    the generated sub-steps and the ``realism`` sensors). Refused by ``names`` (how the messages name
+    the settings)."""
     from runtime.stability.design import check_settings
 
     n = names
@@ -188,6 +243,9 @@ def group_specs(paper: bool, beta1: float | None = None, beta2: float | None = N
     if paper:
         if beta1 is not None or beta2 is not None:
             raise InputError(f"{n['paper']} takes no {n['beta1']}/{n['beta2']}: it checks the paper's two groups")
+        if substeps is not None or noise is not None:
+            raise InputError(f"{n['paper']} takes no {n['substeps']}/{n['noise']}: its groups fly the generated "
+                             "sub-steps and are judged at the realism campaign's sensor error")
         return paper_specs(r0)
     if beta1 is None or beta2 is None:
         raise InputError(f"give {n['paper']}, or {n['beta1']} and {n['beta2']} with {n['dv']} or "
@@ -197,7 +255,13 @@ def group_specs(paper: bool, beta1: float | None = None, beta2: float | None = N
         raise InputError(f"give {n['dv']} (a design) or {n['a']} and {n['delta']} (an existing design)")
     if a is not None and delta is None:
         raise InputError(f"{n['a']} needs {n['delta']}")
-    return [GroupSpec("custom", beta1, beta2, dv, a, delta, r0)]
+    sub = 1 if substeps is None else validation.substep_count(n["substeps"], substeps)
+    nb = None
+    if noise is not None:
+        nb = validation.finite(n["noise"], noise)
+        if nb < 0.0:
+            raise InputError(f"{n['noise']} must be >= 0 (a bound of the measurement error), got {nb}")
+    return [GroupSpec("custom", beta1, beta2, dv, a, delta, r0, sub, nb)]
 
 
 def exit_status(report: dict[str, Any]) -> int:

@@ -1,0 +1,149 @@
+"""The bound that holds, per NESO group: continuous, sampled (the shipped period and sub-steps, the largest
+certified period), and with the measurement error of a campaign's sensors (``verify``'s invariant part).
+
+Each certificate is searched in floating point and then proved (:mod:`runtime.stability.invariant`):
+the level c found is proved at c·m for the first m of :data:`MARGINS` that proves, so a verdict is
+"holds" with the bound of that set, or the last attempt's "fails" (with its counterexample) or
+"unknown". The continuous bound is cross-checked by the resonant adversary of eq. (12)
+(:mod:`runtime.stability.bound_sim`), the sampled one by the adversary of the sampled map
+(:func:`runtime.stability.invariant.simulate_sampled`): a simulated peak outside a bound proved
+"holds" is an engine disagreement.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+from model import controller_params as cp
+from runtime.stability import invariant as inv
+
+#: The levels tried above the float search's, in order.
+MARGINS = (1.02, 1.1, 1.25, 1.5, 2.0)
+#: The controller's period [s] and each paper group's sub-steps, as generated.
+PERIOD = float(cp.ENTRY["period"].default[0])
+GROUP_SUBSTEPS = (cp.SUBSTEPS["neso1"], cp.SUBSTEPS["neso2"])
+#: Bisection steps of the largest certified period.
+PERIOD_STEPS = 5
+
+
+def _prove(kind: str, ch: inv.Channel, eps: float, c: float, period: float | None = None,
+           substeps: int | None = None) -> inv.Certificate:
+    last: inv.Certificate | None = None
+    for m in MARGINS:
+        if kind == "continuous":
+            cert = inv.prove_continuous(ch, eps, c * m)
+        else:
+            assert period is not None and substeps is not None
+            cert = inv.prove_sampled(ch, eps, c * m, period, substeps)
+        cert.extra["level_factor"] = m
+        if cert.verdict == "holds":
+            return cert
+        last = cert
+    assert last is not None
+    return last
+
+
+def continuous(ch: inv.Channel) -> tuple[inv.Certificate, float, float]:
+    """(certificate, ε, float level) of the continuous-time bound."""
+    eps, _ = inv.best_continuous(ch)
+    c = inv.continuous_level(ch, eps)
+    return _prove("continuous", ch, eps, c), eps, c
+
+
+def sampled(ch: inv.Channel, eps: float, c_cont: float, period: float, substeps: int) -> inv.Certificate:
+    """The sampled bound at ``period`` [s] and ``substeps`` (the shape ε of the continuous one)."""
+    c = inv.sampled_level(ch, eps, c_cont, period, substeps)
+    if c is None:
+        return inv.Certificate("sampled", "unknown", eps, math.nan, math.inf, math.inf, math.inf, 0, 0.0,
+                               period=period, substeps=substeps, noise=ch.noise,
+                               detail="no level of the candidate looks invariant under the sampled map")
+    return _prove("sampled", ch, eps, c, period, substeps)
+
+
+def largest_period(ch: inv.Channel, eps: float, c_cont: float, substeps: int, shipped: float,
+                   steps: int = PERIOD_STEPS) -> dict[str, Any]:
+    """The largest period T (bisection, ``substeps`` fixed, h = T/substeps) at which the sampled bound is
+    proved, with the bound at each period tried (its growth with T)."""
+    tried: list[dict[str, Any]] = []
+
+    def ok(T: float) -> bool:
+        cert = sampled(ch, eps, c_cont, T, substeps)
+        tried.append({"period": T, "h": T / substeps, "verdict": cert.verdict, "x1_bound": cert.x1_bound,
+                      "x2_bound": cert.x2_bound})
+        return cert.verdict == "holds"
+
+    lo, hi = shipped, 2.0 * shipped
+    if not ok(lo):
+        return {"largest_period": None, "largest_h": None, "tried": tried,
+                "detail": "not proved at the shipped period"}
+    while ok(hi):
+        lo, hi = hi, 2.0 * hi
+        if hi > 1.0:
+            break
+    for _ in range(steps):
+        mid = 0.5 * (lo + hi)
+        if ok(mid):
+            lo = mid
+        else:
+            hi = mid
+    tried.sort(key=lambda r: r["period"])
+    return {"largest_period": lo, "largest_h": lo / substeps, "first_unproved": hi, "tried": tried,
+            "detail": f"proved at T = {lo:.6g} s (h = {lo / substeps:.6g} s), not at {hi:.6g} s"}
+
+
+def group_bounds(beta1: float, beta2: float, a: float, delta: float, dv: float, r0: float, substeps: int,
+                 period: float = PERIOD, noise: float | None = None, resonant_x1: float | None = None,
+                 find_largest: bool = True) -> dict[str, Any]:
+    """The invariant part of one group's ``verify`` report (JSON-ready)."""
+    t0 = time.perf_counter()
+    ch = inv.Channel(beta1, beta2, a, delta, dv)
+    out: dict[str, Any] = {"period": period, "substeps": substeps, "h": period / substeps}
+    errors: list[str] = []
+    cert, eps, c = continuous(ch)
+    out["continuous"] = _entry(cert, r0)
+    if resonant_x1 is not None:
+        out["continuous"]["resonant_x1"] = resonant_x1
+        out["continuous"]["resonant_x1_over_bound"] = resonant_x1 / cert.x1_bound
+        if cert.verdict == "holds" and resonant_x1 > cert.x1_bound:
+            errors.append(f"continuous: the resonant adversary reaches |x1| = {resonant_x1:.6g} beyond the proved "
+                          f"bound {cert.x1_bound:.6g}")
+    sc = sampled(ch, eps, c, period, substeps)
+    out["sampled"] = _entry(sc, r0)
+    sim = inv.simulate_sampled(ch, period, substeps, _periods(ch, r0, period), r0)
+    out["sampled"]["resonant_x1"] = sim["x1"]
+    out["sampled"]["resonant_x1_over_bound"] = sim["x1"] / sc.x1_bound if math.isfinite(sc.x1_bound) else None
+    if sc.verdict == "holds" and sim["x1"] > sc.x1_bound:
+        errors.append(f"sampled: the resonant adversary reaches |x1| = {sim['x1']:.6g} beyond the proved bound "
+                      f"{sc.x1_bound:.6g}")
+    if find_largest:
+        out["largest_period"] = largest_period(ch, eps, c, substeps, period)
+    if noise is not None and noise > 0.0:
+        chn = inv.Channel(beta1, beta2, a, delta, dv, noise)
+        nc, neps, nlev = continuous(chn)
+        out["noisy_continuous"] = _entry(nc, r0)
+        ns = sampled(chn, neps, nlev, period, substeps)
+        out["noisy_sampled"] = _entry(ns, r0)
+        out["noise"] = noise
+        # what the flown telemetry sees: |z1 − y| = |x̃1 − n| ≤ X1 + n̄
+        out["noisy_sampled"]["measured_x1_bound"] = ns.x1_bound + noise
+    out["errors"] = errors
+    out["seconds"] = time.perf_counter() - t0
+    return out
+
+
+def _periods(ch: inv.Channel, r0: float, period: float) -> int:
+    from runtime.stability.bound_sim import _horizon
+
+    t_end, _ = _horizon(ch.beta1, ch.beta2, ch.a, ch.delta, r0)
+    return max(200, int(math.ceil(t_end / period)))
+
+
+def _entry(cert: inv.Certificate, r0: float) -> dict[str, Any]:
+    d = cert.as_dict()
+    d["x1_over_r0"] = cert.x1_bound / r0 if math.isfinite(cert.x1_bound) else None
+    for k in ("x1_bound", "x2_bound", "margin", "c"):
+        if not math.isfinite(d[k]):
+            d[k] = None
+    return d
