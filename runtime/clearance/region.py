@@ -399,6 +399,10 @@ def held_out(spec: CampaignSpec, seed: int | None, runs: int | None, controller:
                          "held-out samples), got the same")
     out = cs.with_seed(spec, seed, names["seed"])
     out = cs.with_runs(out, default_runs(p, confidence) if runs is None else runs, names["runs"])
+    if out.runs < runs_needed(p, confidence):  # even all passing, the bound stays below p: never "met"
+        raise InputError(f"{names['runs']} must be at least {runs_needed(p, confidence)}, the runs without a "
+                         f"failure that show {p:g} at {confidence:g} confidence, got {out.runs}: below it no k "
+                         "can be met")
     return dataclasses.replace(out, controllers=(controller,), batch_size=max(out.batch_size, FLY_BATCH))
 
 

@@ -178,6 +178,10 @@ def cmd_clearance_region(args: argparse.Namespace) -> int:
         unknown = [k for k in args.key if k not in rg.lines(spec)]
         if unknown:
             raise InputError(f"--key must be among {rg.lines(spec)}, got {unknown}")
+        if len(set(args.key)) < len(args.key):
+            raise InputError(f"--key values must be distinct, got {args.key}")
+    rg.held_out(spec, args.seed, args.runs, args.controller, requirement, confidence,
+                {"controller": "--controller", "seed": "--seed", "runs": "--runs"})  # refused before it says a seed
     out = validation.output_dir("--out", args.out)
     seed_said = args.seed if args.seed is not None else rg.held_out_seed(spec.seed)
     if not args.json:

@@ -224,12 +224,15 @@ def test_the_same_k_sees_the_same_samples_whatever_the_order(tiny: Path) -> None
     (["--controller", "pid"], "--controller must be one of the spec's controllers"),
     (["--runs", "0"], "--runs must satisfy 1 <= --runs"),
     (["--requirement", "1.5"], "--requirement must satisfy 0 < --requirement < 1"),
+    (["--runs", "5"], "--runs must be at least 852, the runs without a failure that show 0.9973 at 0.9"),
+    (["--key", "box", "--key", "box"], "--key values must be distinct"),
 ])
 def test_the_command_refuses_bad_input_by_name(tiny: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                                argv: list[str], message: str) -> None:
     out = tmp_path / "bad"
     assert main(["clearance-region", str(tiny), "--out", str(out), "--workers", "1", *argv]) == 2
-    assert message in capsys.readouterr().err
+    said = capsys.readouterr()
+    assert message in said.err and "held-out root seed" not in said.out  # refused before it says a seed
     assert not out.exists()
 
 
