@@ -10,6 +10,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from runtime.campaign.statistics import runs_needed
+
 #: The four cases: (configuration, spec).
 CASES = (("nominal", "standard"), ("cleared", "standard"), ("nominal", "realism"), ("cleared", "realism"))
 #: The searches' settings on the page: the box to the default tolerance, each key to a coarser one
@@ -28,7 +30,8 @@ def _merged(box: dict[str, Any], keys: dict[str, Any]) -> dict[str, Any]:
 
 
 def section(quick: bool = False) -> list[str]:
-    """The section's lines; ``quick``: `cleared` on `standard`, the box line only, on 300 runs per k,
+    """The section's lines; ``quick``: `cleared` on `standard`, the box line only, on the fewest runs
+    per k that can meet the requirement (852), bisected to 0.25,
     searched and drawn in a temporary folder (a check, not the page: nothing in ``results/`` or
     ``docs/images/`` is touched)."""
     import tempfile
@@ -64,10 +67,11 @@ def _section(quick: bool, folder: Path, images: Path) -> list[str]:
     lines = list(head)
     images.mkdir(parents=True, exist_ok=True)
     cases = [c for c in CASES if not quick or c == ("cleared", "standard")]
-    runs = 300 if quick else None
+    # quick: the fewest runs that can meet the requirement, and a coarse bisection
+    runs = runs_needed(0.9973, 0.9) if quick else None
     boxes = {(scenario, spec): runtime.clearance_region(  # every box first: the headline before the keys
         spec, out=folder / f"{scenario}-{spec}" / "box", scenario=scenario, keys=["box"], runs=runs,
-        tolerance=BOX_TOLERANCE, workers=WORKERS).raw for scenario, spec in cases}
+        tolerance=0.25 if quick else BOX_TOLERANCE, workers=WORKERS).raw for scenario, spec in cases}
     for scenario, spec in cases:
         where = folder / f"{scenario}-{spec}"
         box = boxes[(scenario, spec)]
