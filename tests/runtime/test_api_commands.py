@@ -28,7 +28,8 @@ PYTHON_NAME = {"set": "overrides", "campaign": "campaign_dir", "param": "params"
 #: Per command, an option's Python name where the command's own differs from :data:`PYTHON_NAME`.
 PYTHON_NAME_OF = {"plant": {"set": "initial", "deflection": "deflections"}, "variants": {"scenario": "scenarios"},
                   "jsbsim-agreement": {"case": "cases"}, "jsbsim-airframe": {"case": "cases"},
-                  "sensitivity": {"metric": "metrics"}, "clearance-region": {"key": "keys"}}
+                  "sensitivity": {"metric": "metrics"}, "clearance-region": {"key": "keys"},
+                  "verify": {"period": "period"}}
 #: Options with no argument: printing (``--json``) and an exit status.
 NOT_ARGUMENTS = {"json", "help", "allow_divergence"}
 #: Options that are the arguments of a result's method instead: ``run --out``, ``--format`` and
