@@ -173,7 +173,7 @@ def verify(paper: bool = False, beta1: float | None = None, beta2: float | None 
            a: float | None = None, delta: float | None = None, r0: float | None = None, simulate: bool = True,
            report: str | Path | None = None, figure_format: str = "png", dpi: int | None = None,
            invariant: bool = False, period: float | None = None, substeps: int | None = None,
-           noise: float | None = None) -> Verification:
+           noise: float | None = None, largest_period: bool = True) -> Verification:
     """Check Theorem 1's region conditions (``python -m runtime verify``).
 
     Parameters
@@ -204,6 +204,8 @@ def verify(paper: bool = False, beta1: float | None = None, beta2: float | None 
         A custom group's observer RK4 sub-steps per period (``--substeps``; default 1).
     noise : float, optional
         A custom group's measurement error bound n̄ >= 0 (``--noise``).
+    largest_period : bool
+        With ``invariant``: also bisect for the largest certified period (False: ``--no-largest-period``).
 
     Returns
     -------
@@ -217,6 +219,8 @@ def verify(paper: bool = False, beta1: float | None = None, beta2: float | None 
         raise InputError(f"paper and simulate must be True or False, got {paper!r}, {simulate!r}")
     if not isinstance(invariant, bool):
         raise InputError(f"invariant must be True or False, got {invariant!r}")
+    if not isinstance(largest_period, bool):
+        raise InputError(f"largest_period must be True or False, got {largest_period!r}")
     specs = vf.group_specs(paper, beta1, beta2, dv, a, delta, r0, validation.ARGUMENTS, substeps, noise)
     if period is not None:
         period = validation.in_range("period", period, 1e-4, 0.1, "s", "T")
@@ -226,6 +230,6 @@ def verify(paper: bool = False, beta1: float | None = None, beta2: float | None 
         specs = with_sensor_errors(specs)
     choice = _figures(figure_format, dpi)
     with _given_folder(report, "report", "verify") as folder, writing_as(choice):  # the folder removed again if refused
-        res = check(specs, simulate, folder, invariant, period)
+        res = check(specs, simulate, folder, invariant, period, largest_period)
     groups = [_typed(VerifiedGroup, g) for g in res["groups"]]
     return Verification(groups, vf.exit_status(res) == 0, folder, res)

@@ -29,7 +29,7 @@ PYTHON_NAME = {"set": "overrides", "campaign": "campaign_dir", "param": "params"
 PYTHON_NAME_OF = {"plant": {"set": "initial", "deflection": "deflections"}, "variants": {"scenario": "scenarios"},
                   "jsbsim-agreement": {"case": "cases"}, "jsbsim-airframe": {"case": "cases"},
                   "sensitivity": {"metric": "metrics"}, "clearance-region": {"key": "keys"},
-                  "verify": {"period": "period"}}
+                  "verify": {"period": "period", "no_largest_period": "largest_period"}}
 #: Options with no argument: printing (``--json``) and an exit status.
 NOT_ARGUMENTS = {"json", "help", "allow_divergence"}
 #: Options that are the arguments of a result's method instead: ``run --out``, ``--format`` and
