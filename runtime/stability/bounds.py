@@ -95,6 +95,21 @@ def largest_period(ch: inv.Channel, eps: float, c_cont: float, substeps: int, sh
             "detail": f"proved at T = {lo:.6g} s (h = {lo / substeps:.6g} s), not at {hi:.6g} s"}
 
 
+def noisy_sampled_bound(beta1: float, beta2: float, a: float, delta: float, dv: float, substeps: int,
+                        period: float = PERIOD, noise: float = 0.0) -> dict[str, Any]:
+    """The sampled observer's bound alone (the in-flight judgement's): the certificate of the one-period
+    error map at ``period`` [s] and ``substeps`` with |ḋ| ≤ ``dv`` and |n| ≤ ``noise``, JSON-ready, with
+    ``measured_x1_bound`` = X1 + n̄, the bound of the telemetry's |z1 − y| = |x̃1 − n|."""
+    ch = inv.Channel(beta1, beta2, a, delta, dv, noise)
+    cert, eps, c = continuous(ch)
+    sc = sampled(ch, eps, c, period, substeps)
+    d = _entry(sc, 1.0)
+    d.pop("x1_over_r0")
+    d["dv"] = dv
+    d["measured_x1_bound"] = sc.x1_bound + noise if sc.verdict == "holds" else None
+    return d
+
+
 def group_bounds(beta1: float, beta2: float, a: float, delta: float, dv: float, r0: float, substeps: int,
                  period: float = PERIOD, noise: float | None = None, resonant_x1: float | None = None,
                  find_largest: bool = True) -> dict[str, Any]:
