@@ -31,7 +31,7 @@ from __future__ import annotations
 import casadi as ca
 
 from model.integrators import rk4_linear_inputs
-from model.neso import error_dynamics, fal, fal_linear
+from model.neso import error_dynamics, fal_bounded_slope, fal_linear
 
 #: The candidate's shape parameters q.
 SHAPE = ("eps", "k", "lam")
@@ -45,7 +45,9 @@ def fal_integral(e: ca.SX, a: ca.SX, delta: ca.SX) -> ca.SX:
     ae = ca.fabs(e)
     inside = 0.5 * e * fal_linear(e, a, delta)
     d1a = delta * delta ** a
-    outside = 0.5 * d1a + (ae * ca.exp(a * ca.log(ae)) - d1a) / (1 + a)
+    # max(|e|, δ), = |e| where this branch is selected: keeps enclosures' slopes bounded (as fal_bounded_slope)
+    far = 0.5 * (ae + delta + ca.fabs(ae - delta))
+    outside = 0.5 * d1a + (far * ca.exp(a * ca.log(far)) - d1a) / (1 + a)
     return ca.if_else(ae > delta, outside, inside)
 
 
@@ -65,7 +67,7 @@ def noisy_error_dynamics(e1: ca.SX, e2: ca.SX, d_dot: ca.SX, n: ca.SX, p: ca.SX)
     """(dx̃1/dt, dx̃2/dt) of eq. (12) with the measurement error n: the observer's innovation is
     x̃1 − n (:func:`model.neso.error_dynamics` evaluated there, fal included)."""
     b1, b2, a, dl = p[0], p[1], p[2], p[3]
-    return error_dynamics(e1 - n, e2, d_dot, b1, b2, fal(e1 - n, a, dl))
+    return error_dynamics(e1 - n, e2, d_dot, b1, b2, fal_bounded_slope(e1 - n, a, dl))
 
 
 def noisy_error_dynamics_v(e1: ca.SX, v: ca.SX, d_dot: ca.SX, n: ca.SX, p: ca.SX) -> tuple[ca.SX, ca.SX]:
@@ -74,7 +76,7 @@ def noisy_error_dynamics_v(e1: ca.SX, v: ca.SX, d_dot: ca.SX, n: ca.SX, p: ca.SX
     does not count x̃1 twice); equal to :func:`noisy_error_dynamics` by the change of coordinates (tested)."""
     b1, b2, a, dl = p[0], p[1], p[2], p[3]
     de1 = v + b1 * n
-    return de1, -d_dot - b2 * fal(e1 - n, a, dl) - b1 * de1
+    return de1, -d_dot - b2 * fal_bounded_slope(e1 - n, a, dl) - b1 * de1
 
 
 def candidate_rate(e1: ca.SX, v: ca.SX, d_dot: ca.SX, n: ca.SX, q: ca.SX, p: ca.SX) -> ca.SX:

@@ -50,10 +50,11 @@ def _check_numeric(a: Any, delta: Any) -> None:
         check_fal_parameters(float(a), float(delta))
 
 
-def fal_nonlinear(e: ca.SX, a: ca.SX | float) -> ca.SX:
+def fal_nonlinear(e: ca.SX, a: ca.SX | float, magnitude: ca.SX | None = None) -> ca.SX:
     """The |e| > δ branch of eq. (8): |e|^a·sgn(e), computed as exp(a·ln|e|) (half the cost of libm's
-    pow in the generated C; e = 0 gives exp(−∞) = 0, a NaN stays NaN)."""
-    return ca.sign(e) * ca.exp(a * ca.log(ca.fabs(e)))
+    pow in the generated C; e = 0 gives exp(−∞) = 0, a NaN stays NaN). ``magnitude``: an expression
+    equal to |e| where the branch is used, taken instead of |e| (:func:`fal_bounded_slope`)."""
+    return ca.sign(e) * ca.exp(a * ca.log(ca.fabs(e) if magnitude is None else magnitude))
 
 
 def fal_linear(e: ca.SX, a: ca.SX | float, delta: ca.SX | float) -> ca.SX:
@@ -69,6 +70,20 @@ def fal(e: ca.SX, a: ca.SX | float, delta: ca.SX | float) -> ca.SX:
     """
     _check_numeric(a, delta)
     return ca.if_else(ca.fabs(e) > delta, fal_nonlinear(e, a), fal_linear(e, a, delta))
+
+
+def fal_bounded_slope(e: ca.SX, a: ca.SX | float, delta: ca.SX | float) -> ca.SX:
+    """:func:`fal` (eq. 8) as the same function written for interval enclosures: the nonlinear branch is
+    evaluated with max(|e|, δ) = (|e| + δ + ||e| − δ|)/2 for |e|, which is |e| itself wherever that
+    branch is selected (|e| > δ), so the value is fal's for every real e (in floats within a few ulp).
+    Over an interval straddling ±δ, fal's own form encloses the unselected branch's slope
+    a·|e|^(a−1) down to |e| = 0 (unbounded); this one's stays within a·(δ/2)^(a−1). (max is written with
+    fabs: CasADi's derivative of fmax divides by a sum of two comparisons, which an enclosure cannot
+    keep away from 0.) For the certificates of :mod:`model.invariant`, not for the generated C."""
+    _check_numeric(a, delta)
+    ae = ca.fabs(e)
+    return ca.if_else(ae > delta, fal_nonlinear(e, a, 0.5 * (ae + delta + ca.fabs(ae - delta))),
+                      fal_linear(e, a, delta))
 
 
 def neso_rhs(z1: ca.SX, z2: ca.SX, y: ca.SX, known: ca.SX, beta1: Any, beta2: Any, a: Any, delta: Any

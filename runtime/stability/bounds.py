@@ -28,12 +28,15 @@ PERIOD = float(cp.ENTRY["period"].default[0])
 GROUP_SUBSTEPS = (cp.SUBSTEPS["neso1"], cp.SUBSTEPS["neso2"])
 #: Bisection steps of the largest certified period.
 PERIOD_STEPS = 5
+#: The level tried at each period of the bisection: the question there is whether some set of the
+#: candidate is proved invariant at T, not the smallest one (each T costs one proof, not the ladder).
+PERIOD_MARGINS = (MARGINS[0],)
 
 
 def _prove(kind: str, ch: inv.Channel, eps: float, c: float, period: float | None = None,
-           substeps: int | None = None) -> inv.Certificate:
+           substeps: int | None = None, margins: tuple[float, ...] = MARGINS) -> inv.Certificate:
     proved: inv.Certificate | None = None
-    for m in MARGINS:
+    for m in margins:
         if kind == "continuous":
             cert = inv.prove_continuous(ch, eps, c * m)
         else:
@@ -54,26 +57,30 @@ def continuous(ch: inv.Channel) -> tuple[inv.Certificate, float, float]:
     return _prove("continuous", ch, eps, c), eps, c
 
 
-def sampled(ch: inv.Channel, eps: float, c_cont: float, period: float, substeps: int) -> inv.Certificate:
-    """The sampled bound at ``period`` [s] and ``substeps`` (the shape ε of the continuous one)."""
+def sampled(ch: inv.Channel, eps: float, c_cont: float, period: float, substeps: int,
+            margins: tuple[float, ...] = MARGINS) -> inv.Certificate:
+    """The sampled bound at ``period`` [s] and ``substeps`` (the shape ε of the continuous one), its level
+    tried at the float search's times each of ``margins``."""
     c = inv.sampled_level(ch, eps, c_cont, period, substeps)
     if c is None:
         return inv.Certificate("sampled", "unknown", eps, math.nan, math.inf, math.inf, math.inf, 0, 0.0,
                                period=period, substeps=substeps, noise=ch.noise,
                                detail="no level of the candidate looks invariant under the sampled map")
-    return _prove("sampled", ch, eps, c, period, substeps)
+    return _prove("sampled", ch, eps, c, period, substeps, margins)
 
 
 def largest_period(ch: inv.Channel, eps: float, c_cont: float, substeps: int, shipped: float,
                    steps: int = PERIOD_STEPS) -> dict[str, Any]:
     """The largest period T (bisection, ``substeps`` fixed, h = T/substeps) at which the sampled bound is
-    proved, with the bound at each period tried (its growth with T)."""
+    proved (one proof per period, at :data:`PERIOD_MARGINS`), with the bound at each period tried (its
+    growth with T; a bound at 2× the float level, so wider than the shipped period's smallest)."""
     tried: list[dict[str, Any]] = []
 
     def ok(T: float) -> bool:
-        cert = sampled(ch, eps, c_cont, T, substeps)
-        tried.append({"period": T, "h": T / substeps, "verdict": cert.verdict, "x1_bound": cert.x1_bound,
-                      "x2_bound": cert.x2_bound})
+        cert = sampled(ch, eps, c_cont, T, substeps, PERIOD_MARGINS)
+        tried.append({"period": T, "h": T / substeps, "verdict": cert.verdict,
+                      "x1_bound": cert.x1_bound if math.isfinite(cert.x1_bound) else None,
+                      "x2_bound": cert.x2_bound if math.isfinite(cert.x2_bound) else None})
         return cert.verdict == "holds"
 
     lo, hi = shipped, 2.0 * shipped
@@ -91,8 +98,11 @@ def largest_period(ch: inv.Channel, eps: float, c_cont: float, substeps: int, sh
         else:
             hi = mid
     tried.sort(key=lambda r: r["period"])
-    return {"largest_period": lo, "largest_h": lo / substeps, "first_unproved": hi, "tried": tried,
-            "detail": f"proved at T = {lo:.6g} s (h = {lo / substeps:.6g} s), not at {hi:.6g} s"}
+    at_hi = next((r["verdict"] for r in tried if r["period"] == hi), "not tried")
+    return {"largest_period": lo, "largest_h": lo / substeps, "first_unproved": hi, "first_unproved_verdict": at_hi,
+            "tried": tried, "detail": f"proved at T = {lo:.6g} s (h = {lo / substeps:.6g} s); at {hi:.6g} s the "
+                                      f"proof's verdict is {at_hi}" + (" (its budget ran out: not a proved failure)"
+                                                                       if at_hi == "unknown" else "")}
 
 
 def noisy_sampled_bound(beta1: float, beta2: float, a: float, delta: float, dv: float, substeps: int,
@@ -143,6 +153,13 @@ def group_bounds(beta1: float, beta2: float, a: float, delta: float, dv: float, 
         ns = sampled(chn, neps, nlev, period, substeps)
         out["noisy_sampled"] = _entry(ns, r0)
         out["noise"] = noise
+        nsim = inv.simulate_sampled(chn, period, substeps, _periods(ch, r0, period), r0)
+        out["noisy_sampled"]["adversary_x1"] = nsim["x1"]
+        finite = math.isfinite(ns.x1_bound)
+        out["noisy_sampled"]["adversary_x1_over_bound"] = nsim["x1"] / ns.x1_bound if finite else None
+        if ns.verdict == "holds" and nsim["x1"] > ns.x1_bound:
+            errors.append(f"noisy sampled: the adversary reaches |x1| = {nsim['x1']:.6g} beyond the proved bound "
+                          f"{ns.x1_bound:.6g}")
         # what the flown telemetry sees: |z1 − y| = |x̃1 − n| ≤ X1 + n̄
         out["noisy_sampled"]["measured_x1_bound"] = ns.x1_bound + noise
     out["errors"] = errors

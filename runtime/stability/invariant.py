@@ -40,16 +40,16 @@ from model import interface
 from runtime.stability.interval_graph import IA, evaluate
 
 #: Refinement levels and the largest number of boxes per level of a sound check.
-MAX_LEVELS = 12
+MAX_LEVELS = 18
 MAX_BOXES = 40_000
-#: Boxes per vectorised enclosure of the sampled map (times the input cells).
-CHUNK = 4000
-#: Parts of the ramp σ's range and of each measurement error's range in the sampled proof.
-SIGMA_CELLS = 8
-NOISE_CELLS = 2
-#: σ's cells per ratio of its effect over a period, dv·T, to the set's extent in v (the mean-value form's
-#: excess grows with the square of a cell's effect).
-SIGMA_CELLS_PER_SPAN = 60.0
+#: The largest number of items (state box × input cell) per level of a sampled check.
+MAX_ITEMS = 160_000
+#: Items per vectorised enclosure of the sampled map.
+CHUNK = 20_000
+#: The proofs' first parts of the ramp σ's range and of each measurement error's range (refined where
+#: an item does not prove).
+SIGMA_CELLS = 4
+NOISE_CELLS = 1
 #: The search's grid (per axis) and its golden-section iterations for ε.
 GRID = 121
 EPS_ITER = 9
@@ -131,21 +131,6 @@ def _functions(substeps: int = 0) -> tuple[ca.Function, ...]:
                 interface.sampled_worst_jump_function(substeps))
     return (interface.invariant_candidate_function(), interface.invariant_rate_function(),
             interface.invariant_rate_with_gradient_function())
-
-
-def _centered(f: ca.Function, lo: list[np.ndarray], hi: list[np.ndarray], fixed: list[list[float]]) -> IA:
-    """An enclosure of output 0 of ``f`` (output 1: its gradient in the first len(lo) inputs) over the
-    boxes [lo, hi]: the mean-value form f(m) + ∇f(box)·(box − m), intersected with the natural one."""
-    box = [[IA.of(a, b)] for a, b in zip(lo, hi)]
-    rest = [[IA.of(t) for t in vals] for vals in fixed]
-    nat = evaluate(f, box + rest)
-    mids = [0.5 * a + 0.5 * b for a, b in zip(lo, hi)]
-    at_m = evaluate(f, [[IA.of(m)] for m in mids] + rest)[0][0]
-    out = at_m
-    for i, (a, b, m) in enumerate(zip(lo, hi, mids)):
-        dx = IA(np.nextafter(a - m, -np.inf), np.nextafter(b - m, np.inf))
-        out = out + nat[1][i] * dx
-    return out.intersect(nat[0][0])
 
 
 def shape(ch: Channel, eps: float) -> list[float]:
@@ -317,46 +302,131 @@ def _e2_hull(b: tuple[np.ndarray, ...], ch: Channel) -> float:
     return float(max(np.max(-lo), np.max(hi))) if lo.size else 0.0
 
 
+def _centered_parts(f: ca.Function, lo: list[np.ndarray], hi: list[np.ndarray], fixed: list[list[float]]
+                    ) -> tuple[IA, list[np.ndarray]]:
+    """:func:`_centered`'s enclosure and, per input, its share of the enclosure's excess: the width of the
+    gradient's enclosure times the input's width (the dimension whose split tightens the form most)."""
+    box = [[IA.of(a, b)] for a, b in zip(lo, hi)]
+    rest = [[IA.of(t) for t in vals] for vals in fixed]
+    nat = evaluate(f, box + rest)
+    mids = [0.5 * a + 0.5 * b for a, b in zip(lo, hi)]
+    at_m = evaluate(f, [[IA.of(m)] for m in mids] + rest)[0][0]
+    out = at_m
+    shares = []
+    for i, (a, b, m) in enumerate(zip(lo, hi, mids)):
+        dx = IA(np.nextafter(a - m, -np.inf), np.nextafter(b - m, np.inf))
+        g = nat[1][i]
+        out = out + g * dx
+        shares.append(np.broadcast_to((g.hi - g.lo) * (b - a), np.shape(a)))
+    return out.intersect(nat[0][0]), shares
+
+
+def _centered(f: ca.Function, lo: list[np.ndarray], hi: list[np.ndarray], fixed: list[list[float]]) -> IA:
+    """An enclosure of output 0 of ``f`` (output 1: its gradient in the first len(lo) inputs) over the
+    boxes [lo, hi]: the mean-value form f(m) + ∇f(box)·(box − m), intersected with the natural one."""
+    return _centered_parts(f, lo, hi, fixed)[0]
+
+
+def _split_choice(shares: list[np.ndarray], inputs: list[int], rel: list[np.ndarray]) -> np.ndarray:
+    """Per item, which to halve: −1 the state box (both axes), or k the k-th of the splittable ``inputs``
+    (indices into ``shares``), whichever carries the largest share of the enclosure's excess. Where a
+    share is not finite (a gradient unbounded over the item: fal's |e|^(a−1) where e = x̃1 − n spans 0),
+    the widest relative to its whole range (``rel``, indexed as ``shares``) is halved instead."""
+    state = np.maximum(shares[0], shares[1])
+    if not inputs:
+        return np.full(state.shape, -1)
+    other = np.stack([shares[i] for i in inputs])
+    best = np.argmax(other, axis=0)
+    by_share = np.where(np.take_along_axis(other, best[None], 0)[0] > state, best, -1)
+    r_state = np.maximum(rel[0], rel[1])
+    r_other = np.stack([rel[i] for i in inputs])
+    r_best = np.argmax(r_other, axis=0)
+    by_width = np.where(np.take_along_axis(r_other, r_best[None], 0)[0] > r_state, r_best, -1)
+    finite = np.isfinite(state) & np.all(np.isfinite(other), axis=0)
+    return np.where(finite, by_share, by_width)
+
+
+def _relative_widths(lo: list[np.ndarray], hi: list[np.ndarray], ranges: list[float]) -> list[np.ndarray]:
+    """Each dimension's width over its whole range (0 for a range of 0: never halved for its width)."""
+    return [(b - a) / r if r > 0.0 else np.zeros(np.shape(a)) for a, b, r in zip(lo, hi, ranges)]
+
+
+def _split_items(b: tuple[np.ndarray, ...], mask: np.ndarray, choice: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The items b[mask] halved as ``choice`` says (:func:`_split_choice`): the state box (ends 0..3) into
+    four, or input k (ends 4 + 2k, 5 + 2k) into two. The children cover their parent."""
+    sel = tuple(x[mask] for x in b)
+    parts: list[tuple[np.ndarray, ...]] = []
+    st = choice < 0
+    if np.any(st):
+        parts.append(_split(sel[:4], st) + tuple(np.tile(x[st], 4) for x in sel[4:]))
+    for k in range((len(b) - 4) // 2):
+        sk = choice == k
+        if not np.any(sk):
+            continue
+        s = [x[sk] for x in sel]
+        lo, hi = s[4 + 2 * k], s[5 + 2 * k]
+        mid = 0.5 * lo + 0.5 * hi
+        for a, z in ((lo, mid), (mid, hi)):
+            t = list(s)
+            t[4 + 2 * k], t[5 + 2 * k] = a, z
+            parts.append(tuple(t))
+    if not parts:
+        return tuple(np.zeros(0) for _ in b)
+    return tuple(np.concatenate([p[i] for p in parts]) for i in range(len(b)))
+
+
+def _with_cells(boxes: tuple[np.ndarray, ...], cells: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Every state box paired with every input cell (rows of input ends): the items of a proof."""
+    nb, nc = boxes[0].size, cells.shape[0]
+    return tuple(np.repeat(x, nc) for x in boxes) + tuple(np.tile(cells[:, i], nb) for i in range(cells.shape[1]))
+
+
 def prove_continuous(ch: Channel, eps: float, c: float, start: int = 48) -> Certificate:
     """Soundly check that S_c is invariant for eq. (12) (|ḋ| ≤ dv, |n| ≤ n̄): dV/dt < 0 on every box
-    meeting {V = c}, for every input."""
+    meeting {V = c}, for every input.
+
+    The items are state boxes × cells of the measurement error n; an item not proved is halved where
+    its enclosure's excess lies (the state box into four, or its n cell into two), so a wide n̄ does not
+    keep an excess no refinement of the state removes. ḋ enters dV/dt affinely and is kept whole."""
     t0 = time.perf_counter()
     q = shape(ch, eps)
     fgrad = _functions()[2]
     X1, vb = x1_extent(c, q, ch), v_extent(c, q)
-    boxes = _grid_boxes(X1, vb, start)
+    ne = np.linspace(-ch.noise, ch.noise, NOISE_CELLS + 1) if ch.noise > 0.0 else np.zeros(2)
+    todo = _with_cells(_grid_boxes(X1, vb, start), np.column_stack([ne[:-1], ne[1:]]))
     count, margin = 0, -math.inf
     kept: list[tuple[np.ndarray, ...]] = []
-    todo = boxes
     verdict, detail, cx = "holds", "", None
     for level in range(MAX_LEVELS + 1):
         count += todo[0].size
         vv = _v_enclosure(todo, q, ch)
         meets = vv.lo <= c
-        kept.append(tuple(x[meets & (vv.hi < c)] for x in todo))  # inside S_c, off its boundary
+        kept.append(tuple(x[meets & (vv.hi < c)] for x in todo[:4]))  # inside S_c, off its boundary
         boundary = meets & (vv.hi >= c)
         if not np.any(boundary):
             break
         bd = tuple(x[boundary] for x in todo)
         k = bd[0].size
-        dv_ = _centered(fgrad, [bd[0], bd[2], np.full(k, -ch.dv), np.full(k, -ch.noise)],
-                        [bd[1], bd[3], np.full(k, ch.dv), np.full(k, ch.noise)], [q, ch.p])
+        dv_, shares = _centered_parts(fgrad, [bd[0], bd[2], np.full(k, -ch.dv), bd[4]],
+                                      [bd[1], bd[3], np.full(k, ch.dv), bd[5]], [q, ch.p])
         proved = dv_.hi < 0.0
         if np.any(proved):
             margin = max(margin, float(np.max(dv_.hi[proved])))
-            kept.append(tuple(x[proved] for x in bd))
+            kept.append(tuple(x[proved] for x in bd[:4]))
         open_ = ~proved
         if not np.any(open_):
             break
         if level == MAX_LEVELS or 4 * int(np.count_nonzero(open_)) > MAX_BOXES:
-            cx = _continuous_counterexample(ch, q, c, tuple(x[open_] for x in bd))
+            cx = _continuous_counterexample(ch, q, c, tuple(x[open_] for x in bd[:4]))
             verdict = "fails" if cx else "unknown"
             detail = (f"{int(np.count_nonzero(open_))} boundary boxes unproved after {level} refinements"
                       if cx is None else "the vector field points outward at a boundary point for an admissible input")
             margin = float(np.max(dv_.hi[open_]))
-            kept.append(tuple(x[open_] for x in bd))
+            kept.append(tuple(x[open_] for x in bd[:4]))
             break
-        todo = _split(bd, open_)
+        rel = _relative_widths([bd[0], bd[2], bd[4]], [bd[1], bd[3], bd[5]], [2.0 * X1, 2.0 * vb, 2.0 * ch.noise])
+        rel.insert(2, np.zeros(k))  # ḋ is kept whole
+        todo = _split_items(bd, open_, _split_choice([s[open_] for s in shares], [3], [r[open_] for r in rel]))
     allb = tuple(np.concatenate([k[i] for k in kept]) for i in range(4))
     return Certificate("continuous", verdict, eps, c, X1, _e2_hull(allb, ch), margin, count,
                        time.perf_counter() - t0, noise=ch.noise, counterexample=cx, detail=detail)
@@ -408,25 +478,27 @@ def input_cells(ch: Channel, m: int = SIGMA_CELLS, m_noise: int = NOISE_CELLS) -
     return np.array(rows)
 
 
-def _level_upper(b: tuple[np.ndarray, ...], ch: Channel, q: list[float], period: float, substeps: int,
-                 cells: np.ndarray) -> np.ndarray:
-    """Per box, an upper bound of V(F(box, inputs)) over every input (mean-value form per cell)."""
+def _level_upper(b: tuple[np.ndarray, ...], ch: Channel, q: list[float], period: float, substeps: int
+                 ) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Per item (state box × input cell, ends as :func:`_with_cells` pairs them), an upper bound of
+    V(F(box, inputs)) over the cell's inputs (mean-value form) and the inputs' shares of its excess."""
     f = _functions(substeps)[2]
-    nb, nc = b[0].size, cells.shape[0]
-    rep = [np.repeat(x, nc) for x in b]
-    cl = [np.tile(cells[:, i], nb) for i in range(6)]
-    out = _centered(f, [rep[0], rep[2], cl[0], cl[2], cl[4]], [rep[1], rep[3], cl[1], cl[3], cl[5]],
-                    [q, ch.p, [period], [ch.dv]])
-    return np.max(out.hi.reshape(nb, nc), axis=1)
+    out, shares = _centered_parts(f, [b[0], b[2], b[4], b[6], b[8]], [b[1], b[3], b[5], b[7], b[9]],
+                                  [q, ch.p, [period], [ch.dv]])
+    return out.hi, shares
 
 
 def prove_sampled(ch: Channel, eps: float, c: float, period: float, substeps: int, start: int = 48) -> Certificate:
-    """Soundly check F(S_c × inputs) ⊂ S_c for the generated observer's one-period error map F."""
+    """Soundly check F(S_c × inputs) ⊂ S_c for the generated observer's one-period error map F.
+
+    The items are state boxes × cells of (σ, n0, n1) (the jump is maximised exactly); an item not
+    proved is halved where its enclosure's excess lies: the state box into four, or one input cell
+    into two (:func:`_split_choice`)."""
     t0 = time.perf_counter()
     q = shape(ch, eps)
     X1, vb = x1_extent(c, q, ch), v_extent(c, q)
-    todo = _grid_boxes(X1, vb, start)
-    cells = input_cells(ch, max(SIGMA_CELLS, math.ceil(SIGMA_CELLS_PER_SPAN * ch.dv * period / vb)))
+    cells = input_cells(ch)
+    todo = _with_cells(_grid_boxes(X1, vb, start), cells)
     count, margin = 0, -math.inf
     kept: list[tuple[np.ndarray, ...]] = []
     verdict, detail, cx = "holds", "", None
@@ -437,35 +509,37 @@ def prove_sampled(ch: Channel, eps: float, c: float, period: float, substeps: in
         if not np.any(meets):
             break
         bx = tuple(x[meets] for x in todo)
-        kept.append(bx)
-        hi = np.concatenate([_level_upper(tuple(x[i:i + CHUNK] for x in bx), ch, q, period, substeps, cells)
-                             for i in range(0, bx[0].size, CHUNK)])
-        vf = IA(hi, hi)
-        proved = vf.hi <= c
+        parts = [_level_upper(tuple(x[i:i + CHUNK] for x in bx), ch, q, period, substeps)
+                 for i in range(0, bx[0].size, CHUNK)]
+        hi = np.concatenate([p[0] for p in parts])
+        shares = [np.concatenate([p[1][j] for p in parts]) for j in range(5)]
+        proved = hi <= c
+        kept.append(tuple(x[proved] for x in bx[:4]))
         if np.any(proved):
-            margin = max(margin, float(np.max(vf.hi[proved])) - c)
+            margin = max(margin, float(np.max(hi[proved])) - c)
         open_ = ~proved
         if not np.any(open_):
             break
-        kept.pop()
-        kept.append(tuple(x[proved] for x in bx))
         if level == 0:  # a violation far from the boundary shows at once: look before refining
-            cx = _sampled_counterexample(ch, q, c, period, substeps, tuple(x[open_] for x in bx), 12)
+            cx = _sampled_counterexample(ch, q, c, period, substeps, tuple(x[open_] for x in bx[:4]), 12)
             if cx is not None:
-                kept.append(tuple(x[open_] for x in bx))
-                verdict, margin = "fails", float(np.max(vf.hi[open_])) - c
+                kept.append(tuple(x[open_] for x in bx[:4]))
+                verdict, margin = "fails", float(np.max(hi[open_])) - c
                 detail = "a point of S_c is mapped outside it by an admissible input"
                 break
-        if level == MAX_LEVELS or 4 * int(np.count_nonzero(open_)) > MAX_BOXES:
-            rest = tuple(x[open_] for x in bx)
+        if level == MAX_LEVELS or 4 * int(np.count_nonzero(open_)) > MAX_ITEMS:
+            rest = tuple(x[open_] for x in bx[:4])
             kept.append(rest)
             cx = _sampled_counterexample(ch, q, c, period, substeps, rest)
             verdict = "fails" if cx else "unknown"
-            margin = float(np.max(vf.hi[open_])) - c
-            detail = (f"{int(np.count_nonzero(open_))} boxes of S_c not proved mapped into it after {level} "
-                      "refinements" if cx is None else "a point of S_c is mapped outside it by an admissible input")
+            margin = float(np.max(hi[open_])) - c
+            detail = (f"{int(np.count_nonzero(open_))} items (state box × input cell) of S_c not proved mapped "
+                      f"into it after {level} refinements" if cx is None else
+                      "a point of S_c is mapped outside it by an admissible input")
             break
-        todo = _split(bx, open_)
+        rel = _relative_widths([bx[0], bx[2], bx[4], bx[6], bx[8]], [bx[1], bx[3], bx[5], bx[7], bx[9]],
+                               [2.0 * X1, 2.0 * vb, 2.0 * ch.dv, 2.0 * ch.noise, 2.0 * ch.noise])
+        todo = _split_items(bx, open_, _split_choice([s[open_] for s in shares], [2, 3, 4], [r[open_] for r in rel]))
     allb = tuple(np.concatenate([k[i] for k in kept]) for i in range(4)) if kept else (np.zeros(0),) * 4
     return Certificate("sampled", verdict, eps, c, X1, _e2_hull(allb, ch), margin, count, time.perf_counter() - t0,
                        period=period, substeps=substeps, noise=ch.noise, counterexample=cx, detail=detail)
@@ -482,20 +556,24 @@ def _input_corners(ch: Channel, period: float) -> list[tuple[float, float, float
 
 def _sampled_counterexample(ch: Channel, q: list[float], c: float, period: float, substeps: int,
                             bx: tuple[np.ndarray, ...], tries: int = 200) -> dict[str, float] | None:
-    """A point of S_c (proved) and an input corner whose image is outside S_c (proved)."""
+    """A point of S_c (proved) and an input corner whose image is outside S_c (proved): the centres of
+    up to ``tries`` of the boxes ``bx``, every input corner, enclosed at once."""
     f = _functions(substeps)[0]
-    cen1, cen2 = 0.5 * (bx[0] + bx[1]), 0.5 * (bx[2] + bx[3])
-    for k in np.linspace(0, cen1.size - 1, min(cen1.size, tries)).astype(int):
-        pt = (np.array([cen1[k]]), np.array([cen1[k]]), np.array([cen2[k]]), np.array([cen2[k]]))
-        if float(_v_enclosure(pt, q, ch).hi[0]) > c:
-            continue
-        for s, j, n0, n1 in _input_corners(ch, period):
-            out = evaluate(f, [[IA.of(pt[0])], [IA.of(pt[2])], [IA.of(s)], [IA.of(j)], [IA.of(n0)], [IA.of(n1)],
-                               [IA.of(t) for t in ch.p], [IA.of(period)]])
-            img = (out[0][0].lo, out[0][0].hi, out[1][0].lo, out[1][0].hi)
-            if float(_v_enclosure(img, q, ch).lo[0]) > c:
-                return {"x1": float(cen1[k]), "v": float(cen2[k]), "x2": float(cen2[k] + ch.beta1 * cen1[k]),
-                        "sigma": s, "jump": j, "n0": n0, "n1": n1}
+    pick: Any = np.unique(np.linspace(0, bx[0].size - 1, min(bx[0].size, tries)).astype(int)) if bx[0].size else []
+    cen1, cen2 = 0.5 * (bx[0][pick] + bx[1][pick]), 0.5 * (bx[2][pick] + bx[3][pick])
+    inside = _v_enclosure((cen1, cen1, cen2, cen2), q, ch).hi <= c
+    cen1, cen2 = cen1[inside], cen2[inside]
+    for s, j, n0, n1 in _input_corners(ch, period):
+        if not cen1.size:
+            return None
+        out = evaluate(f, [[IA.of(cen1)], [IA.of(cen2)], [IA.of(s)], [IA.of(j)], [IA.of(n0)], [IA.of(n1)],
+                           [IA.of(t) for t in ch.p], [IA.of(period)]])
+        img = (out[0][0].lo, out[0][0].hi, out[1][0].lo, out[1][0].hi)
+        leaves = np.broadcast_to(_v_enclosure(img, q, ch).lo > c, cen1.shape)
+        if np.any(leaves):
+            k = int(np.argmax(leaves))
+            return {"x1": float(cen1[k]), "v": float(cen2[k]), "x2": float(cen2[k] + ch.beta1 * cen1[k]),
+                    "sigma": s, "jump": j, "n0": n0, "n1": n1}
     return None
 
 
@@ -551,8 +629,10 @@ def simulate_sampled(ch: Channel, period: float, substeps: int, periods: int, r0
                      ) -> dict[str, float]:
     """The sampled observer's error under the resonant adversary: each period the ramp σ = −dv·sgn(v)
     (``ramp``) or the jump J = −dv·T·sgn(v) (``jump``), from a grid of initial errors in ±3·r0,
-    ±3·β1·r0; the peak of |x̃1| and |x̃2| over the last quarter of ``periods`` periods, per strategy and
-    overall."""
+    ±3·β1·r0; with a measurement error bound n̄ > 0 (``ch.noise``) each combined with the error at the
+    next sample n = n̄·sgn(x̃1) (``outward``: the innovation pulls the estimate away) or n = n̄·sgn(v)
+    (``resonant``), the error linear between samples as in the map. The peak of |x̃1| and |x̃2| over the
+    last quarter of ``periods`` periods, per strategy and overall."""
     f = _functions(substeps)[0]
     g1 = np.linspace(-3.0 * r0, 3.0 * r0, grid)
     g2 = np.linspace(-3.0 * ch.beta1 * r0, 3.0 * ch.beta1 * r0, grid)
@@ -560,20 +640,26 @@ def simulate_sampled(ch: Channel, period: float, substeps: int, periods: int, r0
     v0 = np.tile(g2, grid) - ch.beta1 * e10
     fm = f.map(e10.size)
     out: dict[str, float] = {}
+    noises = ("outward", "resonant") if ch.noise > 0.0 else ("",)
     for strat in ("ramp", "jump"):
-        e1, v = e10.copy(), v0.copy()
-        p1 = p2 = 0.0
-        for k in range(periods):
-            sg = -np.sign(v)
-            s_, j_ = (ch.dv * sg, 0.0 * sg) if strat == "ramp" else (0.0 * sg, ch.dv * period * sg)
-            r = fm(e1.reshape(1, -1), v.reshape(1, -1), s_.reshape(1, -1), j_.reshape(1, -1), 0.0, 0.0, ch.p, period)
-            e1, v = np.asarray(r[0]).ravel(), np.asarray(r[1]).ravel()
-            if not (np.all(np.isfinite(e1)) and np.all(np.isfinite(v))):
-                raise ValueError("the sampled observer's error diverged under the resonant adversary")
-            if k >= (3 * periods) // 4:
-                p1 = max(p1, float(np.max(np.abs(e1))))
-                p2 = max(p2, float(np.max(np.abs(v + ch.beta1 * e1))))
-        out[f"{strat}_x1"], out[f"{strat}_x2"] = p1, p2
-    out["x1"] = max(out["ramp_x1"], out["jump_x1"])
-    out["x2"] = max(out["ramp_x2"], out["jump_x2"])
+        for nz in noises:
+            e1, v = e10.copy(), v0.copy()
+            n0 = np.zeros(e1.size)
+            p1 = p2 = 0.0
+            for k in range(periods):
+                sg = -np.sign(v)
+                s_, j_ = (ch.dv * sg, 0.0 * sg) if strat == "ramp" else (0.0 * sg, ch.dv * period * sg)
+                n1 = ch.noise * (np.sign(e1) if nz == "outward" else np.sign(v)) if nz else n0
+                r = fm(e1.reshape(1, -1), v.reshape(1, -1), s_.reshape(1, -1), j_.reshape(1, -1), n0.reshape(1, -1),
+                       n1.reshape(1, -1), ch.p, period)
+                e1, v, n0 = np.asarray(r[0]).ravel(), np.asarray(r[1]).ravel(), n1
+                if not (np.all(np.isfinite(e1)) and np.all(np.isfinite(v))):
+                    raise ValueError("the sampled observer's error diverged under the resonant adversary")
+                if k >= (3 * periods) // 4:
+                    p1 = max(p1, float(np.max(np.abs(e1))))
+                    p2 = max(p2, float(np.max(np.abs(v + ch.beta1 * e1))))
+            name = f"{strat}_{nz}" if nz else strat
+            out[f"{name}_x1"], out[f"{name}_x2"] = p1, p2
+    out["x1"] = max(v for k, v in out.items() if k.endswith("_x1"))
+    out["x2"] = max(v for k, v in out.items() if k.endswith("_x2"))
     return out

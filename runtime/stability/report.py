@@ -306,8 +306,45 @@ def to_markdown(report: dict[str, Any]) -> str:
                       "| d_dot strategy | max abs x1 / r0 | max abs x2 / (beta1 r0) |", "|---|---|---|"]
             for k, v in sb["by_strategy"].items():
                 lines.append(f"| {k} | {v['x1_over_r0']:.6f} | {v['x2_over_beta1_r0']:.6f} |")
+        lines += invariant_table(g.get("invariant"))
         lines += ["", f"Method: {g['method']}", ""]
     return "\n".join(lines) + "\n"
+
+
+#: The invariant part's certificates in the report's order, with their rows' names.
+_INVARIANT_ROWS = (("continuous", "continuous (eq. 12)"), ("sampled", "sampled (as generated)"),
+                   ("noisy_continuous", "continuous, |n| <= n̄"), ("noisy_sampled", "sampled, |n| <= n̄"))
+
+
+def invariant_table(inv: dict[str, Any] | None) -> list[str]:
+    """The invariant bounds of one group as Markdown tables: each certificate, and the sampled bound's
+    growth with the period (the largest certified period's bisection)."""
+    if not inv:
+        return []
+    lines = ["", "Invariant sets {V <= c} (sound verdicts; the adversary: the resonant ḋ of each, and with noise "
+             "the measurement error pushed outward or in resonance):", "",
+             "| certificate | verdict | bound abs x1 | x1 / r0 | bound abs x2 | adversary / bound | level x | boxes "
+             "| s |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for key, name in _INVARIANT_ROWS:
+        e = inv.get(key)
+        if not e:
+            continue
+        adv = e.get("resonant_x1_over_bound", e.get("adversary_x1_over_bound"))
+        lines.append(f"| {name} | {e['verdict']} | {_fmt(e['x1_bound'])} | {_fmt(e['x1_over_r0'])} | "
+                     f"{_fmt(e['x2_bound'])} | {_fmt(adv)} | {_fmt(e['extra'].get('level_factor'))} | {e['boxes']} | "
+                     f"{e['seconds']:.2f} |")
+    if "noise" in inv:
+        lines += ["", f"n̄ = {inv['noise']:.6g}; the telemetry's measured error abs(z1 - y) is bounded by "
+                  f"{_fmt(inv['noisy_sampled'].get('measured_x1_bound'))} when the noisy sampled bound holds."]
+    lp = inv.get("largest_period")
+    if lp:
+        lines += ["", f"Largest certified period ({lp['detail']}); the sampled bound at each period tried "
+                  f"({inv['substeps']} sub-step(s), h = T/{inv['substeps']}, one proof at 2x the float level):", "",
+                  "| T [s] | h [s] | verdict | bound abs x1 | bound abs x2 |", "|---|---|---|---|---|"]
+        lines += [f"| {t['period']:.6g} | {t['h']:.6g} | {t['verdict']} | {_fmt(t['x1_bound'])} | "
+                  f"{_fmt(t['x2_bound'])} |" for t in lp["tried"]]
+    return lines
 
 
 def _fmt(v: Any) -> str:

@@ -139,3 +139,92 @@ def test_sensor_noise_is_read_from_the_realism_spec() -> None:
     assert att == pytest.approx((3 * sigma + bias) * np.pi / 180.0)
     assert rate == pytest.approx(3 * keys["sensor.rate_noise_rad_s[0]"].bounds()[1]
                                  + max(abs(v) for v in keys["sensor.rate_bias_rad_s[0]"].bounds()))
+
+
+def test_fal_bounded_slope_is_fal_with_a_bounded_enclosed_slope() -> None:
+    from model.neso import fal, fal_bounded_slope
+
+    e, a, dl = ca.SX.sym("e"), 0.75, 1.5e-4
+    both = ca.Function("f", [e], [fal(e, a, dl), fal_bounded_slope(e, a, dl)])
+    for x in np.concatenate([np.linspace(-10 * dl, 10 * dl, 2001), [dl, -dl, np.nextafter(dl, 1.0), 0.0, 3.0]]):
+        f0, f1 = (float(v) for v in both(x))
+        assert f1 == pytest.approx(f0, rel=4e-15, abs=0.0)  # equal in reals; max(|e|, δ) rounds in floats
+    # over an interval straddling δ: fal's own enclosed slope is unbounded, this one's is not
+    grads = ca.Function("g", [e], [ca.jacobian(fal(e, a, dl), e), ca.jacobian(fal_bounded_slope(e, a, dl), e)])
+    g0, g1 = evaluate(grads, [[IA.of(-0.5 * dl, 2.0 * dl)]])
+    assert not np.isfinite(g0[0].hi) and np.isfinite(g1[0].lo) and np.isfinite(g1[0].hi)
+    assert g1[0].hi < 10.0 * dl ** (a - 1)  # a few times the linear zone's slope δ^(a−1)
+
+
+def test_split_items_cover_their_parent() -> None:
+    rng = np.random.default_rng(4)
+    lo = rng.uniform(-1.0, 0.0, (5, 40))
+    lo[0] += 10.0 * np.arange(40)  # disjoint parents: each child has one
+    items = tuple(x for pair in zip(lo, lo + rng.uniform(0.1, 1.0, (5, 40))) for x in pair)
+    mask = rng.uniform(size=40) < 0.6
+    choice = rng.integers(-1, 3, int(mask.sum()))  # the state, or one of the three inputs
+    kids = inv._split_items(items, mask, choice)
+    parents = [tuple(x[mask][i] for x in items) for i in range(int(mask.sum()))]
+    vol = [np.prod([p[2 * d + 1] - p[2 * d] for d in range(5)]) for p in parents]
+    got = np.zeros(len(parents))
+    for j in range(kids[0].size):
+        kid = [kids[2 * d][j] for d in range(5)], [kids[2 * d + 1][j] for d in range(5)]
+        inside = [i for i, p in enumerate(parents)
+                  if all(p[2 * d] <= kid[0][d] and kid[1][d] <= p[2 * d + 1] for d in range(5))]
+        assert inside  # every child lies in a parent ...
+        got[inside[0]] += np.prod(np.subtract(kid[1], kid[0]))
+    assert got == pytest.approx(vol, rel=1e-12)  # ... and the children fill it
+    n_state = int((choice < 0).sum())
+    assert kids[0].size == 4 * n_state + 2 * (choice.size - n_state)
+
+
+#: Group 1 at the realism sensors' measurement error (3σ + bias of the attitude, rad), a shape and
+#: continuous level the search found for it.
+N1 = 0.0013962634015954637
+EPS1N = 16.89913935422162
+C1N = 0.005965874849518946
+
+
+def test_the_noisy_continuous_bound_holds_at_the_realism_sensors(group1: tuple[inv.Channel, float]) -> None:
+    ch, r0 = group1
+    noisy = inv.Channel(*G1, ch.dv, noise=N1)
+    cert = inv.prove_continuous(noisy, EPS1N, C1N * 1.02)
+    assert cert.verdict == "holds" and cert.margin < 0.0
+    assert N1 < cert.x1_bound < 5.0 * N1  # a few times the sensor's error, far above r0
+    assert cert.x1_bound > 20 * r0
+
+
+@pytest.mark.slow
+def test_the_noisy_sampled_bound_holds_at_the_realism_sensors(group1: tuple[inv.Channel, float]) -> None:
+    ch, _ = group1
+    noisy = inv.Channel(*G1, ch.dv, noise=N1)
+    c = inv.sampled_level(noisy, EPS1N, C1N, 0.02, 1)
+    assert c is not None
+    cert = inv.prove_sampled(noisy, EPS1N, 1.5 * c, 0.02, 1)
+    assert cert.verdict == "holds" and cert.margin <= 0.0
+    # the noiseless sampled set at the same shape is far smaller: the noise is what sets the bound
+    assert cert.x1_bound > 10 * inv.x1_extent(C1, inv.shape(ch, EPS1), ch)
+
+
+@pytest.mark.slow
+def test_verify_invariant_reports_every_bound_in_strict_json(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import json
+    import subprocess
+    import sys
+
+    out = tmp_path / "rep"
+    r = subprocess.run([sys.executable, "-m", "runtime", "verify", "--beta1", "30", "--beta2", "50", "--a", "0.75",
+                        "--delta", "1.5e-4", "--invariant", "--no-largest-period", "--noise", "2e-4", "--report",
+                        str(out), "--no-simulate"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    rep = json.loads((out / "verify.json").read_text(), parse_constant=lambda c: pytest.fail(f"non-strict {c}"))
+    inv_part = rep["groups"][0]["invariant"]
+    for key in ("continuous", "sampled", "noisy_continuous", "noisy_sampled"):
+        assert inv_part[key]["verdict"] == "holds", (key, inv_part[key]["detail"])
+    ns = inv_part["noisy_sampled"]
+    assert ns["measured_x1_bound"] == pytest.approx(ns["x1_bound"] + 2e-4)
+    assert 0.0 < ns["adversary_x1_over_bound"] < 1.0  # the noisy adversary stays inside the proved set
+    assert inv_part["noisy_continuous"]["x1_bound"] > inv_part["continuous"]["x1_bound"]
+    assert "largest_period" not in inv_part and inv_part["errors"] == []
+    md = (out / "verify.md").read_text()
+    assert "| sampled, |n| <= n̄ | holds |" in md
