@@ -78,9 +78,9 @@ def largest_period(ch: inv.Channel, eps: float, c_cont: float, substeps: int, sh
 
     def ok(T: float) -> bool:
         cert = sampled(ch, eps, c_cont, T, substeps, PERIOD_MARGINS)
-        tried.append({"period": T, "h": T / substeps, "verdict": cert.verdict,
-                      "x1_bound": cert.x1_bound if math.isfinite(cert.x1_bound) else None,
-                      "x2_bound": cert.x2_bound if math.isfinite(cert.x2_bound) else None})
+        e = _entry(cert, 1.0)
+        tried.append({"period": T, "h": T / substeps, "verdict": cert.verdict, "x1_bound": e["x1_bound"],
+                      "x2_bound": e["x2_bound"]})
         return cert.verdict == "holds"
 
     lo, hi = shipped, 2.0 * shipped
@@ -132,7 +132,8 @@ def group_bounds(beta1: float, beta2: float, a: float, delta: float, dv: float, 
     out["continuous"] = _entry(cert, r0)
     if resonant_x1 is not None:
         out["continuous"]["resonant_x1"] = resonant_x1
-        out["continuous"]["resonant_x1_over_bound"] = resonant_x1 / cert.x1_bound
+        out["continuous"]["resonant_x1_over_bound"] = (resonant_x1 / cert.x1_bound if cert.verdict == "holds"
+                                                       else None)
         if cert.verdict == "holds" and resonant_x1 > cert.x1_bound:
             errors.append(f"continuous: the resonant adversary reaches |x1| = {resonant_x1:.6g} beyond the proved "
                           f"bound {cert.x1_bound:.6g}")
@@ -140,7 +141,7 @@ def group_bounds(beta1: float, beta2: float, a: float, delta: float, dv: float, 
     out["sampled"] = _entry(sc, r0)
     sim = inv.simulate_sampled(ch, period, substeps, _periods(ch, r0, period), r0)
     out["sampled"]["resonant_x1"] = sim["x1"]
-    out["sampled"]["resonant_x1_over_bound"] = sim["x1"] / sc.x1_bound if math.isfinite(sc.x1_bound) else None
+    out["sampled"]["resonant_x1_over_bound"] = sim["x1"] / sc.x1_bound if sc.verdict == "holds" else None
     if sc.verdict == "holds" and sim["x1"] > sc.x1_bound:
         errors.append(f"sampled: the resonant adversary reaches |x1| = {sim['x1']:.6g} beyond the proved bound "
                       f"{sc.x1_bound:.6g}")
@@ -155,13 +156,13 @@ def group_bounds(beta1: float, beta2: float, a: float, delta: float, dv: float, 
         out["noise"] = noise
         nsim = inv.simulate_sampled(chn, period, substeps, _periods(ch, r0, period), r0)
         out["noisy_sampled"]["adversary_x1"] = nsim["x1"]
-        finite = math.isfinite(ns.x1_bound)
-        out["noisy_sampled"]["adversary_x1_over_bound"] = nsim["x1"] / ns.x1_bound if finite else None
+        held = ns.verdict == "holds"
+        out["noisy_sampled"]["adversary_x1_over_bound"] = nsim["x1"] / ns.x1_bound if held else None
         if ns.verdict == "holds" and nsim["x1"] > ns.x1_bound:
             errors.append(f"noisy sampled: the adversary reaches |x1| = {nsim['x1']:.6g} beyond the proved bound "
                           f"{ns.x1_bound:.6g}")
         # what the flown telemetry sees: |z1 − y| = |x̃1 − n| ≤ X1 + n̄
-        out["noisy_sampled"]["measured_x1_bound"] = ns.x1_bound + noise
+        out["noisy_sampled"]["measured_x1_bound"] = ns.x1_bound + noise if ns.verdict == "holds" else None
     out["errors"] = errors
     out["seconds"] = time.perf_counter() - t0
     return out
@@ -175,9 +176,15 @@ def _periods(ch: inv.Channel, r0: float, period: float) -> int:
 
 
 def _entry(cert: inv.Certificate, r0: float) -> dict[str, Any]:
+    """The JSON form of a certificate: its bounds only where it holds (an unproved set bounds nothing;
+    its extent stays as ``attempted_x1_extent``), no non-finite number."""
     d = cert.as_dict()
-    d["x1_over_r0"] = cert.x1_bound / r0 if math.isfinite(cert.x1_bound) else None
+    held = cert.verdict == "holds"
+    d["attempted_x1_extent"] = cert.x1_bound if math.isfinite(cert.x1_bound) else None
+    if not held:
+        d["x1_bound"] = d["x2_bound"] = None
+    d["x1_over_r0"] = cert.x1_bound / r0 if held and math.isfinite(cert.x1_bound) else None
     for k in ("x1_bound", "x2_bound", "margin", "c"):
-        if not math.isfinite(d[k]):
+        if d[k] is not None and not math.isfinite(d[k]):
             d[k] = None
     return d

@@ -11,6 +11,7 @@
   noise sampled and held fixed), the results page's rare-event section (rewritable alone).
 - ``wide_box``: the results page's wide-box section: the trade-off between clearing ``wide`` and the
   nominal tracking, the held-out boxes, the M7 cost and what limits it.
+- ``invariant_page``: the results page's section on Theorem 1's bounds that hold (``verify --paper --invariant``).
 - ``region_page``: the results page's section on where the cleared region ends (four cases, resumable
   searches in ``results/clearance-region/``).
 - ``machine``: the machine a measured page names (processor, cores, system, Python).

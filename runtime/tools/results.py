@@ -11,7 +11,8 @@ the paper's two flight conditions and (not ``--quick``) over the 6 × 6 envelope
 envelope, the worst-case search (3 trials of 300; ``--quick``: 1 of 60) and the tuning, the
 controller variants side by side on held-out samples, the wide box's trade-off between clearance
 and nominal tracking, the rare-event estimates, where the cleared region ends
-(:mod:`runtime.tools.region_page`; its searches resumable in ``results/clearance-region/``),
+(:mod:`runtime.tools.region_page`; its searches resumable in ``results/clearance-region/``), Theorem 1's
+bounds that hold (:mod:`runtime.tools.invariant_page`),
 processor in the loop (``make pil``,
 where its packages are installed), then ``make bench``, and writes every number it prints with the
 machine and the date. Nothing on the page is typed by hand.
@@ -677,6 +678,13 @@ def region_section(quick: bool = False) -> list[str]:
     return region_page.section(quick)
 
 
+def invariant_section(quick: bool = False) -> list[str]:
+    """Theorem 1's bounds that hold: ``verify --paper --invariant`` (:mod:`runtime.tools.invariant_page`)."""
+    from runtime.tools import invariant_page
+
+    return invariant_page.section(quick)
+
+
 def pil_section() -> list[str]:
     """Processor in the loop on every target (``make pil``), or the packages it lacks here."""
     import tempfile
@@ -783,6 +791,7 @@ def sections(quick: bool = False) -> dict[str, Callable[[], list[str]]]:
             "cleared": lambda: cleared_section(quick), "wide": lambda: wide_section(quick),
             "rare-event": lambda: rare_event_section(quick),
             "sensitivity": lambda: sensitivity_section(quick), "clearance-region": lambda: region_section(quick),
+            "theorem1-invariant": lambda: invariant_section(quick),
             "jsbsim": jsbsim_section, "pil": pil_section,
             "bench": bench_section}
 

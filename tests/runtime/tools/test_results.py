@@ -164,7 +164,7 @@ def test_the_quick_page_has_every_section_from_real_runs(tmp_path: Path, monkeyp
                     "### Theorem 1 in flight (`standard`, NESO)", "## Rate sweep", "## Clearance",
                     "### Tuning of N, h0 and r_β on `standard`", "## The cleared configuration",
                     "## The wide box (`wide`) and the rudder-governed configuration", "## Rare events",
-                    "## Where the cleared region ends"):
+                    "## Where the cleared region ends", "## Theorem 1's bounds that hold"):
         assert heading in page
     assert "(quick: smaller campaigns and searches)" in page
     assert " nan" not in page.lower() and "inf " not in page  # undefined values are null, −∞ a departure
