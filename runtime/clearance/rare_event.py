@@ -503,6 +503,9 @@ def rare_event(spec: CampaignSpec, out: Path | None, controller: str = "neso", n
     if not marginals:
         raise InputError(f"{spec.source}: no dispersion is continuous (every one is fixed): nothing to simulate")
     streams = random_streams(spec)
+    if fixed_noise and not streams:
+        raise InputError(f"{n['fixed_noise']} holds the runs' random streams, but {spec.source}'s runs draw none "
+                         "(no sensor noise, no random disturbance): leave it out")
     noise = "none" if not streams else ("fixed" if fixed_noise else "sampled")
     if noise == "sampled":
         import openturns as ot

@@ -142,7 +142,7 @@ def test_a_spec_without_random_streams_has_no_noise_input_and_bad_values_are_ref
     r = runtime.rare_event("standard", per_level=100, repeats=1, workers=1)
     assert r.noise == "none" and r.random_streams == [] and "noise" not in r.inputs
     assert "draw no random streams" in r.question and r.raw["noise"] == "none"
-    held = runtime.rare_event("standard", per_level=100, repeats=1, workers=1, fixed_noise=True)
-    assert held.noise == "none" and held.probability == r.probability  # nothing to hold: the same estimate
+    with pytest.raises(InputError, match="fixed_noise holds the runs' random streams, but .*draw none"):
+        runtime.rare_event("standard", per_level=100, repeats=1, workers=1, fixed_noise=True)  # nothing to hold
     with pytest.raises(InputError, match="fixed_noise must be True or False .* got 'yes'"):
         runtime.rare_event("standard", per_level=100, fixed_noise="yes")  # type: ignore[arg-type]
