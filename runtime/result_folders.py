@@ -156,7 +156,7 @@ def _busy(out: Path, command: str) -> FolderBusyError:
 
 
 @contextmanager
-def folder_lock(out: Path, command: str = "campaign") -> Iterator[None]:
+def folder_lock(out: Path, command: str) -> Iterator[None]:
     """Hold ``out`` for this ``command`` while inside: an exclusive ``flock`` on the folder itself
     (nothing is written for it), refused with :class:`FolderBusyError` while another process, or
     another thread of this one, holds it. Reentrant in the thread that holds it: a nested

@@ -228,7 +228,7 @@ def run_campaign(spec: SpecLike, runs: int | None = None, workers: int | None = 
     conf = check_level("confidence", confidence)
     choice = _figures(figure_format, dpi)
     # the folder held from the first run to the report
-    with _folder(out, "campaign") as folder, engine.folder_lock(folder), writing_as(choice):
+    with _folder(out, "campaign") as folder, engine.folder_lock(folder, "campaign"), writing_as(choice):
         table = engine.run_campaign(s, folder, workers, scheduler, None,
                                     None if until_bound is None else float(until_bound), conf, ("out", "runs"))
         summary = report.summary(s, table, req, conf)

@@ -421,7 +421,7 @@ def _campaign(spec: str | Path, runs: int, controller: str, seed: int | None, wo
         raise InputError(f"{names['controller']} must be one of the spec's {list(s.controllers)}, got {controller!r}")
     # the folder held from the first run to the last file, as a campaign's (another writer refused by name)
     with _given_folder(out, names["out"], "jsbsim-campaign") as folder, \
-            (nullcontext() if folder is None else folder_lock(folder)):
+            (nullcontext() if folder is None else folder_lock(folder, "jsbsim-campaign")):
         res = jc.campaign(s, controller, workers, progress)
         table = pd.DataFrame(res["rows"])
         if folder is not None:

@@ -922,7 +922,7 @@ def run_campaign(spec: CampaignSpec, out: Path, workers: int | None = None, sche
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"--out {out} cannot be created: {exc.strerror}") from None
-    with folder_lock(out), ExitStack() as stack:
+    with folder_lock(out, "campaign"), ExitStack() as stack:
         old = _read_json(man_path) if man_path.exists() else None
         if man_path.exists() and old is None:
             warnings.warn(f"{man_path}: unreadable or not a JSON object; written again from the spec",

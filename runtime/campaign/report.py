@@ -253,7 +253,7 @@ def write_report(spec: CampaignSpec, table: pa.Table, out: Path, requirement: fl
     ``requirement`` and ``confidence``: as :func:`summary` takes them."""
     from runtime.campaign.engine import folder_lock
 
-    with folder_lock(out):
+    with folder_lock(out, "report"):
         try:
             return _write_report(spec, table, out, requirement, confidence)
         except NotWritten as exc:

@@ -424,7 +424,7 @@ def region(spec: CampaignSpec, out: Path, controller: str = "neso", seed: int | 
     ident = _identity(base, spec.batch_size, controller, requirement, confidence, tolerance, k_max)
     path = out / JSON
     out.mkdir(parents=True, exist_ok=True)
-    with folder_lock(out):
+    with folder_lock(out, "clearance-region"):
         old = _read(path)
         if old is not None and old.get("identity") != ident:
             diff = sorted(k for k in ident if (old.get("identity") or {}).get(k) != ident[k])

@@ -103,7 +103,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
         statistics.check_level("--until-bound", args.until_bound)
     requirement, confidence = levels(args)
     out = validation.output_dir("--out", args.out)
-    with engine.folder_lock(out):  # the whole command: no other writer between the runs and the report
+    with engine.folder_lock(out, "campaign"):  # the whole command: no other writer between the runs and the report
         table, path = _fly_and_report(args, spec, out, requirement, confidence)
     s = report.summary(spec, table, requirement, confidence)
     if args.until_bound is not None:

@@ -54,7 +54,7 @@ def test_a_folder_another_running_campaign_holds_is_refused_and_a_killed_one_lea
         import sys, time
         from pathlib import Path
         from runtime.campaign import engine
-        with engine.folder_lock(Path({str(out)!r})):
+        with engine.folder_lock(Path({str(out)!r}), "campaign"):
             print("held", flush=True)
             time.sleep(60)
         """)], cwd=ROOT, stdout=subprocess.PIPE, text=True)

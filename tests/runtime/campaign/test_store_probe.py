@@ -141,13 +141,13 @@ def test_the_folder_lock_is_reentrant_in_its_thread_and_refused_to_another(tmp_p
 
     def other() -> None:
         try:
-            with engine.folder_lock(out):
+            with engine.folder_lock(out, "campaign"):
                 pass
         except engine.FolderBusyError as exc:
             refused.append(exc)
 
-    with engine.folder_lock(out):
-        with engine.folder_lock(out):
+    with engine.folder_lock(out, "campaign"):
+        with engine.folder_lock(out, "campaign"):
             assert _held(out)
         assert _held(out)  # the inner hold's end leaves the outer one
         t = threading.Thread(target=other)
@@ -155,7 +155,7 @@ def test_the_folder_lock_is_reentrant_in_its_thread_and_refused_to_another(tmp_p
         t.join()
     assert len(refused) == 1 and "is being written by another command" in str(refused[0])
     assert not _held(out)
-    with engine.folder_lock(out):  # taken again after it was released
+    with engine.folder_lock(out, "campaign"):  # taken again after it was released
         assert _held(out)
 
 

@@ -115,7 +115,7 @@ def test_a_second_jsbsim_campaign_into_a_held_folder_is_refused(tmp_path: Path) 
     held, done = threading.Event(), threading.Event()
 
     def hold() -> None:
-        with folder_lock(out):
+        with folder_lock(out, "test"):
             held.set()
             done.wait(60)
 
