@@ -366,8 +366,12 @@ def _key(k: float) -> str:
 
 def _identity(base: CampaignSpec, look: int, controller: str, p: float, confidence: float, tolerance: float,
               k_max: float) -> dict[str, Any]:
-    return {"spec_digest": base.digest, "seed": base.seed, "runs_per_k": base.runs, "controller": controller,
-            "look": look,
+    from runtime.backend.binding import read_manifest
+
+    # the code that flies as well as the question: a search resumed after `make generate` changed the
+    # model would mix verdicts of two models
+    return {"spec_digest": base.digest, "model_sha256": read_manifest()["model_sha256"], "seed": base.seed,
+            "runs_per_k": base.runs, "controller": controller, "look": look,
             "requirement": p, "confidence": confidence, "tolerance": tolerance, "k_max": k_max}
 
 

@@ -201,6 +201,13 @@ def test_the_search_writes_strict_json_resumes_and_refuses_other_settings(tiny: 
     assert rg.region(spec, out, **args)["lines"] == res["lines"]  # every k read back, none flown
     with pytest.raises(InputError, match="other settings .*requirement"):
         rg.region(spec, out, **{**args, "requirement": 0.7})
+    # a changed model (another `make generate`) is another search, not one to resume
+    from runtime.backend import binding
+
+    real = binding.read_manifest()
+    monkeypatch.setattr(binding, "read_manifest", lambda *a: {**real, "model_sha256": "0" * 64})
+    with pytest.raises(InputError, match=r"other settings \(model_sha256 differ"):
+        rg.region(spec, out, **args)
 
 
 def test_the_same_k_sees_the_same_samples_whatever_the_order(tiny: Path) -> None:
