@@ -209,8 +209,7 @@ def noise_table(rows: list[dict[str, Any]]) -> list[str]:
              "at a cliff | levels per estimate | runs per estimate | thresholds per level (first seed) | mean within "
              "the Monte Carlo interval |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        mc = (f"{r['mc_failures']} of {r['mc_runs']}: {r['mc_estimate']:.3g} [{r['mc_interval'][0]:.3g}, "
-              f"{r['mc_interval'][1]:.3g}]")
+        mc = _mc_cell(r)
         for key in ("sampled", "fixed"):
             e = r[key]
             if e["refused"] is not None:
@@ -226,6 +225,12 @@ def noise_table(rows: list[dict[str, Any]]) -> list[str]:
     return lines
 
 
+def _mc_cell(r: dict[str, Any]) -> str:
+    """The Monte Carlo cell of a row: failures of runs, the estimate and its interval."""
+    return (f"{r['mc_failures']} of {r['mc_runs']}: {r['mc_estimate']:.3g} [{r['mc_interval'][0]:.3g}, "
+            f"{r['mc_interval'][1]:.3g}]")
+
+
 def _f(v: float | None, fmt: str = ".3g") -> str:
     return "null" if v is None or not math.isfinite(v) else format(v, fmt)
 
@@ -237,8 +242,7 @@ def table(rows: list[dict[str, Any]]) -> list[str]:
              "cliff | runs per estimate | plain Monte Carlo runs for the same CoV | mean within the Monte Carlo "
              "interval |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        mc = (f"{r['mc_failures']} of {r['mc_runs']}: {r['mc_estimate']:.3g} [{r['mc_interval'][0]:.3g}, "
-              f"{r['mc_interval'][1]:.3g}]")
+        mc = _mc_cell(r)
         if r["refused"] is not None:
             lines.append(f"| {r['label']} | {r['shape']} | {mc} | refused: the level's quantile is tied | - | - | - "
                          "| - | - | - | refused (not estimated) |")
