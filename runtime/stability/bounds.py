@@ -51,21 +51,34 @@ def _prove(kind: str, ch: inv.Channel, eps: float, c: float, period: float | Non
 
 
 def continuous(ch: inv.Channel) -> tuple[inv.Certificate, float, float]:
-    """(certificate, ε, float level) of the continuous-time bound."""
-    eps, _ = inv.best_continuous(ch)
-    c = inv.continuous_level(ch, eps)
+    """(certificate, ε, float level) of the continuous-time bound; "unknown" (ε and the level NaN) where
+    the float search finds no level of the candidate whose boundary points inward (a measurement error
+    too large for the gains, say)."""
+    try:
+        eps, _ = inv.best_continuous(ch)
+        c = inv.continuous_level(ch, eps)
+    except ValueError as exc:
+        return _unknown("continuous", ch, f"the float search found no candidate level: {exc}"), math.nan, math.nan
     return _prove("continuous", ch, eps, c), eps, c
+
+
+def _unknown(kind: str, ch: inv.Channel, detail: str, period: float | None = None,
+             substeps: int | None = None) -> inv.Certificate:
+    return inv.Certificate(kind, "unknown", math.nan, math.nan, math.inf, math.inf, math.inf, 0, 0.0, period=period,
+                           substeps=substeps, noise=ch.noise, detail=detail)
 
 
 def sampled(ch: inv.Channel, eps: float, c_cont: float, period: float, substeps: int,
             margins: tuple[float, ...] = MARGINS) -> inv.Certificate:
     """The sampled bound at ``period`` [s] and ``substeps`` (the shape ε of the continuous one), its level
     tried at the float search's times each of ``margins``."""
+    if not math.isfinite(c_cont):
+        return _unknown("sampled", ch, "no continuous-time candidate to start the sampled search from", period,
+                        substeps)
     c = inv.sampled_level(ch, eps, c_cont, period, substeps)
     if c is None:
-        return inv.Certificate("sampled", "unknown", eps, math.nan, math.inf, math.inf, math.inf, 0, 0.0,
-                               period=period, substeps=substeps, noise=ch.noise,
-                               detail="no level of the candidate looks invariant under the sampled map")
+        return _unknown("sampled", ch, "no level of the candidate looks invariant under the sampled map", period,
+                        substeps)
     return _prove("sampled", ch, eps, c, period, substeps, margins)
 
 
@@ -139,12 +152,7 @@ def group_bounds(beta1: float, beta2: float, a: float, delta: float, dv: float, 
                           f"bound {cert.x1_bound:.6g}")
     sc = sampled(ch, eps, c, period, substeps)
     out["sampled"] = _entry(sc, r0)
-    sim = inv.simulate_sampled(ch, period, substeps, _periods(ch, r0, period), r0)
-    out["sampled"]["resonant_x1"] = sim["x1"]
-    out["sampled"]["resonant_x1_over_bound"] = sim["x1"] / sc.x1_bound if sc.verdict == "holds" else None
-    if sc.verdict == "holds" and sim["x1"] > sc.x1_bound:
-        errors.append(f"sampled: the resonant adversary reaches |x1| = {sim['x1']:.6g} beyond the proved bound "
-                      f"{sc.x1_bound:.6g}")
+    _cross_check("sampled", sc, ch, period, substeps, r0, out["sampled"], "resonant", errors)
     if find_largest:
         out["largest_period"] = largest_period(ch, eps, c, substeps, period)
     if noise is not None and noise > 0.0:
@@ -154,18 +162,29 @@ def group_bounds(beta1: float, beta2: float, a: float, delta: float, dv: float, 
         ns = sampled(chn, neps, nlev, period, substeps)
         out["noisy_sampled"] = _entry(ns, r0)
         out["noise"] = noise
-        nsim = inv.simulate_sampled(chn, period, substeps, _periods(ch, r0, period), r0)
-        out["noisy_sampled"]["adversary_x1"] = nsim["x1"]
-        held = ns.verdict == "holds"
-        out["noisy_sampled"]["adversary_x1_over_bound"] = nsim["x1"] / ns.x1_bound if held else None
-        if ns.verdict == "holds" and nsim["x1"] > ns.x1_bound:
-            errors.append(f"noisy sampled: the adversary reaches |x1| = {nsim['x1']:.6g} beyond the proved bound "
-                          f"{ns.x1_bound:.6g}")
+        _cross_check("noisy sampled", ns, chn, period, substeps, r0, out["noisy_sampled"], "adversary", errors)
         # what the flown telemetry sees: |z1 − y| = |x̃1 − n| ≤ X1 + n̄
         out["noisy_sampled"]["measured_x1_bound"] = ns.x1_bound + noise if ns.verdict == "holds" else None
     out["errors"] = errors
     out["seconds"] = time.perf_counter() - t0
     return out
+
+
+def _cross_check(what: str, cert: inv.Certificate, ch: inv.Channel, period: float, substeps: int, r0: float,
+                 entry: dict[str, Any], name: str, errors: list[str]) -> None:
+    """The sampled adversary's peak (:func:`runtime.stability.invariant.simulate_sampled`) into ``entry``
+    as ``<name>_x1`` and its share of the bound, and an engine disagreement into ``errors`` where a bound
+    proved to hold is left, or the simulated error diverges (null peak)."""
+    try:
+        peak: float | None = inv.simulate_sampled(ch, period, substeps, _periods(ch, r0, period), r0)["x1"]
+    except ValueError:
+        peak = None
+    held = cert.verdict == "holds"
+    entry[f"{name}_x1"] = peak
+    entry[f"{name}_x1_over_bound"] = peak / cert.x1_bound if held and peak is not None else None
+    if held and (peak is None or peak > cert.x1_bound):
+        errors.append(f"{what}: the adversary's error " + ("diverges" if peak is None else f"reaches |x1| = {peak:.6g}")
+                      + f", beyond the proved bound {cert.x1_bound:.6g}")
 
 
 def _periods(ch: inv.Channel, r0: float, period: float) -> int:

@@ -261,6 +261,8 @@ def group_specs(paper: bool, beta1: float | None = None, beta2: float | None = N
         nb = validation.finite(n["noise"], noise)
         if nb < 0.0:
             raise InputError(f"{n['noise']} must be >= 0 (a bound of the measurement error), got {nb}")
+        if nb > 0.0:  # bounded as the gains are: the certificates' arithmetic stays finite
+            validation.neso_value(n["noise"], nb)
     return [GroupSpec("custom", beta1, beta2, dv, a, delta, r0, sub, nb)]
 
 

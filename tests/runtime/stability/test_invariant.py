@@ -4,6 +4,8 @@ counterexample) below it, and the resonant adversaries land inside the proved bo
 
 from __future__ import annotations
 
+import math
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -228,3 +230,19 @@ def test_verify_invariant_reports_every_bound_in_strict_json(tmp_path) -> None: 
     assert "largest_period" not in inv_part and inv_part["errors"] == []
     md = (out / "verify.md").read_text()
     assert "| sampled, |n| <= n̄ | holds |" in md
+
+
+def test_a_search_without_a_level_is_unknown_not_a_traceback(monkeypatch: pytest.MonkeyPatch) -> None:
+    from runtime.stability import bounds
+
+    def no_level(*a: object, **k: object) -> float:
+        raise ValueError("no level of the candidate found whose boundary points inward")
+
+    monkeypatch.setattr(inv, "best_continuous", no_level)
+    ch = inv.Channel(*G1, 0.087, noise=1e-3)
+    cert, eps, c = bounds.continuous(ch)
+    assert cert.verdict == "unknown" and "no candidate level" in cert.detail and math.isnan(c)
+    sc = bounds.sampled(ch, eps, c, 0.02, 1)
+    assert sc.verdict == "unknown" and "no continuous-time candidate" in sc.detail
+    entry = bounds._entry(sc, 1e-4)
+    assert entry["x1_bound"] is None and entry["x1_over_r0"] is None and entry["attempted_x1_extent"] is None
