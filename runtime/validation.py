@@ -34,7 +34,8 @@ FLAGS = {"trials": "--trials", "controller": "--controller", "campaign": "--camp
          "vehicle": "--vehicle", "backend": "--backend", "start_state": "--start", "initial": "--set",
          "deflections": "--deflection", "about_trim": "--about-trim", "disturbance": "--disturbance",
          "duration": "--duration", "dt": "--dt", "substeps": "--substeps", "figure_format": "--format",
-         "dpi": "--dpi", "fixed_noise": "--fixed-noise", "period": "--period", "noise": "--noise"}
+         "dpi": "--dpi", "fixed_noise": "--fixed-noise", "period": "--period", "noise": "--noise",
+         "invariant": "--invariant", "largest_period": "--no-largest-period"}
 #: ... or the Python API's argument (:mod:`runtime.api`).
 ARGUMENTS = {**{k: k for k in FLAGS}, "campaign": "campaign_dir", "start_state": "start"}
 

@@ -221,6 +221,9 @@ def verify(paper: bool = False, beta1: float | None = None, beta2: float | None 
         raise InputError(f"invariant must be True or False, got {invariant!r}")
     if not isinstance(largest_period, bool):
         raise InputError(f"largest_period must be True or False, got {largest_period!r}")
+    vf.check_invariant_options(invariant, {"period": period is not None, "substeps": substeps is not None,
+                                           "noise": noise is not None, "largest_period": not largest_period},
+                               validation.ARGUMENTS)
     specs = vf.group_specs(paper, beta1, beta2, dv, a, delta, r0, validation.ARGUMENTS, substeps, noise)
     if period is not None:
         period = validation.in_range("period", period, 1e-4, 0.1, "s", "T")

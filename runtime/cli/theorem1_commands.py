@@ -33,6 +33,9 @@ def cmd_verify(args: argparse.Namespace) -> int:
     from runtime.analysis_files import verify
     from runtime.stability import report as vf
 
+    given = {"period": args.period is not None, "substeps": args.substeps is not None,
+             "noise": args.noise is not None, "largest_period": args.no_largest_period}
+    vf.check_invariant_options(args.invariant, given)
     specs = vf.group_specs(args.paper, args.beta1, args.beta2, args.dv, args.a, args.delta, args.r0,
                            substeps=args.substeps, noise=args.noise)
     if args.invariant:

@@ -266,6 +266,19 @@ def group_specs(paper: bool, beta1: float | None = None, beta2: float | None = N
     return [GroupSpec("custom", beta1, beta2, dv, a, delta, r0, sub, nb)]
 
 
+def check_invariant_options(invariant: bool, given: Mapping[str, bool], names: Mapping[str, str] = validation.FLAGS
+                            ) -> None:
+    """Refuse the invariant part's settings without it: ``given`` says which of period, substeps, noise
+    and largest_period the caller set (each only changes the invariant bounds, so without ``invariant``
+    it would be accepted and do nothing)."""
+    if invariant:
+        return
+    set_ = [names[k] for k in ("period", "substeps", "noise", "largest_period") if given.get(k)]
+    if set_:
+        raise InputError(f"{', '.join(set_)} set(s) the invariant bounds, which only {names['invariant']} computes: "
+                         f"give {names['invariant']}, or leave {', '.join(set_)} out")
+
+
 def exit_status(report: dict[str, Any]) -> int:
     """0 when every region of every group holds and the engines agree, 1 otherwise."""
     ok = all(g["verdict"] == "holds" and not g["errors"] for g in report["groups"])

@@ -246,3 +246,18 @@ def test_a_search_without_a_level_is_unknown_not_a_traceback(monkeypatch: pytest
     assert sc.verdict == "unknown" and "no continuous-time candidate" in sc.detail
     entry = bounds._entry(sc, 1e-4)
     assert entry["x1_bound"] is None and entry["x1_over_r0"] is None and entry["attempted_x1_extent"] is None
+
+
+def test_the_invariant_settings_without_invariant_are_refused_by_name(capsys: pytest.CaptureFixture[str]) -> None:
+    import runtime
+    from runtime.cli.main import main
+    from runtime.errors import InputError
+
+    with pytest.raises(InputError, match="period set.* only invariant computes"):
+        runtime.verify(paper=True, period=0.02, simulate=False)
+    with pytest.raises(InputError, match="noise set.* only invariant computes"):
+        runtime.verify(beta1=30, beta2=50, a=0.75, delta=1.5e-4, noise=1e-3, simulate=False)
+    with pytest.raises(InputError, match="largest_period set"):
+        runtime.verify(paper=True, largest_period=False, simulate=False)
+    assert main(["verify", "--paper", "--no-largest-period"]) == 2
+    assert "--no-largest-period set(s) the invariant bounds" in capsys.readouterr().err
