@@ -63,16 +63,20 @@ def base_scenario(spec: CampaignSpec) -> scn.Scenario:
     return scn.parse(base_document(spec), base_name(spec))
 
 
-def nominal_scenario(spec: CampaignSpec) -> scn.Scenario:
+def nominal_scenario(spec: CampaignSpec, controller: str | None = None) -> scn.Scenario:
     """The undispersed flight of ``spec``: its base scenario with the spec's changes and its
     ``fixed`` dispersions applied as every run flies them (a fixed dispersion is a change every
     run makes: a tracking cost or a map of the nominal flight flies it too). A random stream it then
-    draws without a seed of its own (a fixed sensor noise) takes run 0's (:func:`seed_streams`)."""
+    draws without a seed of its own (a fixed sensor noise) takes run 0's (:func:`seed_streams`).
+    ``controller``: flown by that controller of the spec's, as :func:`document_for` sets it (default:
+    the base scenario's)."""
     doc = document.copy_document(base_document(spec))
     fixed = [(d, op) for d, op in zip(spec.dispersions, flown_ops(spec, doc)) if d.dist == "fixed"]
     for d, op in fixed:
         document.apply(doc, d.key, float(d.args["value"]), op, f"{spec.source}: dispersion", SpecError)
     seed_streams(doc, spec, 0, unseeded_only=True)
+    if controller is not None:
+        _set_controller(doc, controller)
     return scn.parse(doc, base_name(spec) + (" with its fixed dispersions" if fixed else ""))
 
 
@@ -224,11 +228,16 @@ def document_for(spec: CampaignSpec, base: dict[str, Any], values: np.ndarray, i
     for d, v, op in zip(spec.dispersions, values, flown_ops(spec, base) if ops is None else ops):
         document.apply(doc, d.key, float(v), op, f"{spec.source}: dispersion", SpecError)
     doc["name"] = f"{spec.name}-{controller}-{index:06d}"
+    _set_controller(doc, controller)
+    seed_streams(doc, spec, index)
+    return doc
+
+
+def _set_controller(doc: dict[str, Any], controller: str) -> None:
+    """``doc`` flown by ``controller`` (which sets ``use_neso``), in place."""
     doc["controller"] = controller
     if "controller_params" in doc and isinstance(doc["controller_params"], dict):
         doc["controller_params"].pop("use_neso", None)  # the controller sets it
-    seed_streams(doc, spec, index)
-    return doc
 
 
 def seed_streams(doc: dict[str, Any], spec: CampaignSpec, index: int, unseeded_only: bool = False) -> None:

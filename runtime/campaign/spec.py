@@ -382,22 +382,53 @@ def shipped() -> list[str]:
     return datafiles.shipped_names(SPEC_DIR)
 
 
-def sensor_error(spec_name: str = "realism") -> tuple[float, float]:
-    """The NESO groups' measurement error bound n̄ from a campaign spec's sensors (``verify --invariant``):
-    3σ + the largest |bias| over the three axes, the
-    attitude's [rad] (group 1) and the rates' [rad/s] (group 2), read from the spec's dispersions."""
-    sp = load(spec_name)
-    bound: dict[str, float] = {}
-    for d in sp.dispersions:
-        lo, hi = d.bounds()
-        bound[d.key] = max(abs(lo), abs(hi))
+def _largest_sensor_values(spec: CampaignSpec, name: str) -> list[float]:
+    """Per element of the sensor key ``name`` (``sensor.<name>``), the largest |value| a run of ``spec``
+    flies: where a dispersion addresses the element, the largest over its box's ends (a normal's: ±4 sd)
+    applied to the base as a run applies it (:func:`runtime.sim.document.apply`; a sensor key is no
+    factor key, so op "auto" sets it), else the base scenario's value (with the spec's changes; the
+    schema's default where it gives none)."""
+    base = spec.base_document()
+    key = f"sensor.{name}"
+    where = f"{spec.source}: sensor"
 
-    def worst(stem: str) -> float:
-        return max((v for k, v in bound.items() if k.startswith(stem + "[")), default=0.0)
+    def flown(doc: dict[str, Any]) -> list[float]:
+        cur = document.current(doc, key, where, SpecError)
+        return [abs(float(v)) for v in (cur if isinstance(cur, list) else [cur])]
 
-    att = 3.0 * worst("sensor.noise_deg") + worst("sensor.bias_deg")
-    rate = 3.0 * worst("sensor.rate_noise_rad_s") + worst("sensor.rate_bias_rad_s")
-    return att * units.DEG2RAD, rate
+    values = flown(base)
+    for d in spec.dispersions:
+        table, dname, i = d.path
+        if (table, dname) != ("sensor", name):
+            continue
+        ends = []
+        for end in d.bounds():  # the value is linear in the sample: its box's ends hold its extremes
+            doc = document.copy_document(base)
+            document.apply(doc, d.key, end, "scale" if d.op == "scale" else "set", where, SpecError)
+            ends.append(flown(doc))
+        for j in (range(len(values)) if i is None else [i]):  # the dispersion replaces the base's value there
+            values[j] = max(e[j] for e in ends)
+    return values
+
+
+def sensor_error(spec: str | Path | CampaignSpec = "realism") -> tuple[float, float]:
+    """The NESO groups' measurement error bound n̄ over every run of a campaign spec (a shipped name, a
+    file, or a :class:`CampaignSpec` object: its base scenario with its changes and its dispersions as
+    flown, :func:`_largest_sensor_values`), for ``verify --invariant`` and the campaigns' noisy sampled
+    bound: per channel 3σ of the noise + |bias|, the largest over the three channels, of the attitude
+    [rad] (group 1: γV, β, α) and of the body rates [rad/s] (group 2); 0 for perfect sensors. 3σ of a
+    Gaussian noise is the project's sensor error bound (:func:`runtime.sim.metrics.sensor_error_bound_deg`),
+    not a hard one: about 0.27 % of a channel's samples exceed it."""
+    sp = spec if isinstance(spec, CampaignSpec) else load(spec)
+    att = [3.0 * s + b for s, b in zip(_largest_sensor_values(sp, "noise_deg"), _largest_sensor_values(sp, "bias_deg"))]
+    rate = [3.0 * s + b for s, b in zip(_largest_sensor_values(sp, "rate_noise_rad_s"),
+                                        _largest_sensor_values(sp, "rate_bias_rad_s"))]
+    return max(att) * units.DEG2RAD, max(rate)
+
+
+def sensor_delay(spec: CampaignSpec) -> float:
+    """The largest sensor delay a run of ``spec`` flies [periods] (``sensor.delay``: 0 or 1)."""
+    return max(_largest_sensor_values(spec, "delay"))
 
 
 def with_sensor_errors(specs: list[Any]) -> list[Any]:
