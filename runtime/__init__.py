@@ -65,7 +65,7 @@ API = ("Flight", "CampaignResult", "ControllerRate", "WorstCase", "Envelope", "E
        "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case", "envelope", "margins", "tune",
        "variants", "rare_event", "rate_sweep", "atmosphere", "trim", "plant", "compare", "realisation", "design_neso",
        "verify", "jsbsim_agreement", "jsbsim_flight", "jsbsim_campaign", "jsbsim_airframe", "sensitivity",
-       "ClearanceRegion", "RegionLine", "clearance_region")
+       "ClearanceRegion", "RegionLine", "clearance_region", "Theorem1Bound")
 
 
 #: ``from runtime import *`` and the names a notebook's tab completion offers.

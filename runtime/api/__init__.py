@@ -63,7 +63,15 @@ The modules (each name is imported here, and from ``runtime``):
 """
 
 from runtime.analysis_files import Atmosphere
-from runtime.api.campaigns import CampaignResult, ControllerRate, RateSweep, RateSweepRow, rate_sweep, run_campaign
+from runtime.api.campaigns import (
+    CampaignResult,
+    ControllerRate,
+    RateSweep,
+    RateSweepRow,
+    Theorem1Bound,
+    rate_sweep,
+    run_campaign,
+)
 from runtime.api.configurations import Tuning, TuningScore, Variant, Variants, tune, variants
 from runtime.api.failures import RareEvent, RareEventRepeat, WorstCase, rare_event, worst_case
 from runtime.api.flight_conditions import (
@@ -100,4 +108,4 @@ __all__ = ["Flight", "CampaignResult", "ControllerRate", "WorstCase", "Envelope"
            "JSBSimAirframe", "Sensitivity", "WorkerStartError", "load_scenario", "fly", "run_campaign", "worst_case",
            "envelope", "margins", "tune", "variants", "rare_event", "rate_sweep", "atmosphere", "trim", "plant",
            "compare", "realisation", "design_neso", "verify", "jsbsim_agreement", "jsbsim_flight", "jsbsim_campaign",
-           "jsbsim_airframe", "sensitivity", "ClearanceRegion", "RegionLine", "clearance_region"]
+           "jsbsim_airframe", "sensitivity", "ClearanceRegion", "RegionLine", "clearance_region", "Theorem1Bound"]

@@ -1,4 +1,5 @@
-"""Monte Carlo campaigns: :func:`run_campaign` (:class:`CampaignResult`, :class:`ControllerRate`) and
+"""Monte Carlo campaigns: :func:`run_campaign` (:class:`CampaignResult`, :class:`ControllerRate`,
+:class:`Theorem1Bound`) and
 :func:`rate_sweep` (:class:`RateSweep`, :class:`RateSweepRow`)."""
 
 from __future__ import annotations
@@ -88,6 +89,52 @@ class ControllerRate:
     verdict: str | None = None
 
 
+@dataclass
+class Theorem1Bound:
+    """One controller's NESO group judged against the campaign's certified noisy sampled bound
+    (``run_campaign(..., theorem1_bound=True)``, :mod:`runtime.campaign.theorem1_bound`).
+
+    Attributes
+    ----------
+    verdict : str
+        The certificate's: "holds", "fails", "unknown" or "not applicable"; every count and share
+        below is None unless "holds".
+    detail : str or None
+        What the prover said (why it is not "holds").
+    dv : float
+        The rate bound |ḋ| ≤ dv certified: the dv the flown exponent a is optimal for (eq. 28)
+        [rad/s² for d1, rad/s³ for d2].
+    noise : float
+        n̄ of the campaign's sensors, 3σ + |bias| [rad for d1, rad/s for d2].
+    x1_bound : float or None
+        X1, the bound of the true |x̃1| = |z1 − x| [rad, rad/s].
+    measured_x1_bound : float or None
+        X1 + n̄, the bound of the telemetry's |z1 − y| the runs are judged against.
+    runs_judged : int
+        The runs with a finite observer error peak on the three channels.
+    fraction_inside : float or None
+        The share of those whose every channel stayed within ``measured_x1_bound``.
+    fraction_hypotheses_met : float or None
+        The share that flew the certified observer with every channel's ḋ peak ≤ dv.
+    fraction_inside_given_hypotheses : float or None
+        The share inside among those meeting the hypotheses (None when none met them).
+    fraction_runs_within_r0 : float or None
+        The share of the runs judged whose every channel stayed within Theorem 1's r0 at its own ḋ peak.
+    """
+
+    verdict: str
+    detail: str | None
+    dv: float
+    noise: float
+    x1_bound: float | None
+    measured_x1_bound: float | None
+    runs_judged: int
+    fraction_inside: float | None
+    fraction_hypotheses_met: float | None
+    fraction_inside_given_hypotheses: float | None
+    fraction_runs_within_r0: float | None
+
+
 @dataclass(repr=False)
 class CampaignResult(Shown):
     """A campaign (``python -m runtime campaign``): its table, its summary and its folder.
@@ -107,6 +154,9 @@ class CampaignResult(Shown):
         The confidence of the bounds (a fraction).
     controllers : dict of str to ControllerRate
         Each controller's success.
+    theorem1_bound : dict of str to dict of str to Theorem1Bound
+        With ``theorem1_bound=True``: per controller and NESO group ("d1", "d2") its runs judged
+        against the certified noisy sampled bound (else empty).
 
     Examples
     --------
@@ -123,6 +173,7 @@ class CampaignResult(Shown):
     requirement: float = REQUIREMENT
     confidence: float = CONFIDENCE
     controllers: dict[str, ControllerRate] = field(default_factory=dict)
+    theorem1_bound: dict[str, dict[str, Theorem1Bound]] = field(default_factory=dict)
 
     def _summary(self) -> tuple[str, list[tuple[str, str]]]:
         rows = [(name, f"{r.passed}/{r.runs} passed, lower bound {percent(r.lower_bound)}, "
@@ -165,7 +216,8 @@ def run_campaign(spec: SpecLike, runs: int | None = None, workers: int | None = 
                  out: str | Path | None = None, *, scenario: ScenarioName | None = None,
                  overrides: Mapping[str, Any] | None = None, seed: int | None = None,
                  until_bound: float | None = None, requirement: float | None = None,
-                 confidence: float = CONFIDENCE, figure_format: str = "png", dpi: int | None = None) -> CampaignResult:
+                 confidence: float = CONFIDENCE, figure_format: str = "png", dpi: int | None = None,
+                 theorem1_bound: bool = False) -> CampaignResult:
     """Fly a campaign spec (``python -m runtime campaign``).
 
     Parameters
@@ -202,6 +254,11 @@ def run_campaign(spec: SpecLike, runs: int | None = None, workers: int | None = 
         The figures' format with ``out``: "png", "svg" or "pdf" (``--format``; the files' suffix).
     dpi : int, optional
         Their resolution in dots per inch, 1 to 1200 (``--dpi``; default: each figure's own, 80 or 90).
+    theorem1_bound : bool
+        Also certify, per controller and NESO group, the invariant set of the sampled observer that
+        flew (its period and sub-steps, the design dv, the sensors' 3σ + |bias|) and judge every run
+        against it (``--theorem1-bound``; :attr:`CampaignResult.theorem1_bound`): seconds to minutes
+        per group, on this process, kept in ``out`` for the next call.
 
     Returns
     -------
@@ -219,7 +276,9 @@ def run_campaign(spec: SpecLike, runs: int | None = None, workers: int | None = 
         runs, workers, overrides, seed, until_bound, requirement, confidence)
     check_engine(workers, scheduler)
     from runtime.campaign import engine, report, statistics
+    from runtime.campaign import theorem1_bound as tb
 
+    certify = tb.check_flag(theorem1_bound)
     s = _spec(spec, runs, scenario, overrides, seed)
     if until_bound is not None:
         check_level("until_bound", until_bound)
@@ -231,9 +290,10 @@ def run_campaign(spec: SpecLike, runs: int | None = None, workers: int | None = 
     with _folder(out, "campaign") as folder, engine.folder_lock(folder), writing_as(choice):
         table = engine.run_campaign(s, folder, workers, scheduler, None,
                                     None if until_bound is None else float(until_bound), conf, ("out", "runs"))
-        summary = report.summary(s, table, req, conf)
+        bound = tb.certificate(s, folder if out is not None else None) if certify else None
+        summary = report.summary(s, table, req, conf, bound)
         if out is not None:
-            report.write_report(s, table, folder, req, conf)
+            report.write_report(s, table, folder, req, conf, bound)
         _say_errors(summary)
         rates = {}
         for ctrl, r in summary["controllers"].items():
@@ -242,7 +302,11 @@ def run_campaign(spec: SpecLike, runs: int | None = None, workers: int | None = 
                 verdict = statistics.sequential_verdict(r["passed"], r["runs"], float(until_bound), conf) or \
                     "undecided at the spec's runs"
             rates[ctrl] = _typed(ControllerRate, r, clopper_pearson=tuple(r["clopper_pearson"]), verdict=verdict)
-        return CampaignResult(table.to_pandas(), summary, folder if out is not None else None, req, conf, rates)
+        bounds = {ctrl: {g: _typed(Theorem1Bound, t["noisy_sampled_bound"])
+                         for g, t in r["theorem1_in_flight"].items() if "noisy_sampled_bound" in t}
+                  for ctrl, r in summary["controllers"].items()} if certify else {}
+        return CampaignResult(table.to_pandas(), summary, folder if out is not None else None, req, conf, rates,
+                              bounds)
 
 
 @dataclass

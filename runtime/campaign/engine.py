@@ -53,7 +53,7 @@ import pyarrow.parquet as pq
 from runtime import atomic_files, strict_json
 from runtime.backend import binding
 from runtime.campaign import spec as cs
-from runtime.campaign import worker
+from runtime.campaign import theorem1_bound, worker
 from runtime.campaign.runner import (
     Batch,
     Designs,
@@ -170,7 +170,8 @@ def _replace_with(path: Path, write: Callable[[Path], None]) -> None:
 #: of one of them (:data:`runtime.atomic_files.TEMPORARY`) that is there when a campaign starts was
 #: left by a killed writer (the folder is held: no one else writes it) and is removed.
 _WRITTEN: dict[str, Callable[[str], bool]] = {
-    "": lambda n: n in (TABLE, MANIFEST, PROGRESS, "summary.json", "report.md") or n.endswith(SUFFIXES),
+    "": lambda n: n in (TABLE, MANIFEST, PROGRESS, "summary.json", "report.md", theorem1_bound.FILE)
+    or n.endswith(SUFFIXES),
     PARTS: lambda n: n.endswith(".parquet"),
     SERIES: lambda n: n.endswith(".parquet"),
     "worst": lambda n: n.endswith(".toml"),

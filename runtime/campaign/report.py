@@ -26,6 +26,7 @@ from scipy import stats
 
 from runtime import atomic_files, strict_json
 from runtime.atomic_files import NotWritten
+from runtime.campaign import theorem1_bound
 from runtime.campaign.runner import (
     base_document,
     base_name,
@@ -68,13 +69,16 @@ MAX_ERRORS_LISTED = 10
 
 
 def summary(spec: CampaignSpec, table: pa.Table, requirement: float = REQUIREMENT,
-            confidence: float = CONFIDENCE) -> dict[str, Any]:
+            confidence: float = CONFIDENCE, bound: dict[str, Any] | None = None) -> dict[str, Any]:
     """Per controller: n (the runs flown to their end), successes, rate, the intervals, the drivers
     and the worst runs; and apart, the runs that raised (``errors``, ``error_runs``: their run and
     status), which are in none of those. ``dispersions``: each one as flown on the base scenario
     (:func:`runtime.campaign.runner.flown_dispersions`). ``requirement`` P and ``confidence`` C:
     ``clopper_pearson`` is the two-sided interval at C, ``lower_bound`` the one-sided bound at C,
-    ``meets_requirement`` whether it reaches P; both stated under ``requirement``."""
+    ``meets_requirement`` whether it reaches P; both stated under ``requirement``. ``bound``: the
+    campaign's certified noisy sampled bound (:func:`runtime.campaign.theorem1_bound.certificate`), each
+    controller's runs judged against it per group under ``theorem1_in_flight``'s ``noisy_sampled_bound``
+    (:func:`runtime.campaign.theorem1_bound.judge`)."""
     cols = Columns(table)
     out: dict[str, Any] = {"requirement": {"p": requirement, "confidence": confidence,
                                            "failure_free_runs_needed": runs_needed(requirement, confidence)},
@@ -113,7 +117,7 @@ def summary(spec: CampaignSpec, table: pa.Table, requirement: float = REQUIREMEN
                 mechanism.append({"quantity": col, "median_failed": _median(v[~passed]),
                                   "median_passed": _median(v[passed])})
         order = np.argsort(rob, kind="stable")
-        theorem1 = {}
+        theorem1: dict[str, dict[str, Any]] = {}
         for g in ("d1", "d2"):
             if f"inside_design_{g}" not in cols:
                 continue
@@ -126,6 +130,12 @@ def summary(spec: CampaignSpec, table: pa.Table, requirement: float = REQUIREMEN
                            "certificate_ratio_median": _median(ratio),
                            "certificate_ratio_max": float(ratio.max()) if ratio.size else None,
                            "channels_within_radius": float((ratio <= 1.0).mean()) if ratio.size else None}
+            if bound is not None and g in bound["controllers"].get(ctrl, {}):
+                ddot, obs, r0 = (np.stack([np.asarray(cols[f"{q}_{g}_{ax}"], dtype=np.float64)[sel] for ax in "xyz"],
+                                          axis=1) for q in ("ddot_peak", "obs_error_peak", "r0"))
+                theorem1[g]["noisy_sampled_bound"] = theorem1_bound.judge(
+                    bound["controllers"][ctrl][g], ddot, obs,
+                    np.asarray(cols[f"design_dv_{g}"], dtype=np.float64)[sel], runs, r0)
         status = np.asarray(cols["status"])[errs]
         out["controllers"][ctrl] = {
             "runs": n, "passed": k, "rate": k / n if n else math.nan,
@@ -238,6 +248,42 @@ def _fmt(lo_hi: tuple[float, float]) -> str:
     return f"[{lo_hi[0] * 100:.2f} %, {lo_hi[1] * 100:.2f} %]"
 
 
+def _share(v: float | None) -> str:
+    return "null" if v is None else f"{v * 100:.1f} %"
+
+
+def bound_lines(theorem1: dict[str, Any]) -> list[str]:
+    """The report's lines of the certified noisy sampled bound per group (``theorem1``: a controller's
+    ``theorem1_in_flight``; none without the bound): the certificate, the runs inside it, those meeting
+    its hypotheses and the share inside among them, beside the channels and runs within r0."""
+    groups = {d: t["noisy_sampled_bound"] for d, t in theorem1.items() if "noisy_sampled_bound" in t}
+    if not groups:
+        return []
+    lines = ["Theorem 1 as proven for the observer that flew (per NESO group: the certified invariant set of the "
+             "sampled observer at the flown period and sub-steps, for |ḋ| ≤ dv, the dv the flown a is optimal "
+             "for, and |n| ≤ n̄ of the campaign's sensors, 3σ + |bias|; a run is inside when every channel's "
+             "measured |z1 − y| after 5 s stayed within X1 + n̄, and meets the hypotheses when it flew those "
+             "observer parameters and every channel's ḋ peak stayed within dv):", "",
+             "| group | verdict | dv | n̄ | X1 | X1 + n̄ | runs inside | runs meeting the hypotheses | "
+             "inside among those | channels inside | channels within r0 | runs within r0 |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for d, b in groups.items():
+        lines.append(f"| {d} | {b['verdict']} | {_num(b['dv'])} | {_num(b['noise'])} | {_num(b['x1_bound'])} | "
+                     f"{_num(b['measured_x1_bound'])} | {_share(b['fraction_inside'])} | "
+                     f"{_share(b['fraction_hypotheses_met'])} | {_share(b['fraction_inside_given_hypotheses'])} | "
+                     f"{_share(b['channels_inside'])} | {_share(theorem1[d]['channels_within_radius'])} | "
+                     f"{_share(b['fraction_runs_within_r0'])} |")
+    notes = len(lines)
+    for d, b in groups.items():
+        if b["said"]:
+            lines.append(f"Group {d}: {b['said']}.")
+        elif b["outside_given_hypotheses"]:
+            lines.append(f"Group {d}: runs outside the bound though they met its hypotheses (a departure from "
+                         "what the proof assumes beyond the checked hypotheses: a noise sample beyond 3σ, the known "
+                         "part's error): " + ", ".join(str(r) for r in b["outside_given_hypotheses"]) + ".")
+    return lines + ([""] if len(lines) == notes else ["", ""])
+
+
 #: What a report that could not be written keeps (:class:`runtime.errors.OutputWriteError`'s line).
 REPORT_KEPT = ("the campaign's table and parts are kept, and the report's files written before it: make room "
                "(or make the file writable) and run the same command again, which flies no run again and writes "
@@ -245,26 +291,27 @@ REPORT_KEPT = ("the campaign's table and parts are kept, and the report's files 
 
 
 def write_report(spec: CampaignSpec, table: pa.Table, out: Path, requirement: float = REQUIREMENT,
-                 confidence: float = CONFIDENCE) -> Path:
+                 confidence: float = CONFIDENCE, bound: dict[str, Any] | None = None) -> Path:
     """report.md, summary.json, the figures and the worst runs' scenario files, with the folder
     held (:func:`runtime.campaign.engine.folder_lock`, reentrant: the campaign command holds it from
     its first run to here). Each file is written whole or not at all; a file that cannot be written
     (a full disk) raises :class:`runtime.errors.OutputWriteError` naming it (:data:`REPORT_KEPT`).
-    ``requirement`` and ``confidence``: as :func:`summary` takes them."""
+    ``requirement``, ``confidence`` and ``bound``: as :func:`summary` takes them."""
     from runtime.campaign.engine import folder_lock
 
     with folder_lock(out):
         try:
-            return _write_report(spec, table, out, requirement, confidence)
+            return _write_report(spec, table, out, requirement, confidence, bound)
         except NotWritten as exc:
             raise OutputWriteError(exc.path, exc, REPORT_KEPT) from None
 
 
-def _write_report(spec: CampaignSpec, table: pa.Table, out: Path, requirement: float, confidence: float) -> Path:
+def _write_report(spec: CampaignSpec, table: pa.Table, out: Path, requirement: float, confidence: float,
+                  bound: dict[str, Any] | None) -> Path:
     from runtime.campaign.runner import SERIES_EVERY
     from runtime.plots.campaign_figures import certificate_figure, envelope_figures, histograms, pass_fail_scatter
 
-    s = summary(spec, table, requirement, confidence)
+    s = summary(spec, table, requirement, confidence, bound)
     c = f"{confidence * 100:g} %"
     worst = export_worst(spec, table, out)
     sc = base_scenario(spec)
@@ -324,6 +371,7 @@ def _write_report(spec: CampaignSpec, table: pa.Table, out: Path, requirement: f
                       f"{_num(None if t['channels_within_radius'] is None else t['channels_within_radius'] * 100)} % |"
                       for d, t in r["theorem1_in_flight"].items()]
             lines.append("")
+            lines += bound_lines(r["theorem1_in_flight"])
         lines += ["Worst runs (robustness = the smallest normalised criterion margin): " +
                   ", ".join(f"{w['run']} ({w['robustness']:.3g})" for w in r["worst_runs"]) + ".", ""]
     lines += ["Figures: " + ", ".join(p.name for p in figs) + ".",

@@ -104,8 +104,8 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     requirement, confidence = levels(args)
     out = validation.output_dir("--out", args.out)
     with engine.folder_lock(out):  # the whole command: no other writer between the runs and the report
-        table, path = _fly_and_report(args, spec, out, requirement, confidence)
-    s = report.summary(spec, table, requirement, confidence)
+        table, path, bound = _fly_and_report(args, spec, out, requirement, confidence)
+    s = report.summary(spec, table, requirement, confidence, bound)
     if args.until_bound is not None:
         for r in s["controllers"].values():  # the summary counts a run that raised apart: no success, no failure
             verdict = statistics.sequential_verdict(r["passed"], r["runs"], args.until_bound, confidence) or \
@@ -130,10 +130,11 @@ def cmd_campaign(args: argparse.Namespace) -> int:
 
 
 def _fly_and_report(args: argparse.Namespace, spec: Any, out: Any, requirement: float, confidence: float
-                    ) -> tuple[Any, Any]:
-    """The campaign flown into ``out`` (a progress bar on a terminal) and its report written: the
-    table and the report's path."""
-    from runtime.campaign import engine, report
+                    ) -> tuple[Any, Any, Any]:
+    """The campaign flown into ``out`` (a progress bar on a terminal), with ``--theorem1-bound`` its
+    certified noisy sampled bound (:func:`runtime.campaign.theorem1_bound.certificate`, cached in
+    ``out``), and its report written: the table, the report's path and the bound (None without it)."""
+    from runtime.campaign import engine, report, theorem1_bound
 
     bar: Any = None
     if not args.json and sys.stderr.isatty():
@@ -152,7 +153,14 @@ def _fly_and_report(args: argparse.Namespace, spec: Any, out: Any, requirement: 
     finally:
         if bar is not None:
             bar.close()
-    return table, report.write_report(spec, table, out, requirement, confidence)
+    bound = None
+    if args.theorem1_bound:
+        def computing(group: str) -> None:
+            if not args.json:
+                print(f"certifying Theorem 1's noisy sampled bound: {group} (seconds to minutes)", file=sys.stderr)
+
+        bound = theorem1_bound.certificate(spec, out, progress=computing)
+    return table, report.write_report(spec, table, out, requirement, confidence, bound), bound
 
 
 def errors_said(s: dict[str, Any]) -> int:
@@ -201,6 +209,10 @@ def add_parsers(sub: Any) -> None:
                    help="stop once every controller's one-sided Clopper-Pearson lower bound (at --confidence) "
                         "reaches P (met) or its upper bound falls below P (cannot be met), e.g. 0.9973")
     add_requirement_options(c, until_bound=True)
+    c.add_argument("--theorem1-bound", action="store_true",
+                   help="also certify, per controller and NESO group, the invariant set of the sampled observer "
+                        "that flew (its period and sub-steps, the design dv, the sensors' 3σ + |bias|) and count "
+                        "the runs inside it (seconds to minutes per group, once: cached in --out)")
     add_engine_options(c)
     add_figure_options(c)
     c.set_defaults(func=cmd_campaign)

@@ -13,6 +13,8 @@
   nominal tracking, the held-out boxes, the M7 cost and what limits it.
 - ``region_page``: the results page's section on where the cleared region ends (four cases, resumable
   searches in ``results/clearance-region/``).
+- ``theorem1_bound_page``: the results page's section on Theorem 1 in flight against the certified noisy
+  sampled bound (a held-out ``realism`` campaign, beside the share within r0).
 - ``machine``: the machine a measured page names (processor, cores, system, Python).
 - ``scale``: ``make scale``: 100,000-run campaigns, local and on Dask, with every process's peak memory.
 - ``notebooks``: ``make notebooks``: the gallery's notebooks run and saved with their outputs.

@@ -12,6 +12,8 @@ envelope, the worst-case search (3 trials of 300; ``--quick``: 1 of 60) and the 
 controller variants side by side on held-out samples, the wide box's trade-off between clearance
 and nominal tracking, the rare-event estimates, where the cleared region ends
 (:mod:`runtime.tools.region_page`; its searches resumable in ``results/clearance-region/``),
+Theorem 1 in flight against the certified noisy sampled bound on a held-out ``realism`` campaign
+(:mod:`runtime.tools.theorem1_bound_page`),
 processor in the loop (``make pil``,
 where its packages are installed), then ``make bench``, and writes every number it prints with the
 machine and the date. Nothing on the page is typed by hand.
@@ -677,6 +679,14 @@ def region_section(quick: bool = False) -> list[str]:
     return region_page.section(quick)
 
 
+def theorem1_bound_section(quick: bool = False) -> list[str]:
+    """Theorem 1 in flight against the certified noisy sampled bound on a held-out ``realism`` campaign
+    (NESO), beside the share within r0 (:mod:`runtime.tools.theorem1_bound_page`)."""
+    from runtime.tools import theorem1_bound_page
+
+    return theorem1_bound_page.section(quick)
+
+
 def pil_section() -> list[str]:
     """Processor in the loop on every target (``make pil``), or the packages it lacks here."""
     import tempfile
@@ -783,6 +793,7 @@ def sections(quick: bool = False) -> dict[str, Callable[[], list[str]]]:
             "cleared": lambda: cleared_section(quick), "wide": lambda: wide_section(quick),
             "rare-event": lambda: rare_event_section(quick),
             "sensitivity": lambda: sensitivity_section(quick), "clearance-region": lambda: region_section(quick),
+            "theorem1-bound": lambda: theorem1_bound_section(quick),
             "jsbsim": jsbsim_section, "pil": pil_section,
             "bench": bench_section}
 

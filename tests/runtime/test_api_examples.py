@@ -32,7 +32,7 @@ def test_every_function_and_result_type_shows_an_example() -> None:
                              "RateSweepRow", "VerifiedGroup", "OpenLoop", "Comparison", "Realisation", "Verification",
                              "CampaignResult", "WorstCase", "Envelope", "Margins", "Tuning", "Variants", "RareEvent",
                              "RateSweep", "Sensitivity", "JSBSimAgreement", "JSBSimFlight", "JSBSimCampaign",
-                             "JSBSimAirframe", "ClearanceRegion", "RegionLine")]
+                             "JSBSimAirframe", "ClearanceRegion", "RegionLine", "Theorem1Bound")]
     # a result type's example is its function's, and the reverse: each pair shows one between them
     pairs = {"worst_case": "WorstCase", "envelope": "Envelope", "margins": "Margins", "tune": "Tuning",
              "variants": "Variants", "rare_event": "RareEvent", "rate_sweep": "RateSweep", "plant": "OpenLoop",
