@@ -27,6 +27,11 @@ def _pct(v: float | None) -> str:
     return "null" if v is None else f"{v * 100:.1f} %"
 
 
+def _in_noise(v: float, unit: str, noise: float) -> str:
+    """A measured error in its unit and, where there is a measurement error bound n̄, in n̄."""
+    return f"{v:.3g} {unit}" + (f" ({v / noise:.2f} n̄)" if noise else "")
+
+
 def section(quick: bool = False) -> list[str]:
     """The section's lines (``quick``: :data:`QUICK_RUNS` runs; the certificate costs the same)."""
     import dataclasses
@@ -54,7 +59,8 @@ def section(quick: bool = False) -> list[str]:
              "| group | verdict | dv | n̄ | n̄ / r0 at dv | X1 | X1 + n̄ | certificate time | runs inside X1 + n̄ | "
              "runs meeting the hypotheses | inside among those | channels inside | channels within r0 | "
              "runs within r0 |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    notes = []
+    notes: list[str] = []
+    measured: list[str] = []
     for d, t in th.items():
         b = t["noisy_sampled_bound"]
         r0_dv = _r0_at_dv(spec, d)
@@ -66,17 +72,25 @@ def section(quick: bool = False) -> list[str]:
                      f"{_pct(b['fraction_hypotheses_met'])} | {_pct(b['fraction_inside_given_hypotheses'])} | "
                      f"{_pct(b['channels_inside'])} | {_pct(t['channels_within_radius'])} | "
                      f"{_pct(b['fraction_runs_within_r0'])} |")
+        kept = c.table[c.table["diverged"] == False]  # noqa: E712 (a column compared element by element)
+        peaks = kept[[f"obs_error_peak_{d}_{ax}" for ax in "xyz"]].max(axis=1).dropna()
+        q50, q95, top = (float(v) for v in (peaks.median(), peaks.quantile(0.95), peaks.max()))
+        n_bar = b["noise"]
+        measured.append(f"{d} median {_in_noise(q50, u, n_bar)}, 95th percentile {_in_noise(q95, u, n_bar)}, "
+                        f"largest {_in_noise(top, u, n_bar)}")
         if b["verdict"] != "holds":
-            notes.append(f"Group {d}'s certificate is \"{b['verdict']}\" ({b['detail']}): no share of runs inside the "
-                         "noisy sampled bound is reported, only the share within r0. The aim, the share inside the "
+            notes.append(f"- Group {d}'s certificate is \"{b['verdict']}\" ({b['detail']}): no share of runs inside "
+                         "the noisy sampled bound is reported, only the share within r0. The aim, the share inside the "
                          "certified bound beside the share within r0, is not met for this group here; the noisy proof "
                          "does not conclude within its box budget at this n̄.")
         elif b["outside_given_hypotheses"]:
-            notes.append(f"Group {d}: runs outside the bound though they met its hypotheses: "
+            notes.append(f"- Group {d}: runs outside the bound though they met its hypotheses: "
                          + ", ".join(str(r) for r in b["outside_given_hypotheses"]) + ".")
     lines += ["", *(notes + [""] if notes else []),
               "The share of runs whose ḋ stayed within dv (the hypothesis alone, whatever the verdict): "
               + "; ".join(f"{d} {_pct(t['fraction_inside_design_dv'])}" for d, t in th.items())
+              + f". Over the {len(kept)} runs that did not depart, the largest measured |z1 − y| of the three "
+              "channels after 5 s: " + "; ".join(measured)
               + f". Wall time (campaign, certificate and report): {wall:.0f} s on {WORKERS} workers.", ""]
     return lines
 
