@@ -155,6 +155,12 @@ def test_the_quick_page_has_every_section_from_real_runs(tmp_path: Path, monkeyp
 
     monkeypatch.setattr(wide_box, "pil_cost", lambda names: None)
     monkeypatch.setattr(wide_box, "FIGURE", tmp_path / "docs" / "images" / "wide_tradeoff.png")
+    # the noisy certificate takes about 100 s of its own: a verdict "unknown" in its place here (the real one
+    # flies in tests/runtime/campaign/test_theorem1_bound.py and on the page)
+    from runtime.stability import bounds
+
+    monkeypatch.setattr(bounds, "noisy_sampled_bound", lambda *a: {"verdict": "unknown", "detail": "left out here",
+                                                                  "x1_bound": None, "seconds": 0.0})
     page = results.write(tmp_path / "docs" / "results.md", quick=True).read_text()
     for heading in ("## The paper's Section 4 beside this reproduction", "## The actuator lag",
                     "## The discrete realisations against the continuous-time reference",
@@ -164,7 +170,8 @@ def test_the_quick_page_has_every_section_from_real_runs(tmp_path: Path, monkeyp
                     "### Theorem 1 in flight (`standard`, NESO)", "## Rate sweep", "## Clearance",
                     "### Tuning of N, h0 and r_β on `standard`", "## The cleared configuration",
                     "## The wide box (`wide`) and the rudder-governed configuration", "## Rare events",
-                    "## Where the cleared region ends"):
+                    "## Where the cleared region ends",
+                    "## Theorem 1 in flight against the certified noisy sampled bound"):
         assert heading in page
     assert "(quick: smaller campaigns and searches)" in page
     assert " nan" not in page.lower() and "inf " not in page  # undefined values are null, −∞ a departure
