@@ -47,7 +47,8 @@ FILE = "theorem1_bound.json"
 VERSION = 1
 #: The modules whose source the certificate is a function of (its prover), hashed into each key.
 PROVER_MODULES = ("runtime.stability.bounds", "runtime.stability.invariant", "runtime.stability.interval_graph",
-                  "runtime.stability.interval", "runtime.stability.design", "model.interface", "model.theorem1")
+                  "runtime.stability.interval", "runtime.stability.design", "model.interface", "model.invariant",
+                  "model.neso", "model.integrators", "model.theorem1")
 #: The runs outside the bound though they met the hypotheses that a summary lists, at most.
 MAX_LISTED = 10
 #: The certificate function (:func:`runtime.stability.bounds.noisy_sampled_bound`'s signature).

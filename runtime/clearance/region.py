@@ -366,8 +366,12 @@ def _key(k: float) -> str:
 
 def _identity(base: CampaignSpec, look: int, controller: str, p: float, confidence: float, tolerance: float,
               k_max: float) -> dict[str, Any]:
-    return {"spec_digest": base.digest, "seed": base.seed, "runs_per_k": base.runs, "controller": controller,
-            "look": look,
+    from runtime.backend.binding import read_manifest
+
+    # the code that flies as well as the question: a search resumed after `make generate` changed the
+    # model would mix verdicts of two models
+    return {"spec_digest": base.digest, "model_sha256": read_manifest()["model_sha256"], "seed": base.seed,
+            "runs_per_k": base.runs, "controller": controller, "look": look,
             "requirement": p, "confidence": confidence, "tolerance": tolerance, "k_max": k_max}
 
 
@@ -424,7 +428,7 @@ def region(spec: CampaignSpec, out: Path, controller: str = "neso", seed: int | 
     ident = _identity(base, spec.batch_size, controller, requirement, confidence, tolerance, k_max)
     path = out / JSON
     out.mkdir(parents=True, exist_ok=True)
-    with folder_lock(out):
+    with folder_lock(out, "clearance-region"):
         old = _read(path)
         if old is not None and old.get("identity") != ident:
             diff = sorted(k for k in ident if (old.get("identity") or {}).get(k) != ident[k])
