@@ -102,14 +102,14 @@ class Theorem1Bound:
     detail : str or None
         What the prover said (why it is not "holds").
     dv : float
-        The rate bound |ḋ| ≤ dv certified: the dv the flown exponent a is optimal for (eq. 28)
+        The rate bound ``|ḋ| ≤ dv`` certified: the dv the flown exponent a is optimal for (eq. 28)
         [rad/s² for d1, rad/s³ for d2].
     noise : float
-        n̄ of the campaign's sensors, 3σ + |bias| [rad for d1, rad/s for d2].
+        n̄ of the campaign's sensors, ``3σ + |bias|`` [rad for d1, rad/s for d2].
     x1_bound : float or None
-        X1, the bound of the true |x̃1| = |z1 − x| [rad, rad/s].
+        X1, the bound of the true ``|x̃1| = |z1 − x|`` [rad, rad/s].
     measured_x1_bound : float or None
-        X1 + n̄, the bound of the telemetry's |z1 − y| the runs are judged against.
+        X1 + n̄, the bound of the telemetry's ``|z1 − y|`` the runs are judged against.
     runs_judged : int
         The runs with a finite observer error peak on the three channels.
     fraction_inside : float or None
@@ -256,7 +256,7 @@ def run_campaign(spec: SpecLike, runs: int | None = None, workers: int | None = 
         Their resolution in dots per inch, 1 to 1200 (``--dpi``; default: each figure's own, 80 or 90).
     theorem1_bound : bool
         Also certify, per controller and NESO group, the invariant set of the sampled observer that
-        flew (its period and sub-steps, the design dv, the sensors' 3σ + |bias|) and judge every run
+        flew (its period and sub-steps, the design dv, the sensors' ``3σ + |bias|``) and judge every run
         against it (``--theorem1-bound``; :attr:`CampaignResult.theorem1_bound`): seconds to minutes
         per group, on this process, kept in ``out`` for the next call.
 
