@@ -29,6 +29,9 @@ import numpy as np
 
 #: Independent subset simulations per limit state.
 SEEDS = 10
+#: The quick form's runs per level and seeds (a check of the code, not of the estimates: the fewest the
+#: subset simulation takes, and two seeds for a spread).
+QUICK = (100, 2)
 #: The confidence of the Monte Carlo reference's Clopper-Pearson interval.
 CONFIDENCE = 0.90
 #: The page's section this module writes, from its heading to the next one.
@@ -186,16 +189,17 @@ def validate_noise(case: NoiseCase, per_level: int = 1000, seeds: int = SEEDS, q
 
 
 def validate(quick: bool = False, workers: int | None = None) -> list[dict[str, Any]]:
-    """Every case of :data:`CASES` (``quick``: 200 per level, 3 seeds, a tenth of the Monte Carlo runs)."""
+    """Every case of :data:`CASES` (``quick``: :data:`QUICK`, a tenth of the Monte Carlo runs)."""
     with tempfile.TemporaryDirectory() as tmp:
-        return [validate_case(c, Path(tmp), 200 if quick else 1000, 3 if quick else SEEDS, quick, workers)
+        return [validate_case(c, Path(tmp), QUICK[0] if quick else 1000, QUICK[1] if quick else SEEDS, quick, workers)
                 for c in CASES]
 
 
 def validate_noises(quick: bool = False, workers: int | None = None) -> list[dict[str, Any]]:
-    """Every configuration of :data:`NOISE_CASES` (``quick``: 200 per level, 3 seeds, a tenth of the
+    """Every configuration of :data:`NOISE_CASES` (``quick``: :data:`QUICK`, a tenth of the
     Monte Carlo runs)."""
-    return [validate_noise(c, 200 if quick else 1000, 3 if quick else SEEDS, quick, workers) for c in NOISE_CASES]
+    return [validate_noise(c, QUICK[0] if quick else 1000, QUICK[1] if quick else SEEDS, quick, workers)
+            for c in NOISE_CASES]
 
 
 #: The noise-aware table's words for each noise setting.
@@ -262,7 +266,7 @@ def section(quick: bool = False, workers: int | None = None) -> list[str]:
     from runtime.clearance.rare_event import CLIFF, monte_carlo_runs
 
     rows = validate(quick, workers)
-    per_level, seeds = (200, 3) if quick else (1000, SEEDS)
+    per_level, seeds = QUICK if quick else (1000, SEEDS)
     stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
     from runtime.tools.machine import machine
 
@@ -285,7 +289,7 @@ def section(quick: bool = False, workers: int | None = None) -> list[str]:
               "| spec | estimate | spread | runs flown | Monte Carlo runs for the same spread | failure samples |",
               "|---|---|---|---|---|---|"]
     spec = dataclasses.replace(runner.load("standard"), scenario="cleared", controllers=("neso",))
-    r = runtime.rare_event(spec, per_level=per_level, repeats=3 if quick else 5, workers=workers).raw
+    r = runtime.rare_event(spec, per_level=per_level, repeats=QUICK[1] if quick else 5, workers=workers).raw
     cov = r.get("cov_over_repeats")
     flag = "" if r["graded"] else " (flagged at a cliff: not trusted)"
     if r["not_reached"] == 0:

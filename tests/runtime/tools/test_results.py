@@ -146,36 +146,13 @@ def test_the_aims_table_has_a_row_per_figure_and_a_verdict_other_than_met_in_bol
     assert "|---|---|---|---|" in rows and rows[-1] == ""
 
 
-@pytest.mark.slow  # about 90 s on 2 cores: `make test-slow`, as the tests page says
-def test_the_quick_page_has_every_section_from_real_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    # processor in the loop and the benchmarks have their own tests and take minutes: left out here
-    monkeypatch.setattr(results, "pil_section", lambda: ["## PIL (left out)", ""])
-    monkeypatch.setattr(results, "bench_section", lambda: ["## Benchmarks (left out)", ""])
-    from runtime.tools import wide_box
+def test_the_quick_page_s_parts_hold_every_section_once() -> None:
+    from tests.runtime.tools.quick_page import HEADINGS, LEFT_OUT, PARTS
 
-    monkeypatch.setattr(wide_box, "pil_cost", lambda names: None)
-    monkeypatch.setattr(wide_box, "FIGURE", tmp_path / "docs" / "images" / "wide_tradeoff.png")
-    # the noisy certificate takes about 100 s of its own: a verdict "unknown" in its place here (the real one
-    # flies in tests/runtime/campaign/test_theorem1_bound.py and on the page)
-    from runtime.stability import bounds
-
-    monkeypatch.setattr(bounds, "noisy_sampled_bound", lambda *a: {"verdict": "unknown", "detail": "left out here",
-                                                                  "x1_bound": None, "seconds": 0.0})
-    page = results.write(tmp_path / "docs" / "results.md", quick=True).read_text()
-    for heading in ("## The paper's Section 4 beside this reproduction", "## The actuator lag",
-                    "## The discrete realisations against the continuous-time reference",
-                    "## The predictor realisation against the delay-free one (CasADi's VM)",
-                    "## The command filter's h0 and the window length N",
-                    "## Plant RK4 steps per period", "## Campaigns", "### Why NESO fails on `standard`",
-                    "### Theorem 1 in flight (`standard`, NESO)", "## Rate sweep", "## Clearance",
-                    "### Tuning of N, h0 and r_β on `standard`", "## The cleared configuration",
-                    "## The wide box (`wide`) and the rudder-governed configuration", "## Rare events",
-                    "## Where the cleared region ends", "## Theorem 1's bounds that hold",
-                    "## Theorem 1 in flight against the certified noisy sampled bound"):
-        assert heading in page
-    assert "(quick: smaller campaigns and searches)" in page
-    assert " nan" not in page.lower() and "inf " not in page  # undefined values are null, −∞ a departure
-    assert (tmp_path / "docs" / "images" / "nominal.png").stat().st_size > 10_000
+    named = [n for part in PARTS.values() for n in part]
+    assert len(named) == len(set(named))  # each section in one part
+    assert set(named) | set(LEFT_OUT) == set(results.sections(True)) and not set(named) & set(LEFT_OUT)
+    assert set(HEADINGS) == set(named)
 
 
 def test_a_section_is_rewritten_alone_and_the_rest_of_the_page_kept(tmp_path: Path,

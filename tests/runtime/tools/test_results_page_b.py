@@ -1,0 +1,15 @@
+"""Part b of the quick results page from real runs (:mod:`tests.runtime.tools.quick_page`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from tests.runtime.tools.quick_page import PARTS, check_part
+
+
+@pytest.mark.slow  # `make test-slow`, as the tests page says
+def test_the_quick_page_has_its_sections_from_real_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    assert PARTS["b"]
+    check_part("b", tmp_path, monkeypatch)
