@@ -3,8 +3,10 @@ certified period), and with the measurement error of a campaign's sensors (``ver
 
 Each certificate is searched in floating point and then proved (:mod:`runtime.stability.invariant`):
 the level c found is proved at c·m for m of :data:`MARGINS` from the widest down, as long as each
-proves, so a verdict is "holds" with the bound of the smallest set proved, or the widest attempt's
-"fails" (with its counterexample) or "unknown". The continuous bound is cross-checked by the
+proves, so a verdict is "holds" with the bound of the smallest set proved; where even the widest does
+not prove, a sampled proof tries the wider levels of :data:`WIDER` from the narrowest up with a larger
+budget, and otherwise the verdict is the :data:`MARGINS` widest attempt's "fails" (with its
+counterexample) or "unknown". The continuous bound is cross-checked by the
 resonant adversary of eq. (12) (:mod:`runtime.stability.bound_sim`), the sampled one by the adversary of the sampled map
 (:func:`runtime.stability.invariant.simulate_sampled`): a simulated peak outside a bound proved
 "holds" is an engine disagreement.
@@ -33,9 +35,18 @@ PERIOD_STEPS = 5
 PERIOD_MARGINS = (MARGINS[0],)
 
 
+#: The wider levels a sampled proof tries, from the narrowest up with a larger item budget
+#: (:data:`runtime.stability.invariant.MAX_ITEMS_WIDE`), when none of :data:`MARGINS` proves: a set
+#: wide against the measurement error's effect over a period proves where a narrow one's enclosure
+#: excess stays above its level (group 2 at `realism`'s sensors). The first that proves is kept.
+WIDER = (8.0, 32.0, 128.0)
+
+
 def _prove(kind: str, ch: inv.Channel, eps: float, c: float, period: float | None = None,
-           substeps: int | None = None, margins: tuple[float, ...] = MARGINS) -> inv.Certificate:
+           substeps: int | None = None, margins: tuple[float, ...] = MARGINS, wider: bool = True
+           ) -> inv.Certificate:
     proved: inv.Certificate | None = None
+    first: inv.Certificate | None = None
     for m in margins:
         if kind == "continuous":
             cert = inv.prove_continuous(ch, eps, c * m)
@@ -44,10 +55,24 @@ def _prove(kind: str, ch: inv.Channel, eps: float, c: float, period: float | Non
             cert = inv.prove_sampled(ch, eps, c * m, period, substeps)
         cert.extra["level_factor"] = m
         if cert.verdict != "holds":
-            return cert if proved is None else proved
+            if proved is not None:
+                return proved
+            first = cert
+            break
         proved = cert
-    assert proved is not None
-    return proved
+    if proved is not None:
+        return proved
+    assert first is not None
+    if kind != "sampled" or not wider:
+        return first
+    assert period is not None and substeps is not None
+    for m in WIDER:
+        cert = inv.prove_sampled(ch, eps, c * m, period, substeps, max_items=inv.MAX_ITEMS_WIDE)
+        cert.extra["level_factor"] = m
+        if cert.verdict == "holds":
+            cert.extra["narrower"] = f"at {margins[0]:g} times the float level: {first.verdict} ({first.detail})"
+            return cert
+    return first
 
 
 def continuous(ch: inv.Channel) -> tuple[inv.Certificate, float, float]:
@@ -69,7 +94,7 @@ def _unknown(kind: str, ch: inv.Channel, detail: str, period: float | None = Non
 
 
 def sampled(ch: inv.Channel, eps: float, c_cont: float, period: float, substeps: int,
-            margins: tuple[float, ...] = MARGINS) -> inv.Certificate:
+            margins: tuple[float, ...] = MARGINS, wider: bool = True) -> inv.Certificate:
     """The sampled bound at ``period`` [s] and ``substeps`` (the shape ε of the continuous one), its level
     tried at the float search's times each of ``margins``."""
     if not math.isfinite(c_cont):
@@ -79,7 +104,7 @@ def sampled(ch: inv.Channel, eps: float, c_cont: float, period: float, substeps:
     if c is None:
         return _unknown("sampled", ch, "no level of the candidate looks invariant under the sampled map", period,
                         substeps)
-    return _prove("sampled", ch, eps, c, period, substeps, margins)
+    return _prove("sampled", ch, eps, c, period, substeps, margins, wider)
 
 
 def largest_period(ch: inv.Channel, eps: float, c_cont: float, substeps: int, shipped: float,
@@ -90,7 +115,7 @@ def largest_period(ch: inv.Channel, eps: float, c_cont: float, substeps: int, sh
     tried: list[dict[str, Any]] = []
 
     def ok(T: float) -> bool:
-        cert = sampled(ch, eps, c_cont, T, substeps, PERIOD_MARGINS)
+        cert = sampled(ch, eps, c_cont, T, substeps, PERIOD_MARGINS, wider=False)
         e = _entry(cert, 1.0)
         tried.append({"period": T, "h": T / substeps, "verdict": cert.verdict, "x1_bound": e["x1_bound"],
                       "x2_bound": e["x2_bound"]})

@@ -44,6 +44,9 @@ MAX_LEVELS = 18
 MAX_BOXES = 40_000
 #: The largest number of items (state box × input cell) per level of a sampled check.
 MAX_ITEMS = 160_000
+#: The same for a proof of a wider set, tried when the narrower ones are not proved
+#: (:data:`runtime.stability.bounds.WIDER`; about 0.9 GB at its peak).
+MAX_ITEMS_WIDE = 3_000_000
 #: Items per vectorised enclosure of the sampled map.
 CHUNK = 20_000
 #: The proofs' first parts of the ramp σ's range and of each measurement error's range (refined where
@@ -488,7 +491,8 @@ def _level_upper(b: tuple[np.ndarray, ...], ch: Channel, q: list[float], period:
     return out.hi, shares
 
 
-def prove_sampled(ch: Channel, eps: float, c: float, period: float, substeps: int, start: int = 48) -> Certificate:
+def prove_sampled(ch: Channel, eps: float, c: float, period: float, substeps: int, start: int = 48,
+                  max_items: int = MAX_ITEMS) -> Certificate:
     """Soundly check F(S_c × inputs) ⊂ S_c for the generated observer's one-period error map F.
 
     The items are state boxes × cells of (σ, n0, n1) (the jump is maximised exactly); an item not
@@ -527,7 +531,7 @@ def prove_sampled(ch: Channel, eps: float, c: float, period: float, substeps: in
                 verdict, margin = "fails", float(np.max(hi[open_])) - c
                 detail = "a point of S_c is mapped outside it by an admissible input"
                 break
-        if level == MAX_LEVELS or 4 * int(np.count_nonzero(open_)) > MAX_ITEMS:
+        if level == MAX_LEVELS or 4 * int(np.count_nonzero(open_)) > max_items:
             rest = tuple(x[open_] for x in bx[:4])
             kept.append(rest)
             cx = _sampled_counterexample(ch, q, c, period, substeps, rest)
