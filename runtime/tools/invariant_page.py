@@ -17,7 +17,9 @@ def _cell(e: dict[str, Any] | None, adversary: str) -> str:
         return f"{e['verdict']}"
     adv = e.get(adversary)
     peak = f", adversary {adv:.3g} of it" if isinstance(adv, float) else ""
-    return f"holds: {e['x1_bound']:.4g} ({e['x1_over_r0']:.3g} r0){peak}"
+    m = e["extra"].get("level_factor", 1.0)
+    wider = f" (a wider set: {m:g} times the float level)" if m > 2.0 else ""
+    return f"holds: {e['x1_bound']:.4g} ({e['x1_over_r0']:.3g} r0){peak}{wider}"
 
 
 def section(quick: bool = False) -> list[str]:
@@ -35,7 +37,8 @@ def section(quick: bool = False) -> list[str]:
     lines = ["## Theorem 1's bounds that hold (`python -m runtime verify --paper --invariant`)", "",
              "Per NESO group at the dv its exponent a is optimal for: the smallest sublevel set {V <= c} of the "
              "smooth candidate proved invariant (sound interval arithmetic; the level tried at 1.02 to 2 times the "
-             "float search's), its bound on |x̃1| and in units of the theorem's r0, and its adversary's simulated "
+             "float search's, and a sampled set not proved at 2 at 8, 32 and 128 times), its bound on |x̃1| and in "
+             "units of the theorem's r0, and its adversary's simulated "
              "peak as a share of the bound (the resonant ḋ; with noise also the measurement error pushed outward or "
              "in resonance). n̄ is the `realism` campaign's worst sensor error, 3σ + |bias| (attitude [rad] for "
              "group 1, rates [rad/s] for group 2).", "",
