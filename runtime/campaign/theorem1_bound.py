@@ -11,7 +11,9 @@ sensors). It costs seconds to minutes per group, so it is computed once on the c
 worker, and kept in the campaign folder as ``theorem1_bound.json`` (strict JSON, written whole or not
 at all after each group), each group's entry keyed by everything it depends on (:func:`inputs`: the
 observer parameters, dv, T, sub-steps, n̄, and the source of the prover): a resumed campaign reuses
-it, a changed spec, controller or prover computes the changed entries again.
+it, a changed spec, controller or prover computes the changed entries again, and so does a damaged or
+hand-edited entry (:func:`_consistent`): a cached bound is never judged against unless it is one the
+prover wrote for those inputs.
 
 The judgement (:func:`judge`, post hoc from the table's existing columns, no new column): a run of a
 group *meets the hypotheses* when it flew the certified observer (its ``design_dv_<d>`` is the
@@ -162,19 +164,51 @@ def _keys(want: dict[str, dict[str, dict[str, Any]]]) -> set[str]:
     return {_key(inp) for groups in want.values() for inp in groups.values()}
 
 
+#: The verdicts a certificate entry can carry (the prover's three, and :func:`_not_certified`'s).
+VERDICTS = ("holds", "fails", "unknown", "not applicable")
+
+
+def _non_finite(token: str) -> float:
+    raise ValueError(f"{token} is not strict JSON")
+
+
 def _read(path: Path) -> dict[str, dict[str, Any]]:
-    """The entries of a certificate file by key; none when it is missing, unreadable or of another layout."""
+    """The entries of a certificate file by key; none when it is missing, unreadable, not strict JSON (a
+    bare NaN or Infinity) or of another layout, and none of an entry that is not one :func:`_certify`
+    writes (:func:`_consistent`): a damaged or hand-edited entry is computed again, never judged against."""
     try:
-        doc = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        doc = json.loads(path.read_text(), parse_constant=_non_finite)
+    except (OSError, UnicodeDecodeError, ValueError):  # json.JSONDecodeError is a ValueError
         return {}
     if not isinstance(doc, dict) or doc.get("version") != VERSION or not isinstance(doc.get("entries"), list):
         return {}
     out = {}
     for e in doc["entries"]:
-        if isinstance(e, dict) and isinstance(e.get("inputs"), dict) and isinstance(e.get("certificate"), dict):
+        if isinstance(e, dict) and isinstance(e.get("inputs"), dict) and isinstance(e.get("certificate"), dict) \
+                and _consistent(e["inputs"], e["certificate"]):
             out[_key(e["inputs"])] = e["certificate"]
     return out
+
+
+def _number(v: object) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _consistent(inp: dict[str, Any], cert: dict[str, Any]) -> bool:
+    """Whether ``cert`` is a certificate of the inputs ``inp`` as :func:`_certify` writes one: a known
+    verdict; the dv, n̄, period and sub-steps of its inputs (the judgement takes the certificate's); where
+    it holds, finite positive X1, X2 and measured bound X1 + n̄ (rel. 1e-9), else no bound at all."""
+    if not isinstance(cert.get("verdict"), str) or cert["verdict"] not in VERDICTS:
+        return False
+    if any(k not in cert or cert[k] != inp.get(k) for k in ("dv", "noise", "period", "substeps")):
+        return False
+    bounds = [cert.get(k) for k in ("x1_bound", "x2_bound", "measured_x1_bound")]
+    if cert["verdict"] != "holds":
+        return all(b is None for b in bounds)
+    if not all(_number(b) and b > 0.0 for b in bounds) or not _number(inp.get("noise")):
+        return False
+    x1, _, measured = bounds
+    return math.isclose(measured, x1 + inp["noise"], rel_tol=1e-9)
 
 
 def _write(path: Path, entries: dict[str, dict[str, Any]], want: dict[str, dict[str, dict[str, Any]]]) -> None:

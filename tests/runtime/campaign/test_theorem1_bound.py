@@ -145,6 +145,55 @@ def test_the_certificate_is_cached_in_the_folder_and_computed_again_only_for_wha
     assert len(fake.calls) == 8
 
 
+def _edit_first(out: Path, edit: Any) -> None:
+    """The cache file with its first entry's certificate edited by ``edit`` (in place), written back."""
+    doc = json.loads((out / tb.FILE).read_text())
+    edit(doc["entries"][0]["certificate"])
+    (out / tb.FILE).write_text(json.dumps(doc))
+
+
+@pytest.mark.parametrize("edit", [
+    lambda c: c.update(measured_x1_bound="abc"),  # not a number: the judgement's comparison raised
+    lambda c: c.update(measured_x1_bound=None),  # "holds" without a bound
+    lambda c: c.update(measured_x1_bound=-1.0),  # a bound no run can be inside
+    lambda c: c.update(measured_x1_bound=True),
+    lambda c: c.update(measured_x1_bound=c["measured_x1_bound"] * 2),  # not X1 + n̄ of its own inputs
+    lambda c: c.update(dv=c["dv"] * 2),  # the certificate's dv overrode the inputs' in the judgement
+    lambda c: c.update(noise=1.0),
+    lambda c: c.update(verdict=5),
+    lambda c: c.update(verdict="unknown"),  # an unknown with a bound still in it
+    lambda c: c.clear(),
+], ids=["string", "null", "negative", "bool", "not-x1-plus-n", "dv", "noise", "verdict-type", "unknown-bound",
+        "empty"])
+def test_a_hand_edited_cache_entry_is_computed_again_not_trusted(tmp_path: Path, edit: Any) -> None:
+    spec, out = _spec(tmp_path), tmp_path / "c"
+    out.mkdir()
+    fake = Fake()
+    first = tb.certificate(spec, out, fake)
+    _edit_first(out, edit)
+    again = tb.certificate(spec, out, fake)
+    assert len(fake.calls) == 3  # the edited entry alone computed again
+    for ctrl in ("neso", "backstepping"):
+        for d in ("d1", "d2"):
+            assert again["controllers"][ctrl][d]["measured_x1_bound"] == first["controllers"][ctrl][d][
+                "measured_x1_bound"]
+            assert again["controllers"][ctrl][d]["dv"] == first["controllers"][ctrl][d]["dv"]
+
+
+def test_a_cache_file_with_a_non_finite_token_is_computed_again(tmp_path: Path) -> None:
+    spec, out = _spec(tmp_path), tmp_path / "c"
+    out.mkdir()
+    fake = Fake()
+    tb.certificate(spec, out, fake)
+    text = (out / tb.FILE).read_text()
+    x1 = json.loads(text)["entries"][0]["certificate"]["measured_x1_bound"]
+    (out / tb.FILE).write_text(text.replace(json.dumps(x1), "NaN", 1))  # Python's json reads it, RFC 8259 does not
+    res = tb.certificate(spec, out, fake)
+    assert len(fake.calls) == 4  # the file is not strict JSON: nothing in it is trusted
+    assert all(isinstance(g["measured_x1_bound"], float) for c in res["controllers"].values() for g in c.values())
+    json.loads((out / tb.FILE).read_text(), parse_constant=lambda t: pytest.fail(f"{t} in the rewritten file"))
+
+
 def test_the_certificate_is_not_computed_where_its_hypotheses_cannot_hold(tmp_path: Path) -> None:
     fake = Fake()
     spec = cs.with_overrides(_spec(tmp_path), {"sensor.delay": 1})
