@@ -114,7 +114,9 @@ def _certify(inp: dict[str, Any], certify: Certify) -> dict[str, Any]:
     hypotheses cannot hold for every run (no design dv: condition 9 fails; a sensor delay: the
     measurement error is then more than the noise and bias that n̄ bounds)."""
     if not math.isfinite(inp["dv"]):
-        return _not_certified(inp, "the flown (β1, β2, a) meet no design dv (condition 9, β1²/2 < β2, fails)")
+        b1, b2 = inp["beta1"], inp["beta2"]
+        return _not_certified(inp, f"the flown (β1, β2, a) meet no design dv: condition (9)'s β1²/2 > β2 fails "
+                                   f"(β1²/2 = {b1 * b1 / 2.0:g} <= β2 = {b2:g})")
     if inp["sensor_delay"] > 0:
         return _not_certified(inp, f"a run's sensor is delayed ({inp['sensor_delay']:g} period): the measured "
                                    "error is then more than the noise and bias n̄ bounds")

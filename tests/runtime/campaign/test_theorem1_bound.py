@@ -203,6 +203,17 @@ def test_the_certificate_is_not_computed_where_its_hypotheses_cannot_hold(tmp_pa
     assert g["verdict"] == "not applicable" and "delayed" in g["detail"] and g["measured_x1_bound"] is None
 
 
+def test_a_group_without_a_design_dv_says_condition_9_as_the_paper_states_it(tmp_path: Path) -> None:
+    fake = Fake()
+    spec = cs.with_overrides(_spec(tmp_path), {"controller_params.neso1[1]": 500.0})
+    g = tb.certificate(spec, None, fake)["controllers"]["neso"]["d1"]
+    assert [c[0] for c in fake.calls] == [100.0]  # group 1 not certified
+    assert g["verdict"] == "not applicable" and g["measured_x1_bound"] is None
+    # (9) is β1²/2 > β2 > dv; here β1²/2 = 450 <= β2 = 500 (the message said "β1²/2 < β2, fails")
+    assert "β1²/2 > β2" in g["detail"] and "450" in g["detail"] and "500" in g["detail"], g["detail"]
+    assert "β1²/2 < β2" not in g["detail"]
+
+
 def test_an_unknown_certificate_keeps_no_bound_even_if_the_prover_gives_an_extent(tmp_path: Path) -> None:
     res = tb.certificate(_spec(tmp_path), None, Fake("unknown"))
     g = res["controllers"]["neso"]["d1"]
