@@ -41,6 +41,7 @@ from runtime.campaign.spec import CampaignSpec
 from runtime.campaign.statistics import CONFIDENCE, REQUIREMENT, clopper_pearson, lower_bound, runs_needed
 from runtime.errors import OutputWriteError
 from runtime.sim import scenario as scn
+from runtime.stability import in_flight
 from runtime.table_columns import Columns
 
 #: Failures below which a driver table is printed with a caveat (the ranks are noise).
@@ -133,9 +134,14 @@ def summary(spec: CampaignSpec, table: pa.Table, requirement: float = REQUIREMEN
             if bound is not None and g in bound["controllers"].get(ctrl, {}):
                 ddot, obs, r0 = (np.stack([np.asarray(cols[f"{q}_{g}_{ax}"], dtype=np.float64)[sel] for ax in "xyz"],
                                           axis=1) for q in ("ddot_peak", "obs_error_peak", "r0"))
+                cert = bound["controllers"][ctrl][g]
+                group = dict((d, name) for name, d in in_flight.GROUPS)[g]
+                def column(name: str, s: np.ndarray = sel) -> np.ndarray:
+                    return np.asarray(cols[name])[s]
+
+                flew = theorem1_bound.flew_certified(spec, column, group, cert)
                 theorem1[g]["noisy_sampled_bound"] = theorem1_bound.judge(
-                    bound["controllers"][ctrl][g], ddot, obs,
-                    np.asarray(cols[f"design_dv_{g}"], dtype=np.float64)[sel], runs, r0)
+                    cert, ddot, obs, np.asarray(cols[f"design_dv_{g}"], dtype=np.float64)[sel], runs, r0, flew)
         status = np.asarray(cols["status"])[errs]
         out["controllers"][ctrl] = {
             "runs": n, "passed": k, "rate": k / n if n else math.nan,

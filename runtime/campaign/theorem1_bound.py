@@ -17,7 +17,8 @@ prover wrote for those inputs.
 
 The judgement (:func:`judge`, post hoc from the table's existing columns, no new column): a run of a
 group *meets the hypotheses* when it flew the certified observer (its ``design_dv_<d>`` is the
-certificate's: a dispersed observer gain flies another) and every channel's ``ddot_peak_<d>_<axis>``
+certificate's, and where the spec disperses the group's observer parameters, its (β1, β2, a, δ) are:
+:func:`flew_certified`) and every channel's ``ddot_peak_<d>_<axis>``
 is at most dv; it is *inside* when every channel's ``obs_error_peak_<d>_<axis>`` (the telemetry's
 measured |z1 − y| after the observers' convergence) is at most the certificate's measured bound
 X1 + n̄. A certificate whose verdict is not "holds" gives no bound: its counts and shares are null,
@@ -207,10 +208,10 @@ def _consistent(inp: dict[str, Any], cert: dict[str, Any]) -> bool:
     bounds = [cert.get(k) for k in ("x1_bound", "x2_bound", "measured_x1_bound")]
     if cert["verdict"] != "holds":
         return all(b is None for b in bounds)
-    if not all(_number(b) and b > 0.0 for b in bounds) or not _number(inp.get("noise")):
+    if not all(_number(b) for b in bounds) or not _number(inp.get("noise")):
         return False
-    x1, _, measured = bounds
-    return math.isclose(measured, x1 + inp["noise"], rel_tol=1e-9)
+    x1, x2, measured = (float(b) for b in bounds)  # type: ignore[arg-type]  # numbers: checked above
+    return x1 > 0.0 and x2 > 0.0 and math.isclose(measured, x1 + float(inp["noise"]), rel_tol=1e-9)
 
 
 def _write(path: Path, entries: dict[str, dict[str, Any]], want: dict[str, dict[str, dict[str, Any]]]) -> None:
@@ -226,12 +227,48 @@ def _write(path: Path, entries: dict[str, dict[str, Any]], want: dict[str, dict[
                                           "and computes only the bound's groups not yet written") from None
 
 
+def flew_certified(spec: CampaignSpec, column: Callable[[str], np.ndarray], group: str,
+                   cert: dict[str, Any]) -> np.ndarray | None:
+    """Per run, whether it flew the certificate's observer parameters (β1, β2, a, δ) of NESO group
+    ``group`` ("neso1", "neso2"): its sample of each dispersion of ``controller_params.<group>``
+    (``column``: a table column's values for the runs judged, by name) applied to the base as
+    :func:`runtime.campaign.runner.document_for` applies it. None where no dispersion but a fixed one
+    addresses them (every run flies the nominal's, the certificate's). The design dv of eq. (28) does
+    not tell: it is a function of β1, β2 and a, not of δ."""
+    from runtime.sim import document
+
+    mine = [(j, d) for j, d in enumerate(spec.dispersions) if d.path[:2] == ("controller_params", group)]
+    if all(d.dist == "fixed" for _, d in mine):
+        return None
+    base = runner.base_document(spec)
+    ops, factors = runner.flown_ops(spec, base), runner.column_factors(spec, base)
+    samples = {j: np.asarray(column(d.column), dtype=np.float64) / factors[j]
+               for j, d in mine if d.dist != "fixed"}
+    want = [cert["beta1"], cert["beta2"], cert["a"], cert["delta"]]
+    where = f"{spec.source}: dispersion"
+    n = len(next(iter(samples.values())))
+    out = np.zeros(n, dtype=bool)
+    for r in range(n):
+        doc = document.copy_document(base)
+        for j, d in mine:
+            v = float(d.args["value"]) if d.dist == "fixed" else float(samples[j][r])
+            if not math.isfinite(v):
+                break  # no value flown to compare: not the certified observer
+            document.apply(doc, d.key, v, ops[j], where, cs.SpecError)
+        else:
+            out[r] = [float(x) for x in document.current(doc, f"controller_params.{group}", where, cs.SpecError)] \
+                == want
+    return out
+
+
 def judge(cert: dict[str, Any], ddot: np.ndarray, obs: np.ndarray, design_dv: np.ndarray,
-          runs: np.ndarray, r0: np.ndarray) -> dict[str, Any]:
+          runs: np.ndarray, r0: np.ndarray, flew: np.ndarray | None = None) -> dict[str, Any]:
     """One controller's runs of one group judged against its certificate ``cert`` (an entry of
     :func:`certificate`): ``ddot``, ``obs`` and ``r0`` (runs, 3) the table's ``ddot_peak``,
     ``obs_error_peak`` and ``r0`` of the group's channels (NaN: null), ``design_dv`` (runs,) its
-    ``design_dv``, ``runs`` the run indices. A run is judged when its three observer error peaks are
+    ``design_dv``, ``runs`` the run indices, ``flew`` (runs,) whether each flew the certified observer
+    parameters (:func:`flew_certified`; None: every run did where its design dv is the certificate's). A
+    run is judged when its three observer error peaks are
     finite (a run shorter than the convergence time has none). Shares are over the runs judged;
     everything counted is null when ``cert``'s verdict is not "holds" (no bound to judge against)."""
     bound = cert.get("measured_x1_bound") if cert.get("verdict") == "holds" else None
@@ -246,18 +283,20 @@ def judge(cert: dict[str, Any], ddot: np.ndarray, obs: np.ndarray, design_dv: np
     k_r0 = int(np.all(within & r0_finite, axis=1)[judged].sum())
     head.update(runs_judged=n, runs_within_r0=k_r0, fraction_runs_within_r0=k_r0 / n if n else None)
     if bound is None:
-        nulls = ("runs_inside", "fraction_inside", "channels_inside", "runs_hypotheses_met",
-                 "fraction_hypotheses_met", "runs_inside_given_hypotheses", "fraction_inside_given_hypotheses",
-                 "outside_given_hypotheses")
+        nulls = ("runs_flew_certified_observer", "runs_inside", "fraction_inside", "channels_inside",
+                 "runs_hypotheses_met", "fraction_hypotheses_met", "runs_inside_given_hypotheses",
+                 "fraction_inside_given_hypotheses", "outside_given_hypotheses")
         return {**head, **dict.fromkeys(nulls),
                 "said": f"no share: the certificate's verdict is \"{cert.get('verdict')}\" ({cert.get('detail')})"}
     dv = float(cert["dv"])
     with np.errstate(invalid="ignore"):
         inside = np.all(obs <= bound, axis=1) & judged
-        met = np.all(ddot <= dv, axis=1) & (design_dv == dv) & judged  # NaN compares False: not met
+        certified = (design_dv == dv) & (np.ones(len(runs), dtype=bool) if flew is None else flew)
+        met = np.all(ddot <= dv, axis=1) & certified & judged  # NaN compares False: not met
     k_met = int(met.sum())
     outside = runs[met & ~inside]
-    return {**head, "runs_inside": int(inside.sum()), "fraction_inside": float(inside.sum()) / n if n else None,
+    return {**head, "runs_flew_certified_observer": int((certified & judged).sum()),
+            "runs_inside": int(inside.sum()), "fraction_inside": float(inside.sum()) / n if n else None,
             "channels_inside": float((obs[judged] <= bound).mean()) if n else None,
             "runs_hypotheses_met": k_met, "fraction_hypotheses_met": k_met / n if n else None,
             "runs_inside_given_hypotheses": int((inside & met).sum()),

@@ -273,6 +273,32 @@ def _recount(table: Any, ctrl: str, d: str, bound: float, dv: float) -> tuple[in
     return int((obs <= bound).all(axis=1).sum()), int((ddot <= dv).all(axis=1).sum())
 
 
+@pytest.mark.parametrize("op, lo, hi", [("set", 1e-3, 1e-2), ("scale", 2.0, 5.0)])
+def test_a_run_that_flew_another_linear_zone_width_does_not_meet_the_hypotheses(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, op: str, lo: float, hi: float) -> None:
+    # δ leaves the design dv of eq. (28) unchanged: design_dv alone let such runs count as flying the
+    # certified observer (all 4 runs "met the hypotheses" of the certificate proved at δ = 1.5e-4)
+    _spec(tmp_path, SPEC + f"""
+[[dispersion]]
+key = "controller_params.neso1[3]"
+op = "{op}"
+dist = "uniform"
+lo = {lo}
+hi = {hi}
+""")
+    fake = Fake(x1={30.0: 1.0, 100.0: 1.0})
+    monkeypatch.setattr(bounds, "noisy_sampled_bound", fake)
+    c = runtime.run_campaign(tmp_path / "bound.toml", workers=1, theorem1_bound=True)
+    table = c.table[c.table.controller == "neso"]
+    assert table["design_dv_d1"].nunique() == 1  # the same design dv as the certificate's
+    d1, d2 = c.theorem1_bound["neso"]["d1"], c.theorem1_bound["neso"]["d2"]
+    assert d1.runs_judged == 4 and d1.fraction_hypotheses_met == 0.0 and d1.fraction_inside_given_hypotheses is None
+    assert d1.fraction_inside == 1.0  # inside the bound is what was measured, whatever flew
+    assert d2.runs_judged == 4 and d2.fraction_hypotheses_met == 1.0  # group 2 flew its certified observer
+    raw = c.summary["controllers"]["neso"]["theorem1_in_flight"]["d1"]["noisy_sampled_bound"]
+    assert raw["runs_hypotheses_met"] == 0 and raw["runs_flew_certified_observer"] == 0
+
+
 def test_the_cli_campaign_with_the_bound_counts_the_runs_as_the_table_says(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
     _spec(tmp_path)
