@@ -98,7 +98,9 @@ def check_group(spec: GroupSpec, simulate: bool = True, invariant: bool = False,
                     "counterexamples": [], "simulated_bound": None, "invariant": None, "errors": [],
                     "method": lc.METHOD,
                     "statement": f"condition (9) fails ({exc.detail}): Theorem 1's design, which needs it for the "
-                                 "optimality of a*, does not apply; the regions were not checked"})
+                                 "optimality of a*, does not apply; the regions were not checked"
+                                 + ("; the invariant bounds were not computed (they take the design of condition (9))"
+                                    if invariant else "")})
         return out
     r_checked = spec.r0 if spec.r0 is not None else d.r0 * (1.0 + R0_MARGIN)
     prm = lc.Params(d.beta1, d.beta2, d.a, d.delta, r_checked, d.dv)

@@ -116,6 +116,15 @@ def test_a_design_violating_eq9_is_not_a_region_failure() -> None:
     assert "condition (9) fails" in g["statement"]
 
 
+def test_an_invariant_request_where_eq9_fails_says_the_bounds_were_not_computed() -> None:
+    # --invariant on such a group gave "invariant": null with no word of it in the statement
+    g = check_group(GroupSpec("bad", 30.0, 500.0, None, 0.75, 1.5e-4), simulate=False, invariant=True,
+                    largest=False)
+    assert g["invariant"] is None and "invariant" in g["statement"] and "not computed" in g["statement"]
+    plain = check_group(GroupSpec("bad", 30.0, 500.0, None, 0.75, 1.5e-4), simulate=False)
+    assert "invariant" not in plain["statement"]
+
+
 def test_a_radius_far_too_small_fails_where_the_corner_is() -> None:
     res = check_all(Params(30.0, 50.0, 0.75, 1.5e-4, 1e-9, 0.0871))
     assert verdict_of(res["G2"]) == "fails" and verdict_of(res["G4"]) == "fails"
