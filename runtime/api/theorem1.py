@@ -215,6 +215,7 @@ def verify(paper: bool = False, beta1: float | None = None, beta2: float | None 
     from runtime.stability import report as vf
 
     paper, beta1, beta2, dv, a, delta, r0, simulate = _numbers(paper, beta1, beta2, dv, a, delta, r0, simulate)
+    invariant, period, substeps, noise, largest_period = _numbers(invariant, period, substeps, noise, largest_period)
     if not isinstance(paper, bool) or not isinstance(simulate, bool):
         raise InputError(f"paper and simulate must be True or False, got {paper!r}, {simulate!r}")
     if not isinstance(invariant, bool):

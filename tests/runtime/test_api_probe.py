@@ -52,6 +52,11 @@ def test_numpy_numbers_are_taken_as_numbers_by_every_function(tmp_path: Path) ->
     assert runtime.design_neso(x(30.0), i(50), a=x(0.75), delta=x(1.5e-4)).eq9
     v = runtime.verify(beta1=x(1.0), beta2=i(50), a=x(0.75), delta=x(1.5e-4), simulate=np.bool_(False))
     assert (v.groups[0].beta1, v.groups[0].eq9) == (1.0, False)  # condition (9) fails: no region is checked
+    # the invariant part's settings as numpy's numbers too (they were refused: "invariant must be True or False")
+    v = runtime.verify(beta1=x(1.0), beta2=i(50), a=x(0.75), delta=x(1.5e-4), simulate=np.bool_(False),
+                       invariant=np.bool_(True), period=x(0.02), substeps=i(2), noise=x(1e-3),
+                       largest_period=np.bool_(False))
+    assert v.groups[0].eq9 is False and "invariant bounds were not computed" in v.groups[0].statement
     assert runtime.trim(x(50000.0), i(5000)) == runtime.trim(50000.0, 5000.0)
     ol = runtime.plant(duration=i(2), dt=x(0.5), substeps=i(2), disturbance=np.array([0.0, 0.0, 100.0]),
                        deflections=[(x(1.0), np.array([0.0, 0.0, 1.0]))], about_trim=np.bool_(True))
