@@ -101,9 +101,9 @@ class Theorem1Bound:
         below is None unless "holds".
     detail : str or None
         What the prover said (why it is not "holds").
-    dv : float
+    dv : float or None
         The rate bound ``|ḋ| ≤ dv`` certified: the dv the flown exponent a is optimal for (eq. 28)
-        [rad/s² for d1, rad/s³ for d2].
+        [rad/s² for d1, rad/s³ for d2]; None where the flown gains meet no design (condition 9 fails).
     noise : float
         n̄ of the campaign's sensors, ``3σ + |bias|`` [rad for d1, rad/s for d2].
     x1_bound : float or None
@@ -124,7 +124,7 @@ class Theorem1Bound:
 
     verdict: str
     detail: str | None
-    dv: float
+    dv: float | None
     noise: float
     x1_bound: float | None
     measured_x1_bound: float | None

@@ -105,7 +105,9 @@ def _key(inp: dict[str, Any]) -> str:
 
 
 def _not_certified(inp: dict[str, Any], why: str) -> dict[str, Any]:
-    return {"verdict": "not applicable", "detail": why, "dv": inp["dv"], "noise": inp["noise"],
+    # an undefined dv (no design: NaN in the inputs) as None, as the file and the API give every undefined number
+    return {"verdict": "not applicable", "detail": why, "dv": inp["dv"] if math.isfinite(inp["dv"]) else None,
+            "noise": inp["noise"],
             "period": inp["period"], "substeps": inp["substeps"], "x1_bound": None, "x2_bound": None,
             "measured_x1_bound": None, "seconds": 0.0, "wall_seconds": 0.0}
 

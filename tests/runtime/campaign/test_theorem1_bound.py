@@ -214,6 +214,16 @@ def test_a_group_without_a_design_dv_says_condition_9_as_the_paper_states_it(tmp
     assert "β1²/2 < β2" not in g["detail"]
 
 
+def test_a_group_without_a_design_dv_gives_none_not_nan_through_the_api(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(bounds, "noisy_sampled_bound", Fake())
+    spec = cs.with_overrides(_spec(tmp_path), {"controller_params.neso1[1]": 500.0})
+    c = runtime.run_campaign(spec, workers=1, theorem1_bound=True)
+    b = c.theorem1_bound["neso"]["d1"]
+    assert b.verdict == "not applicable" and b.dv is None  # it was nan: an undefined number is None
+    assert c.summary["controllers"]["neso"]["theorem1_in_flight"]["d1"]["noisy_sampled_bound"]["dv"] is None
+
+
 def test_an_unknown_certificate_keeps_no_bound_even_if_the_prover_gives_an_extent(tmp_path: Path) -> None:
     res = tb.certificate(_spec(tmp_path), None, Fake("unknown"))
     g = res["controllers"]["neso"]["d1"]
