@@ -11,11 +11,14 @@ sensors). It costs seconds to minutes per group, so it is computed once on the c
 worker, and kept in the campaign folder as ``theorem1_bound.json`` (strict JSON, written whole or not
 at all after each group), each group's entry keyed by everything it depends on (:func:`inputs`: the
 observer parameters, dv, T, sub-steps, n̄, and the source of the prover): a resumed campaign reuses
-it, a changed spec, controller or prover computes the changed entries again.
+it, a changed spec, controller or prover computes the changed entries again, and so does a damaged or
+hand-edited entry (:func:`_consistent`): a cached bound is never judged against unless it is one the
+prover wrote for those inputs.
 
 The judgement (:func:`judge`, post hoc from the table's existing columns, no new column): a run of a
 group *meets the hypotheses* when it flew the certified observer (its ``design_dv_<d>`` is the
-certificate's: a dispersed observer gain flies another) and every channel's ``ddot_peak_<d>_<axis>``
+certificate's, and where the spec disperses the group's observer parameters, its (β1, β2, a, δ) are:
+:func:`flew_certified`) and every channel's ``ddot_peak_<d>_<axis>``
 is at most dv; it is *inside* when every channel's ``obs_error_peak_<d>_<axis>`` (the telemetry's
 measured |z1 − y| after the observers' convergence) is at most the certificate's measured bound
 X1 + n̄. A certificate whose verdict is not "holds" gives no bound: its counts and shares are null,
@@ -102,7 +105,9 @@ def _key(inp: dict[str, Any]) -> str:
 
 
 def _not_certified(inp: dict[str, Any], why: str) -> dict[str, Any]:
-    return {"verdict": "not applicable", "detail": why, "dv": inp["dv"], "noise": inp["noise"],
+    # an undefined dv (no design: NaN in the inputs) as None, as the file and the API give every undefined number
+    return {"verdict": "not applicable", "detail": why, "dv": inp["dv"] if math.isfinite(inp["dv"]) else None,
+            "noise": inp["noise"],
             "period": inp["period"], "substeps": inp["substeps"], "x1_bound": None, "x2_bound": None,
             "measured_x1_bound": None, "seconds": 0.0, "wall_seconds": 0.0}
 
@@ -112,7 +117,9 @@ def _certify(inp: dict[str, Any], certify: Certify) -> dict[str, Any]:
     hypotheses cannot hold for every run (no design dv: condition 9 fails; a sensor delay: the
     measurement error is then more than the noise and bias that n̄ bounds)."""
     if not math.isfinite(inp["dv"]):
-        return _not_certified(inp, "the flown (β1, β2, a) meet no design dv (condition 9, β1²/2 < β2, fails)")
+        b1, b2 = inp["beta1"], inp["beta2"]
+        return _not_certified(inp, f"the flown (β1, β2, a) meet no design dv: condition (9)'s β1²/2 > β2 fails "
+                                   f"(β1²/2 = {b1 * b1 / 2.0:g} <= β2 = {b2:g})")
     if inp["sensor_delay"] > 0:
         return _not_certified(inp, f"a run's sensor is delayed ({inp['sensor_delay']:g} period): the measured "
                                    "error is then more than the noise and bias n̄ bounds")
@@ -162,19 +169,51 @@ def _keys(want: dict[str, dict[str, dict[str, Any]]]) -> set[str]:
     return {_key(inp) for groups in want.values() for inp in groups.values()}
 
 
+#: The verdicts a certificate entry can carry (the prover's three, and :func:`_not_certified`'s).
+VERDICTS = ("holds", "fails", "unknown", "not applicable")
+
+
+def _non_finite(token: str) -> float:
+    raise ValueError(f"{token} is not strict JSON")
+
+
 def _read(path: Path) -> dict[str, dict[str, Any]]:
-    """The entries of a certificate file by key; none when it is missing, unreadable or of another layout."""
+    """The entries of a certificate file by key; none when it is missing, unreadable, not strict JSON (a
+    bare NaN or Infinity) or of another layout, and none of an entry that is not one :func:`_certify`
+    writes (:func:`_consistent`): a damaged or hand-edited entry is computed again, never judged against."""
     try:
-        doc = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        doc = json.loads(path.read_text(), parse_constant=_non_finite)
+    except (OSError, UnicodeDecodeError, ValueError):  # json.JSONDecodeError is a ValueError
         return {}
     if not isinstance(doc, dict) or doc.get("version") != VERSION or not isinstance(doc.get("entries"), list):
         return {}
     out = {}
     for e in doc["entries"]:
-        if isinstance(e, dict) and isinstance(e.get("inputs"), dict) and isinstance(e.get("certificate"), dict):
+        if isinstance(e, dict) and isinstance(e.get("inputs"), dict) and isinstance(e.get("certificate"), dict) \
+                and _consistent(e["inputs"], e["certificate"]):
             out[_key(e["inputs"])] = e["certificate"]
     return out
+
+
+def _number(v: object) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _consistent(inp: dict[str, Any], cert: dict[str, Any]) -> bool:
+    """Whether ``cert`` is a certificate of the inputs ``inp`` as :func:`_certify` writes one: a known
+    verdict; the dv, n̄, period and sub-steps of its inputs (the judgement takes the certificate's); where
+    it holds, finite positive X1, X2 and measured bound X1 + n̄ (rel. 1e-9), else no bound at all."""
+    if not isinstance(cert.get("verdict"), str) or cert["verdict"] not in VERDICTS:
+        return False
+    if any(k not in cert or cert[k] != inp.get(k) for k in ("dv", "noise", "period", "substeps")):
+        return False
+    bounds = [cert.get(k) for k in ("x1_bound", "x2_bound", "measured_x1_bound")]
+    if cert["verdict"] != "holds":
+        return all(b is None for b in bounds)
+    if not all(_number(b) for b in bounds) or not _number(inp.get("noise")):
+        return False
+    x1, x2, measured = (float(b) for b in bounds)  # type: ignore[arg-type]  # numbers: checked above
+    return x1 > 0.0 and x2 > 0.0 and math.isclose(measured, x1 + float(inp["noise"]), rel_tol=1e-9)
 
 
 def _write(path: Path, entries: dict[str, dict[str, Any]], want: dict[str, dict[str, dict[str, Any]]]) -> None:
@@ -190,12 +229,48 @@ def _write(path: Path, entries: dict[str, dict[str, Any]], want: dict[str, dict[
                                           "and computes only the bound's groups not yet written") from None
 
 
+def flew_certified(spec: CampaignSpec, column: Callable[[str], np.ndarray], group: str,
+                   cert: dict[str, Any]) -> np.ndarray | None:
+    """Per run, whether it flew the certificate's observer parameters (β1, β2, a, δ) of NESO group
+    ``group`` ("neso1", "neso2"): its sample of each dispersion of ``controller_params.<group>``
+    (``column``: a table column's values for the runs judged, by name) applied to the base as
+    :func:`runtime.campaign.runner.document_for` applies it. None where no dispersion but a fixed one
+    addresses them (every run flies the nominal's, the certificate's). The design dv of eq. (28) does
+    not tell: it is a function of β1, β2 and a, not of δ."""
+    from runtime.sim import document
+
+    mine = [(j, d) for j, d in enumerate(spec.dispersions) if d.path[:2] == ("controller_params", group)]
+    if all(d.dist == "fixed" for _, d in mine):
+        return None
+    base = runner.base_document(spec)
+    ops, factors = runner.flown_ops(spec, base), runner.column_factors(spec, base)
+    samples = {j: np.asarray(column(d.column), dtype=np.float64) / factors[j]
+               for j, d in mine if d.dist != "fixed"}
+    want = [cert["beta1"], cert["beta2"], cert["a"], cert["delta"]]
+    where = f"{spec.source}: dispersion"
+    n = len(next(iter(samples.values())))
+    out = np.zeros(n, dtype=bool)
+    for r in range(n):
+        doc = document.copy_document(base)
+        for j, d in mine:
+            v = float(d.args["value"]) if d.dist == "fixed" else float(samples[j][r])
+            if not math.isfinite(v):
+                break  # no value flown to compare: not the certified observer
+            document.apply(doc, d.key, v, ops[j], where, cs.SpecError)
+        else:
+            out[r] = [float(x) for x in document.current(doc, f"controller_params.{group}", where, cs.SpecError)] \
+                == want
+    return out
+
+
 def judge(cert: dict[str, Any], ddot: np.ndarray, obs: np.ndarray, design_dv: np.ndarray,
-          runs: np.ndarray, r0: np.ndarray) -> dict[str, Any]:
+          runs: np.ndarray, r0: np.ndarray, flew: np.ndarray | None = None) -> dict[str, Any]:
     """One controller's runs of one group judged against its certificate ``cert`` (an entry of
     :func:`certificate`): ``ddot``, ``obs`` and ``r0`` (runs, 3) the table's ``ddot_peak``,
     ``obs_error_peak`` and ``r0`` of the group's channels (NaN: null), ``design_dv`` (runs,) its
-    ``design_dv``, ``runs`` the run indices. A run is judged when its three observer error peaks are
+    ``design_dv``, ``runs`` the run indices, ``flew`` (runs,) whether each flew the certified observer
+    parameters (:func:`flew_certified`; None: every run did where its design dv is the certificate's). A
+    run is judged when its three observer error peaks are
     finite (a run shorter than the convergence time has none). Shares are over the runs judged;
     everything counted is null when ``cert``'s verdict is not "holds" (no bound to judge against)."""
     bound = cert.get("measured_x1_bound") if cert.get("verdict") == "holds" else None
@@ -210,18 +285,20 @@ def judge(cert: dict[str, Any], ddot: np.ndarray, obs: np.ndarray, design_dv: np
     k_r0 = int(np.all(within & r0_finite, axis=1)[judged].sum())
     head.update(runs_judged=n, runs_within_r0=k_r0, fraction_runs_within_r0=k_r0 / n if n else None)
     if bound is None:
-        nulls = ("runs_inside", "fraction_inside", "channels_inside", "runs_hypotheses_met",
-                 "fraction_hypotheses_met", "runs_inside_given_hypotheses", "fraction_inside_given_hypotheses",
-                 "outside_given_hypotheses")
+        nulls = ("runs_flew_certified_observer", "runs_inside", "fraction_inside", "channels_inside",
+                 "runs_hypotheses_met", "fraction_hypotheses_met", "runs_inside_given_hypotheses",
+                 "fraction_inside_given_hypotheses", "outside_given_hypotheses")
         return {**head, **dict.fromkeys(nulls),
                 "said": f"no share: the certificate's verdict is \"{cert.get('verdict')}\" ({cert.get('detail')})"}
     dv = float(cert["dv"])
     with np.errstate(invalid="ignore"):
         inside = np.all(obs <= bound, axis=1) & judged
-        met = np.all(ddot <= dv, axis=1) & (design_dv == dv) & judged  # NaN compares False: not met
+        certified = (design_dv == dv) & (np.ones(len(runs), dtype=bool) if flew is None else flew)
+        met = np.all(ddot <= dv, axis=1) & certified & judged  # NaN compares False: not met
     k_met = int(met.sum())
     outside = runs[met & ~inside]
-    return {**head, "runs_inside": int(inside.sum()), "fraction_inside": float(inside.sum()) / n if n else None,
+    return {**head, "runs_flew_certified_observer": int((certified & judged).sum()),
+            "runs_inside": int(inside.sum()), "fraction_inside": float(inside.sum()) / n if n else None,
             "channels_inside": float((obs[judged] <= bound).mean()) if n else None,
             "runs_hypotheses_met": k_met, "fraction_hypotheses_met": k_met / n if n else None,
             "runs_inside_given_hypotheses": int((inside & met).sum()),

@@ -145,6 +145,55 @@ def test_the_certificate_is_cached_in_the_folder_and_computed_again_only_for_wha
     assert len(fake.calls) == 8
 
 
+def _edit_first(out: Path, edit: Any) -> None:
+    """The cache file with its first entry's certificate edited by ``edit`` (in place), written back."""
+    doc = json.loads((out / tb.FILE).read_text())
+    edit(doc["entries"][0]["certificate"])
+    (out / tb.FILE).write_text(json.dumps(doc))
+
+
+@pytest.mark.parametrize("edit", [
+    lambda c: c.update(measured_x1_bound="abc"),  # not a number: the judgement's comparison raised
+    lambda c: c.update(measured_x1_bound=None),  # "holds" without a bound
+    lambda c: c.update(measured_x1_bound=-1.0),  # a bound no run can be inside
+    lambda c: c.update(measured_x1_bound=True),
+    lambda c: c.update(measured_x1_bound=c["measured_x1_bound"] * 2),  # not X1 + n̄ of its own inputs
+    lambda c: c.update(dv=c["dv"] * 2),  # the certificate's dv overrode the inputs' in the judgement
+    lambda c: c.update(noise=1.0),
+    lambda c: c.update(verdict=5),
+    lambda c: c.update(verdict="unknown"),  # an unknown with a bound still in it
+    lambda c: c.clear(),
+], ids=["string", "null", "negative", "bool", "not-x1-plus-n", "dv", "noise", "verdict-type", "unknown-bound",
+        "empty"])
+def test_a_hand_edited_cache_entry_is_computed_again_not_trusted(tmp_path: Path, edit: Any) -> None:
+    spec, out = _spec(tmp_path), tmp_path / "c"
+    out.mkdir()
+    fake = Fake()
+    first = tb.certificate(spec, out, fake)
+    _edit_first(out, edit)
+    again = tb.certificate(spec, out, fake)
+    assert len(fake.calls) == 3  # the edited entry alone computed again
+    for ctrl in ("neso", "backstepping"):
+        for d in ("d1", "d2"):
+            assert again["controllers"][ctrl][d]["measured_x1_bound"] == first["controllers"][ctrl][d][
+                "measured_x1_bound"]
+            assert again["controllers"][ctrl][d]["dv"] == first["controllers"][ctrl][d]["dv"]
+
+
+def test_a_cache_file_with_a_non_finite_token_is_computed_again(tmp_path: Path) -> None:
+    spec, out = _spec(tmp_path), tmp_path / "c"
+    out.mkdir()
+    fake = Fake()
+    tb.certificate(spec, out, fake)
+    text = (out / tb.FILE).read_text()
+    x1 = json.loads(text)["entries"][0]["certificate"]["measured_x1_bound"]
+    (out / tb.FILE).write_text(text.replace(json.dumps(x1), "NaN", 1))  # Python's json reads it, RFC 8259 does not
+    res = tb.certificate(spec, out, fake)
+    assert len(fake.calls) == 4  # the file is not strict JSON: nothing in it is trusted
+    assert all(isinstance(g["measured_x1_bound"], float) for c in res["controllers"].values() for g in c.values())
+    json.loads((out / tb.FILE).read_text(), parse_constant=lambda t: pytest.fail(f"{t} in the rewritten file"))
+
+
 def test_the_certificate_is_not_computed_where_its_hypotheses_cannot_hold(tmp_path: Path) -> None:
     fake = Fake()
     spec = cs.with_overrides(_spec(tmp_path), {"sensor.delay": 1})
@@ -152,6 +201,27 @@ def test_the_certificate_is_not_computed_where_its_hypotheses_cannot_hold(tmp_pa
     assert not fake.calls
     g = res["controllers"]["neso"]["d2"]
     assert g["verdict"] == "not applicable" and "delayed" in g["detail"] and g["measured_x1_bound"] is None
+
+
+def test_a_group_without_a_design_dv_says_condition_9_as_the_paper_states_it(tmp_path: Path) -> None:
+    fake = Fake()
+    spec = cs.with_overrides(_spec(tmp_path), {"controller_params.neso1[1]": 500.0})
+    g = tb.certificate(spec, None, fake)["controllers"]["neso"]["d1"]
+    assert [c[0] for c in fake.calls] == [100.0]  # group 1 not certified
+    assert g["verdict"] == "not applicable" and g["measured_x1_bound"] is None
+    # (9) is β1²/2 > β2 > dv; here β1²/2 = 450 <= β2 = 500 (the message said "β1²/2 < β2, fails")
+    assert "β1²/2 > β2" in g["detail"] and "450" in g["detail"] and "500" in g["detail"], g["detail"]
+    assert "β1²/2 < β2" not in g["detail"]
+
+
+def test_a_group_without_a_design_dv_gives_none_not_nan_through_the_api(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(bounds, "noisy_sampled_bound", Fake())
+    spec = cs.with_overrides(_spec(tmp_path), {"controller_params.neso1[1]": 500.0})
+    c = runtime.run_campaign(spec, workers=1, theorem1_bound=True)
+    b = c.theorem1_bound["neso"]["d1"]
+    assert b.verdict == "not applicable" and b.dv is None  # it was nan: an undefined number is None
+    assert c.summary["controllers"]["neso"]["theorem1_in_flight"]["d1"]["noisy_sampled_bound"]["dv"] is None
 
 
 def test_an_unknown_certificate_keeps_no_bound_even_if_the_prover_gives_an_extent(tmp_path: Path) -> None:
@@ -211,6 +281,32 @@ def _recount(table: Any, ctrl: str, d: str, bound: float, dv: float) -> tuple[in
     obs = np.stack([t[f"obs_error_peak_{d}_{ax}"].to_numpy(dtype=float) for ax in "xyz"], axis=1)
     ddot = np.stack([t[f"ddot_peak_{d}_{ax}"].to_numpy(dtype=float) for ax in "xyz"], axis=1)
     return int((obs <= bound).all(axis=1).sum()), int((ddot <= dv).all(axis=1).sum())
+
+
+@pytest.mark.parametrize("op, lo, hi", [("set", 1e-3, 1e-2), ("scale", 2.0, 5.0)])
+def test_a_run_that_flew_another_linear_zone_width_does_not_meet_the_hypotheses(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, op: str, lo: float, hi: float) -> None:
+    # δ leaves the design dv of eq. (28) unchanged: design_dv alone let such runs count as flying the
+    # certified observer (all 4 runs "met the hypotheses" of the certificate proved at δ = 1.5e-4)
+    _spec(tmp_path, SPEC + f"""
+[[dispersion]]
+key = "controller_params.neso1[3]"
+op = "{op}"
+dist = "uniform"
+lo = {lo}
+hi = {hi}
+""")
+    fake = Fake(x1={30.0: 1.0, 100.0: 1.0})
+    monkeypatch.setattr(bounds, "noisy_sampled_bound", fake)
+    c = runtime.run_campaign(tmp_path / "bound.toml", workers=1, theorem1_bound=True)
+    table = c.table[c.table.controller == "neso"]
+    assert table["design_dv_d1"].nunique() == 1  # the same design dv as the certificate's
+    d1, d2 = c.theorem1_bound["neso"]["d1"], c.theorem1_bound["neso"]["d2"]
+    assert d1.runs_judged == 4 and d1.fraction_hypotheses_met == 0.0 and d1.fraction_inside_given_hypotheses is None
+    assert d1.fraction_inside == 1.0  # inside the bound is what was measured, whatever flew
+    assert d2.runs_judged == 4 and d2.fraction_hypotheses_met == 1.0  # group 2 flew its certified observer
+    raw = c.summary["controllers"]["neso"]["theorem1_in_flight"]["d1"]["noisy_sampled_bound"]
+    assert raw["runs_hypotheses_met"] == 0 and raw["runs_flew_certified_observer"] == 0
 
 
 def test_the_cli_campaign_with_the_bound_counts_the_runs_as_the_table_says(
