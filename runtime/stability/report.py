@@ -227,6 +227,12 @@ def paper_specs(r0: float | None = None) -> list[GroupSpec]:
             for p, n in zip(PAPER_GROUPS, GROUP_SUBSTEPS)]
 
 
+#: The largest measurement error bound ``verify`` takes [rad, rad/s]: one radian of attitude error, or one
+#: radian per second of rate error, is far beyond any sensor the observers are tuned for, and the float
+#: search for a level grows its set by 1 % steps (minutes and an "unknown" beyond it).
+MAX_NOISE = 1.0
+
+
 def group_specs(paper: bool, beta1: float | None = None, beta2: float | None = None, dv: float | None = None,
                 a: float | None = None, delta: float | None = None, r0: float | None = None,
                 names: Mapping[str, str] = validation.FLAGS, substeps: int | None = None,
@@ -261,10 +267,9 @@ def group_specs(paper: bool, beta1: float | None = None, beta2: float | None = N
     nb = None
     if noise is not None:
         nb = validation.finite(n["noise"], noise)
-        if nb < 0.0:
-            raise InputError(f"{n['noise']} must be >= 0 (a bound of the measurement error), got {nb}")
-        if nb > 0.0:  # bounded as the gains are: the certificates' arithmetic stays finite
-            validation.neso_value(n["noise"], nb)
+        if not 0.0 <= nb <= MAX_NOISE:
+            raise InputError(f"{n['noise']} must satisfy 0 <= {n['noise']} <= {MAX_NOISE:g} (a bound of the "
+                             f"measurement error [rad for the attitude, rad/s for the rates]), got {nb}")
     return [GroupSpec("custom", beta1, beta2, dv, a, delta, r0, sub, nb)]
 
 

@@ -124,8 +124,10 @@ def test_verify_options_are_checked() -> None:
 
     with pytest.raises(InputError, match="--paper takes no --substeps/--noise"):
         vf.group_specs(True, noise=1e-3)
-    with pytest.raises(InputError, match="--noise must be >= 0"):
+    with pytest.raises(InputError, match="--noise must satisfy 0 <= --noise <= 1 .*got -1.0"):
         vf.group_specs(False, 30.0, 50.0, a=0.75, delta=1.5e-4, noise=-1.0)
+    with pytest.raises(InputError, match="--noise must satisfy 0 <= --noise <= 1 .*got 1000000.0"):
+        vf.group_specs(False, 30.0, 50.0, a=0.75, delta=1.5e-4, noise=1e6)  # minutes of a search, then unknown
     with pytest.raises(InputError, match="--substeps"):
         vf.group_specs(False, 30.0, 50.0, a=0.75, delta=1.5e-4, substeps=0)
     (g,) = vf.group_specs(False, 30.0, 50.0, a=0.75, delta=1.5e-4, substeps=2, noise=1e-4)
