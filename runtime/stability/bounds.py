@@ -158,6 +158,19 @@ def noisy_sampled_bound(beta1: float, beta2: float, a: float, delta: float, dv: 
     return d
 
 
+def noise_sweep(beta1: float, beta2: float, a: float, delta: float, dv: float, substeps: int, noises: list[float],
+                period: float = PERIOD) -> list[dict[str, Any]]:
+    """The bounds as a function of the measurement error bound n̄ (input-to-state style): per n̄ of
+    ``noises``, the continuous and the sampled certificates (JSON-ready, in the channel's unit)."""
+    out = []
+    for noise in noises:
+        ch = inv.Channel(beta1, beta2, a, delta, dv, noise)
+        cert, eps, c = continuous(ch)
+        sc = sampled(ch, eps, c, period, substeps)
+        out.append({"noise": noise, "continuous": _entry(cert, 1.0), "sampled": _entry(sc, 1.0)})
+    return out
+
+
 def group_bounds(beta1: float, beta2: float, a: float, delta: float, dv: float, r0: float, substeps: int,
                  period: float = PERIOD, noise: float | None = None, resonant_x1: float | None = None,
                  find_largest: bool = True) -> dict[str, Any]:

@@ -22,6 +22,36 @@ def _cell(e: dict[str, Any] | None, adversary: str) -> str:
     return f"holds: {e['x1_bound']:.4g} ({e['x1_over_r0']:.3g} r0){peak}{wider}"
 
 
+#: The measurement error bounds of the sweep, as multiples of the ``realism`` sensors' n̄ (0: perfect).
+SWEEP = (0.0, 0.25, 0.5, 1.0, 2.0)
+
+
+def sweep_lines(specs: list[Any], groups: list[dict[str, Any]]) -> list[str]:
+    """The bounds as a function of n̄ per group (:func:`runtime.stability.bounds.noise_sweep`)."""
+    from runtime.stability import bounds
+
+    lines = ["The bounds as a function of the measurement error bound n̄ (input-to-state style), at multiples of "
+             "`realism`'s n̄: |x̃1| ≤ X1 of the continuous and of the sampled set (shipped T and h), each over r0 "
+             "and over n̄; a sampled set proved only as a wider one names its level.", "",
+             "| group | n̄ / realism's | n̄ | continuous X1 | X1 / r0 | X1 / n̄ | sampled X1 | X1 / r0 | X1 / n̄ |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for s, g in zip(specs, groups):
+        for m, row in zip(SWEEP, bounds.noise_sweep(g["beta1"], g["beta2"], g["a"], g["delta"], g["dv"], s.substeps,
+                                                    [m * s.noise for m in SWEEP])):
+            cells = []
+            for key in ("continuous", "sampled"):
+                e = row[key]
+                if e["verdict"] != "holds":
+                    cells += [e["verdict"], "-", "-"]
+                    continue
+                lf = e["extra"].get("level_factor", 1.0)
+                wider = f" ({lf:g}x)" if lf > 2.0 else ""
+                cells += [f"{e['x1_bound']:.4g}{wider}", f"{e['x1_bound'] / g['r0']:.3g}",
+                          "-" if row["noise"] == 0.0 else f"{e['x1_bound'] / row['noise']:.3g}"]
+            lines.append(f"| {g['name']} | {m:g} | {row['noise']:.4g} | " + " | ".join(cells) + " |")
+    return [*lines, ""]
+
+
 def section(quick: bool = False) -> list[str]:
     """The section's lines; ``quick``: group 1 only, without the largest period's bisection (a check of
     the section, not the page)."""
@@ -73,6 +103,8 @@ def section(quick: bool = False) -> list[str]:
                   f"{'-' if t['x1_bound'] is None else format(t['x1_bound'], '.4g')} | "
                   f"{'-' if t['x2_bound'] is None else format(t['x2_bound'], '.4g')} |" for t in lp["tried"]]
         lines.append("")
+    if not quick:
+        lines += sweep_lines(specs, groups)
     errors = [e for g in groups for e in g["errors"]]
     lines += [f"Engine disagreements: {len(errors)}" + (": " + "; ".join(errors) if errors else "") + ". "
               f"Wall time: {wall:.0f} s.", ""]
