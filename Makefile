@@ -18,7 +18,7 @@ CC := gcc
 endif
 OUT    ?= results
 
-.PHONY: cppcheck evidence misra-generated setup docs inventories results generate build test test-slow embedded-gates run compare realisation campaign clearance verify pil scale sil golden fuzz check-embedded check-generated bench lint clean clean-results notebooks fmu
+.PHONY: cppcheck evidence misra-generated setup docs inventories results generate build test test-slow test-page embedded-gates run compare realisation campaign clearance verify pil scale sil golden fuzz check-embedded check-generated bench lint clean clean-results notebooks fmu
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -55,7 +55,12 @@ test: build $(STAMP_TEST) $(STAMP_DOCS)
 # the results page in its quick form (without processor in the loop and the benchmarks). On every
 # core, a file's tests on one worker (the wheel's environment is built once).
 test-slow: build $(STAMP_TEST)
-	$(PY) -m pytest -m slow -n auto --dist loadfile --durations=15
+	$(PY) -m pytest -m "slow and not page" -n auto --dist loadfile --durations=15
+
+# The results page in its quick form, in three parts at once (tests/runtime/tools/test_results_page_*.py):
+# every section from real runs, minutes on 2 cores; before a change to a section lands.
+test-page: build $(STAMP_TEST)
+	$(PY) -m pytest -m page -n auto --dist loadfile --durations=5
 
 # The main job: the paper's nominal closed-loop scenario (Section 4), figures and metrics.
 run: build

@@ -6,6 +6,7 @@ and both with the ``realism`` campaign's measurement error, each beside its adve
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from typing import Any
 
@@ -53,14 +54,14 @@ def sweep_lines(specs: list[Any], groups: list[dict[str, Any]]) -> list[str]:
 
 
 def section(quick: bool = False) -> list[str]:
-    """The section's lines; ``quick``: group 1 only, without the largest period's bisection (a check of
-    the section, not the page)."""
+    """The section's lines; ``quick``: group 1 only, without the measurement error and the largest
+    period's bisection (a check of the section, not the page)."""
     from runtime.campaign.spec import with_sensor_errors
     from runtime.stability import report as vr
 
     specs = with_sensor_errors(vr.paper_specs())
-    if quick:
-        specs = specs[:1]
+    if quick:  # group 1 without the measurement error: the noisy proofs have their own tests
+        specs = [dataclasses.replace(specs[0], noise=None)]
     t0 = time.perf_counter()
     groups = [vr.check_group(s, simulate=True, invariant=True, largest=not quick) for s in specs]
     wall = time.perf_counter() - t0
@@ -80,17 +81,18 @@ def section(quick: bool = False) -> list[str]:
         largest = (f"{lp['largest_period']:.4g} s ({lp['largest_h']:.4g} s); {lp['first_unproved']:.4g} s "
                    f"{lp['first_unproved_verdict']}" if lp and lp["largest_period"] is not None else
                    ("not proved" if lp else "not searched (quick)"))
-        mb = inv["noisy_sampled"].get("measured_x1_bound")
+        mb = inv.get("noisy_sampled", {}).get("measured_x1_bound")
+        noise = "not given (quick)" if "noise" not in inv else f"{inv['noise']:.4g}"
         lines.append(f"| {g['name']} | {g['r0']:.4g} | {_cell(inv['continuous'], 'resonant_x1_over_bound')} | "
                      f"{_cell(inv['sampled'], 'resonant_x1_over_bound')} (T = {inv['period']:g} s, h = "
-                     f"{inv['h']:g} s) | {largest} | {inv['noise']:.4g} | "
-                     f"{_cell(inv['noisy_continuous'], '')} | "
-                     f"{_cell(inv['noisy_sampled'], 'adversary_x1_over_bound')} | "
+                     f"{inv['h']:g} s) | {largest} | {noise} | "
+                     f"{_cell(inv.get('noisy_continuous'), '')} | "
+                     f"{_cell(inv.get('noisy_sampled'), 'adversary_x1_over_bound')} | "
                      f"{'-' if mb is None else f'{mb:.4g}'} |")
     lines += ["", "Where a verdict is not \"holds\": "
               + ("; ".join(f"{g['name']} {k}: {g['invariant'][k]['verdict']} ({g['invariant'][k]['detail']})"
                            for g in groups for k in ("continuous", "sampled", "noisy_continuous", "noisy_sampled")
-                           if g["invariant"][k]["verdict"] != "holds") or "none") + ".", ""]
+                           if k in g["invariant"] and g["invariant"][k]["verdict"] != "holds") or "none") + ".", ""]
     for g in groups:
         lp = g["invariant"].get("largest_period")
         if not lp:

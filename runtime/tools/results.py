@@ -656,7 +656,7 @@ def sensitivity_section(quick: bool = False) -> list[str]:
     import runtime
     from runtime.clearance import sensitivity as sn
 
-    n = 64 if quick else 512
+    n = 16 if quick else 512
     ish = sn.ishigami(4096)["indices"]
     lines = ["## Which uncertainty matters: Sobol indices (`python -m runtime sensitivity`)", "",
              "The estimator on the Ishigami function (N = 4096, 20,480 evaluations): "
@@ -719,9 +719,10 @@ def bench_section() -> list[str]:
     return ["## Benchmarks (`make bench`)", "", *aims_table(bench.JUDGED), *text]
 
 
-def jsbsim_section() -> list[str]:
+def jsbsim_section(quick: bool = False) -> list[str]:
     """The model's plant against JSBSim (``jsbsim-agreement``): every case's table, and JSBSim's
-    convergence with its step in the case of the largest difference inside the aim."""
+    convergence with its step in the case of the largest difference inside the aim (``quick``: its two
+    coarsest steps, and 10 campaign runs in JSBSim's loop)."""
     head = ["## The plant against JSBSim (`python -m runtime jsbsim-agreement`)", ""]
     try:
         from runtime.jsbsim import agreement as ag
@@ -737,7 +738,7 @@ def jsbsim_section() -> list[str]:
     replay = next(r for r in res["cases"] if r["case"] == "replay-nominal")["first_10_s"]
     case = next(c for c in ag.cases() if c.name == "step-aileron")
     ours = ag._model_run("b1", case)
-    steps = [1200, 2400, 4800, 9600, 19200]
+    steps = [1200, 2400] if quick else [1200, 2400, 4800, 9600, 19200]
     conv = [ag.differences(ours, ag._jsbsim_run("b1", case, 1.0 / hz)[0])[att] for hz in steps]
     return [*head, ag.markdown(res),
             "JSBSim's step and the largest attitude difference of `step-aileron` over 10 s: "
@@ -751,7 +752,7 @@ def jsbsim_section() -> list[str]:
             "JSBSim's change at half its step is of the size of the difference itself, and the density matched "
             "leaves most of it, so JSBSim's integration at the 1,500 jumps of the replayed deflections is the term "
             f"that carries it; the model itself moves by {replay['model_quarter_substeps'][att]:.2g}° over 10 s "
-            "when its integration changes.", "", *jsbsim_closed_loop_lines()]
+            "when its integration changes.", "", *jsbsim_closed_loop_lines(10 if quick else 200)]
 
 
 def jsbsim_closed_loop_lines(runs: int = 200) -> list[str]:
@@ -802,7 +803,7 @@ def sections(quick: bool = False) -> dict[str, Callable[[], list[str]]]:
             "sensitivity": lambda: sensitivity_section(quick), "clearance-region": lambda: region_section(quick),
             "theorem1-invariant": lambda: invariant_section(quick),
             "theorem1-bound": lambda: theorem1_bound_section(quick),
-            "jsbsim": jsbsim_section, "pil": pil_section,
+            "jsbsim": lambda: jsbsim_section(quick), "pil": pil_section,
             "bench": bench_section}
 
 

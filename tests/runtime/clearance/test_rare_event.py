@@ -30,6 +30,7 @@ def test_subset_simulation_finds_a_closed_form_probability() -> None:
     assert rv.monte_carlo_runs(exact, 0.1) == pytest.approx((1 - exact) / (exact * 0.01))
 
 
+@pytest.mark.slow  # about 17 s: `make test-slow`
 def test_the_command_estimates_a_spec_and_exports_flyable_failures(tmp_path: Path,
                                                                    capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "r"

@@ -112,6 +112,7 @@ def test_every_json_output_is_strict_json(tmp_path: Path, capsys: pytest.Capture
     strict_load((ROOT / "generated" / "MANIFEST.json").read_text())
 
 
+@pytest.mark.slow  # about 14 s: `make test-slow`
 def test_compare_writes_its_metrics_as_strict_json_beside_the_report(tmp_path: Path) -> None:
     from runtime.paper.compare import METRICS_FILE, compare
 

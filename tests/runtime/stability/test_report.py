@@ -140,6 +140,7 @@ def test_cross_check_reports_disagreement() -> None:
     assert "sampler's largest" in (_cross_check(failing, -0.1, {"x1": 3e-4, "x2": 1e-2, "d_dot": 0.0}, prm) or "")
 
 
+@pytest.mark.slow  # about 15 s: `make test-slow`
 def test_cli_verify_custom_exit_codes(capsys: pytest.CaptureFixture[str]) -> None:
     base = ["verify", "--beta1", "30", "--beta2", "50", "--a", "0.75", "--delta", "1.5e-4", "--no-simulate", "--json"]
     assert main(base) == 0

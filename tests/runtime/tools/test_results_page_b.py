@@ -9,7 +9,8 @@ import pytest
 from tests.runtime.tools.quick_page import PARTS, check_part
 
 
-@pytest.mark.slow  # `make test-slow`, as the tests page says
+@pytest.mark.slow
+@pytest.mark.page  # `make test-page`: minutes of real runs, not in `make test-slow` (CI)
 def test_the_quick_page_has_its_sections_from_real_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     assert PARTS["b"]
     check_part("b", tmp_path, monkeypatch)
