@@ -307,7 +307,9 @@ def _e2_hull(b: tuple[np.ndarray, ...], ch: Channel) -> float:
 
 def _centered_parts(f: ca.Function, lo: list[np.ndarray], hi: list[np.ndarray], fixed: list[list[float]]
                     ) -> tuple[IA, list[np.ndarray]]:
-    """:func:`_centered`'s enclosure and, per input, its share of the enclosure's excess: the width of the
+    """An enclosure of output 0 of ``f`` (output 1: its gradient in the first len(lo) inputs) over the
+    boxes [lo, hi], the mean-value form f(m) + ∇f(box)·(box − m) intersected with the natural one, and,
+    per input, its share of the enclosure's excess: the width of the
     gradient's enclosure times the input's width (the dimension whose split tightens the form most)."""
     box = [[IA.of(a, b)] for a, b in zip(lo, hi)]
     rest = [[IA.of(t) for t in vals] for vals in fixed]
@@ -322,12 +324,6 @@ def _centered_parts(f: ca.Function, lo: list[np.ndarray], hi: list[np.ndarray], 
         out = out + g * dx
         shares.append(np.broadcast_to((g.hi - g.lo) * (b - a), np.shape(a)))
     return out.intersect(nat[0][0]), shares
-
-
-def _centered(f: ca.Function, lo: list[np.ndarray], hi: list[np.ndarray], fixed: list[list[float]]) -> IA:
-    """An enclosure of output 0 of ``f`` (output 1: its gradient in the first len(lo) inputs) over the
-    boxes [lo, hi]: the mean-value form f(m) + ∇f(box)·(box − m), intersected with the natural one."""
-    return _centered_parts(f, lo, hi, fixed)[0]
 
 
 def _split_choice(shares: list[np.ndarray], inputs: list[int], rel: list[np.ndarray]) -> np.ndarray:
