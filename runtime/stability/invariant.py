@@ -354,11 +354,16 @@ def _split_items(b: tuple[np.ndarray, ...], mask: np.ndarray, choice: np.ndarray
     """The items b[mask] halved as ``choice`` says (:func:`_split_choice`): the state box (ends 0..3) into
     four, or input k (ends 4 + 2k, 5 + 2k) into two. The children cover their parent."""
     sel = tuple(x[mask] for x in b)
+    n_inputs = (len(b) - 4) // 2
+    # An item whose choice names no part would be dropped unproved: the proof would be unsound, so refuse loudly.
+    if choice.shape != sel[0].shape or np.any((choice < -1) | (choice >= n_inputs)):
+        raise ValueError(f"choice: each entry must be -1 (the state box) or an input index in [0, {n_inputs}) "
+                         f"for each of the {sel[0].size} items; got {choice!r}")
     parts: list[tuple[np.ndarray, ...]] = []
     st = choice < 0
     if np.any(st):
         parts.append(_split(sel[:4], st) + tuple(np.tile(x[st], 4) for x in sel[4:]))
-    for k in range((len(b) - 4) // 2):
+    for k in range(n_inputs):
         sk = choice == k
         if not np.any(sk):
             continue

@@ -182,6 +182,14 @@ def test_split_items_cover_their_parent() -> None:
     assert kids[0].size == 4 * n_state + 2 * (choice.size - n_state)
 
 
+@pytest.mark.parametrize("bad", [3, -2])
+def test_split_items_refuse_a_choice_that_names_no_part(bad: int) -> None:
+    # a dropped item would leave part of the set unproved: the split refuses instead
+    items = tuple(np.array([0.0, 1.0]) if i % 2 else np.array([-1.0, 0.0]) for i in range(10))
+    with pytest.raises(ValueError, match="choice"):
+        inv._split_items(items, np.array([True, True]), np.array([0, bad]))
+
+
 #: Group 1 at the realism sensors' measurement error (3σ + bias of the attitude, rad), a shape and
 #: continuous level the search found for it.
 N1 = 0.0013962634015954637
