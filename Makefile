@@ -49,7 +49,7 @@ build: $(STAMP)
 # worksteal: a worker that runs out of tests takes some of the other's (the long ones come last);
 # the docs extra too: a test builds the Python API page and checks its links to the other projects' docs
 test: build $(STAMP_TEST) $(STAMP_DOCS)
-	$(PY) -m pytest -n auto --dist worksteal -m "not slow"
+	$(PY) -m pytest -n auto --dist worksteal -m "not slow" --durations=30
 
 # What is slower than the suite should be: the wheel, installed alone, and every example against it;
 # the results page in its quick form (without processor in the loop and the benchmarks). On every

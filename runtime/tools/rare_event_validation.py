@@ -220,8 +220,7 @@ def noise_table(rows: list[dict[str, Any]]) -> list[str]:
                 lines.append(f"| {r['label']} | {mc} | {NOISE_SHOWN[key]} | refused: the level's quantile is tied | "
                              "- | - | - | - | - | - | - | refused (not estimated) |")
                 continue
-            verdict = "null" if e["within"] is None else ("yes" if e["within"] else "**no**")
-            span = "null" if e["range"] is None else f"{e['range'][0]:.3g} to {e['range'][1]:.3g}"
+            verdict, span = _verdict_and_span(e)
             levels = ", ".join(_f(t) for t in e["thresholds"])
             lines.append(f"| {r['label']} | {mc} | {NOISE_SHOWN[key]} | {_f(e['mean'])} | {span} | "
                          f"{_f(e['cov'], '.2f')} | {e['reached']} of {e['seeds']} | {e['cliff']} of {e['seeds']} | "
@@ -233,6 +232,13 @@ def _mc_cell(r: dict[str, Any]) -> str:
     """The Monte Carlo cell of a row: failures of runs, the estimate and its interval."""
     return (f"{r['mc_failures']} of {r['mc_runs']}: {r['mc_estimate']:.3g} [{r['mc_interval'][0]:.3g}, "
             f"{r['mc_interval'][1]:.3g}]")
+
+
+def _verdict_and_span(e: dict[str, Any]) -> tuple[str, str]:
+    """An estimate's cells: whether its mean lies within the Monte Carlo interval, and its seeds' range."""
+    verdict = "null" if e["within"] is None else ("yes" if e["within"] else "**no**")
+    span = "null" if e["range"] is None else f"{e['range'][0]:.3g} to {e['range'][1]:.3g}"
+    return verdict, span
 
 
 def _f(v: float | None, fmt: str = ".3g") -> str:
@@ -251,8 +257,7 @@ def table(rows: list[dict[str, Any]]) -> list[str]:
             lines.append(f"| {r['label']} | {r['shape']} | {mc} | refused: the level's quantile is tied | - | - | - "
                          "| - | - | - | refused (not estimated) |")
             continue
-        verdict = "null" if r["within"] is None else ("yes" if r["within"] else "**no**")
-        span = "null" if r["range"] is None else f"{r['range'][0]:.3g} to {r['range'][1]:.3g}"
+        verdict, span = _verdict_and_span(r)
         lines.append(f"| {r['label']} | {r['shape']} | {mc} | {_f(r['mean'])} | {span} | {_f(r['cov'], '.2f')} | "
                      f"{r['reached']} of {r['seeds']} | {r['cliff']} of {r['seeds']} | "
                      f"{_f(r['runs_per_estimate'], '.0f')} | {_f(r['mc_runs_for_the_same_cov'], '.0f')} | {verdict} |")
