@@ -55,16 +55,18 @@ CFLAGS = (
     "-Wno-unused-parameter",
     "-fvisibility=hidden", "-DGCC_HASCLASSVISIBILITY",
 )
-#: The library's flags minus the shared-object ones: the same arithmetic as libhgv.so.
-PROGRAM_FLAGS = tuple(f for f in CFLAGS if f not in ("-fPIC", "-fvisibility=hidden", "-DGCC_HASCLASSVISIBILITY"))
+#: A harness program's flags: the library's, so that it links the very object libhgv.so is made of
+#: (:func:`generated_object`; position-independent code and hidden symbols are harmless in a program).
+PROGRAM_FLAGS = CFLAGS
 #: ISO C, pedantic, every warning an error: the embedded gate of the wrapper and the generated code.
 PEDANTIC_FLAGS = ("-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror")
 #: What the wrapper alone must also pass.
 WRAPPER_STRICT_FLAGS = (*PEDANTIC_FLAGS, "-Wconversion", "-Wshadow")
-#: AddressSanitizer and UndefinedBehaviorSanitizer, any report fatal; at -O1 (appended after a
-#: build's -O2, so it wins), the level the sanitizers' documentation suggests: instrumenting the
-#: generated file's whole-run functions at -O2 takes half as long again (107 s against 69 s).
-SANITIZER_FLAGS = ("-O1", "-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g")
+#: AddressSanitizer and UndefinedBehaviorSanitizer, any report fatal; at -O0 (appended after a
+#: build's -O2, so it wins). Unoptimised code keeps every access the source makes, so the checks
+#: see at least what they see at -O1, and the generated file compiles in a quarter of the time
+#: (11 s against 42 s with gcc 12); the sanitized runs are short, their slowdown is not felt.
+SANITIZER_FLAGS = ("-O0", "-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g")
 #: Single precision: casadi_real is float and so is every literal.
 FLOAT_FLAGS = ("-Dcasadi_real=float", "-fsingle-precision-constant")
 #: The clean single-precision compile (no silent promotion to double).
@@ -188,15 +190,18 @@ def build_library(src_dir: Path = GENERATED, out: Path = LIBRARY, cc: str | None
                   include: Sequence[Path] = (), flags: Sequence[str] = CFLAGS) -> Path:
     """Compile ``src_dir/hgv.c`` (and ``extra_sources``) to ``out`` atomically and write its build
     record: ``flags`` (:data:`CFLAGS`; another revision's to rebuild its library as it shipped),
-    then ``extra_flags``."""
+    then ``extra_flags``. The checkout's ``generated/hgv.c`` is linked from its cached object
+    (:func:`generated_object`), the one the harness programs and the FMUs link: the 1 MB file is
+    compiled once for all of them."""
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp_name = tempfile.mkstemp(prefix=out.name + ".", suffix=".tmp", dir=out.parent)
     os.close(fd)
     tmp = Path(tmp_name)
     incs = [f"-I{d}" for d in (src_dir, *include)] if extra_sources else []
-    args = [*flags, *extra_flags, "-shared", *incs, str(src_dir / "hgv.c"), *map(str, extra_sources), "-o", str(tmp),
-            "-lm"]
     try:
+        compiling = [f for f in (*flags, *extra_flags) if not f.startswith("-Wl,")]  # the linker's are for the link
+        source = str(generated_object(compiling, (), cc, src_dir)) if src_dir == GENERATED else str(src_dir / "hgv.c")
+        args = [*flags, *extra_flags, "-shared", *incs, source, *map(str, extra_sources), "-o", str(tmp), "-lm"]
         compile_c(args, f"compiling {src_dir / 'hgv.c'}", cc)
         library_sha256 = file_digest(tmp)
         # A new inode, never an overwrite of a mapped file: a process that has the old library
@@ -353,7 +358,7 @@ def build_program(out: Path, sources: Sequence[Path], include: Sequence[Path], f
     with tempfile.TemporaryDirectory(dir=out.parent) as tmp:
         objs = [compile_object(src, Path(tmp) / f"{i}_{src.stem}.o", include, compiling, cc, src_dir)
                 for i, src in enumerate(sources)]
-        gen = generated_object(compiling, include, cc, src_dir)
+        gen = generated_object(compiling, (), cc, src_dir)  # hgv.c includes none of ``include``'s headers
         compile_c([*flags, *incs, str(gen), *map(str, objs), "-o", str(out), "-lm"], f"linking {out.name}", cc)
     return out
 

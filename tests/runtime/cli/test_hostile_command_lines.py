@@ -147,24 +147,27 @@ def test_a_folder_given_for_a_file_is_named_a_folder(tmp_path: Path, capsys: pyt
 
 
 def test_a_vehicle_file_of_the_same_name_but_other_content_is_said_to_differ(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from model.vehicle import VEHICLE_DIR
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from model.vehicle import VEHICLE_DIR, load_vehicle
+    from runtime.backend import binding, selection
+    from runtime.errors import InputError
 
     text = (VEHICLE_DIR / "b1.toml").read_text()
     assert "mass_kg = 907.185" in text
     other = tmp_path / "b1_heavier.toml"
     other.write_text(text.replace("mass_kg = 907.185", "mass_kg = 907.0"))
-    # the command flies that file's own C (generated for its content); the committed library, generated
-    # for the shipped B1, is said to differ from it by content, not by name
+    veh = load_vehicle(other)
+    # the command asks for that file's own C (generated for its content), not the committed library,
+    # generated for the shipped B1 (the build itself is test_vehicle_library's: not paid again here)
+    asked: list[str] = []
+    monkeypatch.setattr(selection, "_load_own", lambda v, model, rebuild: asked.append(v.digest) or committed)
+    committed = binding.load(auto_build=True)
+    assert selection.library_for(veh) is committed and asked == [veh.digest]
     assert main(["plant", "--out", str(tmp_path / "o"), "--vehicle", str(other), "--backend", "c",
-                 "--duration", "0.1"]) == 0
-    from model.vehicle import load_vehicle
-    from runtime.backend import binding
-    from runtime.backend.selection import require_generated_for
-    from runtime.errors import InputError
-
+                 "--duration", "0.1"]) == 0 and asked == [veh.digest, veh.digest]
+    # and the committed library is said to differ from it by content, not by name
     with pytest.raises(InputError, match="named B1 whose content differs") as got:
-        require_generated_for(binding.load(auto_build=True), load_vehicle(other), "plant")
+        selection.require_generated_for(committed, veh, "plant")
     assert "not B1" not in str(got.value)
 
 

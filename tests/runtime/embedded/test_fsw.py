@@ -135,10 +135,10 @@ def test_sil_equals_the_python_closed_loop_bit_for_bit(lib: Library, tmp_path: P
     assert not rows[:, 16].any()
 
 
-@pytest.mark.slow  # the generated C compiled again with -pedantic (about 30 s); make test-slow
 def test_objects_reference_no_allocation_or_stdio(tmp_path: Path) -> None:
-    for src in (GENERATED / "hgv.c", WRAPPER):
-        obj = cb.compile_object(src, tmp_path / (src.stem + ".o"), [HARNESS], (*cb.PROGRAM_FLAGS, "-pedantic"))
+    # the generated file's object is the one every harness program and the library link (cached)
+    for obj in (cb.generated_object(cb.PROGRAM_FLAGS, []),
+                cb.compile_object(WRAPPER, tmp_path / "hgv_fsw.o", [HARNESS], cb.PROGRAM_FLAGS)):
         undefined = subprocess.run(["nm", "-u", str(obj)], check=True, capture_output=True, text=True).stdout
         names = {line.split()[-1] for line in undefined.splitlines() if line.strip()}
         assert not names & {"malloc", "free", "calloc", "realloc", "printf", "fprintf", "puts", "fopen", "stdout",
@@ -159,7 +159,11 @@ def test_sil_runs_clean_under_sanitizers(tmp_path: Path) -> None:
 
 def test_wrapper_compiles_with_strict_warnings(tmp_path: Path) -> None:
     cb.compile_object(WRAPPER, tmp_path / "w.o", [HARNESS], cb.WRAPPER_STRICT_FLAGS)
-    build_program(tmp_path / "sil_strict", [HARNESS / "sil.c"], extra=("-pedantic",))
+    cb.compile_object(HARNESS / "sil.c", tmp_path / "sil.o", [HARNESS], (*cb.PROGRAM_FLAGS, "-pedantic"))
+    # ISO C is the front end's to check: the generated file parsed with -pedantic (a second -O2 compile of
+    # the 1 MB file would add nothing; its optimiser's warnings are the cached object's, also -Werror)
+    cb.compile_c([*cb.PROGRAM_FLAGS, "-pedantic", "-fsyntax-only", f"-I{GENERATED}", str(GENERATED / "hgv.c")],
+                 "checking hgv.c against ISO C")
 
 
 @pytest.mark.slow  # about 30 s of compiling; make test-slow, and make embedded-gates runs the same gate
