@@ -300,7 +300,7 @@ def test_the_glue_runs_clean_under_sanitizers(model_id: str, tmp_path: Path) -> 
     include = _glue_include(tmp_path)
     flags = (*cb.PROGRAM_FLAGS, *cb.SANITIZER_FLAGS)
     try:  # hgv.c as the wrapper's sanitizer SIL compiles it (tests/runtime/embedded): one cached object
-        gen = cb.generated_object(flags, [fmu_build.paths.HARNESS])
+        gen = cb.generated_object(flags, [])
     except cb.BuildError as exc:
         if "libasan" in str(exc) or "libubsan" in str(exc) or "cannot find" in str(exc):
             pytest.skip(f"sanitizer runtime not installed: {exc}")
