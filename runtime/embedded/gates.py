@@ -120,11 +120,13 @@ def _sections(exe: Path) -> dict[str, int]:
     return sizes
 
 
-def footprint(workdir: Path, cc: str | None = None) -> dict[str, Any]:
-    """text + rodata of ``footprint.c`` less ``empty.c``, at -Os (the embeddable flags) and -O2, and
-    the generated functions the -Os build keeps (``nm``)."""
+def footprint(workdir: Path, cc: str | None = None, levels: tuple[str, ...] = ("-Os", "-O2")) -> dict[str, Any]:
+    """text + rodata of ``footprint.c`` less ``empty.c`` at each of ``levels`` (-Os: the embeddable
+    flags; -O2 beside it for scale), and the generated functions the -Os build keeps (``nm``)."""
+    if not set(levels) <= {"-Os", "-O2"} or "-Os" not in levels:
+        raise ValueError(f"levels must hold -Os and may add -O2; got {levels!r}")
     rep: dict[str, Any] = {"aim_bytes": FOOTPRINT_AIM_BYTES}
-    for opt in ("-Os", "-O2"):
+    for opt in levels:
         flags = tuple(opt if f == "-Os" else f for f in cb.FOOTPRINT_FLAGS)
         tag = opt.strip("-")
         exe = build_program(workdir / f"footprint_{tag}", [HARNESS / "footprint.c"], cc=cc, flags=flags)
