@@ -385,6 +385,15 @@ def _with_cells(boxes: tuple[np.ndarray, ...], cells: np.ndarray) -> tuple[np.nd
     return tuple(np.repeat(x, nc) for x in boxes) + tuple(np.tile(cells[:, i], nb) for i in range(cells.shape[1]))
 
 
+def _first_items(ch: Channel, eps: float, c: float, cells: np.ndarray, start: int
+                 ) -> tuple[list[float], float, float, tuple[np.ndarray, ...]]:
+    """A proof's start: V's shape, the set's bounds X1 on |x̃1| and vb on |v|, and the items of a
+    start × start grid of S_c's bounding box paired with every input cell."""
+    q = shape(ch, eps)
+    X1, vb = x1_extent(c, q, ch), v_extent(c, q)
+    return q, X1, vb, _with_cells(_grid_boxes(X1, vb, start), cells)
+
+
 def prove_continuous(ch: Channel, eps: float, c: float, start: int = 48) -> Certificate:
     """Soundly check that S_c is invariant for eq. (12) (|ḋ| ≤ dv, |n| ≤ n̄): dV/dt < 0 on every box
     meeting {V = c}, for every input.
@@ -393,11 +402,9 @@ def prove_continuous(ch: Channel, eps: float, c: float, start: int = 48) -> Cert
     its enclosure's excess lies (the state box into four, or its n cell into two), so a wide n̄ does not
     keep an excess no refinement of the state removes. ḋ enters dV/dt affinely and is kept whole."""
     t0 = time.perf_counter()
-    q = shape(ch, eps)
     fgrad = _functions()[2]
-    X1, vb = x1_extent(c, q, ch), v_extent(c, q)
     ne = np.linspace(-ch.noise, ch.noise, NOISE_CELLS + 1) if ch.noise > 0.0 else np.zeros(2)
-    todo = _with_cells(_grid_boxes(X1, vb, start), np.column_stack([ne[:-1], ne[1:]]))
+    q, X1, vb, todo = _first_items(ch, eps, c, np.column_stack([ne[:-1], ne[1:]]), start)
     count, margin = 0, -math.inf
     kept: list[tuple[np.ndarray, ...]] = []
     verdict, detail, cx = "holds", "", None
@@ -500,10 +507,7 @@ def prove_sampled(ch: Channel, eps: float, c: float, period: float, substeps: in
     proved is halved where its enclosure's excess lies: the state box into four, or one input cell
     into two (:func:`_split_choice`)."""
     t0 = time.perf_counter()
-    q = shape(ch, eps)
-    X1, vb = x1_extent(c, q, ch), v_extent(c, q)
-    cells = input_cells(ch)
-    todo = _with_cells(_grid_boxes(X1, vb, start), cells)
+    q, X1, vb, todo = _first_items(ch, eps, c, input_cells(ch), start)
     count, margin = 0, -math.inf
     kept: list[tuple[np.ndarray, ...]] = []
     verdict, detail, cx = "holds", "", None
