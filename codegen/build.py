@@ -251,9 +251,13 @@ def _once(out: Path, done: Path, build: Callable[[], object], prune: Callable[[f
 
 
 def _prune_objects(before: float) -> None:
-    for old in OBJECTS.glob("hgv-*.o"):
-        if old.stat().st_mtime < before:
-            old.unlink(missing_ok=True)
+    for record in OBJECTS.glob("hgv-*.o.sha256"):
+        if record.stat().st_mtime < before:  # the record is what a use refreshes
+            record.unlink(missing_ok=True)
+            record.with_suffix("").unlink(missing_ok=True)
+    for obj in OBJECTS.glob("hgv-*.o"):  # one without a record: an interrupted write, or an older checkout's
+        if not _object_record(obj).exists() and obj.stat().st_mtime < before:
+            obj.unlink(missing_ok=True)
 
 
 def _prune_libraries(cache: Path) -> Callable[[float], None]:
@@ -326,24 +330,47 @@ def generated_object(flags: Sequence[str], include: Sequence[Path], cc: str | No
     ``-include`` header), the include folders and the source with its folder's headers: a harness
     program links it instead of compiling the 1 MB file again (the test suite builds a dozen with
     the same flags). Written atomically, once (:func:`_once`: two processes that ask at once compile it
-    once); an object unused for :data:`OBJECT_DAYS` days is removed."""
+    once), with its sha256 beside it (written last): an object whose bytes are not those (truncated,
+    replaced by hand) is compiled again, never linked; one unused for :data:`OBJECT_DAYS` days is removed."""
     headers = sorted(src_dir.glob("*.h"))
     key = _content_key(compiler(cc), [*flags, *map(str, include)], [])
     source = hashlib.sha256((src_dir / "hgv.c").read_bytes())
     for header in headers:
         source.update(header.read_bytes())
     out = OBJECTS / f"hgv-{source.hexdigest()[:16]}-{key}.o"
+    record = _object_record(out)
+    if record.exists() and not _object_intact(out):  # damaged since: compiled again below
+        record.unlink(missing_ok=True)
 
     def build() -> None:
         fd, tmp_name = tempfile.mkstemp(prefix=out.name + ".", suffix=".tmp", dir=OBJECTS)
         os.close(fd)
         try:
             compile_object(src_dir / "hgv.c", Path(tmp_name), include, flags, cc, src_dir)
+            digest = file_digest(Path(tmp_name))
             os.replace(tmp_name, out)
         finally:
             Path(tmp_name).unlink(missing_ok=True)
+        fd, tmp_name = tempfile.mkstemp(prefix=record.name + ".", suffix=".tmp", dir=OBJECTS)
+        with os.fdopen(fd, "w") as f:
+            f.write(digest + "\n")
+        os.replace(tmp_name, record)
 
-    return _once(out, out, build, _prune_objects)
+    _once(out, record, build, _prune_objects)
+    return out
+
+
+def _object_record(obj: Path) -> Path:
+    """The file beside a cached object that holds its sha256 (the last one written)."""
+    return obj.with_name(obj.name + ".sha256")
+
+
+def _object_intact(obj: Path) -> bool:
+    """True when the cached object's bytes are those its record says were written."""
+    try:
+        return _object_record(obj).read_text().strip() == file_digest(obj)
+    except OSError:
+        return False
 
 
 def build_program(out: Path, sources: Sequence[Path], include: Sequence[Path], flags: Sequence[str] = PROGRAM_FLAGS,

@@ -59,11 +59,31 @@ def test_the_generated_object_is_compiled_once_per_flags_and_source(small: tuple
     assert len(seen) == 2  # other flags: compiled again
     kept = sorted(cb.OBJECTS.glob("hgv-*.o"))
     assert len(kept) == 2
-    os.utime(kept[0], (0, 0))  # unused for decades: removed at the next compile
+    os.utime(cb._object_record(kept[0]), (0, 0))  # unused for decades: removed at the next compile
     (src / "hgv.c").write_text((src / "hgv.c").read_text() + "/* changed */\n")
     cb.build_program(tmp_path / "d", [main], [], flags, src_dir=src)
     assert len(seen) == 3  # another source: compiled again
     assert not kept[0].exists() and kept[1].exists() and len(list(cb.OBJECTS.glob("hgv-*.o"))) == 2
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
+def test_the_library_links_the_programs_object_and_a_damaged_object_is_compiled_again(
+        small: tuple[Path, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import subprocess
+
+    src, main = small
+    monkeypatch.setattr(cb, "GENERATED", src)  # the checkout's generated folder: its object is cached
+    seen = _compiles_of_hgv(monkeypatch)
+    lib = cb.build_library(src, tmp_path / "libhgv.so")
+    exe = cb.build_program(tmp_path / "p", [main], [], cb.CFLAGS, src_dir=src)
+    assert len(seen) == 1  # one compile of hgv.c for the library and the program
+    (obj,) = cb.OBJECTS.glob("hgv-*.o")
+    obj.write_bytes(b"")  # truncated (a hand, a full disk): it would give a library without a symbol
+    lib = cb.build_library(src, tmp_path / "libhgv.so")
+    assert len(seen) == 2  # compiled again, not linked as found
+    symbols = subprocess.run(["nm", str(lib)], capture_output=True, text=True, check=True).stdout
+    assert "hgv_casadi_real_size" in symbols  # (hidden, as CFLAGS make every symbol the code does not export)
+    assert subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout == "8\n"
 
 
 @pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
