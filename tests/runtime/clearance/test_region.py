@@ -271,3 +271,16 @@ def test_the_api_returns_a_typed_result_and_refuses_bad_keys(tiny: Path) -> None
         runtime.clearance_region(tiny, keys="box", workers=1)
     with pytest.raises(InputError, match="seed must differ"):
         runtime.clearance_region(tiny, seed=9, workers=1)
+
+
+def test_the_search_on_a_dask_cluster_finds_what_it_finds_locally(tiny: Path, tmp_path: Path) -> None:
+    from distributed import LocalCluster
+
+    spec = runner.load(tiny)
+    args: dict[str, Any] = {"runs": 20, "requirement": 0.8, "tolerance": 0.5, "k_max": 1.5,
+                            "only": ["plant.control_scale_y"]}
+    local = rg.region(spec, tmp_path / "local", workers=1, **args)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
+        dask = rg.region(spec, tmp_path / "dask", scheduler=cluster.scheduler_address, **args)
+    assert dask["lines"] == local["lines"] and len(local["lines"][0]["points"]) >= 2
+    assert dask["identity"] == local["identity"]  # the engine is not part of the search's identity
