@@ -211,16 +211,41 @@ def build_library(src_dir: Path = GENERATED, out: Path = LIBRARY, cc: str | None
         tmp.unlink(missing_ok=True)
     record = {"source_sha256": source_digest(src_dir), "library_sha256": library_sha256,
               "command": [*compiler(cc), *(str(out) if c == str(tmp) else c for c in args)]}
-    sidecar(out).write_text(json.dumps(record, indent=2) + "\n")
+    _write_atomic(sidecar(out), json.dumps(record, indent=2) + "\n")
     return out
 
 
+def _cache_root() -> Path:
+    """Where the kept artefacts go: ``build/`` in a checkout; in an installed wheel (no
+    ``generated/`` beside this package, whose folder may be a read-only system one) the user's
+    cache folder, ``$XDG_CACHE_HOME/hgv-neso-control`` (``~/.cache`` when unset), the runtime's own."""
+    if GENERATED.is_dir():
+        return ROOT / "build"
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "hgv-neso-control"
+
+
 #: Objects of the generated file, one per compiler, flags and source (:func:`generated_object`).
-OBJECTS = ROOT / "build" / "objects"
+OBJECTS = _cache_root() / "objects"
 #: Shared libraries, one per compiler, flags and sources (:func:`library_entry`).
-LIBRARIES = ROOT / "build" / "libraries"
+LIBRARIES = _cache_root() / "libraries"
 #: Days an unused object or library is kept.
 OBJECT_DAYS = 7
+#: Seconds after which a temporary file of the object cache is an orphan (a compile killed by
+#: SIGKILL or a power cut, which no ``finally`` removes): one compile of hgv.c takes 10-15 s.
+ORPHAN_SECONDS = 3_600.0
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    """``text`` to ``path`` through a temporary file beside it: a reader sees the old file or the
+    whole new one, and an interrupted or failed write (Ctrl-C, a full disk) leaves neither a
+    half-written file nor the temporary one."""
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
 
 
 @contextmanager
@@ -251,6 +276,13 @@ def _once(out: Path, done: Path, build: Callable[[], object], prune: Callable[[f
 
 
 def _prune_objects(before: float) -> None:
+    orphaned = time.time() - ORPHAN_SECONDS
+    for tmp in OBJECTS.glob("hgv-*.tmp"):  # a killed compile's or record write's: never renamed
+        try:
+            if tmp.stat().st_mtime < orphaned:
+                tmp.unlink(missing_ok=True)
+        except FileNotFoundError:  # renamed or removed by its writer meanwhile
+            pass
     for record in OBJECTS.glob("hgv-*.o.sha256"):
         if record.stat().st_mtime < before:  # the record is what a use refreshes
             record.unlink(missing_ok=True)
@@ -351,12 +383,12 @@ def generated_object(flags: Sequence[str], include: Sequence[Path], cc: str | No
             os.replace(tmp_name, out)
         finally:
             Path(tmp_name).unlink(missing_ok=True)
-        fd, tmp_name = tempfile.mkstemp(prefix=record.name + ".", suffix=".tmp", dir=OBJECTS)
-        with os.fdopen(fd, "w") as f:
-            f.write(digest + "\n")
-        os.replace(tmp_name, record)
+        _write_atomic(record, digest + "\n")
 
-    _once(out, record, build, _prune_objects)
+    try:
+        _once(out, record, build, _prune_objects)
+    except OSError as exc:  # a full disk, a read-only folder: said as the cache's, not as a traceback
+        raise BuildError(f"the object cache {OBJECTS} cannot keep {out.name}: {exc}") from exc
     return out
 
 

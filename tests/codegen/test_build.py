@@ -138,3 +138,85 @@ def test_two_processes_asking_at_once_compile_the_library_once(small: tuple[Path
     outs = [p.communicate(timeout=60)[0].strip() for p in procs]
     assert [p.returncode for p in procs] == [0, 0] and outs[0] == outs[1]
     assert log.read_text().count("compile") == 1
+
+
+def _no_room(monkeypatch: pytest.MonkeyPatch, suffix: str) -> None:
+    """A full disk at the rename of a file whose name ends with ``suffix`` (its bytes are written)."""
+    import errno
+
+    real = os.replace
+
+    def full(src: str | Path, dst: str | Path) -> None:
+        if str(dst).endswith(suffix):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        real(src, dst)
+
+    monkeypatch.setattr(os, "replace", full)
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
+def test_a_full_disk_at_the_objects_record_leaves_no_temporary_file_and_the_next_build_recovers(
+        small: tuple[Path, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import subprocess
+
+    src, main = small
+    seen = _compiles_of_hgv(monkeypatch)
+    with monkeypatch.context() as m:
+        _no_room(m, ".o.sha256")
+        with pytest.raises(cb.BuildError, match=f"object cache {cb.OBJECTS}.*No space left"):
+            cb.build_program(tmp_path / "p", [main], [], cb.CFLAGS, src_dir=src)
+    assert sorted(p.name.endswith(".tmp") for p in cb.OBJECTS.iterdir()) == [False, False]  # the object, its lock
+    exe = cb.build_program(tmp_path / "p", [main], [], cb.CFLAGS, src_dir=src)
+    assert len(seen) == 2  # an object without its record is never linked: compiled again
+    assert subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout == "8\n"
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
+def test_a_full_disk_at_the_librarys_record_leaves_no_half_written_record(
+        small: tuple[Path, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    src, _ = small
+    lib = cb.build_library(src, tmp_path / "libhgv.so")
+    before = cb.sidecar(lib).read_text()
+    (src / "hgv.c").write_text((src / "hgv.c").read_text() + "/* changed */\n")
+    real = Path.write_text
+
+    def half(self: Path, text: str, *args: object, **kw: object) -> int:  # the disk fills mid-write
+        if self.name.startswith("libhgv.so.json"):
+            real(self, text[: len(text) // 2])
+            raise OSError(28, "No space left on device")
+        return real(self, text, *args, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(Path, "write_text", half)
+    _no_room(monkeypatch, "libhgv.so.json")
+    with pytest.raises(OSError, match="No space left"):
+        cb.build_library(src, lib)
+    assert cb.sidecar(lib).read_text() in (before, "")  # never half a record (the old one, at worst)
+    assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
+def test_the_temporary_files_of_a_killed_compile_are_removed_by_a_later_one(
+        small: tuple[Path, Path], tmp_path: Path) -> None:
+    src, main = small
+    cb.OBJECTS.mkdir(parents=True)
+    orphans = [cb.OBJECTS / "hgv-0-0.o.k1l2.tmp", cb.OBJECTS / "hgv-0-0.o.sha256.k1l2.tmp"]  # SIGKILL: no finally
+    for orphan in orphans:
+        orphan.write_bytes(b"\x7fELF half")
+        os.utime(orphan, (0, 0))
+    running = cb.OBJECTS / "hgv-1-1.o.r3n4.tmp"  # another process's compile, under way
+    running.write_bytes(b"")
+    cb.build_program(tmp_path / "p", [main], [], cb.CFLAGS, src_dir=src)
+    assert not any(o.exists() for o in orphans) and running.exists()
+
+
+def test_an_installed_wheel_keeps_its_objects_in_the_users_cache_not_beside_the_package(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    site = tmp_path / "site"  # an installed package: codegen/ without generated/ beside it
+    shutil.copytree(Path(cb.__file__).parent, site / "codegen", ignore=shutil.ignore_patterns("__pycache__"))
+    code = "from codegen import build as cb; print(cb.OBJECTS); print(cb.LIBRARIES)"
+    env = {**os.environ, "PYTHONPATH": str(site), "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env,
+                         cwd=tmp_path).stdout.split()
+    assert out == [str(tmp_path / "cache" / "hgv-neso-control" / n) for n in ("objects", "libraries")]
