@@ -136,9 +136,18 @@ def compiler(cc: str | None = None) -> list[str]:
 def compile_c(args: Sequence[str], what: str, cc: str | None = None, cwd: Path | None = None) -> None:
     """Run the compiler with ``args``; raise :class:`BuildError` with the command and stderr."""
     cmd = [*compiler(cc), *args]
-    proc = subprocess.run(cmd, capture_output=True, text=True, check=False, cwd=cwd)
+    proc = _run_compiler(cmd, cwd)
     if proc.returncode != 0:
         raise BuildError(f"{what} failed ({shlex.join(cmd)}):\n{proc.stderr}")
+
+
+def _run_compiler(cmd: Sequence[str], cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    """``cmd`` run, its output captured; :class:`BuildError` naming the compiler when it cannot be run
+    (``CC`` names no program): said as the compiler's, not as a traceback."""
+    try:
+        return subprocess.run(cmd, capture_output=True, text=True, check=False, cwd=cwd)
+    except OSError as exc:
+        raise BuildError(f"the C compiler {cmd[0]} cannot be run ({shlex.join(cmd[:1])}): {exc}") from exc
 
 
 def sidecar(lib: Path) -> Path:
@@ -271,7 +280,10 @@ def _once(out: Path, done: Path, build: Callable[[], object], prune: Callable[[f
             if not done.exists():
                 build()
         prune(time.time() - OBJECT_DAYS * 86_400.0)
-    os.utime(done)  # used: kept
+    try:
+        os.utime(done)  # used: kept
+    except OSError:  # a read-only cache (a mount, another user's): it serves, its use goes unrecorded
+        pass
     return out
 
 
@@ -351,8 +363,7 @@ def cached_library(out: Path, src_dir: Path = GENERATED, cc: str | None = None,
 
 @functools.cache
 def _compiler_version(cmd: tuple[str, ...]) -> bytes:
-    proc = subprocess.run([*cmd, "--version"], capture_output=True, check=False)
-    return proc.stdout
+    return _run_compiler([*cmd, "--version"]).stdout.encode()
 
 
 def generated_object(flags: Sequence[str], include: Sequence[Path], cc: str | None = None,
@@ -461,6 +472,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=LIBRARY)
     ap.add_argument("--cc", default=None, help="C compiler (default: $CC or gcc)")
     args = ap.parse_args(argv)
+    if not (args.src / "hgv.c").is_file():
+        print(f"--src: {args.src / 'hgv.c'} does not exist (the folder of the generated C)", file=sys.stderr)
+        return 2
     try:
         lib = cached_library(args.out, args.src, args.cc)
     except BuildError as exc:

@@ -220,3 +220,33 @@ def test_an_installed_wheel_keeps_its_objects_in_the_users_cache_not_beside_the_
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env,
                          cwd=tmp_path).stdout.split()
     assert out == [str(tmp_path / "cache" / "hgv-neso-control" / n) for n in ("objects", "libraries")]
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
+def test_a_read_only_cache_still_serves_its_whole_objects(small: tuple[Path, Path], tmp_path: Path,
+                                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    import errno
+    import subprocess
+
+    src, main = small
+    cb.build_program(tmp_path / "p", [main], [], cb.CFLAGS, src_dir=src)
+    seen = _compiles_of_hgv(monkeypatch)
+
+    def read_only(*args: object, **kw: object) -> None:  # a read-only mount: not even the times change
+        raise OSError(errno.EROFS, "Read-only file system")
+
+    monkeypatch.setattr(os, "utime", read_only)
+    exe = cb.build_program(tmp_path / "q", [main], [], cb.CFLAGS, src_dir=src)
+    assert seen == [] and subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout == "8\n"
+
+
+def test_the_command_names_a_missing_source_folder_or_compiler(tmp_path: Path,
+                                                               capsys: pytest.CaptureFixture[str]) -> None:
+    assert cb.main(["--src", str(tmp_path / "nowhere"), "--out", str(tmp_path / "lib.so")]) == 2
+    assert f"--src: {tmp_path / 'nowhere' / 'hgv.c'} does not exist" in capsys.readouterr().err
+    (tmp_path / "gen").mkdir()
+    (tmp_path / "gen" / "hgv.c").write_text("int x;\n")
+    assert cb.main(["--src", str(tmp_path / "gen"), "--out", str(tmp_path / "lib.so"),
+                    "--cc", str(tmp_path / "no-cc")]) == 1
+    assert f"the C compiler {tmp_path / 'no-cc'} cannot be run" in capsys.readouterr().err
+    assert not (tmp_path / "lib.so").exists()
