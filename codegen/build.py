@@ -250,6 +250,7 @@ def _write_atomic(path: Path, text: str) -> None:
     half-written file nor the temporary one."""
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
     try:
+        os.fchmod(fd, 0o644)  # a record is no secret (mkstemp's 0600 would hide it from the other users)
         with os.fdopen(fd, "w") as f:
             f.write(text)
         os.replace(tmp, path)

@@ -177,6 +177,7 @@ def test_a_full_disk_at_the_librarys_record_leaves_no_half_written_record(
     src, _ = small
     lib = cb.build_library(src, tmp_path / "libhgv.so")
     before = cb.sidecar(lib).read_text()
+    assert cb.sidecar(lib).stat().st_mode & 0o044 == 0o044  # readable by all, as any file the build writes
     (src / "hgv.c").write_text((src / "hgv.c").read_text() + "/* changed */\n")
     real = Path.write_text
 
@@ -250,3 +251,37 @@ def test_the_command_names_a_missing_source_folder_or_compiler(tmp_path: Path,
                     "--cc", str(tmp_path / "no-cc")]) == 1
     assert f"the C compiler {tmp_path / 'no-cc'} cannot be run" in capsys.readouterr().err
     assert not (tmp_path / "lib.so").exists()
+
+
+def _damage(obj: Path, how: str, other: Path) -> None:
+    record = cb._object_record(obj)
+    if how == "zero bytes":
+        obj.write_bytes(b"")
+    elif how == "another object's bytes":
+        obj.write_bytes(other.read_bytes())
+    elif how == "record edited":
+        record.write_text("0" * 64 + "\n")
+    elif how == "record deleted":
+        record.unlink()
+    elif how == "object deleted":
+        obj.unlink()
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
+@pytest.mark.parametrize("how", ["zero bytes", "another object's bytes", "record edited", "record deleted",
+                                 "object deleted"])
+def test_a_damaged_object_or_record_is_compiled_again_never_linked(
+        small: tuple[Path, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch, how: str) -> None:
+    import subprocess
+
+    src, main = small
+    flags = ("-std=c99", "-O2", "-Wall", "-Werror")
+    cb.build_program(tmp_path / "p", [main], [], flags, src_dir=src)
+    (obj,) = cb.OBJECTS.glob("hgv-*.o")
+    other = cb.generated_object((*flags, "-g"), (), None, src)  # another key's object (other bytes)
+    assert other.read_bytes() != obj.read_bytes()
+    _damage(obj, how, other)
+    seen = _compiles_of_hgv(monkeypatch)
+    exe = cb.build_program(tmp_path / "q", [main], [], flags, src_dir=src)
+    assert len(seen) == 1 and cb._object_intact(obj)
+    assert subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout == "8\n"
