@@ -207,18 +207,20 @@ def build_library(src_dir: Path = GENERATED, out: Path = LIBRARY, cc: str | None
     os.close(fd)
     tmp = Path(tmp_name)
     incs = [f"-I{d}" for d in (src_dir, *include)] if extra_sources else []
+    source_sha256 = source_digest(src_dir)  # before the compile: the record names the bytes compiled
     try:
         compiling = [f for f in (*flags, *extra_flags) if not f.startswith("-Wl,")]  # the linker's are for the link
         source = str(generated_object(compiling, (), cc, src_dir)) if src_dir == GENERATED else str(src_dir / "hgv.c")
         args = [*flags, *extra_flags, "-shared", *incs, source, *map(str, extra_sources), "-o", str(tmp), "-lm"]
         compile_c(args, f"compiling {src_dir / 'hgv.c'}", cc)
+        _unchanged(src_dir, source_sha256, source_digest)
         library_sha256 = file_digest(tmp)
         # A new inode, never an overwrite of a mapped file: a process that has the old library
         # loaded keeps it, and the next dlopen of this path sees the new one.
         os.replace(tmp, out)
     finally:
         tmp.unlink(missing_ok=True)
-    record = {"source_sha256": source_digest(src_dir), "library_sha256": library_sha256,
+    record = {"source_sha256": source_sha256, "library_sha256": library_sha256,
               "command": [*compiler(cc), *(str(out) if c == str(tmp) else c for c in args)]}
     _write_atomic(sidecar(out), json.dumps(record, indent=2) + "\n")
     return out
@@ -376,12 +378,9 @@ def generated_object(flags: Sequence[str], include: Sequence[Path], cc: str | No
     the same flags). Written atomically, once (:func:`_once`: two processes that ask at once compile it
     once), with its sha256 beside it (written last): an object whose bytes are not those (truncated,
     replaced by hand) is compiled again, never linked; one unused for :data:`OBJECT_DAYS` days is removed."""
-    headers = sorted(src_dir.glob("*.h"))
     key = _content_key(compiler(cc), [*flags, *map(str, include)], [])
-    source = hashlib.sha256((src_dir / "hgv.c").read_bytes())
-    for header in headers:
-        source.update(header.read_bytes())
-    out = OBJECTS / f"hgv-{source.hexdigest()[:16]}-{key}.o"
+    source = _source_state(src_dir)
+    out = OBJECTS / f"hgv-{source[:16]}-{key}.o"
     record = _object_record(out)
     if record.exists() and not _object_intact(out):  # damaged since: compiled again below
         record.unlink(missing_ok=True)
@@ -391,6 +390,7 @@ def generated_object(flags: Sequence[str], include: Sequence[Path], cc: str | No
         os.close(fd)
         try:
             compile_object(src_dir / "hgv.c", Path(tmp_name), include, flags, cc, src_dir)
+            _unchanged(src_dir, source, _source_state)
             digest = file_digest(Path(tmp_name))
             os.replace(tmp_name, out)
         finally:
@@ -402,6 +402,22 @@ def generated_object(flags: Sequence[str], include: Sequence[Path], cc: str | No
     except OSError as exc:  # a full disk, a read-only folder: said as the cache's, not as a traceback
         raise BuildError(f"the object cache {OBJECTS} cannot keep {out.name}: {exc}") from exc
     return out
+
+
+def _source_state(src_dir: Path) -> str:
+    """sha256 of ``src_dir/hgv.c`` and its folder's headers (what an object of it is named by)."""
+    state = hashlib.sha256((src_dir / "hgv.c").read_bytes())
+    for header in sorted(src_dir.glob("*.h")):
+        state.update(header.read_bytes())
+    return state.hexdigest()
+
+
+def _unchanged(src_dir: Path, before: str, state: Callable[[Path], str]) -> None:
+    """Refuse a compile whose source changed while it ran (``make generate`` in another shell): its
+    output would be kept or recorded under the bytes it was not made from."""
+    if state(src_dir) != before:
+        raise BuildError(f"{src_dir / 'hgv.c'} changed while it was compiled (a generation beside the build?); "
+                         "nothing was kept: build again")
 
 
 def _object_record(obj: Path) -> Path:

@@ -285,3 +285,27 @@ def test_a_damaged_object_or_record_is_compiled_again_never_linked(
     exe = cb.build_program(tmp_path / "q", [main], [], flags, src_dir=src)
     assert len(seen) == 1 and cb._object_intact(obj)
     assert subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout == "8\n"
+
+
+CHANGING_CC = """#!/bin/sh
+# gcc, with the generated file rewritten (make generate in another shell) as its compile starts
+case "$*" in *--version*) ;; *hgv.c*) sed -i 's/sizeof(double)/sizeof(float)/' "{src}" ;; esac
+exec gcc "$@"
+"""
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
+def test_a_source_changed_during_its_compile_is_never_kept_under_the_old_sources_key(
+        small: tuple[Path, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    src, main = small
+    cc = tmp_path / "cc.sh"
+    cc.write_text(CHANGING_CC.format(src=src / "hgv.c"))
+    cc.chmod(0o755)
+    with pytest.raises(cb.BuildError, match="changed while it was compiled"):
+        cb.generated_object(cb.CFLAGS, (), str(cc), src)
+    assert list(cb.OBJECTS.glob("hgv-*.o")) == []  # no object of the new bytes under the old bytes' name
+    (src / "hgv.c").write_text((src / "hgv.c").read_text().replace("float", "double"))
+    monkeypatch.setattr(cb, "GENERATED", src)
+    with pytest.raises(cb.BuildError, match="changed while it was compiled"):
+        cb.build_library(src, tmp_path / "libhgv.so", str(cc))
+    assert not (tmp_path / "libhgv.so").exists()
