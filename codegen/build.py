@@ -290,14 +290,20 @@ def _once(out: Path, done: Path, build: Callable[[], object], prune: Callable[[f
     return out
 
 
-def _prune_objects(before: float) -> None:
+def _prune_orphans(temporaries: Iterator[Path]) -> None:
+    """Remove the temporary files older than :data:`ORPHAN_SECONDS`: a killed compile's or record
+    write's, never renamed (a younger one may be another process's, under way)."""
     orphaned = time.time() - ORPHAN_SECONDS
-    for tmp in OBJECTS.glob("hgv-*.tmp"):  # a killed compile's or record write's: never renamed
+    for tmp in temporaries:
         try:
             if tmp.stat().st_mtime < orphaned:
                 tmp.unlink(missing_ok=True)
         except FileNotFoundError:  # renamed or removed by its writer meanwhile
             pass
+
+
+def _prune_objects(before: float) -> None:
+    _prune_orphans(OBJECTS.glob("hgv-*.tmp"))
     for record in OBJECTS.glob("hgv-*.o.sha256"):
         if record.stat().st_mtime < before:  # the record is what a use refreshes
             record.unlink(missing_ok=True)
@@ -309,6 +315,7 @@ def _prune_objects(before: float) -> None:
 
 def _prune_libraries(cache: Path) -> Callable[[float], None]:
     def prune(before: float) -> None:
+        _prune_orphans(cache.glob("*/libhgv.so.*.tmp"))
         for record in cache.glob("*/libhgv.so.json"):
             if record.stat().st_mtime < before:
                 shutil.rmtree(record.parent, ignore_errors=True)
@@ -342,8 +349,11 @@ def library_entry(src_dir: Path = GENERATED, cc: str | None = None, extra_source
     out = cache / key / "libhgv.so"
     if sidecar(out).exists() and not intact(out):  # damaged since (a full disk, a hand): built again
         sidecar(out).unlink(missing_ok=True)
-    return _once(out, sidecar(out), lambda: build_library(src_dir, out, cc, extra_sources=extra_sources,
-                                                           include=include), _prune_libraries(cache))
+    try:
+        return _once(out, sidecar(out), lambda: build_library(src_dir, out, cc, extra_sources=extra_sources,
+                                                               include=include), _prune_libraries(cache))
+    except OSError as exc:  # a full disk, a read-only folder: said as the cache's, not as a traceback
+        raise BuildError(f"the library cache {cache} cannot keep {out}: {exc}") from exc
 
 
 def cached_library(out: Path, src_dir: Path = GENERATED, cc: str | None = None,
@@ -496,6 +506,9 @@ def main(argv: list[str] | None = None) -> int:
         lib = cached_library(args.out, args.src, args.cc)
     except BuildError as exc:
         print(exc, file=sys.stderr)
+        return 1
+    except OSError as exc:  # the copy to --out: a full disk, a read-only or missing folder
+        print(f"--out: {args.out} cannot be written: {exc}", file=sys.stderr)
         return 1
     print(f"built {lib}")
     return 0

@@ -241,8 +241,9 @@ def test_a_read_only_cache_still_serves_its_whole_objects(small: tuple[Path, Pat
     assert seen == [] and subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout == "8\n"
 
 
-def test_the_command_names_a_missing_source_folder_or_compiler(tmp_path: Path,
-                                                               capsys: pytest.CaptureFixture[str]) -> None:
+def test_the_command_names_a_missing_source_folder_or_compiler(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(cb, "LIBRARIES", tmp_path / "libraries")  # the test's own cache
     assert cb.main(["--src", str(tmp_path / "nowhere"), "--out", str(tmp_path / "lib.so")]) == 2
     assert f"--src: {tmp_path / 'nowhere' / 'hgv.c'} does not exist" in capsys.readouterr().err
     (tmp_path / "gen").mkdir()
@@ -251,6 +252,10 @@ def test_the_command_names_a_missing_source_folder_or_compiler(tmp_path: Path,
                     "--cc", str(tmp_path / "no-cc")]) == 1
     assert f"the C compiler {tmp_path / 'no-cc'} cannot be run" in capsys.readouterr().err
     assert not (tmp_path / "lib.so").exists()
+    (tmp_path / "a-file").write_text("")
+    out = tmp_path / "a-file" / "lib.so"
+    assert cb.main(["--src", str(tmp_path / "gen"), "--out", str(out)]) == 1
+    assert f"--out: {out} cannot be written" in capsys.readouterr().err
 
 
 def _damage(obj: Path, how: str, other: Path) -> None:
@@ -309,3 +314,30 @@ def test_a_source_changed_during_its_compile_is_never_kept_under_the_old_sources
     with pytest.raises(cb.BuildError, match="changed while it was compiled"):
         cb.build_library(src, tmp_path / "libhgv.so", str(cc))
     assert not (tmp_path / "libhgv.so").exists()
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
+def test_a_full_disk_in_the_library_cache_is_the_caches_error_and_leaves_no_temporary_file(
+        small: tuple[Path, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    src, _ = small
+    cache = tmp_path / "libraries"
+    _no_room(monkeypatch, "libhgv.so")
+    with pytest.raises(cb.BuildError, match=f"library cache {cache} .*No space left"):
+        cb.library_entry(src, cache=cache)
+    assert [p.name for p in cache.rglob("*") if p.is_file()] == ["libhgv.so.lock"]
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
+def test_the_temporary_files_of_a_killed_library_build_are_removed_by_a_later_one(
+        small: tuple[Path, Path], tmp_path: Path) -> None:
+    src, _ = small
+    cache = tmp_path / "libraries"
+    orphan = cache / "0123456789abcdef" / "libhgv.so.k1l2.tmp"  # SIGKILL in a link: no finally
+    orphan.parent.mkdir(parents=True)
+    orphan.write_bytes(b"\x7fELF half")
+    os.utime(orphan, (0, 0))
+    running = cache / "fedcba9876543210" / "libhgv.so.r3n4.tmp"  # another process's link, under way
+    running.parent.mkdir()
+    running.write_bytes(b"")
+    cb.library_entry(src, cache=cache)
+    assert not orphan.exists() and running.exists()
