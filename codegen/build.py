@@ -136,9 +136,18 @@ def compiler(cc: str | None = None) -> list[str]:
 def compile_c(args: Sequence[str], what: str, cc: str | None = None, cwd: Path | None = None) -> None:
     """Run the compiler with ``args``; raise :class:`BuildError` with the command and stderr."""
     cmd = [*compiler(cc), *args]
-    proc = subprocess.run(cmd, capture_output=True, text=True, check=False, cwd=cwd)
+    proc = _run_compiler(cmd, cwd)
     if proc.returncode != 0:
         raise BuildError(f"{what} failed ({shlex.join(cmd)}):\n{proc.stderr}")
+
+
+def _run_compiler(cmd: Sequence[str], cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    """``cmd`` run, its output captured; :class:`BuildError` naming the compiler when it cannot be run
+    (``CC`` names no program): said as the compiler's, not as a traceback."""
+    try:
+        return subprocess.run(cmd, capture_output=True, text=True, check=False, cwd=cwd)
+    except OSError as exc:
+        raise BuildError(f"the C compiler {cmd[0]} cannot be run ({shlex.join(cmd[:1])}): {exc}") from exc
 
 
 def sidecar(lib: Path) -> Path:
@@ -198,29 +207,57 @@ def build_library(src_dir: Path = GENERATED, out: Path = LIBRARY, cc: str | None
     os.close(fd)
     tmp = Path(tmp_name)
     incs = [f"-I{d}" for d in (src_dir, *include)] if extra_sources else []
+    source_sha256 = source_digest(src_dir)  # before the compile: the record names the bytes compiled
     try:
         compiling = [f for f in (*flags, *extra_flags) if not f.startswith("-Wl,")]  # the linker's are for the link
         source = str(generated_object(compiling, (), cc, src_dir)) if src_dir == GENERATED else str(src_dir / "hgv.c")
         args = [*flags, *extra_flags, "-shared", *incs, source, *map(str, extra_sources), "-o", str(tmp), "-lm"]
         compile_c(args, f"compiling {src_dir / 'hgv.c'}", cc)
+        _unchanged(src_dir, source_sha256, source_digest)
         library_sha256 = file_digest(tmp)
         # A new inode, never an overwrite of a mapped file: a process that has the old library
         # loaded keeps it, and the next dlopen of this path sees the new one.
         os.replace(tmp, out)
     finally:
         tmp.unlink(missing_ok=True)
-    record = {"source_sha256": source_digest(src_dir), "library_sha256": library_sha256,
+    record = {"source_sha256": source_sha256, "library_sha256": library_sha256,
               "command": [*compiler(cc), *(str(out) if c == str(tmp) else c for c in args)]}
-    sidecar(out).write_text(json.dumps(record, indent=2) + "\n")
+    _write_atomic(sidecar(out), json.dumps(record, indent=2) + "\n")
     return out
 
 
+def _cache_root() -> Path:
+    """Where the kept artefacts go: ``build/`` in a checkout; in an installed wheel (no
+    ``generated/`` beside this package, whose folder may be a read-only system one) the user's
+    cache folder, ``$XDG_CACHE_HOME/hgv-neso-control`` (``~/.cache`` when unset), the runtime's own."""
+    if GENERATED.is_dir():
+        return ROOT / "build"
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "hgv-neso-control"
+
+
 #: Objects of the generated file, one per compiler, flags and source (:func:`generated_object`).
-OBJECTS = ROOT / "build" / "objects"
+OBJECTS = _cache_root() / "objects"
 #: Shared libraries, one per compiler, flags and sources (:func:`library_entry`).
-LIBRARIES = ROOT / "build" / "libraries"
+LIBRARIES = _cache_root() / "libraries"
 #: Days an unused object or library is kept.
 OBJECT_DAYS = 7
+#: Seconds after which a temporary file of the object cache is an orphan (a compile killed by
+#: SIGKILL or a power cut, which no ``finally`` removes): one compile of hgv.c takes 10-15 s.
+ORPHAN_SECONDS = 3_600.0
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    """``text`` to ``path`` through a temporary file beside it: a reader sees the old file or the
+    whole new one, and an interrupted or failed write (Ctrl-C, a full disk) leaves neither a
+    half-written file nor the temporary one."""
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    try:
+        os.fchmod(fd, 0o644)  # a record is no secret (mkstemp's 0600 would hide it from the other users)
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
 
 
 @contextmanager
@@ -246,11 +283,27 @@ def _once(out: Path, done: Path, build: Callable[[], object], prune: Callable[[f
             if not done.exists():
                 build()
         prune(time.time() - OBJECT_DAYS * 86_400.0)
-    os.utime(done)  # used: kept
+    try:
+        os.utime(done)  # used: kept
+    except OSError:  # a read-only cache (a mount, another user's): it serves, its use goes unrecorded
+        pass
     return out
 
 
+def _prune_orphans(temporaries: Iterator[Path]) -> None:
+    """Remove the temporary files older than :data:`ORPHAN_SECONDS`: a killed compile's or record
+    write's, never renamed (a younger one may be another process's, under way)."""
+    orphaned = time.time() - ORPHAN_SECONDS
+    for tmp in temporaries:
+        try:
+            if tmp.stat().st_mtime < orphaned:
+                tmp.unlink(missing_ok=True)
+        except FileNotFoundError:  # renamed or removed by its writer meanwhile
+            pass
+
+
 def _prune_objects(before: float) -> None:
+    _prune_orphans(OBJECTS.glob("hgv-*.tmp"))
     for record in OBJECTS.glob("hgv-*.o.sha256"):
         if record.stat().st_mtime < before:  # the record is what a use refreshes
             record.unlink(missing_ok=True)
@@ -262,6 +315,7 @@ def _prune_objects(before: float) -> None:
 
 def _prune_libraries(cache: Path) -> Callable[[float], None]:
     def prune(before: float) -> None:
+        _prune_orphans(cache.glob("*/libhgv.so.*.tmp"))
         for record in cache.glob("*/libhgv.so.json"):
             if record.stat().st_mtime < before:
                 shutil.rmtree(record.parent, ignore_errors=True)
@@ -295,8 +349,11 @@ def library_entry(src_dir: Path = GENERATED, cc: str | None = None, extra_source
     out = cache / key / "libhgv.so"
     if sidecar(out).exists() and not intact(out):  # damaged since (a full disk, a hand): built again
         sidecar(out).unlink(missing_ok=True)
-    return _once(out, sidecar(out), lambda: build_library(src_dir, out, cc, extra_sources=extra_sources,
-                                                           include=include), _prune_libraries(cache))
+    try:
+        return _once(out, sidecar(out), lambda: build_library(src_dir, out, cc, extra_sources=extra_sources,
+                                                               include=include), _prune_libraries(cache))
+    except OSError as exc:  # a full disk, a read-only folder: said as the cache's, not as a traceback
+        raise BuildError(f"the library cache {cache} cannot keep {out}: {exc}") from exc
 
 
 def cached_library(out: Path, src_dir: Path = GENERATED, cc: str | None = None,
@@ -319,8 +376,7 @@ def cached_library(out: Path, src_dir: Path = GENERATED, cc: str | None = None,
 
 @functools.cache
 def _compiler_version(cmd: tuple[str, ...]) -> bytes:
-    proc = subprocess.run([*cmd, "--version"], capture_output=True, check=False)
-    return proc.stdout
+    return _run_compiler([*cmd, "--version"]).stdout.encode()
 
 
 def generated_object(flags: Sequence[str], include: Sequence[Path], cc: str | None = None,
@@ -332,12 +388,9 @@ def generated_object(flags: Sequence[str], include: Sequence[Path], cc: str | No
     the same flags). Written atomically, once (:func:`_once`: two processes that ask at once compile it
     once), with its sha256 beside it (written last): an object whose bytes are not those (truncated,
     replaced by hand) is compiled again, never linked; one unused for :data:`OBJECT_DAYS` days is removed."""
-    headers = sorted(src_dir.glob("*.h"))
     key = _content_key(compiler(cc), [*flags, *map(str, include)], [])
-    source = hashlib.sha256((src_dir / "hgv.c").read_bytes())
-    for header in headers:
-        source.update(header.read_bytes())
-    out = OBJECTS / f"hgv-{source.hexdigest()[:16]}-{key}.o"
+    source = _source_state(src_dir)
+    out = OBJECTS / f"hgv-{source[:16]}-{key}.o"
     record = _object_record(out)
     if record.exists() and not _object_intact(out):  # damaged since: compiled again below
         record.unlink(missing_ok=True)
@@ -347,17 +400,34 @@ def generated_object(flags: Sequence[str], include: Sequence[Path], cc: str | No
         os.close(fd)
         try:
             compile_object(src_dir / "hgv.c", Path(tmp_name), include, flags, cc, src_dir)
+            _unchanged(src_dir, source, _source_state)
             digest = file_digest(Path(tmp_name))
             os.replace(tmp_name, out)
         finally:
             Path(tmp_name).unlink(missing_ok=True)
-        fd, tmp_name = tempfile.mkstemp(prefix=record.name + ".", suffix=".tmp", dir=OBJECTS)
-        with os.fdopen(fd, "w") as f:
-            f.write(digest + "\n")
-        os.replace(tmp_name, record)
+        _write_atomic(record, digest + "\n")
 
-    _once(out, record, build, _prune_objects)
+    try:
+        _once(out, record, build, _prune_objects)
+    except OSError as exc:  # a full disk, a read-only folder: said as the cache's, not as a traceback
+        raise BuildError(f"the object cache {OBJECTS} cannot keep {out.name}: {exc}") from exc
     return out
+
+
+def _source_state(src_dir: Path) -> str:
+    """sha256 of ``src_dir/hgv.c`` and its folder's headers (what an object of it is named by)."""
+    state = hashlib.sha256((src_dir / "hgv.c").read_bytes())
+    for header in sorted(src_dir.glob("*.h")):
+        state.update(header.read_bytes())
+    return state.hexdigest()
+
+
+def _unchanged(src_dir: Path, before: str, state: Callable[[Path], str]) -> None:
+    """Refuse a compile whose source changed while it ran (``make generate`` in another shell): its
+    output would be kept or recorded under the bytes it was not made from."""
+    if state(src_dir) != before:
+        raise BuildError(f"{src_dir / 'hgv.c'} changed while it was compiled (a generation beside the build?); "
+                         "nothing was kept: build again")
 
 
 def _object_record(obj: Path) -> Path:
@@ -429,10 +499,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=LIBRARY)
     ap.add_argument("--cc", default=None, help="C compiler (default: $CC or gcc)")
     args = ap.parse_args(argv)
+    if not (args.src / "hgv.c").is_file():
+        print(f"--src: {args.src / 'hgv.c'} does not exist (the folder of the generated C)", file=sys.stderr)
+        return 2
     try:
         lib = cached_library(args.out, args.src, args.cc)
     except BuildError as exc:
         print(exc, file=sys.stderr)
+        return 1
+    except OSError as exc:  # the copy to --out: a full disk, a read-only or missing folder
+        print(f"--out: {args.out} cannot be written: {exc}", file=sys.stderr)
         return 1
     print(f"built {lib}")
     return 0
